@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.25)
+project(metrolux VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(METROLUX_WERROR "Treat warnings as errors" OFF)
+option(METROLUX_BUILD_TESTS "Build the test suite" ON)
+option(METROLUX_BUILD_BENCH "Build the micro-benchmarks" ON)
+
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(assimp REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings: on and clean everywhere; third-party headers come in as SYSTEM.
+add_library(metrolux_warnings INTERFACE)
+target_compile_options(metrolux_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  $<$<BOOL:${METROLUX_WERROR}>:-Werror>)
+
+# One static library per architectural layer (src/metrolux/<layer>), sources globbed so that
+# adding a file needs no CMake edit.
+function(metrolux_layer name)
+  cmake_parse_arguments(L "" "" "DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/metrolux/${name}/*.cpp)
+  if(srcs)
+    add_library(metrolux_${name} STATIC ${srcs})
+    target_include_directories(metrolux_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(metrolux_${name} PUBLIC ${L_DEPS} PRIVATE metrolux_warnings)
+  else()  # header-only layer
+    add_library(metrolux_${name} INTERFACE)
+    target_include_directories(metrolux_${name} INTERFACE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(metrolux_${name} INTERFACE ${L_DEPS})
+  endif()
+endfunction()
+
+# Dependencies a layer's sources use but its headers do not expose.
+function(metrolux_private_deps name)
+  get_target_property(type metrolux_${name} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(metrolux_${name} INTERFACE ${ARGN})
+  else()
+    target_link_libraries(metrolux_${name} PRIVATE ${ARGN})
+  endif()
+endfunction()
+
+metrolux_layer(util DEPS fmt::fmt TBB::tbb Threads::Threads)
+metrolux_layer(math DEPS metrolux_util)
+metrolux_layer(geometry DEPS metrolux_math)
+metrolux_layer(material DEPS metrolux_math)
+metrolux_layer(scene DEPS metrolux_geometry metrolux_material nlohmann_json::nlohmann_json)
+metrolux_private_deps(scene tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF assimp::assimp)
+metrolux_layer(raycast DEPS metrolux_geometry)
+metrolux_private_deps(raycast embree)
+metrolux_layer(image DEPS metrolux_math)
+metrolux_private_deps(image OpenEXR::OpenEXR PNG::PNG)
+metrolux_layer(solver DEPS metrolux_scene metrolux_raycast TBB::tbb)
+metrolux_layer(render DEPS metrolux_solver metrolux_image)
+metrolux_layer(io DEPS metrolux_render nlohmann_json::nlohmann_json)
+metrolux_private_deps(io TinyGLTF::TinyGLTF)
+metrolux_layer(cli DEPS metrolux_io CLI11::CLI11)
+
+add_executable(metrolux src/metrolux/main.cpp)
+target_link_libraries(metrolux PRIVATE metrolux_cli metrolux_warnings)
+
+if(METROLUX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(METROLUX_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

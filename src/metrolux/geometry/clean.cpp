@@ -1,0 +1,70 @@
+#include "metrolux/geometry/tessellate.h"
+#include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
+
+namespace metrolux {
+
+CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
+  CleanStats stats;
+  if (mesh.triangles.empty()) fail("{}: the mesh has no triangles", where);
+  if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
+  const size_t nv = mesh.positions.size();
+  // Relative area threshold: a triangle whose doubled area is below this fraction of the
+  // squared longest edge is numerically a sliver/point.
+  constexpr float kRelEps = 1e-12f;
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<uint32_t> mats;
+  tris.reserve(mesh.triangles.size());
+  mats.reserve(mesh.triangles.size());
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    if (t[0] >= nv || t[1] >= nv || t[2] >= nv || !is_finite(mesh.positions[t[0]]) ||
+        !is_finite(mesh.positions[t[1]]) || !is_finite(mesh.positions[t[2]])) {
+      ++stats.dropped_nonfinite;
+      continue;
+    }
+    Vec3 e0 = mesh.positions[t[1]] - mesh.positions[t[0]];
+    Vec3 e1 = mesh.positions[t[2]] - mesh.positions[t[0]];
+    Vec3 e2 = mesh.positions[t[2]] - mesh.positions[t[1]];
+    float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+    float area2 = length(cross(e0, e1));
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area2 > 0) || !std::isfinite(area2) ||
+        area2 <= kRelEps * longest2) {
+      ++stats.dropped_degenerate;
+      continue;
+    }
+    tris.push_back(t);
+    mats.push_back(mesh.material_ids[i]);
+  }
+  if (tris.empty())
+    fail("{}: no valid triangle ({} with NaN/inf/out-of-range vertices, {} degenerate)", where,
+         stats.dropped_nonfinite, stats.dropped_degenerate);
+  if (stats.dropped() > 0)
+    log::warn("{}: dropped {} triangles ({} with NaN/inf/out-of-range vertices, {} degenerate/zero-area)",
+              where, stats.dropped(), stats.dropped_nonfinite, stats.dropped_degenerate);
+
+  // Compact vertices to those still referenced.
+  std::vector<uint32_t> remap(nv, UINT32_MAX);
+  std::vector<Vec3> positions, normals;
+  bool with_normals = mesh.normals.size() == nv;
+  for (auto& t : tris)
+    for (auto& v : t) {
+      if (remap[v] == UINT32_MAX) {
+        remap[v] = static_cast<uint32_t>(positions.size());
+        positions.push_back(mesh.positions[v]);
+        if (with_normals) {
+          Vec3 n = mesh.normals[v];
+          float len = length(n);
+          normals.push_back(std::isfinite(len) && len > 0 ? n / len : Vec3{0, 0, 0});
+        }
+      }
+      v = remap[v];
+    }
+  mesh.positions = std::move(positions);
+  mesh.normals = with_normals ? std::move(normals) : std::vector<Vec3>{};
+  mesh.triangles = std::move(tris);
+  mesh.material_ids = std::move(mats);
+  return stats;
+}
+
+}  // namespace metrolux

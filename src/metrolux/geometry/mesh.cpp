@@ -1,0 +1,28 @@
+#include "metrolux/geometry/mesh.h"
+
+namespace metrolux {
+
+void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
+  bool keep_normals = (has_normals() || triangles.empty()) && other.has_normals();
+  if (!keep_normals) normals.clear();
+  auto base = static_cast<uint32_t>(positions.size());
+  positions.insert(positions.end(), other.positions.begin(), other.positions.end());
+  if (keep_normals) normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+  for (auto t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  for (auto m : other.material_ids) material_ids.push_back(m + material_offset);
+}
+
+Bounds bounds_of(const TriangleMesh& mesh) {
+  Bounds b;
+  for (const auto& t : mesh.triangles)
+    for (auto i : t) b.extend(mesh.positions[i]);
+  return b;
+}
+
+double total_area(const TriangleMesh& mesh) {
+  double sum = 0;
+  for (size_t i = 0; i < mesh.triangle_count(); ++i) sum += mesh.area(i);
+  return sum;
+}
+
+}  // namespace metrolux

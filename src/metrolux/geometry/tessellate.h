@@ -1,0 +1,40 @@
+#pragma once
+// Mesh clean-up and tessellation into patches (issue 2 §5).
+#include "metrolux/geometry/mesh.h"
+
+#include <string>
+
+namespace metrolux {
+
+struct CleanStats {
+  size_t dropped_nonfinite = 0;   // triangles with a NaN/inf vertex or an out-of-range index
+  size_t dropped_degenerate = 0;  // zero-area (or numerically zero) triangles, repeated indices
+  size_t dropped() const { return dropped_nonfinite + dropped_degenerate; }
+};
+
+// Drops non-finite and degenerate triangles in place and removes vertices no triangle uses.
+// Logs one warning naming `where` with the counts if anything was dropped. Throws
+// metrolux::Error naming `where` if no valid triangle remains (or the mesh was empty).
+CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where);
+
+struct TessellationOptions {
+  double max_area = 0;        // > 0: split until every patch is at most this area
+  long long target_patches = 0; // > 0: choose max_area so the patch count is within a few %
+  bool morton_order = true;   // reorder patches along a Morton curve of their centroids
+};
+
+struct TessellationStats {
+  size_t input_triangles = 0, patches = 0;
+  double max_area_used = 0;
+};
+
+// Splits triangles (longest-edge bisection, sharing vertices so neighbours stay conforming where
+// they shared an edge) until the options are met; patch areas sum to the input area. With
+// neither limit set, only reorders (if morton_order). Material ids and shading normals follow.
+TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
+
+// Reorders the triangles of the mesh along a Morton (Z-order) curve of their centroids so that
+// nearby patch ids are nearby in space (ALGORITHM.md §3).
+void morton_reorder(TriangleMesh& mesh);
+
+}  // namespace metrolux

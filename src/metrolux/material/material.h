@@ -1,0 +1,31 @@
+#pragma once
+// Surface material (ALGORITHM.md §1): BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
+// alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
+// Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
+// same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
+// two_sided_emission.
+#include "metrolux/math/vec.h"
+
+#include <string>
+
+namespace metrolux {
+
+struct Material {
+  std::string name;
+  Rgb kd{0.5f};          // diffuse reflectance (albedo of the diffuse part)
+  Rgb ks{0.0f};          // glossy reflectance (albedo of the lobe at normal incidence)
+  float exponent = 1.0f; // modified-Phong exponent n >= 0
+  Rgb Le{0.0f};          // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
+  bool two_sided_emission = false;
+
+  bool is_emissive() const { return max_component(Le) > 0; }
+  bool is_glossy() const { return max_component(ks) > 0; }
+  bool emits_from(bool front_side) const { return is_emissive() && (front_side || two_sided_emission); }
+};
+
+// Energy check at load (issue 2 §2): if kd + ks > 1 in a channel, both are scaled down in that
+// channel so that kd + ks = 1 (ratio kept) and a warning naming `where` and the material is
+// logged. Negative or non-finite values are clamped to 0 the same way. Returns true if changed.
+bool enforce_energy_conservation(Material& material, const std::string& where);
+
+}  // namespace metrolux

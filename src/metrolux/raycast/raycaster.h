@@ -1,0 +1,47 @@
+#pragma once
+// Ray casting behind a small interface (Embree 3 in embree_caster.cpp; a brute-force caster for
+// tests). Rays must be finite: Debian's Embree asserts on NaN, so callers never send one and the
+// Embree backend checks in debug builds.
+#include "metrolux/geometry/mesh.h"
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+namespace metrolux {
+
+struct Ray {
+  Vec3 org, dir;  // dir need not be unit; t is in units of |dir|
+  float tnear = 0.0f;
+  float tfar = std::numeric_limits<float>::infinity();
+};
+
+struct Hit {
+  uint32_t prim = UINT32_MAX;  // triangle (= patch) id
+  float t = 0;                 // ray parameter of the hit
+  float b1 = 0, b2 = 0;        // barycentrics of vertices 1 and 2 (vertex 0 gets 1 - b1 - b2)
+  bool front = true;           // true if the ray arrived on the side the winding normal faces
+  bool valid() const { return prim != UINT32_MAX; }
+};
+
+class RayCaster {
+ public:
+  virtual ~RayCaster() = default;
+  // Closest hit in (tnear, tfar); false (and hit untouched) if none.
+  virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+  // True if anything lies in (tnear, tfar).
+  virtual bool occluded(const Ray& ray) const = 0;
+};
+
+// Builds an Embree 3 BVH over the mesh (one device for the whole process, its errors routed
+// to the log as metrolux::Error). The mesh must outlive the caster.
+std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh);
+// O(N) per ray, for tests only.
+std::unique_ptr<RayCaster> make_brute_force_caster(const TriangleMesh& mesh);
+
+// Self-intersection: a ray leaving a surface point p with geometric unit normal ng starts at
+// offset_origin(p, ng, toward) — p pushed along ±ng (the side `toward` points to) by an amount
+// that scales with |p| and with the scene size (scene_scale = bounding-box diagonal).
+Vec3 offset_origin(Vec3 p, Vec3 ng, Vec3 toward, float scene_scale);
+
+}  // namespace metrolux

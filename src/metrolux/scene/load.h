@@ -1,0 +1,14 @@
+#pragma once
+// Scene loading entry point: a built-in name, a mesh file (.obj .ply .gltf .glb) or a JSON
+// scene file (.json: Metrolux's own format, or a Tungsten scene.json). The result is cleaned
+// (clean_mesh) and energy-checked but not tessellated. Throws metrolux::Error naming the file
+// and the problem on any bad input.
+#include "metrolux/scene/scene.h"
+
+#include <string>
+
+namespace metrolux {
+
+Scene load_scene(const std::string& spec);
+
+}  // namespace metrolux

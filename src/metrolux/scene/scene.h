@@ -1,0 +1,48 @@
+#pragma once
+// The scene model every loader produces and every solver consumes: one merged world-space
+// triangle mesh, its materials, a camera, and render settings a scene file may carry.
+#include "metrolux/geometry/mesh.h"
+#include "metrolux/material/material.h"
+#include "metrolux/scene/camera.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace metrolux {
+
+// Settings a JSON scene may set; each is optional and the CLI's explicit options win.
+struct SceneSettings {
+  std::optional<std::string> method;
+  std::optional<long long> rays;
+  std::optional<double> time_seconds;
+  std::optional<int> spp;
+  std::optional<uint64_t> seed;
+  std::optional<long long> patches;
+};
+
+struct Scene {
+  std::string name;         // built-in name or file path
+  TriangleMesh mesh;
+  std::vector<Material> materials;
+  Camera camera;
+  bool has_camera = false;  // false: the CLI frames the scene with frame_camera()
+  SceneSettings settings;
+
+  const Material& material_of(size_t tri) const { return materials[mesh.material_ids[tri]]; }
+};
+
+// A camera looking at the bounds from the front (+z side, looking along -z), fov 40 degrees,
+// placed so that the bounding sphere fits the vertical field of view.
+Camera frame_camera(const Bounds& bounds, int width, int height);
+
+// Summary used by `metrolux info` and the loader tests.
+struct SceneSummary {
+  size_t triangles = 0, vertices = 0, materials = 0, emissive_triangles = 0;
+  Bounds bounds;
+  double area = 0;
+  Rgb emitted_power{0};  // sum over emitting sides of pi * A * Le (scene units)
+};
+SceneSummary summarize(const Scene& scene);
+
+}  // namespace metrolux

@@ -1,0 +1,36 @@
+# One GoogleTest executable per layer: tests/<layer>/*_test.cpp -> test_<layer>, linked against
+# metrolux_<layer> (which brings its dependencies). Every test is visible to CTest on its own.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(metrolux_test_support INTERFACE)
+target_include_directories(metrolux_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(metrolux_test_support INTERFACE
+  METROLUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  METROLUX_SCENES_DIR="${PROJECT_SOURCE_DIR}/../shared/scenes"
+  METROLUX_BINARY="$<TARGET_FILE:metrolux>")
+
+file(GLOB layer_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${layer_dirs})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(layer ${dir} NAME)
+  if(layer STREQUAL "support" OR NOT TARGET metrolux_${layer})
+    continue()
+  endif()
+  file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(NOT srcs)
+    continue()
+  endif()
+  add_executable(test_${layer} ${srcs})
+  target_link_libraries(test_${layer} PRIVATE metrolux_${layer} metrolux_test_support
+    metrolux_warnings GTest::gtest GTest::gtest_main)
+  if(layer STREQUAL "cli")
+    add_dependencies(test_cli metrolux)
+  endif()
+  gtest_discover_tests(test_${layer}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${layer})
+endforeach()
