@@ -1,0 +1,183 @@
+// Embree 3 backend of RayCaster (raycaster.h): one process-wide device, one scene per mesh with
+// a single indexed triangle geometry (prim id = triangle index = patch id).
+#include "metrolux/raycast/raycaster.h"
+#include "metrolux/raycast/ray_check.h"
+#include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
+
+#include <embree3/rtcore.h>
+
+#include <atomic>
+#include <cassert>
+#include <cstring>
+#include <mutex>
+
+namespace metrolux {
+namespace {
+
+const char* error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "unrecognised error";
+}
+
+// Embree calls this on every error (from the thread that caused it). It must not throw (it is
+// called from C code), so it only logs; callers check rtcGetDeviceError after the calls that can
+// fail and throw metrolux::Error there.
+void on_device_error(void* /*user*/, RTCError code, const char* message) {
+  log::warn("Embree: {}: {}", error_name(code), message ? message : "");
+}
+
+// Throws metrolux::Error if the device has a pending error (rtcGetDeviceError clears it).
+void check_device(RTCDevice device, const char* what) {
+  RTCError code = rtcGetDeviceError(device);
+  if (code != RTC_ERROR_NONE) fail("Embree: {} failed: {}", what, error_name(code));
+}
+
+// The process-wide device, created on first use (the function-local static makes creation
+// thread-safe). Never released: it lives until exit, as Embree's own tutorials do.
+RTCDevice shared_device() {
+  static RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (!d) fail("Embree: cannot create a device: {}", error_name(rtcGetDeviceError(nullptr)));
+    rtcSetDeviceErrorFunction(d, on_device_error, nullptr);
+    return d;
+  }();
+  return device;
+}
+
+class EmbreeCaster final : public RayCaster {
+ public:
+  explicit EmbreeCaster(const TriangleMesh& mesh) : mesh_(mesh) {
+    RTCDevice device = shared_device();
+    scene_ = rtcNewScene(device);
+    check_device(device, "rtcNewScene");
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);  // watertight traversal of shared edges
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    if (mesh.triangle_count() > 0) add_triangles(device, mesh);  // an empty scene never hits
+    rtcCommitScene(scene_);
+    RTCError code = rtcGetDeviceError(device);
+    if (code != RTC_ERROR_NONE) {
+      rtcReleaseScene(scene_);
+      fail("Embree: building the BVH over {} triangles failed: {}", mesh.triangle_count(),
+           error_name(code));
+    }
+  }
+
+  ~EmbreeCaster() override {
+    rtcReleaseScene(scene_);
+    if (size_t n = rejected_.load(); n > 1) log::warn("Embree caster: {} non-finite rays were rejected in total", n);
+  }
+
+  bool intersect(const Ray& ray, Hit& hit) const override {
+    if (!accept(ray)) return false;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    fill(ray, rh.ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.prim = rh.hit.primID;
+    hit.t = rh.ray.tfar;
+    // Embree's (u, v) are the weights of vertices 1 and 2: p = (1-u-v) p0 + u p1 + v p2.
+    hit.b1 = rh.hit.u;
+    hit.b2 = rh.hit.v;
+    // Facing from our own winding normal (p1-p0)x(p2-p0), so that `front` is by definition
+    // consistent with TriangleMesh::cross_normal whatever Embree's Ng convention (Embree's Ng
+    // is the same vector up to rounding; tests check the agreement).
+    hit.front = dot(ray.dir, mesh_.cross_normal(hit.prim)) < 0.0f;
+    return true;
+  }
+
+  bool occluded(const Ray& ray) const override {
+    if (!accept(ray)) return false;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay r;
+    fill(ray, r);
+    rtcOccluded1(scene_, &context, &r);
+    // rtcOccluded1 sets tfar to -inf when something was found.
+    return r.tfar == -std::numeric_limits<float>::infinity();
+  }
+
+ private:
+  // One indexed triangle geometry over the whole mesh (geomID 0, primID = triangle index).
+  void add_triangles(RTCDevice device, const TriangleMesh& mesh) {
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (!geom) {
+      rtcReleaseScene(scene_);
+      check_device(device, "rtcNewGeometry");
+      fail("Embree: rtcNewGeometry failed");
+    }
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    // rtcSetNewGeometryBuffer over-allocates vertex buffers so that the last vertex can be read
+    // with a 16-byte load (the padding Embree requires after a FLOAT3 buffer).
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertex_count()));
+    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangle_count()));
+    if (!vertices || !indices) {
+      rtcReleaseGeometry(geom);
+      rtcReleaseScene(scene_);
+      check_device(device, "allocating the geometry buffers");
+      fail("Embree: cannot allocate buffers for {} vertices, {} triangles", mesh.vertex_count(),
+           mesh.triangle_count());
+    }
+    static_assert(sizeof(Vec3) == 3 * sizeof(float));
+    static_assert(sizeof(mesh.triangles[0]) == 3 * sizeof(uint32_t));
+    std::memcpy(vertices, mesh.positions.data(), mesh.vertex_count() * sizeof(Vec3));
+    std::memcpy(indices, mesh.triangles.data(), mesh.triangle_count() * 3 * sizeof(uint32_t));
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene_, geom);
+    rtcReleaseGeometry(geom);
+  }
+
+  // False for rays Embree must never see (Debian's Embree aborts on NaN); asserts in debug
+  // builds, counts and warns once in all builds.
+  bool accept(const Ray& ray) const {
+    if (ray_is_castable(ray)) return true;
+    assert(!"non-finite or zero-direction ray sent to the Embree caster");
+    if (rejected_.fetch_add(1) == 0)
+      log::warn("Embree caster: rejected a non-finite ray (org {} {} {}, dir {} {} {}, t [{}, {}]); "
+                "treated as a miss",
+                ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tnear, ray.tfar);
+    return false;
+  }
+
+  static void fill(const Ray& ray, RTCRay& r) {
+    r.org_x = ray.org.x;
+    r.org_y = ray.org.y;
+    r.org_z = ray.org.z;
+    r.tnear = ray.tnear;
+    r.dir_x = ray.dir.x;
+    r.dir_y = ray.dir.y;
+    r.dir_z = ray.dir.z;
+    r.time = 0.0f;
+    r.tfar = ray.tfar;
+    r.mask = 0xFFFFFFFFu;
+    r.id = 0;
+    r.flags = 0;
+  }
+
+  const TriangleMesh& mesh_;
+  RTCScene scene_ = nullptr;
+  mutable std::atomic<size_t> rejected_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh) {
+  return std::make_unique<EmbreeCaster>(mesh);
+}
+
+}  // namespace metrolux

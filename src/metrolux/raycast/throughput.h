@@ -1,0 +1,34 @@
+#pragma once
+// The raw ray-casting limit: how fast the caster alone answers incoherent closest-hit queries of
+// the kind the solver casts (from surface points, cosine-distributed about the normal). Solver
+// benchmarks report their own ray rate next to this one, so the ratio shows solver overhead
+// (STYLE.md "Benchmarks", after Embree's `verify` Mrays/s).
+#include "metrolux/geometry/mesh.h"
+#include "metrolux/raycast/raycaster.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace metrolux {
+
+struct RaycastBenchResult {
+  size_t rays = 0;           // rays cast in the timed pass
+  int threads = 0;           // concurrency of the task arena
+  double seconds = 0;        // wall time of the timed pass only (ray generation excluded)
+  double mrays_per_s = 0;    // rays / seconds / 1e6
+  double hit_fraction = 0;   // fraction of rays that hit something
+};
+
+// `count` rays from area-uniform random points on the mesh, each leaving a random side of its
+// triangle (offset_origin) in a cosine-weighted direction about that side's normal; tfar = inf.
+// Deterministic in seed (generated in blocks, block b from Rng(seed, b)). Throws metrolux::Error
+// if the mesh has no triangle of positive area.
+std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint64_t seed);
+
+// Generates make_surface_rays(mesh, rays, seed) (untimed), casts a small untimed warm-up, then
+// times closest-hit casting of all rays with tbb::parallel_for inside a tbb::task_arena of
+// `threads` (<= 0: all cores).
+RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads,
+                                          size_t rays, uint64_t seed);
+
+}  // namespace metrolux

@@ -1,0 +1,53 @@
+#include "metrolux/raycast/procedural_mesh.h"
+#include "metrolux/raycast/throughput.h"
+
+#include <gtest/gtest.h>
+
+namespace metrolux {
+namespace {
+
+TEST(ProceduralMesh, SizeNearTargetAndClosed) {
+  for (size_t target : {1000u, 25000u}) {
+    TriangleMesh mesh = make_procedural_mesh(target, 1);
+    EXPECT_NEAR(double(mesh.triangle_count()), double(target), 0.1 * double(target));
+    EXPECT_EQ(mesh.material_ids.size(), mesh.triangle_count());
+    for (size_t i = 0; i < mesh.triangle_count(); ++i) ASSERT_GT(mesh.area(i), 0) << i;
+  }
+}
+
+TEST(ProceduralMesh, DeterministicInSeed) {
+  auto a = make_procedural_mesh(2000, 5), b = make_procedural_mesh(2000, 5), c = make_procedural_mesh(2000, 6);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_NE(a.positions, c.positions);
+}
+
+TEST(SurfaceRays, StartOnTheMeshAndAreDeterministic) {
+  TriangleMesh mesh = make_procedural_mesh(2000, 2);
+  auto rays = make_surface_rays(mesh, 5000, 9);
+  auto again = make_surface_rays(mesh, 5000, 9);
+  ASSERT_EQ(rays.size(), 5000u);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    ASSERT_EQ(rays[i].org, again[i].org);
+    EXPECT_NEAR(length(rays[i].dir), 1.0f, 1e-5f);
+    EXPECT_LE(max_abs_component(rays[i].org), 1.0f + 1e-4f);  // inside the room [-1,1]^3
+  }
+}
+
+TEST(RawThroughput, ClosedRoomEveryRayHits) {
+  TriangleMesh mesh = make_procedural_mesh(3000, 3);
+  auto caster = make_embree_caster(mesh);
+  for (int threads : {1, 2}) {
+    RaycastBenchResult r = measure_raw_throughput(mesh, *caster, threads, 50000, 4);
+    EXPECT_EQ(r.rays, 50000u);
+    EXPECT_EQ(r.threads, threads);
+    EXPECT_GT(r.seconds, 0);
+    EXPECT_NEAR(r.mrays_per_s, 50000 / r.seconds * 1e-6, 1e-9 * r.mrays_per_s);
+    // Rays leaving the inside of the room all hit; rays leaving the outside of the room's walls
+    // (half of the room's share) escape. So 0 < misses < half of the rays.
+    EXPECT_GT(r.hit_fraction, 0.5);
+    EXPECT_LT(r.hit_fraction, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace metrolux
