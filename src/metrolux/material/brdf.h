@@ -1,55 +1,102 @@
 #pragma once
 // Diffuse + modified-Phong BRDF of a Material, in the local shading frame (z = surface normal of
 // the side the light arrives on). Directions wi (toward the light) and wo (toward the viewer)
-// both point away from the surface; if either has z <= 0 the BRDF is 0.
+// both point away from the surface and are unit vectors; if either has z <= 0 the BRDF is 0.
 //
 //   f(wi, wo)  = kd/pi + ks * lobe(wi, wo),  lobe = (n+2)/(2 pi) * max(0, dot(reflect(wi), wo))^n
 //   rho(wi)    = kd + ks * g_n(cos_i)                    directional albedo, <= kd + ks <= 1
 //   Δf(wi, wo) = f - rho(wi)/pi = ks * (lobe - g_n(cos_i)/pi)      (kd cancels; ALGORITHM.md §1)
 //   Δa(wi)     = ∫ |Δf| cos dw = ks * h_n(cos_i)
 //
-// g_n and h_n depend only on the exponent and cos_i; GlossyTables holds them tabulated.
+// g_n and h_n depend only on the exponent and cos_i; GlossyTable holds them tabulated.
+// All integrals ∫ ... dw are over the upper hemisphere H+ (wo.z > 0) in solid angle.
 #include "metrolux/material/material.h"
 #include "metrolux/math/vec.h"
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 namespace metrolux {
 
 // The lobe's own functions of the exponent n.
-float phong_lobe(float exponent, Vec3 wi, Vec3 wo);  // (n+2)/(2pi) cos^n(alpha), 0 below horizon
+// Returns (n+2)/(2pi) cos^n(alpha), alpha the angle between wo and reflect(wi, z); 0 if
+// wi.z <= 0, wo.z <= 0 or cos(alpha) <= 0. Symmetric in (wi, wo) bit for bit.
+float phong_lobe(float exponent, Vec3 wi, Vec3 wo);
 
-// Tables of g_n(cos) = ∫ lobe cos dw and h_n(cos) = ∫ |lobe - g_n/pi| cos dw over the
-// hemisphere, for one exponent, on a grid in cos_i with linear interpolation.
+// g_n(cos_i) = ∫_{H+} lobe(wi, w) cos(theta) dw and
+// h_n(cos_i) = ∫_{H+} |lobe(wi, w) - g_n(cos_i)/pi| cos(theta) dw, computed by deterministic
+// quadrature in double precision (absolute error ~1e-5 for n in [0, 1e5], cos_i in [0, 1]).
+// Method: in the lobe's frame around the mirror direction (mu = cos alpha) the phi integral of
+// the horizon-clipped cosine is closed form, K(mu) = ∫ max(0, mu c + sqrt(1-mu^2) s cos phi) dphi;
+// the part mu >= sin_i (lobe cone fully above the horizon) is analytic; the rest is a composite
+// Gauss-Legendre rule in t = mu^(n+1). h uses ∫ (lobe - g/pi) cos dw = 0: h = 2 ∫_{lobe > g/pi}.
+// cos_i is clamped to [0, 1]. This is what GlossyTable tabulates.
+struct GlossyAlbedo {
+  double g = 0, h = 0;
+};
+GlossyAlbedo glossy_albedo_quadrature(double exponent, double cos_i);
+
+// Tables of g_n and h_n for one exponent, on `resolution` nodes cos_k = (k/(resolution-1))^2
+// (dense near grazing, where g and h of a narrow lobe bend fastest), linearly interpolated in
+// cos_i between nodes. Interpolation error <= 4e-4 absolute for resolution 64 and any n in
+// [0, 1e5] (worst near cos_i = 1 for n ~ 1). Building costs ~0.1 ms.
+// g(1) = 1 exactly for every n (the modified Phong lobe conserves energy at normal incidence);
+// 0 <= g <= 1, h >= 0. Arguments outside [0, 1] are clamped.
 class GlossyTable {
  public:
   explicit GlossyTable(float exponent, int resolution = 64);
   float exponent() const { return exponent_; }
+  int resolution() const { return static_cast<int>(g_.size()); }
   float g(float cos_i) const;  // glossy directional albedo per unit ks
   float h(float cos_i) const;  // albedo of |lobe - g/pi| per unit ks
  private:
+  float interpolate(const std::vector<float>& values, float cos_i) const;
   float exponent_;
   std::vector<float> g_, h_;
 };
 
 // Per-scene BRDF evaluator: one GlossyTable per distinct exponent of glossy materials.
+// Move-only. Material ids are not range-checked (hot path).
 class Brdfs {
  public:
   explicit Brdfs(const std::vector<Material>& materials);
   const Material& material(uint32_t id) const { return materials_[id]; }
+  uint32_t size() const { return static_cast<uint32_t>(materials_.size()); }
+  // The table of a glossy material's exponent, or nullptr if the material is not glossy.
+  const GlossyTable* table(uint32_t mat) const;
+  size_t table_count() const { return tables_.size(); }
 
+  // kd/pi + ks lobe(wi, wo); 0 if wi.z <= 0 or wo.z <= 0.
   Rgb f(uint32_t mat, Vec3 wi, Vec3 wo) const;
+  // kd + ks g_n(cos_i); 0 if cos_i <= 0.
   Rgb rho(uint32_t mat, float cos_i) const;
+  // ks (lobe(wi, wo) - g_n(cos_i)/pi) = f - rho/pi; 0 if wi.z <= 0 or wo.z <= 0, and 0 for
+  // non-glossy materials.
   Rgb delta_f(uint32_t mat, Vec3 wi, Vec3 wo) const;
+  // ks h_n(cos_i) = ∫ |delta_f| cos dw; 0 if cos_i <= 0 or the material is not glossy.
   Rgb delta_a(uint32_t mat, float cos_i) const;
 
-  // Samples wo given wi: picks diffuse or glossy by the luminance of kd and ks * g(cos_i), then
-  // cosine or lobe sampling. Returns false if no direction could be made (black BRDF or a lobe
-  // sample below the horizon: then wo.z <= 0 and the caller treats the sample as absorbed).
-  // pdf_w is the mixture density of wo (pdf(mat, wi, wo)).
-  struct Sample { Vec3 wo; float pdf_w = 0; Rgb f; };
+  // Probability that sample() picks the glossy lobe: Lum(ks g(cos_i)) / (Lum(kd) + Lum(ks g));
+  // 0 if the material is not glossy, if cos_i <= 0 or if the BRDF is black.
+  float glossy_probability(uint32_t mat, float cos_i) const;
+
+  // Samples wo given wi: picks glossy if u_select < glossy_probability(wi.z), else diffuse; then
+  // lobe sampling around reflect(wi) (sample_phong_lobe) or cosine sampling, with (u1, u2).
+  // Returns false if no direction could be made (wi.z <= 0, black BRDF, or a lobe sample below
+  // the horizon: then wo.z <= 0, pdf_w = 0, f = 0 and the caller treats the path as absorbed).
+  // On success, out.f = f(mat, wi, wo) (the full BRDF, both parts) and out.pdf_w =
+  // pdf(mat, wi, wo) > 0 (the mixture density of wo per solid angle). The mixture density
+  // integrates over H+ to the probability of success, 1 - P(glossy) P(lobe sample below horizon).
+  // u_select, u1, u2 in [0, 1).
+  struct Sample {
+    Vec3 wo;
+    float pdf_w = 0;
+    Rgb f;
+  };
   bool sample(uint32_t mat, Vec3 wi, float u_select, float u1, float u2, Sample& out) const;
+  // (1 - P) wo.z/pi + P phong_lobe_pdf_w(n, reflect(wi), wo), P = glossy_probability(wi.z);
+  // 0 if wi.z <= 0 or wo.z <= 0.
   float pdf(uint32_t mat, Vec3 wi, Vec3 wo) const;
 
  private:
@@ -58,9 +105,14 @@ class Brdfs {
   std::vector<std::unique_ptr<GlossyTable>> tables_;
 };
 
-// Samples the Phong lobe around the unit axis r (pdf_w = (n+1)/(2pi) cos^n(angle to r), over
-// the whole sphere). u in [0,1)^2.
+// Samples the Phong lobe around the unit axis: cos(alpha) = u1^(1/(n+1)), phi = 2 pi u2 (computed
+// through expm1/log so that narrow lobes keep their precision). Density over the whole sphere:
+// phong_lobe_pdf_w(n, axis, w) = (n+1)/(2pi) max(0, dot(axis, w))^n. Samples below the surface
+// horizon are the caller's concern. u in [0,1)^2. Returns a unit vector.
 Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2);
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w);
+
+// Mirror direction of wi about the local normal (0, 0, 1).
+constexpr Vec3 reflect_local(Vec3 wi) { return {-wi.x, -wi.y, wi.z}; }
 
 }  // namespace metrolux

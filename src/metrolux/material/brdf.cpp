@@ -1,0 +1,94 @@
+// Per-scene BRDF evaluation and sampling (ALGORITHM.md §1: f, rho, Δf, Δa; §3 step 3: choosing
+// the diffuse or glossy part by luminance).
+#include "metrolux/material/brdf.h"
+
+#include "metrolux/math/sampling.h"
+
+namespace metrolux {
+
+Brdfs::Brdfs(const std::vector<Material>& materials) : materials_(materials) {
+  table_of_.assign(materials_.size(), -1);
+  for (size_t m = 0; m < materials_.size(); ++m) {
+    const Material& mat = materials_[m];
+    if (!mat.is_glossy()) continue;
+    for (size_t t = 0; t < tables_.size(); ++t)
+      if (tables_[t]->exponent() == mat.exponent) table_of_[m] = static_cast<int>(t);
+    if (table_of_[m] < 0) {
+      table_of_[m] = static_cast<int>(tables_.size());
+      tables_.push_back(std::make_unique<GlossyTable>(mat.exponent));
+    }
+  }
+}
+
+const GlossyTable* Brdfs::table(uint32_t mat) const {
+  int t = table_of_[mat];
+  return t < 0 ? nullptr : tables_[t].get();
+}
+
+Rgb Brdfs::f(uint32_t mat, Vec3 wi, Vec3 wo) const {
+  if (wi.z <= 0 || wo.z <= 0) return Rgb(0.0f);
+  const Material& m = materials_[mat];
+  Rgb value = m.kd * kInvPi;
+  if (table_of_[mat] >= 0) value += m.ks * phong_lobe(m.exponent, wi, wo);
+  return value;
+}
+
+Rgb Brdfs::rho(uint32_t mat, float cos_i) const {
+  if (cos_i <= 0) return Rgb(0.0f);
+  const Material& m = materials_[mat];
+  const GlossyTable* t = table(mat);
+  return t ? m.kd + m.ks * t->g(cos_i) : m.kd;
+}
+
+Rgb Brdfs::delta_f(uint32_t mat, Vec3 wi, Vec3 wo) const {
+  const GlossyTable* t = table(mat);
+  if (!t || wi.z <= 0 || wo.z <= 0) return Rgb(0.0f);
+  const Material& m = materials_[mat];
+  return m.ks * (phong_lobe(m.exponent, wi, wo) - t->g(wi.z) * kInvPi);
+}
+
+Rgb Brdfs::delta_a(uint32_t mat, float cos_i) const {
+  const GlossyTable* t = table(mat);
+  if (!t || cos_i <= 0) return Rgb(0.0f);
+  return materials_[mat].ks * t->h(cos_i);
+}
+
+float Brdfs::glossy_probability(uint32_t mat, float cos_i) const {
+  const GlossyTable* t = table(mat);
+  if (!t || cos_i <= 0) return 0.0f;
+  const Material& m = materials_[mat];
+  float glossy = luminance(m.ks) * t->g(cos_i);  // Lum is linear: Lum(ks g) = Lum(ks) g
+  float total = luminance(m.kd) + glossy;
+  return total > 0 ? glossy / total : 0.0f;
+}
+
+bool Brdfs::sample(uint32_t mat, Vec3 wi, float u_select, float u1, float u2, Sample& out) const {
+  out = Sample{};
+  if (wi.z <= 0) return false;
+  const Material& m = materials_[mat];
+  float p_glossy = glossy_probability(mat, wi.z);
+  if (p_glossy <= 0 && !(luminance(m.kd) > 0)) return false;  // black BRDF
+  if (u_select < p_glossy) {
+    out.wo = sample_phong_lobe(m.exponent, reflect_local(wi), u1, u2);
+  } else {
+    out.wo = sample_cosine_hemisphere(u1, u2);
+  }
+  if (out.wo.z <= 0) return false;  // lobe sample below the horizon: absorbed
+  out.pdf_w = pdf(mat, wi, out.wo);
+  if (!(out.pdf_w > 0)) {
+    out.pdf_w = 0;
+    return false;
+  }
+  out.f = f(mat, wi, out.wo);
+  return true;
+}
+
+float Brdfs::pdf(uint32_t mat, Vec3 wi, Vec3 wo) const {
+  if (wi.z <= 0 || wo.z <= 0) return 0.0f;
+  float p_glossy = glossy_probability(mat, wi.z);
+  float value = (1.0f - p_glossy) * cosine_hemisphere_pdf_w(wo.z);
+  if (p_glossy > 0) value += p_glossy * phong_lobe_pdf_w(materials_[mat].exponent, reflect_local(wi), wo);
+  return value;
+}
+
+}  // namespace metrolux
