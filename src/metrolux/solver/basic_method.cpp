@@ -1,0 +1,78 @@
+#include "metrolux/solver/basic_method.h"
+
+#include "metrolux/math/frame.h"
+#include "metrolux/math/sampling.h"
+
+namespace metrolux {
+
+BasicMethod::BasicMethod(const World& world, const RadianceState& state)
+    : world_(world), state_(state), p_glossy_(state.side_count(), 0.0f) {
+  std::vector<double> weights(state.side_count(), 0.0);
+  for (size_t s = 0; s < weights.size(); ++s) {
+    const SideState& st = state.side(s);
+    double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
+    // The difference part's cosine-weighted absolute integral is |Lum(R ⊙ Δa)| = C.
+    double diff = (world.material(RadianceState::patch_of(s)).is_glossy() && st.rep.valid()) ? st.C : 0.0;
+    double w = world.patch(RadianceState::patch_of(s)).area * (main + diff);
+    weights[s] = std::isfinite(w) ? w : 0.0;
+    if (diff > 0) p_glossy_[s] = static_cast<float>(std::min(0.9, diff / (main + diff)));
+  }
+  cdf_.build(weights);
+}
+
+Transfer BasicMethod::map(const UnitPoint& u) const {
+  Transfer t;
+  if (cdf_.empty()) return t;
+  // u1 -> source side by power, u1 rescaled + u2 -> uniform point (paper §2.1).
+  double u1r = 0;
+  const size_t src = cdf_.sample(u[0], &u1r);
+  const double P_src = cdf_.pmf(src);
+  const size_t src_patch = RadianceState::patch_of(src);
+  const PatchGeometry& gy = world_.patch(src_patch);
+  auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(u[1]));
+  const Vec3 y = gy.point(b1, b2);
+  const Vec3 n_y = state_.side_normal(src);
+
+  // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
+  const float pg = p_glossy_[src];
+  const bool glossy = u[2] < pg;
+  const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
+  const float u4 = static_cast<float>(u[3]);
+  const float exponent = world_.material(src_patch).exponent;
+  Vec3 axis{};
+  if (pg > 0) axis = reflect(state_.side(src).rep.w_world, n_y);
+  Vec3 w = glossy ? sample_phong_lobe(exponent, axis, u3, u4)
+                  : Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
+  const float cos_y = dot(w, n_y);
+  if (!(cos_y > 0) || !is_finite(w)) return t;
+  const float pdf_w = (1.0f - pg) * cos_y * kInvPi + (pg > 0 ? pg * phong_lobe_pdf_w(exponent, axis, w) : 0.0f);
+  if (!(pdf_w > 0)) return t;
+
+  Ray ray{offset_origin(y, gy.normal, n_y, world_.scene_scale()), w};
+  Hit hit;
+  if (!world_.caster().intersect(ray, hit)) return t;
+
+  const size_t recv = side_index(hit.prim, hit.front);
+  const PatchGeometry& gx = world_.patch(hit.prim);
+  const float cos_x = std::abs(dot(w, gx.normal));
+  if (!(cos_x > 0)) return t;
+  const uint32_t recv_mat = world_.material_id(hit.prim);
+  const Rgb rho = world_.brdfs().rho(recv_mat, cos_x);
+  if (is_black(rho)) return t;
+
+  // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
+  const Rgb L_emit = state_.emitted(src);
+  const Rgb L_refl = state_.side(src).Ld + state_.difference_term(src, w, false);
+  const double K = cos_y / (gx.area * (P_src / gy.area) * pdf_w);
+  t.E = (L_emit + L_refl) * static_cast<float>(K);
+  t.E_ind = L_refl * static_cast<float>(K);
+  t.importance = std::abs(luminance(t.E * rho)) * kInvPi;
+  if (!(t.importance > 0) || !std::isfinite(t.importance) || !is_finite(t.E)) return t;
+  t.valid = true;
+  t.side = static_cast<uint32_t>(recv);
+  t.wi_world = -w;
+  t.cos_x = cos_x;
+  return t;
+}
+
+}  // namespace metrolux

@@ -1,0 +1,48 @@
+#pragma once
+// The basic method of paper §2.1 / ALGORITHM.md §3: a point u of the unit cube [0,1)^4 is
+// mapped, with the radiance frozen for one iteration, to a source side j (u1, by power), a
+// uniform point y on it (u1 rescaled, u2), a direction w (u3 chooses the diffuse or the glossy
+// part of j's outgoing radiance, rescaled u3 and u4 sample it) and, by casting one ray, the
+// receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
+// the Metropolis importance I(u) (ALGORITHM.md §4).
+#include "metrolux/math/distribution.h"
+#include "metrolux/solver/radiance_state.h"
+
+#include <array>
+#include <vector>
+
+namespace metrolux {
+
+using UnitPoint = std::array<double, 4>;
+
+struct Transfer {
+  bool valid = false;      // false: no hit, or a receiver that reflects nothing (I = 0)
+  uint32_t side = 0;       // receiving side index
+  float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
+  Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)), the
+                           // plain-shooting irradiance sample (ALGORITHM.md §5)
+  Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
+  Vec3 wi_world;           // unit direction from x toward y
+  float cos_x = 0;         // cosine at the receiver
+};
+
+class BasicMethod {
+ public:
+  // Freezes the radiance of `state` for one iteration: CDF over sides by A (pi Lum(Le+Ld) + C)
+  // (main part plus the absolute difference part), in patch (Morton) order.
+  BasicMethod(const World& world, const RadianceState& state);
+
+  // One ray. Deterministic in u.
+  Transfer map(const UnitPoint& u) const;
+
+  bool can_shoot() const { return !cdf_.empty(); }
+  double total_weight() const { return cdf_.total(); }
+
+ private:
+  const World& world_;
+  const RadianceState& state_;
+  Distribution1D cdf_;
+  std::vector<float> p_glossy_;  // probability of sampling the lobe around the mirrored w_rep
+};
+
+}  // namespace metrolux

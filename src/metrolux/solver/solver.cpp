@@ -1,0 +1,372 @@
+// Metropolis iteration and plain stochastic ray shooting (paper §2, ALGORITHM.md §3-5).
+//
+// A NOTE ON THE NORMALISATION b. The paper sets b = Lum(Σ Ld), but every Metropolis step
+// deposits main-part luminance (1-a) b + a b = b, so that sum only reproduces the b it started
+// from (ALGORITHM.md §4). Here every iteration freezes the radiance, so b_k = ∫ I_k(u) du is a
+// constant of the iteration; the large steps are uniform samples of U, and the mean of I over
+// all large-step proposals (and chain re-initialisation draws) of the iteration is an unbiased
+// estimate of b_k (Kelemen et al. 2002). Chains deposit unit-luminance samples F/I; the
+// iteration's deposits are multiplied by the estimated b_k when they are folded in.
+//
+// ITERATIONS. Within an iteration of K steps the radiance, the CDF and the mapping u -> (y, x)
+// are frozen, so the current state's I(u) is cached. Burn-in iterations shoot with the previous
+// iteration's estimate alone (Jacobi: the mean converges like rho^k) and are then discarded;
+// after them Ld is the running average over all later steps (paper §2.3), which is what the
+// next iteration shoots with.
+//
+// DETERMINISM. Chain k uses Rng(seed, k) and a fixed share of the iteration's steps; deposits
+// are recorded per chain and folded in chain order by one thread, with the representative
+// replacements drawn from an RNG seeded by (seed, iteration). The result depends on the seed
+// and the chain count only, not on the thread count or scheduling.
+#include "metrolux/solver/solver.h"
+
+#include "metrolux/solver/basic_method.h"
+#include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
+#include "metrolux/util/rng.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace metrolux {
+
+SolverMethod parse_solver_method(const std::string& name) {
+  if (name == "metropolis") return SolverMethod::metropolis;
+  if (name == "shooting") return SolverMethod::shooting;
+  fail("unknown solver method '{}' (expected metropolis or shooting)", name);
+}
+
+const char* to_string(SolverMethod m) { return m == SolverMethod::metropolis ? "metropolis" : "shooting"; }
+
+namespace {
+
+// One weighted deposit on a receiving side, already divided by the sampling density of its
+// method (I(u) for Metropolis; 1 for shooting). Main parts are E ⊙ rho(wi)/pi.
+struct Deposit {
+  uint32_t side;
+  bool glossy;
+  Rgb main, main_ind;       // w * E ⊙ rho / pi (per unit b)
+  float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (per unit b)
+  Rgb E, E_ind;             // only if glossy: the irradiance sample (any scale)
+  Vec3 wi;
+};
+
+struct Chain {
+  Rng rng;
+  UnitPoint u{};
+  Transfer current;
+  bool has_state = false;
+  std::vector<Deposit> deposits;
+  double b_sum = 0;
+  long long b_count = 0, steps = 0, rays = 0, accepted = 0, proposed = 0, large = 0;
+  void reset_counters() { b_sum = 0; b_count = 0; steps = rays = accepted = proposed = large = 0; deposits.clear(); }
+};
+
+UnitPoint uniform_point(Rng& rng) {
+  return {rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), rng.uniform_double()};
+}
+
+// Uniform perturbation in a box of edge `size` around u, wrapped around the unit cube (§2.5).
+UnitPoint perturb(const UnitPoint& u, double size, Rng& rng) {
+  UnitPoint v;
+  for (int i = 0; i < 4; ++i) {
+    double x = u[i] + (rng.uniform_double() - 0.5) * size;
+    x -= std::floor(x);
+    v[i] = x < 1.0 ? x : 0.0;
+  }
+  return v;
+}
+
+void record(const World& world, Chain& chain, const Transfer& t, double weight) {
+  if (!(weight > 0)) return;
+  const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
+  const Brdfs& brdfs = world.brdfs();
+  const Rgb rho = brdfs.rho(mat, t.cos_x);
+  const auto w = static_cast<float>(weight);
+  Deposit d{};
+  d.side = t.side;
+  d.main = t.E * rho * (w * kInvPi);
+  d.main_ind = t.E_ind * rho * (w * kInvPi);
+  d.glossy = brdfs.material(mat).is_glossy();
+  if (d.glossy) {
+    const Rgb da = brdfs.delta_a(mat, t.cos_x);
+    d.dlum = w * std::abs(luminance(t.E * da));
+    d.dlum_ind = w * std::abs(luminance(t.E_ind * da));
+    d.E = t.E;
+    d.E_ind = t.E_ind;
+    d.wi = t.wi_world;
+  }
+  chain.deposits.push_back(d);
+}
+
+// Finds a state with I > 0 by large steps (all of them are uniform samples of U and count
+// towards b). Gives up after max_tries (scenes where almost no ray transfers anything).
+bool initialise(const BasicMethod& basic, Chain& c, int max_tries) {
+  for (int i = 0; i < max_tries; ++i) {
+    UnitPoint u = uniform_point(c.rng);
+    Transfer t = basic.map(u);
+    ++c.rays;
+    ++c.b_count;
+    if (t.valid) {
+      c.b_sum += t.importance;
+      c.u = u;
+      c.current = t;
+      c.has_state = true;
+      return true;
+    }
+  }
+  c.has_state = false;
+  return false;
+}
+
+void run_metropolis_chain(const World& world, const BasicMethod& basic, const SolverOptions& o, Chain& c,
+                          long long steps, const std::atomic<bool>* cancel) {
+  if (c.has_state) {  // the radiance changed: re-evaluate the cached state (one ray)
+    c.current = basic.map(c.u);
+    ++c.rays;
+    c.has_state = c.current.valid;
+  }
+  if (!c.has_state && !initialise(basic, c, 10000)) return;
+  for (long long k = 0; k < steps; ++k) {
+    if ((k & 255) == 0 && cancel && cancel->load(std::memory_order_relaxed)) break;
+    const bool large = c.rng.uniform() < o.large_step_probability;
+    UnitPoint ut = large ? uniform_point(c.rng) : perturb(c.u, o.small_step_size, c.rng);
+    Transfer tt = basic.map(ut);
+    ++c.rays;
+    ++c.steps;
+    ++c.proposed;
+    if (large) {
+      ++c.large;
+      ++c.b_count;
+      if (tt.valid) c.b_sum += tt.importance;
+    }
+    const double I = c.current.importance;
+    const double It = tt.valid ? tt.importance : 0.0;
+    const double a = std::min(1.0, It / I);
+    // Rejected samples reused: (1-a) on the current state, a on the tentative one (§1.1).
+    record(world, c, c.current, (1.0 - a) / I);
+    if (a > 0) record(world, c, tt, a / It);
+    if (c.rng.uniform_double() < a) {
+      c.u = ut;
+      c.current = tt;
+      ++c.accepted;
+    }
+  }
+}
+
+void run_shooting_chain(const World& world, const BasicMethod& basic, Chain& c, long long steps,
+                        const std::atomic<bool>* cancel) {
+  for (long long k = 0; k < steps; ++k) {
+    if ((k & 255) == 0 && cancel && cancel->load(std::memory_order_relaxed)) break;
+    Transfer t = basic.map(uniform_point(c.rng));
+    ++c.rays;
+    ++c.steps;
+    ++c.proposed;
+    ++c.accepted;
+    ++c.large;
+    if (t.valid) record(world, c, t, 1.0);
+  }
+}
+
+// Per-side sums of one iteration (per unit b) and over all post-burn-in iterations.
+struct SideSums {
+  Rgbd main, main_ind;
+  double c = 0, c_ind = 0;
+};
+
+// Representative replacement (paper §2.4): a candidate at least as strong replaces it, a weaker
+// one with probability equal to the ratio.
+void offer(Representative& rep, Rgb E, Vec3 wi, float value, Rng& rng) {
+  if (!(value > 0)) return;
+  if (value >= rep.value || rng.uniform() * rep.value < value) rep = {E, wi, value};
+}
+
+double mean_albedo(const World& world) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < world.patch_count(); ++i) {
+    const Material& m = world.material(i);
+    double a = world.patch(i).area;
+    num += a * luminance(m.kd + m.ks);
+    den += a;
+  }
+  return den > 0 ? num / den : 0.0;
+}
+
+int auto_burn_in(double albedo, long long expected_iterations) {
+  int b = albedo > 0 && albedo < 1 ? static_cast<int>(std::ceil(std::log(1e-3) / std::log(albedo))) : 40;
+  b = std::clamp(b, 1, 40);
+  return static_cast<int>(std::min<long long>(b, (expected_iterations * 3) / 10));
+}
+
+}  // namespace
+
+RadianceState solve(const World& world, const SolverOptions& o, SolverStats* stats_out, const SolverCallbacks& cb) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  if (world.patch_count() == 0) fail("{}: the scene has no patches", world.scene().name);
+  if (!(o.rays > 0) && !(o.time_seconds > 0)) fail("solver: --rays must be positive (got {})", o.rays);
+  if (o.chains < 1 || o.chains > 4096) fail("solver: --chains must be in [1, 4096] (got {})", o.chains);
+  if (!(o.large_step_probability > 0 && o.large_step_probability <= 1))
+    fail("solver: the large-step probability must be in (0, 1] (got {})", o.large_step_probability);
+  if (!(o.small_step_size > 0 && o.small_step_size <= 1))
+    fail("solver: the small-step size must be in (0, 1] (got {})", o.small_step_size);
+
+  RadianceState state(world);
+  bool any_emitter = false;
+  for (size_t s = 0; s < state.side_count() && !any_emitter; ++s) any_emitter = !is_black(state.emitted(s));
+  if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve", world.scene().name);
+
+  const size_t n_sides = state.side_count();
+  const long long K = o.steps_per_iteration > 0 ? o.steps_per_iteration
+                                                : std::max<long long>(static_cast<long long>(world.patch_count()), 16384);
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool metropolis = o.method == SolverMethod::metropolis;
+  const double albedo = mean_albedo(world);
+  int burn_in = o.burn_in_iterations >= 0 ? o.burn_in_iterations
+                                          : (o.time_seconds > 0 ? -1 : auto_burn_in(albedo, std::max(1LL, o.rays / K)));
+
+  std::vector<Chain> chains(static_cast<size_t>(o.chains));
+  for (int k = 0; k < o.chains; ++k) chains[k].rng = Rng(o.seed, static_cast<uint64_t>(k));
+
+  std::vector<SideSums> iter(n_sides), total(n_sides);
+  long long total_steps = 0;  // post-burn-in steps in `total`
+  SolverStats stats;
+  stats.method = o.method;
+  stats.patches = world.patch_count();
+  stats.chains = o.chains;
+  stats.threads = threads;
+  stats.bytes_per_patch = RadianceState::bytes_per_patch() + 2 * sizeof(SideSums) * 2;
+  tbb::task_arena arena(threads);
+
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
+  auto cancelled = [&] { return cb.cancel && cb.cancel->load(); };
+
+  for (int it = 0;; ++it) {
+    const long long remaining = o.time_seconds > 0 ? K : std::min(K, o.rays - stats.steps);
+    if (remaining <= 0 || cancelled()) break;
+    if (o.time_seconds > 0 && it > 0 && elapsed() >= o.time_seconds) break;
+
+    // ---- one iteration with frozen radiance --------------------------------------------------
+    BasicMethod basic(world, state);
+    if (!basic.can_shoot()) fail("{}: no patch carries power: nothing to shoot", world.scene().name);
+    arena.execute([&] {
+      tbb::parallel_for(0, o.chains, [&](int k) {
+        Chain& c = chains[k];
+        c.reset_counters();
+        long long share = remaining / o.chains + (k < remaining % o.chains ? 1 : 0);
+        if (metropolis)
+          run_metropolis_chain(world, basic, o, c, share, cb.cancel);
+        else
+          run_shooting_chain(world, basic, c, share, cb.cancel);
+      });
+    });
+
+    // ---- fold the deposits (in chain order) --------------------------------------------------
+    IterationStats is;
+    is.index = it;
+    double b_sum = 0;
+    long long b_count = 0;
+    for (const Chain& c : chains) {
+      b_sum += c.b_sum;
+      b_count += c.b_count;
+      is.steps += c.steps;
+      is.rays += c.rays;
+      stats.accepted += c.accepted;
+      stats.proposed += c.proposed;
+      stats.large_steps += c.large;
+    }
+    const double b = metropolis ? (b_count > 0 ? b_sum / static_cast<double>(b_count) : 0.0) : 1.0;
+    is.b = b;
+    is.acceptance = 0;
+    {
+      long long acc = 0, prop = 0;
+      for (const Chain& c : chains) { acc += c.accepted; prop += c.proposed; }
+      is.acceptance = prop > 0 ? static_cast<double>(acc) / prop : 0.0;
+    }
+    Rng fold_rng(o.seed ^ 0x9e3779b97f4a7c15ULL, 0x51ed27ULL + static_cast<uint64_t>(it));
+    const auto bf = static_cast<float>(b);
+    for (const Chain& c : chains)
+      for (const Deposit& d : c.deposits) {
+        SideSums& s = iter[d.side];
+        s.main += d.main;
+        s.main_ind += d.main_ind;
+        if (d.glossy) {
+          s.c += d.dlum;
+          s.c_ind += d.dlum_ind;
+          SideState& st = state.side(d.side);
+          offer(st.rep, d.E, d.wi, d.dlum * bf, fold_rng);
+          offer(st.rep_ind, d.E_ind, d.wi, d.dlum_ind * bf, fold_rng);
+        }
+      }
+
+    // ---- update the radiance the next iteration shoots with ----------------------------------
+    if (burn_in < 0 && o.time_seconds > 0) {  // time budget: estimate the iteration count now
+      double per_iteration = std::max(elapsed(), 1e-6);
+      burn_in = auto_burn_in(albedo, static_cast<long long>(o.time_seconds / per_iteration));
+    }
+    is.burn_in = it < burn_in;
+    double change = 0, power = 0;
+    if (is.steps > 0) {
+      if (!is.burn_in) total_steps += is.steps;
+      for (size_t s = 0; s < n_sides; ++s) {
+        SideState& st = state.side(s);
+        SideSums& cur = iter[s];
+        Rgb old = st.Ld;
+        if (is.burn_in) {
+          const double scale = b / static_cast<double>(is.steps);
+          st.Ld = cur.main.to_rgb(scale);
+          st.Ld_ind = cur.main_ind.to_rgb(scale);
+          st.C = static_cast<float>(cur.c * scale);
+          st.C_ind = static_cast<float>(cur.c_ind * scale);
+        } else {
+          SideSums& tot = total[s];
+          Rgbd m = cur.main, mi = cur.main_ind;
+          m *= b;
+          mi *= b;
+          tot.main += m;
+          tot.main_ind += mi;
+          tot.c += cur.c * b;
+          tot.c_ind += cur.c_ind * b;
+          const double scale = 1.0 / static_cast<double>(total_steps);
+          st.Ld = tot.main.to_rgb(scale);
+          st.Ld_ind = tot.main_ind.to_rgb(scale);
+          st.C = static_cast<float>(tot.c * scale);
+          st.C_ind = static_cast<float>(tot.c_ind * scale);
+        }
+        cur = SideSums{};
+        const double area = world.patch(RadianceState::patch_of(s)).area;
+        change += std::abs(luminance(st.Ld - old)) * area;
+        power += luminance(st.Ld) * area;
+      }
+    }
+    is.reflected_power = kPi * power;
+    is.relative_change = power > 0 ? change / power : 0.0;
+    stats.steps += is.steps;
+    stats.rays += is.rays;
+    stats.b = b;
+    stats.iterations = it + 1;
+    is.seconds = elapsed();
+    stats.per_iteration.push_back(is);
+    if (cb.on_iteration) cb.on_iteration(state, is);
+    if (cb.on_progress)
+      cb.on_progress(o.time_seconds > 0 ? std::min(1.0, is.seconds / o.time_seconds)
+                                        : static_cast<double>(stats.steps) / static_cast<double>(o.rays));
+    if (is.steps == 0) {
+      log::warn("{}: no chain found a ray that transfers light; stopping", world.scene().name);
+      break;
+    }
+  }
+  stats.burn_in_iterations = std::max(0, std::min(burn_in, stats.iterations));
+  stats.interrupted = cancelled();
+  stats.seconds = elapsed();
+  stats.rays_per_second = stats.seconds > 0 ? static_cast<double>(stats.rays) / stats.seconds : 0.0;
+  stats.acceptance_rate = stats.proposed > 0 ? static_cast<double>(stats.accepted) / stats.proposed : 0.0;
+  if (stats_out) *stats_out = std::move(stats);
+  return state;
+}
+
+}  // namespace metrolux

@@ -1,0 +1,76 @@
+#pragma once
+// The global-illumination solver: Metropolis iteration (paper §2, ALGORITHM.md §3-5) and plain
+// stochastic ray shooting (the paper's figure 1) on one code path.
+#include "metrolux/solver/radiance_state.h"
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace metrolux {
+
+enum class SolverMethod { metropolis, shooting };
+// "metropolis" / "shooting"; throws metrolux::Error for anything else.
+SolverMethod parse_solver_method(const std::string& name);
+const char* to_string(SolverMethod method);
+
+struct SolverOptions {
+  SolverMethod method = SolverMethod::metropolis;
+  long long rays = 1'000'000;   // transfer steps (one ray each); the budget if time_seconds == 0
+  double time_seconds = 0;      // > 0: run iterations until this much time has passed
+  uint64_t seed = 1;
+  int chains = 16;              // independent chains; the result depends on seed and chains only
+  int threads = 0;              // 0: all hardware threads
+  long long steps_per_iteration = 0;  // K; 0: max(patches, 16384)
+  double large_step_probability = 0.5;  // paper §2.5
+  double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
+  // Burn-in iterations (ALGORITHM.md §5 start-up): during them every iteration shoots with the
+  // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
+  // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
+  // iterations).
+  int burn_in_iterations = -1;
+};
+
+struct IterationStats {
+  int index = 0;
+  bool burn_in = false;
+  long long steps = 0, rays = 0;
+  double seconds = 0;       // wall time at the end of this iteration since the start
+  double b = 0;             // normalisation estimate of this iteration (1 for shooting)
+  double acceptance = 0;    // accepted / proposed (1 for shooting)
+  double reflected_power = 0;  // Lum of sum over sides of pi*A*Ld after the iteration
+  double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A
+};
+
+struct SolverStats {
+  SolverMethod method = SolverMethod::metropolis;
+  long long steps = 0;        // transfer steps (deposit-producing rays)
+  long long rays = 0;         // all rays cast, including chain re-evaluation at iteration starts
+  double seconds = 0;
+  double rays_per_second = 0;
+  size_t patches = 0;
+  int chains = 0, threads = 0, iterations = 0, burn_in_iterations = 0;
+  long long large_steps = 0, accepted = 0, proposed = 0;
+  double acceptance_rate = 0;
+  double b = 0;               // last iteration's b
+  size_t bytes_per_patch = 0;
+  bool interrupted = false;
+  std::vector<IterationStats> per_iteration;
+};
+
+struct SolverCallbacks {
+  // Called after each iteration has been folded into the state. steps = the iteration's
+  // transfer steps; burn_in says if its averages are going to be discarded.
+  std::function<void(const RadianceState&, const IterationStats&)> on_iteration;
+  // Progress in [0, 1] (by rays or by time), called from the driving thread.
+  std::function<void(double)> on_progress;
+  const std::atomic<bool>* cancel = nullptr;  // set -> stop after the current chunk of steps
+};
+
+// Runs the solver on the world and returns the converged radiance state. Throws
+// metrolux::Error if the scene has no emitter or options are absurd.
+RadianceState solve(const World& world, const SolverOptions& options, SolverStats* stats = nullptr,
+                    const SolverCallbacks& callbacks = {});
+
+}  // namespace metrolux
