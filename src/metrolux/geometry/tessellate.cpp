@@ -1,0 +1,360 @@
+// Conforming tessellation by longest-edge bisection (Rivara's LEPP algorithm) and the Morton
+// reordering of patches (ALGORITHM.md §3).
+//
+// A NOTE ON CONFORMITY. Splitting each triangle on its own would leave T-junctions wherever a
+// neighbour splits a shared edge that this triangle does not: light would leak through the cracks
+// and the neighbours' patches would not tile the surface. Rivara's longest-edge-propagation-path
+// (LEPP) bisection avoids this: a triangle t is only ever split on its longest edge e, and all
+// triangles that share e are split on e at the same time, at the same midpoint. If a neighbour
+// across e has a longer edge of its own, that neighbour is bisected first (recursively); the
+// longest edges along that path strictly increase, so the path ends. Every split therefore keeps
+// the mesh conforming, and halves exactly the triangles it touches, so areas are preserved.
+//
+// Edges are identified geometrically: vertices with bit-identical positions get one canonical id,
+// so a mesh whose faces carry separate vertex copies (hard normals, OBJ corners) is still treated
+// as connected. Copies keep their own shading normals; their midpoints are separate vertices at
+// the bit-identical midpoint position.
+//
+// "Longest" uses a total order on geometric edges (squared length in double, ties broken by the
+// canonical key), so the propagation path is well defined even in meshes of equal edges.
+#include "metrolux/geometry/tessellate.h"
+#include "metrolux/util/error.h"
+
+#include <algorithm>
+#include <bit>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+
+namespace metrolux {
+namespace {
+
+constexpr uint32_t kNone = UINT32_MAX;
+
+uint64_t edge_key(uint32_t ca, uint32_t cb) {
+  if (ca > cb) std::swap(ca, cb);
+  return (static_cast<uint64_t>(ca) << 32) | cb;
+}
+
+// The triangles incident to one geometric edge: two inline (the manifold case), more spill over.
+struct EdgeTris {
+  uint32_t inline_tris[2] = {kNone, kNone};
+  std::vector<uint32_t> more;
+
+  void add(uint32_t t) {
+    for (auto& s : inline_tris)
+      if (s == kNone) { s = t; return; }
+    more.push_back(t);
+  }
+  void remove(uint32_t t) {
+    for (auto& s : inline_tris)
+      if (s == t) { s = kNone; return; }
+    auto it = std::find(more.begin(), more.end(), t);
+    if (it != more.end()) more.erase(it);
+  }
+  void replace(uint32_t from, uint32_t to) {
+    for (auto& s : inline_tris)
+      if (s == from) { s = to; return; }
+    for (auto& s : more)
+      if (s == from) { s = to; return; }
+  }
+  void collect(std::vector<uint32_t>& out) const {
+    out.clear();
+    for (auto s : inline_tris)
+      if (s != kNone) out.push_back(s);
+    out.insert(out.end(), more.begin(), more.end());
+  }
+};
+
+struct PositionKey {
+  uint32_t x, y, z;
+  bool operator==(const PositionKey&) const = default;
+};
+struct PositionKeyHash {
+  size_t operator()(const PositionKey& k) const {
+    uint64_t h = k.x * 0x9E3779B97F4A7C15ull;
+    h ^= (k.y + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2));
+    h ^= (k.z + 0x94D049BB133111EBull + (h << 6) + (h >> 2));
+    return static_cast<size_t>(h * 0xBF58476D1CE4E5B9ull);
+  }
+};
+PositionKey position_key(Vec3 p) {
+  // + 0.0f maps -0 to +0 so that both weld.
+  return {std::bit_cast<uint32_t>(p.x + 0.0f), std::bit_cast<uint32_t>(p.y + 0.0f),
+          std::bit_cast<uint32_t>(p.z + 0.0f)};
+}
+
+class Bisector {
+ public:
+  explicit Bisector(TriangleMesh& mesh) : mesh_(mesh) {
+    const size_t nv = mesh.positions.size();
+    canon_.resize(nv);
+    std::unordered_map<PositionKey, uint32_t, PositionKeyHash> weld;
+    weld.reserve(nv);
+    for (size_t v = 0; v < nv; ++v)
+      canon_[v] = weld.emplace(position_key(mesh.positions[v]), static_cast<uint32_t>(v)).first->second;
+    with_normals_ = mesh.normals.size() == nv && nv > 0;
+    if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
+    edges_.reserve(mesh.triangles.size() * 2);
+    for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      if (!splittable(t)) continue;
+      for (int i = 0; i < 3; ++i) edges_[key_of(t, i)].add(t);
+    }
+    generation_.assign(mesh.triangles.size(), 0);
+  }
+
+  // A triangle takes part in bisection if its three vertices are distinct points and its area
+  // is finite and positive (clean_mesh guarantees this; others are left alone, never split).
+  bool splittable(uint32_t t) const {
+    const auto& tri = mesh_.triangles[t];
+    uint32_t a = canon_[tri[0]], b = canon_[tri[1]], c = canon_[tri[2]];
+    if (a == b || b == c || a == c) return false;
+    float area = mesh_.area(t);
+    return std::isfinite(area) && area > 0;
+  }
+
+  // Bisects t (after bisecting the neighbours along its longest-edge propagation path). Every
+  // triangle created or changed is appended to `touched`.
+  void bisect(uint32_t t, std::vector<uint32_t>& touched) {
+    if (!splittable(t)) return;
+    stack_.clear();
+    stack_.push_back(t);
+    // Each step either pushes a triangle with a strictly longer longest edge or performs a
+    // split; the bound only guards against a logic error turning into a hang.
+    size_t guard = 0;
+    const size_t guard_limit = 64 * (mesh_.triangles.size() + 16);
+    while (!stack_.empty()) {
+      if (++guard > guard_limit) fail("tessellate: longest-edge bisection did not terminate");
+      uint32_t s = stack_.back();
+      int corner = longest_corner(s);
+      uint64_t key = key_of(s, corner);
+      edges_.at(key).collect(sharers_);
+      uint32_t blocker = kNone;
+      for (uint32_t n : sharers_)
+        if (n != s && key_of(n, longest_corner(n)) != key) { blocker = n; break; }
+      if (blocker != kNone) {
+        stack_.push_back(blocker);
+        continue;
+      }
+      split_edge(key, touched);
+      stack_.pop_back();
+    }
+  }
+
+  uint32_t generation(uint32_t t) const { return generation_[t]; }
+
+ private:
+  uint64_t key_of(uint32_t t, int corner) const {
+    const auto& tri = mesh_.triangles[t];
+    return edge_key(canon_[tri[corner]], canon_[tri[(corner + 1) % 3]]);
+  }
+  double length2(uint32_t t, int corner) const {
+    const auto& tri = mesh_.triangles[t];
+    // Ordered by canonical id so that both sides of a shared edge compute the same bits.
+    Vec3 a = mesh_.positions[canon_[tri[corner]]], b = mesh_.positions[canon_[tri[(corner + 1) % 3]]];
+    if (canon_[tri[corner]] > canon_[tri[(corner + 1) % 3]]) std::swap(a, b);
+    double dx = double(b.x) - a.x, dy = double(b.y) - a.y, dz = double(b.z) - a.z;
+    return dx * dx + dy * dy + dz * dz;
+  }
+  // The corner i whose edge (i, i+1) is the longest in the total edge order.
+  int longest_corner(uint32_t t) const {
+    int best = 0;
+    double best_len = length2(t, 0);
+    uint64_t best_key = key_of(t, 0);
+    for (int i = 1; i < 3; ++i) {
+      double len = length2(t, i);
+      uint64_t key = key_of(t, i);
+      if (len > best_len || (len == best_len && key > best_key)) { best = i; best_len = len; best_key = key; }
+    }
+    return best;
+  }
+
+  uint32_t add_vertex(Vec3 p, Vec3 n, uint32_t canon) {
+    auto id = static_cast<uint32_t>(mesh_.positions.size());
+    mesh_.positions.push_back(p);
+    if (with_normals_) mesh_.normals.push_back(n);
+    canon_.push_back(canon == kNone ? id : canon);
+    return id;
+  }
+
+  // Splits every triangle sharing the geometric edge `key` at its midpoint.
+  void split_edge(uint64_t key, std::vector<uint32_t>& touched) {
+    auto node = edges_.extract(key);
+    node.mapped().collect(sharers_);
+    // Midpoint vertices per actual (index) endpoint pair: copies of the edge with the same
+    // vertex indices share one midpoint; all midpoints share one canonical id.
+    mids_.clear();
+    uint32_t canon_mid = kNone;
+    for (uint32_t s : sharers_) {
+      auto tri = mesh_.triangles[s];
+      int i = 0;
+      while (key_of(s, i) != key) ++i;
+      uint32_t va = tri[i], vb = tri[(i + 1) % 3], vc = tri[(i + 2) % 3];
+      uint32_t lo = std::min(va, vb), hi = std::max(va, vb);
+      uint32_t m = kNone;
+      for (const auto& mid : mids_)
+        if (mid.lo == lo && mid.hi == hi) m = mid.vertex;
+      if (m == kNone) {
+        // Canonical endpoints in a fixed order give the same midpoint bits for every copy.
+        Vec3 pa = mesh_.positions[canon_[lo]], pb = mesh_.positions[canon_[hi]];
+        if (canon_[lo] > canon_[hi]) std::swap(pa, pb);
+        Vec3 p = (pa + pb) * 0.5f;
+        Vec3 n{};
+        if (with_normals_) n = interpolate_normal(mesh_.normals[lo], mesh_.normals[hi], s);
+        m = add_vertex(p, n, canon_mid);
+        if (canon_mid == kNone) canon_mid = m;
+        mids_.push_back({lo, hi, m});
+      }
+      // s -> (va, m, vc), new s2 -> (m, vb, vc): same orientation, half the area each.
+      auto s2 = static_cast<uint32_t>(mesh_.triangles.size());
+      mesh_.triangles.push_back({m, vb, vc});
+      mesh_.material_ids.push_back(mesh_.material_ids[s]);
+      generation_.push_back(0);
+      mesh_.triangles[s] = {va, m, vc};
+      ++generation_[s];
+      uint32_t cm = canon_[m], ca = canon_[va], cb = canon_[vb], cc = canon_[vc];
+      edges_[edge_key(ca, cm)].add(s);
+      edges_[edge_key(cm, cb)].add(s2);
+      auto& median = edges_[edge_key(cm, cc)];
+      median.add(s);
+      median.add(s2);
+      edges_.at(edge_key(cb, cc)).replace(s, s2);
+      touched.push_back(s);
+      touched.push_back(s2);
+    }
+  }
+
+  // Unit shading normal at an edge midpoint: the normalised mean of the endpoint normals, or
+  // (if they cancel) the first one, or the geometric normal of triangle t.
+  Vec3 interpolate_normal(Vec3 a, Vec3 b, uint32_t t) const {
+    Vec3 sum = a + b;
+    float len = length(sum);
+    if (len > 1e-6f && std::isfinite(len)) return sum / len;
+    float la = length(a);
+    if (la > 0 && std::isfinite(la)) return a / la;
+    return normalize(mesh_.cross_normal(t));
+  }
+
+  TriangleMesh& mesh_;
+  std::vector<uint32_t> canon_;
+  bool with_normals_ = false;
+  std::unordered_map<uint64_t, EdgeTris> edges_;
+  std::vector<uint32_t> generation_;
+  std::vector<uint32_t> stack_, sharers_;
+  struct MidEntry { uint32_t lo, hi, vertex; };
+  std::vector<MidEntry> mids_;
+};
+
+float max_triangle_area(const TriangleMesh& mesh) {
+  float m = 0;
+  for (size_t i = 0; i < mesh.triangle_count(); ++i) {
+    float a = mesh.area(i);
+    if (std::isfinite(a)) m = std::max(m, a);
+  }
+  return m;
+}
+
+}  // namespace
+
+TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options) {
+  TessellationStats stats;
+  stats.input_triangles = mesh.triangle_count();
+  if (options.max_area < 0 || !std::isfinite(options.max_area))
+    fail("tessellate: max_area must be a finite number >= 0 (got {})", options.max_area);
+  if (options.target_patches < 0) fail("tessellate: target_patches must be >= 0 (got {})", options.target_patches);
+  if (options.target_patches > static_cast<long long>(UINT32_MAX / 4))
+    fail("tessellate: target_patches {} is too large", options.target_patches);
+
+  const auto max_area = static_cast<float>(options.max_area);
+  bool need_area = options.max_area > 0 && max_triangle_area(mesh) > max_area;
+  bool need_count = options.target_patches > static_cast<long long>(mesh.triangle_count());
+  if (need_area || need_count) {
+    Bisector bisector(mesh);
+    std::vector<uint32_t> touched;
+    // §1: every patch at most max_area. New triangles are appended and visited by the same loop.
+    if (need_area) {
+      for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
+        while (bisector.splittable(t) && mesh.area(t) > max_area) {
+          touched.clear();
+          bisector.bisect(t, touched);
+        }
+    }
+    // §2: the patch count: always split the largest patch (its LEPP may split a few more), so
+    // the result is as uniform in area as bisection allows and ends at most a few patches
+    // above the target.
+    if (options.target_patches > static_cast<long long>(mesh.triangle_count())) {
+      struct Entry {
+        float area;
+        uint32_t tri, generation;
+        bool operator<(const Entry& o) const { return area < o.area || (area == o.area && tri > o.tri); }
+      };
+      std::vector<Entry> heap;
+      heap.reserve(mesh.triangle_count());
+      for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
+        if (bisector.splittable(t)) heap.push_back({mesh.area(t), t, bisector.generation(t)});
+      std::priority_queue<Entry> queue(std::less<Entry>{}, std::move(heap));
+      const auto target = static_cast<size_t>(options.target_patches);
+      while (mesh.triangle_count() < target && !queue.empty()) {
+        Entry e = queue.top();
+        queue.pop();
+        if (e.generation != bisector.generation(e.tri)) continue;  // stale: the triangle was split
+        touched.clear();
+        bisector.bisect(e.tri, touched);
+        for (uint32_t t : touched)
+          if (bisector.splittable(t)) queue.push({mesh.area(t), t, bisector.generation(t)});
+      }
+    }
+  }
+  stats.patches = mesh.triangle_count();
+  stats.max_area_used = max_triangle_area(mesh);
+  if (options.morton_order) morton_reorder(mesh);
+  return stats;
+}
+
+namespace {
+// Spreads the low 10 bits of v so that there are two zero bits between each.
+uint32_t spread_bits_10(uint32_t v) {
+  v &= 0x3FFu;
+  v = (v | (v << 16)) & 0x030000FFu;
+  v = (v | (v << 8)) & 0x0300F00Fu;
+  v = (v | (v << 4)) & 0x030C30C3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+}  // namespace
+
+void morton_reorder(TriangleMesh& mesh) {
+  const size_t n = mesh.triangle_count();
+  if (n < 2) return;
+  if (mesh.material_ids.size() != n) mesh.material_ids.resize(n, 0);
+  std::vector<Vec3> centroids(n);
+  Bounds b;
+  for (size_t i = 0; i < n; ++i) {
+    centroids[i] = mesh.centroid(i);
+    if (is_finite(centroids[i])) b.extend(centroids[i]);
+  }
+  Vec3 ext = b.extent();
+  std::vector<uint32_t> codes(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (!is_finite(centroids[i])) continue;  // non-finite centroids sort first, in input order
+    uint32_t q[3];
+    for (int a = 0; a < 3; ++a) {
+      float u = ext[a] > 0 ? (centroids[i][a] - b.lo[a]) / ext[a] : 0.0f;
+      q[a] = static_cast<uint32_t>(std::clamp(u * 1024.0f, 0.0f, 1023.0f));
+    }
+    codes[i] = (spread_bits_10(q[0]) << 2) | (spread_bits_10(q[1]) << 1) | spread_bits_10(q[2]);
+  }
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t c) { return codes[a] < codes[c]; });
+  std::vector<std::array<uint32_t, 3>> tris(n);
+  std::vector<uint32_t> mats(n);
+  for (size_t i = 0; i < n; ++i) {
+    tris[i] = mesh.triangles[order[i]];
+    mats[i] = mesh.material_ids[order[i]];
+  }
+  mesh.triangles = std::move(tris);
+  mesh.material_ids = std::move(mats);
+}
+
+}  // namespace metrolux
