@@ -13,6 +13,7 @@ struct Image {
 
   Image() = default;
   Image(int w, int h) : width(w), height(h), pixels(static_cast<size_t>(w) * h) {}
+  Image(int w, int h, Rgb fill) : width(w), height(h), pixels(static_cast<size_t>(w) * h, fill) {}
   Rgb& at(int x, int y) { return pixels[static_cast<size_t>(y) * width + x]; }
   const Rgb& at(int x, int y) const { return pixels[static_cast<size_t>(y) * width + x]; }
 };

@@ -1,0 +1,23 @@
+#pragma once
+// The per-format readers and writers behind write_image/read_image (image.h). Each throws
+// metrolux::Error naming the path on failure.
+#include "metrolux/image/image.h"
+
+#include <cstdint>
+#include <string>
+
+namespace metrolux {
+
+void write_exr(const Image& image, const std::string& path);  // float R, G, B channels, ZIP
+Image read_exr(const std::string& path);                      // R, G, B (or Y) as float
+void write_pfm(const Image& image, const std::string& path);  // "PF", scale -1, rows bottom-up
+Image read_pfm(const std::string& path);                      // "PF" (RGB) or "Pf" (grey), either byte order
+void write_png(const Image& image, const std::string& path, const PngOptions& options);
+
+// The 8-bit value write_png stores for one linear channel value after exposure and tone
+// mapping: NaN -> 0, clamped to [0, 1], sRGB transfer (IEC 61966-2-1), rounded to nearest.
+uint8_t encode_srgb8(float linear);
+// Exposure (times 2^stops) then, if tonemap, Reinhard on luminance: c / (1 + L(c)).
+Rgb apply_exposure_tonemap(Rgb c, const PngOptions& options);
+
+}  // namespace metrolux

@@ -1,0 +1,47 @@
+// 8-bit sRGB PNG preview through libpng's simplified API (png_image, libpng >= 1.6).
+#include "metrolux/image/formats.h"
+#include "metrolux/util/error.h"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace metrolux {
+
+Rgb apply_exposure_tonemap(Rgb c, const PngOptions& options) {
+  c *= std::exp2(options.exposure);
+  if (options.tonemap) {
+    float lum = luminance(c);
+    if (lum > 0) c *= 1.0f / (1.0f + lum);  // Reinhard on luminance: L -> L / (1 + L), hue kept
+  }
+  return c;
+}
+
+uint8_t encode_srgb8(float linear) {
+  if (!(linear > 0)) return 0;  // also NaN
+  if (linear >= 1) return 255;
+  float v = linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+  return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+void write_png(const Image& image, const std::string& path, const PngOptions& options) {
+  std::vector<uint8_t> bytes(image.pixels.size() * 3);
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    Rgb c = apply_exposure_tonemap(image.pixels[i], options);
+    for (int k = 0; k < 3; ++k) bytes[i * 3 + k] = encode_srgb8(c[k]);
+  }
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  png.width = static_cast<png_uint_32>(image.width);
+  png.height = static_cast<png_uint_32>(image.height);
+  png.format = PNG_FORMAT_RGB;  // 8-bit sRGB-encoded samples, written as given
+  if (!png_image_write_to_file(&png, path.c_str(), 0, bytes.data(), 3 * image.width, nullptr)) {
+    std::string message = png.message;
+    png_image_free(&png);
+    fail("cannot write PNG '{}': {}", path, message);
+  }
+}
+
+}  // namespace metrolux
