@@ -221,8 +221,12 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
   if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve", world.scene().name);
 
   const size_t n_sides = state.side_count();
+  // K about the number of patches (ALGORITHM.md §5), but small enough that a ray budget gives
+  // at least ~40 iterations, so that burn-in and averaging both have room.
+  const long long K_natural = std::max<long long>(static_cast<long long>(world.patch_count()), 16384);
   const long long K = o.steps_per_iteration > 0 ? o.steps_per_iteration
-                                                : std::max<long long>(static_cast<long long>(world.patch_count()), 16384);
+                      : o.time_seconds > 0     ? K_natural
+                                               : std::max<long long>(1024, std::min(K_natural, o.rays / 40));
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const bool metropolis = o.method == SolverMethod::metropolis;
   const double albedo = mean_albedo(world);

@@ -22,7 +22,7 @@ struct SolverOptions {
   uint64_t seed = 1;
   int chains = 16;              // independent chains; the result depends on seed and chains only
   int threads = 0;              // 0: all hardware threads
-  long long steps_per_iteration = 0;  // K; 0: max(patches, 16384)
+  long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   double large_step_probability = 0.5;  // paper §2.5
   double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
   // Burn-in iterations (ALGORITHM.md §5 start-up): during them every iteration shoots with the

@@ -1,0 +1,48 @@
+// Same seed and chain count: the same radiance, bit for bit, whatever the thread count.
+#include "solver_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace metrolux::test {
+namespace {
+
+bool identical(const RadianceState& a, const RadianceState& b) {
+  if (a.side_count() != b.side_count()) return false;
+  for (size_t s = 0; s < a.side_count(); ++s) {
+    const SideState &x = a.side(s), &y = b.side(s);
+    if (!(x.Ld == y.Ld) || !(x.Ld_ind == y.Ld_ind) || x.C != y.C || x.C_ind != y.C_ind ||
+        !(x.rep.E == y.rep.E) || x.rep.value != y.rep.value)
+      return false;
+  }
+  return true;
+}
+
+class Determinism : public ::testing::TestWithParam<SolverMethod> {};
+
+TEST_P(Determinism, SameSeedSameChainsSameResultAcrossThreadCounts) {
+  World world = make_world("cornell", 800);
+  SolverOptions o;
+  o.method = GetParam();
+  o.rays = 120000;
+  o.seed = 7;
+  o.chains = 8;
+  o.threads = 1;
+  RadianceState a = solve(world, o);
+  o.threads = 2;
+  RadianceState b = solve(world, o);
+  RadianceState c = solve(world, o);
+  EXPECT_TRUE(identical(a, b));
+  EXPECT_TRUE(identical(b, c));
+  o.seed = 8;
+  RadianceState d = solve(world, o);
+  EXPECT_FALSE(identical(a, d)) << "a different seed must give a different estimate";
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, Determinism,
+                         ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+}  // namespace
+}  // namespace metrolux::test
