@@ -11,4 +11,9 @@ namespace metrolux {
 
 Scene load_scene(const std::string& spec);
 
+// Loads one mesh file by its extension (.obj .ply .gltf .glb) without cleaning or the energy
+// check (used by load_scene and by JSON scenes). Throws Error naming the file for a missing file
+// or an unknown extension.
+Scene load_mesh_file(const std::string& path);
+
 }  // namespace metrolux

@@ -1,0 +1,184 @@
+#include "metrolux/scene/json_scene.h"
+
+#include "metrolux/scene/affine.h"
+#include "metrolux/scene/builtin.h"
+#include "metrolux/scene/json_util.h"
+#include "metrolux/scene/load.h"
+#include "metrolux/scene/loader_util.h"
+#include "metrolux/scene/tungsten_scene.h"
+#include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
+
+#include <filesystem>
+
+namespace metrolux {
+namespace {
+
+using namespace json_util;
+
+void apply_override(Material& m, const json& o, const Where& w) {
+  object(o, w);
+  warn_unknown_keys(o, w, {"kd", "ks", "Le", "emission", "exponent", "two_sided_emission"});
+  if (o.contains("kd")) m.kd = rgb(o["kd"], w / "kd");
+  if (o.contains("ks")) m.ks = rgb(o["ks"], w / "ks");
+  if (o.contains("emission")) m.Le = rgb(o["emission"], w / "emission");
+  if (o.contains("Le")) m.Le = rgb(o["Le"], w / "Le");
+  if (o.contains("exponent")) m.exponent = float(number(o["exponent"], w / "exponent"));
+  if (o.contains("two_sided_emission")) m.two_sided_emission = boolean(o["two_sided_emission"], w / "two_sided_emission");
+}
+
+Affine parse_transform(const json& t, const Where& w) {
+  object(t, w);
+  warn_unknown_keys(t, w, {"translate", "scale", "rotate_deg", "matrix"});
+  if (t.contains("matrix")) {
+    if (t.contains("translate") || t.contains("scale") || t.contains("rotate_deg"))
+      fail("{}: key '{}': \"matrix\" cannot be combined with translate/scale/rotate_deg", w.file, w.key);
+    const json& a = t["matrix"];
+    if (!a.is_array() || a.size() != 16) type_error(w / "matrix", "an array of 16 numbers", a);
+    Affine m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) m.m[r][c] = number(a[size_t(r * 4 + c)], w / "matrix");
+    return m;
+  }
+  Affine xf;
+  if (t.contains("translate")) xf = Affine::translate(vec3(t["translate"], w / "translate"));
+  if (t.contains("rotate_deg")) {
+    const json& r = t["rotate_deg"];
+    if (!r.is_array() || r.size() != 4) type_error(w / "rotate_deg", "an array [axis_x, axis_y, axis_z, angle_deg]", r);
+    Vec3 axis{float(number(r[0], w / "rotate_deg")), float(number(r[1], w / "rotate_deg")),
+              float(number(r[2], w / "rotate_deg"))};
+    if (!(length(axis) > 0)) fail("{}: key '{}': rotation axis is zero", w.file, (w / "rotate_deg").key);
+    xf = xf * Affine::rotate_deg(axis, number(r[3], w / "rotate_deg"));
+  }
+  if (t.contains("scale")) {
+    Rgb s = rgb(t["scale"], w / "scale");
+    xf = xf * Affine::scale({s.r, s.g, s.b});
+  }
+  return xf;
+}
+
+void add_quad_emitter(Scene& scene, const json& e, const Where& w) {
+  object(e, w);
+  warn_unknown_keys(e, w, {"type", "corner", "edge1", "edge2", "radiance", "two_sided", "kd", "name"});
+  std::string type = e.contains("type") ? string(e["type"], w / "type") : "quad";
+  if (type != "quad") fail("{}: key '{}': unknown emitter type '{}' (only \"quad\")", w.file, (w / "type").key, type);
+  for (const char* k : {"corner", "edge1", "edge2", "radiance"})
+    if (!e.contains(k)) fail("{}: key '{}': missing required key '{}'", w.file, w.key, k);
+  Vec3 c = vec3(e["corner"], w / "corner"), e1 = vec3(e["edge1"], w / "edge1"), e2 = vec3(e["edge2"], w / "edge2");
+  Material m;
+  m.name = e.contains("name") ? string(e["name"], w / "name") : "emitter" + w.key;
+  m.kd = e.contains("kd") ? rgb(e["kd"], w / "kd") : Rgb(0.0f);
+  m.Le = rgb(e["radiance"], w / "radiance");
+  m.two_sided_emission = e.contains("two_sided") && boolean(e["two_sided"], w / "two_sided");
+  TriangleMesh quad;
+  quad.positions = {c, c + e1, c + e1 + e2, c + e2};
+  quad.triangles = {{0, 1, 2}, {0, 2, 3}};
+  quad.material_ids = {0, 0};
+  scene.mesh.append(quad, uint32_t(scene.materials.size()));
+  scene.materials.push_back(m);
+}
+
+Camera parse_camera(const json& c, const Where& w) {
+  object(c, w);
+  warn_unknown_keys(c, w, {"eye", "target", "up", "fov", "width", "height"});
+  Camera cam;
+  if (!c.contains("eye") || !c.contains("target")) fail("{}: key '{}': camera needs \"eye\" and \"target\"", w.file, w.key);
+  cam.eye = vec3(c["eye"], w / "eye");
+  cam.target = vec3(c["target"], w / "target");
+  if (c.contains("up")) cam.up = vec3(c["up"], w / "up");
+  if (c.contains("fov")) cam.fov_y_deg = float(number(c["fov"], w / "fov"));
+  if (c.contains("width")) cam.width = int(integer(c["width"], w / "width"));
+  if (c.contains("height")) cam.height = int(integer(c["height"], w / "height"));
+  if (cam.width <= 0 || cam.height <= 0 || !(cam.fov_y_deg > 0 && cam.fov_y_deg < 180))
+    fail("{}: key '{}': camera needs width, height > 0 and 0 < fov < 180", w.file, w.key);
+  if (!(length(cam.target - cam.eye) > 0) || !(length(cross(cam.target - cam.eye, cam.up)) > 0))
+    fail("{}: key '{}': camera eye equals target or up is parallel to the view direction", w.file, w.key);
+  return cam;
+}
+
+SceneSettings parse_render(const json& r, const Where& w) {
+  object(r, w);
+  warn_unknown_keys(r, w, {"method", "rays", "time_seconds", "spp", "seed", "patches"});
+  SceneSettings s;
+  if (r.contains("method")) s.method = string(r["method"], w / "method");
+  if (r.contains("rays")) s.rays = integer(r["rays"], w / "rays");
+  if (r.contains("time_seconds")) s.time_seconds = number(r["time_seconds"], w / "time_seconds");
+  if (r.contains("spp")) s.spp = int(integer(r["spp"], w / "spp"));
+  if (r.contains("seed")) {
+    long long seed = integer(r["seed"], w / "seed");
+    if (seed < 0) fail("{}: key '{}': seed must be >= 0", w.file, (w / "seed").key);
+    s.seed = uint64_t(seed);
+  }
+  if (r.contains("patches")) s.patches = integer(r["patches"], w / "patches");
+  return s;
+}
+
+Scene load_metrolux_json(const std::string& path, const json& root) {
+  Where top{path, ""};
+  object(root, top);
+  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "camera", "render"});
+  Scene scene;
+  scene.name = path;
+  if (root.contains("meshes")) {
+    const json& meshes = array(root["meshes"], top / "meshes");
+    for (size_t i = 0; i < meshes.size(); ++i) {
+      Where w = (top / "meshes")[i];
+      const json& entry = object(meshes[i], w);
+      warn_unknown_keys(entry, w, {"file", "builtin", "transform", "material"});
+      Scene part;
+      if (entry.contains("file") == entry.contains("builtin"))
+        fail("{}: key '{}': a mesh needs exactly one of \"file\" or \"builtin\"", path, w.key);
+      if (entry.contains("file")) {
+        std::string file = resolve_relative(path, string(entry["file"], w / "file"));
+        std::string ext = lower_extension(file);
+        if (ext == ".json") fail("{}: key '{}': mesh file {} is a JSON scene (not allowed as a mesh)", path, w.key, file);
+        try {
+          part = load_mesh_file(file);
+        } catch (const Error& e) {
+          fail("{}: key '{}': {}", path, (w / "file").key, e.what());
+        }
+      } else {
+        part = make_builtin_scene(string(entry["builtin"], w / "builtin"));
+      }
+      if (entry.contains("transform")) transform_mesh(part.mesh, parse_transform(entry["transform"], w / "transform"));
+      if (root.contains("materials")) {
+        const json& named = object(root["materials"], top / "materials");
+        for (auto& m : part.materials)
+          if (named.contains(m.name)) apply_override(m, named[m.name], top / "materials" / m.name);
+      }
+      if (entry.contains("material"))
+        for (auto& m : part.materials) apply_override(m, entry["material"], w / "material");
+      scene.mesh.append(part.mesh, uint32_t(scene.materials.size()));
+      scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
+    }
+  }
+  if (root.contains("materials")) {
+    const json& named = object(root["materials"], top / "materials");
+    for (const auto& item : named.items()) {
+      bool used = std::any_of(scene.materials.begin(), scene.materials.end(),
+                              [&](const Material& m) { return m.name == item.key(); });
+      if (!used) log::warn("{}: materials.{}: no loaded material has this name; override ignored", path, item.key());
+    }
+  }
+  if (root.contains("emitters")) {
+    const json& emitters = array(root["emitters"], top / "emitters");
+    for (size_t i = 0; i < emitters.size(); ++i) add_quad_emitter(scene, emitters[i], (top / "emitters")[i]);
+  }
+  if (root.contains("camera")) {
+    scene.camera = parse_camera(root["camera"], top / "camera");
+    scene.has_camera = true;
+  }
+  if (root.contains("render")) scene.settings = parse_render(root["render"], top / "render");
+  if (scene.mesh.triangles.empty()) fail("{}: the scene has no meshes or emitters (empty mesh)", path);
+  return scene;
+}
+
+}  // namespace
+
+Scene load_json_scene(const std::string& path) {
+  json root = parse_file(path);
+  if (root.is_object() && root.contains("primitives") && root.contains("bsdfs")) return load_tungsten_scene(path, root);
+  return load_metrolux_json(path, root);
+}
+
+}  // namespace metrolux

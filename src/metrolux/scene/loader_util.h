@@ -1,0 +1,24 @@
+#pragma once
+// Small helpers shared by the scene loaders: file checks, extensions, default material.
+#include "metrolux/material/material.h"
+
+#include <string>
+
+namespace metrolux {
+
+// Lower-case extension including the dot (".obj"), or "" if the path has none.
+std::string lower_extension(const std::string& path);
+// Throws Error "<path>: <what> not found" / "... is a directory" / "... cannot be read" unless
+// `path` names a readable regular file.
+void require_readable_file(const std::string& path, const std::string& what = "file");
+// The whole file as bytes; throws Error naming the file if it cannot be read.
+std::string read_file_bytes(const std::string& path);
+// `relative` resolved against the directory containing `base_file` (absolute paths unchanged).
+std::string resolve_relative(const std::string& base_file, const std::string& relative);
+
+// Reflectance used for geometry that carries no material (PLY, OBJ faces without usemtl, glTF
+// primitives without material): diffuse grey kd = 0.75.
+inline constexpr float kDefaultGrey = 0.75f;
+Material default_material(const std::string& name = "default");
+
+}  // namespace metrolux

@@ -1,0 +1,33 @@
+#pragma once
+// Wavefront OBJ + MTL loading (tinyobjloader). Faces are fan-triangulated by tinyobjloader
+// (quads along their shorter diagonal); CRLF files and negative (relative) indices work.
+//
+// MTL mapping (see mtl_to_material):
+//   Kd -> kd, Ks -> ks, Ns -> exponent (clamped to [0, 10000]), Ke -> Le.
+//   illum 0 and 1 (no specular term in the MTL model) -> ks = 0.
+//   Ka with any channel > 1 and no Ke -> emission Le = Ka (embree's convention, used by the
+//     tinyobjloader Cornell box: `Ka 20 20 20`); an info line is logged. Ka <= 1 is ignored.
+//   Transparent/refractive materials (illum 4, 6, 7 or 9, or dissolve d < 1) cannot be rendered:
+//     the transmitted part is dropped and the reflective part (Kd, Ks, Ns) kept, with one warning
+//     per material. Tf and Ni on an opaque illum model (e.g. `illum 2 ... Tf 1 1 1`) are ignored.
+//   Faces without a material (no usemtl, or an unknown name) get default_material() (kd 0.75).
+//   load_scene() runs enforce_energy_conservation() on every material.
+// Shading normals are kept if every face corner of the file has a `vn` index.
+#include "metrolux/scene/scene.h"
+
+#include <string>
+
+namespace metrolux {
+
+struct ObjLoadOptions {
+  bool use_mtl = true;       // false: ignore mtllib/usemtl, one default material
+  bool keep_normals = true;  // false: drop vn data (flat shading)
+};
+
+// Loads the OBJ (and its MTL files, searched next to it) into a Scene with mesh and materials
+// (no camera, not yet cleaned). Throws Error naming the file for a missing/unreadable file, a
+// missing MTL (naming the .mtl and the .obj), a face with fewer than 3 or out-of-range vertex
+// indices (malformed or truncated file), or a file with no faces.
+Scene load_obj(const std::string& path, const ObjLoadOptions& options = {});
+
+}  // namespace metrolux

@@ -1,0 +1,273 @@
+#include "metrolux/scene/tungsten_scene.h"
+
+#include "metrolux/scene/affine.h"
+#include "metrolux/scene/json_util.h"
+#include "metrolux/scene/loader_util.h"
+#include "metrolux/scene/obj_loader.h"
+#include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
+
+#include <tiny_gltf.h>
+
+#include <filesystem>
+#include <map>
+
+namespace metrolux {
+namespace {
+
+using namespace json_util;
+
+float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
+
+// Mean linear RGB of an sRGB-encoded image file, decoded by stb_image through tinygltf's image
+// callback; nullopt if it cannot be read or decoded.
+std::optional<Rgb> mean_texel_of_file(const std::string& file) {
+  std::string bytes;
+  try {
+    bytes = read_file_bytes(file);
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+  tinygltf::Image img;
+  std::string err, warn;
+  if (!tinygltf::LoadImageData(&img, 0, &err, &warn, 0, 0, reinterpret_cast<const unsigned char*>(bytes.data()),
+                               int(bytes.size()), nullptr) ||
+      img.bits != 8 || img.component < 3 || img.width <= 0 || img.height <= 0)
+    return std::nullopt;
+  float lut[256];
+  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(float(i) / 255.0f);
+  size_t n = size_t(img.width) * size_t(img.height), comp = size_t(img.component);
+  if (img.image.size() < n * comp) return std::nullopt;
+  Rgbd sum;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char* p = &img.image[i * comp];
+    sum += Rgb{lut[p[0]], lut[p[1]], lut[p[2]]};
+  }
+  return sum.to_rgb(1.0 / double(n));
+}
+
+// Grey normal-incidence reflectance (Rec. 709 luminance of F0) of Tungsten's named conductors.
+float conductor_grey_f0(const std::string& metal) {
+  static const std::map<std::string, Rgb> f0 = {
+      {"Ag", {0.972f, 0.960f, 0.915f}}, {"Al", {0.913f, 0.922f, 0.924f}}, {"Au", {1.000f, 0.766f, 0.336f}},
+      {"Cu", {0.955f, 0.638f, 0.538f}}, {"Cr", {0.549f, 0.556f, 0.554f}}, {"Fe", {0.562f, 0.565f, 0.578f}},
+      {"Ni", {0.660f, 0.609f, 0.526f}}, {"Pt", {0.673f, 0.637f, 0.585f}}, {"Ti", {0.542f, 0.497f, 0.449f}},
+      {"W", {0.504f, 0.498f, 0.478f}}};
+  auto it = f0.find(metal);
+  return it == f0.end() ? 0.8f : luminance(it->second);
+}
+
+float exponent_from_roughness(double roughness) {
+  double alpha = roughness;
+  double n = alpha > 0 ? 2.0 / (alpha * alpha) - 2.0 : 1e300;
+  return float(std::clamp(n, 1.0, 10000.0));
+}
+
+struct Importer {
+  const std::string& path;
+  Scene scene;
+  std::map<std::string, uint32_t> bsdf_ids;
+  std::map<std::string, Rgb> texture_means;
+
+  Rgb albedo(const json& b, const Where& w) {
+    if (!b.contains("albedo")) return Rgb(1.0f);
+    const json& a = b["albedo"];
+    if (a.is_string() || a.is_object()) {
+      std::string tex = a.is_string() ? a.get<std::string>()
+                                      : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
+      if (tex.empty()) {
+        log::warn("{}: {}: procedural albedo texture not supported; using 0.5 grey", path, w.key);
+        return Rgb(0.5f);
+      }
+      auto it = texture_means.find(tex);
+      if (it != texture_means.end()) return it->second;
+      std::string file = resolve_relative(path, tex);
+      auto mean = mean_texel_of_file(file);
+      if (!mean) log::warn("{}: {}: cannot decode albedo texture {}; using 0.5 grey", path, w.key, file);
+      Rgb value = mean.value_or(Rgb(0.5f));
+      texture_means[tex] = value;
+      return value;
+    }
+    return rgb(a, w / "albedo");
+  }
+
+  Material bsdf_to_material(const json& b, const Where& w, const std::string& name) {
+    object(b, w);
+    Material m;
+    m.name = name;
+    std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
+    Rgb a = albedo(b, w);
+    double roughness = b.contains("roughness") && b["roughness"].is_number() ? b["roughness"].get<double>() : 0.0;
+    if (type == "lambert" || type == "oren_nayar") {
+      m.kd = a;
+    } else if (type == "plastic" || type == "rough_plastic") {
+      m.kd = a;
+      m.ks = Rgb(0.04f);
+      m.exponent = type == "plastic" ? 1000.0f : exponent_from_roughness(roughness);
+      for (int c = 0; c < 3; ++c) m.kd[c] = std::min(m.kd[c], 1.0f - m.ks[c]);
+    } else if (type == "conductor" || type == "rough_conductor") {
+      std::string metal = b.contains("material") && b["material"].is_string() ? b["material"].get<std::string>() : "";
+      m.kd = Rgb(0.0f);
+      m.ks = a * conductor_grey_f0(metal);
+      m.exponent = type == "conductor" ? 1000.0f : exponent_from_roughness(roughness);
+    } else if (type == "dielectric" || type == "rough_dielectric" || type == "thinsheet") {
+      m.kd = a * 0.1f;
+      log::warn("{}: bsdf '{}' is a {} (refractive); not supported, approximated as dim diffuse kd = {}", path, name,
+                type, m.kd.r);
+    } else if (type == "null") {
+      m.kd = Rgb(0.0f);
+    } else {
+      m.kd = Rgb(0.5f);
+      log::warn("{}: bsdf '{}' has unsupported type '{}'; approximated as diffuse kd = 0.5", path, name, type);
+    }
+    return m;
+  }
+
+  uint32_t add_material(Material m) {
+    scene.materials.push_back(std::move(m));
+    return uint32_t(scene.materials.size() - 1);
+  }
+
+  // Material id for a primitive: its bsdf (by name or inline) plus its emission. Emissive
+  // primitives get their own copy of the material.
+  uint32_t primitive_material(const json& p, const Where& w) {
+    std::optional<Rgb> emission;
+    if (p.contains("emission")) emission = rgb(p["emission"], w / "emission");
+    uint32_t id;
+    if (!p.contains("bsdf")) {
+      id = add_material(default_material());
+    } else if (p["bsdf"].is_string()) {
+      std::string name = p["bsdf"].get<std::string>();
+      auto it = bsdf_ids.find(name);
+      if (it == bsdf_ids.end()) fail("{}: key '{}': unknown bsdf '{}'", path, (w / "bsdf").key, name);
+      if (!emission) return it->second;
+      id = add_material(scene.materials[it->second]);
+    } else {
+      id = add_material(bsdf_to_material(p["bsdf"], w / "bsdf", "primitive" + w.key));
+    }
+    if (emission) {
+      scene.materials[id].Le = *emission;
+      scene.materials[id].name += "+emission";
+    }
+    return id;
+  }
+
+  Affine transform(const json& p, const Where& w) {
+    if (!p.contains("transform")) return Affine{};
+    const json& t = p["transform"];
+    Where tw = w / "transform";
+    if (t.is_array()) {  // 16 numbers, row-major
+      if (t.size() != 16) type_error(tw, "an object or an array of 16 numbers", t);
+      Affine a;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) a.m[r][c] = number(t[size_t(r * 4 + c)], tw);
+      return a;
+    }
+    object(t, tw);
+    Affine xf;
+    if (t.contains("position")) xf = Affine::translate(vec3(t["position"], tw / "position"));
+    if (t.contains("rotation")) {  // Tungsten Mat4f::rotYXZ: R = Ry * Rx * Rz
+      Vec3 r = vec3(t["rotation"], tw / "rotation");
+      xf = xf * Affine::rotate_deg({0, 1, 0}, r.y) * Affine::rotate_deg({1, 0, 0}, r.x) *
+           Affine::rotate_deg({0, 0, 1}, r.z);
+    }
+    if (t.contains("scale")) {
+      Rgb s = rgb(t["scale"], tw / "scale");
+      xf = xf * Affine::scale({s.r, s.g, s.b});
+    }
+    return xf;
+  }
+
+  void mesh_primitive(const json& p, const Where& w) {
+    if (!p.contains("file")) fail("{}: key '{}': mesh primitive has no \"file\"", path, w.key);
+    std::string file = resolve_relative(path, string(p["file"], w / "file"));
+    if (lower_extension(file) == ".wo3") file = std::filesystem::path(file).replace_extension(".obj").string();
+    if (lower_extension(file) != ".obj")
+      fail("{}: key '{}': mesh file {} is not an OBJ (only .obj / .wo3 with an .obj beside it)", path,
+           (w / "file").key, file);
+    bool smooth = p.contains("smooth") && boolean(p["smooth"], w / "smooth");
+    Scene part = load_obj(file, ObjLoadOptions{.use_mtl = false, .keep_normals = smooth});
+    uint32_t mid = primitive_material(p, w);
+    part.mesh.material_ids.assign(part.mesh.triangles.size(), 0);
+    transform_mesh(part.mesh, transform(p, w));
+    scene.mesh.append(part.mesh, mid);
+  }
+
+  void quad_primitive(const json& p, const Where& w) {
+    TriangleMesh quad;
+    // Tungsten's unit quad; corners ordered so that the winding normal is local +y (its
+    // emitting side).
+    quad.positions = {{-0.5f, 0, -0.5f}, {0.5f, 0, -0.5f}, {0.5f, 0, 0.5f}, {-0.5f, 0, 0.5f}};
+    quad.triangles = {{0, 2, 1}, {0, 3, 2}};
+    quad.material_ids = {0, 0};
+    transform_mesh(quad, transform(p, w));
+    scene.mesh.append(quad, primitive_material(p, w));
+  }
+
+  void camera(const json& c, const Where& w) {
+    object(c, w);
+    Camera cam;
+    if (c.contains("resolution")) {
+      const json& r = c["resolution"];
+      if (r.is_number()) {
+        cam.width = cam.height = int(integer(r, w / "resolution"));
+      } else {
+        if (!r.is_array() || r.size() != 2) type_error(w / "resolution", "a number or [width, height]", r);
+        cam.width = int(integer(r[0], w / "resolution"));
+        cam.height = int(integer(r[1], w / "resolution"));
+      }
+    }
+    if (cam.width <= 0 || cam.height <= 0) fail("{}: key '{}': resolution must be positive", path, (w / "resolution").key);
+    double fov_x = c.contains("fov") ? number(c["fov"], w / "fov") : 60.0;
+    // Tungsten's fov spans the image width; ours is vertical.
+    double t = std::tan(0.5 * fov_x * std::numbers::pi / 180.0) * double(cam.height) / double(cam.width);
+    cam.fov_y_deg = float(2.0 * std::atan(t) * 180.0 / std::numbers::pi);
+    if (c.contains("transform")) {
+      const json& t2 = object(c["transform"], w / "transform");
+      if (t2.contains("position")) cam.eye = vec3(t2["position"], w / "transform" / "position");
+      if (t2.contains("look_at")) cam.target = vec3(t2["look_at"], w / "transform" / "look_at");
+      if (t2.contains("up")) cam.up = vec3(t2["up"], w / "transform" / "up");
+    }
+    if (c.contains("type") && c["type"].is_string() && c["type"].get<std::string>() != "pinhole")
+      log::warn("{}: camera type '{}' imported as a pinhole camera", path, c["type"].get<std::string>());
+    scene.camera = cam;
+    scene.has_camera = true;
+  }
+};
+
+}  // namespace
+
+Scene load_tungsten_scene(const std::string& path, const json& root) {
+  Importer imp{path, {}, {}, {}};
+  imp.scene.name = path;
+  Where top{path, ""};
+  const json& bsdfs = array(root["bsdfs"], top / "bsdfs");
+  for (size_t i = 0; i < bsdfs.size(); ++i) {
+    Where w = (top / "bsdfs")[i];
+    object(bsdfs[i], w);
+    std::string name = bsdfs[i].contains("name") ? string(bsdfs[i]["name"], w / "name") : "bsdf" + std::to_string(i);
+    imp.bsdf_ids[name] = imp.add_material(imp.bsdf_to_material(bsdfs[i], w, name));
+  }
+  const json& prims = array(root["primitives"], top / "primitives");
+  size_t skipped = 0;
+  for (size_t i = 0; i < prims.size(); ++i) {
+    Where w = (top / "primitives")[i];
+    const json& p = object(prims[i], w);
+    std::string type = p.contains("type") ? string(p["type"], w / "type") : "";
+    if (type == "mesh") {
+      imp.mesh_primitive(p, w);
+    } else if (type == "quad") {
+      imp.quad_primitive(p, w);
+    } else {
+      ++skipped;
+      log::warn("{}: {}: primitive type '{}' is not supported; skipped", path, w.key, type);
+    }
+  }
+  if (root.contains("camera")) imp.camera(root["camera"], top / "camera");
+  if (imp.scene.mesh.triangles.empty()) fail("{}: Tungsten scene has no triangles (empty mesh)", path);
+  log::info("{}: imported Tungsten scene: {} primitives ({} skipped), {} triangles, {} bsdfs", path, prims.size(),
+            skipped, imp.scene.mesh.triangle_count(), bsdfs.size());
+  return std::move(imp.scene);
+}
+
+}  // namespace metrolux

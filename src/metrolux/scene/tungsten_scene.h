@@ -1,0 +1,36 @@
+#pragma once
+// Import of Tungsten (Benedikt Bitterli's renderer) scene.json files, as used by the Bitterli
+// scene collection. Detected by load_json_scene() when the top level has "primitives" and
+// "bsdfs".
+//
+// Primitives: "mesh" loads its "file"; a ".wo3" name (Tungsten's binary format) loads the ".obj"
+// of the same basename instead. "smooth": true keeps OBJ normals, otherwise flat. "quad" becomes
+// two triangles: Tungsten's unit quad in the local xz plane, emitting along local +y, placed by
+// the transform. Transforms are {"position", "scale", "rotation" (Euler degrees, Tungsten's Y*X*Z
+// order)} composed as T * R * S. "emission" (number or [r,g,b]) -> Le (front side only). Other
+// primitive types (sphere, infinite_sphere, skydome, ...) are skipped with a warning.
+// BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path -> mean linear texel
+// of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded):
+//   lambert, oren_nayar            -> kd = a
+//   plastic, rough_plastic         -> kd = a, ks = 0.04, exponent 2/alpha^2 - 2 with
+//                                     alpha = roughness (1000 for smooth "plastic"), clamped [1, 10000]
+//   conductor, rough_conductor     -> ks = a * grey F0 of the named metal (luminance of its
+//                                     normal-incidence reflectance; 0.8 if unknown), kd = 0,
+//                                     exponent from roughness (1000 for smooth "conductor")
+//   dielectric, rough_dielectric, thinsheet -> dim diffuse kd = 0.1 * a, with a warning
+//   null                           -> kd = 0 (only sensible on emitters)
+//   anything else                  -> kd = 0.5 with a warning
+// Bump maps are ignored. Camera: pinhole "transform" {position, look_at, up}, "fov" is Tungsten's
+// horizontal field of view (converted to vertical), "resolution" [w, h].
+#include "metrolux/scene/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace metrolux {
+
+// `root` is the parsed scene.json at `path`. The mesh is not yet cleaned.
+Scene load_tungsten_scene(const std::string& path, const nlohmann::json& root);
+
+}  // namespace metrolux
