@@ -1,0 +1,22 @@
+#pragma once
+// The generators behind make_builtin_scene (scene/builtin.h), one per built-in scene. Each
+// returns a complete scene (mesh, materials, camera) that passes clean_mesh with no drops.
+#include "metrolux/scene/scene.h"
+
+namespace metrolux::builtin {
+
+// The Cornell box from Cornell's published measurements (mm), open at the front (z = 0).
+Scene cornell();
+// The paper's test case (§3): a 10 x 3 x 8 m closed room with four columns, a glossy floor, a
+// torus-knot "statue" of small high-albedo patches on a pedestal, and a ceiling light in a
+// corner behind the camera. ~22k patches at native tessellation.
+Scene room();
+// Closed unit cube, inward faces, every triangle Le = 1 and kd = 0.5: radiance 2 everywhere.
+Scene furnace();
+// Closed L-shaped enclosure (three unit cubes), inward faces, kd = 0.5 everywhere, emission only
+// on the floor (Le = 1) and on the x = 2 end wall (Le = 2).
+Scene furnace_lshape();
+// Inward icosphere (radius 1, 1280 triangles), kd = 0.5, Le = 1 on the cap y > 0.5, else 0.
+Scene furnace_sphere();
+
+}  // namespace metrolux::builtin
