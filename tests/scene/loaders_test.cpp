@@ -123,7 +123,9 @@ INSTANTIATE_TEST_SUITE_P(
                       McGuireCase{"CornellBox-Empty-RG.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
                       McGuireCase{"CornellBox-Empty-CO.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
                       McGuireCase{"CornellBox-Empty-White.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"CornellBox-Empty-Squashed.obj", 12, kBoxLo, {1.0041f, 1.59f, 0.99f}, {10, 10, 10}},
+                      // Empty-Squashed: the README box [.., 1.0041 ..] covers its 2,574 `v` lines, most of them
+                      // unused (the water's); the 12 faces span the squashed box, as in the Sphere row.
+                      McGuireCase{"CornellBox-Empty-Squashed.obj", 12, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
                       McGuireCase{"CornellBox-Sphere.obj", 2188, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
                       McGuireCase{"CornellBox-Glossy.obj", 1112, {-1.02f, -0.0001f, -1.04f}, {1.0f, 1.59f, 0.99f},
                                   {10, 10, 10}},

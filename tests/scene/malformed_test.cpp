@@ -83,13 +83,20 @@ TEST(Malformed, EmptyFiles) {
 
 TEST(Malformed, AllNanObj) {
   TempDir d;
-  expect_error(d.write("nan.obj", "v nan nan nan\nv nan 0 0\nv 0 nan 0\nf 1 2 3\n"), "nan.obj",
-               {"no valid triangle", "nan"});
+  // Non-degenerate if tinyobjloader's "nan" -> 0 were kept: (0,0,0) (2,0,0) (0,2,0).
+  expect_error(d.write("nan.obj", "v nan nan nan\nv 2 nan 0\nv nan 2 0\nf 1 2 3\n"), "nan.obj",
+               {"no valid triangle"});
+  try {
+    load_scene(d.file("nan.obj"));
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("1 with NaN"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Malformed, SomeNanVerticesAreDroppedWithWarning) {
   TempDir d;
-  std::string path = d.write("partnan.obj", std::string(kQuadObj) + "v nan 0 0\nf 1 2 5\n");
+  // Face 3 would be a valid triangle (0,0,0) (1,0,0) (0,0,5) if NaN were read as 0.
+  std::string path = d.write("partnan.obj", std::string(kQuadObj) + "v 0 NaN 5\nf 1 2 5\n");
   log::reset_warning_count();
   Scene s = load_scene(path);
   EXPECT_EQ(s.mesh.triangle_count(), 2u);  // 3 faces, the NaN one dropped

@@ -6,7 +6,9 @@
 
 #include <tiny_obj_loader.h>
 
+#include <cctype>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
@@ -54,6 +56,37 @@ std::vector<std::string> mtllib_names(const std::string& path) {
   return names;
 }
 
+// tinyobjloader reads a non-numeric coordinate such as "nan" or "inf" as 0, which would turn a
+// broken vertex into a plausible one. Returns the 0-based indices of `v` lines holding such a
+// token so that the loader can mark them non-finite (clean_mesh then drops their triangles).
+std::vector<size_t> nonfinite_vertex_lines(const std::string& path) {
+  std::vector<size_t> out;
+  std::string bytes = read_file_bytes(path);
+  auto lower = [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); };
+  bool suspicious = false;
+  for (size_t i = 0; i + 2 < bytes.size() && !suspicious; ++i) {
+    char a = lower(bytes[i]), b = lower(bytes[i + 1]), c = lower(bytes[i + 2]);
+    suspicious = (a == 'n' && b == 'a' && c == 'n') || (a == 'i' && b == 'n' && c == 'f');
+  }
+  if (!suspicious) return out;
+  std::istringstream in(bytes);
+  std::string line;
+  size_t vertex = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string key;
+    if (!(ls >> key) || key != "v") continue;
+    bool bad = false;
+    for (std::string tok; ls >> tok;) {
+      for (auto& ch : tok) ch = lower(ch);
+      bad = bad || tok.find("nan") != std::string::npos || tok.find("inf") != std::string::npos;
+    }
+    if (bad) out.push_back(vertex);
+    ++vertex;
+  }
+  return out;
+}
+
 }  // namespace
 
 Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
@@ -79,7 +112,9 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
     fail("{}: malformed OBJ: a face references a vertex that does not exist (truncated file?)", path);
   if (!reader.Error().empty()) log::warn("{}: {}", path, reader.Error());
 
-  const tinyobj::attrib_t& attrib = reader.GetAttrib();
+  tinyobj::attrib_t attrib = reader.GetAttrib();
+  for (size_t v : nonfinite_vertex_lines(path))
+    if (3 * v + 2 < attrib.vertices.size()) attrib.vertices[3 * v] = std::numeric_limits<tinyobj::real_t>::quiet_NaN();
   const auto& shapes = reader.GetShapes();
   const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3;
 
