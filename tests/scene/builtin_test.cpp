@@ -172,6 +172,23 @@ TEST(BuiltinCornell, OpenOnlyAtTheFrontLightAndBlockFeet) {
   EXPECT_EQ(test::edge_report(walls).non_manifold, 0u);
 }
 
+TEST(BuiltinCornell, TessellationKeepsItConforming) {
+  Scene s = make_builtin_scene("cornell");
+  TessellationOptions opt;
+  opt.target_patches = 5000;
+  tessellate(s.mesh, opt);
+  test::EdgeReport r = test::edge_report(s.mesh);
+  EXPECT_EQ(r.non_manifold, 0u);
+  EXPECT_EQ(r.misoriented, 0u);
+  // Cracks would show up as boundary edges inside a wall; only the original rims may be open.
+  for (auto [a, b] : r.boundary_edges) {
+    bool front = a.z == 0 && b.z == 0;
+    bool light = a.y == 548.7f && b.y == 548.7f;
+    bool feet = a.y == 0 && b.y == 0 && a.z > 0 && b.z > 0 && a.x > 0 && b.x > 0;
+    ASSERT_TRUE(front || light || feet) << a.x << "," << a.y << "," << a.z << " - " << b.x << "," << b.y << "," << b.z;
+  }
+}
+
 // ----- Room -----------------------------------------------------------------------------------
 
 TEST(BuiltinRoom, PatchCountAndClosure) {
@@ -199,6 +216,17 @@ TEST(BuiltinRoom, PatchCountAndClosure) {
   EXPECT_EQ(bb.hi.x, 10);
   EXPECT_EQ(bb.hi.y, 3);
   EXPECT_EQ(bb.hi.z, 8);
+}
+
+TEST(BuiltinRoom, ShellStaysClosedWhenTessellated) {
+  Scene s = make_builtin_scene("room");
+  TessellationOptions opt;
+  opt.target_patches = 40000;
+  tessellate(s.mesh, opt);
+  EXPECT_NEAR(static_cast<double>(s.mesh.triangle_count()), 40000.0, 2000.0);
+  TriangleMesh shell = subset(s, {"wall", "floor", "ceiling", "back_wall", "light"});
+  EXPECT_TRUE(test::edge_report(shell).watertight());
+  EXPECT_NEAR(signed_volume(shell), -240.0, 1e-2);
 }
 
 TEST(BuiltinRoom, LightIsOutOfViewAndGlossyFloor) {

@@ -86,7 +86,8 @@ PositionKey position_key(Vec3 p) {
 
 class Bisector {
  public:
-  explicit Bisector(TriangleMesh& mesh) : mesh_(mesh) {
+  // expected_triangles: the final count if known (sizes the edge map once).
+  Bisector(TriangleMesh& mesh, size_t expected_triangles) : mesh_(mesh) {
     const size_t nv = mesh.positions.size();
     canon_.resize(nv);
     std::unordered_map<PositionKey, uint32_t, PositionKeyHash> weld;
@@ -95,7 +96,7 @@ class Bisector {
       canon_[v] = weld.emplace(position_key(mesh.positions[v]), static_cast<uint32_t>(v)).first->second;
     with_normals_ = mesh.normals.size() == nv && nv > 0;
     if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
-    edges_.reserve(mesh.triangles.size() * 2);
+    edges_.reserve(std::max(mesh.triangles.size(), expected_triangles) * 3 / 2 + 16);
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
       if (!splittable(t)) continue;
       for (int i = 0; i < 3; ++i) edges_[key_of(t, i)].add(t);
@@ -269,7 +270,7 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   bool need_area = options.max_area > 0 && max_triangle_area(mesh) > max_area;
   bool need_count = options.target_patches > static_cast<long long>(mesh.triangle_count());
   if (need_area || need_count) {
-    Bisector bisector(mesh);
+    Bisector bisector(mesh, need_count ? static_cast<size_t>(options.target_patches) : 0);
     std::vector<uint32_t> touched;
     // §1: every patch at most max_area. New triangles are appended and visited by the same loop.
     if (need_area) {
