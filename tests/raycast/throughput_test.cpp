@@ -41,6 +41,7 @@ TEST(RawThroughput, ClosedRoomEveryRayHits) {
     EXPECT_EQ(r.rays, 50000u);
     EXPECT_EQ(r.threads, threads);
     EXPECT_GT(r.seconds, 0);
+    EXPECT_GT(r.cpu_seconds, 0);
     EXPECT_NEAR(r.mrays_per_s, 50000 / r.seconds * 1e-6, 1e-9 * r.mrays_per_s);
     // Rays leaving the inside of the room all hit; rays leaving the outside of the room's walls
     // (half of the room's share) escape. So 0 < misses < half of the rays.

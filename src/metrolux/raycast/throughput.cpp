@@ -12,11 +12,18 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <ctime>
 
 namespace metrolux {
 namespace {
 constexpr size_t kBlock = 4096;  // rays per generation / casting task
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
+}  // namespace
 
 std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint64_t seed) {
   // Cumulative area for area-proportional triangle choice.
@@ -65,14 +72,17 @@ RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCas
   cast(0, std::min(rays, size_t{20000}));  // warm-up: wakes the workers, touches the BVH
   hits = 0;
 
+  double cpu_start = process_cpu_seconds();
   auto start = std::chrono::steady_clock::now();
   cast(0, rays);
   auto stop = std::chrono::steady_clock::now();
+  double cpu_stop = process_cpu_seconds();
 
   RaycastBenchResult result;
   result.rays = rays;
   result.threads = arena.max_concurrency();
   result.seconds = std::chrono::duration<double>(stop - start).count();
+  result.cpu_seconds = cpu_stop - cpu_start;
   result.mrays_per_s = result.seconds > 0 ? double(rays) / result.seconds * 1e-6 : 0;
   result.hit_fraction = rays > 0 ? double(hits.load()) / double(rays) : 0;
   return result;

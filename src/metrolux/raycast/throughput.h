@@ -15,6 +15,8 @@ struct RaycastBenchResult {
   size_t rays = 0;           // rays cast in the timed pass
   int threads = 0;           // concurrency of the task arena
   double seconds = 0;        // wall time of the timed pass only (ray generation excluded)
+  double cpu_seconds = 0;    // process CPU time over the same pass (all threads); well below
+                             // threads * seconds when the machine is shared with other work
   double mrays_per_s = 0;    // rays / seconds / 1e6
   double hit_fraction = 0;   // fraction of rays that hit something
 };
