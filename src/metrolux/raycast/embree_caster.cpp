@@ -93,8 +93,9 @@ class EmbreeCaster final : public RayCaster {
     hit.b1 = rh.hit.u;
     hit.b2 = rh.hit.v;
     // Facing from our own winding normal (p1-p0)x(p2-p0), so that `front` is by definition
-    // consistent with TriangleMesh::cross_normal whatever Embree's Ng convention (Embree's Ng
-    // is the same vector up to rounding; tests check the agreement).
+    // consistent with TriangleMesh::cross_normal. (Embree 3.13's Ng has the same orientation —
+    // checked: triangle (0,0,0),(1,0,0),(0,1,0) gives Ng = +z — but is computed with its own
+    // rounding, which could flip the sign for grazing rays.)
     hit.front = dot(ray.dir, mesh_.cross_normal(hit.prim)) < 0.0f;
     return true;
   }
