@@ -1,0 +1,78 @@
+#pragma once
+// Helpers for the image-pass tests: solve + compose over seeds, block statistics.
+#include "metrolux/render/image_pass.h"
+#include "metrolux/render/path_tracer.h"
+#include "metrolux/scene/builtin.h"
+#include "metrolux/solver/solver.h"
+
+#include <cmath>
+#include <vector>
+
+namespace metrolux::test {
+
+struct PassRun {
+  Image image, direct, diffuse, glossy;
+  ImagePassStats stats;
+};
+
+// Solves the world with `so` (seed = seed) while an ImagePass (seed = seed) accumulates, and
+// composes. Also returns the three parts.
+inline PassRun solve_and_compose(const World& world, const Camera& camera, SolverOptions so,
+                                 ImagePassOptions po, uint64_t seed) {
+  so.seed = seed;
+  po.seed = seed;
+  ImagePass pass(world, camera, po);
+  SolverCallbacks cb;
+  cb.on_iteration = pass.iteration_callback();
+  const RadianceState state = solve(world, so, nullptr, cb);
+  PassRun r;
+  r.image = pass.compose(state, &r.stats);
+  r.direct = pass.direct_image();
+  r.diffuse = pass.diffuse_indirect_image(state);
+  r.glossy = pass.glossy_image(state);
+  return r;
+}
+
+inline Camera with_size(Camera c, int w, int h) {
+  c.width = w;
+  c.height = h;
+  return c;
+}
+
+// Luminance mean of block (bx, by) of b x b pixels.
+inline double block_mean(const Image& img, int bx, int by, int b) {
+  double s = 0;
+  for (int y = by * b; y < (by + 1) * b; ++y)
+    for (int x = bx * b; x < (bx + 1) * b; ++x) s += luminance(img.at(x, y));
+  return s / (b * b);
+}
+// Sum of the luminance-weighted variances of the pixel means in a block, divided by (b*b)^2:
+// the variance of the block mean for independent pixels (Lum is linear: weights squared).
+inline double block_variance_of_mean(const Image& var, int bx, int by, int b) {
+  const double wr = 0.2126, wg = 0.7152, wb = 0.0722;
+  double s = 0;
+  for (int y = by * b; y < (by + 1) * b; ++y)
+    for (int x = bx * b; x < (bx + 1) * b; ++x) {
+      const Rgb v = var.at(x, y);
+      s += wr * wr * v.r + wg * wg * v.g + wb * wb * v.b;
+    }
+  return s / (double(b * b) * double(b * b));
+}
+
+inline double image_mean(const Image& img) {
+  double s = 0;
+  for (const Rgb& p : img.pixels) s += luminance(p);
+  return s / static_cast<double>(img.pixels.size());
+}
+
+// Sample mean and variance (n-1) of values.
+inline std::pair<double, double> mean_var(const std::vector<double>& v) {
+  double m = 0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  double q = 0;
+  for (double x : v) q += (x - m) * (x - m);
+  return {m, v.size() > 1 ? q / static_cast<double>(v.size() - 1) : 0.0};
+}
+
+}  // namespace metrolux::test
