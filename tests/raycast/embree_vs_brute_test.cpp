@@ -145,7 +145,7 @@ TEST(EmbreeCaster, NonFiniteRaysMissWithoutAborting) {
       Ray{{0, 0, 0}, {1, 0, 0}, 0, nan}, Ray{{1e30f, 0, 0}, {1, 0, 0}}};
   for (const Ray& ray : bad) {
     Hit hit;
-    bool got = true, blocked = true;
+    [[maybe_unused]] bool got = true, blocked = true;
     // Debug builds assert (a non-finite ray is a caller bug); release builds treat it as a miss.
     EXPECT_DEBUG_DEATH((got = embree->intersect(ray, hit), blocked = embree->occluded(ray)), "");
 #ifdef NDEBUG
