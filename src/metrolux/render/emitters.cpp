@@ -1,0 +1,49 @@
+#include "metrolux/render/emitters.h"
+
+#include "metrolux/math/sampling.h"
+#include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+
+namespace metrolux {
+
+EmitterSampler::EmitterSampler(const World& world) : world_(&world) {
+  const size_t n = world.patch_count();
+  pdf_a_of_side_.assign(2 * n, 0.0f);
+  std::vector<double> weights;
+  for (size_t p = 0; p < n; ++p) {
+    const Material& m = world.material(p);
+    const float area = world.patch(p).area;
+    if (!(area > 0) || !std::isfinite(area)) continue;
+    for (bool front : {true, false}) {
+      if (!m.emits_from(front)) continue;
+      const double power = double(kPi) * area * luminance(m.Le);
+      if (!(power > 0) || !std::isfinite(power)) continue;
+      sides_.push_back(static_cast<uint32_t>(side_index(p, front)));
+      weights.push_back(power);
+    }
+  }
+  distribution_.build(weights);
+  for (size_t k = 0; k < sides_.size(); ++k) {
+    const size_t patch = sides_[k] / 2;
+    pdf_a_of_side_[sides_[k]] = static_cast<float>(distribution_.pmf(k) / world.patch(patch).area);
+  }
+}
+
+EmitterSample EmitterSampler::sample(double u_select, float u1, float u2) const {
+  const size_t k = distribution_.sample(u_select);
+  const uint32_t side = sides_[k];
+  const size_t patch = side / 2;
+  const bool front = (side % 2) == 0;
+  const PatchGeometry& g = world_->patch(patch);
+  auto [b1, b2] = sample_uniform_triangle(u1, u2);
+  inset_barycentrics(b1, b2);
+  EmitterSample s;
+  s.point = g.point(b1, b2);
+  s.normal = front ? g.normal : -g.normal;
+  s.Le = world_->material(patch).Le;
+  s.pdf_a = pdf_a_of_side_[side];
+  s.patch = static_cast<uint32_t>(patch);
+  s.front = front;
+  return s;
+}
+
+}  // namespace metrolux

@@ -1,0 +1,51 @@
+#pragma once
+// Sampling points on the emitting patch sides (direct illumination, ALGORITHM.md §6). An emitting
+// side is (patch, side) with material.emits_from(side) and area > 0; it is chosen with
+// probability proportional to its power pi * A * Lum(Le) (Distribution1D), then a point uniformly
+// on the triangle, so the area density of a point y on side s is pdf_a = pmf(s) / A.
+#include <cmath>  // before distribution.h, which uses std::nextafter without including it
+
+#include "metrolux/math/distribution.h"
+#include "metrolux/math/vec.h"
+#include "metrolux/solver/world.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace metrolux {
+
+struct EmitterSample {
+  Vec3 point;          // on the triangle
+  Vec3 normal;         // unit normal of the emitting side (light leaves into this hemisphere)
+  Rgb Le;              // emitted radiance of that side (diffuse, same in every direction)
+  float pdf_a = 0;     // area density of `point` over all emitting sides: pmf(side) / A
+  uint32_t patch = 0;
+  bool front = true;   // emitting side: true = the winding-normal side
+};
+
+class EmitterSampler {
+ public:
+  explicit EmitterSampler(const World& world);
+
+  // True if the scene has no emitting side of positive area and luminance (then sample() must
+  // not be called and every pdf_a is 0).
+  bool empty() const { return sides_.empty(); }
+  size_t side_count() const { return sides_.size(); }
+  // Sum over emitting sides of pi * A * Lum(Le) (the weights of the distribution).
+  double total_power() const { return distribution_.total(); }
+
+  // Emitting side from u_select, uniform point on it from (u1, u2), all in [0,1).
+  EmitterSample sample(double u_select, float u1, float u2) const;
+
+  // Area density with which sample() produces a point on side (patch, front): pmf / A, or 0 if
+  // that side does not emit (the MIS weight of a BRDF-sampled hit on it is then 1).
+  float pdf_a(size_t patch, bool front) const { return pdf_a_of_side_[side_index(patch, front)]; }
+
+ private:
+  const World* world_;
+  std::vector<uint32_t> sides_;        // side indices of the emitting sides, Morton order kept
+  Distribution1D distribution_;        // over sides_
+  std::vector<float> pdf_a_of_side_;   // indexed by side_index, 0 for non-emitting sides
+};
+
+}  // namespace metrolux

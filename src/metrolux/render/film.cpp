@@ -1,0 +1,184 @@
+#include "metrolux/render/film.h"
+
+#include "metrolux/util/log.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+#include <vector>
+
+namespace metrolux {
+
+namespace {
+
+constexpr int kTile = 16;
+
+uint64_t tile_stream(int pass, int tile) {
+  return (static_cast<uint64_t>(pass) << 32) ^ static_cast<uint64_t>(tile) ^ 0x9e3779b97f4a7c15ULL;
+}
+
+struct PixelSums {
+  std::vector<Rgbd> sum, sum_sq;
+};
+
+}  // namespace
+
+float filter_offset(PixelFilter filter, float u) {
+  switch (filter) {
+    case PixelFilter::box:
+      return u - 0.5f;
+    case PixelFilter::tent: {
+      // Inverse CDF of the triangle (1 - |x|) on [-1, 1].
+      if (u < 0.5f) return -1.0f + std::sqrt(2.0f * u);
+      return 1.0f - std::sqrt(2.0f - 2.0f * u);
+    }
+  }
+  return 0.0f;
+}
+
+FilmResult render_film(int width, int height, const FilmOptions& options,
+                       const SampleRadianceFn& radiance) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  FilmResult result;
+  if (width <= 0 || height <= 0) return result;
+  const int spp = std::max(1, options.spp);
+  const bool timed = options.time_budget_seconds > 0;
+  const int max_passes = timed ? (options.passes > 1 ? options.passes : INT32_MAX)
+                               : std::max(1, options.passes);
+  const int grid = static_cast<int>(std::lround(std::sqrt(double(spp))));
+  const bool square = grid * grid == spp;
+  const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
+  const int tiles = tiles_x * tiles_y;
+  const size_t pixel_count = static_cast<size_t>(width) * height;
+
+  PixelSums total;
+  total.sum.assign(pixel_count, Rgbd{});
+  if (options.compute_variance) total.sum_sq.assign(pixel_count, Rgbd{});
+  PixelSums pass_sums = total;
+
+  std::mutex progress_mutex;
+  double last_progress = 0;
+  std::atomic<int> tiles_done{0};
+  std::atomic<long long> nonfinite{0};
+  auto report = [&](double fraction) {
+    if (!options.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    fraction = std::clamp(fraction, last_progress, 1.0);
+    last_progress = fraction;
+    options.progress(fraction);
+  };
+  auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
+
+  auto render_tile = [&](int pass, int tile) {
+    Rng rng(options.seed, tile_stream(pass, tile));
+    const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+    const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
+    std::vector<int> perm(static_cast<size_t>(spp));
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        if (!square) {  // n-rooks: shuffle the y strata (Fisher-Yates)
+          std::iota(perm.begin(), perm.end(), 0);
+          for (int i = spp - 1; i > 0; --i)
+            std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
+        }
+        Rgbd sum, sum_sq;
+        for (int s = 0; s < spp; ++s) {
+          const float jx = rng.uniform(), jy = rng.uniform();
+          float ux, uy;
+          if (square) {
+            ux = (static_cast<float>(s % grid) + jx) / static_cast<float>(grid);
+            uy = (static_cast<float>(s / grid) + jy) / static_cast<float>(grid);
+          } else {
+            ux = (static_cast<float>(s) + jx) / static_cast<float>(spp);
+            uy = (static_cast<float>(perm[s]) + jy) / static_cast<float>(spp);
+          }
+          ux = std::min(ux, 0x1.fffffep-1f);
+          uy = std::min(uy, 0x1.fffffep-1f);
+          const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, ux);
+          const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, uy);
+          Rgb L = radiance(px, py, rng);
+          if (!is_finite(L)) {
+            nonfinite.fetch_add(1, std::memory_order_relaxed);
+            L = Rgb{0.0f};
+          }
+          sum += L;
+          if (options.compute_variance) sum_sq += L * L;
+        }
+        const size_t i = static_cast<size_t>(y) * width + x;
+        pass_sums.sum[i] = sum;
+        if (options.compute_variance) pass_sums.sum_sq[i] = sum_sq;
+      }
+    }
+  };
+
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  int pass = 0;
+  for (; pass < max_passes; ++pass) {
+    if (timed && pass > 0) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      if (elapsed >= options.time_budget_seconds) break;
+    }
+    for (auto& v : pass_sums.sum) v = Rgbd{};
+    for (auto& v : pass_sums.sum_sq) v = Rgbd{};
+    std::atomic<bool> pass_cancelled{false};
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
+        for (int t = r.begin(); t < r.end(); ++t) {
+          if (cancelled()) {
+            pass_cancelled = true;
+            return;
+          }
+          render_tile(pass, t);
+          const int done = tiles_done.fetch_add(1) + 1;
+          if (timed) {
+            const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+            report(elapsed / options.time_budget_seconds);
+          } else {
+            report(double(done) / (double(tiles) * max_passes));
+          }
+        }
+      }, tbb::simple_partitioner());
+    });
+    if (pass_cancelled) {
+      result.cancelled = true;
+      if (pass == 0) {  // keep the tiles that were finished: nothing better exists
+        total = pass_sums;
+        pass = 1;
+      }
+      break;
+    }
+    for (size_t i = 0; i < pixel_count; ++i) total.sum[i] += pass_sums.sum[i];
+    if (options.compute_variance)
+      for (size_t i = 0; i < pixel_count; ++i) total.sum_sq[i] += pass_sums.sum_sq[i];
+  }
+  result.passes = pass;
+  const long long n = static_cast<long long>(spp) * pass;
+  result.samples = n * static_cast<long long>(pixel_count);
+  result.image = Image(width, height);
+  if (options.compute_variance) result.variance_of_mean = Image(width, height);
+  const double inv_n = n > 0 ? 1.0 / double(n) : 0.0;
+  for (size_t i = 0; i < pixel_count; ++i) {
+    result.image.pixels[i] = total.sum[i].to_rgb(inv_n);
+    if (options.compute_variance && n > 1) {
+      const Rgbd& s = total.sum[i];
+      const Rgbd& q = total.sum_sq[i];
+      auto var = [&](double sv, double qv) {
+        const double mean = sv * inv_n;
+        return static_cast<float>(std::max(0.0, (qv * inv_n - mean * mean)) * n / (n - 1) * inv_n);
+      };
+      result.variance_of_mean.pixels[i] = Rgb{var(s.r, q.r), var(s.g, q.g), var(s.b, q.b)};
+    }
+  }
+  if (nonfinite > 0) log::warn("film: {} non-finite sample values counted as 0", nonfinite.load());
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (!result.cancelled) report(1.0);
+  return result;
+}
+
+}  // namespace metrolux

@@ -1,0 +1,62 @@
+#pragma once
+// Film: per-pixel stratified camera samples, a pixel filter, parallel over 16x16 tiles.
+//
+// Determinism: the random numbers of tile t in pass p come only from Rng(seed, stream(p, t)), and
+// each pixel is written by exactly one tile, so the image is a function of (seed, options) only:
+// bit-identical run to run and for any thread count.
+//
+// Stratification: spp = k*k uses a jittered k x k grid; any other spp uses n-rooks (Latin
+// hypercube: stratified 1D in x and in y, the y strata shuffled).
+//
+// Filters are applied by filter importance sampling (the sample offset is drawn from the
+// normalised filter, every sample has weight 1), so a pixel only needs its own samples:
+//   box:  uniform over the pixel (radius 0.5);
+//   tent: separable triangle of radius 1 pixel (width 2), wider and smoother than the box.
+#include "metrolux/image/image.h"
+#include "metrolux/util/rng.h"
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+
+namespace metrolux {
+
+enum class PixelFilter { box, tent };
+
+struct FilmOptions {
+  int spp = 16;                   // samples per pixel per pass (>= 1)
+  int passes = 1;                 // passes without a time budget (>= 1)
+  double time_budget_seconds = 0; // > 0: keep rendering passes until this much time has passed
+                                  // (at least one pass; `passes` is then an upper limit if > 1)
+  uint64_t seed = 1;
+  int threads = 0;                // 0: all hardware threads
+  PixelFilter filter = PixelFilter::box;
+  bool compute_variance = false;  // also fill FilmResult::variance_of_mean
+  // Called with the fraction of the whole render done (in [0,1], non-decreasing), from worker
+  // threads but never concurrently. For a time budget the fraction is of the time.
+  std::function<void(double)> progress;
+  // If set and true, no further tile starts; checked before each tile.
+  std::atomic<bool>* cancel = nullptr;
+};
+
+struct FilmResult {
+  Image image;            // mean of the samples per pixel
+  Image variance_of_mean; // per pixel and channel: sample variance / n (if compute_variance)
+  int passes = 0;         // complete passes in `image`
+  long long samples = 0;  // camera samples in `image` (all pixels)
+  double seconds = 0;
+  bool cancelled = false; // if a cancel in the first pass: unfinished tiles are black
+};
+
+// Radiance of one camera sample at film position (px, py) in pixels ((0,0) top-left corner),
+// drawing further numbers from rng. Called concurrently from several threads.
+using SampleRadianceFn = std::function<Rgb(float px, float py, Rng& rng)>;
+
+// Renders a width x height image. Non-finite sample values are counted as 0 (and logged once).
+FilmResult render_film(int width, int height, const FilmOptions& options,
+                       const SampleRadianceFn& radiance);
+
+// Offset in [-radius, radius] of a filter-importance-sampled film sample for u in [0,1).
+float filter_offset(PixelFilter filter, float u);
+
+}  // namespace metrolux

@@ -1,0 +1,57 @@
+#pragma once
+// Reference unidirectional path tracer (--method path): the ground truth the Metropolis image is
+// compared against (ALGORITHM.md §8 "Image"). At every vertex, next-event estimation (one
+// emitter sample with a shadow ray) plus one BRDF sample that both continues the path and, if it
+// lands on an emitting side, adds that emission; the two are combined by the power heuristic
+// (render/direct.h). Russian roulette from bounce rr_start_bounce on, survival probability
+// min(0.95, max component of the path throughput).
+#include "metrolux/render/direct.h"
+#include "metrolux/render/emitters.h"
+#include "metrolux/render/film.h"
+#include "metrolux/scene/camera.h"
+
+namespace metrolux {
+
+struct PathTracerOptions {
+  int max_depth = 64;       // maximum scattering events: 0 = emission only, 1 = direct light
+  int rr_start_bounce = 3;  // Russian roulette applies after this many scattering events
+  FilmOptions film;         // spp, seed, threads, filter, progress, cancel, time budget
+};
+
+class PathTracer {
+ public:
+  PathTracer(const World& world, const PathTracerOptions& options);
+
+  const World& world() const { return *world_; }
+  const EmitterSampler& emitters() const { return emitters_; }
+  const PathTracerOptions& options() const { return options_; }
+
+  // Unbiased estimate of the radiance arriving along ray (from what it hits toward ray.org),
+  // including the emission of the first surface hit. ray.dir must be unit.
+  Rgb radiance(const Ray& ray, Rng& rng) const;
+
+  // Unbiased estimate of the radiance leaving x toward wo_world (unit, on x's side): x's own
+  // emission if include_emission, plus all reflected light (direct + indirect).
+  Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true) const;
+
+  // Renders the camera's image with options().film.
+  FilmResult render(const Camera& camera) const;
+
+ private:
+  const World* world_;
+  PathTracerOptions options_;
+  EmitterSampler emitters_;
+};
+
+// Mean outgoing radiance of a patch side averaged over its area, for comparison with a patch
+// radiosity solution: `samples` uniform points on the patch, each with a cosine-distributed
+// direction wo on that side, each estimating outgoing_radiance (so for a diffuse patch it is the
+// side's area-averaged radiance, for a glossy one its cosine-weighted mean over directions).
+struct PatchEstimate {
+  Rgb mean;
+  Rgb std_error;  // per channel: sample standard deviation / sqrt(samples)
+};
+PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front,
+                                      int samples, Rng& rng, bool include_emission = true);
+
+}  // namespace metrolux

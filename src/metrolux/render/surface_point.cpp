@@ -1,0 +1,64 @@
+#include "metrolux/render/surface_point.h"
+
+#include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+
+namespace metrolux {
+
+SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front) {
+  inset_barycentrics(b1, b2);  // off the edges: see reference_radiosity.h
+  SurfacePoint x;
+  x.patch = patch;
+  x.b1 = b1;
+  x.b2 = b2;
+  x.front = front;
+  x.material = world.material_id(patch);
+  const PatchGeometry& g = world.patch(patch);
+  x.position = g.point(b1, b2);
+  x.ng = front ? g.normal : -g.normal;
+  const Vec3 ns = world.shading_normal(patch, b1, b2);  // in the front hemisphere
+  x.shading = Frame(front ? ns : -ns);
+  return x;
+}
+
+namespace {
+// Both directions above x's side in the geometric and the shading hemisphere.
+inline bool same_side(const SurfacePoint& x, Vec3 a_world, Vec3 a_local) {
+  return dot(a_world, x.ng) > 0 && a_local.z > 0;
+}
+}  // namespace
+
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
+                 BrdfSampleWorld& out) {
+  const Vec3 wo_local = x.shading.to_local(wo_world);
+  // Draw the three numbers unconditionally so that the stream position does not depend on
+  // which branch is taken below (keeps paths comparable between runs and strategies).
+  const float u_select = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+  if (!same_side(x, wo_world, wo_local)) return false;
+  Brdfs::Sample s;
+  if (!world.brdfs().sample(x.material, wo_local, u_select, u1, u2, s)) return false;
+  if (!(s.wo.z > 0) || !(s.pdf_w > 0) || !std::isfinite(s.pdf_w)) return false;
+  const Vec3 wi_world = normalize(x.shading.to_world(s.wo));
+  if (!is_finite(wi_world) || !(dot(wi_world, x.ng) > 0)) return false;
+  out.wi_world = wi_world;
+  out.f = s.f;
+  out.pdf_w = s.pdf_w;
+  out.cos_i = s.wo.z;
+  return true;
+}
+
+Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i) {
+  const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
+  if (cos_i) *cos_i = 0;
+  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
+  if (cos_i) *cos_i = wi_local.z;
+  return world.brdfs().f(x.material, wi_local, wo_local);
+}
+
+float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world) {
+  const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
+  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return 0.0f;
+  // Brdfs::pdf(mat, given, sampled): the viewer direction is the given one (see sample_brdf).
+  return world.brdfs().pdf(x.material, wo_local, wi_local);
+}
+
+}  // namespace metrolux

@@ -1,0 +1,70 @@
+#pragma once
+// A point on a patch side as seen from one side, with the frames the BRDF needs, and the small
+// helpers every estimator of the render layer shares (emission, BRDF sampling in world space,
+// spawning rays). Conventions (solver/world.h): Hit.front = the ray arrived on the winding-normal
+// side; both sides reflect with the patch's material; emission leaves the front only unless
+// material.two_sided_emission.
+#include "metrolux/math/frame.h"
+#include "metrolux/raycast/raycaster.h"
+#include "metrolux/solver/world.h"
+#include "metrolux/util/rng.h"
+
+#include <cstdint>
+
+namespace metrolux {
+
+struct SurfacePoint {
+  uint32_t patch = 0;
+  float b1 = 0, b2 = 0;   // barycentrics of vertices 1 and 2 (after inset_barycentrics)
+  bool front = true;      // the side the viewer (and so any reflected light) is on
+  uint32_t material = 0;
+  Vec3 position;
+  Vec3 ng;                // unit geometric normal of that side
+  Frame shading;          // around the shading normal of that side (local z)
+};
+
+// The point at barycentrics (b1, b2) of `patch`, seen from side `front`. Barycentrics within
+// 1e-4 of an edge are moved onto that distance first (solver/reference_radiosity.h
+// inset_barycentrics) so that rays spawned there cannot slip into a neighbouring patch's plane.
+SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front);
+// The point a ray hit (side = hit.front).
+inline SurfacePoint make_surface_point(const World& world, const Hit& hit) {
+  return make_surface_point(world, hit.prim, hit.b1, hit.b2, hit.front);
+}
+
+// Radiance emitted by side (patch, front): material Le if it emits from that side, else 0.
+inline Rgb emitted_radiance(const World& world, size_t patch, bool front) {
+  const Material& m = world.material(patch);
+  return m.emits_from(front) ? m.Le : Rgb{0.0f};
+}
+
+// A ray leaving x along unit direction dir_world (offset against self-intersection).
+inline Ray spawn_ray(const World& world, const SurfacePoint& x, Vec3 dir_world) {
+  Ray r;
+  r.org = offset_origin(x.position, x.ng, dir_world, world.scene_scale());
+  r.dir = dir_world;
+  return r;
+}
+
+// A BRDF sample of the incoming-light direction at x for the viewer direction wo.
+struct BrdfSampleWorld {
+  Vec3 wi_world;        // unit, toward the light, on x's side geometrically and in shading
+  Rgb f;                // f(wi, wo)
+  float pdf_w = 0;      // solid-angle density of wi (Brdfs::pdf with wo as the given direction)
+  float cos_i = 0;      // wi . shading normal (> 0)
+};
+
+// Samples wi from the BRDF at x given wo_world (unit, toward the viewer). The modified-Phong BRDF
+// is symmetric, so Brdfs::sample's "given" direction is the viewer's. Returns false if no
+// direction was made, or if wi or wo lie below x's side (geometric or shading hemisphere).
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
+                 BrdfSampleWorld& out);
+
+// f(wi, wo) at x for world directions (both unit, away from the surface); 0 unless both are on
+// x's side of the geometric and the shading hemisphere. cos_i receives wi . shading normal.
+Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world,
+              float* cos_i = nullptr);
+// Solid-angle density with which sample_brdf(x, wo) produces wi (0 where eval_brdf is 0).
+float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world);
+
+}  // namespace metrolux

@@ -1,0 +1,69 @@
+#pragma once
+// Deterministic patch-radiosity reference for small diffuse scenes (ALGORITHM.md §8
+// "Deterministic reference"): the exact piecewise-constant solution B of
+//     B_s = Le_s + kd_s * sum_t F_st B_t          (per channel, per patch side s)
+// where F_st, the form factor from side s to side t, is estimated as the fraction of
+// cosine-distributed rays, leaving stratified uniform points of s, that first hit side t
+// (side_index of the hit patch and Hit.front). Rays that escape count toward no side. The glossy
+// part of a material (ks) is ignored, with a warning: the reference is for diffuse scenes.
+//
+// The result is a deterministic function of (world, rays_per_side, seed): side s uses
+// Rng(seed, s) only, whatever the thread count.
+#include "metrolux/solver/world.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace metrolux {
+
+// Moves barycentrics (b1, b2) that lie within kInsetBarycentric of an edge of the triangle onto
+// that distance (b1, b2 and 1 - b1 - b2 all >= the inset; points further inside unchanged).
+// A point exactly on an edge lies in the plane of the neighbouring patch too, and a ray leaving
+// it (even from offset_origin, which pushes only along its own normal) can find that neighbour
+// at t = 0 from behind, or slip through the corner. Moving such points inside by 1e-4 of the
+// triangle's size keeps them a distance of the order of offset_origin's offset from every
+// neighbouring plane; the bias (a band of relative area ~6e-4 mapped onto its inner edge) is far
+// below any statistical tolerance here.
+inline constexpr float kInsetBarycentric = 1e-4f;
+inline void inset_barycentrics(float& b1, float& b2) {
+  constexpr float d = kInsetBarycentric;
+  b1 = std::max(b1, d);
+  b2 = std::max(b2, d);
+  const float sum = b1 + b2;
+  if (sum > 1 - d) {
+    b1 *= (1 - d) / sum;
+    b2 *= (1 - d) / sum;
+  }
+}
+
+struct RadiosityReference {
+  std::vector<Rgb> radiance;   // per side_index: Le + reflected (outgoing radiance, diffuse)
+  std::vector<Rgb> reflected;  // per side_index: kd * sum_t F_st B_t
+  std::vector<float> escaped;  // per side_index: fraction of its rays that hit nothing
+  // per side_index: standard error of `reflected` from that side's own rays (kd times the
+  // standard deviation over its rays of the radiance B of the side each ray lands on, 0 if it
+  // escapes, over sqrt(rays)), at the converged B. It ignores the (smaller, averaged) noise
+  // inherited through the other sides' B; for a small light it is the dominant error.
+  std::vector<Rgb> reflected_std_error;
+  int iterations = 0;          // Gauss-Seidel sweeps done
+  double max_change = 0;       // largest |B_new - B_old| in the last sweep
+};
+
+struct RadiosityOptions {
+  int rays_per_side = 4096;    // rounded up to a square for the stratification of the points
+  uint64_t seed = 1;
+  double tolerance = 1e-10;    // stop when a sweep changes no B by more than this (absolute)
+  int max_iterations = 100000;
+  int threads = 0;             // 0: all hardware threads
+};
+
+RadiosityReference solve_reference_radiosity(const World& world, const RadiosityOptions& options = {});
+inline RadiosityReference solve_reference_radiosity(const World& world, int rays_per_side, uint64_t seed) {
+  RadiosityOptions o;
+  o.rays_per_side = rays_per_side;
+  o.seed = seed;
+  return solve_reference_radiosity(world, o);
+}
+
+}  // namespace metrolux

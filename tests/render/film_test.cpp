@@ -1,0 +1,157 @@
+// Film: determinism across runs and thread counts, stratification, filters, passes, cancel,
+// progress.
+#include "metrolux/render/film.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+namespace metrolux {
+namespace {
+
+// A radiance that depends on the film position and on the random stream.
+Rgb noisy(float px, float py, Rng& rng) {
+  const float u = rng.uniform();
+  return Rgb{px * 0.01f + u, py * 0.01f, u * u};
+}
+
+TEST(Film, BitIdenticalForSameSeedAndAnyThreadCount) {
+  FilmOptions o;
+  o.spp = 5;  // not a square: n-rooks path
+  o.seed = 42;
+  o.threads = 1;
+  const FilmResult a = render_film(37, 21, o, noisy);  // partial edge tiles
+  o.threads = 2;
+  const FilmResult b = render_film(37, 21, o, noisy);
+  o.threads = 0;
+  const FilmResult c = render_film(37, 21, o, noisy);
+  ASSERT_EQ(a.image.pixels.size(), 37u * 21u);
+  EXPECT_TRUE(a.image.pixels == b.image.pixels);
+  EXPECT_TRUE(a.image.pixels == c.image.pixels);
+  o.seed = 43;
+  const FilmResult d = render_film(37, 21, o, noisy);
+  EXPECT_FALSE(a.image.pixels == d.image.pixels);
+  EXPECT_EQ(a.samples, 37LL * 21 * 5);
+  EXPECT_EQ(a.passes, 1);
+}
+
+// Stratified samples integrate a linear function over the pixel almost exactly: with a k x k
+// jittered grid (or n-rooks) the error of the mean of px over a pixel is at most 1/(2 spp)-ish,
+// far below the 1/sqrt(12 spp) of independent samples.
+TEST(Film, StratifiedSamplesCoverThePixel) {
+  for (int spp : {16, 7}) {
+    FilmOptions o;
+    o.spp = spp;
+    const FilmResult r = render_film(8, 8, o, [](float px, float py, Rng&) {
+      return Rgb{px - std::floor(px), py - std::floor(py), 0.0f};
+    });
+    double worst = 0;
+    for (const Rgb& p : r.image.pixels) worst = std::max({worst, std::abs(p.r - 0.5), std::abs(p.g - 0.5)});
+    // Stratified: the pixel mean of the fractional position deviates from 1/2 by the mean of the
+    // spp jitters divided by the strata per axis (4 for the 4x4 grid, 7 for 7-rooks), sd
+    // 1/(strata sqrt(12 spp)). Independent samples would have sd 1/sqrt(12 spp), a worst over
+    // 64 pixels near 2.5 times that: 0.18 (spp 16) and 0.27 (spp 7), far above this bound.
+    const double strata = spp == 16 ? 4 : 7;
+    EXPECT_LT(worst, 4.5 / (strata * std::sqrt(12.0 * spp))) << "spp " << spp;
+  }
+}
+
+TEST(Film, TentFilterSpreadsOverNeighbours) {
+  // Mean offset 0, mean squared offset 1/6 for the tent of radius 1 (box: 1/12).
+  double m1 = 0, m2 = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const float d = filter_offset(PixelFilter::tent, (i + 0.5f) / n);
+    EXPECT_LE(std::abs(d), 1.0f);
+    m1 += d;
+    m2 += double(d) * d;
+  }
+  EXPECT_NEAR(m1 / n, 0.0, 1e-4);
+  EXPECT_NEAR(m2 / n, 1.0 / 6, 1e-4);
+  FilmOptions o;
+  o.filter = PixelFilter::tent;
+  o.spp = 64;
+  const FilmResult r = render_film(4, 4, o, [](float px, float, Rng&) { return Rgb{px}; });
+  // E[px] = x + 0.5 for the symmetric tent.
+  for (int x = 0; x < 4; ++x) EXPECT_NEAR(r.image.at(x, 1).r, x + 0.5, 0.02);
+}
+
+TEST(Film, PassesAverageAndVarianceOfTheMean) {
+  FilmOptions o;
+  o.spp = 4;
+  o.passes = 8;
+  o.compute_variance = true;
+  // Uniform noise: mean 0.5, variance 1/12 per sample, so the variance of a 32-sample mean is
+  // 1/384 ~ 0.0026.
+  const FilmResult r = render_film(16, 16, o, [](float, float, Rng& rng) { return Rgb{rng.uniform()}; });
+  EXPECT_EQ(r.passes, 8);
+  EXPECT_EQ(r.samples, 16LL * 16 * 32);
+  double mean = 0, var = 0;
+  for (size_t i = 0; i < r.image.pixels.size(); ++i) {
+    mean += r.image.pixels[i].r;
+    var += r.variance_of_mean.pixels[i].r;
+  }
+  mean /= 256;
+  var /= 256;
+  EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(1.0 / 384 / 256));
+  EXPECT_NEAR(var, 1.0 / 384, 0.15 / 384);
+}
+
+TEST(Film, CancelStopsAndProgressIsMonotonic) {
+  std::atomic<bool> cancel{false};
+  std::vector<double> seen;
+  FilmOptions o;
+  o.spp = 1;
+  o.threads = 1;
+  o.cancel = &cancel;
+  o.progress = [&](double f) {
+    seen.push_back(f);
+    if (f >= 0.25) cancel = true;
+  };
+  const FilmResult r = render_film(64, 64, o, [](float, float, Rng&) { return Rgb{1.0f}; });  // 16 tiles
+  EXPECT_TRUE(r.cancelled);
+  ASSERT_FALSE(seen.empty());
+  for (size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i], seen[i - 1]);
+  EXPECT_LT(seen.back(), 1.0);
+  int lit = 0;
+  for (const Rgb& p : r.image.pixels) lit += p.r > 0 ? 1 : 0;
+  EXPECT_EQ(lit, 4 * 256);  // the four tiles done before the cancel was seen are kept
+
+  // Without a cancel the last report is 1.
+  seen.clear();
+  FilmOptions o2;
+  o2.progress = [&](double f) { seen.push_back(f); };
+  render_film(20, 20, o2, [](float, float, Rng&) { return Rgb{1.0f}; });
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back(), 1.0);
+}
+
+TEST(Film, TimeBudgetRendersWholePassesDeterministically) {
+  FilmOptions o;
+  o.spp = 1;
+  o.time_budget_seconds = 0.05;
+  const FilmResult r = render_film(8, 8, o, noisy);
+  EXPECT_GE(r.passes, 1);
+  EXPECT_EQ(r.samples, 64LL * r.passes);
+  // Same pass count without a budget gives the same image.
+  FilmOptions fixed;
+  fixed.spp = 1;
+  fixed.passes = r.passes;
+  const FilmResult f = render_film(8, 8, fixed, noisy);
+  EXPECT_TRUE(f.image.pixels == r.image.pixels);
+}
+
+TEST(Film, NonFiniteSamplesCountAsZero) {
+  FilmOptions o;
+  o.spp = 2;
+  const FilmResult r = render_film(2, 2, o, [](float px, float, Rng&) {
+    return px < 1 ? Rgb{NAN} : Rgb{1.0f};
+  });
+  EXPECT_EQ(r.image.at(0, 0), Rgb{0.0f});
+  EXPECT_EQ(r.image.at(1, 0), Rgb{1.0f});
+}
+
+}  // namespace
+}  // namespace metrolux
