@@ -1,0 +1,166 @@
+// `metrolux bench raycast|solver [SCENE...]`: ray throughput of the caster alone, and of the
+// solver next to it (STYLE.md "Benchmarks": our Mrays/s beside the raw ray-casting limit).
+#include "metrolux/cli/common.h"
+#include "metrolux/io/stats.h"
+#include "metrolux/raycast/throughput.h"
+#include "metrolux/scene/load.h"
+#include "metrolux/solver/solver.h"
+#include "metrolux/util/log.h"
+
+#include <tbb/task_arena.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace metrolux::cli {
+namespace {
+
+struct BenchArgs {
+  std::vector<std::string> scenes;
+  long long rays = 1'000'000;
+  int threads = 0;
+  long long patches = 0;
+  uint64_t seed = 1;
+  std::string json;
+  bool quiet = false;
+};
+
+void validate(const BenchArgs& a) {
+  if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
+  if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
+  if (a.patches < 0) usage_fail("--patches must be >= 0 (got {})", a.patches);
+  if (!a.json.empty()) require_writable_path(a.json, "--json");
+}
+
+int all_threads(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
+
+void write_json(const nlohmann::json& j, const std::string& path) {
+  std::ofstream file(path);
+  if (!file) fail("{}: cannot open for writing", path);
+  file << j.dump(2) << "\n";
+  if (!file) fail("{}: write failed", path);
+}
+
+// The default solver-bench scenes: the built-in room and McGuire's original Cornell box, looked
+// for in ../shared/scenes (from the repository) or $METROLUX_SCENES.
+std::vector<std::string> default_solver_scenes() {
+  std::vector<std::string> scenes = {"room"};
+  std::vector<std::string> dirs = {"../shared/scenes", "shared/scenes"};
+  if (const char* env = std::getenv("METROLUX_SCENES")) dirs.insert(dirs.begin(), env);
+  for (const auto& d : dirs) {
+    std::string p = d + "/cornell_box_mcguire/CornellBox-Original.obj";
+    if (std::filesystem::exists(p)) {
+      scenes.push_back(p);
+      break;
+    }
+  }
+  return scenes;
+}
+
+int run_bench_raycast(BenchArgs a) {
+  validate(a);
+  if (a.quiet) log::set_level(log::Level::quiet);
+  if (a.scenes.empty()) a.scenes = {"cornell"};
+  const size_t rays = static_cast<size_t>(a.rays);
+  const int threads = all_threads(a.threads);
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("| scene | triangles | Mrays/s (1 thread) | Mrays/s (%d threads) | hit fraction |\n", threads);
+  std::printf("|---|---:|---:|---:|---:|\n");
+  for (const auto& name : a.scenes) {
+    Scene scene = load_scene(name);
+    auto caster = make_embree_caster(scene.mesh);
+    RaycastBenchResult one = measure_raw_throughput(scene.mesh, *caster, 1, rays, a.seed);
+    RaycastBenchResult all = measure_raw_throughput(scene.mesh, *caster, threads, rays, a.seed);
+    std::printf("| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(), one.mrays_per_s,
+                all.mrays_per_s, all.hit_fraction);
+    std::fflush(stdout);
+    rows.push_back({{"scene", name}, {"triangles", scene.mesh.triangle_count()}, {"rays", rays},
+                    {"mrays_per_s_1_thread", one.mrays_per_s}, {"threads", all.threads},
+                    {"mrays_per_s_all_threads", all.mrays_per_s}, {"hit_fraction", all.hit_fraction}});
+  }
+  if (!a.json.empty()) write_json({{"bench", "raycast"}, {"rows", rows}}, a.json);
+  return 0;
+}
+
+int run_bench_solver(BenchArgs a) {
+  validate(a);
+  if (a.quiet) log::set_level(log::Level::quiet);
+  if (a.scenes.empty()) a.scenes = default_solver_scenes();
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("| scene | patches | method | rays | seconds | Mrays/s | ratio to raw | acceptance | bytes/patch |\n");
+  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& name : a.scenes) {
+    WorldOptions wo;
+    wo.tessellation.target_patches = a.patches;
+    World world(load_scene(name), wo);
+    // Raw caster throughput on the same mesh and thread count (capped ray count: it is a rate).
+    const size_t raw_rays = static_cast<size_t>(std::min<long long>(a.rays, 2'000'000));
+    RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), a.threads, raw_rays, a.seed);
+    for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
+      SolverOptions so;
+      so.method = method;
+      so.rays = a.rays;
+      so.seed = a.seed;
+      so.threads = a.threads;
+      SolverStats st;
+      solve(world, so, &st);
+      const double mrays = st.rays_per_second * 1e-6;
+      const double ratio = raw.mrays_per_s > 0 ? mrays / raw.mrays_per_s : 0;
+      std::printf("| %s | %zu | %s | %lld | %.3f | %.2f | %.2f | %.3f | %zu |\n", name.c_str(), world.patch_count(),
+                  to_string(method), st.rays, st.seconds, mrays, ratio, st.acceptance_rate, st.bytes_per_patch);
+      std::fflush(stdout);
+      nlohmann::json row = {{"scene", name},
+                            {"patches", world.patch_count()},
+                            {"method", to_string(method)},
+                            {"rays", st.rays},
+                            {"steps", st.steps},
+                            {"seconds", st.seconds},
+                            {"mrays_per_s", mrays},
+                            {"raw_mrays_per_s", raw.mrays_per_s},
+                            {"raw_threads", raw.threads},
+                            {"ratio_to_raw", ratio},
+                            {"acceptance_rate", st.acceptance_rate},
+                            {"bytes_per_patch", st.bytes_per_patch},
+                            {"threads", st.threads}};
+      row["solver"] = solver_stats_to_json(st);
+      rows.push_back(row);
+    }
+  }
+  if (!a.json.empty()) write_json({{"bench", "solver"}, {"rows", rows}}, a.json);
+  return 0;
+}
+
+void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
+  sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
+  sub->add_option("--rays", a.rays, rays_help)->capture_default_str();
+  sub->add_option("--threads", a.threads, "Threads for the multi-threaded runs (0: all cores)")->capture_default_str();
+  sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  sub->add_option("--json", a.json, "Also write the table as JSON to this file");
+  sub->add_flag("-q,--quiet", a.quiet, "No log output");
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: raw ray casting and solver throughput");
+  bench->require_subcommand(1);
+  auto raycast_args = std::make_shared<BenchArgs>();
+  CLI::App* raycast = bench->add_subcommand(
+      "raycast", "Raw incoherent closest-hit throughput of the Embree caster (default scene: cornell)");
+  add_common(raycast, *raycast_args, "Rays per measurement");
+  auto solver_args = std::make_shared<BenchArgs>();
+  CLI::App* solver = bench->add_subcommand(
+      "solver",
+      "Solver throughput of metropolis and shooting next to the raw caster (default: room and "
+      "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
+  add_common(solver, *solver_args, "Solver transfer rays per run");
+  solver->add_option("--patches", solver_args->patches, "Tessellate to about N patches (0: as loaded)");
+  return {bench, [=] {
+            if (raycast->parsed()) return run_bench_raycast(*raycast_args);
+            return run_bench_solver(*solver_args);
+          }};
+}
+
+}  // namespace metrolux::cli

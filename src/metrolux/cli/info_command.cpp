@@ -1,0 +1,108 @@
+// `metrolux info SCENE [--patches N] [--json]`: what a scene holds and what solving it costs.
+#include "metrolux/cli/common.h"
+#include "metrolux/geometry/tessellate.h"
+#include "metrolux/scene/load.h"
+#include "metrolux/solver/radiance_state.h"
+#include "metrolux/util/log.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace metrolux::cli {
+namespace {
+
+struct InfoArgs {
+  std::string scene;
+  long long patches = 0;
+  bool json = false;
+};
+
+nlohmann::json rgb_json(Rgb c) { return nlohmann::json::array({c.r, c.g, c.b}); }
+nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+std::string rgb_text(Rgb c) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", c.r, c.g, c.b); }
+
+int run_info(const InfoArgs& a) {
+  if (a.patches < 0) usage_fail("--patches must be >= 0 (got {})", a.patches);
+  if (a.json) log::set_level(log::Level::quiet);
+  Scene scene = load_scene(a.scene);
+  const SceneSummary summary = summarize(scene);
+  TriangleMesh patches_mesh = scene.mesh;
+  TessellationOptions tess;
+  tess.target_patches = a.patches;
+  tess.morton_order = false;
+  const TessellationStats ts = tessellate(patches_mesh, tess);
+  const size_t bytes = RadianceState::bytes_per_patch();
+  const Camera camera = scene.has_camera ? scene.camera : frame_camera(summary.bounds, 512, 512);
+  std::vector<size_t> triangles_per_material(scene.materials.size(), 0);
+  for (uint32_t id : scene.mesh.material_ids) ++triangles_per_material[id];
+
+  nlohmann::json j;
+  j["scene"] = a.scene;
+  j["triangles"] = summary.triangles;
+  j["vertices"] = summary.vertices;
+  j["patches"] = ts.patches;
+  j["bounds"] = {{"min", vec_json(summary.bounds.lo)}, {"max", vec_json(summary.bounds.hi)}};
+  j["area"] = summary.area;
+  nlohmann::json mats = nlohmann::json::array();
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    mats.push_back({{"name", m.name}, {"kd", rgb_json(m.kd)}, {"ks", rgb_json(m.ks)}, {"n", m.exponent},
+                    {"Le", rgb_json(m.Le)}, {"two_sided_emission", m.two_sided_emission},
+                    {"triangles", triangles_per_material[i]}});
+  }
+  j["materials"] = mats;
+  j["emitters"] = {{"triangles", summary.emissive_triangles},
+                   {"power", rgb_json(summary.emitted_power)},
+                   {"power_luminance", luminance(summary.emitted_power)}};
+  j["solver_bytes_per_patch"] = bytes;
+  j["solver_bytes"] = bytes * ts.patches;
+  j["camera"] = {{"from_scene", scene.has_camera}, {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)},
+                 {"up", vec_json(camera.up)},      {"fov", camera.fov_y_deg},   {"width", camera.width},
+                 {"height", camera.height}};
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::string out;
+  out += fmt::format("scene       {}\n", a.scene);
+  out += fmt::format("triangles   {}\n", summary.triangles);
+  out += fmt::format("vertices    {}\n", summary.vertices);
+  out += fmt::format("patches     {}{}\n", ts.patches, a.patches > 0 ? fmt::format(" (--patches {})", a.patches) : "");
+  out += fmt::format("bounds      ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n", summary.bounds.lo.x,
+                     summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
+                     summary.bounds.hi.z);
+  out += fmt::format("area        {:.6g}\n", summary.area);
+  out += fmt::format("materials   {}\n", scene.materials.size());
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    out += fmt::format("  {:<20} kd {} ks {} n {:g} Le {}{}  ({} triangles)\n", m.name.empty() ? "(unnamed)" : m.name,
+                       rgb_text(m.kd), rgb_text(m.ks), m.exponent, rgb_text(m.Le),
+                       m.two_sided_emission ? " two-sided" : "", triangles_per_material[i]);
+  }
+  out += fmt::format("emitters    {} triangles, power {} (luminance {:.6g})\n", summary.emissive_triangles,
+                     rgb_text(summary.emitted_power), luminance(summary.emitted_power));
+  out += fmt::format("solver      {} bytes per patch, {:.3f} MB for {} patches\n", bytes, bytes * ts.patches / 1e6,
+                     ts.patches);
+  out += fmt::format("camera      {} eye ({:.4g}, {:.4g}, {:.4g}) target ({:.4g}, {:.4g}, {:.4g}) up ({:.3g}, {:.3g}, "
+                     "{:.3g}) fov {:g} {}x{}\n",
+                     scene.has_camera ? "scene" : "framed", camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x,
+                     camera.target.y, camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y_deg,
+                     camera.width, camera.height);
+  std::fputs(out.c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+Command add_info_command(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* sub = app.add_subcommand("info", "Describe a scene: geometry, materials, emitters, solver memory, camera");
+  sub->add_option("scene", args->scene, "Built-in scene name, mesh file or JSON scene")->required();
+  sub->add_option("--patches", args->patches, "Report the patch count after tessellating to about N patches");
+  sub->add_flag("--json", args->json, "Print JSON instead of text");
+  return {sub, [args] { return run_info(*args); }};
+}
+
+}  // namespace metrolux::cli

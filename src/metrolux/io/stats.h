@@ -1,0 +1,56 @@
+#pragma once
+// The stats JSON of a run (`metrolux render --stats FILE.json`). Keys (all always present;
+// null where a part did not run):
+//   metrolux_version, scene, method, output, interrupted (bool),
+//   options      {width, height, spp, seed, threads, rays, time_seconds, patches, chains,
+//                 large_step_probability, step_size, burn_in, exposure, tonemap, bake, eye, target,
+//                 up, fov}  (the effective values after scene settings and CLI overrides)
+//   scene_info   {triangles_input, patches, vertices, materials, emitters}
+//   rays         transfer rays of the solver (steps) or camera samples of the path tracer
+//   rays_total   every ray the solver cast (incl. chain re-evaluation) | null
+//   seconds      solver (or path tracer) wall time
+//   rays_per_second, patches, bytes_per_patch, acceptance_rate, large_steps, accepted, proposed,
+//   b, iterations, burn_in_iterations, chains, threads     (solver; null for --method path)
+//   convergence  [{iteration, burn_in, steps, rays, seconds, b, acceptance, reflected_power,
+//                  relative_change}] (solver; [] for path)
+//   timings      {load, world_build (tessellation + BVH + tables), solver, image, bake, total} s
+//   image_pass   {kind ("patch_preview" | "path_tracer"), seconds, samples, passes, interrupted}
+#include "metrolux/solver/solver.h"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+
+namespace metrolux {
+
+struct RunTimings {
+  double load = 0, world_build = 0, solver = 0, image = 0, bake = 0, total = 0;
+};
+
+struct ImagePassRecord {
+  std::string kind;  // "patch_preview" or "path_tracer"
+  double seconds = 0;
+  long long samples = 0;  // camera samples (rays through pixels)
+  int passes = 0;
+  bool interrupted = false;
+};
+
+struct RunRecord {
+  std::string scene, method, output;
+  nlohmann::json options = nlohmann::json::object();
+  nlohmann::json scene_info = nlohmann::json::object();
+  std::optional<SolverStats> solver;     // metropolis / shooting
+  std::optional<ImagePassRecord> image;  // the pass that made the image
+  RunTimings timings;
+  bool interrupted = false;
+};
+
+// The JSON object described above.
+nlohmann::json run_to_json(const RunRecord& run);
+// The solver part alone ({method, steps, rays, ..., per_iteration}), as bench uses it.
+nlohmann::json solver_stats_to_json(const SolverStats& stats);
+// Writes run_to_json(run) (indented) to path; throws metrolux::Error naming the path on failure.
+void write_stats(const RunRecord& run, const std::string& path);
+
+}  // namespace metrolux
