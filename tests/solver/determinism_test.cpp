@@ -42,7 +42,7 @@ TEST_P(Determinism, SameSeedSameChainsSameResultAcrossThreadCounts) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, Determinism,
                          ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
 
 }  // namespace
 }  // namespace metrolux::test

@@ -87,9 +87,9 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis},
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::shooting},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis}),
-    [](const auto& info) {
-      return std::string(info.param.scene) + "_" + std::to_string(info.param.patches) + "_" +
-             to_string(info.param.method);
+    [](const auto& param_info) {
+      return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.patches) + "_" +
+             to_string(param_info.param.method);
     });
 
 // Power balance with a non-uniform emission layout (furnace_lshape as built: only some faces
@@ -116,7 +116,7 @@ TEST_P(PowerBalance, ClosedEnclosureOutputsEmittedOverOneMinusRho) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, PowerBalance,
                          ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
 
 }  // namespace
 }  // namespace metrolux::test

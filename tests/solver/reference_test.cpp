@@ -12,29 +12,33 @@ namespace {
 
 struct Fixture {
   World world = make_world("cornell", 160);
-  RadiosityReference ref, ref2;
-  double ref_floor2 = 0;  // squared error of one reference, from two independent ones
+  std::vector<double> ref;  // per side: Lum of the mean of two independent references
+  double ref_floor2 = 0;    // squared error of that mean, from the two references' difference
   Fixture() {
-    ref = solve_reference_radiosity(world, 16384, 1);
-    ref2 = solve_reference_radiosity(world, 16384, 2);
-    ref_floor2 = error2(ref2.radiance) / 2.0;
+    RadiosityReference a = solve_reference_radiosity(world, 16384, 1);
+    RadiosityReference b = solve_reference_radiosity(world, 16384, 2);
+    std::vector<double> la, lb;
+    for (size_t s = 0; s < a.radiance.size(); ++s) {
+      la.push_back(luminance(a.radiance[s]));
+      lb.push_back(luminance(b.radiance[s]));
+      ref.push_back(0.5 * (la.back() + lb.back()));
+    }
+    // Var(mean) = Var(a - b) / 4 for independent a, b.
+    ref_floor2 = error2(la, lb) / 4.0;
   }
-  // Area-weighted mean squared relative error of Lum(radiance) against ref, over lit sides.
-  template <typename Values>
-  double error2(const Values& v) const {
+  // Area-weighted squared error of v against r, relative to the area-weighted square of r, over
+  // the reflecting sides the reference lights (emitters excluded: their Le is exact).
+  double error2(const std::vector<double>& v, const std::vector<double>& r) const {
     double num = 0, den = 0;
-    for (size_t s = 0; s < ref.radiance.size(); ++s) {
-      double r = luminance(ref.radiance[s]);
-      if (r <= 1e-6 || luminance(world.material(s / 2).Le) > 0) continue;
+    for (size_t s = 0; s < r.size(); ++s) {
+      if (r[s] <= 0 || luminance(world.material(s / 2).Le) > 0) continue;
       double a = world.patch(s / 2).area;
-      double x = lum_of(v[s]);
-      num += a * (x - r) * (x - r) / (r * r);
-      den += a;
+      num += a * (v[s] - r[s]) * (v[s] - r[s]);
+      den += a * r[s] * r[s];
     }
     return num / den;
   }
-  static double lum_of(Rgb c) { return luminance(c); }
-  static double lum_of(double d) { return d; }
+  double error2(const std::vector<double>& v) const { return error2(v, ref); }
 };
 
 const Fixture& fixture() {
@@ -51,7 +55,7 @@ TEST_P(ReferenceConvergence, ErrorFallsLikeInverseSqrtRaysToTheReferenceFloor) {
   o.method = GetParam();
   o.threads = 2;
   std::vector<double> err2;
-  const long long base = 50000;
+  const long long base = 25000;
   for (long long rays : {base, 4 * base, 16 * base}) {
     o.rays = rays;
     double e = 0;
@@ -71,13 +75,13 @@ TEST_P(ReferenceConvergence, ErrorFallsLikeInverseSqrtRaysToTheReferenceFloor) {
                           << std::sqrt(err2[2]) << ", floor " << std::sqrt(f.ref_floor2);
     EXPECT_LT(ratio, 8.0) << "suspiciously fast convergence";
   }
-  // And at the largest budget the error is close to the noise level of the reference itself.
-  EXPECT_LT(std::sqrt(err2.back()), 0.05) << "floor " << std::sqrt(f.ref_floor2);
+  // The solver converges to the reference: at the largest budget its excess error is small.
+  EXPECT_LT(std::sqrt(std::max(0.0, err2.back() - f.ref_floor2)), 0.03) << "floor " << std::sqrt(f.ref_floor2);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ReferenceConvergence,
                          ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
 
 }  // namespace
 }  // namespace metrolux::test

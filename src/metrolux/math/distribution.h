@@ -31,6 +31,8 @@ class Distribution1D {
   double total() const { return total_; }  // sum of the weights
   bool empty() const { return !(total_ > 0); }
 
+  // Cumulative probability of the items before i.
+  double cdf(size_t i) const { return cdf_[i]; }
   // Probability of item i (0 for zero-weight items).
   double pmf(size_t i) const { return cdf_[i + 1] - cdf_[i]; }
 

@@ -20,6 +20,21 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state)
   cdf_.build(weights);
 }
 
+UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {
+  if (previous.cdf_.empty() || cdf_.empty()) return u;
+  double u1r = 0;
+  const size_t src = previous.cdf_.sample(u[0], &u1r);
+  if (!(cdf_.pmf(src) > 0)) return u;
+  UnitPoint v = u;
+  v[0] = std::min(cdf_.cdf(src) + u1r * cdf_.pmf(src), std::nextafter(cdf_.cdf(src + 1), 0.0));
+  const double pg_old = previous.p_glossy_[src], pg_new = p_glossy_[src];
+  const bool glossy = u[2] < pg_old;
+  const double r = glossy ? u[2] / pg_old : (u[2] - pg_old) / (1.0 - pg_old);
+  v[2] = glossy && pg_new > 0 ? r * pg_new : pg_new + r * (1.0 - pg_new);
+  v[2] = std::clamp(v[2], 0.0, std::nextafter(1.0, 0.0));
+  return v;
+}
+
 Transfer BasicMethod::map(const UnitPoint& u) const {
   Transfer t;
   if (cdf_.empty()) return t;

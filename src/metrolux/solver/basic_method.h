@@ -35,6 +35,13 @@ class BasicMethod {
   // One ray. Deterministic in u.
   Transfer map(const UnitPoint& u) const;
 
+  // The point of this iteration's cube that gives the transfer `previous` gave for u (same
+  // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis
+  // chains keep their state across the change of CDF at an iteration boundary, so they stay
+  // close to the stationary density instead of restarting (ALGORITHM.md §5). If the source side
+  // no longer carries power, u is returned as it is.
+  UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
+
   bool can_shoot() const { return !cdf_.empty(); }
   double total_weight() const { return cdf_.total(); }
 

@@ -2,17 +2,23 @@
 //
 // A NOTE ON THE NORMALISATION b. The paper sets b = Lum(Σ Ld), but every Metropolis step
 // deposits main-part luminance (1-a) b + a b = b, so that sum only reproduces the b it started
-// from (ALGORITHM.md §4). Here every iteration freezes the radiance, so b_k = ∫ I_k(u) du is a
-// constant of the iteration; the large steps are uniform samples of U, and the mean of I over
-// all large-step proposals (and chain re-initialisation draws) of the iteration is an unbiased
-// estimate of b_k (Kelemen et al. 2002). Chains deposit unit-luminance samples F/I; the
-// iteration's deposits are multiplied by the estimated b_k when they are folded in.
+// from (ALGORITHM.md §4). b = ∫ I(u) du instead comes from the large steps: they are uniform
+// samples of U, so the mean of I over all of them is an unbiased estimate of b for the radiance
+// they were shot with (Kelemen et al. 2002). I varies over orders of magnitude (it grows like
+// 1/A_i on small patches), so one iteration's mean is noisy (±10% at 10^4 samples on `room`),
+// and a per-iteration b would feed that noise back into the radiance the next iteration shoots
+// with. So chains deposit unit-luminance samples F/I, and Ld = b̄ * (Σ unit deposits) / steps
+// with b̄ the mean of I over all large steps since the burn-in. The radiance those large steps
+// were shot with converges (it is the running average), so b̄ converges to b of the fixed point:
+// the estimate is consistent, and the furnace and power-balance tests check it.
 //
 // ITERATIONS. Within an iteration of K steps the radiance, the CDF and the mapping u -> (y, x)
-// are frozen, so the current state's I(u) is cached. Burn-in iterations shoot with the previous
-// iteration's estimate alone (Jacobi: the mean converges like rho^k) and are then discarded;
-// after them Ld is the running average over all later steps (paper §2.3), which is what the
-// next iteration shoots with.
+// are frozen, so the current state's I(u) is cached; chains carry their state over to the next
+// iteration's CDF (BasicMethod::carry_over). Burn-in iterations (start-up, ALGORITHM.md §5) use
+// plain shooting, which needs no b, and shoot with the previous iteration's estimate alone
+// (Jacobi: the mean converges like rho^k); their averages are discarded. After them Ld is the
+// running average over all later steps (paper §2.3), which is what the next iteration shoots
+// with. Both methods share the burn-in, so comparisons at equal rays stay fair.
 //
 // DETERMINISM. Chain k uses Rng(seed, k) and a fixed share of the iteration's steps; deposits
 // are recorded per chain and folded in chain order by one thread, with the representative
@@ -29,6 +35,7 @@
 #include <tbb/task_arena.h>
 
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <thread>
 
@@ -103,34 +110,42 @@ void record(const World& world, Chain& chain, const Transfer& t, double weight) 
   chain.deposits.push_back(d);
 }
 
-// Finds a state with I > 0 by large steps (all of them are uniform samples of U and count
-// towards b). Gives up after max_tries (scenes where almost no ray transfers anything).
-bool initialise(const BasicMethod& basic, Chain& c, int max_tries) {
-  for (int i = 0; i < max_tries; ++i) {
+// Start-up (ALGORITHM.md §5): the chain's first state is drawn by importance resampling —
+// among `candidates` uniform samples of U, one is chosen with probability proportional to I —
+// so that it is already close to the stationary density I/b; a chain started at a plain uniform
+// sample over-weights low-importance (large, dim) patches until it has mixed, and through the
+// iteration that bias feeds back into the power. All candidates are uniform samples of U and
+// count towards b. Gives up after max_tries draws without a valid one.
+bool initialise(const BasicMethod& basic, Chain& c, int candidates, int max_tries) {
+  double weight_sum = 0;
+  int valid = 0;
+  for (int i = 0; i < max_tries && valid < candidates; ++i) {
     UnitPoint u = uniform_point(c.rng);
     Transfer t = basic.map(u);
     ++c.rays;
     ++c.b_count;
-    if (t.valid) {
-      c.b_sum += t.importance;
+    if (!t.valid) continue;
+    ++valid;
+    c.b_sum += t.importance;
+    weight_sum += t.importance;
+    if (c.rng.uniform_double() * weight_sum < t.importance) {  // weighted reservoir of size 1
       c.u = u;
       c.current = t;
-      c.has_state = true;
-      return true;
     }
   }
-  c.has_state = false;
-  return false;
+  c.has_state = valid > 0;
+  return c.has_state;
 }
 
-void run_metropolis_chain(const World& world, const BasicMethod& basic, const SolverOptions& o, Chain& c,
-                          long long steps, const std::atomic<bool>* cancel) {
-  if (c.has_state) {  // the radiance changed: re-evaluate the cached state (one ray)
+void run_metropolis_chain(const World& world, const BasicMethod& basic, const BasicMethod* previous,
+                          const SolverOptions& o, Chain& c, long long steps, const std::atomic<bool>* cancel) {
+  if (c.has_state) {  // the radiance changed: carry the state over and re-evaluate it (one ray)
+    if (previous) c.u = basic.carry_over(c.u, *previous);
     c.current = basic.map(c.u);
     ++c.rays;
     c.has_state = c.current.valid;
   }
-  if (!c.has_state && !initialise(basic, c, 10000)) return;
+  if (!c.has_state && !initialise(basic, c, 1024, 100000)) return;
   for (long long k = 0; k < steps; ++k) {
     if ((k & 255) == 0 && cancel && cancel->load(std::memory_order_relaxed)) break;
     const bool large = c.rng.uniform() < o.large_step_probability;
@@ -249,21 +264,31 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
   auto cancelled = [&] { return cb.cancel && cb.cancel->load(); };
 
+  std::unique_ptr<BasicMethod> previous_basic;  // last iteration's mapping, for carry_over
+  bool previous_was_metropolis = false;
+  double pooled_b_sum = 0;  // I over all post-burn-in large steps (b̄)
+  long long pooled_b_count = 0;
   for (int it = 0;; ++it) {
     const long long remaining = o.time_seconds > 0 ? K : std::min(K, o.rays - stats.steps);
     if (remaining <= 0 || cancelled()) break;
     if (o.time_seconds > 0 && it > 0 && elapsed() >= o.time_seconds) break;
+    // With a time budget and automatic burn-in, the first iteration is burn-in; the count of
+    // further ones is set from its duration below.
+    const bool burn = burn_in < 0 ? true : it < burn_in;
+    const bool metropolis_now = metropolis && !burn;
 
     // ---- one iteration with frozen radiance --------------------------------------------------
-    BasicMethod basic(world, state);
+    auto basic_ptr = std::make_unique<BasicMethod>(world, state);
+    const BasicMethod& basic = *basic_ptr;
     if (!basic.can_shoot()) fail("{}: no patch carries power: nothing to shoot", world.scene().name);
     arena.execute([&] {
       tbb::parallel_for(0, o.chains, [&](int k) {
         Chain& c = chains[k];
         c.reset_counters();
         long long share = remaining / o.chains + (k < remaining % o.chains ? 1 : 0);
-        if (metropolis)
-          run_metropolis_chain(world, basic, o, c, share, cb.cancel);
+        if (metropolis_now)
+          run_metropolis_chain(world, basic, previous_was_metropolis ? previous_basic.get() : nullptr, o, c,
+                               share, cb.cancel);
         else
           run_shooting_chain(world, basic, c, share, cb.cancel);
       });
@@ -283,7 +308,12 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
       stats.proposed += c.proposed;
       stats.large_steps += c.large;
     }
-    const double b = metropolis ? (b_count > 0 ? b_sum / static_cast<double>(b_count) : 0.0) : 1.0;
+    if (metropolis_now) {
+      pooled_b_sum += b_sum;
+      pooled_b_count += b_count;
+    }
+    const double b = metropolis_now ? (pooled_b_count > 0 ? pooled_b_sum / static_cast<double>(pooled_b_count) : 0.0)
+                                    : 1.0;
     is.b = b;
     is.acceptance = 0;
     {
@@ -308,11 +338,11 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
       }
 
     // ---- update the radiance the next iteration shoots with ----------------------------------
-    if (burn_in < 0 && o.time_seconds > 0) {  // time budget: estimate the iteration count now
+    if (burn_in < 0) {  // time budget: estimate the iteration count now (this one was burn-in)
       double per_iteration = std::max(elapsed(), 1e-6);
-      burn_in = auto_burn_in(albedo, static_cast<long long>(o.time_seconds / per_iteration));
+      burn_in = std::max(1, auto_burn_in(albedo, static_cast<long long>(o.time_seconds / per_iteration)));
     }
-    is.burn_in = it < burn_in;
+    is.burn_in = burn;
     double change = 0, power = 0;
     if (is.steps > 0) {
       if (!is.burn_in) total_steps += is.steps;
@@ -321,21 +351,18 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
         SideSums& cur = iter[s];
         Rgb old = st.Ld;
         if (is.burn_in) {
-          const double scale = b / static_cast<double>(is.steps);
+          const double scale = 1.0 / static_cast<double>(is.steps);  // shooting: b = 1
           st.Ld = cur.main.to_rgb(scale);
           st.Ld_ind = cur.main_ind.to_rgb(scale);
           st.C = static_cast<float>(cur.c * scale);
           st.C_ind = static_cast<float>(cur.c_ind * scale);
-        } else {
+        } else {  // running average over all post-burn-in steps, scaled by the pooled b
           SideSums& tot = total[s];
-          Rgbd m = cur.main, mi = cur.main_ind;
-          m *= b;
-          mi *= b;
-          tot.main += m;
-          tot.main_ind += mi;
-          tot.c += cur.c * b;
-          tot.c_ind += cur.c_ind * b;
-          const double scale = 1.0 / static_cast<double>(total_steps);
+          tot.main += cur.main;
+          tot.main_ind += cur.main_ind;
+          tot.c += cur.c;
+          tot.c_ind += cur.c_ind;
+          const double scale = b / static_cast<double>(total_steps);
           st.Ld = tot.main.to_rgb(scale);
           st.Ld_ind = tot.main_ind.to_rgb(scale);
           st.C = static_cast<float>(tot.c * scale);
@@ -359,6 +386,8 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     if (cb.on_progress)
       cb.on_progress(o.time_seconds > 0 ? std::min(1.0, is.seconds / o.time_seconds)
                                         : static_cast<double>(stats.steps) / static_cast<double>(o.rays));
+    previous_basic = std::move(basic_ptr);
+    previous_was_metropolis = metropolis_now;
     if (is.steps == 0) {
       log::warn("{}: no chain found a ray that transfers light; stopping", world.scene().name);
       break;

@@ -20,7 +20,9 @@ struct SolverOptions {
   long long rays = 1'000'000;   // transfer steps (one ray each); the budget if time_seconds == 0
   double time_seconds = 0;      // > 0: run iterations until this much time has passed
   uint64_t seed = 1;
-  int chains = 16;              // independent chains; the result depends on seed and chains only
+  // Independent chains; the result depends on seed and chains only. Few, long chains: a
+  // chain needs many steps to mix when I varies over orders of magnitude (tiny patches).
+  int chains = 4;
   int threads = 0;              // 0: all hardware threads
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   double large_step_probability = 0.5;  // paper §2.5
