@@ -21,7 +21,9 @@ namespace metrolux {
 
 // The lobe's own functions of the exponent n.
 // Returns (n+2)/(2pi) cos^n(alpha), alpha the angle between wo and reflect(wi, z); 0 if
-// wi.z <= 0, wo.z <= 0 or cos(alpha) <= 0. Symmetric in (wi, wo) bit for bit.
+// wi.z <= 0, wo.z <= 0 or cos(alpha) <= 0. Symmetric in (wi, wo) bit for bit. cos(alpha) is
+// normalised by the lengths of wi and wo (float vectors are unit only to ~1e-7, and cos^n
+// amplifies that by n), so the value is that of the normalised directions.
 float phong_lobe(float exponent, Vec3 wi, Vec3 wo);
 
 // g_n(cos_i) = ∫_{H+} lobe(wi, w) cos(theta) dw and
@@ -108,7 +110,8 @@ class Brdfs {
 // Samples the Phong lobe around the unit axis: cos(alpha) = u1^(1/(n+1)), phi = 2 pi u2 (computed
 // through expm1/log so that narrow lobes keep their precision). Density over the whole sphere:
 // phong_lobe_pdf_w(n, axis, w) = (n+1)/(2pi) max(0, dot(axis, w))^n. Samples below the surface
-// horizon are the caller's concern. u in [0,1)^2. Returns a unit vector.
+// horizon are the caller's concern. u in [0,1)^2. Returns a unit vector. The density, like
+// phong_lobe, normalises axis and w before taking the cosine.
 Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2);
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w);
 

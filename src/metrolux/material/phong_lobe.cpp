@@ -10,16 +10,21 @@ namespace metrolux {
 namespace {
 constexpr float kInv2Pi = 0.5f * kInvPi;
 
-// cos^n for c in (0, 1]; n = 0 gives 1.
-inline float pow_positive(float c, float exponent) { return std::pow(std::min(c, 1.0f), exponent); }
+// Directions arrive as float vectors whose length is 1 only to ~1e-7; cos^n amplifies that by n
+// (a 2e-8 deficit is a 2e-5 loss of density at n = 1000, 1e-3 at n = 1e5). So the cosine is
+// normalised by the lengths and raised to the power in double (products of floats are exact).
+inline double dot_d(Vec3 a, Vec3 b) { return double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z; }
+inline double normalized_cos(double dot_ab, Vec3 a, Vec3 b) {
+  return std::min(1.0, dot_ab / std::sqrt(dot_d(a, a) * dot_d(b, b)));
+}
 }  // namespace
 
 float phong_lobe(float exponent, Vec3 wi, Vec3 wo) {
   if (wi.z <= 0 || wo.z <= 0) return 0.0f;
   // dot(reflect(wi), wo) = 2 wi.z wo.z - dot(wi, wo): symmetric in (wi, wo) bit for bit.
-  float cos_alpha = 2.0f * wi.z * wo.z - dot(wi, wo);
+  double cos_alpha = normalized_cos(2.0 * wi.z * wo.z - dot_d(wi, wo), wi, wo);
   if (cos_alpha <= 0) return 0.0f;
-  return (exponent + 2.0f) * kInv2Pi * pow_positive(cos_alpha, exponent);
+  return (exponent + 2.0f) * kInv2Pi * static_cast<float>(std::pow(cos_alpha, double(exponent)));
 }
 
 Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2) {
@@ -35,9 +40,9 @@ Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2) {
 }
 
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w) {
-  float cos_alpha = dot(axis, w);
+  double cos_alpha = normalized_cos(dot_d(axis, w), axis, w);
   if (cos_alpha <= 0) return 0.0f;
-  return (exponent + 1.0f) * kInv2Pi * pow_positive(cos_alpha, exponent);
+  return (exponent + 1.0f) * kInv2Pi * static_cast<float>(std::pow(cos_alpha, double(exponent)));
 }
 
 }  // namespace metrolux
