@@ -86,7 +86,7 @@ TEST(ImagePass, SameSeedSameImageForAnyThreadCount) {
   const test::PassRun b = solve_and_compose(world, cam, so, po, 5);
   const test::PassRun c = solve_and_compose(world, cam, so, po, 6);
   EXPECT_GT(a.stats.glossy_samples, 0u) << "the room's floor is glossy";
-  EXPECT_GT(test::image_mean(a.glossy) != 0.0, 0);
+  EXPECT_NE(test::image_mean(a.glossy), 0.0);
   EXPECT_TRUE(a.image.pixels == b.image.pixels);
   EXPECT_FALSE(a.image.pixels == c.image.pixels);
   EXPECT_GT(test::image_mean(a.image), 0.0);
