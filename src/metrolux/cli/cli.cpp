@@ -24,6 +24,16 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "metrolux: internal error setting up the command line: %s\n", e.what());
     return 1;
   }
+  // An unknown first word would otherwise read "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const Command& command : commands) known = known || command.app->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "metrolux: error: unknown command '%s' (expected render, info, compare or bench)\n"
+                           "Run with --help for more information.\n", argv[1]);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -59,15 +59,21 @@ struct Effective {
   long long patches = 0;
 };
 
-// Rejects absurd values; `source` says where they came from (for the message).
-void validate(const Effective& e, const RenderArgs& a, const std::string& source) {
+// Rejects absurd values. `scene` is empty for the command line's own values, else the scene
+// whose settings supplied them (named in the message).
+void validate(const Effective& e, const RenderArgs& a, const std::string& scene) {
+  auto name = [&](const char* option, const char* setting) {
+    return scene.empty() ? std::string(option) : fmt::format("{}: scene setting '{}'", scene, setting);
+  };
   if (e.method != "metropolis" && e.method != "shooting" && e.method != "path")
-    usage_fail("{}: unknown method '{}' (expected metropolis, shooting or path)", source, e.method);
-  if (e.rays <= 0) usage_fail("{}: the ray count must be positive (got {})", source, e.rays);
+    usage_fail("{}: unknown method '{}' (expected metropolis, shooting or path)", name("--method", "method"), e.method);
+  if (e.rays <= 0) usage_fail("{}: the ray count must be positive (got {})", name("--rays", "rays"), e.rays);
   if (!(e.time_seconds >= 0) || !std::isfinite(e.time_seconds))
-    usage_fail("{}: the time budget must be a non-negative number of seconds (got {})", source, e.time_seconds);
-  if (e.spp < 1 || e.spp > kMaxSpp) usage_fail("{}: samples per pixel must be in [1, {}] (got {})", source, kMaxSpp, e.spp);
-  if (e.patches < 0) usage_fail("{}: the patch count must be >= 0 (got {})", source, e.patches);
+    usage_fail("{}: the time budget must be a positive number of seconds (got {})", name("--time", "time"),
+               e.time_seconds);
+  if (e.spp < 1 || e.spp > kMaxSpp)
+    usage_fail("{}: samples per pixel must be in [1, {}] (got {})", name("--spp", "spp"), kMaxSpp, e.spp);
+  if (e.patches < 0) usage_fail("{}: the patch count must be >= 0 (got {})", name("--patches", "patches"), e.patches);
   if (a.width < 1 || a.width > kMaxImageSize) usage_fail("--width must be in [1, {}] (got {})", kMaxImageSize, a.width);
   if (a.height < 1 || a.height > kMaxImageSize) usage_fail("--height must be in [1, {}] (got {})", kMaxImageSize, a.height);
   if (!(a.fov > 0 && a.fov < 180)) usage_fail("--fov must be in (0, 180) degrees (got {})", a.fov);
@@ -133,11 +139,14 @@ int run_render(const RenderArgs& a) {
 
   // --- Check everything the command line says before any long work --------------------------
   Effective e{a.method, a.rays, a.time_seconds, a.spp, a.seed, a.patches};
-  validate(e, a, "command line");
+  validate(e, a, "");
+  if (a.given(a.o_time) && !(a.time_seconds > 0)) usage_fail("--time must be positive (got {})", a.time_seconds);
   validate_outputs(a);
   if (!a.eye.empty()) parse_vec3(a.eye, "--eye");
   if (!a.target.empty()) parse_vec3(a.target, "--target");
   if (!a.up.empty()) parse_vec3(a.up, "--up");
+  if (!a.eye.empty() && !a.target.empty() && parse_vec3(a.eye, "--eye") == parse_vec3(a.target, "--target"))
+    usage_fail("camera: --eye and --target are the same point");
 
   install_interrupt_handler();
   reset_interrupt_flag();
@@ -160,7 +169,7 @@ int run_render(const RenderArgs& a) {
   if (s.patches && !a.given(a.o_patches)) e.patches = *s.patches;
   const bool path = e.method == "path";
   if (path && !a.given(a.o_spp) && !s.spp) e.spp = 16;
-  validate(e, a, scene.name + " (scene settings)");
+  validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
 

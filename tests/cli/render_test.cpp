@@ -1,0 +1,185 @@
+// `metrolux render` end to end: outputs, stats, bakes, Ctrl-C.
+#include "run_cli.h"
+
+#include "metrolux/image/image.h"
+#include "metrolux/scene/load.h"
+
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+
+#include <cmath>
+#include <regex>
+
+namespace metrolux {
+namespace {
+
+using test::run_metrolux;
+
+double mean_of(const Image& img) {
+  double sum = 0;
+  for (const Rgb& p : img.pixels) sum += p.r + p.g + p.b;
+  return sum / (3.0 * img.pixels.size());
+}
+
+TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
+  auto dir = test::temp_dir_for_test();
+  auto exr = (dir / "out.exr").string(), stats = (dir / "out.json").string();
+  auto r = run_metrolux({"render", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr, "--stats", stats});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("preview: patch solution"), std::string::npos) << r.err;
+  Image img = read_image(exr);
+  ASSERT_EQ(img.width, 32);
+  ASSERT_EQ(img.height, 24);
+  const double mean = mean_of(img);
+  EXPECT_TRUE(std::isfinite(mean));
+  EXPECT_GT(mean, 0.0);
+
+  auto j = nlohmann::json::parse(test::read_text(stats));
+  for (const char* key : {"metrolux_version", "scene", "method", "output", "interrupted", "options", "scene_info",
+                          "rays", "rays_total", "seconds", "rays_per_second", "patches", "bytes_per_patch",
+                          "acceptance_rate", "large_steps", "accepted", "proposed", "b", "iterations",
+                          "burn_in_iterations", "chains", "threads", "convergence", "timings", "image_pass"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["rays"].get<long long>(), 20000);
+  EXPECT_EQ(j["scene"], "cornell");
+  EXPECT_EQ(j["method"], "metropolis");
+  EXPECT_EQ(j["interrupted"], false);
+  EXPECT_EQ(j["options"]["width"], 32);
+  for (const char* key : {"load", "world_build", "solver", "image", "bake", "total"})
+    EXPECT_TRUE(j["timings"].contains(key)) << key;
+  ASSERT_TRUE(j["convergence"].is_array());
+  ASSERT_FALSE(j["convergence"].empty());
+  long long steps = 0;
+  for (const auto& it : j["convergence"]) steps += it["steps"].get<long long>();
+  EXPECT_EQ(steps, 20000);  // the per-iteration record accounts for every requested ray
+  EXPECT_GT(j["acceptance_rate"].get<double>(), 0.0);
+  EXPECT_LE(j["acceptance_rate"].get<double>(), 1.0);
+  EXPECT_EQ(j["image_pass"]["kind"], "patch_preview");
+  EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 32 * 24);  // one ray per pixel centre
+}
+
+TEST(CliRender, PngOutputAndShootingMethod) {
+  auto dir = test::temp_dir_for_test();
+  auto png = (dir / "out.png").string();
+  auto r = run_metrolux({"render", "room", "--method", "shooting", "--rays", "20000", "--width", "16", "--height",
+                         "16", "-o", png, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string bytes = test::read_text(png);
+  ASSERT_GT(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  EXPECT_TRUE(r.err.empty()) << "--quiet should print nothing: " << r.err;
+}
+
+TEST(CliRender, PathMethodRendersWithSpp) {
+  auto dir = test::temp_dir_for_test();
+  auto exr = (dir / "path.exr").string(), stats = (dir / "path.json").string();
+  auto r = run_metrolux({"render", "--method", "path", "--spp", "2", "--width", "16", "--height", "16", "-o", exr,
+                         "--stats", stats, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(mean_of(read_image(exr)), 0.0);
+  auto j = nlohmann::json::parse(test::read_text(stats));
+  EXPECT_EQ(j["image_pass"]["kind"], "path_tracer");
+  EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 16 * 16 * 2);
+  EXPECT_TRUE(j["acceptance_rate"].is_null());
+}
+
+// The bake: PLY read by assimp and glTF read by tinygltf agree with each other and with the scene.
+TEST(CliRender, BakePlyAndGlbReadBack) {
+  auto dir = test::temp_dir_for_test();
+  auto ply = (dir / "bake.ply").string(), glb = (dir / "bake.glb").string(), gltf = (dir / "bake.gltf").string();
+  for (const auto& bake : {ply, glb, gltf}) {
+    auto r = run_metrolux({"render", "--rays", "20000", "--width", "8", "--height", "8", "--seed", "3", "-o",
+                           (dir / "img.exr").string(), "--bake", bake});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const Scene scene = load_scene("cornell");
+  const size_t triangles = scene.mesh.triangle_count();
+
+  Assimp::Importer importer;
+  const aiScene* as = importer.ReadFile(ply, 0);
+  ASSERT_NE(as, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(as->mNumMeshes, 1u);
+  const aiMesh* pm = as->mMeshes[0];
+  ASSERT_TRUE(pm->HasVertexColors(0));
+  const size_t faces = pm->mNumFaces;
+  EXPECT_GE(faces, triangles);       // every patch written once...
+  EXPECT_LE(faces, 2 * triangles);   // ...or twice if lit on both sides
+
+  for (const auto& path : {glb, gltf}) {
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = path == glb ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    ASSERT_TRUE(ok) << err;
+    ASSERT_EQ(model.meshes.size(), 1u);
+    const auto& prim = model.meshes[0].primitives.at(0);
+    ASSERT_TRUE(prim.attributes.count("COLOR_0"));
+    const auto& colors = model.accessors[prim.attributes.at("COLOR_0")];
+    const auto& positions = model.accessors[prim.attributes.at("POSITION")];
+    EXPECT_EQ(colors.type, TINYGLTF_TYPE_VEC3);
+    EXPECT_EQ(colors.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+    EXPECT_EQ(model.accessors[prim.indices].count, 3 * faces);  // same faces as the PLY
+    EXPECT_EQ(positions.count, colors.count);
+    EXPECT_EQ(positions.count, pm->mNumVertices);
+    ASSERT_EQ(model.materials.size(), 1u);
+    EXPECT_TRUE(model.materials[0].extensions.count("KHR_materials_unlit"));
+    // Same colours as the PLY (same seed, deterministic solver), finite, >= 0, some lit.
+    const auto& view = model.bufferViews[colors.bufferView];
+    const float* c = reinterpret_cast<const float*>(model.buffers[view.buffer].data.data() + view.byteOffset +
+                                                    colors.byteOffset);
+    double lit = 0;
+    for (size_t v = 0; v < colors.count; ++v) {
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_TRUE(std::isfinite(c[3 * v + k]));
+        ASSERT_GE(c[3 * v + k], 0.0f);
+      }
+      EXPECT_FLOAT_EQ(c[3 * v], pm->mColors[0][v].r);
+      EXPECT_FLOAT_EQ(c[3 * v + 2], pm->mColors[0][v].b);
+      lit += c[3 * v] + c[3 * v + 1] + c[3 * v + 2];
+    }
+    EXPECT_GT(lit, 0.0);
+  }
+}
+
+TEST(CliRender, SceneSettingsApplyAndCliOverrides) {
+  auto dir = test::temp_dir_for_test();
+  auto scene = dir / "s.json";
+  {
+    std::ofstream f(scene);
+    f << R"({"meshes": [{"builtin": "cornell"}], "render": {"rays": 12345, "seed": 7}})";
+  }
+  auto stats = (dir / "s_stats.json").string();
+  auto r = run_metrolux({"render", scene.string(), "--width", "8", "--height", "8", "-o", (dir / "a.exr").string(),
+                         "--stats", stats, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(stats));
+  EXPECT_EQ(j["rays"].get<long long>(), 12345);
+  EXPECT_EQ(j["options"]["seed"].get<long long>(), 7);
+  r = run_metrolux({"render", scene.string(), "--width", "8", "--height", "8", "--rays", "20000", "-o",
+                    (dir / "a.exr").string(), "--stats", stats, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_text(stats))["rays"].get<long long>(), 20000);
+}
+
+// Ctrl-C during a long solve: the run stops, still writes the image and the stats, says so.
+TEST(CliRender, InterruptWritesPartialResults) {
+  auto dir = test::temp_dir_for_test();
+  auto exr = (dir / "int.exr").string(), stats = (dir / "int.json").string();
+  auto r = run_metrolux({"render", "--time", "60", "--width", "16", "--height", "16", "-o", exr, "--stats", stats},
+                        /*interrupt_after_seconds=*/1.5);
+  EXPECT_EQ(r.signal, 0) << "killed by a signal instead of exiting";
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_LT(r.seconds, 30.0);
+  EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
+  ASSERT_TRUE(std::filesystem::exists(exr));
+  EXPECT_GT(mean_of(read_image(exr)), 0.0);
+  auto j = nlohmann::json::parse(test::read_text(stats));
+  EXPECT_EQ(j["interrupted"], true);
+  EXPECT_GT(j["rays"].get<long long>(), 0);
+}
+
+}  // namespace
+}  // namespace metrolux

@@ -1,0 +1,89 @@
+#pragma once
+// Runs the built metrolux executable in a child process (fork/exec, stdout and stderr captured
+// through files) and gives back its exit status and output.
+#include "support/test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace metrolux::test {
+
+struct CliResult {
+  int exit_code = -1;     // exit status, or -1 if killed by a signal
+  int signal = 0;         // the signal that killed it, 0 if it exited
+  std::string out, err;
+  double seconds = 0;
+};
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A fresh directory for one test's files.
+inline std::filesystem::path temp_dir_for_test() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  auto dir = std::filesystem::temp_directory_path() /
+             (std::string("metrolux_") + info->test_suite_name() + "_" + info->name() + "_" +
+              std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Runs metrolux with args. If interrupt_after_seconds > 0, sends SIGINT once after that long.
+inline CliResult run_metrolux(const std::vector<std::string>& args, double interrupt_after_seconds = 0) {
+  static int counter = 0;
+  auto base = std::filesystem::temp_directory_path() /
+              ("metrolux_cli_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
+  const std::string out_path = base.string() + ".out", err_path = base.string() + ".err";
+  const auto start = std::chrono::steady_clock::now();
+  pid_t pid = fork();
+  if (pid == 0) {
+    int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(out, 1);
+    dup2(err, 2);
+    std::vector<std::string> storage = args;
+    std::string binary = metrolux_binary();
+    std::vector<char*> argv;
+    argv.push_back(binary.data());
+    for (auto& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    signal(SIGINT, SIG_DFL);
+    execv(binary.c_str(), argv.data());
+    _exit(127);
+  }
+  CliResult r;
+  if (pid < 0) return r;
+  if (interrupt_after_seconds > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_seconds));
+    kill(pid, SIGINT);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  r.out = read_text(out_path);
+  r.err = read_text(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+}  // namespace metrolux::test
