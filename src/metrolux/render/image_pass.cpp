@@ -131,18 +131,23 @@ void ImagePass::on_iteration(const RadianceState& state, const IterationStats& s
   if (stats.burn_in || stats.steps <= 0 || gbuffer_.empty()) return;
   std::lock_guard<std::mutex> lock(glossy_mutex_);
   const double steps = static_cast<double>(stats.steps);
-  tbb::task_arena arena(options_.threads > 0 ? options_.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, gbuffer_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i < r.end(); ++i) {
-        GlossySample& g = gbuffer_[i];
-        Rgbd add;
-        add += state.indirect_glossy_shape(g.side, glossy_direction(g));
-        add *= steps;
-        g.accumulator += add;
-      }
-    });
-  });
+  auto accumulate = [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      GlossySample& g = gbuffer_[i];
+      Rgbd add;
+      add += state.indirect_glossy_shape(g.side, glossy_direction(g));
+      add *= steps;
+      g.accumulator += add;
+    }
+  };
+  // Each entry is updated by itself, so the result does not depend on the split. Small
+  // G-buffers are cheaper serially than the cost of an arena.
+  if (gbuffer_.size() < 32768) {
+    accumulate(tbb::blocked_range<size_t>(0, gbuffer_.size()));
+  } else {
+    tbb::task_arena arena(options_.threads > 0 ? options_.threads : tbb::task_arena::automatic);
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, gbuffer_.size(), 4096), accumulate); });
+  }
   glossy_steps_ += stats.steps;
   ++glossy_iterations_;
 }
