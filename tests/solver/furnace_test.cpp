@@ -17,6 +17,7 @@ struct FurnaceCase {
   const char* scene;
   long long patches;  // 0: native tessellation
   SolverMethod method;
+  bool large_step_mis = true;  // false: the paper's plain b F / I deposits
 };
 
 class FurnacePerPatch : public ::testing::TestWithParam<FurnaceCase> {};
@@ -29,6 +30,7 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
   World world(uniform_furnace(make_builtin_scene(fc.scene), kLe, kRho), wo);
   SolverOptions o;
   o.method = fc.method;
+  o.large_step_mis = fc.large_step_mis;
   o.rays = 60 * static_cast<long long>(world.patch_count()) + 200000;
   o.threads = 2;
   const int runs = 4;
@@ -86,10 +88,11 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace", 3000, SolverMethod::shooting},
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis},
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::shooting},
-                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis}),
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis},
+                      FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis, false}),
     [](const auto& param_info) {
       return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.patches) + "_" +
-             to_string(param_info.param.method);
+             to_string(param_info.param.method) + (param_info.param.large_step_mis ? "" : "_nomis");
     });
 
 // Power balance with a non-uniform emission layout (furnace_lshape as built: only some faces

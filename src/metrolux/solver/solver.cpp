@@ -56,6 +56,7 @@ namespace {
 struct Deposit {
   uint32_t side;
   bool glossy;
+  bool scaled;              // true: per unit b (multiplied by b̄ when folded); false: absolute
   Rgb main, main_ind;       // w * E ⊙ rho / pi (per unit b)
   float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (per unit b)
   Rgb E, E_ind;             // only if glossy: the irradiance sample (any scale)
@@ -88,7 +89,7 @@ UnitPoint perturb(const UnitPoint& u, double size, Rng& rng) {
   return v;
 }
 
-void record(const World& world, Chain& chain, const Transfer& t, double weight) {
+void record(const World& world, Chain& chain, const Transfer& t, double weight, bool scaled) {
   if (!(weight > 0)) return;
   const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
   const Brdfs& brdfs = world.brdfs();
@@ -96,6 +97,7 @@ void record(const World& world, Chain& chain, const Transfer& t, double weight) 
   const auto w = static_cast<float>(weight);
   Deposit d{};
   d.side = t.side;
+  d.scaled = scaled;
   d.main = t.E * rho * (w * kInvPi);
   d.main_ind = t.E_ind * rho * (w * kInvPi);
   d.glossy = brdfs.material(mat).is_glossy();
@@ -138,7 +140,8 @@ bool initialise(const BasicMethod& basic, Chain& c, int candidates, int max_trie
 }
 
 void run_metropolis_chain(const World& world, const BasicMethod& basic, const BasicMethod* previous,
-                          const SolverOptions& o, Chain& c, long long steps, const std::atomic<bool>* cancel) {
+                          const SolverOptions& o, double b_tilde, Chain& c, long long steps,
+                          const std::atomic<bool>* cancel) {
   if (c.has_state) {  // the radiance changed: carry the state over and re-evaluate it (one ray)
     if (previous) c.u = basic.carry_over(c.u, *previous);
     c.current = basic.map(c.u);
@@ -162,9 +165,16 @@ void run_metropolis_chain(const World& world, const BasicMethod& basic, const Ba
     const double I = c.current.importance;
     const double It = tt.valid ? tt.importance : 0.0;
     const double a = std::min(1.0, It / I);
-    // Rejected samples reused: (1-a) on the current state, a on the tentative one (§1.1).
-    record(world, c, c.current, (1.0 - a) / I);
-    if (a > 0) record(world, c, tt, a / It);
+    // Rejected samples reused: (1-a) on the current state, a on the tentative one (§1.1), each
+    // divided by its density. With large-step MIS (Kelemen et al. 2002, §4) the density is the
+    // balance-heuristic mixture of the chain's I/b and the large steps' uniform p_large: the
+    // chain's part b F / (I + p_large b̃) is per unit b, the large step's own part
+    // b̃ F / (I + p_large b̃) is absolute (b̃ = the weights' estimate of b; any b̃ >= 0 keeps the
+    // estimator unbiased, b̃ = 0 is the paper's plain F b / I).
+    const double pb = o.large_step_mis ? o.large_step_probability * b_tilde : 0.0;
+    record(world, c, c.current, (1.0 - a) / (I + pb), true);
+    if (a > 0) record(world, c, tt, a / (It + pb), true);
+    if (large && tt.valid && pb > 0) record(world, c, tt, b_tilde / (It + pb), false);
     if (c.rng.uniform_double() < a) {
       c.u = ut;
       c.current = tt;
@@ -183,14 +193,20 @@ void run_shooting_chain(const World& world, const BasicMethod& basic, Chain& c, 
     ++c.proposed;
     ++c.accepted;
     ++c.large;
-    if (t.valid) record(world, c, t, 1.0);
+    ++c.b_count;  // shooting samples are uniform in U too: their mean I is b (for b̃)
+    if (t.valid) {
+      c.b_sum += t.importance;
+      record(world, c, t, 1.0, false);
+    }
   }
 }
 
 // Per-side sums of one iteration (per unit b) and over all post-burn-in iterations.
 struct SideSums {
-  Rgbd main, main_ind;
+  Rgbd main, main_ind;      // per unit b
   double c = 0, c_ind = 0;
+  Rgbd main_abs, main_ind_abs;  // absolute (shooting, and the large steps' MIS part)
+  double c_abs = 0, c_ind_abs = 0;
 };
 
 // Representative replacement (paper §2.4): a candidate at least as strong replaces it, a weaker
@@ -266,6 +282,7 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
 
   std::unique_ptr<BasicMethod> previous_basic;  // last iteration's mapping, for carry_over
   bool previous_was_metropolis = false;
+  double b_tilde = 0;       // estimate of b for the large-step MIS weights
   double pooled_b_sum = 0;  // I over all post-burn-in large steps (b̄)
   long long pooled_b_count = 0;
   for (int it = 0;; ++it) {
@@ -287,8 +304,8 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
         c.reset_counters();
         long long share = remaining / o.chains + (k < remaining % o.chains ? 1 : 0);
         if (metropolis_now)
-          run_metropolis_chain(world, basic, previous_was_metropolis ? previous_basic.get() : nullptr, o, c,
-                               share, cb.cancel);
+          run_metropolis_chain(world, basic, previous_was_metropolis ? previous_basic.get() : nullptr, o,
+                               b_tilde, c, share, cb.cancel);
         else
           run_shooting_chain(world, basic, c, share, cb.cancel);
       });
@@ -314,6 +331,9 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     }
     const double b = metropolis_now ? (pooled_b_count > 0 ? pooled_b_sum / static_cast<double>(pooled_b_count) : 0.0)
                                     : 1.0;
+    // The MIS weights of the next iteration use the latest estimate of b.
+    const double b_iteration = b_count > 0 ? b_sum / static_cast<double>(b_count) : 0.0;
+    b_tilde = metropolis_now ? b : b_iteration;
     is.b = b;
     is.acceptance = 0;
     {
@@ -326,14 +346,15 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     for (const Chain& c : chains)
       for (const Deposit& d : c.deposits) {
         SideSums& s = iter[d.side];
-        s.main += d.main;
-        s.main_ind += d.main_ind;
+        (d.scaled ? s.main : s.main_abs) += d.main;
+        (d.scaled ? s.main_ind : s.main_ind_abs) += d.main_ind;
         if (d.glossy) {
-          s.c += d.dlum;
-          s.c_ind += d.dlum_ind;
+          (d.scaled ? s.c : s.c_abs) += d.dlum;
+          (d.scaled ? s.c_ind : s.c_ind_abs) += d.dlum_ind;
           SideState& st = state.side(d.side);
-          offer(st.rep, d.E, d.wi, d.dlum * bf, fold_rng);
-          offer(st.rep_ind, d.E_ind, d.wi, d.dlum_ind * bf, fold_rng);
+          const float scale = d.scaled ? bf : 1.0f;
+          offer(st.rep, d.E, d.wi, d.dlum * scale, fold_rng);
+          offer(st.rep_ind, d.E_ind, d.wi, d.dlum_ind * scale, fold_rng);
         }
       }
 
@@ -350,23 +371,32 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
         SideState& st = state.side(s);
         SideSums& cur = iter[s];
         Rgb old = st.Ld;
+        // Estimate = (b * per-unit-b sums + absolute sums) / steps.
+        auto set_from = [&](const SideSums& sums, double steps) {
+          const double inv = 1.0 / steps;
+          Rgbd m = sums.main, mi = sums.main_ind;
+          m *= b;
+          mi *= b;
+          m += sums.main_abs;
+          mi += sums.main_ind_abs;
+          st.Ld = m.to_rgb(inv);
+          st.Ld_ind = mi.to_rgb(inv);
+          st.C = static_cast<float>((sums.c * b + sums.c_abs) * inv);
+          st.C_ind = static_cast<float>((sums.c_ind * b + sums.c_ind_abs) * inv);
+        };
         if (is.burn_in) {
-          const double scale = 1.0 / static_cast<double>(is.steps);  // shooting: b = 1
-          st.Ld = cur.main.to_rgb(scale);
-          st.Ld_ind = cur.main_ind.to_rgb(scale);
-          st.C = static_cast<float>(cur.c * scale);
-          st.C_ind = static_cast<float>(cur.c_ind * scale);
+          set_from(cur, static_cast<double>(is.steps));
         } else {  // running average over all post-burn-in steps, scaled by the pooled b
           SideSums& tot = total[s];
           tot.main += cur.main;
           tot.main_ind += cur.main_ind;
           tot.c += cur.c;
           tot.c_ind += cur.c_ind;
-          const double scale = b / static_cast<double>(total_steps);
-          st.Ld = tot.main.to_rgb(scale);
-          st.Ld_ind = tot.main_ind.to_rgb(scale);
-          st.C = static_cast<float>(tot.c * scale);
-          st.C_ind = static_cast<float>(tot.c_ind * scale);
+          tot.main_abs += cur.main_abs;
+          tot.main_ind_abs += cur.main_ind_abs;
+          tot.c_abs += cur.c_abs;
+          tot.c_ind_abs += cur.c_ind_abs;
+          set_from(tot, static_cast<double>(total_steps));
         }
         cur = SideSums{};
         const double area = world.patch(RadianceState::patch_of(s)).area;

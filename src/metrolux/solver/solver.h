@@ -27,6 +27,10 @@ struct SolverOptions {
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   double large_step_probability = 0.5;  // paper §2.5
   double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
+  // Combine the large steps, which are uniform samples of U, with the chain by the balance
+  // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
+  // it keeps large, dim patches (that the chain visits rarely) at plain-shooting accuracy.
+  bool large_step_mis = true;
   // Burn-in iterations (ALGORITHM.md §5 start-up): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
   // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
