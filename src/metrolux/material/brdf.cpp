@@ -74,12 +74,15 @@ bool Brdfs::sample(uint32_t mat, Vec3 wi, float u_select, float u1, float u2, Sa
     out.wo = sample_cosine_hemisphere(u1, u2);
   }
   if (out.wo.z <= 0) return false;  // lobe sample below the horizon: absorbed
-  out.pdf_w = pdf(mat, wi, out.wo);
+  // f and pdf share the lobe value: pdf_lobe = lobe (n+1)/(n+2) (same normalised cosine).
+  float lobe = table_of_[mat] >= 0 ? phong_lobe(m.exponent, wi, out.wo) : 0.0f;
+  out.pdf_w = (1.0f - p_glossy) * cosine_hemisphere_pdf_w(out.wo.z);
+  if (p_glossy > 0) out.pdf_w += p_glossy * lobe * ((m.exponent + 1.0f) / (m.exponent + 2.0f));
   if (!(out.pdf_w > 0)) {
     out.pdf_w = 0;
     return false;
   }
-  out.f = f(mat, wi, out.wo);
+  out.f = m.kd * kInvPi + m.ks * lobe;
   return true;
 }
 
@@ -87,7 +90,11 @@ float Brdfs::pdf(uint32_t mat, Vec3 wi, Vec3 wo) const {
   if (wi.z <= 0 || wo.z <= 0) return 0.0f;
   float p_glossy = glossy_probability(mat, wi.z);
   float value = (1.0f - p_glossy) * cosine_hemisphere_pdf_w(wo.z);
-  if (p_glossy > 0) value += p_glossy * phong_lobe_pdf_w(materials_[mat].exponent, reflect_local(wi), wo);
+  if (p_glossy > 0) {
+    // phong_lobe_pdf_w(n, reflect(wi), wo), written as sample() computes it (bit-identical).
+    float n = materials_[mat].exponent;
+    value += p_glossy * phong_lobe(n, wi, wo) * ((n + 1.0f) / (n + 2.0f));
+  }
   return value;
 }
 
