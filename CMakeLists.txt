@@ -69,8 +69,14 @@ metrolux_layer(io DEPS metrolux_render nlohmann_json::nlohmann_json)
 metrolux_private_deps(io TinyGLTF::TinyGLTF)
 metrolux_layer(cli DEPS metrolux_io CLI11::CLI11)
 
+# Debian's libdraco (pulled in by assimp) carries its own copy of tinygltf's symbols; if it comes
+# first in an executable's DT_NEEDED list, tinygltf calls land in the wrong copy and crash. Every
+# executable links this first, so that libtinygltf is loaded (and searched) before libdraco.
+add_library(metrolux_link_order INTERFACE)
+target_link_libraries(metrolux_link_order INTERFACE "-Wl,--no-as-needed" TinyGLTF::TinyGLTF "-Wl,--as-needed")
+
 add_executable(metrolux src/metrolux/main.cpp)
-target_link_libraries(metrolux PRIVATE metrolux_cli metrolux_warnings)
+target_link_libraries(metrolux PRIVATE metrolux_link_order metrolux_cli metrolux_warnings)
 
 if(METROLUX_BUILD_TESTS)
   enable_testing()

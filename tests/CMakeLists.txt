@@ -24,7 +24,7 @@ foreach(dir ${layer_dirs})
     continue()
   endif()
   add_executable(test_${layer} ${srcs})
-  target_link_libraries(test_${layer} PRIVATE metrolux_${layer} metrolux_test_support
+  target_link_libraries(test_${layer} PRIVATE metrolux_link_order metrolux_${layer} metrolux_test_support
     metrolux_warnings GTest::gtest GTest::gtest_main)
   if(layer STREQUAL "cli")
     add_dependencies(test_cli metrolux)

@@ -28,7 +28,7 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   auto exr = (dir / "out.exr").string(), stats = (dir / "out.json").string();
   auto r = run_metrolux({"render", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr, "--stats", stats});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("preview: patch solution"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("image pass: 8 spp"), std::string::npos) << r.err;
   Image img = read_image(exr);
   ASSERT_EQ(img.width, 32);
   ASSERT_EQ(img.height, 24);
@@ -56,6 +56,21 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_EQ(steps, 20000);  // the per-iteration record accounts for every requested ray
   EXPECT_GT(j["acceptance_rate"].get<double>(), 0.0);
   EXPECT_LE(j["acceptance_rate"].get<double>(), 1.0);
+  EXPECT_EQ(j["image_pass"]["kind"], "image_pass");
+  // Primary rays of the direct and the diffuse-indirect films: 8 spp each (glossy: none here).
+  EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 2 * 8 * 32 * 24);
+  EXPECT_EQ(j["patches"].get<long long>(), 6000);  // the built-in box suggests its tessellation
+}
+
+TEST(CliRender, PreviewShowsThePatchSolution) {
+  auto dir = test::temp_dir_for_test();
+  auto exr = (dir / "out.exr").string(), stats = (dir / "out.json").string();
+  auto r = run_metrolux({"render", "--preview", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr,
+                         "--stats", stats});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("preview: the patch solution"), std::string::npos) << r.err;
+  EXPECT_GT(mean_of(read_image(exr)), 0.0);
+  auto j = nlohmann::json::parse(test::read_text(stats));
   EXPECT_EQ(j["image_pass"]["kind"], "patch_preview");
   EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 32 * 24);  // one ray per pixel centre
 }
@@ -90,7 +105,7 @@ TEST(CliRender, BakePlyAndGlbReadBack) {
   auto dir = test::temp_dir_for_test();
   auto ply = (dir / "bake.ply").string(), glb = (dir / "bake.glb").string(), gltf = (dir / "bake.gltf").string();
   for (const auto& bake : {ply, glb, gltf}) {
-    auto r = run_metrolux({"render", "--rays", "20000", "--width", "8", "--height", "8", "--seed", "3", "-o",
+    auto r = run_metrolux({"render", "--rays", "20000", "--patches", "0", "--width", "8", "--height", "8", "--seed", "3", "-o",
                            (dir / "img.exr").string(), "--bake", bake});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }

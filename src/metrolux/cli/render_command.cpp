@@ -5,6 +5,7 @@
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
+#include "metrolux/render/image_pass.h"
 #include "metrolux/render/patch_view.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/load.h"
@@ -39,7 +40,10 @@ struct RenderArgs {
   std::string stats, bake;
   bool quiet = false, verbose = false, force_progress = false;
   double large_step = 0.5, step_size = 0.1;
-  int burn_in = -1, chains = 16;
+  int burn_in = -1, chains = SolverOptions{}.chains;
+  int direct_samples = 1, glossy_spp = 4;
+  double write_every = 0;
+  bool preview = false, no_large_step_mis = false;
   float exposure = 0;
   bool tonemap = false;
 
@@ -82,6 +86,11 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
   if (!(a.large_step > 0 && a.large_step <= 1))
     usage_fail("--large-step must be a probability in (0, 1] (got {})", a.large_step);
   if (!(a.step_size > 0 && a.step_size <= 1)) usage_fail("--step-size must be in (0, 1] (got {})", a.step_size);
+  if (a.direct_samples < 1 || a.direct_samples > 4096)
+    usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
+  if (a.glossy_spp < 0 || a.glossy_spp > 1024) usage_fail("--glossy-spp must be in [0, 1024] (got {})", a.glossy_spp);
+  if (!(a.write_every >= 0) || !std::isfinite(a.write_every))
+    usage_fail("--write-every must be a non-negative number of seconds (got {})", a.write_every);
   if (a.burn_in < -1) usage_fail("--burn-in must be >= 0, or -1 for automatic (got {})", a.burn_in);
   if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)
     usage_fail("--exposure must be a number of stops in [-64, 64] (got {})", a.exposure);
@@ -168,7 +177,7 @@ int run_render(const RenderArgs& a) {
   if (s.seed && !a.given(a.o_seed)) e.seed = *s.seed;
   if (s.patches && !a.given(a.o_patches)) e.patches = *s.patches;
   const bool path = e.method == "path";
-  if (path && !a.given(a.o_spp) && !s.spp) e.spp = 16;
+  if (!a.given(a.o_spp) && !s.spp) e.spp = path ? 16 : (a.preview ? 1 : 8);
   validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
@@ -241,11 +250,41 @@ int run_render(const RenderArgs& a) {
     so.large_step_probability = a.large_step;
     so.small_step_size = a.step_size;
     so.burn_in_iterations = a.burn_in;
+    so.large_step_mis = !a.no_large_step_mis;
     SolverStats stats;
     SolverCallbacks callbacks;
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
     callbacks.cancel = &cancel;
+    // The image pass (ALGORITHM.md §6) accumulates the per-pixel glossy term over the solver's
+    // iterations, so it exists before the solve; --write-every composes from inside the loop.
+    std::unique_ptr<ImagePass> pass;
+    ImagePassOptions ipo;
+    ipo.spp = e.spp;
+    ipo.direct_samples = a.direct_samples;
+    ipo.glossy_spp = a.glossy_spp;
+    ipo.seed = e.seed;
+    ipo.threads = a.threads;
+    std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
+    ipo.progress = [&image_bar](double f) {
+      if (image_bar) image_bar->update(f);
+    };
+    if (!a.preview) {
+      pass = std::make_unique<ImagePass>(world, camera, ipo);
+      auto accumulate = pass->iteration_callback();
+      auto last_write = std::chrono::steady_clock::now();
+      callbacks.on_iteration = [&, accumulate](const RadianceState& st, const IterationStats& it) {
+        accumulate(st, it);
+        if (a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+          PngOptions png;
+          png.exposure = a.exposure;
+          png.tonemap = a.tonemap;
+          write_image(pass->compose(st), a.output, png);
+          last_write = std::chrono::steady_clock::now();
+          log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
+        }
+      };
+    }
     t0 = std::chrono::steady_clock::now();
     state.emplace(solve(world, so, &stats, callbacks));
     bar.finish();
@@ -256,17 +295,28 @@ int run_render(const RenderArgs& a) {
               stats.acceptance_rate, stats.b);
     record.solver = stats;
 
-    log::info("preview: patch solution with interpolated shading (the per-pixel image pass is not implemented yet)");
     t0 = std::chrono::steady_clock::now();
-    VertexRadiance radiance = vertex_radiance_of(*state);
-    PatchViewOptions pv;
-    pv.spp = e.spp;
-    pv.seed = e.seed;
-    pv.threads = a.threads;
-    PatchViewStats pv_stats;
-    image = render_patch_view(world, camera, *state, radiance, pv, &pv_stats);
-    record.timings.image = seconds_since(t0);
-    record.image = ImagePassRecord{"patch_preview", pv_stats.seconds, pv_stats.rays, 1, pv_stats.interrupted};
+    if (pass) {
+      image_bar = std::make_unique<ProgressBar>("image", progress_options);
+      ImagePassStats ips;
+      image = pass->compose(*state, &ips);
+      image_bar->finish();
+      record.timings.image = seconds_since(t0);
+      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
+      log::info("image pass: {} spp, {} direct samples, {} glossy samples in {:.2f} s", e.spp, a.direct_samples,
+                ips.glossy_samples, record.timings.image);
+    } else {
+      log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
+      VertexRadiance radiance = vertex_radiance_of(*state);
+      PatchViewOptions pv;
+      pv.spp = e.spp;
+      pv.seed = e.seed;
+      pv.threads = a.threads;
+      PatchViewStats pv_stats;
+      image = render_patch_view(world, camera, *state, radiance, pv, &pv_stats);
+      record.timings.image = seconds_since(t0);
+      record.image = ImagePassRecord{"patch_preview", pv_stats.seconds, pv_stats.rays, 1, pv_stats.interrupted};
+    }
   }
 
   // --- Outputs: image, bake, stats (also after an interrupt) ---------------------------------
@@ -332,7 +382,7 @@ Command add_render_command(CLI::App& app) {
   a.o_time = sub->add_option("--time", a.time_seconds, "Solver (or path tracer) budget in seconds instead of rays");
   a.o_rays->excludes(a.o_time);
   a.o_spp = sub->add_option("--spp", a.spp,
-                            "Samples per pixel (default: 1 = pixel centres for the patch preview, 16 for --method path)");
+                            "Camera samples per pixel (default: 8 for the image pass, 16 for --method path, 1 for --preview)");
   sub->add_option("--stats", a.stats, "Write run statistics to this JSON file");
   sub->add_option("--bake", a.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)");
   sub->add_flag("-q,--quiet", a.quiet, "No log output and no progress bar (warnings and errors only)");
@@ -346,6 +396,18 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--exposure", a.exposure, "Exposure in stops for the PNG output and the bake colours")
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
+  sub->add_option("--direct-samples", a.direct_samples,
+                  "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light")
+      ->capture_default_str();
+  sub->add_option("--glossy-spp", a.glossy_spp,
+                  "Fixed samples per pixel for the per-pixel glossy indirect term (0: none)")
+      ->capture_default_str();
+  sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
+      ->capture_default_str();
+  sub->add_flag("--preview", a.preview,
+                "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
+  sub->add_flag("--no-large-step-mis", a.no_large_step_mis,
+                "Deposit the paper's plain b F / I instead of combining large steps by MIS");
   sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C "
               "(the outputs still hold the work done so far).\nNegative coordinates: write --eye=-1,2,3.");
   return {sub, [args] { return run_render(*args); }};
