@@ -18,6 +18,8 @@
 // "Longest" uses a total order on geometric edges (squared length in double, ties broken by the
 // canonical key), so the propagation path is well defined even in meshes of equal edges.
 #include "metrolux/geometry/tessellate.h"
+
+#include "metrolux/geometry/position_key.h"
 #include "metrolux/util/error.h"
 
 #include <algorithm>
@@ -65,24 +67,6 @@ struct EdgeTris {
     out.insert(out.end(), more.begin(), more.end());
   }
 };
-
-struct PositionKey {
-  uint32_t x, y, z;
-  bool operator==(const PositionKey&) const = default;
-};
-struct PositionKeyHash {
-  size_t operator()(const PositionKey& k) const {
-    uint64_t h = k.x * 0x9E3779B97F4A7C15ull;
-    h ^= (k.y + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2));
-    h ^= (k.z + 0x94D049BB133111EBull + (h << 6) + (h >> 2));
-    return static_cast<size_t>(h * 0xBF58476D1CE4E5B9ull);
-  }
-};
-PositionKey position_key(Vec3 p) {
-  // + 0.0f maps -0 to +0 so that both weld.
-  return {std::bit_cast<uint32_t>(p.x + 0.0f), std::bit_cast<uint32_t>(p.y + 0.0f),
-          std::bit_cast<uint32_t>(p.z + 0.0f)};
-}
 
 class Bisector {
  public:

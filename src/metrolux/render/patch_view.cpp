@@ -13,14 +13,9 @@
 namespace metrolux {
 
 VertexRadiance vertex_radiance_of(const RadianceState& state, float crease_angle_deg) {
-  const World& world = state.world();
-  const size_t n = world.patch_count();
-  std::vector<Rgb> front(n), back(n);
-  for (size_t p = 0; p < n; ++p) {
-    front[p] = state.main_radiance(side_index(p, true));
-    back[p] = state.main_radiance(side_index(p, false));
-  }
-  return make_vertex_radiance(world.mesh(), front, back, crease_angle_deg);
+  std::vector<Rgb> front, back;
+  state.main_radiance_by_side(front, back);
+  return make_vertex_radiance(state.world().mesh(), front, back, crease_angle_deg);
 }
 
 Image render_patch_view(const World& world, const Camera& camera, const RadianceState& state,

@@ -1,5 +1,6 @@
 #include "metrolux/render/vertex_radiance.h"
 
+#include "metrolux/geometry/position_key.h"
 #include "metrolux/util/error.h"
 
 #include <cmath>
@@ -9,29 +10,6 @@
 
 namespace metrolux {
 namespace {
-
-struct PositionKey {
-  uint32_t x, y, z;
-  bool operator==(const PositionKey&) const = default;
-};
-struct PositionKeyHash {
-  size_t operator()(const PositionKey& k) const {
-    uint64_t h = k.x * 0x9E3779B97F4A7C15ULL;
-    h ^= (k.y + 0x7F4A7C15ULL) * 0xC2B2AE3D27D4EB4FULL;
-    h ^= (k.z + 0x165667B1ULL) * 0x165667B19E3779B9ULL;
-    return static_cast<size_t>(h ^ (h >> 29));
-  }
-};
-PositionKey key_of(Vec3 p) {
-  // +0.0 and -0.0 are the same point.
-  auto bits = [](float f) {
-    if (f == 0.0f) f = 0.0f;
-    uint32_t u;
-    std::memcpy(&u, &f, sizeof u);
-    return u;
-  };
-  return {bits(p.x), bits(p.y), bits(p.z)};
-}
 
 uint32_t find(std::vector<uint32_t>& parent, uint32_t i) {
   while (parent[i] != i) {
@@ -51,7 +29,7 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angl
   {
     std::unordered_map<PositionKey, uint32_t, PositionKeyHash> first;
     first.reserve(nv);
-    for (uint32_t v = 0; v < nv; ++v) canonical[v] = first.emplace(key_of(mesh.positions[v]), v).first->second;
+    for (uint32_t v = 0; v < nv; ++v) canonical[v] = first.emplace(position_key(mesh.positions[v]), v).first->second;
   }
   // Incidence lists: triangles (and corner) at each canonical vertex (CSR layout).
   std::vector<uint32_t> offset(nv + 1, 0);

@@ -9,6 +9,16 @@ Rgb RadianceState::emitted(size_t s) const {
   return m.emits_from(is_front(s)) ? m.Le : Rgb{0};
 }
 
+void RadianceState::main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const {
+  const size_t n = world_->patch_count();
+  front.resize(n);
+  back.resize(n);
+  for (size_t p = 0; p < n; ++p) {
+    front[p] = main_radiance(side_index(p, true));
+    back[p] = main_radiance(side_index(p, false));
+  }
+}
+
 Rgb RadianceState::power(size_t s) const {
   return main_radiance(s) * (kPi * world_->patch(patch_of(s)).area);
 }

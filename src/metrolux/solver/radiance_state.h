@@ -42,6 +42,9 @@ class RadianceState {
   Rgb emitted(size_t s) const;
   // Direction-independent outgoing radiance Le + Ld of side s (what a bake stores).
   Rgb main_radiance(size_t s) const { return emitted(s) + sides_[s].Ld; }
+  // Le + Ld of every patch's front and back side, one value per patch each (for per-vertex
+  // smoothing and bakes).
+  void main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const;
   // Power leaving side s of its main part: pi * A * (Le + Ld). The difference part carries none.
   Rgb power(size_t s) const;
   // Reflected radiance difference term R_s ⊙ Δf_s(w_rep, wo) toward world direction wo
