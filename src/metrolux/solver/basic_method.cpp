@@ -5,17 +5,33 @@
 
 namespace metrolux {
 
+// Source densities (ALGORITHM.md §3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
+// M = Le + Ld; since Δf = ks lobe − (rho − kd)/pi, this is
+//     (M − R ⊙ ks g/pi) cos  +  R ⊙ ks lobe cos,      ks g = rho(w_rep) − kd,
+// a cosine part of mass pi M − R ks g and a lobe part of mass R ks g (the difference term moves
+// energy from the cosine part into the lobe and integrates to zero). Sampling the lobe with
+// probability p_glossy = Lum(R ⊙ ks g) / (pi Lum(M)) and the cosine otherwise makes
+// L(w) cos / p(w) nearly constant, so neither the shooting weights nor the Metropolis importance
+// spike off the lobe. The side itself is chosen by its power pi A Lum(M) (the difference part
+// carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 BasicMethod::BasicMethod(const World& world, const RadianceState& state)
     : world_(world), state_(state), p_glossy_(state.side_count(), 0.0f) {
   std::vector<double> weights(state.side_count(), 0.0);
+  const Brdfs& brdfs = world.brdfs();
   for (size_t s = 0; s < weights.size(); ++s) {
+    const size_t patch = RadianceState::patch_of(s);
     const SideState& st = state.side(s);
-    double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
-    // The difference part's cosine-weighted absolute integral is |Lum(R ⊙ Δa)| = C.
-    double diff = (world.material(RadianceState::patch_of(s)).is_glossy() && st.rep.valid()) ? st.C : 0.0;
-    double w = world.patch(RadianceState::patch_of(s)).area * (main + diff);
+    const double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
+    double w = world.patch(patch).area * main;
     weights[s] = std::isfinite(w) ? w : 0.0;
-    if (diff > 0) p_glossy_[s] = static_cast<float>(std::min(0.9, diff / (main + diff)));
+    const uint32_t mat = world.material_id(patch);
+    if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
+    const float cos_rep = dot(st.rep.w_world, state.side_normal(s));
+    const float norm = std::abs(luminance(st.rep.E * brdfs.delta_a(mat, cos_rep)));
+    if (!(cos_rep > 0) || !(norm > 0)) continue;
+    const Rgb R = st.rep.E * (st.C / norm);
+    const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
+    if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
   }
   cdf_.build(weights);
 }

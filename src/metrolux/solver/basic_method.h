@@ -28,8 +28,8 @@ struct Transfer {
 
 class BasicMethod {
  public:
-  // Freezes the radiance of `state` for one iteration: CDF over sides by A (pi Lum(Le+Ld) + C)
-  // (main part plus the absolute difference part), in patch (Morton) order.
+  // Freezes the radiance of `state` for one iteration: CDF over sides by power
+  // pi A Lum(Le + Ld), in patch (Morton) order, and each side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
 
   // One ray. Deterministic in u.
