@@ -1,7 +1,7 @@
 // The "room" built-in: the paper's test case (§3: "a room with columns and a Beethoven,
 // tessellated to 22767 patches and illuminated by an area light source in the non-visible
-// corner of the room"), generated in code. A torus knot stands in for the Beethoven bust: like
-// it, a curved object of many small, high-albedo patches far from the light.
+// corner of the room"), generated in code. A bumpy upright blob stands in for the Beethoven
+// bust: like it, a compact curved object of many small, high-albedo patches far from the light.
 //
 // Metres, y up. Room [0,10] x [0,3] x [0,8], 1 m wall cells, closed (every wall edge is shared
 // by two wall triangles). Light: the 2 x 1 m ceiling cells x in [0,2], z in [0,1], facing down,
@@ -10,9 +10,36 @@
 #include "metrolux/scene/builtin_scenes.h"
 #include "metrolux/scene/shape_builder.h"
 
+#include <cmath>
 #include <numeric>
 
 namespace metrolux::builtin {
+namespace {
+
+// Icosphere (level 5) of radius 0.28 m around (5, ., 5), radius modulated by
+// 1 + 0.06 sin(7x) sin(5y) cos(6z) on the unit sphere, stretched 1.3x in y, its lowest point at
+// y = bottom. Shading normals are the area-weighted face normals of the deformed surface.
+TriangleMesh statue_mesh(float bottom, uint32_t material) {
+  constexpr float kRadius = 0.28f, kStretch = 1.3f;
+  shapes::MeshBuilder sphere(false);
+  sphere.icosphere(Vec3{0, 0, 0}, 1.0f, 5, false, [&](Vec3) { return material; });
+  TriangleMesh m = sphere.take();
+  float lowest = INFINITY;
+  for (Vec3& p : m.positions) {
+    Vec3 u = normalize(p);
+    float r = kRadius * (1.0f + 0.06f * std::sin(7 * u.x) * std::sin(5 * u.y) * std::cos(6 * u.z));
+    p = Vec3{u.x * r, u.y * r * kStretch, u.z * r};
+    lowest = std::min(lowest, p.y);
+  }
+  for (Vec3& p : m.positions) p = p + Vec3{5.0f, bottom - lowest, 5.0f};
+  m.normals.assign(m.positions.size(), Vec3{});
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    for (uint32_t v : m.triangles[t]) m.normals[v] += m.cross_normal(t);
+  for (Vec3& n : m.normals) n = normalize(n);
+  return m;
+}
+
+}  // namespace
 
 Scene room() {
   Scene scene;
@@ -51,15 +78,11 @@ Scene room() {
   b.voxel_boundary({4.6f, 5.4f}, {0.0f, ped_top}, {4.6f, 5.4f}, [](int, int, int) { return true; }, 4, false,
                    [](Vec3, Vec3 n) { return n.y < -0.5f ? shapes::kSkipFace : kPedestal; });
 
-  // The statue: a (2,3) torus knot, 320 x 32 quads = 20480 patches of ~1.6 x 1.6 cm, standing
-  // on the pedestal (its lowest point 1 cm into the pedestal top).
-  shapes::MeshBuilder knot(true);
-  const Vec3 knot_origin{5.0f, 0.0f, 5.0f};
-  float lowest = knot.torus_knot(knot_origin, 0.2f, 0.08f, 2, 3, 320, 32, kStatue);
-  TriangleMesh knot_mesh = knot.take();
-  const float lift = ped_top - 0.01f - lowest;
-  for (auto& p : knot_mesh.positions) p.y += lift;
-  b.mesh().append(knot_mesh, 0);
+  // The statue: a bust-like closed blob — an icosphere of 20480 patches (~1.1 x 1.1 cm),
+  // stretched upright and modulated by smooth bumps, standing on the pedestal (its lowest point
+  // 1 cm into the pedestal top). Compact like the paper's Beethoven: a thin tube (an earlier
+  // torus knot) is left by almost every small Metropolis step, which then loses its advantage.
+  b.mesh().append(statue_mesh(ped_top - 0.01f, kStatue), 0);
 
   scene.mesh = b.take();
   scene.camera.eye = {5.0f, 1.45f, 2.2f};
