@@ -1,5 +1,8 @@
 // `metrolux bench raycast|solver [SCENE...]`: ray throughput of the caster alone, and of the
 // solver next to it (STYLE.md "Benchmarks": our Mrays/s beside the raw ray-casting limit).
+// `metrolux bench compare` (error against a reference at equal time) is in
+// bench_compare_command.cpp.
+#include "metrolux/cli/bench_compare.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/raycast/throughput.h"
@@ -47,15 +50,7 @@ void write_json(const nlohmann::json& j, const std::string& path) {
 // for in ../shared/scenes (from the repository) or $METROLUX_SCENES.
 std::vector<std::string> default_solver_scenes() {
   std::vector<std::string> scenes = {"room"};
-  std::vector<std::string> dirs = {"../shared/scenes", "shared/scenes"};
-  if (const char* env = std::getenv("METROLUX_SCENES")) dirs.insert(dirs.begin(), env);
-  for (const auto& d : dirs) {
-    std::string p = d + "/cornell_box_mcguire/CornellBox-Original.obj";
-    if (std::filesystem::exists(p)) {
-      scenes.push_back(p);
-      break;
-    }
-  }
+  if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
   return scenes;
 }
 
@@ -144,7 +139,8 @@ void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
 }  // namespace
 
 Command add_bench_command(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: raw ray casting and solver throughput");
+  CLI::App* bench =
+      app.add_subcommand("bench", "Benchmarks: raw ray casting, solver throughput, error at equal time");
   bench->require_subcommand(1);
   auto raycast_args = std::make_shared<BenchArgs>();
   CLI::App* raycast = bench->add_subcommand(
@@ -157,8 +153,10 @@ Command add_bench_command(CLI::App& app) {
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   add_common(solver, *solver_args, "Solver transfer rays per run");
   solver->add_option("--patches", solver_args->patches, "Tessellate to about N patches (0: as loaded)");
+  Command compare = add_bench_compare_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);
+            if (compare.app->parsed()) return compare.run();
             return run_bench_solver(*solver_args);
           }};
 }

@@ -1,0 +1,258 @@
+// `metrolux bench compare [SCENE...]` (issue 5 §3): for every scene a cached long path-traced
+// reference, then metropolis, shooting and the path tracer at equal wall time (each --times
+// budget) and the two solver methods at equal rays (--rays), each scored against the reference
+// (RMSE, relMSE); the headline is relMSE(metropolis) / relMSE(other) at equal time.
+// The logic lives in render/benchmark.h, the tables in io/bench_report.h.
+#include "metrolux/cli/bench_compare.h"
+#include "metrolux/image/compare.h"
+#include "metrolux/io/bench_report.h"
+#include "metrolux/raycast/throughput.h"
+#include "metrolux/render/benchmark.h"
+#include "metrolux/scene/load.h"
+#include "metrolux/util/log.h"
+
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace metrolux::cli {
+namespace {
+
+constexpr int kMaxSize = 4096;
+constexpr int kMaxSpp = 1 << 20;
+constexpr double kMaxSeconds = 3600;
+constexpr long long kMaxRays = 1'000'000'000'000LL;
+
+struct CompareArgs {
+  std::vector<std::string> scenes;
+  int width = 128, height = 128;
+  int reference_spp = 2048;
+  std::string times = "1,4";
+  long long rays = 1'000'000;
+  int threads = 0;
+  uint64_t seed = 1;
+  long long patches = -1;  // -1: the scene's setting (cornell: 6000), else as loaded
+  int image_spp = 8, direct_samples = 1, glossy_spp = 4;
+  double image_fraction = 0.5;
+  std::string cache, json, markdown;
+  bool quiet = false;
+};
+
+// $XDG_CACHE_HOME/metrolux/bench, else $HOME/.cache/metrolux/bench, else build/bench-cache.
+std::string default_cache_dir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/metrolux/bench";
+  if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/metrolux/bench";
+  return "build/bench-cache";
+}
+
+void write_text(const std::string& text, const std::string& path) {
+  std::ofstream file(path);
+  if (!file) fail("{}: cannot open for writing", path);
+  file << text;
+  if (!file) fail("{}: write failed", path);
+}
+
+std::vector<double> validate(CompareArgs& a) {
+  if (a.width < 1 || a.width > kMaxSize) usage_fail("--width must be in [1, {}] (got {})", kMaxSize, a.width);
+  if (a.height < 1 || a.height > kMaxSize) usage_fail("--height must be in [1, {}] (got {})", kMaxSize, a.height);
+  if (a.reference_spp < 1 || a.reference_spp > kMaxSpp)
+    usage_fail("--reference-spp must be in [1, {}] (got {})", kMaxSpp, a.reference_spp);
+  if (a.rays < 1 || a.rays > kMaxRays) usage_fail("--rays must be in [1, {}] (got {})", kMaxRays, a.rays);
+  if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
+  if (a.patches < -1) usage_fail("--patches must be >= 0, or -1 for the scene's setting (got {})", a.patches);
+  if (a.image_spp < 1 || a.image_spp > 4096) usage_fail("--image-spp must be in [1, 4096] (got {})", a.image_spp);
+  if (a.direct_samples < 1 || a.direct_samples > 4096)
+    usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
+  if (a.glossy_spp < 0 || a.glossy_spp > 1024) usage_fail("--glossy-spp must be in [0, 1024] (got {})", a.glossy_spp);
+  if (!(a.image_fraction >= 0 && a.image_fraction < 1))
+    usage_fail("--image-fraction must be in [0, 1) (got {})", a.image_fraction);
+  std::vector<double> times;
+  try {
+    times = parse_positive_list(a.times, "--times", kMaxSeconds);
+  } catch (const Error& e) {
+    usage_fail("{}", e.what());
+  }
+  if (a.cache.empty()) a.cache = default_cache_dir();
+  std::error_code ec;
+  std::filesystem::create_directories(a.cache, ec);
+  if (!std::filesystem::is_directory(a.cache, ec))
+    usage_fail("--cache {}: not a directory and cannot be created", a.cache);
+  if (access(a.cache.c_str(), W_OK) != 0) usage_fail("--cache {}: the directory is not writable", a.cache);
+  if (!a.json.empty()) require_writable_path(a.json, "--json");
+  if (!a.markdown.empty()) require_writable_path(a.markdown, "--markdown");
+  return times;
+}
+
+std::vector<std::string> default_scenes() {
+  std::vector<std::string> scenes = {"cornell", "room"};
+  if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
+  return scenes;
+}
+
+Camera bench_camera(const Scene& scene, int width, int height) {
+  Camera cam = scene.has_camera ? scene.camera : frame_camera(bounds_of(scene.mesh), width, height);
+  cam.width = width;
+  cam.height = height;
+  return cam;
+}
+
+int run_bench_compare(CompareArgs a) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<double> times = validate(a);
+  if (a.quiet) log::set_level(log::Level::quiet);
+  if (a.scenes.empty()) a.scenes = default_scenes();
+  const int threads = a.threads > 0 ? a.threads : tbb::this_task_arena::max_concurrency();
+
+  // Load every scene first, so that a bad file fails before any long work.
+  std::vector<Scene> scenes;
+  for (const std::string& name : a.scenes) scenes.push_back(load_scene(name));
+
+  ReferenceSpec spec;
+  spec.spp = a.reference_spp;
+  MethodSettings ms;
+  ms.threads = a.threads;
+  ms.seed = a.seed;
+  ms.image_spp = a.image_spp;
+  ms.direct_samples = a.direct_samples;
+  ms.glossy_spp = a.glossy_spp;
+
+  BenchReport report;
+  report.settings = {{"scenes", a.scenes},         {"width", a.width},
+                     {"height", a.height},         {"reference_spp", a.reference_spp},
+                     {"reference_seed", spec.seed}, {"times", times},
+                     {"rays", a.rays},             {"threads", threads},
+                     {"seed", a.seed},             {"patches", a.patches},
+                     {"image_spp", a.image_spp},   {"image_fraction", a.image_fraction},   {"direct_samples", a.direct_samples},
+                     {"glossy_spp", a.glossy_spp}, {"path_spp_per_pass", ms.path_spp_per_pass},
+                     {"cache", a.cache}};
+
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    const std::string& name = a.scenes[i];
+    Scene& scene = scenes[i];
+    const Camera camera = bench_camera(scene, a.width, a.height);
+    const std::string key = reference_cache_key(scene, camera, spec);
+    const std::string cache_path =
+        (std::filesystem::path(a.cache) / reference_file_name(name, camera, spec, key)).string();
+    WorldOptions wo;
+    wo.tessellation.target_patches = a.patches >= 0 ? a.patches : scene.settings.patches.value_or(0);
+    World world(std::move(scene), wo);
+    log::info("bench compare: {} ({} patches, {}x{})", name, world.patch_count(), camera.width, camera.height);
+
+    ReferenceImage ref = load_or_render_reference(world, camera, spec, a.threads, cache_path);
+    report.references.push_back({name, ref.path, spec.spp, camera.width, camera.height, ref.from_cache, ref.seconds});
+
+    const size_t raw_rays = static_cast<size_t>(std::clamp<long long>(a.rays, 100'000, 1'000'000));
+    const RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), threads, raw_rays, a.seed);
+
+    auto score = [&](MethodRun run) {
+      ScoredRun s;
+      s.scene = name;
+      s.error = compare_images(run.image, ref.image);
+      s.raw_mrays_per_s = raw.mrays_per_s;
+      run.image = Image();  // the table needs the numbers only
+      s.run = std::move(run);
+      log::info("  {} {} {:g}: {:.2f} s, relMSE {:.4g}, RMSE {:.4g}", s.run.method, to_string(s.run.budget.kind),
+                s.run.budget.value, s.run.seconds, s.error.rel_mse, s.error.rmse);
+      return s;
+    };
+
+    // Equal rays first (image pass at --image-spp): these runs also measure how long the image
+    // pass takes on this scene, from which the equal-time runs size theirs (plan_image_pass).
+    std::vector<ScoredRun> ray_runs;
+    double base_image_seconds = 0;
+    for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
+      MethodBudget b;
+      b.kind = MethodBudget::Kind::rays;
+      b.value = static_cast<double>(a.rays);
+      ray_runs.push_back(score(run_solver_method(world, camera, method, b, ms)));
+      base_image_seconds = std::max(base_image_seconds, ray_runs.back().run.image_seconds);
+    }
+    for (double t : times) {
+      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, a.image_spp, base_image_seconds);
+      MethodBudget b;
+      b.kind = MethodBudget::Kind::time;
+      b.value = t;
+      b.image_seconds_estimate = plan.seconds_estimate;
+      if (t - plan.seconds_estimate < kMinSolverFraction * t)
+        log::warn("{}: the image pass ({} spp) alone takes about {:.2f} s, more than the {:g} s budget allows; the "
+                  "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
+                  name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
+      MethodSettings ms_t = ms;
+      ms_t.image_spp = plan.spp;
+      for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting})
+        report.runs.push_back(score(run_solver_method(world, camera, method, b, ms_t)));
+      report.runs.push_back(score(run_path_method(world, camera, b, ms)));
+    }
+    for (ScoredRun& r : ray_runs) report.runs.push_back(std::move(r));
+  }
+  report.total_seconds = seconds_since(start);
+
+  const std::string md = bench_report_markdown(report);
+  std::fputs(md.c_str(), stdout);
+  std::fflush(stdout);
+  if (!a.markdown.empty()) write_text(md, a.markdown);
+  if (!a.json.empty()) write_text(bench_report_json(report).dump(2) + "\n", a.json);
+  log::info("bench compare: {:.1f} s in all", report.total_seconds);
+  return 0;
+}
+
+}  // namespace
+
+std::optional<std::string> find_shared_scene(const std::string& relative) {
+  std::vector<std::string> dirs = {"../shared/scenes", "shared/scenes"};
+  if (const char* env = std::getenv("METROLUX_SCENES")) dirs.insert(dirs.begin(), env);
+  for (const auto& d : dirs) {
+    std::string p = d + "/" + relative;
+    if (std::filesystem::exists(p)) return p;
+  }
+  return std::nullopt;
+}
+
+Command add_bench_compare_command(CLI::App& bench) {
+  auto args = std::make_shared<CompareArgs>();
+  CompareArgs& a = *args;
+  CLI::App* sub = bench.add_subcommand(
+      "compare",
+      "Error against a cached path-traced reference of metropolis, shooting and the path tracer at equal "
+      "time, and of the solver methods at equal rays (default scenes: cornell, room and "
+      "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj if present)");
+  sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
+  sub->add_option("--width", a.width, "Image width (1..4096)")->capture_default_str();
+  sub->add_option("--height", a.height, "Image height (1..4096)")->capture_default_str();
+  sub->add_option("--reference-spp", a.reference_spp, "Path-traced samples per pixel of the reference")
+      ->capture_default_str();
+  sub->add_option("--times", a.times, "Equal-time budgets in seconds, comma-separated (each run: solve + image "
+                                      "pass, or the path tracer's film)")
+      ->capture_default_str();
+  sub->add_option("--rays", a.rays, "Equal-ray budget: solver transfer rays of the metropolis and shooting runs")
+      ->capture_default_str();
+  sub->add_option("--threads", a.threads, "Worker threads (0: all cores)")->capture_default_str();
+  sub->add_option("--seed", a.seed, "Random seed of the runs (the reference has its own)")->capture_default_str();
+  sub->add_option("--patches", a.patches, "Tessellate to about N patches (-1: the scene's setting, else as loaded)")
+      ->capture_default_str();
+  sub->add_option("--image-spp", a.image_spp,
+                  "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it "
+                  "so that the image pass takes --image-fraction of the budget")
+      ->capture_default_str();
+  sub->add_option("--image-fraction", a.image_fraction,
+                  "Share of an equal-time budget for the image pass, [0, 1) (0: always --image-spp)")
+      ->capture_default_str();
+  sub->add_option("--direct-samples", a.direct_samples, "Direct-light sample pairs per image-pass camera sample")
+      ->capture_default_str();
+  sub->add_option("--glossy-spp", a.glossy_spp, "Glossy G-buffer samples per pixel of the image pass")
+      ->capture_default_str();
+  sub->add_option("--cache", a.cache,
+                  "Reference image cache directory (default: $XDG_CACHE_HOME/metrolux/bench or "
+                  "~/.cache/metrolux/bench); files are keyed by scene content, camera and reference spp");
+  sub->add_option("--json", a.json, "Also write the results as JSON to this file");
+  sub->add_option("--markdown", a.markdown, "Also write the markdown tables to this file");
+  sub->add_flag("-q,--quiet", a.quiet, "No log output");
+  return {sub, [args] { return run_bench_compare(*args); }};
+}
+
+}  // namespace metrolux::cli

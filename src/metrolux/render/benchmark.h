@@ -1,0 +1,161 @@
+#pragma once
+// The pieces of `metrolux bench compare` (issue 5 §3) that are not command-line handling: the
+// cached path-traced reference image, one run of each method under an equal-time or equal-ray
+// budget, and the equal-time error ratios. The CLI (cli/bench_command.cpp) loops over scenes and
+// budgets; io/bench_report.h formats the rows.
+//
+// What a "run" costs (MethodRun::seconds): everything that produces that method's image from the
+// already built World (tessellation + BVH are shared by all methods and not counted):
+//   metropolis / shooting: ImagePass construction (glossy G-buffer) + solve (with the image
+//                          pass's per-iteration callback) + compose (direct film, diffuse
+//                          indirect film, glossy term);
+//   path:                  the path tracer's film.
+#include "metrolux/image/compare.h"
+#include "metrolux/image/image.h"
+#include "metrolux/render/image_pass.h"
+#include "metrolux/scene/camera.h"
+#include "metrolux/scene/scene.h"
+#include "metrolux/solver/solver.h"
+#include "metrolux/solver/world.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace metrolux {
+
+// "1,4,16" -> {1, 4, 16}: comma-separated finite numbers, each in (0, max_value]. Throws
+// metrolux::Error naming `what` and the offending item for an empty list or item, a non-number,
+// trailing junk, a non-finite value or one out of range.
+std::vector<double> parse_positive_list(const std::string& text, const std::string& what, double max_value);
+
+// 64-bit FNV-1a (Fowler-Noll-Vo), the hash the reference cache keys use. Values are hashed by
+// their bytes (floats by bit pattern), so a key is stable across runs and builds on one platform.
+class Fnv1a {
+ public:
+  Fnv1a& bytes(const void* data, size_t size);
+  Fnv1a& text(std::string_view s);  // the length, then the characters
+  template <typename T>
+  Fnv1a& value(const T& v) {
+    return bytes(&v, sizeof(T));
+  }
+  uint64_t digest() const { return state_; }
+
+ private:
+  uint64_t state_ = 0xcbf29ce484222325ull;  // FNV-1a 64-bit offset basis
+};
+
+// What determines the reference image: the scene content (mesh positions, shading normals,
+// triangles, material ids and every material parameter; not its name or path, so a moved file
+// keeps its key), the camera (eye, target, up, fov, size), the reference spp, seed and path depth,
+// and a format tag that is bumped when the path tracer's estimator changes.
+struct ReferenceSpec {
+  int spp = 1024;
+  uint64_t seed = 0x5eedbe4c;  // differs from the runs' seeds: the reference's noise must be
+                               // independent of the path-traced run it is compared with
+  int max_depth = 64;
+};
+// 16 lower-case hex digits of the FNV-1a hash of all of the above.
+std::string reference_cache_key(const Scene& scene, const Camera& camera, const ReferenceSpec& spec);
+// "<stem>-<W>x<H>-<spp>spp-<key>.exr" with stem the scene's file stem (or built-in name), reduced
+// to [A-Za-z0-9_-] so that it is a safe file name.
+std::string reference_file_name(const std::string& scene_spec, const Camera& camera, const ReferenceSpec& spec,
+                                const std::string& key);
+
+struct ReferenceImage {
+  Image image;
+  std::string path;       // the cache file
+  bool from_cache = false;
+  double seconds = 0;     // rendering time (0 if from the cache)
+};
+// Reads `path` if it exists and holds a camera.width x camera.height image; otherwise renders
+// spec.spp path-traced samples per pixel (PathTracer, one pass, `threads`) and writes the image
+// to `path` (via a temporary file renamed into place, so an interrupted run leaves no truncated
+// cache entry). Throws metrolux::Error naming the path if it cannot be written.
+ReferenceImage load_or_render_reference(const World& world, const Camera& camera, const ReferenceSpec& spec,
+                                        int threads, const std::string& path);
+
+// The image-pass and solver settings shared by every solver run of a benchmark.
+struct MethodSettings {
+  int threads = 0;         // 0: all cores
+  uint64_t seed = 1;
+  int image_spp = 8;       // ImagePassOptions::spp (the `render` default)
+  int direct_samples = 1;
+  int glossy_spp = 4;
+  int path_spp_per_pass = 4;  // path tracer: 2x2-stratified passes until the time is up
+};
+
+struct MethodBudget {
+  enum class Kind { time, rays } kind = Kind::time;
+  double value = 1;  // seconds for the whole run, or solver transfer rays (steps)
+  // Time budgets of solver methods: the solver gets value - image_seconds_estimate (at least
+  // kMinSolverFraction of value), so that solve + image pass together take about `value`.
+  double image_seconds_estimate = 0;
+};
+inline constexpr double kMinSolverFraction = 0.1;
+
+// Seconds given to the solver for a time budget `total` when the image pass is expected to take
+// `image_estimate`: max(total - image_estimate, kMinSolverFraction * total).
+double solver_seconds_for(double total, double image_estimate);
+
+// The image pass of an equal-time solver run. Its camera-sample noise does not shrink with the
+// solver's time, so with a fixed spp it would put a floor under the error of both solver methods
+// that the path tracer (whose spp grows with the time) does not have; instead it gets a share of
+// the budget. Its time is modelled as proportional to spp, from one measured run of base_spp
+// that took base_seconds.
+struct ImagePassPlan {
+  int spp = 1;
+  double seconds_estimate = 0;  // base_seconds * spp / base_spp
+};
+// spp = floor(base_spp * fraction * total / base_seconds) clamped to [1, max_spp]; spp = base_spp
+// if fraction <= 0 (a fixed image pass) or base_seconds <= 0 (nothing measured).
+ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double base_seconds, int max_spp = 4096);
+
+struct MethodRun {
+  std::string method;             // "metropolis", "shooting" or "path"
+  MethodBudget budget;
+  double seconds = 0;             // wall time of the whole run (see the file comment)
+  double solver_seconds = 0;      // solve() alone (0 for path)
+  double image_seconds = 0;       // image pass construction + compose, or the path film
+  double solver_time_budget = 0;  // the --time the solver was given (0: ray budget or path)
+  int image_spp = 0;              // camera samples per pixel of the image pass (0 for path)
+  long long steps = 0;            // solver transfer steps (0 for path)
+  long long rays = 0;             // every solver ray (incl. chain re-evaluation; 0 for path)
+  long long camera_samples = 0;   // camera samples of the image pass films / the path film
+  int path_passes = 0;
+  double mrays_per_s = 0;         // solver rays / solver seconds / 1e6 (0 for path)
+  Image image;
+};
+
+// One solver run (metropolis or shooting) with the image pass, as `metrolux render` does it.
+MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
+                            const MethodBudget& budget, const MethodSettings& settings);
+// One path-tracer run with film time budget budget.value (budget.kind must be time).
+MethodRun run_path_method(const World& world, const Camera& camera, const MethodBudget& budget,
+                          const MethodSettings& settings);
+
+// A run with its error against the reference.
+struct ScoredRun {
+  std::string scene;
+  MethodRun run;
+  ImageDiff error;
+  double raw_mrays_per_s = 0;  // measure_raw_throughput on the same mesh and thread count
+};
+
+// Equal-budget error ratios of one scene and budget: relMSE(metropolis) / relMSE(other).
+struct ErrorRatio {
+  std::string scene;
+  MethodBudget::Kind kind = MethodBudget::Kind::time;
+  double budget = 0;
+  std::optional<double> metropolis_over_shooting;  // absent if a run is missing or the
+  std::optional<double> metropolis_over_path;      // denominator is 0 or not finite
+};
+// One ErrorRatio per (scene, budget kind, budget value) that has a metropolis run, in the order
+// of first appearance in `runs`.
+std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs);
+
+const char* to_string(MethodBudget::Kind kind);  // "time" / "rays"
+
+}  // namespace metrolux
