@@ -164,16 +164,18 @@ int run_bench_compare(CompareArgs a) {
     // Equal rays first (image pass at --image-spp): these runs also measure how long the image
     // pass takes on this scene, from which the equal-time runs size theirs (plan_image_pass).
     std::vector<ScoredRun> ray_runs;
-    double base_image_seconds = 0;
+    double fixed_seconds = 0, compose_seconds = 0;
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
       MethodBudget b;
       b.kind = MethodBudget::Kind::rays;
       b.value = static_cast<double>(a.rays);
       ray_runs.push_back(score(run_solver_method(world, camera, method, b, ms)));
-      base_image_seconds = std::max(base_image_seconds, ray_runs.back().run.image_seconds);
+      const MethodRun& r = ray_runs.back().run;
+      fixed_seconds = std::max(fixed_seconds, r.image_fixed_seconds);
+      compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
     }
     for (double t : times) {
-      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, a.image_spp, base_image_seconds);
+      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, a.image_spp, fixed_seconds, compose_seconds);
       MethodBudget b;
       b.kind = MethodBudget::Kind::time;
       b.value = t;

@@ -148,15 +148,18 @@ double solver_seconds_for(double total, double image_estimate) {
   return std::max(total - image_estimate, kMinSolverFraction * total);
 }
 
-ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double base_seconds, int max_spp) {
+ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds,
+                              double compose_seconds, int max_spp) {
   ImagePassPlan plan;
-  if (!(fraction > 0) || !(base_seconds > 0)) {
+  const double per_spp = base_spp > 0 ? compose_seconds / base_spp : 0;
+  if (!(fraction > 0) || !(per_spp > 0)) {
     plan.spp = base_spp;
   } else {
-    const double spp = std::floor(base_spp * fraction * total / base_seconds);
+    // + 1e-9: a quotient that is an integer on paper must not floor to one less.
+    const double spp = std::floor((fraction * total - fixed_seconds) / per_spp + 1e-9);
     plan.spp = static_cast<int>(std::clamp(spp, 1.0, static_cast<double>(max_spp)));
   }
-  plan.seconds_estimate = base_spp > 0 ? base_seconds * plan.spp / base_spp : 0;
+  plan.seconds_estimate = fixed_seconds + per_spp * plan.spp;
   return plan;
 }
 
@@ -198,6 +201,7 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   ImagePassStats ips;
   run.image = pass.compose(state, &ips);
   run.image_seconds = construct_seconds + seconds_since(t0);
+  run.image_fixed_seconds = construct_seconds;
   run.seconds = seconds_since(start);
   run.steps = stats.steps;
   run.rays = stats.rays;

@@ -103,15 +103,16 @@ double solver_seconds_for(double total, double image_estimate);
 // The image pass of an equal-time solver run. Its camera-sample noise does not shrink with the
 // solver's time, so with a fixed spp it would put a floor under the error of both solver methods
 // that the path tracer (whose spp grows with the time) does not have; instead it gets a share of
-// the budget. Its time is modelled as proportional to spp, from one measured run of base_spp
-// that took base_seconds.
+// the budget. Its time is modelled from one measured run at base_spp: fixed_seconds (the glossy
+// G-buffer, independent of spp) plus compose_seconds * spp / base_spp (the films).
 struct ImagePassPlan {
   int spp = 1;
-  double seconds_estimate = 0;  // base_seconds * spp / base_spp
+  double seconds_estimate = 0;  // fixed_seconds + compose_seconds * spp / base_spp
 };
-// spp = floor(base_spp * fraction * total / base_seconds) clamped to [1, max_spp]; spp = base_spp
-// if fraction <= 0 (a fixed image pass) or base_seconds <= 0 (nothing measured).
-ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double base_seconds, int max_spp = 4096);
+// The largest spp in [1, max_spp] whose estimate is at most fraction * total (1 if none is);
+// base_spp if fraction <= 0 (a fixed image pass) or compose_seconds <= 0 (nothing measured).
+ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds,
+                              double compose_seconds, int max_spp = 4096);
 
 struct MethodRun {
   std::string method;             // "metropolis", "shooting" or "path"
@@ -119,6 +120,7 @@ struct MethodRun {
   double seconds = 0;             // wall time of the whole run (see the file comment)
   double solver_seconds = 0;      // solve() alone (0 for path)
   double image_seconds = 0;       // image pass construction + compose, or the path film
+  double image_fixed_seconds = 0; // of which the construction (glossy G-buffer; 0 for path)
   double solver_time_budget = 0;  // the --time the solver was given (0: ray budget or path)
   int image_spp = 0;              // camera samples per pixel of the image pass (0 for path)
   long long steps = 0;            // solver transfer steps (0 for path)
