@@ -198,3 +198,25 @@ TEST(CliRender, InterruptWritesPartialResults) {
 
 }  // namespace
 }  // namespace metrolux
+
+namespace metrolux {
+namespace {
+
+// --write-every rewrites the output while the solver runs (progressive), and the final image is
+// still the full one.
+TEST(CliRender, WriteEveryUpdatesTheOutputWhileSolving) {
+  auto dir = test::temp_dir_for_test();
+  auto exr = (dir / "progressive.exr").string();
+  auto r = test::run_metrolux({"render", "--rays", "300000", "--width", "16", "--height", "16", "--write-every",
+                               "0.000001", "-v", "-o", exr});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  size_t writes = 0;
+  for (size_t pos = r.err.find("progressive: wrote"); pos != std::string::npos;
+       pos = r.err.find("progressive: wrote", pos + 1))
+    ++writes;
+  EXPECT_GE(writes, 5u) << r.err;
+  EXPECT_GT(mean_of(read_image(exr)), 0.0);
+}
+
+}  // namespace
+}  // namespace metrolux

@@ -189,3 +189,21 @@ TEST(ImagePassReference, GlossyCornellBoxMatchesPathTracerInBlockMeans) {
 
 }  // namespace
 }  // namespace metrolux
+
+namespace metrolux {
+namespace {
+
+// The paper's `room` (closed, a light the camera does not see, a glossy floor, the statue of
+// 20480 small patches) through the same comparison. Its statue is noisy at 1M rays, so the
+// blocks' sigma is larger here and the test does not claim to tell the wrong variant apart;
+// it checks that the full image agrees with the path tracer within that measured noise.
+TEST(ImagePassReference, RoomMatchesPathTracerInBlockMeans) {
+  World world(make_builtin_scene("room"));
+  const Camera cam = test::with_size(world.scene().camera, 32, 24);
+  const Comparison c = compare_with_path_tracer(world, cam, 1'000'000, 256, {});
+  EXPECT_EQ(c.failed, 0);
+  EXPECT_LT(c.median_rel_sigma, 0.1) << "the comparison must still resolve errors of ~10%";
+}
+
+}  // namespace
+}  // namespace metrolux
