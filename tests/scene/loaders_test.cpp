@@ -10,11 +10,26 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <string>
+
 #include <cmath>
 #include <map>
 
 namespace metrolux {
 namespace {
+
+// A readable, stable CTest name for a file case: its base name, non-alphanumerics as '_'.
+template <typename Case>
+std::string file_case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string name = info.param.file;
+  name = name.substr(name.find_last_of('/') + 1);
+  name = name.substr(0, name.find_last_of('.'));
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
+}
+
 
 using test::scene_path;
 
@@ -130,7 +145,8 @@ INSTANTIATE_TEST_SUITE_P(
                       McGuireCase{"CornellBox-Glossy.obj", 1112, {-1.02f, -0.0001f, -1.04f}, {1.0f, 1.59f, 0.99f},
                                   {10, 10, 10}},
                       McGuireCase{"CornellBox-Water.obj", 7088, kBoxLo, {1.0041f, 1.59f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"water.obj", 4900, {-1.0f, 0, -1.02f}, {1.0041f, 0.2524f, 0.989f}, {0, 0, 0}}));
+                      McGuireCase{"water.obj", 4900, {-1.0f, 0, -1.02f}, {1.0041f, 0.2524f, 0.989f}, {0, 0, 0}}),
+    file_case_name<McGuireCase>);
 
 TEST(ObjLoader, McGuireMaterialMapping) {
   Scene s = load_scene(scene_path("cornell_box_mcguire/CornellBox-Original.obj"));
@@ -182,7 +198,8 @@ INSTANTIATE_TEST_SUITE_P(Files, Ply,
                                            PlyCase{"stanford_bunny/bun_zipper.ply", 69451},
                                            PlyCase{"stanford_bunny/bun_zipper_res2.ply", 16301},
                                            PlyCase{"stanford_bunny/bun_zipper_res3.ply", 3851},
-                                           PlyCase{"stanford_bunny/bun_zipper_res4.ply", 948}));
+                                           PlyCase{"stanford_bunny/bun_zipper_res4.ply", 948}),
+    file_case_name<PlyCase>);
 
 TEST(PlyLoader, Bounds) {
   expect_bounds(load_scene(scene_path("beethoven/beethoven.ply")), {-4.64855f, -6.03088f, -3.31909f},
@@ -215,7 +232,8 @@ INSTANTIATE_TEST_SUITE_P(
                       GltfCase{"gltf/Cameras/Cameras.gltf", 2, {0, 0, -0.7076f}, {1, 0.7066f, 0}},
                       GltfCase{"gltf/Cube/Cube.gltf", 12, {-1, -1, -1}, {1, 1, 1}},
                       GltfCase{"gltf/SimpleMeshes/SimpleMeshes.gltf", 2, {0, 0, 0}, {2, 1, 0}},
-                      GltfCase{"gltf/Triangle/Triangle.gltf", 1, {0, 0, 0}, {1, 1, 0}}));
+                      GltfCase{"gltf/Triangle/Triangle.gltf", 1, {0, 0, 0}, {1, 1, 0}}),
+    file_case_name<GltfCase>);
 
 TEST(GltfLoader, BoxMaterialFollowsMetallicDefault) {
   // Box: baseColorFactor (0.8, 0, 0), metallic and roughness unset (spec default 1): a pure
