@@ -65,6 +65,20 @@ TEST(CliErrors, MissingAndMalformedSceneFiles) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// A scene without emitters would render black with every method: an error, not a black image.
+TEST(CliErrors, SceneWithoutEmittersIsAnErrorForEveryMethod) {
+  auto dir = test::temp_dir_for_test();
+  const std::string ply = test::scene_path("beethoven/beethoven.ply");
+  for (const char* method : {"metropolis", "shooting", "path"}) {
+    auto out = (dir / (std::string(method) + ".exr")).string();
+    auto r = run_metrolux({"render", ply, "--method", method, "--width", "8", "--height", "8", "-o", out});
+    EXPECT_EQ(r.exit_code, 1) << method;
+    EXPECT_NE(r.err.find("no emitter"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(ply), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << method << ": no image may be written";
+  }
+}
+
 TEST(CliErrors, CompareRejectsMissingImages) {
   auto r = run_metrolux({"compare", "/nonexistent/a.exr", "/nonexistent/b.exr"});
   EXPECT_EQ(r.exit_code, 1);

@@ -200,6 +200,9 @@ int run_render(const RenderArgs& a) {
   record.output = a.output;
   size_t emissive = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
+  // Every method would give a black image: say so instead (the solver checks this too).
+  if (emissive == 0)
+    fail("{}: the scene has no emitter (no material with emission): nothing to render", a.scene);
   record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
                        {"vertices", world.mesh().vertex_count()}, {"materials", materials},
                        {"emissive_patches", emissive}};
