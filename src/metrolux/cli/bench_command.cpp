@@ -33,7 +33,8 @@ struct BenchArgs {
 void validate(const BenchArgs& a) {
   if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
   if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (a.patches < 0) usage_fail("--patches must be >= 0 (got {})", a.patches);
+  if (a.patches < 0 || a.patches > kMaxPatches)
+    usage_fail("--patches must be in [0, {}] (got {})", kMaxPatches, a.patches);
   if (!a.json.empty()) require_writable_path(a.json, "--json");
 }
 

@@ -64,7 +64,8 @@ std::vector<double> validate(CompareArgs& a) {
     usage_fail("--reference-spp must be in [1, {}] (got {})", kMaxSpp, a.reference_spp);
   if (a.rays < 1 || a.rays > kMaxRays) usage_fail("--rays must be in [1, {}] (got {})", kMaxRays, a.rays);
   if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (a.patches < -1) usage_fail("--patches must be >= 0, or -1 for the scene's setting (got {})", a.patches);
+  if (a.patches < -1 || a.patches > kMaxPatches)
+    usage_fail("--patches must be in [0, {}], or -1 for the scene's setting (got {})", kMaxPatches, a.patches);
   if (a.image_spp < 1 || a.image_spp > 4096) usage_fail("--image-spp must be in [1, 4096] (got {})", a.image_spp);
   if (a.direct_samples < 1 || a.direct_samples > 4096)
     usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);

@@ -13,6 +13,11 @@
 
 namespace metrolux::cli {
 
+// The most patches any command tessellates to: far beyond what the solver is for, and about
+// 7 GB of solver state; larger requests are absurd options, refused before any work.
+inline constexpr long long kMaxPatches = 10'000'000;
+
+
 // A bad command line (as opposed to bad input files): exit code 2.
 class UsageError : public Error {
  public:

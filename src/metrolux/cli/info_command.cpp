@@ -24,7 +24,8 @@ nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z});
 std::string rgb_text(Rgb c) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", c.r, c.g, c.b); }
 
 int run_info(const InfoArgs& a) {
-  if (a.patches < 0) usage_fail("--patches must be >= 0 (got {})", a.patches);
+  if (a.patches < 0 || a.patches > kMaxPatches)
+    usage_fail("--patches must be in [0, {}] (got {})", kMaxPatches, a.patches);
   if (a.json) log::set_level(log::Level::quiet);
   Scene scene = load_scene(a.scene);
   const SceneSummary summary = summarize(scene);

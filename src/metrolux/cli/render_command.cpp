@@ -77,7 +77,8 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
                e.time_seconds);
   if (e.spp < 1 || e.spp > kMaxSpp)
     usage_fail("{}: samples per pixel must be in [1, {}] (got {})", name("--spp", "spp"), kMaxSpp, e.spp);
-  if (e.patches < 0) usage_fail("{}: the patch count must be >= 0 (got {})", name("--patches", "patches"), e.patches);
+  if (e.patches < 0 || e.patches > kMaxPatches)
+    usage_fail("{}: the patch count must be in [0, {}] (got {})", name("--patches", "patches"), kMaxPatches, e.patches);
   if (a.width < 1 || a.width > kMaxImageSize) usage_fail("--width must be in [1, {}] (got {})", kMaxImageSize, a.width);
   if (a.height < 1 || a.height > kMaxImageSize) usage_fail("--height must be in [1, {}] (got {})", kMaxImageSize, a.height);
   if (!(a.fov > 0 && a.fov < 180)) usage_fail("--fov must be in (0, 180) degrees (got {})", a.fov);
