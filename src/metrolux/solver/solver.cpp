@@ -267,14 +267,16 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
   std::vector<Chain> chains(static_cast<size_t>(o.chains));
   for (int k = 0; k < o.chains; ++k) chains[k].rng = Rng(o.seed, static_cast<uint64_t>(k));
 
-  std::vector<SideSums> iter(n_sides), total(n_sides);
+  // Per-side sums: of the current iteration during burn-in (reset after each), and of all
+  // post-burn-in steps afterwards (never reset) — one array serves both.
+  std::vector<SideSums> sums(n_sides);
   long long total_steps = 0;  // post-burn-in steps in `total`
   SolverStats stats;
   stats.method = o.method;
   stats.patches = world.patch_count();
   stats.chains = o.chains;
   stats.threads = threads;
-  stats.bytes_per_patch = RadianceState::bytes_per_patch() + 2 * sizeof(SideSums) * 2;
+  stats.bytes_per_patch = RadianceState::bytes_per_patch() + 2 * sizeof(SideSums);
   tbb::task_arena arena(threads);
 
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
@@ -345,7 +347,7 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     const auto bf = static_cast<float>(b);
     for (const Chain& c : chains)
       for (const Deposit& d : c.deposits) {
-        SideSums& s = iter[d.side];
+        SideSums& s = sums[d.side];
         (d.scaled ? s.main : s.main_abs) += d.main;
         (d.scaled ? s.main_ind : s.main_ind_abs) += d.main_ind;
         if (d.glossy) {
@@ -367,38 +369,28 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     double change = 0, power = 0;
     if (is.steps > 0) {
       if (!is.burn_in) total_steps += is.steps;
+      // Estimate = (b * per-unit-b sums + absolute sums) / steps.
+      auto set_from = [b](SideState& st, const SideSums& sum, double steps) {
+        const double inv = 1.0 / steps;
+        Rgbd m = sum.main, mi = sum.main_ind;
+        m *= b;
+        mi *= b;
+        m += sum.main_abs;
+        mi += sum.main_ind_abs;
+        st.Ld = m.to_rgb(inv);
+        st.Ld_ind = mi.to_rgb(inv);
+        st.C = static_cast<float>((sum.c * b + sum.c_abs) * inv);
+        st.C_ind = static_cast<float>((sum.c_ind * b + sum.c_ind_abs) * inv);
+      };
       for (size_t s = 0; s < n_sides; ++s) {
         SideState& st = state.side(s);
-        SideSums& cur = iter[s];
-        Rgb old = st.Ld;
-        // Estimate = (b * per-unit-b sums + absolute sums) / steps.
-        auto set_from = [&](const SideSums& sums, double steps) {
-          const double inv = 1.0 / steps;
-          Rgbd m = sums.main, mi = sums.main_ind;
-          m *= b;
-          mi *= b;
-          m += sums.main_abs;
-          mi += sums.main_ind_abs;
-          st.Ld = m.to_rgb(inv);
-          st.Ld_ind = mi.to_rgb(inv);
-          st.C = static_cast<float>((sums.c * b + sums.c_abs) * inv);
-          st.C_ind = static_cast<float>((sums.c_ind * b + sums.c_ind_abs) * inv);
-        };
-        if (is.burn_in) {
-          set_from(cur, static_cast<double>(is.steps));
+        const Rgb old = st.Ld;
+        if (is.burn_in) {  // this iteration's estimate alone (Jacobi), then start afresh
+          set_from(st, sums[s], static_cast<double>(is.steps));
+          sums[s] = SideSums{};
         } else {  // running average over all post-burn-in steps, scaled by the pooled b
-          SideSums& tot = total[s];
-          tot.main += cur.main;
-          tot.main_ind += cur.main_ind;
-          tot.c += cur.c;
-          tot.c_ind += cur.c_ind;
-          tot.main_abs += cur.main_abs;
-          tot.main_ind_abs += cur.main_ind_abs;
-          tot.c_abs += cur.c_abs;
-          tot.c_ind_abs += cur.c_ind_abs;
-          set_from(tot, static_cast<double>(total_steps));
+          set_from(st, sums[s], static_cast<double>(total_steps));
         }
-        cur = SideSums{};
         const double area = world.patch(RadianceState::patch_of(s)).area;
         change += std::abs(luminance(st.Ld - old)) * area;
         power += luminance(st.Ld) * area;
