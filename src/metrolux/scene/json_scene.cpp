@@ -66,7 +66,7 @@ void add_quad_emitter(Scene& scene, const json& e, const Where& w) {
     if (!e.contains(k)) fail("{}: key '{}': missing required key '{}'", w.file, w.key, k);
   Vec3 c = vec3(e["corner"], w / "corner"), e1 = vec3(e["edge1"], w / "edge1"), e2 = vec3(e["edge2"], w / "edge2");
   Material m;
-  m.name = e.contains("name") ? string(e["name"], w / "name") : "emitter" + w.key;
+  m.name = e.contains("name") ? string(e["name"], w / "name") : w.key;  // e.g. "emitters[0]"
   m.kd = e.contains("kd") ? rgb(e["kd"], w / "kd") : Rgb(0.0f);
   m.Le = rgb(e["radiance"], w / "radiance");
   m.two_sided_emission = e.contains("two_sided") && boolean(e["two_sided"], w / "two_sided");
