@@ -58,14 +58,15 @@ TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
     EXPECT_GT(row["rel_mse"].get<double>(), 0.0);
     EXPECT_GT(row["seconds"].get<double>(), 0.0);
     EXPECT_GT(row["camera_samples"].get<long long>(), 0);
+    EXPECT_GT(row["raw_mrays_per_s"].get<double>(), 0.0);
+    EXPECT_GT(row["ratio_to_raw"].get<double>(), 0.0);
+    EXPECT_NEAR(row["ratio_to_raw"].get<double>(),
+                row["mrays_per_s"].get<double>() / row["raw_mrays_per_s"].get<double>(), 1e-9);
     if (method == "path") {
-      EXPECT_TRUE(row["ratio_to_raw"].is_null());
       EXPECT_GE(row["image_seconds"].get<double>(), 0.2) << "the film runs until the budget has passed";
+      // Every camera sample casts its primary ray, most also shadow and bounce rays.
+      EXPECT_GT(row["rays"].get<long long>(), row["camera_samples"].get<long long>());
     } else {
-      EXPECT_GT(row["raw_mrays_per_s"].get<double>(), 0.0);
-      EXPECT_GT(row["ratio_to_raw"].get<double>(), 0.0);
-      EXPECT_NEAR(row["ratio_to_raw"].get<double>(),
-                  row["mrays_per_s"].get<double>() / row["raw_mrays_per_s"].get<double>(), 1e-9);
       EXPECT_GE(row["rays"].get<long long>(), row["steps"].get<long long>());
     }
     if (kind == "rays") {

@@ -27,7 +27,7 @@ std::string ratio_text(const std::optional<double>& v) { return v ? fmt::format(
 }  // namespace
 
 nlohmann::json ratio_to_raw_json(const ScoredRun& r) {
-  if (r.run.method == "path" || !(r.raw_mrays_per_s > 0)) return nullptr;
+  if (!(r.raw_mrays_per_s > 0) || !(r.run.mrays_per_s > 0)) return nullptr;
   return r.run.mrays_per_s / r.raw_mrays_per_s;
 }
 
@@ -72,7 +72,7 @@ nlohmann::json bench_report_json(const BenchReport& report) {
 
 std::string bench_report_markdown(const BenchReport& report) {
   std::string md;
-  md += "| scene | method | budget | wall s | solver rays | Mrays/s | × raw | spp | camera samples | RMSE | relMSE |\n";
+  md += "| scene | method | budget | wall s | rays | Mrays/s | × raw | spp | camera samples | RMSE | relMSE |\n";
   md += "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ScoredRun& s : report.runs) {
     const MethodRun& r = s.run;
@@ -83,8 +83,8 @@ std::string bench_report_markdown(const BenchReport& report) {
     const std::string spp = path ? fmt::format("{:.0f}", static_cast<double>(r.camera_samples) / pixels)
                                  : fmt::format("{}", r.image_spp);
     md += fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {} | {} | {} | {:.4g} | {:.4g} |\n", s.scene, r.method,
-                      budget_text(r.budget), r.seconds, path ? "—" : fmt::format("{}", r.rays),
-                      path ? "—" : fmt::format("{:.2f}", r.mrays_per_s),
+                      budget_text(r.budget), r.seconds, fmt::format("{}", r.rays),
+                      fmt::format("{:.2f}", r.mrays_per_s),
                       ratio.is_null() ? "—" : fmt::format("{:.2f}", ratio.get<double>()), spp, r.camera_samples,
                       s.error.rmse, s.error.rel_mse);
   }

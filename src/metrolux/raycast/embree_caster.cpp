@@ -1,6 +1,7 @@
 // Embree 3 backend of RayCaster (raycaster.h): one process-wide device, one scene per mesh with
 // a single indexed triangle geometry (prim id = triangle index = patch id).
 #include "metrolux/raycast/raycaster.h"
+#include "metrolux/raycast/ray_counter.h"
 #include "metrolux/raycast/ray_check.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
@@ -78,6 +79,7 @@ class EmbreeCaster final : public RayCaster {
 
   bool intersect(const Ray& ray, Hit& hit) const override {
     if (!accept(ray)) return false;
+    count_ray();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
@@ -102,6 +104,7 @@ class EmbreeCaster final : public RayCaster {
 
   bool occluded(const Ray& ray) const override {
     if (!accept(ray)) return false;
+    count_ray();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRay r;

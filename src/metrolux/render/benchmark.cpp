@@ -1,5 +1,7 @@
 #include "metrolux/render/benchmark.h"
 
+#include "metrolux/raycast/ray_counter.h"
+
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
@@ -224,7 +226,10 @@ MethodRun run_path_method(const World& world, const Camera& camera, const Method
   pt.film.seed = settings.seed;
   pt.film.threads = settings.threads;
   PathTracer tracer(world, pt);
+  const uint64_t rays_before = total_rays_cast();
   FilmResult film = tracer.render(camera);
+  run.rays = static_cast<long long>(total_rays_cast() - rays_before);  // camera, shadow and bounce rays
+  run.mrays_per_s = film.seconds > 0 ? static_cast<double>(run.rays) / film.seconds * 1e-6 : 0.0;
   run.image = std::move(film.image);
   run.seconds = seconds_since(start);
   run.image_seconds = film.seconds;

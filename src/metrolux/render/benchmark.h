@@ -124,10 +124,11 @@ struct MethodRun {
   double solver_time_budget = 0;  // the --time the solver was given (0: ray budget or path)
   int image_spp = 0;              // camera samples per pixel of the image pass (0 for path)
   long long steps = 0;            // solver transfer steps (0 for path)
-  long long rays = 0;             // every solver ray (incl. chain re-evaluation; 0 for path)
+  long long rays = 0;             // every solver ray (incl. chain re-evaluation), or every ray
+                                  // the path tracer cast (camera, shadow, bounce)
   long long camera_samples = 0;   // camera samples of the image pass films / the path film
   int path_passes = 0;
-  double mrays_per_s = 0;         // solver rays / solver seconds / 1e6 (0 for path)
+  double mrays_per_s = 0;         // rays / (solver or path film) seconds / 1e6
   Image image;
 };
 
