@@ -43,7 +43,6 @@ class BasicMethod {
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 
   bool can_shoot() const { return !cdf_.empty(); }
-  double total_weight() const { return cdf_.total(); }
 
  private:
   const World& world_;

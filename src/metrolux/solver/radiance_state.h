@@ -54,8 +54,6 @@ class RadianceState {
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
   // representative (ALGORITHM.md §6): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
-  // Full outgoing radiance toward wo: Le + Ld + difference term.
-  Rgb outgoing(size_t s, Vec3 wo_world) const { return main_radiance(s) + difference_term(s, wo_world, false); }
 
   // Normal of side s (the patch's geometric normal, flipped for the back side).
   Vec3 side_normal(size_t s) const {
