@@ -43,7 +43,7 @@ struct RenderArgs {
   int burn_in = -1, chains = SolverOptions{}.chains;
   int direct_samples = 1, glossy_spp = 4;
   double write_every = 0;
-  bool preview = false, no_large_step_mis = false;
+  bool preview = false, no_large_step_mis = false, no_contacts = false;
   float exposure = 0;
   bool tonemap = false;
 
@@ -140,6 +140,15 @@ Camera make_camera(const Scene& scene, const RenderArgs& a) {
   return cam;
 }
 
+void log_open_area(const OpenAreaStats& st) {
+  if (st.buried_sides + st.partial_sides == 0) {
+    log::info("contacts: no buried regions ({} cells probed, {:.2f} s)", st.cells, st.seconds);
+    return;
+  }
+  log::info("contacts: {} sides buried, {} partly ({:.4g} area taken out; {} cells, {} probe rays, {:.2f} s)",
+            st.buried_sides, st.partial_sides, st.buried_area, st.cells, st.probe_rays, st.seconds);
+}
+
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 int run_render(const RenderArgs& a) {
@@ -191,10 +200,12 @@ int run_render(const RenderArgs& a) {
   t0 = std::chrono::steady_clock::now();
   WorldOptions world_options;
   world_options.tessellation.target_patches = e.patches;
+  world_options.contacts.enabled = !path && !a.no_contacts;  // the path tracer needs no patches
   World world(std::move(scene), world_options);
   record.timings.world_build = seconds_since(t0);
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
+  if (world_options.contacts.enabled) log_open_area(world.open_area().stats());
 
   record.scene = a.scene;
   record.method = e.method;
@@ -410,6 +421,8 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--preview", a.preview,
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
+  sub->add_flag("--no-contacts", a.no_contacts,
+                "Treat every patch as open: no detection of parts buried under resting objects (for comparison)");
   sub->add_flag("--no-large-step-mis", a.no_large_step_mis,
                 "Deposit the paper's plain b F / I instead of combining large steps by MIS");
   sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C "

@@ -14,6 +14,8 @@ namespace metrolux {
 // L(w) cos / p(w) nearly constant, so neither the shooting weights nor the Metropolis importance
 // spike off the lobe. The side itself is chosen by its power pi A Lum(M) (the difference part
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
+// At contacts, A is the side's open area and buried parts neither shoot nor receive
+// (open_area.cpp); with nothing buried the mapping is the one of ALGORITHM.md §3 unchanged.
 BasicMethod::BasicMethod(const World& world, const RadianceState& state)
     : world_(world), state_(state), p_glossy_(state.side_count(), 0.0f) {
   std::vector<double> weights(state.side_count(), 0.0);
@@ -22,7 +24,7 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state)
     const size_t patch = RadianceState::patch_of(s);
     const SideState& st = state.side(s);
     const double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
-    double w = world.patch(patch).area * main;
+    double w = world.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
     weights[s] = std::isfinite(w) ? w : 0.0;
     const uint32_t mat = world.material_id(patch);
     if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
@@ -61,6 +63,8 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   const size_t src_patch = RadianceState::patch_of(src);
   const PatchGeometry& gy = world_.patch(src_patch);
   auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(u[1]));
+  // y stays uniform on the triangle; from a buried part it carries nothing (open_area.cpp).
+  if (!world_.open_area().open(src, b1, b2)) return t;
   const Vec3 y = gy.point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
 
@@ -85,6 +89,10 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
 
   const size_t recv = side_index(hit.prim, hit.front);
   const PatchGeometry& gx = world_.patch(hit.prim);
+  // The receiver's radiance is the mean over its open part: hits elsewhere are dropped and the
+  // estimate is normalised by the open area (open_area.cpp).
+  const float area_x = world_.open_area_of(recv);
+  if (!(area_x > 0) || !world_.open_area().open(recv, hit.b1, hit.b2)) return t;
   const float cos_x = std::abs(dot(w, gx.normal));
   if (!(cos_x > 0)) return t;
   const uint32_t recv_mat = world_.material_id(hit.prim);
@@ -94,7 +102,7 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   const Rgb L_emit = state_.emitted(src);
   const Rgb L_refl = state_.side(src).Ld + state_.difference_term(src, w, false);
-  const double K = cos_y / (gx.area * (P_src / gy.area) * pdf_w);
+  const double K = cos_y / (area_x * (P_src / gy.area) * pdf_w);
   t.E = (L_emit + L_refl) * static_cast<float>(K);
   t.E_ind = L_refl * static_cast<float>(K);
   t.importance = std::abs(luminance(t.E * rho)) * kInvPi;

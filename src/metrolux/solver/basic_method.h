@@ -16,10 +16,11 @@ namespace metrolux {
 using UnitPoint = std::array<double, 4>;
 
 struct Transfer {
-  bool valid = false;      // false: no hit, or a receiver that reflects nothing (I = 0)
+  bool valid = false;      // false: no hit, a receiver that reflects nothing, or y or x in a
+                           // buried part of its side (I = 0)
   uint32_t side = 0;       // receiving side index
   float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
-  Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)), the
+  Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)) (A_i: open area), the
                            // plain-shooting irradiance sample (ALGORITHM.md §5)
   Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
   Vec3 wi_world;           // unit direction from x toward y
@@ -29,7 +30,7 @@ struct Transfer {
 class BasicMethod {
  public:
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
-  // pi A Lum(Le + Ld), in patch (Morton) order, and each side's lobe probability (see the .cpp).
+  // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch (Morton) order, and each side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
 
   // One ray. Deterministic in u.

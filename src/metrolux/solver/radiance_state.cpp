@@ -20,7 +20,7 @@ void RadianceState::main_radiance_by_side(std::vector<Rgb>& front, std::vector<R
 }
 
 Rgb RadianceState::power(size_t s) const {
-  return main_radiance(s) * (kPi * world_->patch(patch_of(s)).area);
+  return main_radiance(s) * (kPi * world_->open_area_of(s));
 }
 
 // E_rep ⊙ Δf(w_rep, wo) / |Lum(E_rep ⊙ Δa(w_rep))|, both directions on side s's hemisphere.

@@ -45,7 +45,8 @@ class RadianceState {
   // Le + Ld of every patch's front and back side, one value per patch each (for per-vertex
   // smoothing and bakes).
   void main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const;
-  // Power leaving side s of its main part: pi * A * (Le + Ld). The difference part carries none.
+  // Power leaving side s of its main part: pi * A_open * (Le + Ld), A_open the side's open area
+  // (World::open_area_of). The difference part carries none.
   Rgb power(size_t s) const;
   // Reflected radiance difference term R_s ⊙ Δf_s(w_rep, wo) toward world direction wo
   // (0 for diffuse materials, unset representatives, or wo on the other hemisphere).

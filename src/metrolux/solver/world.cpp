@@ -19,6 +19,9 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   }
   caster_ = make_embree_caster(scene_.mesh);
   brdfs_ = std::make_unique<Brdfs>(scene_.materials);
+  std::vector<bool> emits(patches_.size());
+  for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
+  open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
 }
 
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {

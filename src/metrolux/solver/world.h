@@ -6,6 +6,7 @@
 #include "metrolux/material/brdf.h"
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
+#include "metrolux/solver/open_area.h"
 
 #include <memory>
 #include <vector>
@@ -24,6 +25,7 @@ inline size_t side_index(size_t patch, bool front) { return 2 * patch + (front ?
 
 struct WorldOptions {
   TessellationOptions tessellation;  // default: no subdivision, Morton order
+  OpenAreaOptions contacts;          // buried regions at contacts (solver/open_area.h)
 };
 
 class World {
@@ -41,6 +43,10 @@ class World {
   const Material& material(size_t patch) const { return scene_.material_of(patch); }
   float scene_scale() const { return scene_scale_; }  // bounding-box diagonal
   const TessellationStats& tessellation() const { return tess_stats_; }
+  // Open and buried parts of every patch side (all open if options.contacts.enabled is false).
+  const OpenArea& open_area() const { return open_area_; }
+  // Area of side s's open part: its patch's area times open_area().fraction(s).
+  float open_area_of(size_t side) const { return patches_[side / 2].area * open_area_.fraction(side); }
 
   // Shading normal at barycentrics (b1, b2) of a patch: interpolated vertex normals if the mesh
   // has them (flipped to the geometric normal's hemisphere), else the geometric normal. Unit.
@@ -52,6 +58,7 @@ class World {
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<Brdfs> brdfs_;
   std::vector<PatchGeometry> patches_;
+  OpenArea open_area_;
   float scene_scale_ = 1;
 };
 
