@@ -19,31 +19,35 @@
 // the same CDF, the same samples, the same estimates (the furnace results do not change).
 //
 // WHAT IS BURIED. A point p on side s is buried if it lies inside a region that light cannot
-// enter. The test is orientation-free (users' meshes have inconsistent winding) and uses only
-// connectivity and ray parity:
+// enter. The test does not trust the mesh's winding (users' meshes are inconsistent) and uses
+// connectivity, a winding made consistent, and the first hits of a few probe rays:
 //   - Components: triangles joined through shared edges (positions welded bit-exactly, as in
-//     tessellation). A component is closed if every edge has at least two triangles.
-//   - A closed component C encloses the region its surface bounds. An open component C whose
-//     boundary edges all lie in one plane P encloses, for a point p on P (a floor under a box
-//     without a bottom face, whose rim rests on the floor), the region bounded by C and P.
-//   - p is inside such a C iff a ray from p crosses C an odd number of times (Jordan parity:
-//     counted up to the exit of C's bounding box, coincident duplicates counted once; from p on
-//     the cap plane the ray never crosses the cap again).
+//     tessellation), except across an edge where two coplanar triangles fold onto each other or
+//     face opposite ways among more than two: those are coincident surfaces of two objects (a
+//     box's bottom on the floor), not one surface. Closed: every edge has two of its triangles.
+//   - A closed component C bounds a volume. An open component C whose boundary edges all lie in
+//     one plane P bounds, for the points on P (a floor under a box without a bottom face, its rim
+//     resting on the floor), the volume closed by the cap in P.
+//   - Orientation: the winding is propagated through the component's edges (two triangles on an
+//     edge, run in opposite directions) and the sign of the enclosed volume (the divergence
+//     theorem, about a point of P for the open case so that the cap adds nothing) says which side
+//     is outside. A component that cannot be oriented (non-manifold, non-orientable, in pieces)
+//     buries nothing.
 //   - A component lights its inside if it emits or if an emitter lies within its bounds: a
 //     room with its lamp is a closed surface too, and its inside is open. Only unlit ones bury.
-//   - p is buried if at least 3/4 of `probes` rays into side s's hemisphere (cosine-distributed,
-//     stratified, fixed per cell) first hit some unlit enclosing component and cross it an odd
-//     number of times. From outside every component such a ray is impossible in exact
-//     arithmetic (parity), so a point near an object is never buried; the quarter that may
-//     fail covers rays toward a face that coincides with another surface (a box's bottom on the
-//     floor, its back against the wall: the caster returns either, and the one it returns may
-//     belong to the room). The test stops as soon as more than a quarter have failed: open
-//     points cost a few rays.
-// A thin single-sided panel is an open component whose rim is not in the plane of the points that
-// see it, so nothing near it is buried, and both its sides stay lit; a coincident duplicate face
-// or a rug lying on the floor lies below the probes' origins (offset_origin), so neither buries
-// the other. The floor and the inside of a table leg, the wall behind a box, the inside faces of
-// a closed box: buried.
+//   - A probe ray from p proves p buried if its first hit is on the inner side of an unlit
+//     component that bounds a volume for p: a ray that first meets a closed surface from inside
+//     started inside it. From outside every object this cannot happen, so nothing near an
+//     object is buried. p is buried if a quarter of `probes` rays into side s's hemisphere
+//     (cosine-distributed, stratified, fixed per cell) prove it and none escapes the scene. A
+//     quarter and not all: rays toward a face that coincides with another surface (a box's
+//     bottom on the floor, its back against the wall) may be reported on either, and the other
+//     one belongs to the room. The test stops at the first escape or when enough have proved
+//     it, and only triangles within the bounds of a component that buries are probed at all.
+// A thin single-sided panel bounds no volume, so nothing near it is buried and both its sides
+// stay lit; a coincident duplicate of the same material is dropped by clean_mesh, a rug lying on
+// the floor bounds no volume, so neither buries the other. The floor and the inside of a table
+// leg, the wall behind a box, the inside faces of a closed box: buried.
 //
 // SUB-CELLS. A patch is cut into n x n congruent sub-triangles of its barycentric grid (n from
 // its area: one cell for patches below total area / cell_budget, up to max_cells_per_edge per
