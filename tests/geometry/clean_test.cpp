@@ -47,6 +47,25 @@ TEST(CleanMesh, KeepsAGoodMeshUnchanged) {
   EXPECT_FLOAT_EQ(length(m.normals[0]), 1.0f);  // normals come out unit
 }
 
+TEST(DropDuplicateTriangles, DropsRepeatsOfTheSamePositionsAndMaterialOnly) {
+  TriangleMesh m;
+  // Vertex 4 is a separate copy of vertex 1's position (OBJ corners): still the same triangle.
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
+  m.triangles = {
+      {0, 1, 2},  // kept
+      {2, 0, 1},  // same corners rotated: dropped
+      {0, 2, 4},  // reversed winding through the copy: dropped
+      {0, 1, 2},  // same corners, another material: kept (a two-coloured panel)
+      {1, 3, 2},  // another triangle: kept
+  };
+  m.material_ids = {0, 0, 0, 1, 0};
+  EXPECT_EQ(drop_duplicate_triangles(m), 2u);
+  ASSERT_EQ(m.triangle_count(), 3u);
+  EXPECT_EQ(m.material_ids, (std::vector<uint32_t>{0, 1, 0}));
+  EXPECT_EQ(m.triangles[2], (std::array<uint32_t, 3>{1, 3, 2}));
+  EXPECT_EQ(drop_duplicate_triangles(m), 0u);
+}
+
 TEST(CleanMesh, ThrowsNamingTheSourceWhenNothingRemains) {
   TriangleMesh m;
   m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};

@@ -11,7 +11,16 @@ namespace metrolux::test {
 namespace {
 
 struct Fixture {
-  World world = make_world("cornell", 160);
+  // Without the buried regions at contacts (solver/open_area.h): the convergence of the solver
+  // itself is what is measured, on the scene and budgets it was calibrated for (with them, the
+  // boxes' insides, which only the leak lit, drop out and the error reaches the reference's
+  // floor within the largest budget).
+  World world = [] {
+    WorldOptions wo;
+    wo.tessellation.target_patches = 160;
+    wo.contacts.enabled = false;
+    return World(make_builtin_scene("cornell"), wo);
+  }();
   std::vector<double> ref;  // per side: Lum of the mean of two independent references
   double ref_floor2 = 0;    // squared error of that mean, from the two references' difference
   Fixture() {

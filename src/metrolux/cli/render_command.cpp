@@ -205,6 +205,9 @@ int run_render(const RenderArgs& a) {
   record.timings.world_build = seconds_since(t0);
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
+  if (world.duplicates_dropped() > 0)
+    log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
+              world.duplicates_dropped());
   if (world_options.contacts.enabled) log_open_area(world.open_area().stats());
 
   record.scene = a.scene;

@@ -1,10 +1,11 @@
 // Mesh clean-up (tessellate.h).
 //
-// Coincident duplicates: a triangle with the same three positions (bit-exact, in any order) and
-// the same material as an earlier one is dropped. Both would be hit at the same ray distance and
-// the caster picks one arbitrarily, so each copy would receive about half the light and show
-// half the radiance (McGuire's CornellBox-Original carries such a copy of one face of each box).
-// A duplicate with another material is kept: it may be the other side of a two-coloured panel.
+// Coincident duplicates (drop_duplicate_triangles): a triangle with the same three positions
+// (bit-exact, in any order) and the same material as an earlier one. Both would be hit at the
+// same ray distance and the caster picks one arbitrarily, so each copy would receive about half
+// the light and show half the radiance (McGuire's CornellBox-Original carries such a copy of one
+// face of each box, the decimated bunnies dozens). A duplicate with another material is kept:
+// it may be the other side of a two-coloured panel.
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/util/error.h"
@@ -47,8 +48,6 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
   std::vector<uint32_t> mats;
   tris.reserve(mesh.triangles.size());
   mats.reserve(mesh.triangles.size());
-  std::unordered_set<TriangleKey, TriangleKeyHash> seen;
-  seen.reserve(mesh.triangles.size());
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& t = mesh.triangles[i];
     if (t[0] >= nv || t[1] >= nv || t[2] >= nv || !is_finite(mesh.positions[t[0]]) ||
@@ -66,27 +65,15 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
       ++stats.dropped_degenerate;
       continue;
     }
-    TriangleKey key{{position_key(mesh.positions[t[0]]), position_key(mesh.positions[t[1]]),
-                     position_key(mesh.positions[t[2]])},
-                    mesh.material_ids[i]};
-    std::sort(std::begin(key.p), std::end(key.p), key_less);
-    if (!seen.insert(key).second) {
-      ++stats.dropped_duplicate;
-      continue;
-    }
     tris.push_back(t);
     mats.push_back(mesh.material_ids[i]);
   }
   if (tris.empty())
     fail("{}: no valid triangle ({} with NaN/inf/out-of-range vertices, {} degenerate)", where,
          stats.dropped_nonfinite, stats.dropped_degenerate);
-  if (stats.dropped_nonfinite + stats.dropped_degenerate > 0)
+  if (stats.dropped() > 0)
     log::warn("{}: dropped {} triangles ({} with NaN/inf/out-of-range vertices, {} degenerate/zero-area)",
-              where, stats.dropped_nonfinite + stats.dropped_degenerate, stats.dropped_nonfinite,
-              stats.dropped_degenerate);
-  if (stats.dropped_duplicate > 0)
-    log::info("{}: dropped {} triangles that repeat an earlier one (same positions and material)", where,
-              stats.dropped_duplicate);
+              where, stats.dropped(), stats.dropped_nonfinite, stats.dropped_degenerate);
 
   // Compact vertices to those still referenced.
   std::vector<uint32_t> remap(nv, UINT32_MAX);
@@ -110,6 +97,28 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
   mesh.triangles = std::move(tris);
   mesh.material_ids = std::move(mats);
   return stats;
+}
+
+size_t drop_duplicate_triangles(TriangleMesh& mesh) {
+  if (mesh.material_ids.size() != mesh.triangles.size()) return 0;
+  std::unordered_set<TriangleKey, TriangleKeyHash> seen;
+  seen.reserve(mesh.triangles.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    TriangleKey key{{position_key(mesh.positions[t[0]]), position_key(mesh.positions[t[1]]),
+                     position_key(mesh.positions[t[2]])},
+                    mesh.material_ids[i]};
+    std::sort(std::begin(key.p), std::end(key.p), key_less);
+    if (!seen.insert(key).second) continue;
+    mesh.triangles[kept] = t;
+    mesh.material_ids[kept] = mesh.material_ids[i];
+    ++kept;
+  }
+  const size_t dropped = mesh.triangles.size() - kept;
+  mesh.triangles.resize(kept);
+  mesh.material_ids.resize(kept);
+  return dropped;
 }
 
 }  // namespace metrolux

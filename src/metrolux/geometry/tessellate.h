@@ -9,16 +9,18 @@ namespace metrolux {
 struct CleanStats {
   size_t dropped_nonfinite = 0;   // triangles with a NaN/inf vertex or an out-of-range index
   size_t dropped_degenerate = 0;  // zero-area (or numerically zero) triangles, repeated indices
-  size_t dropped_duplicate = 0;   // coincident copies of an earlier triangle (same material)
-  size_t dropped() const { return dropped_nonfinite + dropped_degenerate + dropped_duplicate; }
+  size_t dropped() const { return dropped_nonfinite + dropped_degenerate; }
 };
 
-// Drops non-finite and degenerate triangles, and coincident duplicates (the same three positions,
-// bit-exact in any order, and the same material as an earlier triangle), in place, and removes
-// vertices no triangle uses.
+// Drops non-finite and degenerate triangles in place and removes vertices no triangle uses.
 // Logs one warning naming `where` with the counts if anything was dropped. Throws
 // metrolux::Error naming `where` if no valid triangle remains (or the mesh was empty).
 CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where);
+
+// Drops, in place, every triangle that repeats an earlier one: the same three positions
+// (bit-exact, in any order) and the same material (clean.cpp says why). Returns how many.
+// Vertices are left as they are.
+size_t drop_duplicate_triangles(TriangleMesh& mesh);
 
 struct TessellationOptions {
   double max_area = 0;        // > 0: split until every patch is at most this area

@@ -33,12 +33,13 @@ BakeFormat bake_format_of(const std::string& path) {
 }
 
 BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Rgb>& front_radiance,
-                        const std::vector<Rgb>& back_radiance, const BakeOptions& options) {
+                        const std::vector<Rgb>& back_radiance, const BakeOptions& options,
+                        const std::vector<float>& front_weights, const std::vector<float>& back_weights) {
   if (front_radiance.size() != mesh.triangle_count() || back_radiance.size() != mesh.triangle_count())
     fail("bake: {} / {} side values for {} triangles", front_radiance.size(), back_radiance.size(),
          mesh.triangle_count());
   const VertexRadiance radiance =
-      make_vertex_radiance(mesh, front_radiance, back_radiance, options.crease_angle_deg);
+      make_vertex_radiance(mesh, front_radiance, back_radiance, options.crease_angle_deg, front_weights, back_weights);
   BakeMesh out;
   out.radiance_scale = std::exp2(options.exposure_stops);
   // Output vertex of (smooth vertex, side), made on first use.

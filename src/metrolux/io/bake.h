@@ -54,8 +54,11 @@ struct BakeMesh {
 };
 
 // Builds the bake of `mesh` from per-triangle side radiance (one value per triangle each).
+// front_weights / back_weights: per-triangle weights of the vertex averages (empty: the areas;
+// from a state: the open areas at contacts, World::open_areas).
 BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Rgb>& front_radiance,
-                        const std::vector<Rgb>& back_radiance, const BakeOptions& options = {});
+                        const std::vector<Rgb>& back_radiance, const BakeOptions& options = {},
+                        const std::vector<float>& front_weights = {}, const std::vector<float>& back_weights = {});
 // The same from a solver state (its world's tessellated mesh, main_radiance of each side).
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options = {});
 

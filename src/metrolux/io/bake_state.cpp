@@ -8,7 +8,8 @@ namespace metrolux {
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) {
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
-  return make_bake_mesh(state.world().mesh(), front, back, options);
+  const World& world = state.world();
+  return make_bake_mesh(world.mesh(), front, back, options, world.open_areas(true), world.open_areas(false));
 }
 
 }  // namespace metrolux

@@ -199,8 +199,8 @@ Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassSta
   }
   VertexRadiance vr;
   vr.smooth = smooth_;
-  vr.front = average_to_vertices(world.mesh(), smooth_, front);
-  vr.back = average_to_vertices(world.mesh(), smooth_, back);
+  vr.front = average_to_vertices(world.mesh(), smooth_, front, world.open_areas(true));
+  vr.back = average_to_vertices(world.mesh(), smooth_, back, world.open_areas(false));
   FilmResult r = render_film(camera_.width, camera_.height,
                              film_options(derived_seed(options_.seed, kDiffuseSalt), 0.8, 0.95),
                              [&](float px, float py, Rng&) -> Rgb {

@@ -15,7 +15,9 @@ namespace metrolux {
 VertexRadiance vertex_radiance_of(const RadianceState& state, float crease_angle_deg) {
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
-  return make_vertex_radiance(state.world().mesh(), front, back, crease_angle_deg);
+  const World& world = state.world();
+  return make_vertex_radiance(world.mesh(), front, back, crease_angle_deg, world.open_areas(true),
+                              world.open_areas(false));
 }
 
 Image render_patch_view(const World& world, const Camera& camera, const RadianceState& state,

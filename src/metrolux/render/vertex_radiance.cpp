@@ -92,14 +92,21 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angl
 
 std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVertices& smooth,
                                      const std::vector<Rgb>& per_triangle) {
+  return average_to_vertices(mesh, smooth, per_triangle, {});
+}
+
+std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVertices& smooth,
+                                     const std::vector<Rgb>& per_triangle, const std::vector<float>& weights) {
   if (per_triangle.size() != mesh.triangle_count())
     fail("average_to_vertices: {} values for {} triangles", per_triangle.size(), mesh.triangle_count());
+  if (!weights.empty() && weights.size() != mesh.triangle_count())
+    fail("average_to_vertices: {} weights for {} triangles", weights.size(), mesh.triangle_count());
   const size_t n = smooth.vertex_count();
   std::vector<Rgbd> sum(n), plain(n);
   std::vector<double> weight(n, 0.0);
   std::vector<uint32_t> count(n, 0);
   for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-    const double area = mesh.area(t);
+    const double area = weights.empty() ? mesh.area(t) : weights[t];
     Rgb value = per_triangle[t];
     Rgb weighted = value * static_cast<float>(area);
     for (uint32_t sv : smooth.corners[t]) {
@@ -118,11 +125,12 @@ std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVerti
 }
 
 VertexRadiance make_vertex_radiance(const TriangleMesh& mesh, const std::vector<Rgb>& front_values,
-                                    const std::vector<Rgb>& back_values, float crease_angle_deg) {
+                                    const std::vector<Rgb>& back_values, float crease_angle_deg,
+                                    const std::vector<float>& front_weights, const std::vector<float>& back_weights) {
   VertexRadiance out;
   out.smooth = build_smooth_vertices(mesh, crease_angle_deg);
-  out.front = average_to_vertices(mesh, out.smooth, front_values);
-  out.back = average_to_vertices(mesh, out.smooth, back_values);
+  out.front = average_to_vertices(mesh, out.smooth, front_values, front_weights);
+  out.back = average_to_vertices(mesh, out.smooth, back_values, back_weights);
   return out;
 }
 

@@ -39,6 +39,11 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh,
 // value per triangle.
 std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVertices& smooth,
                                      const std::vector<Rgb>& per_triangle);
+// The same with per-triangle weights instead of the areas (weights empty: the areas). With the
+// open areas at contacts (World::open_area_of) a side buried under an object, whose radiance is
+// 0, does not pull the vertices it shares with open sides down.
+std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVertices& smooth,
+                                     const std::vector<Rgb>& per_triangle, const std::vector<float>& weights);
 
 // Smooth radiance of both sides of every patch.
 struct VertexRadiance {
@@ -53,9 +58,12 @@ struct VertexRadiance {
   }
 };
 
-// front_values / back_values: one value per triangle (the side's radiance).
+// front_values / back_values: one value per triangle (the side's radiance); front_weights /
+// back_weights: per-triangle averaging weights of each side (empty: the areas).
 VertexRadiance make_vertex_radiance(const TriangleMesh& mesh, const std::vector<Rgb>& front_values,
                                     const std::vector<Rgb>& back_values,
-                                    float crease_angle_deg = kDefaultCreaseAngleDeg);
+                                    float crease_angle_deg = kDefaultCreaseAngleDeg,
+                                    const std::vector<float>& front_weights = {},
+                                    const std::vector<float>& back_weights = {});
 
 }  // namespace metrolux

@@ -33,26 +33,31 @@ FormFactorRow form_factor_row(const World& world, size_t side, int grid, uint64_
   Rng rng(seed, side);
   std::vector<uint32_t> hits;
   hits.reserve(static_cast<size_t>(grid) * grid);
-  int escaped = 0;
+  int escaped = 0, used = 0;
+  const OpenArea& open = world.open_area();
   for (int iy = 0; iy < grid; ++iy) {
     for (int ix = 0; ix < grid; ++ix) {
       const float u1 = std::min((ix + rng.uniform()) / grid, 0x1.fffffep-1f);
       const float u2 = std::min((iy + rng.uniform()) / grid, 0x1.fffffep-1f);
       auto [b1, b2] = sample_uniform_triangle(u1, u2);
       inset_barycentrics(b1, b2);
+      if (!open.open(side, b1, b2)) continue;  // buried: not part of the side (open_area.h)
+      ++used;
       const Vec3 p = g.point(b1, b2);
       const Vec3 dir = normalize(frame.to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform())));
       Ray ray;
       ray.org = offset_origin(p, n, dir, world.scene_scale());
       ray.dir = dir;
       Hit hit;
-      if (is_finite(dir) && world.caster().intersect(ray, hit))
+      if (is_finite(dir) && world.caster().intersect(ray, hit) &&
+          open.open(side_index(hit.prim, hit.front), hit.b1, hit.b2))
         hits.push_back(static_cast<uint32_t>(side_index(hit.prim, hit.front)));
       else
         ++escaped;
     }
   }
-  const double inv = 1.0 / (static_cast<double>(grid) * grid);
+  if (used == 0) return row;
+  const double inv = 1.0 / static_cast<double>(used);
   std::sort(hits.begin(), hits.end());
   for (size_t i = 0; i < hits.size();) {
     size_t j = i;

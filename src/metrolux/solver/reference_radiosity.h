@@ -4,7 +4,10 @@
 //     B_s = Le_s + kd_s * sum_t F_st B_t          (per channel, per patch side s)
 // where F_st, the form factor from side s to side t, is estimated as the fraction of
 // cosine-distributed rays, leaving stratified uniform points of s, that first hit side t
-// (side_index of the hit patch and Hit.front). Rays that escape count toward no side. The glossy
+// (side_index of the hit patch and Hit.front). Rays that escape count toward no side. At contacts
+// (World::open_area) only the open parts of the sides count: points in buried cells are skipped
+// and hits on buried cells count toward no side, so B_s is the mean over s's open part, as in
+// the solver. The glossy
 // part of a material (ks) is ignored, with a warning: the reference is for diffuse scenes.
 //
 // The result is a deterministic function of (world, rays_per_side, seed): side s uses
@@ -40,7 +43,7 @@ inline void inset_barycentrics(float& b1, float& b2) {
 struct RadiosityReference {
   std::vector<Rgb> radiance;   // per side_index: Le + reflected (outgoing radiance, diffuse)
   std::vector<Rgb> reflected;  // per side_index: kd * sum_t F_st B_t
-  std::vector<float> escaped;  // per side_index: fraction of its rays that hit nothing
+  std::vector<float> escaped;  // per side_index: fraction of its rays that hit nothing (or a buried cell)
   // per side_index: standard error of `reflected` from that side's own rays (kd times the
   // standard deviation over its rays of the radiance B of the side each ray lands on, 0 if it
   // escapes, over sqrt(rays)), at the converged B. It ignores the (smaller, averaged) noise

@@ -3,6 +3,7 @@
 namespace metrolux {
 
 World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)) {
+  duplicates_dropped_ = drop_duplicate_triangles(scene_.mesh);
   tess_stats_ = tessellate(scene_.mesh, options.tessellation);
   scene_scale_ = std::max(bounds_of(scene_.mesh).diagonal(), 1e-20f);
   const auto& mesh = scene_.mesh;
@@ -22,6 +23,12 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   std::vector<bool> emits(patches_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
+}
+
+std::vector<float> World::open_areas(bool front) const {
+  std::vector<float> out(patches_.size());
+  for (size_t p = 0; p < out.size(); ++p) out[p] = open_area_of(side_index(p, front));
+  return out;
 }
 
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {

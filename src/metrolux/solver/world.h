@@ -1,6 +1,6 @@
 #pragma once
-// A scene ready to be solved and rendered: tessellated into patches (each triangle a patch,
-// Morton-ordered), with its ray caster, BRDF tables and per-patch geometry. Built once; shared
+// A scene ready to be solved and rendered: coincident duplicate triangles dropped, tessellated
+// into patches (each triangle a patch, Morton-ordered), with its ray caster, BRDF tables and per-patch geometry. Built once; shared
 // read-only by the solver, the image pass and the path tracer.
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/material/brdf.h"
@@ -43,10 +43,14 @@ class World {
   const Material& material(size_t patch) const { return scene_.material_of(patch); }
   float scene_scale() const { return scene_scale_; }  // bounding-box diagonal
   const TessellationStats& tessellation() const { return tess_stats_; }
+  // Coincident duplicate triangles dropped before tessellation (drop_duplicate_triangles).
+  size_t duplicates_dropped() const { return duplicates_dropped_; }
   // Open and buried parts of every patch side (all open if options.contacts.enabled is false).
   const OpenArea& open_area() const { return open_area_; }
   // Area of side s's open part: its patch's area times open_area().fraction(s).
   float open_area_of(size_t side) const { return patches_[side / 2].area * open_area_.fraction(side); }
+  // open_area_of of every patch's front (or back) side, one value per patch.
+  std::vector<float> open_areas(bool front) const;
 
   // Shading normal at barycentrics (b1, b2) of a patch: interpolated vertex normals if the mesh
   // has them (flipped to the geometric normal's hemisphere), else the geometric normal. Unit.
@@ -59,6 +63,7 @@ class World {
   std::unique_ptr<Brdfs> brdfs_;
   std::vector<PatchGeometry> patches_;
   OpenArea open_area_;
+  size_t duplicates_dropped_ = 0;
   float scene_scale_ = 1;
 };
 
