@@ -261,8 +261,11 @@ TEST(ContactRoomRadiance, AsLoadedTheFloorAndWallAroundTheBoxesAgreeWithThePathT
   const auto r_with = compare_groups(with, with, groups, 1'000'000);
   expect_close(groups, r_with, 0.05, "with contacts");
   const auto r_without = compare_groups(without, with, groups, 1'000'000);
-  for (size_t g = 0; g < groups.size(); ++g)
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::printf("without contacts: %-26s solver %.4f  %+.1f%%\n", groups[g].name, r_without[g].solver,
+                100 * r_without[g].relative());
     EXPECT_LT(r_without[g].relative(), -0.08) << "without contacts " << groups[g].name << " should be dark";
+  }
 }
 
 TEST(ContactRoomRadiance, At2000PatchesTheFacesAroundTheContactsAgreeWithThePathTracer) {
