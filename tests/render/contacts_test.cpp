@@ -1,12 +1,12 @@
 // Contacts (solver/open_area.h): buried regions under resting objects are found where they are
 // and nowhere else (no visible point, no side of a thin panel, nothing in a furnace), and the
 // solver's radiance of the sides around a contact agrees with the path tracer's mean over the
-// same open parts, where without the buried regions it is 5-17% dark.
+// same open parts, where without the buried regions it is 3-18% dark.
 //
 // Tolerances: the path tracer's standard error and the solver's seed-to-seed spread (two fixed
 // seeds) give sigma; on top of 4 sigma, the discretisation error of piecewise-constant patches,
 // measured with contacts at 0.3-3.5% on these groups (at 2000 patches and as loaded), is allowed
-// up to 5%. Without contacts the same groups are off by 5-17% (contact room) and 7-25% (McGuire).
+// up to 5%. Without contacts the same groups are off by 3-18% (contact room) and 3-12% (McGuire).
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/scene/builtin.h"
@@ -269,9 +269,14 @@ TEST(ContactRoomRadiance, AsLoadedTheFloorAndWallAroundTheBoxesAgreeWithThePathT
 }
 
 TEST(ContactRoomRadiance, At2000PatchesTheFacesAroundTheContactsAgreeWithThePathTracer) {
-  const World with = contact_world(true, 2000);
+  const World with = contact_world(true, 2000), without = contact_world(false, 2000);
   const std::vector<Group> groups = contact_room_groups();
   expect_close(groups, compare_groups(with, with, groups, 1'500'000), 0.05, "with contacts");
+  const auto r_without = compare_groups(without, with, groups, 1'500'000);
+  for (size_t g = 0; g < groups.size(); ++g)  // for the record (README): 2-11% dark
+    std::printf("without contacts: %-26s solver %.4f  %+.1f%%\n", groups[g].name, r_without[g].solver,
+                100 * r_without[g].relative());
+  EXPECT_LT(r_without[2].relative(), -0.05) << "without contacts the wall behind B should be dark";
 }
 
 // McGuire's CornellBox-Original: two boxes without bottom faces on a single-quad floor (and one
