@@ -14,6 +14,7 @@
 #include "metrolux/solver/solver.h"
 
 #include "contact_scenes.h"
+#include "image_pass_test_util.h"
 #include "support/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -399,6 +400,60 @@ TEST(ContactRoomRadiance, SolverAgreesWithTheRadiosityReferenceOnOpenParts) {
   // buried regions the same solve is off by 0.108.
   const double rel = std::sqrt(num / den), ref_alone = std::sqrt(se2 / den);
   EXPECT_LT(rel, std::max(0.05, 1.5 * ref_alone)) << "the reference's own error " << ref_alone;
+}
+
+}  // namespace
+}  // namespace metrolux::test
+
+namespace metrolux::test {
+namespace {
+
+// The image pass (per-pixel direct light plus the solver's indirect Ld_ind interpolated over the
+// mesh) against the path tracer, over the pixels that show the floor and the wall around the
+// contacts of the contact room (as loaded: the partly buried patches themselves).
+TEST(ContactRoomImage, PixelsAroundTheContactsAgreeWithThePathTracer) {
+  Camera cam = contact_room().camera;
+  cam.width = cam.height = 40;
+  auto region_mean = [&](const World& w, const Image& im, double* count = nullptr) {
+    double sum = 0, n = 0;
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        Hit hit;
+        if (!w.caster().intersect(Ray{cam.eye, cam.ray_direction(x + 0.5f, y + 0.5f)}, hit)) continue;
+        const Vec3 q = w.patch(hit.prim).point(hit.b1, hit.b2);
+        const bool floor = w.material_id(hit.prim) == 0 && q.y < 1e-3f;
+        const bool wall = w.material_id(hit.prim) == 0 && q.z < -1 + 1e-3f;
+        const bool near = (floor && (near_rect(q.x, q.z, -0.7f, -0.1f, 0, 0.6f, 0.3f) || near_rect(q.x, q.z, 0.1f, 0.7f, -1, -0.5f, 0.3f))) ||
+                          (wall && near_rect(q.x, q.y, 0.1f, 0.7f, 0, 0.7f, 0.3f));
+        if (!near) continue;
+        sum += luminance(im.at(x, y));
+        n += 1;
+      }
+    if (count) *count = n;
+    return sum / n;
+  };
+  const World with = contact_world(true), without = contact_world(false);
+  PathTracerOptions pto;
+  pto.film.spp = 512;
+  pto.film.seed = 3;
+  const Image ref = PathTracer(with, pto).render(cam).image;
+  double pixels = 0;
+  const double r = region_mean(with, ref, &pixels);
+  ASSERT_GT(pixels, 100);
+  SolverOptions so;
+  so.rays = 1'000'000;
+  so.threads = 2;
+  ImagePassOptions po;
+  po.spp = 16;
+  po.glossy_spp = 0;
+  const double v_with = region_mean(with, solve_and_compose(with, cam, so, po, 7).image);
+  const double v_without = region_mean(without, solve_and_compose(without, cam, so, po, 7).image);
+  std::printf("image around the contacts (%g pixels): path %.4f, with contacts %+.1f%%, without %+.1f%%\n", pixels, r,
+              100 * (v_with - r) / r, 100 * (v_without - r) / r);
+  // Measured: -3.2% with contacts (the interpolated indirect part of single-quad patches),
+  // -10.5% without.
+  EXPECT_LT(std::abs(v_with - r) / r, 0.05);
+  EXPECT_LT((v_without - r) / r, -0.06);
 }
 
 }  // namespace
