@@ -35,6 +35,8 @@
 //     buries nothing.
 //   - A component lights its inside if it emits or if an emitter lies within its bounds: a
 //     room with its lamp is a closed surface too, and its inside is open. Only unlit ones bury.
+//   - The side of a closed unlit component's own triangles that faces into its volume is buried
+//     whole, without probes (the inside faces of a closed box).
 //   - A probe ray from p proves p buried if its first hit is on the inner side of an unlit
 //     component that bounds a volume for p: a ray that first meets a closed surface from inside
 //     started inside it. From outside every object this cannot happen, so nothing near an
@@ -142,7 +144,17 @@ class Classifier {
     return static_cast<size_t>(std::count_if(comps_.begin(), comps_.end(), [](const Component& c) { return c.closed; }));
   }
 
-  // True if some component that buries overlaps triangle t's bounds: else nothing of t is buried.
+  // The side of triangle t that faces into its own component's volume, if that component is
+  // closed and buries: that side is wholly buried (no light reaches the inside of a closed
+  // unlit surface). -1 if none; else 0 (front) or 1 (back).
+  int inner_side(size_t t) const {
+    const Component& c = comps_[comp_of_[t]];
+    if (!c.buries || !c.closed) return -1;
+    return flip_[t] ? 0 : 1;  // the outward normal is the winding normal unless flipped
+  }
+
+  // True if some component that buries, other than t's own closed one, overlaps triangle t's
+  // bounds: else nothing of t's outer side (or of any side of t) is buried.
   bool may_be_buried(size_t t) const {
     if (grid_n_ == 0) return false;
     Bounds b;
@@ -157,7 +169,9 @@ class Classifier {
         for (int x = lo[0]; x <= hi[0]; ++x) {
           const size_t cell = (static_cast<size_t>(z) * grid_n_ + y) * grid_n_ + x;
           for (uint32_t k = grid_start_[cell]; k < grid_start_[cell + 1]; ++k) {
-            const Component& c = comps_[grid_items_[k]];
+            const uint32_t id = grid_items_[k];
+            const Component& c = comps_[id];
+            if (id == comp_of_[t] && c.closed) continue;  // its inner side: inner_side()
             if (overlap(b, c.box) && (c.closed || plane_matches(c, t))) return true;
           }
         }
@@ -530,12 +544,18 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
       if (!(len > 0)) continue;
       const Vec3 ng = c / len;
       const int n = cells_per_edge_[t];
-      if (!classifier.may_be_buried(t)) {
-        if (n > 1) std::fill_n(mask_words_.begin() + mask_offset_[t], 2 * words_for(n), ~0ull);
-        continue;
-      }
+      const int inner = classifier.inner_side(t);
+      const bool probe = classifier.may_be_buried(t);
       for (int back = 0; back < 2; ++back) {
         const Vec3 n_side = back ? -ng : ng;
+        if (back == inner) {  // mask bits stay 0
+          fraction_[2 * t + back] = 0.0f;
+          continue;
+        }
+        if (!probe) {
+          if (n > 1) std::fill_n(mask_words_.begin() + mask_offset_[t] + (back ? words_for(n) : 0), words_for(n), ~0ull);
+          continue;
+        }
         int open_cells = 0;
         for (int j = 0; j < n; ++j)
           for (int i = 0; i + j < n; ++i)
