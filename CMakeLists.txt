@@ -67,7 +67,10 @@ metrolux_layer(solver DEPS metrolux_scene metrolux_raycast TBB::tbb)
 metrolux_layer(render DEPS metrolux_solver metrolux_image)
 metrolux_layer(io DEPS metrolux_render nlohmann_json::nlohmann_json)
 metrolux_private_deps(io TinyGLTF::TinyGLTF)
-metrolux_layer(cli DEPS metrolux_io CLI11::CLI11)
+# Benchmark code (bench compare's runs and report, ray throughput, the procedural mesh) sits above
+# the library layers; the Google Benchmark micro-benchmarks are in the top-level bench/.
+metrolux_layer(bench DEPS metrolux_io nlohmann_json::nlohmann_json)
+metrolux_layer(cli DEPS metrolux_io metrolux_bench CLI11::CLI11)
 
 # Debian's libdraco (pulled in by assimp) carries its own copy of tinygltf's symbols; if it comes
 # first in an executable's DT_NEEDED list, tinygltf calls land in the wrong copy and crash. Every

@@ -26,6 +26,9 @@ foreach(dir ${layer_dirs})
   add_executable(test_${layer} ${srcs})
   target_link_libraries(test_${layer} PRIVATE metrolux_link_order metrolux_${layer} metrolux_test_support
     metrolux_warnings GTest::gtest GTest::gtest_main)
+  if(layer STREQUAL "raycast")  # the procedural test mesh lives in the bench layer
+    target_link_libraries(test_raycast PRIVATE metrolux_bench)
+  endif()
   if(layer STREQUAL "cli")
     add_dependencies(test_cli metrolux)
   endif()

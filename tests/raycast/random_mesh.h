@@ -1,7 +1,7 @@
 #pragma once
 // Test meshes and rays for the raycast tests.
 #include "metrolux/geometry/mesh.h"
-#include "metrolux/raycast/procedural_mesh.h"
+#include "metrolux/bench/procedural_mesh.h"
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/util/rng.h"
 

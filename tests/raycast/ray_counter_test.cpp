@@ -1,6 +1,6 @@
 // The ray counter: every closest-hit and occlusion query of the Embree caster counts once,
 // from any thread, and rejected (non-finite) rays do not count.
-#include "metrolux/raycast/procedural_mesh.h"
+#include "metrolux/bench/procedural_mesh.h"
 #include "metrolux/raycast/ray_counter.h"
 #include "metrolux/raycast/raycaster.h"
 

@@ -78,13 +78,14 @@ TEST(JsonScene, TransformOverrideEmitterCameraRender) {
   EXPECT_EQ(s.camera.width, 320);
   EXPECT_EQ(s.camera.height, 240);
 
-  ASSERT_TRUE(s.settings.method && s.settings.rays && s.settings.spp && s.settings.seed && s.settings.patches);
-  EXPECT_EQ(*s.settings.method, "metropolis");
-  EXPECT_EQ(*s.settings.rays, 123456);
-  EXPECT_EQ(*s.settings.spp, 4);
-  EXPECT_EQ(*s.settings.seed, 7u);
-  EXPECT_EQ(*s.settings.patches, 5000);
-  EXPECT_DOUBLE_EQ(*s.settings.time_seconds, 2.5);
+  // The render block is kept as written; cli/settings.h checks and applies it (tests/cli).
+  EXPECT_EQ(s.settings.file, path);
+  EXPECT_EQ(s.settings.values["method"], "metropolis");
+  EXPECT_EQ(s.settings.values["rays"], 123456);
+  EXPECT_EQ(s.settings.values["spp"], 4);
+  EXPECT_EQ(s.settings.values["seed"], 7);
+  EXPECT_EQ(s.settings.values["patches"], 5000);
+  EXPECT_DOUBLE_EQ(s.settings.values["time_seconds"].get<double>(), 2.5);
 }
 
 TEST(JsonScene, MatrixTransformAndTwoSidedEmitter) {

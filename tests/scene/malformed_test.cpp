@@ -161,8 +161,8 @@ TEST(Malformed, JsonWrongTypeNamesKey) {
                {"meshes[0].transform.scale"});
   expect_error(d.write("b.json", R"({"meshes": [{"file": "quad.obj"}], "camera": {"eye": [0, 0], "target": [0,0,0]}})"),
                "b.json", {"camera.eye"});
-  expect_error(d.write("c.json", R"({"meshes": [{"file": "quad.obj"}], "render": {"rays": "many"}})"), "c.json",
-               {"render.rays"});
+  expect_error(d.write("c.json", R"({"meshes": [{"file": "quad.obj"}], "render": ["rays"]})"), "c.json",
+               {"render"});  // the values' types: tests/cli/settings_test.cpp
   expect_error(d.write("d.json", R"([1, 2, 3])"), "d.json", {"expected an object"});
 }
 

@@ -4,8 +4,9 @@
 // bench_compare_command.cpp.
 #include "metrolux/cli/bench_compare.h"
 #include "metrolux/cli/common.h"
+#include "metrolux/cli/settings.h"
 #include "metrolux/io/stats.h"
-#include "metrolux/raycast/throughput.h"
+#include "metrolux/bench/throughput.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/log.h"
@@ -24,7 +25,6 @@ struct BenchArgs {
   std::vector<std::string> scenes;
   long long rays = 1'000'000;
   int threads = 0;
-  long long patches = 0;
   uint64_t seed = 1;
   std::string json;
   bool quiet = false;
@@ -33,8 +33,6 @@ struct BenchArgs {
 void validate(const BenchArgs& a) {
   if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
   if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (a.patches < 0 || a.patches > kMaxPatches)
-    usage_fail("--patches must be in [0, {}] (got {})", kMaxPatches, a.patches);
   if (!a.json.empty()) require_writable_path(a.json, "--json");
 }
 
@@ -80,26 +78,34 @@ int run_bench_raycast(BenchArgs a) {
   return 0;
 }
 
-int run_bench_solver(BenchArgs a) {
-  validate(a);
+// bench solver's settings: the table's (cli/settings.h) and the command's own.
+struct BenchSolverArgs {
+  std::vector<std::string> scenes;
+  RunSettings settings;
+  SettingsBinding binding;
+  std::string json;
+  bool quiet = false;
+};
+
+int run_bench_solver(BenchSolverArgs a) {
+  if (!a.json.empty()) require_writable_path(a.json, "--json");
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = default_solver_scenes();
   nlohmann::json rows = nlohmann::json::array();
   std::printf("| scene | patches | method | rays | seconds | Mrays/s | ratio to raw | acceptance | bytes/patch |\n");
   std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& name : a.scenes) {
-    WorldOptions wo;
-    wo.tessellation.target_patches = a.patches;
-    World world(load_scene(name), wo);
+    Scene scene = load_scene(name);
+    RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+    apply_scene_settings(e, scene.settings, a.binding);
+    World world(std::move(scene), e.world_options());
     // Raw caster throughput on the same mesh and thread count (capped ray count: it is a rate).
-    const size_t raw_rays = static_cast<size_t>(std::min<long long>(a.rays, 2'000'000));
-    RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), a.threads, raw_rays, a.seed);
+    const size_t raw_rays = static_cast<size_t>(std::min<long long>(e.solver.rays, 2'000'000));
+    RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), e.threads, raw_rays, e.seed);
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      SolverOptions so;
+      SolverOptions so = e.solver_options();
       so.method = method;
-      so.rays = a.rays;
-      so.seed = a.seed;
-      so.threads = a.threads;
+      so.time_seconds = 0;  // bench solver measures at equal rays
       SolverStats st;
       solve(world, so, &st);
       const double mrays = st.rays_per_second * 1e-6;
@@ -147,13 +153,15 @@ Command add_bench_command(CLI::App& app) {
   CLI::App* raycast = bench->add_subcommand(
       "raycast", "Raw incoherent closest-hit throughput of the Embree caster (default scene: cornell)");
   add_common(raycast, *raycast_args, "Rays per measurement");
-  auto solver_args = std::make_shared<BenchArgs>();
+  auto solver_args = std::make_shared<BenchSolverArgs>();
   CLI::App* solver = bench->add_subcommand(
       "solver",
       "Solver throughput of metropolis and shooting next to the raw caster (default: room and "
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
-  add_common(solver, *solver_args, "Solver transfer rays per run");
-  solver->add_option("--patches", solver_args->patches, "Tessellate to about N patches (0: as loaded)");
+  solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
+  solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
+  solver->add_option("--json", solver_args->json, "Also write the table as JSON to this file");
+  solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);

@@ -2,12 +2,13 @@
 // reference, then metropolis, shooting and the path tracer at equal wall time (each --times
 // budget) and the two solver methods at equal rays (--rays), each scored against the reference
 // (RMSE, relMSE); the headline is relMSE(metropolis) / relMSE(other) at equal time.
-// The logic lives in render/benchmark.h, the tables in io/bench_report.h.
+// The logic lives in bench/benchmark.h, the tables in bench/bench_report.h.
 #include "metrolux/cli/bench_compare.h"
+#include "metrolux/cli/settings.h"
 #include "metrolux/image/compare.h"
-#include "metrolux/io/bench_report.h"
-#include "metrolux/raycast/throughput.h"
-#include "metrolux/render/benchmark.h"
+#include "metrolux/bench/bench_report.h"
+#include "metrolux/bench/throughput.h"
+#include "metrolux/bench/benchmark.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/util/log.h"
 
@@ -23,21 +24,22 @@
 namespace metrolux::cli {
 namespace {
 
-constexpr int kMaxSize = 4096;
-constexpr int kMaxSpp = 1 << 20;
+// bench compare's own defaults: small images, the image pass's spp.
+RunSettings compare_defaults() {
+  RunSettings s;
+  s.width = s.height = 128;
+  s.spp = kDefaultImageSpp;
+  return s;
+}
+
 constexpr double kMaxSeconds = 3600;
-constexpr long long kMaxRays = 1'000'000'000'000LL;
 
 struct CompareArgs {
   std::vector<std::string> scenes;
-  int width = 128, height = 128;
+  RunSettings settings = compare_defaults();  // the table's settings (cli/settings.h)
+  SettingsBinding binding;
   int reference_spp = 2048;
   std::string times = "1,4";
-  long long rays = 1'000'000;
-  int threads = 0;
-  uint64_t seed = 1;
-  long long patches = -1;  // -1: the scene's setting (cornell: 6000), else as loaded
-  int image_spp = 8, direct_samples = 1, glossy_spp = 4;
   double image_fraction = 0.5;
   std::string cache, json, markdown;
   bool quiet = false;
@@ -58,20 +60,6 @@ void write_text(const std::string& text, const std::string& path) {
 }
 
 std::vector<double> validate(CompareArgs& a) {
-  if (a.width < 1 || a.width > kMaxSize) usage_fail("--width must be in [1, {}] (got {})", kMaxSize, a.width);
-  if (a.height < 1 || a.height > kMaxSize) usage_fail("--height must be in [1, {}] (got {})", kMaxSize, a.height);
-  if (a.reference_spp < 1 || a.reference_spp > kMaxSpp)
-    usage_fail("--reference-spp must be in [1, {}] (got {})", kMaxSpp, a.reference_spp);
-  if (a.rays < 1 || a.rays > kMaxRays) usage_fail("--rays must be in [1, {}] (got {})", kMaxRays, a.rays);
-  if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (a.patches < -1 || a.patches > kMaxPatches)
-    usage_fail("--patches must be in [0, {}], or -1 for the scene's setting (got {})", kMaxPatches, a.patches);
-  if (a.image_spp < 1 || a.image_spp > 4096) usage_fail("--image-spp must be in [1, 4096] (got {})", a.image_spp);
-  if (a.direct_samples < 1 || a.direct_samples > 4096)
-    usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
-  if (a.glossy_spp < 0 || a.glossy_spp > 1024) usage_fail("--glossy-spp must be in [0, 1024] (got {})", a.glossy_spp);
-  if (!(a.image_fraction >= 0 && a.image_fraction < 1))
-    usage_fail("--image-fraction must be in [0, 1) (got {})", a.image_fraction);
   std::vector<double> times;
   try {
     times = parse_positive_list(a.times, "--times", kMaxSeconds);
@@ -107,7 +95,8 @@ int run_bench_compare(CompareArgs a) {
   const std::vector<double> times = validate(a);
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = default_scenes();
-  const int threads = a.threads > 0 ? a.threads : tbb::this_task_arena::max_concurrency();
+  const RunSettings& cli = a.settings;
+  const int threads = cli.threads > 0 ? cli.threads : tbb::this_task_arena::max_concurrency();
 
   // Load every scene first, so that a bad file fails before any long work.
   std::vector<Scene> scenes;
@@ -115,40 +104,35 @@ int run_bench_compare(CompareArgs a) {
 
   ReferenceSpec spec;
   spec.spp = a.reference_spp;
-  MethodSettings ms;
-  ms.threads = a.threads;
-  ms.seed = a.seed;
-  ms.image_spp = a.image_spp;
-  ms.direct_samples = a.direct_samples;
-  ms.glossy_spp = a.glossy_spp;
-
   BenchReport report;
-  report.settings = {{"scenes", a.scenes},         {"width", a.width},
-                     {"height", a.height},         {"reference_spp", a.reference_spp},
-                     {"reference_seed", spec.seed}, {"times", times},
-                     {"rays", a.rays},             {"threads", threads},
-                     {"seed", a.seed},             {"patches", a.patches},
-                     {"image_spp", a.image_spp},   {"image_fraction", a.image_fraction},   {"direct_samples", a.direct_samples},
-                     {"glossy_spp", a.glossy_spp}, {"path_spp_per_pass", ms.path_spp_per_pass},
-                     {"cache", a.cache}};
+  report.settings = settings_to_json(cli);
+  report.settings.update({{"scenes", a.scenes},           {"reference_spp", a.reference_spp},
+                          {"reference_seed", spec.seed},  {"times", times},
+                          {"threads", threads},           {"image_spp", cli.spp},
+                          {"image_fraction", a.image_fraction}, {"path_spp_per_pass", MethodSettings{}.path_spp_per_pass},
+                          {"cache", a.cache}});
 
   for (size_t i = 0; i < scenes.size(); ++i) {
     const std::string& name = a.scenes[i];
     Scene& scene = scenes[i];
-    const Camera camera = bench_camera(scene, a.width, a.height);
+    RunSettings e = cli;  // the scene's settings below the command line, as render does
+    apply_scene_settings(e, scene.settings, a.binding);
+    MethodSettings ms;
+    ms.solver = e.solver_options();
+    ms.image = e.image_pass_options();
+    const long long rays = e.solver.rays;
+    const Camera camera = bench_camera(scene, e.width, e.height);
     const std::string key = reference_cache_key(scene, camera, spec);
     const std::string cache_path =
         (std::filesystem::path(a.cache) / reference_file_name(name, camera, spec, key)).string();
-    WorldOptions wo;
-    wo.tessellation.target_patches = a.patches >= 0 ? a.patches : scene.settings.patches.value_or(0);
-    World world(std::move(scene), wo);
+    World world(std::move(scene), e.world_options());
     log::info("bench compare: {} ({} patches, {}x{})", name, world.patch_count(), camera.width, camera.height);
 
-    ReferenceImage ref = load_or_render_reference(world, camera, spec, a.threads, cache_path);
+    ReferenceImage ref = load_or_render_reference(world, camera, spec, e.threads, cache_path);
     report.references.push_back({name, ref.path, spec.spp, camera.width, camera.height, ref.from_cache, ref.seconds});
 
-    const size_t raw_rays = static_cast<size_t>(std::clamp<long long>(a.rays, 100'000, 1'000'000));
-    const RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), threads, raw_rays, a.seed);
+    const size_t raw_rays = static_cast<size_t>(std::clamp<long long>(rays, 100'000, 1'000'000));
+    const RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), threads, raw_rays, e.seed);
 
     auto score = [&](MethodRun run) {
       ScoredRun s;
@@ -169,14 +153,14 @@ int run_bench_compare(CompareArgs a) {
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
       MethodBudget b;
       b.kind = MethodBudget::Kind::rays;
-      b.value = static_cast<double>(a.rays);
+      b.value = static_cast<double>(rays);
       ray_runs.push_back(score(run_solver_method(world, camera, method, b, ms)));
       const MethodRun& r = ray_runs.back().run;
       fixed_seconds = std::max(fixed_seconds, r.image_fixed_seconds);
       compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
     }
     for (double t : times) {
-      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, a.image_spp, fixed_seconds, compose_seconds);
+      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, ms.image.spp, fixed_seconds, compose_seconds);
       MethodBudget b;
       b.kind = MethodBudget::Kind::time;
       b.value = t;
@@ -186,7 +170,7 @@ int run_bench_compare(CompareArgs a) {
                   "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
-      ms_t.image_spp = plan.spp;
+      ms_t.image.spp = plan.spp;
       for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting})
         report.runs.push_back(score(run_solver_method(world, camera, method, b, ms_t)));
       report.runs.push_back(score(run_path_method(world, camera, b, ms)));
@@ -225,29 +209,22 @@ Command add_bench_compare_command(CLI::App& bench) {
       "time, and of the solver methods at equal rays (default scenes: cornell, room and "
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj if present)");
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
-  sub->add_option("--width", a.width, "Image width (1..4096)")->capture_default_str();
-  sub->add_option("--height", a.height, "Image height (1..4096)")->capture_default_str();
+  a.binding = bind_settings(*sub, a.settings, kBenchCompareKeys);
   sub->add_option("--reference-spp", a.reference_spp, "Path-traced samples per pixel of the reference")
+      ->check(CLI::Range(1, ImagePassOptions::kMaxSpp))
       ->capture_default_str();
   sub->add_option("--times", a.times, "Equal-time budgets in seconds, comma-separated (each run: solve + image "
                                       "pass, or the path tracer's film)")
       ->capture_default_str();
-  sub->add_option("--rays", a.rays, "Equal-ray budget: solver transfer rays of the metropolis and shooting runs")
-      ->capture_default_str();
-  sub->add_option("--threads", a.threads, "Worker threads (0: all cores)")->capture_default_str();
-  sub->add_option("--seed", a.seed, "Random seed of the runs (the reference has its own)")->capture_default_str();
-  sub->add_option("--patches", a.patches, "Tessellate to about N patches (-1: the scene's setting, else as loaded)")
-      ->capture_default_str();
-  sub->add_option("--image-spp", a.image_spp,
-                  "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it "
-                  "so that the image pass takes --image-fraction of the budget")
-      ->capture_default_str();
   sub->add_option("--image-fraction", a.image_fraction,
                   "Share of an equal-time budget for the image pass, [0, 1) (0: always --image-spp)")
-      ->capture_default_str();
-  sub->add_option("--direct-samples", a.direct_samples, "Direct-light sample pairs per image-pass camera sample")
-      ->capture_default_str();
-  sub->add_option("--glossy-spp", a.glossy_spp, "Glossy G-buffer samples per pixel of the image pass")
+      ->check(CLI::Validator(
+          [](std::string& in) {
+            double v = 0;
+            if (!CLI::detail::lexical_cast(in, v) || !(v >= 0 && v < 1)) return "must be in [0, 1) (got " + in + ")";
+            return std::string();
+          },
+          "[0, 1)"))
       ->capture_default_str();
   sub->add_option("--cache", a.cache,
                   "Reference image cache directory (default: $XDG_CACHE_HOME/metrolux/bench or "

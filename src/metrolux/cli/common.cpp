@@ -54,12 +54,6 @@ std::vector<int> parse_ints(const std::string& text, size_t count, const std::st
   return out;
 }
 
-std::string extension_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 void require_writable_path(const std::string& path, const std::string& option) {
   namespace fs = std::filesystem;
   if (path.empty()) usage_fail("{}: empty output path", option);
@@ -73,10 +67,6 @@ void require_writable_path(const std::string& path, const std::string& option) {
     usage_fail("{}: cannot write {}: directory {} is not writable", option, path, dir.string());
   if (fs::exists(path, ec) && access(path.c_str(), W_OK) != 0)
     usage_fail("{}: cannot write {}: the file exists and is not writable", option, path);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace metrolux::cli

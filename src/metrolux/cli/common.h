@@ -3,6 +3,8 @@
 // helpers and the checks that reject absurd options before any long work starts.
 #include "metrolux/math/vec.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/path.h"   // lower_extension
+#include "metrolux/util/timer.h"  // seconds_since
 
 #include <CLI/CLI.hpp>
 
@@ -12,10 +14,6 @@
 #include <vector>
 
 namespace metrolux::cli {
-
-// The most patches any command tessellates to: far beyond what the solver is for, and about
-// 7 GB of solver state; larger requests are absurd options, refused before any work.
-inline constexpr long long kMaxPatches = 10'000'000;
 
 
 // A bad command line (as opposed to bad input files): exit code 2.
@@ -45,13 +43,8 @@ Vec3 parse_vec3(const std::string& text, const std::string& option);
 // "x,y,w,h" (integers) -> 4 values; throws UsageError naming the option.
 std::vector<int> parse_ints(const std::string& text, size_t count, const std::string& option);
 
-// Lower-case extension with the dot (".exr"), "" if none.
-std::string extension_of(const std::string& path);
 // Throws UsageError naming the option and path if the file cannot be created: its directory
 // does not exist, is not a directory or is not writable, or the path is a directory.
 void require_writable_path(const std::string& path, const std::string& option);
-
-// Seconds since `start` (steady clock).
-double seconds_since(std::chrono::steady_clock::time_point start);
 
 }  // namespace metrolux::cli

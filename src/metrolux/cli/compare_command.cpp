@@ -28,7 +28,7 @@ int run_compare(const CompareArgs& a) {
     region = PixelRect{v[0], v[1], v[2], v[3]};
   }
   if (!a.error_image.empty()) {
-    std::string ext = extension_of(a.error_image);
+    std::string ext = lower_extension(a.error_image);
     if (ext != ".png" && ext != ".exr" && ext != ".pfm")
       usage_fail("--error-image {}: unknown image extension '{}' (expected .png, .exr or .pfm)", a.error_image, ext);
     require_writable_path(a.error_image, "--error-image");

@@ -1,5 +1,6 @@
 // `metrolux info SCENE [--patches N] [--json]`: what a scene holds and what solving it costs.
 #include "metrolux/cli/common.h"
+#include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/radiance_state.h"
@@ -15,7 +16,8 @@ namespace {
 
 struct InfoArgs {
   std::string scene;
-  long long patches = 0;
+  RunSettings settings;
+  SettingsBinding binding;
   bool json = false;
 };
 
@@ -24,14 +26,14 @@ nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z});
 std::string rgb_text(Rgb c) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", c.r, c.g, c.b); }
 
 int run_info(const InfoArgs& a) {
-  if (a.patches < 0 || a.patches > kMaxPatches)
-    usage_fail("--patches must be in [0, {}] (got {})", kMaxPatches, a.patches);
   if (a.json) log::set_level(log::Level::quiet);
   Scene scene = load_scene(a.scene);
+  RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+  apply_scene_settings(e, scene.settings, a.binding);
+  const long long target_patches = e.tessellation.target_patches;
   const SceneSummary summary = summarize(scene);
   TriangleMesh patches_mesh = scene.mesh;
-  TessellationOptions tess;
-  tess.target_patches = a.patches;
+  TessellationOptions tess = e.tessellation;
   tess.morton_order = false;
   const TessellationStats ts = tessellate(patches_mesh, tess);
   const size_t bytes = RadianceState::bytes_per_patch();
@@ -70,7 +72,7 @@ int run_info(const InfoArgs& a) {
   out += fmt::format("scene       {}\n", a.scene);
   out += fmt::format("triangles   {}\n", summary.triangles);
   out += fmt::format("vertices    {}\n", summary.vertices);
-  out += fmt::format("patches     {}{}\n", ts.patches, a.patches > 0 ? fmt::format(" (--patches {})", a.patches) : "");
+  out += fmt::format("patches     {}{}\n", ts.patches, target_patches > 0 ? fmt::format(" (patches {})", target_patches) : "");
   out += fmt::format("bounds      ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n", summary.bounds.lo.x,
                      summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
                      summary.bounds.hi.z);
@@ -101,7 +103,7 @@ Command add_info_command(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand("info", "Describe a scene: geometry, materials, emitters, solver memory, camera");
   sub->add_option("scene", args->scene, "Built-in scene name, mesh file or JSON scene")->required();
-  sub->add_option("--patches", args->patches, "Report the patch count after tessellating to about N patches");
+  args->binding = bind_settings(*sub, args->settings, kInfoKeys);
   sub->add_flag("--json", args->json, "Print JSON instead of text");
   return {sub, [args] { return run_info(*args); }};
 }

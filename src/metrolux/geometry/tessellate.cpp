@@ -246,9 +246,7 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   stats.input_triangles = mesh.triangle_count();
   if (options.max_area < 0 || !std::isfinite(options.max_area))
     fail("tessellate: max_area must be a finite number >= 0 (got {})", options.max_area);
-  if (options.target_patches < 0) fail("tessellate: target_patches must be >= 0 (got {})", options.target_patches);
-  if (options.target_patches > static_cast<long long>(UINT32_MAX / 4))
-    fail("tessellate: target_patches {} is too large", options.target_patches);
+  check_bound("tessellation.patches", options.target_patches, TessellationOptions::kPatchesRange);
 
   const auto max_area = static_cast<float>(options.max_area);
   bool need_area = options.max_area > 0 && max_triangle_area(mesh) > max_area;

@@ -1,6 +1,7 @@
 #pragma once
 // Mesh clean-up and tessellation into patches (issue 2 §5).
 #include "metrolux/geometry/mesh.h"
+#include "metrolux/util/bound.h"
 
 #include <string>
 
@@ -18,6 +19,11 @@ struct CleanStats {
 CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where);
 
 struct TessellationOptions {
+  // The most patches any command tessellates to: far beyond what the solver is for, and about
+  // 7 GB of solver state; larger requests are absurd options, refused before any work.
+  static constexpr long long kMaxPatches = 10'000'000;
+  static constexpr Bound<long long> kPatchesRange{0, kMaxPatches};  // 0: no subdivision
+
   double max_area = 0;        // > 0: split until every patch is at most this area
   long long target_patches = 0; // > 0: choose max_area so the patch count is within a few %
   bool morton_order = true;   // reorder patches along a Morton curve of their centroids

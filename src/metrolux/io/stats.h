@@ -2,9 +2,11 @@
 // The stats JSON of a run (`metrolux render --stats FILE.json`). Keys (all always present;
 // null where a part did not run):
 //   metrolux_version, scene, method, output, interrupted (bool),
-//   options      {width, height, spp, seed, threads, rays, time_seconds, patches, chains,
-//                 large_step_probability, step_size, burn_in, exposure, tonemap, bake, eye, target,
-//                 up, fov}  (the effective values after scene settings and CLI overrides)
+//   options      every key of the settings table (cli/settings.h: method, rays, time_seconds,
+//                 seed, threads, spp, patches, width, height, fov, chains, large_step_probability,
+//                 step_size, burn_in, large_step_mis, direct_samples, glossy_spp; rays null for
+//                 path) and exposure, tonemap, bake, eye, target, up (the effective values after
+//                 scene settings and CLI overrides; width/height/fov those of the camera used)
 //   scene_info   {triangles_input, patches, vertices, materials, emitters}
 //   rays         transfer rays of the solver (steps) or camera samples of the path tracer
 //   rays_total   every ray the solver cast (incl. chain re-evaluation) | null

@@ -2,6 +2,7 @@
 // interpolated over the mesh, and the glossy indirect term accumulated per G-buffer sample over
 // the solver's iterations. See image_pass.h for the estimators and their independence.
 #include "metrolux/render/image_pass.h"
+#include "metrolux/util/timer.h"
 
 #include "metrolux/render/direct.h"
 #include "metrolux/render/surface_point.h"
@@ -19,8 +20,7 @@ namespace metrolux {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using Clock = SteadyClock;
 
 // Independent seeds for the three estimators (SplitMix64 finaliser of seed + salt).
 uint64_t derived_seed(uint64_t seed, uint64_t salt) {
@@ -40,13 +40,17 @@ bool primary_ray(const Camera& camera, float px, float py, Ray& ray) {
 
 }  // namespace
 
+void ImagePassOptions::validate() const {
+  check_bound("image.spp", spp, kSppRange);
+  check_bound("image.direct_samples", direct_samples, kDirectSamplesRange);
+  check_bound("image.glossy_spp", glossy_spp, kGlossySppRange);
+}
+
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
     : world_(&world), camera_(camera), options_(options), emitters_(world) {
   if (camera.width <= 0 || camera.height <= 0)
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
-  if (options.spp < 1) fail("image pass: --spp must be >= 1 (got {})", options.spp);
-  if (options.direct_samples < 1) fail("image pass: --direct-samples must be >= 1 (got {})", options.direct_samples);
-  if (options.glossy_spp < 0) fail("image pass: glossy samples per pixel must be >= 0 (got {})", options.glossy_spp);
+  options.validate();
   smooth_ = build_smooth_vertices(world.mesh(), options.crease_angle_deg);
   build_gbuffer();
 }

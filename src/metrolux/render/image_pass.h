@@ -42,6 +42,7 @@
 #include "metrolux/scene/camera.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/solver.h"
+#include "metrolux/util/bound.h"
 
 #include <atomic>
 #include <cstdint>
@@ -53,8 +54,18 @@
 
 namespace metrolux {
 
+// The image pass's settings: defaults here, limits as named constants, validate() checks them
+// (the command line and scene files bind these fields through cli/settings.h).
 struct ImagePassOptions {
-  int spp = 16;            // camera samples per pixel of the direct and diffuse-indirect films
+  static constexpr int kMaxSpp = 1 << 20;
+  static constexpr int kMaxDirectSamples = 4096;
+  static constexpr int kMaxGlossySpp = 1024;
+  static constexpr Bound<int> kSppRange{1, kMaxSpp};
+  static constexpr Bound<int> kDirectSamplesRange{1, kMaxDirectSamples};
+  static constexpr Bound<int> kGlossySppRange{0, kMaxGlossySpp};  // 0: no glossy indirect term
+
+  static constexpr int kDefaultSpp = 8;  // the `render` default
+  int spp = kDefaultSpp;   // camera samples per pixel of the direct and diffuse-indirect films
   int direct_samples = 1;  // estimate_direct sample pairs per camera sample (>= 1)
   int glossy_spp = 4;      // fixed G-buffer samples per pixel for the glossy indirect term (>= 0;
                            // 0: no glossy indirect term)
@@ -70,6 +81,9 @@ struct ImagePassOptions {
                                        // direct light twice (the wrong image the tests reject)
   bool glossy_per_patch = false;       // evaluate the glossy shape once per patch side, toward
                                        // the eye from the patch centroid (Gouraud-like facets)
+
+  // Throws metrolux::Error "image.<field> must be in <range> (got <value>)".
+  void validate() const;
 };
 
 struct ImagePassStats {
@@ -89,8 +103,7 @@ struct ImagePassStats {
 class ImagePass {
  public:
   // Casts the glossy G-buffer (camera.width x camera.height pixels, options.glossy_spp samples
-  // each). Throws metrolux::Error on a non-positive image size, spp < 1, direct_samples < 1 or
-  // glossy_spp < 0.
+  // each). Throws metrolux::Error on a non-positive image size or options that fail validate().
   ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options);
   ~ImagePass();
   ImagePass(const ImagePass&) = delete;

@@ -44,6 +44,7 @@ Scene make_builtin_scene(const std::string& name) {
     if (n == name) {
       Scene scene = maker();
       scene.name = name;
+      scene.settings.file = name;
       return scene;
     }
   fail("unknown built-in scene '{}' (known: {})", name, fmt::join(builtin_scene_names(), ", "));
@@ -107,7 +108,7 @@ Scene cornell() {
   scene.has_camera = true;
   // The box is 32 big quads as built: the patch solution needs finer patches to show smooth
   // indirect light, so the scene suggests a tessellation (--patches overrides it).
-  scene.settings.patches = 6000;
+  scene.settings.values["patches"] = 6000;
   return scene;
 }
 

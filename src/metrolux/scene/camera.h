@@ -1,10 +1,15 @@
 #pragma once
 // Pinhole camera: eye, target, up, vertical field of view in degrees, film resolution.
 #include "metrolux/math/vec.h"
+#include "metrolux/util/bound.h"
 
 namespace metrolux {
 
 struct Camera {
+  static constexpr int kMaxImageSize = 16384;
+  static constexpr Bound<int> kSizeRange{1, kMaxImageSize};            // width and height, pixels
+  static constexpr Bound<float> kFovRange{0.0f, 180.0f, true, true};  // vertical, degrees
+
   Vec3 eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
   float fov_y_deg = 40.0f;
   int width = 512, height = 512;

@@ -96,20 +96,12 @@ Camera parse_camera(const json& c, const Where& w) {
   return cam;
 }
 
+// The "render" block is kept as it is; the settings table (cli/settings.h) checks and applies it.
 SceneSettings parse_render(const json& r, const Where& w) {
   object(r, w);
-  warn_unknown_keys(r, w, {"method", "rays", "time_seconds", "spp", "seed", "patches"});
   SceneSettings s;
-  if (r.contains("method")) s.method = string(r["method"], w / "method");
-  if (r.contains("rays")) s.rays = integer(r["rays"], w / "rays");
-  if (r.contains("time_seconds")) s.time_seconds = number(r["time_seconds"], w / "time_seconds");
-  if (r.contains("spp")) s.spp = int(integer(r["spp"], w / "spp"));
-  if (r.contains("seed")) {
-    long long seed = integer(r["seed"], w / "seed");
-    if (seed < 0) fail("{}: key '{}': seed must be >= 0", w.file, (w / "seed").key);
-    s.seed = uint64_t(seed);
-  }
-  if (r.contains("patches")) s.patches = integer(r["patches"], w / "patches");
+  s.values = r;
+  s.file = w.file;
   return s;
 }
 

@@ -19,7 +19,8 @@
 //   "camera": { "eye": [..], "target": [..], "up": [0,1,0], "fov": 40 /* vertical, degrees */,
 //               "width": 512, "height": 512 },
 //   "render": { "method": "metropolis", "rays": 1000000, "time_seconds": 10, "spp": 4,
-//               "seed": 1, "patches": 20000 }    // -> Scene::settings; CLI options win
+//               "seed": 1, "patches": 20000, ... }  // -> Scene::settings: any key of the
+//                        // settings table (cli/settings.h, README "Options"); CLI options win
 // }
 // A material override object may set "kd", "ks", "Le" (number or [r,g,b]; "emission" is an alias
 // of "Le"), "exponent" and "two_sided_emission"; named overrides are applied first, then the

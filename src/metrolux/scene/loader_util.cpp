@@ -10,12 +10,6 @@
 
 namespace metrolux {
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
-}
-
 void require_readable_file(const std::string& path, const std::string& what) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -1,13 +1,12 @@
 #pragma once
 // Small helpers shared by the scene loaders: file checks, extensions, default material.
 #include "metrolux/material/material.h"
+#include "metrolux/util/path.h"  // lower_extension
 
 #include <string>
 
 namespace metrolux {
 
-// Lower-case extension including the dot (".obj"), or "" if the path has none.
-std::string lower_extension(const std::string& path);
 // Throws Error "<path>: <what> not found" / "... is a directory" / "... cannot be read" unless
 // `path` names a readable regular file.
 void require_readable_file(const std::string& path, const std::string& what = "file");

@@ -5,20 +5,21 @@
 #include "metrolux/material/material.h"
 #include "metrolux/scene/camera.h"
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace metrolux {
 
-// Settings a JSON scene may set; each is optional and the CLI's explicit options win.
+// Run settings a scene carries: a JSON scene's "render" block, or a built-in scene's suggested
+// tessellation. Keys are those of the settings table (cli/settings.h), which checks their types
+// and ranges (naming `file` and the key "render.<key>") and applies them below the command
+// line's explicit options, the same way in every command.
 struct SceneSettings {
-  std::optional<std::string> method;
-  std::optional<long long> rays;
-  std::optional<double> time_seconds;
-  std::optional<int> spp;
-  std::optional<uint64_t> seed;
-  std::optional<long long> patches;
+  nlohmann::json values = nlohmann::json::object();
+  std::string file;  // the scene file (or built-in name) the values come from
 };
 
 struct Scene {

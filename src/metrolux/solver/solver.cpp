@@ -235,16 +235,21 @@ int auto_burn_in(double albedo, long long expected_iterations) {
 
 }  // namespace
 
+void SolverOptions::validate() const {
+  if (!(time_seconds > 0)) check_bound("solver.rays", rays, kRaysRange);
+  check_bound("solver.time_seconds", time_seconds, kTimeRange);
+  check_bound("solver.chains", chains, kChainsRange);
+  check_bound("solver.threads", threads, kThreadsRange);
+  check_bound("solver.large_step_probability", large_step_probability, kProbabilityRange);
+  check_bound("solver.step_size", small_step_size, kProbabilityRange);
+  check_bound("solver.burn_in", burn_in_iterations, kBurnInRange);
+}
+
 RadianceState solve(const World& world, const SolverOptions& o, SolverStats* stats_out, const SolverCallbacks& cb) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   if (world.patch_count() == 0) fail("{}: the scene has no patches", world.scene().name);
-  if (!(o.rays > 0) && !(o.time_seconds > 0)) fail("solver: --rays must be positive (got {})", o.rays);
-  if (o.chains < 1 || o.chains > 4096) fail("solver: --chains must be in [1, 4096] (got {})", o.chains);
-  if (!(o.large_step_probability > 0 && o.large_step_probability <= 1))
-    fail("solver: the large-step probability must be in (0, 1] (got {})", o.large_step_probability);
-  if (!(o.small_step_size > 0 && o.small_step_size <= 1))
-    fail("solver: the small-step size must be in (0, 1] (got {})", o.small_step_size);
+  o.validate();
 
   RadianceState state(world);
   bool any_emitter = false;

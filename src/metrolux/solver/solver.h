@@ -2,6 +2,7 @@
 // The global-illumination solver: Metropolis iteration (paper §2, ALGORITHM.md §3-5) and plain
 // stochastic ray shooting (the paper's figure 1) on one code path.
 #include "metrolux/solver/radiance_state.h"
+#include "metrolux/util/bound.h"
 
 #include <atomic>
 #include <functional>
@@ -15,7 +16,21 @@ enum class SolverMethod { metropolis, shooting };
 SolverMethod parse_solver_method(const std::string& name);
 const char* to_string(SolverMethod method);
 
+// The solver's settings: defaults here, limits as named constants, validate() checks them all
+// (the command line and scene files bind these fields through cli/settings.h).
 struct SolverOptions {
+  static constexpr long long kMaxRays = 1'000'000'000'000LL;  // 10^12 transfer steps
+  static constexpr double kMaxSeconds = 7 * 24 * 3600.0;        // a week
+  static constexpr int kMaxChains = 4096;
+  static constexpr int kMaxThreads = 4096;
+  static constexpr int kMaxBurnIn = 1'000'000;
+  static constexpr Bound<long long> kRaysRange{1, kMaxRays};
+  static constexpr Bound<double> kTimeRange{0, kMaxSeconds};  // 0: the ray budget applies
+  static constexpr Bound<int> kChainsRange{1, kMaxChains};
+  static constexpr Bound<int> kThreadsRange{0, kMaxThreads};  // 0: all hardware threads
+  static constexpr Bound<double> kProbabilityRange{0, 1, true, false};  // (0, 1]
+  static constexpr Bound<int> kBurnInRange{-1, kMaxBurnIn};    // -1: automatic
+
   SolverMethod method = SolverMethod::metropolis;
   long long rays = 1'000'000;   // transfer steps (one ray each); the budget if time_seconds == 0
   double time_seconds = 0;      // > 0: run iterations until this much time has passed
@@ -36,6 +51,10 @@ struct SolverOptions {
   // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
   // iterations).
   int burn_in_iterations = -1;
+
+  // Throws metrolux::Error "solver.<field> must be in <range> (got <value>)" for a value out of
+  // its range (rays is checked only when time_seconds is 0, i.e. when it is the budget).
+  void validate() const;
 };
 
 struct IterationStats {

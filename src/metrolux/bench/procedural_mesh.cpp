@@ -1,4 +1,4 @@
-#include "metrolux/raycast/procedural_mesh.h"
+#include "metrolux/bench/procedural_mesh.h"
 
 #include "metrolux/util/rng.h"
 

@@ -1,5 +1,5 @@
-#include "metrolux/raycast/procedural_mesh.h"
-#include "metrolux/raycast/throughput.h"
+#include "metrolux/bench/procedural_mesh.h"
+#include "metrolux/bench/throughput.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The report of `metrolux bench compare` (render/benchmark.h): a markdown table of every run,
+// The report of `metrolux bench compare` (bench/benchmark.h): a markdown table of every run,
 // the equal-budget error ratios as the headline, and the same data as JSON.
 //
 // JSON keys:
@@ -10,7 +10,7 @@
 //          mrays_per_s, raw_mrays_per_s, ratio_to_raw (null for path), rmse, rel_mse, mae}],
 //   ratios [{scene, budget_kind, budget, metropolis_over_shooting, metropolis_over_path}]
 //          (relMSE ratios; null where not measured), total_seconds
-#include "metrolux/render/benchmark.h"
+#include "metrolux/bench/benchmark.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,8 +1,8 @@
 #pragma once
 // The pieces of `metrolux bench compare` (issue 5 §3) that are not command-line handling: the
 // cached path-traced reference image, one run of each method under an equal-time or equal-ray
-// budget, and the equal-time error ratios. The CLI (cli/bench_command.cpp) loops over scenes and
-// budgets; io/bench_report.h formats the rows.
+// budget, and the equal-time error ratios. The CLI (cli/bench_compare_command.cpp) loops over scenes and
+// budgets; bench/bench_report.h formats the rows.
 //
 // What a "run" costs (MethodRun::seconds): everything that produces that method's image from the
 // already built World (tessellation + BVH are shared by all methods and not counted):
@@ -77,13 +77,12 @@ struct ReferenceImage {
 ReferenceImage load_or_render_reference(const World& world, const Camera& camera, const ReferenceSpec& spec,
                                         int threads, const std::string& path);
 
-// The image-pass and solver settings shared by every solver run of a benchmark.
+// The image-pass and solver settings shared by every run of a benchmark (the command line's,
+// through cli/settings.h). A run sets the solver's method and budget itself; the path tracer
+// uses image.seed and image.threads.
 struct MethodSettings {
-  int threads = 0;         // 0: all cores
-  uint64_t seed = 1;
-  int image_spp = 8;       // ImagePassOptions::spp (the `render` default)
-  int direct_samples = 1;
-  int glossy_spp = 4;
+  SolverOptions solver;
+  ImagePassOptions image;
   int path_spp_per_pass = 4;  // path tracer: 2x2-stratified passes until the time is up
 };
 

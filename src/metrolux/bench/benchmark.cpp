@@ -1,10 +1,11 @@
-#include "metrolux/render/benchmark.h"
+#include "metrolux/bench/benchmark.h"
 
 #include "metrolux/raycast/ray_counter.h"
 
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -16,10 +17,6 @@
 
 namespace metrolux {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // Bumped whenever the reference estimator (path tracer) changes what it converges to, so that
 // stale cache entries are not reused.
@@ -170,22 +167,15 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   MethodRun run;
   run.method = to_string(method);
   run.budget = budget;
-  run.image_spp = settings.image_spp;
+  run.image_spp = settings.image.spp;
   const auto start = std::chrono::steady_clock::now();
 
-  ImagePassOptions ipo;
-  ipo.spp = settings.image_spp;
-  ipo.direct_samples = settings.direct_samples;
-  ipo.glossy_spp = settings.glossy_spp;
-  ipo.seed = settings.seed;
-  ipo.threads = settings.threads;
-  ImagePass pass(world, camera, ipo);
+  ImagePass pass(world, camera, settings.image);
   const double construct_seconds = seconds_since(start);
 
-  SolverOptions so;
+  SolverOptions so = settings.solver;
   so.method = method;
-  so.seed = settings.seed;
-  so.threads = settings.threads;
+  so.time_seconds = 0;
   if (budget.kind == MethodBudget::Kind::time) {
     run.solver_time_budget = solver_seconds_for(budget.value, budget.image_seconds_estimate);
     so.time_seconds = run.solver_time_budget;
@@ -223,8 +213,8 @@ MethodRun run_path_method(const World& world, const Camera& camera, const Method
   pt.film.spp = settings.path_spp_per_pass;
   pt.film.passes = 1;  // with a time budget: no pass limit
   pt.film.time_budget_seconds = budget.value;
-  pt.film.seed = settings.seed;
-  pt.film.threads = settings.threads;
+  pt.film.seed = settings.image.seed;
+  pt.film.threads = settings.image.threads;
   PathTracer tracer(world, pt);
   const uint64_t rays_before = total_rays_cast();
   FilmResult film = tracer.render(camera);

@@ -1,4 +1,4 @@
-#include "metrolux/raycast/throughput.h"
+#include "metrolux/bench/throughput.h"
 
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"

@@ -1,4 +1,4 @@
-#include "metrolux/io/bench_report.h"
+#include "metrolux/bench/bench_report.h"
 
 #include "metrolux/util/version.h"
 

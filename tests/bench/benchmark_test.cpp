@@ -2,7 +2,7 @@
 // vectors, the reference cache's reuse and invalidation, and the method runs on the furnace
 // (radiance 2 everywhere, ALGORITHM.md §8) so that the wiring solve -> image pass -> image is
 // checked against an analytic image rather than against itself.
-#include "metrolux/render/benchmark.h"
+#include "metrolux/bench/benchmark.h"
 
 #include "metrolux/scene/builtin.h"
 #include "metrolux/util/error.h"
@@ -204,8 +204,8 @@ TEST(BenchmarkRuns, FurnaceImagesAreTwo) {
   cam.width = 16;
   cam.height = 16;
   MethodSettings ms;
-  ms.image_spp = 2;
-  ms.glossy_spp = 0;
+  ms.image.spp = 2;
+  ms.image.glossy_spp = 0;
   auto mean = [](const Image& im) {
     double s = 0;
     for (Rgb p : im.pixels) s += (p.r + p.g + p.b) / 3.0;

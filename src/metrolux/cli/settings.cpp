@@ -1,0 +1,297 @@
+// The binding table: every setting a command line, a scene's "render" block, the stats record
+// and the bench commands know, in one place (see settings.h, "HOW TO ADD AN OPTION").
+#include "metrolux/cli/settings.h"
+
+#include "metrolux/util/log.h"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+namespace metrolux::cli {
+
+int RunSettings::effective_spp(bool preview) const {
+  if (spp > 0) return spp;
+  if (path()) return kDefaultPathSpp;
+  return preview ? kDefaultPreviewSpp : kDefaultImageSpp;
+}
+
+SolverOptions RunSettings::solver_options() const {
+  SolverOptions o = solver;
+  o.method = parse_solver_method(method);
+  o.seed = seed;
+  o.threads = threads;
+  return o;
+}
+
+ImagePassOptions RunSettings::image_pass_options() const {
+  ImagePassOptions o = image;
+  o.spp = effective_spp();
+  o.seed = seed;
+  o.threads = threads;
+  return o;
+}
+
+WorldOptions RunSettings::world_options() const {
+  WorldOptions o;
+  o.tessellation = tessellation;
+  return o;
+}
+
+CLI::Option* SettingsBinding::option(const std::string& key) const {
+  auto it = options_.find(key);
+  return it == options_.end() ? nullptr : it->second;
+}
+
+bool SettingsBinding::given(const std::string& key) const {
+  CLI::Option* o = option(key);
+  return o && o->count() > 0;
+}
+
+namespace {
+
+using nlohmann::json;
+
+// One row of the table. `add` binds the field to a CLI11 option (with the range as its
+// validator and the current value as the default shown by --help); `from_json` checks and sets a
+// scene-file value, `to_json` reads the field for the stats record.
+struct Row {
+  const char* key;
+  const char* flag;
+  std::string help;
+  const char* group;  // rows of one group are overridden together (nullptr: none)
+  std::function<CLI::Option*(CLI::App&, RunSettings&, const std::string& flag, const std::string& help)> add;
+  std::function<void(RunSettings&, const json&, const std::string& where)> from_json;
+  std::function<json(const RunSettings&)> to_json;
+};
+
+template <typename Access>
+using FieldOf = std::remove_reference_t<std::invoke_result_t<Access, RunSettings&>>;
+
+// The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same
+// check with open ends ("must be in (0, 1] (got 0)"); unsigned values refuse a minus sign
+// (which would otherwise wrap around).
+template <typename T>
+CLI::Validator range_validator(const Bound<T>& b) {
+  if constexpr (std::is_integral_v<T> && std::is_signed_v<T>) {
+    if (!b.lo_open && !b.hi_open) return CLI::Range(b.lo, b.hi);
+  }
+  return CLI::Validator(
+      [b](std::string& input) {
+        T value{};
+        if (std::is_unsigned_v<T> && input.find('-') != std::string::npos)
+          return fmt::format("must be in {} (got {})", b.text(), input);
+        if (!CLI::detail::lexical_cast(input, value)) return "'" + input + "' is not a number";
+        if (!b.contains(value)) return fmt::format("must be in {} (got {})", b.text(), input);
+        return std::string();
+      },
+      b.text());
+}
+
+// A number in `bound`, bound to the field `access` returns.
+template <typename Access, typename T = FieldOf<Access>>
+Row number_row(const char* key, const char* flag, std::string help, Access access, Bound<T> bound,
+               const char* group = nullptr) {
+  Row r{key, flag, std::move(help), group, {}, {}, {}};
+  r.add = [access, bound](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    return app.add_option(f, access(s), h)->check(range_validator(bound))->capture_default_str();
+  };
+  r.from_json = [access, bound, key](RunSettings& s, const json& v, const std::string& where) {
+    if (!v.is_number()) fail("{}: key 'render.{}': expected a number", where, key);
+    T value{};
+    if constexpr (std::is_integral_v<T>) {
+      const double d = v.get<double>();
+      if (!v.is_number_integer() && !(std::isfinite(d) && d == std::floor(d)))
+        fail("{}: key 'render.{}': expected an integer (got {})", where, key, v.dump());
+      if constexpr (std::is_unsigned_v<T>) {
+        if (v.is_number_integer() ? v.get<long long>() < 0 && !v.is_number_unsigned() : d < 0)
+          fail("{}: key 'render.{}': must be in {} (got {})", where, key, bound.text(), v.dump());
+      }
+      if (!(d >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+            d <= static_cast<double>(std::numeric_limits<T>::max())))
+        fail("{}: key 'render.{}': must be in {} (got {})", where, key, bound.text(), v.dump());
+      value = v.is_number_integer() ? v.get<T>() : static_cast<T>(d);
+    } else {
+      value = v.get<T>();
+    }
+    if (!bound.contains(value)) fail("{}: key 'render.{}': must be in {} (got {})", where, key, bound.text(), v.dump());
+    access(s) = value;
+  };
+  r.to_json = [access](const RunSettings& s) { return json(access(const_cast<RunSettings&>(s))); };
+  return r;
+}
+
+// One of `choices`.
+template <typename Access>
+Row choice_row(const char* key, const char* flag, std::string help, Access access, std::vector<std::string> choices) {
+  Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
+  r.add = [access, choices](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    return app.add_option(f, access(s), h)->check(CLI::IsMember(choices))->capture_default_str();
+  };
+  r.from_json = [access, choices, key](RunSettings& s, const json& v, const std::string& where) {
+    if (!v.is_string()) fail("{}: key 'render.{}': expected a string", where, key);
+    const std::string value = v.get<std::string>();
+    if (std::find(choices.begin(), choices.end(), value) == choices.end())
+      fail("{}: key 'render.{}': unknown value '{}' (expected {})", where, key, value, fmt::join(choices, ", "));
+    access(s) = value;
+  };
+  r.to_json = [access](const RunSettings& s) { return json(access(const_cast<RunSettings&>(s))); };
+  return r;
+}
+
+// A bool the command line sets to `flag_value` with a flag.
+template <typename Access>
+Row flag_row(const char* key, const char* flag, std::string help, Access access, bool flag_value) {
+  Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
+  r.add = [access, flag_value](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    bool& field = access(s);
+    return app.add_flag_callback(f, [&field, flag_value] { field = flag_value; }, h);
+  };
+  r.from_json = [access, key](RunSettings& s, const json& v, const std::string& where) {
+    if (!v.is_boolean()) fail("{}: key 'render.{}': expected true or false", where, key);
+    access(s) = v.get<bool>();
+  };
+  r.to_json = [access](const RunSettings& s) { return json(access(const_cast<RunSettings&>(s))); };
+  return r;
+}
+
+// Seconds of a time budget: (0, SolverOptions::kMaxSeconds] when given (0, the default, means
+// "no time budget").
+constexpr Bound<double> kTimeBudget{0, SolverOptions::kMaxSeconds, true, false};
+constexpr Bound<uint64_t> kSeedRange{0, std::numeric_limits<uint64_t>::max()};
+
+// THE TABLE. One row per setting: key (JSON scene "render" block, stats record), CLI flag, help
+// (--help appends the default), accessor of the field in RunSettings, range (a named constant
+// of the settings type that owns the field). See settings.h for how to add an option.
+const std::vector<Row>& table() {
+  static const std::vector<Row> rows = {
+      choice_row("method", "--method",
+                 "metropolis (Metropolis iteration), shooting (plain stochastic shooting) or path (reference path "
+                 "tracer)",
+                 [](RunSettings& s) -> auto& { return s.method; }, {"metropolis", "shooting", "path"}),
+      number_row("rays", "--rays", "Solver budget in transfer rays",
+                 [](RunSettings& s) -> auto& { return s.solver.rays; }, SolverOptions::kRaysRange, "budget"),
+      number_row("time_seconds", "--time", "Solver (or path tracer) budget in seconds instead of rays (0: none)",
+                 [](RunSettings& s) -> auto& { return s.solver.time_seconds; }, kTimeBudget, "budget"),
+      number_row("seed", "--seed", "Random seed (results depend on seed and chain count only)",
+                 [](RunSettings& s) -> auto& { return s.seed; }, kSeedRange),
+      number_row("threads", "--threads", "Worker threads (0: all cores)",
+                 [](RunSettings& s) -> auto& { return s.threads; }, SolverOptions::kThreadsRange),
+      number_row("spp", "--spp",
+                 fmt::format("Camera samples per pixel (default: {} for the image pass, {} for --method path, {} for "
+                             "--preview)",
+                             kDefaultImageSpp, kDefaultPathSpp, kDefaultPreviewSpp),
+                 [](RunSettings& s) -> auto& { return s.spp; }, ImagePassOptions::kSppRange),
+      number_row("patches", "--patches", "Tessellate to about this many patches (0: the mesh's triangles as they are)",
+                 [](RunSettings& s) -> auto& { return s.tessellation.target_patches; },
+                 TessellationOptions::kPatchesRange),
+      number_row("width", "--width", "Image width in pixels", [](RunSettings& s) -> auto& { return s.width; },
+                 Camera::kSizeRange),
+      number_row("height", "--height", "Image height in pixels", [](RunSettings& s) -> auto& { return s.height; },
+                 Camera::kSizeRange),
+      number_row("fov", "--fov", "Vertical field of view in degrees", [](RunSettings& s) -> auto& { return s.fov; },
+                 Camera::kFovRange),
+      number_row("chains", "--chains", "Independent Metropolis chains",
+                 [](RunSettings& s) -> auto& { return s.solver.chains; }, SolverOptions::kChainsRange),
+      number_row("large_step_probability", "--large-step", "Metropolis large-step probability",
+                 [](RunSettings& s) -> auto& { return s.solver.large_step_probability; },
+                 SolverOptions::kProbabilityRange),
+      number_row("step_size", "--step-size", "Edge of the small-step perturbation box",
+                 [](RunSettings& s) -> auto& { return s.solver.small_step_size; }, SolverOptions::kProbabilityRange),
+      number_row("burn_in", "--burn-in", "Burn-in iterations whose averages are discarded (-1: automatic)",
+                 [](RunSettings& s) -> auto& { return s.solver.burn_in_iterations; }, SolverOptions::kBurnInRange),
+      flag_row("large_step_mis", "--no-large-step-mis",
+               "Deposit the paper's plain b F / I instead of combining large steps by MIS",
+               [](RunSettings& s) -> auto& { return s.solver.large_step_mis; }, false),
+      number_row("direct_samples", "--direct-samples",
+                 "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light",
+                 [](RunSettings& s) -> auto& { return s.image.direct_samples; },
+                 ImagePassOptions::kDirectSamplesRange),
+      number_row("glossy_spp", "--glossy-spp",
+                 "Fixed samples per pixel for the per-pixel glossy indirect term (0: none)",
+                 [](RunSettings& s) -> auto& { return s.image.glossy_spp; }, ImagePassOptions::kGlossySppRange),
+  };
+  return rows;
+}
+
+const Row* find_row(const std::string& key) {
+  for (const Row& r : table())
+    if (key == r.key) return &r;
+  return nullptr;
+}
+
+}  // namespace
+
+bool SettingsBinding::overrides(const std::string& key) const {
+  if (given(key)) return true;
+  const Row* row = find_row(key);
+  if (!row || !row->group) return false;
+  for (const Row& r : table())
+    if (r.group && std::string(r.group) == row->group && given(r.key)) return true;
+  return false;
+}
+
+SettingsBinding bind_settings(CLI::App& app, RunSettings& settings, const std::vector<BindSpec>& specs) {
+  SettingsBinding binding;
+  for (const BindSpec& spec : specs) {
+    const Row* row = find_row(spec.key);
+    if (!row) throw std::logic_error("bind_settings: no setting '" + spec.key + "' in the table");
+    CLI::Option* o = row->add(app, settings, spec.flag.empty() ? row->flag : spec.flag,
+                              spec.help.empty() ? row->help : spec.help);
+    binding.add(spec.key, o);
+  }
+  // spp's default depends on the method: its help says so instead of showing the 0 it holds.
+  if (CLI::Option* spp = binding.option("spp"); spp && settings.spp == 0) spp->default_str("");
+  return binding;
+}
+
+void apply_scene_settings(RunSettings& settings, const SceneSettings& scene, const SettingsBinding& cli) {
+  if (!scene.values.is_object()) fail("{}: key 'render': expected an object", scene.file);
+  for (const auto& [key, value] : scene.values.items()) {
+    const Row* row = find_row(key);
+    if (!row) {
+      log::warn("{}: unknown key 'render.{}' (ignored; known: {})", scene.file, key, fmt::join(settings_keys(), ", "));
+      continue;
+    }
+    if (cli.overrides(key)) continue;
+    row->from_json(settings, value, scene.file);
+  }
+}
+
+nlohmann::json settings_to_json(const RunSettings& settings) {
+  json j = json::object();
+  for (const Row& r : table()) j[r.key] = r.to_json(settings);
+  return j;
+}
+
+std::vector<std::string> settings_keys() {
+  std::vector<std::string> keys;
+  for (const Row& r : table()) keys.push_back(r.key);
+  return keys;
+}
+
+// Which command takes which settings.
+const std::vector<BindSpec> kRenderKeys = {
+    {"method"},   {"rays"},   {"time_seconds"},           {"seed"},      {"threads"},
+    {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
+    {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
+    {"direct_samples"}, {"glossy_spp"}};
+const std::vector<BindSpec> kInfoKeys = {
+    {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded)"}};
+const std::vector<BindSpec> kBenchSolverKeys = {
+    {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
+    {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},
+    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}};
+const std::vector<BindSpec> kBenchCompareKeys = {
+    {"rays", "", "Equal-ray budget: solver transfer rays of the metropolis and shooting runs"},
+    {"seed", "", "Random seed of the runs (the reference has its own)"},
+    {"threads"}, {"patches"}, {"width"}, {"height"},
+    {"spp", "--image-spp",
+     "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it so that the "
+     "image pass takes --image-fraction of the budget"},
+    {"direct_samples"}, {"glossy_spp"},
+    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}};
+
+}  // namespace metrolux::cli

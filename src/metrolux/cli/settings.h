@@ -1,0 +1,97 @@
+#pragma once
+// One settings pipeline for every command. RunSettings gathers the settings types of the
+// components (SolverOptions, ImagePassOptions, TessellationOptions, the camera's size and field
+// of view); each owns its defaults, its limits (named constants) and its validate(). One binding
+// table (settings.cpp) maps every setting to its key (the JSON scene's "render" block and the
+// stats record), its CLI flag, help text and range; it feeds CLI11 (validators, defaults shown by
+// --help), the scene-file settings, the stats record and the bench commands.
+//
+// Precedence, the same in every command: the settings types' defaults < the scene's settings
+// (SceneSettings: a JSON scene's "render" block, a built-in scene's suggested tessellation) <
+// the command line. Out-of-range values exit 2 from the command line (CLI11 validators, the
+// message prints the limit) and 1 from a scene file (the message names the file and the key).
+//
+// HOW TO ADD AN OPTION: (1) add the field with its default to the component's settings type,
+// its limit as a named constant there, and check it in that type's validate(); (2) add one row to
+// the table in settings.cpp (key, flag, help, accessor, range); (3) name the key in the commands
+// that take it (the bind_settings calls: kRenderKeys, ...) and document it in the README's
+// "Options" section. Scene files, the stats record and --help follow from the row.
+#include "metrolux/cli/common.h"
+#include "metrolux/geometry/tessellate.h"
+#include "metrolux/render/image_pass.h"
+#include "metrolux/scene/scene.h"
+#include "metrolux/solver/solver.h"
+#include "metrolux/solver/world.h"
+
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace metrolux::cli {
+
+// Samples per pixel when neither the command line nor the scene sets them.
+inline constexpr int kDefaultImageSpp = ImagePassOptions::kDefaultSpp;  // the image pass
+inline constexpr int kDefaultPathSpp = 16;                       // --method path
+inline constexpr int kDefaultPreviewSpp = 1;                     // --preview
+
+struct RunSettings {
+  std::string method = "metropolis";  // metropolis | shooting | path
+  uint64_t seed = 1;                  // of every component
+  int threads = 0;                    // of every component; 0: all hardware threads
+  int spp = 0;                        // 0: not set, the method's default (kDefault*Spp)
+  int width = Camera{}.width, height = Camera{}.height;  // used when the command line or the
+  float fov = Camera{}.fov_y_deg;     // scene's render block sets them, else the scene's camera
+  SolverOptions solver;               // rays, time, chains, steps, burn-in, MIS (its method,
+                                      // seed and threads come from the fields above)
+  ImagePassOptions image;             // direct_samples, glossy_spp (spp, seed, threads above)
+  TessellationOptions tessellation;   // target_patches
+
+  bool path() const { return method == "path"; }
+  int effective_spp(bool preview = false) const;
+  SolverOptions solver_options() const;           // with method, seed, threads
+  ImagePassOptions image_pass_options() const;    // with spp, seed, threads
+  WorldOptions world_options() const;
+};
+
+// Which rows a command binds, optionally under another flag or help text.
+struct BindSpec {
+  std::string key;
+  std::string flag = {};  // "" -> the row's flag
+  std::string help = {};  // "" -> the row's help
+};
+
+// The options of one command after binding: which keys the command line gave.
+class SettingsBinding {
+ public:
+  CLI::Option* option(const std::string& key) const;  // nullptr if the key is not bound
+  bool given(const std::string& key) const;           // bound and given on the command line
+  // True if the command line gave this key or another key of its group (rays and time form
+  // the budget group: giving one ignores the scene's value of both).
+  bool overrides(const std::string& key) const;
+  void add(const std::string& key, CLI::Option* option) { options_[key] = option; }
+
+ private:
+  std::map<std::string, CLI::Option*> options_;
+};
+
+// Adds the rows named by `specs` to `app`, bound to the fields of `settings` (which must outlive
+// the parse); --help shows the values `settings` holds as the defaults. Throws std::logic_error
+// for a key not in the table.
+SettingsBinding bind_settings(CLI::App& app, RunSettings& settings, const std::vector<BindSpec>& specs);
+
+// Applies the scene's settings to every key the command line did not override. Throws
+// metrolux::Error "<file>: key 'render.<key>': ..." for a wrong type or an out-of-range value;
+// warns about keys not in the table.
+void apply_scene_settings(RunSettings& settings, const SceneSettings& scene, const SettingsBinding& cli);
+
+// The settings as the stats record and bench reports write them, one entry per table key.
+nlohmann::json settings_to_json(const RunSettings& settings);
+// Every key of the table, in table order.
+std::vector<std::string> settings_keys();
+
+// The keys the commands bind: render, info, bench solver, bench compare.
+extern const std::vector<BindSpec> kRenderKeys, kInfoKeys, kBenchSolverKeys, kBenchCompareKeys;
+
+}  // namespace metrolux::cli

@@ -1,0 +1,289 @@
+// The settings pipeline (cli/settings.h): the binding table against the settings types'
+// defaults and limits, scene settings below the command line, and the four commands that read a
+// scene's settings (render, info, bench solver, bench compare) agreeing on them.
+#include "run_cli.h"
+
+#include "metrolux/cli/settings.h"
+
+#include <nlohmann/json.hpp>
+
+#include <regex>
+
+namespace metrolux {
+namespace {
+
+using cli::RunSettings;
+using test::run_metrolux;
+
+// Parses `args` (after the program name) with the render command's rows bound to `s`.
+cli::SettingsBinding parse_render_args(RunSettings& s, CLI::App& app, std::vector<std::string> args) {
+  cli::SettingsBinding b = cli::bind_settings(app, s, cli::kRenderKeys);
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
+  app.parse(args);
+  return b;
+}
+
+TEST(Settings, DefaultsAreTheSettingsTypesDefaults) {
+  RunSettings s;
+  CLI::App app;
+  parse_render_args(s, app, {});
+  const SolverOptions so = s.solver_options();
+  const SolverOptions defaults;
+  EXPECT_EQ(so.rays, defaults.rays);
+  EXPECT_EQ(so.chains, defaults.chains);
+  EXPECT_EQ(so.large_step_probability, defaults.large_step_probability);
+  EXPECT_EQ(so.small_step_size, defaults.small_step_size);
+  EXPECT_EQ(so.burn_in_iterations, defaults.burn_in_iterations);
+  EXPECT_EQ(so.large_step_mis, defaults.large_step_mis);
+  const ImagePassOptions io = s.image_pass_options();
+  EXPECT_EQ(io.spp, ImagePassOptions{}.spp);
+  EXPECT_EQ(io.glossy_spp, ImagePassOptions{}.glossy_spp);
+  EXPECT_EQ(io.direct_samples, ImagePassOptions{}.direct_samples);
+  EXPECT_EQ(s.effective_spp(/*preview=*/true), cli::kDefaultPreviewSpp);
+  s.method = "path";
+  EXPECT_EQ(s.effective_spp(), cli::kDefaultPathSpp);
+  // --help shows them.
+  const std::string help = app.help();
+  EXPECT_NE(help.find(fmt::format("={}", defaults.small_step_size)), std::string::npos) << help;
+  EXPECT_NE(help.find(fmt::format("[1 - {}]", SolverOptions::kMaxChains)), std::string::npos) << help;
+}
+
+TEST(Settings, CommandLineReachesEveryComponent) {
+  RunSettings s;
+  CLI::App app;
+  parse_render_args(s, app,
+                    {"--seed", "9", "--threads", "2", "--step-size", "0.25", "--large-step", "0.3", "--chains", "7",
+                     "--burn-in", "3", "--no-large-step-mis", "--spp", "5", "--glossy-spp", "2", "--direct-samples",
+                     "3", "--patches", "1234", "--method", "shooting", "--rays", "4321"});
+  const SolverOptions so = s.solver_options();
+  EXPECT_EQ(so.method, SolverMethod::shooting);
+  EXPECT_EQ(so.seed, 9u);
+  EXPECT_EQ(so.threads, 2);
+  EXPECT_EQ(so.small_step_size, 0.25);
+  EXPECT_EQ(so.large_step_probability, 0.3);
+  EXPECT_EQ(so.chains, 7);
+  EXPECT_EQ(so.burn_in_iterations, 3);
+  EXPECT_FALSE(so.large_step_mis);
+  EXPECT_EQ(so.rays, 4321);
+  const ImagePassOptions io = s.image_pass_options();
+  EXPECT_EQ(io.spp, 5);
+  EXPECT_EQ(io.seed, 9u);
+  EXPECT_EQ(io.threads, 2);
+  EXPECT_EQ(io.glossy_spp, 2);
+  EXPECT_EQ(io.direct_samples, 3);
+  EXPECT_EQ(s.world_options().tessellation.target_patches, 1234);
+}
+
+TEST(Settings, CommandLineRangesPrintTheLimit) {
+  struct Case {
+    std::string flag, value, limit;
+  };
+  for (const Case& c : std::vector<Case>{{"--chains", "5000", std::to_string(SolverOptions::kMaxChains)},
+                                         {"--patches", "100000000", std::to_string(TessellationOptions::kMaxPatches)},
+                                         {"--width", "20000", std::to_string(Camera::kMaxImageSize)},
+                                         {"--spp", "0", std::to_string(ImagePassOptions::kMaxSpp)},
+                                         {"--step-size", "0", "(0, 1]"},
+                                         {"--seed", "-1", "[0, "},
+                                         {"--rays", "0", std::to_string(SolverOptions::kMaxRays)}}) {
+    RunSettings s;
+    CLI::App app;
+    try {
+      parse_render_args(s, app, {c.flag, c.value});
+      ADD_FAILURE() << c.flag << " " << c.value << " was accepted";
+    } catch (const CLI::ParseError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.flag), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.limit), std::string::npos) << msg;
+    }
+  }
+}
+
+TEST(Settings, SceneSettingsBelowTheCommandLine) {
+  SceneSettings scene;
+  scene.file = "scene.json";
+  scene.values = {{"rays", 5000}, {"seed", 3}, {"step_size", 0.2}, {"patches", 800}, {"glossy_spp", 0}};
+  {
+    RunSettings s;
+    CLI::App app;
+    auto b = parse_render_args(s, app, {});
+    cli::apply_scene_settings(s, scene, b);
+    EXPECT_EQ(s.solver.rays, 5000);
+    EXPECT_EQ(s.seed, 3u);
+    EXPECT_EQ(s.solver.small_step_size, 0.2);
+    EXPECT_EQ(s.tessellation.target_patches, 800);
+    EXPECT_EQ(s.image.glossy_spp, 0);
+  }
+  {
+    RunSettings s;
+    CLI::App app;
+    auto b = parse_render_args(s, app, {"--seed", "11", "--step-size", "0.05"});
+    cli::apply_scene_settings(s, scene, b);
+    EXPECT_EQ(s.seed, 11u);
+    EXPECT_EQ(s.solver.small_step_size, 0.05);
+    EXPECT_EQ(s.solver.rays, 5000);  // not given: the scene's
+  }
+  {
+    // --time and the scene's rays are one budget: the command line's wins as a whole.
+    RunSettings s;
+    CLI::App app;
+    auto b = parse_render_args(s, app, {"--time", "2"});
+    cli::apply_scene_settings(s, scene, b);
+    EXPECT_EQ(s.solver.rays, SolverOptions{}.rays);
+    EXPECT_EQ(s.solver.time_seconds, 2.0);
+  }
+}
+
+TEST(Settings, SceneValuesAreCheckedNamingFileAndKey) {
+  struct Case {
+    nlohmann::json values;
+    std::string expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{{"chains", 5000}}, "[1, 4096]"},
+           {{{"rays", "many"}}, "expected a number"},
+           {{{"spp", 2.5}}, "expected an integer"},
+           {{{"seed", -1}}, "render.seed"},
+           {{{"method", "radiosity"}}, "radiosity"},
+           {{{"large_step_mis", 1}}, "true or false"},
+           {{{"patches", 1e9}}, std::to_string(TessellationOptions::kMaxPatches)}}) {
+    SceneSettings scene;
+    scene.file = "dir/s.json";
+    scene.values = c.values;
+    RunSettings s;
+    CLI::App app;
+    auto b = parse_render_args(s, app, {});
+    try {
+      cli::apply_scene_settings(s, scene, b);
+      ADD_FAILURE() << c.values.dump() << " was accepted";
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("dir/s.json"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("render." + c.values.begin().key()), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.expected), std::string::npos) << msg;
+    }
+  }
+}
+
+// Every row reads back what it wrote: to_json -> a scene's render block -> from_json.
+TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
+  RunSettings changed;
+  changed.method = "shooting";
+  changed.seed = 42;
+  changed.threads = 3;
+  changed.spp = 6;
+  changed.width = 100;
+  changed.height = 50;
+  changed.fov = 30;
+  changed.solver.rays = 777;
+  changed.solver.time_seconds = 1.5;
+  changed.solver.chains = 9;
+  changed.solver.large_step_probability = 0.7;
+  changed.solver.small_step_size = 0.3;
+  changed.solver.burn_in_iterations = 5;
+  changed.solver.large_step_mis = false;
+  changed.image.direct_samples = 2;
+  changed.image.glossy_spp = 1;
+  changed.tessellation.target_patches = 99;
+  const nlohmann::json written = cli::settings_to_json(changed);
+  EXPECT_EQ(written.size(), cli::settings_keys().size());
+  const nlohmann::json defaults = cli::settings_to_json(RunSettings{});
+  SceneSettings scene;
+  scene.file = "s.json";
+  scene.values = written;
+  RunSettings read;
+  cli::apply_scene_settings(read, scene, cli::SettingsBinding{});
+  EXPECT_EQ(cli::settings_to_json(read), written);
+  for (const std::string& key : cli::settings_keys())
+    EXPECT_NE(written[key], defaults[key]) << key << ": the test must change every setting";
+}
+
+// --- the commands, as a user runs them -------------------------------------------------------
+
+TEST(SettingsCli, ChainsOutOfRangeIsAUsageError) {
+  auto dir = test::temp_dir_for_test();
+  auto r = run_metrolux({"render", "--chains", "5000", "-o", (dir / "x.exr").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--chains"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4096"), std::string::npos) << r.err;
+  r = run_metrolux({"bench", "solver", "--chains", "0"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run_metrolux({"bench", "compare", "--step-size", "2"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+TEST(SettingsCli, SceneFileOutOfRangeExitsOneNamingFileAndKey) {
+  auto dir = test::temp_dir_for_test();
+  auto scene = (dir / "bad.json").string();
+  std::ofstream(scene) << R"({"meshes": [{"builtin": "cornell"}], "render": {"chains": 5000}})";
+  for (std::vector<std::string> args :
+       {std::vector<std::string>{"render", scene, "-o", (dir / "x.exr").string()},
+        std::vector<std::string>{"info", scene}, std::vector<std::string>{"bench", "solver", scene}}) {
+    auto r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 1) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(scene), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("render.chains"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("4096"), std::string::npos) << r.err;
+  }
+}
+
+// render, info, bench solver and bench compare tessellate a scene the same way: by its render
+// block's patches unless --patches is given (the built-in cornell box suggests 6000 the same way).
+TEST(SettingsCli, CommandsAgreeOnTheScenesSettings) {
+  auto dir = test::temp_dir_for_test();
+  auto scene = (dir / "s.json").string();
+  std::ofstream(scene) << R"({"meshes": [{"builtin": "cornell"}], "render": {"patches": 700, "step_size": 0.2}})";
+
+  auto render_patches = [&](std::vector<std::string> extra) {
+    auto stats = (dir / "stats.json").string();
+    std::vector<std::string> args = {"render", scene, "--rays", "20000", "--width", "8", "--height", "8",
+                                     "-o", (dir / "a.exr").string(), "--stats", stats, "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(test::read_text(stats));
+    EXPECT_EQ(j["options"]["step_size"].get<double>(), extra.empty() ? 0.2 : 0.5);
+    return j["scene_info"]["patches"].get<long long>();
+  };
+  auto info_patches = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"info", scene, "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out)["patches"].get<long long>();
+  };
+  auto bench_solver_patches = [&](std::vector<std::string> extra) {
+    auto json = (dir / "bench.json").string();
+    std::vector<std::string> args = {"bench", "solver", scene, "--rays", "20000", "--json", json, "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(test::read_text(json));
+    EXPECT_EQ(j["rows"][0]["solver"].is_object(), true);
+    return j["rows"][0]["patches"].get<long long>();
+  };
+  auto bench_compare_patches = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"bench", "compare", scene, "--width", "8", "--height", "8", "--times", "0.05",
+                                     "--rays", "5000", "--reference-spp", "2", "--cache", (dir / "cache").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(r.err, m, std::regex("\\((\\d+) patches, 8x8\\)"))) << r.err;
+    return m.size() > 1 ? std::stoll(m[1]) : -1;
+  };
+
+  const long long from_scene = render_patches({});
+  EXPECT_NEAR(from_scene, 700, 70);
+  EXPECT_EQ(info_patches({}), from_scene);
+  EXPECT_EQ(bench_solver_patches({}), from_scene);
+  EXPECT_EQ(bench_compare_patches({}), from_scene);
+
+  const long long from_cli = render_patches({"--patches", "300", "--step-size", "0.5"});
+  EXPECT_NEAR(from_cli, 300, 30);
+  EXPECT_EQ(info_patches({"--patches", "300"}), from_cli);
+  EXPECT_EQ(bench_solver_patches({"--patches", "300"}), from_cli);
+  EXPECT_EQ(bench_compare_patches({"--patches", "300"}), from_cli);
+}
+
+}  // namespace
+}  // namespace metrolux
