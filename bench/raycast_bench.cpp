@@ -1,9 +1,9 @@
 // Closest-hit and occlusion throughput of the Embree caster on incoherent rays (surface points,
 // cosine directions: make_surface_rays) over the procedural mesh — no files needed.
 // items_per_second is rays per second; with ->Threads(2) the caster is shared by both threads.
-#include "metrolux/raycast/procedural_mesh.h"
+#include "metrolux/bench/procedural_mesh.h"
 #include "metrolux/raycast/raycaster.h"
-#include "metrolux/raycast/throughput.h"
+#include "metrolux/bench/throughput.h"
 
 #include <benchmark/benchmark.h>
 
