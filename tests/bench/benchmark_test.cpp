@@ -17,20 +17,6 @@
 namespace metrolux {
 namespace {
 
-TEST(BenchmarkHelpers, ParsePositiveList) {
-  EXPECT_EQ(parse_positive_list("1,4,16", "--times", 100), (std::vector<double>{1, 4, 16}));
-  EXPECT_EQ(parse_positive_list("0.25", "--times", 100), (std::vector<double>{0.25}));
-  EXPECT_EQ(parse_positive_list("2.5,1e1", "--times", 100), (std::vector<double>{2.5, 10}));
-  for (const char* bad : {"", ",", "1,", ",1", "1,,2", "0", "-1", "abc", "1x", "1,nan", "inf", "101", "1 ,2"}) {
-    try {
-      parse_positive_list(bad, "--times", 100);
-      ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("--times"), std::string::npos) << e.what();
-    }
-  }
-}
-
 // Published FNV-1a 64-bit test vectors (Fowler/Noll/Vo reference test suite).
 TEST(BenchmarkHelpers, Fnv1aTestVectors) {
   EXPECT_EQ(Fnv1a().digest(), 0xcbf29ce484222325ull);

@@ -126,7 +126,7 @@ TEST(CliBenchCompare, AbsurdOptionsAreUsageErrors) {
   const auto dir = test::temp_dir_for_test();
   const std::string cache = (dir / "cache").string();
   const std::vector<std::vector<std::string>> bad = {
-      {"--times", "0"},         {"--times", "1,,4"},      {"--times", "-1"},   {"--times", "abc"},
+      {"--times", "0"},         {"--times", "1,0,4"},     {"--times", "-1"},   {"--times", "abc"},
       {"--times", "1e9"},       {"--width", "0"},         {"--height", "100000"}, {"--reference-spp", "0"},
       {"--rays", "0"},          {"--threads", "-1"},      {"--image-spp", "0"}, {"--image-fraction", "1"},
       {"--glossy-spp", "-1"},   {"--json", (dir / "no" / "x.json").string()},

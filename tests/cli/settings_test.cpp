@@ -197,6 +197,34 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
     EXPECT_NE(written[key], defaults[key]) << key << ": the test must change every setting";
 }
 
+// Comma-separated lists: CLI11 splits (->delimiter), counts (->expected) and checks each item.
+TEST(CliLists, ItemsAreCheckedAndCounted) {
+  auto parse_times = [](std::vector<std::string> args) {
+    CLI::App app;
+    std::vector<double> times;
+    app.add_option("--times", times)->delimiter(',')->check(cli::PositiveUpTo(100));
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+    return times;
+  };
+  EXPECT_EQ(parse_times({"--times", "1,4,16"}), (std::vector<double>{1, 4, 16}));
+  EXPECT_EQ(parse_times({"--times", "2.5,1e1"}), (std::vector<double>{2.5, 10}));
+  for (const char* bad : {"", "1,0,2", "0", "-1", "abc", "1x", "1,nan", "inf", "101"})
+    EXPECT_THROW(parse_times({"--times", bad}), CLI::ParseError) << "accepted '" << bad << "'";
+
+  auto parse_eye = [](std::vector<std::string> args) {
+    CLI::App app;
+    std::vector<float> eye;
+    cli::add_vec3_option(app, "--eye", eye, "");
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+    return eye;
+  };
+  EXPECT_EQ(parse_eye({"--eye=-1,2,3.5"}), (std::vector<float>{-1, 2, 3.5f}));
+  for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "1,nan,3", ""})
+    EXPECT_THROW(parse_eye({"--eye", bad}), CLI::ParseError) << "accepted '" << bad << "'";
+}
+
 // --- the commands, as a user runs them -------------------------------------------------------
 
 TEST(SettingsCli, ChainsOutOfRangeIsAUsageError) {

@@ -105,7 +105,7 @@ TEST(JsonScene, MatrixTransformAndTwoSidedEmitter) {
   EXPECT_GT(s.mesh.cross_normal(0).z, 0);
   EXPECT_TRUE(s.material_of(2).two_sided_emission);
   EXPECT_FALSE(s.has_camera);
-  EXPECT_FALSE(s.settings.rays.has_value());
+  EXPECT_TRUE(s.settings.values.empty());
 }
 
 TEST(JsonScene, MeshPathsAreRelativeToTheJsonFile) {

@@ -24,31 +24,6 @@ constexpr std::string_view kReferenceFormat = "metrolux-reference-v1";
 
 }  // namespace
 
-std::vector<double> parse_positive_list(const std::string& text, const std::string& what, double max_value) {
-  std::vector<double> values;
-  if (text.empty()) fail("{}: empty list (expected comma-separated numbers, e.g. 1,4,16)", what);
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (item.empty()) fail("{}: empty item in '{}'", what, text);
-    double v = 0;
-    size_t used = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      fail("{}: '{}' is not a number (in '{}')", what, item, text);
-    }
-    if (used != item.size()) fail("{}: '{}' is not a number (in '{}')", what, item, text);
-    if (!std::isfinite(v) || !(v > 0) || v > max_value)
-      fail("{}: {} is out of range (each value must be in (0, {}]; in '{}')", what, item, max_value, text);
-    values.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return values;
-}
-
 Fnv1a& Fnv1a::bytes(const void* data, size_t size) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < size; ++i) {

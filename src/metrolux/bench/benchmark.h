@@ -26,11 +26,6 @@
 
 namespace metrolux {
 
-// "1,4,16" -> {1, 4, 16}: comma-separated finite numbers, each in (0, max_value]. Throws
-// metrolux::Error naming `what` and the offending item for an empty list or item, a non-number,
-// trailing junk, a non-finite value or one out of range.
-std::vector<double> parse_positive_list(const std::string& text, const std::string& what, double max_value);
-
 // 64-bit FNV-1a (Fowler-Noll-Vo), the hash the reference cache keys use. Values are hashed by
 // their bytes (floats by bit pattern), so a key is stable across runs and builds on one platform.
 class Fnv1a {

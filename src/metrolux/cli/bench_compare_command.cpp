@@ -39,7 +39,7 @@ struct CompareArgs {
   RunSettings settings = compare_defaults();  // the table's settings (cli/settings.h)
   SettingsBinding binding;
   int reference_spp = 2048;
-  std::string times = "1,4";
+  std::vector<double> times = {1, 4};  // equal-time budgets, seconds
   double image_fraction = 0.5;
   std::string cache, json, markdown;
   bool quiet = false;
@@ -60,12 +60,7 @@ void write_text(const std::string& text, const std::string& path) {
 }
 
 std::vector<double> validate(CompareArgs& a) {
-  std::vector<double> times;
-  try {
-    times = parse_positive_list(a.times, "--times", kMaxSeconds);
-  } catch (const Error& e) {
-    usage_fail("{}", e.what());
-  }
+  const std::vector<double> times = a.times;
   if (a.cache.empty()) a.cache = default_cache_dir();
   std::error_code ec;
   std::filesystem::create_directories(a.cache, ec);
@@ -215,16 +210,12 @@ Command add_bench_compare_command(CLI::App& bench) {
       ->capture_default_str();
   sub->add_option("--times", a.times, "Equal-time budgets in seconds, comma-separated (each run: solve + image "
                                       "pass, or the path tracer's film)")
-      ->capture_default_str();
+      ->delimiter(',')
+      ->check(PositiveUpTo(kMaxSeconds))
+      ->default_str("1,4");
   sub->add_option("--image-fraction", a.image_fraction,
                   "Share of an equal-time budget for the image pass, [0, 1) (0: always --image-spp)")
-      ->check(CLI::Validator(
-          [](std::string& in) {
-            double v = 0;
-            if (!CLI::detail::lexical_cast(in, v) || !(v >= 0 && v < 1)) return "must be in [0, 1) (got " + in + ")";
-            return std::string();
-          },
-          "[0, 1)"))
+      ->check(bound_validator(Bound<double>{0, 1, false, true}))
       ->capture_default_str();
   sub->add_option("--cache", a.cache,
                   "Reference image cache directory (default: $XDG_CACHE_HOME/metrolux/bench or "

@@ -3,55 +3,45 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 
 namespace metrolux::cli {
 
 namespace {
-std::vector<std::string> split_commas(const std::string& text) {
-  std::vector<std::string> parts;
-  size_t start = 0;
-  while (true) {
-    size_t comma = text.find(',', start);
-    parts.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+bool to_double(const std::string& text, double& value) {
+  size_t used = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
   }
-  return parts;
+  return used == text.size();
 }
 }  // namespace
 
-Vec3 parse_vec3(const std::string& text, const std::string& option) {
-  auto parts = split_commas(text);
-  if (parts.size() != 3) usage_fail("{}: expected three comma-separated numbers x,y,z (got '{}')", option, text);
-  Vec3 v;
-  for (int i = 0; i < 3; ++i) {
-    try {
-      size_t used = 0;
-      float f = std::stof(parts[i], &used);
-      if (used != parts[i].size() || !std::isfinite(f)) throw std::invalid_argument("bad");
-      v[i] = f;
-    } catch (const std::exception&) {
-      usage_fail("{}: '{}' is not a finite number (in '{}')", option, parts[i], text);
-    }
-  }
-  return v;
+const CLI::Validator FiniteNumber(
+    [](std::string& text) {
+      double v = 0;
+      if (!to_double(text, v) || !std::isfinite(v)) return "'" + text + "' is not a finite number";
+      return std::string();
+    },
+    "NUMBER");
+
+CLI::Validator PositiveUpTo(double max) {
+  return CLI::Validator(
+      [max](std::string& text) {
+        double v = 0;
+        if (!to_double(text, v)) return "'" + text + "' is not a number";
+        if (!std::isfinite(v) || !(v > 0) || v > max) return fmt::format("{} is out of range (0, {}]", text, max);
+        return std::string();
+      },
+      fmt::format("(0, {}]", max));
 }
 
-std::vector<int> parse_ints(const std::string& text, size_t count, const std::string& option) {
-  auto parts = split_commas(text);
-  if (parts.size() != count) usage_fail("{}: expected {} comma-separated integers (got '{}')", option, count, text);
-  std::vector<int> out;
-  for (const auto& p : parts) {
-    int value = 0;
-    auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), value);
-    if (ec != std::errc() || ptr != p.data() + p.size() || p.empty())
-      usage_fail("{}: '{}' is not an integer (in '{}')", option, p, text);
-    out.push_back(value);
-  }
-  return out;
+CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
+                             const std::string& help) {
+  return app.add_option(flag, values, help)->delimiter(',')->expected(3)->check(FiniteNumber)->type_name("X,Y,Z");
 }
 
 void require_writable_path(const std::string& path, const std::string& option) {

@@ -38,10 +38,14 @@ Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 
-// "x,y,z" -> Vec3; throws UsageError naming the option on anything else (or non-finite values).
-Vec3 parse_vec3(const std::string& text, const std::string& option);
-// "x,y,w,h" (integers) -> 4 values; throws UsageError naming the option.
-std::vector<int> parse_ints(const std::string& text, size_t count, const std::string& option);
+// Comma-separated lists are CLI11 options with ->delimiter(',')->expected(n); these validators
+// check each item. FiniteNumber: a finite number. PositiveUpTo(max): a number in (0, max].
+extern const CLI::Validator FiniteNumber;
+CLI::Validator PositiveUpTo(double max);
+// Adds an "x,y,z" option (three finite numbers) bound to `values` (empty if not given).
+CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
+                             const std::string& help);
+inline Vec3 to_vec3(const std::vector<float>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
 // Throws UsageError naming the option and path if the file cannot be created: its directory
 // does not exist, is not a directory or is not writable, or the path is a directory.

@@ -13,7 +13,8 @@ namespace metrolux::cli {
 namespace {
 
 struct CompareArgs {
-  std::string test, reference, rect, error_image;
+  std::string test, reference, error_image;
+  std::vector<int> rect;  // x,y,w,h or empty
   bool json = false;
 };
 
@@ -23,8 +24,9 @@ nlohmann::json rgb_json(Rgb c) { return nlohmann::json::array({number(c.r), numb
 int run_compare(const CompareArgs& a) {
   std::optional<PixelRect> region;
   if (!a.rect.empty()) {
-    auto v = parse_ints(a.rect, 4, "--rect");
-    if (v[2] <= 0 || v[3] <= 0) usage_fail("--rect: width and height must be positive (got {})", a.rect);
+    const std::vector<int>& v = a.rect;
+    if (v[2] <= 0 || v[3] <= 0)
+      usage_fail("--rect: width and height must be positive (got {}x{})", v[2], v[3]);
     region = PixelRect{v[0], v[1], v[2], v[3]};
   }
   if (!a.error_image.empty()) {
@@ -71,7 +73,10 @@ Command add_compare_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("compare", "Compare a test image against a reference (RMSE, relMSE, MAE, means)");
   sub->add_option("test", args->test, "Test image (.exr or .pfm)")->required();
   sub->add_option("reference", args->reference, "Reference image (.exr or .pfm), same size")->required();
-  sub->add_option("--rect", args->rect, "Compare only the rectangle x,y,w,h (pixels, (0,0) top-left)");
+  sub->add_option("--rect", args->rect, "Compare only the rectangle x,y,w,h (pixels, (0,0) top-left)")
+      ->delimiter(',')
+      ->expected(4)
+      ->type_name("X,Y,W,H");
   sub->add_option("--error-image", args->error_image,
                   "Write a false-colour relative error map (blue: test too dark, red: too bright)");
   sub->add_flag("--json", args->json, "Print JSON instead of text");

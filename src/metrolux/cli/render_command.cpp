@@ -27,7 +27,7 @@ struct RenderArgs {
   std::string output = "metrolux.exr";
   RunSettings settings;      // the table's settings (cli/settings.h), as the command line gave them
   SettingsBinding binding;
-  std::string eye, target, up;
+  std::vector<float> eye, target, up;  // x,y,z or empty
   std::string stats, bake;
   bool quiet = false, verbose = false, force_progress = false;
   double write_every = 0;
@@ -69,9 +69,9 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
   } else {
     cam = frame_camera(bounds_of(scene.mesh), e.width, e.height);
   }
-  if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
-  if (!a.target.empty()) cam.target = parse_vec3(a.target, "--target");
-  if (!a.up.empty()) cam.up = parse_vec3(a.up, "--up");
+  if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
+  if (!a.target.empty()) cam.target = to_vec3(a.target);
+  if (!a.up.empty()) cam.up = to_vec3(a.up);
   if (set("fov")) cam.fov_y_deg = e.fov;
   Vec3 forward = cam.target - cam.eye;
   if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
@@ -94,10 +94,7 @@ int run_render(const RenderArgs& a) {
 
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
-  if (!a.eye.empty()) parse_vec3(a.eye, "--eye");
-  if (!a.target.empty()) parse_vec3(a.target, "--target");
-  if (!a.up.empty()) parse_vec3(a.up, "--up");
-  if (!a.eye.empty() && !a.target.empty() && parse_vec3(a.eye, "--eye") == parse_vec3(a.target, "--target"))
+  if (!a.eye.empty() && !a.target.empty() && to_vec3(a.eye) == to_vec3(a.target))
     usage_fail("camera: --eye and --target are the same point");
 
   install_interrupt_handler();
@@ -281,9 +278,9 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("-o,--output", a.output, "Output image; format by extension: .exr, .pfm (linear) or .png (sRGB)")
       ->capture_default_str();
-  sub->add_option("--eye", a.eye, "Camera position x,y,z (default: the scene's camera, or framed)");
-  sub->add_option("--target", a.target, "Camera look-at point x,y,z");
-  sub->add_option("--up", a.up, "Camera up vector x,y,z");
+  add_vec3_option(*sub, "--eye", a.eye, "Camera position x,y,z (default: the scene's camera, or framed)");
+  add_vec3_option(*sub, "--target", a.target, "Camera look-at point x,y,z");
+  add_vec3_option(*sub, "--up", a.up, "Camera up vector x,y,z");
   a.binding = bind_settings(*sub, a.settings, kRenderKeys);
   a.binding.option("rays")->excludes(a.binding.option("time_seconds"));
   sub->add_option("--stats", a.stats, "Write run statistics to this JSON file");
@@ -292,11 +289,11 @@ Command add_render_command(CLI::App& app) {
   sub->add_flag("-v,--verbose", a.verbose, "More log output");
   sub->add_flag("--progress", a.force_progress, "Show the progress bar even if stderr is not a terminal");
   sub->add_option("--exposure", a.exposure, "Exposure in stops for the PNG output and the bake colours")
-      ->check(CLI::Range(-kMaxExposureStops, kMaxExposureStops))
+      ->check(bound_validator(Bound<float>{-kMaxExposureStops, kMaxExposureStops}))
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
-      ->check(CLI::Range(0.0, SolverOptions::kMaxSeconds))
+      ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))
       ->capture_default_str();
   sub->add_flag("--preview", a.preview,
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");

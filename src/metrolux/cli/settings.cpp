@@ -70,33 +70,13 @@ struct Row {
 template <typename Access>
 using FieldOf = std::remove_reference_t<std::invoke_result_t<Access, RunSettings&>>;
 
-// The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same
-// check with open ends ("must be in (0, 1] (got 0)"); unsigned values refuse a minus sign
-// (which would otherwise wrap around).
-template <typename T>
-CLI::Validator range_validator(const Bound<T>& b) {
-  if constexpr (std::is_integral_v<T> && std::is_signed_v<T>) {
-    if (!b.lo_open && !b.hi_open) return CLI::Range(b.lo, b.hi);
-  }
-  return CLI::Validator(
-      [b](std::string& input) {
-        T value{};
-        if (std::is_unsigned_v<T> && input.find('-') != std::string::npos)
-          return fmt::format("must be in {} (got {})", b.text(), input);
-        if (!CLI::detail::lexical_cast(input, value)) return "'" + input + "' is not a number";
-        if (!b.contains(value)) return fmt::format("must be in {} (got {})", b.text(), input);
-        return std::string();
-      },
-      b.text());
-}
-
 // A number in `bound`, bound to the field `access` returns.
 template <typename Access, typename T = FieldOf<Access>>
 Row number_row(const char* key, const char* flag, std::string help, Access access, Bound<T> bound,
                const char* group = nullptr) {
   Row r{key, flag, std::move(help), group, {}, {}, {}};
   r.add = [access, bound](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
-    return app.add_option(f, access(s), h)->check(range_validator(bound))->capture_default_str();
+    return app.add_option(f, access(s), h)->check(bound_validator(bound))->capture_default_str();
   };
   r.from_json = [access, bound, key](RunSettings& s, const json& v, const std::string& where) {
     if (!v.is_number()) fail("{}: key 'render.{}': expected a number", where, key);

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,26 @@ struct RunSettings {
   ImagePassOptions image_pass_options() const;    // with spp, seed, threads
   WorldOptions world_options() const;
 };
+
+// The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same
+// check with open ends ("must be in (0, 1] (got 0)"); unsigned values refuse a minus sign
+// (which would otherwise wrap around).
+template <typename T>
+CLI::Validator bound_validator(const Bound<T>& b) {
+  if constexpr (std::is_integral_v<T> && std::is_signed_v<T>) {
+    if (!b.lo_open && !b.hi_open) return CLI::Range(b.lo, b.hi);
+  }
+  return CLI::Validator(
+      [b](std::string& input) {
+        T value{};
+        if (std::is_unsigned_v<T> && input.find('-') != std::string::npos)
+          return fmt::format("must be in {} (got {})", b.text(), input);
+        if (!CLI::detail::lexical_cast(input, value)) return "'" + input + "' is not a number";
+        if (!b.contains(value)) return fmt::format("must be in {} (got {})", b.text(), input);
+        return std::string();
+      },
+      b.text());
+}
 
 // Which rows a command binds, optionally under another flag or help text.
 struct BindSpec {
