@@ -197,6 +197,35 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
     EXPECT_NE(written[key], defaults[key]) << key << ": the test must change every setting";
 }
 
+// The components' own checks (for callers other than the command line) name keys, not flags.
+TEST(Settings, LibraryMessagesNameKeysAndLimits) {
+  auto message = [](auto&& validate) {
+    try {
+      validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  SolverOptions so;
+  so.chains = 5000;
+  std::string m = message([&] { so.validate(); });
+  EXPECT_NE(m.find("solver.chains"), std::string::npos) << m;
+  EXPECT_NE(m.find(std::to_string(SolverOptions::kMaxChains)), std::string::npos) << m;
+  EXPECT_EQ(m.find("--"), std::string::npos) << m;
+  so = SolverOptions{};
+  so.rays = 0;
+  EXPECT_NE(message([&] { so.validate(); }).find("solver.rays"), std::string::npos);
+  so.time_seconds = 2;  // a time budget: the ray count is not the budget
+  EXPECT_EQ(message([&] { so.validate(); }), "accepted");
+  EXPECT_EQ(message([] { SolverOptions{}.validate(); }), "accepted");
+  ImagePassOptions io;
+  io.glossy_spp = -1;
+  m = message([&] { io.validate(); });
+  EXPECT_NE(m.find("image.glossy_spp"), std::string::npos) << m;
+  EXPECT_NE(m.find(std::to_string(ImagePassOptions::kMaxGlossySpp)), std::string::npos) << m;
+}
+
 // Comma-separated lists: CLI11 splits (->delimiter), counts (->expected) and checks each item.
 TEST(CliLists, ItemsAreCheckedAndCounted) {
   auto parse_times = [](std::vector<std::string> args) {

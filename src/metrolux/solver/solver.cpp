@@ -235,16 +235,6 @@ int auto_burn_in(double albedo, long long expected_iterations) {
 
 }  // namespace
 
-void SolverOptions::validate() const {
-  if (!(time_seconds > 0)) check_bound("solver.rays", rays, kRaysRange);
-  check_bound("solver.time_seconds", time_seconds, kTimeRange);
-  check_bound("solver.chains", chains, kChainsRange);
-  check_bound("solver.threads", threads, kThreadsRange);
-  check_bound("solver.large_step_probability", large_step_probability, kProbabilityRange);
-  check_bound("solver.step_size", small_step_size, kProbabilityRange);
-  check_bound("solver.burn_in", burn_in_iterations, kBurnInRange);
-}
-
 RadianceState solve(const World& world, const SolverOptions& o, SolverStats* stats_out, const SolverCallbacks& cb) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();

@@ -1,0 +1,16 @@
+// SolverOptions::validate(): the solver's settings against the limits solver.h names.
+#include "metrolux/solver/solver.h"
+
+namespace metrolux {
+
+void SolverOptions::validate() const {
+  if (!(time_seconds > 0)) check_bound("solver.rays", rays, kRaysRange);
+  check_bound("solver.time_seconds", time_seconds, kTimeRange);
+  check_bound("solver.chains", chains, kChainsRange);
+  check_bound("solver.threads", threads, kThreadsRange);
+  check_bound("solver.large_step_probability", large_step_probability, kProbabilityRange);
+  check_bound("solver.step_size", small_step_size, kProbabilityRange);
+  check_bound("solver.burn_in", burn_in_iterations, kBurnInRange);
+}
+
+}  // namespace metrolux
