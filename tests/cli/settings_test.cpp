@@ -262,6 +262,11 @@ TEST(SettingsCli, ChainsOutOfRangeIsAUsageError) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--chains"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("4096"), std::string::npos) << r.err;
+  r = run_metrolux({"render", "--stats", "", "-o", (dir / "x.exr").string()});
+  EXPECT_EQ(r.exit_code, 2) << "an empty value is not 'not given': " << r.err;
+  EXPECT_NE(r.err.find("--stats"), std::string::npos) << r.err;
+  r = run_metrolux({"render", "--rays", "", "-o", (dir / "x.exr").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
   r = run_metrolux({"bench", "solver", "--chains", "0"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   r = run_metrolux({"bench", "compare", "--step-size", "2"});

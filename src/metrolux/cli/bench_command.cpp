@@ -139,7 +139,7 @@ void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
   sub->add_option("--rays", a.rays, rays_help)->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads for the multi-threaded runs (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
-  sub->add_option("--json", a.json, "Also write the table as JSON to this file");
+  sub->add_option("--json", a.json, "Also write the table as JSON to this file")->check(NonEmpty);
   sub->add_flag("-q,--quiet", a.quiet, "No log output");
 }
 
@@ -160,7 +160,7 @@ Command add_bench_command(CLI::App& app) {
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
   solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
-  solver->add_option("--json", solver_args->json, "Also write the table as JSON to this file");
+  solver->add_option("--json", solver_args->json, "Also write the table as JSON to this file")->check(NonEmpty);
   solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);
   return {bench, [=] {

@@ -220,8 +220,8 @@ Command add_bench_compare_command(CLI::App& bench) {
   sub->add_option("--cache", a.cache,
                   "Reference image cache directory (default: $XDG_CACHE_HOME/metrolux/bench or "
                   "~/.cache/metrolux/bench); files are keyed by scene content, camera and reference spp");
-  sub->add_option("--json", a.json, "Also write the results as JSON to this file");
-  sub->add_option("--markdown", a.markdown, "Also write the markdown tables to this file");
+  sub->add_option("--json", a.json, "Also write the results as JSON to this file")->check(NonEmpty);
+  sub->add_option("--markdown", a.markdown, "Also write the markdown tables to this file")->check(NonEmpty);
   sub->add_flag("-q,--quiet", a.quiet, "No log output");
   return {sub, [args] { return run_bench_compare(*args); }};
 }

@@ -28,6 +28,9 @@ const CLI::Validator FiniteNumber(
     },
     "NUMBER");
 
+const CLI::Validator NonEmpty(
+    [](std::string& text) { return text.empty() ? std::string("empty value") : std::string(); }, "");
+
 CLI::Validator PositiveUpTo(double max) {
   return CLI::Validator(
       [max](std::string& text) {

@@ -41,6 +41,8 @@ Command add_bench_command(CLI::App& app);
 // Comma-separated lists are CLI11 options with ->delimiter(',')->expected(n); these validators
 // check each item. FiniteNumber: a finite number. PositiveUpTo(max): a number in (0, max].
 extern const CLI::Validator FiniteNumber;
+// NonEmpty: refuses an empty value (`--stats ""`), which would otherwise mean "not given".
+extern const CLI::Validator NonEmpty;
 CLI::Validator PositiveUpTo(double max);
 // Adds an "x,y,z" option (three finite numbers) bound to `values` (empty if not given).
 CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,

@@ -283,8 +283,9 @@ Command add_render_command(CLI::App& app) {
   add_vec3_option(*sub, "--up", a.up, "Camera up vector x,y,z");
   a.binding = bind_settings(*sub, a.settings, kRenderKeys);
   a.binding.option("rays")->excludes(a.binding.option("time_seconds"));
-  sub->add_option("--stats", a.stats, "Write run statistics to this JSON file");
-  sub->add_option("--bake", a.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)");
+  sub->add_option("--stats", a.stats, "Write run statistics to this JSON file")->check(NonEmpty);
+  sub->add_option("--bake", a.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)")
+      ->check(NonEmpty);
   sub->add_flag("-q,--quiet", a.quiet, "No log output and no progress bar (warnings and errors only)");
   sub->add_flag("-v,--verbose", a.verbose, "More log output");
   sub->add_flag("--progress", a.force_progress, "Show the progress bar even if stderr is not a terminal");
