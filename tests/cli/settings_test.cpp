@@ -54,7 +54,7 @@ TEST(Settings, CommandLineReachesEveryComponent) {
   parse_render_args(s, app,
                     {"--seed", "9", "--threads", "2", "--step-size", "0.25", "--large-step", "0.3", "--chains", "7",
                      "--burn-in", "3", "--no-large-step-mis", "--spp", "5", "--glossy-spp", "2", "--direct-samples",
-                     "3", "--patches", "1234", "--method", "shooting", "--rays", "4321"});
+                     "3", "--patches", "1234", "--method", "shooting", "--rays", "4321", "--no-contacts"});
   const SolverOptions so = s.solver_options();
   EXPECT_EQ(so.method, SolverMethod::shooting);
   EXPECT_EQ(so.seed, 9u);
@@ -65,6 +65,11 @@ TEST(Settings, CommandLineReachesEveryComponent) {
   EXPECT_EQ(so.burn_in_iterations, 3);
   EXPECT_FALSE(so.large_step_mis);
   EXPECT_EQ(so.rays, 4321);
+  EXPECT_FALSE(s.world_options().contacts.enabled);
+  RunSettings d;
+  EXPECT_TRUE(d.world_options().contacts.enabled) << "on by default";
+  d.method = "path";
+  EXPECT_FALSE(d.world_options().contacts.enabled) << "the path tracer needs no patches";
   const ImagePassOptions io = s.image_pass_options();
   EXPECT_EQ(io.spp, 5);
   EXPECT_EQ(io.seed, 9u);
@@ -184,6 +189,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.image.direct_samples = 2;
   changed.image.glossy_spp = 1;
   changed.tessellation.target_patches = 99;
+  changed.contacts.enabled = false;
   const nlohmann::json written = cli::settings_to_json(changed);
   EXPECT_EQ(written.size(), cli::settings_keys().size());
   const nlohmann::json defaults = cli::settings_to_json(RunSettings{});
