@@ -23,6 +23,12 @@ namespace {
 
 constexpr int kMaxImageSize = 16384;
 constexpr int kMaxSpp = 1 << 20;
+// Image pass default sampling: passes of kImagePassSpp camera samples per pixel until the
+// image's relative noise (render/film.h film_noise) is below kDefaultImageNoise, at most
+// kDefaultImageMaxSpp samples per pixel.
+constexpr int kImagePassSpp = 4;
+constexpr double kDefaultImageNoise = 0.02;
+constexpr int kDefaultImageMaxSpp = 1024;
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -42,6 +48,12 @@ struct RenderArgs {
   double large_step = 0.5, step_size = 0.1;
   int burn_in = -1, chains = SolverOptions{}.chains;
   int direct_samples = 1, glossy_spp = 4;
+  // The image pass (render/image_pass.h): final gather unless --no-gather; camera samples by
+  // --spp (fixed), --image-time (seconds) or by default until the noise target is met.
+  int gather = 1;
+  bool no_gather = false;
+  double image_noise = kDefaultImageNoise, image_time = 0;
+  int max_spp = kDefaultImageMaxSpp;
   double write_every = 0;
   bool preview = false, no_large_step_mis = false;
   float exposure = 0;
@@ -90,6 +102,11 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
   if (a.direct_samples < 1 || a.direct_samples > 4096)
     usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
   if (a.glossy_spp < 0 || a.glossy_spp > 1024) usage_fail("--glossy-spp must be in [0, 1024] (got {})", a.glossy_spp);
+  if (a.gather < 1 || a.gather > 1024) usage_fail("--gather must be in [1, 1024] (got {})", a.gather);
+  if (!(a.image_noise > 0 && a.image_noise < 1)) usage_fail("--image-noise must be in (0, 1) (got {})", a.image_noise);
+  if (!(a.image_time >= 0) || !std::isfinite(a.image_time))
+    usage_fail("--image-time must be a positive number of seconds (got {})", a.image_time);
+  if (a.max_spp < 1 || a.max_spp > kMaxSpp) usage_fail("--max-spp must be in [1, {}] (got {})", kMaxSpp, a.max_spp);
   if (!(a.write_every >= 0) || !std::isfinite(a.write_every))
     usage_fail("--write-every must be a non-negative number of seconds (got {})", a.write_every);
   if (a.burn_in < -1) usage_fail("--burn-in must be >= 0, or -1 for automatic (got {})", a.burn_in);
@@ -178,7 +195,8 @@ int run_render(const RenderArgs& a) {
   if (s.seed && !a.given(a.o_seed)) e.seed = *s.seed;
   if (s.patches && !a.given(a.o_patches)) e.patches = *s.patches;
   const bool path = e.method == "path";
-  if (!a.given(a.o_spp) && !s.spp) e.spp = path ? 16 : (a.preview ? 1 : 8);
+  const bool budgeted_image = !path && !a.preview && !a.given(a.o_spp) && !s.spp;  // spp by noise or time
+  if (!a.given(a.o_spp) && !s.spp) e.spp = path ? 16 : (a.preview ? 1 : kImagePassSpp);
   validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
@@ -265,6 +283,13 @@ int run_render(const RenderArgs& a) {
     std::unique_ptr<ImagePass> pass;
     ImagePassOptions ipo;
     ipo.spp = e.spp;
+    if (budgeted_image) {
+      ipo.passes = std::max(1, a.max_spp / e.spp);
+      if (a.image_time > 0) ipo.time_budget_seconds = a.image_time;
+      else ipo.target_noise = a.image_noise;
+    }
+    ipo.gather = !a.no_gather;
+    ipo.gather_rays = a.gather;
     ipo.direct_samples = a.direct_samples;
     ipo.glossy_spp = a.glossy_spp;
     ipo.seed = e.seed;
@@ -307,8 +332,13 @@ int run_render(const RenderArgs& a) {
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
-      log::info("image pass: {} spp, {} direct samples, {} glossy samples in {:.2f} s", e.spp, a.direct_samples,
-                ips.glossy_samples, record.timings.image);
+      const long long pixels = static_cast<long long>(camera.width) * camera.height;
+      if (!a.no_gather)
+        log::info("image pass: final gather, {} spp ({} passes, {} gather rays each), noise {:.4f}, in {:.2f} s",
+                  ips.camera_samples / pixels, ips.passes, a.gather, ips.noise, record.timings.image);
+      else
+        log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy samples in {:.2f} s",
+                  ips.camera_samples / pixels, a.direct_samples, ips.glossy_samples, record.timings.image);
     } else {
       log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
       VertexRadiance radiance = vertex_radiance_of(*state);
@@ -386,7 +416,8 @@ Command add_render_command(CLI::App& app) {
   a.o_time = sub->add_option("--time", a.time_seconds, "Solver (or path tracer) budget in seconds instead of rays");
   a.o_rays->excludes(a.o_time);
   a.o_spp = sub->add_option("--spp", a.spp,
-                            "Camera samples per pixel (default: 8 for the image pass, 16 for --method path, 1 for --preview)");
+                            "Camera samples per pixel (default for the image pass: by --image-noise; 16 for --method path, 1 for "
+                            "--preview)");
   sub->add_option("--stats", a.stats, "Write run statistics to this JSON file");
   sub->add_option("--bake", a.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)");
   sub->add_flag("-q,--quiet", a.quiet, "No log output and no progress bar (warnings and errors only)");
@@ -401,10 +432,21 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
   sub->add_option("--direct-samples", a.direct_samples,
-                  "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light")
+                  "With --no-gather: emitter + BRDF sample pairs (MIS) per camera sample for the direct light")
       ->capture_default_str();
   sub->add_option("--glossy-spp", a.glossy_spp,
-                  "Fixed samples per pixel for the per-pixel glossy indirect term (0: none)")
+                  "With --no-gather: fixed samples per pixel for the per-pixel glossy indirect term (0: none)")
+      ->capture_default_str();
+  sub->add_option("--gather", a.gather,
+                  "Final-gather paths per camera sample (each: an emitter sample and a BRDF-sampled gather ray)")
+      ->capture_default_str();
+  sub->add_flag("--no-gather", a.no_gather,
+                "Image pass without final gather: smooth Ld_ind + per-pixel glossy G-buffer term (--glossy-spp)");
+  sub->add_option("--image-noise", a.image_noise,
+                  "Without --spp: image passes until the relative pixel noise is below this")
+      ->capture_default_str();
+  sub->add_option("--image-time", a.image_time, "Without --spp: image passes until this many seconds instead");
+  sub->add_option("--max-spp", a.max_spp, "Without --spp: at most this many camera samples per pixel")
       ->capture_default_str();
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
       ->capture_default_str();

@@ -41,6 +41,32 @@ float filter_offset(PixelFilter filter, float u) {
   return 0.0f;
 }
 
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, long long n) {
+  if (n < 2 || sum.empty() || sum.size() != sum_sq.size()) return INFINITY;
+  const double wr = 0.2126, wg = 0.7152, wb = 0.0722, inv_n = 1.0 / static_cast<double>(n);
+  double image_mean = 0;
+  for (const Rgbd& s : sum) image_mean += (wr * s.r + wg * s.g + wb * s.b) * inv_n;
+  image_mean /= static_cast<double>(sum.size());
+  const double floor = 0.1 * image_mean;
+  if (!(floor > 0)) return 0.0;  // a black image is exact
+  double acc = 0;
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const Rgbd& s = sum[i];
+    const Rgbd& q = sum_sq[i];
+    // Var of the luminance from per-channel moments ignores the channels' covariance; bound it
+    // above by assuming full correlation: (sum of w_c sd_c)^2.
+    auto sd = [&](double sv, double qv) {
+      const double m = sv * inv_n;
+      return std::sqrt(std::max(0.0, qv * inv_n - m * m) * static_cast<double>(n) / static_cast<double>(n - 1));
+    };
+    const double sd_lum = wr * sd(s.r, q.r) + wg * sd(s.g, q.g) + wb * sd(s.b, q.b);
+    const double mean_lum = std::max(0.0, (wr * s.r + wg * s.g + wb * s.b) * inv_n);
+    const double rel = sd_lum / (mean_lum + floor);
+    acc += rel * rel * inv_n;
+  }
+  return std::sqrt(acc / static_cast<double>(sum.size()));
+}
+
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceFn& radiance) {
   using Clock = std::chrono::steady_clock;
@@ -49,8 +75,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
   if (width <= 0 || height <= 0) return result;
   const int spp = std::max(1, options.spp);
   const bool timed = options.time_budget_seconds > 0;
+  const bool noise_target = options.target_noise > 0;
   const int max_passes = timed ? (options.passes > 1 ? options.passes : INT32_MAX)
-                               : std::max(1, options.passes);
+                               : std::max(noise_target ? 2 : 1, options.passes);
+  const bool with_sq = options.compute_variance || noise_target;
   const int grid = static_cast<int>(std::lround(std::sqrt(double(spp))));
   const bool square = grid * grid == spp;
   const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
@@ -59,12 +87,15 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
 
   PixelSums total;
   total.sum.assign(pixel_count, Rgbd{});
-  if (options.compute_variance) total.sum_sq.assign(pixel_count, Rgbd{});
+  if (with_sq) total.sum_sq.assign(pixel_count, Rgbd{});
   PixelSums pass_sums = total;
 
   std::mutex progress_mutex;
   double last_progress = 0;
   std::atomic<int> tiles_done{0};
+  // With a noise target, the passes the target is expected to need (noise ~ 1/sqrt(passes)),
+  // re-estimated after each pass: the progress fraction is of that.
+  std::atomic<int> expected_passes{noise_target ? std::min(max_passes, 2) : max_passes};
   std::atomic<long long> nonfinite{0};
   auto report = [&](double fraction) {
     if (!options.progress) return;
@@ -108,11 +139,11 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
             L = Rgb{0.0f};
           }
           sum += L;
-          if (options.compute_variance) sum_sq += L * L;
+          if (with_sq) sum_sq += L * L;
         }
         const size_t i = static_cast<size_t>(y) * width + x;
         pass_sums.sum[i] = sum;
-        if (options.compute_variance) pass_sums.sum_sq[i] = sum_sq;
+        if (with_sq) pass_sums.sum_sq[i] = sum_sq;
       }
     }
   };
@@ -140,7 +171,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
             const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
             report(elapsed / options.time_budget_seconds);
           } else {
-            report(double(done) / (double(tiles) * max_passes));
+            report(double(done) / (double(tiles) * expected_passes.load()));
           }
         }
       }, tbb::simple_partitioner());
@@ -154,8 +185,18 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
       break;
     }
     for (size_t i = 0; i < pixel_count; ++i) total.sum[i] += pass_sums.sum[i];
-    if (options.compute_variance)
+    if (with_sq)
       for (size_t i = 0; i < pixel_count; ++i) total.sum_sq[i] += pass_sums.sum_sq[i];
+    if (noise_target && pass + 1 >= 2) {
+      const double noise = film_noise(total.sum, total.sum_sq, static_cast<long long>(spp) * (pass + 1));
+      result.noise = noise;
+      if (noise <= options.target_noise) {
+        ++pass;
+        break;
+      }
+      const double need = std::ceil((pass + 1) * (noise / options.target_noise) * (noise / options.target_noise));
+      expected_passes = static_cast<int>(std::clamp(need, double(pass + 2), double(max_passes)));
+    }
   }
   result.passes = pass;
   const long long n = static_cast<long long>(spp) * pass;
@@ -175,6 +216,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
       result.variance_of_mean.pixels[i] = Rgb{var(s.r, q.r), var(s.g, q.g), var(s.b, q.b)};
     }
   }
+  if (with_sq && n > 1) result.noise = film_noise(total.sum, total.sum_sq, n);
   if (nonfinite > 0) log::warn("film: {} non-finite sample values counted as 0", nonfinite.load());
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (!result.cancelled) report(1.0);

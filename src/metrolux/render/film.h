@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace metrolux {
 
@@ -28,6 +29,10 @@ struct FilmOptions {
   int passes = 1;                 // passes without a time budget (>= 1)
   double time_budget_seconds = 0; // > 0: keep rendering passes until this much time has passed
                                   // (at least one pass; `passes` is then an upper limit if > 1)
+  // > 0: keep rendering passes (at least 2; `passes` is then an upper limit) until the image's
+  // estimated relative noise film_noise() is at most this (with a time budget too: whichever
+  // comes first). A function of the samples only, so deterministic unlike a time budget.
+  double target_noise = 0;
   uint64_t seed = 1;
   int threads = 0;                // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
@@ -45,8 +50,15 @@ struct FilmResult {
   int passes = 0;         // complete passes in `image`
   long long samples = 0;  // camera samples in `image` (all pixels)
   double seconds = 0;
+  double noise = -1;      // film_noise of the result (-1 unless target_noise or compute_variance)
   bool cancelled = false; // if a cancel in the first pass: unfinished tiles are black
 };
+
+// Relative noise of an image estimate: sqrt(mean over pixels of Var[Lum(pixel mean)] /
+// (Lum(pixel mean) + 0.1 * mean Lum of the image)^2), from per-pixel sums of n samples' values
+// and squares (n >= 2; otherwise +infinity). The floor keeps black pixels from dominating; a
+// value of 0.02 means the typical pixel is within ~2% of its expectation (no visible grain).
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, long long n);
 
 // Radiance of one camera sample at film position (px, py) in pixels ((0,0) top-left corner),
 // drawing further numbers from rng. Called concurrently from several threads.

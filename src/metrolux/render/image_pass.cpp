@@ -1,6 +1,7 @@
-// The image pass (ALGORITHM.md §6): direct light per camera sample, the indirect main part
-// interpolated over the mesh, and the glossy indirect term accumulated per G-buffer sample over
-// the solver's iterations. See image_pass.h for the estimators and their independence.
+// The image pass (ALGORITHM.md §6): the final gather (path tracer paths ended on the solution),
+// or the smooth mode's direct light per camera sample, indirect main part interpolated over the
+// mesh and glossy indirect term accumulated per G-buffer sample over the solver's iterations.
+// See image_pass.h for the estimators.
 #include "metrolux/render/image_pass.h"
 
 #include "metrolux/render/direct.h"
@@ -11,6 +12,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -29,7 +31,7 @@ uint64_t derived_seed(uint64_t seed, uint64_t salt) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
-constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2;
+constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2, kGatherSalt = 3;
 
 // The primary ray through film position (px, py); false if its direction is not finite.
 bool primary_ray(const Camera& camera, float px, float py, Ray& ray) {
@@ -38,17 +40,28 @@ bool primary_ray(const Camera& camera, float px, float py, Ray& ray) {
   return is_finite(ray.dir);
 }
 
+PathTracerOptions gather_tracer_options(const ImagePassOptions& o) {
+  PathTracerOptions t;
+  t.max_depth = o.max_depth;
+  return t;
+}
+
 }  // namespace
 
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
-    : world_(&world), camera_(camera), options_(options), emitters_(world) {
+    : world_(&world), camera_(camera), options_(options), emitters_(world),
+      tracer_(world, gather_tracer_options(options)) {
   if (camera.width <= 0 || camera.height <= 0)
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
   if (options.spp < 1) fail("image pass: --spp must be >= 1 (got {})", options.spp);
   if (options.direct_samples < 1) fail("image pass: --direct-samples must be >= 1 (got {})", options.direct_samples);
   if (options.glossy_spp < 0) fail("image pass: glossy samples per pixel must be >= 0 (got {})", options.glossy_spp);
+  if (options.passes < 1) fail("image pass: passes must be >= 1 (got {})", options.passes);
+  if (options.gather_rays < 1) fail("image pass: --gather must be >= 1 (got {})", options.gather_rays);
+  if (!(options.gather_short_factor >= 0) || !std::isfinite(options.gather_short_factor))
+    fail("image pass: the short-gather-ray factor must be >= 0 (got {})", options.gather_short_factor);
   smooth_ = build_smooth_vertices(world.mesh(), options.crease_angle_deg);
-  build_gbuffer();
+  if (!options.gather) build_gbuffer();
 }
 
 ImagePass::~ImagePass() = default;
@@ -56,7 +69,9 @@ ImagePass::~ImagePass() = default;
 FilmOptions ImagePass::film_options(uint64_t seed, double from, double to) const {
   FilmOptions f;
   f.spp = options_.spp;
-  f.passes = 1;
+  f.passes = options_.passes;
+  f.time_budget_seconds = options_.time_budget_seconds;
+  f.target_noise = options_.target_noise;
   f.seed = seed;
   f.threads = options_.threads;
   f.filter = options_.filter;
@@ -181,6 +196,9 @@ Image ImagePass::direct_image(ImagePassStats* stats) const {
   if (stats) {
     stats->direct_seconds = seconds_since(t0);
     stats->primary_rays += r.samples;
+    stats->passes = r.passes;
+    stats->camera_samples = r.samples;
+    stats->noise = r.noise;
     stats->cancelled = stats->cancelled || r.cancelled;
   }
   if (!r.cancelled) direct_cache_ = r.image;
@@ -201,8 +219,11 @@ Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassSta
   vr.smooth = smooth_;
   vr.front = average_to_vertices(world.mesh(), smooth_, front);
   vr.back = average_to_vertices(world.mesh(), smooth_, back);
-  FilmResult r = render_film(camera_.width, camera_.height,
-                             film_options(derived_seed(options_.seed, kDiffuseSalt), 0.8, 0.95),
+  FilmOptions fo = film_options(derived_seed(options_.seed, kDiffuseSalt), 0.8, 0.95);
+  fo.time_budget_seconds = 0;  // a smooth, cheap term: one pass is plenty
+  fo.target_noise = 0;
+  fo.passes = 1;
+  FilmResult r = render_film(camera_.width, camera_.height, fo,
                              [&](float px, float py, Rng&) -> Rgb {
                                Ray ray;
                                Hit hit;
@@ -241,14 +262,56 @@ Image ImagePass::glossy_image(const RadianceState& state, ImagePassStats* stats)
   return image;
 }
 
+Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats) const {
+  const auto t0 = Clock::now();
+  const World& world = *world_;
+  const SolutionGather gather(world, state, smooth_, options_.gather_short_factor);
+  const int n = options_.gather_rays;
+  const float inv_n = 1.0f / static_cast<float>(n);
+  FilmResult r = render_film(camera_.width, camera_.height,
+                             film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0),
+                             [&](float px, float py, Rng& rng) -> Rgb {
+                               Ray ray;
+                               Hit hit;
+                               if (!primary_ray(camera_, px, py, ray) || !world.caster().intersect(ray, hit))
+                                 return Rgb{0.0f};
+                               const SurfacePoint x = make_surface_point(world, hit);
+                               Rgb reflected{0.0f};
+                               for (int k = 0; k < n; ++k)
+                                 reflected += tracer_.outgoing_radiance(x, -ray.dir, rng, false, &gather);
+                               return emitted_radiance(world, hit.prim, hit.front) + reflected * inv_n;
+                             });
+  if (stats) {
+    stats->seconds = seconds_since(t0);
+    stats->indirect_seconds = stats->seconds;
+    stats->primary_rays += r.samples;
+    stats->passes = r.passes;
+    stats->camera_samples = r.samples;
+    stats->noise = r.noise;
+    stats->cancelled = stats->cancelled || r.cancelled;
+  }
+  return std::move(r.image);
+}
+
 Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) const {
+  if (options_.gather) {
+    ImagePassStats local;
+    Image image = gather_image(state, &local);
+    if (options_.progress) options_.progress(1.0);
+    if (stats) *stats = local;
+    return image;
+  }
   const auto t0 = Clock::now();
   ImagePassStats local;
   Image image = direct_image(&local);
   const auto t1 = Clock::now();
   const Image diffuse = diffuse_indirect_image(state, &local);
   const Image glossy = glossy_image(state, &local);
-  for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] += diffuse.pixels[i] + glossy.pixels[i];
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    Rgb indirect = diffuse.pixels[i] + glossy.pixels[i];
+    if (options_.clamp_negative) indirect = Rgb{std::max(0.0f, indirect.r), std::max(0.0f, indirect.g), std::max(0.0f, indirect.b)};
+    image.pixels[i] += indirect;
+  }
   if (options_.progress) options_.progress(1.0);
   local.indirect_seconds = seconds_since(t1);
   local.seconds = seconds_since(t0);

@@ -1,36 +1,43 @@
 #pragma once
 // The image pass (ALGORITHM.md §6, paper §2.4 and §3): turns the solver's patch solution into
-// the final image. For a camera sample whose primary ray hits side s at x:
+// the final image. Two modes.
 //
-//   pixel = Le_s                                   emitter seen directly
-//         + direct(x, w_eye)                       per sample: estimate_direct (emitter + BRDF
-//                                                  sampling, MIS), true BRDF incl. glossy
-//         + Ld_ind(x)                              indirect main part, smooth over the mesh
-//                                                  (render/vertex_radiance.h)
-//         + C_ind,s * avg_steps[shape_s(w_eye)]    indirect glossy part, per pixel
+// FINAL GATHER (the default, options.gather). For a camera sample whose primary ray hits x
+// (side s) seen from w_eye:
 //
-// where shape_s(w) = E_rep ⊙ Δf(w_rep, w) / Lum(E_rep ⊙ Δa(w_rep)) of the side's indirect
-// representative (RadianceState::indirect_glossy_shape). Ld_ind and rep_ind/C_ind only contain
-// light whose source radiance was reflected light, so light that comes straight from an
-// emitter appears only through the direct term (no double counting).
+//   pixel = Le_s + (1/N) sum_k path_k(x, w_eye)       N = options.gather_rays
 //
-// THREE ESTIMATORS. The pixel integral is split into parts estimated independently:
-//  * "direct" (Le + direct): render_film with options.spp stratified samples per pixel and
-//    options.direct_samples emitter/BRDF sample pairs per camera sample. It does not depend
-//    on the radiance state, so it is rendered once (on the first compose) and cached.
-//  * "diffuse indirect" (Ld_ind interpolated): render_film with options.spp samples, primary
-//    rays only; re-rendered from the state on every compose (cheap: one ray per sample).
-//  * "glossy indirect": a G-buffer of options.glossy_spp fixed stratified primary samples per
-//    pixel, cast once in the constructor; only samples that hit glossy materials are kept, each
-//    with (side, w_eye, pixel) and an accumulator. on_iteration() adds, for every post-burn-in
-//    iteration, stats.steps * shape_s(w_eye) to it; compose() divides by the post-burn-in steps
-//    and multiplies by the final C_ind of the side (ALGORITHM.md §6, lazily per iteration: the
-//    representative in force at the end of an iteration stands for all its steps).
-// Each is an unbiased estimator of its part of the pixel integral (same box/tent filter), so
-// the sum is one too.
+// where path_k is the reference path tracer's estimator of the light x reflects toward w_eye
+// (render/path_tracer.h: an emitter sample and a BRDF sample per vertex, MIS; the same code, so
+// the two methods treat mirrors and glossy lobes identically) ended early by SolutionGather
+// (render/gather.h): where its BRDF-sampled gather ray lands on a diffuse surface, not too close,
+// the path takes the solution's smooth reflected radiance Ld there and stops. So direct light is
+// per sample with the true BRDF (the gather ray is also the BRDF technique of the direct light),
+// indirect light is one BRDF sample of the solution (diffuse and glossy lobes alike: a glossy or
+// mirror x is shaded per sample, the paper's per-pixel eye term), and where the solution is
+// least accurate (glossy surfaces seen by a gather ray, short rays into corners and contacts)
+// the path bounces on. Nothing is counted twice: the solution's Ld holds only reflected light,
+// emission found by a gather ray is the direct term's. Every term is >= 0, so is every pixel.
+// All parts share the primary ray and the film's camera samples, whose number follows the
+// budget (spp per pass; passes fixed, by time, or until film_noise <= target_noise).
+//
+// SMOOTH (--no-gather: gather = false): the earlier composition of three estimators,
+//
+//   pixel = Le_s + direct(x, w_eye)               per sample, cached (the state does not enter)
+//         + max(0, Ld_ind(x) + C_ind,s * avg_steps[shape_s(w_eye)])
+//
+// Ld_ind the indirect main part, smooth over the mesh (render/vertex_radiance.h), and the
+// glossy indirect term from a G-buffer of options.glossy_spp fixed primary samples per pixel:
+// on_iteration() adds, for every post-burn-in iteration, stats.steps * shape_s(w_eye) of the
+// side's indirect representative (RadianceState::indirect_glossy_shape); compose() divides by
+// the steps and multiplies by the final C_ind (ALGORITHM.md §6, lazily per iteration). Ld_ind
+// and rep_ind/C_ind contain only light whose source radiance was reflected light, so light
+// straight from an emitter appears only through the direct term. The max(0, .) keeps the pixel
+// non-negative where the averaged difference term over-subtracts (a bias of this mode only,
+// measured in the tests; the gather has no difference term).
 //
 // Determinism: the image is a function of (state, options, the sequence of on_iteration calls)
-// only, not of the thread count.
+// only, not of the thread count (unless a time budget decides the pass count).
 //
 // Thread safety: on_iteration() and compose() may be called from different threads; a mutex
 // serialises them. The RadianceState passed to compose() must not be modified while compose()
@@ -38,6 +45,8 @@
 #include "metrolux/image/image.h"
 #include "metrolux/render/emitters.h"
 #include "metrolux/render/film.h"
+#include "metrolux/render/gather.h"
+#include "metrolux/render/path_tracer.h"
 #include "metrolux/render/vertex_radiance.h"
 #include "metrolux/scene/camera.h"
 #include "metrolux/solver/radiance_state.h"
@@ -54,22 +63,35 @@
 namespace metrolux {
 
 struct ImagePassOptions {
-  int spp = 16;            // camera samples per pixel of the direct and diffuse-indirect films
-  int direct_samples = 1;  // estimate_direct sample pairs per camera sample (>= 1)
-  int glossy_spp = 4;      // fixed G-buffer samples per pixel for the glossy indirect term (>= 0;
-                           // 0: no glossy indirect term)
+  // --- camera samples (both modes) -----------------------------------------------------------
+  int spp = 16;            // camera samples per pixel per pass
+  int passes = 1;          // passes (an upper limit with a time budget or a noise target)
+  double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
+  double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
   uint64_t seed = 1;
   int threads = 0;         // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
-  float crease_angle_deg = kDefaultCreaseAngleDeg;  // smoothing of Ld_ind (vertex_radiance.h)
+  float crease_angle_deg = kDefaultCreaseAngleDeg;  // smoothing of Ld / Ld_ind (vertex_radiance.h)
   std::atomic<bool>* cancel = nullptr;      // set -> stop rendering tiles (image incomplete)
   std::function<void(double)> progress;     // fraction of a compose() done, never concurrently
 
+  // --- final gather (the default) ------------------------------------------------------------
+  bool gather = true;
+  int gather_rays = 1;     // gather paths per camera sample (>= 1)
+  float gather_short_factor = kDefaultGatherShortFactor;  // render/gather.h
+  int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
+
+  // --- smooth mode (gather = false) ----------------------------------------------------------
+  int direct_samples = 1;  // estimate_direct sample pairs per camera sample (>= 1)
+  int glossy_spp = 4;      // fixed G-buffer samples per pixel for the glossy indirect term (>= 0;
+                           // 0: no glossy indirect term)
+
   // --- for tests and comparisons only ----------------------------------------------------
-  bool diffuse_from_total_Ld = false;  // use Ld (direct + indirect) instead of Ld_ind: counts
+  bool diffuse_from_total_Ld = false;  // smooth mode: Ld (direct + indirect) for Ld_ind: counts
                                        // direct light twice (the wrong image the tests reject)
-  bool glossy_per_patch = false;       // evaluate the glossy shape once per patch side, toward
-                                       // the eye from the patch centroid (Gouraud-like facets)
+  bool glossy_per_patch = false;       // smooth mode: evaluate the glossy shape once per patch
+                                       // side, toward the eye from the patch centroid (facets)
+  bool clamp_negative = true;          // smooth mode: false keeps the raw (possibly negative) sum
 };
 
 struct ImagePassStats {
@@ -83,30 +105,37 @@ struct ImagePassStats {
   bool glossy_fallback = false;   // no post-burn-in iteration seen: the glossy term used the
                                   // state's current representative alone
   bool direct_cached = false;     // the direct film came from the cache
+  int passes = 0;                 // film passes of the gather image (or of the direct film)
+  long long camera_samples = 0;   // camera samples of the gather image (or of the direct film)
+  double noise = -1;              // film_noise of that film (-1 if not computed)
   bool cancelled = false;
 };
 
 class ImagePass {
  public:
-  // Casts the glossy G-buffer (camera.width x camera.height pixels, options.glossy_spp samples
-  // each). Throws metrolux::Error on a non-positive image size, spp < 1, direct_samples < 1 or
-  // glossy_spp < 0.
+  // In smooth mode casts the glossy G-buffer (camera.width x camera.height pixels,
+  // options.glossy_spp samples each). Throws metrolux::Error on a non-positive image size,
+  // spp < 1, passes < 1, gather_rays < 1, direct_samples < 1 or glossy_spp < 0.
   ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options);
   ~ImagePass();
   ImagePass(const ImagePass&) = delete;
   ImagePass& operator=(const ImagePass&) = delete;
 
   // The solver callback (SolverCallbacks::on_iteration): for a post-burn-in iteration adds
-  // stats.steps * indirect_glossy_shape(side, w_eye) to every G-buffer entry. Burn-in
-  // iterations are ignored (their averages are discarded by the solver too).
+  // stats.steps * indirect_glossy_shape(side, w_eye) to every G-buffer entry (smooth mode; the
+  // gather has no G-buffer). Burn-in iterations are ignored (the solver discards them too).
   void on_iteration(const RadianceState& state, const IterationStats& stats);
   // A SolverCallbacks::on_iteration that forwards to this object.
   std::function<void(const RadianceState&, const IterationStats&)> iteration_callback();
 
-  // The final (or current) image: direct + diffuse indirect + glossy indirect.
+  // The final (or current) image: gather_image, or in smooth mode direct + max(0, diffuse
+  // indirect + glossy indirect).
   Image compose(const RadianceState& state, ImagePassStats* stats = nullptr) const;
 
-  // The parts, each camera.width x camera.height (compose() is their sum):
+  // The final-gather image (whatever options.gather says). Every pixel is finite and >= 0.
+  Image gather_image(const RadianceState& state, ImagePassStats* stats = nullptr) const;
+
+  // The parts of the smooth mode, each camera.width x camera.height:
   // Le + direct light (cached after the first call).
   Image direct_image(ImagePassStats* stats = nullptr) const;
   // Ld_ind (or Ld if diffuse_from_total_Ld) interpolated smoothly over the mesh.
@@ -137,6 +166,7 @@ class ImagePass {
   Camera camera_;
   ImagePassOptions options_;
   EmitterSampler emitters_;
+  PathTracer tracer_;              // the gather's paths (max_depth from options)
   SmoothVertices smooth_;          // topology of the Ld_ind interpolation, built once
   std::vector<GlossySample> gbuffer_;
   long long glossy_steps_ = 0;                 // guarded by glossy_mutex_, like gbuffer_

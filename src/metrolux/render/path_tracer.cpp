@@ -14,7 +14,8 @@ Rgb PathTracer::radiance(const Ray& ray, Rng& rng) const {
   return outgoing_radiance(x, -ray.dir, rng, true);
 }
 
-Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission) const {
+Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
+                                  const PathStop* stop) const {
   const World& world = *world_;
   Rgb L{0.0f};
   if (include_emission) L += emitted_radiance(world, x0.patch, x0.front);
@@ -38,6 +39,14 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters_, x.position, hit));
       L += beta * Le * w;
     }
+    const SurfacePoint y = make_surface_point(world, hit);
+
+    // --- the final gather's early end: the reflected radiance of y is known ----------------
+    Rgb reflected;
+    if (stop && stop->stop(y, -s.wi_world, hit.t, reflected)) {
+      L += beta * reflected;
+      break;
+    }
 
     // --- Russian roulette -----------------------------------------------------------------------
     const float u_rr = rng.uniform();  // drawn every bounce: stream layout independent of depth
@@ -46,7 +55,7 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
       if (!(u_rr < q)) break;
       beta = beta / q;
     }
-    x = make_surface_point(world, hit);
+    x = y;
     wo = -s.wi_world;
   }
   return L;

@@ -5,12 +5,28 @@
 // lands on an emitting side, adds that emission; the two are combined by the power heuristic
 // (render/direct.h). Russian roulette from bounce rr_start_bounce on, survival probability
 // min(0.95, max component of the path throughput).
+//
+// The same loop is the final gather of the image pass (render/gather.h): a PathStop, if given,
+// is asked at every vertex the path reaches after the first whether the path ends there with a
+// known reflected radiance (the patch solution's); the emission found there is still added (with
+// its MIS weight) before, so direct light is never counted twice.
 #include "metrolux/render/direct.h"
 #include "metrolux/render/emitters.h"
 #include "metrolux/render/film.h"
 #include "metrolux/scene/camera.h"
 
 namespace metrolux {
+
+// Where a path may end early with a known reflected radiance instead of scattering again.
+class PathStop {
+ public:
+  virtual ~PathStop() = default;
+  // y: the vertex the path reached along a ray of length `distance` from the previous vertex,
+  // wo: unit, from y back along that ray. Returns true and sets `reflected` (finite, >= 0) to
+  // the radiance y reflects toward wo (all of it: direct and indirect, without y's emission) if
+  // the path should stop at y and take it; false to let the path continue.
+  virtual bool stop(const SurfacePoint& y, Vec3 wo, float distance, Rgb& reflected) const = 0;
+};
 
 struct PathTracerOptions {
   int max_depth = 64;       // maximum scattering events: 0 = emission only, 1 = direct light
@@ -31,8 +47,11 @@ class PathTracer {
   Rgb radiance(const Ray& ray, Rng& rng) const;
 
   // Unbiased estimate of the radiance leaving x toward wo_world (unit, on x's side): x's own
-  // emission if include_emission, plus all reflected light (direct + indirect).
-  Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true) const;
+  // emission if include_emission, plus all reflected light (direct + indirect). With `stop`,
+  // the path may end at a later vertex with the reflected radiance that stop supplies (above);
+  // the estimate is then unbiased for the radiance that stop's values stand for.
+  Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true,
+                        const PathStop* stop = nullptr) const;
 
   // Renders the camera's image with options().film.
   FilmResult render(const Camera& camera) const;

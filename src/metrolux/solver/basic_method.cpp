@@ -27,9 +27,8 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state)
     const uint32_t mat = world.material_id(patch);
     if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
     const float cos_rep = dot(st.rep.w_world, state.side_normal(s));
-    const float norm = std::abs(luminance(st.rep.E * brdfs.delta_a(mat, cos_rep)));
-    if (!(cos_rep > 0) || !(norm > 0)) continue;
-    const Rgb R = st.rep.E * (st.C / norm);
+    if (!(cos_rep > 0)) continue;
+    const Rgb R = state.glossy_weight(s, false);  // capped: the cosine part stays >= 0
     const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
     if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
   }

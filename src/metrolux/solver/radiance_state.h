@@ -47,9 +47,18 @@ class RadianceState {
   void main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const;
   // Power leaving side s of its main part: pi * A * (Le + Ld). The difference part carries none.
   Rgb power(size_t s) const;
-  // Reflected radiance difference term R_s ⊙ Δf_s(w_rep, wo) toward world direction wo
-  // (0 for diffuse materials, unset representatives, or wo on the other hemisphere).
-  // indirect selects rep_ind/C_ind instead of rep/C.
+  // The representative's weight R_s = E_rep * C_s / |Lum(E_rep ⊙ Δa_s(w_rep))|, capped per
+  // channel at pi Ld_s / (ks g_n(cos_rep)) so that the cosine part of the outgoing radiance,
+  // Ld_s − R_s ⊙ ks g_n(cos_rep)/pi, is never negative (ALGORITHM.md §2 "Sign"). Since
+  // Δf >= −ks g_n/pi, this makes Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w) >= 0 toward every w. The
+  // difference term carries no power whatever R is, so the cap changes only how the side's
+  // reflected light is spread over directions (where one strong representative would have
+  // spread more than all of it into its lobe), never how much light there is. 0 for diffuse
+  // materials and unset representatives. indirect selects rep_ind/C_ind/Ld_ind.
+  Rgb glossy_weight(size_t s, bool indirect) const;
+  // Reflected radiance difference term R_s ⊙ Δf_s(w_rep, wo) toward world direction wo, with
+  // the capped R_s of glossy_weight (0 for diffuse materials, unset representatives, or wo on
+  // the other hemisphere); Ld_s (or Ld_ind) plus this term is >= 0.
   Rgb difference_term(size_t s, Vec3 wo_world, bool indirect) const;
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
   // representative (ALGORITHM.md §6): the glossy eye term is C_ind times its average over steps.

@@ -1,0 +1,45 @@
+#pragma once
+// The final gather's end of a path (ALGORITHM.md §6 "Final gather"): where a gather ray from a
+// camera sample's visible point lands on a surface whose patch solution can be trusted, the path
+// stops there and takes the solution's reflected radiance; elsewhere it scatters on
+// (render/path_tracer.h PathStop). A vertex y reached along a ray of length r is trusted iff
+//   * y's material is diffuse (ks = 0): the solution's Ld is then the whole reflected radiance
+//     of y, direct + indirect, toward every direction (for glossy y the representative's
+//     difference term is only a one-sample sketch of the lobe: mirrors, spheres);
+//   * r >= short_factor * sqrt(A_y): the ray is not short against y's patch. Near corners and
+//     contacts the light varies within a patch while the solution is one value per patch
+//     (interpolated), so there one more bounce is traced instead.
+// The value read is the side's reflected main part Ld (not Le: the emission a gather ray lands on
+// is the direct term's, MIS-weighted), interpolated smoothly over the mesh
+// (render/vertex_radiance.h). It is >= 0: every Ld of the solver is (solver/radiance_state.h
+// glossy_weight), and an interpolation of non-negative values is.
+#include "metrolux/render/path_tracer.h"
+#include "metrolux/render/vertex_radiance.h"
+#include "metrolux/solver/radiance_state.h"
+
+#include <vector>
+
+namespace metrolux {
+
+inline constexpr float kDefaultGatherShortFactor = 1.0f;
+
+class SolutionGather final : public PathStop {
+ public:
+  // Reads Ld of `state` (copied into per-vertex values; the state may change afterwards) with
+  // the interpolation topology `smooth` (build_smooth_vertices of world.mesh()).
+  SolutionGather(const World& world, const RadianceState& state, const SmoothVertices& smooth,
+                 float short_factor = kDefaultGatherShortFactor);
+
+  bool stop(const SurfacePoint& y, Vec3 wo, float distance, Rgb& reflected) const override;
+
+  // Whether a ray of length `distance` landing on `patch` may take the solution there.
+  bool trusted(size_t patch, float distance) const;
+
+ private:
+  const World* world_;
+  VertexRadiance reflected_;        // Ld per smooth vertex, both sides
+  std::vector<float> min_distance_; // per patch: short_factor * sqrt(A)
+  std::vector<uint8_t> diffuse_;    // per patch: its material has ks = 0
+};
+
+}  // namespace metrolux
