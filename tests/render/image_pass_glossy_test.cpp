@@ -1,4 +1,4 @@
-// The image pass's glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
+// The smooth image pass's (--no-gather) glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
 // iterations against the analytic step-weighted average, evaluated per pixel (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"
@@ -52,6 +52,7 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(32, 24);
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's G-buffer
   po.spp = 1;
   po.glossy_spp = 16;
   ImagePass pass(world, cam, po);
@@ -150,6 +151,7 @@ TEST(ImagePassGlossy, FallsBackToTheCurrentRepresentativeBeforeAnyIteration) {
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(16, 12);
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's G-buffer
   po.spp = 1;
   po.glossy_spp = 4;
   ImagePass pass(world, cam, po);
@@ -179,6 +181,7 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
   SolverOptions so;
   so.rays = 200'000;
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's Ld_ind
   po.spp = 16;
   ImagePassOptions wrong = po;
   wrong.diffuse_from_total_Ld = true;

@@ -1,4 +1,5 @@
-// Image pass against the path-traced reference (ALGORITHM.md §8 "Image"): the Cornell box and a
+// The smooth image pass (--no-gather) against the path-traced reference (ALGORITHM.md §8
+// "Image"; the final gather has its own, image_pass_gather_test.cpp): the Cornell box and a
 // Cornell box with glossy floor and back wall, compared in 8x8-pixel block means; and the
 // same comparison with Ld (total) in place of Ld_ind must fail (direct light counted twice).
 //
@@ -35,24 +36,6 @@ using test::mean_var;
 constexpr int kBlock = 8;
 constexpr int kSeeds = 3;
 
-Scene cornell_glossy() {
-  Scene s = make_builtin_scene("cornell");
-  // Floor (y = 0) and back wall (z = 559.2) get a glossy material of their own: a fairly sharp
-  // lobe (n = 40) carrying most of the reflection, so that the glossy indirect term matters
-  // (dropping it fails several blocks; with n = 12, ks = 0.45 it failed only one).
-  const auto glossy = static_cast<uint32_t>(s.materials.size());
-  s.materials.push_back({.name = "glossy", .kd = {0.2f, 0.2f, 0.2f}, .ks = Rgb{0.6f}, .exponent = 40.0f});
-  for (size_t t = 0; t < s.mesh.triangles.size(); ++t) {
-    const auto& tri = s.mesh.triangles[t];
-    const Vec3 a = s.mesh.positions[tri[0]], b = s.mesh.positions[tri[1]], c = s.mesh.positions[tri[2]];
-    const bool floor = a.y < 1 && b.y < 1 && c.y < 1;
-    const bool back = a.z > 559 && b.z > 559 && c.z > 559;
-    if (floor || back) s.mesh.material_ids[t] = glossy;
-  }
-  s.name = "cornell_glossy";
-  return s;
-}
-
 struct Comparison {
   int blocks = 0, failed = 0;
   std::vector<int> failed_variant;  // blocks where each variant fails the same test
@@ -75,6 +58,7 @@ Comparison compare_with_path_tracer(const World& world, const Camera& cam, long 
   SolverOptions so;
   so.rays = rays;
   ImagePassOptions po;
+  po.gather = false;
   po.spp = 16;
   po.glossy_spp = 4;
   std::vector<test::PassRun> runs;
@@ -153,6 +137,7 @@ Comparison compare_with_path_tracer(const World& world, const Camera& cam, long 
 
 ImagePassOptions total_ld_variant() {
   ImagePassOptions o;
+  o.gather = false;
   o.spp = 16;
   o.glossy_spp = 4;
   o.diffuse_from_total_Ld = true;
@@ -174,7 +159,7 @@ TEST(ImagePassReference, CornellBoxMatchesPathTracerInBlockMeans) {
 TEST(ImagePassReference, GlossyCornellBoxMatchesPathTracerInBlockMeans) {
   WorldOptions wo;
   wo.tessellation.target_patches = 1500;
-  World world(cornell_glossy(), wo);
+  World world(test::cornell_glossy(), wo);
   const Camera cam = test::with_size(world.scene().camera, 32, 32);
   ImagePassOptions no_glossy = total_ld_variant();
   no_glossy.diffuse_from_total_Ld = false;

@@ -77,19 +77,25 @@ TEST(ImagePass, SameSeedSameImageForAnyThreadCount) {
   SolverOptions so;
   so.rays = 60'000;
   so.threads = 1;
-  ImagePassOptions po;
-  po.spp = 2;
-  po.threads = 1;
-  const test::PassRun a = solve_and_compose(world, cam, so, po, 5);
-  so.threads = 2;
-  po.threads = 2;
-  const test::PassRun b = solve_and_compose(world, cam, so, po, 5);
-  const test::PassRun c = solve_and_compose(world, cam, so, po, 6);
-  EXPECT_GT(a.stats.glossy_samples, 0u) << "the room's floor is glossy";
-  EXPECT_NE(test::image_mean(a.glossy), 0.0);
-  EXPECT_TRUE(a.image.pixels == b.image.pixels);
-  EXPECT_FALSE(a.image.pixels == c.image.pixels);
-  EXPECT_GT(test::image_mean(a.image), 0.0);
+  for (const bool gather : {true, false}) {
+    ImagePassOptions po;
+    po.gather = gather;
+    po.spp = 2;
+    po.threads = 1;
+    so.threads = 1;
+    const test::PassRun a = solve_and_compose(world, cam, so, po, 5);
+    so.threads = 2;
+    po.threads = 2;
+    const test::PassRun b = solve_and_compose(world, cam, so, po, 5);
+    const test::PassRun c = solve_and_compose(world, cam, so, po, 6);
+    if (!gather) {
+      EXPECT_GT(a.stats.glossy_samples, 0u) << "the room's floor is glossy";
+      EXPECT_NE(test::image_mean(a.glossy), 0.0);
+    }
+    EXPECT_TRUE(a.image.pixels == b.image.pixels) << "gather " << gather;
+    EXPECT_FALSE(a.image.pixels == c.image.pixels) << "gather " << gather;
+    EXPECT_GT(test::image_mean(a.image), 0.0);
+  }
 }
 
 }  // namespace

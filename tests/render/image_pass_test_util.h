@@ -33,6 +33,25 @@ inline PassRun solve_and_compose(const World& world, const Camera& camera, Solve
   return r;
 }
 
+// The built-in Cornell box with a glossy floor and back wall.
+inline Scene cornell_glossy() {
+  Scene s = make_builtin_scene("cornell");
+  // Floor (y = 0) and back wall (z = 559.2) get a glossy material of their own: a fairly sharp
+  // lobe (n = 40) carrying most of the reflection, so that the glossy indirect term matters
+  // (dropping it fails several blocks; with n = 12, ks = 0.45 it failed only one).
+  const auto glossy = static_cast<uint32_t>(s.materials.size());
+  s.materials.push_back({.name = "glossy", .kd = {0.2f, 0.2f, 0.2f}, .ks = Rgb{0.6f}, .exponent = 40.0f});
+  for (size_t t = 0; t < s.mesh.triangles.size(); ++t) {
+    const auto& tri = s.mesh.triangles[t];
+    const Vec3 a = s.mesh.positions[tri[0]], b = s.mesh.positions[tri[1]], c = s.mesh.positions[tri[2]];
+    const bool floor = a.y < 1 && b.y < 1 && c.y < 1;
+    const bool back = a.z > 559 && b.z > 559 && c.z > 559;
+    if (floor || back) s.mesh.material_ids[t] = glossy;
+  }
+  s.name = "cornell_glossy";
+  return s;
+}
+
 inline Camera with_size(Camera c, int w, int h) {
   c.width = w;
   c.height = h;

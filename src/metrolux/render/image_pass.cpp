@@ -268,8 +268,9 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   const SolutionGather gather(world, state, smooth_, options_.gather_short_factor);
   const int n = options_.gather_rays;
   const float inv_n = 1.0f / static_cast<float>(n);
-  FilmResult r = render_film(camera_.width, camera_.height,
-                             film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0),
+  FilmOptions fo = film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0);
+  fo.compute_variance = options_.compute_variance;
+  FilmResult r = render_film(camera_.width, camera_.height, fo,
                              [&](float px, float py, Rng& rng) -> Rgb {
                                Ray ray;
                                Hit hit;
@@ -289,6 +290,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
     stats->camera_samples = r.samples;
     stats->noise = r.noise;
     stats->cancelled = stats->cancelled || r.cancelled;
+    if (options_.compute_variance) stats->variance_of_mean = std::move(r.variance_of_mean);
   }
   return std::move(r.image);
 }

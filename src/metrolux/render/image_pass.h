@@ -92,6 +92,7 @@ struct ImagePassOptions {
   bool glossy_per_patch = false;       // smooth mode: evaluate the glossy shape once per patch
                                        // side, toward the eye from the patch centroid (facets)
   bool clamp_negative = true;          // smooth mode: false keeps the raw (possibly negative) sum
+  bool compute_variance = false;       // gather: fill ImagePassStats::variance_of_mean
 };
 
 struct ImagePassStats {
@@ -108,6 +109,7 @@ struct ImagePassStats {
   int passes = 0;                 // film passes of the gather image (or of the direct film)
   long long camera_samples = 0;   // camera samples of the gather image (or of the direct film)
   double noise = -1;              // film_noise of that film (-1 if not computed)
+  Image variance_of_mean;         // gather with compute_variance: per pixel (FilmResult)
   bool cancelled = false;
 };
 
