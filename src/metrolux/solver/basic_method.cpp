@@ -92,7 +92,7 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
 
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   const Rgb L_emit = state_.emitted(src);
-  const Rgb L_refl = state_.side(src).Ld + state_.difference_term(src, w, false);
+  const Rgb L_refl = state_.reflected_radiance(src, w, false);  // >= 0: so is every deposit
   const double K = cos_y / (gx.area * (P_src / gy.area) * pdf_w);
   t.E = (L_emit + L_refl) * static_cast<float>(K);
   t.E_ind = L_refl * static_cast<float>(K);

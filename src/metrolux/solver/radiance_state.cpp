@@ -75,6 +75,11 @@ Rgb RadianceState::difference_term(size_t s, Vec3 wo_world, bool indirect) const
   return R * world_->brdfs().delta_f(world_->material_id(patch_of(s)), wi, wo);
 }
 
+Rgb RadianceState::reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const {
+  const Rgb L = (indirect ? sides_[s].Ld_ind : sides_[s].Ld) + difference_term(s, wo_world, indirect);
+  return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
+}
+
 Rgb RadianceState::indirect_glossy_shape(size_t s, Vec3 wo_world) const {
   return shape(sides_[s].rep_ind, s, wo_world);
 }

@@ -60,6 +60,10 @@ class RadianceState {
   // the capped R_s of glossy_weight (0 for diffuse materials, unset representatives, or wo on
   // the other hemisphere); Ld_s (or Ld_ind) plus this term is >= 0.
   Rgb difference_term(size_t s, Vec3 wo_world, bool indirect) const;
+  // Reflected radiance of side s toward wo: Ld_s + difference_term (Ld_ind and the indirect
+  // representative if `indirect`), per channel >= 0 (the cap makes it so up to float rounding,
+  // which the max removes).
+  Rgb reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const;
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
   // representative (ALGORITHM.md §6): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
