@@ -28,7 +28,7 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   auto exr = (dir / "out.exr").string(), stats = (dir / "out.json").string();
   auto r = run_metrolux({"render", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr, "--stats", stats});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("image pass: 8 spp"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("image pass: final gather"), std::string::npos) << r.err;
   Image img = read_image(exr);
   ASSERT_EQ(img.width, 32);
   ASSERT_EQ(img.height, 24);
@@ -57,8 +57,13 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_GT(j["acceptance_rate"].get<double>(), 0.0);
   EXPECT_LE(j["acceptance_rate"].get<double>(), 1.0);
   EXPECT_EQ(j["image_pass"]["kind"], "image_pass");
-  // Primary rays of the direct and the diffuse-indirect films: 8 spp each (glossy: none here).
-  EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 2 * 8 * 32 * 24);
+  // Camera samples of the gather film: passes of 4 spp until the noise target, at least 2, at
+  // most --max-spp (256).
+  const long long samples = j["image_pass"]["samples"].get<long long>();
+  EXPECT_EQ(samples % (4 * 32 * 24), 0);
+  EXPECT_GE(samples, 2 * 4 * 32 * 24);
+  EXPECT_LE(samples, 256 * 32 * 24);
+  EXPECT_EQ(j["image_pass"]["passes"].get<long long>() * 4 * 32 * 24, samples);
   EXPECT_EQ(j["patches"].get<long long>(), 6000);  // the built-in box suggests its tessellation
 }
 

@@ -157,6 +157,8 @@ TEST(ImagePassGlossy, FallsBackToTheCurrentRepresentativeBeforeAnyIteration) {
   ImagePass pass(world, cam, po);
   RadianceState state(world);
   set_floor_representative(state, world, {0.0f, 0.8f, 0.6f}, 0.5f);
+  // Enough main part that the capped representative (RadianceState::glossy_weight) is not 0.
+  for (size_t s = 0; s < state.side_count(); ++s) state.side(s).Ld_ind = Rgb{1.0f};
   ImagePassStats st;
   const Image g = pass.glossy_image(state, &st);
   EXPECT_TRUE(st.glossy_fallback);

@@ -39,6 +39,7 @@ struct CompareArgs {
   long long patches = -1;  // -1: the scene's setting (cornell: 6000), else as loaded
   int image_spp = 8, direct_samples = 1, glossy_spp = 4;
   double image_fraction = 0.5;
+  bool no_gather = false;
   std::string cache, json, markdown;
   bool quiet = false;
 };
@@ -119,6 +120,7 @@ int run_bench_compare(CompareArgs a) {
   ms.threads = a.threads;
   ms.seed = a.seed;
   ms.image_spp = a.image_spp;
+  ms.gather = !a.no_gather;
   ms.direct_samples = a.direct_samples;
   ms.glossy_spp = a.glossy_spp;
 
@@ -128,7 +130,7 @@ int run_bench_compare(CompareArgs a) {
                      {"reference_seed", spec.seed}, {"times", times},
                      {"rays", a.rays},             {"threads", threads},
                      {"seed", a.seed},             {"patches", a.patches},
-                     {"image_spp", a.image_spp},   {"image_fraction", a.image_fraction},   {"direct_samples", a.direct_samples},
+                     {"image_spp", a.image_spp},   {"gather", !a.no_gather},   {"image_fraction", a.image_fraction},   {"direct_samples", a.direct_samples},
                      {"glossy_spp", a.glossy_spp}, {"path_spp_per_pass", ms.path_spp_per_pass},
                      {"cache", a.cache}};
 
@@ -254,6 +256,7 @@ Command add_bench_compare_command(CLI::App& bench) {
                   "~/.cache/metrolux/bench); files are keyed by scene content, camera and reference spp");
   sub->add_option("--json", a.json, "Also write the results as JSON to this file");
   sub->add_option("--markdown", a.markdown, "Also write the markdown tables to this file");
+  sub->add_flag("--no-gather", a.no_gather, "Image pass of the solver methods without final gather (render --no-gather)");
   sub->add_flag("-q,--quiet", a.quiet, "No log output");
   return {sub, [args] { return run_bench_compare(*args); }};
 }

@@ -25,10 +25,11 @@ constexpr int kMaxImageSize = 16384;
 constexpr int kMaxSpp = 1 << 20;
 // Image pass default sampling: passes of kImagePassSpp camera samples per pixel until the
 // image's relative noise (render/film.h film_noise) is below kDefaultImageNoise, at most
-// kDefaultImageMaxSpp samples per pixel.
+// kDefaultImageMaxSpp samples per pixel. 0.07 is about 64 spp on the built-in cornell box (no
+// visible grain in its shadows; 2 cores render that at 512x512 in a few seconds).
 constexpr int kImagePassSpp = 4;
-constexpr double kDefaultImageNoise = 0.02;
-constexpr int kDefaultImageMaxSpp = 1024;
+constexpr double kDefaultImageNoise = 0.07;
+constexpr int kDefaultImageMaxSpp = 256;
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -331,7 +332,7 @@ int run_render(const RenderArgs& a) {
       image = pass->compose(*state, &ips);
       image_bar->finish();
       record.timings.image = seconds_since(t0);
-      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
+      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
       const long long pixels = static_cast<long long>(camera.width) * camera.height;
       if (!a.no_gather)
         log::info("image pass: final gather, {} spp ({} passes, {} gather rays each), noise {:.4f}, in {:.2f} s",

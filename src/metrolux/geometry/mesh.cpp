@@ -3,11 +3,15 @@
 namespace metrolux {
 
 void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
-  bool keep_normals = (has_normals() || triangles.empty()) && other.has_normals();
-  if (!keep_normals) normals.clear();
+  // A part without normals gets zero ones ("unknown": solver/world.h fills them in smoothly).
+  const bool with_normals = has_normals() || other.has_normals();
+  if (with_normals) normals.resize(positions.size(), Vec3{});
   auto base = static_cast<uint32_t>(positions.size());
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
-  if (keep_normals) normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+  if (with_normals) {
+    if (other.has_normals()) normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+    else normals.resize(positions.size(), Vec3{});
+  }
   for (auto t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   for (auto m : other.material_ids) material_ids.push_back(m + material_offset);
 }

@@ -12,7 +12,8 @@ namespace metrolux {
 
 struct TriangleMesh {
   std::vector<Vec3> positions;
-  // Optional per-vertex shading normals: empty, or one per position.
+  // Optional per-vertex shading normals: empty, or one per position; a zero (or otherwise
+  // invalid) normal means "unknown" and is replaced by a smooth one (solver/world.h).
   std::vector<Vec3> normals;
   std::vector<std::array<uint32_t, 3>> triangles;
   // Index into Scene::materials, one per triangle.
@@ -30,8 +31,8 @@ struct TriangleMesh {
   float area(size_t tri) const { return 0.5f * length(cross_normal(tri)); }
   Vec3 centroid(size_t tri) const { return (vertex(tri, 0) + vertex(tri, 1) + vertex(tri, 2)) / 3.0f; }
 
-  // Appends another mesh; its material ids are offset by material_offset. Shading normals are
-  // kept only if both meshes have them (otherwise dropped, so the arrays stay aligned).
+  // Appends another mesh; its material ids are offset by material_offset. If either mesh has
+  // shading normals, the result has them, with zero ("unknown") normals for the other's vertices.
   void append(const TriangleMesh& other, uint32_t material_offset);
 };
 

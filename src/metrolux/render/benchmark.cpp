@@ -175,6 +175,7 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
 
   ImagePassOptions ipo;
   ipo.spp = settings.image_spp;
+  ipo.gather = settings.gather;
   ipo.direct_samples = settings.direct_samples;
   ipo.glossy_spp = settings.glossy_spp;
   ipo.seed = settings.seed;

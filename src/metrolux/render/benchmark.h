@@ -81,7 +81,8 @@ ReferenceImage load_or_render_reference(const World& world, const Camera& camera
 struct MethodSettings {
   int threads = 0;         // 0: all cores
   uint64_t seed = 1;
-  int image_spp = 8;       // ImagePassOptions::spp (the `render` default)
+  int image_spp = 8;       // ImagePassOptions::spp
+  bool gather = true;      // ImagePassOptions::gather (false: the smooth mode, --no-gather)
   int direct_samples = 1;
   int glossy_spp = 4;
   int path_spp_per_pass = 4;  // path tracer: 2x2-stratified passes until the time is up

@@ -1,17 +1,12 @@
 #pragma once
 // Smooth per-vertex radiance over the patch mesh (ALGORITHM.md §6 "Indirect, diffuse part"): the
 // value at a vertex is the area-weighted average of the values of the patches around it, but a
-// vertex is split into several "smooth vertices" where the patches around it differ in material
-// or meet at a sharp crease, so that colour never bleeds across a material boundary or an edge
-// of a box. Shared by the patch preview (render/patch_view.h) and the bake (io/bake.h).
-//
-// Rules, per mesh vertex (positions that are bit-identical count as one vertex, so meshes that
-// duplicate vertices per face still smooth across coplanar faces):
-//   two patches around the vertex belong to the same smooth vertex iff they are connected by a
-//   chain of patches around it in which consecutive patches share an edge at the vertex, have the
-//   same material, and have geometric normals within `crease_angle_deg` of each other
-//   (so flipped winding, 180 degrees, always splits).
+// vertex is split into several "smooth vertices" (geometry/smooth_vertices.h) where the patches
+// around it differ in material or meet at a sharp crease, so that colour never bleeds across a
+// material boundary or an edge of a box. Shared by the image pass, the patch preview
+// (render/patch_view.h) and the bake (io/bake.h).
 #include "metrolux/geometry/mesh.h"
+#include "metrolux/geometry/smooth_vertices.h"
 #include "metrolux/math/vec.h"
 
 #include <array>
@@ -19,20 +14,6 @@
 #include <vector>
 
 namespace metrolux {
-
-inline constexpr float kDefaultCreaseAngleDeg = 30.0f;
-
-struct SmoothVertices {
-  // Per triangle, the smooth vertex of each corner.
-  std::vector<std::array<uint32_t, 3>> corners;
-  // Per smooth vertex, the mesh vertex (index into positions) it sits on.
-  std::vector<uint32_t> position_index;
-  size_t vertex_count() const { return position_index.size(); }
-};
-
-// Splits the mesh vertices as described above. material_ids may be empty (all one material).
-SmoothVertices build_smooth_vertices(const TriangleMesh& mesh,
-                                     float crease_angle_deg = kDefaultCreaseAngleDeg);
 
 // Per smooth vertex: sum over the triangles at it of area * value / sum of their areas
 // (zero-area triangles get weight 0 unless all are, then the plain mean). per_triangle has one

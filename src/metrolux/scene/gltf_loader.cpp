@@ -155,7 +155,7 @@ struct Walker {
   const GltfContext& g;
   Scene& scene;
   uint32_t default_material_id;
-  bool used_default = false, all_normals = true;
+  bool used_default = false;
   size_t skipped_primitives = 0;
 
   void primitive(const tinygltf::Primitive& prim, const Affine& world) {
@@ -173,7 +173,6 @@ struct Walker {
       part.normals = read_vec3(g, n_it->second, "NORMAL");
       if (part.normals.size() != part.positions.size()) part.normals.clear();
     }
-    if (part.normals.empty()) all_normals = false;
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
       idx = read_indices(g, prim.indices);
@@ -268,7 +267,6 @@ Scene load_gltf(const std::string& path) {
     log::warn("{}: ignored {} point/line primitives (only triangles are rendered)", path, walker.skipped_primitives);
   if (walker.used_default) scene.materials.push_back(default_material());
   if (scene.mesh.triangles.empty()) fail("{}: glTF default scene has no triangles (empty mesh)", path);
-  if (!walker.all_normals) scene.mesh.normals.clear();
   return scene;
 }
 

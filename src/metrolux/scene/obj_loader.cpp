@@ -125,8 +125,9 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
   const auto default_id = static_cast<uint32_t>(scene.materials.size());
   bool used_default = false;
 
-  // Shading normals only if every corner has a valid vn index.
-  bool with_normals = options.keep_normals && nn > 0;
+  // Shading normals if the file has any; corners without a valid vn index get a zero
+  // ("unknown") normal, filled in smoothly later (solver/world.h).
+  const bool with_normals = options.keep_normals && nn > 0;
   size_t corners = 0;
   for (const auto& s : shapes) {
     for (unsigned fv : s.mesh.num_face_vertices)
@@ -136,7 +137,6 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
       if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv)
         fail("{}: malformed OBJ: face in '{}' references vertex {} but the file has {} (truncated file?)", path,
              s.name, idx.vertex_index + 1, nv);
-      if (idx.normal_index < 0 || size_t(idx.normal_index) >= nn) with_normals = false;
     }
   }
   if (corners == 0) fail("{}: OBJ has no faces (empty mesh)", path);
@@ -152,12 +152,15 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
   }
   auto vertex_of = [&](const tinyobj::index_t& idx) -> uint32_t {
     if (!with_normals) return uint32_t(idx.vertex_index);
-    uint64_t key = (uint64_t(uint32_t(idx.vertex_index)) << 32) | uint32_t(idx.normal_index);
+    const bool has_n = idx.normal_index >= 0 && size_t(idx.normal_index) < nn;
+    const uint32_t n_key = has_n ? uint32_t(idx.normal_index) : UINT32_MAX;
+    uint64_t key = (uint64_t(uint32_t(idx.vertex_index)) << 32) | n_key;
     auto [it, inserted] = pair_to_vertex.emplace(key, uint32_t(mesh.positions.size()));
     if (inserted) {
       mesh.positions.push_back(pos(idx.vertex_index));
-      int n = idx.normal_index;
-      mesh.normals.push_back({attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2]});
+      const int n = idx.normal_index;
+      mesh.normals.push_back(has_n ? Vec3{attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2]}
+                                   : Vec3{});
     }
     return it->second;
   };

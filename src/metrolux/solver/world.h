@@ -7,6 +7,7 @@
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -42,16 +43,23 @@ class World {
   float scene_scale() const { return scene_scale_; }  // bounding-box diagonal
   const TessellationStats& tessellation() const { return tess_stats_; }
 
-  // Shading normal at barycentrics (b1, b2) of a patch: interpolated vertex normals if the mesh
-  // has them (flipped to the geometric normal's hemisphere), else the geometric normal. Unit.
+  // Shading normal at barycentrics (b1, b2) of a patch: the corner normals interpolated (flipped
+  // to the geometric normal's hemisphere; the geometric normal if they cancel). Unit. A corner's
+  // normal is the mesh's vertex normal (OBJ vn, PLY normals, glTF NORMAL) where it has a valid
+  // one, else the area-weighted mean of the geometric normals of the triangles that share the
+  // corner's smooth vertex (geometry/smooth_vertices.h: same material, creases below
+  // kDefaultCreaseAngleDeg), so smooth objects without normals shade smoothly and the edges of
+  // boxes stay sharp.
   Vec3 shading_normal(size_t patch, float b1, float b2) const;
 
  private:
+  void build_corner_normals();
   Scene scene_;
   TessellationStats tess_stats_;
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<Brdfs> brdfs_;
   std::vector<PatchGeometry> patches_;
+  std::vector<std::array<Vec3, 3>> corner_normals_;  // per patch, unit (see shading_normal)
   float scene_scale_ = 1;
 };
 
