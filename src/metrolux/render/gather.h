@@ -1,5 +1,5 @@
 #pragma once
-// The final gather's end of a path (ALGORITHM.md §6 "Final gather"): where a gather ray from a
+// The final gather's end of a path (ALGORITHM.md §6, the image): where a gather ray from a
 // camera sample's visible point lands on a surface whose patch solution can be trusted, the path
 // stops there and takes the solution's reflected radiance; elsewhere it scatters on
 // (render/path_tracer.h PathStop). A vertex y reached along a ray of length r is trusted iff
