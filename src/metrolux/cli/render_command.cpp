@@ -52,6 +52,7 @@ struct RenderArgs {
   // The image pass (render/image_pass.h): final gather unless --no-gather; camera samples by
   // --spp (fixed), --image-time (seconds) or by default until the noise target is met.
   int gather = 1;
+  float gather_distance = kDefaultGatherShortFactor;
   bool no_gather = false;
   double image_noise = kDefaultImageNoise, image_time = 0;
   int max_spp = kDefaultImageMaxSpp;
@@ -104,6 +105,8 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
     usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
   if (a.glossy_spp < 0 || a.glossy_spp > 1024) usage_fail("--glossy-spp must be in [0, 1024] (got {})", a.glossy_spp);
   if (a.gather < 1 || a.gather > 1024) usage_fail("--gather must be in [1, 1024] (got {})", a.gather);
+  if (!(a.gather_distance >= 0 && a.gather_distance <= 1e6f))
+    usage_fail("--gather-distance must be in [0, 1e6] (got {})", a.gather_distance);
   if (!(a.image_noise > 0 && a.image_noise < 1)) usage_fail("--image-noise must be in (0, 1) (got {})", a.image_noise);
   if (!(a.image_time >= 0) || !std::isfinite(a.image_time))
     usage_fail("--image-time must be a positive number of seconds (got {})", a.image_time);
@@ -279,9 +282,11 @@ int run_render(const RenderArgs& a) {
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
     callbacks.cancel = &cancel;
-    // The image pass (ALGORITHM.md §6) accumulates the per-pixel glossy term over the solver's
-    // iterations, so it exists before the solve; --write-every composes from inside the loop.
-    std::unique_ptr<ImagePass> pass;
+    // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
+    // solver's iterations, so it exists before the solve; the final gather reads only the
+    // final state and is made after it. --write-every composes from inside the loop (for the
+    // gather: a quick one-pass image).
+    std::unique_ptr<ImagePass> pass, progressive;
     ImagePassOptions ipo;
     ipo.spp = e.spp;
     if (budgeted_image) {
@@ -291,6 +296,7 @@ int run_render(const RenderArgs& a) {
     }
     ipo.gather = !a.no_gather;
     ipo.gather_rays = a.gather;
+    ipo.gather_short_factor = a.gather_distance;
     ipo.direct_samples = a.direct_samples;
     ipo.glossy_spp = a.glossy_spp;
     ipo.seed = e.seed;
@@ -300,16 +306,24 @@ int run_render(const RenderArgs& a) {
       if (image_bar) image_bar->update(f);
     };
     if (!a.preview) {
-      pass = std::make_unique<ImagePass>(world, camera, ipo);
-      auto accumulate = pass->iteration_callback();
+      if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
+      if (ipo.gather && a.write_every > 0) {
+        ImagePassOptions quick = ipo;
+        quick.spp = 1;
+        quick.passes = 1;
+        quick.time_budget_seconds = quick.target_noise = 0;
+        quick.progress = nullptr;
+        progressive = std::make_unique<ImagePass>(world, camera, quick);
+      }
+      ImagePass* writer = pass ? pass.get() : progressive.get();
       auto last_write = std::chrono::steady_clock::now();
-      callbacks.on_iteration = [&, accumulate](const RadianceState& st, const IterationStats& it) {
-        accumulate(st, it);
-        if (a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+      callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
+        if (pass) pass->on_iteration(st, it);
+        if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
           PngOptions png;
           png.exposure = a.exposure;
           png.tonemap = a.tonemap;
-          write_image(pass->compose(st), a.output, png);
+          write_image(writer->compose(st), a.output, png);
           last_write = std::chrono::steady_clock::now();
           log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
         }
@@ -326,6 +340,17 @@ int run_render(const RenderArgs& a) {
     record.solver = stats;
 
     t0 = std::chrono::steady_clock::now();
+    if (!a.preview && ipo.gather) {
+      // Interrupted while solving: a quick image of what was solved (one pass). A Ctrl-C
+      // during the gather stops it after the passes done so far.
+      if (record.interrupted) {
+        ipo.passes = 1;
+        ipo.time_budget_seconds = ipo.target_noise = 0;
+      }
+      reset_interrupt_flag();
+      ipo.cancel = &cancel;
+      pass = std::make_unique<ImagePass>(world, camera, ipo);
+    }
     if (pass) {
       image_bar = std::make_unique<ProgressBar>("image", progress_options);
       ImagePassStats ips;
@@ -333,6 +358,7 @@ int run_render(const RenderArgs& a) {
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
+      record.interrupted = record.interrupted || ips.cancelled;
       const long long pixels = static_cast<long long>(camera.width) * camera.height;
       if (!a.no_gather)
         log::info("image pass: final gather, {} spp ({} passes, {} gather rays each), noise {:.4f}, in {:.2f} s",
@@ -440,6 +466,10 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--gather", a.gather,
                   "Final-gather paths per camera sample (each: an emitter sample and a BRDF-sampled gather ray)")
+      ->capture_default_str();
+  sub->add_option("--gather-distance", a.gather_distance,
+                  "Gather rays shorter than this times the size (sqrt area) of the patch they hit bounce on "
+                  "instead of reading the solution")
       ->capture_default_str();
   sub->add_flag("--no-gather", a.no_gather,
                 "Image pass without final gather: smooth Ld_ind + per-pixel glossy G-buffer term (--glossy-spp)");
