@@ -3,6 +3,7 @@
 // mesh and glossy indirect term accumulated per G-buffer sample over the solver's iterations.
 // See image_pass.h for the estimators.
 #include "metrolux/render/image_pass.h"
+#include "metrolux/util/timer.h"
 
 #include "metrolux/render/direct.h"
 #include "metrolux/render/surface_point.h"
@@ -21,8 +22,7 @@ namespace metrolux {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using Clock = SteadyClock;
 
 // Independent seeds for the three estimators (SplitMix64 finaliser of seed + salt).
 uint64_t derived_seed(uint64_t seed, uint64_t salt) {
@@ -48,18 +48,23 @@ PathTracerOptions gather_tracer_options(const ImagePassOptions& o) {
 
 }  // namespace
 
+void ImagePassOptions::validate() const {
+  check_bound("image.spp", spp, kSppRange);
+  check_bound("image.passes", passes, kPassesRange);
+  check_bound("image.direct_samples", direct_samples, kDirectSamplesRange);
+  check_bound("image.glossy_spp", glossy_spp, kGlossySppRange);
+  check_bound("image.gather", gather_rays, kGatherRaysRange);
+  check_bound("image.gather_distance", gather_short_factor, kGatherDistanceRange);
+  check_bound("image.image_noise", target_noise, kNoiseRange);
+  check_bound("image.image_time", time_budget_seconds, kTimeRange);
+}
+
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
     : world_(&world), camera_(camera), options_(options), emitters_(world),
       tracer_(world, gather_tracer_options(options)) {
   if (camera.width <= 0 || camera.height <= 0)
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
-  if (options.spp < 1) fail("image pass: --spp must be >= 1 (got {})", options.spp);
-  if (options.direct_samples < 1) fail("image pass: --direct-samples must be >= 1 (got {})", options.direct_samples);
-  if (options.glossy_spp < 0) fail("image pass: glossy samples per pixel must be >= 0 (got {})", options.glossy_spp);
-  if (options.passes < 1) fail("image pass: passes must be >= 1 (got {})", options.passes);
-  if (options.gather_rays < 1) fail("image pass: --gather must be >= 1 (got {})", options.gather_rays);
-  if (!(options.gather_short_factor >= 0) || !std::isfinite(options.gather_short_factor))
-    fail("image pass: the short-gather-ray factor must be >= 0 (got {})", options.gather_short_factor);
+  options.validate();
   smooth_ = build_smooth_vertices(world.mesh(), options.crease_angle_deg);
   if (!options.gather) build_gbuffer();
 }

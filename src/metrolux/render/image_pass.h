@@ -51,6 +51,7 @@
 #include "metrolux/scene/camera.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/solver.h"
+#include "metrolux/util/bound.h"
 
 #include <atomic>
 #include <cstdint>
@@ -62,9 +63,25 @@
 
 namespace metrolux {
 
+// The image pass's settings: defaults here, limits as named constants, validate() checks them
+// (the command line and scene files bind these fields through cli/settings.h).
 struct ImagePassOptions {
+  static constexpr int kMaxSpp = 1 << 20;
+  static constexpr int kMaxDirectSamples = 4096;
+  static constexpr int kMaxGlossySpp = 1024;
+  static constexpr int kMaxGatherRays = 1024;
+  static constexpr Bound<int> kSppRange{1, kMaxSpp};
+  static constexpr Bound<int> kPassesRange{1, kMaxSpp};
+  static constexpr Bound<int> kDirectSamplesRange{1, kMaxDirectSamples};
+  static constexpr Bound<int> kGlossySppRange{0, kMaxGlossySpp};  // 0: no glossy indirect term
+  static constexpr Bound<int> kGatherRaysRange{1, kMaxGatherRays};
+  static constexpr Bound<float> kGatherDistanceRange{0.0f, 1e6f};
+  static constexpr Bound<double> kNoiseRange{0.0, 1.0, false, true};   // 0: no noise target
+  static constexpr Bound<double> kTimeRange{0.0, 1e6};                 // 0: no time budget
+
+  static constexpr int kDefaultSpp = 8;
   // --- camera samples (both modes) -----------------------------------------------------------
-  int spp = 16;            // camera samples per pixel per pass
+  int spp = kDefaultSpp;   // camera samples per pixel per pass
   int passes = 1;          // passes (an upper limit with a time budget or a noise target)
   double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
   double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
@@ -93,6 +110,9 @@ struct ImagePassOptions {
                                        // side, toward the eye from the patch centroid (facets)
   bool clamp_negative = true;          // smooth mode: false keeps the raw (possibly negative) sum
   bool compute_variance = false;       // gather: fill ImagePassStats::variance_of_mean
+
+  // Throws metrolux::Error "image.<field> must be in <range> (got <value>)".
+  void validate() const;
 };
 
 struct ImagePassStats {
@@ -116,8 +136,8 @@ struct ImagePassStats {
 class ImagePass {
  public:
   // In smooth mode casts the glossy G-buffer (camera.width x camera.height pixels,
-  // options.glossy_spp samples each). Throws metrolux::Error on a non-positive image size,
-  // spp < 1, passes < 1, gather_rays < 1, direct_samples < 1 or glossy_spp < 0.
+  // options.glossy_spp samples each). Throws metrolux::Error on a non-positive image size or
+  // options that fail validate().
   ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options);
   ~ImagePass();
   ImagePass(const ImagePass&) = delete;
