@@ -183,6 +183,12 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.solver.large_step_mis = false;
   changed.image.direct_samples = 2;
   changed.image.glossy_spp = 1;
+  changed.image.gather_rays = 3;
+  changed.image.gather_short_factor = 2.5f;
+  changed.image.gather = false;
+  changed.image_noise = 0.05;
+  changed.image_time = 2;
+  changed.max_spp = 64;
   changed.tessellation.target_patches = 99;
   const nlohmann::json written = cli::settings_to_json(changed);
   EXPECT_EQ(written.size(), cli::settings_keys().size());
