@@ -245,8 +245,9 @@ int run_render(const RenderArgs& a) {
       record.interrupted = record.interrupted || ips.cancelled;
       const long long pixels = static_cast<long long>(camera.width) * camera.height;
       if (ipo.gather)
-        log::info("image pass: final gather, {} spp ({} passes, {} gather rays each), noise {:.4f}, in {:.2f} s",
-                  ips.camera_samples / pixels, ips.passes, ipo.gather_rays, ips.noise, record.timings.image);
+        log::info("image pass: final gather, {} spp ({} passes, {} gather rays each){}, in {:.2f} s",
+                  ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
+                  ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), record.timings.image);
       else
         log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy samples in {:.2f} s",
                   ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, record.timings.image);
