@@ -1,4 +1,4 @@
-// The image pass's glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
+// The smooth image pass's (--no-gather) glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
 // iterations against the analytic step-weighted average, evaluated per pixel (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"
@@ -52,6 +52,7 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(32, 24);
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's G-buffer
   po.spp = 1;
   po.glossy_spp = 16;
   ImagePass pass(world, cam, po);
@@ -150,11 +151,14 @@ TEST(ImagePassGlossy, FallsBackToTheCurrentRepresentativeBeforeAnyIteration) {
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(16, 12);
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's G-buffer
   po.spp = 1;
   po.glossy_spp = 4;
   ImagePass pass(world, cam, po);
   RadianceState state(world);
   set_floor_representative(state, world, {0.0f, 0.8f, 0.6f}, 0.5f);
+  // Enough main part that the capped representative (RadianceState::glossy_weight) is not 0.
+  for (size_t s = 0; s < state.side_count(); ++s) state.side(s).Ld_ind = Rgb{1.0f};
   ImagePassStats st;
   const Image g = pass.glossy_image(state, &st);
   EXPECT_TRUE(st.glossy_fallback);
@@ -179,6 +183,7 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
   SolverOptions so;
   so.rays = 200'000;
   ImagePassOptions po;
+  po.gather = false;  // the smooth mode's Ld_ind
   po.spp = 16;
   ImagePassOptions wrong = po;
   wrong.diffuse_from_total_Ld = true;

@@ -119,7 +119,8 @@ int run_render(const RenderArgs& a) {
   RunSettings e = a.settings;
   apply_scene_settings(e, scene.settings, a.binding);
   const bool path = e.path();
-  e.spp = e.effective_spp(a.preview);
+  const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
+  e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
   const Camera camera = make_camera(scene, a, e);
   if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
 
@@ -190,25 +191,36 @@ int run_render(const RenderArgs& a) {
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
     callbacks.cancel = &cancel;
-    // The image pass (ALGORITHM.md §6) accumulates the per-pixel glossy term over the solver's
-    // iterations, so it exists before the solve; --write-every composes from inside the loop.
-    std::unique_ptr<ImagePass> pass;
+    // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
+    // solver's iterations, so it exists before the solve; the final gather reads only the
+    // final state and is made after it. --write-every composes from inside the loop (for the
+    // gather: a quick one-pass image).
+    std::unique_ptr<ImagePass> pass, progressive;
     ImagePassOptions ipo = e.image_pass_options();
+    if (budgeted_image) e.apply_image_budget(ipo);
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
     };
     if (!a.preview) {
-      pass = std::make_unique<ImagePass>(world, camera, ipo);
-      auto accumulate = pass->iteration_callback();
+      if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
+      if (ipo.gather && a.write_every > 0) {
+        ImagePassOptions quick = ipo;
+        quick.spp = 1;
+        quick.passes = 1;
+        quick.time_budget_seconds = quick.target_noise = 0;
+        quick.progress = nullptr;
+        progressive = std::make_unique<ImagePass>(world, camera, quick);
+      }
+      ImagePass* writer = pass ? pass.get() : progressive.get();
       auto last_write = std::chrono::steady_clock::now();
-      callbacks.on_iteration = [&, accumulate](const RadianceState& st, const IterationStats& it) {
-        accumulate(st, it);
-        if (a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+      callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
+        if (pass) pass->on_iteration(st, it);
+        if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
           PngOptions png;
           png.exposure = a.exposure;
           png.tonemap = a.tonemap;
-          write_image(pass->compose(st), a.output, png);
+          write_image(writer->compose(st), a.output, png);
           last_write = std::chrono::steady_clock::now();
           log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
         }
@@ -225,15 +237,33 @@ int run_render(const RenderArgs& a) {
     record.solver = stats;
 
     t0 = std::chrono::steady_clock::now();
+    if (!a.preview && ipo.gather) {
+      // Interrupted while solving: a quick image of what was solved (one pass). A Ctrl-C
+      // during the gather stops it after the passes done so far.
+      if (record.interrupted) {
+        ipo.passes = 1;
+        ipo.time_budget_seconds = ipo.target_noise = 0;
+      }
+      reset_interrupt_flag();
+      ipo.cancel = &cancel;
+      pass = std::make_unique<ImagePass>(world, camera, ipo);
+    }
     if (pass) {
       image_bar = std::make_unique<ProgressBar>("image", progress_options);
       ImagePassStats ips;
       image = pass->compose(*state, &ips);
       image_bar->finish();
       record.timings.image = seconds_since(t0);
-      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
-      log::info("image pass: {} spp, {} direct samples, {} glossy samples in {:.2f} s", e.spp, e.image.direct_samples,
-                ips.glossy_samples, record.timings.image);
+      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
+      record.interrupted = record.interrupted || ips.cancelled;
+      const long long pixels = static_cast<long long>(camera.width) * camera.height;
+      if (ipo.gather)
+        log::info("image pass: final gather, {} spp ({} passes, {} gather rays each){}, in {:.2f} s",
+                  ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
+                  ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), record.timings.image);
+      else
+        log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy samples in {:.2f} s",
+                  ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, record.timings.image);
     } else {
       log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
       VertexRadiance radiance = vertex_radiance_of(*state);

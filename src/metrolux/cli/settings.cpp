@@ -34,6 +34,13 @@ ImagePassOptions RunSettings::image_pass_options() const {
   return o;
 }
 
+void RunSettings::apply_image_budget(ImagePassOptions& o) const {
+  o.spp = kImagePassSpp;
+  o.passes = std::max(1, max_spp / kImagePassSpp);
+  o.time_budget_seconds = image_time;
+  o.target_noise = image_time > 0 ? 0.0 : image_noise;
+}
+
 WorldOptions RunSettings::world_options() const {
   WorldOptions o;
   o.tessellation = tessellation;
@@ -162,9 +169,9 @@ const std::vector<Row>& table() {
       number_row("threads", "--threads", "Worker threads (0: all cores)",
                  [](RunSettings& s) -> auto& { return s.threads; }, SolverOptions::kThreadsRange),
       number_row("spp", "--spp",
-                 fmt::format("Camera samples per pixel (default: {} for the image pass, {} for --method path, {} for "
-                             "--preview)",
-                             kDefaultImageSpp, kDefaultPathSpp, kDefaultPreviewSpp),
+                 fmt::format("Camera samples per pixel (default: the image pass by --image-noise, {} for --method "
+                             "path, {} for --preview)",
+                             kDefaultPathSpp, kDefaultPreviewSpp),
                  [](RunSettings& s) -> auto& { return s.spp; }, ImagePassOptions::kSppRange),
       number_row("patches", "--patches", "Tessellate to about this many patches (0: the mesh's triangles as they are)",
                  [](RunSettings& s) -> auto& { return s.tessellation.target_patches; },
@@ -190,12 +197,30 @@ const std::vector<Row>& table() {
       flag_row("contacts", "--no-contacts",
                "Treat every patch as open: no detection of the parts buried under resting objects (for comparison)",
                [](RunSettings& s) -> auto& { return s.contacts.enabled; }, false),
+      number_row("gather", "--gather",
+                 "Final-gather paths per camera sample (each: an emitter sample and a BRDF-sampled gather ray)",
+                 [](RunSettings& s) -> auto& { return s.image.gather_rays; }, ImagePassOptions::kGatherRaysRange),
+      number_row("gather_distance", "--gather-distance",
+                 "Gather rays shorter than this times the size (sqrt area) of the patch they hit bounce on instead "
+                 "of reading the solution",
+                 [](RunSettings& s) -> auto& { return s.image.gather_short_factor; },
+                 ImagePassOptions::kGatherDistanceRange),
+      flag_row("final_gather", "--no-gather",
+               "Image pass without final gather: smooth Ld_ind + per-pixel glossy G-buffer term (--glossy-spp)",
+               [](RunSettings& s) -> auto& { return s.image.gather; }, false),
+      number_row("image_noise", "--image-noise",
+                 "Without --spp: image passes of 4 spp until the relative pixel noise is below this",
+                 [](RunSettings& s) -> auto& { return s.image_noise; }, kImageNoiseRange, "image_budget"),
+      number_row("image_time", "--image-time", "Without --spp: image passes for this many seconds instead (0: none)",
+                 [](RunSettings& s) -> auto& { return s.image_time; }, kTimeBudget, "image_budget"),
+      number_row("max_spp", "--max-spp", "Without --spp: at most this many camera samples per pixel",
+                 [](RunSettings& s) -> auto& { return s.max_spp; }, ImagePassOptions::kSppRange),
       number_row("direct_samples", "--direct-samples",
-                 "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light",
+                 "With --no-gather: emitter + BRDF sample pairs (MIS) per camera sample for the direct light",
                  [](RunSettings& s) -> auto& { return s.image.direct_samples; },
                  ImagePassOptions::kDirectSamplesRange),
       number_row("glossy_spp", "--glossy-spp",
-                 "Fixed samples per pixel for the per-pixel glossy indirect term (0: none)",
+                 "With --no-gather: fixed samples per pixel for the per-pixel glossy indirect term (0: none)",
                  [](RunSettings& s) -> auto& { return s.image.glossy_spp; }, ImagePassOptions::kGlossySppRange),
   };
   return rows;
@@ -262,7 +287,8 @@ const std::vector<BindSpec> kRenderKeys = {
     {"method"},   {"rays"},   {"time_seconds"},           {"seed"},      {"threads"},
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
-    {"contacts"}, {"direct_samples"}, {"glossy_spp"}};
+    {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
+    {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded)"}};
 const std::vector<BindSpec> kBenchSolverKeys = {
@@ -276,6 +302,7 @@ const std::vector<BindSpec> kBenchCompareKeys = {
     {"spp", "--image-spp",
      "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it so that the "
      "image pass takes --image-fraction of the budget"},
+    {"gather"}, {"gather_distance"}, {"final_gather", "", "Image pass of the solver methods without final gather"},
     {"direct_samples"}, {"glossy_spp"},
     {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}, {"contacts"}};
 

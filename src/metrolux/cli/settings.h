@@ -33,7 +33,16 @@
 namespace metrolux::cli {
 
 // Samples per pixel when neither the command line nor the scene sets them.
-inline constexpr int kDefaultImageSpp = ImagePassOptions::kDefaultSpp;  // the image pass
+inline constexpr int kDefaultImageSpp = ImagePassOptions::kDefaultSpp;  // the image pass with a
+                                                                 // fixed count (bench compare)
+// `render`'s image pass without --spp: passes of kImagePassSpp camera samples per pixel until
+// the image's relative noise (render/film.h film_noise) is at most image_noise (default
+// kDefaultImageNoise: about 64 spp on the built-in cornell box, no visible grain in its
+// shadows, a few seconds at 512x512 on 2 cores), or for image_time seconds; at most max_spp.
+inline constexpr int kImagePassSpp = 4;
+inline constexpr double kDefaultImageNoise = 0.07;
+inline constexpr int kDefaultImageMaxSpp = 256;
+inline constexpr Bound<double> kImageNoiseRange{0.0, 1.0, true, true};
 inline constexpr int kDefaultPathSpp = 16;                       // --method path
 inline constexpr int kDefaultPreviewSpp = 1;                     // --preview
 
@@ -46,7 +55,10 @@ struct RunSettings {
   float fov = Camera{}.fov_y_deg;     // scene's render block sets them, else the scene's camera
   SolverOptions solver;               // rays, time, chains, steps, burn-in, MIS (its method,
                                       // seed and threads come from the fields above)
-  ImagePassOptions image;             // direct_samples, glossy_spp (spp, seed, threads above)
+  ImagePassOptions image;             // direct_samples, glossy_spp, gather (spp, seed, threads above)
+  double image_noise = kDefaultImageNoise;  // the image-pass budget without spp (above)
+  double image_time = 0;                    // > 0: that budget in seconds instead
+  int max_spp = kDefaultImageMaxSpp;
   TessellationOptions tessellation;   // target_patches
   OpenAreaOptions contacts;           // enabled (buried regions at contacts, solver/open_area.h)
 
@@ -54,6 +66,9 @@ struct RunSettings {
   int effective_spp(bool preview = false) const;
   SolverOptions solver_options() const;           // with method, seed, threads
   ImagePassOptions image_pass_options() const;    // with spp, seed, threads
+  // `render`'s image pass when spp is not set: kImagePassSpp per pass, passes up to max_spp,
+  // until image_noise (or for image_time seconds).
+  void apply_image_budget(ImagePassOptions& o) const;
   WorldOptions world_options() const;            // contacts off for --method path (no patches)
 };
 

@@ -8,6 +8,7 @@
 #include "metrolux/scene/scene.h"
 #include "metrolux/solver/open_area.h"
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -52,11 +53,17 @@ class World {
   // open_area_of of every patch's front (or back) side, one value per patch.
   std::vector<float> open_areas(bool front) const;
 
-  // Shading normal at barycentrics (b1, b2) of a patch: interpolated vertex normals if the mesh
-  // has them (flipped to the geometric normal's hemisphere), else the geometric normal. Unit.
+  // Shading normal at barycentrics (b1, b2) of a patch: the corner normals interpolated (flipped
+  // to the geometric normal's hemisphere; the geometric normal if they cancel). Unit. A corner's
+  // normal is the mesh's vertex normal (OBJ vn, PLY normals, glTF NORMAL) where it has a valid
+  // one, else the area-weighted mean of the geometric normals of the triangles that share the
+  // corner's smooth vertex (geometry/smooth_vertices.h: same material, creases below
+  // kDefaultCreaseAngleDeg), so smooth objects without normals shade smoothly and the edges of
+  // boxes stay sharp.
   Vec3 shading_normal(size_t patch, float b1, float b2) const;
 
  private:
+  void build_corner_normals();
   Scene scene_;
   TessellationStats tess_stats_;
   std::unique_ptr<RayCaster> caster_;
@@ -64,6 +71,7 @@ class World {
   std::vector<PatchGeometry> patches_;
   OpenArea open_area_;
   size_t duplicates_dropped_ = 0;
+  std::vector<std::array<Vec3, 3>> corner_normals_;  // per patch, unit (see shading_normal)
   float scene_scale_ = 1;
 };
 
