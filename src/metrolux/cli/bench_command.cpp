@@ -8,6 +8,7 @@
 #include "metrolux/raycast/throughput.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/log.h"
 
 #include <tbb/task_arena.h>
@@ -41,10 +42,7 @@ void validate(const BenchArgs& a) {
 int all_threads(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
 void write_json(const nlohmann::json& j, const std::string& path) {
-  std::ofstream file(path);
-  if (!file) fail("{}: cannot open for writing", path);
-  file << j.dump(2) << "\n";
-  if (!file) fail("{}: write failed", path);
+  write_file_atomically(path, j.dump(2) + "\n");
 }
 
 // The default solver-bench scenes: the built-in room and McGuire's original Cornell box, looked

@@ -9,6 +9,7 @@
 #include "metrolux/raycast/throughput.h"
 #include "metrolux/render/benchmark.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/log.h"
 
 #include <tbb/task_arena.h>
@@ -51,10 +52,7 @@ std::string default_cache_dir() {
 }
 
 void write_text(const std::string& text, const std::string& path) {
-  std::ofstream file(path);
-  if (!file) fail("{}: cannot open for writing", path);
-  file << text;
-  if (!file) fail("{}: write failed", path);
+  write_file_atomically(path, text);
 }
 
 std::vector<double> validate(CompareArgs& a) {

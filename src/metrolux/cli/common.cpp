@@ -1,6 +1,6 @@
 #include "metrolux/cli/common.h"
 
-#include <unistd.h>
+#include "metrolux/util/atomic_file.h"
 
 #include <algorithm>
 #include <charconv>
@@ -61,18 +61,12 @@ std::string extension_of(const std::string& path) {
 }
 
 void require_writable_path(const std::string& path, const std::string& option) {
-  namespace fs = std::filesystem;
   if (path.empty()) usage_fail("{}: empty output path", option);
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) usage_fail("{}: {} is a directory, not a file", option, path);
-  fs::path dir = fs::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  if (!fs::exists(dir, ec)) usage_fail("{}: cannot write {}: directory {} does not exist", option, path, dir.string());
-  if (!fs::is_directory(dir, ec)) usage_fail("{}: cannot write {}: {} is not a directory", option, path, dir.string());
-  if (access(dir.c_str(), W_OK) != 0)
-    usage_fail("{}: cannot write {}: directory {} is not writable", option, path, dir.string());
-  if (fs::exists(path, ec) && access(path.c_str(), W_OK) != 0)
-    usage_fail("{}: cannot write {}: the file exists and is not writable", option, path);
+  try {
+    check_output_writable(path);
+  } catch (const Error& e) {
+    usage_fail("{}: {}", option, e.what());
+  }
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {

@@ -47,8 +47,9 @@ std::vector<int> parse_ints(const std::string& text, size_t count, const std::st
 
 // Lower-case extension with the dot (".exr"), "" if none.
 std::string extension_of(const std::string& path);
-// Throws UsageError naming the option and path if the file cannot be created: its directory
-// does not exist, is not a directory or is not writable, or the path is a directory.
+// Throws UsageError naming the option and path if the file cannot be written: its folder does
+// not exist or refuses a new file (checked by really creating one there, util/atomic_file.h),
+// the path is a folder, or the file exists and is read-only.
 void require_writable_path(const std::string& path, const std::string& option);
 
 // Seconds since `start` (steady clock).

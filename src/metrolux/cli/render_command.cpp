@@ -230,6 +230,7 @@ int run_render(const RenderArgs& a) {
     pt.film.threads = a.threads;
     pt.film.time_budget_seconds = e.time_seconds;
     pt.film.cancel = &cancel;
+    pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
     ProgressBar bar("path", progress_options);
     pt.film.progress = [&bar](double f) { bar.update(f); };
     PathTracer tracer(world, pt);
@@ -269,6 +270,7 @@ int run_render(const RenderArgs& a) {
     ipo.glossy_spp = a.glossy_spp;
     ipo.seed = e.seed;
     ipo.threads = a.threads;
+    ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
@@ -349,8 +351,8 @@ int run_render(const RenderArgs& a) {
     log::info("wrote {}", a.stats);
   }
   if (record.interrupted) {
-    log::warn("interrupted: the outputs hold the work done before Ctrl-C");
-    return 130;
+    log::warn("interrupted: the outputs hold the work done before the signal");
+    return 128 + (interrupt_signal() > 0 ? interrupt_signal() : 2);
   }
   return 0;
 }
@@ -412,8 +414,9 @@ Command add_render_command(CLI::App& app) {
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
   sub->add_flag("--no-large-step-mis", a.no_large_step_mis,
                 "Deposit the paper's plain b F / I instead of combining large steps by MIS");
-  sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C "
-              "(the outputs still hold the work done so far).\nNegative coordinates: write --eye=-1,2,3.");
+  sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
+              "SIGTERM (the outputs still hold the work done so far; a second signal ends at once, outputs "
+              "untouched).\nNegative coordinates: write --eye=-1,2,3.");
   return {sub, [args] { return run_render(*args); }};
 }
 

@@ -1,20 +1,72 @@
 // OpenEXR 3.1 through the C++ FrameBuffer API: full 32-bit float channels (not half), so that a
 // write/read round trip is bit-exact.
 #include "metrolux/image/formats.h"
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/memory_budget.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
 
 #include <cstddef>
+#include <filesystem>
+#include <new>
 #include <exception>
 
 namespace metrolux {
+namespace {
 
-void write_exr(const Image& image, const std::string& path) {
+// Throws Error if the file is too short for the w x h data window its header claims: a
+// scan-line file needs its line offset table (8 bytes per chunk), and for the compressions whose
+// ratio is bounded (none 1:1, RLE at most 64:1, zlib at most ~1032:1) the raw pixel bytes must
+// fit that ratio. Other compressions (PIZ, PXR24, B44, DWA) are left to the memory budget.
+void check_claimed_size(const Imf::Header& header, long long w, long long h, const std::string& path) {
+  std::error_code ec;
+  const auto file_bytes = static_cast<long long>(std::filesystem::file_size(path, ec));
+  if (ec) return;
+  long long pixel_bytes = 0;
+  for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+    pixel_bytes += c.channel().type == Imf::HALF ? 2 : 4;
+  const long long raw = w * h * pixel_bytes;
+  long long ratio = 0;
+  switch (header.compression()) {
+    case Imf::NO_COMPRESSION: ratio = 1; break;
+    case Imf::RLE_COMPRESSION: ratio = 64; break;
+    case Imf::ZIPS_COMPRESSION:
+    case Imf::ZIP_COMPRESSION: ratio = 1100; break;
+    default: break;
+  }
+  if (ratio > 0 && raw / ratio > file_bytes)
+    fail("cannot read EXR '{}': the header claims a {}x{} data window ({} bytes of pixels) that a {}-byte file "
+         "cannot hold (truncated or corrupt)",
+         path, w, h, raw, file_bytes);
+  if (!header.hasTileDescription()) {
+    long long per_chunk = 1;  // scan lines per chunk (OpenEXR file layout)
+    switch (header.compression()) {
+      case Imf::ZIP_COMPRESSION:
+      case Imf::PXR24_COMPRESSION: per_chunk = 16; break;
+      case Imf::PIZ_COMPRESSION:
+      case Imf::B44_COMPRESSION:
+      case Imf::B44A_COMPRESSION:
+      case Imf::DWAA_COMPRESSION: per_chunk = 32; break;
+      case Imf::DWAB_COMPRESSION: per_chunk = 256; break;
+      default: break;
+    }
+    const long long chunks = (h + per_chunk - 1) / per_chunk;
+    if (chunks * 8 > file_bytes)
+      fail("cannot read EXR '{}': the header claims {} scan-line chunks but the file ({} bytes) cannot hold their "
+           "offset table (truncated or corrupt)",
+           path, chunks, file_bytes);
+  }
+}
+
+}  // namespace
+
+std::string encode_exr(const Image& image) {
   try {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
@@ -25,13 +77,19 @@ void write_exr(const Image& image, const std::string& path) {
     fb.insert("R", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, r), xs, ys));
     fb.insert("G", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, g), xs, ys));
     fb.insert("B", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, b), xs, ys));
-    Imf::OutputFile file(path.c_str(), header);
-    file.setFrameBuffer(fb);
-    file.writePixels(image.height);
+    Imf::StdOSStream stream;
+    {
+      Imf::OutputFile file(stream, header);
+      file.setFrameBuffer(fb);
+      file.writePixels(image.height);
+    }  // the destructor writes the line offset table
+    return stream.str();
   } catch (const std::exception& e) {
-    fail("cannot write EXR '{}': {}", path, e.what());
+    fail("cannot encode EXR: {}", e.what());
   }
 }
+
+void write_exr(const Image& image, const std::string& path) { write_file_atomically(path, encode_exr(image)); }
 
 Image read_exr(const std::string& path) {
   try {
@@ -40,6 +98,8 @@ Image read_exr(const std::string& path) {
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1;
     const long long h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
     if (w <= 0 || h <= 0 || w * h > (1ll << 31)) fail("cannot read EXR '{}': bad data window {}x{}", path, w, h);
+    check_claimed_size(file.header(), w, h, path);
+    require_memory(static_cast<uint64_t>(w * h) * sizeof(Rgb), fmt::format("'{}': a {}x{} image", path, w, h));
     Image image(static_cast<int>(w), static_cast<int>(h));
     const Imf::ChannelList& channels = file.header().channels();
     bool has_rgb = channels.findChannel("R") || channels.findChannel("G") || channels.findChannel("B");
@@ -64,6 +124,8 @@ Image read_exr(const std::string& path) {
     return image;
   } catch (const Error&) {
     throw;
+  } catch (const std::bad_alloc&) {
+    fail("cannot read EXR '{}': out of memory (the image does not fit)", path);
   } catch (const std::exception& e) {
     fail("cannot read EXR '{}': {}", path, e.what());
   }

@@ -1,6 +1,9 @@
 #pragma once
 // The per-format readers and writers behind write_image/read_image (image.h). Each throws
-// metrolux::Error naming the path on failure.
+// metrolux::Error naming the path on failure. Writers encode in memory (encode_*) and replace
+// the file through util/atomic_file.h (temporary file, checked, renamed: never half-written).
+// Readers check the sizes a header claims against the file's length and the memory budget
+// (util/memory_budget.h) before allocating.
 #include "metrolux/image/image.h"
 
 #include <cstdint>
@@ -8,6 +11,9 @@
 
 namespace metrolux {
 
+std::string encode_exr(const Image& image);                    // float R, G, B channels, ZIP
+std::string encode_pfm(const Image& image);                    // "PF", scale -1, rows bottom-up
+std::string encode_png(const Image& image, const PngOptions& options);
 void write_exr(const Image& image, const std::string& path);  // float R, G, B channels, ZIP
 Image read_exr(const std::string& path);                      // R, G, B (or Y) as float
 void write_pfm(const Image& image, const std::string& path);  // "PF", scale -1, rows bottom-up

@@ -2,7 +2,9 @@
 // whose sign gives the byte order (negative: little-endian), then rows of 32-bit floats from the
 // BOTTOM row to the top.
 #include "metrolux/image/formats.h"
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/memory_budget.h"
 
 #include <bit>
 #include <cctype>
@@ -36,10 +38,9 @@ long long parse_int(const std::string& s, const std::string& path, const char* w
 
 }  // namespace
 
-void write_pfm(const Image& image, const std::string& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) fail("cannot open '{}' for writing", path);
-  out << "PF\n" << image.width << ' ' << image.height << "\n-1.0\n";
+std::string encode_pfm(const Image& image) {
+  std::string out = fmt::format("PF\n{} {}\n-1.0\n", image.width, image.height);
+  out.reserve(out.size() + image.pixels.size() * 12);
   std::vector<float> row(static_cast<size_t>(image.width) * 3);
   for (int y = image.height - 1; y >= 0; --y) {
     for (int x = 0; x < image.width; ++x) {
@@ -53,11 +54,12 @@ void write_pfm(const Image& image, const std::string& path) {
         row[static_cast<size_t>(x) * 3 + c] = v;
       }
     }
-    out.write(reinterpret_cast<const char*>(row.data()), static_cast<std::streamsize>(row.size() * sizeof(float)));
+    out.append(reinterpret_cast<const char*>(row.data()), row.size() * sizeof(float));
   }
-  out.flush();
-  if (!out) fail("cannot write '{}': I/O error", path);
+  return out;
 }
+
+void write_pfm(const Image& image, const std::string& path) { write_file_atomically(path, encode_pfm(image)); }
 
 Image read_pfm(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -76,6 +78,17 @@ Image read_pfm(const std::string& path) {
   // Exactly one whitespace character separates the header from the data.
   if (!std::isspace(in.get())) fail("malformed PFM header in '{}': no whitespace after the scale", path);
   bool file_little = scale < 0;
+
+  // The header's claim is checked against the file before anything is allocated.
+  const auto data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const auto file_end = in.tellg();
+  in.seekg(data_start);
+  const long long data_bytes = w * h * channels * 4;
+  if (data_start < 0 || file_end < 0 || file_end - data_start < data_bytes)
+    fail("truncated PFM '{}': the header says {}x{}x{} ({} bytes of pixel data) but the file has {}", path, w, h,
+         channels, data_bytes, static_cast<long long>(file_end - data_start));
+  require_memory(static_cast<uint64_t>(w * h) * sizeof(Rgb), fmt::format("'{}': a {}x{} image", path, w, h));
 
   Image image(static_cast<int>(w), static_cast<int>(h));
   std::vector<uint32_t> row(static_cast<size_t>(w) * channels);

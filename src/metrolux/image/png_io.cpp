@@ -1,5 +1,6 @@
 // 8-bit sRGB PNG preview through libpng's simplified API (png_image, libpng >= 1.6).
 #include "metrolux/image/formats.h"
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
 
 #include <png.h>
@@ -26,7 +27,7 @@ uint8_t encode_srgb8(float linear) {
   return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
 }
 
-void write_png(const Image& image, const std::string& path, const PngOptions& options) {
+std::string encode_png(const Image& image, const PngOptions& options) {
   std::vector<uint8_t> bytes(image.pixels.size() * 3);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     Rgb c = apply_exposure_tonemap(image.pixels[i], options);
@@ -37,11 +38,25 @@ void write_png(const Image& image, const std::string& path, const PngOptions& op
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;  // 8-bit sRGB-encoded samples, written as given
-  if (!png_image_write_to_file(&png, path.c_str(), 0, bytes.data(), 3 * image.width, nullptr)) {
+  png_alloc_size_t size = 0;
+  std::string out;
+  // First call: the size needed; second: the encoding.
+  bool ok = png_image_write_to_memory(&png, nullptr, &size, 0, bytes.data(), 3 * image.width, nullptr);
+  if (ok) {
+    out.resize(size);
+    ok = png_image_write_to_memory(&png, out.data(), &size, 0, bytes.data(), 3 * image.width, nullptr);
+    out.resize(size);
+  }
+  if (!ok) {
     std::string message = png.message;
     png_image_free(&png);
-    fail("cannot write PNG '{}': {}", path, message);
+    fail("cannot encode PNG: {}", message);
   }
+  return out;
+}
+
+void write_png(const Image& image, const std::string& path, const PngOptions& options) {
+  write_file_atomically(path, encode_png(image, options));
 }
 
 }  // namespace metrolux

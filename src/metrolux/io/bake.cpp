@@ -1,5 +1,6 @@
 #include "metrolux/io/bake.h"
 
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
 
 #include <tiny_gltf.h>
@@ -8,7 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <sstream>
 #include <unordered_map>
 
 namespace metrolux {
@@ -71,9 +72,8 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Rgb>& front_
 
 namespace {
 
-void write_ply(const BakeMesh& bake, const std::string& path) {
-  std::ofstream file(path, std::ios::binary);
-  if (!file) fail("{}: cannot open for writing", path);
+std::string encode_ply(const BakeMesh& bake) {
+  std::ostringstream file;
   file << "ply\nformat binary_little_endian 1.0\n"
        << "comment metrolux bake: linear outgoing radiance Le + Ld per vertex\n"
        << "comment metrolux radiance_scale " << bake.radiance_scale << "\n"
@@ -99,12 +99,10 @@ void write_ply(const BakeMesh& bake, const std::string& path) {
     put(&n, 1);
     put(t.data(), 3 * sizeof(uint32_t));
   }
-  file.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-  file.close();
-  if (!file) fail("{}: write failed", path);
+  return file.str() + std::string(buffer.data(), buffer.size());
 }
 
-void write_gltf(const BakeMesh& bake, const std::string& path, bool binary) {
+std::string encode_gltf(const BakeMesh& bake, bool binary) {
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "metrolux";
@@ -196,19 +194,22 @@ void write_gltf(const BakeMesh& bake, const std::string& path, bool binary) {
   model.defaultScene = 0;
 
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, path, /*embedImages=*/true, /*embedBuffers=*/true,
-                                   /*prettyPrint=*/!binary, /*writeBinary=*/binary))
-    fail("{}: cannot write glTF (tinygltf failed to write the file)", path);
+  std::ostringstream out;  // buffers embedded: base64 in .gltf, the BIN chunk in .glb
+  if (!writer.WriteGltfSceneToStream(&model, out, /*prettyPrint=*/!binary, /*writeBinary=*/binary))
+    fail("cannot encode glTF (tinygltf failed)");
+  return out.str();
 }
 
 }  // namespace
 
 void write_bake(const BakeMesh& bake, const std::string& path) {
+  std::string bytes;
   switch (bake_format_of(path)) {
-    case BakeFormat::ply: write_ply(bake, path); return;
-    case BakeFormat::gltf: write_gltf(bake, path, false); return;
-    case BakeFormat::glb: write_gltf(bake, path, true); return;
+    case BakeFormat::ply: bytes = encode_ply(bake); break;
+    case BakeFormat::gltf: bytes = encode_gltf(bake, false); break;
+    case BakeFormat::glb: bytes = encode_gltf(bake, true); break;
   }
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace metrolux

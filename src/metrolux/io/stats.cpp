@@ -1,10 +1,10 @@
 #include "metrolux/io/stats.h"
 
+#include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/version.h"
 
 #include <cmath>
-#include <fstream>
 
 namespace metrolux {
 
@@ -104,11 +104,7 @@ nlohmann::json run_to_json(const RunRecord& run) {
 }
 
 void write_stats(const RunRecord& run, const std::string& path) {
-  std::ofstream file(path);
-  if (!file) fail("{}: cannot open the stats file for writing", path);
-  file << run_to_json(run).dump(2) << "\n";
-  file.close();
-  if (!file) fail("{}: writing the stats file failed", path);
+  write_file_atomically(path, run_to_json(run).dump(2) + "\n");
 }
 
 }  // namespace metrolux

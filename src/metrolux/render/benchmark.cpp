@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <map>
 #include <tuple>
-#include <unistd.h>
 
 namespace metrolux {
 namespace {
@@ -134,14 +133,7 @@ ReferenceImage load_or_render_reference(const World& world, const Camera& camera
   FilmResult film = tracer.render(camera);
   out.image = std::move(film.image);
   out.seconds = film.seconds;
-  // Temporary name keeps the .exr extension (write_image chooses the format by it).
-  const std::string tmp = fmt::format("{}.tmp{}.exr", path, static_cast<long>(getpid()));
-  write_image(out.image, tmp);
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    fail("{}: cannot move the reference image into the cache", path);
-  }
+  write_image(out.image, path);  // temporary file renamed into place (util/atomic_file.h)
   log::info("reference: rendered in {:.1f} s, wrote {}", out.seconds, path);
   return out;
 }

@@ -51,8 +51,6 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
   const bool timed = options.time_budget_seconds > 0;
   const int max_passes = timed ? (options.passes > 1 ? options.passes : INT32_MAX)
                                : std::max(1, options.passes);
-  const int grid = static_cast<int>(std::lround(std::sqrt(double(spp))));
-  const bool square = grid * grid == spp;
   const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
   const int tiles = tiles_x * tiles_y;
   const size_t pixel_count = static_cast<size_t>(width) * height;
@@ -75,28 +73,33 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
   };
   auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
 
-  auto render_tile = [&](int pass, int tile) {
+  // Renders one tile with tile_spp samples per pixel into pass_sums, scaled to spp samples (so
+  // that the final division by the sample count gives the mean of the tile_spp samples).
+  auto render_tile = [&](int pass, int tile, int tile_spp) {
+    const int grid = static_cast<int>(std::lround(std::sqrt(double(tile_spp))));
+    const bool square = grid * grid == tile_spp;
+    const double scale = double(spp) / double(tile_spp);
     Rng rng(options.seed, tile_stream(pass, tile));
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
-    std::vector<int> perm(static_cast<size_t>(spp));
+    std::vector<int> perm(static_cast<size_t>(tile_spp));
     for (int y = y0; y < y1; ++y) {
       for (int x = x0; x < x1; ++x) {
         if (!square) {  // n-rooks: shuffle the y strata (Fisher-Yates)
           std::iota(perm.begin(), perm.end(), 0);
-          for (int i = spp - 1; i > 0; --i)
+          for (int i = tile_spp - 1; i > 0; --i)
             std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
         }
         Rgbd sum, sum_sq;
-        for (int s = 0; s < spp; ++s) {
+        for (int s = 0; s < tile_spp; ++s) {
           const float jx = rng.uniform(), jy = rng.uniform();
           float ux, uy;
           if (square) {
             ux = (static_cast<float>(s % grid) + jx) / static_cast<float>(grid);
             uy = (static_cast<float>(s / grid) + jy) / static_cast<float>(grid);
           } else {
-            ux = (static_cast<float>(s) + jx) / static_cast<float>(spp);
-            uy = (static_cast<float>(perm[s]) + jy) / static_cast<float>(spp);
+            ux = (static_cast<float>(s) + jx) / static_cast<float>(tile_spp);
+            uy = (static_cast<float>(perm[s]) + jy) / static_cast<float>(tile_spp);
           }
           ux = std::min(ux, 0x1.fffffep-1f);
           uy = std::min(uy, 0x1.fffffep-1f);
@@ -109,6 +112,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
           }
           sum += L;
           if (options.compute_variance) sum_sq += L * L;
+        }
+        if (tile_spp != spp) {
+          sum *= scale;
+          sum_sq *= scale;
         }
         const size_t i = static_cast<size_t>(y) * width + x;
         pass_sums.sum[i] = sum;
@@ -127,6 +134,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
     for (auto& v : pass_sums.sum) v = Rgbd{};
     for (auto& v : pass_sums.sum_sq) v = Rgbd{};
     std::atomic<bool> pass_cancelled{false};
+    std::vector<char> tile_done(static_cast<size_t>(tiles), 0);
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
         for (int t = r.begin(); t < r.end(); ++t) {
@@ -134,7 +142,8 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
             pass_cancelled = true;
             return;
           }
-          render_tile(pass, t);
+          render_tile(pass, t, spp);
+          tile_done[static_cast<size_t>(t)] = 1;
           const int done = tiles_done.fetch_add(1) + 1;
           if (timed) {
             const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
@@ -148,6 +157,20 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
     if (pass_cancelled) {
       result.cancelled = true;
       if (pass == 0) {  // keep the tiles that were finished: nothing better exists
+        if (options.cancel_fill_spp > 0) {
+          std::vector<int> missing;
+          for (int t = 0; t < tiles; ++t)
+            if (!tile_done[static_cast<size_t>(t)]) missing.push_back(t);
+          const int fill_spp = std::min(options.cancel_fill_spp, spp);
+          arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp);
+                              },
+                              tbb::simple_partitioner());
+          });
+          result.filled_tiles = static_cast<int>(missing.size());
+        }
         total = pass_sums;
         pass = 1;
       }

@@ -37,6 +37,11 @@ struct FilmOptions {
   std::function<void(double)> progress;
   // If set and true, no further tile starts; checked before each tile.
   std::atomic<bool>* cancel = nullptr;
+  // What a cancel in the first pass leaves in the tiles not rendered yet: 0, black; n > 0, they
+  // are rendered at once with n samples per pixel (not cancellable), so the image is complete
+  // (an unbiased estimate everywhere, noisier in those tiles; their variance_of_mean is then
+  // only approximate). A cancel in a later pass drops that pass and keeps the earlier ones.
+  int cancel_fill_spp = 0;
 };
 
 struct FilmResult {
@@ -45,7 +50,8 @@ struct FilmResult {
   int passes = 0;         // complete passes in `image`
   long long samples = 0;  // camera samples in `image` (all pixels)
   double seconds = 0;
-  bool cancelled = false; // if a cancel in the first pass: unfinished tiles are black
+  bool cancelled = false; // a cancel came: see FilmOptions::cancel_fill_spp
+  int filled_tiles = 0;   // tiles of the first pass rendered with cancel_fill_spp
 };
 
 // Radiance of one camera sample at film position (px, py) in pixels ((0,0) top-left corner),

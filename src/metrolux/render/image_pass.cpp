@@ -61,6 +61,7 @@ FilmOptions ImagePass::film_options(uint64_t seed, double from, double to) const
   f.threads = options_.threads;
   f.filter = options_.filter;
   f.cancel = options_.cancel;
+  f.cancel_fill_spp = 1;  // a cancelled compose still gives a complete image
   if (options_.progress) {
     auto cb = options_.progress;
     f.progress = [cb, from, to](double x) { cb(from + (to - from) * x); };

@@ -62,7 +62,8 @@ struct ImagePassOptions {
   int threads = 0;         // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
   float crease_angle_deg = kDefaultCreaseAngleDeg;  // smoothing of Ld_ind (vertex_radiance.h)
-  std::atomic<bool>* cancel = nullptr;      // set -> stop rendering tiles (image incomplete)
+  std::atomic<bool>* cancel = nullptr;      // set -> tiles not started yet are rendered at 1
+                                            // spp (image complete, noisier; direct not cached)
   std::function<void(double)> progress;     // fraction of a compose() done, never concurrently
 
   // --- for tests and comparisons only ----------------------------------------------------

@@ -7,26 +7,37 @@
 namespace metrolux {
 namespace {
 std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs a lock-free flag");
-struct sigaction g_previous;
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free slots");
+struct sigaction g_previous_int, g_previous_term;
 bool g_installed = false;
 
-extern "C" void on_sigint(int) {
+// Temp-file slots: state 0 free, 1 being filled, 2 holds a path the handler may unlink.
+constexpr int kSlots = 8;
+constexpr size_t kPathMax = 4096;
+char g_paths[kSlots][kPathMax];
+std::atomic<int> g_slot_state[kSlots];
+
+extern "C" void on_signal(int sig) {
   if (!g_interrupted.exchange(true)) {
+    g_signal.store(sig);
     static const char message[] =
-        "\nmetrolux: interrupted: finishing the current chunk and writing what is done "
-        "(Ctrl-C again to abort)\n";
+        "\nmetrolux: interrupted: stopping and writing what is done "
+        "(Ctrl-C again to abort without writing)\n";
     ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
     (void)ignored;
     return;
   }
-  // Second Ctrl-C: default action (terminate).
+  // Second signal: remove temporary files (unlink is async-signal-safe), then the default action.
+  for (int i = 0; i < kSlots; ++i)
+    if (g_slot_state[i].load() == 2) unlink(g_paths[i]);
   struct sigaction dfl;
   std::memset(&dfl, 0, sizeof dfl);
   dfl.sa_handler = SIG_DFL;
   sigemptyset(&dfl.sa_mask);
-  sigaction(SIGINT, &dfl, nullptr);
-  raise(SIGINT);
+  sigaction(sig, &dfl, nullptr);
+  raise(sig);
 }
 }  // namespace
 
@@ -34,19 +45,48 @@ void install_interrupt_handler() {
   if (g_installed) return;
   struct sigaction action;
   std::memset(&action, 0, sizeof action);
-  action.sa_handler = on_sigint;
+  action.sa_handler = on_signal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESTART;
-  if (sigaction(SIGINT, &action, &g_previous) == 0) g_installed = true;
+  if (sigaction(SIGINT, &action, &g_previous_int) != 0) return;
+  if (sigaction(SIGTERM, &action, &g_previous_term) != 0) {
+    sigaction(SIGINT, &g_previous_int, nullptr);
+    return;
+  }
+  g_installed = true;
 }
 
 void uninstall_interrupt_handler() {
   if (!g_installed) return;
-  sigaction(SIGINT, &g_previous, nullptr);
+  sigaction(SIGINT, &g_previous_int, nullptr);
+  sigaction(SIGTERM, &g_previous_term, nullptr);
   g_installed = false;
 }
 
 std::atomic<bool>& interrupt_flag() { return g_interrupted; }
-void reset_interrupt_flag() { g_interrupted = false; }
+int interrupt_signal() { return g_signal.load(); }
+void reset_interrupt_flag() {
+  g_interrupted = false;
+  g_signal = 0;
+}
+
+int register_temp_file(const char* path) {
+  const size_t n = std::strlen(path);
+  if (n >= kPathMax) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (g_slot_state[i].compare_exchange_strong(expected, 1)) {
+      std::memcpy(g_paths[i], path, n + 1);
+      g_slot_state[i].store(2);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void unregister_temp_file(int slot) {
+  if (slot < 0 || slot >= kSlots) return;
+  g_slot_state[slot].store(0);
+}
 
 }  // namespace metrolux

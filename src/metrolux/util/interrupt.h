@@ -1,20 +1,32 @@
 #pragma once
-// Ctrl-C handling for long runs. install_interrupt_handler() makes the first SIGINT set a global
-// flag (which the render command hands to the solver and the film as their cancel flag, so the
-// work done so far is still written); a second SIGINT restores the default action and re-raises
-// it, killing the process.
+// Ctrl-C / SIGTERM handling for long runs. install_interrupt_handler() makes the first SIGINT or
+// SIGTERM set a global flag (which the render command hands to the solver, the image pass and
+// the path tracer as their cancel flag: each stops within a fraction of a second and the work
+// done so far is still written); a second SIGINT or SIGTERM removes the temporary files of
+// writes in progress (util/atomic_file.h), so that no output is touched, restores the default
+// action and re-raises the signal, ending the process at once.
 #include <atomic>
 
 namespace metrolux {
 
-// Installs the SIGINT handler (idempotent). Not thread-safe against itself: call from main.
+// Installs the SIGINT and SIGTERM handlers (idempotent). Not thread-safe against itself: call
+// from main.
 void install_interrupt_handler();
-// Restores the SIGINT action that was in place before install_interrupt_handler().
+// Restores the SIGINT and SIGTERM actions that were in place before install_interrupt_handler().
 void uninstall_interrupt_handler();
-// The flag the first SIGINT sets (never cleared by the handler).
+// The flag the first SIGINT/SIGTERM sets (never cleared by the handler).
 std::atomic<bool>& interrupt_flag();
 inline bool interrupt_requested() { return interrupt_flag().load(std::memory_order_relaxed); }
+// The signal that set the flag (SIGINT or SIGTERM), 0 if none or if set by other means.
+int interrupt_signal();
 // Clears the flag (tests; a command starting fresh).
 void reset_interrupt_flag();
+
+// Temporary files the second signal removes before ending the process. register_temp_file()
+// copies `path` (up to 4095 bytes) into one of a few fixed slots and returns its slot, or -1 if
+// none is free or the path is too long (the file is then simply not cleaned up on abort);
+// unregister_temp_file(slot) frees it (a no-op for -1). Both are thread-safe.
+int register_temp_file(const char* path);
+void unregister_temp_file(int slot);
 
 }  // namespace metrolux
