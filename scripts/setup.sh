@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages Metrolux builds with (only the missing ones), then configures and
-# builds the release preset. Idempotent: a second run only rebuilds what changed.
+# builds the release preset. METROLUX_SETUP_FUZZ=1 also installs clang and libclang-rt-14-dev
+# for the optional `fuzz` preset (scripts/fuzz.sh); the normal build stays g++. Idempotent: a
+# second run only rebuilds what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,6 +15,12 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Optional: the fuzz preset (scripts/fuzz.sh) needs clang and its sanitizer/libFuzzer runtime.
+if [[ ${METROLUX_SETUP_FUZZ:-0} == 1 ]]; then
+  for p in clang libclang-rt-14-dev; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+fi
 if ((${#missing[@]})); then
   echo "metrolux setup: installing ${missing[*]}"
   sudo_cmd=()

@@ -46,6 +46,7 @@ struct RenderArgs {
   bool preview = false, no_large_step_mis = false;
   float exposure = 0;
   bool tonemap = false;
+  bool dry_run = false;
 
   CLI::Option *o_width = nullptr, *o_height = nullptr, *o_fov = nullptr, *o_patches = nullptr,
               *o_seed = nullptr, *o_method = nullptr, *o_rays = nullptr, *o_time = nullptr,
@@ -182,6 +183,11 @@ int run_render(const RenderArgs& a) {
   validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
+  if (a.dry_run) {
+    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
+              scene.name, camera.width, camera.height, e.method, e.rays, e.time_seconds, e.spp, e.seed);
+    return 0;
+  }
 
   const size_t input_triangles = scene.mesh.triangle_count();
   const size_t materials = scene.materials.size();
@@ -412,6 +418,9 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--preview", a.preview,
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
+  sub->add_flag("--dry-run", a.dry_run,
+                "Check the options, the outputs (really creating a file there) and the scene, then stop "
+                "without rendering");
   sub->add_flag("--no-large-step-mis", a.no_large_step_mis,
                 "Deposit the paper's plain b F / I instead of combining large steps by MIS");
   sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
