@@ -45,8 +45,29 @@ inline std::filesystem::path temp_dir_for_test() {
   return dir;
 }
 
+// A signal sent to the child `after_seconds` after the previous signal (the first: after the
+// child started), or with `after_file`, that long after that file first exists.
+struct TimedSignal {
+  double after_seconds = 0;
+  int signal = SIGINT;
+  std::string after_file;
+};
+
+// Runs metrolux with args, sending `signals` in order; a child still running after
+// timeout_seconds is killed (SIGKILL; the result then has signal == SIGKILL). `last_signal_at`,
+// if given, receives the seconds since start when the last signal was sent.
+CliResult run_metrolux_signals(const std::vector<std::string>& args, const std::vector<TimedSignal>& signals,
+                               double timeout_seconds = 600, double* last_signal_at = nullptr);
+
 // Runs metrolux with args. If interrupt_after_seconds > 0, sends SIGINT once after that long.
 inline CliResult run_metrolux(const std::vector<std::string>& args, double interrupt_after_seconds = 0) {
+  std::vector<TimedSignal> signals;
+  if (interrupt_after_seconds > 0) signals.push_back({interrupt_after_seconds, SIGINT, ""});
+  return run_metrolux_signals(args, signals);
+}
+
+inline CliResult run_metrolux_signals(const std::vector<std::string>& args, const std::vector<TimedSignal>& signals,
+                                      double timeout_seconds, double* last_signal_at) {
   static int counter = 0;
   auto base = std::filesystem::temp_directory_path() /
               ("metrolux_cli_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
@@ -65,17 +86,42 @@ inline CliResult run_metrolux(const std::vector<std::string>& args, double inter
     for (auto& a : storage) argv.push_back(a.data());
     argv.push_back(nullptr);
     signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
     execv(binary.c_str(), argv.data());
     _exit(127);
   }
   CliResult r;
   if (pid < 0) return r;
-  if (interrupt_after_seconds > 0) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_seconds));
-    kill(pid, SIGINT);
-  }
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   int status = 0;
-  waitpid(pid, &status, 0);
+  bool done = false;
+  auto poll = [&] {
+    if (!done && waitpid(pid, &status, WNOHANG) == pid) done = true;
+    return done;
+  };
+  double from = 0;
+  for (const TimedSignal& s : signals) {
+    if (!s.after_file.empty()) {
+      while (!poll() && !std::filesystem::exists(s.after_file) && elapsed() < timeout_seconds)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      from = elapsed();
+    }
+    while (!poll() && elapsed() < from + s.after_seconds)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (poll()) break;
+    kill(pid, s.signal);
+    from = elapsed();
+    if (last_signal_at) *last_signal_at = from;
+  }
+  while (!poll()) {
+    if (elapsed() > timeout_seconds) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      done = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);

@@ -12,8 +12,10 @@
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/memory_budget.h"
 #include "metrolux/util/progress.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -141,6 +143,21 @@ Camera make_camera(const Scene& scene, const RenderArgs& a) {
   return cam;
 }
 
+// Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
+// pixel the films' double sums and the image pass's float images (~120 bytes) plus the glossy
+// G-buffer (48 bytes per sample, as if every sample hit a glossy surface); per patch the solver
+// state (twice RadianceState::bytes_per_patch(), for the sums) and ~200 bytes of mesh and BVH.
+void check_memory(const Scene& scene, const Camera& camera, const Effective& e, const RenderArgs& a) {
+  const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
+  const uint64_t patches = std::max<uint64_t>(static_cast<uint64_t>(e.patches), scene.mesh.triangle_count());
+  const bool path = e.method == "path";
+  const uint64_t image_bytes = pixels * (120 + (path ? 0 : 48 * static_cast<uint64_t>(a.glossy_spp)));
+  const uint64_t patch_bytes = patches * (2 * RadianceState::bytes_per_patch() + 200);
+  require_memory(image_bytes + patch_bytes,
+                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
+                             camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
+}
+
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 int run_render(const RenderArgs& a) {
@@ -182,6 +199,7 @@ int run_render(const RenderArgs& a) {
   if (!a.given(a.o_spp) && !s.spp) e.spp = path ? 16 : (a.preview ? 1 : 8);
   validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
+  check_memory(scene, camera, e, a);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
   if (a.dry_run) {
     log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
@@ -351,6 +369,7 @@ int run_render(const RenderArgs& a) {
                 bake.triangles.size(), bake.front_faces, bake.back_faces, bake.dark_faces);
     }
   }
+  record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
   record.timings.total = seconds_since(start);
   if (!a.stats.empty()) {
     write_stats(record, a.stats);

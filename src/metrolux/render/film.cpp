@@ -75,7 +75,8 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
 
   // Renders one tile with tile_spp samples per pixel into pass_sums, scaled to spp samples (so
   // that the final division by the sample count gives the mean of the tile_spp samples).
-  auto render_tile = [&](int pass, int tile, int tile_spp) {
+  // Returns false (the tile unfinished) if `abortable` and a cancel came before a pixel.
+  auto render_tile = [&](int pass, int tile, int tile_spp, bool abortable) {
     const int grid = static_cast<int>(std::lround(std::sqrt(double(tile_spp))));
     const bool square = grid * grid == tile_spp;
     const double scale = double(spp) / double(tile_spp);
@@ -85,6 +86,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
     std::vector<int> perm(static_cast<size_t>(tile_spp));
     for (int y = y0; y < y1; ++y) {
       for (int x = x0; x < x1; ++x) {
+        if (abortable && cancelled()) return false;
         if (!square) {  // n-rooks: shuffle the y strata (Fisher-Yates)
           std::iota(perm.begin(), perm.end(), 0);
           for (int i = tile_spp - 1; i > 0; --i)
@@ -122,6 +124,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
         if (options.compute_variance) pass_sums.sum_sq[i] = sum_sq;
       }
     }
+    return true;
   };
 
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
@@ -142,7 +145,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
             pass_cancelled = true;
             return;
           }
-          render_tile(pass, t, spp);
+          if (!render_tile(pass, t, spp, /*abortable=*/true)) {
+            pass_cancelled = true;
+            return;
+          }
           tile_done[static_cast<size_t>(t)] = 1;
           const int done = tiles_done.fetch_add(1) + 1;
           if (timed) {
@@ -165,7 +171,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
           arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
                               [&](const tbb::blocked_range<size_t>& r) {
-                                for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp);
+                                for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp, false);
                               },
                               tbb::simple_partitioner());
           });

@@ -35,7 +35,8 @@ struct FilmOptions {
   // Called with the fraction of the whole render done (in [0,1], non-decreasing), from worker
   // threads but never concurrently. For a time budget the fraction is of the time.
   std::function<void(double)> progress;
-  // If set and true, no further tile starts; checked before each tile.
+  // If set and true, no further pixel starts (checked before each one; a tile left unfinished
+  // counts as not rendered).
   std::atomic<bool>* cancel = nullptr;
   // What a cancel in the first pass leaves in the tiles not rendered yet: 0, black; n > 0, they
   // are rendered at once with n samples per pixel (not cancellable), so the image is complete
