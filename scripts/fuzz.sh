@@ -15,6 +15,8 @@ targets=("$@")
 cmake --preset fuzz >/dev/null || exit 1
 cmake --build --preset fuzz -j2 >/dev/null || { echo "fuzz build failed"; exit 1; }
 
+# Allocations are bounded by the memory budget (util/memory_budget.h), kept below libFuzzer's limit.
+export METROLUX_MEMORY_BUDGET=${METROLUX_MEMORY_BUDGET:-1G}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=0

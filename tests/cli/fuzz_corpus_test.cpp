@@ -36,7 +36,7 @@ const std::map<std::string, bool>& expected_outcomes() {
       {"gltf/Triangle.gltf", true},              {"gltf/box.glb", true},
       {"gltf/box_truncated.glb", false},         {"gltf/truncated.gltf", false},
       {"json/readme_example.json", true},        {"json/wrong_type.json", false},
-      {"json/truncated.json", false},            {"tungsten/minimal.json", true},
+      {"json/truncated.json", false},            {"json/number_overflow_1e328.json", false},            {"tungsten/minimal.json", true},
       {"tungsten/staircase_cut.json", true},     {"texture/rgb_2x2.png", true},
       {"texture/huge_claim.png", true},  // an undecodable texture is a warning (0.5 grey)
       {"exr/rgb_4x3.exr", true},                 {"exr/truncated.exr", false},

@@ -102,6 +102,8 @@ s3 = json.loads(json.dumps(scene)); s3["meshes"][1]["transform"] = {"matrix": [1
 put("json", "matrix.json", json.dumps(s3))
 put("json", "wrong_type.json", '{"meshes": [{"file": 3}], "camera": {"eye": "x"}}')
 put("json", "truncated.json", json.dumps(scene)[:200])
+# Found by fuzz_json: a number beyond double range made nlohmann throw out_of_range past the loader.
+put("json", "number_overflow_1e328.json", json.dumps(s2).replace("1e+308", "1e+328"))
 
 # ---- Tungsten scene (cut down staircase: its camera, a few BSDFs, meshes -> fuzz_mesh.obj) ---
 tung = json.loads(read("staircase_bitterli/scene.json"))

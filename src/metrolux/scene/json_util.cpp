@@ -15,6 +15,8 @@ json parse_file(const std::string& path) {
   } catch (const json::parse_error& e) {
     // nlohmann's message already carries "at line L, column C".
     fail("{}: invalid JSON (malformed): {}", path, e.what());
+  } catch (const json::exception& e) {  // e.g. out_of_range 406: a number like 1e400 (found by fuzzing)
+    fail("{}: invalid JSON: {}", path, e.what());
   }
 }
 
