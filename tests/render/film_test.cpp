@@ -128,6 +128,35 @@ TEST(Film, CancelStopsAndProgressIsMonotonic) {
   EXPECT_EQ(seen.back(), 1.0);
 }
 
+// cancel_fill_spp: a cancel mid-pixel leaves no black tile; the filled tiles hold the mean of
+// cancel_fill_spp samples (the sample value here is the sample's index within its pixel + 1, so
+// a pixel's mean tells how many samples it got: (n + 1) / 2).
+TEST(Film, CancelFillCompletesTheImageWithFewerSamples) {
+  std::atomic<bool> cancel{false};
+  std::atomic<int> calls{0};
+  FilmOptions o;
+  o.spp = 16;
+  o.threads = 1;
+  o.cancel = &cancel;
+  o.cancel_fill_spp = 1;
+  const FilmResult r = render_film(64, 64, o, [&](float, float, Rng&) {
+    thread_local int index = 0;
+    if (calls.fetch_add(1) == 16 * 256 * 3 + 5 * 16 + 7) cancel = true;  // inside tile 4, pixel 5
+    index = index % 16 + 1;
+    return Rgb{static_cast<float>(index)};
+  });
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(r.filled_tiles, 13);
+  int full = 0, filled = 0;
+  for (const Rgb& p : r.image.pixels) {
+    EXPECT_GT(p.r, 0.0f) << "no black pixel";
+    full += p.r == 8.5f;  // mean of 1..16
+    filled += p.r != 8.5f;
+  }
+  EXPECT_EQ(full, 3 * 256);
+  EXPECT_EQ(filled, 13 * 256);
+}
+
 TEST(Film, TimeBudgetRendersWholePassesDeterministically) {
   FilmOptions o;
   o.spp = 1;
