@@ -144,6 +144,33 @@ TEST(Robustness, MemoryBudgetRefusesWhatCannotFit) {
   EXPECT_EQ(r.exit_code, 0) << "fits without the low budget: " << r.err;
 }
 
+// Table row 7: budgets have upper limits; out-of-range, empty and negative values exit 2 from the
+// command line (1 from a scene file) with the real limit in the message (cli/settings.h).
+TEST(Robustness, BudgetsAreBoundedAndEmptyValuesRefused) {
+  const fs::path dir = test::temp_dir_for_test();
+  const std::string out = (dir / "o.exr").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string limit;
+  };
+  for (const Case& c : {Case{{"--time", "1e30"}, "604800"}, Case{{"--rays", "99999999999999999999"}, "1000000000000"},
+                        Case{{"--seed", "-1"}, "[0, "}, Case{{"--time", ""}, "--time"}, Case{{"--rays="}, "--rays"},
+                        Case{{"--seed", ""}, "--seed"}, Case{{"--width", "16385"}, "16384"},
+                        Case{{"--height", ""}, "--height"}, Case{{"--spp", "0"}, "1048576"}}) {
+    std::vector<std::string> args = {"render", "-q", "-o", out, "--dry-run"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    CliResult r = run_metrolux(args);
+    EXPECT_EQ(r.exit_code, 2) << c.args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(c.limit), std::string::npos) << c.args[0] << ": " << r.err;
+  }
+  const fs::path scene = dir / "forever.json";
+  std::ofstream(scene) << R"({"meshes": [{"builtin": "cornell"}], "render": {"time_seconds": 1e308}})";
+  CliResult r = run_metrolux({"render", scene.string(), "-q", "-o", out, "--dry-run"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("render.time_seconds"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("604800"), std::string::npos) << r.err;
+}
+
 // ---- outputs -----------------------------------------------------------------------------------
 
 // Table row 8: `-o` a link to /dev/full is an error naming the file, not exit 0.
