@@ -281,7 +281,7 @@ TEST(Robustness, SigtermWritesAValidImage) {
   double signal_at = 0;
   CliResult r = run_metrolux_signals(
       {"render", "--time", "60", "--width", "32", "--height", "32", "--write-every", "0.05", "-q", "-o", out},
-      {{1.5, SIGTERM, ""}}, 120, &signal_at);
+      {{1.5, SIGTERM, "", ""}}, 120, &signal_at);
   EXPECT_EQ(r.signal, 0) << "killed instead of exiting";
   EXPECT_EQ(r.exit_code, 143) << r.err;
   EXPECT_LT(r.seconds - signal_at, 10.0) << "seconds from SIGTERM to exit";
@@ -305,7 +305,7 @@ TEST(Robustness, InterruptStopsTheImagePhaseQuickly) {
     std::vector<std::string> args = {"render", "--width", "64", "--height", "64", "-q", "-o", out};
     args.insert(args.end(), c.args.begin(), c.args.end());
     double signal_at = 0;
-    CliResult r = run_metrolux_signals(args, {{2.0, SIGINT, ""}}, 300, &signal_at);
+    CliResult r = run_metrolux_signals(args, {{2.0, SIGINT, "", ""}}, 300, &signal_at);
     EXPECT_EQ(r.exit_code, 130) << c.name << ": " << r.err;
     const double stop_seconds = r.seconds - signal_at;
     EXPECT_LT(stop_seconds, 10.0) << c.name << ": seconds from SIGINT to exit";
@@ -332,9 +332,10 @@ TEST(Robustness, SecondSignalExitsAtOnceWithoutTouchingOutputs) {
   ASSERT_EQ(run_metrolux(render_args({"-o", out})).exit_code, 0);
   const std::string old_bytes = bytes_of(out);
   for (int sig : {SIGTERM, SIGINT}) {
-    // 1024x1024: the image pass (at 1 spp after the first signal) is still running at the second.
+    // 1024x1024: the image pass (at 1 spp after the first signal) is still running at the
+    // second, sent once the first was handled (two pending signals would merge into one).
     CliResult r = run_metrolux_signals({"render", "--time", "60", "--width", "1024", "--height", "1024", "-q", "-o", out},
-                                       {{2.0, sig, ""}, {0.02, sig, ""}}, 120);
+                                       {{2.0, sig, "", ""}, {0.0, sig, "", "interrupted: stopping"}}, 120);
     EXPECT_EQ(r.signal, sig) << "a second signal ends the process by that signal: " << r.err;
     const std::string now = bytes_of(out);
     if (now != old_bytes) {

@@ -46,11 +46,13 @@ inline std::filesystem::path temp_dir_for_test() {
 }
 
 // A signal sent to the child `after_seconds` after the previous signal (the first: after the
-// child started), or with `after_file`, that long after that file first exists.
+// child started), or with `after_file`, that long after that file first exists, or with
+// `after_stderr`, that long after the child's stderr first contains that text.
 struct TimedSignal {
   double after_seconds = 0;
   int signal = SIGINT;
   std::string after_file;
+  std::string after_stderr;
 };
 
 // Runs metrolux with args, sending `signals` in order; a child still running after
@@ -62,7 +64,7 @@ CliResult run_metrolux_signals(const std::vector<std::string>& args, const std::
 // Runs metrolux with args. If interrupt_after_seconds > 0, sends SIGINT once after that long.
 inline CliResult run_metrolux(const std::vector<std::string>& args, double interrupt_after_seconds = 0) {
   std::vector<TimedSignal> signals;
-  if (interrupt_after_seconds > 0) signals.push_back({interrupt_after_seconds, SIGINT, ""});
+  if (interrupt_after_seconds > 0) signals.push_back({interrupt_after_seconds, SIGINT, "", ""});
   return run_metrolux_signals(args, signals);
 }
 
@@ -104,6 +106,11 @@ inline CliResult run_metrolux_signals(const std::vector<std::string>& args, cons
     if (!s.after_file.empty()) {
       while (!poll() && !std::filesystem::exists(s.after_file) && elapsed() < timeout_seconds)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      from = elapsed();
+    }
+    if (!s.after_stderr.empty()) {
+      while (!poll() && read_text(err_path).find(s.after_stderr) == std::string::npos && elapsed() < timeout_seconds)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       from = elapsed();
     }
     while (!poll() && elapsed() < from + s.after_seconds)
