@@ -103,6 +103,15 @@ void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e
                              camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
 }
 
+void log_open_area(const OpenAreaStats& st) {
+  if (st.buried_sides + st.partial_sides == 0) {
+    log::info("contacts: no buried regions ({} cells probed, {:.2f} s)", st.cells, st.seconds);
+    return;
+  }
+  log::info("contacts: {} sides buried, {} partly ({:.4g} area taken out; {} cells, {} probe rays, {:.2f} s)",
+            st.buried_sides, st.partial_sides, st.buried_area, st.cells, st.probe_rays, st.seconds);
+}
+
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 int run_render(const RenderArgs& a) {
@@ -148,6 +157,10 @@ int run_render(const RenderArgs& a) {
   record.timings.world_build = seconds_since(t0);
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
+  if (world.duplicates_dropped() > 0)
+    log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
+              world.duplicates_dropped());
+  if (e.world_options().contacts.enabled) log_open_area(world.open_area().stats());
 
   record.scene = a.scene;
   record.method = e.method;

@@ -48,12 +48,13 @@ struct RunSettings {
                                       // seed and threads come from the fields above)
   ImagePassOptions image;             // direct_samples, glossy_spp (spp, seed, threads above)
   TessellationOptions tessellation;   // target_patches
+  OpenAreaOptions contacts;           // enabled (buried regions at contacts, solver/open_area.h)
 
   bool path() const { return method == "path"; }
   int effective_spp(bool preview = false) const;
   SolverOptions solver_options() const;           // with method, seed, threads
   ImagePassOptions image_pass_options() const;    // with spp, seed, threads
-  WorldOptions world_options() const;
+  WorldOptions world_options() const;            // contacts off for --method path (no patches)
 };
 
 // The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same

@@ -1,8 +1,40 @@
+// Mesh clean-up (tessellate.h).
+//
+// Coincident duplicates (drop_duplicate_triangles): a triangle with the same three positions
+// (bit-exact, in any order) and the same material as an earlier one. Both would be hit at the
+// same ray distance and the caster picks one arbitrarily, so each copy would receive about half
+// the light and show half the radiance (McGuire's CornellBox-Original carries such a copy of one
+// face of each box, the decimated bunnies dozens). A duplicate with another material is kept:
+// it may be the other side of a two-coloured panel.
+#include "metrolux/geometry/position_key.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
+#include <algorithm>
+#include <unordered_set>
+
 namespace metrolux {
+namespace {
+
+struct TriangleKey {
+  PositionKey p[3];
+  uint32_t material;
+  bool operator==(const TriangleKey&) const = default;
+};
+struct TriangleKeyHash {
+  size_t operator()(const TriangleKey& k) const {
+    PositionKeyHash h;
+    size_t x = k.material * 0x9E3779B97F4A7C15ull;
+    for (const PositionKey& p : k.p) x = (x ^ h(p)) * 0xBF58476D1CE4E5B9ull;
+    return x;
+  }
+};
+bool key_less(const PositionKey& a, const PositionKey& b) {
+  return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+}
+
+}  // namespace
 
 CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
   CleanStats stats;
@@ -65,6 +97,28 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
   mesh.triangles = std::move(tris);
   mesh.material_ids = std::move(mats);
   return stats;
+}
+
+size_t drop_duplicate_triangles(TriangleMesh& mesh) {
+  if (mesh.material_ids.size() != mesh.triangles.size()) return 0;
+  std::unordered_set<TriangleKey, TriangleKeyHash> seen;
+  seen.reserve(mesh.triangles.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    TriangleKey key{{position_key(mesh.positions[t[0]]), position_key(mesh.positions[t[1]]),
+                     position_key(mesh.positions[t[2]])},
+                    mesh.material_ids[i]};
+    std::sort(std::begin(key.p), std::end(key.p), key_less);
+    if (!seen.insert(key).second) continue;
+    mesh.triangles[kept] = t;
+    mesh.material_ids[kept] = mesh.material_ids[i];
+    ++kept;
+  }
+  const size_t dropped = mesh.triangles.size() - kept;
+  mesh.triangles.resize(kept);
+  mesh.material_ids.resize(kept);
+  return dropped;
 }
 
 }  // namespace metrolux
