@@ -49,8 +49,9 @@ CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector
                              const std::string& help);
 inline Vec3 to_vec3(const std::vector<float>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
-// Throws UsageError naming the option and path if the file cannot be created: its directory
-// does not exist, is not a directory or is not writable, or the path is a directory.
+// Throws UsageError naming the option and path if the file cannot be written: its folder does
+// not exist or refuses a new file (checked by really creating one there, util/atomic_file.h),
+// the path is a folder, or the file exists and is read-only.
 void require_writable_path(const std::string& path, const std::string& option);
 
 }  // namespace metrolux::cli

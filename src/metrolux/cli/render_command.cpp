@@ -13,8 +13,10 @@
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/memory_budget.h"
 #include "metrolux/util/progress.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -34,6 +36,7 @@ struct RenderArgs {
   bool preview = false;
   float exposure = 0;
   bool tonemap = false;
+  bool dry_run = false;
 };
 
 constexpr float kMaxExposureStops = 64;
@@ -85,6 +88,21 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
   return cam;
 }
 
+// Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
+// pixel the films' double sums and the image pass's float images (~120 bytes) plus the glossy
+// G-buffer (48 bytes per sample, as if every sample hit a glossy surface); per patch the solver
+// state (twice RadianceState::bytes_per_patch(), for the sums) and ~200 bytes of mesh and BVH.
+void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
+  const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
+  const uint64_t patches =
+      std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
+  const uint64_t image_bytes = pixels * (120 + (e.path() ? 0 : 48 * static_cast<uint64_t>(e.image.glossy_spp)));
+  const uint64_t patch_bytes = patches * (2 * RadianceState::bytes_per_patch() + 200);
+  require_memory(image_bytes + patch_bytes,
+                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
+                             camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
+}
+
 void log_open_area(const OpenAreaStats& st) {
   if (st.buried_sides + st.partial_sides == 0) {
     log::info("contacts: no buried regions ({} cells probed, {:.2f} s)", st.cells, st.seconds);
@@ -122,7 +140,13 @@ int run_render(const RenderArgs& a) {
   const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
   e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
   const Camera camera = make_camera(scene, a, e);
+  check_memory(scene, camera, e);
   if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
+  if (a.dry_run) {
+    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
+              scene.name, camera.width, camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp, e.seed);
+    return 0;
+  }
 
   const size_t input_triangles = scene.mesh.triangle_count();
   const size_t materials = scene.materials.size();
@@ -171,6 +195,7 @@ int run_render(const RenderArgs& a) {
     pt.film.threads = e.threads;
     pt.film.time_budget_seconds = e.solver.time_seconds;
     pt.film.cancel = &cancel;
+    pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
     ProgressBar bar("path", progress_options);
     pt.film.progress = [&bar](double f) { bar.update(f); };
     PathTracer tracer(world, pt);
@@ -198,6 +223,7 @@ int run_render(const RenderArgs& a) {
     std::unique_ptr<ImagePass> pass, progressive;
     ImagePassOptions ipo = e.image_pass_options();
     if (budgeted_image) e.apply_image_budget(ipo);
+    ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
@@ -298,14 +324,15 @@ int run_render(const RenderArgs& a) {
                 bake.triangles.size(), bake.front_faces, bake.back_faces, bake.dark_faces);
     }
   }
+  record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
   record.timings.total = seconds_since(start);
   if (!a.stats.empty()) {
     write_stats(record, a.stats);
     log::info("wrote {}", a.stats);
   }
   if (record.interrupted) {
-    log::warn("interrupted: the outputs hold the work done before Ctrl-C");
-    return 130;
+    log::warn("interrupted: the outputs hold the work done before the signal");
+    return 128 + (interrupt_signal() > 0 ? interrupt_signal() : 2);
   }
   return 0;
 }
@@ -341,8 +368,12 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--preview", a.preview,
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
-  sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C "
-              "(the outputs still hold the work done so far).\nNegative coordinates: write --eye=-1,2,3.");
+  sub->add_flag("--dry-run", a.dry_run,
+                "Check the options, the outputs (really creating a file there) and the scene, then stop "
+                "without rendering");
+  sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
+              "SIGTERM (the outputs still hold the work done so far; a second signal ends at once, outputs "
+              "untouched).\nNegative coordinates: write --eye=-1,2,3.");
   return {sub, [args] { return run_render(*args); }};
 }
 

@@ -40,8 +40,14 @@ struct FilmOptions {
   // Called with the fraction of the whole render done (in [0,1], non-decreasing), from worker
   // threads but never concurrently. For a time budget the fraction is of the time.
   std::function<void(double)> progress;
-  // If set and true, no further tile starts; checked before each tile.
+  // If set and true, no further pixel starts (checked before each one; a tile left unfinished
+  // counts as not rendered).
   std::atomic<bool>* cancel = nullptr;
+  // What a cancel in the first pass leaves in the tiles not rendered yet: 0, black; n > 0, they
+  // are rendered at once with n samples per pixel (not cancellable), so the image is complete
+  // (an unbiased estimate everywhere, noisier in those tiles; their variance_of_mean is then
+  // only approximate). A cancel in a later pass drops that pass and keeps the earlier ones.
+  int cancel_fill_spp = 0;
 };
 
 struct FilmResult {
@@ -51,7 +57,8 @@ struct FilmResult {
   long long samples = 0;  // camera samples in `image` (all pixels)
   double seconds = 0;
   double noise = -1;      // film_noise of the result (-1 unless target_noise or compute_variance)
-  bool cancelled = false; // if a cancel in the first pass: unfinished tiles are black
+  bool cancelled = false; // a cancel came: see FilmOptions::cancel_fill_spp
+  int filled_tiles = 0;   // tiles of the first pass rendered with cancel_fill_spp
 };
 
 // Relative noise of an image estimate: sqrt(mean over pixels of Var[Lum(pixel mean)] /
