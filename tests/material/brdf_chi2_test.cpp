@@ -1,4 +1,4 @@
-// Chi-square goodness of fit of Brdfs::sample against Brdfs::pdf (STYLE.md: pbrt's bsdfs_test,
+// Chi-square goodness of fit of Brdfs::sample against Brdfs::pdf (docs/DESIGN.md §11.1; after pbrt's bsdfs_test,
 // Mitsuba's chi2 with odd resolutions). Directions of H+ are binned on a (cos theta, phi) grid;
 // the expected count of a bin is N times the pdf integrated over it (adaptive quadrature in
 // dcos dphi = dw, absolute error ~1e-7 per bin, i.e. ~0.1

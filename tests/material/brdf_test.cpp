@@ -1,4 +1,4 @@
-// Brdfs (ALGORITHM.md §1, §8): reciprocity, energy, the horizon, sample() consistency with f and
+// Brdfs (docs/DESIGN.md §2.2, §11.1): reciprocity, energy, the horizon, sample() consistency with f and
 // pdf, a furnace-like check of ∫ f cos dw = rho, ∫ Δf cos dw = 0 and ∫ |Δf| cos dw = Δa.
 #include "metrolux/material/brdf.h"
 #include "metrolux/util/rng.h"

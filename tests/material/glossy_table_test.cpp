@@ -1,4 +1,4 @@
-// g_n and h_n (ALGORITHM.md §1, §8 "rho and Δa tables against direct integration"): analytic
+// g_n and h_n (docs/DESIGN.md §2.2, §11.1: the tables against direct integration): analytic
 // values where they exist, Monte Carlo integration over the hemisphere (an independent method:
 // own double-precision sampler and lobe, no 1D reduction), interpolation error, invariants.
 #include "metrolux/material/brdf.h"

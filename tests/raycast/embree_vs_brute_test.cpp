@@ -1,5 +1,4 @@
-// Embree against the brute-force reference on random rays (STYLE.md: "Embree against a
-// brute-force caster on random rays").
+// Embree against the brute-force reference on random rays (docs/DESIGN.md §11.4).
 #include "random_mesh.h"
 
 #include "metrolux/raycast/raycaster.h"

@@ -1,6 +1,6 @@
 // render/benchmark.h: the pure helpers against hand-computed values and published FNV-1a test
 // vectors, the reference cache's reuse and invalidation, and the method runs on the furnace
-// (radiance 2 everywhere, ALGORITHM.md §8) so that the wiring solve -> image pass -> image is
+// (radiance 2 everywhere, docs/DESIGN.md §11.2) so that the wiring solve -> image pass -> image is
 // checked against an analytic image rather than against itself.
 #include "metrolux/render/benchmark.h"
 

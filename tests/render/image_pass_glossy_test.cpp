@@ -1,4 +1,4 @@
-// The image pass's glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
+// The image pass's glossy indirect term (docs/DESIGN.md §8.3): the G-buffer accumulation over
 // iterations against the analytic step-weighted average, evaluated per pixel (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"

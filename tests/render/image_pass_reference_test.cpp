@@ -1,4 +1,4 @@
-// Image pass against the path-traced reference (ALGORITHM.md §8 "Image"): the Cornell box and a
+// Image pass against the path-traced reference (docs/DESIGN.md §11.3): the Cornell box and a
 // Cornell box with glossy floor and back wall, compared in 8x8-pixel block means; and the
 // same comparison with Ld (total) in place of Ld_ind must fail (direct light counted twice).
 //

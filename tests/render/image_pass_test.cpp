@@ -1,4 +1,4 @@
-// Image pass (ALGORITHM.md §6): the furnace through the full pass, no double counting of
+// Image pass (docs/DESIGN.md §8): the furnace through the full pass, no double counting of
 // direct light, determinism, and the G-buffer accumulation of the glossy term.
 #include "metrolux/render/image_pass.h"
 

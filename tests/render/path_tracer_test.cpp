@@ -26,7 +26,7 @@ Camera inside_camera(const World& world, int w, int h) {
 }
 
 // Furnace: closed cube, Le = 1 and kd = 0.5 everywhere, so L = 1 / (1 - 0.5) = 2 for every
-// pixel (ALGORITHM.md §8). The image mean must be 2 within its standard error (z-test), and only
+// pixel (docs/DESIGN.md §11.2). The image mean must be 2 within its standard error (z-test), and only
 // a small fraction of pixels may sit more than 4 sigma from 2. Sigma is the pooled standard error
 // of a pixel (mean over pixels of the per-pixel variance of the mean): the per-pixel estimate
 // itself is unreliable at low spp for this right-skewed estimator (a pixel that drew no large

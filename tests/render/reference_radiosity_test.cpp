@@ -40,7 +40,7 @@ void check_furnace(const std::string& name) {
 TEST(ReferenceRadiosity, FurnaceIsTwoOnEverySide) { check_furnace("furnace"); }
 
 // Closed enclosures with uniform albedo 0.5 and any emission layout: the total outgoing power is
-// Phi_e / (1 - 0.5) (ALGORITHM.md §8). With estimated form factors reciprocity A_s F_st = A_t F_ts
+// Phi_e / (1 - 0.5) (docs/DESIGN.md §11.2). With estimated form factors reciprocity A_s F_st = A_t F_ts
 // holds only up to ray noise, so the balance holds to the relative error of the form factors
 // (1000-4000 rays per side over hundreds of sides: well below 1%).
 void check_power_balance(const std::string& name, int rays_per_side) {

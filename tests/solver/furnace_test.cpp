@@ -1,4 +1,4 @@
-// Furnace tests (ALGORITHM.md §8): a closed enclosure with uniform diffuse albedo rho and
+// Furnace tests (docs/DESIGN.md §11.2): a closed enclosure with uniform diffuse albedo rho and
 // uniform emission Le has radiance Le / (1 - rho) on every patch, for any tessellation; with any
 // emission layout the total power is Phi_e / (1 - rho). Both methods.
 //

@@ -1,4 +1,4 @@
-// The paper's claim (§3, ALGORITHM.md §8): at equal rays, Metropolis iteration has lower error
+// The paper's claim (§3; docs/DESIGN.md §11.2): at equal rays, Metropolis iteration has lower error
 // than plain shooting on small, high-albedo patches far from the light — in `room`, the statue
 // of 20480 patches of albedo 0.8. Both estimators are consistent (furnace and reference tests),
 // so their error at a budget is their noise; it is measured without a reference, from two

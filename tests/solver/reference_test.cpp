@@ -1,4 +1,4 @@
-// Against the deterministic radiosity reference (ALGORITHM.md §8): on a small diffuse scene the
+// Against the deterministic radiosity reference (docs/DESIGN.md §11.2): on a small diffuse scene the
 // solver's per-patch radiance converges to the piecewise-constant radiosity solution (same
 // discretisation, so no discretisation error between them), its error falling like
 // 1/sqrt(rays) down to the reference's own accuracy, for both methods.

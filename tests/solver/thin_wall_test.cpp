@@ -1,4 +1,4 @@
-// No light through thin two-sided walls (ALGORITHM.md §1): two closed rooms share one wall made
+// No light through thin two-sided walls (docs/DESIGN.md §2.1): two closed rooms share one wall made
 // of a single two-sided patch; the light is in the left room. The right room, and the right
 // side of the shared wall, must stay exactly black while the left side of the wall is lit.
 #include "solver_test_util.h"

@@ -1,5 +1,5 @@
 // `metrolux bench raycast|solver [SCENE...]`: ray throughput of the caster alone, and of the
-// solver next to it (STYLE.md "Benchmarks": our Mrays/s beside the raw ray-casting limit).
+// solver next to it (our Mrays/s beside the raw ray-casting limit).
 // `metrolux bench compare` (error against a reference at equal time) is in
 // bench_compare_command.cpp.
 #include "metrolux/cli/bench_compare.h"

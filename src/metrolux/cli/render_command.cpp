@@ -260,7 +260,7 @@ int run_render(const RenderArgs& a) {
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
     callbacks.cancel = &cancel;
-    // The image pass (ALGORITHM.md §6) accumulates the per-pixel glossy term over the solver's
+    // The image pass (docs/DESIGN.md §8.3) accumulates the per-pixel glossy term over the solver's
     // iterations, so it exists before the solve; --write-every composes from inside the loop.
     std::unique_ptr<ImagePass> pass;
     ImagePassOptions ipo;

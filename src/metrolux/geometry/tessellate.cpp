@@ -1,5 +1,5 @@
 // Conforming tessellation by longest-edge bisection (Rivara's LEPP algorithm) and the Morton
-// reordering of patches (ALGORITHM.md §3).
+// reordering of patches (docs/DESIGN.md §2.1).
 //
 // A NOTE ON CONFORMITY. Splitting each triangle on its own would leave T-junctions wherever a
 // neighbour splits a shared edge that this triangle does not: light would leak through the cracks

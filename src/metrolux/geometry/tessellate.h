@@ -34,7 +34,7 @@ struct TessellationStats {
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
 
 // Reorders the triangles of the mesh along a Morton (Z-order) curve of their centroids so that
-// nearby patch ids are nearby in space (ALGORITHM.md §3).
+// nearby patch ids are nearby in space (docs/DESIGN.md §2.1).
 void morton_reorder(TriangleMesh& mesh);
 
 }  // namespace metrolux

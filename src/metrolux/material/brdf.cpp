@@ -1,4 +1,4 @@
-// Per-scene BRDF evaluation and sampling (ALGORITHM.md §1: f, rho, Δf, Δa; §3 step 3: choosing
+// Per-scene BRDF evaluation and sampling (docs/DESIGN.md §2.2: f, rho, Δf, Δa; §2.3: choosing
 // the diffuse or glossy part by luminance).
 #include "metrolux/material/brdf.h"
 

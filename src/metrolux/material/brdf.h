@@ -5,7 +5,7 @@
 //
 //   f(wi, wo)  = kd/pi + ks * lobe(wi, wo),  lobe = (n+2)/(2 pi) * max(0, dot(reflect(wi), wo))^n
 //   rho(wi)    = kd + ks * g_n(cos_i)                    directional albedo, <= kd + ks <= 1
-//   Δf(wi, wo) = f - rho(wi)/pi = ks * (lobe - g_n(cos_i)/pi)      (kd cancels; ALGORITHM.md §1)
+//   Δf(wi, wo) = f - rho(wi)/pi = ks * (lobe - g_n(cos_i)/pi)      (kd cancels; docs/DESIGN.md §2.2)
 //   Δa(wi)     = ∫ |Δf| cos dw = ks * h_n(cos_i)
 //
 // g_n and h_n depend only on the exponent and cos_i; GlossyTable holds them tabulated.

@@ -1,4 +1,4 @@
-// g_n and h_n of the modified Phong lobe (ALGORITHM.md §1, "tabulate them once per exponent") by
+// g_n and h_n of the modified Phong lobe (docs/DESIGN.md §2.2: tabulated once per exponent) by
 // deterministic quadrature, and their tables.
 //
 // Frame: the lobe axis r = reflect(wi) has r.z = c = cos_i, sin_i = s. A direction at angle alpha

@@ -1,5 +1,5 @@
 #pragma once
-// Surface material (ALGORITHM.md §1): BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
+// Surface material (docs/DESIGN.md §2.2): BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
 // alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
 // Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
 // same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless

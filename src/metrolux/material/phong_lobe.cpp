@@ -1,4 +1,4 @@
-// The modified Phong lobe (ALGORITHM.md §1; Lafortune & Willems 1994): value, sampling, density.
+// The modified Phong lobe (docs/DESIGN.md §2.2; Lafortune & Willems 1994): value, sampling, density.
 #include "metrolux/material/brdf.h"
 
 #include "metrolux/math/frame.h"

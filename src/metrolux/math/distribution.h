@@ -1,6 +1,6 @@
 #pragma once
 // Piecewise-constant discrete distribution over N items with non-negative weights: the one CDF
-// used for choosing source patches by power (solver, ALGORITHM.md §3) and emitters by power
+// used for choosing source patches by power (solver, docs/DESIGN.md §4) and emitters by power
 // (direct light). Items keep their index order, so a spatially coherent order of the items
 // (Morton) makes nearby u pick nearby items.
 #include <algorithm>

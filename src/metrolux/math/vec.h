@@ -61,7 +61,7 @@ constexpr Rgb operator*(Rgb a, float s) { return {a.r * s, a.g * s, a.b * s}; }
 constexpr Rgb operator*(float s, Rgb a) { return a * s; }
 constexpr Rgb operator/(Rgb a, float s) { return a * (1.0f / s); }
 constexpr bool operator==(Rgb a, Rgb c) { return a.r == c.r && a.g == c.g && a.b == c.b; }
-// Rec. 709 luminance: the scalar importance of an RGB quantity (ALGORITHM.md §1).
+// Rec. 709 luminance: the scalar importance of an RGB quantity (docs/DESIGN.md §1).
 constexpr float luminance(Rgb c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 constexpr float max_component(Rgb c) { return std::max({c.r, c.g, c.b}); }
 constexpr bool is_black(Rgb c) { return c.r == 0 && c.g == 0 && c.b == 0; }

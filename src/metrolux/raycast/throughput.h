@@ -2,7 +2,7 @@
 // The raw ray-casting limit: how fast the caster alone answers incoherent closest-hit queries of
 // the kind the solver casts (from surface points, cosine-distributed about the normal). Solver
 // benchmarks report their own ray rate next to this one, so the ratio shows solver overhead
-// (STYLE.md "Benchmarks", after Embree's `verify` Mrays/s).
+// (after Embree's `verify` Mrays/s).
 #include "metrolux/geometry/mesh.h"
 #include "metrolux/raycast/raycaster.h"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Direct illumination at a surface point (ALGORITHM.md §6 "Direct"): reflected radiance toward
+// Direct illumination at a surface point (docs/DESIGN.md §8.1): reflected radiance toward
 // wo of the light that arrives straight from the emitters, with the true BRDF. Two techniques
 // combined by the power heuristic (Veach 1997, §9.2):
 //   emitter sampling: y ~ EmitterSampler, shadow ray x -> y, pdf_w = pdf_a * r^2 / cos_y;

@@ -1,5 +1,5 @@
 #pragma once
-// Sampling points on the emitting patch sides (direct illumination, ALGORITHM.md §6). An emitting
+// Sampling points on the emitting patch sides (direct illumination, docs/DESIGN.md §8.1). An emitting
 // side is (patch, side) with material.emits_from(side) and area > 0; it is chosen with
 // probability proportional to its power pi * A * Lum(Le) (Distribution1D), then a point uniformly
 // on the triangle, so the area density of a point y on side s is pdf_a = pmf(s) / A.

@@ -1,4 +1,4 @@
-// The image pass (ALGORITHM.md §6): direct light per camera sample, the indirect main part
+// The image pass (docs/DESIGN.md §8): direct light per camera sample, the indirect main part
 // interpolated over the mesh, and the glossy indirect term accumulated per G-buffer sample over
 // the solver's iterations. See image_pass.h for the estimators and their independence.
 #include "metrolux/render/image_pass.h"

@@ -1,5 +1,5 @@
 #pragma once
-// The image pass (ALGORITHM.md §6, paper §2.4 and §3): turns the solver's patch solution into
+// The image pass (docs/DESIGN.md §8, paper §2.4 and §3): turns the solver's patch solution into
 // the final image. For a camera sample whose primary ray hits side s at x:
 //
 //   pixel = Le_s                                   emitter seen directly
@@ -24,7 +24,7 @@
 //    pixel, cast once in the constructor; only samples that hit glossy materials are kept, each
 //    with (side, w_eye, pixel) and an accumulator. on_iteration() adds, for every post-burn-in
 //    iteration, stats.steps * shape_s(w_eye) to it; compose() divides by the post-burn-in steps
-//    and multiplies by the final C_ind of the side (ALGORITHM.md §6, lazily per iteration: the
+//    and multiplies by the final C_ind of the side (docs/DESIGN.md §8.3, lazily per iteration: the
 //    representative in force at the end of an iteration stands for all its steps).
 // Each is an unbiased estimator of its part of the pixel integral (same box/tent filter), so
 // the sum is one too.

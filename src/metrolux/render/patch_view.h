@@ -4,7 +4,7 @@
 // the pixel for spp > 1); a hit on a patch side shows that side's direction-independent radiance
 // Le + Ld (RadianceState::main_radiance) interpolated smoothly over the mesh
 // (render/vertex_radiance.h); a miss is black. No per-pixel direct light and no glossy term:
-// this is not the image pass of ALGORITHM.md §6, it is an honest picture of the patch solution.
+// this is not the image pass of docs/DESIGN.md §8, it is an honest picture of the patch solution.
 #include "metrolux/image/image.h"
 #include "metrolux/render/vertex_radiance.h"
 #include "metrolux/scene/camera.h"

@@ -1,6 +1,6 @@
 #pragma once
 // Reference unidirectional path tracer (--method path): the ground truth the Metropolis image is
-// compared against (ALGORITHM.md §8 "Image"). At every vertex, next-event estimation (one
+// compared against (docs/DESIGN.md §9, §11.3). At every vertex, next-event estimation (one
 // emitter sample with a shadow ray) plus one BRDF sample that both continues the path and, if it
 // lands on an emitting side, adds that emission; the two are combined by the power heuristic
 // (render/direct.h). Russian roulette from bounce rr_start_bounce on, survival probability

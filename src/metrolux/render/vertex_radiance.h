@@ -1,5 +1,5 @@
 #pragma once
-// Smooth per-vertex radiance over the patch mesh (ALGORITHM.md §6 "Indirect, diffuse part"): the
+// Smooth per-vertex radiance over the patch mesh (docs/DESIGN.md §8.2): the
 // value at a vertex is the area-weighted average of the values of the patches around it, but a
 // vertex is split into several "smooth vertices" where the patches around it differ in material
 // or meet at a sharp crease, so that colour never bleeds across a material boundary or an edge

@@ -5,7 +5,7 @@
 
 namespace metrolux {
 
-// Source densities (ALGORITHM.md §3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
+// Source densities (docs/DESIGN.md §4 step 3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
 // M = Le + Ld; since Δf = ks lobe − (rho − kd)/pi, this is
 //     (M − R ⊙ ks g/pi) cos  +  R ⊙ ks lobe cos,      ks g = rho(w_rep) − kd,
 // a cosine part of mass pi M − R ks g and a lobe part of mass R ks g (the difference term moves

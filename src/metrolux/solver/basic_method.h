@@ -1,10 +1,10 @@
 #pragma once
-// The basic method of paper §2.1 / ALGORITHM.md §3: a point u of the unit cube [0,1)^4 is
+// The basic method of paper §2.1 / docs/DESIGN.md §4: a point u of the unit cube [0,1)^4 is
 // mapped, with the radiance frozen for one iteration, to a source side j (u1, by power), a
 // uniform point y on it (u1 rescaled, u2), a direction w (u3 chooses the diffuse or the glossy
 // part of j's outgoing radiance, rescaled u3 and u4 sample it) and, by casting one ray, the
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
-// the Metropolis importance I(u) (ALGORITHM.md §4).
+// the Metropolis importance I(u) (docs/DESIGN.md §5.1).
 #include "metrolux/math/distribution.h"
 #include "metrolux/solver/radiance_state.h"
 
@@ -20,7 +20,7 @@ struct Transfer {
   uint32_t side = 0;       // receiving side index
   float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
   Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)), the
-                           // plain-shooting irradiance sample (ALGORITHM.md §5)
+                           // plain-shooting irradiance sample (docs/DESIGN.md §5.5)
   Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
   Vec3 wi_world;           // unit direction from x toward y
   float cos_x = 0;         // cosine at the receiver
@@ -38,7 +38,7 @@ class BasicMethod {
   // The point of this iteration's cube that gives the transfer `previous` gave for u (same
   // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis
   // chains keep their state across the change of CDF at an iteration boundary, so they stay
-  // close to the stationary density instead of restarting (ALGORITHM.md §5). If the source side
+  // close to the stationary density instead of restarting (docs/DESIGN.md §4, §6.3). If the source side
   // no longer carries power, u is returned as it is.
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Per-patch-side radiance representation of Metropolis iteration (paper §2.4, ALGORITHM.md §2).
+// Per-patch-side radiance representation of Metropolis iteration (paper §2.4, docs/DESIGN.md §3).
 //
 // For every side s (side_index(patch, front)) it keeps
 //   Ld      main part of the reflected radiance: average over steps of E ⊙ rho(wi) / pi
@@ -52,7 +52,7 @@ class RadianceState {
   // indirect selects rep_ind/C_ind instead of rep/C.
   Rgb difference_term(size_t s, Vec3 wo_world, bool indirect) const;
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
-  // representative (ALGORITHM.md §6): the glossy eye term is C_ind times its average over steps.
+  // representative (docs/DESIGN.md §8.3): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
 
   // Normal of side s (the patch's geometric normal, flipped for the back side).

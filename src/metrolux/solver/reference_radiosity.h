@@ -1,6 +1,6 @@
 #pragma once
-// Deterministic patch-radiosity reference for small diffuse scenes (ALGORITHM.md §8
-// "Deterministic reference"): the exact piecewise-constant solution B of
+// Deterministic patch-radiosity reference for small diffuse scenes (docs/DESIGN.md
+// §11.2, the deterministic reference): the exact piecewise-constant solution B of
 //     B_s = Le_s + kd_s * sum_t F_st B_t          (per channel, per patch side s)
 // where F_st, the form factor from side s to side t, is estimated as the fraction of
 // cosine-distributed rays, leaving stratified uniform points of s, that first hit side t

@@ -1,8 +1,8 @@
-// Metropolis iteration and plain stochastic ray shooting (paper §2, ALGORITHM.md §3-5).
+// Metropolis iteration and plain stochastic ray shooting (paper §2, docs/DESIGN.md §4-7).
 //
 // A NOTE ON THE NORMALISATION b. The paper sets b = Lum(Σ Ld), but every Metropolis step
 // deposits main-part luminance (1-a) b + a b = b, so that sum only reproduces the b it started
-// from (ALGORITHM.md §4). b = ∫ I(u) du instead comes from the large steps: they are uniform
+// from (docs/DESIGN.md §5.3). b = ∫ I(u) du instead comes from the large steps: they are uniform
 // samples of U, so the mean of I over all of them is an unbiased estimate of b for the radiance
 // they were shot with (Kelemen et al. 2002). I varies over orders of magnitude (it grows like
 // 1/A_i on small patches), so one iteration's mean is noisy (±10% at 10^4 samples on `room`),
@@ -14,7 +14,7 @@
 //
 // ITERATIONS. Within an iteration of K steps the radiance, the CDF and the mapping u -> (y, x)
 // are frozen, so the current state's I(u) is cached; chains carry their state over to the next
-// iteration's CDF (BasicMethod::carry_over). Burn-in iterations (start-up, ALGORITHM.md §5) use
+// iteration's CDF (BasicMethod::carry_over). Burn-in iterations (docs/DESIGN.md §7.4) use
 // plain shooting, which needs no b, and shoot with the previous iteration's estimate alone
 // (Jacobi: the mean converges like rho^k); their averages are discarded. After them Ld is the
 // running average over all later steps (paper §2.3), which is what the next iteration shoots
@@ -112,7 +112,7 @@ void record(const World& world, Chain& chain, const Transfer& t, double weight, 
   chain.deposits.push_back(d);
 }
 
-// Start-up (ALGORITHM.md §5): the chain's first state is drawn by importance resampling —
+// Start-up (docs/DESIGN.md §6.3): the chain's first state is drawn by importance resampling —
 // among `candidates` uniform samples of U, one is chosen with probability proportional to I —
 // so that it is already close to the stationary density I/b; a chain started at a plain uniform
 // sample over-weights low-importance (large, dim) patches until it has mixed, and through the
@@ -252,7 +252,7 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
   if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve", world.scene().name);
 
   const size_t n_sides = state.side_count();
-  // K about the number of patches (ALGORITHM.md §5), but small enough that a ray budget gives
+  // K about the number of patches (docs/DESIGN.md §7.1), but small enough that a ray budget gives
   // at least ~40 iterations, so that burn-in and averaging both have room.
   const long long K_natural = std::max<long long>(static_cast<long long>(world.patch_count()), 16384);
   const long long K = o.steps_per_iteration > 0 ? o.steps_per_iteration

@@ -1,5 +1,5 @@
 #pragma once
-// The global-illumination solver: Metropolis iteration (paper §2, ALGORITHM.md §3-5) and plain
+// The global-illumination solver: Metropolis iteration (paper §2, docs/DESIGN.md §4-7) and plain
 // stochastic ray shooting (the paper's figure 1) on one code path.
 #include "metrolux/solver/radiance_state.h"
 
@@ -31,7 +31,7 @@ struct SolverOptions {
   // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
   // it keeps large, dim patches (that the chain visits rarely) at plain-shooting accuracy.
   bool large_step_mis = true;
-  // Burn-in iterations (ALGORITHM.md §5 start-up): during them every iteration shoots with the
+  // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
   // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
   // iterations).
