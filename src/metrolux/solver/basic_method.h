@@ -7,13 +7,11 @@
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
 #include "metrolux/math/distribution.h"
 #include "metrolux/solver/radiance_state.h"
+#include "metrolux/solver/unit_point.h"
 
-#include <array>
 #include <vector>
 
 namespace metrolux {
-
-using UnitPoint = std::array<double, 4>;
 
 struct Transfer {
   bool valid = false;      // false: no hit, or a receiver that reflects nothing (I = 0)

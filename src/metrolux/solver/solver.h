@@ -1,6 +1,9 @@
 #pragma once
 // The global-illumination solver: Metropolis iteration (paper §2, docs/DESIGN.md §4-7) and plain
-// stochastic ray shooting (the paper's figure 1) on one code path.
+// stochastic ray shooting (the paper's figure 1) on one code path. Its parts: basic_method.h
+// (u -> transfer), metropolis_chain.h (the chain), transfer_chain.h (a chain's steps in an
+// iteration), deposit_fold.h (deposits, the fold, the estimate of b), burn_in.h (which
+// iterations are burn-in); solver.cpp drives the iterations.
 #include "metrolux/solver/radiance_state.h"
 
 #include <atomic>
@@ -33,9 +36,10 @@ struct SolverOptions {
   bool large_step_mis = true;
   // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
-  // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
-  // iterations).
-  int burn_in_iterations = -1;
+  // averages are discarded. >= 0: that many; kAutomaticBurnIn (any value < 0): chosen by
+  // BurnInPolicy (solver/burn_in.h) from the scene's mean albedo, at most 30% of the iterations.
+  static constexpr int kAutomaticBurnIn = -1;
+  int burn_in_iterations = kAutomaticBurnIn;
 };
 
 struct IterationStats {

@@ -1,0 +1,101 @@
+#pragma once
+// What the chains leave behind in an iteration and how it becomes the radiance the next
+// iteration shoots with (docs/DESIGN.md §5.2-5.4, §7.2-7.3):
+//   Deposit / record_deposit   one weighted irradiance sample on a receiving side, recorded by a
+//                              chain while the radiance is frozen;
+//   NormalisationEstimate      b̄, the pooled mean of I over uniform samples of U (the estimate
+//                              of b = ∫ I du, docs/DESIGN.md §5.3), and b̃ for the MIS weights;
+//   DepositFold                the per-side sums: folds the chains' deposits in chain order,
+//                              offers representatives, and sets Ld, Ld_ind, C, C_ind.
+#include "metrolux/solver/basic_method.h"
+#include "metrolux/solver/radiance_state.h"
+#include "metrolux/util/rng.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace metrolux {
+
+// One weighted deposit on a receiving side, already divided by the sampling density of its
+// technique (I(u) for the Metropolis chain, 1 for shooting and the large steps' MIS part).
+// Main parts are w * E ⊙ rho(wi) / pi.
+struct Deposit {
+  uint32_t side;
+  bool glossy;              // the receiver's material has a lobe: C sums and representatives
+  bool scaled;              // true: per unit b (multiplied by b̄ when folded); false: absolute
+  Rgb main, main_ind;       // w * E ⊙ rho / pi (and of E_ind)
+  float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (and of E_ind); only if glossy
+  Rgb E, E_ind;             // only if glossy: the irradiance sample (any scale)
+  Vec3 wi;                  // only if glossy: toward where it came from
+};
+
+// Appends the deposit of transfer t (valid) with weight w to `out`; nothing if !(w > 0).
+void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, std::vector<Deposit>& out);
+
+// I summed over uniform samples of U (large steps, chain-start candidates, shooting steps); a
+// sample without a transfer counts with I = 0.
+struct ImportanceSum {
+  double sum = 0;
+  long long count = 0;
+  void add(const Transfer& t) {
+    ++count;
+    if (t.valid) sum += t.importance;
+  }
+  ImportanceSum& operator+=(const ImportanceSum& o) {
+    sum += o.sum;
+    count += o.count;
+    return *this;
+  }
+  double mean() const { return count > 0 ? sum / static_cast<double>(count) : 0.0; }
+};
+
+// b̄ and b̃ (docs/DESIGN.md §5.3, §5.4).
+class NormalisationEstimate {
+ public:
+  // Takes one iteration's uniform samples and returns the b its per-unit-b deposits are scaled
+  // by: for a Metropolis iteration b̄, the mean over the samples of all Metropolis iterations so
+  // far, including this one; for a shooting (or burn-in) iteration 1 (its deposits are absolute).
+  double add_iteration(const ImportanceSum& samples, bool metropolis);
+  // b̃ for the next iteration's MIS weights: the latest b̄ after a Metropolis iteration, the
+  // iteration's own mean I after a shooting one (0 before any iteration).
+  double b_tilde() const { return b_tilde_; }
+
+ private:
+  ImportanceSum pooled_;
+  double b_tilde_ = 0;
+};
+
+class DepositFold {
+ public:
+  explicit DepositFold(size_t side_count) : sums_(side_count) {}
+
+  // Adds one chain's deposits to the sums and offers the glossy ones to the sides'
+  // representatives (paper §2.4) with their value scaled to absolute by b; the replacement
+  // decisions draw from fold_rng. Call once per chain, in chain order.
+  void add(const std::vector<Deposit>& deposits, double b, Rng& fold_rng, RadianceState& state);
+
+  struct Update {
+    double reflected_power = 0;  // pi * sum over sides of A Lum(Ld) after the update
+    double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A
+  };
+  // Sets every side's Ld, Ld_ind, C, C_ind from the sums: (b * per-unit-b sum + absolute sum)
+  // / n. Burn-in: n = steps (this iteration's), then the sums start afresh. Otherwise n = all
+  // post-burn-in steps so far, this iteration's included, and the sums are kept (the running
+  // average). Nothing changes if steps == 0.
+  Update update(RadianceState& state, double b, long long steps, bool burn_in);
+
+  // Bytes of solver-side sums per patch (both sides), for stats.
+  static size_t bytes_per_patch();
+
+ private:
+  struct SideSums {
+    Rgbd main, main_ind;          // per unit b
+    double c = 0, c_ind = 0;
+    Rgbd main_abs, main_ind_abs;  // absolute (shooting, and the large steps' MIS part)
+    double c_abs = 0, c_ind_abs = 0;
+  };
+  std::vector<SideSums> sums_;  // burn-in: this iteration's; afterwards: all post-burn-in steps
+  long long post_burn_in_steps_ = 0;
+};
+
+}  // namespace metrolux

@@ -1,0 +1,104 @@
+// BasicMethod directly (docs/DESIGN.md §4, §5.1): map() is deterministic in u, its importance is
+// |Lum(E ⊙ rho)| / pi of the transfer it returns, and with only emitters carrying power every
+// transfer carries E = Le pi A_emit / A_i (a diffuse emitter sampled by power and cosine) and no
+// indirect part; carry_over() keeps the transfer across a change of the radiance.
+#include "metrolux/solver/basic_method.h"
+
+#include "metrolux/solver/metropolis_chain.h"
+#include "solver_test_util.h"
+
+#include <gtest/gtest.h>
+
+namespace metrolux::test {
+namespace {
+
+double emitting_area(const World& world) {
+  double a = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p)
+    if (world.material(p).emits_from(true)) a += world.patch(p).area;
+  return a;
+}
+
+Rgb emitted_radiance(const World& world) {
+  for (size_t p = 0; p < world.patch_count(); ++p)
+    if (world.material(p).emits_from(true)) return world.material(p).Le;
+  return Rgb{0};
+}
+
+TEST(BasicMethod, MapIsDeterministicAndCarriesTheShootingEstimateAndItsImportance) {
+  const World world = make_world("cornell", 400);
+  const RadianceState state(world);  // Ld = 0: only the light carries power
+  const BasicMethod basic(world, state);
+  ASSERT_TRUE(basic.can_shoot());
+  const double A_emit = emitting_area(world);
+  const Rgb Le = emitted_radiance(world);
+  Rng rng(5, 0);
+  int valid = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const UnitPoint u = uniform_point(rng);
+    const Transfer t = basic.map(u);
+    const Transfer again = basic.map(u);
+    ASSERT_EQ(t.valid, again.valid);
+    if (!t.valid) continue;
+    ++valid;
+    EXPECT_EQ(t.side, again.side);
+    EXPECT_EQ(t.importance, again.importance);
+    EXPECT_TRUE(t.E == again.E);
+    ASSERT_LT(t.side, state.side_count());
+    EXPECT_GT(t.cos_x, 0.0f);
+    EXPECT_LE(t.cos_x, 1.0f + 1e-6f);
+    EXPECT_NEAR(length(t.wi_world), 1.0f, 1e-5f);
+    // No reflected radiance anywhere yet: nothing indirect.
+    EXPECT_TRUE(is_black(t.E_ind)) << "side " << t.side;
+    // E = Le cos_y / (A_i (P_j / A_j) cos_y / pi) with P_j = A_j / A_emit.
+    const double A_i = world.patch(RadianceState::patch_of(t.side)).area;
+    const double expected = luminance(Le) * kPi * A_emit / A_i;
+    EXPECT_NEAR(luminance(t.E), expected, 2e-4 * expected);
+    const Rgb rho = world.brdfs().rho(world.material_id(RadianceState::patch_of(t.side)), t.cos_x);
+    EXPECT_NEAR(t.importance, std::abs(luminance(t.E * rho)) * kInvPi, 1e-5 * t.importance);
+  }
+  // The box is open at the front only: most rays from the ceiling light land inside it.
+  EXPECT_GT(valid, n / 2);
+}
+
+TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {
+  const World world = make_world("cornell", 400);
+  const RadianceState before(world);
+  RadianceState after(world);
+  for (size_t s = 0; s < after.side_count(); ++s) after.side(s).Ld = Rgb{0.05f * static_cast<float>(1 + s % 7)};
+  const BasicMethod old_mapping(world, before), new_mapping(world, after);
+  Rng rng(6, 0);
+  int valid = 0, same = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const UnitPoint u = uniform_point(rng);
+    const Transfer t = old_mapping.map(u);
+    if (!t.valid) continue;
+    ++valid;
+    // The same mapping: carry_over is the identity (up to the rounding of the rescaled u1).
+    const UnitPoint same_u = old_mapping.carry_over(u, old_mapping);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(same_u[i], u[i], 1e-12);
+    const UnitPoint v = new_mapping.carry_over(u, old_mapping);
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_GE(v[i], 0.0);
+      ASSERT_LT(v[i], 1.0);
+    }
+    const Transfer t2 = new_mapping.map(v);
+    if (t2.valid && t2.side == t.side && dot(t2.wi_world, t.wi_world) > 1.0f - 1e-5f) ++same;
+  }
+  ASSERT_GT(valid, 1000);
+  // Only rays grazing an edge may land elsewhere after the float rounding of the point.
+  EXPECT_GE(same, valid - valid / 1000) << same << " of " << valid;
+  // And without carry_over the same u names a different transfer most of the time: the CDF moved.
+  int unchanged = 0;
+  Rng rng2(6, 0);
+  for (int k = 0; k < 2000; ++k) {
+    const UnitPoint u = uniform_point(rng2);
+    const Transfer t = old_mapping.map(u), t2 = new_mapping.map(u);
+    unchanged += t.valid && t2.valid && t.side == t2.side && dot(t2.wi_world, t.wi_world) > 1.0f - 1e-5f;
+  }
+  EXPECT_LT(unchanged, 200);
+}
+
+}  // namespace
+}  // namespace metrolux::test

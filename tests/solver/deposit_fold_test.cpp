@@ -1,0 +1,180 @@
+// The deposit fold, the estimate of b and the burn-in policy directly (docs/DESIGN.md §5.3,
+// §7.2-7.4): the per-unit-b and absolute sums, burn-in estimates that start afresh and the
+// running average after them, the pooled b̄ and b̃, the representative replacement rule, and
+// the burn-in counts.
+#include "metrolux/solver/burn_in.h"
+#include "metrolux/solver/deposit_fold.h"
+#include "solver_test_util.h"
+
+#include <gtest/gtest.h>
+
+namespace metrolux::test {
+namespace {
+
+Deposit diffuse_deposit(uint32_t side, bool scaled, float main, float main_ind) {
+  Deposit d{};
+  d.side = side;
+  d.scaled = scaled;
+  d.main = Rgb{main};
+  d.main_ind = Rgb{main_ind};
+  return d;
+}
+
+World glossy_furnace() {
+  Scene scene = make_builtin_scene("furnace");
+  for (Material& m : scene.materials) {
+    m.kd = Rgb{0.3f};
+    m.ks = Rgb{0.4f};
+    m.exponent = 20;
+  }
+  return World(std::move(scene));
+}
+
+TEST(DepositFold, BurnInIsTheIterationAloneThenTheRunningAverageScaledByTheLatestB) {
+  const World world = make_world("furnace");
+  RadianceState state(world);
+  DepositFold fold(state.side_count());
+  Rng rng(1, 0);
+  // Burn-in iteration: (1 * per-unit-b + absolute) / its steps.
+  fold.add({diffuse_deposit(0, true, 1, 0.5f), diffuse_deposit(0, false, 3, 1)}, 1.0, rng, state);
+  fold.update(state, 1.0, 4, /*burn_in=*/true);
+  EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.0f);
+  EXPECT_FLOAT_EQ(state.side(0).Ld_ind.g, 0.375f);
+  // A second burn-in iteration does not see the first one's sums.
+  fold.add({diffuse_deposit(0, false, 2, 0)}, 1.0, rng, state);
+  fold.update(state, 1.0, 2, true);
+  EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.0f);
+  // After the burn-in: the average over all post-burn-in steps, per-unit-b sums times the b given.
+  fold.add({diffuse_deposit(0, true, 1, 0)}, 3.0, rng, state);
+  fold.update(state, 3.0, 2, false);
+  EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.5f);
+  fold.add({diffuse_deposit(0, true, 1, 0), diffuse_deposit(0, false, 1, 0)}, 5.0, rng, state);
+  const DepositFold::Update u = fold.update(state, 5.0, 2, false);
+  EXPECT_FLOAT_EQ(state.side(0).Ld.g, (5.0f * 2 + 1) / 4);
+  const double area = world.patch(0).area;
+  EXPECT_NEAR(u.reflected_power, kPi * area * 2.75, 1e-6 * u.reflected_power);
+  EXPECT_NEAR(u.relative_change, (2.75 - 1.5) / 2.75, 1e-6);
+  for (size_t s = 1; s < state.side_count(); ++s) ASSERT_TRUE(is_black(state.side(s).Ld)) << s;
+  // An iteration without steps changes nothing.
+  fold.update(state, 100.0, 0, false);
+  EXPECT_FLOAT_EQ(state.side(0).Ld.g, 2.75f);
+}
+
+TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
+  const World world = glossy_furnace();
+  Transfer t;
+  t.valid = true;
+  t.side = 3;
+  t.E = Rgb{2.0f, 1.0f, 0.5f};
+  t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
+  t.cos_x = 0.8f;
+  t.wi_world = Vec3{0, 0, 1};
+  std::vector<Deposit> out;
+  record_deposit(world, t, 0.0, true, out);
+  EXPECT_TRUE(out.empty()) << "a zero weight deposits nothing";
+  record_deposit(world, t, 0.5, true, out);
+  ASSERT_EQ(out.size(), 1u);
+  const Deposit& d = out[0];
+  const uint32_t mat = world.material_id(1);
+  const Rgb rho = world.brdfs().rho(mat, 0.8f);
+  EXPECT_EQ(d.side, 3u);
+  EXPECT_TRUE(d.scaled && d.glossy);
+  EXPECT_NEAR(d.main.r, 2.0f * rho.r * 0.5f * kInvPi, 1e-6f);
+  EXPECT_NEAR(d.main_ind.b, 0.25f * rho.b * 0.5f * kInvPi, 1e-6f);
+  EXPECT_NEAR(d.dlum, 0.5f * std::abs(luminance(t.E * world.brdfs().delta_a(mat, 0.8f))), 1e-6f);
+  EXPECT_TRUE(d.E == t.E);
+}
+
+TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio) {
+  const World world = glossy_furnace();
+  RadianceState state(world);
+  DepositFold fold(state.side_count());
+  Rng rng(2, 0);
+  Deposit d = diffuse_deposit(0, true, 1, 0);
+  d.glossy = true;
+  d.dlum = 0.5f;
+  d.E = Rgb{1.0f};
+  d.wi = world.patch(0).normal;
+  fold.add({d}, 2.0, rng, state);  // per unit b: value 0.5 * b
+  EXPECT_FLOAT_EQ(state.side(0).rep.value, 1.0f);
+  // A weaker absolute candidate of value 0.25 replaces a representative of value 1 a quarter of
+  // the time.
+  Deposit weak = d;
+  weak.scaled = false;
+  weak.dlum = 0.25f;
+  weak.E = Rgb{7.0f};
+  int replaced = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    state.side(0).rep = Representative{Rgb{1.0f}, d.wi, 1.0f};
+    fold.add({weak}, 2.0, rng, state);
+    replaced += state.side(0).rep.E.r == 7.0f;
+  }
+  EXPECT_LT(std::abs(replaced - 0.25 * n), 5.0 * std::sqrt(n * 0.25 * 0.75)) << replaced;
+  Deposit strong = weak;
+  strong.dlum = 3.0f;
+  strong.E = Rgb{9.0f};
+  fold.add({strong}, 2.0, rng, state);
+  EXPECT_FLOAT_EQ(state.side(0).rep.E.r, 9.0f);
+  EXPECT_FLOAT_EQ(state.side(0).rep.value, 3.0f);
+}
+
+TEST(NormalisationEstimate, PoolsTheMetropolisIterationsAndGivesBTilde) {
+  NormalisationEstimate b;
+  EXPECT_EQ(b.b_tilde(), 0.0);
+  EXPECT_EQ(b.add_iteration({10.0, 5}, /*metropolis=*/false), 1.0) << "shooting deposits are absolute";
+  EXPECT_EQ(b.b_tilde(), 2.0);
+  EXPECT_EQ(b.add_iteration({30.0, 10}, true), 3.0);
+  EXPECT_EQ(b.b_tilde(), 3.0);
+  EXPECT_EQ(b.add_iteration({10.0, 10}, true), 2.0) << "(30 + 10) / (10 + 10): pooled, not the last mean";
+  EXPECT_EQ(b.add_iteration({8.0, 2}, false), 1.0);
+  EXPECT_EQ(b.b_tilde(), 4.0);
+  ImportanceSum s;
+  Transfer t;
+  s.add(t);  // no transfer: counts with I = 0
+  t.valid = true;
+  t.importance = 3.0f;
+  s.add(t);
+  EXPECT_EQ(s.count, 2);
+  EXPECT_EQ(s.mean(), 1.5);
+}
+
+TEST(BurnInPolicy, ExplicitAutomaticAndDecidedAfterTheFirstIterationUnderATimeBudget) {
+  EXPECT_EQ(automatic_burn_in(0.5, 1000), 10);  // ceil(ln 1e-3 / ln 0.5) = 10
+  EXPECT_EQ(automatic_burn_in(0.5, 20), 6);     // at most 30% of the iterations
+  EXPECT_EQ(automatic_burn_in(0.0, 1000), 40);
+  EXPECT_EQ(automatic_burn_in(0.999, 1000), 40);
+  EXPECT_EQ(automatic_burn_in(0.01, 1000), 2);
+
+  const World world = make_world("furnace");
+  EXPECT_NEAR(mean_albedo(world), 0.5, 1e-6);
+
+  SolverOptions o;
+  o.burn_in_iterations = 3;
+  BurnInPolicy fixed(o, 0.5, 1000);
+  EXPECT_TRUE(fixed.is_burn_in(2));
+  EXPECT_FALSE(fixed.is_burn_in(3));
+  EXPECT_EQ(fixed.count_among(2), 2);
+
+  o.burn_in_iterations = SolverOptions::kAutomaticBurnIn;
+  o.rays = 100 * 1000;
+  BurnInPolicy by_rays(o, 0.5, 1000);  // 100 iterations expected
+  EXPECT_TRUE(by_rays.is_burn_in(9));
+  EXPECT_FALSE(by_rays.is_burn_in(10));
+
+  o.time_seconds = 10;
+  BurnInPolicy by_time(o, 0.5, 1000);
+  EXPECT_TRUE(by_time.is_burn_in(0));
+  EXPECT_EQ(by_time.count_among(0), 0);
+  by_time.iteration_ended(0.5);  // 20 iterations expected: 30% of them
+  EXPECT_EQ(by_time.count_among(100), 6);
+  EXPECT_FALSE(by_time.is_burn_in(6));
+  by_time.iteration_ended(100.0);  // decided once
+  EXPECT_EQ(by_time.count_among(100), 6);
+  BurnInPolicy slow(o, 0.5, 1000);
+  slow.iteration_ended(20.0);  // the first iteration alone took the budget: still 1
+  EXPECT_EQ(slow.count_among(5), 1);
+}
+
+}  // namespace
+}  // namespace metrolux::test
