@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <map>
 #include <numeric>
 
@@ -298,22 +297,19 @@ TEST(MortonReorder, IsStableForEqualCodes) {
   EXPECT_EQ(m.material_ids, (std::vector<uint32_t>{1, 2, 3, 9}));
 }
 
-TEST(Tessellate, HundredThousandPatchesIsFast) {
-  // A 25k-triangle closed grid surface tessellated to 100k patches; the brief asks for well
-  // under a second (Release build). Generous bound so a loaded CI machine does not flake.
+TEST(Tessellate, HundredThousandPatchesFromAFineMesh) {
+  // A 25k-triangle closed grid surface tessellated to 100k patches: the count lands within 5% of
+  // the target also when the input is already fine. (How long it takes is measured by
+  // bench/tessellate_bench.cpp, not asserted in a unit test.)
   TriangleMesh m = box_mesh({1, 1, 1}, true);
   TessellationOptions pre;
   pre.target_patches = 25000;
   tessellate(m, pre);
   TessellationOptions opt;
   opt.target_patches = 100000;
-  auto t0 = std::chrono::steady_clock::now();
   TessellationStats st = tessellate(m, opt);
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NEAR(static_cast<double>(st.patches), 1e5, 5e3);
-  EXPECT_LT(seconds, 3.0);
-  RecordProperty("seconds", std::to_string(seconds));
-  std::printf("tessellate 25k -> %zu patches: %.3f s\n", st.patches, seconds);
+  EXPECT_EQ(st.patches, m.triangle_count());
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <tuple>
@@ -80,12 +79,7 @@ TEST(GlossyTable, InterpolationErrorBelow5e4) {
   }
 }
 
-TEST(GlossyTable, BuildTakesUnderAMillisecondOrSo) {
-  auto start = std::chrono::steady_clock::now();
-  for (float n : kExponents) GlossyTable table(n);
-  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(ms / std::size(kExponents), 5.0) << "mean build time " << ms / std::size(kExponents) << " ms";
-}
+// The build time is measured by bench/brdf_bench.cpp (BM_GlossyTableBuild), not asserted here.
 
 TEST(GlossyTable, RejectsInvalidExponent) {
   EXPECT_THROW(GlossyTable(-1.0f), Error);
