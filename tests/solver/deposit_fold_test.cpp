@@ -156,7 +156,7 @@ TEST(BurnInPolicy, ExplicitAutomaticAndDecidedAfterTheFirstIterationUnderATimeBu
   EXPECT_FALSE(fixed.is_burn_in(3));
   EXPECT_EQ(fixed.count_among(2), 2);
 
-  o.burn_in_iterations = SolverOptions::kAutomaticBurnIn;
+  o.burn_in_iterations = -1;  // automatic
   o.rays = 100 * 1000;
   BurnInPolicy by_rays(o, 0.5, 1000);  // 100 iterations expected
   EXPECT_TRUE(by_rays.is_burn_in(9));

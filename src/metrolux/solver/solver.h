@@ -36,10 +36,9 @@ struct SolverOptions {
   bool large_step_mis = true;
   // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
-  // averages are discarded. >= 0: that many; kAutomaticBurnIn (any value < 0): chosen by
-  // BurnInPolicy (solver/burn_in.h) from the scene's mean albedo, at most 30% of the iterations.
-  static constexpr int kAutomaticBurnIn = -1;
-  int burn_in_iterations = kAutomaticBurnIn;
+  // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
+  // iterations).
+  int burn_in_iterations = -1;
 };
 
 struct IterationStats {
