@@ -1,5 +1,5 @@
 #pragma once
-// Mesh clean-up and tessellation into patches (issue 2 §5).
+// Mesh clean-up and tessellation into patches (docs/DESIGN.md §2.1).
 #include "metrolux/geometry/mesh.h"
 
 #include <string>

@@ -23,7 +23,7 @@ struct Material {
   bool emits_from(bool front_side) const { return is_emissive() && (front_side || two_sided_emission); }
 };
 
-// Energy check at load (issue 2 §2): if kd + ks > 1 in a channel, both are scaled down in that
+// Energy check at load (docs/DESIGN.md §2.2): if kd + ks > 1 in a channel, both are scaled down in that
 // channel so that kd + ks = 1 (ratio kept) and a warning naming `where` and the material is
 // logged. Negative or non-finite values are clamped to 0 the same way. Returns true if changed.
 bool enforce_energy_conservation(Material& material, const std::string& where);
