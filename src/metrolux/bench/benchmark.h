@@ -1,8 +1,8 @@
 #pragma once
-// The pieces of `metrolux bench compare` (issue 5 §3) that are not command-line handling: the
+// The pieces of `metrolux bench compare` that are not command-line handling: the
 // cached path-traced reference image, one run of each method under an equal-time or equal-ray
 // budget, and the equal-time error ratios. The CLI (cli/bench_compare_command.cpp) loops over scenes and
-// budgets; io/bench_report.h formats the rows.
+// budgets; bench/bench_report.h formats the rows.
 //
 // What a "run" costs (MethodRun::seconds): everything that produces that method's image from the
 // already built World (tessellation + BVH are shared by all methods and not counted):
@@ -25,11 +25,6 @@
 #include <vector>
 
 namespace metrolux {
-
-// "1,4,16" -> {1, 4, 16}: comma-separated finite numbers, each in (0, max_value]. Throws
-// metrolux::Error naming `what` and the offending item for an empty list or item, a non-number,
-// trailing junk, a non-finite value or one out of range.
-std::vector<double> parse_positive_list(const std::string& text, const std::string& what, double max_value);
 
 // 64-bit FNV-1a (Fowler-Noll-Vo), the hash the reference cache keys use. Values are hashed by
 // their bytes (floats by bit pattern), so a key is stable across runs and builds on one platform.
@@ -77,13 +72,12 @@ struct ReferenceImage {
 ReferenceImage load_or_render_reference(const World& world, const Camera& camera, const ReferenceSpec& spec,
                                         int threads, const std::string& path);
 
-// The image-pass and solver settings shared by every solver run of a benchmark.
+// The image-pass and solver settings shared by every run of a benchmark (the command line's,
+// through cli/settings.h). A run sets the solver's method and budget itself; the path tracer
+// uses image.seed and image.threads.
 struct MethodSettings {
-  int threads = 0;         // 0: all cores
-  uint64_t seed = 1;
-  int image_spp = 8;       // ImagePassOptions::spp (the `render` default)
-  int direct_samples = 1;
-  int glossy_spp = 4;
+  SolverOptions solver;
+  ImagePassOptions image;
   int path_spp_per_pass = 4;  // path tracer: 2x2-stratified passes until the time is up
 };
 
