@@ -15,7 +15,7 @@ namespace {
 double emitting_area(const World& world) {
   double a = 0;
   for (size_t p = 0; p < world.patch_count(); ++p)
-    if (world.material(p).emits_from(true)) a += world.patch(p).area;
+    if (world.material(p).emits_from(true)) a += world.open_area_of(side_index(p, true));
   return a;
 }
 
@@ -52,7 +52,7 @@ TEST(BasicMethod, MapIsDeterministicAndCarriesTheShootingEstimateAndItsImportanc
     // No reflected radiance anywhere yet: nothing indirect.
     EXPECT_TRUE(is_black(t.E_ind)) << "side " << t.side;
     // E = Le cos_y / (A_i (P_j / A_j) cos_y / pi) with P_j = A_j / A_emit.
-    const double A_i = world.patch(RadianceState::patch_of(t.side)).area;
+    const double A_i = world.open_area_of(t.side);  // the open part of the receiver (§4.1)
     const double expected = luminance(Le) * kPi * A_emit / A_i;
     EXPECT_NEAR(luminance(t.E), expected, 2e-4 * expected);
     const Rgb rho = world.brdfs().rho(world.material_id(RadianceState::patch_of(t.side)), t.cos_x);

@@ -37,6 +37,8 @@ ImagePassOptions RunSettings::image_pass_options() const {
 WorldOptions RunSettings::world_options() const {
   WorldOptions o;
   o.tessellation = tessellation;
+  o.contacts = contacts;
+  o.contacts.enabled = contacts.enabled && !path();
   return o;
 }
 
@@ -185,6 +187,9 @@ const std::vector<Row>& table() {
       flag_row("large_step_mis", "--no-large-step-mis",
                "Deposit the paper's plain b F / I instead of combining large steps by MIS",
                [](RunSettings& s) -> auto& { return s.solver.large_step_mis; }, false),
+      flag_row("contacts", "--no-contacts",
+               "Treat every patch as open: no detection of the parts buried under resting objects (for comparison)",
+               [](RunSettings& s) -> auto& { return s.contacts.enabled; }, false),
       number_row("direct_samples", "--direct-samples",
                  "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light",
                  [](RunSettings& s) -> auto& { return s.image.direct_samples; },
@@ -257,7 +262,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"method"},   {"rays"},   {"time_seconds"},           {"seed"},      {"threads"},
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
-    {"direct_samples"}, {"glossy_spp"}};
+    {"contacts"}, {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded)"}};
 const std::vector<BindSpec> kBenchSolverKeys = {
@@ -272,6 +277,6 @@ const std::vector<BindSpec> kBenchCompareKeys = {
      "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it so that the "
      "image pass takes --image-fraction of the budget"},
     {"direct_samples"}, {"glossy_spp"},
-    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}};
+    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}, {"contacts"}};
 
 }  // namespace metrolux::cli
