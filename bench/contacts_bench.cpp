@@ -1,4 +1,4 @@
-// Cost of finding the buried regions at contacts (solver/open_area.h): the OpenArea
+// Cost of finding the buried regions at contacts (world/open_area.h): the OpenArea
 // precomputation alone (components, orientation, probe rays) on McGuire's CornellBox-Original at
 // 1500 patches and on the 262k-triangle Tungsten staircase, next to the rest of the World build
 // (tessellation, BVH, tables). Scenes are looked for in ../shared/scenes or $METROLUX_SCENES.
@@ -6,7 +6,7 @@
 // (test_render --gtest_filter='*Contact*').
 #include "metrolux/cli/bench_compare.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 #include "metrolux/util/log.h"
 
 #include <benchmark/benchmark.h>

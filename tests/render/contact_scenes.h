@@ -1,11 +1,11 @@
 #pragma once
-// Scenes with objects resting on single-quad surfaces (solver/open_area.h), for the contact
+// Scenes with objects resting on single-quad surfaces (world/open_area.h), for the contact
 // tests and the contact benchmark, and the path-traced mean radiance over a side's open part.
 #include "metrolux/math/sampling.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/render/surface_point.h"
 #include "metrolux/scene/scene.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <cmath>
 #include <string>

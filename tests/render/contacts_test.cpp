@@ -1,4 +1,4 @@
-// Contacts (solver/open_area.h): buried regions under resting objects are found where they are
+// Contacts (world/open_area.h): buried regions under resting objects are found where they are
 // and nowhere else (no visible point, no side of a thin panel, nothing in a furnace), and the
 // solver's radiance of the sides around a contact agrees with the path tracer's mean over the
 // same open parts, where without the buried regions it is 3-18% dark.

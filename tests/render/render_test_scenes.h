@@ -2,7 +2,7 @@
 // Small hand-built scenes for the render-layer tests (independent of the built-in scenes).
 #include "metrolux/math/vec.h"
 #include "metrolux/scene/scene.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <cmath>
 #include <optional>

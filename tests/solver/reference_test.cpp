@@ -11,7 +11,7 @@ namespace metrolux::test {
 namespace {
 
 struct Fixture {
-  // Without the buried regions at contacts (solver/open_area.h): the convergence of the solver
+  // Without the buried regions at contacts (world/open_area.h): the convergence of the solver
   // itself is what is measured, on the scene and budgets it was calibrated for (with them, the
   // boxes' insides, which only the leak lit, drop out and the error reaches the reference's
   // floor within the largest budget).

@@ -16,7 +16,7 @@
 #include "metrolux/scene/camera.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/solver/solver.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <cstdint>
 #include <optional>

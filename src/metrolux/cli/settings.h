@@ -21,7 +21,7 @@
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/solver/solver.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <nlohmann/json.hpp>
 
@@ -48,7 +48,7 @@ struct RunSettings {
                                       // seed and threads come from the fields above)
   ImagePassOptions image;             // direct_samples, glossy_spp (spp, seed, threads above)
   TessellationOptions tessellation;   // target_patches
-  OpenAreaOptions contacts;           // enabled (buried regions at contacts, solver/open_area.h)
+  OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
 
   bool path() const { return method == "path"; }
   int effective_spp(bool preview = false) const;

@@ -7,7 +7,7 @@
 
 #include "metrolux/math/distribution.h"
 #include "metrolux/math/vec.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <cstdint>
 #include <vector>

@@ -1,12 +1,12 @@
 #pragma once
 // A point on a patch side as seen from one side, with the frames the BRDF needs, and the small
 // helpers every estimator of the render layer shares (emission, BRDF sampling in world space,
-// spawning rays). Conventions (solver/world.h): Hit.front = the ray arrived on the winding-normal
+// spawning rays). Conventions (world/world.h): Hit.front = the ray arrived on the winding-normal
 // side; both sides reflect with the patch's material; emission leaves the front only unless
 // material.two_sided_emission.
 #include "metrolux/math/frame.h"
 #include "metrolux/raycast/raycaster.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 #include "metrolux/util/rng.h"
 
 #include <cstdint>

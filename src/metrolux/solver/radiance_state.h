@@ -9,7 +9,7 @@
 //   rep     representative irradiance sample E_rep from direction w_rep (and rep_ind)
 // so that the outgoing radiance toward w is
 //   L_s(w) = Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w),   R_s = E_rep * C_s / Lum(E_rep ⊙ Δa_s(w_rep)).
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <vector>
 

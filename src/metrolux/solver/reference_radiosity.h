@@ -12,7 +12,7 @@
 //
 // The result is a deterministic function of (world, rays_per_side, seed): side s uses
 // Rng(seed, s) only, whatever the thread count.
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <algorithm>
 #include <cstdint>

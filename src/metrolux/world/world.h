@@ -6,7 +6,7 @@
 #include "metrolux/material/brdf.h"
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
-#include "metrolux/solver/open_area.h"
+#include "metrolux/world/open_area.h"
 
 #include <memory>
 #include <vector>
@@ -25,13 +25,23 @@ inline size_t side_index(size_t patch, bool front) { return 2 * patch + (front ?
 
 struct WorldOptions {
   TessellationOptions tessellation;  // default: no subdivision, Morton order
-  OpenAreaOptions contacts;          // buried regions at contacts (solver/open_area.h)
+  OpenAreaOptions contacts;          // buried regions at contacts (world/open_area.h)
 };
 
+// The world/ layer sits on scene/ and raycast/, below both solver/ and render/ (docs/DESIGN.md
+// §1, §2.1). A World is neither copyable nor movable: its Embree caster refers to the World's
+// own mesh, and RadianceState, BasicMethod, ImagePass and PathTracer keep pointers to the World
+// itself, so a moved-from or copied World would leave them dangling. Construct it where it
+// lives; a function may still return one by value (`return World(scene, options);` is
+// guaranteed copy elision), or hold it in a std::unique_ptr.
 class World {
  public:
   // Takes the scene, tessellates it as asked, builds the caster (Embree) and tables.
   World(Scene scene, const WorldOptions& options = {});
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  World(World&&) = delete;
+  World& operator=(World&&) = delete;
 
   const Scene& scene() const { return scene_; }
   const TriangleMesh& mesh() const { return scene_.mesh; }

@@ -1,4 +1,4 @@
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 namespace metrolux {
 

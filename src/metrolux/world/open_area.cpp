@@ -55,7 +55,7 @@
 // its area: one cell for patches below total area / cell_budget, up to max_cells_per_edge per
 // edge for a large floor) and each cell is classified at its centroid; |O_s| = open cells / n^2
 // of the area. Sides with every cell open keep no mask.
-#include "metrolux/solver/open_area.h"
+#include "metrolux/world/open_area.h"
 
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/math/frame.h"
