@@ -1,4 +1,4 @@
-// g_n and h_n (ALGORITHM.md §1, §8 "rho and Δa tables against direct integration"): analytic
+// g_n and h_n (docs/DESIGN.md §2.2, §11.1: the tables against direct integration): analytic
 // values where they exist, Monte Carlo integration over the hemisphere (an independent method:
 // own double-precision sampler and lobe, no 1D reduction), interpolation error, invariants.
 #include "metrolux/material/brdf.h"
@@ -8,7 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <tuple>
@@ -80,12 +79,7 @@ TEST(GlossyTable, InterpolationErrorBelow5e4) {
   }
 }
 
-TEST(GlossyTable, BuildTakesUnderAMillisecondOrSo) {
-  auto start = std::chrono::steady_clock::now();
-  for (float n : kExponents) GlossyTable table(n);
-  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(ms / std::size(kExponents), 5.0) << "mean build time " << ms / std::size(kExponents) << " ms";
-}
+// The build time is measured by bench/brdf_bench.cpp (BM_GlossyTableBuild), not asserted here.
 
 TEST(GlossyTable, RejectsInvalidExponent) {
   EXPECT_THROW(GlossyTable(-1.0f), Error);

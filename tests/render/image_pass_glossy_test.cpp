@@ -1,4 +1,4 @@
-// The smooth image pass's (--no-gather) glossy indirect term (ALGORITHM.md §6): the G-buffer accumulation over
+// The smooth image pass's (--no-gather) glossy indirect term (docs/DESIGN.md §8): the G-buffer accumulation over
 // iterations against the analytic step-weighted average, evaluated per pixel (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"

@@ -1,4 +1,4 @@
-// The smooth image pass (--no-gather) against the path-traced reference (ALGORITHM.md §8
+// The smooth image pass (--no-gather) against the path-traced reference (docs/DESIGN.md §11.3
 // "Image"; the final gather has its own, image_pass_gather_test.cpp): the Cornell box and a
 // Cornell box with glossy floor and back wall, compared in 8x8-pixel block means; and the
 // same comparison with Ld (total) in place of Ld_ind must fail (direct light counted twice).

@@ -1,4 +1,4 @@
-// Against the deterministic radiosity reference (ALGORITHM.md §8): on a small diffuse scene the
+// Against the deterministic radiosity reference (docs/DESIGN.md §11.2): on a small diffuse scene the
 // solver's per-patch radiance converges to the piecewise-constant radiosity solution (same
 // discretisation, so no discretisation error between them), its error falling like
 // 1/sqrt(rays) down to the reference's own accuracy, for both methods.
@@ -11,7 +11,7 @@ namespace metrolux::test {
 namespace {
 
 struct Fixture {
-  // Without the buried regions at contacts (solver/open_area.h): the convergence of the solver
+  // Without the buried regions at contacts (world/open_area.h): the convergence of the solver
   // itself is what is measured, on the scene and budgets it was calibrated for (with them, the
   // boxes' insides, which only the leak lit, drop out and the error reaches the reference's
   // floor within the largest budget).

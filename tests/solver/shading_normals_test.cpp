@@ -2,7 +2,7 @@
 // them, smooth ones split at creases where it has none, so a sphere without normals shades
 // smoothly while a box keeps flat faces; and a loaded mesh with normals on some parts only
 // (McGuire's sphere box: spheres with vn) keeps them.
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include "support/test_paths.h"
 

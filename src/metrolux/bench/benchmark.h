@@ -1,5 +1,5 @@
 #pragma once
-// The pieces of `metrolux bench compare` (issue 5 §3) that are not command-line handling: the
+// The pieces of `metrolux bench compare` that are not command-line handling: the
 // cached path-traced reference image, one run of each method under an equal-time or equal-ray
 // budget, and the equal-time error ratios. The CLI (cli/bench_compare_command.cpp) loops over scenes and
 // budgets; bench/bench_report.h formats the rows.
@@ -16,7 +16,7 @@
 #include "metrolux/scene/camera.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/solver/solver.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <cstdint>
 #include <optional>

@@ -1,4 +1,4 @@
-// `metrolux bench compare [SCENE...]` (issue 5 §3): for every scene a cached long path-traced
+// `metrolux bench compare [SCENE...]`: for every scene a cached long path-traced
 // reference, then metropolis, shooting and the path tracer at equal wall time (each --times
 // budget) and the two solver methods at equal rays (--rays), each scored against the reference
 // (RMSE, relMSE); the headline is relMSE(metropolis) / relMSE(other) at equal time.

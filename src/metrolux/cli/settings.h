@@ -21,7 +21,7 @@
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/solver/solver.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <nlohmann/json.hpp>
 
@@ -60,7 +60,7 @@ struct RunSettings {
   double image_time = 0;                    // > 0: that budget in seconds instead
   int max_spp = kDefaultImageMaxSpp;
   TessellationOptions tessellation;   // target_patches
-  OpenAreaOptions contacts;           // enabled (buried regions at contacts, solver/open_area.h)
+  OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
 
   bool path() const { return method == "path"; }
   int effective_spp(bool preview = false) const;

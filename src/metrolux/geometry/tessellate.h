@@ -1,5 +1,5 @@
 #pragma once
-// Mesh clean-up and tessellation into patches (issue 2 §5).
+// Mesh clean-up and tessellation into patches (docs/DESIGN.md §2.1).
 #include "metrolux/geometry/mesh.h"
 #include "metrolux/util/bound.h"
 
@@ -45,7 +45,7 @@ struct TessellationStats {
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
 
 // Reorders the triangles of the mesh along a Morton (Z-order) curve of their centroids so that
-// nearby patch ids are nearby in space (ALGORITHM.md §3).
+// nearby patch ids are nearby in space (docs/DESIGN.md §2.1).
 void morton_reorder(TriangleMesh& mesh);
 
 }  // namespace metrolux

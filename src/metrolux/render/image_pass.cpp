@@ -1,4 +1,4 @@
-// The image pass (ALGORITHM.md §6): the final gather (path tracer paths ended on the solution),
+// The image pass (docs/DESIGN.md §8): the final gather (path tracer paths ended on the solution),
 // or the smooth mode's direct light per camera sample, indirect main part interpolated over the
 // mesh and glossy indirect term accumulated per G-buffer sample over the solver's iterations.
 // See image_pass.h for the estimators.

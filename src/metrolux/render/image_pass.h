@@ -1,5 +1,5 @@
 #pragma once
-// The image pass (ALGORITHM.md §6, paper §2.4 and §3): turns the solver's patch solution into
+// The image pass (docs/DESIGN.md §8, paper §2.4 and §3): turns the solver's patch solution into
 // the final image. Two modes.
 //
 // FINAL GATHER (the default, options.gather). For a camera sample whose primary ray hits x
@@ -30,7 +30,7 @@
 // glossy indirect term from a G-buffer of options.glossy_spp fixed primary samples per pixel:
 // on_iteration() adds, for every post-burn-in iteration, stats.steps * shape_s(w_eye) of the
 // side's indirect representative (RadianceState::indirect_glossy_shape); compose() divides by
-// the steps and multiplies by the final C_ind (ALGORITHM.md §6, lazily per iteration). Ld_ind
+// the steps and multiplies by the final C_ind (docs/DESIGN.md §8.3, lazily per iteration). Ld_ind
 // and rep_ind/C_ind contain only light whose source radiance was reflected light, so light
 // straight from an emitter appears only through the direct term. The max(0, .) keeps the pixel
 // non-negative where the averaged difference term over-subtracts (a bias of this mode only,

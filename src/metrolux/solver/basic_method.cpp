@@ -5,7 +5,7 @@
 
 namespace metrolux {
 
-// Source densities (ALGORITHM.md §3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
+// Source densities (docs/DESIGN.md §4 step 3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
 // M = Le + Ld; since Δf = ks lobe − (rho − kd)/pi, this is
 //     (M − R ⊙ ks g/pi) cos  +  R ⊙ ks lobe cos,      ks g = rho(w_rep) − kd,
 // a cosine part of mass pi M − R ks g and a lobe part of mass R ks g (the difference term moves
@@ -15,7 +15,7 @@ namespace metrolux {
 // spike off the lobe. The side itself is chosen by its power pi A Lum(M) (the difference part
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 // At contacts, A is the side's open area and buried parts neither shoot nor receive
-// (open_area.cpp); with nothing buried the mapping is the one of ALGORITHM.md §3 unchanged.
+// (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
 BasicMethod::BasicMethod(const World& world, const RadianceState& state)
     : world_(world), state_(state), p_glossy_(state.side_count(), 0.0f) {
   std::vector<double> weights(state.side_count(), 0.0);

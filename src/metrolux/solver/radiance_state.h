@@ -1,5 +1,5 @@
 #pragma once
-// Per-patch-side radiance representation of Metropolis iteration (paper §2.4, ALGORITHM.md §2).
+// Per-patch-side radiance representation of Metropolis iteration (paper §2.4, docs/DESIGN.md §3).
 //
 // For every side s (side_index(patch, front)) it keeps
 //   Ld      main part of the reflected radiance: average over steps of E ⊙ rho(wi) / pi
@@ -9,7 +9,7 @@
 //   rep     representative irradiance sample E_rep from direction w_rep (and rep_ind)
 // so that the outgoing radiance toward w is
 //   L_s(w) = Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w),   R_s = E_rep * C_s / Lum(E_rep ⊙ Δa_s(w_rep)).
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <vector>
 
@@ -50,7 +50,7 @@ class RadianceState {
   Rgb power(size_t s) const;
   // The representative's weight R_s = E_rep * C_s / |Lum(E_rep ⊙ Δa_s(w_rep))|, capped per
   // channel at pi Ld_s / (ks g_n(cos_rep)) so that the cosine part of the outgoing radiance,
-  // Ld_s − R_s ⊙ ks g_n(cos_rep)/pi, is never negative (ALGORITHM.md §2 "Sign"). Since
+  // Ld_s − R_s ⊙ ks g_n(cos_rep)/pi, is never negative (docs/DESIGN.md §3). Since
   // Δf >= −ks g_n/pi, this makes Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w) >= 0 toward every w. The
   // difference term carries no power whatever R is, so the cap changes only how the side's
   // reflected light is spread over directions (where one strong representative would have
@@ -66,7 +66,7 @@ class RadianceState {
   // which the max removes).
   Rgb reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const;
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
-  // representative (ALGORITHM.md §6): the glossy eye term is C_ind times its average over steps.
+  // representative (docs/DESIGN.md §8.3): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
 
   // Normal of side s (the patch's geometric normal, flipped for the back side).

@@ -2,7 +2,7 @@
 // Buried regions at contacts: which parts of each patch side are open to the scene and which lie
 // inside or under other geometry (the floor under a box resting on it, a wall behind a box pushed
 // against it, the floor inside a table leg). The solver takes the buried parts out of both roles
-// of a side (ALGORITHM.md §3-4): source points y there shoot nothing and the side's power in the
+// of a side (docs/DESIGN.md §4.1): source points y there shoot nothing and the side's power in the
 // CDF counts its open area only; receiver radiance is the power received on the open part divided
 // by the open area. The method and why it is exact where nothing touches are in open_area.cpp.
 #include "metrolux/geometry/mesh.h"

@@ -1,8 +1,8 @@
 // Buried regions at contacts (open_area.h).
 //
-// THE LEAK. A patch is one finite element with one radiance per side (paper §2.4, ALGORITHM.md
-// §2). When an object rests on it — a box on a single-quad floor — part of the patch lies under
-// the object. Rays reach only its open part, but the basic method (paper §2.1, ALGORITHM.md §3)
+// THE LEAK. A patch is one finite element with one radiance per side (paper §2.4, docs/DESIGN.md
+// §3). When an object rests on it — a box on a single-quad floor — part of the patch lies under
+// the object. Rays reach only its open part, but the basic method (paper §2.1, docs/DESIGN.md §4)
 // divides what arrives by the whole area A_i (the receiver normalisation in I and E, §4), so the
 // open part comes out dark by the buried fraction; and as a source the patch shoots its power
 // pi A_i (Le + Ld) from uniform points y on the whole triangle, so the rays from the buried part
@@ -55,7 +55,7 @@
 // its area: one cell for patches below total area / cell_budget, up to max_cells_per_edge per
 // edge for a large floor) and each cell is classified at its centroid; |O_s| = open cells / n^2
 // of the area. Sides with every cell open keep no mask.
-#include "metrolux/solver/open_area.h"
+#include "metrolux/world/open_area.h"
 
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/math/frame.h"
