@@ -13,12 +13,26 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js and npm for the Khronos glTF Validator that the bake tests run (any npm will do).
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 if ((${#missing[@]})); then
   echo "metrolux setup: installing ${missing[*]}"
   sudo_cmd=()
   [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
   "${sudo_cmd[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The Khronos glTF Validator (npm package gltf-validator, pinned in tools/package.json) into
+# tools/node_modules; tools/validate_gltf.js runs it. The bake tests need it.
+if [[ ! -d tools/node_modules/gltf-validator ]]; then
+  if command -v npm >/dev/null 2>&1; then
+    echo "metrolux setup: installing the glTF validator into tools/ (npm)"
+    npm install --prefix tools --no-audit --no-fund --loglevel=error ||
+      echo "metrolux setup: warning: npm could not install gltf-validator; the bake validation tests will fail" >&2
+  else
+    echo "metrolux setup: warning: npm not found; the bake validation tests will fail" >&2
+  fi
 fi
 
 cmake --preset release >/dev/null

@@ -5,9 +5,6 @@
 #include "metrolux/scene/load.h"
 
 #include <nlohmann/json.hpp>
-#include <tiny_gltf.h>
-#include <assimp/Importer.hpp>
-#include <assimp/scene.h>
 
 #include <cmath>
 #include <regex>
@@ -98,65 +95,6 @@ TEST(CliRender, PathMethodRendersWithSpp) {
   EXPECT_EQ(j["image_pass"]["kind"], "path_tracer");
   EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 16 * 16 * 2);
   EXPECT_TRUE(j["acceptance_rate"].is_null());
-}
-
-// The bake: PLY read by assimp and glTF read by tinygltf agree with each other and with the scene.
-TEST(CliRender, BakePlyAndGlbReadBack) {
-  auto dir = test::temp_dir_for_test();
-  auto ply = (dir / "bake.ply").string(), glb = (dir / "bake.glb").string(), gltf = (dir / "bake.gltf").string();
-  for (const auto& bake : {ply, glb, gltf}) {
-    auto r = run_metrolux({"render", "--rays", "20000", "--patches", "0", "--width", "8", "--height", "8", "--seed", "3", "-o",
-                           (dir / "img.exr").string(), "--bake", bake});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-  }
-  const Scene scene = load_scene("cornell");
-  const size_t triangles = scene.mesh.triangle_count();
-
-  Assimp::Importer importer;
-  const aiScene* as = importer.ReadFile(ply, 0);
-  ASSERT_NE(as, nullptr) << importer.GetErrorString();
-  ASSERT_EQ(as->mNumMeshes, 1u);
-  const aiMesh* pm = as->mMeshes[0];
-  ASSERT_TRUE(pm->HasVertexColors(0));
-  const size_t faces = pm->mNumFaces;
-  EXPECT_GE(faces, triangles);       // every patch written once...
-  EXPECT_LE(faces, 2 * triangles);   // ...or twice if lit on both sides
-
-  for (const auto& path : {glb, gltf}) {
-    tinygltf::TinyGLTF loader;
-    tinygltf::Model model;
-    std::string err, warn;
-    bool ok = path == glb ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    ASSERT_TRUE(ok) << err;
-    ASSERT_EQ(model.meshes.size(), 1u);
-    const auto& prim = model.meshes[0].primitives.at(0);
-    ASSERT_TRUE(prim.attributes.count("COLOR_0"));
-    const auto& colors = model.accessors[prim.attributes.at("COLOR_0")];
-    const auto& positions = model.accessors[prim.attributes.at("POSITION")];
-    EXPECT_EQ(colors.type, TINYGLTF_TYPE_VEC3);
-    EXPECT_EQ(colors.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
-    EXPECT_EQ(model.accessors[prim.indices].count, 3 * faces);  // same faces as the PLY
-    EXPECT_EQ(positions.count, colors.count);
-    EXPECT_EQ(positions.count, pm->mNumVertices);
-    ASSERT_EQ(model.materials.size(), 1u);
-    EXPECT_TRUE(model.materials[0].extensions.count("KHR_materials_unlit"));
-    // Same colours as the PLY (same seed, deterministic solver), finite, >= 0, some lit.
-    const auto& view = model.bufferViews[colors.bufferView];
-    const float* c = reinterpret_cast<const float*>(model.buffers[view.buffer].data.data() + view.byteOffset +
-                                                    colors.byteOffset);
-    double lit = 0;
-    for (size_t v = 0; v < colors.count; ++v) {
-      for (int k = 0; k < 3; ++k) {
-        ASSERT_TRUE(std::isfinite(c[3 * v + k]));
-        ASSERT_GE(c[3 * v + k], 0.0f);
-      }
-      EXPECT_FLOAT_EQ(c[3 * v], pm->mColors[0][v].r);
-      EXPECT_FLOAT_EQ(c[3 * v + 2], pm->mColors[0][v].b);
-      lit += c[3 * v] + c[3 * v + 1] + c[3 * v + 2];
-    }
-    EXPECT_GT(lit, 0.0);
-  }
 }
 
 TEST(CliRender, SceneSettingsApplyAndCliOverrides) {

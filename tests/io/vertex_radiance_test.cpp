@@ -105,35 +105,85 @@ TEST(VertexRadiance, SmoothCylinderSharesEverything) {
   EXPECT_EQ(vr.at(5, false, 0.3f, 0.2f).g, 0.0f);
 }
 
-// --- Bake side selection ---------------------------------------------------------------------
+// --- The bake --------------------------------------------------------------------------------
 
-TEST(Bake, SidesAreWrittenByWhereTheLightIs) {
-  auto m = folded_pair(90.0f);
-  const Rgb lit{0.5f}, dark{0.0f};
-  auto front_only = make_bake_mesh(m, {lit, lit}, {dark, dark});
-  EXPECT_EQ(front_only.triangles.size(), 2u);
-  EXPECT_EQ(front_only.front_faces, 2u);
-  auto back_only = make_bake_mesh(m, {dark, dark}, {lit, lit});
-  ASSERT_EQ(back_only.triangles.size(), 2u);
-  EXPECT_EQ(back_only.back_faces, 2u);
-  // The back copy has reversed winding: its normal is the opposite of the patch's.
-  const auto& t = back_only.triangles[0];
-  Vec3 n = cross(back_only.positions[t[1]] - back_only.positions[t[0]], back_only.positions[t[2]] - back_only.positions[t[0]]);
-  EXPECT_LT(dot(n, m.cross_normal(0)), 0.0f);
-  auto both = make_bake_mesh(m, {lit, lit}, {lit, dark});
-  EXPECT_EQ(both.triangles.size(), 3u);
-  auto none = make_bake_mesh(m, {dark, dark}, {dark, dark});
-  EXPECT_EQ(none.triangles.size(), 2u);
-  EXPECT_EQ(none.dark_faces, 2u);
+std::vector<Material> two_materials() {
+  Material a, b;
+  a.name = "white";
+  b.name = "";  // unnamed: the group is named after its id
+  return {a, b};
 }
 
-TEST(Bake, ExposureScalesColours) {
+// Both sides of every patch are written whatever the light: the triangles and vertices are the
+// same for front-lit, back-lit and dark patches (a bake's topology never depends on the solve).
+TEST(Bake, TopologyDoesNotDependOnTheLight) {
+  auto m = folded_pair(90.0f);
+  const auto mats = two_materials();
+  const Rgb lit{0.5f}, dark{0.0f};
+  auto front_only = make_bake_mesh(m, mats, {lit, lit}, {dark, dark});
+  auto back_only = make_bake_mesh(m, mats, {dark, dark}, {lit, Rgb{3.0f}});
+  auto none = make_bake_mesh(m, mats, {dark, dark}, {dark, dark});
+  ASSERT_EQ(front_only.groups.size(), 1u);
+  for (const auto* b : {&back_only, &none}) {
+    ASSERT_EQ(b->groups.size(), 1u);
+    EXPECT_EQ(b->groups[0].triangles, front_only.groups[0].triangles);
+    EXPECT_EQ(b->groups[0].positions.size(), front_only.groups[0].positions.size());
+  }
+  const BakeGroup& g = back_only.groups[0];
+  ASSERT_EQ(g.triangles.size(), 4u);  // 2 patches x 2 sides
+  // Even copies are the front sides (mesh winding), odd copies the back sides (reversed winding).
+  for (size_t k = 0; k < 4; ++k) {
+    const auto& t = g.triangles[k];
+    const Vec3 n = cross(g.positions[t[1]] - g.positions[t[0]], g.positions[t[2]] - g.positions[t[0]]);
+    const float along = dot(n, m.cross_normal(k / 2));
+    if (k % 2 == 0) EXPECT_GT(along, 0.0f) << k;
+    else EXPECT_LT(along, 0.0f) << k;
+    // The vertex normals are unit and point to the side's hemisphere.
+    for (uint32_t v : t) {
+      EXPECT_NEAR(length(g.normals[v]), 1.0f, 1e-6f);
+      EXPECT_GT(dot(g.normals[v], n), 0.0f);
+    }
+  }
+  // The back-side colours carry the back light; the front copies are black.
+  EXPECT_EQ(g.radiance[g.triangles[0][0]].g, 0.0f);
+  EXPECT_GT(g.radiance[g.triangles[1][0]].g, 0.0f);
+}
+
+// COLOR_0 is clamp(radiance * 2^exposure, 0, 1); _RADIANCE keeps the HDR value unscaled.
+TEST(Bake, ColoursAreExposedAndClampedRadianceIsNot) {
   auto m = folded_pair(0.0f);
   BakeOptions o;
   o.exposure_stops = 1.0f;
-  auto b = make_bake_mesh(m, {Rgb{0.25f}, Rgb{0.25f}}, {Rgb{0.0f}, Rgb{0.0f}}, o);
-  for (const Rgb& c : b.colors) EXPECT_FLOAT_EQ(c.r, 0.5f);
+  auto b = make_bake_mesh(m, two_materials(), {Rgb{0.25f}, Rgb{0.25f}}, {Rgb{4.0f}, Rgb{4.0f}}, o);
+  ASSERT_EQ(b.groups.size(), 1u);
+  const BakeGroup& g = b.groups[0];
+  for (size_t k = 0; k < g.triangles.size(); ++k)
+    for (uint32_t v : g.triangles[k]) {
+      const bool front = k % 2 == 0;
+      EXPECT_FLOAT_EQ(g.radiance[v].r, front ? 0.25f : 4.0f);
+      EXPECT_FLOAT_EQ(g.colors[v].r, front ? 0.5f : 1.0f);
+    }
   EXPECT_FLOAT_EQ(b.radiance_scale, 2.0f);
+  EXPECT_EQ(b.clipped_vertices, g.positions.size() / 2);  // the back side's vertices
+}
+
+// One group per material, named after it, in material order; --scale multiplies the positions.
+TEST(Bake, GroupsByMaterialAndScalesToMetres) {
+  auto m = folded_pair(90.0f, 1);
+  BakeOptions o;
+  o.metres_per_unit = 0.01f;
+  auto b = make_bake_mesh(m, two_materials(), {Rgb{1.0f}, Rgb{1.0f}}, {Rgb{0.0f}, Rgb{0.0f}}, o);
+  ASSERT_EQ(b.groups.size(), 2u);
+  EXPECT_EQ(b.groups[0].name, "white");
+  EXPECT_EQ(b.groups[1].name, "material_1");
+  EXPECT_EQ(b.groups[1].material_id, 1u);
+  EXPECT_EQ(b.triangle_count(), 4u);
+  float largest = 0;
+  for (const auto& g : b.groups)
+    for (Vec3 p : g.positions) largest = std::max(largest, max_abs_component(p));
+  EXPECT_FLOAT_EQ(largest, 0.01f);
+  o.metres_per_unit = 0.0f;
+  EXPECT_THROW(make_bake_mesh(m, two_materials(), {Rgb{1.0f}, Rgb{1.0f}}, {Rgb{0.0f}, Rgb{0.0f}}, o), Error);
 }
 
 TEST(Bake, FormatByExtension) {

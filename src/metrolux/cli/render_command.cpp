@@ -46,6 +46,8 @@ struct RenderArgs {
   bool preview = false, no_large_step_mis = false;
   float exposure = 0;
   bool tonemap = false;
+  float scale = 1.0f;      // --scale: metres per scene unit, for the bake
+  bool no_image = false;   // --no-image: solve and bake only
 
   CLI::Option *o_width = nullptr, *o_height = nullptr, *o_fov = nullptr, *o_patches = nullptr,
               *o_seed = nullptr, *o_method = nullptr, *o_rays = nullptr, *o_time = nullptr,
@@ -95,13 +97,19 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
   if (a.burn_in < -1) usage_fail("--burn-in must be >= 0, or -1 for automatic (got {})", a.burn_in);
   if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)
     usage_fail("--exposure must be a number of stops in [-64, 64] (got {})", a.exposure);
+  if (!(a.scale > 0) || !std::isfinite(a.scale) || a.scale > 1e6f)
+    usage_fail("--scale must be a positive number of metres per scene unit (got {})", a.scale);
 }
 
 void validate_outputs(const RenderArgs& a) {
+  if (a.no_image) {
+    if (a.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
+    if (a.method == "path") usage_fail("--no-image: --method path has no patch solution to bake");
+  }
   const std::string ext = extension_of(a.output);
-  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
+  if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
     usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.output, ext);
-  require_writable_path(a.output, "-o/--output");
+  if (!a.no_image) require_writable_path(a.output, "-o/--output");
   if (!a.stats.empty()) {
     if (extension_of(a.stats) != ".json") usage_fail("--stats {}: the stats file must end in .json", a.stats);
     require_writable_path(a.stats, "--stats");
@@ -198,7 +206,7 @@ int run_render(const RenderArgs& a) {
 
   record.scene = a.scene;
   record.method = e.method;
-  record.output = a.output;
+  record.output = a.no_image ? std::string() : a.output;
   size_t emissive = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
   // Every method would give a black image: say so instead (the solver checks this too).
@@ -222,6 +230,7 @@ int run_render(const RenderArgs& a) {
   Image image;
   std::optional<RadianceState> state;
 
+  if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
   if (path) {
     // --- Reference path tracer ----------------------------------------------------------------
     PathTracerOptions pt;
@@ -273,7 +282,7 @@ int run_render(const RenderArgs& a) {
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
     };
-    if (!a.preview) {
+    if (!a.preview && !a.no_image) {
       pass = std::make_unique<ImagePass>(world, camera, ipo);
       auto accumulate = pass->iteration_callback();
       auto last_write = std::chrono::steady_clock::now();
@@ -309,7 +318,7 @@ int run_render(const RenderArgs& a) {
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
       log::info("image pass: {} spp, {} direct samples, {} glossy samples in {:.2f} s", e.spp, a.direct_samples,
                 ips.glossy_samples, record.timings.image);
-    } else {
+    } else if (!a.no_image) {
       log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
       VertexRadiance radiance = vertex_radiance_of(*state);
       PatchViewOptions pv;
@@ -327,8 +336,10 @@ int run_render(const RenderArgs& a) {
   PngOptions png;
   png.exposure = a.exposure;
   png.tonemap = a.tonemap;
-  write_image(image, a.output, png);
-  log::info("wrote {} ({}x{})", a.output, image.width, image.height);
+  if (!a.no_image) {
+    write_image(image, a.output, png);
+    log::info("wrote {} ({}x{})", a.output, image.width, image.height);
+  }
   if (!a.bake.empty()) {
     if (!state) {
       log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.bake);
@@ -336,11 +347,15 @@ int run_render(const RenderArgs& a) {
       t0 = std::chrono::steady_clock::now();
       BakeOptions bo;
       bo.exposure_stops = a.exposure;
+      bo.metres_per_unit = a.scale;
       BakeMesh bake = make_bake_mesh(*state, bo);
       write_bake(bake, a.bake);
       record.timings.bake = seconds_since(t0);
-      log::info("wrote {} ({} vertices, {} faces: {} front, {} back, {} unlit)", a.bake, bake.positions.size(),
-                bake.triangles.size(), bake.front_faces, bake.back_faces, bake.dark_faces);
+      log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", a.bake,
+                bake.groups.size(), bake.vertex_count(), bake.triangle_count());
+      if (bake.clipped_vertices > 0)
+        log::info("bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
+                  "the HDR values)", bake.clipped_vertices, bake.vertex_count(), a.exposure);
     }
   }
   record.timings.total = seconds_since(start);
@@ -400,6 +415,9 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--exposure", a.exposure, "Exposure in stops for the PNG output and the bake colours")
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
+  sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
+      ->capture_default_str();
+  sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--direct-samples", a.direct_samples,
                   "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light")
       ->capture_default_str();

@@ -1,30 +1,46 @@
 #pragma once
-// Baking the patch solution into a vertex-coloured mesh (`metrolux render --bake OUT`).
+// Baking the patch solution into an engine-ready vertex-coloured mesh (`metrolux render --bake
+// OUT`, `metrolux bake SCENE OUT`).
 //
-// What is stored: the tessellated mesh with, per vertex, the direction-independent outgoing
-// radiance Le + Ld (RadianceState::main_radiance) of the patch side it belongs to, smoothed over
-// the mesh by render/vertex_radiance.h (area-weighted average of the adjacent patches, vertices
-// split at material boundaries and creases sharper than 30 degrees), times 2^exposure_stops.
-// Values are linear and not clamped.
+// What is stored, per vertex: the direction-independent outgoing radiance Le + Ld
+// (RadianceState::main_radiance) of the patch side the vertex belongs to, smoothed over the mesh
+// by render/vertex_radiance.h (area-weighted average of the adjacent patches; vertices split at
+// material boundaries and at creases sharper than 30 degrees):
+//   _RADIANCE  the HDR radiance, linear, in the scene's radiance units, NOT scaled or clamped;
+//   COLOR_0    min(1, max(0, radiance * 2^exposure_stops)): linear display colour (glTF vertex
+//              colours are linear), clipped to [0, 1] as glTF requires;
+//   NORMAL     the unit normal of that side (area-weighted geometric normals of the smooth
+//              vertex's patches; negated on the back side).
 //
-// Sides: every patch has two. A side is written if it carries light (Lum(Le + Ld) > 0): the
-// front side with the mesh's winding, the back side as a copy of the triangle with reversed
-// winding (so its geometric normal faces the back). A patch lit on both sides (a thin wall lit
-// from both sides) is written twice; a patch lit on neither side is written once, front side,
-// black (so the geometry stays complete). In closed scenes the outside of the walls receives no
-// light, so it costs nothing.
+// Sides: every patch has two and BOTH are always written: the front side with the mesh's
+// winding, the back side as a copy of the triangle with reversed winding (its normal faces the
+// back). The material is single-sided (glTF doubleSided = false), so back-face culling shows the
+// side that faces the viewer. The mesh (vertex count and order, triangles) therefore depends only
+// on the scene and the tessellation settings, never on the seed or on where the light is, and a
+// new bake can replace an old one in a pipeline.
+//
+// Groups: one group per material that has patches, in material order, named after the material
+// ("material_<id>" if the material has no name); within a group the triangles follow the patch
+// order (front copy, then back copy, of each patch), vertices are numbered on first use.
+//
+// Units: positions are scene units times metres_per_unit (glTF is in metres; the scene's unit is
+// unknown, so the default 1 treats it as metres). Radiance is independent of the length unit.
 //
 // Formats, by extension:
-//   .ply  binary little-endian: vertex {float x, y, z, float red, green, blue} (linear radiance),
-//         face {list uchar uint vertex_indices}; header comment "metrolux radiance_scale S".
 //   .gltf glTF 2.0 JSON with the buffer embedded as base64 (one self-contained file);
-//   .glb  binary glTF 2.0. Both: one mesh, one triangle primitive with POSITION (float VEC3),
-//         COLOR_0 (float VEC3, linear: glTF vertex colours are linear) and uint32 indices, and an
-//         unlit material (KHR_materials_unlit, baseColorFactor 1) so viewers show the baked
-//         radiance as is. Viewers clip COLOR_0 above 1: lower --exposure if the bake looks
-//         burnt out. asset.extras.metrolux_radiance_scale holds 2^exposure_stops.
-// Written with tinygltf (TinyGLTF::WriteGltfSceneToFile).
+//   .glb  binary glTF 2.0. Both: one node and one mesh per group (named after the material, the
+//         material named the same), one triangle primitive with POSITION, NORMAL, COLOR_0 (float
+//         VEC3), _RADIANCE (float VEC3) and uint32 indices, and an unlit material
+//         (KHR_materials_unlit, baseColorFactor 1) so viewers show COLOR_0 as is.
+//         asset.extras.metrolux records the exposure, the radiance scale 2^exposure, the
+//         metres per scene unit and what each attribute holds. Written with tinygltf.
+//   .ply  binary little-endian, all groups in one mesh: vertex {float x y z, float nx ny nz,
+//         uchar red green blue (COLOR_0 sRGB-encoded, as Blender and MeshLab read PLY colours),
+//         float radiance_r radiance_g radiance_b (= _RADIANCE)}, face {list uchar uint
+//         vertex_indices, uint material_index}; header comments give the exposure, the
+//         radiance scale, the metres per unit and the material names.
 #include "metrolux/geometry/mesh.h"
+#include "metrolux/material/material.h"
 #include "metrolux/render/vertex_radiance.h"
 
 #include <array>
@@ -41,22 +57,39 @@ enum class BakeFormat { ply, gltf, glb };
 BakeFormat bake_format_of(const std::string& path);
 
 struct BakeOptions {
-  float exposure_stops = 0.0f;  // colours are radiance * 2^exposure_stops
+  float exposure_stops = 0.0f;   // COLOR_0 = clamp(radiance * 2^exposure_stops, 0, 1)
+  float metres_per_unit = 1.0f;  // positions are written times this (> 0, finite)
   float crease_angle_deg = kDefaultCreaseAngleDeg;
 };
 
-struct BakeMesh {
-  std::vector<Vec3> positions;
-  std::vector<Rgb> colors;  // per vertex, already scaled
-  std::vector<std::array<uint32_t, 3>> triangles;
-  float radiance_scale = 1.0f;
-  size_t front_faces = 0, back_faces = 0, dark_faces = 0;  // written sides by kind
+// One node / mesh / material of the bake.
+struct BakeGroup {
+  std::string name;          // the material's name, or "material_<id>"
+  uint32_t material_id = 0;  // index into the scene's materials
+  std::vector<Vec3> positions, normals;  // metres; unit normals
+  std::vector<Rgb> radiance;             // _RADIANCE: HDR, unscaled, >= 0
+  std::vector<Rgb> colors;               // COLOR_0: in [0, 1]
+  std::vector<std::array<uint32_t, 3>> triangles;  // indices into this group's vertices
 };
 
-// Builds the bake of `mesh` from per-triangle side radiance (one value per triangle each).
-BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Rgb>& front_radiance,
-                        const std::vector<Rgb>& back_radiance, const BakeOptions& options = {});
-// The same from a solver state (its world's tessellated mesh, main_radiance of each side).
+struct BakeMesh {
+  std::vector<BakeGroup> groups;
+  float exposure_stops = 0.0f;
+  float radiance_scale = 1.0f;  // 2^exposure_stops
+  float metres_per_unit = 1.0f;
+  size_t clipped_vertices = 0;  // vertices whose scaled radiance exceeded 1 in some channel
+  size_t vertex_count() const;
+  size_t triangle_count() const;
+};
+
+// Builds the bake of `mesh` (materials: the scene's, indexed by mesh.material_ids) from
+// per-triangle side radiance (one value per triangle each). Throws Error on mismatched sizes or
+// a bad metres_per_unit.
+BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& materials,
+                        const std::vector<Rgb>& front_radiance, const std::vector<Rgb>& back_radiance,
+                        const BakeOptions& options = {});
+// The same from a solver state (its world's tessellated mesh and materials, main_radiance of
+// each side).
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options = {});
 
 // Writes by extension (bake_format_of). Throws metrolux::Error naming the path on failure.

@@ -8,7 +8,7 @@ namespace metrolux {
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) {
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
-  return make_bake_mesh(state.world().mesh(), front, back, options);
+  return make_bake_mesh(state.world().mesh(), state.world().scene().materials, front, back, options);
 }
 
 }  // namespace metrolux
