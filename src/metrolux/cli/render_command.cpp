@@ -1,13 +1,16 @@
 // `metrolux render [SCENE] -o OUT ...`: solve the scene and write an image (and optionally the
 // stats JSON and a baked mesh). See add_render_command's option help for the reference.
 #include "metrolux/cli/common.h"
+#include "metrolux/cli/light_options.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
+#include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/render/patch_view.h"
 #include "metrolux/render/path_tracer.h"
+#include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
@@ -48,6 +51,8 @@ struct RenderArgs {
   bool tonemap = false;
   float scale = 1.0f;      // --scale: metres per scene unit, for the bake
   bool no_image = false;   // --no-image: solve and bake only
+  std::string sky;                  // --sky R,G,B
+  std::vector<std::string> lights;  // --light ... (repeatable)
 
   CLI::Option *o_width = nullptr, *o_height = nullptr, *o_fov = nullptr, *o_patches = nullptr,
               *o_seed = nullptr, *o_method = nullptr, *o_rays = nullptr, *o_time = nullptr,
@@ -131,7 +136,13 @@ Camera make_camera(const Scene& scene, const RenderArgs& a) {
     if (a.given(a.o_width)) cam.width = a.width;
     if (a.given(a.o_height)) cam.height = a.height;
   } else {
-    cam = frame_camera(bounds_of(scene.mesh), a.width, a.height);
+    const Framing framing = frame_scene_camera(scene.mesh, a.width, a.height);
+    cam = framing.camera;
+    static const char* kWhere[] = {"from +z", "from -z", "from +x", "from -x", "inside, looking -z", "inside, looking +z"};
+    if (framing.candidate > 0 && a.eye.empty())
+      log::info("camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
+                "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
+                framing.front_hits, framing.hits);
   }
   if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
   if (!a.target.empty()) cam.target = parse_vec3(a.target, "--target");
@@ -174,6 +185,8 @@ int run_render(const RenderArgs& a) {
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
   Scene scene = load_scene(a.scene);
+  apply_light_options(scene, a.sky, a.lights);
+  check_scene_lighting(scene);
   record.timings.load = seconds_since(t0);
   // Scene settings apply unless the command line set the same thing.
   const SceneSettings& s = scene.settings;
@@ -189,9 +202,12 @@ int run_render(const RenderArgs& a) {
   if (!a.given(a.o_spp) && !s.spp) e.spp = path ? 16 : (a.preview ? 1 : 8);
   validate(e, a, scene.name);
   const Camera camera = make_camera(scene, a);
+  const size_t input_triangles = scene.mesh.triangle_count();  // before the sky's
+  if (add_sky_enclosure(scene, {camera.eye}))
+    log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
+              scene.sky->r, scene.sky->g, scene.sky->b);
   if (path && a.given(a.o_rays)) log::warn("--rays is ignored by --method path (use --spp or --time)");
 
-  const size_t input_triangles = scene.mesh.triangle_count();
   const size_t materials = scene.materials.size();
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
             scene.mesh.vertex_count(), materials, record.timings.load);
@@ -209,9 +225,6 @@ int run_render(const RenderArgs& a) {
   record.output = a.no_image ? std::string() : a.output;
   size_t emissive = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
-  // Every method would give a black image: say so instead (the solver checks this too).
-  if (emissive == 0)
-    fail("{}: the scene has no emitter (no material with emission): nothing to render", a.scene);
   record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
                        {"vertices", world.mesh().vertex_count()}, {"materials", materials},
                        {"emissive_patches", emissive}};
@@ -337,6 +350,9 @@ int run_render(const RenderArgs& a) {
   png.exposure = a.exposure;
   png.tonemap = a.tonemap;
   if (!a.no_image) {
+    bool black = !record.interrupted;
+    for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
+    if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
     write_image(image, a.output, png);
     log::info("wrote {} ({}x{})", a.output, image.width, image.height);
   }
@@ -417,6 +433,12 @@ Command add_render_command(CLI::App& app) {
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
   sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
       ->capture_default_str();
+  sub->add_option("--sky", a.sky,
+                  "Uniform sky (environment) radiance R,G,B (or one grey value) lighting the scene from all around");
+  sub->add_option("--light", a.lights,
+                  "Quad emitter CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B: corner, two edges, radiance; emits toward "
+                  "E1 x E2 (repeatable)")
+      ->allow_extra_args(false);
   sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--direct-samples", a.direct_samples,
                   "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light")

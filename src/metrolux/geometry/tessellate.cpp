@@ -71,7 +71,8 @@ struct EdgeTris {
 class Bisector {
  public:
   // expected_triangles: the final count if known (sizes the edge map once).
-  Bisector(TriangleMesh& mesh, size_t expected_triangles) : mesh_(mesh) {
+  Bisector(TriangleMesh& mesh, size_t expected_triangles, const std::vector<uint32_t>& unsplit_materials)
+      : mesh_(mesh) {
     const size_t nv = mesh.positions.size();
     canon_.resize(nv);
     std::unordered_map<PositionKey, uint32_t, PositionKeyHash> weld;
@@ -80,6 +81,10 @@ class Bisector {
       canon_[v] = weld.emplace(position_key(mesh.positions[v]), static_cast<uint32_t>(v)).first->second;
     with_normals_ = mesh.normals.size() == nv && nv > 0;
     if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
+    for (uint32_t m : unsplit_materials) {
+      if (m >= unsplit_.size()) unsplit_.resize(m + 1, false);
+      unsplit_[m] = true;
+    }
     edges_.reserve(std::max(mesh.triangles.size(), expected_triangles) * 3 / 2 + 16);
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
       if (!splittable(t)) continue;
@@ -89,8 +94,11 @@ class Bisector {
   }
 
   // A triangle takes part in bisection if its three vertices are distinct points and its area
-  // is finite and positive (clean_mesh guarantees this; others are left alone, never split).
+  // is finite and positive (clean_mesh guarantees this; others are left alone, never split) and
+  // its material is not one of the unsplit materials.
   bool splittable(uint32_t t) const {
+    const uint32_t material = mesh_.material_ids[t];
+    if (material < unsplit_.size() && unsplit_[material]) return false;
     const auto& tri = mesh_.triangles[t];
     uint32_t a = canon_[tri[0]], b = canon_[tri[1]], c = canon_[tri[2]];
     if (a == b || b == c || a == c) return false;
@@ -221,6 +229,7 @@ class Bisector {
   }
 
   TriangleMesh& mesh_;
+  std::vector<bool> unsplit_;  // by material id
   std::vector<uint32_t> canon_;
   bool with_normals_ = false;
   std::unordered_map<uint64_t, EdgeTris> edges_;
@@ -254,7 +263,7 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   bool need_area = options.max_area > 0 && max_triangle_area(mesh) > max_area;
   bool need_count = options.target_patches > static_cast<long long>(mesh.triangle_count());
   if (need_area || need_count) {
-    Bisector bisector(mesh, need_count ? static_cast<size_t>(options.target_patches) : 0);
+    Bisector bisector(mesh, need_count ? static_cast<size_t>(options.target_patches) : 0, options.unsplit_materials);
     std::vector<uint32_t> touched;
     // §1: every patch at most max_area. New triangles are appended and visited by the same loop.
     if (need_area) {

@@ -3,6 +3,7 @@
 #include "metrolux/geometry/mesh.h"
 
 #include <string>
+#include <vector>
 
 namespace metrolux {
 
@@ -21,6 +22,7 @@ struct TessellationOptions {
   double max_area = 0;        // > 0: split until every patch is at most this area
   long long target_patches = 0; // > 0: choose max_area so the patch count is within a few %
   bool morton_order = true;   // reorder patches along a Morton curve of their centroids
+  std::vector<uint32_t> unsplit_materials;  // triangles of these material ids are never split
 };
 
 struct TessellationStats {

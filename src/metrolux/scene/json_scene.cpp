@@ -3,6 +3,7 @@
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/builtin.h"
 #include "metrolux/scene/json_util.h"
+#include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/scene/loader_util.h"
 #include "metrolux/scene/tungsten_scene.h"
@@ -65,17 +66,15 @@ void add_quad_emitter(Scene& scene, const json& e, const Where& w) {
   for (const char* k : {"corner", "edge1", "edge2", "radiance"})
     if (!e.contains(k)) fail("{}: key '{}': missing required key '{}'", w.file, w.key, k);
   Vec3 c = vec3(e["corner"], w / "corner"), e1 = vec3(e["edge1"], w / "edge1"), e2 = vec3(e["edge2"], w / "edge2");
-  Material m;
-  m.name = e.contains("name") ? string(e["name"], w / "name") : w.key;  // e.g. "emitters[0]"
-  m.kd = e.contains("kd") ? rgb(e["kd"], w / "kd") : Rgb(0.0f);
-  m.Le = rgb(e["radiance"], w / "radiance");
-  m.two_sided_emission = e.contains("two_sided") && boolean(e["two_sided"], w / "two_sided");
-  TriangleMesh quad;
-  quad.positions = {c, c + e1, c + e1 + e2, c + e2};
-  quad.triangles = {{0, 1, 2}, {0, 2, 3}};
-  quad.material_ids = {0, 0};
-  scene.mesh.append(quad, uint32_t(scene.materials.size()));
-  scene.materials.push_back(m);
+  const std::string name = e.contains("name") ? string(e["name"], w / "name") : w.key;  // e.g. "emitters[0]"
+  const Rgb kd = e.contains("kd") ? rgb(e["kd"], w / "kd") : Rgb(0.0f);
+  const Rgb Le = rgb(e["radiance"], w / "radiance");
+  const bool two_sided = e.contains("two_sided") && boolean(e["two_sided"], w / "two_sided");
+  try {
+    add_quad_light(scene, c, e1, e2, Le, name, two_sided, kd);
+  } catch (const Error& error) {
+    fail("{}: key '{}': {}", w.file, w.key, error.what());
+  }
 }
 
 Camera parse_camera(const json& c, const Where& w) {
@@ -116,7 +115,7 @@ SceneSettings parse_render(const json& r, const Where& w) {
 Scene load_metrolux_json(const std::string& path, const json& root) {
   Where top{path, ""};
   object(root, top);
-  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "camera", "render"});
+  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "sky", "camera", "render"});
   Scene scene;
   scene.name = path;
   if (root.contains("meshes")) {
@@ -163,6 +162,12 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
   if (root.contains("emitters")) {
     const json& emitters = array(root["emitters"], top / "emitters");
     for (size_t i = 0; i < emitters.size(); ++i) add_quad_emitter(scene, emitters[i], (top / "emitters")[i]);
+  }
+  if (root.contains("sky")) {
+    const Rgb L = rgb(root["sky"], top / "sky");
+    if (!(L.r >= 0 && L.g >= 0 && L.b >= 0) || !(max_component(L) > 0))
+      fail("{}: key 'sky': the sky radiance must be >= 0 and not all zero", path);
+    scene.sky = L;
   }
   if (root.contains("camera")) {
     scene.camera = parse_camera(root["camera"], top / "camera");

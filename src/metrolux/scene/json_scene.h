@@ -16,6 +16,7 @@
 //   "emitters": [ { "type": "quad", "corner": [..], "edge1": [..], "edge2": [..],
 //                   "radiance": r | [r,g,b], "two_sided": false, "kd": 0 } ],
 //                 // two triangles; the front (emitting) side is along edge1 x edge2
+//   "sky": r | [r,g,b],                         // uniform environment radiance (scene/lights.h)
 //   "camera": { "eye": [..], "target": [..], "up": [0,1,0], "fov": 40 /* vertical, degrees */,
 //               "width": 512, "height": 512 },
 //   "render": { "method": "metropolis", "rays": 1000000, "time_seconds": 10, "spp": 4,

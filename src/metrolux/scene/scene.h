@@ -28,6 +28,11 @@ struct Scene {
   Camera camera;
   bool has_camera = false;  // false: the CLI frames the scene with frame_camera()
   SceneSettings settings;
+  // A uniform environment of this radiance (--sky, JSON "sky"); made into emitting geometry by
+  // add_sky_enclosure (scene/lights.h) when the world is built.
+  std::optional<Rgb> sky;
+  // Materials whose triangles tessellation never subdivides (the sky enclosure).
+  std::vector<uint32_t> unsplit_materials;
 
   const Material& material_of(size_t tri) const { return materials[mesh.material_ids[tri]]; }
 };

@@ -26,6 +26,7 @@
 // and the chain count only, not on the thread count or scheduling.
 #include "metrolux/solver/solver.h"
 
+#include "metrolux/scene/lights.h"
 #include "metrolux/solver/basic_method.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
@@ -249,7 +250,9 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
   RadianceState state(world);
   bool any_emitter = false;
   for (size_t s = 0; s < state.side_count() && !any_emitter; ++s) any_emitter = !is_black(state.emitted(s));
-  if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve", world.scene().name);
+  if (!any_emitter)
+    fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
+         how_to_add_light());
 
   const size_t n_sides = state.side_count();
   // K about the number of patches (ALGORITHM.md §5), but small enough that a ray budget gives
@@ -411,7 +414,8 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     previous_basic = std::move(basic_ptr);
     previous_was_metropolis = metropolis_now;
     if (is.steps == 0) {
-      log::warn("{}: no chain found a ray that transfers light; stopping", world.scene().name);
+      log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
+                "the side its winding normal points to); stopping", world.scene().name);
       break;
     }
   }

@@ -1,9 +1,15 @@
 #include "metrolux/solver/world.h"
 
+#include "metrolux/scene/lights.h"
+
 namespace metrolux {
 
 World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)) {
-  tess_stats_ = tessellate(scene_.mesh, options.tessellation);
+  add_sky_enclosure(scene_);  // if the scene has a sky not yet made into geometry
+  TessellationOptions tessellation = options.tessellation;
+  tessellation.unsplit_materials.insert(tessellation.unsplit_materials.end(), scene_.unsplit_materials.begin(),
+                                        scene_.unsplit_materials.end());
+  tess_stats_ = tessellate(scene_.mesh, tessellation);
   scene_scale_ = std::max(bounds_of(scene_.mesh).diagonal(), 1e-20f);
   const auto& mesh = scene_.mesh;
   patches_.resize(mesh.triangle_count());

@@ -28,7 +28,9 @@ struct WorldOptions {
 
 class World {
  public:
-  // Takes the scene, tessellates it as asked, builds the caster (Embree) and tables.
+  // Takes the scene, adds its sky enclosure if it has a sky (scene/lights.h; around the scene's
+  // bounds only: callers that know the camera add it first), tessellates it as asked (never
+  // splitting Scene::unsplit_materials), builds the caster (Embree) and tables.
   World(Scene scene, const WorldOptions& options = {});
 
   const Scene& scene() const { return scene_; }
