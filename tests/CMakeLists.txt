@@ -29,6 +29,9 @@ foreach(dir ${layer_dirs})
   if(layer STREQUAL "cli")
     add_dependencies(test_cli metrolux)
   endif()
+  if(layer STREQUAL "image" OR layer STREQUAL "cli")  # AOV layers read back by OpenEXR itself
+    target_link_libraries(test_${layer} PRIVATE OpenEXR::OpenEXR)
+  endif()
   gtest_discover_tests(test_${layer}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60

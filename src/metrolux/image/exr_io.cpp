@@ -8,23 +8,33 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
 
 #include <cstddef>
 #include <exception>
 
 namespace metrolux {
 
-void write_exr(const Image& image, const std::string& path) {
+void write_exr(const Image& image, const std::string& path, const ImageMetadata& metadata,
+               const std::vector<ImageLayer>& layers) {
   try {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
-    auto* base = const_cast<char*>(reinterpret_cast<const char*>(image.pixels.data()));
-    size_t xs = sizeof(Rgb), ys = sizeof(Rgb) * static_cast<size_t>(image.width);
+    for (const auto& [name, value] : metadata) header.insert(name, Imf::StringAttribute(value));
     Imf::FrameBuffer fb;
-    fb.insert("R", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, r), xs, ys));
-    fb.insert("G", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, g), xs, ys));
-    fb.insert("B", Imf::Slice(Imf::FLOAT, base + offsetof(Rgb, b), xs, ys));
+    const size_t xs = sizeof(Rgb), ys = sizeof(Rgb) * static_cast<size_t>(image.width);
+    auto add = [&](const Image& im, const std::string& prefix) {
+      auto* base = const_cast<char*>(reinterpret_cast<const char*>(im.pixels.data()));
+      const size_t offsets[3] = {offsetof(Rgb, r), offsetof(Rgb, g), offsetof(Rgb, b)};
+      const char* channels[3] = {"R", "G", "B"};
+      for (int k = 0; k < 3; ++k) {
+        const std::string name = prefix + channels[k];
+        header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+        fb.insert(name, Imf::Slice(Imf::FLOAT, base + offsets[k], xs, ys));
+      }
+    };
+    add(image, "");
+    for (const auto& layer : layers) add(layer.image, layer.name + ".");
     Imf::OutputFile file(path.c_str(), header);
     file.setFrameBuffer(fb);
     file.writePixels(image.height);

@@ -8,15 +8,21 @@
 
 namespace metrolux {
 
-void write_exr(const Image& image, const std::string& path);  // float R, G, B channels, ZIP
+// Float R, G, B channels, ZIP; each metadata entry as a string attribute; each layer as
+// <name>.R/G/B channels.
+void write_exr(const Image& image, const std::string& path, const ImageMetadata& metadata = {},
+               const std::vector<ImageLayer>& layers = {});
 Image read_exr(const std::string& path);                      // R, G, B (or Y) as float
 void write_pfm(const Image& image, const std::string& path);  // "PF", scale -1, rows bottom-up
 Image read_pfm(const std::string& path);                      // "PF" (RGB) or "Pf" (grey), either byte order
 void write_png(const Image& image, const std::string& path, const PngOptions& options);
+Image read_png(const std::string& path);  // 8-bit codes (16-bit files reduced) -> decode_srgb8
 
 // The 8-bit value write_png stores for one linear channel value after exposure and tone
 // mapping: NaN -> 0, clamped to [0, 1], sRGB transfer (IEC 61966-2-1), rounded to nearest.
 uint8_t encode_srgb8(float linear);
+// The linear value of an 8-bit sRGB code (the exact IEC 61966-2-1 curve).
+float decode_srgb8(uint8_t code);
 // Exposure (times 2^stops) then, if tonemap, Reinhard on luminance: c / (1 + L(c)).
 Rgb apply_exposure_tonemap(Rgb c, const PngOptions& options);
 

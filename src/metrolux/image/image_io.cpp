@@ -21,23 +21,41 @@ std::string extension_of(const std::string& path) {
 
 }  // namespace
 
-void write_image(const Image& image, const std::string& path, const PngOptions& png) {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.pixels.size() != static_cast<size_t>(image.width) * static_cast<size_t>(image.height))
-    fail("cannot write image '{}': invalid image {}x{} with {} pixels", path, image.width, image.height,
-         image.pixels.size());
+std::string layer_path(const std::string& path, const std::string& layer) {
+  const std::string ext = extension_of(path);
+  return path.substr(0, path.size() - ext.size()) + "." + layer + path.substr(path.size() - ext.size());
+}
+
+void write_image(const Image& image, const std::string& path, const PngOptions& png, const ImageMetadata& metadata,
+                 const std::vector<ImageLayer>& layers) {
+  auto check = [&](const Image& im, const std::string& what) {
+    if (im.width <= 0 || im.height <= 0 ||
+        im.pixels.size() != static_cast<size_t>(im.width) * static_cast<size_t>(im.height))
+      fail("cannot write image '{}': invalid {} {}x{} with {} pixels", path, what, im.width, im.height, im.pixels.size());
+  };
+  check(image, "image");
+  for (const auto& layer : layers) {
+    check(layer.image, "layer '" + layer.name + "'");
+    if (layer.image.width != image.width || layer.image.height != image.height)
+      fail("cannot write image '{}': layer '{}' is {}x{}, the image {}x{}", path, layer.name, layer.image.width,
+           layer.image.height, image.width, image.height);
+    if (layer.name.empty() || layer.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
+      fail("cannot write image '{}': bad layer name '{}'", path, layer.name);
+  }
   std::string ext = extension_of(path);
-  if (ext == ".exr") return write_exr(image, path);
+  if (ext == ".exr") return write_exr(image, path, metadata, layers);
+  if (ext != ".pfm" && ext != ".png") fail("cannot write image '{}': unknown extension '{}' (use .exr, .pfm or .png)", path, ext);
+  for (const auto& layer : layers) write_image(layer.image, layer_path(path, layer.name), png);
   if (ext == ".pfm") return write_pfm(image, path);
-  if (ext == ".png") return write_png(image, path, png);
-  fail("cannot write image '{}': unknown extension '{}' (use .exr, .pfm or .png)", path, ext);
+  return write_png(image, path, png);
 }
 
 Image read_image(const std::string& path) {
   std::string ext = extension_of(path);
   if (ext == ".exr") return read_exr(path);
   if (ext == ".pfm") return read_pfm(path);
-  fail("cannot read image '{}': unknown extension '{}' (readable: .exr, .pfm)", path, ext);
+  if (ext == ".png") return read_png(path);
+  fail("cannot read image '{}': unknown extension '{}' (readable: .exr, .pfm, .png)", path, ext);
 }
 
 }  // namespace metrolux

@@ -26,6 +26,11 @@ uint8_t encode_srgb8(float linear) {
   return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
 }
 
+float decode_srgb8(uint8_t code) {
+  const double c = code / 255.0;
+  return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
 void write_png(const Image& image, const std::string& path, const PngOptions& options) {
   std::vector<uint8_t> bytes(image.pixels.size() * 3);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
@@ -42,6 +47,35 @@ void write_png(const Image& image, const std::string& path, const PngOptions& op
     png_image_free(&png);
     fail("cannot write PNG '{}': {}", path, message);
   }
+}
+
+Image read_png(const std::string& path) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&png, path.c_str())) {
+    std::string message = png.message;
+    png_image_free(&png);
+    fail("cannot read PNG '{}': {}", path, message);
+  }
+  // 8-bit RGB codes as stored (libpng reduces 16-bit files to 8 bits and removes alpha), then
+  // the exact sRGB decoding (IEC 61966-2-1): libpng's own linear output uses a 2.2 power law.
+  png.format = PNG_FORMAT_RGB;
+  if (png.width == 0 || png.height == 0 || static_cast<unsigned long long>(png.width) * png.height > (1ull << 31)) {
+    png_image_free(&png);
+    fail("cannot read PNG '{}': bad size {}x{}", path, png.width, png.height);
+  }
+  std::vector<uint8_t> data(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, data.data(), 0, nullptr)) {
+    std::string message = png.message;
+    png_image_free(&png);
+    fail("cannot read PNG '{}': {}", path, message);
+  }
+  float decode[256];
+  for (int v = 0; v < 256; ++v) decode[v] = decode_srgb8(static_cast<uint8_t>(v));
+  Image image(static_cast<int>(png.width), static_cast<int>(png.height));
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = Rgb{decode[data[3 * i]], decode[data[3 * i + 1]], decode[data[3 * i + 2]]};
+  return image;
 }
 
 }  // namespace metrolux
