@@ -75,6 +75,25 @@ void require_writable_path(const std::string& path, const std::string& option) {
     usage_fail("{}: cannot write {}: the file exists and is not writable", option, path);
 }
 
+namespace {
+std::string& command_line_storage() {
+  static std::string text;
+  return text;
+}
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  std::string text;
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (!text.empty()) text += ' ';
+    text += arg.find_first_of(" \t'\"") == std::string::npos && !arg.empty() ? arg : "'" + arg + "'";
+  }
+  command_line_storage() = text;
+}
+
+const std::string& command_line() { return command_line_storage(); }
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

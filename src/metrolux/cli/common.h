@@ -39,6 +39,7 @@ Command add_render_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
 
 // "x,y,z" -> Vec3; throws UsageError naming the option on anything else (or non-finite values).
 Vec3 parse_vec3(const std::string& text, const std::string& option);
@@ -50,6 +51,11 @@ std::string extension_of(const std::string& path);
 // Throws UsageError naming the option and path if the file cannot be created: its directory
 // does not exist, is not a directory or is not writable, or the path is a directory.
 void require_writable_path(const std::string& path, const std::string& option);
+
+// The whole command line as typed (arguments joined by spaces, quoted if they hold spaces), set
+// by cli::run; for the metadata of the outputs.
+void set_command_line(int argc, char** argv);
+const std::string& command_line();
 
 // Seconds since `start` (steady clock).
 double seconds_since(std::chrono::steady_clock::time_point start);

@@ -69,8 +69,8 @@ int run_compare(const CompareArgs& a) {
 Command add_compare_command(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
   CLI::App* sub = app.add_subcommand("compare", "Compare a test image against a reference (RMSE, relMSE, MAE, means)");
-  sub->add_option("test", args->test, "Test image (.exr or .pfm)")->required();
-  sub->add_option("reference", args->reference, "Reference image (.exr or .pfm), same size")->required();
+  sub->add_option("test", args->test, "Test image (.exr, .pfm or .png; PNG is decoded from sRGB to linear)")->required();
+  sub->add_option("reference", args->reference, "Reference image (.exr, .pfm or .png), same size")->required();
   sub->add_option("--rect", args->rect, "Compare only the rectangle x,y,w,h (pixels, (0,0) top-left)");
   sub->add_option("--error-image", args->error_image,
                   "Write a false-colour relative error map (blue: test too dark, red: too bright)");

@@ -1,6 +1,7 @@
 // `metrolux info SCENE [--patches N] [--json]`: what a scene holds and what solving it costs.
 #include "metrolux/cli/common.h"
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/render/framing.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/util/log.h"
@@ -35,7 +36,7 @@ int run_info(const InfoArgs& a) {
   tess.morton_order = false;
   const TessellationStats ts = tessellate(patches_mesh, tess);
   const size_t bytes = RadianceState::bytes_per_patch();
-  const Camera camera = scene.has_camera ? scene.camera : frame_camera(summary.bounds, 512, 512);
+  const Camera camera = scene.has_camera ? scene.camera : frame_scene_camera(scene.mesh, 512, 512).camera;
   std::vector<size_t> triangles_per_material(scene.materials.size(), 0);
   for (uint32_t id : scene.mesh.material_ids) ++triangles_per_material[id];
 

@@ -6,6 +6,7 @@
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
+#include "metrolux/render/aov.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/render/patch_view.h"
@@ -16,6 +17,7 @@
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/progress.h"
+#include "metrolux/util/version.h"
 
 #include <cmath>
 #include <memory>
@@ -53,6 +55,7 @@ struct RenderArgs {
   bool no_image = false;   // --no-image: solve and bake only
   std::string sky;                  // --sky R,G,B
   std::vector<std::string> lights;  // --light ... (repeatable)
+  std::string aov;                  // --aov albedo,normal,direct,indirect
 
   CLI::Option *o_width = nullptr, *o_height = nullptr, *o_fov = nullptr, *o_patches = nullptr,
               *o_seed = nullptr, *o_method = nullptr, *o_rays = nullptr, *o_time = nullptr,
@@ -106,6 +109,24 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
     usage_fail("--scale must be a positive number of metres per scene unit (got {})", a.scale);
 }
 
+// The --aov list, checked: each of albedo, normal, direct, indirect at most once.
+std::vector<std::string> parse_aovs(const RenderArgs& a) {
+  std::vector<std::string> out;
+  if (a.aov.empty()) return out;
+  size_t start = 0;
+  while (start <= a.aov.size()) {
+    size_t comma = a.aov.find(',', start);
+    if (comma == std::string::npos) comma = a.aov.size();
+    const std::string name = a.aov.substr(start, comma - start);
+    if (name != "albedo" && name != "normal" && name != "direct" && name != "indirect")
+      usage_fail("--aov: unknown output '{}' (expected a comma-separated list of albedo, normal, direct, indirect)", name);
+    if (std::find(out.begin(), out.end(), name) != out.end()) usage_fail("--aov: '{}' given twice", name);
+    out.push_back(name);
+    start = comma + 1;
+  }
+  return out;
+}
+
 void validate_outputs(const RenderArgs& a) {
   if (a.no_image) {
     if (a.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
@@ -119,6 +140,11 @@ void validate_outputs(const RenderArgs& a) {
     if (extension_of(a.stats) != ".json") usage_fail("--stats {}: the stats file must end in .json", a.stats);
     require_writable_path(a.stats, "--stats");
   }
+  const auto aovs = parse_aovs(a);
+  if (!aovs.empty() && a.no_image) usage_fail("--aov needs an image: it cannot be combined with --no-image");
+  for (const auto& name : aovs)
+    if ((name == "direct" || name == "indirect") && (a.preview || a.method == "path"))
+      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
   if (!a.bake.empty()) {
     try {
       bake_format_of(a.bake);
@@ -241,6 +267,7 @@ int run_render(const RenderArgs& a) {
   progress_options.enabled = !a.quiet;
   progress_options.force = a.force_progress;
   Image image;
+  std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
   std::optional<RadianceState> state;
 
   if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
@@ -326,6 +353,7 @@ int run_render(const RenderArgs& a) {
       image_bar = std::make_unique<ProgressBar>("image", progress_options);
       ImagePassStats ips;
       image = pass->compose(*state, &ips);
+      direct_part = pass->direct_image();  // cached by compose: no extra work
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, 1, ips.cancelled};
@@ -353,7 +381,35 @@ int run_render(const RenderArgs& a) {
     bool black = !record.interrupted;
     for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
     if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
-    write_image(image, a.output, png);
+    std::vector<ImageLayer> layers;
+    for (const std::string& name : parse_aovs(a)) {
+      if (!direct_part && (name == "direct" || name == "indirect"))
+        usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+      ImageLayer layer{name, {}};
+      if (name == "albedo" || name == "normal") {
+        FilmOptions film;
+        film.spp = e.spp;
+        film.seed = e.seed;
+        film.threads = a.threads;
+        layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+      } else {
+        layer.image = *direct_part;
+        if (name == "indirect")
+          for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+      }
+      layers.push_back(std::move(layer));
+    }
+    const long long rays = record.solver ? record.solver->steps : 0;
+    const ImageMetadata metadata = {{"software", std::string("metrolux ") + kVersion},
+                                    {"commandLine", command_line()},
+                                    {"metrolux_scene", a.scene},
+                                    {"metrolux_method", e.method},
+                                    {"metrolux_seed", std::to_string(e.seed)},
+                                    {"metrolux_spp", std::to_string(e.spp)},
+                                    {"metrolux_rays", path ? std::string("none") : std::to_string(rays)},
+                                    {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
+                                    {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
+    write_image(image, a.output, png, metadata, layers);
     log::info("wrote {} ({}x{})", a.output, image.width, image.height);
   }
   if (!a.bake.empty()) {
@@ -439,6 +495,9 @@ Command add_render_command(CLI::App& app) {
                   "Quad emitter CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B: corner, two edges, radiance; emits toward "
                   "E1 x E2 (repeatable)")
       ->allow_extra_args(false);
+  sub->add_option("--aov", a.aov,
+                  "Extra outputs for denoisers, comma-separated: albedo, normal (first hit), direct, indirect (image "
+                  "pass split); EXR: layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>");
   sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--direct-samples", a.direct_samples,
                   "Emitter + BRDF sample pairs (MIS) per camera sample for the direct light")

@@ -1,0 +1,29 @@
+#include "metrolux/render/aov.h"
+
+#include "metrolux/render/surface_point.h"
+
+#include <algorithm>
+
+namespace metrolux {
+
+Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov aov, FilmOptions film) {
+  film.passes = 1;
+  film.time_budget_seconds = 0;
+  film.compute_variance = false;
+  const FilmResult result = render_film(camera.width, camera.height, film, [&](float px, float py, Rng&) -> Rgb {
+    Ray ray{camera.eye, camera.ray_direction(px, py)};
+    Hit hit;
+    if (!world.caster().intersect(ray, hit)) return Rgb{0.0f};
+    if (aov == FirstHitAov::albedo) {
+      const Material& m = world.material(hit.prim);
+      const Rgb a = m.kd + m.ks;
+      return {std::clamp(a.r, 0.0f, 1.0f), std::clamp(a.g, 0.0f, 1.0f), std::clamp(a.b, 0.0f, 1.0f)};
+    }
+    const SurfacePoint x = make_surface_point(world, hit);
+    const Vec3 n = x.shading.n;
+    return {n.x, n.y, n.z};
+  });
+  return result.image;
+}
+
+}  // namespace metrolux
