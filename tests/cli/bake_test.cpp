@@ -206,6 +206,26 @@ TEST(CliBake, SharedObjSceneValidates) {
   EXPECT_GT(load_gltf(glb).nodes.size(), 3u);
 }
 
+// A bare mesh under --sky: the bake holds the mesh only (the sky enclosure is lighting, not
+// geometry), lit, and validates.
+TEST(CliBake, SkyIsNotBaked) {
+  auto dir = test::temp_dir_for_test();
+  const std::string glb = (dir / "bunny.glb").string();
+  auto r = bake(std::string(METROLUX_SCENES_DIR) + "/stanford_bunny/bun_zipper_res4.ply", glb, 1,
+                (dir / "img.exr").string(), {"--sky", "1,1,1", "--no-image"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto model = load_gltf(glb);
+  ASSERT_EQ(model.nodes.size(), 1u);
+  EXPECT_NE(model.nodes[0].name, "sky");
+  const auto& prim = model.meshes[0].primitives[0];
+  const auto radiance = accessor_data<float>(model, prim.attributes.at("_RADIANCE"), 3);
+  EXPECT_EQ(model.accessors[prim.indices].count / 3, 2 * 948u);  // both sides of the 948 triangles
+  double sum = 0;
+  for (float v : radiance) sum += v;
+  EXPECT_GT(sum / radiance.size(), 0.2);  // kd 0.75 under L = 1: outer sides up to 0.75, inner ones dimmer
+  EXPECT_EQ(validate(glb)["errors"], 0);
+}
+
 // --no-image: the solve and the bake only; no image file is written, the bake is the same as with
 // the image pass (the image pass does not change the solution).
 TEST(CliBake, NoImageWritesOnlyTheBake) {

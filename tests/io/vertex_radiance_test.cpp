@@ -182,6 +182,12 @@ TEST(Bake, GroupsByMaterialAndScalesToMetres) {
   for (const auto& g : b.groups)
     for (Vec3 p : g.positions) largest = std::max(largest, max_abs_component(p));
   EXPECT_FLOAT_EQ(largest, 0.01f);
+  // Excluded materials (the sky) are left out.
+  o.exclude_materials = {1};
+  auto without = make_bake_mesh(m, two_materials(), {Rgb{1.0f}, Rgb{1.0f}}, {Rgb{0.0f}, Rgb{0.0f}}, o);
+  ASSERT_EQ(without.groups.size(), 1u);
+  EXPECT_EQ(without.groups[0].name, "white");
+  EXPECT_EQ(without.triangle_count(), 2u);
   o.metres_per_unit = 0.0f;
   EXPECT_THROW(make_bake_mesh(m, two_materials(), {Rgb{1.0f}, Rgb{1.0f}}, {Rgb{0.0f}, Rgb{0.0f}}, o), Error);
 }

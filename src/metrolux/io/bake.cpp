@@ -86,6 +86,8 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
   auto material_of = [&](size_t t) { return mesh.material_ids.empty() ? 0u : mesh.material_ids[t]; };
   std::vector<int> group_of_material(std::max<size_t>(materials.size(), 1), -1);
   for (size_t t = 0; t < nt; ++t) group_of_material[material_of(t)] = 0;
+  for (uint32_t m : options.exclude_materials)
+    if (m < group_of_material.size()) group_of_material[m] = -1;
   for (uint32_t m = 0; m < group_of_material.size(); ++m) {
     if (group_of_material[m] < 0) continue;
     group_of_material[m] = static_cast<int>(out.groups.size());
@@ -113,6 +115,7 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
     return id;
   };
   for (size_t t = 0; t < nt; ++t) {
+    if (group_of_material[material_of(t)] < 0) continue;
     BakeGroup& g = out.groups[group_of_material[material_of(t)]];
     const auto& c = smooth.corners[t];
     g.triangles.push_back({vertex(g, c[0], true), vertex(g, c[1], true), vertex(g, c[2], true)});

@@ -19,7 +19,7 @@
 // on the scene and the tessellation settings, never on the seed or on where the light is, and a
 // new bake can replace an old one in a pipeline.
 //
-// Groups: one group per material that has patches, in material order, named after the material
+// Groups: one group per material that has patches (except options.exclude_materials), in material order, named after the material
 // ("material_<id>" if the material has no name); within a group the triangles follow the patch
 // order (front copy, then back copy, of each patch), vertices are numbered on first use.
 //
@@ -60,6 +60,9 @@ struct BakeOptions {
   float exposure_stops = 0.0f;   // COLOR_0 = clamp(radiance * 2^exposure_stops, 0, 1)
   float metres_per_unit = 1.0f;  // positions are written times this (> 0, finite)
   float crease_angle_deg = kDefaultCreaseAngleDeg;
+  // Materials whose triangles are left out (make_bake_mesh(state) puts the scene's
+  // unsplit_materials here: the sky enclosure, which is lighting, not scene geometry).
+  std::vector<uint32_t> exclude_materials;
 };
 
 // One node / mesh / material of the bake.
@@ -89,7 +92,7 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
                         const std::vector<Rgb>& front_radiance, const std::vector<Rgb>& back_radiance,
                         const BakeOptions& options = {});
 // The same from a solver state (its world's tessellated mesh and materials, main_radiance of
-// each side).
+// each side), leaving out the sky enclosure (Scene::unsplit_materials) as well.
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options = {});
 
 // Writes by extension (bake_format_of). Throws metrolux::Error naming the path on failure.

@@ -8,7 +8,10 @@ namespace metrolux {
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) {
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
-  return make_bake_mesh(state.world().mesh(), state.world().scene().materials, front, back, options);
+  BakeOptions o = options;
+  const auto& sky = state.world().scene().unsplit_materials;
+  o.exclude_materials.insert(o.exclude_materials.end(), sky.begin(), sky.end());
+  return make_bake_mesh(state.world().mesh(), state.world().scene().materials, front, back, o);
 }
 
 }  // namespace metrolux
