@@ -21,10 +21,10 @@ struct ConvertArgs {
 
 int run_convert(const ConvertArgs& a) {
   if (a.quiet) log::set_level(log::Level::quiet);
-  const std::string out_ext = extension_of(a.output);
+  const std::string out_ext = lower_extension(a.output);
   if (out_ext != ".exr" && out_ext != ".pfm" && out_ext != ".png")
     usage_fail("{}: unknown output image extension '{}' (expected .exr, .pfm or .png)", a.output, out_ext);
-  const std::string in_ext = extension_of(a.input);
+  const std::string in_ext = lower_extension(a.input);
   if (in_ext != ".exr" && in_ext != ".pfm" && in_ext != ".png")
     usage_fail("{}: unknown input image extension '{}' (expected .exr, .pfm or .png)", a.input, in_ext);
   if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)

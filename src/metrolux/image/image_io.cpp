@@ -2,27 +2,14 @@
 #include "metrolux/image/formats.h"
 #include "metrolux/image/image.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/path.h"
 
 #include <algorithm>
 #include <cctype>
 
 namespace metrolux {
-namespace {
-
-// Lower-case extension with the dot (".exr"), or "" if the file name has none.
-std::string extension_of(const std::string& path) {
-  size_t slash = path.find_last_of("/\\");
-  size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
-}
-
-}  // namespace
-
 std::string layer_path(const std::string& path, const std::string& layer) {
-  const std::string ext = extension_of(path);
+  const std::string ext = lower_extension(path);
   return path.substr(0, path.size() - ext.size()) + "." + layer + path.substr(path.size() - ext.size());
 }
 
@@ -42,7 +29,7 @@ void write_image(const Image& image, const std::string& path, const PngOptions& 
     if (layer.name.empty() || layer.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
       fail("cannot write image '{}': bad layer name '{}'", path, layer.name);
   }
-  std::string ext = extension_of(path);
+  std::string ext = lower_extension(path);
   if (ext == ".exr") return write_exr(image, path, metadata, layers);
   if (ext != ".pfm" && ext != ".png") fail("cannot write image '{}': unknown extension '{}' (use .exr, .pfm or .png)", path, ext);
   for (const auto& layer : layers) write_image(layer.image, layer_path(path, layer.name), png);
@@ -51,7 +38,7 @@ void write_image(const Image& image, const std::string& path, const PngOptions& 
 }
 
 Image read_image(const std::string& path) {
-  std::string ext = extension_of(path);
+  std::string ext = lower_extension(path);
   if (ext == ".exr") return read_exr(path);
   if (ext == ".pfm") return read_pfm(path);
   if (ext == ".png") return read_png(path);

@@ -2,6 +2,7 @@
 
 #include "metrolux/image/formats.h"  // encode_srgb8
 #include "metrolux/util/error.h"
+#include "metrolux/util/path.h"
 #include "metrolux/util/version.h"
 
 #include <tiny_gltf.h>
@@ -16,15 +17,6 @@
 namespace metrolux {
 
 namespace {
-std::string lower_extension(const std::string& path) {
-  auto slash = path.find_last_of('/');
-  auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 Rgb non_negative(Rgb c) { return {std::max(c.r, 0.0f), std::max(c.g, 0.0f), std::max(c.b, 0.0f)}; }
 Rgb clamp01(Rgb c) { return {std::min(c.r, 1.0f), std::min(c.g, 1.0f), std::min(c.b, 1.0f)}; }
 
