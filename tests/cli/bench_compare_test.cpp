@@ -14,16 +14,16 @@ namespace {
 
 using test::run_metrolux;
 
-std::vector<std::string> tiny_args(const std::filesystem::path& cache, const std::string& json) {
+// --json: the report as JSON on stdout, the markdown tables on stderr.
+std::vector<std::string> tiny_args(const std::filesystem::path& cache) {
   return {"bench", "compare", "cornell", "--width", "16", "--height", "16", "--times", "0.2", "--rays", "20000",
-          "--reference-spp", "16", "--cache", cache.string(), "--json", json};
+          "--reference-spp", "16", "--cache", cache.string(), "--json"};
 }
 
 TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
   const auto dir = test::temp_dir_for_test();
   const auto cache = dir / "cache";
-  const std::string json = (dir / "compare.json").string();
-  auto r = run_metrolux(tiny_args(cache, json));
+  auto r = run_metrolux(tiny_args(cache));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("loaded from cache"), std::string::npos) << "the cache directory was empty";
 
@@ -38,7 +38,7 @@ TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
   EXPECT_EQ(ref.width, 16);
   EXPECT_EQ(ref.height, 16);
 
-  auto j = nlohmann::json::parse(test::read_text(json));
+  auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["bench"], "compare");
   ASSERT_EQ(j["references"].size(), 1u);
   EXPECT_FALSE(j["references"][0]["from_cache"].get<bool>());
@@ -96,25 +96,25 @@ TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
     else
       EXPECT_TRUE(q["metropolis_over_path"].is_null());
   }
-  EXPECT_NE(r.out.find("| cornell | metropolis | 0.2 s |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("relMSE metropolis / shooting"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("| cornell | metropolis | 0.2 s |"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("relMSE metropolis / shooting"), std::string::npos) << r.err;
 
   // Second run: the reference comes from the cache, untouched.
   const auto mtime = std::filesystem::last_write_time(ref_path);
   const std::string md = (dir / "compare.md").string();
-  auto args = tiny_args(cache, json);
+  auto args = tiny_args(cache);
   args.insert(args.end(), {"--markdown", md});
   r = run_metrolux(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("loaded from cache"), std::string::npos) << r.err;
   EXPECT_EQ(std::filesystem::last_write_time(ref_path), mtime);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(cache), {}), 1);
-  j = nlohmann::json::parse(test::read_text(json));
+  j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["references"][0]["from_cache"].get<bool>());
-  EXPECT_EQ(test::read_text(md), r.out);
+  EXPECT_NE(r.err.find(test::read_text(md)), std::string::npos) << r.err;
 
   // Another reference spp is another cache entry.
-  args = tiny_args(cache, json);
+  args = tiny_args(cache);
   args[12] = "8";  // --reference-spp 8
   ASSERT_EQ(args[11], "--reference-spp");
   r = run_metrolux(args);
@@ -129,7 +129,7 @@ TEST(CliBenchCompare, AbsurdOptionsAreUsageErrors) {
       {"--times", "0"},         {"--times", "1,0,4"},     {"--times", "-1"},   {"--times", "abc"},
       {"--times", "1e9"},       {"--width", "0"},         {"--height", "100000"}, {"--reference-spp", "0"},
       {"--rays", "0"},          {"--threads", "-1"},      {"--image-spp", "0"}, {"--image-fraction", "1"},
-      {"--glossy-spp", "-1"},   {"--json", (dir / "no" / "x.json").string()},
+      {"--glossy-spp", "-1"},
       {"--cache", (dir / "file").string()}};
   std::ofstream(dir / "file") << "x";  // a file where the cache directory should be
   for (const auto& extra : bad) {

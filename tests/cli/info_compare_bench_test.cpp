@@ -110,10 +110,11 @@ TEST(CliBench, RaycastAndSolverTables) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("| cornell | "), std::string::npos) << r.out;
 
-  auto json = (dir / "bench.json").string();
-  r = run_metrolux({"bench", "solver", "cornell", "--rays", "20000", "--json", json, "-q"});
+  // --json: JSON on stdout (as info and compare), the table on stderr.
+  r = run_metrolux({"bench", "solver", "cornell", "--rays", "20000", "--json", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto j = nlohmann::json::parse(test::read_text(json));
+  EXPECT_NE(r.err.find("| cornell | "), std::string::npos) << r.err;
+  auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["rows"].size(), 2u);
   EXPECT_EQ(j["rows"][0]["method"], "metropolis");
   EXPECT_EQ(j["rows"][1]["method"], "shooting");
@@ -122,7 +123,7 @@ TEST(CliBench, RaycastAndSolverTables) {
     EXPECT_GT(row["mrays_per_s"].get<double>(), 0.0);
     EXPECT_GT(row["raw_mrays_per_s"].get<double>(), 0.0);
   }
-  EXPECT_NE(r.out.find("| metropolis |"), std::string::npos);
+  EXPECT_NE(r.err.find("| metropolis |"), std::string::npos);
 }
 
 }  // namespace

@@ -314,12 +314,11 @@ TEST(SettingsCli, CommandsAgreeOnTheScenesSettings) {
     return nlohmann::json::parse(r.out)["patches"].get<long long>();
   };
   auto bench_solver_patches = [&](std::vector<std::string> extra) {
-    auto json = (dir / "bench.json").string();
-    std::vector<std::string> args = {"bench", "solver", scene, "--rays", "20000", "--json", json, "-q"};
+    std::vector<std::string> args = {"bench", "solver", scene, "--rays", "20000", "--json", "-q"};
     args.insert(args.end(), extra.begin(), extra.end());
     auto r = run_metrolux(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    auto j = nlohmann::json::parse(test::read_text(json));
+    auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["rows"][0]["solver"].is_object(), true);
     return j["rows"][0]["patches"].get<long long>();
   };

@@ -26,24 +26,21 @@ struct BenchArgs {
   long long rays = 1'000'000;
   int threads = 0;
   uint64_t seed = 1;
-  std::string json;
+  bool json = false;  // --json: JSON on stdout, the table on stderr
   bool quiet = false;
 };
 
 void validate(const BenchArgs& a) {
   if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
   if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (!a.json.empty()) require_writable_path(a.json, "--json");
 }
 
 int all_threads(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
-void write_json(const nlohmann::json& j, const std::string& path) {
-  std::ofstream file(path);
-  if (!file) fail("{}: cannot open for writing", path);
-  file << j.dump(2) << "\n";
-  if (!file) fail("{}: write failed", path);
-}
+// --json, the same in every command: the result as JSON on stdout; the human-readable table
+// (written as it is measured) then goes to stderr.
+FILE* table_stream(bool json) { return json ? stderr : stdout; }
+void print_json(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str()); }
 
 // The default solver-bench scenes: the built-in room and McGuire's original Cornell box, looked
 // for in ../shared/scenes (from the repository) or $METROLUX_SCENES.
@@ -60,21 +57,22 @@ int run_bench_raycast(BenchArgs a) {
   const size_t rays = static_cast<size_t>(a.rays);
   const int threads = all_threads(a.threads);
   nlohmann::json rows = nlohmann::json::array();
-  std::printf("| scene | triangles | Mrays/s (1 thread) | Mrays/s (%d threads) | hit fraction |\n", threads);
-  std::printf("|---|---:|---:|---:|---:|\n");
+  FILE* out = table_stream(a.json);
+  std::fprintf(out, "| scene | triangles | Mrays/s (1 thread) | Mrays/s (%d threads) | hit fraction |\n", threads);
+  std::fprintf(out, "|---|---:|---:|---:|---:|\n");
   for (const auto& name : a.scenes) {
     Scene scene = load_scene(name);
     auto caster = make_embree_caster(scene.mesh);
     RaycastBenchResult one = measure_raw_throughput(scene.mesh, *caster, 1, rays, a.seed);
     RaycastBenchResult all = measure_raw_throughput(scene.mesh, *caster, threads, rays, a.seed);
-    std::printf("| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(), one.mrays_per_s,
-                all.mrays_per_s, all.hit_fraction);
-    std::fflush(stdout);
+    std::fprintf(out, "| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(),
+                 one.mrays_per_s, all.mrays_per_s, all.hit_fraction);
+    std::fflush(out);
     rows.push_back({{"scene", name}, {"triangles", scene.mesh.triangle_count()}, {"rays", rays},
                     {"mrays_per_s_1_thread", one.mrays_per_s}, {"threads", all.threads},
                     {"mrays_per_s_all_threads", all.mrays_per_s}, {"hit_fraction", all.hit_fraction}});
   }
-  if (!a.json.empty()) write_json({{"bench", "raycast"}, {"rows", rows}}, a.json);
+  if (a.json) print_json({{"bench", "raycast"}, {"rows", rows}});
   return 0;
 }
 
@@ -83,17 +81,17 @@ struct BenchSolverArgs {
   std::vector<std::string> scenes;
   RunSettings settings;
   SettingsBinding binding;
-  std::string json;
+  bool json = false;  // --json: JSON on stdout, the table on stderr
   bool quiet = false;
 };
 
 int run_bench_solver(BenchSolverArgs a) {
-  if (!a.json.empty()) require_writable_path(a.json, "--json");
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = default_solver_scenes();
   nlohmann::json rows = nlohmann::json::array();
-  std::printf("| scene | patches | method | rays | seconds | Mrays/s | ratio to raw | acceptance | bytes/patch |\n");
-  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  FILE* out = table_stream(a.json);
+  std::fprintf(out, "| scene | patches | method | rays | seconds | Mrays/s | ratio to raw | acceptance | bytes/patch |\n");
+  std::fprintf(out, "|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& name : a.scenes) {
     Scene scene = load_scene(name);
     RunSettings e = a.settings;  // the scene's settings below the command line, as render does
@@ -110,9 +108,10 @@ int run_bench_solver(BenchSolverArgs a) {
       solve(world, so, &st);
       const double mrays = st.rays_per_second * 1e-6;
       const double ratio = raw.mrays_per_s > 0 ? mrays / raw.mrays_per_s : 0;
-      std::printf("| %s | %zu | %s | %lld | %.3f | %.2f | %.2f | %.3f | %zu |\n", name.c_str(), world.patch_count(),
-                  to_string(method), st.rays, st.seconds, mrays, ratio, st.acceptance_rate, st.bytes_per_patch);
-      std::fflush(stdout);
+      std::fprintf(out, "| %s | %zu | %s | %lld | %.3f | %.2f | %.2f | %.3f | %zu |\n", name.c_str(),
+                   world.patch_count(), to_string(method), st.rays, st.seconds, mrays, ratio, st.acceptance_rate,
+                   st.bytes_per_patch);
+      std::fflush(out);
       nlohmann::json row = {{"scene", name},
                             {"patches", world.patch_count()},
                             {"method", to_string(method)},
@@ -130,7 +129,7 @@ int run_bench_solver(BenchSolverArgs a) {
       rows.push_back(row);
     }
   }
-  if (!a.json.empty()) write_json({{"bench", "solver"}, {"rows", rows}}, a.json);
+  if (a.json) print_json({{"bench", "solver"}, {"rows", rows}});
   return 0;
 }
 
@@ -139,7 +138,7 @@ void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
   sub->add_option("--rays", a.rays, rays_help)->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads for the multi-threaded runs (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
-  sub->add_option("--json", a.json, "Also write the table as JSON to this file")->check(NonEmpty);
+  sub->add_flag("--json", a.json, "Print the results as JSON on stdout (the table goes to stderr)");
   sub->add_flag("-q,--quiet", a.quiet, "No log output");
 }
 
@@ -160,7 +159,7 @@ Command add_bench_command(CLI::App& app) {
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
   solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
-  solver->add_option("--json", solver_args->json, "Also write the table as JSON to this file")->check(NonEmpty);
+  solver->add_flag("--json", solver_args->json, "Print the results as JSON on stdout (the table goes to stderr)");
   solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);
   return {bench, [=] {

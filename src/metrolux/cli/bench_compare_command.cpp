@@ -41,7 +41,8 @@ struct CompareArgs {
   int reference_spp = 2048;
   std::vector<double> times = {1, 4};  // equal-time budgets, seconds
   double image_fraction = 0.5;
-  std::string cache, json, markdown;
+  std::string cache, markdown;
+  bool json = false;  // --json: JSON on stdout, the tables on stderr
   bool quiet = false;
 };
 
@@ -67,7 +68,6 @@ std::vector<double> validate(CompareArgs& a) {
   if (!std::filesystem::is_directory(a.cache, ec))
     usage_fail("--cache {}: not a directory and cannot be created", a.cache);
   if (access(a.cache.c_str(), W_OK) != 0) usage_fail("--cache {}: the directory is not writable", a.cache);
-  if (!a.json.empty()) require_writable_path(a.json, "--json");
   if (!a.markdown.empty()) require_writable_path(a.markdown, "--markdown");
   return times;
 }
@@ -175,10 +175,10 @@ int run_bench_compare(CompareArgs a) {
   report.total_seconds = seconds_since(start);
 
   const std::string md = bench_report_markdown(report);
-  std::fputs(md.c_str(), stdout);
-  std::fflush(stdout);
+  std::fputs(md.c_str(), a.json ? stderr : stdout);
+  std::fflush(a.json ? stderr : stdout);
   if (!a.markdown.empty()) write_text(md, a.markdown);
-  if (!a.json.empty()) write_text(bench_report_json(report).dump(2) + "\n", a.json);
+  if (a.json) std::printf("%s\n", bench_report_json(report).dump(2).c_str());
   log::info("bench compare: {:.1f} s in all", report.total_seconds);
   return 0;
 }
@@ -220,7 +220,7 @@ Command add_bench_compare_command(CLI::App& bench) {
   sub->add_option("--cache", a.cache,
                   "Reference image cache directory (default: $XDG_CACHE_HOME/metrolux/bench or "
                   "~/.cache/metrolux/bench); files are keyed by scene content, camera and reference spp");
-  sub->add_option("--json", a.json, "Also write the results as JSON to this file")->check(NonEmpty);
+  sub->add_flag("--json", a.json, "Print the results as JSON on stdout (the tables go to stderr)");
   sub->add_option("--markdown", a.markdown, "Also write the markdown tables to this file")->check(NonEmpty);
   sub->add_flag("-q,--quiet", a.quiet, "No log output");
   return {sub, [args] { return run_bench_compare(*args); }};
