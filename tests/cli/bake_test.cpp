@@ -237,6 +237,13 @@ TEST(CliBake, NoImageWritesOnlyTheBake) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(std::filesystem::exists(none));
   EXPECT_EQ(test::read_text(with), test::read_text(without));
+  // `metrolux bake SCENE OUT [render options]` is the same bake-only run.
+  const std::string command = (dir / "command.glb").string();
+  auto c = run_metrolux({"bake", "cornell", command, "--rays", "30000", "--seed", "5", "--width", "8", "--height", "8",
+                         "--spp", "1", "-q"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(test::read_text(command), test::read_text(without));
+  EXPECT_EQ(run_metrolux({"bake", "cornell"}).exit_code, 2);
   auto bad = run_metrolux({"render", "--no-image", "-o", none});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--bake"), std::string::npos) << bad.err;

@@ -21,6 +21,7 @@ int run(int argc, char** argv) {
     commands.push_back(add_compare_command(app));
     commands.push_back(add_bench_command(app));
     commands.push_back(add_convert_command(app));
+    commands.push_back(add_bake_command(app));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "metrolux: internal error setting up the command line: %s\n", e.what());
     return 1;
@@ -30,7 +31,7 @@ int run(int argc, char** argv) {
     bool known = false;
     for (const Command& command : commands) known = known || command.app->get_name() == argv[1];
     if (!known) {
-      std::fprintf(stderr, "metrolux: error: unknown command '%s' (expected render, info, compare, bench or convert)\n"
+      std::fprintf(stderr, "metrolux: error: unknown command '%s' (expected render, bake, info, compare, bench or convert)\n"
                            "Run with --help for more information.\n", argv[1]);
       return 2;
     }

@@ -38,6 +38,7 @@ Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_convert_command(CLI::App& app);
+Command add_bake_command(CLI::App& app);
 
 // Comma-separated lists are CLI11 options with ->delimiter(',')->expected(n); these validators
 // check each item. FiniteNumber: a finite number. PositiveUpTo(max): a number in (0, max].
