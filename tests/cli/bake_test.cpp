@@ -5,6 +5,7 @@
 
 #include "metrolux/image/formats.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/solver/world.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -219,7 +220,9 @@ TEST(CliBake, SkyIsNotBaked) {
   EXPECT_NE(model.nodes[0].name, "sky");
   const auto& prim = model.meshes[0].primitives[0];
   const auto radiance = accessor_data<float>(model, prim.attributes.at("_RADIANCE"), 3);
-  EXPECT_EQ(model.accessors[prim.indices].count / 3, 2 * 948u);  // both sides of the 948 triangles
+  // Both sides of every patch of the bunny's world (without the sky: --patches 0 by default).
+  const World world(load_scene(std::string(METROLUX_SCENES_DIR) + "/stanford_bunny/bun_zipper_res4.ply"));
+  EXPECT_EQ(model.accessors[prim.indices].count / 3, 2 * world.patch_count());
   double sum = 0;
   for (float v : radiance) sum += v;
   EXPECT_GT(sum / radiance.size(), 0.2);  // kd 0.75 under L = 1: outer sides up to 0.75, inner ones dimmer

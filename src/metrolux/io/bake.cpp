@@ -50,7 +50,8 @@ size_t BakeMesh::triangle_count() const {
 
 BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& materials,
                         const std::vector<Rgb>& front_radiance, const std::vector<Rgb>& back_radiance,
-                        const BakeOptions& options) {
+                        const BakeOptions& options, const std::vector<float>& front_weights,
+                        const std::vector<float>& back_weights) {
   const size_t nt = mesh.triangle_count();
   if (front_radiance.size() != nt || back_radiance.size() != nt)
     fail("bake: {} / {} side values for {} triangles", front_radiance.size(), back_radiance.size(), nt);
@@ -59,7 +60,8 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
   if (!std::isfinite(options.exposure_stops)) fail("bake: the exposure must be finite");
   for (uint32_t id : mesh.material_ids)
     if (id >= materials.size()) fail("bake: material id {} out of range ({} materials)", id, materials.size());
-  const VertexRadiance radiance = make_vertex_radiance(mesh, front_radiance, back_radiance, options.crease_angle_deg);
+  const VertexRadiance radiance =
+      make_vertex_radiance(mesh, front_radiance, back_radiance, options.crease_angle_deg, front_weights, back_weights);
   const SmoothVertices& smooth = radiance.smooth;
 
   // Normal of each smooth vertex: area-weighted sum of its triangles' geometric normals

@@ -86,13 +86,15 @@ struct BakeMesh {
 };
 
 // Builds the bake of `mesh` (materials: the scene's, indexed by mesh.material_ids) from
-// per-triangle side radiance (one value per triangle each). Throws Error on mismatched sizes or
-// a bad metres_per_unit.
+// per-triangle side radiance (one value per triangle each). front_weights / back_weights:
+// per-triangle weights of the vertex averages (empty: the areas; from a state: the open areas at
+// contacts, World::open_areas). Throws Error on mismatched sizes or a bad metres_per_unit.
 BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& materials,
                         const std::vector<Rgb>& front_radiance, const std::vector<Rgb>& back_radiance,
-                        const BakeOptions& options = {});
+                        const BakeOptions& options = {}, const std::vector<float>& front_weights = {},
+                        const std::vector<float>& back_weights = {});
 // The same from a solver state (its world's tessellated mesh and materials, main_radiance of
-// each side), leaving out the sky enclosure (Scene::unsplit_materials) as well.
+// each side, the open areas as weights), leaving out the sky enclosure (Scene::unsplit_materials).
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options = {});
 
 // Writes by extension (bake_format_of). Throws metrolux::Error naming the path on failure.

@@ -8,10 +8,12 @@ namespace metrolux {
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) {
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
+  const World& world = state.world();
   BakeOptions o = options;
-  const auto& sky = state.world().scene().unsplit_materials;
+  const auto& sky = world.scene().unsplit_materials;
   o.exclude_materials.insert(o.exclude_materials.end(), sky.begin(), sky.end());
-  return make_bake_mesh(state.world().mesh(), state.world().scene().materials, front, back, o);
+  return make_bake_mesh(world.mesh(), world.scene().materials, front, back, o, world.open_areas(true),
+                        world.open_areas(false));
 }
 
 }  // namespace metrolux

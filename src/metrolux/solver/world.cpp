@@ -6,6 +6,7 @@ namespace metrolux {
 
 World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)) {
   add_sky_enclosure(scene_);  // if the scene has a sky not yet made into geometry
+  duplicates_dropped_ = drop_duplicate_triangles(scene_.mesh);
   TessellationOptions tessellation = options.tessellation;
   tessellation.unsplit_materials.insert(tessellation.unsplit_materials.end(), scene_.unsplit_materials.begin(),
                                         scene_.unsplit_materials.end());
@@ -25,6 +26,15 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   }
   caster_ = make_embree_caster(scene_.mesh);
   brdfs_ = std::make_unique<Brdfs>(scene_.materials);
+  std::vector<bool> emits(patches_.size());
+  for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
+  open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
+}
+
+std::vector<float> World::open_areas(bool front) const {
+  std::vector<float> out(patches_.size());
+  for (size_t p = 0; p < out.size(); ++p) out[p] = open_area_of(side_index(p, front));
+  return out;
 }
 
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {
