@@ -37,6 +37,8 @@ Command add_render_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
+Command add_bake_command(CLI::App& app);
 
 // Comma-separated lists are CLI11 options with ->delimiter(',')->expected(n); these validators
 // check each item. FiniteNumber: a finite number. PositiveUpTo(max): a number in (0, max].
@@ -53,5 +55,10 @@ inline Vec3 to_vec3(const std::vector<float>& v) { return {v.at(0), v.at(1), v.a
 // not exist or refuses a new file (checked by really creating one there, util/atomic_file.h),
 // the path is a folder, or the file exists and is read-only.
 void require_writable_path(const std::string& path, const std::string& option);
+
+// The whole command line as typed (arguments joined by spaces, quoted if they hold spaces), set
+// by cli::run; for the metadata of the outputs.
+void set_command_line(int argc, char** argv);
+const std::string& command_line();
 
 }  // namespace metrolux::cli

@@ -1,20 +1,25 @@
 // `metrolux render [SCENE] -o OUT ...`: solve the scene and write an image (and optionally the
 // stats JSON and a baked mesh). See add_render_command's option help for the reference.
 #include "metrolux/cli/common.h"
+#include "metrolux/cli/light_options.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
+#include "metrolux/render/aov.h"
+#include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/render/patch_view.h"
 #include "metrolux/render/path_tracer.h"
+#include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/memory_budget.h"
 #include "metrolux/util/progress.h"
+#include "metrolux/util/version.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,15 +42,31 @@ struct RenderArgs {
   float exposure = 0;
   bool tonemap = false;
   bool dry_run = false;
+  float scale = 1.0f;               // --scale: metres per scene unit, for the bake
+  bool no_image = false;            // --no-image: solve and bake only
+  std::string sky;                  // --sky R,G,B
+  std::vector<std::string> lights;  // --light ... (repeatable)
+  std::vector<std::string> aovs;    // --aov albedo,normal,direct,indirect
 };
 
 constexpr float kMaxExposureStops = 64;
+constexpr Bound<float> kScaleRange{0, 1e6f, /*lo_open=*/true};
 
 void validate_outputs(const RenderArgs& a) {
+  if (a.no_image) {
+    if (a.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
+    if (a.settings.path()) usage_fail("--no-image: --method path has no patch solution to bake");
+    if (!a.aovs.empty()) usage_fail("--aov needs an image: it cannot be combined with --no-image");
+  }
+  for (const auto& name : a.aovs) {
+    if (std::count(a.aovs.begin(), a.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
+    if ((name == "direct" || name == "indirect") && (a.preview || a.settings.path()))
+      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+  }
   const std::string ext = lower_extension(a.output);
-  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
+  if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
     usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.output, ext);
-  require_writable_path(a.output, "-o/--output");
+  if (!a.no_image) require_writable_path(a.output, "-o/--output");
   if (!a.stats.empty()) {
     if (lower_extension(a.stats) != ".json") usage_fail("--stats {}: the stats file must end in .json", a.stats);
     require_writable_path(a.stats, "--stats");
@@ -70,7 +91,13 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
     if (set("width")) cam.width = e.width;
     if (set("height")) cam.height = e.height;
   } else {
-    cam = frame_camera(bounds_of(scene.mesh), e.width, e.height);
+    const Framing framing = frame_scene_camera(scene.mesh, e.width, e.height);
+    cam = framing.camera;
+    static const char* kWhere[] = {"from +z", "from -z", "from +x", "from -x", "inside, looking -z", "inside, looking +z"};
+    if (framing.candidate > 0 && a.eye.empty())
+      log::info("camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
+                "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
+                framing.front_hits, framing.hits);
   }
   if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
   if (!a.target.empty()) cam.target = to_vec3(a.target);
@@ -132,6 +159,8 @@ int run_render(const RenderArgs& a) {
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
   Scene scene = load_scene(a.scene);
+  apply_light_options(scene, a.sky, a.lights);
+  check_scene_lighting(scene);
   record.timings.load = seconds_since(t0);
   // Scene settings apply unless the command line set the same thing (cli/settings.h).
   RunSettings e = a.settings;
@@ -142,13 +171,20 @@ int run_render(const RenderArgs& a) {
   const Camera camera = make_camera(scene, a, e);
   check_memory(scene, camera, e);
   if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
+  if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
+  for (const auto& name : a.aovs)
+    if (path && (name == "direct" || name == "indirect"))
+      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --method path)", name);
   if (a.dry_run) {
     log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
               scene.name, camera.width, camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp, e.seed);
     return 0;
   }
 
-  const size_t input_triangles = scene.mesh.triangle_count();
+  const size_t input_triangles = scene.mesh.triangle_count();  // before the sky's
+  if (add_sky_enclosure(scene, {camera.eye}))
+    log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
+              scene.sky->r, scene.sky->g, scene.sky->b);
   const size_t materials = scene.materials.size();
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
             scene.mesh.vertex_count(), materials, record.timings.load);
@@ -165,12 +201,9 @@ int run_render(const RenderArgs& a) {
 
   record.scene = a.scene;
   record.method = e.method;
-  record.output = a.output;
+  record.output = a.no_image ? std::string() : a.output;
   size_t emissive = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
-  // Every method would give a black image: say so instead (the solver checks this too).
-  if (emissive == 0)
-    fail("{}: the scene has no emitter (no material with emission): nothing to render", a.scene);
   record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
                        {"vertices", world.mesh().vertex_count()}, {"materials", materials},
                        {"emissive_patches", emissive}};
@@ -185,6 +218,7 @@ int run_render(const RenderArgs& a) {
   progress_options.enabled = !a.quiet;
   progress_options.force = a.force_progress;
   Image image;
+  std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
   std::optional<RadianceState> state;
 
   if (path) {
@@ -228,7 +262,7 @@ int run_render(const RenderArgs& a) {
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
     };
-    if (!a.preview) {
+    if (!a.preview && !a.no_image) {
       if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
       if (ipo.gather && a.write_every > 0) {
         ImagePassOptions quick = ipo;
@@ -263,7 +297,7 @@ int run_render(const RenderArgs& a) {
     record.solver = stats;
 
     t0 = std::chrono::steady_clock::now();
-    if (!a.preview && ipo.gather) {
+    if (!a.preview && !a.no_image && ipo.gather) {
       // Interrupted while solving: a quick image of what was solved (one pass). A Ctrl-C
       // during the gather stops it after the passes done so far.
       if (record.interrupted) {
@@ -278,6 +312,12 @@ int run_render(const RenderArgs& a) {
       image_bar = std::make_unique<ProgressBar>("image", progress_options);
       ImagePassStats ips;
       image = pass->compose(*state, &ips);
+      // Only for the direct/indirect AOVs: cached by the smooth pass's compose; the final gather
+      // renders it as a film of its own (its own samples, so `indirect` = image - direct is an
+      // unbiased but noisy split there).
+      if (std::find(a.aovs.begin(), a.aovs.end(), "direct") != a.aovs.end() ||
+          std::find(a.aovs.begin(), a.aovs.end(), "indirect") != a.aovs.end())
+        direct_part = pass->direct_image();
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
@@ -290,7 +330,7 @@ int run_render(const RenderArgs& a) {
       else
         log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy samples in {:.2f} s",
                   ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, record.timings.image);
-    } else {
+    } else if (!a.no_image) {
       log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
       VertexRadiance radiance = vertex_radiance_of(*state);
       PatchViewOptions pv;
@@ -308,8 +348,40 @@ int run_render(const RenderArgs& a) {
   PngOptions png;
   png.exposure = a.exposure;
   png.tonemap = a.tonemap;
-  write_image(image, a.output, png);
-  log::info("wrote {} ({}x{})", a.output, image.width, image.height);
+  if (!a.no_image) {
+    bool black = !record.interrupted;
+    for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
+    if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
+    std::vector<ImageLayer> layers;
+    for (const std::string& name : a.aovs) {
+      ImageLayer layer{name, {}};
+      if (name == "albedo" || name == "normal") {
+        FilmOptions film;
+        film.spp = e.spp;
+        film.seed = e.seed;
+        film.threads = e.threads;
+        layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+      } else {
+        if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
+        layer.image = *direct_part;
+        if (name == "indirect")
+          for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+      }
+      layers.push_back(std::move(layer));
+    }
+    const long long rays = record.solver ? record.solver->steps : 0;
+    const ImageMetadata metadata = {{"software", std::string("metrolux ") + kVersion},
+                                    {"commandLine", command_line()},
+                                    {"metrolux_scene", a.scene},
+                                    {"metrolux_method", e.method},
+                                    {"metrolux_seed", std::to_string(e.seed)},
+                                    {"metrolux_spp", std::to_string(e.spp)},
+                                    {"metrolux_rays", path ? std::string("none") : std::to_string(rays)},
+                                    {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
+                                    {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
+    write_image(image, a.output, png, metadata, layers);
+    log::info("wrote {} ({}x{})", a.output, image.width, image.height);
+  }
   if (!a.bake.empty()) {
     if (!state) {
       log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.bake);
@@ -317,11 +389,15 @@ int run_render(const RenderArgs& a) {
       t0 = std::chrono::steady_clock::now();
       BakeOptions bo;
       bo.exposure_stops = a.exposure;
+      bo.metres_per_unit = a.scale;
       BakeMesh bake = make_bake_mesh(*state, bo);
       write_bake(bake, a.bake);
       record.timings.bake = seconds_since(t0);
-      log::info("wrote {} ({} vertices, {} faces: {} front, {} back, {} unlit)", a.bake, bake.positions.size(),
-                bake.triangles.size(), bake.front_faces, bake.back_faces, bake.dark_faces);
+      log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", a.bake,
+                bake.groups.size(), bake.vertex_count(), bake.triangle_count());
+      if (bake.clipped_vertices > 0)
+        log::info("bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
+                  "the HDR values)", bake.clipped_vertices, bake.vertex_count(), a.exposure);
     }
   }
   record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
@@ -363,6 +439,22 @@ Command add_render_command(CLI::App& app) {
       ->check(bound_validator(Bound<float>{-kMaxExposureStops, kMaxExposureStops}))
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
+  sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
+      ->check(bound_validator(kScaleRange))
+      ->capture_default_str();
+  sub->add_option("--sky", a.sky,
+                  "Uniform sky (environment) radiance R,G,B (or one grey value) lighting the scene from all around")
+      ->check(NonEmpty);
+  sub->add_option("--light", a.lights,
+                  "Quad emitter CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B: corner, two edges, radiance; emits toward "
+                  "E1 x E2 (repeatable)")
+      ->allow_extra_args(false);
+  sub->add_option("--aov", a.aovs,
+                  "Extra outputs for denoisers, comma-separated: albedo, normal (first hit), direct, indirect (image "
+                  "pass split); EXR: layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"albedo", "normal", "direct", "indirect"}));
+  sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))
       ->capture_default_str();

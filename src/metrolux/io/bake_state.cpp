@@ -9,7 +9,11 @@ BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) 
   std::vector<Rgb> front, back;
   state.main_radiance_by_side(front, back);
   const World& world = state.world();
-  return make_bake_mesh(world.mesh(), front, back, options, world.open_areas(true), world.open_areas(false));
+  BakeOptions o = options;
+  const auto& sky = world.scene().unsplit_materials;
+  o.exclude_materials.insert(o.exclude_materials.end(), sky.begin(), sky.end());
+  return make_bake_mesh(world.mesh(), world.scene().materials, front, back, o, world.open_areas(true),
+                        world.open_areas(false));
 }
 
 }  // namespace metrolux

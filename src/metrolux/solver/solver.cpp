@@ -26,6 +26,7 @@
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/transfer_chain.h"
 #include "metrolux/util/check.h"
+#include "metrolux/scene/lights.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
@@ -57,7 +58,8 @@ void check_inputs(const World& world, const SolverOptions& o, const RadianceStat
   o.validate();
   bool any_emitter = false;
   for (size_t s = 0; s < state.side_count() && !any_emitter; ++s) any_emitter = !is_black(state.emitted(s));
-  if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve", world.scene().name);
+  if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
+                          how_to_add_light());
 }
 
 // K (docs/DESIGN.md §7.1): about the number of patches, but small enough that a ray budget gives
@@ -153,7 +155,8 @@ class IterationDriver {
     previous_basic_ = std::move(basic_);
     previous_was_metropolis_ = metropolis_now;
     if (tally.steps > 0) return true;
-    log::warn("{}: no chain found a ray that transfers light; stopping", world_.scene().name);
+    log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
+              "the side its winding normal points to); stopping", world_.scene().name);
     return false;
   }
 
