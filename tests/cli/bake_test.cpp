@@ -5,7 +5,7 @@
 
 #include "metrolux/image/formats.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>

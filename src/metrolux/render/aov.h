@@ -12,7 +12,7 @@
 #include "metrolux/image/image.h"
 #include "metrolux/render/film.h"
 #include "metrolux/scene/camera.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 namespace metrolux {
 

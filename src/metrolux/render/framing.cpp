@@ -2,7 +2,7 @@
 
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
-#include "metrolux/solver/world.h"
+#include "metrolux/world/world.h"
 
 #include <fmt/format.h>
 
