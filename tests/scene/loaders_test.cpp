@@ -4,6 +4,7 @@
 #include "metrolux/scene/gltf_loader.h"
 #include "metrolux/scene/json_scene.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/scene/tungsten_scene.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/error.h"
 #include "support/test_paths.h"
@@ -11,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <fstream>
 #include <string>
 
 #include <cmath>
@@ -318,9 +320,23 @@ size_t count_degenerate(const TriangleMesh& mesh, double rel) {
 
 TEST(TungstenScene, StaircaseLoads) {
   const std::string path = scene_path("staircase_bitterli/scene.json");
-  // Before clean-up: exactly the README's count (meshes + 2 for the quad light).
+  // Before clean-up: exactly the README's count (meshes + 2 for the quad light), less the
+  // triangles of the meshes whose bsdf is the dielectric "Glass" (left out by the importer),
+  // counted here from the OBJ files themselves.
+  size_t glass_triangles = 0;
+  {
+    const nlohmann::json root = nlohmann::json::parse(std::ifstream(path));
+    for (const auto& p : root["primitives"]) {
+      if (!p.contains("bsdf") || !p["bsdf"].is_string() || p["bsdf"].get<std::string>() != "Glass") continue;
+      std::string file = p["file"].get<std::string>();
+      file = scene_path("staircase_bitterli/" + file.substr(0, file.size() - 4) + ".obj");
+      std::ifstream obj(file);
+      for (std::string line; std::getline(obj, line);) glass_triangles += line.rfind("f ", 0) == 0;
+    }
+  }
+  EXPECT_GT(glass_triangles, 1000u);
   Scene raw = load_json_scene(path);
-  EXPECT_EQ(raw.mesh.triangle_count(), 262661u + 2u);
+  EXPECT_EQ(raw.mesh.triangle_count(), 262661u + 2u - glass_triangles);
   // clean_mesh then drops the zero-area triangles the meshes contain; bracket the count by an
   // independent double-precision degeneracy test with thresholds around clean_mesh's 1e-12.
   size_t degenerate_strict = count_degenerate(raw.mesh, 0.0), degenerate_loose = count_degenerate(raw.mesh, 1e-9);
@@ -354,10 +370,17 @@ TEST(TungstenScene, StaircaseLoads) {
   const Material* chair = find_material(s, "ChairSeat");
   ASSERT_NE(chair, nullptr);
   expect_rgb(chair->kd, {0.117647f, 0.054902f, 0.0666667f});
-  const Material* paint = find_material(s, "WhitePaint");
+  const Material* paint = find_material(s, "WhitePaint");  // rough_plastic, albedo 0.578596, ior 1.5
   ASSERT_NE(paint, nullptr);
-  expect_rgb(paint->ks, Rgb(0.04f));
+  expect_rgb(paint->kd, tungsten::plastic_diffuse_albedo(Rgb(0.578596f), 1.5, Rgb(0.0f)));
+  expect_rgb(paint->ks, Rgb(float(tungsten::diffuse_fresnel(1 / 1.5))));
   EXPECT_NEAR(paint->exponent, 2 / (0.2 * 0.2) - 2, 1e-3);
+  const Material* white = find_material(s, "White");  // lambert: the albedo as it is
+  ASSERT_NE(white, nullptr);
+  expect_rgb(white->kd, Rgb(0.691535f));
+  size_t glass_left = 0;  // no triangle is left with the refractive material
+  for (size_t t = 0; t < s.mesh.triangle_count(); ++t) glass_left += s.material_of(t).name == "Glass";
+  EXPECT_EQ(glass_left, 0u);
   const Material* floor = find_material(s, "WoodFloor");  // textured: mean texel, not grey 0.5
   ASSERT_NE(floor, nullptr);
   EXPECT_GT(floor->kd.r, floor->kd.b);  // wood is reddish-brown
@@ -365,6 +388,48 @@ TEST(TungstenScene, StaircaseLoads) {
   ASSERT_NE(gold, nullptr);
   EXPECT_GT(gold->ks.r, 0.5f);
   expect_rgb(gold->kd, Rgb(0.0f));
+}
+
+// Tungsten's plastic, by an independent quadrature of the textbook Fresnel equations (Simpson in
+// theta, double): the hemispherical Fresnel averages, the substrate albedo of the staircase's
+// paint, and energy conservation (a lossless coat on a white substrate reflects everything:
+// kd + ks = 1, which holds only if both averages and the 1/ior^2 dilution are right).
+double fresnel(double n1, double n2, double cos_i) {
+  double sin_t = n1 / n2 * std::sqrt(std::max(0.0, 1 - cos_i * cos_i));
+  if (sin_t >= 1) return 1;
+  double cos_t = std::sqrt(1 - sin_t * sin_t);
+  double rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+  double rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
+  return 0.5 * (rs * rs + rp * rp);
+}
+double hemispherical_fresnel(double n1, double n2) {  // int F 2 cos sin dtheta over [0, pi/2]
+  const int n = 20000;
+  const double h = 0.5 * kPi / n;
+  double sum = 0;
+  for (int i = 0; i <= n; ++i) {
+    double t = i * h, f = fresnel(n1, n2, std::cos(t)) * 2 * std::cos(t) * std::sin(t);
+    sum += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
+  }
+  return sum * h / 3;
+}
+
+TEST(TungstenScene, PlasticMapping) {
+  const double f_out = hemispherical_fresnel(1.0, 1.5), f_in = hemispherical_fresnel(1.5, 1.0);
+  EXPECT_NEAR(tungsten::diffuse_fresnel(1 / 1.5), f_out, 2e-4);
+  EXPECT_NEAR(tungsten::diffuse_fresnel(1.5), f_in, 2e-3);  // the TIR kink limits the trapezoid rule
+  EXPECT_NEAR(f_out, 0.0918, 1e-3);
+  EXPECT_NEAR(f_in, 0.596, 2e-3);
+  const double a = 0.578596;
+  const double expected = (1 - f_out) * (1 - f_out) / 2.25 * a / (1 - a * f_in);
+  EXPECT_NEAR(tungsten::plastic_diffuse_albedo(Rgb(float(a)), 1.5, Rgb(0.0f)).g, expected, 2e-3);
+  EXPECT_LT(expected, 0.6 * a);  // the coat takes a good part of the substrate's albedo away
+  for (double ior : {1.3, 1.5, 2.0})
+    EXPECT_NEAR(tungsten::plastic_diffuse_albedo(Rgb(1.0f), ior, Rgb(0.0f)).r + tungsten::diffuse_fresnel(1 / ior), 1.0,
+                4e-3)
+        << "ior " << ior;
+  // Absorption in the coat: exp(-2 thickness sigma_a) on top.
+  EXPECT_NEAR(tungsten::plastic_diffuse_albedo(Rgb(0.5f), 1.5, Rgb(0.25f)).b,
+              tungsten::plastic_diffuse_albedo(Rgb(0.5f), 1.5, Rgb(0.0f)).b * std::exp(-0.5), 1e-5);
 }
 
 }  // namespace

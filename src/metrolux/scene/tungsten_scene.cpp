@@ -63,11 +63,65 @@ float exponent_from_roughness(double roughness) {
   return float(std::clamp(n, 1.0, 10000.0));
 }
 
+}  // namespace
+
+namespace tungsten {
+
+// Tungsten's Fresnel::dielectricReflectance: unpolarised reflectance at incidence cosine cos_i
+// for the index ratio eta (sin_t = eta sin_i; 1 under total internal reflection).
+double dielectric_reflectance(double eta, double cos_i) {
+  if (cos_i < 0) { eta = 1 / eta; cos_i = -cos_i; }
+  double sin_t2 = eta * eta * (1 - cos_i * cos_i);
+  if (sin_t2 > 1) return 1;
+  double cos_t = std::sqrt(std::max(1 - sin_t2, 0.0));
+  double rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t), rp = (eta * cos_t - cos_i) / (eta * cos_t + cos_i);
+  return 0.5 * (rs * rs + rp * rp);
+}
+
+// Cosine-weighted hemispherical mean of dielectric_reflectance(eta, .): the integral over
+// mu^2 in [0, 1] (trapezoid rule on 4096 steps, as Tungsten's computeDiffuseFresnel).
+double diffuse_fresnel(double eta) {
+  const int n = 4096;
+  double sum = 0, fb = dielectric_reflectance(eta, 0.0);
+  for (int i = 1; i <= n; ++i) {
+    double fa = dielectric_reflectance(eta, std::sqrt(double(i) / n));
+    sum += 0.5 * (fa + fb) / n;
+    fb = fa;
+  }
+  return sum;
+}
+
+Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption) {
+  const double f_in = diffuse_fresnel(ior);            // inside the coating, with total internal reflection
+  const double f_out = diffuse_fresnel(1.0 / ior);     // from the air
+  const double through = (1 - f_out) * (1 - f_out) / (ior * ior);
+  Rgb kd;
+  for (int c = 0; c < 3; ++c) {
+    double a = std::clamp(double(albedo[c]), 0.0, 1.0);
+    kd[c] = float(through * a / (1 - a * f_in) * std::exp(-2.0 * std::max(double(absorption[c]), 0.0)));
+  }
+  return kd;
+}
+
+}  // namespace tungsten
+
+namespace {
+
+bool is_refractive(const std::string& bsdf_type) {
+  return bsdf_type == "dielectric" || bsdf_type == "rough_dielectric" || bsdf_type == "thinsheet";
+}
+
+std::string bsdf_type(const json& b) {
+  return b.is_object() && b.contains("type") && b["type"].is_string() ? b["type"].get<std::string>() : "lambert";
+}
+
 struct Importer {
   const std::string& path;
-  Scene scene;
-  std::map<std::string, uint32_t> bsdf_ids;
-  std::map<std::string, Rgb> texture_means;
+  Scene scene{};
+  std::map<std::string, uint32_t> bsdf_ids{};
+  std::map<std::string, std::string> bsdf_types{};
+  size_t refractive_skipped = 0;
+  std::map<std::string, Rgb> texture_means{};
 
   Rgb albedo(const json& b, const Where& w) {
     if (!b.contains("albedo")) return Rgb(1.0f);
@@ -96,13 +150,24 @@ struct Importer {
     Material m;
     m.name = name;
     std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
+    if (is_refractive(type)) return m;  // no albedo needed: the primitives are left out
     Rgb a = albedo(b, w);
     double roughness = b.contains("roughness") && b["roughness"].is_number() ? b["roughness"].get<double>() : 0.0;
     if (type == "lambert" || type == "oren_nayar") {
       m.kd = a;
     } else if (type == "plastic" || type == "rough_plastic") {
-      m.kd = a;
-      m.ks = Rgb(0.04f);
+      // Tungsten's (rough) plastic is a diffuse substrate under a dielectric coat: the substrate
+      // is reached through the coat's Fresnel transmission twice, diluted by 1/ior^2, and
+      // re-reflected inside (PlasticBsdf / RoughPlasticBsdf); kd is that layer's albedo.
+      double ior = b.contains("ior") ? number(b["ior"], w / "ior") : 1.5;
+      if (!(ior > 1.0 && ior < 10.0)) fail("{}: key '{}': ior must be in (1, 10) (got {})", path, (w / "ior").key, ior);
+      double thickness = b.contains("thickness") ? number(b["thickness"], w / "thickness") : 1.0;
+      Rgb sigma_a = b.contains("sigma_a") ? rgb(b["sigma_a"], w / "sigma_a") : Rgb(0.0f);
+      m.kd = tungsten::plastic_diffuse_albedo(a, ior, sigma_a * float(thickness));
+      // The coat's own reflection: Fresnel grows towards grazing (0.04 at normal incidence for
+      // ior 1.5, 0.092 averaged over the cosine-weighted hemisphere); the lobe gets the average,
+      // so the material reflects the energy Tungsten's does in diffuse light.
+      m.ks = Rgb(float(tungsten::diffuse_fresnel(1.0 / ior)));
       m.exponent = type == "plastic" ? 1000.0f : exponent_from_roughness(roughness);
       for (int c = 0; c < 3; ++c) m.kd[c] = std::min(m.kd[c], 1.0f - m.ks[c]);
     } else if (type == "conductor" || type == "rough_conductor") {
@@ -110,10 +175,9 @@ struct Importer {
       m.kd = Rgb(0.0f);
       m.ks = a * conductor_grey_f0(metal);
       m.exponent = type == "conductor" ? 1000.0f : exponent_from_roughness(roughness);
-    } else if (type == "dielectric" || type == "rough_dielectric" || type == "thinsheet") {
-      m.kd = a * 0.1f;
-      log::warn("{}: bsdf '{}' is a {} (refractive); not supported, approximated as dim diffuse kd = {}", path, name,
-                type, m.kd.r);
+    } else if (is_refractive(type)) {
+      // Only reached for a material no primitive is left out for (see refractive_primitive).
+      m.kd = Rgb(0.0f);
     } else if (type == "null") {
       m.kd = Rgb(0.0f);
     } else {
@@ -121,6 +185,25 @@ struct Importer {
       log::warn("{}: bsdf '{}' has unsupported type '{}'; approximated as diffuse kd = 0.5", path, name, type);
     }
     return m;
+  }
+
+  // True (and counted) for a non-emitting primitive whose bsdf refracts: Metrolux has no
+  // transmission, and a clear object left out is far closer to Tungsten's image than an opaque
+  // one (an opaque glass lamp shade shadows the room under it).
+  bool refractive_primitive(const json& p) {
+    if (p.contains("emission") || !p.contains("bsdf")) return false;
+    const json& b = p["bsdf"];
+    std::string type;
+    if (b.is_string()) {
+      auto it = bsdf_types.find(b.get<std::string>());
+      if (it == bsdf_types.end()) return false;  // unknown name: primitive_material reports it
+      type = it->second;
+    } else {
+      type = bsdf_type(b);
+    }
+    if (!is_refractive(type)) return false;
+    ++refractive_skipped;
+    return true;
   }
 
   uint32_t add_material(Material m) {
@@ -238,7 +321,7 @@ struct Importer {
 }  // namespace
 
 Scene load_tungsten_scene(const std::string& path, const json& root) {
-  Importer imp{path, {}, {}, {}};
+  Importer imp{path};
   imp.scene.name = path;
   Where top{path, ""};
   const json& bsdfs = array(root["bsdfs"], top / "bsdfs");
@@ -247,6 +330,7 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     object(bsdfs[i], w);
     std::string name = bsdfs[i].contains("name") ? string(bsdfs[i]["name"], w / "name") : "bsdf" + std::to_string(i);
     imp.bsdf_ids[name] = imp.add_material(imp.bsdf_to_material(bsdfs[i], w, name));
+    imp.bsdf_types[name] = bsdf_type(bsdfs[i]);
   }
   const json& prims = array(root["primitives"], top / "primitives");
   size_t skipped = 0;
@@ -254,6 +338,7 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     Where w = (top / "primitives")[i];
     const json& p = object(prims[i], w);
     std::string type = p.contains("type") ? string(p["type"], w / "type") : "";
+    if ((type == "mesh" || type == "quad") && imp.refractive_primitive(p)) continue;
     if (type == "mesh") {
       imp.mesh_primitive(p, w);
     } else if (type == "quad") {
@@ -264,6 +349,10 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     }
   }
   if (root.contains("camera")) imp.camera(root["camera"], top / "camera");
+  if (imp.refractive_skipped > 0)
+    log::warn("{}: {} primitives with a refractive bsdf (dielectric, rough_dielectric, thinsheet) left out: "
+              "Metrolux has no transmission, and clear objects are closer to absent than to opaque",
+              path, imp.refractive_skipped);
   if (imp.scene.mesh.triangles.empty()) fail("{}: Tungsten scene has no triangles (empty mesh)", path);
   log::info("{}: imported Tungsten scene: {} primitives ({} skipped), {} triangles, {} bsdfs", path, prims.size(),
             skipped, imp.scene.mesh.triangle_count(), bsdfs.size());

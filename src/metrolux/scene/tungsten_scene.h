@@ -12,12 +12,18 @@
 // BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path -> mean linear texel
 // of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded):
 //   lambert, oren_nayar            -> kd = a
-//   plastic, rough_plastic         -> kd = a, ks = 0.04, exponent 2/alpha^2 - 2 with
-//                                     alpha = roughness (1000 for smooth "plastic"), clamped [1, 10000]
+//   plastic, rough_plastic         -> kd = plastic_diffuse_albedo(a, ior, thickness * sigma_a) (the
+//                                     coated substrate's albedo, see below), ks = the coat's
+//                                     Fresnel reflectance averaged over the cosine-weighted
+//                                     hemisphere, diffuse_fresnel(1/ior) (0.092 for 1.5), exponent
+//                                     2/alpha^2 - 2 with alpha = roughness (1000 for smooth
+//                                     "plastic"), clamped [1, 10000]
 //   conductor, rough_conductor     -> ks = a * grey F0 of the named metal (luminance of its
 //                                     normal-incidence reflectance; 0.8 if unknown), kd = 0,
 //                                     exponent from roughness (1000 for smooth "conductor")
-//   dielectric, rough_dielectric, thinsheet -> dim diffuse kd = 0.1 * a, with a warning
+//   dielectric, rough_dielectric, thinsheet -> the primitives using it are left out (one warning
+//                                     with the count): no transmission in Metrolux, and a clear
+//                                     object is closer to absent than to opaque
 //   null                           -> kd = 0 (only sensible on emitters)
 //   anything else                  -> kd = 0.5 with a warning
 // Bump maps are ignored. Camera: pinhole "transform" {position, look_at, up}, "fov" is Tungsten's
@@ -32,5 +38,20 @@ namespace metrolux {
 
 // `root` is the parsed scene.json at `path`. The mesh is not yet cleaned.
 Scene load_tungsten_scene(const std::string& path, const nlohmann::json& root);
+
+namespace tungsten {
+// Tungsten's Fresnel::dielectricReflectance(eta, cos_i): unpolarised reflectance, 1 under total
+// internal reflection (sin_t = eta sin_i).
+double dielectric_reflectance(double eta, double cos_i);
+// Cosine-weighted hemispherical mean of dielectric_reflectance(eta, .) (Tungsten's
+// computeDiffuseFresnel): about 0.092 for eta = 1/1.5 (from the air), 0.596 for eta = 1.5 (inside).
+double diffuse_fresnel(double eta);
+// Hemispherical albedo of the diffuse part of Tungsten's plastic for cosine-weighted incidence:
+//   (1 - F_out)^2 / ior^2 * a / (1 - a F_in) * exp(-2 absorption)
+// with F_out = diffuse_fresnel(1/ior), F_in = diffuse_fresnel(ior) (PlasticBsdf::eval: the
+// substrate term (1-Fi)(1-Fo) eta^2 a / (pi (1 - a F_in)), integrated over both directions;
+// absorption = thickness * sigma_a, taken at normal incidence both ways). a is clamped to [0, 1].
+Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption);
+}  // namespace tungsten
 
 }  // namespace metrolux
