@@ -35,6 +35,8 @@ TEST(CliErrors, AbsurdRenderOptions) {
   expect_usage_error({"render", "--rays", big, "-o", out, "--eye", "1,2"}, "--eye");
   expect_usage_error({"render", "--rays", big, "-o", out, "--large-step", "1.5"}, "--large-step");
   expect_usage_error({"render", "--rays", big, "-o", out, "--patches", "100000000"}, "--patches");
+  expect_usage_error({"render", "--rays", big, "-o", out, "--patches", "many"}, "--patches");
+  expect_usage_error({"render", "--rays", big, "-o", out, "--patches", "-3"}, "--patches");
   expect_usage_error({"render", "--rays", big, "-o", out, "--direct-samples", "0"}, "--direct-samples");
   expect_usage_error({"render", "--rays", big, "-o", out, "--write-every", "-1"}, "--write-every");
   expect_usage_error({"info", "cornell", "--patches", "100000000"}, "--patches");

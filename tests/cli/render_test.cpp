@@ -59,7 +59,11 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_EQ(j["image_pass"]["kind"], "image_pass");
   // Primary rays of the direct and the diffuse-indirect films: 8 spp each (glossy: none here).
   EXPECT_EQ(j["image_pass"]["samples"].get<long long>(), 2 * 8 * 32 * 24);
-  EXPECT_EQ(j["patches"].get<long long>(), 6000);  // the built-in box suggests its tessellation
+  // --patches auto (the default): the 32 quads of the box are split to at least the smallest
+  // budget (2000 patches for 20000 rays), and the options record says "auto".
+  EXPECT_EQ(j["options"]["patches"], "auto");
+  EXPECT_GE(j["patches"].get<long long>(), 2000);
+  EXPECT_LE(j["patches"].get<long long>(), 3 * 2000);
 }
 
 TEST(CliRender, PreviewShowsThePatchSolution) {

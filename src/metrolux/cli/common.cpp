@@ -79,4 +79,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+long long parse_patches(const std::string& text, const char* option) {
+  if (text == "auto") return kAutoPatches;
+  long long n = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, n);
+  if (text.empty() || ec != std::errc{} || ptr != end || n < 0)
+    usage_fail("{}: expected 'auto' or a patch count >= 0 (got '{}')", option, text);
+  return n;
+}
+
 }  // namespace metrolux::cli

@@ -16,6 +16,11 @@ namespace metrolux::cli {
 // The most patches any command tessellates to: far beyond what the solver is for, and about
 // 7 GB of solver state; larger requests are absurd options, refused before any work.
 inline constexpr long long kMaxPatches = 10'000'000;
+// The value of a patch-count option that means "automatic" (solver/auto_patches.h).
+inline constexpr long long kAutoPatches = -1;
+// "auto" -> kAutoPatches; a whole number -> itself (range checked by the caller); anything
+// else is a usage error naming `option`.
+long long parse_patches(const std::string& text, const char* option);
 
 
 // A bad command line (as opposed to bad input files): exit code 2.

@@ -9,6 +9,7 @@
 #include "metrolux/render/patch_view.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
@@ -30,7 +31,7 @@ struct RenderArgs {
   int width = 512, height = 512;
   std::string eye, target, up;
   float fov = 40.0f;
-  long long patches = 0;
+  std::string patches = "auto";
   int threads = 0;
   uint64_t seed = 1;
   std::string method = "metropolis";
@@ -60,7 +61,7 @@ struct Effective {
   double time_seconds = 0;
   int spp = 1;
   uint64_t seed = 1;
-  long long patches = 0;
+  long long patches = kAutoPatches;  // kAutoPatches: automatic (solver/auto_patches.h)
 };
 
 // Rejects absurd values. `scene` is empty for the command line's own values, else the scene
@@ -77,8 +78,9 @@ void validate(const Effective& e, const RenderArgs& a, const std::string& scene)
                e.time_seconds);
   if (e.spp < 1 || e.spp > kMaxSpp)
     usage_fail("{}: samples per pixel must be in [1, {}] (got {})", name("--spp", "spp"), kMaxSpp, e.spp);
-  if (e.patches < 0 || e.patches > kMaxPatches)
-    usage_fail("{}: the patch count must be in [0, {}] (got {})", name("--patches", "patches"), kMaxPatches, e.patches);
+  if ((e.patches < 0 && e.patches != kAutoPatches) || e.patches > kMaxPatches)
+    usage_fail("{}: the patch count must be 'auto' or in [0, {}] (got {})", name("--patches", "patches"), kMaxPatches,
+               e.patches);
   if (a.width < 1 || a.width > kMaxImageSize) usage_fail("--width must be in [1, {}] (got {})", kMaxImageSize, a.width);
   if (a.height < 1 || a.height > kMaxImageSize) usage_fail("--height must be in [1, {}] (got {})", kMaxImageSize, a.height);
   if (!(a.fov > 0 && a.fov < 180)) usage_fail("--fov must be in (0, 180) degrees (got {})", a.fov);
@@ -148,7 +150,7 @@ int run_render(const RenderArgs& a) {
   else if (a.verbose) log::set_level(log::Level::verbose);
 
   // --- Check everything the command line says before any long work --------------------------
-  Effective e{a.method, a.rays, a.time_seconds, a.spp, a.seed, a.patches};
+  Effective e{a.method, a.rays, a.time_seconds, a.spp, a.seed, parse_patches(a.patches, "--patches")};
   validate(e, a, "");
   if (a.given(a.o_time) && !(a.time_seconds > 0)) usage_fail("--time must be positive (got {})", a.time_seconds);
   validate_outputs(a);
@@ -188,10 +190,27 @@ int run_render(const RenderArgs& a) {
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
             scene.mesh.vertex_count(), materials, record.timings.load);
 
+  SolverOptions so;
+  if (!path) {
+    so.method = parse_solver_method(e.method);
+    so.rays = e.rays;
+    so.time_seconds = e.time_seconds;
+    so.seed = e.seed;
+    so.chains = a.chains;
+    so.threads = a.threads;
+    so.large_step_probability = a.large_step;
+    so.small_step_size = a.step_size;
+    so.burn_in_iterations = a.burn_in;
+    so.large_step_mis = !a.no_large_step_mis;
+  }
+
   t0 = std::chrono::steady_clock::now();
   WorldOptions world_options;
-  world_options.tessellation.target_patches = e.patches;
-  World world(std::move(scene), world_options);
+  // The path tracer does not use patches: it takes the mesh as it is under --patches auto.
+  world_options.tessellation.target_patches = std::max(e.patches, 0LL);
+  const bool auto_patches = e.patches == kAutoPatches && !path;
+  World world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, nullptr, &cancel)
+                             : World(std::move(scene), world_options);
   record.timings.world_build = seconds_since(t0);
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
@@ -209,7 +228,8 @@ int run_render(const RenderArgs& a) {
                        {"emissive_patches", emissive}};
   record.options = {{"width", camera.width},   {"height", camera.height},   {"spp", e.spp},
                     {"seed", e.seed},          {"threads", a.threads},      {"rays", path ? nlohmann::json() : nlohmann::json(e.rays)},
-                    {"time_seconds", e.time_seconds}, {"patches", e.patches}, {"chains", a.chains},
+                    {"time_seconds", e.time_seconds},
+                    {"patches", e.patches == kAutoPatches ? nlohmann::json("auto") : nlohmann::json(e.patches)}, {"chains", a.chains},
                     {"large_step_probability", a.large_step}, {"step_size", a.step_size},
                     {"burn_in", a.burn_in},    {"exposure", a.exposure},    {"tonemap", a.tonemap},
                     {"bake", a.bake.empty() ? nlohmann::json() : nlohmann::json(a.bake)},
@@ -244,17 +264,6 @@ int run_render(const RenderArgs& a) {
               film.seconds);
   } else {
     // --- Metropolis iteration or plain shooting ----------------------------------------------
-    SolverOptions so;
-    so.method = parse_solver_method(e.method);
-    so.rays = e.rays;
-    so.time_seconds = e.time_seconds;
-    so.seed = e.seed;
-    so.chains = a.chains;
-    so.threads = a.threads;
-    so.large_step_probability = a.large_step;
-    so.small_step_size = a.step_size;
-    so.burn_in_iterations = a.burn_in;
-    so.large_step_mis = !a.no_large_step_mis;
     SolverStats stats;
     SolverCallbacks callbacks;
     ProgressBar bar("solve", progress_options);
@@ -373,7 +382,8 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--up", a.up, "Camera up vector x,y,z");
   a.o_fov = sub->add_option("--fov", a.fov, "Vertical field of view in degrees, (0, 180)")->capture_default_str();
   a.o_patches = sub->add_option("--patches", a.patches,
-                                "Tessellate to about this many patches (0: the mesh's triangles as they are)")
+                                "auto: patch size from the scene and the budget, refined where a pilot solve shows "
+                                "contrast; N: tessellate to about N patches; 0: the mesh's triangles as they are")
                     ->capture_default_str();
   sub->add_option("--threads", a.threads, "Worker threads (0: all cores)")->capture_default_str();
   a.o_seed = sub->add_option("--seed", a.seed, "Random seed (results depend on seed and chain count only)")

@@ -296,6 +296,35 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   return stats;
 }
 
+size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction) {
+  if (!(area_fraction > 0 && area_fraction < 1))
+    fail("refine_triangles: area_fraction must be in (0, 1) (got {})", area_fraction);
+  const size_t before = mesh.triangle_count();
+  if (marked.empty()) return 0;
+  // Per triangle, the area its pieces must reach (infinite: not marked). A split halves a
+  // triangle s into s and a new one; the new one inherits s's limit.
+  std::vector<float> limit(before, INFINITY);
+  for (uint32_t t : marked) {
+    if (t >= before) fail("refine_triangles: triangle {} out of range ({} triangles)", t, before);
+    limit[t] = static_cast<float>(mesh.area(t) * area_fraction);
+  }
+  Bisector bisector(mesh, before + 4 * marked.size());
+  std::vector<uint32_t> touched;
+  for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    while (t < limit.size() && bisector.splittable(t) && mesh.area(t) > limit[t]) {
+      touched.clear();
+      bisector.bisect(t, touched);
+      // touched holds (s, new s2) pairs in order.
+      for (size_t i = 0; i + 1 < touched.size(); i += 2) {
+        uint32_t s = touched[i], s2 = touched[i + 1];
+        if (limit.size() <= s2) limit.resize(size_t(s2) + 1, INFINITY);
+        limit[s2] = limit[s];
+      }
+    }
+  }
+  return mesh.triangle_count() - before;
+}
+
 namespace {
 // Spreads the low 10 bits of v so that there are two zero bits between each.
 uint32_t spread_bits_10(uint32_t v) {

@@ -33,6 +33,12 @@ struct TessellationStats {
 // neither limit set, only reorders (if morton_order). Material ids and shading normals follow.
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
 
+// Adaptive refinement (issue 8 §1): splits each triangle listed in `marked` (indices into the
+// mesh as it is) by conforming longest-edge bisection until every piece of it is at most
+// area_fraction of its area (0.25: about four pieces). The LEPP neighbours split on the way are
+// split only once. Does not reorder; returns the number of triangles added.
+size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction);
+
 // Reorders the triangles of the mesh along a Morton (Z-order) curve of their centroids so that
 // nearby patch ids are nearby in space (ALGORITHM.md §3).
 void morton_reorder(TriangleMesh& mesh);

@@ -105,9 +105,7 @@ Scene cornell() {
   scene.camera.fov_y_deg = 2.0f * std::atan(12.5f / 35.0f) * 180.0f / kPi;
   scene.camera.width = scene.camera.height = 512;
   scene.has_camera = true;
-  // The box is 32 big quads as built: the patch solution needs finer patches to show smooth
-  // indirect light, so the scene suggests a tessellation (--patches overrides it).
-  scene.settings.patches = 6000;
+  // The box is 32 big quads as built: --patches auto (the default) splits them to the budget.
   return scene;
 }
 

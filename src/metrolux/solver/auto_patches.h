@@ -1,0 +1,66 @@
+#pragma once
+// Automatic patches (issue 8 §1), the default of `--patches auto`: the patch size follows the
+// scene and the ray budget, small triangles stay as they are, big faces are split, and after a
+// short first solve the patches whose radiance differs significantly from a neighbour's are
+// refined before the real solve.
+//
+//   1. Budget: N = clamp(rays / rays_per_patch, min_patches, max_patches) patches, where rays is
+//      the solver's ray budget (or time_seconds * nominal_rays_per_second for a time budget).
+//   2. Coarse patches for a pilot: the largest triangles are bisected first (conforming LEPP,
+//      tessellate's target count) to N / coarse_factor patches, and none stays above
+//      max_face_factor * A_total / N; triangles smaller than that are kept as they are (a mesh
+//      of 250k small triangles is left alone, a room of single quads is split).
+//   3. Pilot solve with pilot_fraction of the ray budget (plain shooting, same seed, by rays).
+//   4. Refinement: a patch is marked if, across an edge shared with a neighbour facing the same
+//      way, the reflected luminances Ld of the same side differ by more than `contrast`
+//      (relative to their mean) and by more than k_sigma noise sigmas (shooting's hits follow the
+//      power: hits_i = pilot rays * A_i L_i / sum A L, relative variance 1 / hits_i), and it is
+//      larger than min_area_fraction * A_total / N. Marked patches are split to
+//      refine_area_fraction of their size (refine_triangles), at most refine_fraction times the
+//      coarse count of them, the strongest contrasts first: small patches along shadow and
+//      contact edges and around bright spots.
+//   5. The rest is split to N patches, largest first (tessellate's target count).
+//   6. The final mesh is solved from scratch with the whole budget: the pilot's state is not
+//      carried over (it lives on other patches); the pilot costs pilot_fraction extra rays.
+// Everything is deterministic for a given seed and chain count (the pilot is thread-independent
+// like every solve), except that a time budget makes the pilot's length wall-clock dependent.
+#include "metrolux/solver/solver.h"
+
+namespace metrolux {
+
+struct AutoPatchOptions {
+  double rays_per_patch = 64;         // ray budget per final patch
+  long long min_patches = 2000, max_patches = 400000;
+  double nominal_rays_per_second = 2e6;  // turns a time budget into rays (2 cores)
+  long long coarse_factor = 8;        // the pilot's patches: N / coarse_factor
+  double max_face_factor = 8;         // no pilot patch above this times A_total / N
+  double pilot_fraction = 0.2;        // of the ray budget, for the pilot solve
+  double contrast = 0.3;              // relative luminance difference that marks a patch
+  double k_sigma = 3;                 // ... and that many noise sigmas
+  double min_area_fraction = 0.05;    // no refinement below this fraction of A_total / N
+  double refine_area_fraction = 1.0 / 16;  // marked patches are split to this fraction
+  double refine_fraction = 0.5;       // at most this many marked patches per coarse patch
+};
+
+struct AutoPatchStats {
+  long long budget_patches = 0;   // N
+  double max_area = 0;            // A_total / N (the mean final patch area)
+  size_t input_triangles = 0, initial_patches = 0, marked = 0, final_patches = 0;  // initial: the pilot's
+  long long pilot_rays = 0;
+  double pilot_seconds = 0, seconds = 0;  // pilot solve; everything (tessellation, pilot, refinement)
+};
+
+// The world for `scene` with automatic patches for a solve with `solver` options (their budget,
+// method, seed, chains, threads; the pilot uses plain shooting). cancel (optional) stops the
+// pilot early (the refinement then uses what it has).
+World build_auto_patch_world(Scene scene, const SolverOptions& solver, const AutoPatchOptions& options = {},
+                             AutoPatchStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+// Step 1 only: the patch budget N for a solver budget.
+long long auto_patch_budget(const SolverOptions& solver, const AutoPatchOptions& options = {});
+
+// Step 4 on a solved state: the patches to refine (sorted), at most max_marked of them.
+std::vector<uint32_t> patches_to_refine(const RadianceState& state, long long pilot_rays, double min_area,
+                                        const AutoPatchOptions& options, size_t max_marked);
+
+}  // namespace metrolux
