@@ -318,3 +318,52 @@ TEST(Tessellate, HundredThousandPatchesIsFast) {
 
 }  // namespace
 }  // namespace metrolux
+
+namespace metrolux {
+namespace {
+
+// refine_triangles: every piece of a marked triangle ends at most area_fraction of its area,
+// the mesh stays watertight and consistently oriented (conforming), area is preserved, and
+// unmarked triangles are split only where the longest-edge paths of marked ones pass.
+TEST(RefineTriangles, MarkedPiecesReachTheFractionAndTheMeshStaysConforming) {
+  for (bool shared : {true, false}) {
+    TriangleMesh m = box_mesh({1, 1, 1}, shared);
+    TessellationOptions opt;
+    opt.target_patches = 600;
+    opt.morton_order = false;
+    tessellate(m, opt);
+    const TriangleMesh before = m;
+    const std::vector<uint32_t> marked = {3, 50, 51, 200, 401};
+    const size_t added = refine_triangles(m, marked, 1.0 / 16);
+    EXPECT_EQ(m.triangle_count(), before.triangle_count() + added);
+    EXPECT_NEAR(total_area(m), total_area(before), 1e-5 * total_area(before));
+    test::EdgeReport r = test::edge_report(m);
+    EXPECT_TRUE(r.watertight()) << "shared=" << shared;
+    EXPECT_TRUE(r.consistently_oriented()) << "shared=" << shared;
+    // Every new triangle lies in one old triangle; the pieces of a marked one are small.
+    size_t small_pieces = 0;
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      Vec3 c = m.centroid(t);
+      for (uint32_t k : marked) {
+        Vec3 a = before.vertex(k, 0), b = before.vertex(k, 1), d = before.vertex(k, 2);
+        Vec3 n = cross(b - a, d - a);
+        float n2 = dot(n, n);
+        if (std::abs(dot(c - a, n)) > 1e-5f * std::sqrt(n2)) continue;
+        float u = dot(cross(d - b, c - b), n) / n2, v = dot(cross(a - d, c - d), n) / n2;
+        if (u < -1e-5f || v < -1e-5f || 1 - u - v < -1e-5f) continue;
+        EXPECT_LE(m.area(t), before.area(k) / 16 * 1.0001f) << "piece " << t << " of marked " << k;
+        ++small_pieces;
+      }
+    }
+    EXPECT_GE(small_pieces, 16 * marked.size());
+    // Local: the marked triangles and a graded zone around each (about 60 triangles each here),
+    // far from the 15 x 600 of refining everything to the same size.
+    EXPECT_LT(added, 100 * marked.size());
+    EXPECT_EQ(refine_triangles(m, {}, 0.25), 0u);
+    EXPECT_THROW(refine_triangles(m, {0}, 1.5), Error);
+    EXPECT_THROW(refine_triangles(m, {uint32_t(m.triangle_count())}, 0.25), Error);
+  }
+}
+
+}  // namespace
+}  // namespace metrolux

@@ -209,9 +209,12 @@ int run_render(const RenderArgs& a) {
   // The path tracer does not use patches: it takes the mesh as it is under --patches auto.
   world_options.tessellation.target_patches = std::max(e.patches, 0LL);
   const bool auto_patches = e.patches == kAutoPatches && !path;
-  World world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, nullptr, &cancel)
+  AutoPatchStats auto_stats;
+  World world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel)
                              : World(std::move(scene), world_options);
   record.timings.world_build = seconds_since(t0);
+  // A time budget covers the pilot solve too.
+  if (auto_patches && so.time_seconds > 0) so.time_seconds = std::max(0.05 * so.time_seconds, so.time_seconds - auto_stats.pilot_seconds);
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
 

@@ -114,13 +114,17 @@ World build_auto_patch_world(Scene scene, const SolverOptions& solver, const Aut
   tessellate(scene.mesh, tess);
   st.initial_patches = scene.mesh.triangle_count();
 
-  {
+  // A mesh already finer than the budget resolves (a 250k-triangle interior at 1M rays) has
+  // nothing a pilot could see at this budget: it only gets its big faces split.
+  const bool pilot_useful = static_cast<long long>(st.initial_patches) * 2 < st.budget_patches;
+  if (pilot_useful) {
     // Pilot: plain shooting on the initial patches, same seed and chains. Its world is freed
     // before the final one is built.
     World pilot_world(scene);
     SolverOptions pilot = solver;
     pilot.method = SolverMethod::shooting;
-    pilot.time_seconds = 0;
+    // By rays (deterministic), or for a time budget by time: its measured rate then sets N.
+    pilot.time_seconds = solver.time_seconds > 0 ? o.pilot_fraction * solver.time_seconds : 0;
     pilot.rays = std::max<long long>(10000, static_cast<long long>(o.pilot_fraction * budget_rays(solver, o)));
     pilot.burn_in_iterations = -1;
     SolverCallbacks callbacks;
@@ -130,6 +134,12 @@ World build_auto_patch_world(Scene scene, const SolverOptions& solver, const Aut
     RadianceState state = solve(pilot_world, pilot, &pilot_stats, callbacks);
     st.pilot_seconds = seconds_since(tp);
     st.pilot_rays = pilot_stats.steps;
+    if (solver.time_seconds > 0 && st.pilot_seconds > 0) {
+      const double rate = o.time_rate_factor * double(st.pilot_rays) / st.pilot_seconds;
+      st.budget_patches = std::clamp(static_cast<long long>(rate * solver.time_seconds / o.rays_per_patch),
+                                     o.min_patches, o.max_patches);
+      st.max_area = area_total / double(st.budget_patches);
+    }
     // Refinement, on the pilot world's patch ids (its mesh is the initial one, Morton-ordered).
     const auto max_marked = static_cast<size_t>(o.refine_fraction * double(st.initial_patches));
     std::vector<uint32_t> marked =

@@ -10,7 +10,10 @@
 //      tessellate's target count) to N / coarse_factor patches, and none stays above
 //      max_face_factor * A_total / N; triangles smaller than that are kept as they are (a mesh
 //      of 250k small triangles is left alone, a room of single quads is split).
-//   3. Pilot solve with pilot_fraction of the ray budget (plain shooting, same seed, by rays).
+//   3. (Skipped, with 4 and 5, if the pilot's patches are already more than N / 2: such a mesh
+//      is finer than the budget resolves.) Pilot solve with pilot_fraction of the ray budget (plain shooting, same seed, by rays); for
+//      a time budget, pilot_fraction of the time, and N is then recomputed from the pilot's
+//      measured rays per second (times time_rate_factor).
 //   4. Refinement: a patch is marked if, across an edge shared with a neighbour facing the same
 //      way, the reflected luminances Ld of the same side differ by more than `contrast`
 //      (relative to their mean) and by more than k_sigma noise sigmas (shooting's hits follow the
@@ -31,7 +34,10 @@ namespace metrolux {
 struct AutoPatchOptions {
   double rays_per_patch = 64;         // ray budget per final patch
   long long min_patches = 2000, max_patches = 400000;
-  double nominal_rays_per_second = 2e6;  // turns a time budget into rays (2 cores)
+  double nominal_rays_per_second = 2e6;  // turns a time budget into rays for the pilot's patches
+  // A time budget: the pilot runs pilot_fraction of the time, and N follows from its measured
+  // rate times this (the final Metropolis solve on finer patches casts fewer rays per second).
+  double time_rate_factor = 0.5;
   long long coarse_factor = 8;        // the pilot's patches: N / coarse_factor
   double max_face_factor = 8;         // no pilot patch above this times A_total / N
   double pilot_fraction = 0.2;        // of the ray budget, for the pilot solve
