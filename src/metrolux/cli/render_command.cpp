@@ -24,6 +24,7 @@ namespace {
 
 constexpr int kMaxImageSize = 16384;
 constexpr int kMaxSpp = 1 << 20;
+constexpr long long kRaysAfterInterruptedPilot = 20000;
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -214,7 +215,15 @@ int run_render(const RenderArgs& a) {
                              : World(std::move(scene), world_options);
   record.timings.world_build = seconds_since(t0);
   // A time budget covers the pilot solve too.
-  if (auto_patches && so.time_seconds > 0) so.time_seconds = std::max(0.05 * so.time_seconds, so.time_seconds - auto_stats.pilot_seconds);
+  if (auto_patches && so.time_seconds > 0)
+    so.time_seconds = std::max(0.05 * so.time_seconds, so.time_seconds - auto_stats.pilot_seconds);
+  // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
+  // show the scene (the run is reported as interrupted).
+  const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
+  if (interrupted_in_pilot) {
+    so.rays = std::min<long long>(so.rays, kRaysAfterInterruptedPilot);
+    so.time_seconds = 0;
+  }
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
 
@@ -271,7 +280,7 @@ int run_render(const RenderArgs& a) {
     SolverCallbacks callbacks;
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
-    callbacks.cancel = &cancel;
+    callbacks.cancel = interrupted_in_pilot ? nullptr : &cancel;
     // The image pass (ALGORITHM.md §6) accumulates the per-pixel glossy term over the solver's
     // iterations, so it exists before the solve; --write-every composes from inside the loop.
     std::unique_ptr<ImagePass> pass;

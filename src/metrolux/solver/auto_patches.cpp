@@ -134,6 +134,7 @@ World build_auto_patch_world(Scene scene, const SolverOptions& solver, const Aut
     RadianceState state = solve(pilot_world, pilot, &pilot_stats, callbacks);
     st.pilot_seconds = seconds_since(tp);
     st.pilot_rays = pilot_stats.steps;
+    st.interrupted = pilot_stats.interrupted || (cancel && cancel->load());
     if (solver.time_seconds > 0 && st.pilot_seconds > 0) {
       const double rate = o.time_rate_factor * double(st.pilot_rays) / st.pilot_seconds;
       st.budget_patches = std::clamp(static_cast<long long>(rate * solver.time_seconds / o.rays_per_patch),
@@ -144,6 +145,7 @@ World build_auto_patch_world(Scene scene, const SolverOptions& solver, const Aut
     const auto max_marked = static_cast<size_t>(o.refine_fraction * double(st.initial_patches));
     std::vector<uint32_t> marked =
         patches_to_refine(state, st.pilot_rays, o.min_area_fraction * st.max_area, o, max_marked);
+    if (st.interrupted) marked.clear();  // a cut-short pilot: no refinement from its noise
     st.marked = marked.size();
     scene.mesh = pilot_world.mesh();
     refine_triangles(scene.mesh, marked, o.refine_area_fraction);

@@ -54,6 +54,7 @@ struct AutoPatchStats {
   size_t input_triangles = 0, initial_patches = 0, marked = 0, final_patches = 0;  // initial: the pilot's
   long long pilot_rays = 0;
   double pilot_seconds = 0, seconds = 0;  // pilot solve; everything (tessellation, pilot, refinement)
+  bool interrupted = false;       // cancel was set during the pilot (no refinement was done)
 };
 
 // The world for `scene` with automatic patches for a solve with `solver` options (their budget,
