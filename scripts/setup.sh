@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(g++ cmake ninja-build pkg-config
   libembree-dev libtbb-dev libtinyobjloader-dev libtinygltf-dev libassimp-dev
   libopenexr-dev libpng-dev libstb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev
+  jq gnuplot-nox)  # the error-vs-time plot (scripts/plot_error_time.sh)
 
 missing=()
 for p in "${packages[@]}"; do
