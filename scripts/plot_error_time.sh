@@ -33,7 +33,7 @@ rows=$(((n + cols - 1) / cols))
 {
   echo "set terminal pngcairo size $((430 * cols)),$((340 * rows)) font 'sans,10'"
   echo "set output '$png'"
-  echo "set multiplot layout $rows,$cols title 'relMSE against a path-traced reference vs. wall time (metrolux bench compare)'"
+  echo "set multiplot layout $rows,$cols title 'relMSE vs. wall time'"
   echo "set logscale xy; set grid; set key top right; set xlabel 'seconds'; set ylabel 'relMSE'"
   for i in "${!scenes[@]}"; do
     title=$(basename "${scenes[$i]}")

@@ -62,7 +62,8 @@ TEST(AutoPatches, QuadRoomIsSplitAndRefinedAtTheContactEdges) {
   s.rays = 600'000;
   s.threads = 2;
   AutoPatchStats st;
-  World world = build_auto_patch_world(load_scene(quad_room()), s, {}, &st);
+  const std::unique_ptr<World> built = build_auto_patch_world(load_scene(quad_room()), s, {}, &st);
+  const World& world = *built;
   EXPECT_EQ(st.input_triangles, 98u);
   EXPECT_EQ(st.budget_patches, 600'000 / 64);
   EXPECT_GE(world.patch_count(), size_t(st.budget_patches));
@@ -74,7 +75,8 @@ TEST(AutoPatches, QuadRoomIsSplitAndRefinedAtTheContactEdges) {
 
   // Same seed, other thread count: the same patches.
   s.threads = 1;
-  World again = build_auto_patch_world(load_scene(quad_room()), s);
+  const std::unique_ptr<World> rebuilt = build_auto_patch_world(load_scene(quad_room()), s);
+  const World& again = *rebuilt;
   ASSERT_EQ(again.patch_count(), world.patch_count());
   for (size_t p = 0; p < world.patch_count(); p += 97)
     EXPECT_EQ(again.mesh().centroid(p), world.mesh().centroid(p)) << p;

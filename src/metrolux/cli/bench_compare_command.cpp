@@ -9,6 +9,7 @@
 #include "metrolux/raycast/throughput.h"
 #include "metrolux/render/benchmark.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/util/log.h"
 
 #include <tbb/task_arena.h>
@@ -36,7 +37,7 @@ struct CompareArgs {
   long long rays = 1'000'000;
   int threads = 0;
   uint64_t seed = 1;
-  long long patches = -1;  // -1: the scene's setting (cornell: 6000), else as loaded
+  std::string patches = "auto";  // auto (solver/auto_patches.h), N, or 0: as loaded
   int image_spp = 8, direct_samples = 1, glossy_spp = 4;
   double image_fraction = 0.5;
   std::string cache, json, markdown;
@@ -64,8 +65,8 @@ std::vector<double> validate(CompareArgs& a) {
     usage_fail("--reference-spp must be in [1, {}] (got {})", kMaxSpp, a.reference_spp);
   if (a.rays < 1 || a.rays > kMaxRays) usage_fail("--rays must be in [1, {}] (got {})", kMaxRays, a.rays);
   if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  if (a.patches < -1 || a.patches > kMaxPatches)
-    usage_fail("--patches must be in [0, {}], or -1 for the scene's setting (got {})", kMaxPatches, a.patches);
+  if (long long n = parse_patches(a.patches, "--patches"); n > kMaxPatches)
+    usage_fail("--patches must be 'auto' or in [0, {}] (got {})", kMaxPatches, n);
   if (a.image_spp < 1 || a.image_spp > 4096) usage_fail("--image-spp must be in [1, 4096] (got {})", a.image_spp);
   if (a.direct_samples < 1 || a.direct_samples > 4096)
     usage_fail("--direct-samples must be in [1, 4096] (got {})", a.direct_samples);
@@ -91,6 +92,7 @@ std::vector<double> validate(CompareArgs& a) {
 
 std::vector<std::string> default_scenes() {
   std::vector<std::string> scenes = {"cornell", "room"};
+  if (std::filesystem::exists("tests/data/quad_room/room.json")) scenes.push_back("tests/data/quad_room/room.json");
   if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
   return scenes;
 }
@@ -139,10 +141,32 @@ int run_bench_compare(CompareArgs a) {
     const std::string key = reference_cache_key(scene, camera, spec);
     const std::string cache_path =
         (std::filesystem::path(a.cache) / reference_file_name(name, camera, spec, key)).string();
+    // --patches auto: the solver methods get the world `render` would build for each budget
+    // (its pilot solve and tessellation counted in the run's time); the reference and the path
+    // tracer use the mesh as loaded. A scene's own patch setting wins over auto, as in render.
+    long long patches = parse_patches(a.patches, "--patches");
+    if (patches == kAutoPatches && scene.settings.patches) patches = *scene.settings.patches;
+    const bool auto_patches = patches == kAutoPatches;
+    const Scene loaded = auto_patches ? scene : Scene{};
     WorldOptions wo;
-    wo.tessellation.target_patches = a.patches >= 0 ? a.patches : scene.settings.patches.value_or(0);
+    wo.tessellation.target_patches = std::max(patches, 0LL);
     World world(std::move(scene), wo);
-    log::info("bench compare: {} ({} patches, {}x{})", name, world.patch_count(), camera.width, camera.height);
+    log::info("bench compare: {} ({} {}, {}x{})", name, world.patch_count(),
+              auto_patches ? "triangles; solver patches: auto" : "patches", camera.width, camera.height);
+    // The world of the solver runs for a budget, and the seconds it took to build.
+    auto solver_world = [&](const MethodBudget& b, double& build_seconds) -> std::unique_ptr<World> {
+      build_seconds = 0;
+      if (!auto_patches) return nullptr;
+      const auto t0 = std::chrono::steady_clock::now();
+      SolverOptions so;
+      so.seed = a.seed;
+      so.threads = a.threads;
+      if (b.kind == MethodBudget::Kind::time) so.time_seconds = b.value;
+      else so.rays = static_cast<long long>(b.value);
+      auto w = build_auto_patch_world(loaded, so);
+      build_seconds = seconds_since(t0);
+      return w;
+    };
 
     ReferenceImage ref = load_or_render_reference(world, camera, spec, a.threads, cache_path);
     report.references.push_back({name, ref.path, spec.spp, camera.width, camera.height, ref.from_cache, ref.seconds});
@@ -166,11 +190,15 @@ int run_bench_compare(CompareArgs a) {
     // pass takes on this scene, from which the equal-time runs size theirs (plan_image_pass).
     std::vector<ScoredRun> ray_runs;
     double fixed_seconds = 0, compose_seconds = 0;
+    MethodBudget ray_budget;
+    ray_budget.kind = MethodBudget::Kind::rays;
+    ray_budget.value = static_cast<double>(a.rays);
+    double build_seconds = 0;
+    std::unique_ptr<World> ray_world = solver_world(ray_budget, build_seconds);
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      MethodBudget b;
-      b.kind = MethodBudget::Kind::rays;
-      b.value = static_cast<double>(a.rays);
-      ray_runs.push_back(score(run_solver_method(world, camera, method, b, ms)));
+      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms);
+      run.seconds += build_seconds;
+      ray_runs.push_back(score(std::move(run)));
       const MethodRun& r = ray_runs.back().run;
       fixed_seconds = std::max(fixed_seconds, r.image_fixed_seconds);
       compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
@@ -187,8 +215,17 @@ int run_bench_compare(CompareArgs a) {
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
       ms_t.image_spp = plan.spp;
-      for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting})
-        report.runs.push_back(score(run_solver_method(world, camera, method, b, ms_t)));
+      // Auto patches: the pilot and tessellation come out of the run's time.
+      std::unique_ptr<World> time_world = solver_world(b, build_seconds);
+      MethodBudget b_solver = b;
+      b_solver.value = std::max(t - build_seconds, kMinSolverFraction * t);
+      b_solver.image_seconds_estimate = std::min(plan.seconds_estimate, (1 - kMinSolverFraction) * b_solver.value);
+      for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
+        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t);
+        run.budget = b;
+        run.seconds += build_seconds;
+        report.runs.push_back(score(std::move(run)));
+      }
       report.runs.push_back(score(run_path_method(world, camera, b, ms)));
     }
     for (ScoredRun& r : ray_runs) report.runs.push_back(std::move(r));
@@ -236,7 +273,9 @@ Command add_bench_compare_command(CLI::App& bench) {
       ->capture_default_str();
   sub->add_option("--threads", a.threads, "Worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed of the runs (the reference has its own)")->capture_default_str();
-  sub->add_option("--patches", a.patches, "Tessellate to about N patches (-1: the scene's setting, else as loaded)")
+  sub->add_option("--patches", a.patches,
+                  "Patches of the solver runs: auto (as render: from the budget, refined; built per budget, its "
+                  "time counted), N, or 0 (as loaded)")
       ->capture_default_str();
   sub->add_option("--image-spp", a.image_spp,
                   "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it "

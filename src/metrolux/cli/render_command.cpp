@@ -211,8 +211,10 @@ int run_render(const RenderArgs& a) {
   world_options.tessellation.target_patches = std::max(e.patches, 0LL);
   const bool auto_patches = e.patches == kAutoPatches && !path;
   AutoPatchStats auto_stats;
-  World world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel)
-                             : World(std::move(scene), world_options);
+  const std::unique_ptr<World> world_ptr =
+      auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel)
+                   : std::make_unique<World>(std::move(scene), world_options);
+  const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
   // A time budget covers the pilot solve too.
   if (auto_patches && so.time_seconds > 0)

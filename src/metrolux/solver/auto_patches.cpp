@@ -97,8 +97,8 @@ std::vector<uint32_t> patches_to_refine(const RadianceState& state, long long pi
   return marked;
 }
 
-World build_auto_patch_world(Scene scene, const SolverOptions& solver, const AutoPatchOptions& o,
-                             AutoPatchStats* stats_out, const std::atomic<bool>* cancel) {
+std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& solver, const AutoPatchOptions& o,
+                                              AutoPatchStats* stats_out, const std::atomic<bool>* cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   AutoPatchStats st;
   st.input_triangles = scene.mesh.triangle_count();
@@ -156,7 +156,7 @@ World build_auto_patch_world(Scene scene, const SolverOptions& solver, const Aut
   fill.morton_order = false;
   tessellate(scene.mesh, fill);
   st.final_patches = scene.mesh.triangle_count();
-  World world(std::move(scene));
+  auto world = std::make_unique<World>(std::move(scene));
   st.seconds = seconds_since(t0);
   log::info("auto patches: {} input triangles, budget {} patches (max area {:.3g}), {} after splitting big faces, "
             "pilot {} rays in {:.2f} s, {} refined, {} patches ({:.2f} s)",

@@ -29,6 +29,8 @@
 // like every solve), except that a time budget makes the pilot's length wall-clock dependent.
 #include "metrolux/solver/solver.h"
 
+#include <memory>
+
 namespace metrolux {
 
 struct AutoPatchOptions {
@@ -60,8 +62,10 @@ struct AutoPatchStats {
 // The world for `scene` with automatic patches for a solve with `solver` options (their budget,
 // method, seed, chains, threads; the pilot uses plain shooting). cancel (optional) stops the
 // pilot early (the refinement then uses what it has).
-World build_auto_patch_world(Scene scene, const SolverOptions& solver, const AutoPatchOptions& options = {},
-                             AutoPatchStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+// (On the heap: a World must not be moved, its ray caster points into its own mesh.)
+std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& solver,
+                                              const AutoPatchOptions& options = {}, AutoPatchStats* stats = nullptr,
+                                              const std::atomic<bool>* cancel = nullptr);
 
 // Step 1 only: the patch budget N for a solver budget.
 long long auto_patch_budget(const SolverOptions& solver, const AutoPatchOptions& options = {});
