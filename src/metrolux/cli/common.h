@@ -3,6 +3,8 @@
 // helpers and the checks that reject absurd options before any long work starts.
 #include "metrolux/math/vec.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/path.h"   // lower_extension
+#include "metrolux/util/timer.h"  // seconds_since
 
 #include <CLI/CLI.hpp>
 
@@ -12,15 +14,6 @@
 #include <vector>
 
 namespace metrolux::cli {
-
-// The most patches any command tessellates to: far beyond what the solver is for, and about
-// 7 GB of solver state; larger requests are absurd options, refused before any work.
-inline constexpr long long kMaxPatches = 10'000'000;
-// The value of a patch-count option that means "automatic" (solver/auto_patches.h).
-inline constexpr long long kAutoPatches = -1;
-// "auto" -> kAutoPatches; a whole number -> itself (range checked by the caller); anything
-// else is a usage error naming `option`.
-long long parse_patches(const std::string& text, const char* option);
 
 
 // A bad command line (as opposed to bad input files): exit code 2.
@@ -45,18 +38,19 @@ Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 
-// "x,y,z" -> Vec3; throws UsageError naming the option on anything else (or non-finite values).
-Vec3 parse_vec3(const std::string& text, const std::string& option);
-// "x,y,w,h" (integers) -> 4 values; throws UsageError naming the option.
-std::vector<int> parse_ints(const std::string& text, size_t count, const std::string& option);
+// Comma-separated lists are CLI11 options with ->delimiter(',')->expected(n); these validators
+// check each item. FiniteNumber: a finite number. PositiveUpTo(max): a number in (0, max].
+extern const CLI::Validator FiniteNumber;
+// NonEmpty: refuses an empty value (`--stats ""`), which would otherwise mean "not given".
+extern const CLI::Validator NonEmpty;
+CLI::Validator PositiveUpTo(double max);
+// Adds an "x,y,z" option (three finite numbers) bound to `values` (empty if not given).
+CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
+                             const std::string& help);
+inline Vec3 to_vec3(const std::vector<float>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
-// Lower-case extension with the dot (".exr"), "" if none.
-std::string extension_of(const std::string& path);
 // Throws UsageError naming the option and path if the file cannot be created: its directory
 // does not exist, is not a directory or is not writable, or the path is a directory.
 void require_writable_path(const std::string& path, const std::string& option);
-
-// Seconds since `start` (steady clock).
-double seconds_since(std::chrono::steady_clock::time_point start);
 
 }  // namespace metrolux::cli

@@ -44,6 +44,7 @@ Scene make_builtin_scene(const std::string& name) {
     if (n == name) {
       Scene scene = maker();
       scene.name = name;
+      scene.settings.file = name;
       return scene;
     }
   fail("unknown built-in scene '{}' (known: {})", name, fmt::join(builtin_scene_names(), ", "));

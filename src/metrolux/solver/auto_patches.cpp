@@ -142,7 +142,8 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
       st.max_area = area_total / double(st.budget_patches);
     }
     // Refinement, on the pilot world's patch ids (its mesh is the initial one, Morton-ordered).
-    const auto max_marked = static_cast<size_t>(o.refine_fraction * double(st.initial_patches));
+    const auto max_marked = static_cast<size_t>(
+        std::min(o.refine_fraction * double(st.initial_patches), double(st.budget_patches / o.refine_per_budget)));
     std::vector<uint32_t> marked =
         patches_to_refine(state, st.pilot_rays, o.min_area_fraction * st.max_area, o, max_marked);
     if (st.interrupted) marked.clear();  // a cut-short pilot: no refinement from its noise

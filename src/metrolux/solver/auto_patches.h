@@ -36,10 +36,12 @@ namespace metrolux {
 struct AutoPatchOptions {
   double rays_per_patch = 64;         // ray budget per final patch
   long long min_patches = 2000, max_patches = 400000;
-  double nominal_rays_per_second = 2e6;  // turns a time budget into rays for the pilot's patches
+  // Turns a time budget into rays for the pilot's patches: low on purpose (Metropolis on many
+  // patches on 2 shared cores), so the pilot's patches stay coarse; N then follows the pilot.
+  double nominal_rays_per_second = 1e5;
   // A time budget: the pilot runs pilot_fraction of the time, and N follows from its measured
   // rate times this (the final Metropolis solve on finer patches casts fewer rays per second).
-  double time_rate_factor = 0.5;
+  double time_rate_factor = 0.3;
   long long coarse_factor = 8;        // the pilot's patches: N / coarse_factor
   double max_face_factor = 8;         // no pilot patch above this times A_total / N
   double pilot_fraction = 0.2;        // of the ray budget, for the pilot solve
@@ -47,7 +49,8 @@ struct AutoPatchOptions {
   double k_sigma = 3;                 // ... and that many noise sigmas
   double min_area_fraction = 0.05;    // no refinement below this fraction of A_total / N
   double refine_area_fraction = 1.0 / 16;  // marked patches are split to this fraction
-  double refine_fraction = 0.5;       // at most this many marked patches per coarse patch
+  double refine_fraction = 0.5;       // at most this many marked patches per coarse patch,
+  long long refine_per_budget = 32;   // and at most N / this many (each adds about 16-60 patches)
 };
 
 struct AutoPatchStats {

@@ -1,10 +1,11 @@
-#include "metrolux/render/benchmark.h"
+#include "metrolux/bench/benchmark.h"
 
 #include "metrolux/raycast/ray_counter.h"
 
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,40 +18,11 @@
 namespace metrolux {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 // Bumped whenever the reference estimator (path tracer) changes what it converges to, so that
 // stale cache entries are not reused.
 constexpr std::string_view kReferenceFormat = "metrolux-reference-v1";
 
 }  // namespace
-
-std::vector<double> parse_positive_list(const std::string& text, const std::string& what, double max_value) {
-  std::vector<double> values;
-  if (text.empty()) fail("{}: empty list (expected comma-separated numbers, e.g. 1,4,16)", what);
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (item.empty()) fail("{}: empty item in '{}'", what, text);
-    double v = 0;
-    size_t used = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      fail("{}: '{}' is not a number (in '{}')", what, item, text);
-    }
-    if (used != item.size()) fail("{}: '{}' is not a number (in '{}')", what, item, text);
-    if (!std::isfinite(v) || !(v > 0) || v > max_value)
-      fail("{}: {} is out of range (each value must be in (0, {}]; in '{}')", what, item, max_value, text);
-    values.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return values;
-}
 
 Fnv1a& Fnv1a::bytes(const void* data, size_t size) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -170,22 +142,15 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   MethodRun run;
   run.method = to_string(method);
   run.budget = budget;
-  run.image_spp = settings.image_spp;
+  run.image_spp = settings.image.spp;
   const auto start = std::chrono::steady_clock::now();
 
-  ImagePassOptions ipo;
-  ipo.spp = settings.image_spp;
-  ipo.direct_samples = settings.direct_samples;
-  ipo.glossy_spp = settings.glossy_spp;
-  ipo.seed = settings.seed;
-  ipo.threads = settings.threads;
-  ImagePass pass(world, camera, ipo);
+  ImagePass pass(world, camera, settings.image);
   const double construct_seconds = seconds_since(start);
 
-  SolverOptions so;
+  SolverOptions so = settings.solver;
   so.method = method;
-  so.seed = settings.seed;
-  so.threads = settings.threads;
+  so.time_seconds = 0;
   if (budget.kind == MethodBudget::Kind::time) {
     run.solver_time_budget = solver_seconds_for(budget.value, budget.image_seconds_estimate);
     so.time_seconds = run.solver_time_budget;
@@ -223,8 +188,8 @@ MethodRun run_path_method(const World& world, const Camera& camera, const Method
   pt.film.spp = settings.path_spp_per_pass;
   pt.film.passes = 1;  // with a time budget: no pass limit
   pt.film.time_budget_seconds = budget.value;
-  pt.film.seed = settings.seed;
-  pt.film.threads = settings.threads;
+  pt.film.seed = settings.image.seed;
+  pt.film.threads = settings.image.threads;
   PathTracer tracer(world, pt);
   const uint64_t rays_before = total_rays_cast();
   FilmResult film = tracer.render(camera);
