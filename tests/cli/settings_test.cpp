@@ -220,6 +220,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.image.direct_samples = 2;
   changed.image.glossy_spp = 1;
   changed.tessellation.target_patches = 99;
+  changed.auto_patches = false;  // "patches": 99 instead of "auto"
   const nlohmann::json written = cli::settings_to_json(changed);
   EXPECT_EQ(written.size(), cli::settings_keys().size());
   const nlohmann::json defaults = cli::settings_to_json(RunSettings{});
