@@ -140,7 +140,7 @@ int run_bench_compare(CompareArgs a) {
       SolverOptions so = ms.solver;
       so.time_seconds = b.kind == MethodBudget::Kind::time ? b.value : 0;
       if (b.kind == MethodBudget::Kind::rays) so.rays = static_cast<long long>(b.value);
-      auto w = build_auto_patch_world(loaded, so);
+      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo);
       build_seconds = seconds_since(t0);
       return w;
     };

@@ -51,12 +51,13 @@ struct RunSettings {
   // --patches auto (solver/auto_patches.h): the default of render and bench compare; info and
   // bench solver, which do not solve a budget, default to false (the mesh as loaded).
   bool auto_patches = true;
+  OpenAreaOptions contacts;           // enabled (buried regions at contacts, solver/open_area.h)
 
   bool path() const { return method == "path"; }
   int effective_spp(bool preview = false) const;
   SolverOptions solver_options() const;           // with method, seed, threads
   ImagePassOptions image_pass_options() const;    // with spp, seed, threads
-  WorldOptions world_options() const;
+  WorldOptions world_options() const;            // contacts off for --method path (no patches)
 };
 
 // The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same

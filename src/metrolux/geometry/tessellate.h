@@ -18,6 +18,11 @@ struct CleanStats {
 // metrolux::Error naming `where` if no valid triangle remains (or the mesh was empty).
 CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where);
 
+// Drops, in place, every triangle that repeats an earlier one: the same three positions
+// (bit-exact, in any order) and the same material (clean.cpp says why). Returns how many.
+// Vertices are left as they are.
+size_t drop_duplicate_triangles(TriangleMesh& mesh);
+
 struct TessellationOptions {
   // The most patches any command tessellates to: far beyond what the solver is for, and about
   // 7 GB of solver state; larger requests are absurd options, refused before any work.

@@ -98,7 +98,10 @@ std::vector<uint32_t> patches_to_refine(const RadianceState& state, long long pi
 }
 
 std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& solver, const AutoPatchOptions& o,
-                                              AutoPatchStats* stats_out, const std::atomic<bool>* cancel) {
+                                              AutoPatchStats* stats_out, const std::atomic<bool>* cancel,
+                                              const WorldOptions& world_options) {
+  WorldOptions wo = world_options;
+  wo.tessellation = TessellationOptions{};  // Morton order only: the patches are made here
   const auto t0 = std::chrono::steady_clock::now();
   AutoPatchStats st;
   st.input_triangles = scene.mesh.triangle_count();
@@ -120,7 +123,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
   if (pilot_useful) {
     // Pilot: plain shooting on the initial patches, same seed and chains. Its world is freed
     // before the final one is built.
-    World pilot_world(scene);
+    World pilot_world(scene, wo);
     SolverOptions pilot = solver;
     pilot.method = SolverMethod::shooting;
     // By rays (deterministic), or for a time budget by time: its measured rate then sets N.
@@ -157,7 +160,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
   fill.morton_order = false;
   tessellate(scene.mesh, fill);
   st.final_patches = scene.mesh.triangle_count();
-  auto world = std::make_unique<World>(std::move(scene));
+  auto world = std::make_unique<World>(std::move(scene), wo);
   st.seconds = seconds_since(t0);
   log::info("auto patches: {} input triangles, budget {} patches (max area {:.3g}), {} after splitting big faces, "
             "pilot {} rays in {:.2f} s, {} refined, {} patches ({:.2f} s)",

@@ -66,9 +66,12 @@ struct AutoPatchStats {
 // method, seed, chains, threads; the pilot uses plain shooting). cancel (optional) stops the
 // pilot early (the refinement then uses what it has).
 // (On the heap: a World must not be moved, its ray caster points into its own mesh.)
+// world_options.contacts applies to the pilot's world and the final one (their tessellation
+// options are ignored: the patches are made here).
 std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& solver,
                                               const AutoPatchOptions& options = {}, AutoPatchStats* stats = nullptr,
-                                              const std::atomic<bool>* cancel = nullptr);
+                                              const std::atomic<bool>* cancel = nullptr,
+                                              const WorldOptions& world_options = {});
 
 // Step 1 only: the patch budget N for a solver budget.
 long long auto_patch_budget(const SolverOptions& solver, const AutoPatchOptions& options = {});
