@@ -61,7 +61,11 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_GE(samples, 2 * 4 * 32 * 24);
   EXPECT_LE(samples, 256 * 32 * 24);
   EXPECT_EQ(j["image_pass"]["passes"].get<long long>() * 4 * 32 * 24, samples);
-  EXPECT_EQ(j["patches"].get<long long>(), 6000);  // the built-in box suggests its tessellation
+  // --patches auto (the default): the 32 quads of the box are split to at least the smallest
+  // budget (2000 patches for 20000 rays), and the options record says "auto".
+  EXPECT_EQ(j["options"]["patches"], "auto");
+  EXPECT_GE(j["patches"].get<long long>(), 2000);
+  EXPECT_LE(j["patches"].get<long long>(), 3 * 2000);
 }
 
 TEST(CliRender, PreviewShowsThePatchSolution) {

@@ -77,6 +77,42 @@ TEST(Settings, CommandLineReachesEveryComponent) {
   EXPECT_EQ(io.glossy_spp, 2);
   EXPECT_EQ(io.direct_samples, 3);
   EXPECT_EQ(s.world_options().tessellation.target_patches, 1234);
+  EXPECT_FALSE(s.auto_patches);
+}
+
+// --patches auto is the default of render; "auto" or a count from the command line and from a
+// scene's render block; anything else is refused naming the option or the key.
+TEST(Settings, PatchesAutoOrACount) {
+  {
+    RunSettings s;
+    CLI::App app;
+    parse_render_args(s, app, {});
+    EXPECT_TRUE(s.auto_patches);
+    EXPECT_EQ(cli::settings_to_json(s)["patches"], "auto");
+  }
+  {
+    RunSettings s;
+    CLI::App app;
+    parse_render_args(s, app, {"--patches", "0"});
+    EXPECT_FALSE(s.auto_patches);
+    EXPECT_EQ(s.tessellation.target_patches, 0);
+    SceneSettings scene;
+    scene.file = "scene.json";
+    scene.values = {{"patches", "auto"}};
+    RunSettings t;
+    CLI::App app2;
+    auto b = parse_render_args(t, app2, {});
+    t.auto_patches = false;
+    cli::apply_scene_settings(t, scene, b);
+    EXPECT_TRUE(t.auto_patches);
+    scene.values = {{"patches", "many"}};
+    EXPECT_THROW(cli::apply_scene_settings(t, scene, b), Error);
+  }
+  for (const char* bad : {"many", "-3", "12x"}) {
+    RunSettings s;
+    CLI::App app;
+    EXPECT_THROW(parse_render_args(s, app, {"--patches", bad}), CLI::ParseError) << bad;
+  }
 }
 
 TEST(Settings, CommandLineRangesPrintTheLimit) {
@@ -195,6 +231,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.image_time = 2;
   changed.max_spp = 64;
   changed.tessellation.target_patches = 99;
+  changed.auto_patches = false;  // "patches": 99 instead of "auto"
   changed.contacts.enabled = false;
   const nlohmann::json written = cli::settings_to_json(changed);
   EXPECT_EQ(written.size(), cli::settings_keys().size());

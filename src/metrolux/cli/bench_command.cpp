@@ -80,7 +80,11 @@ int run_bench_raycast(BenchArgs a) {
 // bench solver's settings: the table's (cli/settings.h) and the command's own.
 struct BenchSolverArgs {
   std::vector<std::string> scenes;
-  RunSettings settings;
+  RunSettings settings = [] {
+    RunSettings s;
+    s.auto_patches = false;  // solver micro-benchmarks on fixed patches (--patches N or as loaded)
+    return s;
+  }();
   SettingsBinding binding;
   bool json = false;  // --json: JSON on stdout, the table on stderr
   bool quiet = false;

@@ -11,6 +11,7 @@
 #include "metrolux/bench/benchmark.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/util/atomic_file.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/util/log.h"
 
 #include <tbb/task_arena.h>
@@ -72,6 +73,7 @@ std::vector<double> validate(CompareArgs& a) {
 
 std::vector<std::string> default_scenes() {
   std::vector<std::string> scenes = {"cornell", "room"};
+  if (std::filesystem::exists("tests/data/quad_room/room.json")) scenes.push_back("tests/data/quad_room/room.json");
   if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
   return scenes;
 }
@@ -118,8 +120,28 @@ int run_bench_compare(CompareArgs a) {
     const std::string key = reference_cache_key(scene, camera, spec);
     const std::string cache_path =
         (std::filesystem::path(a.cache) / reference_file_name(name, camera, spec, key)).string();
-    World world(std::move(scene), e.world_options());
-    log::info("bench compare: {} ({} patches, {}x{})", name, world.patch_count(), camera.width, camera.height);
+    // --patches auto: the solver methods get the world `render` would build for each budget
+    // (its pilot solve and tessellation counted in the run's time); the reference and the path
+    // tracer use the mesh as loaded.
+    const bool auto_patches = e.auto_patches;
+    const Scene loaded = auto_patches ? scene : Scene{};
+    WorldOptions wo = e.world_options();
+    if (auto_patches) wo.tessellation.target_patches = 0;
+    World world(std::move(scene), wo);
+    log::info("bench compare: {} ({} {}, {}x{})", name, world.patch_count(),
+              auto_patches ? "triangles; solver patches: auto" : "patches", camera.width, camera.height);
+    // The world of the solver runs for a budget (nullptr: `world`), and the seconds it took.
+    auto solver_world = [&](const MethodBudget& b, double& build_seconds) -> std::unique_ptr<World> {
+      build_seconds = 0;
+      if (!auto_patches) return nullptr;
+      const auto t0 = std::chrono::steady_clock::now();
+      SolverOptions so = ms.solver;
+      so.time_seconds = b.kind == MethodBudget::Kind::time ? b.value : 0;
+      if (b.kind == MethodBudget::Kind::rays) so.rays = static_cast<long long>(b.value);
+      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo);
+      build_seconds = seconds_since(t0);
+      return w;
+    };
 
     ReferenceImage ref = load_or_render_reference(world, camera, spec, e.threads, cache_path);
     report.references.push_back({name, ref.path, spec.spp, camera.width, camera.height, ref.from_cache, ref.seconds});
@@ -143,11 +165,15 @@ int run_bench_compare(CompareArgs a) {
     // pass takes on this scene, from which the equal-time runs size theirs (plan_image_pass).
     std::vector<ScoredRun> ray_runs;
     double fixed_seconds = 0, compose_seconds = 0;
+    MethodBudget ray_budget;
+    ray_budget.kind = MethodBudget::Kind::rays;
+    ray_budget.value = static_cast<double>(rays);
+    double build_seconds = 0;
+    const std::unique_ptr<World> ray_world = solver_world(ray_budget, build_seconds);
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      MethodBudget b;
-      b.kind = MethodBudget::Kind::rays;
-      b.value = static_cast<double>(rays);
-      ray_runs.push_back(score(run_solver_method(world, camera, method, b, ms)));
+      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms);
+      run.seconds += build_seconds;
+      ray_runs.push_back(score(std::move(run)));
       const MethodRun& r = ray_runs.back().run;
       fixed_seconds = std::max(fixed_seconds, r.image_fixed_seconds);
       compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
@@ -164,8 +190,17 @@ int run_bench_compare(CompareArgs a) {
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
       ms_t.image.spp = plan.spp;
-      for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting})
-        report.runs.push_back(score(run_solver_method(world, camera, method, b, ms_t)));
+      // Auto patches: the pilot and the tessellation come out of the run's time.
+      const std::unique_ptr<World> time_world = solver_world(b, build_seconds);
+      MethodBudget b_solver = b;
+      b_solver.value = std::max(t - build_seconds, kMinSolverFraction * t);
+      b_solver.image_seconds_estimate = std::min(plan.seconds_estimate, (1 - kMinSolverFraction) * b_solver.value);
+      for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
+        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t);
+        run.budget = b;
+        run.seconds += build_seconds;
+        report.runs.push_back(score(std::move(run)));
+      }
       report.runs.push_back(score(run_path_method(world, camera, b, ms)));
     }
     for (ScoredRun& r : ray_runs) report.runs.push_back(std::move(r));

@@ -17,7 +17,11 @@ namespace {
 
 struct InfoArgs {
   std::string scene;
-  RunSettings settings;
+  RunSettings settings = [] {
+    RunSettings s;
+    s.auto_patches = false;  // no budget to size patches for: the mesh as loaded unless --patches N
+    return s;
+  }();
   SettingsBinding binding;
   bool json = false;
 };

@@ -14,6 +14,7 @@
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
@@ -28,6 +29,8 @@
 
 namespace metrolux::cli {
 namespace {
+
+constexpr long long kRaysAfterInterruptedPilot = 20000;
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -189,9 +192,27 @@ int run_render(const RenderArgs& a) {
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
             scene.mesh.vertex_count(), materials, record.timings.load);
 
+  SolverOptions so = path ? SolverOptions{} : e.solver_options();
   t0 = std::chrono::steady_clock::now();
-  World world(std::move(scene), e.world_options());
+  // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
+  // mesh as it is.
+  const bool auto_patches = e.auto_patches && !path;
+  AutoPatchStats auto_stats;
+  const std::unique_ptr<World> world_ptr =
+      auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options())
+                   : std::make_unique<World>(std::move(scene), e.world_options());
+  const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
+  // A time budget covers the pilot solve too.
+  if (auto_patches && so.time_seconds > 0)
+    so.time_seconds = std::max(0.05 * so.time_seconds, so.time_seconds - auto_stats.pilot_seconds);
+  // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
+  // show the scene (the run is reported as interrupted).
+  const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
+  if (interrupted_in_pilot) {
+    so.rays = std::min<long long>(so.rays, kRaysAfterInterruptedPilot);
+    so.time_seconds = 0;
+  }
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
   if (world.duplicates_dropped() > 0)
@@ -244,12 +265,11 @@ int run_render(const RenderArgs& a) {
               film.seconds);
   } else {
     // --- Metropolis iteration or plain shooting ----------------------------------------------
-    const SolverOptions so = e.solver_options();
     SolverStats stats;
     SolverCallbacks callbacks;
     ProgressBar bar("solve", progress_options);
     callbacks.on_progress = [&bar](double f) { bar.update(f); };
-    callbacks.cancel = &cancel;
+    callbacks.cancel = interrupted_in_pilot ? nullptr : &cancel;
     // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
     // solver's iterations, so it exists before the solve; the final gather reads only the
     // final state and is made after it. --write-every composes from inside the loop (for the

@@ -146,6 +146,45 @@ Row flag_row(const char* key, const char* flag, std::string help, Access access,
   return r;
 }
 
+// "patches": "auto" (RunSettings::auto_patches) or a count in TessellationOptions::kPatchesRange.
+Row patches_row(const char* key, const char* flag, std::string help) {
+  Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
+  r.add = [](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    CLI::Option* o = app.add_option_function<std::string>(
+        f,
+        [&s](const std::string& v) {
+          s.auto_patches = v == "auto";
+          if (!s.auto_patches) s.tessellation.target_patches = std::stoll(v);
+        },
+        h);
+    o->check(CLI::Validator(
+        [](std::string& input) {
+          if (input == "auto") return std::string();
+          long long n = 0;
+          if (!CLI::detail::lexical_cast(input, n)) return "expected 'auto' or a patch count (got '" + input + "')";
+          if (!TessellationOptions::kPatchesRange.contains(n)) return fmt::format("must be 'auto' or in {} (got {})", TessellationOptions::kPatchesRange.text(), input);
+          return std::string();
+        },
+        "auto|" + TessellationOptions::kPatchesRange.text()));
+    o->default_str(s.auto_patches ? "auto" : std::to_string(s.tessellation.target_patches));
+    return o;
+  };
+  r.from_json = [key](RunSettings& s, const json& v, const std::string& where) {
+    if (v.is_string() && v.get<std::string>() == "auto") {
+      s.auto_patches = true;
+      return;
+    }
+    if (!v.is_number_integer())
+      fail("{}: key 'render.{}': expected \"auto\" or an integer (got {})", where, key, v.dump());
+    const long long n = v.get<long long>();
+    if (!TessellationOptions::kPatchesRange.contains(n)) fail("{}: key 'render.{}': must be \"auto\" or in {} (got {})", where, key, TessellationOptions::kPatchesRange.text(), n);
+    s.auto_patches = false;
+    s.tessellation.target_patches = n;
+  };
+  r.to_json = [](const RunSettings& s) { return s.auto_patches ? json("auto") : json(s.tessellation.target_patches); };
+  return r;
+}
+
 // Seconds of a time budget: (0, SolverOptions::kMaxSeconds] when given (0, the default, means
 // "no time budget").
 constexpr Bound<double> kTimeBudget{0, SolverOptions::kMaxSeconds, true, false};
@@ -173,9 +212,9 @@ const std::vector<Row>& table() {
                              "path, {} for --preview)",
                              kDefaultPathSpp, kDefaultPreviewSpp),
                  [](RunSettings& s) -> auto& { return s.spp; }, ImagePassOptions::kSppRange),
-      number_row("patches", "--patches", "Tessellate to about this many patches (0: the mesh's triangles as they are)",
-                 [](RunSettings& s) -> auto& { return s.tessellation.target_patches; },
-                 TessellationOptions::kPatchesRange),
+      patches_row("patches", "--patches",
+                  "auto: patches from the scene and the budget, refined where a pilot solve shows contrast "
+                  "(solver/auto_patches.h); N: tessellate to about N patches; 0: the mesh's triangles as they are"),
       number_row("width", "--width", "Image width in pixels", [](RunSettings& s) -> auto& { return s.width; },
                  Camera::kSizeRange),
       number_row("height", "--height", "Image height in pixels", [](RunSettings& s) -> auto& { return s.height; },
@@ -290,7 +329,8 @@ const std::vector<BindSpec> kRenderKeys = {
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
-    {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded)"}};
+    {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded; auto is not "
+                    "known before a solve: as loaded)"}};
 const std::vector<BindSpec> kBenchSolverKeys = {
     {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
     {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},

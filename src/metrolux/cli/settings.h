@@ -59,7 +59,10 @@ struct RunSettings {
   double image_noise = kDefaultImageNoise;  // the image-pass budget without spp (above)
   double image_time = 0;                    // > 0: that budget in seconds instead
   int max_spp = kDefaultImageMaxSpp;
-  TessellationOptions tessellation;   // target_patches
+  TessellationOptions tessellation;   // target_patches (when not auto_patches)
+  // --patches auto (solver/auto_patches.h): the default of render and bench compare; info and
+  // bench solver, which do not solve a budget, default to false (the mesh as loaded).
+  bool auto_patches = true;
   OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
 
   bool path() const { return method == "path"; }
