@@ -305,7 +305,8 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   return stats;
 }
 
-size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction) {
+size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction,
+                        const std::vector<uint32_t>& unsplit_materials) {
   if (!(area_fraction > 0 && area_fraction < 1))
     fail("refine_triangles: area_fraction must be in (0, 1) (got {})", area_fraction);
   const size_t before = mesh.triangle_count();
@@ -317,7 +318,7 @@ size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked,
     if (t >= before) fail("refine_triangles: triangle {} out of range ({} triangles)", t, before);
     limit[t] = static_cast<float>(mesh.area(t) * area_fraction);
   }
-  Bisector bisector(mesh, before + 4 * marked.size());
+  Bisector bisector(mesh, before + 4 * marked.size(), unsplit_materials);
   std::vector<uint32_t> touched;
   for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
     while (t < limit.size() && bisector.splittable(t) && mesh.area(t) > limit[t]) {

@@ -46,11 +46,13 @@ struct TessellationStats {
 // neither limit set, only reorders (if morton_order). Material ids and shading normals follow.
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
 
-// Adaptive refinement (issue 8 §1): splits each triangle listed in `marked` (indices into the
+// Adaptive refinement (docs/DESIGN.md §2.1, automatic patches): splits each triangle listed in `marked` (indices into the
 // mesh as it is) by conforming longest-edge bisection until every piece of it is at most
 // area_fraction of its area (0.25: about four pieces). The LEPP neighbours split on the way are
-// split only once. Does not reorder; returns the number of triangles added.
-size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction);
+// split only once; triangles of unsplit_materials never are. Does not reorder; returns the
+// number of triangles added.
+size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction,
+                        const std::vector<uint32_t>& unsplit_materials = {});
 
 // Reorders the triangles of the mesh along a Morton (Z-order) curve of their centroids so that
 // nearby patch ids are nearby in space (docs/DESIGN.md §2.1).

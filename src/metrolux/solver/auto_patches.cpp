@@ -1,6 +1,7 @@
 // Automatic patches: budget, initial split of big faces, pilot solve, contrast refinement
 // (auto_patches.h has the rules).
 #include "metrolux/solver/auto_patches.h"
+#include "metrolux/scene/lights.h"
 
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/geometry/tessellate.h"
@@ -103,6 +104,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
   WorldOptions wo = world_options;
   wo.tessellation = TessellationOptions{};  // Morton order only: the patches are made here
   const auto t0 = std::chrono::steady_clock::now();
+  add_sky_enclosure(scene);  // if not made yet: its triangles are never split (lights.h)
   AutoPatchStats st;
   st.input_triangles = scene.mesh.triangle_count();
   st.budget_patches = auto_patch_budget(solver, o);
@@ -114,6 +116,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
   tess.max_area = o.max_face_factor * st.max_area;
   tess.target_patches = std::max<long long>(1, st.budget_patches / o.coarse_factor);
   tess.morton_order = false;
+  tess.unsplit_materials = scene.unsplit_materials;
   tessellate(scene.mesh, tess);
   st.initial_patches = scene.mesh.triangle_count();
 
@@ -152,12 +155,13 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     if (st.interrupted) marked.clear();  // a cut-short pilot: no refinement from its noise
     st.marked = marked.size();
     scene.mesh = pilot_world.mesh();
-    refine_triangles(scene.mesh, marked, o.refine_area_fraction);
+    refine_triangles(scene.mesh, marked, o.refine_area_fraction, scene.unsplit_materials);
   }
   // Then the rest to the budget, largest first (the refined patches are already small).
   TessellationOptions fill;
   fill.target_patches = st.budget_patches;
   fill.morton_order = false;
+  fill.unsplit_materials = scene.unsplit_materials;
   tessellate(scene.mesh, fill);
   st.final_patches = scene.mesh.triangle_count();
   auto world = std::make_unique<World>(std::move(scene), wo);

@@ -1,5 +1,5 @@
 #pragma once
-// Automatic patches (issue 8 §1), the default of `--patches auto`: the patch size follows the
+// Automatic patches (docs/DESIGN.md §2.1), the default of `--patches auto`: the patch size follows the
 // scene and the ray budget, small triangles stay as they are, big faces are split, and after a
 // short first solve the patches whose radiance differs significantly from a neighbour's are
 // refined before the real solve.
