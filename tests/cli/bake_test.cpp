@@ -213,7 +213,7 @@ TEST(CliBake, SkyIsNotBaked) {
   auto dir = test::temp_dir_for_test();
   const std::string glb = (dir / "bunny.glb").string();
   auto r = bake(std::string(METROLUX_SCENES_DIR) + "/stanford_bunny/bun_zipper_res4.ply", glb, 1,
-                (dir / "img.exr").string(), {"--sky", "1,1,1", "--no-image"});
+                (dir / "img.exr").string(), {"--sky", "1,1,1", "--no-image", "--patches", "0"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto model = load_gltf(glb);
   ASSERT_EQ(model.nodes.size(), 1u);

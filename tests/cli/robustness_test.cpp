@@ -105,7 +105,8 @@ TEST(Robustness, MalformedPlyEndsInACleanError) {
   }
   // The good samples still load.
   for (const char* name : {"triangle_ascii.ply", "triangle_binary.ply", "bunny_small.ply"}) {
-    CliResult r = run_metrolux_signals({"render", corpus(std::string("ply/") + name), "--dry-run", "-q"}, {}, 60);
+    CliResult r = run_metrolux_signals({"render", corpus(std::string("ply/") + name), "--sky", "1", "--dry-run", "-q"},
+                                       {}, 60);
     EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
   }
 }

@@ -318,13 +318,13 @@ int run_render(const RenderArgs& a) {
 
     t0 = std::chrono::steady_clock::now();
     if (!a.preview && !a.no_image && ipo.gather) {
-      // Interrupted while solving: a quick image of what was solved (one pass). A Ctrl-C
-      // during the gather stops it after the passes done so far.
+      // Interrupted while solving: a quick image of what was solved (one pass; with the flag
+      // still set the film renders it at 1 spp, film.h cancel_fill_spp). A first Ctrl-C during
+      // the gather stops it the same way; a second signal ends the process (util/interrupt.h).
       if (record.interrupted) {
         ipo.passes = 1;
         ipo.time_budget_seconds = ipo.target_noise = 0;
       }
-      reset_interrupt_flag();
       ipo.cancel = &cancel;
       pass = std::make_unique<ImagePass>(world, camera, ipo);
     }
