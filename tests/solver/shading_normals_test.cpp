@@ -1,4 +1,4 @@
-// Shading normals of the World (solver/world.h shading_normal): the mesh's own where it has
+// Shading normals of the World (world/world.h shading_normal): the mesh's own where it has
 // them, smooth ones split at creases where it has none, so a sphere without normals shades
 // smoothly while a box keeps flat faces; and a loaded mesh with normals on some parts only
 // (McGuire's sphere box: spheres with vn) keeps them.

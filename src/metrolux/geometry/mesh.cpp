@@ -3,7 +3,7 @@
 namespace metrolux {
 
 void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
-  // A part without normals gets zero ones ("unknown": solver/world.h fills them in smoothly).
+  // A part without normals gets zero ones ("unknown": world/world.h fills them in smoothly).
   const bool with_normals = has_normals() || other.has_normals();
   if (with_normals) normals.resize(positions.size(), Vec3{});
   auto base = static_cast<uint32_t>(positions.size());

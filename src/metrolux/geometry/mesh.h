@@ -13,7 +13,7 @@ namespace metrolux {
 struct TriangleMesh {
   std::vector<Vec3> positions;
   // Optional per-vertex shading normals: empty, or one per position; a zero (or otherwise
-  // invalid) normal means "unknown" and is replaced by a smooth one (solver/world.h).
+  // invalid) normal means "unknown" and is replaced by a smooth one (world/world.h).
   std::vector<Vec3> normals;
   std::vector<std::array<uint32_t, 3>> triangles;
   // Index into Scene::materials, one per triangle.

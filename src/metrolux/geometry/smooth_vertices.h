@@ -1,7 +1,7 @@
 #pragma once
 // Smooth vertices of a triangle mesh: a mesh vertex is split into several "smooth vertices"
 // where the triangles around it differ in material or meet at a sharp crease, so that anything
-// interpolated over them (radiance: render/vertex_radiance.h; shading normals: solver/world.h)
+// interpolated over them (radiance: render/vertex_radiance.h; shading normals: world/world.h)
 // never bleeds across a material boundary or an edge of a box.
 //
 // Rules, per mesh vertex (positions that are bit-identical count as one vertex, so meshes that

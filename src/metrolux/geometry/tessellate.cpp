@@ -219,7 +219,7 @@ class Bisector {
 
   // Unit shading normal at an edge midpoint: the normalised mean of the endpoint normals, or
   // (if they cancel) the first one, or the geometric normal of triangle t; zero ("unknown",
-  // geometry/mesh.h) if either endpoint's is unknown, so that solver/world.h smooths it.
+  // geometry/mesh.h) if either endpoint's is unknown, so that world/world.h smooths it.
   Vec3 interpolate_normal(Vec3 a, Vec3 b, uint32_t t) const {
     const float la = length(a), lb = length(b);
     if (!(la > 0.5f && std::isfinite(la)) || !(lb > 0.5f && std::isfinite(lb))) return Vec3{};

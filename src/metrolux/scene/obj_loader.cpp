@@ -126,7 +126,7 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
   bool used_default = false;
 
   // Shading normals if the file has any; corners without a valid vn index get a zero
-  // ("unknown") normal, filled in smoothly later (solver/world.h).
+  // ("unknown") normal, filled in smoothly later (world/world.h).
   const bool with_normals = options.keep_normals && nn > 0;
   size_t corners = 0;
   for (const auto& s : shapes) {
