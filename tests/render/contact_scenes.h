@@ -6,6 +6,7 @@
 #include "metrolux/render/surface_point.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/world/world.h"
+#include "render_test_scenes.h"
 
 #include <cmath>
 #include <string>
@@ -15,12 +16,7 @@ namespace metrolux::test {
 // Appends quad p0 p1 p2 p3 as two triangles whose front faces `facing`.
 inline void contact_quad(TriangleMesh& mesh, Vec3 p0, Vec3 p1, Vec3 p2, Vec3 p3, uint32_t mat, Vec3 facing) {
   if (dot(cross(p1 - p0, p2 - p0), facing) < 0) std::swap(p1, p3);
-  const auto base = static_cast<uint32_t>(mesh.positions.size());
-  for (Vec3 p : {p0, p1, p2, p3}) mesh.positions.push_back(p);
-  mesh.triangles.push_back({base, base + 1, base + 2});
-  mesh.triangles.push_back({base, base + 2, base + 3});
-  mesh.material_ids.push_back(mat);
-  mesh.material_ids.push_back(mat);
+  add_quad(mesh, p0, p1, p2, p3, mat);
 }
 
 // Axis-aligned box [lo, hi], faces outward; faces listed in `skip` ("-y" for the bottom, "-z"
