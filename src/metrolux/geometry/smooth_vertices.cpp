@@ -1,6 +1,7 @@
 #include "metrolux/geometry/smooth_vertices.h"
 
 #include "metrolux/geometry/position_key.h"
+#include "metrolux/util/disjoint_sets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +11,6 @@
 namespace metrolux {
 namespace {
 
-uint32_t find(std::vector<uint32_t>& parent, uint32_t i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
 
 }  // namespace
 
@@ -52,13 +46,13 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angl
 
   SmoothVertices out;
   out.corners.assign(nt, {0, 0, 0});
-  std::vector<uint32_t> parent, root_vertex;
+  DisjointSets sets;
+  std::vector<uint32_t> root_vertex;
   for (uint32_t v = 0; v < nv; ++v) {
     const uint32_t begin = offset[v], end = offset[v + 1];
     if (begin == end) continue;
     const uint32_t n = end - begin;
-    parent.resize(n);
-    std::iota(parent.begin(), parent.end(), 0u);
+    sets.reset(n);
     // Join pairs that share an edge at v and are alike (O(n^2) in the valence, which is small).
     for (uint32_t a = 0; a < n; ++a) {
       const uint32_t ta = incident[begin + a] / 3, ca = incident[begin + a] % 3;
@@ -72,13 +66,12 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angl
           for (uint32_t j = 1; j < 3 && !shared; ++j)
             shared = canonical[mesh.triangles[ta][(ca + i) % 3]] == canonical[mesh.triangles[tb][(cb + j) % 3]];
         if (!shared) continue;
-        uint32_t ra = find(parent, a), rb = find(parent, b);
-        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+        sets.unite(a, b);
       }
     }
     root_vertex.assign(n, UINT32_MAX);
     for (uint32_t a = 0; a < n; ++a) {
-      uint32_t r = find(parent, a);
+      uint32_t r = sets.find(a);
       if (root_vertex[r] == UINT32_MAX) {
         root_vertex[r] = static_cast<uint32_t>(out.position_index.size());
         out.position_index.push_back(v);

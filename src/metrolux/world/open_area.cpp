@@ -60,6 +60,7 @@
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
+#include "metrolux/util/disjoint_sets.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -73,13 +74,6 @@
 namespace metrolux {
 namespace {
 
-uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
 
 struct Component {
   Bounds box;
@@ -277,16 +271,14 @@ class Classifier {
         uses.emplace_back((static_cast<uint64_t>(a) << 32) | b, static_cast<uint32_t>(t));
       }
     std::sort(uses.begin(), uses.end());
-    std::vector<uint32_t> parent(nt);
-    std::iota(parent.begin(), parent.end(), 0u);
+    DisjointSets sets(static_cast<uint32_t>(nt));
     for (size_t i = 0; i < uses.size();) {
       size_t j = i;
       while (j < uses.size() && uses[j].first == uses[i].first) ++j;
       for (size_t x = i; x < j; ++x)
         for (size_t y = x + 1; y < j; ++y) {
           if (coincident(uses[i].first, uses[x].second, uses[y].second, j - i > 2, canon)) continue;
-          const uint32_t ra = find_root(parent, uses[x].second), rb = find_root(parent, uses[y].second);
-          if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+          sets.unite(uses[x].second, uses[y].second);
         }
       i = j;
     }
@@ -294,7 +286,7 @@ class Classifier {
     comp_of_.assign(nt, 0);
     std::vector<uint32_t> id_of_root(nt, UINT32_MAX);
     for (size_t t = 0; t < nt; ++t) {
-      const uint32_t r = find_root(parent, static_cast<uint32_t>(t));
+      const uint32_t r = sets.find(static_cast<uint32_t>(t));
       if (id_of_root[r] == UINT32_MAX) {
         id_of_root[r] = static_cast<uint32_t>(comps_.size());
         comps_.emplace_back();
