@@ -14,19 +14,28 @@ namespace {
 constexpr int kTestRays = 16;  // per image side
 constexpr float kInteriorFovDeg = 60.0f;
 
-// Primary rays of a kTestRays^2 grid: how many hit, how many of those on a front side.
-void count_hits(const RayCaster& caster, const Camera& camera, int& hits, int& front) {
-  hits = front = 0;
-  for (int y = 0; y < kTestRays; ++y)
-    for (int x = 0; x < kTestRays; ++x) {
-      const float px = (static_cast<float>(x) + 0.5f) * static_cast<float>(camera.width) / kTestRays;
-      const float py = (static_cast<float>(y) + 0.5f) * static_cast<float>(camera.height) / kTestRays;
+// Casts the primary rays through the centres of an n x n grid over the image and calls
+// on_hit(hit) for each that hits; returns how many did.
+template <typename OnHit>
+int probe_grid(const RayCaster& caster, const Camera& camera, int n, OnHit&& on_hit) {
+  int hits = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const float px = (static_cast<float>(x) + 0.5f) * static_cast<float>(camera.width) / n;
+      const float py = (static_cast<float>(y) + 0.5f) * static_cast<float>(camera.height) / n;
       Ray ray{camera.eye, camera.ray_direction(px, py)};
       Hit hit;
       if (!caster.intersect(ray, hit)) continue;
       ++hits;
-      front += hit.front;
+      on_hit(hit);
     }
+  return hits;
+}
+
+// Primary rays of a kTestRays^2 grid: how many hit, how many of those on a front side.
+void count_hits(const RayCaster& caster, const Camera& camera, int& hits, int& front) {
+  front = 0;
+  hits = probe_grid(caster, camera, kTestRays, [&](const Hit& hit) { front += hit.front; });
 }
 }  // namespace
 
@@ -69,17 +78,10 @@ Framing frame_scene_camera(const TriangleMesh& mesh, int width, int height) {
 
 std::string diagnose_black_image(const World& world, const Camera& camera) {
   constexpr int n = 32;
-  int hits = 0, emissive = 0;
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) {
-      const float px = (static_cast<float>(x) + 0.5f) * static_cast<float>(camera.width) / n;
-      const float py = (static_cast<float>(y) + 0.5f) * static_cast<float>(camera.height) / n;
-      Ray ray{camera.eye, camera.ray_direction(px, py)};
-      Hit hit;
-      if (!world.caster().intersect(ray, hit)) continue;
-      ++hits;
-      emissive += world.material(hit.prim).emits_from(hit.front);
-    }
+  int emissive = 0;
+  const int hits = probe_grid(world.caster(), camera, n, [&](const Hit& hit) {
+    emissive += world.material(hit.prim).emits_from(hit.front);
+  });
   if (hits == 0)
     return "the camera sees no geometry at all: check --eye, --target and --fov (or the scene's camera)";
   if (emissive == 0)
