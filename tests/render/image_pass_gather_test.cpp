@@ -42,11 +42,7 @@ struct GatherComparison {
 GatherComparison compare_gather(const World& world, long long rays, int gather_spp, int pt_spp) {
   const Camera cam = world.scene().has_camera ? test::with_size(world.scene().camera, kSize, kSize)
                                               : frame_camera(bounds_of(world.mesh()), kSize, kSize);
-  PathTracerOptions pto;
-  pto.film.spp = pt_spp;
-  pto.film.seed = 77;
-  pto.film.compute_variance = true;
-  const FilmResult ref = PathTracer(world, pto).render(cam);
+  const FilmResult ref = test::path_reference(world, cam, pt_spp, 77);
 
   SolverOptions so;
   so.rays = rays;

@@ -199,11 +199,7 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
   EXPECT_GT(ld_total, 0.0);
   for (const Rgb& p : pass.diffuse_indirect_image(state).pixels) ASSERT_EQ(luminance(p), 0.0f);
 
-  PathTracerOptions pto;
-  pto.film.spp = 64;
-  pto.film.seed = 8;
-  pto.film.compute_variance = true;
-  const FilmResult ref = PathTracer(world, pto).render(cam);
+  const FilmResult ref = test::path_reference(world, cam, 64, 8);
   double var_pt = 0;
   for (const Rgb& v : ref.variance_of_mean.pixels) var_pt += 0.2126 * 0.2126 * v.r + 0.7152 * 0.7152 * v.g + 0.0722 * 0.0722 * v.b;
   const double npix = static_cast<double>(ref.image.pixels.size());

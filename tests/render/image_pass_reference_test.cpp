@@ -49,11 +49,7 @@ struct Comparison {
 // on the same solves, and compares block means.
 Comparison compare_with_path_tracer(const World& world, const Camera& cam, long long rays, int pt_spp,
                                     const std::vector<ImagePassOptions>& variants) {
-  PathTracerOptions pto;
-  pto.film.spp = pt_spp;
-  pto.film.seed = 77;
-  pto.film.compute_variance = true;
-  const FilmResult ref = PathTracer(world, pto).render(cam);
+  const FilmResult ref = test::path_reference(world, cam, pt_spp, 77);
 
   SolverOptions so;
   so.rays = rays;

@@ -34,6 +34,16 @@ inline PassRun solve_and_compose(const World& world, const Camera& camera, Solve
 }
 
 // The built-in Cornell box with a glossy floor and back wall.
+// The path-traced reference of a comparison: spp samples per pixel from `seed`, with the
+// per-pixel variance of the mean (FilmResult::variance_of_mean) for the tolerances.
+inline FilmResult path_reference(const World& world, const Camera& camera, int spp, uint64_t seed) {
+  PathTracerOptions pto;
+  pto.film.spp = spp;
+  pto.film.seed = seed;
+  pto.film.compute_variance = true;
+  return PathTracer(world, pto).render(camera);
+}
+
 inline Scene cornell_glossy() {
   Scene s = make_builtin_scene("cornell");
   // Floor (y = 0) and back wall (z = 559.2) get a glossy material of their own: a fairly sharp
