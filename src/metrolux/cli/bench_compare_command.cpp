@@ -136,7 +136,8 @@ int run_bench_compare(CompareArgs a) {
       if (!auto_patches) return nullptr;
       const auto t0 = std::chrono::steady_clock::now();
       SolverOptions so = ms.solver;
-      so.time_seconds = b.kind == MethodBudget::Kind::time ? b.value : 0;
+      // A time budget: the patches are sized for the solver's share of it (the image pass has the rest).
+      so.time_seconds = b.kind == MethodBudget::Kind::time ? solver_seconds_for(b.value, b.image_seconds_estimate) : 0;
       if (b.kind == MethodBudget::Kind::rays) so.rays = static_cast<long long>(b.value);
       auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo);
       build_seconds = seconds_since(t0);
