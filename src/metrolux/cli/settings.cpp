@@ -237,7 +237,7 @@ const std::vector<Row>& table() {
                "Treat every patch as open: no detection of the parts buried under resting objects (for comparison)",
                [](RunSettings& s) -> auto& { return s.contacts.enabled; }, false),
       number_row("gather", "--gather",
-                 "Final-gather paths per camera sample (each: an emitter sample and a BRDF-sampled gather ray)",
+                 "Final-gather rays per camera sample (stratified BRDF samples beside one emitter sample)",
                  [](RunSettings& s) -> auto& { return s.image.gather_rays; }, ImagePassOptions::kGatherRaysRange),
       number_row("gather_distance", "--gather-distance",
                  "Gather rays shorter than this times the size (sqrt area) of the patch they hit bounce on instead "

@@ -1,7 +1,10 @@
 #include "metrolux/render/gather.h"
 
+#include "metrolux/math/sampling.h"
+
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace metrolux {
 
@@ -34,6 +37,73 @@ bool SolutionGather::stop(const SurfacePoint& y, Vec3 /*wo*/, float distance, Rg
   reflected = Rgb{std::max(0.0f, v.r), std::max(0.0f, v.g), std::max(0.0f, v.b)};
   if (!is_finite(reflected)) reflected = Rgb{0.0f};
   return true;
+}
+
+Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
+                              int n, Rng& rng) {
+  const World& world = tracer.world();
+  const EmitterSampler& emitters = tracer.emitters();
+  n = std::max(1, n);
+  const Rgb direct = emitter_sample_contribution(world, emitters, x, wo_world, rng, /*mis=*/true);
+
+  const int grid = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
+  const bool square = grid * grid == n;
+  // Small fixed arrays: n is bounded by ImagePassOptions::kMaxGatherRays, but the common case
+  // (a few rays) must not allocate per camera sample.
+  constexpr int kInline = 16;
+  int inline_select[kInline], inline_rook[kInline];
+  std::vector<int> heap_select, heap_rook;
+  int* perm_select = inline_select;
+  int* perm_rook = inline_rook;
+  if (n > kInline) {
+    heap_select.resize(static_cast<size_t>(n));
+    heap_rook.resize(static_cast<size_t>(n));
+    perm_select = heap_select.data();
+    perm_rook = heap_rook.data();
+  }
+  auto shuffle = [&](int* perm) {
+    std::iota(perm, perm + n, 0);
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
+  };
+  if (n > 1) {
+    shuffle(perm_select);
+    if (!square) shuffle(perm_rook);
+  }
+  const float inv_n = 1.0f / static_cast<float>(n);
+  auto stratum = [&](int index, float jitter, float count) {
+    return std::min((static_cast<float>(index) + jitter) / count, 0x1.fffffep-1f);
+  };
+
+  Rgb indirect{0.0f};
+  for (int k = 0; k < n; ++k) {
+    const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
+    const float u_select = n > 1 ? stratum(perm_select[k], j_select, static_cast<float>(n)) : j_select;
+    float u1 = j1, u2 = j2;
+    if (n > 1 && square) {
+      u1 = stratum(k % grid, j1, static_cast<float>(grid));
+      u2 = stratum(k / grid, j2, static_cast<float>(grid));
+    } else if (n > 1) {
+      u1 = stratum(k, j1, static_cast<float>(n));
+      u2 = stratum(perm_rook[k], j2, static_cast<float>(n));
+    }
+    BrdfSampleWorld s;
+    if (!sample_brdf(world, x, wo_world, u_select, u1, u2, s)) continue;
+    const Rgb beta = s.f * (s.cos_i / s.pdf_w);
+    if (is_black(beta) || !is_finite(beta)) continue;
+    Hit hit;
+    if (!world.caster().intersect(spawn_ray(world, x, s.wi_world), hit)) continue;
+    const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
+    if (!is_black(Le)) {
+      const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
+      indirect += beta * Le * w;
+    }
+    const SurfacePoint y = make_surface_point(world, hit);
+    Rgb reflected;
+    if (!stop || !stop->stop(y, -s.wi_world, hit.t, reflected))
+      reflected = tracer.outgoing_radiance(y, -s.wi_world, rng, /*include_emission=*/false, stop);
+    indirect += beta * reflected;
+  }
+  return direct + indirect * inv_n;
 }
 
 }  // namespace metrolux

@@ -42,4 +42,22 @@ class SolutionGather final : public PathStop {
   std::vector<uint8_t> diffuse_;    // per patch: its material has ks = 0
 };
 
+// The final gather at a camera sample's visible point x (docs/DESIGN.md §8.5): an unbiased
+// estimate (given the solution's values) of the radiance x reflects toward wo_world (unit, on
+// x's side), without x's emission. One emitter sample and n BRDF samples at x, combined by the
+// power heuristic with the path tracer's weights, w_e = pdf_e^2 / (pdf_e^2 + pdf_b^2) for the
+// emitter sample and 1 - w_e for each BRDF sample, which is then counted 1/n (weights that sum
+// to 1 keep the estimator unbiased whatever the sample counts, Veach 1997, §9.2.2; the counts'
+// own heuristic, (n pdf_b)^2, would hand the light to the BRDF samples where one emitter sample
+// is far better: 5x the variance of n = 1 at a glossy highlight, measured; tested not to exceed it). The n BRDF
+// samples are stratified (a jittered grid in the direction's two numbers for n = k^2, else
+// n-rooks; the lobe choice in n strata, shuffled). Each BRDF-sampled gather ray adds the
+// emission it lands on (weighted) and then either the known value there (stop->stop: the
+// solution's, SolutionGather) or the path tracer's estimate of the radiance reflected there,
+// continued from that vertex (PathTracer::outgoing_radiance with the same stop). n = 1 is the
+// path tracer's own first bounce; stop = nullptr is a path tracer with n stratified BRDF samples
+// at x (unbiased for the same radiance as PathTracer::outgoing_radiance: tested).
+Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
+                              int n, Rng& rng);
+
 }  // namespace metrolux

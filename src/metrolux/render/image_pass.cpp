@@ -273,7 +273,6 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   const World& world = *world_;
   const SolutionGather gather(world, state, smooth_, options_.gather_short_factor);
   const int n = options_.gather_rays;
-  const float inv_n = 1.0f / static_cast<float>(n);
   FilmOptions fo = film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0);
   fo.compute_variance = options_.compute_variance;
   FilmResult r = render_film(camera_.width, camera_.height, fo,
@@ -283,10 +282,8 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
                                if (!primary_ray(camera_, px, py, ray) || !world.caster().intersect(ray, hit))
                                  return Rgb{0.0f};
                                const SurfacePoint x = make_surface_point(world, hit);
-                               Rgb reflected{0.0f};
-                               for (int k = 0; k < n; ++k)
-                                 reflected += tracer_.outgoing_radiance(x, -ray.dir, rng, false, &gather);
-                               return emitted_radiance(world, hit.prim, hit.front) + reflected * inv_n;
+                               return emitted_radiance(world, hit.prim, hit.front) +
+                                      gather_reflected_radiance(tracer_, &gather, x, -ray.dir, n, rng);
                              });
   if (stats) {
     stats->seconds = seconds_since(t0);

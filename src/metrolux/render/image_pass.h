@@ -5,15 +5,16 @@
 // FINAL GATHER (the default, options.gather). For a camera sample whose primary ray hits x
 // (side s) seen from w_eye:
 //
-//   pixel = Le_s + (1/N) sum_k path_k(x, w_eye)       N = options.gather_rays
+//   pixel = Le_s + gather_reflected_radiance(x, w_eye)     N = options.gather_rays
 //
-// where path_k is the reference path tracer's estimator of the light x reflects toward w_eye
-// (render/path_tracer.h: an emitter sample and a BRDF sample per vertex, MIS; the same code, so
-// the two methods treat mirrors and glossy lobes identically) ended early by SolutionGather
-// (render/gather.h): where its BRDF-sampled gather ray lands on a diffuse surface, not too close,
-// the path takes the solution's smooth reflected radiance Ld there and stops. So direct light is
-// per sample with the true BRDF (the gather ray is also the BRDF technique of the direct light),
-// indirect light is one BRDF sample of the solution (diffuse and glossy lobes alike: a glossy or
+// (render/gather.h): one emitter sample and N stratified BRDF-sampled gather rays at x, MIS by
+// the power heuristic with the sample counts; each gather ray continues as the reference path
+// tracer's estimator (render/path_tracer.h: an emitter sample and a BRDF sample per vertex, MIS;
+// the same code, so the two methods treat mirrors and glossy lobes identically) ended early by
+// SolutionGather: where a gather ray lands on a diffuse surface, not too close, the path takes
+// the solution's smooth reflected radiance Ld there and stops. So direct light is per sample
+// with the true BRDF (the gather rays are also the BRDF technique of the direct light),
+// indirect light is N BRDF samples of the solution (diffuse and glossy lobes alike: a glossy or
 // mirror x is shaded per sample, the paper's per-pixel eye term), and where the solution is
 // least accurate (glossy surfaces seen by a gather ray, short rays into corners and contacts)
 // the path bounces on. Nothing is counted twice: the solution's Ld holds only reflected light,
@@ -95,7 +96,7 @@ struct ImagePassOptions {
 
   // --- final gather (the default) ------------------------------------------------------------
   bool gather = true;
-  int gather_rays = 1;     // gather paths per camera sample (>= 1)
+  int gather_rays = 4;     // stratified gather rays per camera sample (>= 1; docs/DESIGN.md §8.5)
   float gather_short_factor = kDefaultGatherShortFactor;  // render/gather.h
   int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
 

@@ -29,10 +29,15 @@ inline bool same_side(const SurfacePoint& x, Vec3 a_world, Vec3 a_local) {
 
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
                  BrdfSampleWorld& out) {
-  const Vec3 wo_local = x.shading.to_local(wo_world);
   // Draw the three numbers unconditionally so that the stream position does not depend on
-  // which branch is taken below (keeps paths comparable between runs and strategies).
+  // which branch is taken (keeps paths comparable between runs and strategies).
   const float u_select = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+  return sample_brdf(world, x, wo_world, u_select, u1, u2, out);
+}
+
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float u_select, float u1, float u2,
+                 BrdfSampleWorld& out) {
+  const Vec3 wo_local = x.shading.to_local(wo_world);
   if (!same_side(x, wo_world, wo_local)) return false;
   Brdfs::Sample s;
   if (!world.brdfs().sample(x.material, wo_local, u_select, u1, u2, s)) return false;

@@ -59,6 +59,10 @@ struct BrdfSampleWorld {
 // direction was made, or if wi or wo lie below x's side (geometric or shading hemisphere).
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
                  BrdfSampleWorld& out);
+// The same from given numbers in [0,1): u_select picks the lobe (diffuse or glossy), (u1, u2)
+// the direction in it (stratified samples: the final gather, render/gather.h).
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float u_select, float u1, float u2,
+                 BrdfSampleWorld& out);
 
 // f(wi, wo) at x for world directions (both unit, away from the surface); 0 unless both are on
 // x's side of the geometric and the shading hemisphere. cos_i receives wi . shading normal.
