@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <string_view>
+
 namespace metrolux::test {
 namespace {
 
@@ -18,7 +21,32 @@ struct FurnaceCase {
   long long patches;  // 0: native tessellation
   SolverMethod method;
   bool large_step_mis = true;  // false: the paper's plain b F / I deposits
+  const char* proposals = "default";  // apply_proposals: issue 10's mechanisms one at a time
 };
+
+// The chain's proposals and target (docs/DESIGN.md §6.1, §6.5): "default" as SolverOptions has
+// them; "paper" the paper's uniform large steps and box steps; "connect", "gather": only that
+// independent technique besides the uniform steps; "floor": the default with the area floor.
+void apply_proposals(SolverOptions& o, const std::string& proposals) {
+  if (proposals == "default") return;
+  if (proposals == "floor") {
+    o.area_floor_quantile = 0.5;
+    return;
+  }
+  o.connection_share = o.gathering_share = 0;
+  o.local_small_steps = proposals != "paper";
+  if (proposals == "paper") o.large_step_probability = 0.5;
+  else if (proposals == "connect") o.connection_share = 0.6;
+  else if (proposals == "gather") o.gathering_share = 0.6;
+  else FAIL() << "unknown proposals " << proposals;
+}
+
+// "" for the default proposals, else "_<proposals>" (test names).
+std::string suffix(const char* proposals) {
+  std::string s;
+  if (std::string_view(proposals) != "default") s.append("_").append(proposals);
+  return s;
+}
 
 class FurnacePerPatch : public ::testing::TestWithParam<FurnaceCase> {};
 
@@ -31,6 +59,7 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
   SolverOptions o;
   o.method = fc.method;
   o.large_step_mis = fc.large_step_mis;
+  apply_proposals(o, fc.proposals);
   o.rays = 60 * static_cast<long long>(world.patch_count()) + 200000;
   o.threads = 2;
   const int runs = 4;
@@ -89,15 +118,24 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis},
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::shooting},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis},
-                      FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis, false}),
+                      FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis, false},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "paper"},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "connect"},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "gather"},
+                      FurnaceCase{"furnace", 3000, SolverMethod::metropolis, true, "floor"}),
     [](const auto& param_info) {
       return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.patches) + "_" +
-             to_string(param_info.param.method) + (param_info.param.large_step_mis ? "" : "_nomis");
+             to_string(param_info.param.method) + (param_info.param.large_step_mis ? "" : "_nomis") +
+             suffix(param_info.param.proposals);
     });
 
 // Power balance with a non-uniform emission layout (furnace_lshape as built: only some faces
 // emit) and uniform albedo: Phi_out = Phi_e / (1 - rho).
-class PowerBalance : public ::testing::TestWithParam<SolverMethod> {};
+struct BalanceCase {
+  SolverMethod method;
+  const char* proposals = "default";
+};
+class PowerBalance : public ::testing::TestWithParam<BalanceCase> {};
 
 TEST_P(PowerBalance, ClosedEnclosureOutputsEmittedOverOneMinusRho) {
   Scene scene = make_builtin_scene("furnace_lshape");
@@ -105,7 +143,8 @@ TEST_P(PowerBalance, ClosedEnclosureOutputsEmittedOverOneMinusRho) {
   for (const Material& m : scene.materials) ASSERT_FLOAT_EQ(m.kd.r, rho) << "uniform albedo expected";
   World world(std::move(scene));
   SolverOptions o;
-  o.method = GetParam();
+  o.method = GetParam().method;
+  apply_proposals(o, GetParam().proposals);
   o.rays = 400000;
   o.threads = 2;
   SeedRuns r = run_seeds(world, o, 4);
@@ -118,8 +157,14 @@ TEST_P(PowerBalance, ClosedEnclosureOutputsEmittedOverOneMinusRho) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, PowerBalance,
-                         ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
-                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
+                         ::testing::Values(BalanceCase{SolverMethod::metropolis}, BalanceCase{SolverMethod::shooting},
+                                           BalanceCase{SolverMethod::metropolis, "paper"},
+                                           BalanceCase{SolverMethod::metropolis, "connect"},
+                                           BalanceCase{SolverMethod::metropolis, "gather"},
+                                           BalanceCase{SolverMethod::metropolis, "floor"}),
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param.method)) + suffix(param_info.param.proposals);
+                         });
 
 }  // namespace
 }  // namespace metrolux::test

@@ -293,5 +293,111 @@ TEST(MetropolisChain, DetailedBalanceOnA1DTarget) {
   EXPECT_GT(chi2_p_value(chi2, dof), 1e-3) << "chi2 " << chi2 << " over " << dof << " pairs";
 }
 
+// Issue 10's proposals (docs/DESIGN.md §6.1, §6.5) on the same analytic 1D target: small steps
+// that stay inside the interval of a fixed partition of [0, 1) (the source's CDF interval in the
+// solver), and independent steps from a non-uniform density Q accepted with
+// (I(v)/Q(v)) / (I(u)/Q(u)). The chain's histogram must match the target by chi-square; the same
+// chain accepting with the plain ratio I(v)/I(u) (ignoring Q) must fail.
+namespace {
+
+// A partition of [0, 1) with unequal intervals (edges at cumulative "powers").
+const std::vector<double> kPartition{0.0, 0.07, 0.1, 0.35, 0.36, 0.6, 0.9, 1.0};
+
+// Q: half uniform, half a triangle density on [0.3, 1.3) wrapped around [0, 1), peaked at 0.8
+// (pdf (0.5 - d) / 0.25 at distance d < 0.5 from 0.8: the sum of two uniforms on [0, 0.5)).
+double q_peak_pdf(double x) {
+  double d = std::abs(x - 0.8);
+  d = std::min(d, 1.0 - d);  // wrapped around [0, 1)
+  return d < 0.5 ? (0.5 - d) / 0.25 : 0.0;
+}
+double q_density(double x) { return 0.5 + 0.5 * q_peak_pdf(x); }
+double q_draw(Rng& rng) {
+  if (rng.uniform_double() < 0.5) return rng.uniform_double();
+  // Triangle on [0.3, 1.3): the sum of two uniforms on [0, 0.5), shifted.
+  double x = 0.3 + 0.5 * rng.uniform_double() + 0.5 * rng.uniform_double();
+  x -= std::floor(x);
+  return x < 1.0 ? x : 0.0;
+}
+
+std::vector<double> final_states_mixed(int bins, int chains, int steps, bool ignore_q) {
+  std::vector<double> counts(static_cast<size_t>(bins), 0.0);
+  const ChainParameters params{0.4, 0.3};
+  for (int c = 0; c < chains; ++c) {
+    MetropolisChain<Empty> chain(Rng(31, static_cast<uint64_t>(c)), params);
+    double Q = 1;
+    for (;;) {
+      const UnitPoint u = uniform_point(chain.rng());
+      if (target_1d(u[0]) > 0) {
+        chain.set_state(u, Empty{}, target_1d(u[0]));
+        Q = q_density(u[0]);
+        break;
+      }
+    }
+    for (int k = 0; k < steps; ++k) {
+      Rng& rng = chain.rng();
+      const bool independent = rng.uniform() < params.large_step_probability;
+      Proposal p;
+      p.large = independent;
+      if (independent) {
+        p.u = uniform_point(rng);
+        p.u[0] = q_draw(rng);
+      } else {
+        const double x = chain.point()[0];
+        size_t j = 0;
+        while (x >= kPartition[j + 1]) ++j;
+        p.u = perturb_in_interval(chain.point(), kPartition[j], kPartition[j + 1] - kPartition[j], params.small_step_size, rng);
+      }
+      const double I = target_1d(p.u[0]), Qt = q_density(p.u[0]);
+      const double a = independent && !ignore_q ? independent_acceptance(chain.importance(), Q, I, Qt) : chain.acceptance(I);
+      if (chain.accept_or_reject(p, Empty{}, I, a)) Q = Qt;
+    }
+    counts[static_cast<size_t>(std::min(bins - 1, static_cast<int>(chain.point()[0] * bins)))] += 1;
+  }
+  return counts;
+}
+
+}  // namespace
+
+TEST(MetropolisChain, LocalStepsStayInTheirIntervalAndAreUniformThere) {
+  Rng rng(13, 0);
+  const double lo = 0.35, width = 0.01, size = 0.2;
+  constexpr int kBins = 20;
+  for (double start : {lo, lo + 0.001, lo + 0.5 * width, std::nextafter(lo + width, 0.0)}) {
+    std::vector<double> counts(kBins, 0.0);
+    const int n = 40000;
+    const UnitPoint u{start, 0.5, 0.5, 0.5};
+    for (int k = 0; k < n; ++k) {
+      const UnitPoint v = perturb_in_interval(u, lo, width, size, rng);
+      ASSERT_GE(v[0], lo);
+      ASSERT_LT(v[0], lo + width);
+      // The rescaled displacement is uniform on [-size/2, size/2) around the rescaled start.
+      const double d = circular_offset((start - lo) / width, (v[0] - lo) / width);
+      ASSERT_LE(std::abs(d), 0.5 * size + 1e-9);
+      counts[std::min(kBins - 1, static_cast<int>((d / size + 0.5) * kBins))] += 1;
+    }
+    double chi2 = 0;
+    for (double c : counts) chi2 += (c - n / double(kBins)) * (c - n / double(kBins)) / (n / double(kBins));
+    EXPECT_GT(chi2_p_value(chi2, kBins - 1), 1e-4) << "start " << start << ", chi2 = " << chi2;
+  }
+}
+
+TEST(MetropolisChain, IndependenceAndLocalStepsKeepA1DTargetByChiSquare) {
+  constexpr int kBins = 20;
+  const int chains = 20000;
+  Histogram h;
+  const double total = factor_integral(0, 0.0, 0.45) + factor_integral(0, 0.55, 1.0);
+  for (int k = 0; k < kBins; ++k) {
+    const double a = k / double(kBins), b = (k + 1) / double(kBins);
+    h.expected.push_back(k == 9 || k == 10 ? 0.0 : chains * factor_integral(0, a, b) / total);
+  }
+  h.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/false);
+  EXPECT_EQ(h.observed[9] + h.observed[10], 0.0) << "the chain entered the zero-importance hole";
+  EXPECT_GT(h.p_value(), 1e-3);
+  // The test can fail: ignoring Q in the acceptance over-weights where Q is high.
+  Histogram wrong = h;
+  wrong.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/true);
+  EXPECT_LT(wrong.p_value(), 1e-9);
+}
+
 }  // namespace
 }  // namespace metrolux

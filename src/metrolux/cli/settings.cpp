@@ -230,6 +230,18 @@ const std::vector<Row>& table() {
                  [](RunSettings& s) -> auto& { return s.solver.small_step_size; }, SolverOptions::kProbabilityRange),
       number_row("burn_in", "--burn-in", "Burn-in iterations whose averages are discarded (-1: automatic)",
                  [](RunSettings& s) -> auto& { return s.solver.burn_in_iterations; }, SolverOptions::kBurnInRange),
+      number_row("connection_share", "--connection-share",
+                 "Share of the independent steps that connect a chosen receiver to a source (docs/DESIGN.md §6.5)",
+                 [](RunSettings& s) -> auto& { return s.solver.connection_share; }, SolverOptions::kShareRange),
+      number_row("gathering_share", "--gathering-share",
+                 "Share of the independent steps that gather from a chosen receiver (docs/DESIGN.md §6.5)",
+                 [](RunSettings& s) -> auto& { return s.solver.gathering_share; }, SolverOptions::kShareRange),
+      number_row("area_floor", "--area-floor",
+                 "Quantile of patch areas below which the Metropolis target falls with the area (0: off)",
+                 [](RunSettings& s) -> auto& { return s.solver.area_floor_quantile; }, SolverOptions::kShareRange),
+      flag_row("local_steps", "--no-local-steps",
+               "Small steps may change the source patch (the paper's), instead of moving only within it",
+               [](RunSettings& s) -> auto& { return s.solver.local_small_steps; }, false),
       flag_row("large_step_mis", "--no-large-step-mis",
                "Deposit the paper's plain b F / I instead of combining large steps by MIS",
                [](RunSettings& s) -> auto& { return s.solver.large_step_mis; }, false),
@@ -326,6 +338,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"method"},   {"rays"},   {"time_seconds"},           {"seed"},      {"threads"},
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"},
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
@@ -334,7 +347,8 @@ const std::vector<BindSpec> kInfoKeys = {
 const std::vector<BindSpec> kBenchSolverKeys = {
     {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
     {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},
-    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}};
+    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}};
 const std::vector<BindSpec> kBenchCompareKeys = {
     {"rays", "", "Equal-ray budget: solver transfer rays of the metropolis and shooting runs"},
     {"seed", "", "Random seed of the runs (the reference has its own)"},
@@ -344,6 +358,7 @@ const std::vector<BindSpec> kBenchCompareKeys = {
      "image pass takes --image-fraction of the budget"},
     {"gather"}, {"gather_distance"}, {"final_gather", "", "Image pass of the solver methods without final gather"},
     {"direct_samples"}, {"glossy_spp"},
-    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"}, {"contacts"}};
+    {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"contacts"}};
 
 }  // namespace metrolux::cli

@@ -110,6 +110,8 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   t.side = static_cast<uint32_t>(recv);
   t.wi_world = -w;
   t.cos_x = cos_x;
+  t.distance = hit.t;
+  t.pdf_w_cosine = glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi;
   return t;
 }
 

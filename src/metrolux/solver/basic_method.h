@@ -23,6 +23,9 @@ struct Transfer {
   Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
   Vec3 wi_world;           // unit direction from x toward y
   float cos_x = 0;         // cosine at the receiver
+  float distance = 0;      // |x - y| (for the densities of other mappings, connection.h)
+  float pdf_w_cosine = 0;  // the cosine branch's share of p_w(w), (1 - p_glossy) cos(theta_y) / pi, if
+                           // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
 };
 
 class BasicMethod {
@@ -42,6 +45,10 @@ class BasicMethod {
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 
   bool can_shoot() const { return !cdf_.empty(); }
+  // The source CDF (u1 -> side) and a side's lobe probability (u3 < p_glossy: the lobe), for
+  // mappings built on this one (solver/connection.h) and patch-local small steps.
+  const Distribution1D& source_distribution() const { return cdf_; }
+  float lobe_probability(size_t side) const { return p_glossy_[side]; }
 
  private:
   const World& world_;

@@ -19,4 +19,15 @@ UnitPoint perturb(const UnitPoint& u, double size, Rng& rng) {
   return v;
 }
 
+UnitPoint perturb_in_interval(const UnitPoint& u, double lo, double width, double size, Rng& rng) {
+  UnitPoint v;
+  for (int i = 0; i < 4; ++i) {
+    double x = (i == 0 ? (u[0] - lo) / width : u[i]) + (rng.uniform_double() - 0.5) * size;
+    x -= std::floor(x);
+    if (!(x < 1.0)) x = 0.0;
+    v[i] = i == 0 ? std::min(lo + width * x, std::nextafter(lo + width, lo)) : x;
+  }
+  return v;
+}
+
 }  // namespace metrolux

@@ -33,9 +33,27 @@ UnitPoint uniform_point(Rng& rng);
 // four doubles.
 UnitPoint perturb(const UnitPoint& u, double size, Rng& rng);
 
+// The patch-local small step (docs/DESIGN.md §6.1): like perturb, but u[0] moves inside the
+// interval [lo, lo + width) of [0, 1) that contains it (lo <= u[0] < lo + width <= 1),
+// wrapped around that interval: u[0] = lo + width * wrap((u[0] - lo)/width + (ξ - ½) size).
+// A translation of the interval's torus, so symmetric too; for the solver the interval is the
+// current source's CDF interval, so the source stays and only the point and direction move.
+// Draws four doubles.
+UnitPoint perturb_in_interval(const UnitPoint& u, double lo, double width, double size, Rng& rng);
+
 // a = min(1, proposed / current) for a current importance > 0 and a proposed one >= 0.
 inline double acceptance_probability(double current_importance, double proposed_importance) {
   return std::min(1.0, proposed_importance / current_importance);
+}
+
+// The acceptance of an independent proposal (an independence sampler, docs/DESIGN.md §6.5): a
+// point v drawn with density Q(v) whatever the state u is, so the Metropolis-Hastings ratio is
+// (I(v) / Q(v)) / (I(u) / Q(u)). For Q = 1 (the paper's uniform large steps) this is
+// acceptance_probability. current_importance and both densities > 0, proposed_importance >= 0.
+inline double independent_acceptance(double current_importance, double current_density, double proposed_importance,
+                                     double proposed_density) {
+  if (!(proposed_importance > 0)) return 0.0;
+  return std::min(1.0, (proposed_importance * current_density) / (current_importance * proposed_density));
 }
 
 struct ChainParameters {

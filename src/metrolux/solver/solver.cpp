@@ -112,7 +112,10 @@ class IterationDriver {
     basic_ = std::make_unique<BasicMethod>(world_, state_);
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
-    const MetropolisStepOptions mso{o_.large_step_mis, b_estimate_.b_tilde()};
+    std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
+    if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0))
+      connection = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+    const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection.get());
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
         const long long share = steps / o_.chains + (k < steps % o_.chains ? 1 : 0);

@@ -33,6 +33,7 @@ struct SolverOptions {
   static constexpr Bound<int> kThreadsRange{0, kMaxThreads};  // 0: all hardware threads
   static constexpr Bound<double> kProbabilityRange{0, 1, true, false};  // (0, 1]
   static constexpr Bound<int> kBurnInRange{-1, kMaxBurnIn};    // -1: automatic
+  static constexpr Bound<double> kShareRange{0, 1, false, true};  // [0, 1)
 
   SolverMethod method = SolverMethod::metropolis;
   long long rays = 1'000'000;   // transfer steps (one ray each); the budget if time_seconds == 0
@@ -43,12 +44,22 @@ struct SolverOptions {
   int chains = 4;
   int threads = 0;              // 0: all hardware threads
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
-  double large_step_probability = 0.5;  // paper §2.5
+  // Probability of an independent step (uniform, connection or gathering): the paper's 0.5
+  // (§2.5) large steps; 0.8 since the receiver-driven proposals (docs/DESIGN.md §6.5).
+  double large_step_probability = 0.8;
   double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
   // Combine the large steps, which are uniform samples of U, with the chain by the balance
   // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
   // it keeps large, dim patches (that the chain visits rarely) at plain-shooting accuracy.
   bool large_step_mis = true;
+  // Issue 10 (docs/DESIGN.md §6.1, §6.5): small steps that keep the current source (u1 moves
+  // inside its CDF interval); a share of the independent steps that are receiver-driven
+  // connections or gathering steps instead of uniform points; the quantile of patch areas below which the target
+  // falls off with the area (0: the paper's I).
+  bool local_small_steps = true;
+  double connection_share = 0.2;   // in [0, 1)
+  double gathering_share = 0.2;    // in [0, 1), connection_share + gathering_share < 1
+  double area_floor_quantile = 0;  // in [0, 1)
   // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
   // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the

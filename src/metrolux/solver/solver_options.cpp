@@ -1,5 +1,6 @@
 // SolverOptions::validate(): the solver's settings against the limits solver.h names.
 #include "metrolux/solver/solver.h"
+#include "metrolux/util/error.h"
 
 namespace metrolux {
 
@@ -10,6 +11,12 @@ void SolverOptions::validate() const {
   check_bound("solver.threads", threads, kThreadsRange);
   check_bound("solver.large_step_probability", large_step_probability, kProbabilityRange);
   check_bound("solver.step_size", small_step_size, kProbabilityRange);
+  check_bound("solver.connection_share", connection_share, kShareRange);
+  check_bound("solver.gathering_share", gathering_share, kShareRange);
+  if (!(connection_share + gathering_share < 1))
+    fail("solver.connection_share + solver.gathering_share must be below 1 (got {} + {}): uniform steps keep the chain "
+         "ergodic", connection_share, gathering_share);
+  check_bound("solver.area_floor_quantile", area_floor_quantile, kShareRange);
   check_bound("solver.burn_in", burn_in_iterations, kBurnInRange);
 }
 

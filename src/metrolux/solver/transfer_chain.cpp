@@ -31,75 +31,165 @@ void begin_iteration(TransferChain& c) {
   c.tally = ChainTally{};
 }
 
-// The chain's first state by importance resampling: among kStartCandidates valid uniform
-// samples of U, one with probability proportional to I (a weighted reservoir of size 1), so that
-// it starts close to the stationary density I/b. Every candidate is a uniform sample and counts
-// towards b. Returns false if kStartMaxDraws draws found no valid one.
-bool start_by_resampling(const BasicMethod& basic, TransferChain& c) {
+// One point of the chain's independent proposal (docs/DESIGN.md §6.5): a connection with
+// probability connection_share, a gathering step with probability gathering_share, else uniform
+// in U (connection.h); mapped with one ray. Returns the transfer (invalid for a void proposal)
+// and its density Q(u) = s_u + s_c q_c(u) + s_g q_g(u).
+struct IndependentSample {
+  UnitPoint u{};
+  Transfer t;
+  double target = 0;   // the chain's target at u (I, or I with the area floor)
+  double density = 1;  // Q(u)
+};
+
+double independent_density(const MetropolisStepOptions& o, const Transfer& t, const UnitPoint& u) {
+  if (!o.connection) return 1.0;
+  double q = 1 - o.connection_share - o.gathering_share;
+  if (o.connection_share > 0) q += o.connection_share * o.connection->connection_density(t);
+  if (o.gathering_share > 0) q += o.gathering_share * o.connection->gathering_density(t, u);
+  return q;
+}
+
+double chain_target(const MetropolisStepOptions& o, const Transfer& t) {
+  return o.connection ? o.connection->target(t) : (t.valid ? static_cast<double>(t.importance) : 0.0);
+}
+
+IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng) {
+  IndependentSample s;
+  const double r = o.connection ? rng.uniform_double() : 1.0;
+  const bool connect = r < o.connection_share, gather = !connect && r < o.connection_share + o.gathering_share;
+  if (connect || gather) {
+    uint32_t side = 0;
+    const bool ok = connect ? o.connection->sample(rng, s.u, side) : o.connection->sample_gathering(rng, s.u, side);
+    if (!ok) return s;
+    s.t = basic.map(s.u);
+    if (s.t.valid && s.t.side != side) s.t = Transfer{};  // something in between: void
+  } else {
+    s.u = uniform_point(rng);
+    s.t = basic.map(s.u);
+  }
+  s.target = chain_target(o, s.t);
+  if (s.target > 0) s.density = independent_density(o, s.t, s.u);
+  return s;
+}
+
+// Counts an independent sample towards b = ∫ I du: I/Q (0 for no transfer).
+void add_to_b(ImportanceSum& sum, const IndependentSample& s) {
+  ++sum.count;
+  if (s.target > 0 && s.density > 0) sum.sum += s.target / s.density;
+}
+
+// The chain's first state by importance resampling: among kStartCandidates valid independent
+// samples, one with probability proportional to I/Q (a weighted reservoir of size 1), so that
+// it starts close to the stationary density I/b. Every candidate counts towards b. Returns
+// false if kStartMaxDraws draws found no valid one.
+bool start_by_resampling(const BasicMethod& basic, const MetropolisStepOptions& o, TransferChain& c) {
   Rng& rng = c.chain.rng();
   double weight_sum = 0;
   int valid = 0;
   for (int i = 0; i < kStartMaxDraws && valid < kStartCandidates; ++i) {
-    const UnitPoint u = uniform_point(rng);
-    const Transfer t = basic.map(u);
+    const IndependentSample s = draw_independent(basic, o, rng);
     ++c.tally.rays;
-    c.tally.uniform.add(t);
-    if (!t.valid) continue;
+    add_to_b(c.tally.uniform, s);
+    if (!(s.target > 0)) continue;
     ++valid;
-    weight_sum += t.importance;
-    if (rng.uniform_double() * weight_sum < t.importance) c.chain.set_state(u, t, t.importance);
+    const double w = s.target / s.density;
+    weight_sum += w;
+    if (rng.uniform_double() * weight_sum < w) {
+      c.chain.set_state(s.u, s.t, s.target);
+      c.state_density = s.density;
+    }
   }
   return valid > 0;
 }
 
 // The radiance changed: carries the state over to this iteration's mapping and re-evaluates it
 // with one ray. Returns false (state cleared) if it no longer gives a transfer.
-bool carry_state_over(const BasicMethod& basic, const BasicMethod* previous, TransferChain& c) {
+bool carry_state_over(const BasicMethod& basic, const BasicMethod* previous, const MetropolisStepOptions& o,
+                      TransferChain& c) {
   const UnitPoint u = previous ? basic.carry_over(c.chain.point(), *previous) : c.chain.point();
   const Transfer t = basic.map(u);
   ++c.tally.rays;
-  if (!t.valid) {
+  const double target = chain_target(o, t);
+  if (!(target > 0)) {
     c.chain.clear_state();
     return false;
   }
-  c.chain.set_state(u, t, t.importance);
+  c.chain.set_state(u, t, target);
+  c.state_density = independent_density(o, t, u);
   return true;
 }
 
+// A small step from u: the paper's box (wrapped around U), or with local_small_steps the same
+// box with u1 kept inside the current source's CDF interval.
+UnitPoint small_step(const BasicMethod& basic, const MetropolisStepOptions& o, const UnitPoint& u, double size,
+                     Rng& rng) {
+  if (!o.local_small_steps) return perturb(u, size, rng);
+  const Distribution1D& cdf = basic.source_distribution();
+  const size_t src = cdf.sample(u[0]);
+  return perturb_in_interval(u, cdf.cdf(src), cdf.pmf(src), size, rng);
+}
+
 }  // namespace
+
+MetropolisStepOptions metropolis_step_options(const SolverOptions& so, double b_tilde,
+                                              const ReceiverConnection* connection) {
+  MetropolisStepOptions o;
+  o.large_step_mis = so.large_step_mis;
+  o.b_tilde = b_tilde;
+  o.local_small_steps = so.local_small_steps;
+  o.connection = connection;
+  o.connection_share = connection ? so.connection_share : 0.0;
+  o.gathering_share = connection ? so.gathering_share : 0.0;
+  return o;
+}
 
 void run_metropolis_steps(const World& world, const BasicMethod& basic, const BasicMethod* previous,
                           const MetropolisStepOptions& options, TransferChain& c, long long steps,
                           const std::atomic<bool>* cancel) {
   begin_iteration(c);
   MetropolisChain<Transfer>& chain = c.chain;
-  if (chain.has_state()) carry_state_over(basic, previous, c);
-  if (!chain.has_state() && !start_by_resampling(basic, c)) return;
-  const double pb = options.large_step_mis ? chain.parameters().large_step_probability * options.b_tilde : 0.0;
+  if (chain.has_state()) carry_state_over(basic, previous, options, c);
+  if (!chain.has_state() && !start_by_resampling(basic, options, c)) return;
+  Rng& rng = chain.rng();
+  const double p_independent = chain.parameters().large_step_probability;
+  const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
   for (long long k = 0; k < steps; ++k) {
     if (cancelled(k, cancel)) break;
-    const Proposal proposal = chain.propose();
-    const Transfer proposed = basic.map(proposal.u);
+    const bool independent = rng.uniform() < p_independent;
+    IndependentSample p;
+    if (independent) {
+      p = draw_independent(basic, options, rng);
+    } else {
+      p.u = small_step(basic, options, chain.point(), chain.parameters().small_step_size, rng);
+      p.t = basic.map(p.u);
+      p.target = chain_target(options, p.t);
+      if (p.target > 0) p.density = independent_density(options, p.t, p.u);
+    }
     ++c.tally.rays;
     ++c.tally.steps;
     ++c.tally.proposed;
-    if (proposal.large) {
+    if (independent) {
       ++c.tally.large_steps;
-      c.tally.uniform.add(proposed);
+      add_to_b(c.tally.uniform, p);
     }
-    const double I = chain.importance();
-    const double It = proposed.valid ? proposed.importance : 0.0;
-    const double a = chain.acceptance(It);
+    const double I = chain.importance(), Q = c.state_density;
+    const double It = p.target, Qt = p.density;
+    // Small steps are symmetric: a = min(1, I_t / I). Independent steps have density Q: the
+    // Metropolis-Hastings ratio is (I_t / Q_t) / (I / Q) (docs/DESIGN.md §6.5).
+    const double a = independent ? independent_acceptance(I, Q, It, Qt) : chain.acceptance(It);
     DCHECK_MSG(a >= 0 && a <= 1, "acceptance {} from I = {}, I_t = {}", a, I, It);
     // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
     // each divided by its density; with large-step MIS the balance-heuristic mixture of the
-    // chain's I/b and the large steps' p_large, plus the large step's own absolute part
-    // (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I).
-    record_deposit(world, chain.sample(), (1.0 - a) / (I + pb), true, c.deposits);
-    if (a > 0) record_deposit(world, proposed, a / (It + pb), true, c.deposits);
-    if (proposal.large && proposed.valid && pb > 0)
-      record_deposit(world, proposed, options.b_tilde / (It + pb), false, c.deposits);
-    if (chain.accept_or_reject(proposal, proposed, It, a)) ++c.tally.accepted;
+    // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
+    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I).
+    record_deposit(world, chain.sample(), (1.0 - a) / (I + pb * Q), true, c.deposits);
+    if (a > 0) record_deposit(world, p.t, a / (It + pb * Qt), true, c.deposits);
+    if (independent && It > 0 && pb > 0) record_deposit(world, p.t, options.b_tilde / (It + pb * Qt), false, c.deposits);
+    if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
+      ++c.tally.accepted;
+      c.state_density = Qt;
+    }
   }
 }
 

@@ -4,8 +4,10 @@
 // (deposit_fold.h) and counting what it did; or, for plain shooting and burn-in, independent
 // uniform samples from the same chain's random numbers.
 #include "metrolux/solver/basic_method.h"
+#include "metrolux/solver/connection.h"
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/metropolis_chain.h"
+#include "metrolux/solver/solver.h"
 
 #include <atomic>
 #include <vector>
@@ -25,15 +27,29 @@ struct TransferChain {
   MetropolisChain<Transfer> chain;  // chain k: Rng(seed, k)
   std::vector<Deposit> deposits;    // this iteration's, in step order
   ChainTally tally;                 // this iteration's
+  double state_density = 1;         // Q(u) of the state: the independent steps' density there
 };
 
 struct MetropolisStepOptions {
   bool large_step_mis = true;  // combine the large steps by the balance heuristic (§5.4)
   double b_tilde = 0;          // b̃ of the MIS weights
+  // Small steps move u1 inside the current source's CDF interval (docs/DESIGN.md §6.1).
+  bool local_small_steps = false;
+  // Receiver-driven proposals and the chain's target (connection.h); nullptr: the paper's
+  // uniform large steps and target I.
+  const ReceiverConnection* connection = nullptr;
+  // Shares of the independent steps that are connections and gathering steps (the rest are
+  // uniform in U); 0 without a connection.
+  double connection_share = 0, gathering_share = 0;
 };
 
+// The step options of `o` (the solver's) for an iteration with this b̃ and connection.
+MetropolisStepOptions metropolis_step_options(const SolverOptions& o, double b_tilde,
+                                              const ReceiverConnection* connection);
+
 // Starts the iteration for chain c (clears deposits and tally), then runs `steps` Metropolis
-// steps on `basic`. A chain with a state carries it over from `previous` (the last iteration's
+// steps on `basic`: an independent step with probability large_step_probability (uniform in U,
+// or a connection, docs/DESIGN.md §6.5), else a small step. A chain with a state carries it over from `previous` (the last iteration's
 // mapping, if that iteration was a Metropolis one; else nullptr) and re-evaluates it with one
 // ray; a chain without one (or whose state lost its transfer) starts by importance resampling
 // (docs/DESIGN.md §6.3) and, if no transfer is found at all, does no steps. Checks `cancel`

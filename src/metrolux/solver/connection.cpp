@@ -1,0 +1,142 @@
+// Receiver-driven proposals (docs/DESIGN.md §6.5; see connection.h).
+#include "metrolux/solver/connection.h"
+
+#include "metrolux/math/frame.h"
+#include "metrolux/math/sampling.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace metrolux {
+
+namespace {
+constexpr double kAlbedoShare = 1.0 / 3.0;  // the albedo term's share of the receiver weights
+}  // namespace
+
+ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
+                                       double area_floor_quantile)
+    : world_(world), state_(state), basic_(basic), area_(world.patch_count()) {
+  for (size_t p = 0; p < area_.size(); ++p) area_[p] = world.patch(p).area;
+  if (area_floor_quantile > 0 && !area_.empty()) {
+    std::vector<float> sorted = area_;
+    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(area_floor_quantile * static_cast<double>(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+    floor_area_ = sorted[k];
+  }
+  const size_t sides = state.side_count();
+  std::vector<double> radiance(sides, 0.0), albedo(sides, 0.0);
+  double radiance_sum = 0, albedo_sum = 0;
+  for (size_t s = 0; s < sides; ++s) {
+    if (!(world.open_area_of(s) > 0)) continue;
+    const Material& m = world.material(RadianceState::patch_of(s));
+    const double f = area_factor(static_cast<uint32_t>(s));
+    const double a = f * luminance(m.kd + m.ks);
+    if (!(a > 0) || !std::isfinite(a)) continue;  // reflects nothing: never a receiver
+    const double r = f * std::max(0.0f, luminance(state.side(s).Ld));
+    radiance[s] = std::isfinite(r) ? r : 0.0;
+    albedo[s] = a;
+    radiance_sum += radiance[s];
+    albedo_sum += a;
+  }
+  if (!(albedo_sum > 0)) return;
+  // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
+  // radiance has arrived).
+  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
+  for (size_t s = 0; s < sides; ++s) radiance[s] += c * albedo[s];
+  receivers_.build(radiance);
+}
+
+double ReceiverConnection::connection_density(const Transfer& t) const {
+  if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
+  const double q = receivers_.pmf(t.side);
+  const double r = t.distance;
+  return q * r * r / (static_cast<double>(area_[t.side / 2]) * t.pdf_w_cosine * t.cos_x);
+}
+
+double ReceiverConnection::gathering_density(const Transfer& t, const UnitPoint& u) const {
+  if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
+  const Distribution1D& sources = basic_.source_distribution();
+  const size_t src = sources.sample(u[0]);
+  const double P = sources.pmf(src), pg = basic_.lobe_probability(src);
+  return receivers_.pmf(t.side) * area_[src / 2] / (area_[t.side / 2] * P * (1 - pg));
+}
+
+bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {
+  const Distribution1D& sources = basic_.source_distribution();
+  const double P = sources.pmf(src);
+  if (!(P > 0)) return false;
+  const Vec3 local = Frame(state_.side_normal(src)).to_local(w);
+  if (!(local.z > 0)) return false;
+  // The inverse of sample_uniform_triangle (b1 = √u1' (1 - u2), b2 = √u1' u2) and of the cosine
+  // branch (sample_cosine_hemisphere(u3', u4): r² = u3', φ = 2π u4).
+  const double su = static_cast<double>(b1) + b2;
+  const double u1r = std::clamp(su * su, 0.0, std::nextafter(1.0, 0.0));
+  const double u2 = su > 0 ? std::clamp(b2 / su, 0.0, std::nextafter(1.0, 0.0)) : 0.0;
+  const double u1 = std::min(sources.cdf(src) + u1r * P, std::nextafter(sources.cdf(src + 1), 0.0));
+  const double pg = basic_.lobe_probability(src);
+  const double u3r = std::clamp(static_cast<double>(local.x * local.x + local.y * local.y), 0.0, 0.99999994);
+  double u4 = std::atan2(static_cast<double>(local.y), static_cast<double>(local.x)) / (2 * kPi);
+  if (u4 < 0) u4 += 1;
+  u = {u1, u2, std::min(pg + (1 - pg) * u3r, std::nextafter(1.0, 0.0)), u4 < 1 ? u4 : 0.0};
+  return true;
+}
+
+bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const {
+  const double v_recv = rng.uniform_double(), xb1 = rng.uniform_double(), xb2 = rng.uniform_double();
+  const double d1 = rng.uniform_double(), d2 = rng.uniform_double();
+  if (receivers_.empty() || basic_.source_distribution().empty()) return false;
+  side = static_cast<uint32_t>(receivers_.sample(v_recv));
+  const size_t recv_patch = RadianceState::patch_of(side);
+  auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
+  if (!world_.open_area().open(side, xc1, xc2)) return false;
+  const PatchGeometry& gx = world_.patch(recv_patch);
+  const Vec3 x = gx.point(xc1, xc2);
+  const Vec3 n_x = state_.side_normal(side);
+  const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
+                                                               static_cast<float>(d2)));
+  if (!(dot(wg, n_x) > 0) || !is_finite(wg)) return false;
+  Ray ray{offset_origin(x, gx.normal, n_x, world_.scene_scale()), wg};
+  Hit hit;
+  if (!world_.caster().intersect(ray, hit)) return false;
+  const size_t src = side_index(hit.prim, hit.front);
+  return shooting_point(src, hit.b1, hit.b2, -wg, u);
+}
+
+bool ReceiverConnection::sample(Rng& rng, UnitPoint& u, uint32_t& side) const {
+  const double v_recv = rng.uniform_double(), xb1 = rng.uniform_double(), xb2 = rng.uniform_double();
+  const double v1 = rng.uniform_double(), v2 = rng.uniform_double();
+  const Distribution1D& sources = basic_.source_distribution();
+  if (receivers_.empty() || sources.empty()) return false;
+  // The receiver and x uniform on its triangle (a buried x is void: open_area.h).
+  side = static_cast<uint32_t>(receivers_.sample(v_recv));
+  const size_t recv_patch = RadianceState::patch_of(side);
+  auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
+  if (!world_.open_area().open(side, xc1, xc2)) return false;
+  const PatchGeometry& gx = world_.patch(recv_patch);
+  const Vec3 x = gx.point(xc1, xc2);
+  // The source and y exactly as BasicMethod::map does from (u1, u2) = (v1, v2).
+  double u1r = 0;
+  const size_t src = sources.sample(v1, &u1r);
+  auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(v2));
+  if (!world_.open_area().open(src, b1, b2)) return false;
+  const Vec3 y = world_.patch(RadianceState::patch_of(src)).point(b1, b2);
+  const Vec3 n_y = state_.side_normal(src);
+  const Vec3 d = x - y;
+  const float len = length(d);
+  if (!(len > 0) || !std::isfinite(len)) return false;
+  const Vec3 w = d / len;
+  const Vec3 local = Frame(n_y).to_local(w);
+  if (!(local.z > 0)) return false;
+  // The ray must arrive on the chosen side (front: against the winding normal).
+  const bool front = dot(w, gx.normal) < 0;
+  if (side_index(recv_patch, front) != side) return false;
+  // The inverse of the cosine branch: sample_cosine_hemisphere(u3', u4) has r² = u3', φ = 2π u4.
+  const double pg = basic_.lobe_probability(src);
+  const double u3r = std::clamp(static_cast<double>(local.x * local.x + local.y * local.y), 0.0, 0.99999994);
+  double u4 = std::atan2(static_cast<double>(local.y), static_cast<double>(local.x)) / (2 * kPi);
+  if (u4 < 0) u4 += 1;
+  u = {v1, v2, std::min(pg + (1 - pg) * u3r, std::nextafter(1.0, 0.0)), u4 < 1 ? u4 : 0.0};
+  return true;
+}
+
+}  // namespace metrolux

@@ -1,0 +1,90 @@
+#pragma once
+// Receiver-driven proposals for the Metropolis chain (docs/DESIGN.md §6.5; the paper's own
+// future work, §4: "combines ray shooting, ray gathering and connecting the shooter and the
+// receiver ... by multiple importance sampling"). Ray shooting mimics the source and the
+// geometric factor, not the receiver; a *connection* picks the receiver first:
+//
+//   1. a receiving side i with probability q_i (below), a point x uniform on its triangle;
+//   2. a source side j and a point y on it exactly as the basic method does (u1, u2: P_j / A_j);
+//   3. w = (x - y)/|x - y|; the basic method's point u' that shoots from y along w through its
+//      cosine part: u' = (u1, u2, p_glossy + (1 - p_glossy) (1 - cos²θ_y), φ / 2π).
+//
+// A *gathering* step picks the receiver the same way, then a cosine direction from x; the ray
+// finds y on side j, and u' is the point of U that shoots from y back to x. Its density in U is
+//
+//   q_g(u) = (q_i / A_i)(cos θ_x / π)(cos θ_y / r²) / ((P_j / A_j) p_cos(w) cos θ_x / r²)
+//          = q_i A_j / (A_i P_j (1 - p_glossy_j))
+//
+// bounded where connections are not: transfers between nearby small patches (a statue's own
+// inter-reflection), whose connection density falls like r².
+//
+// Mapped by the basic method (one ray), u' gives the pair (y, x) if nothing is in between
+// (else the proposal is void: the chain stays, which is always in detailed balance). In U the
+// density of u' is the pair density divided by the basic method's Jacobian for the cosine part,
+//
+//   q_c(u) = (q_i / A_i)(P_j / A_j) / ((P_j / A_j) p_cos(w) cos θ_x / r²) = q_i r² / (A_i p_cos(w) cos θ_x)
+//
+// (A_i the triangle's area; 0 where u chose the lobe), so 1/A_i of the importance cancels: a
+// tiny receiver is proposed as often as its share of ∫I says. The chain's independent steps draw
+// from the mixture Q(u) = s + (1 - s) q_c(u) (s: the share of uniform steps, which keep the
+// chain ergodic), accept with min(1, (I(u')/Q(u')) / (I(u)/Q(u))) (an independence sampler:
+// Metropolis-Hastings with the proposal density in the ratio), and estimate b = ∫ I du by the
+// mean of I/Q over them.
+//
+// q_i ∝ f_i (Lum(Ld_i) + c Lum(kd_i + ks_i)): the receiver's share of ∫I is about Lum(Ld_i)
+// (its reflected radiance, not its power: I grows like 1/A_i), and the albedo term (a third of
+// the total) covers receivers the radiance estimate has not reached yet. f_i is the importance's
+// area factor (below).
+//
+// The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
+// A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
+// shooting does (in proportion to area), which bounds the target where it is most peaked. Any
+// positive target gives an unbiased estimator as long as deposits are divided by it.
+#include "metrolux/math/distribution.h"
+#include "metrolux/solver/basic_method.h"
+#include "metrolux/util/rng.h"
+
+#include <vector>
+
+namespace metrolux {
+
+class ReceiverConnection {
+ public:
+  // Frozen for one iteration, like `basic` (whose source CDF and lobe probabilities it reuses).
+  // area_floor_quantile in [0, 1): 0 switches the floor off.
+  ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
+                     double area_floor_quantile);
+
+  // min(1, A_i / A_c) of receiving side i (1 without a floor).
+  double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }
+  // The chain's target at transfer t: I(u) area_factor (0 for an invalid transfer).
+  double target(const Transfer& t) const { return t.valid ? t.importance * area_factor(t.side) : 0.0; }
+
+  // q_c(u) and q_g(u) of the transfer t = map(u) (0 if t is invalid or u chose the lobe).
+  double connection_density(const Transfer& t) const;
+  double gathering_density(const Transfer& t, const UnitPoint& u) const;
+
+  // Draws a connection (five doubles from rng). Returns false if it is void before any ray
+  // (y in a buried part, w below either side's horizon); else u is the proposal and `side` the
+  // receiving side it must reach (map(u).side == side, or the proposal is void).
+  bool sample(Rng& rng, UnitPoint& u, uint32_t& side) const;
+  // Draws a gathering step (seven doubles, one ray); as sample().
+  bool sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const;
+
+  bool can_sample() const { return !receivers_.empty(); }
+  double floor_area() const { return floor_area_; }
+
+ private:
+  const World& world_;
+  const RadianceState& state_;
+  const BasicMethod& basic_;
+  // The point of U that shoots from y (barycentrics b1, b2 of source side src) along w through
+  // the cosine part; false if src carries no power or w is below its horizon.
+  bool shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const;
+
+  Distribution1D receivers_;
+  std::vector<float> area_;  // per patch: the triangle's area
+  double floor_area_ = 0;
+};
+
+}  // namespace metrolux
