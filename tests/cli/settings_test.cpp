@@ -222,6 +222,10 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.solver.small_step_size = 0.3;
   changed.solver.burn_in_iterations = 5;
   changed.solver.large_step_mis = false;
+  changed.solver.connection_share = 0.3;
+  changed.solver.gathering_share = 0.1;
+  changed.solver.area_floor_quantile = 0.25;
+  changed.solver.local_small_steps = false;
   changed.image.direct_samples = 2;
   changed.image.glossy_spp = 1;
   changed.image.gather_rays = 3;

@@ -34,9 +34,10 @@ struct BenchStatueArgs {
   std::string material = "default";  // the bust of statue_room (a PLY: assimp's default material)
   int seeds = 3;
   long long reference_rays = 16'000'000;
-  std::string configs = "shooting,paper,local,local+connect,local+connect+floor";
-  double connection_share = 0.5;  // of the "connect" part
-  double area_floor_quantile = 0.5;  // of the "floor" part
+  // The ablation of the README: the paper's chain, then each mechanism added, then the default.
+  std::string configs =
+      "shooting,paper,local,local+large0.8,local+large0.8+connect0.2,local+large0.8+gather0.2,default,"
+      "default+floor0.05,local+connect0.4+gather0.3";
   std::string write_prefix;  // write the first seed's previews as <prefix><config>.png
   RunSettings settings = [] {
     RunSettings s;
@@ -103,11 +104,12 @@ struct Config {
 };
 
 // The ablation's configurations, from the base options (the command line's).
-Config make_config(const std::string& name, const SolverOptions& base, double share, double floor_q) {
+Config make_config(const std::string& name, const SolverOptions& base) {
   Config c{name, base};
   SolverOptions& o = c.options;
   o.method = SolverMethod::metropolis;
   o.local_small_steps = false;
+  o.large_step_probability = 0.5;  // the paper's (§2.5)
   o.connection_share = 0;
   o.gathering_share = 0;
   o.area_floor_quantile = 0;
@@ -115,14 +117,13 @@ Config make_config(const std::string& name, const SolverOptions& base, double sh
     o.method = SolverMethod::shooting;
     return c;
   }
-  if (name == "default") {
-    o = base;
+  if (name == "default" || name.rfind("default+", 0) == 0) {
+    o = base;  // the command line's options (SolverOptions' defaults unless given)
     o.method = SolverMethod::metropolis;
-    return c;
   }
-  // "paper" or '+'-joined mechanisms: local, connect, floor
-  if (name == "paper") return c;
-  size_t start = 0;
+  // "paper" or '+'-joined mechanisms: local, connect, gather, floor, step, large
+  if (name == "paper" || name == "default") return c;
+  size_t start = name.rfind("default+", 0) == 0 ? 8 : 0;
   while (start <= name.size()) {
     size_t end = name.find('+', start);
     if (end == std::string::npos) end = name.size();
@@ -139,9 +140,9 @@ Config make_config(const std::string& name, const SolverOptions& base, double sh
     };
     auto is = [&](const char* key) { return part.rfind(key, 0) == 0; };
     if (part == "local") o.local_small_steps = true;
-    else if (is("connect")) o.connection_share = value("connect", share);
-    else if (is("gather")) o.gathering_share = value("gather", 0.25);
-    else if (is("floor")) o.area_floor_quantile = value("floor", floor_q);
+    else if (is("connect")) o.connection_share = value("connect", SolverOptions{}.connection_share);
+    else if (is("gather")) o.gathering_share = value("gather", SolverOptions{}.gathering_share);
+    else if (is("floor")) o.area_floor_quantile = value("floor", 0.05);
     else if (is("step")) o.small_step_size = value("step", o.small_step_size);
     else if (is("large")) o.large_step_probability = value("large", o.large_step_probability);
     else usage_fail("--configs: unknown configuration part '{}' in '{}' (expected shooting, paper, default or "
@@ -196,7 +197,7 @@ int run_bench_statue(BenchStatueArgs a) {
   while (start <= a.configs.size()) {
     size_t end = a.configs.find(',', start);
     if (end == std::string::npos) end = a.configs.size();
-    Config c = make_config(a.configs.substr(start, end - start), base, a.connection_share, a.area_floor_quantile);
+    Config c = make_config(a.configs.substr(start, end - start), base);
     start = end + 1;
     c.options.validate();
     Row row;
@@ -284,11 +285,8 @@ Command add_bench_statue_command(CLI::App& bench) {
   sub->add_option("--seeds", a->seeds, "Seeds per configuration")->capture_default_str();
   sub->add_option("--reference-rays", a->reference_rays, "Rays of the shooting reference")->capture_default_str();
   sub->add_option("--configs", a->configs,
-                  "Comma-separated configurations: shooting, paper, default, or local/connect/floor joined by '+'")
-      ->capture_default_str();
-  sub->add_option("--connection-share", a->connection_share, "Connection share of the \"connect\" configurations")
-      ->capture_default_str();
-  sub->add_option("--area-floor", a->area_floor_quantile, "Area-floor quantile of the \"floor\" configurations")
+                  "Comma-separated configurations: shooting; paper (large steps 0.5, box steps); default (the "
+                  "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP joined by '+'")
       ->capture_default_str();
   sub->add_option("--write", a->write_prefix, "Write each configuration's first preview as <prefix><config>.png");
   a->binding = bind_settings(*sub, a->settings, kBenchSolverKeys);

@@ -108,6 +108,7 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   if (!(t.importance > 0) || !std::isfinite(t.importance) || !is_finite(t.E)) return t;
   t.valid = true;
   t.side = static_cast<uint32_t>(recv);
+  t.source = static_cast<uint32_t>(src);
   t.wi_world = -w;
   t.cos_x = cos_x;
   t.distance = hit.t;

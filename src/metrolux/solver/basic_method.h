@@ -17,6 +17,7 @@ struct Transfer {
   bool valid = false;      // false: no hit, a receiver that reflects nothing, or y or x in a
                            // buried part of its side (I = 0)
   uint32_t side = 0;       // receiving side index
+  uint32_t source = 0;     // source side index (the side u1 chose)
   float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
   Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)) (A_i: open area), the
                            // plain-shooting irradiance sample (docs/DESIGN.md §5.5)

@@ -53,11 +53,10 @@ double ReceiverConnection::connection_density(const Transfer& t) const {
   return q * r * r / (static_cast<double>(area_[t.side / 2]) * t.pdf_w_cosine * t.cos_x);
 }
 
-double ReceiverConnection::gathering_density(const Transfer& t, const UnitPoint& u) const {
+double ReceiverConnection::gathering_density(const Transfer& t) const {
   if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
-  const Distribution1D& sources = basic_.source_distribution();
-  const size_t src = sources.sample(u[0]);
-  const double P = sources.pmf(src), pg = basic_.lobe_probability(src);
+  const size_t src = t.source;
+  const double P = basic_.source_distribution().pmf(src), pg = basic_.lobe_probability(src);
   return receivers_.pmf(t.side) * area_[src / 2] / (area_[t.side / 2] * P * (1 - pg));
 }
 

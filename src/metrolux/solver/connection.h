@@ -62,7 +62,7 @@ class ReceiverConnection {
 
   // q_c(u) and q_g(u) of the transfer t = map(u) (0 if t is invalid or u chose the lobe).
   double connection_density(const Transfer& t) const;
-  double gathering_density(const Transfer& t, const UnitPoint& u) const;
+  double gathering_density(const Transfer& t) const;
 
   // Draws a connection (five doubles from rng). Returns false if it is void before any ray
   // (y in a buried part, w below either side's horizon); else u is the proposal and `side` the

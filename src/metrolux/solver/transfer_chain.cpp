@@ -42,11 +42,11 @@ struct IndependentSample {
   double density = 1;  // Q(u)
 };
 
-double independent_density(const MetropolisStepOptions& o, const Transfer& t, const UnitPoint& u) {
+double independent_density(const MetropolisStepOptions& o, const Transfer& t) {
   if (!o.connection) return 1.0;
   double q = 1 - o.connection_share - o.gathering_share;
   if (o.connection_share > 0) q += o.connection_share * o.connection->connection_density(t);
-  if (o.gathering_share > 0) q += o.gathering_share * o.connection->gathering_density(t, u);
+  if (o.gathering_share > 0) q += o.gathering_share * o.connection->gathering_density(t);
   return q;
 }
 
@@ -69,7 +69,7 @@ IndependentSample draw_independent(const BasicMethod& basic, const MetropolisSte
     s.t = basic.map(s.u);
   }
   s.target = chain_target(o, s.t);
-  if (s.target > 0) s.density = independent_density(o, s.t, s.u);
+  if (s.target > 0) s.density = independent_density(o, s.t);
   return s;
 }
 
@@ -116,17 +116,17 @@ bool carry_state_over(const BasicMethod& basic, const BasicMethod* previous, con
     return false;
   }
   c.chain.set_state(u, t, target);
-  c.state_density = independent_density(o, t, u);
+  c.state_density = independent_density(o, t);
   return true;
 }
 
 // A small step from u: the paper's box (wrapped around U), or with local_small_steps the same
 // box with u1 kept inside the current source's CDF interval.
-UnitPoint small_step(const BasicMethod& basic, const MetropolisStepOptions& o, const UnitPoint& u, double size,
-                     Rng& rng) {
+UnitPoint small_step(const BasicMethod& basic, const MetropolisStepOptions& o, const UnitPoint& u,
+                     const Transfer& state, double size, Rng& rng) {
   if (!o.local_small_steps) return perturb(u, size, rng);
   const Distribution1D& cdf = basic.source_distribution();
-  const size_t src = cdf.sample(u[0]);
+  const size_t src = state.source;
   return perturb_in_interval(u, cdf.cdf(src), cdf.pmf(src), size, rng);
 }
 
@@ -161,10 +161,10 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     if (independent) {
       p = draw_independent(basic, options, rng);
     } else {
-      p.u = small_step(basic, options, chain.point(), chain.parameters().small_step_size, rng);
+      p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
       p.t = basic.map(p.u);
       p.target = chain_target(options, p.t);
-      if (p.target > 0) p.density = independent_density(options, p.t, p.u);
+      if (p.target > 0) p.density = independent_density(options, p.t);
     }
     ++c.tally.rays;
     ++c.tally.steps;
