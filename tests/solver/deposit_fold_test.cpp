@@ -145,6 +145,10 @@ TEST(BurnInPolicy, ExplicitAutomaticAndDecidedAfterTheFirstIterationUnderATimeBu
   EXPECT_EQ(automatic_burn_in(0.0, 1000), 40);
   EXPECT_EQ(automatic_burn_in(0.999, 1000), 40);
   EXPECT_EQ(automatic_burn_in(0.01, 1000), 2);
+  // A carried-over start at relative error 0.1 needs two of the three orders of magnitude.
+  EXPECT_EQ(automatic_burn_in(0.5, 1000, 0.1), 7);  // ceil(ln 1e-2 / ln 0.5)
+  EXPECT_EQ(automatic_burn_in(0.0, 1000, 0.1), 27);
+  EXPECT_EQ(automatic_burn_in(0.5, 1000, 1e-4), 1);
 
   const World world = make_world("furnace");
   EXPECT_NEAR(mean_albedo(world), 0.5, 1e-6);

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 namespace metrolux::test {
 namespace {
 
@@ -18,6 +20,9 @@ struct FurnaceCase {
   long long patches;  // 0: native tessellation
   SolverMethod method;
   bool large_step_mis = true;  // false: the paper's plain b F / I deposits
+  // > 0: the solves start from a carried-over state (solve()'s start, as auto patches give it)
+  // that is this times the solution everywhere: a wrong start must not change the result.
+  float start_scale = 0;
 };
 
 class FurnacePerPatch : public ::testing::TestWithParam<FurnaceCase> {};
@@ -34,8 +39,16 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
   o.rays = 60 * static_cast<long long>(world.patch_count()) + 200000;
   o.threads = 2;
   const int runs = 4;
-  SeedRuns r = run_seeds(world, o, runs);
   const double expected = kLe / (1.0 - kRho);
+  std::optional<RadianceState> start;
+  if (fc.start_scale > 0) {
+    start.emplace(world);
+    for (size_t s = 0; s < start->side_count(); ++s) {
+      start->side(s).Ld = Rgb{float(fc.start_scale * (expected - kLe))};
+      start->side(s).Ld_ind = Rgb{float(fc.start_scale * (expected - kLe - kRho * kLe))};
+    }
+  }
+  SeedRuns r = run_seeds(world, o, runs, start ? &*start : nullptr);
 
   // Sides that face the inside of the enclosure: those that receive light.
   std::vector<size_t> lit;
@@ -89,10 +102,14 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis},
                       FurnaceCase{"furnace_lshape", 0, SolverMethod::shooting},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis},
-                      FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis, false}),
+                      FurnaceCase{"furnace_lshape", 0, SolverMethod::metropolis, false},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, 1.3f},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::shooting, true, 0.7f}),
     [](const auto& param_info) {
-      return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.patches) + "_" +
-             to_string(param_info.param.method) + (param_info.param.large_step_mis ? "" : "_nomis");
+      const FurnaceCase& c = param_info.param;
+      return std::string(c.scene) + "_" + std::to_string(c.patches) + "_" + to_string(c.method) +
+             (c.large_step_mis ? "" : "_nomis") +
+             (c.start_scale > 0 ? "_start" + std::to_string(int(std::lround(100 * c.start_scale))) : "");
     });
 
 // Power balance with a non-uniform emission layout (furnace_lshape as built: only some faces

@@ -50,11 +50,12 @@ struct SeedRuns {
   std::vector<double> power;                // [run]
 };
 
-inline SeedRuns run_seeds(const World& world, SolverOptions options, int runs) {
+// start (optional): the solves' starting state (solve()).
+inline SeedRuns run_seeds(const World& world, SolverOptions options, int runs, const RadianceState* start = nullptr) {
   SeedRuns r;
   for (int k = 0; k < runs; ++k) {
     options.seed = 1000 + 17 * k;
-    RadianceState st = solve(world, options);
+    RadianceState st = solve(world, options, nullptr, {}, start);
     r.values.push_back(side_luminance(st));
     r.power.push_back(total_power(st));
   }

@@ -130,7 +130,7 @@ ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, doubl
 }
 
 MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
-                            const MethodBudget& budget, const MethodSettings& settings) {
+                            const MethodBudget& budget, const MethodSettings& settings, const RadianceState* start_state) {
   MethodRun run;
   run.method = to_string(method);
   run.budget = budget;
@@ -153,7 +153,7 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   callbacks.on_iteration = pass.iteration_callback();
   SolverStats stats;
   auto t0 = std::chrono::steady_clock::now();
-  RadianceState state = solve(world, so, &stats, callbacks);
+  RadianceState state = solve(world, so, &stats, callbacks, start_state);
   run.solver_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -126,9 +126,11 @@ struct MethodRun {
   Image image;
 };
 
-// One solver run (metropolis or shooting) with the image pass, as `metrolux render` does it.
+// One solver run (metropolis or shooting) with the image pass, as `metrolux render` does it;
+// start_state (optional): the solver's starting state (solve(), e.g. carried over by auto patches).
 MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
-                            const MethodBudget& budget, const MethodSettings& settings);
+                            const MethodBudget& budget, const MethodSettings& settings,
+                            const RadianceState* start_state = nullptr);
 // One path-tracer run with film time budget budget.value (budget.kind must be time).
 MethodRun run_path_method(const World& world, const Camera& camera, const MethodBudget& budget,
                           const MethodSettings& settings);

@@ -42,7 +42,11 @@ struct CompareArgs {
   SettingsBinding binding;
   int reference_spp = 2048;
   std::vector<double> times = {1, 4};  // equal-time budgets, seconds
-  double image_fraction = 0.5;
+  // Share of an equal-time budget for the image pass: its camera-sample noise is most of the
+  // error of a solver run at every budget (the solution's own error, seen through the final
+  // gather, is far smaller once the solver has a few hundred thousand rays; README, error
+  // against time), so most of the time goes to it.
+  double image_fraction = 0.8;
   std::string cache, markdown;
   bool json = false;  // --json: JSON on stdout, the tables on stderr
   bool quiet = false;
@@ -130,15 +134,18 @@ int run_bench_compare(CompareArgs a) {
     World world(std::move(scene), wo);
     log::info("bench compare: {} ({} {}, {}x{})", name, world.patch_count(),
               auto_patches ? "triangles; solver patches: auto" : "patches", camera.width, camera.height);
-    // The world of the solver runs for a budget (nullptr: `world`), and the seconds it took.
+    // The world of the solver runs for a budget (nullptr: `world`), the pilot's state carried
+    // over to it (solver/auto_patches.h), and the seconds it took.
+    std::optional<RadianceState> pilot_state;
     auto solver_world = [&](const MethodBudget& b, double& build_seconds) -> std::unique_ptr<World> {
       build_seconds = 0;
+      pilot_state.reset();
       if (!auto_patches) return nullptr;
       const auto t0 = std::chrono::steady_clock::now();
       SolverOptions so = ms.solver;
       so.time_seconds = b.kind == MethodBudget::Kind::time ? b.value : 0;
       if (b.kind == MethodBudget::Kind::rays) so.rays = static_cast<long long>(b.value);
-      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo);
+      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo, &pilot_state);
       build_seconds = seconds_since(t0);
       return w;
     };
@@ -171,7 +178,8 @@ int run_bench_compare(CompareArgs a) {
     double build_seconds = 0;
     const std::unique_ptr<World> ray_world = solver_world(ray_budget, build_seconds);
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms);
+      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms,
+                                        pilot_state ? &*pilot_state : nullptr);
       run.seconds += build_seconds;
       ray_runs.push_back(score(std::move(run)));
       const MethodRun& r = ray_runs.back().run;
@@ -190,13 +198,18 @@ int run_bench_compare(CompareArgs a) {
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
       ms_t.image.spp = plan.spp;
-      // Auto patches: the pilot and the tessellation come out of the run's time.
-      const std::unique_ptr<World> time_world = solver_world(b, build_seconds);
+      // Auto patches: the patch budget follows the solver's share of the time (not the whole
+      // budget, most of which goes to the image pass), and the pilot and the tessellation come
+      // out of the run's time.
+      MethodBudget b_patches = b;
+      b_patches.value = solver_seconds_for(t, plan.seconds_estimate);
+      const std::unique_ptr<World> time_world = solver_world(b_patches, build_seconds);
       MethodBudget b_solver = b;
       b_solver.value = std::max(t - build_seconds, kMinSolverFraction * t);
       b_solver.image_seconds_estimate = std::min(plan.seconds_estimate, (1 - kMinSolverFraction) * b_solver.value);
       for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t);
+        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t,
+                                          pilot_state ? &*pilot_state : nullptr);
         run.budget = b;
         run.seconds += build_seconds;
         report.runs.push_back(score(std::move(run)));

@@ -198,8 +198,9 @@ int run_render(const RenderArgs& a) {
   // mesh as it is.
   const bool auto_patches = e.auto_patches && !path;
   AutoPatchStats auto_stats;
+  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
   const std::unique_ptr<World> world_ptr =
-      auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options())
+      auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options(), &pilot_state)
                    : std::make_unique<World>(std::move(scene), e.world_options());
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
@@ -307,7 +308,7 @@ int run_render(const RenderArgs& a) {
       };
     }
     t0 = std::chrono::steady_clock::now();
-    state.emplace(solve(world, so, &stats, callbacks));
+    state.emplace(solve(world, so, &stats, callbacks, pilot_state ? &*pilot_state : nullptr));
     bar.finish();
     record.timings.solver = seconds_since(t0);
     record.interrupted = stats.interrupted || cancel;

@@ -8,21 +8,32 @@
 //              at most 30% of the expected iterations. With a ray budget the expected count is
 //              rays / K, known at the start. With a time budget it is not: the first iteration is
 //              burn-in and the count is fixed after it, from its duration (at least 1).
+//   seeded     a solve that starts from a carried-over state (solve()'s `start`, the pilot of
+//              solver/auto_patches.h) starts with a relative error start_error instead of 1
+//              (emission alone): ceil(ln(1e-3 / start_error) / ln albedo) iterations bring it
+//              to the same 1e-3, with the same limits.
 #include "metrolux/solver/solver.h"
 
 namespace metrolux {
+
+// The relative error assumed for a carried-over start (a pilot's solution on coarser patches,
+// each patch inheriting its parent's radiance): its power-weighted relative L1 distance to the
+// converged solution measured 0.03-0.07 on the quad room, McGuire's box and cornell
+// (docs/DESIGN.md §2.1); 0.1 leaves a margin. The Jacobi burn-in shrinks it like albedo^k.
+inline constexpr double kSeededStartError = 0.1;
 
 // Area-weighted mean of Lum(kd + ks) over the patches (0 for an empty world).
 double mean_albedo(const World& world);
 
 // The automatic count for a scene of mean albedo `albedo` expected to run
-// `expected_iterations` iterations (see above).
-int automatic_burn_in(double albedo, long long expected_iterations);
+// `expected_iterations` iterations, starting at relative error start_error in (0, 1] (see above).
+int automatic_burn_in(double albedo, long long expected_iterations, double start_error = 1);
 
 class BurnInPolicy {
  public:
   // steps_per_iteration: K of the run (for the expected iteration count of a ray budget).
-  BurnInPolicy(const SolverOptions& options, double albedo, long long steps_per_iteration);
+  // start_error: 1 for a solve from scratch, kSeededStartError for a carried-over start.
+  BurnInPolicy(const SolverOptions& options, double albedo, long long steps_per_iteration, double start_error = 1);
 
   // True if iteration `iteration` (0-based) is burn-in. With the count still to be decided (time
   // budget, before the first iteration ended) only iteration 0 is asked about, and it is.
@@ -37,6 +48,7 @@ class BurnInPolicy {
 
  private:
   double albedo_ = 0;
+  double start_error_ = 1;
   double time_budget_seconds_ = 0;
   bool decided_ = true;
   int count_ = 0;

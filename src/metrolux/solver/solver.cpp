@@ -84,9 +84,11 @@ std::vector<TransferChain> make_chains(const SolverOptions& o) {
 // The driver's state across iterations; solve() below runs its phases.
 class IterationDriver {
  public:
-  IterationDriver(const World& world, const SolverOptions& o, const SolverCallbacks& cb, RadianceState& state)
+  IterationDriver(const World& world, const SolverOptions& o, const SolverCallbacks& cb, RadianceState& state,
+                  bool seeded)
       : world_(world), o_(o), cb_(cb), state_(state), K_(steps_per_iteration(world, o)),
-        burn_in_(o, mean_albedo(world), K_), chains_(make_chains(o)), fold_(state.side_count()),
+        burn_in_(o, mean_albedo(world), K_, seeded ? kSeededStartError : 1.0), chains_(make_chains(o)),
+        fold_(state.side_count()),
         arena_(thread_count(o)) {
     stats_.method = o.method;
     stats_.patches = world.patch_count();
@@ -188,12 +190,14 @@ class IterationDriver {
 
 }  // namespace
 
-RadianceState solve(const World& world, const SolverOptions& o, SolverStats* stats_out, const SolverCallbacks& cb) {
-  RadianceState state(world);
+RadianceState solve(const World& world, const SolverOptions& o, SolverStats* stats_out, const SolverCallbacks& cb,
+                    const RadianceState* start) {
+  if (start && &start->world() != &world) fail("solve: the starting state belongs to another world");
+  RadianceState state = start ? *start : RadianceState(world);
   check_inputs(world, o, state);
   ReproductionScope reproduction(fmt::format("solving '{}' (method {}, seed {}, {} chains)", world.scene().name,
                                              to_string(o.method), o.seed, o.chains));
-  IterationDriver driver(world, o, cb, state);
+  IterationDriver driver(world, o, cb, state, start != nullptr);
   for (int it = 0;; ++it) {
     const long long steps = driver.steps_for(it);
     if (steps <= 0) break;

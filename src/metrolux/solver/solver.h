@@ -98,7 +98,12 @@ struct SolverCallbacks {
 
 // Runs the solver on the world and returns the converged radiance state. Throws
 // metrolux::Error if the scene has no emitter or options are absurd.
+// start (optional, a state on this same world, e.g. a pilot solve's carried over by
+// solver/auto_patches.h): the radiance the first iteration shoots with instead of emission
+// alone. It is a starting point of the iteration only, like burn-in: the burn-in iterations
+// still run (fewer of them: burn_in.h, kSeededStartError) and their averages, the start
+// included, are discarded, so the estimator is that of a solve from scratch.
 RadianceState solve(const World& world, const SolverOptions& options, SolverStats* stats = nullptr,
-                    const SolverCallbacks& callbacks = {});
+                    const SolverCallbacks& callbacks = {}, const RadianceState* start = nullptr);
 
 }  // namespace metrolux
