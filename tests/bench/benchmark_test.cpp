@@ -223,6 +223,16 @@ TEST(BenchmarkRuns, FurnaceImagesAreTwo) {
     // at the fixed ray budget above, the time budget only for its bookkeeping and sanity.
     EXPECT_GT(mean(r.image), 1.0) << r.method;
     EXPECT_LT(mean(r.image), 2.08) << r.method;
+
+    // The gather's pass by time: it renders 4-spp passes after the solve until the budget is
+    // spent, so the run takes at least the budget and the spp column counts them.
+    time.image_by_time = true;
+    r = run_solver_method(world, cam, method, time, ms);
+    EXPECT_GE(r.seconds, 0.3);
+    EXPECT_EQ(r.camera_samples % (16 * 16 * 4), 0) << "passes of 4 spp";
+    EXPECT_EQ(r.image_spp * 16 * 16, r.camera_samples);
+    EXPECT_GT(mean(r.image), 1.0) << r.method;
+    EXPECT_LT(mean(r.image), 2.08) << r.method;
   }
   MethodBudget time;
   time.value = 0.2;

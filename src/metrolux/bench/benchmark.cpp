@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -137,8 +138,14 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   run.image_spp = settings.image.spp;
   const auto start = std::chrono::steady_clock::now();
 
-  ImagePass pass(world, camera, settings.image);
-  const double construct_seconds = seconds_since(start);
+  // The final gather reads only the final state, so under a time budget its pass is made after
+  // the solve and renders passes of kPassSpp until the budget is spent (like the path tracer),
+  // whatever the solve took; the smooth pass accumulates during the solve at a planned spp.
+  constexpr int kPassSpp = 4, kMaxSppByTime = 4096;
+  const bool image_by_time = budget.image_by_time && budget.kind == MethodBudget::Kind::time && settings.image.gather;
+  std::optional<ImagePass> pass;
+  if (!image_by_time) pass.emplace(world, camera, settings.image);
+  double construct_seconds = seconds_since(start);
 
   SolverOptions so = settings.solver;
   so.method = method;
@@ -150,15 +157,24 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
     so.rays = static_cast<long long>(std::llround(budget.value));
   }
   SolverCallbacks callbacks;
-  callbacks.on_iteration = pass.iteration_callback();
+  if (pass) callbacks.on_iteration = pass->iteration_callback();
   SolverStats stats;
   auto t0 = std::chrono::steady_clock::now();
   RadianceState state = solve(world, so, &stats, callbacks, start_state);
   run.solver_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
+  if (image_by_time) {
+    ImagePassOptions io = settings.image;
+    io.spp = kPassSpp;
+    io.passes = kMaxSppByTime / kPassSpp;
+    io.target_noise = 0;
+    io.time_budget_seconds = std::max(0.02 * budget.value, budget.value - seconds_since(start));
+    pass.emplace(world, camera, io);
+  }
   ImagePassStats ips;
-  run.image = pass.compose(state, &ips);
+  run.image = pass->compose(state, &ips);
+  if (image_by_time) run.image_spp = static_cast<int>(ips.primary_rays / (static_cast<long long>(camera.width) * camera.height));
   run.image_seconds = construct_seconds + seconds_since(t0);
   run.image_fixed_seconds = construct_seconds;
   run.seconds = seconds_since(start);

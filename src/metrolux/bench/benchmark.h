@@ -87,6 +87,9 @@ struct MethodBudget {
   // Time budgets of solver methods: the solver gets value - image_seconds_estimate (at least
   // kMinSolverFraction of value), so that solve + image pass together take about `value`.
   double image_seconds_estimate = 0;
+  // Time budgets with the final gather: the image pass renders passes until value is spent
+  // (after the solve) instead of the planned spp (run_solver_method).
+  bool image_by_time = false;
 };
 inline constexpr double kMinSolverFraction = 0.1;
 

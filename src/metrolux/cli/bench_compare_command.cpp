@@ -187,12 +187,17 @@ int run_bench_compare(CompareArgs a) {
       compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
     }
     for (double t : times) {
-      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, ms.image.spp, fixed_seconds, compose_seconds);
+      // The final gather's pass runs by time after the solve (run_solver_method): the solver
+      // gets (1 - image_fraction) of the budget. The smooth pass renders a planned spp.
+      ImagePassPlan plan = plan_image_pass(t, a.image_fraction, ms.image.spp, fixed_seconds, compose_seconds);
+      const bool image_by_time = ms.image.gather && a.image_fraction > 0;
+      if (image_by_time) plan.seconds_estimate = a.image_fraction * t;
       MethodBudget b;
       b.kind = MethodBudget::Kind::time;
       b.value = t;
+      b.image_by_time = image_by_time;
       b.image_seconds_estimate = plan.seconds_estimate;
-      if (t - plan.seconds_estimate < kMinSolverFraction * t)
+      if (!image_by_time && t - plan.seconds_estimate < kMinSolverFraction * t)
         log::warn("{}: the image pass ({} spp) alone takes about {:.2f} s, more than the {:g} s budget allows; the "
                   "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);

@@ -17,9 +17,11 @@
 namespace metrolux {
 
 // The relative error assumed for a carried-over start (a pilot's solution on coarser patches,
-// each patch inheriting its parent's radiance): its power-weighted relative L1 distance to the
-// converged solution measured 0.03-0.07 on the quad room, McGuire's box and cornell
-// (docs/DESIGN.md §2.1); 0.1 leaves a margin. The Jacobi burn-in shrinks it like albedo^k.
+// each patch inheriting its parent's radiance). On the quad room (tests/solver/auto_patches_test)
+// its power-weighted relative L1 distance to a converged solution is 0.024 over regions (a
+// material's sides facing one way) and 0.16 per patch, most of that the pilot's per-patch noise,
+// which one transport step averages away (docs/DESIGN.md §2.1). The Jacobi burn-in shrinks the
+// rest like albedo^k.
 inline constexpr double kSeededStartError = 0.1;
 
 // Area-weighted mean of Lum(kd + ks) over the patches (0 for an empty world).
