@@ -140,6 +140,28 @@ TEST(BenchmarkHelpers, ErrorRatios) {
   EXPECT_DOUBLE_EQ(*r[2].metropolis_over_shooting, 0.5);
   EXPECT_EQ(r[3].scene, "b");
   EXPECT_DOUBLE_EQ(*r[3].metropolis_over_shooting, 0.5);
+  EXPECT_FALSE(r[0].metropolis_over_path_net) << "no reference spp given";
+}
+
+// The reference's noise: a path run at s = 100 spp against a reference of S = 300 spp has
+// relMSE v/100 + v/300; with relMSE 0.01 the reference's part is 0.01 * 100/400 = 0.0025, taken
+// from the run with the most samples, and the net ratio subtracts it from both.
+TEST(BenchmarkHelpers, ReferenceNoiseAndNetRatios) {
+  using K = MethodBudget::Kind;
+  std::vector<ScoredRun> runs = {scored("a", "metropolis", K::time, 1, 0.02), scored("a", "path", K::time, 1, 0.04),
+                                 scored("a", "metropolis", K::time, 4, 0.005), scored("a", "path", K::time, 4, 0.01),
+                                 scored("b", "metropolis", K::time, 1, 0.1)};
+  for (ScoredRun& run : runs) run.error.pixels = 10;
+  runs[1].run.camera_samples = 250;   // 25 spp
+  runs[3].run.camera_samples = 1000;  // 100 spp
+  EXPECT_NEAR(reference_noise(runs, "a", 300), 0.0025, 1e-12);
+  EXPECT_EQ(reference_noise(runs, "b", 300), 0.0) << "no path run";
+  const auto r = error_ratios(runs, 300);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_NEAR(*r[1].metropolis_over_path_net, (0.005 - 0.0025) / (0.01 - 0.0025), 1e-12);
+  EXPECT_NEAR(*r[0].metropolis_over_path_net, (0.02 - 0.0025) / (0.04 - 0.0025), 1e-12);
+  EXPECT_DOUBLE_EQ(*r[1].metropolis_over_path, 0.5);
+  EXPECT_FALSE(r[2].metropolis_over_path_net);
 }
 
 std::filesystem::path temp_dir(const char* name) {

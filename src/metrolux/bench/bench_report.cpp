@@ -61,10 +61,12 @@ nlohmann::json bench_report_json(const BenchReport& report) {
                     {"nonfinite_pixels", s.error.nonfinite}});
   }
   nlohmann::json ratios = nlohmann::json::array();
-  for (const ErrorRatio& e : error_ratios(report.runs))
+  for (const ErrorRatio& e : error_ratios(report.runs, report.reference_spp))
     ratios.push_back({{"scene", e.scene}, {"budget_kind", to_string(e.kind)}, {"budget", e.budget},
                       {"metropolis_over_shooting", optional_json(e.metropolis_over_shooting)},
-                      {"metropolis_over_path", optional_json(e.metropolis_over_path)}});
+                      {"metropolis_over_path", optional_json(e.metropolis_over_path)},
+                      {"reference_noise", number_json(e.reference_noise)},
+                      {"metropolis_over_path_net", optional_json(e.metropolis_over_path_net)}});
   return {{"bench", "compare"},   {"metrolux_version", kVersion}, {"settings", report.settings},
           {"references", refs},   {"rows", rows},                 {"ratios", ratios},
           {"total_seconds", report.total_seconds}};
@@ -88,14 +90,17 @@ std::string bench_report_markdown(const BenchReport& report) {
                       ratio.is_null() ? "—" : fmt::format("{:.2f}", ratio.get<double>()), spp, r.camera_samples,
                       s.error.rmse, s.error.rel_mse);
   }
-  md += "\n| scene | budget | relMSE metropolis / shooting | relMSE metropolis / path |\n";
-  md += "|---|---|---:|---:|\n";
-  for (const ErrorRatio& e : error_ratios(report.runs)) {
+  md += "\n| scene | budget | relMSE metropolis / shooting | relMSE metropolis / path | reference noise | "
+        "metropolis / path, net of it |\n";
+  md += "|---|---|---:|---:|---:|---:|\n";
+  for (const ErrorRatio& e : error_ratios(report.runs, report.reference_spp)) {
     MethodBudget b;
     b.kind = e.kind;
     b.value = e.budget;
-    md += fmt::format("| {} | {} | {} | {} |\n", e.scene, budget_text(b), ratio_text(e.metropolis_over_shooting),
-                      ratio_text(e.metropolis_over_path));
+    md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", e.scene, budget_text(b),
+                      ratio_text(e.metropolis_over_shooting), ratio_text(e.metropolis_over_path),
+                      e.reference_noise > 0 ? fmt::format("{:.3g}", e.reference_noise) : "—",
+                      ratio_text(e.metropolis_over_path_net));
   }
   return md;
 }

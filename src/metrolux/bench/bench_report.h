@@ -8,8 +8,10 @@
 //   rows [{scene, method, budget_kind ("time"|"rays"), budget, seconds, solver_seconds,
 //          image_seconds, solver_time_budget, steps, rays, camera_samples, path_passes,
 //          mrays_per_s, raw_mrays_per_s, ratio_to_raw (null for path), rmse, rel_mse, mae}],
-//   ratios [{scene, budget_kind, budget, metropolis_over_shooting, metropolis_over_path}]
-//          (relMSE ratios; null where not measured), total_seconds
+//   ratios [{scene, budget_kind, budget, metropolis_over_shooting, metropolis_over_path,
+//           reference_noise, metropolis_over_path_net}]
+//          (relMSE ratios, and net of the reference's own noise, benchmark.h reference_noise;
+//          null where not measured), total_seconds
 #include "metrolux/bench/benchmark.h"
 
 #include <nlohmann/json.hpp>
@@ -27,6 +29,7 @@ struct ReferenceRecord {
 };
 
 struct BenchReport {
+  int reference_spp = 0;  // of every scene's reference (for the net ratios; 0: none)
   nlohmann::json settings = nlohmann::json::object();
   std::vector<ReferenceRecord> references;
   std::vector<ScoredRun> runs;

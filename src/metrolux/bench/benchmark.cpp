@@ -211,7 +211,18 @@ MethodRun run_path_method(const World& world, const Camera& camera, const Method
   return run;
 }
 
-std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs) {
+double reference_noise(const std::vector<ScoredRun>& runs, const std::string& scene, int reference_spp) {
+  const ScoredRun* longest = nullptr;
+  for (const ScoredRun& r : runs)
+    if (r.scene == scene && r.run.method == "path" && r.error.pixels > 0 && std::isfinite(r.error.rel_mse) &&
+        (!longest || r.run.camera_samples > longest->run.camera_samples))
+      longest = &r;
+  if (!longest || reference_spp <= 0) return 0;
+  const double spp = static_cast<double>(longest->run.camera_samples) / static_cast<double>(longest->error.pixels);
+  return longest->error.rel_mse * spp / (spp + reference_spp);
+}
+
+std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs, int reference_spp) {
   using Key = std::tuple<std::string, MethodBudget::Kind, double>;
   std::vector<Key> order;
   std::map<Key, std::map<std::string, double>> rel_mse;  // key -> method -> relMSE
@@ -235,6 +246,11 @@ std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs) {
     std::tie(e.scene, e.kind, e.budget) = key;
     e.metropolis_over_shooting = ratio(m, "shooting");
     e.metropolis_over_path = ratio(m, "path");
+    if (reference_spp > 0 && m.count("path")) {
+      e.reference_noise = reference_noise(runs, e.scene, reference_spp);
+      const double net_path = m.at("path") - e.reference_noise, net_m = m.at("metropolis") - e.reference_noise;
+      if (net_path > 0 && std::isfinite(net_m)) e.metropolis_over_path_net = std::max(net_m, 0.0) / net_path;
+    }
     out.push_back(e);
   }
   return out;

@@ -153,10 +153,22 @@ struct ErrorRatio {
   double budget = 0;
   std::optional<double> metropolis_over_shooting;  // absent if a run is missing or the
   std::optional<double> metropolis_over_path;      // denominator is 0 or not finite
+  // The reference's own noise R (reference_noise) and the ratio of the errors net of it,
+  // max(relMSE_m - R, 0) / (relMSE_p - R); absent without a reference spp or if relMSE_p <= R.
+  double reference_noise = 0;
+  std::optional<double> metropolis_over_path_net;
 };
 // One ErrorRatio per (scene, budget kind, budget value) that has a metropolis run, in the order
-// of first appearance in `runs`.
-std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs);
+// of first appearance in `runs`; reference_spp > 0 adds the net ratios.
+std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs, int reference_spp = 0);
+
+// The part of a relMSE against the reference that is the reference's own noise. The reference is
+// the path tracer's estimator at S = reference_spp spp, so a path run at s spp (independent
+// seed) has expected relMSE v/s + v/S for the same per-sample variance v: its reference part is
+// relMSE * s / (s + S). Every run's relMSE carries the same R, which puts a floor under all of
+// them and pulls every ratio toward 1 as the budgets grow. Taken from the scene's path run with
+// the most camera samples (pixels = the image's); 0 if the scene has none.
+double reference_noise(const std::vector<ScoredRun>& runs, const std::string& scene, int reference_spp);
 
 const char* to_string(MethodBudget::Kind kind);  // "time" / "rays"
 

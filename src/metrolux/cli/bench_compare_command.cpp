@@ -104,6 +104,7 @@ int run_bench_compare(CompareArgs a) {
   ReferenceSpec spec;
   spec.spp = a.reference_spp;
   BenchReport report;
+  report.reference_spp = spec.spp;
   report.settings = settings_to_json(cli);
   report.settings.update({{"scenes", a.scenes},           {"reference_spp", a.reference_spp},
                           {"reference_seed", spec.seed},  {"times", times},
