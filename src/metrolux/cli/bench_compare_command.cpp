@@ -266,7 +266,8 @@ Command add_bench_compare_command(CLI::App& bench) {
       ->check(PositiveUpTo(kMaxSeconds))
       ->default_str("1,4");
   sub->add_option("--image-fraction", a.image_fraction,
-                  "Share of an equal-time budget for the image pass, [0, 1) (0: always --image-spp)")
+                  "Share of an equal-time budget for the image pass, [0, 1): the solver gets the rest, then the "
+                  "final gather renders passes until the budget is spent (0: always --image-spp)")
       ->check(bound_validator(Bound<double>{0, 1, false, true}))
       ->capture_default_str();
   sub->add_option("--cache", a.cache,
