@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Plots error against time from a `metrolux bench compare --json` file: one panel per scene,
 # relMSE (log) against the wall time of each run (log), one line per method (metropolis,
-# shooting, path), the equal-time rows only. Needs jq and gnuplot (scripts/setup.sh installs
+# shooting, path), the equal-time rows only, and a dashed line at the reference's own noise
+# (the floor every run's relMSE has, ratios[].reference_noise) where the file has it. Needs jq and gnuplot (scripts/setup.sh installs
 # both). Usage: scripts/plot_error_time.sh RESULTS.json OUT.png
 set -euo pipefail
 if (($# != 2)); then
@@ -40,7 +41,14 @@ rows=$(((n + cols - 1) / cols))
     echo "set title '${title//\'/}'"
     echo "plot '$tmp/$i.metropolis.dat' using 2:3 with linespoints lw 2 pt 7 title 'metropolis', \\"
     echo "     '$tmp/$i.shooting.dat' using 2:3 with linespoints lw 2 pt 5 title 'shooting', \\"
-    echo "     '$tmp/$i.path.dat' using 2:3 with linespoints lw 2 pt 9 title 'path'"
+    noise=$(jq -r --arg s "${scenes[$i]}" \
+      '[.ratios[]? | select(.scene == $s and .budget_kind == "time") | .reference_noise // 0] | max // 0' "$json")
+    if [[ $noise != 0 && $noise != null ]]; then
+      echo "     '$tmp/$i.path.dat' using 2:3 with linespoints lw 2 pt 9 title 'path', \\"
+      echo "     $noise with lines dt 2 lc rgb 'gray40' title 'reference noise'"
+    else
+      echo "     '$tmp/$i.path.dat' using 2:3 with linespoints lw 2 pt 9 title 'path'"
+    fi
   done
   echo "unset multiplot"
 } > "$tmp/plot.gp"
