@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -22,6 +23,9 @@ struct FurnaceCase {
   SolverMethod method;
   bool large_step_mis = true;  // false: the paper's plain b F / I deposits
   const char* proposals = "default";  // apply_proposals: issue 10's mechanisms one at a time
+  // > 0: the solves start from a carried-over state (solve()'s start, as auto patches give it)
+  // that is this times the solution everywhere: a wrong start must not change the result.
+  float start_scale = 0;
 };
 
 // The chain's proposals and target (docs/DESIGN.md §6.1, §6.5): "default" as SolverOptions has
@@ -63,8 +67,16 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
   o.rays = 60 * static_cast<long long>(world.patch_count()) + 200000;
   o.threads = 2;
   const int runs = 4;
-  SeedRuns r = run_seeds(world, o, runs);
   const double expected = kLe / (1.0 - kRho);
+  std::optional<RadianceState> start;
+  if (fc.start_scale > 0) {
+    start.emplace(world);
+    for (size_t s = 0; s < start->side_count(); ++s) {
+      start->side(s).Ld = Rgb{float(fc.start_scale * (expected - kLe))};
+      start->side(s).Ld_ind = Rgb{float(fc.start_scale * (expected - kLe - kRho * kLe))};
+    }
+  }
+  SeedRuns r = run_seeds(world, o, runs, start ? &*start : nullptr);
 
   // Sides that face the inside of the enclosure: those that receive light.
   std::vector<size_t> lit;
@@ -122,11 +134,14 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "paper"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "connect"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "gather"},
-                      FurnaceCase{"furnace", 3000, SolverMethod::metropolis, true, "floor"}),
+                      FurnaceCase{"furnace", 3000, SolverMethod::metropolis, true, "floor"},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "default", 1.3f},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::shooting, true, "default", 0.7f}),
     [](const auto& param_info) {
-      return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.patches) + "_" +
-             to_string(param_info.param.method) + (param_info.param.large_step_mis ? "" : "_nomis") +
-             suffix(param_info.param.proposals);
+      const FurnaceCase& c = param_info.param;
+      return std::string(c.scene) + "_" + std::to_string(c.patches) + "_" + to_string(c.method) +
+             (c.large_step_mis ? "" : "_nomis") + suffix(c.proposals) +
+             (c.start_scale > 0 ? "_start" + std::to_string(int(std::lround(100 * c.start_scale))) : "");
     });
 
 // Power balance with a non-uniform emission layout (furnace_lshape as built: only some faces

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -130,15 +131,21 @@ ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, doubl
 }
 
 MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
-                            const MethodBudget& budget, const MethodSettings& settings) {
+                            const MethodBudget& budget, const MethodSettings& settings, const RadianceState* start_state) {
   MethodRun run;
   run.method = to_string(method);
   run.budget = budget;
   run.image_spp = settings.image.spp;
   const auto start = std::chrono::steady_clock::now();
 
-  ImagePass pass(world, camera, settings.image);
-  const double construct_seconds = seconds_since(start);
+  // The final gather reads only the final state, so under a time budget its pass is made after
+  // the solve and renders passes of kPassSpp until the budget is spent (like the path tracer),
+  // whatever the solve took; the smooth pass accumulates during the solve at a planned spp.
+  constexpr int kPassSpp = 4, kMaxSppByTime = 4096;
+  const bool image_by_time = budget.image_by_time && budget.kind == MethodBudget::Kind::time && settings.image.gather;
+  std::optional<ImagePass> pass;
+  if (!image_by_time) pass.emplace(world, camera, settings.image);
+  double construct_seconds = seconds_since(start);
 
   SolverOptions so = settings.solver;
   so.method = method;
@@ -150,15 +157,24 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
     so.rays = static_cast<long long>(std::llround(budget.value));
   }
   SolverCallbacks callbacks;
-  callbacks.on_iteration = pass.iteration_callback();
+  if (pass) callbacks.on_iteration = pass->iteration_callback();
   SolverStats stats;
   auto t0 = std::chrono::steady_clock::now();
-  RadianceState state = solve(world, so, &stats, callbacks);
+  RadianceState state = solve(world, so, &stats, callbacks, start_state);
   run.solver_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
+  if (image_by_time) {
+    ImagePassOptions io = settings.image;
+    io.spp = kPassSpp;
+    io.passes = kMaxSppByTime / kPassSpp;
+    io.target_noise = 0;
+    io.time_budget_seconds = std::max(0.02 * budget.value, budget.value - seconds_since(start));
+    pass.emplace(world, camera, io);
+  }
   ImagePassStats ips;
-  run.image = pass.compose(state, &ips);
+  run.image = pass->compose(state, &ips);
+  if (image_by_time) run.image_spp = static_cast<int>(ips.primary_rays / (static_cast<long long>(camera.width) * camera.height));
   run.image_seconds = construct_seconds + seconds_since(t0);
   run.image_fixed_seconds = construct_seconds;
   run.seconds = seconds_since(start);
@@ -195,7 +211,18 @@ MethodRun run_path_method(const World& world, const Camera& camera, const Method
   return run;
 }
 
-std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs) {
+double reference_noise(const std::vector<ScoredRun>& runs, const std::string& scene, int reference_spp) {
+  const ScoredRun* longest = nullptr;
+  for (const ScoredRun& r : runs)
+    if (r.scene == scene && r.run.method == "path" && r.error.pixels > 0 && std::isfinite(r.error.rel_mse) &&
+        (!longest || r.run.camera_samples > longest->run.camera_samples))
+      longest = &r;
+  if (!longest || reference_spp <= 0) return 0;
+  const double spp = static_cast<double>(longest->run.camera_samples) / static_cast<double>(longest->error.pixels);
+  return longest->error.rel_mse * spp / (spp + reference_spp);
+}
+
+std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs, int reference_spp) {
   using Key = std::tuple<std::string, MethodBudget::Kind, double>;
   std::vector<Key> order;
   std::map<Key, std::map<std::string, double>> rel_mse;  // key -> method -> relMSE
@@ -219,6 +246,11 @@ std::vector<ErrorRatio> error_ratios(const std::vector<ScoredRun>& runs) {
     std::tie(e.scene, e.kind, e.budget) = key;
     e.metropolis_over_shooting = ratio(m, "shooting");
     e.metropolis_over_path = ratio(m, "path");
+    if (reference_spp > 0 && m.count("path")) {
+      e.reference_noise = reference_noise(runs, e.scene, reference_spp);
+      const double net_path = m.at("path") - e.reference_noise, net_m = m.at("metropolis") - e.reference_noise;
+      if (net_path > 0 && std::isfinite(net_m)) e.metropolis_over_path_net = std::max(net_m, 0.0) / net_path;
+    }
     out.push_back(e);
   }
   return out;

@@ -42,7 +42,11 @@ struct CompareArgs {
   SettingsBinding binding;
   int reference_spp = 2048;
   std::vector<double> times = {1, 4};  // equal-time budgets, seconds
-  double image_fraction = 0.5;
+  // Share of an equal-time budget for the image pass: its camera-sample noise is most of the
+  // error of a solver run at every budget (the solution's own error, seen through the final
+  // gather, is far smaller once the solver has a few hundred thousand rays; README, error
+  // against time), so most of the time goes to it.
+  double image_fraction = 0.8;
   std::string cache, markdown;
   bool json = false;  // --json: JSON on stdout, the tables on stderr
   bool quiet = false;
@@ -100,6 +104,7 @@ int run_bench_compare(CompareArgs a) {
   ReferenceSpec spec;
   spec.spp = a.reference_spp;
   BenchReport report;
+  report.reference_spp = spec.spp;
   report.settings = settings_to_json(cli);
   report.settings.update({{"scenes", a.scenes},           {"reference_spp", a.reference_spp},
                           {"reference_seed", spec.seed},  {"times", times},
@@ -130,16 +135,19 @@ int run_bench_compare(CompareArgs a) {
     World world(std::move(scene), wo);
     log::info("bench compare: {} ({} {}, {}x{})", name, world.patch_count(),
               auto_patches ? "triangles; solver patches: auto" : "patches", camera.width, camera.height);
-    // The world of the solver runs for a budget (nullptr: `world`), and the seconds it took.
+    // The world of the solver runs for a budget (nullptr: `world`), the pilot's state carried
+    // over to it (solver/auto_patches.h), and the seconds it took.
+    std::optional<RadianceState> pilot_state;
     auto solver_world = [&](const MethodBudget& b, double& build_seconds) -> std::unique_ptr<World> {
       build_seconds = 0;
+      pilot_state.reset();
       if (!auto_patches) return nullptr;
       const auto t0 = std::chrono::steady_clock::now();
       SolverOptions so = ms.solver;
       // A time budget: the patches are sized for the solver's share of it (the image pass has the rest).
       so.time_seconds = b.kind == MethodBudget::Kind::time ? solver_seconds_for(b.value, b.image_seconds_estimate) : 0;
       if (b.kind == MethodBudget::Kind::rays) so.rays = static_cast<long long>(b.value);
-      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo);
+      auto w = build_auto_patch_world(loaded, so, {}, nullptr, nullptr, wo, &pilot_state);
       build_seconds = seconds_since(t0);
       return w;
     };
@@ -172,7 +180,8 @@ int run_bench_compare(CompareArgs a) {
     double build_seconds = 0;
     const std::unique_ptr<World> ray_world = solver_world(ray_budget, build_seconds);
     for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms);
+      MethodRun run = run_solver_method(ray_world ? *ray_world : world, camera, method, ray_budget, ms,
+                                        pilot_state ? &*pilot_state : nullptr);
       run.seconds += build_seconds;
       ray_runs.push_back(score(std::move(run)));
       const MethodRun& r = ray_runs.back().run;
@@ -180,24 +189,34 @@ int run_bench_compare(CompareArgs a) {
       compose_seconds = std::max(compose_seconds, r.image_seconds - r.image_fixed_seconds);
     }
     for (double t : times) {
-      const ImagePassPlan plan = plan_image_pass(t, a.image_fraction, ms.image.spp, fixed_seconds, compose_seconds);
+      // The final gather's pass runs by time after the solve (run_solver_method): the solver
+      // gets (1 - image_fraction) of the budget. The smooth pass renders a planned spp.
+      ImagePassPlan plan = plan_image_pass(t, a.image_fraction, ms.image.spp, fixed_seconds, compose_seconds);
+      const bool image_by_time = ms.image.gather && a.image_fraction > 0;
+      if (image_by_time) plan.seconds_estimate = a.image_fraction * t;
       MethodBudget b;
       b.kind = MethodBudget::Kind::time;
       b.value = t;
+      b.image_by_time = image_by_time;
       b.image_seconds_estimate = plan.seconds_estimate;
-      if (t - plan.seconds_estimate < kMinSolverFraction * t)
+      if (!image_by_time && t - plan.seconds_estimate < kMinSolverFraction * t)
         log::warn("{}: the image pass ({} spp) alone takes about {:.2f} s, more than the {:g} s budget allows; the "
                   "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
                   name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
       ms_t.image.spp = plan.spp;
-      // Auto patches: the pilot and the tessellation come out of the run's time.
-      const std::unique_ptr<World> time_world = solver_world(b, build_seconds);
+      // Auto patches: the patch budget follows the solver's share of the time (not the whole
+      // budget, most of which goes to the image pass), and the pilot and the tessellation come
+      // out of the run's time.
+      MethodBudget b_patches = b;
+      b_patches.value = solver_seconds_for(t, plan.seconds_estimate);
+      const std::unique_ptr<World> time_world = solver_world(b_patches, build_seconds);
       MethodBudget b_solver = b;
       b_solver.value = std::max(t - build_seconds, kMinSolverFraction * t);
       b_solver.image_seconds_estimate = std::min(plan.seconds_estimate, (1 - kMinSolverFraction) * b_solver.value);
       for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t);
+        MethodRun run = run_solver_method(time_world ? *time_world : world, camera, method, b_solver, ms_t,
+                                          pilot_state ? &*pilot_state : nullptr);
         run.budget = b;
         run.seconds += build_seconds;
         report.runs.push_back(score(std::move(run)));
@@ -248,7 +267,8 @@ Command add_bench_compare_command(CLI::App& bench) {
       ->check(PositiveUpTo(kMaxSeconds))
       ->default_str("1,4");
   sub->add_option("--image-fraction", a.image_fraction,
-                  "Share of an equal-time budget for the image pass, [0, 1) (0: always --image-spp)")
+                  "Share of an equal-time budget for the image pass, [0, 1): the solver gets the rest, then the "
+                  "final gather renders passes until the budget is spent (0: always --image-spp)")
       ->check(bound_validator(Bound<double>{0, 1, false, true}))
       ->capture_default_str();
   sub->add_option("--cache", a.cache,
