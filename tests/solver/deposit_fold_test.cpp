@@ -20,6 +20,18 @@ Deposit diffuse_deposit(uint32_t side, bool scaled, float main, float main_ind) 
   return d;
 }
 
+DepositBuffer buffer(std::initializer_list<Deposit> deposits) {
+  DepositBuffer b;
+  for (const Deposit& d : deposits) b.push(d);
+  return b;
+}
+
+DepositBuffer glossy_buffer(const Deposit& d, const GlossyDeposit& g) {
+  DepositBuffer b;
+  b.push(d, &g);
+  return b;
+}
+
 World glossy_furnace() {
   Scene scene = make_builtin_scene("furnace");
   for (Material& m : scene.materials) {
@@ -36,19 +48,19 @@ TEST(DepositFold, BurnInIsTheIterationAloneThenTheRunningAverageScaledByTheLates
   DepositFold fold(state.side_count());
   Rng rng(1, 0);
   // Burn-in iteration: (1 * per-unit-b + absolute) / its steps.
-  fold.add({diffuse_deposit(0, true, 1, 0.5f), diffuse_deposit(0, false, 3, 1)}, 1.0, rng, state);
+  fold.add(buffer({diffuse_deposit(0, true, 1, 0.5f), diffuse_deposit(0, false, 3, 1)}), 1.0, rng, state);
   fold.update(state, 1.0, 4, /*burn_in=*/true);
   EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.0f);
   EXPECT_FLOAT_EQ(state.side(0).Ld_ind.g, 0.375f);
   // A second burn-in iteration does not see the first one's sums.
-  fold.add({diffuse_deposit(0, false, 2, 0)}, 1.0, rng, state);
+  fold.add(buffer({diffuse_deposit(0, false, 2, 0)}), 1.0, rng, state);
   fold.update(state, 1.0, 2, true);
   EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.0f);
   // After the burn-in: the average over all post-burn-in steps, per-unit-b sums times the b given.
-  fold.add({diffuse_deposit(0, true, 1, 0)}, 3.0, rng, state);
+  fold.add(buffer({diffuse_deposit(0, true, 1, 0)}), 3.0, rng, state);
   fold.update(state, 3.0, 2, false);
   EXPECT_FLOAT_EQ(state.side(0).Ld.g, 1.5f);
-  fold.add({diffuse_deposit(0, true, 1, 0), diffuse_deposit(0, false, 1, 0)}, 5.0, rng, state);
+  fold.add(buffer({diffuse_deposit(0, true, 1, 0), diffuse_deposit(0, false, 1, 0)}), 5.0, rng, state);
   const DepositFold::Update u = fold.update(state, 5.0, 2, false);
   EXPECT_FLOAT_EQ(state.side(0).Ld.g, (5.0f * 2 + 1) / 4);
   const double area = world.patch(0).area;
@@ -69,20 +81,30 @@ TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
   t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
   t.cos_x = 0.8f;
   t.wi_world = Vec3{0, 0, 1};
-  std::vector<Deposit> out;
+  const uint32_t mat = world.material_id(1);
+  const Rgb rho = world.brdfs().rho(mat, 0.8f);
+  t.rho = rho;  // as BasicMethod::map leaves them
+  t.glossy_receiver = true;
+  DepositBuffer out;
   record_deposit(world, t, 0.0, true, out);
   EXPECT_TRUE(out.empty()) << "a zero weight deposits nothing";
   record_deposit(world, t, 0.5, true, out);
   ASSERT_EQ(out.size(), 1u);
-  const Deposit& d = out[0];
-  const uint32_t mat = world.material_id(1);
-  const Rgb rho = world.brdfs().rho(mat, 0.8f);
+  ASSERT_EQ(out.glossy.size(), 1u);
+  const Deposit& d = out.deposits[0];
+  const GlossyDeposit& g = out.glossy[0];
   EXPECT_EQ(d.side, 3u);
   EXPECT_TRUE(d.scaled && d.glossy);
   EXPECT_NEAR(d.main.r, 2.0f * rho.r * 0.5f * kInvPi, 1e-6f);
   EXPECT_NEAR(d.main_ind.b, 0.25f * rho.b * 0.5f * kInvPi, 1e-6f);
-  EXPECT_NEAR(d.dlum, 0.5f * std::abs(luminance(t.E * world.brdfs().delta_a(mat, 0.8f))), 1e-6f);
-  EXPECT_TRUE(d.E == t.E);
+  EXPECT_NEAR(g.dlum, 0.5f * std::abs(luminance(t.E * world.brdfs().delta_a(mat, 0.8f))), 1e-6f);
+  EXPECT_TRUE(g.E == t.E);
+  // A diffuse receiver records no glossy part.
+  t.glossy_receiver = false;
+  record_deposit(world, t, 0.5, false, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_FALSE(out.deposits[1].glossy);
+  EXPECT_EQ(out.glossy.size(), 1u);
 }
 
 TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio) {
@@ -90,31 +112,32 @@ TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio
   RadianceState state(world);
   DepositFold fold(state.side_count());
   Rng rng(2, 0);
-  Deposit d = diffuse_deposit(0, true, 1, 0);
-  d.glossy = true;
-  d.dlum = 0.5f;
-  d.E = Rgb{1.0f};
-  d.wi = world.patch(0).normal;
-  fold.add({d}, 2.0, rng, state);  // per unit b: value 0.5 * b
+  const Deposit d = diffuse_deposit(0, true, 1, 0);
+  GlossyDeposit g{};
+  g.dlum = 0.5f;
+  g.E = Rgb{1.0f};
+  g.wi = world.patch(0).normal;
+  fold.add(glossy_buffer(d, g), 2.0, rng, state);  // per unit b: value 0.5 * b
   EXPECT_FLOAT_EQ(state.side(0).rep.value, 1.0f);
   // A weaker absolute candidate of value 0.25 replaces a representative of value 1 a quarter of
   // the time.
   Deposit weak = d;
   weak.scaled = false;
-  weak.dlum = 0.25f;
-  weak.E = Rgb{7.0f};
+  GlossyDeposit gweak = g;
+  gweak.dlum = 0.25f;
+  gweak.E = Rgb{7.0f};
   int replaced = 0;
   const int n = 20000;
   for (int k = 0; k < n; ++k) {
-    state.side(0).rep = Representative{Rgb{1.0f}, d.wi, 1.0f};
-    fold.add({weak}, 2.0, rng, state);
+    state.side(0).rep = Representative{Rgb{1.0f}, g.wi, 1.0f};
+    fold.add(glossy_buffer(weak, gweak), 2.0, rng, state);
     replaced += state.side(0).rep.E.r == 7.0f;
   }
   EXPECT_LT(std::abs(replaced - 0.25 * n), 5.0 * std::sqrt(n * 0.25 * 0.75)) << replaced;
-  Deposit strong = weak;
-  strong.dlum = 3.0f;
-  strong.E = Rgb{9.0f};
-  fold.add({strong}, 2.0, rng, state);
+  GlossyDeposit gstrong = gweak;
+  gstrong.dlum = 3.0f;
+  gstrong.E = Rgb{9.0f};
+  fold.add(glossy_buffer(weak, gstrong), 2.0, rng, state);
   EXPECT_FLOAT_EQ(state.side(0).rep.E.r, 9.0f);
   EXPECT_FLOAT_EQ(state.side(0).rep.value, 3.0f);
 }

@@ -94,11 +94,12 @@ class EmbreeCaster final : public RayCaster {
     // Embree's (u, v) are the weights of vertices 1 and 2: p = (1-u-v) p0 + u p1 + v p2.
     hit.b1 = rh.hit.u;
     hit.b2 = rh.hit.v;
-    // Facing from our own winding normal (p1-p0)x(p2-p0), so that `front` is by definition
-    // consistent with TriangleMesh::cross_normal. (Embree 3.13's Ng has the same orientation —
-    // checked: triangle (0,0,0),(1,0,0),(0,1,0) gives Ng = +z — but is computed with its own
-    // rounding, which could flip the sign for grazing rays.)
-    hit.front = dot(ray.dir, mesh_.cross_normal(hit.prim)) < 0.0f;
+    // Facing from Embree's unnormalised geometric normal Ng, which for a triangle is
+    // (p1-p0)x(p2-p0), the orientation of TriangleMesh::cross_normal (checked: triangle
+    // (0,0,0),(1,0,0),(0,1,0) gives Ng = +z; tests/raycast compare against the brute-force
+    // caster). Reading it costs nothing, where recomputing it from the mesh costs three dependent
+    // vertex loads per hit; the two can only disagree in sign for rays within rounding of grazing.
+    hit.front = ray.dir.x * rh.hit.Ng_x + ray.dir.y * rh.hit.Ng_y + ray.dir.z * rh.hit.Ng_z < 0.0f;
     return true;
   }
 

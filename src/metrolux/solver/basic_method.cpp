@@ -3,6 +3,9 @@
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace metrolux {
 
 // Source densities (docs/DESIGN.md §4 step 3). Side s leaves L(w) cos = M cos + R ⊙ Δf(w_rep, w) cos with
@@ -16,25 +19,47 @@ namespace metrolux {
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 // At contacts, A is the side's open area and buried parts neither shoot nor receive
 // (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
-BasicMethod::BasicMethod(const World& world, const RadianceState& state)
-    : world_(world), state_(state), p_glossy_(state.side_count(), 0.0f) {
-  std::vector<double> weights(state.side_count(), 0.0);
+BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
   const Brdfs& brdfs = world.brdfs();
-  for (size_t s = 0; s < weights.size(); ++s) {
-    const size_t patch = RadianceState::patch_of(s);
-    const SideState& st = state.side(s);
-    const double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
-    double w = world.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
-    weights[s] = std::isfinite(w) ? w : 0.0;
-    const uint32_t mat = world.material_id(patch);
-    if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
-    const float cos_rep = dot(st.rep.w_world, state.side_normal(s));
-    if (!(cos_rep > 0)) continue;
-    const Rgb R = state.glossy_weight(s, false);  // capped: the cosine part stays >= 0
-    const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
-    if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
-  }
-  cdf_.build(weights);
+  for (uint32_t m = 0; m < brdfs.size(); ++m)
+    if (brdfs.material(m).is_glossy()) {
+      p_glossy_.assign(state.side_count(), 0.0f);
+      break;
+    }
+  rebuild();
+}
+
+void BasicMethod::rebuild() {
+  const World& world = world_;
+  const RadianceState& state = state_;
+  const Brdfs& brdfs = world.brdfs();
+  const std::span<double> weights = cdf_.begin_build(state.side_count());
+  const bool any_glossy = !p_glossy_.empty();
+  constexpr size_t kGrain = 4096;  // sides per task
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, weights.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s != r.end(); ++s) {
+      const double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
+      const double w = world.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
+      weights[s] = std::isfinite(w) ? w : 0.0;
+      if (!any_glossy) continue;
+      p_glossy_[s] = 0.0f;
+      const size_t patch = RadianceState::patch_of(s);
+      const SideState& st = state.side(s);
+      const uint32_t mat = world.material_id(patch);
+      if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
+      const float cos_rep = dot(st.rep.w_world, state.side_normal(s));
+      if (!(cos_rep > 0)) continue;
+      const Rgb R = state.glossy_weight(s, false);  // capped: the cosine part stays >= 0
+      const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
+      if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
+    }
+  });
+  cdf_.end_build();
+}
+
+double BasicMethod::bytes_per_patch() const {
+  return 2.0 * cdf_.bytes_per_item() + 2.0 * sizeof(float) * static_cast<double>(p_glossy_.capacity()) /
+                                           static_cast<double>(std::max<size_t>(1, p_glossy_.size()));
 }
 
 UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {
@@ -44,7 +69,7 @@ UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previou
   if (!(cdf_.pmf(src) > 0)) return u;
   UnitPoint v = u;
   v[0] = std::min(cdf_.cdf(src) + u1r * cdf_.pmf(src), std::nextafter(cdf_.cdf(src + 1), 0.0));
-  const double pg_old = previous.p_glossy_[src], pg_new = p_glossy_[src];
+  const double pg_old = previous.p_glossy(src), pg_new = p_glossy(src);
   const bool glossy = u[2] < pg_old;
   const double r = glossy ? u[2] / pg_old : (u[2] - pg_old) / (1.0 - pg_old);
   v[2] = glossy && pg_new > 0 ? r * pg_new : pg_new + r * (1.0 - pg_new);
@@ -68,7 +93,7 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   const Vec3 n_y = state_.side_normal(src);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
-  const float pg = p_glossy_[src];
+  const float pg = p_glossy(src);
   const bool glossy = u[2] < pg;
   const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
   const float u4 = static_cast<float>(u[3]);
@@ -110,6 +135,8 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   t.side = static_cast<uint32_t>(recv);
   t.wi_world = -w;
   t.cos_x = cos_x;
+  t.rho = rho;
+  t.glossy_receiver = world_.brdfs().material(recv_mat).is_glossy();
   return t;
 }
 

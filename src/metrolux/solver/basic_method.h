@@ -23,6 +23,8 @@ struct Transfer {
   Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
   Vec3 wi_world;           // unit direction from x toward y
   float cos_x = 0;         // cosine at the receiver
+  Rgb rho{0};              // the receiver's directional albedo rho_i(cos_x) (for its deposits)
+  bool glossy_receiver = false;  // the receiver's material has a lobe
 };
 
 class BasicMethod {
@@ -30,6 +32,15 @@ class BasicMethod {
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
   // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch (Morton) order, and each side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
+
+  // Freezes the state's current radiance again, reusing this mapping's storage (the solver keeps
+  // two mappings, this and the last iteration's, and rebuilds the older one). The per-side pass
+  // runs with tbb::parallel_for in the caller's task arena; its result does not depend on the
+  // thread count (every side is computed alone, the CDF's sum is sequential).
+  void rebuild();
+
+  // Bytes of this mapping per patch (CDF, guide table, lobe probabilities), for stats.
+  double bytes_per_patch() const;
 
   // One ray. Deterministic in u.
   Transfer map(const UnitPoint& u) const;
@@ -47,7 +58,10 @@ class BasicMethod {
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  std::vector<float> p_glossy_;  // probability of sampling the lobe around the mirrored w_rep
+  // Probability of sampling the lobe around the mirrored w_rep, per side; empty (all 0) when the
+  // world has no glossy material.
+  std::vector<float> p_glossy_;
+  float p_glossy(size_t s) const { return p_glossy_.empty() ? 0.0f : p_glossy_[s]; }
 };
 
 }  // namespace metrolux

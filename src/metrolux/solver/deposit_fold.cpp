@@ -3,32 +3,35 @@
 
 #include "metrolux/util/check.h"
 
+#include <tbb/parallel_for.h>
+
+#include <bit>
 #include <cmath>
 
 namespace metrolux {
 
-void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, std::vector<Deposit>& out) {
+void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, DepositBuffer& out) {
   if (!(weight > 0)) return;
   DCHECK(t.valid);
-  const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
-  const Brdfs& brdfs = world.brdfs();
-  const Rgb rho = brdfs.rho(mat, t.cos_x);
   const auto w = static_cast<float>(weight);
   Deposit d{};
   d.side = t.side;
   d.scaled = scaled;
-  d.main = t.E * rho * (w * kInvPi);
-  d.main_ind = t.E_ind * rho * (w * kInvPi);
-  d.glossy = brdfs.material(mat).is_glossy();
-  if (d.glossy) {
-    const Rgb da = brdfs.delta_a(mat, t.cos_x);
-    d.dlum = w * std::abs(luminance(t.E * da));
-    d.dlum_ind = w * std::abs(luminance(t.E_ind * da));
-    d.E = t.E;
-    d.E_ind = t.E_ind;
-    d.wi = t.wi_world;
+  d.main = t.rho * t.E * (w * kInvPi);
+  d.main_ind = t.rho * t.E_ind * (w * kInvPi);
+  if (!t.glossy_receiver) {
+    out.push(d);
+    return;
   }
-  out.push_back(d);
+  const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
+  const Rgb da = world.brdfs().delta_a(mat, t.cos_x);
+  GlossyDeposit g;
+  g.dlum = w * std::abs(luminance(t.E * da));
+  g.dlum_ind = w * std::abs(luminance(t.E_ind * da));
+  g.E = t.E;
+  g.E_ind = t.E_ind;
+  g.wi = t.wi_world;
+  out.push(d, &g);
 }
 
 double NormalisationEstimate::add_iteration(const ImportanceSum& samples, bool metropolis) {
@@ -54,23 +57,35 @@ void offer(Representative& rep, Rgb E, Vec3 wi, float value, Rng& rng) {
 
 }  // namespace
 
-void DepositFold::add(const std::vector<Deposit>& deposits, double b, Rng& fold_rng, RadianceState& state) {
+void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, RadianceState& state) {
   const auto bf = static_cast<float>(b);
-  for (const Deposit& d : deposits) {
+  size_t next_glossy = 0;
+  for (const Deposit& d : buffer.deposits) {
     DCHECK(d.side < sums_.size());
     SideSums& s = sums_[d.side];
+    active_[d.side / 64] |= uint64_t{1} << (d.side % 64);
     (d.scaled ? s.main : s.main_abs) += d.main;
     (d.scaled ? s.main_ind : s.main_ind_abs) += d.main_ind;
     if (d.glossy) {
-      (d.scaled ? s.c : s.c_abs) += d.dlum;
-      (d.scaled ? s.c_ind : s.c_ind_abs) += d.dlum_ind;
+      DCHECK(next_glossy < buffer.glossy.size());
+      const GlossyDeposit& g = buffer.glossy[next_glossy++];
+      (d.scaled ? s.c : s.c_abs) += g.dlum;
+      (d.scaled ? s.c_ind : s.c_ind_abs) += g.dlum_ind;
       SideState& st = state.side(d.side);
       const float scale = d.scaled ? bf : 1.0f;
-      offer(st.rep, d.E, d.wi, d.dlum * scale, fold_rng);
-      offer(st.rep_ind, d.E_ind, d.wi, d.dlum_ind * scale, fold_rng);
+      offer(st.rep, g.E, g.wi, g.dlum * scale, fold_rng);
+      offer(st.rep_ind, g.E_ind, g.wi, g.dlum_ind * scale, fold_rng);
     }
   }
 }
+
+namespace {
+
+constexpr size_t kWordsPerBlock = 64;  // 4096 sides per block of the update (fixed: determinism)
+
+bool is_zero(const SideState& st) { return is_black(st.Ld) && is_black(st.Ld_ind) && st.C == 0 && st.C_ind == 0; }
+
+}  // namespace
 
 DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in) {
   Update out;
@@ -79,27 +94,48 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   const double n = static_cast<double>(burn_in ? steps : post_burn_in_steps_);
   const double inv = 1.0 / n;
   const World& world = state.world();
+  // Per block: (change, power), added in block order below.
+  const size_t blocks = (active_.size() + kWordsPerBlock - 1) / kWordsPerBlock;
+  partials_.assign(2 * blocks, 0.0);
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t block) {
+    double change = 0, power = 0;
+    const size_t word_end = std::min(active_.size(), (block + 1) * kWordsPerBlock);
+    for (size_t word = block * kWordsPerBlock; word < word_end; ++word) {
+      for (uint64_t bits = active_[word]; bits != 0; bits &= bits - 1) {
+        const size_t side = word * 64 + static_cast<size_t>(std::countr_zero(bits));
+        SideState& st = state.side(side);
+        SideSums& sum = sums_[side];
+        const Rgb old = st.Ld;
+        Rgbd m = sum.main, mi = sum.main_ind;
+        m *= b;
+        mi *= b;
+        m += sum.main_abs;
+        mi += sum.main_ind_abs;
+        st.Ld = m.to_rgb(inv);
+        st.Ld_ind = mi.to_rgb(inv);
+        st.C = static_cast<float>((sum.c * b + sum.c_abs) * inv);
+        st.C_ind = static_cast<float>((sum.c_ind * b + sum.c_ind_abs) * inv);
+        CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind) && std::isfinite(st.C) && std::isfinite(st.C_ind),
+                  "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}", side, st.Ld.r, st.Ld.g, st.Ld.b, st.C,
+                  steps, b);
+        // Burn-in: this iteration's estimate alone (Jacobi), then afresh; a side whose sums
+        // are now zero keeps its bit only while its radiance is non-zero.
+        if (burn_in) {
+          sum = SideSums{};
+          if (is_zero(st)) active_[word] &= ~(uint64_t{1} << (side % 64));
+        }
+        const double area = world.patch(RadianceState::patch_of(side)).area;
+        change += std::abs(luminance(st.Ld - old)) * area;
+        power += luminance(st.Ld) * area;
+      }
+    }
+    partials_[2 * block] = change;
+    partials_[2 * block + 1] = power;
+  });
   double change = 0, power = 0;
-  for (size_t side = 0; side < sums_.size(); ++side) {
-    SideState& st = state.side(side);
-    SideSums& sum = sums_[side];
-    const Rgb old = st.Ld;
-    Rgbd m = sum.main, mi = sum.main_ind;
-    m *= b;
-    mi *= b;
-    m += sum.main_abs;
-    mi += sum.main_ind_abs;
-    st.Ld = m.to_rgb(inv);
-    st.Ld_ind = mi.to_rgb(inv);
-    st.C = static_cast<float>((sum.c * b + sum.c_abs) * inv);
-    st.C_ind = static_cast<float>((sum.c_ind * b + sum.c_ind_abs) * inv);
-    CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind) && std::isfinite(st.C) && std::isfinite(st.C_ind),
-              "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}", side, st.Ld.r, st.Ld.g, st.Ld.b, st.C,
-              steps, b);
-    if (burn_in) sum = SideSums{};  // this iteration's estimate alone (Jacobi), then afresh
-    const double area = world.patch(RadianceState::patch_of(side)).area;
-    change += std::abs(luminance(st.Ld - old)) * area;
-    power += luminance(st.Ld) * area;
+  for (size_t block = 0; block < blocks; ++block) {
+    change += partials_[2 * block];
+    power += partials_[2 * block + 1];
   }
   out.reflected_power = kPi * power;
   out.relative_change = power > 0 ? change / power : 0.0;

@@ -18,19 +18,43 @@ namespace metrolux {
 
 // One weighted deposit on a receiving side, already divided by the sampling density of its
 // technique (I(u) for the Metropolis chain, 1 for shooting and the large steps' MIS part).
-// Main parts are w * E ⊙ rho(wi) / pi.
+// Main parts are w * E ⊙ rho(wi) / pi. 32 bytes: the glossy receiver's extra fields live in a
+// GlossyDeposit beside it (DepositBuffer), so diffuse receivers — most deposits — stay small.
 struct Deposit {
   uint32_t side;
-  bool glossy;              // the receiver's material has a lobe: C sums and representatives
+  bool glossy;              // the receiver's material has a lobe: a GlossyDeposit goes with it
   bool scaled;              // true: per unit b (multiplied by b̄ when folded); false: absolute
   Rgb main, main_ind;       // w * E ⊙ rho / pi (and of E_ind)
-  float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (and of E_ind); only if glossy
-  Rgb E, E_ind;             // only if glossy: the irradiance sample (any scale)
-  Vec3 wi;                  // only if glossy: toward where it came from
+};
+
+// The part of a deposit on a glossy receiver: C sums and the representative candidate.
+struct GlossyDeposit {
+  float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (and of E_ind)
+  Rgb E, E_ind;             // the irradiance sample (any scale)
+  Vec3 wi;                  // toward where it came from
+};
+
+// A chain's deposits of one iteration, in step order: the k-th glossy deposit's GlossyDeposit
+// is glossy[k]. The storage is kept across iterations (clear() keeps the capacity).
+struct DepositBuffer {
+  std::vector<Deposit> deposits;
+  std::vector<GlossyDeposit> glossy;
+  void clear() {
+    deposits.clear();
+    glossy.clear();
+  }
+  bool empty() const { return deposits.empty(); }
+  size_t size() const { return deposits.size(); }
+  // Appends d (d.glossy is set from whether g is given).
+  void push(Deposit d, const GlossyDeposit* g = nullptr) {
+    d.glossy = g != nullptr;
+    deposits.push_back(d);
+    if (g) glossy.push_back(*g);
+  }
 };
 
 // Appends the deposit of transfer t (valid) with weight w to `out`; nothing if !(w > 0).
-void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, std::vector<Deposit>& out);
+void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, DepositBuffer& out);
 
 // I summed over uniform samples of U (large steps, chain-start candidates, shooting steps); a
 // sample without a transfer counts with I = 0.
@@ -67,12 +91,12 @@ class NormalisationEstimate {
 
 class DepositFold {
  public:
-  explicit DepositFold(size_t side_count) : sums_(side_count) {}
+  explicit DepositFold(size_t side_count) : sums_(side_count), active_((side_count + 63) / 64, 0) {}
 
   // Adds one chain's deposits to the sums and offers the glossy ones to the sides'
   // representatives (paper §2.4) with their value scaled to absolute by b; the replacement
   // decisions draw from fold_rng. Call once per chain, in chain order.
-  void add(const std::vector<Deposit>& deposits, double b, Rng& fold_rng, RadianceState& state);
+  void add(const DepositBuffer& deposits, double b, Rng& fold_rng, RadianceState& state);
 
   struct Update {
     double reflected_power = 0;  // pi * sum over sides of A Lum(Ld) after the update
@@ -81,7 +105,10 @@ class DepositFold {
   // Sets every side's Ld, Ld_ind, C, C_ind from the sums: (b * per-unit-b sum + absolute sum)
   // / n. Burn-in: n = steps (this iteration's), then the sums start afresh. Otherwise n = all
   // post-burn-in steps so far, this iteration's included, and the sums are kept (the running
-  // average). Nothing changes if steps == 0.
+  // average). Nothing changes if steps == 0. Runs with tbb::parallel_for in the caller's task
+  // arena, over fixed blocks of sides whose partial sums are added in block order: the result
+  // does not depend on the thread count. Sides whose sums and radiance are all zero (never
+  // reached, or not since the last burn-in iteration) are skipped by a per-side bit.
   Update update(RadianceState& state, double b, long long steps, bool burn_in);
 
   // Bytes of solver-side sums per patch (both sides), for stats.
@@ -95,6 +122,10 @@ class DepositFold {
     double c_abs = 0, c_ind_abs = 0;
   };
   std::vector<SideSums> sums_;  // burn-in: this iteration's; afterwards: all post-burn-in steps
+  // Bit s: side s has non-zero sums or a non-zero Ld/C (set by add, cleared by update once both
+  // are zero); the update visits only these sides.
+  std::vector<uint64_t> active_;
+  std::vector<double> partials_;  // the update's per-block (change, power)
   long long post_burn_in_steps_ = 0;
 };
 

@@ -109,7 +109,13 @@ class IterationDriver {
 
   // Phase 1: every chain runs its share of `steps` on the frozen radiance.
   void shoot(long long steps, bool metropolis_now) {
-    basic_ = std::make_unique<BasicMethod>(world_, state_);
+    // The mapping two iterations old is rebuilt in place (no allocation, no page faults).
+    arena_.execute([&] {
+      if (basic_)
+        basic_->rebuild();
+      else
+        basic_ = std::make_unique<BasicMethod>(world_, state_);
+    });
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
     const MetropolisStepOptions mso{o_.large_step_mis, b_estimate_.b_tilde()};
@@ -135,7 +141,11 @@ class IterationDriver {
   }
 
   // Phase 3.
-  DepositFold::Update update(double b, long long steps, bool burn_in) { return fold_.update(state_, b, steps, burn_in); }
+  DepositFold::Update update(double b, long long steps, bool burn_in) {
+    DepositFold::Update u;
+    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in); });
+    return u;
+  }
 
   // Phase 4: stats and callbacks; returns false if the solve must stop.
   bool report(IterationStats is, const ChainTally& tally, bool metropolis_now) {
@@ -152,7 +162,7 @@ class IterationDriver {
     if (cb_.on_progress)
       cb_.on_progress(o_.time_seconds > 0 ? std::min(1.0, is.seconds / o_.time_seconds)
                                           : static_cast<double>(stats_.steps) / static_cast<double>(o_.rays));
-    previous_basic_ = std::move(basic_);
+    std::swap(previous_basic_, basic_);  // basic_ now holds the older mapping, to be rebuilt
     previous_was_metropolis_ = metropolis_now;
     if (tally.steps > 0) return true;
     log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
@@ -161,6 +171,11 @@ class IterationDriver {
   }
 
   SolverStats finish() {
+    // The state, the sums and the two mappings (this and the last iteration's) as allocated.
+    double mapping_bytes = 0;
+    for (const auto* basic : {basic_.get(), previous_basic_.get()})
+      if (basic) mapping_bytes += basic->bytes_per_patch();
+    stats_.bytes_per_patch += static_cast<size_t>(std::lround(mapping_bytes));
     stats_.burn_in_iterations = burn_in_.count_among(stats_.iterations);
     stats_.interrupted = cancelled();
     stats_.seconds = elapsed();

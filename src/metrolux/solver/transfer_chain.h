@@ -23,7 +23,7 @@ struct ChainTally {
 
 struct TransferChain {
   MetropolisChain<Transfer> chain;  // chain k: Rng(seed, k)
-  std::vector<Deposit> deposits;    // this iteration's, in step order
+  DepositBuffer deposits;           // this iteration's, in step order
   ChainTally tally;                 // this iteration's
 };
 
