@@ -17,13 +17,13 @@
 namespace metrolux {
 namespace {
 constexpr size_t kBlock = 4096;  // rays per generation / casting task
+}  // namespace
 
 double process_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
-}  // namespace
 
 std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint64_t seed) {
   // Cumulative area for area-proportional triangle choice.
@@ -84,6 +84,7 @@ RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCas
   result.seconds = std::chrono::duration<double>(stop - start).count();
   result.cpu_seconds = cpu_stop - cpu_start;
   result.mrays_per_s = result.seconds > 0 ? double(rays) / result.seconds * 1e-6 : 0;
+  result.mrays_per_cpu_s = result.cpu_seconds > 0 ? double(rays) / result.cpu_seconds * 1e-6 : 0;
   result.hit_fraction = rays > 0 ? double(hits.load()) / double(rays) : 0;
   return result;
 }

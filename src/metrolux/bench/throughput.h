@@ -18,8 +18,13 @@ struct RaycastBenchResult {
   double cpu_seconds = 0;    // process CPU time over the same pass (all threads); well below
                              // threads * seconds when the machine is shared with other work
   double mrays_per_s = 0;    // rays / seconds / 1e6
+  double mrays_per_cpu_s = 0;  // rays / cpu_seconds / 1e6
   double hit_fraction = 0;   // fraction of rays that hit something
 };
+
+// CPU time of the whole process (all threads) since it started, in seconds: rates per
+// CPU-second stay comparable when the machine is shared (wall time is not).
+double process_cpu_seconds();
 
 // `count` rays from area-uniform random points on the mesh, each leaving a random side of its
 // triangle (offset_origin) in a cosine-weighted direction about that side's normal; tfar = inf.

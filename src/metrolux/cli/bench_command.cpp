@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 
 namespace metrolux::cli {
@@ -86,53 +87,84 @@ struct BenchSolverArgs {
     return s;
   }();
   SettingsBinding binding;
+  std::vector<long long> patch_counts;  // --patch-counts: each scene tessellated to each count
   bool json = false;  // --json: JSON on stdout, the table on stderr
   bool quiet = false;
 };
 
+// One scene at one patch count: the raw caster and both solver methods on the same mesh, thread
+// count and rays, as rates per CPU-second (all threads' CPU time: comparable when the machine is
+// shared, where wall time is not) with the wall rate beside them. `first` holds the rate of each
+// method at the scene's first patch count, for the scaling column.
+void bench_solver_row(const std::string& name, const BenchSolverArgs& a, long long patches, FILE* out,
+                      nlohmann::json& rows, std::map<std::string, double>& first) {
+  Scene scene = load_scene(name);
+  RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+  apply_scene_settings(e, scene.settings, a.binding);
+  if (patches >= 0) {
+    e.auto_patches = false;
+    e.tessellation.target_patches = patches;
+  }
+  World world(std::move(scene), e.world_options());
+  // Raw caster throughput on the same mesh and thread count (capped ray count: it is a rate).
+  const size_t raw_rays = static_cast<size_t>(std::min<long long>(e.solver.rays, 2'000'000));
+  RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), e.threads, raw_rays, e.seed);
+  for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
+    SolverOptions so = e.solver_options();
+    so.method = method;
+    so.time_seconds = 0;  // bench solver measures at equal rays
+    SolverStats st;
+    const double cpu0 = process_cpu_seconds();
+    solve(world, so, &st);
+    const double cpu = process_cpu_seconds() - cpu0;
+    const double mrays = st.rays_per_second * 1e-6;
+    const double mrays_cpu = cpu > 0 ? static_cast<double>(st.rays) / cpu * 1e-6 : 0;
+    const double ratio = raw.mrays_per_cpu_s > 0 ? mrays_cpu / raw.mrays_per_cpu_s : 0;
+    const std::string key = name + "/" + to_string(method);
+    if (!first.contains(key)) first[key] = mrays_cpu;
+    const double scaling = first[key] > 0 ? mrays_cpu / first[key] : 0;
+    std::fprintf(out, "| %s | %zu | %d | %s | %lld | %.2f | %.3f | %.3f | **%.2f** | %.2f | %.2f | %.3f | %zu |\n",
+                 name.c_str(), world.patch_count(), st.threads, to_string(method), st.rays, cpu, mrays_cpu,
+                 raw.mrays_per_cpu_s, ratio, scaling, mrays, st.acceptance_rate, st.bytes_per_patch);
+    std::fflush(out);
+    nlohmann::json row = {{"scene", name},
+                          {"patches", world.patch_count()},
+                          {"method", to_string(method)},
+                          {"rays", st.rays},
+                          {"steps", st.steps},
+                          {"seconds", st.seconds},
+                          {"cpu_seconds", cpu},
+                          {"mrays_per_s", mrays},
+                          {"mrays_per_cpu_s", mrays_cpu},
+                          {"raw_mrays_per_s", raw.mrays_per_s},
+                          {"raw_mrays_per_cpu_s", raw.mrays_per_cpu_s},
+                          {"raw_threads", raw.threads},
+                          {"ratio_to_raw", ratio},
+                          {"rate_relative_to_first_patch_count", scaling},
+                          {"acceptance_rate", st.acceptance_rate},
+                          {"bytes_per_patch", st.bytes_per_patch},
+                          {"threads", st.threads}};
+    row["solver"] = solver_stats_to_json(st);
+    rows.push_back(row);
+  }
+}
+
 int run_bench_solver(BenchSolverArgs a) {
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = default_solver_scenes();
+  for (long long n : a.patch_counts)
+    if (n < 0 || n > TessellationOptions::kMaxPatches) usage_fail("--patch-counts: {} is out of range", n);
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = table_stream(a.json);
-  std::fprintf(out, "| scene | patches | method | rays | seconds | Mrays/s | ratio to raw | acceptance | bytes/patch |\n");
-  std::fprintf(out, "|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  std::fprintf(out, "| scene | patches | threads | method | rays | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio to raw | "
+                    "rate vs first patch count | Mrays/s (wall) | acceptance | bytes/patch |\n");
+  std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::map<std::string, double> first;
   for (const auto& name : a.scenes) {
-    Scene scene = load_scene(name);
-    RunSettings e = a.settings;  // the scene's settings below the command line, as render does
-    apply_scene_settings(e, scene.settings, a.binding);
-    World world(std::move(scene), e.world_options());
-    // Raw caster throughput on the same mesh and thread count (capped ray count: it is a rate).
-    const size_t raw_rays = static_cast<size_t>(std::min<long long>(e.solver.rays, 2'000'000));
-    RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), e.threads, raw_rays, e.seed);
-    for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
-      SolverOptions so = e.solver_options();
-      so.method = method;
-      so.time_seconds = 0;  // bench solver measures at equal rays
-      SolverStats st;
-      solve(world, so, &st);
-      const double mrays = st.rays_per_second * 1e-6;
-      const double ratio = raw.mrays_per_s > 0 ? mrays / raw.mrays_per_s : 0;
-      std::fprintf(out, "| %s | %zu | %s | %lld | %.3f | %.2f | %.2f | %.3f | %zu |\n", name.c_str(),
-                   world.patch_count(), to_string(method), st.rays, st.seconds, mrays, ratio, st.acceptance_rate,
-                   st.bytes_per_patch);
-      std::fflush(out);
-      nlohmann::json row = {{"scene", name},
-                            {"patches", world.patch_count()},
-                            {"method", to_string(method)},
-                            {"rays", st.rays},
-                            {"steps", st.steps},
-                            {"seconds", st.seconds},
-                            {"mrays_per_s", mrays},
-                            {"raw_mrays_per_s", raw.mrays_per_s},
-                            {"raw_threads", raw.threads},
-                            {"ratio_to_raw", ratio},
-                            {"acceptance_rate", st.acceptance_rate},
-                            {"bytes_per_patch", st.bytes_per_patch},
-                            {"threads", st.threads}};
-      row["solver"] = solver_stats_to_json(st);
-      rows.push_back(row);
-    }
+    if (a.patch_counts.empty())
+      bench_solver_row(name, a, -1, out, rows, first);
+    else
+      for (long long n : a.patch_counts) bench_solver_row(name, a, n, out, rows, first);
   }
   if (a.json) print_json({{"bench", "solver"}, {"rows", rows}});
   return 0;
@@ -164,6 +196,10 @@ Command add_bench_command(CLI::App& app) {
       "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
   solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
+  solver->add_option("--patch-counts", solver_args->patch_counts,
+                     "Run each scene tessellated to each of these patch counts (overrides --patches; the scaling "
+                     "column is the rate relative to the first count)")
+      ->delimiter(',');
   solver->add_flag("--json", solver_args->json, "Print the results as JSON on stdout (the table goes to stderr)");
   solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);

@@ -28,8 +28,8 @@ class Distribution1D {
   explicit Distribution1D(const std::vector<double>& weights) { build(weights); }
 
   void build(const std::vector<double>& weights) {
-    std::span<double> w = begin_build(weights.size());
-    std::copy(weights.begin(), weights.end(), w.begin());
+    cdf_.resize(weights.size() + 1);
+    for (size_t i = 0; i < weights.size(); ++i) cdf_[i + 1] = weights[i];
     end_build();
   }
 

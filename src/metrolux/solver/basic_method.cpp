@@ -19,42 +19,53 @@ namespace metrolux {
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 // At contacts, A is the side's open area and buried parts neither shoot nor receive
 // (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
-BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
+SourceDensities::SourceDensities(const World& world, const RadianceState& state)
+    : world_(world), state_(state), power_(state.side_count(), 0.0) {
   const Brdfs& brdfs = world.brdfs();
   for (uint32_t m = 0; m < brdfs.size(); ++m)
     if (brdfs.material(m).is_glossy()) {
       p_glossy_.assign(state.side_count(), 0.0f);
       break;
     }
-  rebuild();
+  constexpr size_t kGrain = 4096;  // sides per task
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, power_.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s != r.end(); ++s) update(s);
+  });
 }
 
-void BasicMethod::rebuild() {
-  const World& world = world_;
-  const RadianceState& state = state_;
-  const Brdfs& brdfs = world.brdfs();
-  const std::span<double> weights = cdf_.begin_build(state.side_count());
-  const bool any_glossy = !p_glossy_.empty();
-  constexpr size_t kGrain = 4096;  // sides per task
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, weights.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t s = r.begin(); s != r.end(); ++s) {
-      const double main = kPi * std::max(0.0f, luminance(state.main_radiance(s)));
-      const double w = world.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
-      weights[s] = std::isfinite(w) ? w : 0.0;
-      if (!any_glossy) continue;
-      p_glossy_[s] = 0.0f;
-      const size_t patch = RadianceState::patch_of(s);
-      const SideState& st = state.side(s);
-      const uint32_t mat = world.material_id(patch);
-      if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) continue;
-      const float cos_rep = dot(st.rep.w_world, state.side_normal(s));
-      if (!(cos_rep > 0)) continue;
-      const Rgb R = state.glossy_weight(s, false);  // capped: the cosine part stays >= 0
-      const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
-      if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
-    }
-  });
-  cdf_.end_build();
+void SourceDensities::update(size_t s) {
+  const double main = kPi * std::max(0.0f, luminance(state_.main_radiance(s)));
+  const double w = world_.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
+  power_[s] = std::isfinite(w) ? w : 0.0;
+  if (p_glossy_.empty()) return;
+  p_glossy_[s] = 0.0f;
+  const Brdfs& brdfs = world_.brdfs();
+  const SideState& st = state_.side(s);
+  const uint32_t mat = world_.material_id(RadianceState::patch_of(s));
+  if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
+  const float cos_rep = dot(st.rep.w_world, state_.side_normal(s));
+  if (!(cos_rep > 0)) return;
+  const Rgb R = state_.glossy_weight(s, false);  // capped: the cosine part stays >= 0
+  const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
+  if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
+}
+
+double SourceDensities::bytes_per_patch() const {
+  return 2.0 * (sizeof(double) + (p_glossy_.empty() ? 0.0 : sizeof(float)));
+}
+
+BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
+  rebuild(SourceDensities(world, state));
+}
+
+BasicMethod::BasicMethod(const World& world, const RadianceState& state, const SourceDensities& densities)
+    : world_(world), state_(state) {
+  rebuild(densities);
+}
+
+void BasicMethod::rebuild(const SourceDensities& densities) {
+  cdf_.build(densities.power());
+  p_glossy_.assign(densities.p_glossy().begin(), densities.p_glossy().end());
 }
 
 double BasicMethod::bytes_per_patch() const {

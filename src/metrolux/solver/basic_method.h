@@ -27,17 +27,40 @@ struct Transfer {
   bool glossy_receiver = false;  // the receiver's material has a lobe
 };
 
+// The per-side source densities of the current radiance (see basic_method.cpp): the power
+// pi A_open Lum(Le + Ld) a side is chosen by, and the probability of sampling its lobe. Kept up
+// to date side by side (the deposit fold recomputes the sides whose radiance it changed), so that
+// an iteration's mapping is built by one scan of `power` instead of a pass over the state.
+class SourceDensities {
+ public:
+  // Every side from the state (tbb::parallel_for in the caller's arena).
+  SourceDensities(const World& world, const RadianceState& state);
+  // Recomputes side s from the state; safe to call concurrently for distinct sides.
+  void update(size_t s);
+  const std::vector<double>& power() const { return power_; }
+  // Empty (every side 0) when the world has no glossy material.
+  const std::vector<float>& p_glossy() const { return p_glossy_; }
+  double bytes_per_patch() const;
+
+ private:
+  const World& world_;
+  const RadianceState& state_;
+  std::vector<double> power_;
+  std::vector<float> p_glossy_;
+};
+
 class BasicMethod {
  public:
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
   // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch (Morton) order, and each side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
+  // The same from densities kept up to date with `state` (SourceDensities).
+  BasicMethod(const World& world, const RadianceState& state, const SourceDensities& densities);
 
-  // Freezes the state's current radiance again, reusing this mapping's storage (the solver keeps
-  // two mappings, this and the last iteration's, and rebuilds the older one). The per-side pass
-  // runs with tbb::parallel_for in the caller's task arena; its result does not depend on the
-  // thread count (every side is computed alone, the CDF's sum is sequential).
-  void rebuild();
+  // Freezes the radiance again from densities kept up to date with the state, reusing this
+  // mapping's storage (the solver keeps two mappings, this and the last iteration's, and
+  // rebuilds the older one): one sequential scan of the side powers, no allocation.
+  void rebuild(const SourceDensities& densities);
 
   // Bytes of this mapping per patch (CDF, guide table, lobe probabilities), for stats.
   double bytes_per_patch() const;

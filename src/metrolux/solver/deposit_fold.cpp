@@ -87,7 +87,8 @@ bool is_zero(const SideState& st) { return is_black(st.Ld) && is_black(st.Ld_ind
 
 }  // namespace
 
-DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in) {
+DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in,
+                                        SourceDensities* densities) {
   Update out;
   if (steps <= 0) return out;
   if (!burn_in) post_burn_in_steps_ += steps;
@@ -124,6 +125,7 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
           sum = SideSums{};
           if (is_zero(st)) active_[word] &= ~(uint64_t{1} << (side % 64));
         }
+        if (densities) densities->update(side);
         const double area = world.patch(RadianceState::patch_of(side)).area;
         change += std::abs(luminance(st.Ld - old)) * area;
         power += luminance(st.Ld) * area;

@@ -109,7 +109,9 @@ class DepositFold {
   // arena, over fixed blocks of sides whose partial sums are added in block order: the result
   // does not depend on the thread count. Sides whose sums and radiance are all zero (never
   // reached, or not since the last burn-in iteration) are skipped by a per-side bit.
-  Update update(RadianceState& state, double b, long long steps, bool burn_in);
+  // If `densities` is given, the sides the update changes are recomputed in it too (it must have
+  // been up to date with the state before).
+  Update update(RadianceState& state, double b, long long steps, bool burn_in, SourceDensities* densities = nullptr);
 
   // Bytes of solver-side sums per patch (both sides), for stats.
   static size_t bytes_per_patch();

@@ -111,10 +111,11 @@ class IterationDriver {
   void shoot(long long steps, bool metropolis_now) {
     // The mapping two iterations old is rebuilt in place (no allocation, no page faults).
     arena_.execute([&] {
+      if (!densities_) densities_ = std::make_unique<SourceDensities>(world_, state_);
       if (basic_)
-        basic_->rebuild();
+        basic_->rebuild(*densities_);
       else
-        basic_ = std::make_unique<BasicMethod>(world_, state_);
+        basic_ = std::make_unique<BasicMethod>(world_, state_, *densities_);
     });
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
@@ -143,7 +144,7 @@ class IterationDriver {
   // Phase 3.
   DepositFold::Update update(double b, long long steps, bool burn_in) {
     DepositFold::Update u;
-    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in); });
+    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in, densities_.get()); });
     return u;
   }
 
@@ -172,7 +173,7 @@ class IterationDriver {
 
   SolverStats finish() {
     // The state, the sums and the two mappings (this and the last iteration's) as allocated.
-    double mapping_bytes = 0;
+    double mapping_bytes = densities_ ? densities_->bytes_per_patch() : 0.0;
     for (const auto* basic : {basic_.get(), previous_basic_.get()})
       if (basic) mapping_bytes += basic->bytes_per_patch();
     stats_.bytes_per_patch += static_cast<size_t>(std::lround(mapping_bytes));
@@ -196,6 +197,7 @@ class IterationDriver {
   DepositFold fold_;
   NormalisationEstimate b_estimate_;
   tbb::task_arena arena_;
+  std::unique_ptr<SourceDensities> densities_;           // kept up to date by the update
   std::unique_ptr<BasicMethod> basic_, previous_basic_;  // this and the last iteration's mapping
   bool previous_was_metropolis_ = false;
   SolverStats stats_;
