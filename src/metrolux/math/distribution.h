@@ -29,8 +29,10 @@ class Distribution1D {
 
   void build(const std::vector<double>& weights) {
     cdf_.resize(weights.size() + 1);
-    for (size_t i = 0; i < weights.size(); ++i) cdf_[i + 1] = weights[i];
-    end_build();
+    cdf_[0] = 0.0;
+    double sum = 0.0;
+    for (size_t i = 0; i < weights.size(); ++i) cdf_[i + 1] = sum += weights[i] > 0 ? weights[i] : 0.0;  // NaN -> 0
+    finish(sum);
   }
 
   // In-place build: the caller writes the n weights into the returned span (from any threads),
@@ -42,14 +44,8 @@ class Distribution1D {
   void end_build() {
     cdf_[0] = 0.0;
     double sum = 0.0;
-    for (size_t i = 1; i < cdf_.size(); ++i) {
-      const double w = cdf_[i] > 0 ? cdf_[i] : 0.0;  // also maps NaN to 0
-      cdf_[i] = sum += w;
-    }
-    total_ = sum;
-    if (total_ > 0)
-      for (double& c : cdf_) c /= total_;
-    build_guide();
+    for (size_t i = 1; i < cdf_.size(); ++i) cdf_[i] = sum += cdf_[i] > 0 ? cdf_[i] : 0.0;  // also maps NaN to 0
+    finish(sum);
   }
 
   size_t size() const { return cdf_.empty() ? 0 : cdf_.size() - 1; }
@@ -85,18 +81,22 @@ class Distribution1D {
   }
 
  private:
-  // guide_[k] = index of the first cdf_ entry > k/G (upper_bound), k = 0..G, in one merge pass.
-  void build_guide() {
+  // Normalises the running sums by their total and builds the guide table in the same pass:
+  // guide_[k] = index of the first cdf_ entry > k/G (upper_bound), k = 0..G.
+  void finish(double sum) {
+    total_ = sum;
     size_t g = 1;
     while (g * 4 < size()) g *= 2;
     guide_size_ = g;
     guide_.resize(g + 1);
-    size_t j = 0;
-    for (size_t k = 0; k <= g; ++k) {
-      const double t = static_cast<double>(k) / static_cast<double>(g);  // exact
-      while (j < cdf_.size() && !(cdf_[j] > t)) ++j;
-      guide_[k] = static_cast<uint32_t>(j);
+    const bool normalise = total_ > 0;
+    const double inv_g = 1.0 / static_cast<double>(g);  // exact: a power of two
+    size_t k = 0;
+    for (size_t j = 0; j < cdf_.size(); ++j) {
+      if (normalise) cdf_[j] /= total_;
+      while (k <= g && cdf_[j] > static_cast<double>(k) * inv_g) guide_[k++] = static_cast<uint32_t>(j);
     }
+    for (; k <= g; ++k) guide_[k] = static_cast<uint32_t>(cdf_.size());
   }
 
   std::vector<double> cdf_;
