@@ -10,7 +10,9 @@
 //               (deposit_fold.h; docs/DESIGN.md §5.3, §7.2);
 //   3. update   Ld, Ld_ind, C, C_ind from the sums: the running average over all post-burn-in
 //               steps, or during burn-in this iteration's estimate alone (docs/DESIGN.md §7.3;
-//               burn_in.h decides which iterations are burn-in, §7.4);
+//               burn_in.h decides which iterations are burn-in, §7.4), in parallel over the
+//               sides that have sums, which also refreshes their source densities (the next
+//               mapping is one scan of them; the two mappings' storage is reused);
 //   4. report   the iteration's stats, the callbacks, the stopping test.
 //
 // A NOTE ON b. The paper's b = Lum(Σ Ld) only reproduces itself (docs/DESIGN.md §5.3): chains
