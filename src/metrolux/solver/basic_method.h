@@ -17,12 +17,16 @@ struct Transfer {
   bool valid = false;      // false: no hit, a receiver that reflects nothing, or y or x in a
                            // buried part of its side (I = 0)
   uint32_t side = 0;       // receiving side index
+  uint32_t source = 0;     // source side index (the side u1 chose)
   float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
   Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)) (A_i: open area), the
                            // plain-shooting irradiance sample (docs/DESIGN.md §5.5)
   Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
   Vec3 wi_world;           // unit direction from x toward y
   float cos_x = 0;         // cosine at the receiver
+  float distance = 0;      // |x - y| (for the densities of other mappings, connection.h)
+  float pdf_w_cosine = 0;  // the cosine branch's share of p_w(w), (1 - p_glossy) cos(theta_y) / pi, if
+                           // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
   Rgb rho{0};              // the receiver's directional albedo rho_i(cos_x) (for its deposits)
   bool glossy_receiver = false;  // the receiver's material has a lobe
 };
@@ -76,6 +80,10 @@ class BasicMethod {
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 
   bool can_shoot() const { return !cdf_.empty(); }
+  // The source CDF (u1 -> side) and a side's lobe probability (u3 < p_glossy: the lobe), for
+  // mappings built on this one (solver/connection.h) and patch-local small steps.
+  const Distribution1D& source_distribution() const { return cdf_; }
+  float lobe_probability(size_t side) const { return p_glossy(side); }
 
  private:
   const World& world_;
