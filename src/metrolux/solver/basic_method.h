@@ -27,6 +27,30 @@ struct Transfer {
   float distance = 0;      // |x - y| (for the densities of other mappings, connection.h)
   float pdf_w_cosine = 0;  // the cosine branch's share of p_w(w), (1 - p_glossy) cos(theta_y) / pi, if
                            // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
+  Rgb rho{0};              // the receiver's directional albedo rho_i(cos_x) (for its deposits)
+  bool glossy_receiver = false;  // the receiver's material has a lobe
+};
+
+// The per-side source densities of the current radiance (see basic_method.cpp): the power
+// pi A_open Lum(Le + Ld) a side is chosen by, and the probability of sampling its lobe. Kept up
+// to date side by side (the deposit fold recomputes the sides whose radiance it changed), so that
+// an iteration's mapping is built by one scan of `power` instead of a pass over the state.
+class SourceDensities {
+ public:
+  // Every side from the state (tbb::parallel_for in the caller's arena).
+  SourceDensities(const World& world, const RadianceState& state);
+  // Recomputes side s from the state; safe to call concurrently for distinct sides.
+  void update(size_t s);
+  const std::vector<double>& power() const { return power_; }
+  // Empty (every side 0) when the world has no glossy material.
+  const std::vector<float>& p_glossy() const { return p_glossy_; }
+  double bytes_per_patch() const;
+
+ private:
+  const World& world_;
+  const RadianceState& state_;
+  std::vector<double> power_;
+  std::vector<float> p_glossy_;
 };
 
 class BasicMethod {
@@ -34,6 +58,16 @@ class BasicMethod {
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
   // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch (Morton) order, and each side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
+  // The same from densities kept up to date with `state` (SourceDensities).
+  BasicMethod(const World& world, const RadianceState& state, const SourceDensities& densities);
+
+  // Freezes the radiance again from densities kept up to date with the state, reusing this
+  // mapping's storage (the solver keeps two mappings, this and the last iteration's, and
+  // rebuilds the older one): one sequential scan of the side powers, no allocation.
+  void rebuild(const SourceDensities& densities);
+
+  // Bytes of this mapping per patch (CDF, guide table, lobe probabilities), for stats.
+  double bytes_per_patch() const;
 
   // One ray. Deterministic in u.
   Transfer map(const UnitPoint& u) const;
@@ -49,13 +83,16 @@ class BasicMethod {
   // The source CDF (u1 -> side) and a side's lobe probability (u3 < p_glossy: the lobe), for
   // mappings built on this one (solver/connection.h) and patch-local small steps.
   const Distribution1D& source_distribution() const { return cdf_; }
-  float lobe_probability(size_t side) const { return p_glossy_[side]; }
+  float lobe_probability(size_t side) const { return p_glossy(side); }
 
  private:
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  std::vector<float> p_glossy_;  // probability of sampling the lobe around the mirrored w_rep
+  // Probability of sampling the lobe around the mirrored w_rep, per side; empty (all 0) when the
+  // world has no glossy material.
+  std::vector<float> p_glossy_;
+  float p_glossy(size_t s) const { return p_glossy_.empty() ? 0.0f : p_glossy_[s]; }
 };
 
 }  // namespace metrolux

@@ -10,7 +10,9 @@
 //               (deposit_fold.h; docs/DESIGN.md §5.3, §7.2);
 //   3. update   Ld, Ld_ind, C, C_ind from the sums: the running average over all post-burn-in
 //               steps, or during burn-in this iteration's estimate alone (docs/DESIGN.md §7.3;
-//               burn_in.h decides which iterations are burn-in, §7.4);
+//               burn_in.h decides which iterations are burn-in, §7.4), in parallel over the
+//               sides that have sums, which also refreshes their source densities (the next
+//               mapping is one scan of them; the two mappings' storage is reused);
 //   4. report   the iteration's stats, the callbacks, the stopping test.
 //
 // A NOTE ON b. The paper's b = Lum(Σ Ld) only reproduces itself (docs/DESIGN.md §5.3): chains
@@ -111,7 +113,14 @@ class IterationDriver {
 
   // Phase 1: every chain runs its share of `steps` on the frozen radiance.
   void shoot(long long steps, bool metropolis_now) {
-    basic_ = std::make_unique<BasicMethod>(world_, state_);
+    // The mapping two iterations old is rebuilt in place (no allocation, no page faults).
+    arena_.execute([&] {
+      if (!densities_) densities_ = std::make_unique<SourceDensities>(world_, state_);
+      if (basic_)
+        basic_->rebuild(*densities_);
+      else
+        basic_ = std::make_unique<BasicMethod>(world_, state_, *densities_);
+    });
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
     std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
@@ -140,7 +149,11 @@ class IterationDriver {
   }
 
   // Phase 3.
-  DepositFold::Update update(double b, long long steps, bool burn_in) { return fold_.update(state_, b, steps, burn_in); }
+  DepositFold::Update update(double b, long long steps, bool burn_in) {
+    DepositFold::Update u;
+    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in, densities_.get()); });
+    return u;
+  }
 
   // Phase 4: stats and callbacks; returns false if the solve must stop.
   bool report(IterationStats is, const ChainTally& tally, bool metropolis_now) {
@@ -157,7 +170,7 @@ class IterationDriver {
     if (cb_.on_progress)
       cb_.on_progress(o_.time_seconds > 0 ? std::min(1.0, is.seconds / o_.time_seconds)
                                           : static_cast<double>(stats_.steps) / static_cast<double>(o_.rays));
-    previous_basic_ = std::move(basic_);
+    std::swap(previous_basic_, basic_);  // basic_ now holds the older mapping, to be rebuilt
     previous_was_metropolis_ = metropolis_now;
     if (tally.steps > 0) return true;
     log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
@@ -166,6 +179,11 @@ class IterationDriver {
   }
 
   SolverStats finish() {
+    // The state, the sums and the two mappings (this and the last iteration's) as allocated.
+    double mapping_bytes = densities_ ? densities_->bytes_per_patch() : 0.0;
+    for (const auto* basic : {basic_.get(), previous_basic_.get()})
+      if (basic) mapping_bytes += basic->bytes_per_patch();
+    stats_.bytes_per_patch += static_cast<size_t>(std::lround(mapping_bytes));
     stats_.burn_in_iterations = burn_in_.count_among(stats_.iterations);
     stats_.interrupted = cancelled();
     stats_.seconds = elapsed();
@@ -186,6 +204,7 @@ class IterationDriver {
   DepositFold fold_;
   NormalisationEstimate b_estimate_;
   tbb::task_arena arena_;
+  std::unique_ptr<SourceDensities> densities_;           // kept up to date by the update
   std::unique_ptr<BasicMethod> basic_, previous_basic_;  // this and the last iteration's mapping
   bool previous_was_metropolis_ = false;
   SolverStats stats_;

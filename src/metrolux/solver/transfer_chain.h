@@ -25,7 +25,7 @@ struct ChainTally {
 
 struct TransferChain {
   MetropolisChain<Transfer> chain;  // chain k: Rng(seed, k)
-  std::vector<Deposit> deposits;    // this iteration's, in step order
+  DepositBuffer deposits;           // this iteration's, in step order
   ChainTally tally;                 // this iteration's
   double state_density = 1;         // Q(u) of the state: the independent steps' density there
 };
