@@ -45,7 +45,7 @@ World glossy_furnace() {
 TEST(DepositFold, BurnInIsTheIterationAloneThenTheRunningAverageScaledByTheLatestB) {
   const World world = make_world("furnace");
   RadianceState state(world);
-  DepositFold fold(state.side_count());
+  DepositFold fold(state);
   Rng rng(1, 0);
   // Burn-in iteration: (1 * per-unit-b + absolute) / its steps.
   fold.add(buffer({diffuse_deposit(0, true, 1, 0.5f), diffuse_deposit(0, false, 3, 1)}), 1.0, rng, state);
@@ -110,7 +110,7 @@ TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
 TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio) {
   const World world = glossy_furnace();
   RadianceState state(world);
-  DepositFold fold(state.side_count());
+  DepositFold fold(state);
   Rng rng(2, 0);
   const Deposit d = diffuse_deposit(0, true, 1, 0);
   GlossyDeposit g{};

@@ -87,6 +87,12 @@ bool is_zero(const SideState& st) { return is_black(st.Ld) && is_black(st.Ld_ind
 
 }  // namespace
 
+DepositFold::DepositFold(const RadianceState& state)
+    : sums_(state.side_count()), active_((state.side_count() + 63) / 64, 0) {
+  for (size_t s = 0; s < state.side_count(); ++s)
+    if (!is_zero(state.side(s))) active_[s / 64] |= uint64_t{1} << (s % 64);
+}
+
 DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in,
                                         SourceDensities* densities) {
   Update out;

@@ -91,7 +91,10 @@ class NormalisationEstimate {
 
 class DepositFold {
  public:
-  explicit DepositFold(size_t side_count) : sums_(side_count), active_((side_count + 63) / 64, 0) {}
+  // Empty sums for every side of `state`. Sides whose radiance is already non-zero (a
+  // carried-over start, solve()'s `start`) are marked active, so that the first update replaces
+  // their start value like everyone else's instead of leaving it in place.
+  explicit DepositFold(const RadianceState& state);
 
   // Adds one chain's deposits to the sums and offers the glossy ones to the sides'
   // representatives (paper §2.4) with their value scaled to absolute by b; the replacement

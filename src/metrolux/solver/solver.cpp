@@ -90,7 +90,7 @@ class IterationDriver {
                   bool seeded)
       : world_(world), o_(o), cb_(cb), state_(state), K_(steps_per_iteration(world, o)),
         burn_in_(o, mean_albedo(world), K_, seeded ? kSeededStartError : 1.0), chains_(make_chains(o)),
-        fold_(state.side_count()),
+        fold_(state),
         arena_(thread_count(o)) {
     stats_.method = o.method;
     stats_.patches = world.patch_count();
