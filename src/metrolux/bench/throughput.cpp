@@ -4,6 +4,7 @@
 #include "metrolux/math/sampling.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/rng.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -17,12 +18,6 @@
 namespace metrolux {
 namespace {
 constexpr size_t kBlock = 4096;  // rays per generation / casting task
-
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 }  // namespace
 
 std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint64_t seed) {

@@ -7,6 +7,7 @@
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
+#include "metrolux/raycast/ray_counter.h"
 #include "metrolux/render/aov.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
@@ -31,6 +32,20 @@ namespace metrolux::cli {
 namespace {
 
 constexpr long long kRaysAfterInterruptedPilot = 20000;
+
+// --time S is the whole command's wall-clock budget, load to written file. The solver gets this
+// share of what is left after the scene and the world are built (the pilot of --patches auto
+// included), the image pass the rest up to the deadline: the final gather reads the solution
+// through one bounce, so the image's samples matter more than the solver's (the smooth mode
+// shows the solution directly and splits evenly); --no-image and --preview give it all.
+constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShareAlone = 0.95;
+
+// Seconds kept back at the end of a --time budget for what follows the image pass (the film's
+// final sums, the black-image check, the compressed EXR write): measured ~0.27 s at 512x512 on
+// the loaded 2-core machine, so ~0.8 s per megapixel and a fixed margin.
+double output_reserve_seconds(const Camera& camera) {
+  return 0.05 + 0.8e-6 * static_cast<double>(camera.width) * static_cast<double>(camera.height);
+}
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -168,10 +183,20 @@ int run_render(const RenderArgs& a) {
   // Scene settings apply unless the command line set the same thing (cli/settings.h).
   RunSettings e = a.settings;
   apply_scene_settings(e, scene.settings, a.binding);
+  const bool scene_sets_max_spp = scene.settings.values.contains("max_spp");
+  // --time (or the scene's "time"): the deadline of the whole command, set below.
+  const double time_budget = e.solver.time_seconds > 0 ? e.solver.time_seconds : 0.0;
   const bool path = e.path();
   const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
   e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
   const Camera camera = make_camera(scene, a, e);
+  const bool whole_budget = time_budget > 0;
+  const SteadyClock::time_point deadline =
+      whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
+                                 std::max(0.0, time_budget - output_reserve_seconds(camera))))
+                   : SteadyClock::time_point{};
+  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
+  auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
   check_memory(scene, camera, e);
   if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
   if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
@@ -193,6 +218,10 @@ int run_render(const RenderArgs& a) {
             scene.mesh.vertex_count(), materials, record.timings.load);
 
   SolverOptions so = path ? SolverOptions{} : e.solver_options();
+  const double solver_share = a.no_image || a.preview ? kSolverShareAlone
+                              : e.image.gather        ? kSolverShareGather
+                                                      : kSolverShareSmooth;
+  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();  // the pilot's scale
   t0 = std::chrono::steady_clock::now();
   // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
   // mesh as it is.
@@ -203,9 +232,8 @@ int run_render(const RenderArgs& a) {
                    : std::make_unique<World>(std::move(scene), e.world_options());
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
-  // A time budget covers the pilot solve too.
-  if (auto_patches && so.time_seconds > 0)
-    so.time_seconds = std::max(0.05 * so.time_seconds, so.time_seconds - auto_stats.pilot_seconds);
+  // A time budget covers the pilot solve and the world build too.
+  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
   // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
   // show the scene (the run is reported as interrupted).
   const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
@@ -238,6 +266,7 @@ int run_render(const RenderArgs& a) {
   ProgressOptions progress_options;
   progress_options.enabled = !a.quiet;
   progress_options.force = a.force_progress;
+  progress_options.counter = [] { return total_rays_cast(); };
   Image image;
   std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
   std::optional<RadianceState> state;
@@ -248,11 +277,13 @@ int run_render(const RenderArgs& a) {
     pt.film.spp = e.spp;
     pt.film.seed = e.seed;
     pt.film.threads = e.threads;
-    pt.film.time_budget_seconds = e.solver.time_seconds;
+    pt.film.time_budget_seconds = 0;
+    pt.film.deadline = deadline;
     pt.film.cancel = &cancel;
     pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
     ProgressBar bar("path", progress_options);
     pt.film.progress = [&bar](double f) { bar.update(f); };
+    pt.film.on_pass = [&bar](double noise, long long) { bar.set_note(fmt::format("noise {:.4f}", noise)); };
     PathTracer tracer(world, pt);
     t0 = std::chrono::steady_clock::now();
     FilmResult film = tracer.render(camera);
@@ -277,10 +308,19 @@ int run_render(const RenderArgs& a) {
     std::unique_ptr<ImagePass> pass, progressive;
     ImagePassOptions ipo = e.image_pass_options();
     if (budgeted_image) e.apply_image_budget(ipo);
+    if (whole_budget) {  // the image pass runs to the deadline (max_spp a limit only if given)
+      ipo.deadline = deadline;
+      ipo.time_budget_seconds = 0;
+      ipo.target_noise = 0;
+      if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
+    }
     ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
+    };
+    ipo.on_pass = [&image_bar](double noise, long long) {
+      if (image_bar) image_bar->set_note(fmt::format("noise {:.4f}", noise));
     };
     if (!a.preview && !a.no_image) {
       if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
@@ -324,6 +364,7 @@ int run_render(const RenderArgs& a) {
       if (record.interrupted) {
         ipo.passes = 1;
         ipo.time_budget_seconds = ipo.target_noise = 0;
+        ipo.deadline = {};
       }
       ipo.cancel = &cancel;
       pass = std::make_unique<ImagePass>(world, camera, ipo);
@@ -337,7 +378,7 @@ int run_render(const RenderArgs& a) {
       // unbiased but noisy split there).
       if (std::find(a.aovs.begin(), a.aovs.end(), "direct") != a.aovs.end() ||
           std::find(a.aovs.begin(), a.aovs.end(), "indirect") != a.aovs.end())
-        direct_part = pass->direct_image();
+        direct_part = std::move(ips.direct);
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
@@ -400,7 +441,7 @@ int run_render(const RenderArgs& a) {
                                     {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
                                     {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
     write_image(image, a.output, png, metadata, layers);
-    log::info("wrote {} ({}x{})", a.output, image.width, image.height);
+    log::info("wrote {} ({}x{}) at {:.2f} s", a.output, image.width, image.height, seconds_since(start));
   }
   if (!a.bake.empty()) {
     if (!state) {

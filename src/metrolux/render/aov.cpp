@@ -10,8 +10,9 @@ Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov
   film.passes = 1;
   film.time_budget_seconds = 0;
   film.compute_variance = false;
+  const CameraRays rays = camera.rays();
   const FilmResult result = render_film(camera.width, camera.height, film, [&](float px, float py, Rng&) -> Rgb {
-    Ray ray{camera.eye, camera.ray_direction(px, py)};
+    Ray ray{rays.eye, rays.direction(px, py)};
     Hit hit;
     if (!world.caster().intersect(ray, hit)) return Rgb{0.0f};
     if (aov == FirstHitAov::albedo) {

@@ -22,10 +22,6 @@ uint64_t tile_stream(int pass, int tile) {
   return (static_cast<uint64_t>(pass) << 32) ^ static_cast<uint64_t>(tile) ^ 0x9e3779b97f4a7c15ULL;
 }
 
-struct PixelSums {
-  std::vector<Rgbd> sum, sum_sq;
-};
-
 }  // namespace
 
 float filter_offset(PixelFilter filter, float u) {
@@ -41,11 +37,16 @@ float filter_offset(PixelFilter filter, float u) {
   return 0.0f;
 }
 
-double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, long long n) {
-  if (n < 2 || sum.empty() || sum.size() != sum_sq.size()) return INFINITY;
-  const double wr = 0.2126, wg = 0.7152, wb = 0.0722, inv_n = 1.0 / static_cast<double>(n);
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, const std::vector<uint32_t>& n) {
+  if (sum.empty() || sum.size() != sum_sq.size() || sum.size() != n.size()) return INFINITY;
+  for (uint32_t c : n)
+    if (c < 2) return INFINITY;
+  const double wr = 0.2126, wg = 0.7152, wb = 0.0722;
   double image_mean = 0;
-  for (const Rgbd& s : sum) image_mean += (wr * s.r + wg * s.g + wb * s.b) * inv_n;
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const Rgbd& s = sum[i];
+    image_mean += (wr * s.r + wg * s.g + wb * s.b) / static_cast<double>(n[i]);
+  }
   image_mean /= static_cast<double>(sum.size());
   const double floor = 0.1 * image_mean;
   if (!(floor > 0)) return 0.0;  // a black image is exact
@@ -53,11 +54,12 @@ double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq,
   for (size_t i = 0; i < sum.size(); ++i) {
     const Rgbd& s = sum[i];
     const Rgbd& q = sum_sq[i];
+    const double ni = static_cast<double>(n[i]), inv_n = 1.0 / ni;
     // Var of the luminance from per-channel moments ignores the channels' covariance; bound it
     // above by assuming full correlation: (sum of w_c sd_c)^2.
     auto sd = [&](double sv, double qv) {
       const double m = sv * inv_n;
-      return std::sqrt(std::max(0.0, qv * inv_n - m * m) * static_cast<double>(n) / static_cast<double>(n - 1));
+      return std::sqrt(std::max(0.0, qv * inv_n - m * m) * ni / (ni - 1));
     };
     const double sd_lum = wr * sd(s.r, q.r) + wg * sd(s.g, q.g) + wb * sd(s.b, q.b);
     const double mean_lum = std::max(0.0, (wr * s.r + wg * s.g + wb * s.b) * inv_n);
@@ -67,26 +69,33 @@ double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq,
   return std::sqrt(acc / static_cast<double>(sum.size()));
 }
 
-FilmResult render_film(int width, int height, const FilmOptions& options,
-                       const SampleRadianceFn& radiance) {
-  using Clock = std::chrono::steady_clock;
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceFn& radiance) {
+  return render_film(width, height, options, [&radiance](float px, float py, Rng& rng, Rgb&) { return radiance(px, py, rng); });
+}
+
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceAuxFn& radiance) {
+  using Clock = SteadyClock;
   const auto start = Clock::now();
   FilmResult result;
   if (width <= 0 || height <= 0) return result;
   const int spp = std::max(1, options.spp);
-  const bool timed = options.time_budget_seconds > 0;
+  double budget = options.time_budget_seconds;
+  if (options.deadline != SteadyClock::time_point{}) {
+    const double left = std::max(1e-6, std::chrono::duration<double>(options.deadline - start).count());
+    budget = budget > 0 ? std::min(budget, left) : left;
+  }
+  const bool timed = budget > 0;
   const bool noise_target = options.target_noise > 0;
   const int max_passes = timed ? (options.passes > 1 ? options.passes : INT32_MAX)
                                : std::max(noise_target ? 2 : 1, options.passes);
-  const bool with_sq = options.compute_variance || noise_target;
+  const bool with_sq = options.compute_variance || noise_target || static_cast<bool>(options.on_pass);
   const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
   const int tiles = tiles_x * tiles_y;
   const size_t pixel_count = static_cast<size_t>(width) * height;
 
-  PixelSums total;
-  total.sum.assign(pixel_count, Rgbd{});
-  if (with_sq) total.sum_sq.assign(pixel_count, Rgbd{});
-  PixelSums pass_sums = total;
+  // Per pixel: sums of the samples of finished tiles, and how many samples they are.
+  std::vector<Rgbd> sum(pixel_count), sum_sq(with_sq ? pixel_count : 0), aux(pixel_count);
+  std::vector<uint32_t> count(pixel_count, 0);
 
   std::mutex progress_mutex;
   double last_progress = 0;
@@ -95,6 +104,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
   // re-estimated after each pass: the progress fraction is of that.
   std::atomic<int> expected_passes{noise_target ? std::min(max_passes, 2) : max_passes};
   std::atomic<long long> nonfinite{0};
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   auto report = [&](double fraction) {
     if (!options.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
@@ -103,27 +113,36 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
     options.progress(fraction);
   };
   auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
+  std::atomic<bool> timed_out{false};
+  // A later pass stops at the time budget (checked every pixel; the clock read is ~20 ns).
+  auto out_of_time = [&](int pass) {
+    if (!timed || pass == 0) return false;
+    if (timed_out.load(std::memory_order_relaxed)) return true;
+    if (elapsed() < budget) return false;
+    timed_out = true;
+    return true;
+  };
 
-  // Renders one tile with tile_spp samples per pixel into pass_sums, scaled to spp samples (so
-  // that the final division by the sample count gives the mean of the tile_spp samples).
-  // Returns false (the tile unfinished) if `abortable` and a cancel came before a pixel.
+  // Renders one tile with tile_spp samples per pixel and, if it finishes, adds them to the
+  // per-pixel sums. Returns false (nothing added) if `abortable` and a cancel or the time
+  // budget came before a pixel.
   auto render_tile = [&](int pass, int tile, int tile_spp, bool abortable) {
     const int grid = static_cast<int>(std::lround(std::sqrt(double(tile_spp))));
     const bool square = grid * grid == tile_spp;
-    const double scale = double(spp) / double(tile_spp);
     Rng rng(options.seed, tile_stream(pass, tile));
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
     std::vector<int> perm(static_cast<size_t>(tile_spp));
+    Rgbd t_sum[kTile * kTile], t_sq[kTile * kTile], t_aux[kTile * kTile];
     for (int y = y0; y < y1; ++y) {
       for (int x = x0; x < x1; ++x) {
-        if (abortable && cancelled()) return false;
+        if (abortable && (cancelled() || out_of_time(pass))) return false;
         if (!square) {  // n-rooks: shuffle the y strata (Fisher-Yates)
           std::iota(perm.begin(), perm.end(), 0);
           for (int i = tile_spp - 1; i > 0; --i)
             std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
         }
-        Rgbd sum, sum_sq;
+        Rgbd s_sum, s_sq, s_aux;
         for (int s = 0; s < tile_spp; ++s) {
           const float jx = rng.uniform(), jy = rng.uniform();
           float ux, uy;
@@ -138,106 +157,112 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
           uy = std::min(uy, 0x1.fffffep-1f);
           const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, ux);
           const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, uy);
-          Rgb L = radiance(px, py, rng);
-          if (!is_finite(L)) {
+          Rgb a{0.0f};
+          Rgb L = radiance(px, py, rng, a);
+          if (!is_finite(L) || !is_finite(a)) {
             nonfinite.fetch_add(1, std::memory_order_relaxed);
-            L = Rgb{0.0f};
+            L = a = Rgb{0.0f};
           }
-          sum += L;
-          if (with_sq) sum_sq += L * L;
+          s_sum += L;
+          s_aux += a;
+          if (with_sq) s_sq += L * L;
         }
-        if (tile_spp != spp) {
-          sum *= scale;
-          sum_sq *= scale;
-        }
-        const size_t i = static_cast<size_t>(y) * width + x;
-        pass_sums.sum[i] = sum;
-        if (with_sq) pass_sums.sum_sq[i] = sum_sq;
+        const int k = (y - y0) * kTile + (x - x0);
+        t_sum[k] = s_sum;
+        t_sq[k] = s_sq;
+        t_aux[k] = s_aux;
       }
     }
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const int k = (y - y0) * kTile + (x - x0);
+        const size_t i = static_cast<size_t>(y) * width + x;
+        sum[i] += t_sum[k];
+        aux[i] += t_aux[k];
+        if (with_sq) sum_sq[i] += t_sq[k];
+        count[i] += static_cast<uint32_t>(tile_spp);
+      }
     return true;
   };
 
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   int pass = 0;
   for (; pass < max_passes; ++pass) {
-    if (timed && pass > 0) {
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      if (elapsed >= options.time_budget_seconds) break;
-    }
-    for (auto& v : pass_sums.sum) v = Rgbd{};
-    for (auto& v : pass_sums.sum_sq) v = Rgbd{};
-    std::atomic<bool> pass_cancelled{false};
+    if (out_of_time(pass)) break;
+    // With a time budget the first pass is a quick complete image (1 spp), never cut.
+    const int pass_spp = timed && pass == 0 ? 1 : spp;
+    std::atomic<bool> pass_stopped{false};
     std::vector<char> tile_done(static_cast<size_t>(tiles), 0);
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
         for (int t = r.begin(); t < r.end(); ++t) {
-          if (cancelled()) {
-            pass_cancelled = true;
-            return;
-          }
-          if (!render_tile(pass, t, spp, /*abortable=*/true)) {
-            pass_cancelled = true;
+          if (pass_stopped.load(std::memory_order_relaxed) || !render_tile(pass, t, pass_spp, /*abortable=*/true)) {
+            pass_stopped = true;
             return;
           }
           tile_done[static_cast<size_t>(t)] = 1;
           const int done = tiles_done.fetch_add(1) + 1;
           if (timed) {
-            const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-            report(elapsed / options.time_budget_seconds);
+            report(elapsed() / budget);
           } else {
             report(double(done) / (double(tiles) * expected_passes.load()));
           }
         }
       }, tbb::simple_partitioner());
     });
-    if (pass_cancelled) {
-      result.cancelled = true;
-      if (pass == 0) {  // keep the tiles that were finished: nothing better exists
-        if (options.cancel_fill_spp > 0) {
-          std::vector<int> missing;
-          for (int t = 0; t < tiles; ++t)
-            if (!tile_done[static_cast<size_t>(t)]) missing.push_back(t);
-          const int fill_spp = std::min(options.cancel_fill_spp, spp);
-          arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
-                              [&](const tbb::blocked_range<size_t>& r) {
-                                for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp, false);
-                              },
-                              tbb::simple_partitioner());
-          });
-          result.filled_tiles = static_cast<int>(missing.size());
-        }
-        total = pass_sums;
-        pass = 1;
+    if (pass_stopped) {
+      result.cancelled = cancelled();
+      result.timed_out = !result.cancelled && timed_out;
+      if (pass == 0 && options.cancel_fill_spp > 0) {  // complete the image with fewer samples
+        std::vector<int> missing;
+        for (int t = 0; t < tiles; ++t)
+          if (!tile_done[static_cast<size_t>(t)]) missing.push_back(t);
+        const int fill_spp = std::min(options.cancel_fill_spp, pass_spp);
+        arena.execute([&] {
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
+                            [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp, false);
+                            },
+                            tbb::simple_partitioner());
+        });
+        result.filled_tiles = static_cast<int>(missing.size());
       }
+      ++pass;  // the partial pass's finished tiles are kept
       break;
     }
-    for (size_t i = 0; i < pixel_count; ++i) total.sum[i] += pass_sums.sum[i];
-    if (with_sq)
-      for (size_t i = 0; i < pixel_count; ++i) total.sum_sq[i] += pass_sums.sum_sq[i];
-    if (noise_target && pass + 1 >= 2) {
-      const double noise = film_noise(total.sum, total.sum_sq, static_cast<long long>(spp) * (pass + 1));
-      result.noise = noise;
-      if (noise <= options.target_noise) {
-        ++pass;
-        break;
+    if (options.on_pass || (noise_target && pass + 1 >= 2)) {
+      const double noise = film_noise(sum, sum_sq, count);
+      if (options.on_pass) {
+        long long n = 0;
+        for (uint32_t c : count) n += c;
+        options.on_pass(noise, n);
       }
-      const double need = std::ceil((pass + 1) * (noise / options.target_noise) * (noise / options.target_noise));
-      expected_passes = static_cast<int>(std::clamp(need, double(pass + 2), double(max_passes)));
+      if (noise_target && pass + 1 >= 2) {
+        result.noise = noise;
+        if (noise <= options.target_noise) {
+          ++pass;
+          break;
+        }
+        const double need = std::ceil((pass + 1) * (noise / options.target_noise) * (noise / options.target_noise));
+        expected_passes = static_cast<int>(std::clamp(need, double(pass + 2), double(max_passes)));
+      }
     }
   }
   result.passes = pass;
-  const long long n = static_cast<long long>(spp) * pass;
-  result.samples = n * static_cast<long long>(pixel_count);
+  result.timed_out = result.timed_out || timed_out;
   result.image = Image(width, height);
+  result.aux = Image(width, height);
   if (options.compute_variance) result.variance_of_mean = Image(width, height);
-  const double inv_n = n > 0 ? 1.0 / double(n) : 0.0;
+  long long total = 0;
   for (size_t i = 0; i < pixel_count; ++i) {
-    result.image.pixels[i] = total.sum[i].to_rgb(inv_n);
+    const long long n = count[i];
+    total += n;
+    const double inv_n = n > 0 ? 1.0 / double(n) : 0.0;
+    result.image.pixels[i] = sum[i].to_rgb(inv_n);
+    result.aux.pixels[i] = aux[i].to_rgb(inv_n);
     if (options.compute_variance && n > 1) {
-      const Rgbd& s = total.sum[i];
-      const Rgbd& q = total.sum_sq[i];
+      const Rgbd& s = sum[i];
+      const Rgbd& q = sum_sq[i];
       auto var = [&](double sv, double qv) {
         const double mean = sv * inv_n;
         return static_cast<float>(std::max(0.0, (qv * inv_n - mean * mean)) * n / (n - 1) * inv_n);
@@ -245,9 +270,13 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
       result.variance_of_mean.pixels[i] = Rgb{var(s.r, q.r), var(s.g, q.g), var(s.b, q.b)};
     }
   }
-  if (with_sq && n > 1) result.noise = film_noise(total.sum, total.sum_sq, n);
+  result.samples = total;
+  if (with_sq) {
+    const double noise = film_noise(sum, sum_sq, count);
+    if (std::isfinite(noise)) result.noise = noise;
+  }
   if (nonfinite > 0) log::warn("film: {} non-finite sample values counted as 0", nonfinite.load());
-  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  result.seconds = elapsed();
   if (!result.cancelled) report(1.0);
   return result;
 }

@@ -3,7 +3,8 @@
 //
 // Determinism: the random numbers of tile t in pass p come only from Rng(seed, stream(p, t)), and
 // each pixel is written by exactly one tile, so the image is a function of (seed, options) only:
-// bit-identical run to run and for any thread count.
+// bit-identical run to run and for any thread count (unless a time budget or a cancel decides
+// where the rendering stops).
 //
 // Stratification: spp = k*k uses a jittered k x k grid; any other spp uses n-rooks (Latin
 // hypercube: stratified 1D in x and in y, the y strata shuffled).
@@ -12,8 +13,15 @@
 // normalised filter, every sample has weight 1), so a pixel only needs its own samples:
 //   box:  uniform over the pixel (radius 0.5);
 //   tent: separable triangle of radius 1 pixel (width 2), wider and smoother than the box.
+//
+// Sample counts are kept per pixel: a tile adds its samples when it is finished, so a pass that
+// a time budget or a cancel stops keeps the tiles it finished (a pixel's value is the mean of its
+// own samples; tiles differ by at most one pass). With a time budget the first pass is a quick
+// one of 1 sample per pixel, so that a complete image exists early whatever the budget, and the
+// budget is checked before every pixel: the film ends within one pixel's samples of it.
 #include "metrolux/image/image.h"
 #include "metrolux/util/rng.h"
+#include "metrolux/util/timer.h"
 
 #include <atomic>
 #include <cstdint>
@@ -27,8 +35,11 @@ enum class PixelFilter { box, tent };
 struct FilmOptions {
   int spp = 16;                   // samples per pixel per pass (>= 1)
   int passes = 1;                 // passes without a time budget (>= 1)
-  double time_budget_seconds = 0; // > 0: keep rendering passes until this much time has passed
-                                  // (at least one pass; `passes` is then an upper limit if > 1)
+  double time_budget_seconds = 0; // > 0: render until this much time has passed (the first
+                                  // pass at 1 spp and never cut; `passes` an upper limit if > 1)
+  // If set: a time budget that ends at this instant (with time_budget_seconds too: whichever
+  // comes first), for a caller whose whole run has a deadline.
+  SteadyClock::time_point deadline{};
   // > 0: keep rendering passes (at least 2; `passes` is then an upper limit) until the image's
   // estimated relative noise film_noise() is at most this (with a time budget too: whichever
   // comes first). A function of the samples only, so deterministic unlike a time budget.
@@ -40,21 +51,26 @@ struct FilmOptions {
   // Called with the fraction of the whole render done (in [0,1], non-decreasing), from worker
   // threads but never concurrently. For a time budget the fraction is of the time.
   std::function<void(double)> progress;
+  // Called after every complete pass (from the calling thread) with the image's film_noise so
+  // far; setting it makes the film keep the squared sums (as target_noise does).
+  std::function<void(double noise, long long samples)> on_pass;
   // If set and true, no further pixel starts (checked before each one; a tile left unfinished
   // counts as not rendered).
   std::atomic<bool>* cancel = nullptr;
   // What a cancel in the first pass leaves in the tiles not rendered yet: 0, black; n > 0, they
   // are rendered at once with n samples per pixel (not cancellable), so the image is complete
   // (an unbiased estimate everywhere, noisier in those tiles; their variance_of_mean is then
-  // only approximate). A cancel in a later pass drops that pass and keeps the earlier ones.
+  // only approximate). A cancel in a later pass keeps the tiles that pass finished.
   int cancel_fill_spp = 0;
 };
 
 struct FilmResult {
   Image image;            // mean of the samples per pixel
   Image variance_of_mean; // per pixel and channel: sample variance / n (if compute_variance)
-  int passes = 0;         // complete passes in `image`
+  Image aux;              // mean of the samples' auxiliary values (render_film with an aux function)
+  int passes = 0;         // passes begun and not dropped (the last one may be partial: see above)
   long long samples = 0;  // camera samples in `image` (all pixels)
+  bool timed_out = false; // the time budget ended the film (possibly within a pass)
   double seconds = 0;
   double noise = -1;      // film_noise of the result (-1 unless target_noise or compute_variance)
   bool cancelled = false; // a cancel came: see FilmOptions::cancel_fill_spp
@@ -62,18 +78,26 @@ struct FilmResult {
 };
 
 // Relative noise of an image estimate: sqrt(mean over pixels of Var[Lum(pixel mean)] /
-// (Lum(pixel mean) + 0.1 * mean Lum of the image)^2), from per-pixel sums of n samples' values
-// and squares (n >= 2; otherwise +infinity). The floor keeps black pixels from dominating; a
-// value of 0.02 means the typical pixel is within ~2% of its expectation (no visible grain).
-double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, long long n);
+// (Lum(pixel mean) + 0.1 * mean Lum of the image)^2), from per-pixel sums of n[i] samples' values
+// and squares (every n[i] >= 2; otherwise +infinity). The floor keeps black pixels from
+// dominating; a value of 0.02 means the typical pixel is within ~2% of its expectation (no
+// visible grain).
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, const std::vector<uint32_t>& n);
 
 // Radiance of one camera sample at film position (px, py) in pixels ((0,0) top-left corner),
 // drawing further numbers from rng. Called concurrently from several threads.
 using SampleRadianceFn = std::function<Rgb(float px, float py, Rng& rng)>;
 
+// The same with an auxiliary value per sample (a part of the radiance the caller wants as an
+// image of its own, e.g. the direct light for an AOV), from the same camera sample: aux is set
+// to 0 before the call. FilmResult::aux holds its per-pixel mean.
+using SampleRadianceAuxFn = std::function<Rgb(float px, float py, Rng& rng, Rgb& aux)>;
+
 // Renders a width x height image. Non-finite sample values are counted as 0 (and logged once).
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceFn& radiance);
+FilmResult render_film(int width, int height, const FilmOptions& options,
+                       const SampleRadianceAuxFn& radiance);
 
 // Offset in [-radius, radius] of a filter-importance-sampled film sample for u in [0,1).
 float filter_offset(PixelFilter filter, float u);

@@ -19,11 +19,12 @@ constexpr float kInteriorFovDeg = 60.0f;
 template <typename OnHit>
 int probe_grid(const RayCaster& caster, const Camera& camera, int n, OnHit&& on_hit) {
   int hits = 0;
+  const CameraRays rays = camera.rays();
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
       const float px = (static_cast<float>(x) + 0.5f) * static_cast<float>(camera.width) / n;
       const float py = (static_cast<float>(y) + 0.5f) * static_cast<float>(camera.height) / n;
-      Ray ray{camera.eye, camera.ray_direction(px, py)};
+      Ray ray{rays.eye, rays.direction(px, py)};
       Hit hit;
       if (!caster.intersect(ray, hit)) continue;
       ++hits;

@@ -34,9 +34,9 @@ uint64_t derived_seed(uint64_t seed, uint64_t salt) {
 constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2, kGatherSalt = 3;
 
 // The primary ray through film position (px, py); false if its direction is not finite.
-bool primary_ray(const Camera& camera, float px, float py, Ray& ray) {
+bool primary_ray(const CameraRays& camera, float px, float py, Ray& ray) {
   ray.org = camera.eye;
-  ray.dir = camera.ray_direction(px, py);
+  ray.dir = camera.direction(px, py);
   return is_finite(ray.dir);
 }
 
@@ -60,7 +60,7 @@ void ImagePassOptions::validate() const {
 }
 
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
-    : world_(&world), camera_(camera), options_(options), emitters_(world),
+    : world_(&world), camera_(camera), rays_(camera.rays()), options_(options), emitters_(world),
       tracer_(world, gather_tracer_options(options)) {
   if (camera.width <= 0 || camera.height <= 0)
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
@@ -77,6 +77,8 @@ FilmOptions ImagePass::film_options(uint64_t seed, double from, double to) const
   f.passes = options_.passes;
   f.time_budget_seconds = options_.time_budget_seconds;
   f.target_noise = options_.target_noise;
+  f.deadline = options_.deadline;
+  f.on_pass = options_.on_pass;
   f.seed = seed;
   f.threads = options_.threads;
   f.filter = options_.filter;
@@ -125,7 +127,7 @@ void ImagePass::build_gbuffer() {
           const float py = static_cast<float>(y) + 0.5f + filter_offset(options_.filter, uy);
           Ray ray;
           Hit hit;
-          if (!primary_ray(camera_, px, py, ray) || !world_->caster().intersect(ray, hit)) continue;
+          if (!primary_ray(rays_, px, py, ray) || !world_->caster().intersect(ray, hit)) continue;
           if (!world_->material(hit.prim).is_glossy()) continue;
           rows[y].push_back({static_cast<uint32_t>(side_index(hit.prim, hit.front)), pixel, -ray.dir, Rgbd{}});
         }
@@ -193,7 +195,7 @@ Image ImagePass::direct_image(ImagePassStats* stats) const {
                              [&](float px, float py, Rng& rng) -> Rgb {
                                Ray ray;
                                Hit hit;
-                               if (!primary_ray(camera_, px, py, ray) || !world.caster().intersect(ray, hit))
+                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
                                  return Rgb{0.0f};
                                const SurfacePoint x = make_surface_point(world, hit);
                                return emitted_radiance(world, hit.prim, hit.front) +
@@ -211,7 +213,7 @@ Image ImagePass::direct_image(ImagePassStats* stats) const {
   return std::move(r.image);
 }
 
-Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
+VertexRadiance ImagePass::indirect_vertex_radiance(const RadianceState& state) const {
   const World& world = *world_;
   const size_t n = world.patch_count();
   std::vector<Rgb> front(n), back(n);
@@ -225,15 +227,23 @@ Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassSta
   vr.smooth = smooth_;
   vr.front = average_to_vertices(world.mesh(), smooth_, front, world.open_areas(true));
   vr.back = average_to_vertices(world.mesh(), smooth_, back, world.open_areas(false));
+  return vr;
+}
+
+Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
+  const World& world = *world_;
+  const VertexRadiance vr = indirect_vertex_radiance(state);
   FilmOptions fo = film_options(derived_seed(options_.seed, kDiffuseSalt), 0.8, 0.95);
   fo.time_budget_seconds = 0;  // a smooth, cheap term: one pass is plenty
+  fo.deadline = {};
+  fo.on_pass = nullptr;
   fo.target_noise = 0;
   fo.passes = 1;
   FilmResult r = render_film(camera_.width, camera_.height, fo,
                              [&](float px, float py, Rng&) -> Rgb {
                                Ray ray;
                                Hit hit;
-                               if (!primary_ray(camera_, px, py, ray) || !world.caster().intersect(ray, hit))
+                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
                                  return Rgb{0.0f};
                                return vr.at(hit.prim, hit.front, hit.b1, hit.b2);
                              });
@@ -276,17 +286,24 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   const float inv_n = 1.0f / static_cast<float>(n);
   FilmOptions fo = film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0);
   fo.compute_variance = options_.compute_variance;
+  // One primary ray per camera sample serves the image and its direct part (the aux layer:
+  // Le + the light the gather paths' first vertex receives straight from emitters).
   FilmResult r = render_film(camera_.width, camera_.height, fo,
-                             [&](float px, float py, Rng& rng) -> Rgb {
+                             [&](float px, float py, Rng& rng, Rgb& direct) -> Rgb {
                                Ray ray;
                                Hit hit;
-                               if (!primary_ray(camera_, px, py, ray) || !world.caster().intersect(ray, hit))
+                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
                                  return Rgb{0.0f};
                                const SurfacePoint x = make_surface_point(world, hit);
-                               Rgb reflected{0.0f};
-                               for (int k = 0; k < n; ++k)
-                                 reflected += tracer_.outgoing_radiance(x, -ray.dir, rng, false, &gather);
-                               return emitted_radiance(world, hit.prim, hit.front) + reflected * inv_n;
+                               const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
+                               Rgb reflected{0.0f}, direct_sum{0.0f};
+                               for (int k = 0; k < n; ++k) {
+                                 Rgb d;
+                                 reflected += tracer_.outgoing_radiance(x, -ray.dir, rng, false, &gather, &d);
+                                 direct_sum += d;
+                               }
+                               direct = Le + direct_sum * inv_n;
+                               return Le + reflected * inv_n;
                              });
   if (stats) {
     stats->seconds = seconds_since(t0);
@@ -297,6 +314,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
     stats->noise = r.noise;
     stats->cancelled = stats->cancelled || r.cancelled;
     if (options_.compute_variance) stats->variance_of_mean = std::move(r.variance_of_mean);
+    stats->direct = std::move(r.aux);
   }
   return std::move(r.image);
 }
@@ -311,9 +329,47 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
   }
   const auto t0 = Clock::now();
   ImagePassStats local;
-  Image image = direct_image(&local);
+  Image image, diffuse;
+  bool cached = false;
+  {
+    std::lock_guard<std::mutex> lock(direct_mutex_);
+    cached = direct_cache_.has_value();
+  }
+  if (cached) {  // a later compose (--write-every): only the indirect part is new
+    image = direct_image(&local);
+    diffuse = diffuse_indirect_image(state, &local);
+  } else {
+    // One primary ray per camera sample for Le + direct (the image) and Ld_ind (the aux layer).
+    const VertexRadiance vr = indirect_vertex_radiance(state);
+    const World& world = *world_;
+    const int direct_samples = options_.direct_samples;
+    FilmResult r = render_film(camera_.width, camera_.height,
+                               film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.95),
+                               [&](float px, float py, Rng& rng, Rgb& indirect) -> Rgb {
+                                 Ray ray;
+                                 Hit hit;
+                                 if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
+                                   return Rgb{0.0f};
+                                 indirect = vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+                                 const SurfacePoint x = make_surface_point(world, hit);
+                                 return emitted_radiance(world, hit.prim, hit.front) +
+                                        estimate_direct(world, emitters_, x, -ray.dir, rng, direct_samples);
+                               });
+    local.direct_seconds = seconds_since(t0);
+    local.primary_rays += r.samples;
+    local.passes = r.passes;
+    local.camera_samples = r.samples;
+    local.noise = r.noise;
+    local.cancelled = r.cancelled;
+    image = std::move(r.image);
+    diffuse = std::move(r.aux);
+    if (!r.cancelled && !r.timed_out) {
+      std::lock_guard<std::mutex> lock(direct_mutex_);
+      direct_cache_ = image;
+    }
+  }
+  local.direct = image;
   const auto t1 = Clock::now();
-  const Image diffuse = diffuse_indirect_image(state, &local);
   const Image glossy = glossy_image(state, &local);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     Rgb indirect = diffuse.pixels[i] + glossy.pixels[i];

@@ -85,6 +85,10 @@ struct ImagePassOptions {
   int passes = 1;          // passes (an upper limit with a time budget or a noise target)
   double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
   double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
+  SteadyClock::time_point deadline{};  // set: passes end at this instant (FilmOptions::deadline)
+  // Called after every complete film pass with the image's noise estimate so far and its camera
+  // samples (FilmOptions::on_pass), e.g. for a progress bar.
+  std::function<void(double noise, long long samples)> on_pass;
   uint64_t seed = 1;
   int threads = 0;         // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
@@ -131,6 +135,8 @@ struct ImagePassStats {
   long long camera_samples = 0;   // camera samples of the gather image (or of the direct film)
   double noise = -1;              // film_noise of that film (-1 if not computed)
   Image variance_of_mean;         // gather with compute_variance: per pixel (FilmResult)
+  Image direct;                   // compose(): Le + the direct light, from the same camera samples
+                                  // as the image (image - direct is the indirect part)
   bool cancelled = false;
 };
 
@@ -183,10 +189,13 @@ class ImagePass {
   // glossy_per_patch the direction from the patch centroid to the eye.
   Vec3 glossy_direction(const GlossySample& g) const;
   void build_gbuffer();
+  // Ld_ind (or Ld with diffuse_from_total_Ld) of the state per smooth vertex.
+  VertexRadiance indirect_vertex_radiance(const RadianceState& state) const;
   FilmOptions film_options(uint64_t seed, double progress_from, double progress_to) const;
 
   const World* world_;
   Camera camera_;
+  CameraRays rays_;                // camera_.rays(), computed once
   ImagePassOptions options_;
   EmitterSampler emitters_;
   PathTracer tracer_;              // the gather's paths (max_depth from options)

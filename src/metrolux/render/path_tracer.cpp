@@ -15,7 +15,7 @@ Rgb PathTracer::radiance(const Ray& ray, Rng& rng) const {
 }
 
 Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
-                                  const PathStop* stop) const {
+                                  const PathStop* stop, Rgb* direct) const {
   const World& world = *world_;
   Rgb L{0.0f};
   if (include_emission) L += emitted_radiance(world, x0.patch, x0.front);
@@ -23,9 +23,12 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
   SurfacePoint x = x0;
   Vec3 wo = wo0;
   Rgb beta{1.0f};  // path throughput: product of f cos / pdf_w (and 1/q of Russian roulette)
+  if (direct) *direct = Rgb{0.0f};
   for (int bounce = 0; bounce < options_.max_depth; ++bounce) {
     // --- next-event estimation: emitter sample, MIS-weighted against BRDF sampling -----------
-    L += beta * emitter_sample_contribution(world, emitters_, x, wo, rng, /*mis=*/true);
+    const Rgb nee = beta * emitter_sample_contribution(world, emitters_, x, wo, rng, /*mis=*/true);
+    L += nee;
+    if (direct && bounce == 0) *direct += nee;
 
     // --- BRDF sample: continues the path, and collects emission it lands on ------------------
     BrdfSampleWorld s;
@@ -38,6 +41,7 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
     if (!is_black(Le)) {
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters_, x.position, hit));
       L += beta * Le * w;
+      if (direct && bounce == 0) *direct += beta * Le * w;
     }
     const SurfacePoint y = make_surface_point(world, hit);
 
@@ -62,10 +66,11 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
 }
 
 FilmResult PathTracer::render(const Camera& camera) const {
+  const CameraRays rays = camera.rays();
   return render_film(camera.width, camera.height, options_.film, [&](float px, float py, Rng& rng) {
     Ray ray;
-    ray.org = camera.eye;
-    ray.dir = camera.ray_direction(px, py);
+    ray.org = rays.eye;
+    ray.dir = rays.direction(px, py);
     if (!is_finite(ray.dir)) return Rgb{0.0f};
     return radiance(ray, rng);
   });

@@ -49,9 +49,12 @@ class PathTracer {
   // Unbiased estimate of the radiance leaving x toward wo_world (unit, on x's side): x's own
   // emission if include_emission, plus all reflected light (direct + indirect). With `stop`,
   // the path may end at a later vertex with the reflected radiance that stop supplies (above);
-  // the estimate is then unbiased for the radiance that stop's values stand for.
+  // the estimate is then unbiased for the radiance that stop's values stand for. With `direct`,
+  // *direct is set to the part of the returned value that is light arriving at x straight from
+  // an emitter (the emitter sample and the MIS-weighted emission the first BRDF sample finds),
+  // without x's own emission: the same samples' direct/indirect split.
   Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true,
-                        const PathStop* stop = nullptr) const;
+                        const PathStop* stop = nullptr, Rgb* direct = nullptr) const;
 
   // Renders the camera's image with options().film.
   FilmResult render(const Camera& camera) const;

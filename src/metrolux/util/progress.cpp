@@ -16,6 +16,12 @@ ProgressBar::ProgressBar(std::string label, const ProgressOptions& options)
   if (!options_.stream) options_.stream = stderr;
   bool terminal = options_.stream == stderr ? stderr_is_terminal() : isatty(fileno(options_.stream)) != 0;
   active_ = options_.enabled && (options_.force || terminal);
+  if (options_.counter) counter_start_ = options_.counter();
+}
+
+void ProgressBar::set_note(std::string note) {
+  std::lock_guard lock(mutex_);
+  note_ = std::move(note);
 }
 
 ProgressBar::~ProgressBar() { finish(); }
@@ -57,8 +63,13 @@ void ProgressBar::draw(double fraction, double elapsed) {
     bar.append(static_cast<size_t>(width - filled - 1), ' ');
   }
   double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : -1;
-  std::string line = fmt::format("\r{} [{}] {:5.1f}%  {} elapsed  ETA {}  ", label_, bar, 100 * fraction,
+  std::string line = fmt::format("\r{} [{}] {:5.1f}%  {} elapsed  ETA {}", label_, bar, 100 * fraction,
                                  format_duration(elapsed), format_duration(eta));
+  if (options_.counter && elapsed > 0)
+    line += fmt::format("  {:.2f} M{}/s", double(options_.counter() - counter_start_) / elapsed * 1e-6,
+                        options_.counter_unit);
+  if (!note_.empty()) line += "  " + note_;
+  line += "  ";
   std::fputs(line.c_str(), options_.stream);
   std::fflush(options_.stream);
   ++draws_;

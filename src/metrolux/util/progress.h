@@ -1,11 +1,15 @@
 #pragma once
-// A one-line progress bar on stderr: "label [=====>    ]  42.0%  0:12 elapsed  ETA 0:16".
+// A one-line progress bar on stderr:
+//   "label [=====>    ]  42.0%  0:12 elapsed  ETA 0:16  3.21 Mrays/s  noise 0.052"
+// (the rate when a counter is given, then the note of set_note, e.g. a convergence figure).
 // Drawn only if stderr is a terminal (or `force`), never before `delay_seconds` have passed (so
 // work under ~1 s stays silent), and redrawn at most every `min_interval_seconds`. update() may
 // be called from any thread at any rate; it returns at once when there is nothing to draw.
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <string>
 
@@ -18,6 +22,10 @@ struct ProgressOptions {
   double min_interval_seconds = 0.1;  // at most ~10 redraws per second
   int bar_width = 30;
   std::FILE* stream = nullptr;      // nullptr: stderr
+  // If set: a running count (e.g. total_rays_cast) whose rate since the bar's construction is
+  // drawn as "<rate> M<counter_unit>/s".
+  std::function<uint64_t()> counter;
+  std::string counter_unit = "rays";
 };
 
 class ProgressBar {
@@ -30,6 +38,8 @@ class ProgressBar {
   // Records progress (clamped to [0, 1]; decreasing values are ignored) and redraws if due.
   // Thread-safe.
   void update(double fraction);
+  // Sets the text drawn after the rate (e.g. "noise 0.052"). Thread-safe.
+  void set_note(std::string note);
   // Draws the final state (if anything was drawn before) and ends the line. Idempotent.
   void finish();
 
@@ -54,6 +64,8 @@ class ProgressBar {
   std::atomic<double> next_draw_at_;  // elapsed seconds of the next allowed redraw
   std::atomic<int> draws_{0};
   std::atomic<bool> finished_{false};
+  uint64_t counter_start_ = 0;
+  std::string note_;  // guarded by mutex_
   std::mutex mutex_;
 };
 

@@ -1,0 +1,149 @@
+// `metrolux bench image [SCENE...]`: the image pass's ray throughput beside the raw ray-casting
+// limit of the same world (issue: an image pass that costs its rays). Per scene: the world as
+// `render` builds it (--patches auto), a solve of --rays, then the image pass at --spp in each
+// mode (final gather with 1 and 4 gather paths, the smooth mode) and the path tracer; for each,
+// every ray the caster cast during it (raycast/ray_counter.h: primary, shadow, gather and
+// continued-path rays) per process CPU-second, and the ratio to `bench raycast`'s incoherent
+// closest-hit rays per CPU-second on the same mesh and thread count. CPU-seconds, not wall
+// seconds: the machine may be shared.
+#include "metrolux/bench/throughput.h"
+#include "metrolux/cli/bench_image.h"
+#include "metrolux/cli/settings.h"
+#include "metrolux/raycast/ray_counter.h"
+#include "metrolux/render/framing.h"
+#include "metrolux/render/image_pass.h"
+#include "metrolux/render/path_tracer.h"
+#include "metrolux/scene/load.h"
+#include "metrolux/solver/auto_patches.h"
+#include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace metrolux::cli {
+namespace {
+
+struct BenchImageArgs {
+  std::vector<std::string> scenes;
+  long long rays = 200'000;  // solver rays before the image pass
+  int spp = 4;
+  int width = 0, height = 0;  // 0: the scene's camera (or 256 for a framed one)
+  int threads = 0;
+  uint64_t seed = 1;
+  bool json = false;
+  bool quiet = false;
+};
+
+struct Measured {
+  uint64_t rays = 0;
+  double cpu_seconds = 0, wall_seconds = 0;
+};
+
+template <typename F>
+Measured measure(F&& work) {
+  Measured m;
+  const uint64_t r0 = total_rays_cast();
+  const double c0 = process_cpu_seconds();
+  const auto t0 = SteadyClock::now();
+  work();
+  m.wall_seconds = seconds_since(t0);
+  m.cpu_seconds = process_cpu_seconds() - c0;
+  m.rays = total_rays_cast() - r0;
+  return m;
+}
+
+int run_bench_image(BenchImageArgs a) {
+  if (a.quiet) log::set_level(log::Level::quiet);
+  if (a.scenes.empty()) a.scenes = {"cornell"};
+  if (a.rays <= 0 || a.spp <= 0 || a.threads < 0 || a.width < 0 || a.height < 0)
+    usage_fail("bench image: --rays and --spp must be positive, --threads/--width/--height >= 0");
+  nlohmann::json rows = nlohmann::json::array();
+  FILE* out = a.json ? stderr : stdout;
+  std::fprintf(out, "| scene | patches | pixels | mode | spp | rays | rays/sample | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio |\n");
+  std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& name : a.scenes) {
+    Scene scene = load_scene(name);
+    Camera camera = scene.has_camera ? scene.camera
+                                     : frame_scene_camera(scene.mesh, a.width > 0 ? a.width : 256,
+                                                          a.height > 0 ? a.height : 256).camera;
+    if (a.width > 0) camera.width = a.width;
+    if (a.height > 0) camera.height = a.height;
+    RunSettings e;
+    e.seed = a.seed;
+    e.threads = a.threads;
+    e.solver.rays = a.rays;
+    SolverOptions so = e.solver_options();
+    const std::unique_ptr<World> world =
+        build_auto_patch_world(std::move(scene), so, {}, nullptr, nullptr, e.world_options());
+    const RadianceState state = solve(*world, so);
+    // The limit: incoherent closest-hit rays from surface points on this world's mesh.
+    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), a.threads, 1'000'000, a.seed);
+    const double raw_rate = raw.cpu_seconds > 0 ? double(raw.rays) / raw.cpu_seconds * 1e-6 : 0;
+    const long long samples = static_cast<long long>(a.spp) * camera.width * camera.height;
+
+    auto row = [&](const std::string& mode, const Measured& m) {
+      const double rate = m.cpu_seconds > 0 ? double(m.rays) / m.cpu_seconds * 1e-6 : 0;
+      const double ratio = raw_rate > 0 ? rate / raw_rate : 0;
+      std::fprintf(out, "| %s | %zu | %d | %s | %d | %llu | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
+                   world->patch_count(), camera.width * camera.height, mode.c_str(), a.spp,
+                   static_cast<unsigned long long>(m.rays), double(m.rays) / double(samples), m.cpu_seconds, rate,
+                   raw_rate, ratio);
+      std::fflush(out);
+      rows.push_back({{"scene", name}, {"patches", world->patch_count()}, {"width", camera.width},
+                      {"height", camera.height}, {"mode", mode}, {"spp", a.spp}, {"rays", m.rays},
+                      {"camera_samples", samples}, {"cpu_seconds", m.cpu_seconds}, {"wall_seconds", m.wall_seconds},
+                      {"mrays_per_cpu_s", rate}, {"raw_mrays_per_cpu_s", raw_rate}, {"ratio_to_raw", ratio}});
+    };
+
+    struct Mode {
+      std::string name;
+      bool gather;
+      int gather_rays;
+    };
+    for (const Mode& mode : {Mode{"gather 1", true, 1}, Mode{"gather 4", true, 4}, Mode{"smooth", false, 1}}) {
+      ImagePassOptions po = e.image_pass_options();
+      po.spp = a.spp;
+      po.passes = 1;
+      po.gather = mode.gather;
+      po.gather_rays = mode.gather_rays;
+      // The whole image pass: its construction (the smooth mode's G-buffer rays) and compose.
+      row(mode.name, measure([&] {
+            ImagePass pass(*world, camera, po);
+            (void)pass.compose(state);
+          }));
+    }
+    PathTracerOptions pt;
+    pt.film.spp = a.spp;
+    pt.film.seed = a.seed;
+    pt.film.threads = a.threads;
+    row("path", measure([&] { (void)PathTracer(*world, pt).render(camera); }));
+  }
+  if (a.json) std::printf("%s\n", nlohmann::json{{"bench", "image"}, {"rows", rows}}.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command add_bench_image_command(CLI::App& bench) {
+  auto args = std::make_shared<BenchImageArgs>();
+  BenchImageArgs& a = *args;
+  CLI::App* sub = bench.add_subcommand(
+      "image",
+      "Image-pass rays per CPU-second (final gather, smooth mode, path tracer) beside the raw ray-casting limit of "
+      "the same world (default scene: cornell)");
+  sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
+  sub->add_option("--rays", a.rays, "Solver transfer rays before the image pass")->capture_default_str();
+  sub->add_option("--spp", a.spp, "Camera samples per pixel of each image pass")->capture_default_str();
+  sub->add_option("--width", a.width, "Image width (0: the scene's camera, 256 if framed)")->capture_default_str();
+  sub->add_option("--height", a.height, "Image height (0: the scene's camera, 256 if framed)")->capture_default_str();
+  sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
+  sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  sub->add_flag("--json", a.json, "Print the results as JSON on stdout (the table goes to stderr)");
+  sub->add_flag("-q,--quiet", a.quiet, "No log output");
+  return {sub, [args] { return run_bench_image(*args); }};
+}
+
+}  // namespace metrolux::cli
