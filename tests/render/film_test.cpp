@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <atomic>
 #include <cmath>
 #include <vector>
@@ -157,19 +160,42 @@ TEST(Film, CancelFillCompletesTheImageWithFewerSamples) {
   EXPECT_EQ(filled, 13 * 256);
 }
 
-TEST(Film, TimeBudgetRendersWholePassesDeterministically) {
+// A time budget: the first pass (1 spp) is never cut, so even a budget far too short for it
+// gives a complete image of one sample per pixel.
+TEST(Film, TimeBudgetFirstPassIsACompleteOneSampleImage) {
   FilmOptions o;
-  o.spp = 1;
+  o.spp = 16;
+  o.time_budget_seconds = 1e-9;
+  const FilmResult r = render_film(40, 24, o, [](float, float, Rng&) { return Rgb{1.0f}; });
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_FALSE(r.cancelled);
+  EXPECT_EQ(r.samples, 40LL * 24);
+  for (const Rgb& p : r.image.pixels) EXPECT_EQ(p, Rgb{1.0f});
+}
+
+// A budget that runs out inside a later pass stops it at the next pixel (not at the end of the
+// pass) and keeps the tiles that pass finished: the sample value is the pixel's sample count
+// in its tile (1 in the quick pass, spp after), so every pixel's mean tells which passes it got.
+TEST(Film, TimeBudgetStopsWithinAPassAndKeepsFinishedTiles) {
+  std::atomic<int> calls{0};
+  FilmOptions o;
+  o.spp = 4;
+  o.threads = 1;
   o.time_budget_seconds = 0.05;
-  const FilmResult r = render_film(8, 8, o, noisy);
-  EXPECT_GE(r.passes, 1);
-  EXPECT_EQ(r.samples, 64LL * r.passes);
-  // Same pass count without a budget gives the same image.
-  FilmOptions fixed;
-  fixed.spp = 1;
-  fixed.passes = r.passes;
-  const FilmResult f = render_film(8, 8, fixed, noisy);
-  EXPECT_TRUE(f.image.pixels == r.image.pixels);
+  const int w = 64, h = 64;  // 16 tiles
+  // Pass 0: w*h calls; pass 1: the budget passes during tile 5's first pixel (a 0.1 s sleep).
+  const int sleep_at = w * h + 5 * 256 * 4;
+  const FilmResult r = render_film(w, h, o, [&](float, float, Rng&) {
+    if (calls.fetch_add(1) == sleep_at) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    return Rgb{1.0f};
+  });
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(r.passes, 2);
+  // Pass 1 finished tiles 0-4 (and not tile 5, stopped at its second pixel): 5 tiles of 5
+  // samples per pixel, 11 of 1.
+  EXPECT_EQ(r.samples, 5LL * 256 * 5 + 11LL * 256);
+  EXPECT_LE(calls.load(), sleep_at + 4);  // nothing after the pixel that ran over
+  for (const Rgb& p : r.image.pixels) EXPECT_EQ(p, Rgb{1.0f});
 }
 
 TEST(Film, NonFiniteSamplesCountAsZero) {

@@ -37,35 +37,46 @@ float filter_offset(PixelFilter filter, float u) {
   return 0.0f;
 }
 
+namespace {
+
+constexpr double kWr = 0.2126, kWg = 0.7152, kWb = 0.0722;
+
+// 0.1 * the image's mean luminance: film_noise's floor.
+double noise_floor(const std::vector<Rgbd>& sum, const std::vector<uint32_t>& n) {
+  double image_mean = 0;
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const Rgbd& s = sum[i];
+    if (n[i] > 0) image_mean += (kWr * s.r + kWg * s.g + kWb * s.b) / static_cast<double>(n[i]);
+  }
+  return 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, sum.size()));
+}
+
+// Var[Lum(pixel mean)] / (Lum(pixel mean) + floor)^2 of one pixel (+inf below 2 samples).
+double relative_variance_of_mean(const Rgbd& s, const Rgbd& q, uint32_t count, double floor) {
+  if (count < 2) return INFINITY;
+  const double ni = static_cast<double>(count), inv_n = 1.0 / ni;
+  // Var of the luminance from per-channel moments ignores the channels' covariance; bound it
+  // above by assuming full correlation: (sum of w_c sd_c)^2.
+  auto sd = [&](double sv, double qv) {
+    const double m = sv * inv_n;
+    return std::sqrt(std::max(0.0, qv * inv_n - m * m) * ni / (ni - 1));
+  };
+  const double sd_lum = kWr * sd(s.r, q.r) + kWg * sd(s.g, q.g) + kWb * sd(s.b, q.b);
+  const double mean_lum = std::max(0.0, (kWr * s.r + kWg * s.g + kWb * s.b) * inv_n);
+  const double rel = sd_lum / (mean_lum + floor);
+  return rel * rel * inv_n;
+}
+
+}  // namespace
+
 double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, const std::vector<uint32_t>& n) {
   if (sum.empty() || sum.size() != sum_sq.size() || sum.size() != n.size()) return INFINITY;
   for (uint32_t c : n)
     if (c < 2) return INFINITY;
-  const double wr = 0.2126, wg = 0.7152, wb = 0.0722;
-  double image_mean = 0;
-  for (size_t i = 0; i < sum.size(); ++i) {
-    const Rgbd& s = sum[i];
-    image_mean += (wr * s.r + wg * s.g + wb * s.b) / static_cast<double>(n[i]);
-  }
-  image_mean /= static_cast<double>(sum.size());
-  const double floor = 0.1 * image_mean;
+  const double floor = noise_floor(sum, n);
   if (!(floor > 0)) return 0.0;  // a black image is exact
   double acc = 0;
-  for (size_t i = 0; i < sum.size(); ++i) {
-    const Rgbd& s = sum[i];
-    const Rgbd& q = sum_sq[i];
-    const double ni = static_cast<double>(n[i]), inv_n = 1.0 / ni;
-    // Var of the luminance from per-channel moments ignores the channels' covariance; bound it
-    // above by assuming full correlation: (sum of w_c sd_c)^2.
-    auto sd = [&](double sv, double qv) {
-      const double m = sv * inv_n;
-      return std::sqrt(std::max(0.0, qv * inv_n - m * m) * ni / (ni - 1));
-    };
-    const double sd_lum = wr * sd(s.r, q.r) + wg * sd(s.g, q.g) + wb * sd(s.b, q.b);
-    const double mean_lum = std::max(0.0, (wr * s.r + wg * s.g + wb * s.b) * inv_n);
-    const double rel = sd_lum / (mean_lum + floor);
-    acc += rel * rel * inv_n;
-  }
+  for (size_t i = 0; i < sum.size(); ++i) acc += relative_variance_of_mean(sum[i], sum_sq[i], n[i], floor);
   return std::sqrt(acc / static_cast<double>(sum.size()));
 }
 
@@ -102,7 +113,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   std::atomic<int> tiles_done{0};
   // With a noise target, the passes the target is expected to need (noise ~ 1/sqrt(passes)),
   // re-estimated after each pass: the progress fraction is of that.
-  std::atomic<int> expected_passes{noise_target ? std::min(max_passes, 2) : max_passes};
+  // With adaptive, only the tiles in `active` get another pass, and the estimate is of tile-passes.
+  std::atomic<double> expected_work{double(tiles) * (noise_target ? std::min(max_passes, 2) : max_passes)};
+  std::vector<int> active(static_cast<size_t>(tiles));
+  std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   auto report = [&](double fraction) {
@@ -185,6 +199,19 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     return true;
   };
 
+  // film_noise of one tile's pixels, with the floor of the whole image (film_noise's).
+  auto tile_noise = [&](int tile, double floor) {
+    const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+    const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
+    double acc = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const size_t i = static_cast<size_t>(y) * width + x;
+        acc += relative_variance_of_mean(sum[i], sum_sq[i], count[i], floor);
+      }
+    return std::sqrt(acc / double((x1 - x0) * (y1 - y0)));
+  };
+
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   int pass = 0;
   for (; pass < max_passes; ++pass) {
@@ -194,8 +221,9 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     std::atomic<bool> pass_stopped{false};
     std::vector<char> tile_done(static_cast<size_t>(tiles), 0);
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
-        for (int t = r.begin(); t < r.end(); ++t) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, active.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t k = r.begin(); k < r.end(); ++k) {
+          const int t = active[k];
           if (pass_stopped.load(std::memory_order_relaxed) || !render_tile(pass, t, pass_spp, /*abortable=*/true)) {
             pass_stopped = true;
             return;
@@ -205,7 +233,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
           if (timed) {
             report(elapsed() / budget);
           } else {
-            report(double(done) / (double(tiles) * expected_passes.load()));
+            report(double(done) / expected_work.load());
           }
         }
       }, tbb::simple_partitioner());
@@ -239,12 +267,37 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
       }
       if (noise_target && pass + 1 >= 2) {
         result.noise = noise;
-        if (noise <= options.target_noise) {
+        if (!options.adaptive && noise <= options.target_noise) {
           ++pass;
           break;
         }
-        const double need = std::ceil((pass + 1) * (noise / options.target_noise) * (noise / options.target_noise));
-        expected_passes = static_cast<int>(std::clamp(need, double(pass + 2), double(max_passes)));
+        auto passes_needed = [&](double n) {  // noise ~ 1/sqrt(passes)
+          const double need = std::ceil((pass + 1) * (n / options.target_noise) * (n / options.target_noise));
+          return std::clamp(need, double(pass + 2), double(max_passes));
+        };
+        if (options.adaptive) {
+          // Only the tiles still above the target go on (their noise against the image's floor).
+          const double floor = noise_floor(sum, count);
+          if (!(floor > 0)) active.clear();  // a black image is exact
+          std::vector<int> still;
+          double remaining = 0;
+          for (int t : active) {
+            const double tn = tile_noise(t, floor);
+            if (!(tn <= options.target_noise)) {
+              still.push_back(t);
+              remaining += passes_needed(tn) - (pass + 1);
+            }
+          }
+          active = std::move(still);
+          result.active_tiles = static_cast<int>(active.size());
+          if (active.empty()) {
+            ++pass;
+            break;
+          }
+          expected_work = double(tiles_done.load()) + std::max(1.0, remaining);
+        } else {
+          expected_work = double(tiles) * passes_needed(noise);
+        }
       }
     }
   }

@@ -44,6 +44,10 @@ struct FilmOptions {
   // estimated relative noise film_noise() is at most this (with a time budget too: whichever
   // comes first). A function of the samples only, so deterministic unlike a time budget.
   double target_noise = 0;
+  // With target_noise: from the third pass on, only the tiles whose own noise (film_noise over
+  // the tile's pixels, with the whole image's floor) is above the target get another pass, and
+  // the film ends when none is (or at `passes`): samples go where the grain is, the shadows.
+  bool adaptive = false;
   uint64_t seed = 1;
   int threads = 0;                // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
@@ -75,6 +79,7 @@ struct FilmResult {
   double noise = -1;      // film_noise of the result (-1 unless target_noise or compute_variance)
   bool cancelled = false; // a cancel came: see FilmOptions::cancel_fill_spp
   int filled_tiles = 0;   // tiles of the first pass rendered with cancel_fill_spp
+  int active_tiles = -1;  // adaptive: tiles still above the target at the end (-1: not adaptive)
 };
 
 // Relative noise of an image estimate: sqrt(mean over pixels of Var[Lum(pixel mean)] /

@@ -78,6 +78,7 @@ FilmOptions ImagePass::film_options(uint64_t seed, double from, double to) const
   f.time_budget_seconds = options_.time_budget_seconds;
   f.target_noise = options_.target_noise;
   f.deadline = options_.deadline;
+  f.adaptive = options_.adaptive;
   f.on_pass = options_.on_pass;
   f.seed = seed;
   f.threads = options_.threads;

@@ -86,6 +86,7 @@ struct ImagePassOptions {
   double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
   double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
   SteadyClock::time_point deadline{};  // set: passes end at this instant (FilmOptions::deadline)
+  bool adaptive = true;  // with target_noise: further passes only where tiles are above it (FilmOptions)
   // Called after every complete film pass with the image's noise estimate so far and its camera
   // samples (FilmOptions::on_pass), e.g. for a progress bar.
   std::function<void(double noise, long long samples)> on_pass;
