@@ -198,6 +198,30 @@ TEST(Film, TimeBudgetStopsWithinAPassAndKeepsFinishedTiles) {
   for (const Rgb& p : r.image.pixels) EXPECT_EQ(p, Rgb{1.0f});
 }
 
+// adaptive: after two passes only the tiles above the target noise get more. Left half exact
+// (constant), right half noisy (mean 1, sd 0.58: ~110 samples needed for 0.05, more than the 80
+// that 20 passes give): the left tiles stop at 8 samples, the right ones take all 20 passes.
+TEST(Film, AdaptivePassesGoWhereTheNoiseIs) {
+  FilmOptions o;
+  o.spp = 4;
+  o.passes = 20;
+  o.target_noise = 0.05;
+  o.adaptive = true;
+  const FilmResult r = render_film(64, 16, o, [](float px, float, Rng& rng) {
+    return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()};
+  });
+  EXPECT_EQ(r.samples, 2LL * 256 * 8 + 2LL * 256 * 80);
+  EXPECT_EQ(r.active_tiles, 2);
+  EXPECT_EQ(r.image.at(5, 5), Rgb{1.0f});
+  // Without adaptive every tile gets every pass (until the whole image's noise is below 0.05).
+  o.adaptive = false;
+  const FilmResult all = render_film(64, 16, o, [](float px, float, Rng& rng) {
+    return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()};
+  });
+  EXPECT_EQ(all.samples, 4LL * 256 * 4 * all.passes);
+  EXPECT_EQ(all.active_tiles, -1);
+}
+
 TEST(Film, NonFiniteSamplesCountAsZero) {
   FilmOptions o;
   o.spp = 2;

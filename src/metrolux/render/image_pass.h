@@ -86,7 +86,10 @@ struct ImagePassOptions {
   double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
   double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
   SteadyClock::time_point deadline{};  // set: passes end at this instant (FilmOptions::deadline)
-  bool adaptive = true;  // with target_noise: further passes only where tiles are above it (FilmOptions)
+  // With target_noise: further passes only where tiles are above it (FilmOptions::adaptive). Off:
+  // on the built-in cornell it lowered the RMSE by 15% at equal samples but doubled the relMSE
+  // in the floor's shadows (tiles stop early on noise estimates of 8 samples).
+  bool adaptive = false;
   // Called after every complete film pass with the image's noise estimate so far and its camera
   // samples (FilmOptions::on_pass), e.g. for a progress bar.
   std::function<void(double noise, long long samples)> on_pass;
