@@ -228,7 +228,10 @@ TEST(BenchmarkRuns, FurnaceImagesAreTwo) {
   time.value = 0.2;
   MethodRun p = run_path_method(world, cam, time, ms);
   EXPECT_GE(p.image_seconds, 0.2) << "the film renders passes until the budget has passed";
-  EXPECT_EQ(p.camera_samples, static_cast<long long>(p.path_passes) * 16 * 16 * ms.path_spp_per_pass);
+  // A timed film: a quick 1-spp pass, then passes of path_spp_per_pass, the last one cut at the
+  // budget (render/film.h): between one sample per pixel and all of those passes.
+  EXPECT_GE(p.camera_samples, 16LL * 16);
+  EXPECT_LE(p.camera_samples, 16LL * 16 * (1 + static_cast<long long>(p.path_passes - 1) * ms.path_spp_per_pass));
   EXPECT_NEAR(mean(p.image), 2.0, 0.08);
   MethodBudget rays;
   rays.kind = MethodBudget::Kind::rays;
