@@ -114,7 +114,9 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   // With a noise target, the passes the target is expected to need (noise ~ 1/sqrt(passes)),
   // re-estimated after each pass: the progress fraction is of that.
   // With adaptive, only the tiles in `active` get another pass, and the estimate is of tile-passes.
-  std::atomic<double> expected_work{double(tiles) * (noise_target ? std::min(max_passes, 2) : max_passes)};
+  // Until the noise is first measured (after two passes) the estimate is all max_passes passes:
+  // the bar then jumps forward instead of sitting at 100% while more passes follow.
+  std::atomic<double> expected_work{double(tiles) * max_passes};
   std::vector<int> active(static_cast<size_t>(tiles));
   std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
