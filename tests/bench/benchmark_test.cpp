@@ -246,13 +246,14 @@ TEST(BenchmarkRuns, FurnaceImagesAreTwo) {
     EXPECT_GT(mean(r.image), 1.0) << r.method;
     EXPECT_LT(mean(r.image), 2.08) << r.method;
 
-    // The gather's pass by time: it renders 4-spp passes after the solve until the budget is
-    // spent, so the run takes at least the budget and the spp column counts them.
+    // The gather's pass by time: it renders passes after the solve until the budget is spent
+    // (a timed film: a 1-spp pass, then 4-spp passes, the last one cut at the deadline), so the
+    // run takes at least the budget and the spp column is the mean camera samples per pixel.
     time.image_by_time = true;
     r = run_solver_method(world, cam, method, time, ms);
     EXPECT_GE(r.seconds, 0.3);
-    EXPECT_EQ(r.camera_samples % (16 * 16 * 4), 0) << "passes of 4 spp";
-    EXPECT_EQ(r.image_spp * 16 * 16, r.camera_samples);
+    EXPECT_GE(r.camera_samples, 16 * 16) << "at least the uncut 1-spp pass";
+    EXPECT_EQ(r.image_spp, r.camera_samples / (16 * 16));
     EXPECT_GT(mean(r.image), 1.0) << r.method;
     EXPECT_LT(mean(r.image), 2.08) << r.method;
   }
@@ -260,7 +261,10 @@ TEST(BenchmarkRuns, FurnaceImagesAreTwo) {
   time.value = 0.2;
   MethodRun p = run_path_method(world, cam, time, ms);
   EXPECT_GE(p.image_seconds, 0.2) << "the film renders passes until the budget has passed";
-  EXPECT_EQ(p.camera_samples, static_cast<long long>(p.path_passes) * 16 * 16 * ms.path_spp_per_pass);
+  // A timed film: a quick 1-spp pass, then passes of path_spp_per_pass, the last one cut at the
+  // budget (render/film.h): between one sample per pixel and all of those passes.
+  EXPECT_GE(p.camera_samples, 16LL * 16);
+  EXPECT_LE(p.camera_samples, 16LL * 16 * (1 + static_cast<long long>(p.path_passes - 1) * ms.path_spp_per_pass));
   EXPECT_NEAR(mean(p.image), 2.0, 0.08);
   MethodBudget rays;
   rays.kind = MethodBudget::Kind::rays;

@@ -5,6 +5,7 @@
 // (after Embree's `verify` Mrays/s).
 #include "metrolux/geometry/mesh.h"
 #include "metrolux/raycast/raycaster.h"
+#include "metrolux/util/timer.h"  // process_cpu_seconds
 
 #include <cstdint>
 #include <vector>
@@ -21,10 +22,6 @@ struct RaycastBenchResult {
   double mrays_per_cpu_s = 0;  // rays / cpu_seconds / 1e6
   double hit_fraction = 0;   // fraction of rays that hit something
 };
-
-// CPU time of the whole process (all threads) since it started, in seconds: rates per
-// CPU-second stay comparable when the machine is shared (wall time is not).
-double process_cpu_seconds();
 
 // `count` rays from area-uniform random points on the mesh, each leaving a random side of its
 // triangle (offset_origin) in a cosine-weighted direction about that side's normal; tfar = inf.

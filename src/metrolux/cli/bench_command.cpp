@@ -4,6 +4,7 @@
 // bench_compare_command.cpp.
 #include "metrolux/cli/bench_compare.h"
 #include "metrolux/cli/bench_statue.h"
+#include "metrolux/cli/bench_image.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/io/stats.h"
@@ -205,10 +206,12 @@ Command add_bench_command(CLI::App& app) {
   solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);
   Command statue = add_bench_statue_command(*bench);
+  Command image = add_bench_image_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);
             if (compare.app->parsed()) return compare.run();
             if (statue.app->parsed()) return statue.run();
+            if (image.app->parsed()) return image.run();
             return run_bench_solver(*solver_args);
           }};
 }

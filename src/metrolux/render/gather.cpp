@@ -40,7 +40,7 @@ bool SolutionGather::stop(const SurfacePoint& y, Vec3 /*wo*/, float distance, Rg
 }
 
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng) {
+                              int n, Rng& rng, Rgb* direct_out) {
   const World& world = tracer.world();
   const EmitterSampler& emitters = tracer.emitters();
   n = std::max(1, n);
@@ -74,7 +74,7 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
     return std::min((static_cast<float>(index) + jitter) / count, 0x1.fffffep-1f);
   };
 
-  Rgb indirect{0.0f};
+  Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
   for (int k = 0; k < n; ++k) {
     const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
     const float u_select = n > 1 ? stratum(perm_select[k], j_select, static_cast<float>(n)) : j_select;
@@ -95,7 +95,7 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
     const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
     if (!is_black(Le)) {
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
-      indirect += beta * Le * w;
+      direct_found += beta * Le * w;
     }
     const SurfacePoint y = make_surface_point(world, hit);
     Rgb reflected;
@@ -103,7 +103,8 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
       reflected = tracer.outgoing_radiance(y, -s.wi_world, rng, /*include_emission=*/false, stop);
     indirect += beta * reflected;
   }
-  return direct + indirect * inv_n;
+  if (direct_out) *direct_out = direct + direct_found * inv_n;
+  return direct + (direct_found + indirect) * inv_n;
 }
 
 }  // namespace metrolux

@@ -56,8 +56,11 @@ class SolutionGather final : public PathStop {
 // solution's, SolutionGather) or the path tracer's estimate of the radiance reflected there,
 // continued from that vertex (PathTracer::outgoing_radiance with the same stop). n = 1 is the
 // path tracer's own first bounce; stop = nullptr is a path tracer with n stratified BRDF samples
-// at x (unbiased for the same radiance as PathTracer::outgoing_radiance: tested).
+// at x (unbiased for the same radiance as PathTracer::outgoing_radiance: tested). With
+// `direct_out`, *direct_out is set to the part of the returned value that arrives at x straight
+// from an emitter (the emitter sample plus the MIS-weighted emission the BRDF rays hit): the same
+// samples' direct/indirect split, as PathTracer::outgoing_radiance's `direct`.
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng);
+                              int n, Rng& rng, Rgb* direct_out = nullptr);
 
 }  // namespace metrolux
