@@ -3,7 +3,7 @@
 
 #include "metrolux/image/image.h"
 #include "metrolux/scene/builtin.h"
-#include "metrolux/solver/radiance_state.h"
+#include "metrolux/solver/solver_memory.h"
 
 #include <nlohmann/json.hpp>
 
@@ -29,7 +29,7 @@ TEST(CliInfo, BuiltinsMatchTheLibrary) {
     ASSERT_FALSE(j.is_null()) << name;
     EXPECT_EQ(j["triangles"].get<size_t>(), scene.mesh.triangle_count()) << name;
     EXPECT_EQ(j["materials"].size(), scene.materials.size()) << name;
-    EXPECT_EQ(j["solver_bytes_per_patch"].get<size_t>(), RadianceState::bytes_per_patch());
+    EXPECT_EQ(j["solver_bytes_per_patch"].get<size_t>(), solver_bytes_per_patch());
   }
 }
 

@@ -3,6 +3,7 @@
 // `metrolux bench compare` (error against a reference at equal time) is in
 // bench_compare_command.cpp.
 #include "metrolux/cli/bench_compare.h"
+#include "metrolux/cli/bench_scale.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/io/stats.h"
@@ -167,9 +168,11 @@ Command add_bench_command(CLI::App& app) {
   solver->add_flag("--json", solver_args->json, "Print the results as JSON on stdout (the table goes to stderr)");
   solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
   Command compare = add_bench_compare_command(*bench);
+  Command scale = add_bench_scale_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);
             if (compare.app->parsed()) return compare.run();
+            if (scale.app->parsed()) return scale.run();
             return run_bench_solver(*solver_args);
           }};
 }

@@ -4,11 +4,15 @@
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/radiance_state.h"
+#include "metrolux/io/stats.h"
+#include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/memory_budget.h"
+#include "metrolux/world/memory_footprint.h"
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -37,14 +41,16 @@ int run_info(const InfoArgs& a) {
   apply_scene_settings(e, scene.settings, a.binding);
   const long long target_patches = e.tessellation.target_patches;
   const SceneSummary summary = summarize(scene);
-  TriangleMesh patches_mesh = scene.mesh;
-  TessellationOptions tess = e.tessellation;
-  tess.morton_order = false;
-  const TessellationStats ts = tessellate(patches_mesh, tess);
-  const size_t bytes = RadianceState::bytes_per_patch();
   const Camera camera = scene.has_camera ? scene.camera : frame_scene_camera(scene.mesh, 512, 512).camera;
   std::vector<size_t> triangles_per_material(scene.materials.size(), 0);
   for (uint32_t id : scene.mesh.material_ids) ++triangles_per_material[id];
+  const std::vector<Material> materials = scene.materials;  // as loaded (the world may add a sky)
+  const bool has_camera = scene.has_camera;
+  // The world as render builds it (tessellation, BVH, open areas): its memory is measured, not guessed.
+  const World world(std::move(scene), e.world_options());
+  const TessellationStats& ts = world.tessellation();
+  const size_t bytes = solver_bytes_per_patch();
+  const MemoryFootprint memory = memory_footprint(world, bytes);
 
   nlohmann::json j;
   j["scene"] = a.scene;
@@ -54,8 +60,8 @@ int run_info(const InfoArgs& a) {
   j["bounds"] = {{"min", vec_json(summary.bounds.lo)}, {"max", vec_json(summary.bounds.hi)}};
   j["area"] = summary.area;
   nlohmann::json mats = nlohmann::json::array();
-  for (size_t i = 0; i < scene.materials.size(); ++i) {
-    const Material& m = scene.materials[i];
+  for (size_t i = 0; i < materials.size(); ++i) {
+    const Material& m = materials[i];
     mats.push_back({{"name", m.name}, {"kd", rgb_json(m.kd)}, {"ks", rgb_json(m.ks)}, {"n", m.exponent},
                     {"Le", rgb_json(m.Le)}, {"two_sided_emission", m.two_sided_emission},
                     {"triangles", triangles_per_material[i]}});
@@ -66,7 +72,9 @@ int run_info(const InfoArgs& a) {
                    {"power_luminance", luminance(summary.emitted_power)}};
   j["solver_bytes_per_patch"] = bytes;
   j["solver_bytes"] = bytes * ts.patches;
-  j["camera"] = {{"from_scene", scene.has_camera}, {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)},
+  j["bytes_per_patch"] = std::round(memory.bytes_per_patch());
+  j["memory"] = memory_to_json(memory, peak_rss_bytes());
+  j["camera"] = {{"from_scene", has_camera}, {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)},
                  {"up", vec_json(camera.up)},      {"fov", camera.fov_y_deg},   {"width", camera.width},
                  {"height", camera.height}};
   if (a.json) {
@@ -82,20 +90,23 @@ int run_info(const InfoArgs& a) {
                      summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
                      summary.bounds.hi.z);
   out += fmt::format("area        {:.6g}\n", summary.area);
-  out += fmt::format("materials   {}\n", scene.materials.size());
-  for (size_t i = 0; i < scene.materials.size(); ++i) {
-    const Material& m = scene.materials[i];
+  out += fmt::format("materials   {}\n", materials.size());
+  for (size_t i = 0; i < materials.size(); ++i) {
+    const Material& m = materials[i];
     out += fmt::format("  {:<20} kd {} ks {} n {:g} Le {}{}  ({} triangles)\n", m.name.empty() ? "(unnamed)" : m.name,
                        rgb_text(m.kd), rgb_text(m.ks), m.exponent, rgb_text(m.Le),
                        m.two_sided_emission ? " two-sided" : "", triangles_per_material[i]);
   }
   out += fmt::format("emitters    {} triangles, power {} (luminance {:.6g})\n", summary.emissive_triangles,
                      rgb_text(summary.emitted_power), luminance(summary.emitted_power));
-  out += fmt::format("solver      {} bytes per patch, {:.3f} MB for {} patches\n", bytes, bytes * ts.patches / 1e6,
-                     ts.patches);
+  out += fmt::format("memory      {:.0f} bytes per patch, {} for {} patches:", memory.bytes_per_patch(),
+                     format_bytes(memory.total_bytes()), ts.patches);
+  for (const MemoryPart& p : memory.parts)
+    out += fmt::format(" {} {:.1f}", p.name, ts.patches > 0 ? static_cast<double>(p.bytes) / ts.patches : 0.0);
+  out += " (bytes per patch)\n";
   out += fmt::format("camera      {} eye ({:.4g}, {:.4g}, {:.4g}) target ({:.4g}, {:.4g}, {:.4g}) up ({:.3g}, {:.3g}, "
                      "{:.3g}) fov {:g} {}x{}\n",
-                     scene.has_camera ? "scene" : "framed", camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x,
+                     has_camera ? "scene" : "framed", camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x,
                      camera.target.y, camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y_deg,
                      camera.width, camera.height);
   std::fputs(out.c_str(), stdout);

@@ -18,6 +18,7 @@
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
+#include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/memory_budget.h"
 #include "metrolux/util/progress.h"
 #include "metrolux/util/version.h"
@@ -422,6 +423,10 @@ int run_render(const RenderArgs& a) {
   }
   record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
   record.timings.total = seconds_since(start);
+  record.memory = memory_footprint(world, path ? 0 : solver_bytes_per_patch());
+  record.peak_rss_bytes = peak_rss_bytes();
+  log::verbose("memory: {:.0f} bytes per patch, {} in all (peak resident {})", record.memory->bytes_per_patch(),
+               format_bytes(record.memory->total_bytes()), format_bytes(record.peak_rss_bytes));
   if (!a.stats.empty()) {
     write_stats(record, a.stats);
     log::info("wrote {}", a.stats);

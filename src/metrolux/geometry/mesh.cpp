@@ -1,5 +1,7 @@
 #include "metrolux/geometry/mesh.h"
 
+#include "metrolux/util/capacity_bytes.h"
+
 namespace metrolux {
 
 void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
@@ -14,6 +16,10 @@ void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
   }
   for (auto t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   for (auto m : other.material_ids) material_ids.push_back(m + material_offset);
+}
+
+size_t TriangleMesh::memory_bytes() const {
+  return capacity_bytes(positions) + capacity_bytes(normals) + capacity_bytes(triangles) + capacity_bytes(material_ids);
 }
 
 Bounds bounds_of(const TriangleMesh& mesh) {

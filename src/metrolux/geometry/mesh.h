@@ -31,6 +31,9 @@ struct TriangleMesh {
   float area(size_t tri) const { return 0.5f * length(cross_normal(tri)); }
   Vec3 centroid(size_t tri) const { return (vertex(tri, 0) + vertex(tri, 1) + vertex(tri, 2)) / 3.0f; }
 
+  // Bytes of the four arrays (capacity).
+  size_t memory_bytes() const;
+
   // Appends another mesh; its material ids are offset by material_offset. If either mesh has
   // shading normals, the result has them, with zero ("unknown") normals for the other's vertices.
   void append(const TriangleMesh& other, uint32_t material_offset);

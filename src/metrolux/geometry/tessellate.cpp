@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <numeric>
 #include <queue>
 #include <unordered_map>
@@ -38,34 +39,102 @@ uint64_t edge_key(uint32_t ca, uint32_t cb) {
   return (static_cast<uint64_t>(ca) << 32) | cb;
 }
 
-// The triangles incident to one geometric edge: two inline (the manifold case), more spill over.
-struct EdgeTris {
-  uint32_t inline_tris[2] = {kNone, kNone};
-  std::vector<uint32_t> more;
-
-  void add(uint32_t t) {
-    for (auto& s : inline_tris)
-      if (s == kNone) { s = t; return; }
-    more.push_back(t);
+// The triangles incident to each geometric edge, by edge key: an open-addressing table (linear
+// probing, backward-shift deletion) of 16-byte slots, so that a mesh of N triangles costs about
+// 1.5 N / 0.8 slots and no allocation per edge (a node-based map cost ~100 bytes a triangle and
+// most of the time). The two triangles of a manifold edge sit in its slot; further triangles of a
+// non-manifold edge spill into `more_`. collect() lists them in the order they were added (a
+// replaced triangle keeps its place), as the bisection's determinism requires.
+class EdgeMap {
+ public:
+  void reserve(size_t edges) {
+    if (edges + edges / 4 >= slots_.size()) rehash(edges + edges / 4 + 64);
   }
-  void remove(uint32_t t) {
-    for (auto& s : inline_tris)
-      if (s == t) { s = kNone; return; }
-    auto it = std::find(more.begin(), more.end(), t);
-    if (it != more.end()) more.erase(it);
+  void add(uint64_t key, uint32_t t) {
+    if (5 * (size_ + 1) > 4 * slots_.size()) rehash(2 * slots_.size() + 64);  // load <= 0.8
+    size_t i = home(key);
+    while (slots_[i].key != kEmpty && slots_[i].key != key) i = next(i);
+    Slot& s = slots_[i];
+    if (s.key == kEmpty) {
+      s = Slot{key, {kNone, kNone}};
+      ++size_;
+    }
+    if (s.tris[0] == kNone) s.tris[0] = t;
+    else if (s.tris[1] == kNone) s.tris[1] = t;
+    else more_[key].push_back(t);
   }
-  void replace(uint32_t from, uint32_t to) {
-    for (auto& s : inline_tris)
-      if (s == from) { s = to; return; }
-    for (auto& s : more)
-      if (s == from) { s = to; return; }
+  void replace(uint64_t key, uint32_t from, uint32_t to) {
+    Slot& s = slots_[find(key)];
+    for (auto& x : s.tris)
+      if (x == from) { x = to; return; }
+    auto it = more_.find(key);
+    if (it == more_.end()) return;
+    for (auto& x : it->second)
+      if (x == from) { x = to; return; }
   }
-  void collect(std::vector<uint32_t>& out) const {
+  void collect(uint64_t key, std::vector<uint32_t>& out) const {
+    const Slot& s = slots_[find(key)];
     out.clear();
-    for (auto s : inline_tris)
-      if (s != kNone) out.push_back(s);
-    out.insert(out.end(), more.begin(), more.end());
+    for (auto x : s.tris)
+      if (x != kNone) out.push_back(x);
+    if (more_.empty()) return;
+    auto it = more_.find(key);
+    if (it != more_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
   }
+  // collect(), then removes the edge.
+  void extract(uint64_t key, std::vector<uint32_t>& out) {
+    collect(key, out);
+    erase_slot(find(key));
+    if (!more_.empty()) more_.erase(key);
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = UINT64_MAX;  // no edge key: its endpoints would be equal
+  struct Slot {
+    uint64_t key = kEmpty;
+    uint32_t tris[2] = {kNone, kNone};
+  };
+  size_t home(uint64_t key) const {
+    uint64_t h = key * 0x9E3779B97F4A7C15ull;
+    return static_cast<size_t>((h ^ (h >> 32)) % slots_.size());
+  }
+  size_t next(size_t i) const { return i + 1 == slots_.size() ? 0 : i + 1; }
+  size_t find(uint64_t key) const {
+    if (slots_.empty()) fail("tessellate: internal error: edge {:x} not in the edge map", key);
+    for (size_t i = home(key);; i = next(i)) {
+      if (slots_[i].key == key) return i;
+      if (slots_[i].key == kEmpty) fail("tessellate: internal error: edge {:x} not in the edge map", key);
+    }
+  }
+  // Empties slot `hole` and moves later entries of its probe run back so that every entry stays
+  // reachable from its home slot.
+  void erase_slot(size_t hole) {
+    for (size_t j = next(hole);; j = next(j)) {
+      if (slots_[j].key == kEmpty) break;
+      const size_t h = home(slots_[j].key);
+      // The entry at j may fill the hole unless its home lies cyclically in (hole, j].
+      const bool home_after_hole = hole <= j ? (h > hole && h <= j) : (h > hole || h <= j);
+      if (home_after_hole) continue;
+      slots_[hole] = slots_[j];
+      hole = j;
+    }
+    slots_[hole] = Slot{};
+    --size_;
+  }
+  void rehash(size_t capacity) {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(capacity, Slot{});
+    for (const Slot& s : old) {
+      if (s.key == kEmpty) continue;
+      size_t i = home(s.key);
+      while (slots_[i].key != kEmpty) i = next(i);
+      slots_[i] = s;
+    }
+  }
+
+  std::vector<Slot> slots_;
+  size_t size_ = 0;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> more_;
 };
 
 class Bisector {
@@ -85,11 +154,21 @@ class Bisector {
       if (m >= unsplit_.size()) unsplit_.resize(m + 1, false);
       unsplit_[m] = true;
     }
-    edges_.reserve(std::max(mesh.triangles.size(), expected_triangles) * 3 / 2 + 16);
+    const size_t final_triangles = std::max(mesh.triangles.size(), expected_triangles);
+    edges_.reserve(final_triangles * 3 / 2 + 16);
+    if (expected_triangles > mesh.triangles.size()) {  // grow the mesh once, not by doubling
+      const size_t room = expected_triangles + expected_triangles / 32 + 64;  // LEPP overshoot
+      mesh.triangles.reserve(room);
+      mesh.material_ids.reserve(room);
+      mesh.positions.reserve(mesh.positions.size() + room / 2 + room / 16);
+      if (with_normals_) mesh.normals.reserve(mesh.positions.capacity());
+      canon_.reserve(mesh.positions.capacity());
+    }
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
       if (!splittable(t)) continue;
-      for (int i = 0; i < 3; ++i) edges_[key_of(t, i)].add(t);
+      for (int i = 0; i < 3; ++i) edges_.add(key_of(t, i), t);
     }
+    generation_.reserve(mesh.triangles.capacity());
     generation_.assign(mesh.triangles.size(), 0);
   }
 
@@ -121,7 +200,7 @@ class Bisector {
       uint32_t s = stack_.back();
       int corner = longest_corner(s);
       uint64_t key = key_of(s, corner);
-      edges_.at(key).collect(sharers_);
+      edges_.collect(key, sharers_);
       uint32_t blocker = kNone;
       for (uint32_t n : sharers_)
         if (n != s && key_of(n, longest_corner(n)) != key) { blocker = n; break; }
@@ -172,8 +251,7 @@ class Bisector {
 
   // Splits every triangle sharing the geometric edge `key` at its midpoint.
   void split_edge(uint64_t key, std::vector<uint32_t>& touched) {
-    auto node = edges_.extract(key);
-    node.mapped().collect(sharers_);
+    edges_.extract(key, sharers_);
     // Midpoint vertices per actual (index) endpoint pair: copies of the edge with the same
     // vertex indices share one midpoint; all midpoints share one canonical id.
     mids_.clear();
@@ -206,12 +284,11 @@ class Bisector {
       mesh_.triangles[s] = {va, m, vc};
       ++generation_[s];
       uint32_t cm = canon_[m], ca = canon_[va], cb = canon_[vb], cc = canon_[vc];
-      edges_[edge_key(ca, cm)].add(s);
-      edges_[edge_key(cm, cb)].add(s2);
-      auto& median = edges_[edge_key(cm, cc)];
-      median.add(s);
-      median.add(s2);
-      edges_.at(edge_key(cb, cc)).replace(s, s2);
+      edges_.add(edge_key(ca, cm), s);
+      edges_.add(edge_key(cm, cb), s2);
+      edges_.add(edge_key(cm, cc), s);
+      edges_.add(edge_key(cm, cc), s2);
+      edges_.replace(edge_key(cb, cc), s, s2);
       touched.push_back(s);
       touched.push_back(s2);
     }
@@ -234,7 +311,7 @@ class Bisector {
   std::vector<bool> unsplit_;  // by material id
   std::vector<uint32_t> canon_;
   bool with_normals_ = false;
-  std::unordered_map<uint64_t, EdgeTris> edges_;
+  EdgeMap edges_;
   std::vector<uint32_t> generation_;
   std::vector<uint32_t> stack_, sharers_;
   struct MidEntry { uint32_t lo, hi, vertex; };
@@ -253,6 +330,7 @@ float max_triangle_area(const TriangleMesh& mesh) {
 }  // namespace
 
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
   TessellationStats stats;
   stats.input_triangles = mesh.triangle_count();
   if (options.max_area < 0 || !std::isfinite(options.max_area))
@@ -302,6 +380,7 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   stats.patches = mesh.triangle_count();
   stats.max_area_used = max_triangle_area(mesh);
   if (options.morton_order) morton_reorder(mesh);
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return stats;
 }
 

@@ -39,6 +39,7 @@ struct TessellationOptions {
 struct TessellationStats {
   size_t input_triangles = 0, patches = 0;
   double max_area_used = 0;
+  double seconds = 0;  // wall time of tessellate() (bisection and Morton reordering)
 };
 
 // Splits triangles (longest-edge bisection, sharing vertices so neighbours stay conforming where

@@ -44,6 +44,16 @@ nlohmann::json solver_stats_to_json(const SolverStats& s) {
           {"per_iteration", convergence}};
 }
 
+nlohmann::json memory_to_json(const MemoryFootprint& memory, uint64_t peak_rss_bytes) {
+  nlohmann::json parts = nlohmann::json::object();
+  for (const MemoryPart& p : memory.parts) parts[p.name] = p.bytes;
+  return {{"patches", memory.patches},
+          {"total_bytes", memory.total_bytes()},
+          {"bytes_per_patch", number(memory.bytes_per_patch())},
+          {"peak_rss_bytes", peak_rss_bytes},
+          {"parts", parts}};
+}
+
 nlohmann::json run_to_json(const RunRecord& run) {
   using nlohmann::json;
   json j;
@@ -62,7 +72,6 @@ nlohmann::json run_to_json(const RunRecord& run) {
     j["seconds"] = number(s.seconds);
     j["rays_per_second"] = number(s.rays_per_second);
     j["patches"] = s.patches;
-    j["bytes_per_patch"] = s.bytes_per_patch;
     j["acceptance_rate"] = number(s.acceptance_rate);
     j["large_steps"] = s.large_steps;
     j["accepted"] = s.accepted;
@@ -83,11 +92,13 @@ nlohmann::json run_to_json(const RunRecord& run) {
     j["rays_per_second"] =
         path && run.image->seconds > 0 ? number(run.image->samples / run.image->seconds) : null;
     j["patches"] = run.scene_info.value("patches", json());
-    for (const char* key : {"bytes_per_patch", "acceptance_rate", "large_steps", "accepted", "proposed", "b",
+    for (const char* key : {"acceptance_rate", "large_steps", "accepted", "proposed", "b",
                             "iterations", "burn_in_iterations", "chains", "threads"})
       j[key] = null;
     j["convergence"] = json::array();
   }
+  j["bytes_per_patch"] = run.memory ? number(std::round(run.memory->bytes_per_patch())) : json();
+  j["memory"] = run.memory ? memory_to_json(*run.memory, run.peak_rss_bytes) : json();
   j["timings"] = {{"load", number(run.timings.load)},       {"world_build", number(run.timings.world_build)},
                   {"solver", number(run.timings.solver)},   {"image", number(run.timings.image)},
                   {"bake", number(run.timings.bake)},       {"total", number(run.timings.total)}};

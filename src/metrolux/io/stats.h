@@ -11,13 +11,18 @@
 //   rays         transfer rays of the solver (steps) or camera samples of the path tracer
 //   rays_total   every ray the solver cast (incl. chain re-evaluation) | null
 //   seconds      solver (or path tracer) wall time
-//   rays_per_second, patches, bytes_per_patch, acceptance_rate, large_steps, accepted, proposed,
+//   bytes_per_patch  the run's memory figure over its patches (world/memory_footprint.h: mesh,
+//                 patch frames, normals, open area, BVH and solver state) | null
+//   memory       {patches, total_bytes, bytes_per_patch, peak_rss_bytes (the process's peak
+//                 resident memory), parts: {name: bytes}} | null
+//   rays_per_second, patches, acceptance_rate, large_steps, accepted, proposed,
 //   b, iterations, burn_in_iterations, chains, threads     (solver; null for --method path)
 //   convergence  [{iteration, burn_in, steps, rays, seconds, b, acceptance, reflected_power,
 //                  relative_change}] (solver; [] for path)
 //   timings      {load, world_build (tessellation + BVH + tables), solver, image, bake, total} s
 //   image_pass   {kind ("patch_preview" | "path_tracer"), seconds, samples, passes, interrupted}
 #include "metrolux/solver/solver.h"
+#include "metrolux/world/memory_footprint.h"
 
 #include <nlohmann/json.hpp>
 
@@ -45,8 +50,14 @@ struct RunRecord {
   std::optional<SolverStats> solver;     // metropolis / shooting
   std::optional<ImagePassRecord> image;  // the pass that made the image
   RunTimings timings;
+  std::optional<MemoryFootprint> memory;  // memory_footprint of the run's world and solver
+  uint64_t peak_rss_bytes = 0;            // peak_rss_bytes() when the record was completed
   bool interrupted = false;
 };
+
+// {patches, total_bytes, bytes_per_patch, peak_rss_bytes, parts: {name: bytes}} of `memory`
+// (info, the stats and bench scale print the same object).
+nlohmann::json memory_to_json(const MemoryFootprint& memory, uint64_t peak_rss_bytes);
 
 // The JSON object described above.
 nlohmann::json run_to_json(const RunRecord& run);

@@ -1,5 +1,12 @@
 // Embree 3 backend of RayCaster (raycaster.h): one process-wide device, one scene per mesh with
 // a single indexed triangle geometry (prim id = triangle index = patch id).
+//
+// Memory (docs/DESIGN.md §2.1, issue 11): the geometry shares the mesh's own vertex and index
+// arrays (rtcSetSharedGeometryBuffer) when the vertex array carries the padding Embree needs, and
+// meshes above kCompactTriangles use the compact (indexed, triangle4i) BVH leaves, which keep vertex
+// indices instead of vertex copies: 20 instead of 44 bytes a triangle in the leaves, for some
+// traversal speed. The device's memory monitor counts what Embree allocates, so memory_bytes()
+// reports what the BVH really holds.
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/raycast/ray_counter.h"
 #include "metrolux/raycast/ray_check.h"
@@ -8,6 +15,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cassert>
 #include <cstring>
@@ -42,6 +50,17 @@ void check_device(RTCDevice device, const char* what) {
   if (code != RTC_ERROR_NONE) fail("Embree: {} failed: {}", what, error_name(code));
 }
 
+// Bytes the process-wide device holds now and the most it held (Embree reports every allocation
+// and release to the memory monitor below, before or after the fact).
+std::atomic<long long> g_embree_bytes{0};
+std::atomic<long long> g_embree_peak{0};
+bool on_memory(void* /*user*/, ssize_t bytes, bool /*post*/) {
+  const long long now = g_embree_bytes.fetch_add(bytes) + bytes;
+  long long peak = g_embree_peak.load();
+  while (now > peak && !g_embree_peak.compare_exchange_weak(peak, now)) {}
+  return true;  // never refuse an allocation
+}
+
 // The process-wide device, created on first use (the function-local static makes creation
 // thread-safe). Never released: it lives until exit, as Embree's own tutorials do.
 RTCDevice shared_device() {
@@ -49,6 +68,7 @@ RTCDevice shared_device() {
     RTCDevice d = rtcNewDevice(nullptr);
     if (!d) fail("Embree: cannot create a device: {}", error_name(rtcGetDeviceError(nullptr)));
     rtcSetDeviceErrorFunction(d, on_device_error, nullptr);
+    rtcSetDeviceMemoryMonitorFunction(d, on_memory, nullptr);
     return d;
   }();
   return device;
@@ -56,14 +76,21 @@ RTCDevice shared_device() {
 
 class EmbreeCaster final : public RayCaster {
  public:
+  // Above this many triangles the BVH leaves index the shared vertices instead of copying them.
+  static constexpr size_t kCompactTriangles = 1'000'000;
+
   explicit EmbreeCaster(const TriangleMesh& mesh) : mesh_(mesh) {
     RTCDevice device = shared_device();
+    const long long bytes_before = g_embree_bytes.load();
     scene_ = rtcNewScene(device);
     check_device(device, "rtcNewScene");
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);  // watertight traversal of shared edges
+    const bool compact = mesh.triangle_count() > kCompactTriangles;
+    // ROBUST: watertight traversal of shared edges.
+    rtcSetSceneFlags(scene_, compact ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT : RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     if (mesh.triangle_count() > 0) add_triangles(device, mesh);  // an empty scene never hits
     rtcCommitScene(scene_);
+    bytes_ = static_cast<size_t>(std::max(0LL, g_embree_bytes.load() - bytes_before));
     RTCError code = rtcGetDeviceError(device);
     if (code != RTC_ERROR_NONE) {
       rtcReleaseScene(scene_);
@@ -102,6 +129,8 @@ class EmbreeCaster final : public RayCaster {
     return true;
   }
 
+  size_t memory_bytes() const override { return bytes_; }
+
   bool occluded(const Ray& ray) const override {
     if (!accept(ray)) return false;
     count_ray();
@@ -124,6 +153,21 @@ class EmbreeCaster final : public RayCaster {
       fail("Embree: rtcNewGeometry failed");
     }
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    static_assert(sizeof(Vec3) == 3 * sizeof(float));
+    static_assert(sizeof(mesh.triangles[0]) == 3 * sizeof(uint32_t));
+    // Embree reads the last vertex with a 16-byte load: the mesh's array can be shared if its
+    // capacity leaves room for that (World pads it; see pad_for_ray_caster in raycaster.h).
+    if (mesh.positions.capacity() > mesh.positions.size()) {
+      rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
+                                 sizeof(Vec3), mesh.vertex_count());
+      rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
+                                 3 * sizeof(uint32_t), mesh.triangle_count());
+      check_device(device, "sharing the mesh's buffers");
+      rtcCommitGeometry(geom);
+      rtcAttachGeometry(scene_, geom);
+      rtcReleaseGeometry(geom);
+      return;
+    }
     // rtcSetNewGeometryBuffer over-allocates vertex buffers so that the last vertex can be read
     // with a 16-byte load (the padding Embree requires after a FLOAT3 buffer).
     auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
@@ -137,8 +181,6 @@ class EmbreeCaster final : public RayCaster {
       fail("Embree: cannot allocate buffers for {} vertices, {} triangles", mesh.vertex_count(),
            mesh.triangle_count());
     }
-    static_assert(sizeof(Vec3) == 3 * sizeof(float));
-    static_assert(sizeof(mesh.triangles[0]) == 3 * sizeof(uint32_t));
     std::memcpy(vertices, mesh.positions.data(), mesh.vertex_count() * sizeof(Vec3));
     std::memcpy(indices, mesh.triangles.data(), mesh.triangle_count() * 3 * sizeof(uint32_t));
     rtcCommitGeometry(geom);
@@ -175,10 +217,15 @@ class EmbreeCaster final : public RayCaster {
 
   const TriangleMesh& mesh_;
   RTCScene scene_ = nullptr;
+  size_t bytes_ = 0;  // what the device allocated for this scene (BVH and any buffer copies)
   mutable std::atomic<size_t> rejected_{0};
 };
 
 }  // namespace
+
+void pad_for_ray_caster(TriangleMesh& mesh) {
+  if (mesh.positions.capacity() <= mesh.positions.size()) mesh.positions.reserve(mesh.positions.size() + 1);
+}
 
 std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh) {
   return std::make_unique<EmbreeCaster>(mesh);

@@ -31,11 +31,17 @@ class RayCaster {
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
   // True if anything lies in (tnear, tfar).
   virtual bool occluded(const Ray& ray) const = 0;
+  // Bytes the caster holds beyond the mesh (its acceleration structure and any copies).
+  virtual size_t memory_bytes() const { return 0; }
 };
 
 // Builds an Embree 3 BVH over the mesh (one device for the whole process, its errors routed
-// to the log as metrolux::Error). The mesh must outlive the caster.
+// to the log as metrolux::Error). The mesh must outlive the caster and stay unchanged; if its
+// vertex array was padded by pad_for_ray_caster, Embree uses the mesh's arrays instead of copies.
 std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh);
+// Reserves room for one more vertex (without adding one) so that make_embree_caster can share
+// the vertex array: Embree reads 4 bytes past the last vertex.
+void pad_for_ray_caster(TriangleMesh& mesh);
 // O(N) per ray, for tests only.
 std::unique_ptr<RayCaster> make_brute_force_caster(const TriangleMesh& mesh);
 

@@ -25,6 +25,7 @@
 #include "metrolux/solver/burn_in.h"
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/transfer_chain.h"
+#include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/check.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/util/error.h"
@@ -92,7 +93,7 @@ class IterationDriver {
     stats_.patches = world.patch_count();
     stats_.chains = o.chains;
     stats_.threads = thread_count(o);
-    stats_.bytes_per_patch = RadianceState::bytes_per_patch() + DepositFold::bytes_per_patch();
+    stats_.bytes_per_patch = solver_bytes_per_patch();
   }
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }

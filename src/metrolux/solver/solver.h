@@ -82,7 +82,7 @@ struct SolverStats {
   long long large_steps = 0, accepted = 0, proposed = 0;
   double acceptance_rate = 0;
   double b = 0;               // last iteration's b
-  size_t bytes_per_patch = 0;
+  size_t bytes_per_patch = 0;  // solver state only (solver_memory.h)
   bool interrupted = false;
   std::vector<IterationStats> per_iteration;
 };

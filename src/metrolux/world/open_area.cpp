@@ -57,6 +57,8 @@
 // of the area. Sides with every cell open keep no mask.
 #include "metrolux/world/open_area.h"
 
+#include "metrolux/util/capacity_bytes.h"
+
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
@@ -573,7 +575,16 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
       stats_.buried_area += (1.0 - f) * mesh.area(t);
     }
   }
+  if (mask_words_.empty()) {  // every patch is one cell: no mask to find (open() needs none)
+    cells_per_edge_ = {};
+    mask_offset_ = {};
+  }
   stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+size_t OpenArea::memory_bytes() const {
+  return capacity_bytes(fraction_) + capacity_bytes(cells_per_edge_) + capacity_bytes(mask_offset_) +
+         capacity_bytes(mask_words_);
 }
 
 }  // namespace metrolux

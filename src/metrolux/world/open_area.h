@@ -47,6 +47,8 @@ class OpenArea {
   // Sub-cells per edge of the patch (its mask has n * n sub-triangles).
   int cells_per_edge(size_t patch) const { return cells_per_edge_.empty() ? 1 : cells_per_edge_[patch]; }
   const OpenAreaStats& stats() const { return stats_; }
+  // Bytes of the fractions and masks (capacity).
+  size_t memory_bytes() const;
 
   // Sub-triangle of the n x n barycentric grid that contains (b1, b2): index (j * n + i) * 2 +
   // (upper ? 1 : 0) of the cell in column i, row j (bits of unused indices stay 0).

@@ -3,6 +3,11 @@
 #include "metrolux/geometry/smooth_vertices.h"
 #include "metrolux/scene/lights.h"
 
+#include "metrolux/util/capacity_bytes.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 
 namespace metrolux {
@@ -15,28 +20,28 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
                                         scene_.unsplit_materials.end());
   tess_stats_ = tessellate(scene_.mesh, tessellation);
   scene_scale_ = std::max(bounds_of(scene_.mesh).diagonal(), 1e-20f);
+  pad_for_ray_caster(scene_.mesh);  // before anything keeps a pointer into it
   const auto& mesh = scene_.mesh;
-  patches_.resize(mesh.triangle_count());
-  for (size_t i = 0; i < patches_.size(); ++i) {
-    PatchGeometry& g = patches_[i];
-    g.p0 = mesh.vertex(i, 0);
-    g.e1 = mesh.vertex(i, 1) - g.p0;
-    g.e2 = mesh.vertex(i, 2) - g.p0;
-    Vec3 c = cross(g.e1, g.e2);
-    float len = length(c);
-    g.area = 0.5f * len;
-    g.normal = len > 0 ? c / len : Vec3{0, 0, 1};
-  }
+  frames_.resize(mesh.triangle_count());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, frames_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const Vec3 p0 = mesh.vertex(i, 0);
+      const Vec3 c = cross(mesh.vertex(i, 1) - p0, mesh.vertex(i, 2) - p0);
+      const float len = length(c);
+      frames_[i].area = 0.5f * len;
+      frames_[i].normal = len > 0 ? c / len : Vec3{0, 0, 1};
+    }
+  });
   build_corner_normals();
   caster_ = make_embree_caster(scene_.mesh);
   brdfs_ = std::make_unique<Brdfs>(scene_.materials);
-  std::vector<bool> emits(patches_.size());
+  std::vector<bool> emits(frames_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
 }
 
 std::vector<float> World::open_areas(bool front) const {
-  std::vector<float> out(patches_.size());
+  std::vector<float> out(frames_.size());
   for (size_t p = 0; p < out.size(); ++p) out[p] = open_area_of(side_index(p, front));
   return out;
 }
@@ -51,7 +56,6 @@ bool valid_normal(Vec3 n) {
 void World::build_corner_normals() {
   const TriangleMesh& mesh = scene_.mesh;
   const size_t nt = mesh.triangle_count();
-  corner_normals_.resize(nt);
   bool all_given = mesh.has_normals();
   for (size_t t = 0; t < nt && all_given; ++t)
     for (uint32_t v : mesh.triangles[t]) all_given = all_given && valid_normal(mesh.normals[v]);
@@ -66,22 +70,36 @@ void World::build_corner_normals() {
       for (uint32_t sv : smooth.corners[t]) smooth_normal[sv] += n;
     }
   }
+  normal_slot_.clear();
+  corner_normals_.clear();
   for (size_t t = 0; t < nt; ++t) {
-    const Vec3 ng = patches_[t].normal;
+    const Vec3 ng = frames_[t].normal;
+    std::array<Vec3, 3> corners;
+    bool flat = true;
     for (int c = 0; c < 3; ++c) {
       const uint32_t v = mesh.triangles[t][c];
       Vec3 n = mesh.has_normals() && valid_normal(mesh.normals[v]) ? mesh.normals[v]
                                                                      : smooth_normal[smooth.corners[t][c]];
       const float len = length(n);
       n = len > 0 && std::isfinite(len) ? n / len : ng;
-      corner_normals_[t][c] = n;
+      corners[c] = n;
+      flat = flat && dot(n, ng) >= kFlatCornerCos;
     }
+    if (flat) continue;
+    if (normal_slot_.empty()) normal_slot_.assign(nt, kFlat);
+    normal_slot_[t] = static_cast<uint32_t>(corner_normals_.size());
+    corner_normals_.push_back(corners);
   }
+  corner_normals_.shrink_to_fit();
 }
 
+size_t World::frame_bytes() const { return capacity_bytes(frames_); }
+size_t World::shading_normal_bytes() const { return capacity_bytes(normal_slot_) + capacity_bytes(corner_normals_); }
+
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {
-  const Vec3 ng = patches_[patch].normal;
-  const auto& c = corner_normals_[patch];
+  const Vec3 ng = frames_[patch].normal;
+  if (normal_slot_.empty() || normal_slot_[patch] == kFlat) return ng;
+  const auto& c = corner_normals_[normal_slot_[patch]];
   Vec3 n = c[0] * (1 - b1 - b2) + c[1] * b1 + c[2] * b2;
   const float len = length(n);
   if (!(len > 1e-6f) || !std::isfinite(len)) return ng;

@@ -14,11 +14,19 @@
 
 namespace metrolux {
 
+// A patch's geometry, assembled on demand (World::patch) from the mesh's shared vertices and the
+// patch's stored normal and area, so that no vertex is stored twice.
 struct PatchGeometry {
   Vec3 p0, e1, e2;   // vertex 0 and the edges to vertices 1 and 2
   Vec3 normal;       // unit geometric normal (p1-p0)x(p2-p0), the "front" side
   float area = 0;
   Vec3 point(float b1, float b2) const { return p0 + e1 * b1 + e2 * b2; }
+};
+
+// What World stores per patch besides the mesh: 16 bytes.
+struct PatchFrame {
+  Vec3 normal;  // as PatchGeometry::normal
+  float area = 0;
 };
 
 // Patch side index: 2 * patch + (front ? 0 : 1).
@@ -50,8 +58,17 @@ class World {
   const TriangleMesh& mesh() const { return scene_.mesh; }
   const RayCaster& caster() const { return *caster_; }
   const Brdfs& brdfs() const { return *brdfs_; }
-  const PatchGeometry& patch(size_t i) const { return patches_[i]; }
-  size_t patch_count() const { return patches_.size(); }
+  // Patch i's vertex 0, edges and frame (the edges computed from the mesh's vertices: the same
+  // bits every time).
+  PatchGeometry patch(size_t i) const {
+    const auto& tri = scene_.mesh.triangles[i];
+    const Vec3 p0 = scene_.mesh.positions[tri[0]];
+    const PatchFrame& f = frames_[i];
+    return {p0, scene_.mesh.positions[tri[1]] - p0, scene_.mesh.positions[tri[2]] - p0, f.normal, f.area};
+  }
+  const Vec3& patch_normal(size_t i) const { return frames_[i].normal; }
+  float patch_area(size_t i) const { return frames_[i].area; }
+  size_t patch_count() const { return frames_.size(); }
   uint32_t material_id(size_t patch) const { return scene_.mesh.material_ids[patch]; }
   const Material& material(size_t patch) const { return scene_.material_of(patch); }
   float scene_scale() const { return scene_scale_; }  // bounding-box diagonal
@@ -61,7 +78,7 @@ class World {
   // Open and buried parts of every patch side (all open if options.contacts.enabled is false).
   const OpenArea& open_area() const { return open_area_; }
   // Area of side s's open part: its patch's area times open_area().fraction(s).
-  float open_area_of(size_t side) const { return patches_[side / 2].area * open_area_.fraction(side); }
+  float open_area_of(size_t side) const { return frames_[side / 2].area * open_area_.fraction(side); }
   // open_area_of of every patch's front (or back) side, one value per patch.
   std::vector<float> open_areas(bool front) const;
 
@@ -72,7 +89,16 @@ class World {
   // corner's smooth vertex (geometry/smooth_vertices.h: same material, creases below
   // kDefaultCreaseAngleDeg), so smooth objects without normals shade smoothly and the edges of
   // boxes stay sharp.
+  // Only patches whose corner normals differ from the geometric normal (by more than
+  // kFlatCornerCos) store them; the others shade with the geometric normal.
   Vec3 shading_normal(size_t patch, float b1, float b2) const;
+  static constexpr float kFlatCornerCos = 1 - 1e-6f;  // about 0.08 degrees
+
+  // Bytes of what World stores per patch (frames) and of the stored corner normals; the memory
+  // figure of a run sums these with the mesh, open area, caster and solver
+  // (world/memory_footprint.h).
+  size_t frame_bytes() const;
+  size_t shading_normal_bytes() const;
 
  private:
   void build_corner_normals();
@@ -80,10 +106,13 @@ class World {
   TessellationStats tess_stats_;
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<Brdfs> brdfs_;
-  std::vector<PatchGeometry> patches_;
+  std::vector<PatchFrame> frames_;
   OpenArea open_area_;
   size_t duplicates_dropped_ = 0;
-  std::vector<std::array<Vec3, 3>> corner_normals_;  // per patch, unit (see shading_normal)
+  // Per patch, kFlat or the index of its unit corner normals in corner_normals_ (empty: all flat).
+  static constexpr uint32_t kFlat = UINT32_MAX;
+  std::vector<uint32_t> normal_slot_;
+  std::vector<std::array<Vec3, 3>> corner_normals_;
   float scene_scale_ = 1;
 };
 
