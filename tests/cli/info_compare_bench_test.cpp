@@ -45,7 +45,8 @@ TEST(CliInfo, SharedScenesTriangleCounts) {
     auto j = info_json({test::scene_path(file)});
     ASSERT_FALSE(j.is_null()) << file;
     EXPECT_EQ(j["triangles"].get<size_t>(), triangles) << file;
-    EXPECT_EQ(j["patches"].get<size_t>(), triangles) << file;  // no --patches: no subdivision
+    // No --patches: no subdivision; the world render builds drops coincident repeated triangles.
+    EXPECT_EQ(j["patches"].get<size_t>() + j["duplicates_dropped"].get<size_t>(), triangles) << file;
   }
   auto j = info_json({test::scene_path("cornell_box_mcguire/CornellBox-Original.obj"), "--patches", "2000"});
   EXPECT_GE(j["patches"].get<double>(), 0.9 * 2000);

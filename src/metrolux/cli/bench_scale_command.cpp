@@ -6,6 +6,7 @@
 
 #include "metrolux/bench/throughput.h"
 #include "metrolux/cli/common.h"
+#include "metrolux/geometry/tessellate.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
@@ -52,14 +53,23 @@ int run_bench_scale(ScaleArgs a) {
   // smaller ones before it held less and were freed).
   std::sort(a.patches.begin(), a.patches.end());
   FILE* out = a.json ? stderr : stdout;
-  std::fprintf(out, "| patches | tessellation s | world s | world B/patch | accounted B/patch | peak RSS B/patch | "
+  std::fprintf(out, "| patches | tessellation CPU s | world s | world B/patch | accounted B/patch | build peak B/patch | peak RSS B/patch | "
                     "solver µs/ray (CPU) | raw µs/ray (CPU) | ratio raw/solver |\n");
-  std::fprintf(out, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::fprintf(out, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   nlohmann::json rows = nlohmann::json::array();
   for (long long n : a.patches) {
     Scene scene = load_scene(a.scene);
     WorldOptions wo;
     wo.tessellation.target_patches = n;
+    // Tessellation alone, timed in CPU seconds (it is serial: CPU time is what it costs on an
+    // idle machine), on a copy, before the world is built.
+    double tessellation_cpu = 0;
+    {
+      TriangleMesh copy = scene.mesh;
+      const double c0 = cpu_seconds();
+      tessellate(copy, wo.tessellation);
+      tessellation_cpu = cpu_seconds() - c0;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     auto world = std::make_unique<World>(std::move(scene), wo);
     const double world_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -82,12 +92,14 @@ int run_bench_scale(ScaleArgs a) {
     const uint64_t peak = peak_rss_bytes();
     const double solver_us = 1e6 * solver_cpu / static_cast<double>(std::max(1LL, st.rays));
     const double raw_us = 1e6 * raw.cpu_seconds / static_cast<double>(std::max<size_t>(1, raw.rays));
-    std::fprintf(out, "| %zu | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.2f | %.2f |\n", world->patch_count(),
-                 world->tessellation().seconds, world_seconds, world_per_patch, memory.bytes_per_patch(),
+    std::fprintf(out, "| %zu | %.2f | %.2f | %.1f | %.1f | %.1f | %.1f | %.2f | %.2f | %.2f |\n", world->patch_count(),
+                 tessellation_cpu, world_seconds, world_per_patch, memory.bytes_per_patch(),
+                 static_cast<double>(peak_world) / patches,
                  static_cast<double>(peak) / patches, solver_us, raw_us, solver_us > 0 ? raw_us / solver_us : 0.0);
     std::fflush(out);
     rows.push_back({{"patches", world->patch_count()},
                     {"tessellation_seconds", world->tessellation().seconds},
+                    {"tessellation_cpu_seconds", tessellation_cpu},
                     {"world_seconds", world_seconds},
                     {"world_bytes_per_patch", world_per_patch},
                     {"peak_rss_bytes_after_world", peak_world},

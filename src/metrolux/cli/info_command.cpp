@@ -57,6 +57,7 @@ int run_info(const InfoArgs& a) {
   j["triangles"] = summary.triangles;
   j["vertices"] = summary.vertices;
   j["patches"] = ts.patches;
+  j["duplicates_dropped"] = world.duplicates_dropped();  // coincident repeats (drop_duplicate_triangles)
   j["bounds"] = {{"min", vec_json(summary.bounds.lo)}, {"max", vec_json(summary.bounds.hi)}};
   j["area"] = summary.area;
   nlohmann::json mats = nlohmann::json::array();

@@ -122,13 +122,14 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
 // Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
 // pixel the films' double sums and the image pass's float images (~120 bytes) plus the glossy
 // G-buffer (48 bytes per sample, as if every sample hit a glossy surface); per patch the solver
-// state (twice RadianceState::bytes_per_patch(), for the sums) and ~200 bytes of mesh and BVH.
+// state (solver_bytes_per_patch()) and ~100 bytes of mesh, BVH and patch tables (what
+// memory_footprint measures once the world is built: about 82 on the built-in scenes).
 void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
   const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
   const uint64_t patches =
       std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
   const uint64_t image_bytes = pixels * (120 + (e.path() ? 0 : 48 * static_cast<uint64_t>(e.image.glossy_spp)));
-  const uint64_t patch_bytes = patches * (2 * RadianceState::bytes_per_patch() + 200);
+  const uint64_t patch_bytes = patches * (solver_bytes_per_patch() + 100);
   require_memory(image_bytes + patch_bytes,
                  fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
                              camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));

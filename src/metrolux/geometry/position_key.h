@@ -7,6 +7,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace metrolux {
 
@@ -29,5 +30,9 @@ inline PositionKey position_key(Vec3 p) {
   return {std::bit_cast<uint32_t>(p.x + 0.0f), std::bit_cast<uint32_t>(p.y + 0.0f),
           std::bit_cast<uint32_t>(p.z + 0.0f)};
 }
+
+// Per vertex, the first (lowest-index) vertex whose position has the same key: welded by sorting
+// (12 bytes a vertex while it runs, no allocation per vertex, unlike a hash map of positions).
+std::vector<uint32_t> weld_positions(const std::vector<Vec3>& positions);
 
 }  // namespace metrolux

@@ -18,12 +18,7 @@ SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angl
   const size_t nt = mesh.triangle_count();
   const size_t nv = mesh.vertex_count();
   // Weld bit-identical positions: canonical[v] = the first vertex with that position.
-  std::vector<uint32_t> canonical(nv);
-  {
-    std::unordered_map<PositionKey, uint32_t, PositionKeyHash> first;
-    first.reserve(nv);
-    for (uint32_t v = 0; v < nv; ++v) canonical[v] = first.emplace(position_key(mesh.positions[v]), v).first->second;
-  }
+  const std::vector<uint32_t> canonical = weld_positions(mesh.positions);
   // Incidence lists: triangles (and corner) at each canonical vertex (CSR layout).
   std::vector<uint32_t> offset(nv + 1, 0);
   for (const auto& t : mesh.triangles)

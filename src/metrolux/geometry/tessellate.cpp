@@ -143,11 +143,7 @@ class Bisector {
   Bisector(TriangleMesh& mesh, size_t expected_triangles, const std::vector<uint32_t>& unsplit_materials)
       : mesh_(mesh) {
     const size_t nv = mesh.positions.size();
-    canon_.resize(nv);
-    std::unordered_map<PositionKey, uint32_t, PositionKeyHash> weld;
-    weld.reserve(nv);
-    for (size_t v = 0; v < nv; ++v)
-      canon_[v] = weld.emplace(position_key(mesh.positions[v]), static_cast<uint32_t>(v)).first->second;
+    canon_ = weld_positions(mesh.positions);
     with_normals_ = mesh.normals.size() == nv && nv > 0;
     if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
     for (uint32_t m : unsplit_materials) {

@@ -254,33 +254,33 @@ class Classifier {
   }
 
   void build_components(const std::vector<bool>& emits) {
-    const size_t nt = mesh_.triangle_count(), nv = mesh_.vertex_count();
-    std::vector<uint32_t> canon(nv);
-    {
-      std::unordered_map<PositionKey, uint32_t, PositionKeyHash> weld;
-      weld.reserve(nv);
-      for (size_t v = 0; v < nv; ++v)
-        canon[v] = weld.emplace(position_key(mesh_.positions[v]), static_cast<uint32_t>(v)).first->second;
-    }
+    const size_t nt = mesh_.triangle_count();
+    const std::vector<uint32_t> canon = weld_positions(mesh_.positions);
     // (edge, triangle) pairs grouped by edge (canonical endpoints, smaller first).
-    std::vector<std::pair<uint64_t, uint32_t>> uses;
+    // 12 bytes a use (a pair of a 64-bit key and an index would take 16).
+    struct EdgeUse {
+      uint32_t a, b, t;
+      uint64_t key() const { return (static_cast<uint64_t>(a) << 32) | b; }
+      bool operator<(const EdgeUse& o) const { return key() < o.key() || (key() == o.key() && t < o.t); }
+    };
+    std::vector<EdgeUse> uses;
     uses.reserve(3 * nt);
     for (size_t t = 0; t < nt; ++t)
       for (int e = 0; e < 3; ++e) {
         uint32_t a = canon[mesh_.triangles[t][e]], b = canon[mesh_.triangles[t][(e + 1) % 3]];
         if (a == b) continue;
         if (a > b) std::swap(a, b);
-        uses.emplace_back((static_cast<uint64_t>(a) << 32) | b, static_cast<uint32_t>(t));
+        uses.push_back({a, b, static_cast<uint32_t>(t)});
       }
     std::sort(uses.begin(), uses.end());
     DisjointSets sets(static_cast<uint32_t>(nt));
     for (size_t i = 0; i < uses.size();) {
       size_t j = i;
-      while (j < uses.size() && uses[j].first == uses[i].first) ++j;
+      while (j < uses.size() && uses[j].key() == uses[i].key()) ++j;
       for (size_t x = i; x < j; ++x)
         for (size_t y = x + 1; y < j; ++y) {
-          if (coincident(uses[i].first, uses[x].second, uses[y].second, j - i > 2, canon)) continue;
-          sets.unite(uses[x].second, uses[y].second);
+          if (coincident(uses[i].key(), uses[x].t, uses[y].t, j - i > 2, canon)) continue;
+          sets.unite(uses[x].t, uses[y].t);
         }
       i = j;
     }
@@ -307,12 +307,12 @@ class Classifier {
     for (size_t i = 0; i < uses.size();) {
       size_t j = i;
       on_edge.clear();
-      while (j < uses.size() && uses[j].first == uses[i].first) {
-        on_edge.emplace_back(comp_of_[uses[j].second], uses[j].second);
+      while (j < uses.size() && uses[j].key() == uses[i].key()) {
+        on_edge.emplace_back(comp_of_[uses[j].t], uses[j].t);
         ++j;
       }
       std::sort(on_edge.begin(), on_edge.end());
-      const auto ca = static_cast<uint32_t>(uses[i].first >> 32), cb = static_cast<uint32_t>(uses[i].first & 0xffffffffu);
+      const auto ca = static_cast<uint32_t>(uses[i].key() >> 32), cb = static_cast<uint32_t>(uses[i].key() & 0xffffffffu);
       for (size_t x = 0; x < on_edge.size();) {
         size_t y = x;
         while (y < on_edge.size() && on_edge[y].first == on_edge[x].first) ++y;
@@ -498,11 +498,23 @@ bool OpenArea::open(size_t side, float b1, float b2) const {
   const float f = fraction_[side];
   if (f >= 1.0f) return true;
   if (f <= 0.0f) return false;
-  const size_t patch = side / 2;
-  const int n = cells_per_edge_[patch];
+  const long long m = multi_index(side / 2);
+  if (m < 0) return true;  // one cell, partly open: cannot happen (its fraction is 0 or 1)
+  const int n = multi_cells_per_edge_[static_cast<size_t>(m)];
   const uint32_t idx = cell_of(n, b1, b2);
-  const size_t word = mask_offset_[patch] + ((side & 1) ? static_cast<size_t>(words_for(n)) : 0) + idx / 64;
+  const size_t word =
+      multi_mask_offset_[static_cast<size_t>(m)] + ((side & 1) ? static_cast<size_t>(words_for(n)) : 0) + idx / 64;
   return (mask_words_[word] >> (idx % 64)) & 1u;
+}
+
+long long OpenArea::multi_index(size_t patch) const {
+  auto it = std::lower_bound(multi_patches_.begin(), multi_patches_.end(), static_cast<uint32_t>(patch));
+  return it != multi_patches_.end() && *it == patch ? it - multi_patches_.begin() : -1;
+}
+
+int OpenArea::cells_per_edge(size_t patch) const {
+  const long long m = multi_index(patch);
+  return m < 0 ? 1 : multi_cells_per_edge_[static_cast<size_t>(m)];
 }
 
 OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std::vector<bool>& emits,
@@ -518,14 +530,14 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
   // Cells per edge from the area; mask storage for every patch with more than one cell.
   const double cell_area = total_area(mesh) / static_cast<double>(std::max(1LL, options.cell_budget));
   const int n_max = std::clamp(options.max_cells_per_edge, 1, 64);
-  cells_per_edge_.resize(nt);
-  mask_offset_.assign(nt, 0);
+  std::vector<uint8_t> cells(nt);  // dense while classifying; kept for multi-cell patches
+  std::vector<uint32_t> mask_offset(nt, 0);
   size_t words = 0;
   for (size_t t = 0; t < nt; ++t) {
     const double ratio = cell_area > 0 ? mesh.area(t) / cell_area : 1.0;
     const int n = std::clamp(static_cast<int>(std::ceil(std::sqrt(std::max(ratio, 1.0)) - 1e-9)), 1, n_max);
-    cells_per_edge_[t] = static_cast<uint8_t>(n);
-    mask_offset_[t] = static_cast<uint32_t>(words);
+    cells[t] = static_cast<uint8_t>(n);
+    mask_offset[t] = static_cast<uint32_t>(words);
     if (n > 1) words += 2 * static_cast<size_t>(words_for(n));
   }
   mask_words_.assign(words, 0);
@@ -537,7 +549,7 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
       const float len = length(c);
       if (!(len > 0)) continue;
       const Vec3 ng = c / len;
-      const int n = cells_per_edge_[t];
+      const int n = cells[t];
       const int inner = classifier.inner_side(t);
       const bool probe = classifier.may_be_buried(t);
       for (int back = 0; back < 2; ++back) {
@@ -547,7 +559,7 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
           continue;
         }
         if (!probe) {
-          if (n > 1) std::fill_n(mask_words_.begin() + mask_offset_[t] + (back ? words_for(n) : 0), words_for(n), ~0ull);
+          if (n > 1) std::fill_n(mask_words_.begin() + mask_offset[t] + (back ? words_for(n) : 0), words_for(n), ~0ull);
           continue;
         }
         int open_cells = 0;
@@ -559,7 +571,7 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
               const uint64_t stream = (static_cast<uint64_t>(2 * t + back) << 12) ^ idx;
               if (classifier.buried(t, ng, n_side, b1, b2, stream, rays_of[t])) continue;
               ++open_cells;
-              if (n > 1) mask_words_[mask_offset_[t] + (back ? words_for(n) : 0) + idx / 64] |= 1ull << (idx % 64);
+              if (n > 1) mask_words_[mask_offset[t] + (back ? words_for(n) : 0) + idx / 64] |= 1ull << (idx % 64);
             }
         fraction_[2 * t + back] = static_cast<float>(open_cells) / static_cast<float>(n * n);
       }
@@ -567,7 +579,7 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
   });
   for (size_t t = 0; t < nt; ++t) {
     stats_.probe_rays += rays_of[t];
-    stats_.cells += 2LL * cells_per_edge_[t] * cells_per_edge_[t];
+    stats_.cells += 2LL * cells[t] * cells[t];
     for (int back = 0; back < 2; ++back) {
       const float f = fraction_[2 * t + back];
       if (f <= 0.0f) ++stats_.buried_sides;
@@ -575,16 +587,18 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
       stats_.buried_area += (1.0 - f) * mesh.area(t);
     }
   }
-  if (mask_words_.empty()) {  // every patch is one cell: no mask to find (open() needs none)
-    cells_per_edge_ = {};
-    mask_offset_ = {};
+  for (size_t t = 0; t < nt; ++t) {
+    if (cells[t] == 1) continue;
+    multi_patches_.push_back(static_cast<uint32_t>(t));
+    multi_cells_per_edge_.push_back(cells[t]);
+    multi_mask_offset_.push_back(mask_offset[t]);
   }
   stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 size_t OpenArea::memory_bytes() const {
-  return capacity_bytes(fraction_) + capacity_bytes(cells_per_edge_) + capacity_bytes(mask_offset_) +
-         capacity_bytes(mask_words_);
+  return capacity_bytes(fraction_) + capacity_bytes(multi_patches_) + capacity_bytes(multi_cells_per_edge_) +
+         capacity_bytes(multi_mask_offset_) + capacity_bytes(mask_words_);
 }
 
 }  // namespace metrolux

@@ -45,7 +45,7 @@ class OpenArea {
   // True if the point at barycentrics (b1, b2) of side s's patch lies in an open sub-cell.
   bool open(size_t side, float b1, float b2) const;
   // Sub-cells per edge of the patch (its mask has n * n sub-triangles).
-  int cells_per_edge(size_t patch) const { return cells_per_edge_.empty() ? 1 : cells_per_edge_[patch]; }
+  int cells_per_edge(size_t patch) const;
   const OpenAreaStats& stats() const { return stats_; }
   // Bytes of the fractions and masks (capacity).
   size_t memory_bytes() const;
@@ -57,9 +57,14 @@ class OpenArea {
   static std::pair<float, float> cell_centroid(int n, uint32_t index);
 
  private:
+  // The patch's index in multi_patches_, or -1 if it has one cell.
+  long long multi_index(size_t patch) const;
   std::vector<float> fraction_;            // per side
-  std::vector<uint8_t> cells_per_edge_;    // per patch (empty: all 1)
-  std::vector<uint32_t> mask_offset_;      // per side: first word of its mask (partial sides)
+  // Patches of more than one cell, ascending (few: the large ones), with their cells per edge
+  // and the first word of their masks (front side's, then back side's) in mask_words_.
+  std::vector<uint32_t> multi_patches_;
+  std::vector<uint8_t> multi_cells_per_edge_;
+  std::vector<uint32_t> multi_mask_offset_;
   std::vector<uint64_t> mask_words_;       // bit set = open
   OpenAreaStats stats_;
 };

@@ -8,6 +8,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <malloc.h>
+
+#include <bit>
 #include <cmath>
 
 namespace metrolux {
@@ -38,6 +41,10 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   std::vector<bool> emits(frames_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
+  // The build's temporaries (tessellation, welding, the BVH builder, the contact classifier) are
+  // freed by now; hand the heap they leave back to the system, so that it does not stay resident
+  // under what the solver allocates next (glibc keeps freed heap memory otherwise).
+  malloc_trim(0);
 }
 
 std::vector<float> World::open_areas(bool front) const {
@@ -70,7 +77,8 @@ void World::build_corner_normals() {
       for (uint32_t sv : smooth.corners[t]) smooth_normal[sv] += n;
     }
   }
-  normal_slot_.clear();
+  smooth_bits_.clear();
+  smooth_rank_.clear();
   corner_normals_.clear();
   for (size_t t = 0; t < nt; ++t) {
     const Vec3 ng = frames_[t].normal;
@@ -78,28 +86,41 @@ void World::build_corner_normals() {
     bool flat = true;
     for (int c = 0; c < 3; ++c) {
       const uint32_t v = mesh.triangles[t][c];
-      Vec3 n = mesh.has_normals() && valid_normal(mesh.normals[v]) ? mesh.normals[v]
-                                                                     : smooth_normal[smooth.corners[t][c]];
+      const bool given = mesh.has_normals() && valid_normal(mesh.normals[v]);
+      Vec3 n = given ? mesh.normals[v] : smooth_normal[smooth.corners[t][c]];
       const float len = length(n);
       n = len > 0 && std::isfinite(len) ? n / len : ng;
       corners[c] = n;
-      flat = flat && dot(n, ng) >= kFlatCornerCos;
+      // A smoothed normal of a flat region is the geometric one up to rounding; a given one is
+      // the mesh author's and is kept unless it is the geometric normal itself.
+      flat = flat && (given ? n == ng : dot(n, ng) >= kFlatCornerCos);
     }
     if (flat) continue;
-    if (normal_slot_.empty()) normal_slot_.assign(nt, kFlat);
-    normal_slot_[t] = static_cast<uint32_t>(corner_normals_.size());
+    if (smooth_bits_.empty()) smooth_bits_.assign((nt + 63) / 64, 0);
+    smooth_bits_[t / 64] |= uint64_t{1} << (t % 64);
     corner_normals_.push_back(corners);
   }
   corner_normals_.shrink_to_fit();
+  if (smooth_bits_.empty()) return;
+  smooth_rank_.resize(smooth_bits_.size());
+  uint32_t rank = 0;
+  for (size_t w = 0; w < smooth_bits_.size(); ++w) {
+    smooth_rank_[w] = rank;
+    rank += static_cast<uint32_t>(std::popcount(smooth_bits_[w]));
+  }
 }
 
 size_t World::frame_bytes() const { return capacity_bytes(frames_); }
-size_t World::shading_normal_bytes() const { return capacity_bytes(normal_slot_) + capacity_bytes(corner_normals_); }
+size_t World::shading_normal_bytes() const {
+  return capacity_bytes(smooth_bits_) + capacity_bytes(smooth_rank_) + capacity_bytes(corner_normals_);
+}
 
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {
   const Vec3 ng = frames_[patch].normal;
-  if (normal_slot_.empty() || normal_slot_[patch] == kFlat) return ng;
-  const auto& c = corner_normals_[normal_slot_[patch]];
+  if (smooth_bits_.empty()) return ng;
+  const uint64_t word = smooth_bits_[patch / 64], below = (uint64_t{1} << (patch % 64)) - 1;
+  if (!((word >> (patch % 64)) & 1)) return ng;
+  const auto& c = corner_normals_[smooth_rank_[patch / 64] + static_cast<uint32_t>(std::popcount(word & below))];
   Vec3 n = c[0] * (1 - b1 - b2) + c[1] * b1 + c[2] * b2;
   const float len = length(n);
   if (!(len > 1e-6f) || !std::isfinite(len)) return ng;

@@ -89,8 +89,9 @@ class World {
   // corner's smooth vertex (geometry/smooth_vertices.h: same material, creases below
   // kDefaultCreaseAngleDeg), so smooth objects without normals shade smoothly and the edges of
   // boxes stay sharp.
-  // Only patches whose corner normals differ from the geometric normal (by more than
-  // kFlatCornerCos) store them; the others shade with the geometric normal.
+  // Only curved patches store corner normals; a patch shades with its geometric normal if each
+  // corner's normal is the geometric one: exactly, for a normal the mesh gives, or to within
+  // kFlatCornerCos, for a smoothed one.
   Vec3 shading_normal(size_t patch, float b1, float b2) const;
   static constexpr float kFlatCornerCos = 1 - 1e-6f;  // about 0.08 degrees
 
@@ -109,9 +110,11 @@ class World {
   std::vector<PatchFrame> frames_;
   OpenArea open_area_;
   size_t duplicates_dropped_ = 0;
-  // Per patch, kFlat or the index of its unit corner normals in corner_normals_ (empty: all flat).
-  static constexpr uint32_t kFlat = UINT32_MAX;
-  std::vector<uint32_t> normal_slot_;
+  // Bit p of smooth_bits_ is set if patch p stores corner normals (none set: both empty); its
+  // normals are corner_normals_[rank], rank = smooth_rank_[p / 64] + set bits below p in its
+  // word. A bit and a rank per patch instead of an index: 0.19 bytes a patch.
+  std::vector<uint64_t> smooth_bits_;
+  std::vector<uint32_t> smooth_rank_;
   std::vector<std::array<Vec3, 3>> corner_normals_;
   float scene_scale_ = 1;
 };
