@@ -91,9 +91,9 @@ void World::build_corner_normals() {
       const float len = length(n);
       n = len > 0 && std::isfinite(len) ? n / len : ng;
       corners[c] = n;
-      // A smoothed normal of a flat region is the geometric one up to rounding; a given one is
-      // the mesh author's and is kept unless it is the geometric normal itself.
-      flat = flat && (given ? n == ng : dot(n, ng) >= kFlatCornerCos);
+      // A smoothed normal of a flat region is the geometric one up to rounding. A mesh that gives
+      // normals keeps every patch's corners (shading exactly as its author's normals say).
+      flat = flat && !mesh.has_normals() && !given && dot(n, ng) >= kFlatCornerCos;
     }
     if (flat) continue;
     if (smooth_bits_.empty()) smooth_bits_.assign((nt + 63) / 64, 0);

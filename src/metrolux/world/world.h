@@ -89,9 +89,9 @@ class World {
   // corner's smooth vertex (geometry/smooth_vertices.h: same material, creases below
   // kDefaultCreaseAngleDeg), so smooth objects without normals shade smoothly and the edges of
   // boxes stay sharp.
-  // Only curved patches store corner normals; a patch shades with its geometric normal if each
-  // corner's normal is the geometric one: exactly, for a normal the mesh gives, or to within
-  // kFlatCornerCos, for a smoothed one.
+  // Corner normals are stored only where needed: for every patch of a mesh that gives normals,
+  // else (all smoothed) for the patches whose corners are not all within kFlatCornerCos of the
+  // geometric normal; the others shade with the geometric normal itself.
   Vec3 shading_normal(size_t patch, float b1, float b2) const;
   static constexpr float kFlatCornerCos = 1 - 1e-6f;  // about 0.08 degrees
 
