@@ -3,7 +3,7 @@
 
 #include "metrolux/image/image.h"
 #include "metrolux/scene/builtin.h"
-#include "metrolux/solver/radiance_state.h"
+#include "metrolux/solver/solver_memory.h"
 
 #include <nlohmann/json.hpp>
 
@@ -29,7 +29,7 @@ TEST(CliInfo, BuiltinsMatchTheLibrary) {
     ASSERT_FALSE(j.is_null()) << name;
     EXPECT_EQ(j["triangles"].get<size_t>(), scene.mesh.triangle_count()) << name;
     EXPECT_EQ(j["materials"].size(), scene.materials.size()) << name;
-    EXPECT_EQ(j["solver_bytes_per_patch"].get<size_t>(), RadianceState::bytes_per_patch());
+    EXPECT_EQ(j["solver_bytes_per_patch"].get<size_t>(), solver_bytes_per_patch());
   }
 }
 
@@ -45,7 +45,8 @@ TEST(CliInfo, SharedScenesTriangleCounts) {
     auto j = info_json({test::scene_path(file)});
     ASSERT_FALSE(j.is_null()) << file;
     EXPECT_EQ(j["triangles"].get<size_t>(), triangles) << file;
-    EXPECT_EQ(j["patches"].get<size_t>(), triangles) << file;  // no --patches: no subdivision
+    // No --patches: no subdivision; the world render builds drops coincident repeated triangles.
+    EXPECT_EQ(j["patches"].get<size_t>() + j["duplicates_dropped"].get<size_t>(), triangles) << file;
   }
   auto j = info_json({test::scene_path("cornell_box_mcguire/CornellBox-Original.obj"), "--patches", "2000"});
   EXPECT_GE(j["patches"].get<double>(), 0.9 * 2000);

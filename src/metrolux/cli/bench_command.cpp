@@ -5,6 +5,7 @@
 #include "metrolux/cli/bench_compare.h"
 #include "metrolux/cli/bench_statue.h"
 #include "metrolux/cli/bench_image.h"
+#include "metrolux/cli/bench_scale.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/io/stats.h"
@@ -207,11 +208,13 @@ Command add_bench_command(CLI::App& app) {
   Command compare = add_bench_compare_command(*bench);
   Command statue = add_bench_statue_command(*bench);
   Command image = add_bench_image_command(*bench);
+  Command scale = add_bench_scale_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);
             if (compare.app->parsed()) return compare.run();
             if (statue.app->parsed()) return statue.run();
             if (image.app->parsed()) return image.run();
+            if (scale.app->parsed()) return scale.run();
             return run_bench_solver(*solver_args);
           }};
 }

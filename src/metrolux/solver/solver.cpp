@@ -96,6 +96,7 @@ class IterationDriver {
     stats_.patches = world.patch_count();
     stats_.chains = o.chains;
     stats_.threads = thread_count(o);
+    // The state and the sums; finish() adds the mappings as they were allocated.
     stats_.bytes_per_patch = RadianceState::bytes_per_patch() + DepositFold::bytes_per_patch();
   }
 

@@ -3,6 +3,14 @@
 #include "metrolux/geometry/smooth_vertices.h"
 #include "metrolux/scene/lights.h"
 
+#include "metrolux/util/capacity_bytes.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <malloc.h>
+
+#include <bit>
 #include <cmath>
 
 namespace metrolux {
@@ -15,28 +23,32 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
                                         scene_.unsplit_materials.end());
   tess_stats_ = tessellate(scene_.mesh, tessellation);
   scene_scale_ = std::max(bounds_of(scene_.mesh).diagonal(), 1e-20f);
+  pad_for_ray_caster(scene_.mesh);  // before anything keeps a pointer into it
   const auto& mesh = scene_.mesh;
-  patches_.resize(mesh.triangle_count());
-  for (size_t i = 0; i < patches_.size(); ++i) {
-    PatchGeometry& g = patches_[i];
-    g.p0 = mesh.vertex(i, 0);
-    g.e1 = mesh.vertex(i, 1) - g.p0;
-    g.e2 = mesh.vertex(i, 2) - g.p0;
-    Vec3 c = cross(g.e1, g.e2);
-    float len = length(c);
-    g.area = 0.5f * len;
-    g.normal = len > 0 ? c / len : Vec3{0, 0, 1};
-  }
+  frames_.resize(mesh.triangle_count());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, frames_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const Vec3 p0 = mesh.vertex(i, 0);
+      const Vec3 c = cross(mesh.vertex(i, 1) - p0, mesh.vertex(i, 2) - p0);
+      const float len = length(c);
+      frames_[i].area = 0.5f * len;
+      frames_[i].normal = len > 0 ? c / len : Vec3{0, 0, 1};
+    }
+  });
   build_corner_normals();
   caster_ = make_embree_caster(scene_.mesh);
   brdfs_ = std::make_unique<Brdfs>(scene_.materials);
-  std::vector<bool> emits(patches_.size());
+  std::vector<bool> emits(frames_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
+  // The build's temporaries (tessellation, welding, the BVH builder, the contact classifier) are
+  // freed by now; hand the heap they leave back to the system, so that it does not stay resident
+  // under what the solver allocates next (glibc keeps freed heap memory otherwise).
+  malloc_trim(0);
 }
 
 std::vector<float> World::open_areas(bool front) const {
-  std::vector<float> out(patches_.size());
+  std::vector<float> out(frames_.size());
   for (size_t p = 0; p < out.size(); ++p) out[p] = open_area_of(side_index(p, front));
   return out;
 }
@@ -51,7 +63,6 @@ bool valid_normal(Vec3 n) {
 void World::build_corner_normals() {
   const TriangleMesh& mesh = scene_.mesh;
   const size_t nt = mesh.triangle_count();
-  corner_normals_.resize(nt);
   bool all_given = mesh.has_normals();
   for (size_t t = 0; t < nt && all_given; ++t)
     for (uint32_t v : mesh.triangles[t]) all_given = all_given && valid_normal(mesh.normals[v]);
@@ -66,22 +77,50 @@ void World::build_corner_normals() {
       for (uint32_t sv : smooth.corners[t]) smooth_normal[sv] += n;
     }
   }
+  smooth_bits_.clear();
+  smooth_rank_.clear();
+  corner_normals_.clear();
   for (size_t t = 0; t < nt; ++t) {
-    const Vec3 ng = patches_[t].normal;
+    const Vec3 ng = frames_[t].normal;
+    std::array<Vec3, 3> corners;
+    bool flat = true;
     for (int c = 0; c < 3; ++c) {
       const uint32_t v = mesh.triangles[t][c];
-      Vec3 n = mesh.has_normals() && valid_normal(mesh.normals[v]) ? mesh.normals[v]
-                                                                     : smooth_normal[smooth.corners[t][c]];
+      const bool given = mesh.has_normals() && valid_normal(mesh.normals[v]);
+      Vec3 n = given ? mesh.normals[v] : smooth_normal[smooth.corners[t][c]];
       const float len = length(n);
       n = len > 0 && std::isfinite(len) ? n / len : ng;
-      corner_normals_[t][c] = n;
+      corners[c] = n;
+      // A smoothed normal of a flat region is the geometric one up to rounding. A mesh that gives
+      // normals keeps every patch's corners (shading exactly as its author's normals say).
+      flat = flat && !mesh.has_normals() && !given && dot(n, ng) >= kFlatCornerCos;
     }
+    if (flat) continue;
+    if (smooth_bits_.empty()) smooth_bits_.assign((nt + 63) / 64, 0);
+    smooth_bits_[t / 64] |= uint64_t{1} << (t % 64);
+    corner_normals_.push_back(corners);
+  }
+  corner_normals_.shrink_to_fit();
+  if (smooth_bits_.empty()) return;
+  smooth_rank_.resize(smooth_bits_.size());
+  uint32_t rank = 0;
+  for (size_t w = 0; w < smooth_bits_.size(); ++w) {
+    smooth_rank_[w] = rank;
+    rank += static_cast<uint32_t>(std::popcount(smooth_bits_[w]));
   }
 }
 
+size_t World::frame_bytes() const { return capacity_bytes(frames_); }
+size_t World::shading_normal_bytes() const {
+  return capacity_bytes(smooth_bits_) + capacity_bytes(smooth_rank_) + capacity_bytes(corner_normals_);
+}
+
 Vec3 World::shading_normal(size_t patch, float b1, float b2) const {
-  const Vec3 ng = patches_[patch].normal;
-  const auto& c = corner_normals_[patch];
+  const Vec3 ng = frames_[patch].normal;
+  if (smooth_bits_.empty()) return ng;
+  const uint64_t word = smooth_bits_[patch / 64], below = (uint64_t{1} << (patch % 64)) - 1;
+  if (!((word >> (patch % 64)) & 1)) return ng;
+  const auto& c = corner_normals_[smooth_rank_[patch / 64] + static_cast<uint32_t>(std::popcount(word & below))];
   Vec3 n = c[0] * (1 - b1 - b2) + c[1] * b1 + c[2] * b2;
   const float len = length(n);
   if (!(len > 1e-6f) || !std::isfinite(len)) return ng;
