@@ -9,7 +9,11 @@ Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitte
   const double u_select = rng.uniform_double();
   const float u1 = rng.uniform(), u2 = rng.uniform();
   if (emitters.empty()) return Rgb{0.0f};
-  const EmitterSample y = emitters.sample(u_select, u1, u2);
+  return emitter_sample_contribution(world, emitters, x, wo_world, emitters.sample(u_select, u1, u2), mis);
+}
+
+Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emitters*/, const SurfacePoint& x,
+                                Vec3 wo_world, const EmitterSample& y, bool mis) {
   const Vec3 d = y.point - x.position;
   const float r2 = dot(d, d);
   if (!(r2 > 0) || !std::isfinite(r2)) return Rgb{0.0f};

@@ -32,6 +32,9 @@ Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const Su
 // behind the emitting side. Draws 4 numbers (u_select as a double) from rng.
 Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters,
                                 const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool mis);
+// The same for the emitter point y given (drawn by emitters.sample from the caller's numbers).
+Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
+                                Vec3 wo_world, const EmitterSample& y, bool mis);
 
 // Solid-angle density with which the emitter technique, from point `from`, produces the point
 // hit by a ray leaving `from` (0 if that side does not emit). hit must be valid.

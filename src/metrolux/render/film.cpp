@@ -22,6 +22,12 @@ uint64_t tile_stream(int pass, int tile) {
   return (static_cast<uint64_t>(pass) << 32) ^ static_cast<uint64_t>(tile) ^ 0x9e3779b97f4a7c15ULL;
 }
 
+// PixelSequence::key of a pixel: from the seed and the pixel only (not the pass or tile).
+uint64_t pixel_key(uint64_t seed, size_t pixel) {
+  Rng rng(seed ^ 0x5851f42d4c957f2dULL, static_cast<uint64_t>(pixel));
+  return (static_cast<uint64_t>(rng.next_u32()) << 32) | rng.next_u32();
+}
+
 }  // namespace
 
 float filter_offset(PixelFilter filter, float u) {
@@ -85,6 +91,11 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceAuxFn& radiance) {
+  return render_film(width, height, options,
+                     [&radiance](float px, float py, Rng& rng, Rgb& a, const PixelSequence&) { return radiance(px, py, rng, a); });
+}
+
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceSeqFn& radiance) {
   using Clock = SteadyClock;
   const auto start = Clock::now();
   FilmResult result;
@@ -159,7 +170,13 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
             std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
         }
         Rgbd s_sum, s_sq, s_aux;
+        // The pixel's sequence goes on where its earlier samples stopped (count is this tile's
+        // to write, so reading it here is race-free).
+        const size_t pixel = static_cast<size_t>(y) * width + x;
+        PixelSequence seq;
+        seq.key = pixel_key(options.seed, pixel);
         for (int s = 0; s < tile_spp; ++s) {
+          seq.index = count[pixel] + static_cast<uint64_t>(s);
           const float jx = rng.uniform(), jy = rng.uniform();
           float ux, uy;
           if (square) {
@@ -174,7 +191,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
           const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, ux);
           const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, uy);
           Rgb a{0.0f};
-          Rgb L = radiance(px, py, rng, a);
+          Rgb L = radiance(px, py, rng, a, seq);
           if (!is_finite(L) || !is_finite(a)) {
             nonfinite.fetch_add(1, std::memory_order_relaxed);
             L = a = Rgb{0.0f};

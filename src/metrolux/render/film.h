@@ -7,7 +7,8 @@
 // where the rendering stops).
 //
 // Stratification: spp = k*k uses a jittered k x k grid; any other spp uses n-rooks (Latin
-// hypercube: stratified 1D in x and in y, the y strata shuffled).
+// hypercube: stratified 1D in x and in y, the y strata shuffled). The radiance function may also
+// stratify its own numbers across all of a pixel's samples, over passes: PixelSequence below.
 //
 // Filters are applied by filter importance sampling (the sample offset is drawn from the
 // normalised filter, every sample has weight 1), so a pixel only needs its own samples:
@@ -20,9 +21,11 @@
 // one of 1 sample per pixel, so that a complete image exists early whatever the budget, and the
 // budget is checked before every pixel: the film ends within one pixel's samples of it.
 #include "metrolux/image/image.h"
+#include "metrolux/math/kronecker.h"
 #include "metrolux/util/rng.h"
 #include "metrolux/util/timer.h"
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -98,11 +101,39 @@ using SampleRadianceFn = std::function<Rgb(float px, float py, Rng& rng)>;
 // to 0 before the call. FilmResult::aux holds its per-pixel mean.
 using SampleRadianceAuxFn = std::function<Rgb(float px, float py, Rng& rng, Rgb& aux)>;
 
+// A camera sample's place among its pixel's samples, for random numbers stratified ACROSS the
+// pixel's camera samples (not only within one): `index` is the number of samples the pixel had
+// before this one (over all passes: 0, 1, 2, ...; a function of the pass schedule, so
+// deterministic), `key` a random number of the pixel alone (from the seed and the pixel index),
+// the same for all its samples and independent between pixels. point<D>(dimension, count, k) is
+// point index * count + k of the D-dimensional Kronecker sequence (math/kronecker.h) rotated by
+// a shift drawn from (key, dimension): every point is uniform in [0,1)^D (an estimator fed it
+// stays unbiased), the points of one pixel and one dimension are low-discrepancy together, and
+// different `dimension` labels give independent rotations. `count` > 1 gives each camera sample
+// `count` consecutive points (k in [0, count)), e.g. one per gather ray.
+struct PixelSequence {
+  uint64_t index = 0;
+  uint64_t key = 0;
+
+  template <int D>
+  std::array<float, D> point(uint32_t dimension, uint32_t count = 1, uint32_t k = 0) const {
+    Rng shift_rng(key, dimension);
+    std::array<float, D> shift{};
+    for (float& c : shift) c = shift_rng.uniform();
+    return Kronecker<D>::point(index * count + k, shift);
+  }
+};
+
+// The same with the sample's PixelSequence.
+using SampleRadianceSeqFn = std::function<Rgb(float px, float py, Rng& rng, Rgb& aux, const PixelSequence& seq)>;
+
 // Renders a width x height image. Non-finite sample values are counted as 0 (and logged once).
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceFn& radiance);
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceAuxFn& radiance);
+FilmResult render_film(int width, int height, const FilmOptions& options,
+                       const SampleRadianceSeqFn& radiance);
 
 // Offset in [-radius, radius] of a filter-importance-sampled film sample for u in [0,1).
 float filter_offset(PixelFilter filter, float u);

@@ -40,11 +40,21 @@ bool SolutionGather::stop(const SurfacePoint& y, Vec3 /*wo*/, float distance, Rg
 }
 
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out) {
+                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq) {
   const World& world = tracer.world();
   const EmitterSampler& emitters = tracer.emitters();
   n = std::max(1, n);
-  const Rgb direct = emitter_sample_contribution(world, emitters, x, wo_world, rng, /*mis=*/true);
+  Rgb direct{0.0f};
+  if (seq) {
+    // 3D: the side's choice and the point on it. (Reusing one number for both, the rescaled
+    // choice as u1, spoils a Kronecker lattice: measured worse than independent numbers.)
+    const auto u = seq->point<3>(kSeqEmitterSample);
+    if (!emitters.empty())
+      direct = emitter_sample_contribution(world, emitters, x, wo_world, emitters.sample(u[0], u[1], u[2]),
+                                           /*mis=*/true);
+  } else {
+    direct = emitter_sample_contribution(world, emitters, x, wo_world, rng, /*mis=*/true);
+  }
 
   const int grid = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
   const bool square = grid * grid == n;
@@ -65,7 +75,7 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
     std::iota(perm, perm + n, 0);
     for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
   };
-  if (n > 1) {
+  if (n > 1 && !seq) {
     shuffle(perm_select);
     if (!square) shuffle(perm_rook);
   }
@@ -76,15 +86,24 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
 
   Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
   for (int k = 0; k < n; ++k) {
-    const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
-    const float u_select = n > 1 ? stratum(perm_select[k], j_select, static_cast<float>(n)) : j_select;
-    float u1 = j1, u2 = j2;
-    if (n > 1 && square) {
-      u1 = stratum(k % grid, j1, static_cast<float>(grid));
-      u2 = stratum(k / grid, j2, static_cast<float>(grid));
-    } else if (n > 1) {
-      u1 = stratum(k, j1, static_cast<float>(n));
-      u2 = stratum(perm_rook[k], j2, static_cast<float>(n));
+    float u_select, u1, u2;
+    if (seq) {  // consecutive points of the pixel's sequence: spread within and across samples
+      const auto u = seq->point<3>(kSeqGatherRays, static_cast<uint32_t>(n), static_cast<uint32_t>(k));
+      u_select = u[0];
+      u1 = u[1];
+      u2 = u[2];
+    } else {
+      const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
+      u_select = n > 1 ? stratum(perm_select[k], j_select, static_cast<float>(n)) : j_select;
+      u1 = j1;
+      u2 = j2;
+      if (n > 1 && square) {
+        u1 = stratum(k % grid, j1, static_cast<float>(grid));
+        u2 = stratum(k / grid, j2, static_cast<float>(grid));
+      } else if (n > 1) {
+        u1 = stratum(k, j1, static_cast<float>(n));
+        u2 = stratum(perm_rook[k], j2, static_cast<float>(n));
+      }
     }
     BrdfSampleWorld s;
     if (!sample_brdf(world, x, wo_world, u_select, u1, u2, s)) continue;

@@ -60,7 +60,17 @@ class SolutionGather final : public PathStop {
 // `direct_out`, *direct_out is set to the part of the returned value that arrives at x straight
 // from an emitter (the emitter sample plus the MIS-weighted emission the BRDF rays hit): the same
 // samples' direct/indirect split, as PathTracer::outgoing_radiance's `direct`.
+//
+// With `seq` (the camera sample's place in its pixel, render/film.h), the numbers of x's emitter
+// sample and of the n gather rays' BRDF samples are instead points of the pixel's low-discrepancy
+// sequences (one 3D sequence for the emitter sample, another for the gather rays, n consecutive
+// points per camera sample): stratified across all the pixel's camera samples, so the penumbrae
+// and the gathered light converge faster than with independent numbers; each point is uniform,
+// so the estimate stays unbiased. The paths continued past the first gather vertex use rng.
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out = nullptr);
+                              int n, Rng& rng, Rgb* direct_out = nullptr, const PixelSequence* seq = nullptr);
+
+// PixelSequence dimension labels of the gather's numbers.
+inline constexpr uint32_t kSeqEmitterSample = 1, kSeqGatherRays = 2;
 
 }  // namespace metrolux

@@ -289,7 +289,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   // One primary ray per camera sample serves the image and its direct part (the aux layer:
   // Le + the light the gather paths' first vertex receives straight from emitters).
   FilmResult r = render_film(camera_.width, camera_.height, fo,
-                             [&](float px, float py, Rng& rng, Rgb& direct) -> Rgb {
+                             [&](float px, float py, Rng& rng, Rgb& direct, const PixelSequence& seq) -> Rgb {
                                Ray ray;
                                Hit hit;
                                if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
@@ -297,7 +297,8 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
                                const SurfacePoint x = make_surface_point(world, hit);
                                const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
                                Rgb d{0.0f};
-                               const Rgb reflected = gather_reflected_radiance(tracer_, &gather, x, -ray.dir, n, rng, &d);
+                               const Rgb reflected = gather_reflected_radiance(tracer_, &gather, x, -ray.dir, n, rng, &d,
+                                                                             options_.pixel_strata ? &seq : nullptr);
                                direct = Le + d;
                                return Le + reflected;
                              });

@@ -105,6 +105,9 @@ struct ImagePassOptions {
   // --- final gather (the default) ------------------------------------------------------------
   bool gather = true;
   int gather_rays = 4;     // stratified gather rays per camera sample (>= 1; docs/DESIGN.md §8.5)
+  // The emitter sample and gather rays at the visible point stratified across all of a pixel's
+  // camera samples (render/gather.h seq); false: independent per camera sample (for comparison).
+  bool pixel_strata = true;
   float gather_short_factor = kDefaultGatherShortFactor;  // render/gather.h
   int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
 
