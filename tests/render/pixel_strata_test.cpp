@@ -48,8 +48,11 @@ TEST(PixelStrata, FilmIndexCountsThePixelsSamplesOverPasses) {
 
 // Floor under a square light, half of the light hidden from the origin by a black screen at
 // half height over x < 0: the origin is in the middle of the screen's penumbra.
-Scene penumbra_scene() {
-  Scene s = test::floor_under_square_light(test::diffuse(Rgb{0.7f}), Rgb{5.0f}, 1.0f, 2.0f);
+// A glossy floor (Phong) makes the lobe choice, the gather rays' first number, matter too.
+Scene penumbra_scene(bool glossy_floor = false) {
+  Material floor = test::diffuse(Rgb{0.7f});
+  if (glossy_floor) floor = Material{.name = "glossy", .kd = Rgb{0.3f}, .ks = Rgb{0.5f}, .exponent = 30.0f};
+  Scene s = test::floor_under_square_light(floor, Rgb{5.0f}, 1.0f, 2.0f);
   const auto black = static_cast<uint32_t>(s.materials.size());
   s.materials.push_back(test::diffuse(Rgb{0.0f}));
   test::add_quad(s.mesh, {-3, -3, 1}, {0, -3, 1}, {0, 3, 1}, {-3, 3, 1}, black);
@@ -103,6 +106,22 @@ TEST(PixelStrata, PenumbraPixelKeepsItsMeanWithLessVariance) {
   // 1.6x less; independent numbers, or a sequence index that did not advance, give a ratio of ~1,
   // the variances' standard errors ~3% here).
   EXPECT_LT(strata.var, 0.8 * plain.var);
+}
+
+TEST(PixelStrata, GlossyPenumbraPixelKeepsItsMean) {
+  const World world(penumbra_scene(/*glossy_floor=*/true));
+  const PathTracer tracer(world, PathTracerOptions{});
+  const auto at = test::find_patch(world, Vec3{0.0f, 0.0f, 0.0f});
+  ASSERT_LT(at.patch, world.patch_count());
+  const SurfacePoint x = make_surface_point(world, static_cast<uint32_t>(at.patch), at.b1, at.b2, true);
+  // Toward the mirror direction of the light's centre: the highlight, where both lobes weigh.
+  const Vec3 wo = normalize(Vec3{0.1f, 0.0f, 1.0f});
+  const PixelMoments plain = pixel_moments(tracer, x, wo, false, 23);
+  const PixelMoments strata = pixel_moments(tracer, x, wo, true, 24);
+  std::printf("glossy penumbra pixel of 16 spp: independent %.5f (var %.3g), stratified %.5f (var %.3g)\n",
+              plain.mean, plain.var, strata.mean, strata.var);
+  ASSERT_GT(plain.mean, 0.0);
+  EXPECT_LT(std::abs(strata.mean - plain.mean), 4 * std::sqrt(plain.var / 3000 + strata.var / 3000));
 }
 
 }  // namespace
