@@ -11,6 +11,17 @@ namespace metrolux {
 
 namespace {
 constexpr double kAlbedoShare = 1.0 / 3.0;  // the albedo term's share of the receiver weights
+
+// The point of U with source numbers (u1, u2) whose direction is the cosine branch's sample of
+// `local` (the direction in the source side's frame, local.z > 0): the inverse of
+// sample_cosine_hemisphere(u3', u4), which has r² = u3', φ = 2π u4, with u3 placed after the
+// lobe's share pg (BasicMethod::map: u3 < pg chooses the lobe).
+UnitPoint with_cosine_direction(double u1, double u2, const Vec3& local, double pg) {
+  const double u3r = std::clamp(static_cast<double>(local.x * local.x + local.y * local.y), 0.0, 0.99999994);
+  double u4 = std::atan2(static_cast<double>(local.y), static_cast<double>(local.x)) / (2 * kPi);
+  if (u4 < 0) u4 += 1;
+  return {u1, u2, std::min(pg + (1 - pg) * u3r, std::nextafter(1.0, 0.0)), u4 < 1 ? u4 : 0.0};
+}
 }  // namespace
 
 ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
@@ -72,11 +83,7 @@ bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Ve
   const double u1r = std::clamp(su * su, 0.0, std::nextafter(1.0, 0.0));
   const double u2 = su > 0 ? std::clamp(b2 / su, 0.0, std::nextafter(1.0, 0.0)) : 0.0;
   const double u1 = std::min(sources.cdf(src) + u1r * P, std::nextafter(sources.cdf(src + 1), 0.0));
-  const double pg = basic_.lobe_probability(src);
-  const double u3r = std::clamp(static_cast<double>(local.x * local.x + local.y * local.y), 0.0, 0.99999994);
-  double u4 = std::atan2(static_cast<double>(local.y), static_cast<double>(local.x)) / (2 * kPi);
-  if (u4 < 0) u4 += 1;
-  u = {u1, u2, std::min(pg + (1 - pg) * u3r, std::nextafter(1.0, 0.0)), u4 < 1 ? u4 : 0.0};
+  u = with_cosine_direction(u1, u2, local, basic_.lobe_probability(src));
   return true;
 }
 
@@ -129,12 +136,8 @@ bool ReceiverConnection::sample(Rng& rng, UnitPoint& u, uint32_t& side) const {
   // The ray must arrive on the chosen side (front: against the winding normal).
   const bool front = dot(w, gx.normal) < 0;
   if (side_index(recv_patch, front) != side) return false;
-  // The inverse of the cosine branch: sample_cosine_hemisphere(u3', u4) has r² = u3', φ = 2π u4.
-  const double pg = basic_.lobe_probability(src);
-  const double u3r = std::clamp(static_cast<double>(local.x * local.x + local.y * local.y), 0.0, 0.99999994);
-  double u4 = std::atan2(static_cast<double>(local.y), static_cast<double>(local.x)) / (2 * kPi);
-  if (u4 < 0) u4 += 1;
-  u = {v1, v2, std::min(pg + (1 - pg) * u3r, std::nextafter(1.0, 0.0)), u4 < 1 ? u4 : 0.0};
+  // The direction's numbers by the inverse of the cosine branch (with_cosine_direction).
+  u = with_cosine_direction(v1, v2, local, basic_.lobe_probability(src));
   return true;
 }
 
