@@ -29,7 +29,18 @@ TEST(CliInfo, BuiltinsMatchTheLibrary) {
     ASSERT_FALSE(j.is_null()) << name;
     EXPECT_EQ(j["triangles"].get<size_t>(), scene.mesh.triangle_count()) << name;
     EXPECT_EQ(j["materials"].size(), scene.materials.size()) << name;
-    EXPECT_EQ(j["solver_bytes_per_patch"].get<size_t>(), solver_bytes_per_patch());
+    // The per-world figure lies between the all-diffuse and the all-glossy one of its patch
+    // count, at the all-diffuse one exactly when no material is glossy.
+    const size_t patches = j["patches"].get<size_t>();
+    const double bytes = j["solver_bytes_per_patch"].get<double>();
+    bool glossy = false;
+    for (const Material& m : scene.materials) glossy = glossy || m.is_glossy();
+    if (glossy) {
+      EXPECT_GT(bytes, solver_bytes_per_patch(patches, 0)) << name;
+      EXPECT_LE(bytes, solver_bytes_per_patch(patches, patches)) << name;
+    } else {
+      EXPECT_DOUBLE_EQ(bytes, solver_bytes_per_patch(patches, 0)) << name;
+    }
   }
 }
 

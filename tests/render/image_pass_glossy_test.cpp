@@ -36,7 +36,7 @@ Camera floor_camera(int w, int h) {
 void set_floor_representative(RadianceState& state, const World& world, Vec3 w_world, float C_ind) {
   for (size_t p = 0; p < world.patch_count(); ++p) {
     if (!world.material(p).is_glossy()) continue;
-    SideState& s = state.side(side_index(p, true));
+    GlossySide& s = state.glossy(side_index(p, true));
     s.rep_ind = {Rgb{1.0f, 0.8f, 0.6f}, normalize(w_world), 1.0f};
     s.C_ind = C_ind;
   }
@@ -80,7 +80,7 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   per_patch.on_iteration(state, is);
   const float C_final = 0.25f;  // C_ind of the final state scales the accumulated shape
   for (size_t p = 0; p < world.patch_count(); ++p)
-    if (world.material(p).is_glossy()) state.side(side_index(p, true)).C_ind = C_final;
+    if (world.material(p).is_glossy()) state.glossy(side_index(p, true)).C_ind = C_final;
   ImagePassStats st;
   const Image g = pass.glossy_image(state, &st);
   const Image gp = per_patch.glossy_image(state);
@@ -193,7 +193,7 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
   double ld_total = 0;
   for (size_t s = 0; s < state.side_count(); ++s) {
     EXPECT_EQ(luminance(state.side(s).Ld_ind), 0.0f) << "side " << s;
-    EXPECT_EQ(state.side(s).C_ind, 0.0f);
+    EXPECT_EQ(state.glossy(s).C_ind, 0.0f);
     ld_total += luminance(state.side(s).Ld);
   }
   EXPECT_GT(ld_total, 0.0);

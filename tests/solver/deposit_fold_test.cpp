@@ -118,7 +118,7 @@ TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio
   g.E = Rgb{1.0f};
   g.wi = world.patch(0).normal;
   fold.add(glossy_buffer(d, g), 2.0, rng, state);  // per unit b: value 0.5 * b
-  EXPECT_FLOAT_EQ(state.side(0).rep.value, 1.0f);
+  EXPECT_FLOAT_EQ(state.glossy(0).rep.value, 1.0f);
   // A weaker absolute candidate of value 0.25 replaces a representative of value 1 a quarter of
   // the time.
   Deposit weak = d;
@@ -129,17 +129,17 @@ TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio
   int replaced = 0;
   const int n = 20000;
   for (int k = 0; k < n; ++k) {
-    state.side(0).rep = Representative{Rgb{1.0f}, g.wi, 1.0f};
+    state.glossy(0).rep = Representative{Rgb{1.0f}, g.wi, 1.0f};
     fold.add(glossy_buffer(weak, gweak), 2.0, rng, state);
-    replaced += state.side(0).rep.E.r == 7.0f;
+    replaced += state.glossy(0).rep.E.r == 7.0f;
   }
   EXPECT_LT(std::abs(replaced - 0.25 * n), 5.0 * std::sqrt(n * 0.25 * 0.75)) << replaced;
   GlossyDeposit gstrong = gweak;
   gstrong.dlum = 3.0f;
   gstrong.E = Rgb{9.0f};
   fold.add(glossy_buffer(weak, gstrong), 2.0, rng, state);
-  EXPECT_FLOAT_EQ(state.side(0).rep.E.r, 9.0f);
-  EXPECT_FLOAT_EQ(state.side(0).rep.value, 3.0f);
+  EXPECT_FLOAT_EQ(state.glossy(0).rep.E.r, 9.0f);
+  EXPECT_FLOAT_EQ(state.glossy(0).rep.value, 3.0f);
 }
 
 TEST(NormalisationEstimate, PoolsTheMetropolisIterationsAndGivesBTilde) {

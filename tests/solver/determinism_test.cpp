@@ -12,8 +12,9 @@ bool identical(const RadianceState& a, const RadianceState& b) {
   if (a.side_count() != b.side_count()) return false;
   for (size_t s = 0; s < a.side_count(); ++s) {
     const SideState &x = a.side(s), &y = b.side(s);
-    if (!(x.Ld == y.Ld) || !(x.Ld_ind == y.Ld_ind) || x.C != y.C || x.C_ind != y.C_ind ||
-        !(x.rep.E == y.rep.E) || x.rep.value != y.rep.value)
+    const GlossySide &gx = a.glossy(s), &gy = b.glossy(s);
+    if (!(x.Ld == y.Ld) || !(x.Ld_ind == y.Ld_ind) || gx.C != gy.C || gx.C_ind != gy.C_ind ||
+        !(gx.rep.E == gy.rep.E) || gx.rep.value != gy.rep.value)
       return false;
   }
   return true;

@@ -73,7 +73,7 @@ int run_bench_scale(ScaleArgs a) {
     const auto t0 = std::chrono::steady_clock::now();
     auto world = std::make_unique<World>(std::move(scene), wo);
     const double world_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const MemoryFootprint memory = memory_footprint(*world, solver_bytes_per_patch());
+    const MemoryFootprint memory = memory_footprint(*world, solver_bytes_per_patch(*world));
     const uint64_t solver_bytes = memory.parts.back().bytes;
     const double patches = static_cast<double>(world->patch_count());
     const double world_per_patch = (static_cast<double>(memory.total_bytes() - solver_bytes)) / patches;

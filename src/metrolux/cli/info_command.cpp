@@ -49,7 +49,7 @@ int run_info(const InfoArgs& a) {
   // The world as render builds it (tessellation, BVH, open areas): its memory is measured, not guessed.
   const World world(std::move(scene), e.world_options());
   const TessellationStats& ts = world.tessellation();
-  const size_t bytes = solver_bytes_per_patch();
+  const double bytes = solver_bytes_per_patch(world);
   const MemoryFootprint memory = memory_footprint(world, bytes);
 
   nlohmann::json j;
@@ -72,7 +72,7 @@ int run_info(const InfoArgs& a) {
                    {"power", rgb_json(summary.emitted_power)},
                    {"power_luminance", luminance(summary.emitted_power)}};
   j["solver_bytes_per_patch"] = bytes;
-  j["solver_bytes"] = bytes * ts.patches;
+  j["solver_bytes"] = memory.parts.back().bytes;
   j["bytes_per_patch"] = std::round(memory.bytes_per_patch());
   j["memory"] = memory_to_json(memory, peak_rss_bytes());
   j["camera"] = {{"from_scene", has_camera}, {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)},

@@ -137,14 +137,22 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
 // Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
 // pixel the films' double sums and the image pass's float images (~120 bytes) plus the glossy
 // G-buffer (48 bytes per sample, as if every sample hit a glossy surface); per patch the solver
-// state (solver_bytes_per_patch()) and ~100 bytes of mesh, BVH and patch tables (what
+// state (solver_bytes_per_patch, with the glossy share of the patches taken as the glossy share of
+// the input triangles) and ~100 bytes of mesh, BVH and patch tables (what
 // memory_footprint measures once the world is built: about 82 on the built-in scenes).
 void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
   const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
   const uint64_t patches =
       std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
   const uint64_t image_bytes = pixels * (120 + (e.path() ? 0 : 48 * static_cast<uint64_t>(e.image.glossy_spp)));
-  const uint64_t patch_bytes = patches * (solver_bytes_per_patch() + 100);
+  size_t glossy_triangles = 0;
+  for (uint32_t id : scene.mesh.material_ids)
+    glossy_triangles += id < scene.materials.size() && scene.materials[id].is_glossy() ? 1 : 0;
+  const auto glossy_patches = static_cast<size_t>(std::ceil(
+      static_cast<double>(patches) * static_cast<double>(glossy_triangles) /
+      static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
+  const uint64_t patch_bytes =
+      patches * static_cast<uint64_t>(std::ceil(solver_bytes_per_patch(patches, glossy_patches) + 100));
   require_memory(image_bytes + patch_bytes,
                  fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
                              camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
@@ -468,7 +476,7 @@ int run_render(const RenderArgs& a) {
   record.timings.total = seconds_since(start);
   // The solver's part as its containers were allocated (SolverStats::bytes_per_patch), or the
   // estimate when the solve did not run.
-  record.memory = memory_footprint(world, path ? 0 : record.solver ? record.solver->bytes_per_patch : solver_bytes_per_patch());
+  record.memory = memory_footprint(world, path ? 0 : record.solver ? static_cast<double>(record.solver->bytes_per_patch) : solver_bytes_per_patch(world));
   record.peak_rss_bytes = peak_rss_bytes();
   log::verbose("memory: {:.0f} bytes per patch, {} in all (peak resident {})", record.memory->bytes_per_patch(),
                format_bytes(record.memory->total_bytes()), format_bytes(record.peak_rss_bytes));

@@ -266,7 +266,7 @@ Image ImagePass::glossy_image(const RadianceState& state, ImagePassStats* stats)
     if (fallback) {
       v = state.difference_term(g.side, glossy_direction(g), /*indirect=*/true);
     } else {
-      v = g.accumulator.to_rgb(inv_steps * state.side(g.side).C_ind);
+      v = g.accumulator.to_rgb(inv_steps * state.glossy(g.side).C_ind);
     }
     if (is_finite(v)) image.pixels[g.pixel] += v * static_cast<float>(inv_spp);
   }

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
+#include <utility>
 
 namespace metrolux {
 namespace {
@@ -215,6 +216,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
   // What the final solve starts from: the pilot's patches and their sides' state.
   TriangleMesh pilot_mesh;
   std::vector<SideState> pilot_sides;
+  std::vector<GlossySide> pilot_glossy;  // by pilot side (all zero on diffuse ones)
   if (pilot_useful) {
     // Pilot: plain shooting on the initial patches, same seed and chains. Its world is freed
     // before the final one is built.
@@ -252,7 +254,11 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     if (start && !st.interrupted) {
       pilot_mesh = scene.mesh;
       pilot_sides.resize(state.side_count());
-      for (size_t s = 0; s < pilot_sides.size(); ++s) pilot_sides[s] = state.side(s);
+      pilot_glossy.resize(state.side_count());
+      for (size_t s = 0; s < pilot_sides.size(); ++s) {
+        pilot_sides[s] = state.side(s);
+        pilot_glossy[s] = std::as_const(state).glossy(s);
+      }
     }
     refine_triangles(scene.mesh, marked, o.refine_area_fraction, scene.unsplit_materials);
   }
@@ -271,7 +277,12 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     for (size_t p = 0; p < parent.size(); ++p) {
       if (parent[p] == UINT32_MAX) continue;
       ++st.carried_patches;
-      for (bool front : {true, false}) (*start)->side(side_index(p, front)) = pilot_sides[side_index(parent[p], front)];
+      for (bool front : {true, false}) {
+        const size_t s = side_index(p, front), from = side_index(parent[p], front);
+        (*start)->side(s) = pilot_sides[from];
+        // A split patch keeps its material: glossy exactly where its pilot parent was.
+        if ((*start)->has_glossy(s)) (*start)->glossy(s) = pilot_glossy[from];
+      }
     }
   }
   st.seconds = seconds_since(t0);

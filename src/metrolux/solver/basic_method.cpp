@@ -21,12 +21,8 @@ namespace metrolux {
 // (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
 SourceDensities::SourceDensities(const World& world, const RadianceState& state)
     : world_(world), state_(state), power_(state.side_count(), 0.0) {
-  const Brdfs& brdfs = world.brdfs();
-  for (uint32_t m = 0; m < brdfs.size(); ++m)
-    if (brdfs.material(m).is_glossy()) {
-      p_glossy_.assign(state.side_count(), 0.0f);
-      break;
-    }
+  // Only a world with glossy patches has lobe probabilities (all 0 on diffuse sides).
+  if (state.glossy_side_count() > 0) p_glossy_.assign(state.side_count(), 0.0f);
   constexpr size_t kGrain = 4096;  // sides per task
   tbb::parallel_for(tbb::blocked_range<size_t>(0, power_.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t s = r.begin(); s != r.end(); ++s) update(s);
@@ -40,7 +36,7 @@ void SourceDensities::update(size_t s) {
   if (p_glossy_.empty()) return;
   p_glossy_[s] = 0.0f;
   const Brdfs& brdfs = world_.brdfs();
-  const SideState& st = state_.side(s);
+  const GlossySide& st = state_.glossy(s);
   const uint32_t mat = world_.material_id(RadianceState::patch_of(s));
   if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
   const float cos_rep = dot(st.rep.w_world, state_.side_normal(s));
@@ -110,7 +106,7 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   const float u4 = static_cast<float>(u[3]);
   const float exponent = world_.material(src_patch).exponent;
   Vec3 axis{};
-  if (pg > 0) axis = reflect(state_.side(src).rep.w_world, n_y);
+  if (pg > 0) axis = reflect(state_.glossy(src).rep.w_world, n_y);
   Vec3 w = glossy ? sample_phong_lobe(exponent, axis, u3, u4)
                   : Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
   const float cos_y = dot(w, n_y);

@@ -69,9 +69,10 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
     if (d.glossy) {
       DCHECK(next_glossy < buffer.glossy.size());
       const GlossyDeposit& g = buffer.glossy[next_glossy++];
-      (d.scaled ? s.c : s.c_abs) += g.dlum;
-      (d.scaled ? s.c_ind : s.c_ind_abs) += g.dlum_ind;
-      SideState& st = state.side(d.side);
+      GlossySide& st = state.glossy(d.side);
+      GlossySums& gs = glossy_sums_[state.glossy_index(d.side)];
+      (d.scaled ? gs.c : gs.c_abs) += g.dlum;
+      (d.scaled ? gs.c_ind : gs.c_ind_abs) += g.dlum_ind;
       const float scale = d.scaled ? bf : 1.0f;
       offer(st.rep, g.E, g.wi, g.dlum * scale, fold_rng);
       offer(st.rep_ind, g.E_ind, g.wi, g.dlum_ind * scale, fold_rng);
@@ -83,14 +84,16 @@ namespace {
 
 constexpr size_t kWordsPerBlock = 64;  // 4096 sides per block of the update (fixed: determinism)
 
-bool is_zero(const SideState& st) { return is_black(st.Ld) && is_black(st.Ld_ind) && st.C == 0 && st.C_ind == 0; }
+bool is_zero(const SideState& st, const GlossySide& gs) {
+  return is_black(st.Ld) && is_black(st.Ld_ind) && gs.C == 0 && gs.C_ind == 0;
+}
 
 }  // namespace
 
 DepositFold::DepositFold(const RadianceState& state)
-    : sums_(state.side_count()), active_((state.side_count() + 63) / 64, 0) {
+    : sums_(state.side_count()), glossy_sums_(state.glossy_side_count()), active_((state.side_count() + 63) / 64, 0) {
   for (size_t s = 0; s < state.side_count(); ++s)
-    if (!is_zero(state.side(s))) active_[s / 64] |= uint64_t{1} << (s % 64);
+    if (!is_zero(state.side(s), state.glossy(s))) active_[s / 64] |= uint64_t{1} << (s % 64);
 }
 
 DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in,
@@ -120,16 +123,27 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
         mi += sum.main_ind_abs;
         st.Ld = m.to_rgb(inv);
         st.Ld_ind = mi.to_rgb(inv);
-        st.C = static_cast<float>((sum.c * b + sum.c_abs) * inv);
-        st.C_ind = static_cast<float>((sum.c_ind * b + sum.c_ind_abs) * inv);
-        CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind) && std::isfinite(st.C) && std::isfinite(st.C_ind),
-                  "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}", side, st.Ld.r, st.Ld.g, st.Ld.b, st.C,
-                  steps, b);
+        GlossySums* gsum = nullptr;
+        GlossySide* gs = nullptr;
+        float C = 0;
+        if (state.has_glossy(side)) {
+          const size_t g = state.glossy_index(side);
+          gsum = &glossy_sums_[g];
+          gs = &state.glossy(side);
+          gs->C = static_cast<float>((gsum->c * b + gsum->c_abs) * inv);
+          gs->C_ind = static_cast<float>((gsum->c_ind * b + gsum->c_ind_abs) * inv);
+          C = gs->C;
+          CHECK_MSG(std::isfinite(gs->C) && std::isfinite(gs->C_ind), "side {}: C {}, C_ind {} after {} steps with b = {}",
+                    side, gs->C, gs->C_ind, steps, b);
+        }
+        CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind), "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}",
+                  side, st.Ld.r, st.Ld.g, st.Ld.b, C, steps, b);
         // Burn-in: this iteration's estimate alone (Jacobi), then afresh; a side whose sums
         // are now zero keeps its bit only while its radiance is non-zero.
         if (burn_in) {
           sum = SideSums{};
-          if (is_zero(st)) active_[word] &= ~(uint64_t{1} << (side % 64));
+          if (gsum) *gsum = GlossySums{};
+          if (is_zero(st, gs ? *gs : GlossySide{})) active_[word] &= ~(uint64_t{1} << (side % 64));
         }
         if (densities) densities->update(side);
         const double area = world.patch(RadianceState::patch_of(side)).area;
@@ -150,6 +164,19 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   return out;
 }
 
-size_t DepositFold::bytes_per_patch() { return 2 * sizeof(SideSums); }
+double DepositFold::bytes_per_patch(size_t patches, size_t glossy_patches) {
+  if (patches == 0) return 0.0;
+  const double sides = 2.0 * static_cast<double>(patches);
+  const double bytes = sides * sizeof(SideSums) + 2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySums) +
+                       static_cast<double>((2 * patches + 63) / 64) * sizeof(uint64_t);
+  return bytes / static_cast<double>(patches);
+}
+
+double DepositFold::bytes_per_patch(size_t patches) const {
+  if (patches == 0) return 0.0;
+  const size_t bytes = sums_.capacity() * sizeof(SideSums) + glossy_sums_.capacity() * sizeof(GlossySums) +
+                       active_.capacity() * sizeof(uint64_t) + partials_.capacity() * sizeof(double);
+  return static_cast<double>(bytes) / static_cast<double>(patches);
+}
 
 }  // namespace metrolux

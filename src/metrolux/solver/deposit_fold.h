@@ -116,17 +116,25 @@ class DepositFold {
   // been up to date with the state before).
   Update update(RadianceState& state, double b, long long steps, bool burn_in, SourceDensities* densities = nullptr);
 
-  // Bytes of solver-side sums per patch (both sides), for stats.
-  static size_t bytes_per_patch();
+  // Bytes per patch of the sums and bits of a world of `patches` patches of which
+  // `glossy_patches` are glossy (RadianceState's glossy index).
+  static double bytes_per_patch(size_t patches, size_t glossy_patches);
+  // The same from this fold's containers as allocated (their capacity), per patch of `patches`.
+  double bytes_per_patch(size_t patches) const;
 
  private:
   struct SideSums {
     Rgbd main, main_ind;          // per unit b
-    double c = 0, c_ind = 0;
     Rgbd main_abs, main_ind_abs;  // absolute (shooting, and the large steps' MIS part)
-    double c_abs = 0, c_ind_abs = 0;
   };
-  std::vector<SideSums> sums_;  // burn-in: this iteration's; afterwards: all post-burn-in steps
+  // The C sums, for the sides of glossy patches only (by RadianceState::glossy_index).
+  struct GlossySums {
+    double c = 0, c_ind = 0;          // per unit b
+    double c_abs = 0, c_ind_abs = 0;  // absolute
+  };
+  // Burn-in: this iteration's; afterwards: all post-burn-in steps.
+  std::vector<SideSums> sums_;
+  std::vector<GlossySums> glossy_sums_;
   // Bit s: side s has non-zero sums or a non-zero Ld/C (set by add, cleared by update once both
   // are zero); the update visits only these sides.
   std::vector<uint64_t> active_;

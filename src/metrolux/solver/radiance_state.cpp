@@ -1,11 +1,52 @@
 #include "metrolux/solver/radiance_state.h"
 
 #include "metrolux/math/frame.h"
+#include "metrolux/util/check.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace metrolux {
+
+const GlossySide RadianceState::kNoGlossy{};
+
+RadianceState::RadianceState(const World& world) : world_(&world), sides_(2 * world.patch_count()) {
+  const size_t n = world.patch_count(), words = (n + 63) / 64;
+  glossy_bits_.assign(words, 0);
+  glossy_rank_.assign(words, 0);
+  size_t glossy_patches = 0;
+  for (size_t p = 0; p < n; ++p)
+    if (world.material(p).is_glossy()) glossy_bits_[p / 64] |= uint64_t{1} << (p % 64);
+  for (size_t w = 0; w < words; ++w) {
+    CHECK_MSG(glossy_patches <= UINT32_MAX, "{} glossy patches: more than the index holds", glossy_patches);
+    glossy_rank_[w] = static_cast<uint32_t>(glossy_patches);
+    glossy_patches += static_cast<size_t>(std::popcount(glossy_bits_[w]));
+  }
+  glossy_.resize(2 * glossy_patches);
+}
+
+GlossySide& RadianceState::glossy(size_t s) {
+  CHECK_MSG(has_glossy(s), "side {} is not on a glossy patch", s);
+  return glossy_[glossy_index(s)];
+}
+
+double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches) {
+  if (patches == 0) return 0.0;
+  const double words = static_cast<double>((patches + 63) / 64);
+  const double bytes = 2.0 * static_cast<double>(patches) * sizeof(SideState) +
+                       2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySide) +
+                       words * (sizeof(uint64_t) + sizeof(uint32_t));
+  return bytes / static_cast<double>(patches);
+}
+
+double RadianceState::bytes_per_patch() const {
+  const size_t patches = world_->patch_count();
+  if (patches == 0) return 0.0;
+  const double bytes = static_cast<double>(sides_.capacity() * sizeof(SideState) + glossy_.capacity() * sizeof(GlossySide) +
+                                           glossy_bits_.capacity() * sizeof(uint64_t) +
+                                           glossy_rank_.capacity() * sizeof(uint32_t));
+  return bytes / static_cast<double>(patches);
+}
 
 Rgb RadianceState::emitted(size_t s) const {
   const Material& m = world_->material(patch_of(s));
@@ -42,7 +83,8 @@ Rgb RadianceState::shape(const Representative& rep, size_t s, Vec3 wo_world) con
 
 Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
   const SideState& st = sides_[s];
-  const Representative& rep = indirect ? st.rep_ind : st.rep;
+  const GlossySide& gs = glossy(s);
+  const Representative& rep = indirect ? gs.rep_ind : gs.rep;
   if (!rep.valid()) return Rgb{0};
   const uint32_t mat = world_->material_id(patch_of(s));
   const Brdfs& brdfs = world_->brdfs();
@@ -52,7 +94,7 @@ Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
   if (!(cos_rep > 0)) return Rgb{0};
   const float denom = std::abs(luminance(rep.E * brdfs.delta_a(mat, cos_rep)));
   if (!(denom > 0)) return Rgb{0};
-  Rgb R = rep.E * ((indirect ? st.C_ind : st.C) / denom);
+  Rgb R = rep.E * ((indirect ? gs.C_ind : gs.C) / denom);
   // The cap: R ks g/pi <= Ld per channel (ks g = rho − kd, the lobe's directional albedo).
   const Rgb lobe_albedo = brdfs.rho(mat, cos_rep) - m.kd;
   const Rgb& Ld = indirect ? st.Ld_ind : st.Ld;
@@ -65,8 +107,8 @@ Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
 }
 
 Rgb RadianceState::difference_term(size_t s, Vec3 wo_world, bool indirect) const {
-  const SideState& st = sides_[s];
-  const Representative& rep = indirect ? st.rep_ind : st.rep;
+  const GlossySide& gs = glossy(s);
+  const Representative& rep = indirect ? gs.rep_ind : gs.rep;
   const Rgb R = glossy_weight(s, indirect);
   if (is_black(R)) return Rgb{0};
   const Frame frame(side_normal(s));
@@ -81,7 +123,7 @@ Rgb RadianceState::reflected_radiance(size_t s, Vec3 wo_world, bool indirect) co
 }
 
 Rgb RadianceState::indirect_glossy_shape(size_t s, Vec3 wo_world) const {
-  return shape(sides_[s].rep_ind, s, wo_world);
+  return shape(glossy(s).rep_ind, s, wo_world);
 }
 
 }  // namespace metrolux

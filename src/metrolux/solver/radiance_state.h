@@ -9,8 +9,14 @@
 //   rep     representative irradiance sample E_rep from direction w_rep (and rep_ind)
 // so that the outgoing radiance toward w is
 //   L_s(w) = Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w),   R_s = E_rep * C_s / Lum(E_rep ⊙ Δa_s(w_rep)).
+// Ld and Ld_ind are kept for every side (SideState); C, C_ind, rep and rep_ind only for the sides
+// of glossy patches (GlossySide, through a dense index built once from the world's materials):
+// a diffuse side's C is always 0 and its representatives are never offered anything, so a
+// diffuse scene pays nothing for them.
 #include "metrolux/world/world.h"
 
+#include <bit>
+#include <cstdint>
 #include <vector>
 
 namespace metrolux {
@@ -24,17 +30,37 @@ struct Representative {
 
 struct SideState {
   Rgb Ld{0}, Ld_ind{0};
+};
+
+// The glossy-only part of a side's state (sides of glossy patches only).
+struct GlossySide {
   float C = 0, C_ind = 0;
   Representative rep, rep_ind;
 };
 
 class RadianceState {
  public:
-  explicit RadianceState(const World& world) : world_(&world), sides_(2 * world.patch_count()) {}
+  explicit RadianceState(const World& world);
 
   size_t side_count() const { return sides_.size(); }
   const SideState& side(size_t s) const { return sides_[s]; }
   SideState& side(size_t s) { return sides_[s]; }
+  // Whether side s's patch is glossy (has a GlossySide).
+  bool has_glossy(size_t s) const { return (glossy_bits_[patch_of(s) / 64] >> (patch_of(s) % 64)) & 1; }
+  // The glossy part of side s: its own for a glossy patch, else a shared all-zero GlossySide
+  // (C = C_ind = 0, representatives unset: what a diffuse side always has).
+  const GlossySide& glossy(size_t s) const { return has_glossy(s) ? glossy_[glossy_index(s)] : kNoGlossy; }
+  // The glossy part of side s to write; s must be a side of a glossy patch (has_glossy).
+  GlossySide& glossy(size_t s);
+  // Number of sides with a GlossySide (2 per glossy patch).
+  size_t glossy_side_count() const { return glossy_.size(); }
+  // Dense index of side s among the glossy sides, 2 * (glossy patches before s's) + back; s must
+  // be a side of a glossy patch.
+  size_t glossy_index(size_t s) const {
+    const size_t p = patch_of(s), word = p / 64;
+    const uint64_t below = glossy_bits_[word] & ((uint64_t{1} << (p % 64)) - 1);
+    return 2 * (glossy_rank_[word] + static_cast<size_t>(std::popcount(below))) + (s & 1);
+  }
   static size_t patch_of(size_t s) { return s / 2; }
   static bool is_front(size_t s) { return (s & 1) == 0; }
 
@@ -76,13 +102,21 @@ class RadianceState {
   }
   const World& world() const { return *world_; }
 
-  // Bytes of solver state per patch (both sides), for stats.
-  static constexpr size_t bytes_per_patch() { return 2 * sizeof(SideState); }
+  // Bytes per patch of the state of a world of `patches` patches of which `glossy_patches` are
+  // glossy: both sides' SideState, the glossy sides' GlossySide and the index (a bit and a
+  // fraction of a rank word per patch).
+  static double bytes_per_patch(size_t patches, size_t glossy_patches);
+  // The same from this state's containers as allocated (their capacity).
+  double bytes_per_patch() const;
 
  private:
+  static const GlossySide kNoGlossy;
   Rgb shape(const Representative& rep, size_t s, Vec3 wo_world) const;
   const World* world_;
   std::vector<SideState> sides_;
+  std::vector<GlossySide> glossy_;     // by glossy_index
+  std::vector<uint64_t> glossy_bits_;  // bit p: patch p is glossy
+  std::vector<uint32_t> glossy_rank_;  // glossy patches in the words before each word
 };
 
 }  // namespace metrolux

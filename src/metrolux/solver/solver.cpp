@@ -96,8 +96,7 @@ class IterationDriver {
     stats_.patches = world.patch_count();
     stats_.chains = o.chains;
     stats_.threads = thread_count(o);
-    // The state and the sums; finish() adds the mappings as they were allocated.
-    stats_.bytes_per_patch = RadianceState::bytes_per_patch() + DepositFold::bytes_per_patch();
+    // The state, the sums and the mappings as they were allocated: finish().
   }
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
@@ -181,10 +180,11 @@ class IterationDriver {
 
   SolverStats finish() {
     // The state, the sums and the two mappings (this and the last iteration's) as allocated.
-    double mapping_bytes = densities_ ? densities_->bytes_per_patch() : 0.0;
+    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count());
+    bytes += densities_ ? densities_->bytes_per_patch() : 0.0;
     for (const auto* basic : {basic_.get(), previous_basic_.get()})
-      if (basic) mapping_bytes += basic->bytes_per_patch();
-    stats_.bytes_per_patch += static_cast<size_t>(std::lround(mapping_bytes));
+      if (basic) bytes += basic->bytes_per_patch();
+    stats_.bytes_per_patch = static_cast<size_t>(std::lround(bytes));
     stats_.burn_in_iterations = burn_in_.count_among(stats_.iterations);
     stats_.interrupted = cancelled();
     stats_.seconds = elapsed();

@@ -5,13 +5,21 @@
 
 namespace metrolux {
 
-size_t solver_bytes_per_patch() {
+double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
   // Per side, a double and a float (the power and the lobe probability) in the source densities
   // and in each of the two mappings that live at once (this iteration's and the previous one's,
-  // solver.cpp; their CDF guide tables add a fraction of a byte). The solve's own stats report
-  // the figure from the allocated containers (SolverStats::bytes_per_patch).
-  constexpr size_t basic_method_per_patch = 3 * 2 * (sizeof(double) + sizeof(float));
-  return RadianceState::bytes_per_patch() + DepositFold::bytes_per_patch() + basic_method_per_patch;
+  // solver.cpp; their CDF guide tables add a fraction of a byte); the float only in a world with
+  // a glossy patch (SourceDensities). The solve's own stats report the figure from the allocated
+  // containers (SolverStats::bytes_per_patch).
+  const double basic_method_per_patch = 3.0 * 2.0 * (sizeof(double) + (glossy_patches > 0 ? sizeof(float) : 0));
+  return RadianceState::bytes_per_patch(patches, glossy_patches) + DepositFold::bytes_per_patch(patches, glossy_patches) +
+         basic_method_per_patch;
+}
+
+double solver_bytes_per_patch(const World& world) {
+  size_t glossy = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p) glossy += world.material(p).is_glossy() ? 1 : 0;
+  return solver_bytes_per_patch(world.patch_count(), glossy);
 }
 
 }  // namespace metrolux

@@ -1,12 +1,18 @@
 #pragma once
-// Bytes per patch of the solver's state before a solve (what `metrolux info` and the memory check
-// use): the radiance state (radiance_state.h), the fold's sums (deposit_fold.h), the source
-// densities and the two mappings (basic_method.h). After a solve, SolverStats::bytes_per_patch
-// is the same sum from the containers as allocated.
+// Bytes per patch of the solver's state before a solve (what `metrolux info`, the memory check
+// and `bench scale` use): the radiance state (radiance_state.h: every side's Ld, the glossy
+// sides' representatives), the fold's sums (deposit_fold.h), the source densities and the two
+// mappings (basic_method.h). It depends on how many patches are glossy. After a solve,
+// SolverStats::bytes_per_patch is the same sum from the containers as allocated.
+#include "metrolux/world/world.h"
+
 #include <cstddef>
 
 namespace metrolux {
 
-size_t solver_bytes_per_patch();
+// For `patches` patches of which `glossy_patches` have a glossy material.
+double solver_bytes_per_patch(size_t patches, size_t glossy_patches);
+// For the patches of `world`.
+double solver_bytes_per_patch(const World& world);
 
 }  // namespace metrolux

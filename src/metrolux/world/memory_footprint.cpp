@@ -2,6 +2,8 @@
 
 #include <sys/resource.h>
 
+#include <cmath>
+
 namespace metrolux {
 
 uint64_t MemoryFootprint::total_bytes() const {
@@ -14,7 +16,7 @@ double MemoryFootprint::bytes_per_patch() const {
   return patches > 0 ? static_cast<double>(total_bytes()) / static_cast<double>(patches) : 0.0;
 }
 
-MemoryFootprint memory_footprint(const World& world, size_t solver_bytes_per_patch) {
+MemoryFootprint memory_footprint(const World& world, double solver_bytes_per_patch) {
   MemoryFootprint m;
   m.patches = world.patch_count();
   m.parts = {{"mesh", world.mesh().memory_bytes()},
@@ -22,7 +24,7 @@ MemoryFootprint memory_footprint(const World& world, size_t solver_bytes_per_pat
              {"shading normals", world.shading_normal_bytes()},
              {"open area", world.open_area().memory_bytes()},
              {"bvh", world.caster().memory_bytes()},
-             {"solver state", static_cast<uint64_t>(solver_bytes_per_patch) * m.patches}};
+             {"solver state", static_cast<uint64_t>(std::llround(solver_bytes_per_patch * static_cast<double>(m.patches)))}};
   return m;
 }
 

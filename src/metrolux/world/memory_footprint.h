@@ -27,8 +27,8 @@ struct MemoryFootprint {
 
 // The world's parts (mesh vertices, normals, indices and material ids; per-patch frames; stored
 // corner normals; open-area fractions and masks; the caster's BVH and any buffer copies)
-// followed by "solver state": solver_bytes_per_patch times the patch count.
-MemoryFootprint memory_footprint(const World& world, size_t solver_bytes_per_patch);
+// followed by "solver state": solver_bytes_per_patch times the patch count (rounded to a byte).
+MemoryFootprint memory_footprint(const World& world, double solver_bytes_per_patch);
 
 // The most resident memory this process has held so far (getrusage ru_maxrss), in bytes.
 uint64_t peak_rss_bytes();
