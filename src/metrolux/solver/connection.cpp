@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace metrolux {
 
@@ -24,26 +25,35 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     floor_area_ = sorted[k];
   }
   const size_t sides = state.side_count();
-  std::vector<double> radiance(sides, 0.0), albedo(sides, 0.0);
+  // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
+  auto albedo = [&](size_t s) -> double {
+    if (!(world.open_area_of(s) > 0)) return 0.0;
+    const Material& m = world.material(RadianceState::patch_of(s));
+    const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
+    return a > 0 && std::isfinite(a) ? a : 0.0;
+  };
+  // The weights are written straight into the distribution's storage (no per-side temporaries:
+  // this is built every Metropolis iteration), the albedo recomputed rather than stored.
+  const std::span<double> weight = receivers_.begin_build(sides);
   double radiance_sum = 0, albedo_sum = 0;
   for (size_t s = 0; s < sides; ++s) {
-    if (!(world.open_area_of(s) > 0)) continue;
-    const Material& m = world.material(RadianceState::patch_of(s));
-    const double f = area_factor(static_cast<uint32_t>(s));
-    const double a = f * luminance(m.kd + m.ks);
-    if (!(a > 0) || !std::isfinite(a)) continue;  // reflects nothing: never a receiver
-    const double r = f * std::max(0.0f, luminance(state.side(s).Ld));
-    radiance[s] = std::isfinite(r) ? r : 0.0;
-    albedo[s] = a;
-    radiance_sum += radiance[s];
+    weight[s] = 0.0;
+    const double a = albedo(s);
+    if (!(a > 0)) continue;
+    const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state.side(s).Ld));
+    weight[s] = std::isfinite(r) ? r : 0.0;
+    radiance_sum += weight[s];
     albedo_sum += a;
   }
-  if (!(albedo_sum > 0)) return;
+  if (!(albedo_sum > 0)) {
+    receivers_ = Distribution1D();  // empty: can_sample() is false
+    return;
+  }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
   // radiance has arrived).
   const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
-  for (size_t s = 0; s < sides; ++s) radiance[s] += c * albedo[s];
-  receivers_.build(radiance);
+  for (size_t s = 0; s < sides; ++s) weight[s] += c * albedo(s);
+  receivers_.end_build();
 }
 
 double ReceiverConnection::connection_density(const Transfer& t) const {
