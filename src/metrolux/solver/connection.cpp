@@ -56,6 +56,14 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   receivers_.end_build();
 }
 
+double ReceiverConnection::bytes_per_patch() const {
+  const size_t patches = world_.patch_count();
+  if (patches == 0) return 0.0;
+  return (2.0 * static_cast<double>(patches) * receivers_.bytes_per_item() +
+          static_cast<double>(area_.capacity() * sizeof(float))) /
+         static_cast<double>(patches);
+}
+
 double ReceiverConnection::connection_density(const Transfer& t) const {
   if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
   const double q = receivers_.pmf(t.side);

@@ -72,6 +72,8 @@ class ReceiverConnection {
   bool sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const;
 
   bool can_sample() const { return !receivers_.empty(); }
+  // Bytes per patch of its containers as allocated (the receiver CDF and the patch areas).
+  double bytes_per_patch() const;
   double floor_area() const { return floor_area_; }
 
  private:

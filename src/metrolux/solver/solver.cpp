@@ -126,6 +126,7 @@ class IterationDriver {
     std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
     if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0))
       connection = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+    if (connection) connection_bytes_ = std::max(connection_bytes_, connection->bytes_per_patch());
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection.get());
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
@@ -180,7 +181,7 @@ class IterationDriver {
 
   SolverStats finish() {
     // The state, the sums and the two mappings (this and the last iteration's) as allocated.
-    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count());
+    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count()) + connection_bytes_;
     bytes += densities_ ? densities_->bytes_per_patch() : 0.0;
     for (const auto* basic : {basic_.get(), previous_basic_.get()})
       if (basic) bytes += basic->bytes_per_patch();
@@ -208,6 +209,7 @@ class IterationDriver {
   std::unique_ptr<SourceDensities> densities_;           // kept up to date by the update
   std::unique_ptr<BasicMethod> basic_, previous_basic_;  // this and the last iteration's mapping
   bool previous_was_metropolis_ = false;
+  double connection_bytes_ = 0;  // per patch, the largest of the iterations' receiver connections
   SolverStats stats_;
 };
 

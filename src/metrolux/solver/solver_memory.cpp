@@ -12,8 +12,11 @@ double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
   // a glossy patch (SourceDensities). The solve's own stats report the figure from the allocated
   // containers (SolverStats::bytes_per_patch).
   const double basic_method_per_patch = 3.0 * 2.0 * (sizeof(double) + (glossy_patches > 0 ? sizeof(float) : 0));
+  // A Metropolis iteration's receiver connection (connection.h): a CDF entry per side and the
+  // patch's area.
+  const double connection_per_patch = 2.0 * sizeof(double) + sizeof(float);
   return RadianceState::bytes_per_patch(patches, glossy_patches) + DepositFold::bytes_per_patch(patches, glossy_patches) +
-         basic_method_per_patch;
+         basic_method_per_patch + connection_per_patch;
 }
 
 double solver_bytes_per_patch(const World& world) {

@@ -2,7 +2,7 @@
 // Bytes per patch of the solver's state before a solve (what `metrolux info`, the memory check
 // and `bench scale` use): the radiance state (radiance_state.h: every side's Ld, the glossy
 // sides' representatives), the fold's sums (deposit_fold.h), the source densities and the two
-// mappings (basic_method.h). It depends on how many patches are glossy. After a solve,
+// mappings (basic_method.h) and a Metropolis iteration's receiver connection (connection.h). It depends on how many patches are glossy. After a solve,
 // SolverStats::bytes_per_patch is the same sum from the containers as allocated.
 #include "metrolux/world/world.h"
 
