@@ -96,8 +96,7 @@ class IterationDriver {
     stats_.patches = world.patch_count();
     stats_.chains = o.chains;
     stats_.threads = thread_count(o);
-    // The state and the sums; finish() adds the mappings as they were allocated.
-    stats_.bytes_per_patch = RadianceState::bytes_per_patch() + DepositFold::bytes_per_patch();
+    // The state, the sums and the mappings as they were allocated: finish().
   }
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
@@ -127,6 +126,7 @@ class IterationDriver {
     std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
     if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0))
       connection = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+    if (connection) connection_bytes_ = std::max(connection_bytes_, connection->bytes_per_patch());
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection.get());
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
@@ -181,10 +181,11 @@ class IterationDriver {
 
   SolverStats finish() {
     // The state, the sums and the two mappings (this and the last iteration's) as allocated.
-    double mapping_bytes = densities_ ? densities_->bytes_per_patch() : 0.0;
+    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count()) + connection_bytes_;
+    bytes += densities_ ? densities_->bytes_per_patch() : 0.0;
     for (const auto* basic : {basic_.get(), previous_basic_.get()})
-      if (basic) mapping_bytes += basic->bytes_per_patch();
-    stats_.bytes_per_patch += static_cast<size_t>(std::lround(mapping_bytes));
+      if (basic) bytes += basic->bytes_per_patch();
+    stats_.bytes_per_patch = static_cast<size_t>(std::lround(bytes));
     stats_.burn_in_iterations = burn_in_.count_among(stats_.iterations);
     stats_.interrupted = cancelled();
     stats_.seconds = elapsed();
@@ -208,6 +209,7 @@ class IterationDriver {
   std::unique_ptr<SourceDensities> densities_;           // kept up to date by the update
   std::unique_ptr<BasicMethod> basic_, previous_basic_;  // this and the last iteration's mapping
   bool previous_was_metropolis_ = false;
+  double connection_bytes_ = 0;  // per patch, the largest of the iterations' receiver connections
   SolverStats stats_;
 };
 
