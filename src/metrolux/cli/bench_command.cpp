@@ -178,8 +178,7 @@ void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
   sub->add_option("--rays", a.rays, rays_help)->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads for the multi-threaded runs (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
-  sub->add_flag("--json", a.json, "Print the results as JSON on stdout (the table goes to stderr)");
-  sub->add_flag("-q,--quiet", a.quiet, "No log output");
+  add_bench_output_flags(*sub, a.json, a.quiet);
 }
 
 }  // namespace
@@ -203,8 +202,7 @@ Command add_bench_command(CLI::App& app) {
                      "Run each scene tessellated to each of these patch counts (overrides --patches; the scaling "
                      "column is the rate relative to the first count)")
       ->delimiter(',');
-  solver->add_flag("--json", solver_args->json, "Print the results as JSON on stdout (the table goes to stderr)");
-  solver->add_flag("-q,--quiet", solver_args->quiet, "No log output");
+  add_bench_output_flags(*solver, solver_args->json, solver_args->quiet);
   Command compare = add_bench_compare_command(*bench);
   Command statue = add_bench_statue_command(*bench);
   Command image = add_bench_image_command(*bench);

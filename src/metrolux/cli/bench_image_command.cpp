@@ -141,8 +141,7 @@ Command add_bench_image_command(CLI::App& bench) {
   sub->add_option("--height", a.height, "Image height (0: the scene's camera, 256 if framed)")->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
-  sub->add_flag("--json", a.json, "Print the results as JSON on stdout (the table goes to stderr)");
-  sub->add_flag("-q,--quiet", a.quiet, "No log output");
+  add_bench_output_flags(*sub, a.json, a.quiet);
   return {sub, [args] { return run_bench_image(*args); }};
 }
 

@@ -132,8 +132,7 @@ Command add_bench_scale_command(CLI::App& bench) {
   sub->add_option("--rays", args->rays, "Transfer rays of each solve (metropolis)")->capture_default_str();
   sub->add_option("--threads", args->threads, "Worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
-  sub->add_flag("--json", args->json, "Print the results as JSON on stdout (the table goes to stderr)");
-  sub->add_flag("-q,--quiet", args->quiet, "No log output");
+  add_bench_output_flags(*sub, args->json, args->quiet);
   return {sub, [args] { return run_bench_scale(*args); }};
 }
 

@@ -290,8 +290,7 @@ Command add_bench_statue_command(CLI::App& bench) {
       ->capture_default_str();
   sub->add_option("--write", a->write_prefix, "Write each configuration's first preview as <prefix><config>.png");
   a->binding = bind_settings(*sub, a->settings, kBenchSolverKeys);
-  sub->add_flag("--json", a->json, "Print the results as JSON on stdout (the table goes to stderr)");
-  sub->add_flag("-q,--quiet", a->quiet, "No log output");
+  add_bench_output_flags(*sub, a->json, a->quiet);
   return {sub, [a] { return run_bench_statue(*a); }};
 }
 

@@ -42,6 +42,11 @@ CLI::Validator PositiveUpTo(double max) {
       fmt::format("(0, {}]", max));
 }
 
+void add_bench_output_flags(CLI::App& app, bool& json, bool& quiet) {
+  app.add_flag("--json", json, "Print the results as JSON on stdout (the table goes to stderr)");
+  app.add_flag("-q,--quiet", quiet, "No log output");
+}
+
 CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
                              const std::string& help) {
   return app.add_option(flag, values, help)->delimiter(',')->expected(3)->check(FiniteNumber)->type_name("X,Y,Z");

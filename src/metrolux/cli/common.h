@@ -50,6 +50,9 @@ CLI::Validator PositiveUpTo(double max);
 CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
                              const std::string& help);
 inline Vec3 to_vec3(const std::vector<float>& v) { return {v.at(0), v.at(1), v.at(2)}; }
+// The output flags every `bench` subcommand with one table has: --json (the results as JSON on
+// stdout, the table on stderr) and -q/--quiet.
+void add_bench_output_flags(CLI::App& app, bool& json, bool& quiet);
 
 // Throws UsageError naming the option and path if the file cannot be written: its folder does
 // not exist or refuses a new file (checked by really creating one there, util/atomic_file.h),

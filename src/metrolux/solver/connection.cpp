@@ -105,16 +105,23 @@ bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Ve
   return true;
 }
 
+bool ReceiverConnection::sample_receiver(double v_recv, double xb1, double xb2, uint32_t& side, PatchGeometry& gx,
+                                         Vec3& x) const {
+  side = static_cast<uint32_t>(receivers_.sample(v_recv));
+  auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
+  if (!world_.open_area().open(side, xc1, xc2)) return false;
+  gx = world_.patch(RadianceState::patch_of(side));
+  x = gx.point(xc1, xc2);
+  return true;
+}
+
 bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const {
   const double v_recv = rng.uniform_double(), xb1 = rng.uniform_double(), xb2 = rng.uniform_double();
   const double d1 = rng.uniform_double(), d2 = rng.uniform_double();
   if (receivers_.empty() || basic_.source_distribution().empty()) return false;
-  side = static_cast<uint32_t>(receivers_.sample(v_recv));
-  const size_t recv_patch = RadianceState::patch_of(side);
-  auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
-  if (!world_.open_area().open(side, xc1, xc2)) return false;
-  const PatchGeometry& gx = world_.patch(recv_patch);
-  const Vec3 x = gx.point(xc1, xc2);
+  PatchGeometry gx;
+  Vec3 x;
+  if (!sample_receiver(v_recv, xb1, xb2, side, gx, x)) return false;
   const Vec3 n_x = state_.side_normal(side);
   const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
                                                                static_cast<float>(d2)));
@@ -131,13 +138,9 @@ bool ReceiverConnection::sample(Rng& rng, UnitPoint& u, uint32_t& side) const {
   const double v1 = rng.uniform_double(), v2 = rng.uniform_double();
   const Distribution1D& sources = basic_.source_distribution();
   if (receivers_.empty() || sources.empty()) return false;
-  // The receiver and x uniform on its triangle (a buried x is void: open_area.h).
-  side = static_cast<uint32_t>(receivers_.sample(v_recv));
-  const size_t recv_patch = RadianceState::patch_of(side);
-  auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
-  if (!world_.open_area().open(side, xc1, xc2)) return false;
-  const PatchGeometry& gx = world_.patch(recv_patch);
-  const Vec3 x = gx.point(xc1, xc2);
+  PatchGeometry gx;
+  Vec3 x;
+  if (!sample_receiver(v_recv, xb1, xb2, side, gx, x)) return false;
   // The source and y exactly as BasicMethod::map does from (u1, u2) = (v1, v2).
   double u1r = 0;
   const size_t src = sources.sample(v1, &u1r);
@@ -153,7 +156,7 @@ bool ReceiverConnection::sample(Rng& rng, UnitPoint& u, uint32_t& side) const {
   if (!(local.z > 0)) return false;
   // The ray must arrive on the chosen side (front: against the winding normal).
   const bool front = dot(w, gx.normal) < 0;
-  if (side_index(recv_patch, front) != side) return false;
+  if (side_index(RadianceState::patch_of(side), front) != side) return false;
   // The direction's numbers by the inverse of the cosine branch (with_cosine_direction).
   u = with_cosine_direction(v1, v2, local, basic_.lobe_probability(src));
   return true;

@@ -83,6 +83,10 @@ class ReceiverConnection {
   // The point of U that shoots from y (barycentrics b1, b2 of source side src) along w through
   // the cosine part; false if src carries no power or w is below its horizon.
   bool shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const;
+  // The receiving side by the receivers' distribution (v_recv) and a uniform point x on its
+  // triangle (xb1, xb2), with that triangle's geometry; false if x lies in a buried part
+  // (open_area.h). Both receiver-driven techniques start here.
+  bool sample_receiver(double v_recv, double xb1, double xb2, uint32_t& side, PatchGeometry& gx, Vec3& x) const;
 
   Distribution1D receivers_;
   std::vector<float> area_;  // per patch: the triangle's area
