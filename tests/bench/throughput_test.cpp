@@ -1,5 +1,8 @@
 #include "metrolux/bench/procedural_mesh.h"
 #include "metrolux/bench/throughput.h"
+#include "metrolux/scene/builtin.h"
+#include "metrolux/solver/solver.h"
+#include "metrolux/world/world.h"
 
 #include <gtest/gtest.h>
 
@@ -48,6 +51,31 @@ TEST(RawThroughput, ClosedRoomEveryRayHits) {
     EXPECT_GT(r.hit_fraction, 0.5);
     EXPECT_LT(r.hit_fraction, 1.0);
   }
+}
+
+// The solver's own rays and its mapping's rate on a solved room: rays start inside the room and
+// (the room being closed) all hit; the mapping casts one ray per point that gives a ray.
+TEST(SolverRays, FromTheMappingAndCastLikeTheSolver) {
+  WorldOptions wo;
+  wo.tessellation.target_patches = 2000;
+  const World world(make_builtin_scene("room"), wo);
+  SolverOptions o;
+  o.rays = 40000;
+  o.threads = 1;
+  const RadianceState state = solve(world, o);
+  const BasicMethod basic(world, state);
+  const std::vector<Ray> rays = make_solver_rays(basic, 5000, 3);
+  ASSERT_EQ(rays.size(), 5000u);
+  EXPECT_EQ(make_solver_rays(basic, 5000, 3)[4999].dir, rays[4999].dir);  // deterministic
+  for (const Ray& r : rays) ASSERT_NEAR(length(r.dir), 1.0f, 1e-5f);
+  const RaycastBenchResult raw = measure_cast_throughput(world.caster(), rays, 1);
+  EXPECT_EQ(raw.rays, 5000u);
+  EXPECT_GT(raw.hit_fraction, 0.999);
+  const RaycastBenchResult map = measure_map_throughput(basic, 2, 20000, 3);
+  EXPECT_GT(map.rays, 20000u * 9 / 10);  // the points that gave a ray (few fall in buried parts)
+  EXPECT_LE(map.rays, 20000u);
+  EXPECT_GT(map.hit_fraction, 0.9);      // transfers over points
+  EXPECT_GT(map.cpu_seconds, 0);
 }
 
 }  // namespace

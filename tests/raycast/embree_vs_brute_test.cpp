@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -108,6 +109,41 @@ TEST(EmbreeCaster, ConcurrentQueriesMatchSerial) {
   for (size_t i = 0; i < s.rays.size(); ++i) {
     ASSERT_EQ(serial[i].prim, parallel[i].prim);
     ASSERT_EQ(serial[i].t, parallel[i].t);
+  }
+}
+
+// The batch query answers every ray as the one-ray query does, bit for bit (the solver's
+// batched shooting relies on it for identical results), including misses, for any batch size
+// (Embree's stream takes chunks of 64).
+TEST(EmbreeCaster, IntersectManyMatchesIntersect) {
+  const RaySet& s = ray_set();
+  auto embree = make_embree_caster(s.mesh);
+  for (size_t batch : {1u, 7u, 64u, 200u}) {
+    std::vector<Hit> many(batch);
+    for (size_t begin = 0; begin + batch <= s.rays.size(); begin += batch) {
+      many.assign(batch, Hit{{}, 5.0f});  // garbage that must be overwritten
+      embree->intersect_many(std::span<const Ray>(s.rays.data() + begin, batch), many);
+      for (size_t i = 0; i < batch; ++i) {
+        Hit one;
+        const bool got = embree->intersect(s.rays[begin + i], one);
+        ASSERT_EQ(got, many[i].valid()) << begin + i;
+        ASSERT_EQ(one.prim, many[i].prim);
+        if (!got) continue;
+        ASSERT_EQ(one.t, many[i].t);
+        ASSERT_EQ(one.b1, many[i].b1);
+        ASSERT_EQ(one.b2, many[i].b2);
+        ASSERT_EQ(one.front, many[i].front);
+      }
+    }
+  }
+  // The default (one intersect per ray) agrees with the brute-force caster's intersect too.
+  auto brute = make_brute_force_caster(s.mesh);
+  std::vector<Hit> many(100);
+  brute->intersect_many(std::span<const Ray>(s.rays.data(), 100), many);
+  for (size_t i = 0; i < 100; ++i) {
+    Hit one;
+    ASSERT_EQ(brute->intersect(s.rays[i], one), many[i].valid());
+    ASSERT_EQ(one.prim, many[i].prim);
   }
 }
 

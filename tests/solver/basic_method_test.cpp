@@ -5,6 +5,7 @@
 #include "metrolux/solver/basic_method.h"
 
 #include "metrolux/solver/metropolis_chain.h"
+#include "metrolux/solver/solver.h"
 #include "solver_test_util.h"
 
 #include <gtest/gtest.h>
@@ -60,6 +61,48 @@ TEST(BasicMethod, MapIsDeterministicAndCarriesTheShootingEstimateAndItsImportanc
   }
   // The box is open at the front only: most rays from the ceiling light land inside it.
   EXPECT_GT(valid, n / 2);
+}
+
+// map_batch and make_ray + cast + finish give map's transfers bit for bit, on a solved state with
+// glossy sources and receivers (the room's floor) and contacts, for batches of every size.
+TEST(BasicMethod, BatchAndHalvesGiveMapBitForBit) {
+  const World world = make_world("room", 3000);
+  SolverOptions o;
+  o.rays = 60000;
+  o.threads = 1;
+  const RadianceState state = solve(world, o);
+  const BasicMethod basic(world, state);
+  ASSERT_TRUE(basic.can_shoot());
+  auto same = [](const Transfer& a, const Transfer& b) {
+    return a.valid == b.valid && (!a.valid || (a.side == b.side && a.source == b.source && a.importance == b.importance &&
+                                               a.E == b.E && a.E_ind == b.E_ind && a.wi_world == b.wi_world &&
+                                               a.cos_x == b.cos_x && a.distance == b.distance &&
+                                               a.pdf_w_cosine == b.pdf_w_cosine && a.rho == b.rho &&
+                                               a.glossy_receiver == b.glossy_receiver));
+  };
+  Rng rng(11, 0);
+  std::vector<UnitPoint> u(4000);
+  for (UnitPoint& p : u) p = uniform_point(rng);
+  int valid = 0, glossy_receivers = 0;
+  for (size_t batch : {size_t{1}, size_t{5}, BasicMethod::kBatch}) {
+    std::vector<Transfer> t(batch);
+    for (size_t begin = 0; begin + batch <= u.size(); begin += batch) {
+      basic.map_batch(std::span<const UnitPoint>(u.data() + begin, batch), t);
+      for (size_t i = 0; i < batch; ++i) {
+        const Transfer one = basic.map(u[begin + i]);
+        ASSERT_TRUE(same(one, t[i])) << "point " << begin + i << ", batch " << batch;
+        TransferRay r;
+        Hit hit;
+        Transfer halves;
+        if (basic.make_ray(u[begin + i], r) && world.caster().intersect(r.ray, hit)) halves = basic.finish(r, hit);
+        ASSERT_TRUE(same(one, halves)) << "point " << begin + i;
+        valid += one.valid;
+        glossy_receivers += one.valid && one.glossy_receiver;
+      }
+    }
+  }
+  EXPECT_GT(valid, 3 * 4000 / 2);  // most points transfer
+  EXPECT_GT(glossy_receivers, 0);
 }
 
 TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {

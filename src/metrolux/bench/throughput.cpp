@@ -2,6 +2,8 @@
 
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
+#include "metrolux/raycast/ray_counter.h"
+#include "metrolux/solver/metropolis_chain.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/rng.h"
 #include "metrolux/util/timer.h"
@@ -11,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <ctime>
@@ -50,38 +53,87 @@ std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint6
 
 RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads,
                                           size_t rays, uint64_t seed) {
-  std::vector<Ray> batch = make_surface_rays(mesh, rays, seed);
+  return measure_cast_throughput(caster, make_surface_rays(mesh, rays, seed), threads);
+}
+
+namespace {
+
+// Runs work(begin, end) over [0, n) in blocks inside an arena of `threads`: an untimed warm-up
+// over the first 20000 items, then the timed pass over all of them. work returns how many of
+// its items hit (or mapped); the result has the timed pass's wall and CPU seconds, its rays (n
+// if every item is a ray, else what the caster counted, ray_counter.h) and the fraction of its
+// items that hit.
+template <typename Work>
+RaycastBenchResult timed_pass(size_t n, int threads, bool items_are_rays, Work&& work) {
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   arena.initialize();
   std::atomic<size_t> hits{0};
-  auto cast = [&](size_t begin, size_t end) {
+  auto run = [&](size_t end) {
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, kBlock / 4), [&](const tbb::blocked_range<size_t>& r) {
-        size_t local = 0;
-        Hit hit;
-        for (size_t i = r.begin(); i != r.end(); ++i) local += caster.intersect(batch[i], hit) ? 1 : 0;
-        hits += local;
-      });
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, end, kBlock / 4),
+                        [&](const tbb::blocked_range<size_t>& r) { hits += work(r.begin(), r.end()); });
     });
   };
-  cast(0, std::min(rays, size_t{20000}));  // warm-up: wakes the workers, touches the BVH
+  run(std::min(n, size_t{20000}));
   hits = 0;
+  const uint64_t rays_before = total_rays_cast();
+  const double cpu_start = process_cpu_seconds();
+  const auto start = std::chrono::steady_clock::now();
+  run(n);
+  const auto stop = std::chrono::steady_clock::now();
+  const double cpu_stop = process_cpu_seconds();
+  RaycastBenchResult r;
+  r.rays = items_are_rays ? n : static_cast<size_t>(total_rays_cast() - rays_before);
+  r.threads = arena.max_concurrency();
+  r.seconds = std::chrono::duration<double>(stop - start).count();
+  r.cpu_seconds = cpu_stop - cpu_start;
+  r.mrays_per_s = r.seconds > 0 ? double(r.rays) / r.seconds * 1e-6 : 0;
+  r.mrays_per_cpu_s = r.cpu_seconds > 0 ? double(r.rays) / r.cpu_seconds * 1e-6 : 0;
+  r.hit_fraction = n > 0 ? double(hits.load()) / double(n) : 0;
+  return r;
+}
 
-  double cpu_start = process_cpu_seconds();
-  auto start = std::chrono::steady_clock::now();
-  cast(0, rays);
-  auto stop = std::chrono::steady_clock::now();
-  double cpu_stop = process_cpu_seconds();
+}  // namespace
 
-  RaycastBenchResult result;
-  result.rays = rays;
-  result.threads = arena.max_concurrency();
-  result.seconds = std::chrono::duration<double>(stop - start).count();
-  result.cpu_seconds = cpu_stop - cpu_start;
-  result.mrays_per_s = result.seconds > 0 ? double(rays) / result.seconds * 1e-6 : 0;
-  result.mrays_per_cpu_s = result.cpu_seconds > 0 ? double(rays) / result.cpu_seconds * 1e-6 : 0;
-  result.hit_fraction = rays > 0 ? double(hits.load()) / double(rays) : 0;
-  return result;
+RaycastBenchResult measure_cast_throughput(const RayCaster& caster, const std::vector<Ray>& rays, int threads) {
+  return timed_pass(rays.size(), threads, true, [&](size_t begin, size_t end) {
+    size_t hits = 0;
+    Hit hit;
+    for (size_t i = begin; i != end; ++i) hits += caster.intersect(rays[i], hit) ? 1 : 0;
+    return hits;
+  });
+}
+
+std::vector<Ray> make_solver_rays(const BasicMethod& basic, size_t count, uint64_t seed) {
+  std::vector<Ray> rays;
+  if (!basic.can_shoot()) return rays;
+  rays.reserve(count);
+  for (uint64_t b = 0; rays.size() < count; ++b) {
+    Rng rng(seed, b);
+    for (size_t i = 0; i < kBlock && rays.size() < count; ++i) {
+      TransferRay r;
+      if (basic.make_ray(uniform_point(rng), r)) rays.push_back(r.ray);
+    }
+  }
+  return rays;
+}
+
+RaycastBenchResult measure_map_throughput(const BasicMethod& basic, int threads, size_t count, uint64_t seed) {
+  std::vector<UnitPoint> points(count);
+  tbb::parallel_for(size_t{0}, (count + kBlock - 1) / kBlock, [&](size_t b) {
+    Rng rng(seed, b);
+    for (size_t i = b * kBlock; i < std::min(count, (b + 1) * kBlock); ++i) points[i] = uniform_point(rng);
+  });
+  return timed_pass(count, threads, false, [&](size_t begin, size_t end) {
+    std::array<Transfer, BasicMethod::kBatch> t;
+    size_t valid = 0;
+    for (size_t i = begin; i < end; i += BasicMethod::kBatch) {
+      const size_t n = std::min(BasicMethod::kBatch, end - i);
+      basic.map_batch(std::span<const UnitPoint>(points.data() + i, n), std::span<Transfer>(t.data(), n));
+      for (size_t k = 0; k < n; ++k) valid += t[k].valid ? 1 : 0;
+    }
+    return valid;
+  });
 }
 
 }  // namespace metrolux

@@ -22,6 +22,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 
 namespace metrolux::cli {
 namespace {
@@ -97,8 +98,12 @@ struct BenchSolverArgs {
 
 // One scene at one patch count: the raw caster and both solver methods on the same mesh, thread
 // count and rays, as rates per CPU-second (all threads' CPU time: comparable when the machine is
-// shared, where wall time is not) with the wall rate beside them. `first` holds the rate of each
-// method at the scene's first patch count, for the scaling column.
+// shared, where wall time is not) with the wall rate beside them. Two raw limits: bench
+// raycast's rays (area-uniform points on either side, cosine directions) and the solver's own
+// (make_solver_rays on the mapping of the solved state: from the sides by power, as the solver
+// shoots them), and the mapping's own rate without deposits, fold or update
+// (measure_map_throughput), so that the gap splits into ray distribution, mapping and the rest.
+// `first` holds the rate of each method at the scene's first patch count, for the scaling column.
 void bench_solver_row(const std::string& name, const BenchSolverArgs& a, long long patches, FILE* out,
                       nlohmann::json& rows, std::map<std::string, double>& first) {
   Scene scene = load_scene(name);
@@ -112,37 +117,61 @@ void bench_solver_row(const std::string& name, const BenchSolverArgs& a, long lo
   // Raw caster throughput on the same mesh and thread count (capped ray count: it is a rate).
   const size_t raw_rays = static_cast<size_t>(std::min<long long>(e.solver.rays, 2'000'000));
   RaycastBenchResult raw = measure_raw_throughput(world.mesh(), world.caster(), e.threads, raw_rays, e.seed);
+  struct Run {
+    SolverMethod method;
+    SolverStats stats;
+    double cpu = 0;
+  };
+  std::vector<Run> runs;
+  std::optional<RadianceState> solved;
   for (SolverMethod method : {SolverMethod::metropolis, SolverMethod::shooting}) {
     SolverOptions so = e.solver_options();
     so.method = method;
     so.time_seconds = 0;  // bench solver measures at equal rays
-    SolverStats st;
+    Run run{method, {}, 0};
     const double cpu0 = process_cpu_seconds();
-    solve(world, so, &st);
-    const double cpu = process_cpu_seconds() - cpu0;
+    solved.emplace(solve(world, so, &run.stats));
+    run.cpu = process_cpu_seconds() - cpu0;
+    runs.push_back(std::move(run));
+  }
+  const BasicMethod basic(world, *solved);
+  const RaycastBenchResult raw_solver =
+      measure_cast_throughput(world.caster(), make_solver_rays(basic, raw_rays, e.seed), e.threads);
+  const RaycastBenchResult map = measure_map_throughput(basic, e.threads, raw_rays, e.seed);
+  for (const Run& run : runs) {
+    const SolverStats& st = run.stats;
     const double mrays = st.rays_per_second * 1e-6;
-    const double mrays_cpu = cpu > 0 ? static_cast<double>(st.rays) / cpu * 1e-6 : 0;
+    const double mrays_cpu = run.cpu > 0 ? static_cast<double>(st.rays) / run.cpu * 1e-6 : 0;
     const double ratio = raw.mrays_per_cpu_s > 0 ? mrays_cpu / raw.mrays_per_cpu_s : 0;
-    const std::string key = name + "/" + to_string(method);
+    const double ratio_solver = raw_solver.mrays_per_cpu_s > 0 ? mrays_cpu / raw_solver.mrays_per_cpu_s : 0;
+    const std::string key = name + "/" + to_string(run.method);
     if (!first.contains(key)) first[key] = mrays_cpu;
     const double scaling = first[key] > 0 ? mrays_cpu / first[key] : 0;
-    std::fprintf(out, "| %s | %zu | %d | %s | %lld | %.2f | %.3f | %.3f | **%.2f** | %.2f | %.2f | %.3f | %zu |\n",
-                 name.c_str(), world.patch_count(), st.threads, to_string(method), st.rays, cpu, mrays_cpu,
-                 raw.mrays_per_cpu_s, ratio, scaling, mrays, st.acceptance_rate, st.bytes_per_patch);
+    std::fprintf(out,
+                 "| %s | %zu | %d | %s | %lld | %.2f | %.3f | %.3f | **%.2f** | %.3f | **%.2f** | %.3f | %.2f | %.2f | "
+                 "%.3f | %zu |\n",
+                 name.c_str(), world.patch_count(), st.threads, to_string(run.method), st.rays, run.cpu, mrays_cpu,
+                 raw.mrays_per_cpu_s, ratio, raw_solver.mrays_per_cpu_s, ratio_solver, map.mrays_per_cpu_s, scaling,
+                 mrays, st.acceptance_rate, st.bytes_per_patch);
     std::fflush(out);
     nlohmann::json row = {{"scene", name},
                           {"patches", world.patch_count()},
-                          {"method", to_string(method)},
+                          {"method", to_string(run.method)},
                           {"rays", st.rays},
                           {"steps", st.steps},
                           {"seconds", st.seconds},
-                          {"cpu_seconds", cpu},
+                          {"cpu_seconds", run.cpu},
                           {"mrays_per_s", mrays},
                           {"mrays_per_cpu_s", mrays_cpu},
                           {"raw_mrays_per_s", raw.mrays_per_s},
                           {"raw_mrays_per_cpu_s", raw.mrays_per_cpu_s},
+                          {"raw_hit_fraction", raw.hit_fraction},
                           {"raw_threads", raw.threads},
                           {"ratio_to_raw", ratio},
+                          {"raw_solver_rays_mrays_per_cpu_s", raw_solver.mrays_per_cpu_s},
+                          {"raw_solver_rays_hit_fraction", raw_solver.hit_fraction},
+                          {"ratio_to_raw_solver_rays", ratio_solver},
+                          {"map_only_mrays_per_cpu_s", map.mrays_per_cpu_s},
                           {"rate_relative_to_first_patch_count", scaling},
                           {"acceptance_rate", st.acceptance_rate},
                           {"bytes_per_patch", st.bytes_per_patch},
@@ -160,8 +189,9 @@ int run_bench_solver(BenchSolverArgs a) {
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = table_stream(a.json);
   std::fprintf(out, "| scene | patches | threads | method | rays | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio to raw | "
-                    "rate vs first patch count | Mrays/s (wall) | acceptance | bytes/patch |\n");
-  std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+                    "raw on solver rays | ratio to that | map only | rate vs first patch count | Mrays/s (wall) | "
+                    "acceptance | bytes/patch |\n");
+  std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::map<std::string, double> first;
   for (const auto& name : a.scenes) {
     if (a.patch_counts.empty())

@@ -110,24 +110,35 @@ class EmbreeCaster final : public RayCaster {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
-    fill(ray, rh.ray);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    fill(ray, rh);
     rtcIntersect1(scene_, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    hit.prim = rh.hit.primID;
-    hit.t = rh.ray.tfar;
-    // Embree's (u, v) are the weights of vertices 1 and 2: p = (1-u-v) p0 + u p1 + v p2.
-    hit.b1 = rh.hit.u;
-    hit.b2 = rh.hit.v;
-    // Facing from Embree's unnormalised geometric normal Ng, which for a triangle is
-    // (p1-p0)x(p2-p0), the orientation of TriangleMesh::cross_normal (checked: triangle
-    // (0,0,0),(1,0,0),(0,1,0) gives Ng = +z; tests/raycast compare against the brute-force
-    // caster). Reading it costs nothing, where recomputing it from the mesh costs three dependent
-    // vertex loads per hit; the two can only disagree in sign for rays within rounding of grazing.
-    hit.front = ray.dir.x * rh.hit.Ng_x + ray.dir.y * rh.hit.Ng_y + ray.dir.z * rh.hit.Ng_z < 0.0f;
-    return true;
+    return read_hit(ray, rh, hit);
+  }
+
+  // Embree's stream query (rtcIntersect1M) flagged incoherent, in chunks of kStream rays: it
+  // answers each ray as rtcIntersect1 would (the solver's results are bit-identical either way)
+  // and, in bench solver's mapping-only figure, is ~10% faster than rtcIntersect1 in a loop on
+  // the solver's rays (README, throughput).
+  void intersect_many(std::span<const Ray> rays, std::span<Hit> hits) const override {
+    constexpr size_t kStream = 64;
+    alignas(64) RTCRayHit rh[kStream];
+    uint32_t index[kStream];
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (size_t begin = 0; begin < rays.size(); begin += kStream) {
+      const size_t end = std::min(rays.size(), begin + kStream);
+      unsigned m = 0;
+      for (size_t i = begin; i < end; ++i) {
+        hits[i] = Hit{};
+        if (!accept(rays[i])) continue;
+        count_ray();
+        fill(rays[i], rh[m]);
+        index[m++] = static_cast<uint32_t>(i);
+      }
+      rtcIntersect1M(scene_, &context, rh, m, sizeof(RTCRayHit));
+      for (unsigned k = 0; k < m; ++k) read_hit(rays[index[k]], rh[k], hits[index[k]]);
+    }
   }
 
   size_t memory_bytes() const override { return bytes_; }
@@ -199,6 +210,30 @@ class EmbreeCaster final : public RayCaster {
                 "treated as a miss",
                 ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tnear, ray.tfar);
     return false;
+  }
+
+  static void fill(const Ray& ray, RTCRayHit& rh) {
+    fill(ray, rh.ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+
+  // The hit of `ray` from Embree's answer; false (hit untouched) if none.
+  static bool read_hit(const Ray& ray, const RTCRayHit& rh, Hit& hit) {
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.prim = rh.hit.primID;
+    hit.t = rh.ray.tfar;
+    // Embree's (u, v) are the weights of vertices 1 and 2: p = (1-u-v) p0 + u p1 + v p2.
+    hit.b1 = rh.hit.u;
+    hit.b2 = rh.hit.v;
+    // Facing from Embree's unnormalised geometric normal Ng, which for a triangle is
+    // (p1-p0)x(p2-p0), the orientation of TriangleMesh::cross_normal (checked: triangle
+    // (0,0,0),(1,0,0),(0,1,0) gives Ng = +z; tests/raycast compare against the brute-force
+    // caster). Reading it costs nothing, where recomputing it from the mesh costs three dependent
+    // vertex loads per hit; the two can only disagree in sign for rays within rounding of grazing.
+    hit.front = ray.dir.x * rh.hit.Ng_x + ray.dir.y * rh.hit.Ng_y + ray.dir.z * rh.hit.Ng_z < 0.0f;
+    return true;
   }
 
   static void fill(const Ray& ray, RTCRay& r) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <span>
 
 namespace metrolux {
 
@@ -29,6 +30,10 @@ class RayCaster {
   virtual ~RayCaster() = default;
   // Closest hit in (tnear, tfar); false (and hit untouched) if none.
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+  // hits[i] = the closest hit of rays[i], as intersect gives it (prim = UINT32_MAX for none);
+  // rays.size() == hits.size(). Independent rays cast together (the solver's batches) overlap
+  // their memory traffic. The default calls intersect for each.
+  virtual void intersect_many(std::span<const Ray> rays, std::span<Hit> hits) const;
   // True if anything lies in (tnear, tfar).
   virtual bool occluded(const Ray& ray) const = 0;
   // Bytes the caster holds beyond the mesh (its acceleration structure and any copies).

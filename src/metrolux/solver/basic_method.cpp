@@ -2,9 +2,12 @@
 
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
+#include "metrolux/util/check.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <array>
 
 namespace metrolux {
 
@@ -85,17 +88,27 @@ UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previou
 }
 
 Transfer BasicMethod::map(const UnitPoint& u) const {
-  Transfer t;
-  if (cdf_.empty()) return t;
-  // u1 -> source side by power, u1 rescaled + u2 -> uniform point (paper §2.1).
+  TransferRay r;
+  Hit hit;
+  if (!make_ray(u, r) || !world_.caster().intersect(r.ray, hit)) return Transfer{};
+  return finish(r, hit);
+}
+
+bool BasicMethod::make_ray(const UnitPoint& u, TransferRay& r) const {
+  if (cdf_.empty()) return false;
   double u1r = 0;
   const size_t src = cdf_.sample(u[0], &u1r);
+  return make_ray_from(src, u1r, u, r);
+}
+
+bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const {
+  // u1 -> source side by power, u1 rescaled + u2 -> uniform point (paper §2.1).
   const double P_src = cdf_.pmf(src);
   const size_t src_patch = RadianceState::patch_of(src);
   const PatchGeometry& gy = world_.patch(src_patch);
   auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(u[1]));
   // y stays uniform on the triangle; from a buried part it carries nothing (open_area.cpp).
-  if (!world_.open_area().open(src, b1, b2)) return t;
+  if (!world_.open_area().open(src, b1, b2)) return false;
   const Vec3 y = gy.point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
 
@@ -110,44 +123,117 @@ Transfer BasicMethod::map(const UnitPoint& u) const {
   Vec3 w = glossy ? sample_phong_lobe(exponent, axis, u3, u4)
                   : Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
   const float cos_y = dot(w, n_y);
-  if (!(cos_y > 0) || !is_finite(w)) return t;
+  if (!(cos_y > 0) || !is_finite(w)) return false;
   const float pdf_w = (1.0f - pg) * cos_y * kInvPi + (pg > 0 ? pg * phong_lobe_pdf_w(exponent, axis, w) : 0.0f);
-  if (!(pdf_w > 0)) return t;
+  if (!(pdf_w > 0)) return false;
 
-  Ray ray{offset_origin(y, gy.normal, n_y, world_.scene_scale()), w};
-  Hit hit;
-  if (!world_.caster().intersect(ray, hit)) return t;
+  r.ray = Ray{offset_origin(y, gy.normal, n_y, world_.scene_scale()), w};
+  r.source = static_cast<uint32_t>(src);
+  r.cos_y = cos_y;
+  r.pdf_w = pdf_w;
+  r.pdf_w_cosine = glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi;
+  r.density_a = P_src / gy.area;
+  // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
+  r.L_emit = state_.emitted(src);
+  r.L_refl = state_.reflected_radiance(src, w, false);  // >= 0: so is every deposit
+  return true;
+}
 
+Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
+  Transfer t;
   const size_t recv = side_index(hit.prim, hit.front);
-  const PatchGeometry& gx = world_.patch(hit.prim);
   // The receiver's radiance is the mean over its open part: hits elsewhere are dropped and the
   // estimate is normalised by the open area (open_area.cpp).
   const float area_x = world_.open_area_of(recv);
   if (!(area_x > 0) || !world_.open_area().open(recv, hit.b1, hit.b2)) return t;
-  const float cos_x = std::abs(dot(w, gx.normal));
+  const Vec3 w = r.ray.dir;
+  const float cos_x = std::abs(dot(w, world_.patch_normal(hit.prim)));
   if (!(cos_x > 0)) return t;
   const uint32_t recv_mat = world_.material_id(hit.prim);
   const Rgb rho = world_.brdfs().rho(recv_mat, cos_x);
   if (is_black(rho)) return t;
 
-  // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
-  const Rgb L_emit = state_.emitted(src);
-  const Rgb L_refl = state_.reflected_radiance(src, w, false);  // >= 0: so is every deposit
-  const double K = cos_y / (area_x * (P_src / gy.area) * pdf_w);
-  t.E = (L_emit + L_refl) * static_cast<float>(K);
-  t.E_ind = L_refl * static_cast<float>(K);
+  const double K = r.cos_y / (area_x * r.density_a * r.pdf_w);
+  t.E = (r.L_emit + r.L_refl) * static_cast<float>(K);
+  t.E_ind = r.L_refl * static_cast<float>(K);
   t.importance = std::abs(luminance(t.E * rho)) * kInvPi;
   if (!(t.importance > 0) || !std::isfinite(t.importance) || !is_finite(t.E)) return t;
   t.valid = true;
   t.side = static_cast<uint32_t>(recv);
-  t.source = static_cast<uint32_t>(src);
+  t.source = r.source;
   t.wi_world = -w;
   t.cos_x = cos_x;
   t.distance = hit.t;
-  t.pdf_w_cosine = glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi;
+  t.pdf_w_cosine = r.pdf_w_cosine;
   t.rho = rho;
   t.glossy_receiver = world_.brdfs().material(recv_mat).is_glossy();
   return t;
+}
+
+namespace {
+// Loads v now without using it (for data that is only reachable by value, such as the open-area
+// fractions): the load overlaps the others the way a prefetch would.
+inline void touch(float v) { asm volatile("" : : "x"(v)); }
+}  // namespace
+
+// What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
+// fraction and material id, the side's radiance and lobe probability (the vertices need the
+// triangle first, and the glossy part the lobe probability: map_batch prefetches them next).
+void BasicMethod::prefetch_source(size_t src) const {
+  const size_t p = RadianceState::patch_of(src);
+  __builtin_prefetch(&world_.mesh().triangles[p]);
+  __builtin_prefetch(&world_.patch_normal(p));
+  __builtin_prefetch(&world_.mesh().material_ids[p]);
+  __builtin_prefetch(&state_.side(src));
+  if (!p_glossy_.empty()) __builtin_prefetch(&p_glossy_[src]);
+  touch(world_.open_area().fraction(src));
+}
+
+// What finish reads of the hit's patch: its frame (normal, area), open fraction and material id.
+void BasicMethod::prefetch_receiver(const Hit& hit) const {
+  __builtin_prefetch(&world_.patch_normal(hit.prim));
+  __builtin_prefetch(&world_.mesh().material_ids[hit.prim]);
+  touch(world_.open_area().fraction(side_index(hit.prim, hit.front)));
+}
+
+void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> out) const {
+  DCHECK(u.size() <= kBatch && out.size() == u.size());
+  const size_t n = u.size();
+  for (Transfer& t : out) t = Transfer{};
+  if (cdf_.empty()) return;
+  // 1. The source sides (independent searches of the CDF overlap), their data prefetched.
+  std::array<uint32_t, kBatch> src;
+  std::array<double, kBatch> u1r;
+  for (size_t i = 0; i < n; ++i) {
+    src[i] = static_cast<uint32_t>(cdf_.sample(u[i][0], &u1r[i]));
+    prefetch_source(src[i]);
+  }
+  // 2. The source triangles' vertices and glossy parts, now that the triangles and lobe
+  // probabilities are (mostly) in cache.
+  const TriangleMesh& mesh = world_.mesh();
+  for (size_t i = 0; i < n; ++i) {
+    const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
+    for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
+    if (p_glossy(src[i]) > 0) __builtin_prefetch(&state_.glossy(src[i]));
+  }
+  // 3. The rays, compacted (index[k]: the point ray k belongs to).
+  std::array<TransferRay, kBatch> rays;
+  std::array<Ray, kBatch> cast;
+  std::array<uint8_t, kBatch> index;
+  size_t m = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!make_ray_from(src[i], u1r[i], u[i], rays[m])) continue;
+    cast[m] = rays[m].ray;
+    index[m++] = static_cast<uint8_t>(i);
+  }
+  // 4. Cast together.
+  std::array<Hit, kBatch> hits;
+  world_.caster().intersect_many(std::span<const Ray>(cast.data(), m), std::span<Hit>(hits.data(), m));
+  // 5. The receivers' data prefetched, then the receiver halves.
+  for (size_t k = 0; k < m; ++k)
+    if (hits[k].valid()) prefetch_receiver(hits[k]);
+  for (size_t k = 0; k < m; ++k)
+    if (hits[k].valid()) out[index[k]] = finish(rays[k], hits[k]);
 }
 
 }  // namespace metrolux

@@ -9,6 +9,7 @@
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -29,6 +30,19 @@ struct Transfer {
                            // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
   Rgb rho{0};              // the receiver's directional albedo rho_i(cos_x) (for its deposits)
   bool glossy_receiver = false;  // the receiver's material has a lobe
+};
+
+// The source half of a transfer (BasicMethod::make_ray): the ray from the source point y toward
+// w, and what the receiver half (BasicMethod::finish) needs of the source, so that the ray can be
+// cast between the two, alone or with others (BasicMethod::map_batch).
+struct TransferRay {
+  Ray ray;                 // from y (offset off the source side) toward the unit direction w
+  uint32_t source = 0;     // source side index
+  float cos_y = 0;         // cos(theta_y) > 0
+  float pdf_w = 0;         // p_w(w) of both parts (cosine and lobe) > 0
+  float pdf_w_cosine = 0;  // as Transfer::pdf_w_cosine
+  double density_a = 0;    // P_j / A_j: the area density of y
+  Rgb L_emit{0}, L_refl{0};  // L_j(w), split into its emitted and reflected parts (docs/DESIGN.md §5)
 };
 
 // The per-side source densities of the current radiance (see basic_method.cpp): the power
@@ -69,8 +83,22 @@ class BasicMethod {
   // Bytes of this mapping per patch (CDF, guide table, lobe probabilities), for stats.
   double bytes_per_patch() const;
 
-  // One ray. Deterministic in u.
+  // One ray. Deterministic in u. The same as make_ray, casting the ray, then finish.
   Transfer map(const UnitPoint& u) const;
+
+  // Up to kBatch points at once, out[i] = map(u[i]) bit for bit: the source halves of all, with
+  // the source data of the later points prefetched while the earlier ones are computed, the rays
+  // cast together (RayCaster::intersect_many), then the receiver halves with their data
+  // prefetched the same way (issue 11: independent rays overlap their cache misses).
+  static constexpr size_t kBatch = 32;
+  void map_batch(std::span<const UnitPoint> u, std::span<Transfer> out) const;
+
+  // The source half of map: u1 -> source side by power, u1 rescaled and u2 -> a uniform point y
+  // on it, u3 and u4 -> a direction w. False (r unspecified) if u gives no ray: no power, y in a
+  // buried part of its side, or a direction below the side.
+  bool make_ray(const UnitPoint& u, TransferRay& r) const;
+  // The receiver half of map: the transfer of ray r (from make_ray) that hit `hit` (valid).
+  Transfer finish(const TransferRay& r, const Hit& hit) const;
 
   // The point of this iteration's cube that gives the transfer `previous` gave for u (same
   // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis
@@ -93,6 +121,11 @@ class BasicMethod {
   // world has no glossy material.
   std::vector<float> p_glossy_;
   float p_glossy(size_t s) const { return p_glossy_.empty() ? 0.0f : p_glossy_[s]; }
+  // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
+  bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
+  // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.
+  void prefetch_source(size_t src) const;
+  void prefetch_receiver(const Hit& hit) const;
 };
 
 }  // namespace metrolux

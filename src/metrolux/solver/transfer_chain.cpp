@@ -3,6 +3,8 @@
 
 #include "metrolux/util/check.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace metrolux {
@@ -197,16 +199,26 @@ void run_shooting_steps(const World& world, const BasicMethod& basic, TransferCh
                         const std::atomic<bool>* cancel) {
   begin_iteration(c);
   Rng& rng = c.chain.rng();
-  for (long long k = 0; k < steps; ++k) {
+  // Batches of independent steps (BasicMethod::map_batch): the same points in the same order as
+  // one at a time, so the same deposits in the same order. 256 is a multiple of the batch size:
+  // the cancel check falls on batch starts.
+  static_assert(256 % BasicMethod::kBatch == 0);
+  std::array<UnitPoint, BasicMethod::kBatch> u;
+  std::array<Transfer, BasicMethod::kBatch> t;
+  for (long long k = 0; k < steps; k += BasicMethod::kBatch) {
     if (cancelled(k, cancel)) break;
-    const Transfer t = basic.map(uniform_point(rng));
-    ++c.tally.rays;
-    ++c.tally.steps;
-    ++c.tally.proposed;
-    ++c.tally.accepted;
-    ++c.tally.large_steps;
-    c.tally.uniform.add(t);  // shooting samples are uniform in U too: their mean I is b (for b̃)
-    if (t.valid) record_deposit(world, t, 1.0, false, c.deposits);
+    const size_t n = static_cast<size_t>(std::min<long long>(BasicMethod::kBatch, steps - k));
+    for (size_t i = 0; i < n; ++i) u[i] = uniform_point(rng);
+    basic.map_batch(std::span<const UnitPoint>(u.data(), n), std::span<Transfer>(t.data(), n));
+    for (size_t i = 0; i < n; ++i) {
+      ++c.tally.rays;
+      ++c.tally.steps;
+      ++c.tally.proposed;
+      ++c.tally.accepted;
+      ++c.tally.large_steps;
+      c.tally.uniform.add(t[i]);  // shooting samples are uniform in U too: their mean I is b (for b̃)
+      if (t[i].valid) record_deposit(world, t[i], 1.0, false, c.deposits);
+    }
   }
 }
 
