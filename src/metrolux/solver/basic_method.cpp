@@ -173,7 +173,7 @@ Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
 namespace {
 // Loads v now without using it (for data that is only reachable by value, such as the open-area
 // fractions): the load overlaps the others the way a prefetch would.
-inline void touch(float v) { asm volatile("" : : "x"(v)); }
+inline void touch(float v) { asm volatile("" : : "g"(v)); }
 }  // namespace
 
 // What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
@@ -197,6 +197,7 @@ void BasicMethod::prefetch_receiver(const Hit& hit) const {
 }
 
 void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> out) const {
+  static_assert(kBatch <= 256, "ray indices are bytes");
   DCHECK(u.size() <= kBatch && out.size() == u.size());
   const size_t n = u.size();
   for (Transfer& t : out) t = Transfer{};
