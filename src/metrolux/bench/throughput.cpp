@@ -108,7 +108,10 @@ std::vector<Ray> make_solver_rays(const BasicMethod& basic, size_t count, uint64
   std::vector<Ray> rays;
   if (!basic.can_shoot()) return rays;
   rays.reserve(count);
-  for (uint64_t b = 0; rays.size() < count; ++b) {
+  // Points that give no ray (buried parts) are skipped; a mapping where almost none give one
+  // stops at 64 draws per ray asked for.
+  const uint64_t max_blocks = (64 * count + kBlock - 1) / kBlock;
+  for (uint64_t b = 0; rays.size() < count && b < max_blocks; ++b) {
     Rng rng(seed, b);
     for (size_t i = 0; i < kBlock && rays.size() < count; ++i) {
       TransferRay r;

@@ -14,7 +14,7 @@
 namespace metrolux {
 
 struct RaycastBenchResult {
-  size_t rays = 0;           // rays cast in the timed pass (as the caster counted them)
+  size_t rays = 0;           // rays cast in the timed pass
   int threads = 0;           // concurrency of the task arena
   double seconds = 0;        // wall time of the timed pass only (ray generation excluded)
   double cpu_seconds = 0;    // process CPU time over the same pass (all threads); well below
@@ -42,7 +42,7 @@ RaycastBenchResult measure_cast_throughput(const RayCaster& caster, const std::v
 // The solver's own rays: BasicMethod::make_ray of `basic` on uniform points of U (block b of
 // points from Rng(seed, b)), `count` of the points that give a ray. These are plain shooting's
 // rays and a Metropolis chain's uniform large steps'; a chain's small steps stay near rays like
-// them. Empty if `basic` cannot shoot.
+// them. Empty if `basic` cannot shoot; fewer if under 1 point in 64 gives a ray.
 std::vector<Ray> make_solver_rays(const BasicMethod& basic, size_t count, uint64_t seed);
 
 // The solver's mapping alone, without deposits, fold or update: BasicMethod::map_batch over
