@@ -37,13 +37,15 @@ Estimate estimate(Draw draw, int n) {
   return e;
 }
 
-TEST(ReceiverConnection, MeanOfImportanceOverDensityIsBForEveryTechnique) {
+// uniform_share > 0: the receiver weights as the complement of the uniform steps (connection.h),
+// a different receiver distribution whose densities must be exact as well.
+void expect_mean_of_importance_over_density_is_b(double uniform_share) {
   const World world = make_world("cornell", 300);
   RadianceState state(world);
   for (size_t s = 0; s < state.side_count(); ++s)  // a smooth, non-uniform reflected radiance
     state.side(s).Ld = Rgb(0.2f + 0.1f * static_cast<float>(s % 7) / 7.0f);
   const BasicMethod basic(world, state);
-  const ReceiverConnection conn(world, state, basic, 0.0);
+  const ReceiverConnection conn(world, state, basic, 0.0, uniform_share);
   ASSERT_TRUE(conn.can_sample());
   const int n = 300000;
   Rng rng(5, 0);
@@ -83,9 +85,18 @@ TEST(ReceiverConnection, MeanOfImportanceOverDensityIsBForEveryTechnique) {
   EXPECT_LT(connection.se, 0.04 * uniform.mean);
   EXPECT_LT(gathering.se, 0.012 * uniform.mean);
   EXPECT_LT(uniform.se, 0.012 * uniform.mean);
-  RecordProperty("b_uniform", std::to_string(uniform.mean));
-  RecordProperty("b_connection", std::to_string(connection.mean));
-  RecordProperty("b_gathering", std::to_string(gathering.mean));
+  const std::string tag = uniform_share > 0 ? "_complement" : "";
+  ::testing::Test::RecordProperty("b_uniform" + tag, std::to_string(uniform.mean));
+  ::testing::Test::RecordProperty("b_connection" + tag, std::to_string(connection.mean));
+  ::testing::Test::RecordProperty("b_gathering" + tag, std::to_string(gathering.mean));
+}
+
+TEST(ReceiverConnection, MeanOfImportanceOverDensityIsBForEveryTechnique) {
+  expect_mean_of_importance_over_density_is_b(0.0);
+}
+
+TEST(ReceiverConnection, MeanOfImportanceOverDensityIsBWithComplementWeights) {
+  expect_mean_of_importance_over_density_is_b(0.6);
 }
 
 }  // namespace

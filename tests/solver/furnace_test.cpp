@@ -30,9 +30,15 @@ struct FurnaceCase {
 
 // The chain's proposals and target (docs/DESIGN.md §6.1, §6.5): "default" as SolverOptions has
 // them; "paper" the paper's uniform large steps and box steps; "connect", "gather": only that
-// independent technique besides the uniform steps; "floor": the default with the area floor.
+// independent technique besides the uniform steps; "floor": the default with the area floor;
+// "plainweights": the default with the receiver weights that are not the uniform steps'
+// complement (connection.h; the default has the complement).
 void apply_proposals(SolverOptions& o, const std::string& proposals) {
   if (proposals == "default") return;
+  if (proposals == "plainweights") {
+    o.receiver_complement = false;
+    return;
+  }
   if (proposals == "floor") {
     o.area_floor_quantile = 0.5;
     return;
@@ -135,6 +141,7 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "connect"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "gather"},
                       FurnaceCase{"furnace", 3000, SolverMethod::metropolis, true, "floor"},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "plainweights"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "default", 1.3f},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::shooting, true, "default", 0.7f}),
     [](const auto& param_info) {
@@ -176,7 +183,8 @@ INSTANTIATE_TEST_SUITE_P(Methods, PowerBalance,
                                            BalanceCase{SolverMethod::metropolis, "paper"},
                                            BalanceCase{SolverMethod::metropolis, "connect"},
                                            BalanceCase{SolverMethod::metropolis, "gather"},
-                                           BalanceCase{SolverMethod::metropolis, "floor"}),
+                                           BalanceCase{SolverMethod::metropolis, "floor"},
+                                           BalanceCase{SolverMethod::metropolis, "plainweights"}),
                          [](const auto& param_info) {
                            return std::string(to_string(param_info.param.method)) + suffix(param_info.param.proposals);
                          });

@@ -36,8 +36,8 @@ struct BenchStatueArgs {
   long long reference_rays = 16'000'000;
   // The ablation of the README: the paper's chain, then each mechanism added, then the default.
   std::string configs =
-      "shooting,paper,local,local+large0.8,local+large0.8+connect0.2,local+large0.8+gather0.2,default,"
-      "default+floor0.05,local+connect0.4+gather0.3";
+      "shooting,paper,local,local+large0.8,local+large0.8+connect0.2,local+large0.8+gather0.2,"
+      "default+plainweights,default,default+large0.9,default+floor0.1";
   std::string write_prefix;  // write the first seed's previews as <prefix><config>.png
   RunSettings settings = [] {
     RunSettings s;
@@ -113,6 +113,7 @@ Config make_config(const std::string& name, const SolverOptions& base) {
   o.connection_share = 0;
   o.gathering_share = 0;
   o.area_floor_quantile = 0;
+  o.receiver_complement = false;
   if (name == "shooting") {
     o.method = SolverMethod::shooting;
     return c;
@@ -121,7 +122,7 @@ Config make_config(const std::string& name, const SolverOptions& base) {
     o = base;  // the command line's options (SolverOptions' defaults unless given)
     o.method = SolverMethod::metropolis;
   }
-  // "paper" or '+'-joined mechanisms: local, connect, gather, floor, step, large
+  // "paper" or '+'-joined mechanisms: local, connect, gather, floor, step, large, complement, plainweights, nomis
   if (name == "paper" || name == "default") return c;
   size_t start = name.rfind("default+", 0) == 0 ? 8 : 0;
   while (start <= name.size()) {
@@ -140,13 +141,16 @@ Config make_config(const std::string& name, const SolverOptions& base) {
     };
     auto is = [&](const char* key) { return part.rfind(key, 0) == 0; };
     if (part == "local") o.local_small_steps = true;
+    else if (part == "complement") o.receiver_complement = true;
+    else if (part == "plainweights") o.receiver_complement = false;
+    else if (part == "nomis") o.large_step_mis = false;
     else if (is("connect")) o.connection_share = value("connect", SolverOptions{}.connection_share);
     else if (is("gather")) o.gathering_share = value("gather", SolverOptions{}.gathering_share);
     else if (is("floor")) o.area_floor_quantile = value("floor", 0.05);
     else if (is("step")) o.small_step_size = value("step", o.small_step_size);
     else if (is("large")) o.large_step_probability = value("large", o.large_step_probability);
     else usage_fail("--configs: unknown configuration part '{}' in '{}' (expected shooting, paper, default or "
-                    "local/connect/gather/floor/step/large joined by '+')", part, name);
+                    "local/connect/gather/floor/step/large/complement/plainweights/nomis joined by '+')", part, name);
     start = end + 1;
   }
   return c;
@@ -286,7 +290,7 @@ Command add_bench_statue_command(CLI::App& bench) {
   sub->add_option("--reference-rays", a->reference_rays, "Rays of the shooting reference")->capture_default_str();
   sub->add_option("--configs", a->configs,
                   "Comma-separated configurations: shooting; paper (large steps 0.5, box steps); default (the "
-                  "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP joined by '+'")
+                  "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP, complement, plainweights, nomis joined by '+'")
       ->capture_default_str();
   sub->add_option("--write", a->write_prefix, "Write each configuration's first preview as <prefix><config>.png");
   a->binding = bind_settings(*sub, a->settings, kBenchSolverKeys);

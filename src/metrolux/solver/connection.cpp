@@ -12,6 +12,7 @@ namespace metrolux {
 
 namespace {
 constexpr double kAlbedoShare = 1.0 / 3.0;  // the albedo term's share of the receiver weights
+constexpr double kMinComplement = 0.05;     // the least factor of the complement (connection.h)
 
 // The point of U with source numbers (u1, u2) whose direction is the cosine branch's sample of
 // `local` (the direction in the source side's frame, local.z > 0): the inverse of
@@ -26,7 +27,7 @@ UnitPoint with_cosine_direction(double u1, double u2, const Vec3& local, double 
 }  // namespace
 
 ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
-                                       double area_floor_quantile)
+                                       double area_floor_quantile, double uniform_share)
     : world_(world), state_(state), basic_(basic), area_(world.patch_count()) {
   for (size_t p = 0; p < area_.size(); ++p) area_[p] = world.patch(p).area;
   if (area_floor_quantile > 0 && !area_.empty()) {
@@ -46,7 +47,7 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   // The weights are written straight into the distribution's storage (no per-side temporaries:
   // this is built every Metropolis iteration), the albedo recomputed rather than stored.
   const std::span<double> weight = receivers_.begin_build(sides);
-  double radiance_sum = 0, albedo_sum = 0;
+  double radiance_sum = 0, albedo_sum = 0, area_radiance_sum = 0;
   for (size_t s = 0; s < sides; ++s) {
     weight[s] = 0.0;
     const double a = albedo(s);
@@ -54,8 +55,12 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state.side(s).Ld));
     weight[s] = std::isfinite(r) ? r : 0.0;
     radiance_sum += weight[s];
+    area_radiance_sum += weight[s] * area_[s / 2];
     albedo_sum += a;
   }
+  // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r.
+  const double su_over_area = uniform_share > 0 && area_radiance_sum > 0 ? uniform_share * radiance_sum / area_radiance_sum : 0.0;
+  auto complement = [&](size_t s) { return std::max(kMinComplement, 1.0 - su_over_area * area_[s / 2]); };
   if (!(albedo_sum > 0)) {
     receivers_ = Distribution1D();  // empty: can_sample() is false
     return;
@@ -63,7 +68,7 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
   // radiance has arrived).
   const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
-  for (size_t s = 0; s < sides; ++s) weight[s] += c * albedo(s);
+  for (size_t s = 0; s < sides; ++s) weight[s] = complement(s) * (weight[s] + c * albedo(s));
   receivers_.end_build();
 }
 
@@ -126,7 +131,13 @@ bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side
   const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
                                                                static_cast<float>(d2)));
   if (!(dot(wg, n_x) > 0) || !is_finite(wg)) return false;
-  Ray ray{offset_origin(x, gx.normal, n_x, world_.scene_scale()), wg};
+  // From x itself, its own triangle skipped by tnear (the offset's length), not from x pushed along
+  // its normal: the gathering ray must find exactly the y whose shooting ray finds x (the density
+  // assumes it), and a pushed origin passes over neighbours closer to x than the push (the
+  // creases of a statue of tiny triangles), which the shooting ray from y does hit.
+  const Vec3 pushed = offset_origin(x, gx.normal, n_x, world_.scene_scale());
+  Ray ray{x, wg};
+  ray.tnear = length(pushed - x);
   Hit hit;
   if (!world_.caster().intersect(ray, hit)) return false;
   const size_t src = side_index(hit.prim, hit.front);

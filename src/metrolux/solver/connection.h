@@ -36,6 +36,15 @@
 // the total) covers receivers the radiance estimate has not reached yet. f_i is the importance's
 // area factor (below).
 //
+// The complement (docs/DESIGN.md §6.5). The independent steps are a mixture whose uniform share
+// s_u already lands on receiver i in proportion to its received power, A_i Lum(Ld_i), i.e. with
+// s_u A_i / Ā times its share of ∫I (Ā = Σ A Lum(Ld) / Σ Lum(Ld)): large patches are nearly
+// covered by it, small ones not at all. Given s_u, each weight above is multiplied by
+// max(kMinComplement, 1 - s_u A_i / Ā), so that the receiver-driven steps go where the uniform
+// ones do not and the mixture Q comes close to I / b on small and large patches alike (the chain
+// then mixes like independent sampling, and I/Q, which b̄ averages, is flat). Any weights give
+// exact densities; these only make them better.
+//
 // The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
 // A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
 // shooting does (in proportion to area), which bounds the target where it is most peaked. Any
@@ -51,9 +60,11 @@ namespace metrolux {
 class ReceiverConnection {
  public:
   // Frozen for one iteration, like `basic` (whose source CDF and lobe probabilities it reuses).
-  // area_floor_quantile in [0, 1): 0 switches the floor off.
+  // area_floor_quantile in [0, 1): 0 switches the floor off. uniform_share in [0, 1): the share
+  // s_u of the independent steps that are uniform in U; the receiver weights are then the
+  // complement of what those cover (below; 0: the plain weights).
   ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
-                     double area_floor_quantile);
+                     double area_floor_quantile, double uniform_share = 0);
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
   double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }

@@ -125,7 +125,9 @@ class IterationDriver {
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
     std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
     if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0))
-      connection = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+      connection = std::make_unique<ReceiverConnection>(
+          world_, state_, *basic_, o_.area_floor_quantile,
+          o_.receiver_complement ? 1 - o_.connection_share - o_.gathering_share : 0.0);
     if (connection) connection_bytes_ = std::max(connection_bytes_, connection->bytes_per_patch());
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection.get());
     arena_.execute([&] {

@@ -60,6 +60,9 @@ struct SolverOptions {
   double connection_share = 0.2;   // in [0, 1)
   double gathering_share = 0.2;    // in [0, 1), connection_share + gathering_share < 1
   double area_floor_quantile = 0;  // in [0, 1)
+  // Receiver weights of the connections and gathering steps as the complement of what the
+  // uniform share covers (connection.h, docs/DESIGN.md §6.5).
+  bool receiver_complement = true;
   // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
   // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
