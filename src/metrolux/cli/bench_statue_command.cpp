@@ -37,7 +37,8 @@ struct BenchStatueArgs {
   // The ablation of the README: the paper's chain, then each mechanism added, then the default.
   std::string configs =
       "shooting,paper,local,local+large0.8,local+large0.8+connect0.2,local+large0.8+gather0.2,"
-      "default+plainweights,default,default+large0.9,default+floor0.1";
+      "local+large0.8+connect0.2+gather0.2,local+large0.8+connect0.2+gather0.2+complement,default+plainweights,default,"
+      "default+floor0.1";
   std::string write_prefix;  // write the first seed's previews as <prefix><config>.png
   RunSettings settings = [] {
     RunSettings s;

@@ -94,6 +94,23 @@ double ReceiverConnection::gathering_density(const Transfer& t) const {
   return receivers_.pmf(t.side) * area_[src / 2] / (area_[t.side / 2] * P * (1 - pg));
 }
 
+double ReceiverConnection::receiver_driven_density(const Transfer& t, double connection_share,
+                                                   double gathering_share) const {
+  if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
+  const double q_over_area = receivers_.pmf(t.side) / static_cast<double>(area_[t.side / 2]);
+  double d = 0;
+  if (connection_share > 0) {
+    const double r = t.distance;
+    d += connection_share * q_over_area * r * r / (t.pdf_w_cosine * t.cos_x);
+  }
+  if (gathering_share > 0) {
+    const size_t src = t.source;
+    const double P = basic_.source_distribution().pmf(src), pg = basic_.lobe_probability(src);
+    d += gathering_share * q_over_area * area_[src / 2] / (P * (1 - pg));
+  }
+  return d;
+}
+
 bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {
   const Distribution1D& sources = basic_.source_distribution();
   const double P = sources.pmf(src);

@@ -74,6 +74,9 @@ class ReceiverConnection {
   // q_c(u) and q_g(u) of the transfer t = map(u) (0 if t is invalid or u chose the lobe).
   double connection_density(const Transfer& t) const;
   double gathering_density(const Transfer& t) const;
+  // connection_share q_c(u) + gathering_share q_g(u) in one pass (the receiver's pmf and area
+  // read once: this is evaluated at every proposal).
+  double receiver_driven_density(const Transfer& t, double connection_share, double gathering_share) const;
 
   // Draws a connection (five doubles from rng). Returns false if it is void before any ray
   // (y in a buried part, w below either side's horizon); else u is the proposal and `side` the

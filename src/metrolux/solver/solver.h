@@ -45,8 +45,8 @@ struct SolverOptions {
   int threads = 0;              // 0: all hardware threads
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   // Probability of an independent step (uniform, connection or gathering): the paper's 0.5
-  // (§2.5) large steps; 0.8 since the receiver-driven proposals (docs/DESIGN.md §6.5).
-  double large_step_probability = 0.8;
+  // (§2.5) large steps; 0.9 since the receiver-driven proposals (docs/DESIGN.md §6.5).
+  double large_step_probability = 0.9;
   double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
   // Combine the large steps, which are uniform samples of U, with the chain by the balance
   // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
@@ -57,8 +57,8 @@ struct SolverOptions {
   // connections or gathering steps instead of uniform points; the quantile of patch areas below which the target
   // falls off with the area (0: the paper's I).
   bool local_small_steps = true;
-  double connection_share = 0.2;   // in [0, 1)
-  double gathering_share = 0.2;    // in [0, 1), connection_share + gathering_share < 1
+  double connection_share = 0.15;  // in [0, 1)
+  double gathering_share = 0.15;   // in [0, 1), connection_share + gathering_share < 1
   double area_floor_quantile = 0;  // in [0, 1)
   // Receiver weights of the connections and gathering steps as the complement of what the
   // uniform share covers (connection.h, docs/DESIGN.md §6.5).

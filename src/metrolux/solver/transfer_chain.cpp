@@ -44,10 +44,8 @@ struct IndependentSample {
 
 double independent_density(const MetropolisStepOptions& o, const Transfer& t) {
   if (!o.connection) return 1.0;
-  double q = 1 - o.connection_share - o.gathering_share;
-  if (o.connection_share > 0) q += o.connection_share * o.connection->connection_density(t);
-  if (o.gathering_share > 0) q += o.gathering_share * o.connection->gathering_density(t);
-  return q;
+  return 1 - o.connection_share - o.gathering_share +
+         o.connection->receiver_driven_density(t, o.connection_share, o.gathering_share);
 }
 
 double chain_target(const MetropolisStepOptions& o, const Transfer& t) {
