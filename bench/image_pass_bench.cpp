@@ -2,9 +2,9 @@
 // 1 direct sample pair per camera sample, one thread and two:
 //   BM_ImagePassFirstCompose  a fresh pass: direct film + diffuse-indirect film + glossy;
 //   BM_ImagePassCompose       a later (progressive) compose: direct cached, indirect re-rendered;
-//   BM_ImagePassOnIteration   the per-iteration glossy accumulation (Cornell box with a glossy
-//                             floor, 4 G-buffer samples per pixel), items = G-buffer samples.
-// items_per_second is pixels (or G-buffer samples) per second.
+//   BM_ImagePassOnIteration   the per-iteration glossy snapshot draws (Cornell box with a glossy
+//                             floor, 4 slots per glossy side), items = snapshot entries.
+// items_per_second is pixels (or snapshot entries) per second.
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/builtin.h"
 #include "metrolux/solver/solver.h"
@@ -89,7 +89,7 @@ void BM_ImagePassOnIteration(benchmark::State& state) {
   is.steps = 16384;
   for (auto _ : state) pass.on_iteration(*f.state, is);
   state.SetItemsProcessed(state.iterations() * static_cast<long long>(pass.glossy_sample_count()));
-  state.counters["gbuffer_samples"] = static_cast<double>(pass.glossy_sample_count());
+  state.counters["snapshot_entries"] = static_cast<double>(pass.glossy_sample_count());
 }
 BENCHMARK(BM_ImagePassOnIteration)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 

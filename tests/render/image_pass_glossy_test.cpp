@@ -1,5 +1,6 @@
-// The smooth image pass's (--no-gather) glossy indirect term (docs/DESIGN.md §8): the G-buffer accumulation over
-// iterations against the analytic step-weighted average, evaluated per pixel (not per patch),
+// The smooth image pass's (--no-gather) glossy indirect term (docs/DESIGN.md §8.3): the representative
+// snapshots drawn over the iterations with probability proportional to their steps (a
+// chi-square test), the image per pixel against the snapshots' analytic shapes (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"
 
@@ -8,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 namespace metrolux {
@@ -43,17 +45,18 @@ void set_floor_representative(RadianceState& state, const World& world, Vec3 w_w
 }
 
 // Hand-made state: two post-burn-in iterations (100 and 300 steps) with different indirect
-// representatives, and one burn-in iteration with a third that must be ignored. Per pixel the
-// glossy term must be C_ind * (100 shape_1 + 300 shape_2) / 400 evaluated toward the eye of
-// that pixel: checked against the average over a 12x12 grid of eye rays in the pixel (the pass
-// uses 16 jittered samples; the difference is the integration error of a smooth lobe, measured
-// below 0.5% of the peak). The term varies across a patch; the per-patch variant does not.
-TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPixel) {
+// representatives, and one burn-in iteration with a third that must be ignored. Each of the 16
+// slots holds one of the two; per pixel the glossy term must be C_ind * (n_1 shape_1 + n_2
+// shape_2) / 16 (n_k the slots holding iteration k) evaluated toward the eye of that pixel: the
+// pixel's 16 camera samples take the 16 slots once each. Checked against the average over a
+// 12x12 grid of eye rays in the pixel (the difference is the integration error of a smooth lobe
+// over 16 samples that each take one slot's shape, measured 1.2% of the peak). The term varies across a patch; the per-patch variant does not.
+TEST(ImagePassGlossy, EvaluatesTheSnapshotsPerPixel) {
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(32, 24);
   ImagePassOptions po;
-  po.gather = false;  // the smooth mode's G-buffer
-  po.spp = 1;
+  po.gather = false;  // the smooth mode's snapshots
+  po.spp = 16;
   po.glossy_spp = 16;
   ImagePass pass(world, cam, po);
   ImagePassOptions pp = po;
@@ -78,7 +81,7 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   set_floor_representative(state, world, w2, 5.0f);
   pass.on_iteration(state, is);
   per_patch.on_iteration(state, is);
-  const float C_final = 0.25f;  // C_ind of the final state scales the accumulated shape
+  const float C_final = 0.25f;  // C_ind of the final state scales the snapshot's shape
   for (size_t p = 0; p < world.patch_count(); ++p)
     if (world.material(p).is_glossy()) state.glossy(side_index(p, true)).C_ind = C_final;
   ImagePassStats st;
@@ -87,6 +90,14 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   EXPECT_EQ(st.glossy_steps, 400);
   EXPECT_EQ(st.glossy_iterations, 2);
   EXPECT_FALSE(st.glossy_fallback);
+  int n1 = 0, n2 = 0;
+  for (int j = 0; j < po.glossy_spp; ++j) {
+    const int k = pass.glossy_slot_iteration(j);
+    n1 += k == 0;
+    n2 += k == 1;
+  }
+  EXPECT_EQ(n1 + n2, po.glossy_spp) << "every slot holds a post-burn-in iteration";
+  std::printf("slots: %d of iteration 1 (100 steps), %d of iteration 2 (300 steps)\n", n1, n2);
 
   // Expected per pixel, with the shapes of rep 1 and rep 2 (state currently holds rep 2).
   RadianceState s1(world), s2(world);
@@ -112,8 +123,8 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
           }
           patch = hit.prim;
           const size_t s = side_index(hit.prim, hit.front);
-          Rgb v = (s1.indirect_glossy_shape(s, -ray.dir) * 100.0f + s2.indirect_glossy_shape(s, -ray.dir) * 300.0f) *
-                  (C_final / 400.0f);
+          Rgb v = (s1.indirect_glossy_shape(s, -ray.dir) * float(n1) + s2.indirect_glossy_shape(s, -ray.dir) * float(n2)) *
+                  (C_final / float(po.glossy_spp));
           sum += v;
         }
       if (!whole) continue;  // pixel not entirely on one glossy patch
@@ -129,7 +140,7 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
     }
   ASSERT_GT(checked, 200);
   ASSERT_GT(peak, 0.0);
-  std::printf("glossy accumulation: %d pixels, peak %.4f, max |error| %.5f (%.3f%% of peak)\n", checked, peak, max_err,
+  std::printf("glossy snapshots: %d pixels, peak %.4f, max |error| %.5f (%.3f%% of peak)\n", checked, peak, max_err,
               100 * max_err / peak);
   EXPECT_LT(max_err, 0.02 * peak);
 
@@ -145,13 +156,56 @@ TEST(ImagePassGlossy, AccumulatesTheStepWeightedAverageOfTheRepresentativePerPix
   }
 }
 
+// The snapshots are weighted reservoirs: after post-burn-in iterations of 100, 300 and 600 steps
+// a slot holds each with probability 0.1, 0.3, 0.6 (whatever the order of the iterations),
+// independently of the other slots: 16 slots x 400 seeds against those frequencies by
+// chi-square (2 degrees of freedom, 13.8 is p = 0.001). A sampler that kept the last iteration
+// (or the first) fails by orders of magnitude.
+TEST(ImagePassGlossy, SnapshotSlotsHoldEachIterationWithProbabilityProportionalToItsSteps) {
+  const World world = glossy_floor_world();
+  const Camera cam = floor_camera(8, 6);
+  RadianceState state(world);
+  set_floor_representative(state, world, {0.0f, 0.8f, 0.6f}, 1.0f);
+  const long long steps[3] = {100, 300, 600};
+  for (const std::array<int, 3> order : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{2, 1, 0}}) {
+    long long count[3] = {0, 0, 0};
+    long long total = 0;
+    for (uint64_t seed = 1; seed <= 400; ++seed) {
+      ImagePassOptions po;
+      po.gather = false;
+      po.glossy_spp = 16;
+      po.seed = seed;
+      ImagePass pass(world, cam, po);
+      IterationStats is;
+      for (int k : order) {
+        is.steps = steps[k];
+        pass.on_iteration(state, is);
+      }
+      for (int j = 0; j < po.glossy_spp; ++j) {
+        const int it = pass.glossy_slot_iteration(j);
+        ASSERT_GE(it, 0);
+        ++count[order[static_cast<size_t>(it)]];
+        ++total;
+      }
+    }
+    double chi2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double expected = double(total) * double(steps[k]) / 1000.0;
+      chi2 += (double(count[k]) - expected) * (double(count[k]) - expected) / expected;
+    }
+    std::printf("slot frequencies %.4f %.4f %.4f (expected 0.1 0.3 0.6), chi2 %.2f\n", double(count[0]) / total,
+                double(count[1]) / total, double(count[2]) / total, chi2);
+    EXPECT_LT(chi2, 13.8);
+  }
+}
+
 // Before any post-burn-in iteration the glossy term falls back to the state's current
 // representative (progressive images early in the solve).
 TEST(ImagePassGlossy, FallsBackToTheCurrentRepresentativeBeforeAnyIteration) {
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(16, 12);
   ImagePassOptions po;
-  po.gather = false;  // the smooth mode's G-buffer
+  po.gather = false;  // the smooth mode's snapshots
   po.spp = 1;
   po.glossy_spp = 4;
   ImagePass pass(world, cam, po);

@@ -55,8 +55,7 @@ Comparison compare_with_path_tracer(const World& world, const Camera& cam, long 
   so.rays = rays;
   ImagePassOptions po;
   po.gather = false;
-  po.spp = 16;
-  po.glossy_spp = 4;
+  po.spp = 16;  // glossy_spp: the default snapshots
   std::vector<test::PassRun> runs;
   std::vector<std::vector<Image>> var_images(variants.size());
   for (int k = 0; k < kSeeds; ++k) {

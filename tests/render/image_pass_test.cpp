@@ -1,5 +1,5 @@
 // Image pass (docs/DESIGN.md §8): the furnace through the full pass, no double counting of
-// direct light, determinism, and the G-buffer accumulation of the glossy term.
+// direct light, determinism, and the glossy term.
 #include "metrolux/render/image_pass.h"
 
 #include "image_pass_test_util.h"

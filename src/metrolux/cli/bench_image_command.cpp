@@ -1,6 +1,7 @@
 // `metrolux bench image [SCENE...]`: the image pass's ray throughput beside the raw ray-casting
 // limit of the same world (issue: an image pass that costs its rays). Per scene: the world as
-// `render` builds it (--patches auto), a solve of --rays, then the image pass at --spp in each
+// `render` builds it (--patches auto), a solve of --rays (feeding the smooth mode's pass its
+// iterations, as `render --no-gather` does), then the image pass at --spp in each
 // mode (final gather with 1 and 4 gather paths, the smooth mode) and the path tracer; for each,
 // every ray the caster cast during it (raycast/ray_counter.h: primary, shadow, gather and
 // continued-path rays) per process CPU-second, and the ratio to `bench raycast`'s incoherent
@@ -20,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -33,9 +35,14 @@ struct BenchImageArgs {
   int width = 0, height = 0;  // 0: the scene's camera (or 256 for a framed one)
   int threads = 0;
   uint64_t seed = 1;
+  std::vector<std::string> modes;  // empty: all of kModes
   bool json = false;
   bool quiet = false;
 };
+
+// The modes measured, in order: the final gather with 1 and 4 gather paths, the smooth mode
+// (--no-gather), the path tracer.
+const std::vector<std::string> kModes = {"gather1", "gather4", "smooth", "path"};
 
 struct Measured {
   uint64_t rays = 0;
@@ -58,6 +65,8 @@ Measured measure(F&& work) {
 int run_bench_image(BenchImageArgs a) {
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = {"cornell"};
+  if (a.modes.empty()) a.modes = kModes;
+  auto wanted = [&](const std::string& m) { return std::find(a.modes.begin(), a.modes.end(), m) != a.modes.end(); };
   if (a.rays <= 0 || a.spp <= 0 || a.threads < 0 || a.width < 0 || a.height < 0)
     usage_fail("bench image: --rays and --spp must be positive, --threads/--width/--height >= 0");
   nlohmann::json rows = nlohmann::json::array();
@@ -78,7 +87,16 @@ int run_bench_image(BenchImageArgs a) {
     SolverOptions so = e.solver_options();
     const std::unique_ptr<World> world =
         build_auto_patch_world(std::move(scene), so, {}, nullptr, nullptr, e.world_options());
-    const RadianceState state = solve(*world, so);
+    // The smooth mode's pass exists during the solve, as in `render --no-gather`: its glossy
+    // term then reads representative snapshots (no ray is cast for them; its compose is measured).
+    ImagePassOptions smooth_options = e.image_pass_options();
+    smooth_options.spp = a.spp;
+    smooth_options.passes = 1;
+    smooth_options.gather = false;
+    ImagePass smooth_pass(*world, camera, smooth_options);
+    SolverCallbacks callbacks;
+    callbacks.on_iteration = smooth_pass.iteration_callback();
+    const RadianceState state = solve(*world, so, nullptr, callbacks);
     // The limit: incoherent closest-hit rays from surface points on this world's mesh.
     const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), a.threads, 1'000'000, a.seed);
     const double raw_rate = raw.cpu_seconds > 0 ? double(raw.rays) / raw.cpu_seconds * 1e-6 : 0;
@@ -99,18 +117,24 @@ int run_bench_image(BenchImageArgs a) {
     };
 
     struct Mode {
-      std::string name;
+      std::string key, name;
       bool gather;
       int gather_rays;
     };
-    for (const Mode& mode : {Mode{"gather 1", true, 1}, Mode{"gather 4", true, 4}, Mode{"smooth", false, 1}}) {
+    for (const Mode& mode : {Mode{"gather1", "gather 1", true, 1}, Mode{"gather4", "gather 4", true, 4},
+                             Mode{"smooth", "smooth", false, 1}}) {
+      if (!wanted(mode.key)) continue;
       ImagePassOptions po = e.image_pass_options();
       po.spp = a.spp;
       po.passes = 1;
       po.gather = mode.gather;
       po.gather_rays = mode.gather_rays;
-      // The whole image pass: its construction (the smooth mode's G-buffer rays) and compose.
+      // The whole image pass: its construction and compose (the smooth mode's compose only).
       row(mode.name, measure([&] {
+            if (!mode.gather) {
+              (void)smooth_pass.compose(state);
+              return;
+            }
             ImagePass pass(*world, camera, po);
             (void)pass.compose(state);
           }));
@@ -119,7 +143,7 @@ int run_bench_image(BenchImageArgs a) {
     pt.film.spp = a.spp;
     pt.film.seed = a.seed;
     pt.film.threads = a.threads;
-    row("path", measure([&] { (void)PathTracer(*world, pt).render(camera); }));
+    if (wanted("path")) row("path", measure([&] { (void)PathTracer(*world, pt).render(camera); }));
   }
   if (a.json) std::printf("%s\n", nlohmann::json{{"bench", "image"}, {"rows", rows}}.dump(2).c_str());
   return 0;
@@ -141,6 +165,9 @@ Command add_bench_image_command(CLI::App& bench) {
   sub->add_option("--height", a.height, "Image height (0: the scene's camera, 256 if framed)")->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  sub->add_option("--modes", a.modes, "Modes to measure (default: all)")
+      ->check(CLI::IsMember(kModes))
+      ->delimiter(',');
   add_bench_output_flags(*sub, a.json, a.quiet);
   return {sub, [args] { return run_bench_image(*args); }};
 }

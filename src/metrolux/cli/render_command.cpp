@@ -135,16 +135,16 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
 }
 
 // Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
-// pixel the films' double sums and the image pass's float images (~120 bytes) plus the glossy
-// G-buffer (48 bytes per sample, as if every sample hit a glossy surface); per patch the solver
+// pixel the films' double sums and the image pass's float images (~120 bytes); per patch the solver
 // state (solver_bytes_per_patch, with the glossy share of the patches taken as the glossy share of
-// the input triangles) and ~100 bytes of mesh, BVH and patch tables (what
-// memory_footprint measures once the world is built: about 82 on the built-in scenes).
+// the input triangles), ~100 bytes of mesh, BVH and patch tables (what memory_footprint measures
+// once the world is built: about 82 on the built-in scenes) and with --no-gather the glossy
+// snapshots (glossy_spp representatives per glossy patch, as if every one faced the camera).
 void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
   const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
   const uint64_t patches =
       std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
-  const uint64_t image_bytes = pixels * (120 + (e.path() ? 0 : 48 * static_cast<uint64_t>(e.image.glossy_spp)));
+  uint64_t image_bytes = pixels * 120;
   size_t glossy_triangles = 0;
   for (uint32_t id : scene.mesh.material_ids)
     glossy_triangles += id < scene.materials.size() && scene.materials[id].is_glossy() ? 1 : 0;
@@ -153,6 +153,8 @@ void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e
       static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
   const uint64_t patch_bytes =
       patches * static_cast<uint64_t>(std::ceil(solver_bytes_per_patch(patches, glossy_patches) + 100));
+  if (!e.path() && !e.image.gather)
+    image_bytes += glossy_patches * sizeof(Representative) * static_cast<uint64_t>(e.image.glossy_spp);
   require_memory(image_bytes + patch_bytes,
                  fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
                              camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));

@@ -271,7 +271,7 @@ const std::vector<Row>& table() {
                  [](RunSettings& s) -> auto& { return s.image.direct_samples; },
                  ImagePassOptions::kDirectSamplesRange),
       number_row("glossy_spp", "--glossy-spp",
-                 "With --no-gather: fixed samples per pixel for the per-pixel glossy indirect term (0: none)",
+                 "With --no-gather: representative snapshots per glossy side for the per-pixel glossy indirect term (0: none)",
                  [](RunSettings& s) -> auto& { return s.image.glossy_spp; }, ImagePassOptions::kGlossySppRange),
   };
   return rows;

@@ -86,6 +86,21 @@ bool Brdfs::sample(uint32_t mat, Vec3 wi, float u_select, float u1, float u2, Sa
   return true;
 }
 
+Rgb Brdfs::f_and_pdf(uint32_t mat, Vec3 wi, Vec3 wo, float* pdf_w) const {
+  *pdf_w = 0.0f;
+  if (wi.z <= 0 || wo.z <= 0) return Rgb(0.0f);
+  const Material& m = materials_[mat];
+  const float lobe = table_of_[mat] >= 0 ? phong_lobe(m.exponent, wi, wo) : 0.0f;  // = phong_lobe(wo, wi)
+  // pdf(mat, wo, wi), as written there.
+  const float p_glossy = glossy_probability(mat, wo.z);
+  float value = (1.0f - p_glossy) * cosine_hemisphere_pdf_w(wi.z);
+  if (p_glossy > 0) value += p_glossy * lobe * ((m.exponent + 1.0f) / (m.exponent + 2.0f));
+  *pdf_w = value;
+  Rgb f = m.kd * kInvPi;
+  if (table_of_[mat] >= 0) f += m.ks * lobe;
+  return f;
+}
+
 float Brdfs::pdf(uint32_t mat, Vec3 wi, Vec3 wo) const {
   if (wi.z <= 0 || wo.z <= 0) return 0.0f;
   float p_glossy = glossy_probability(mat, wi.z);

@@ -100,6 +100,10 @@ class Brdfs {
   // (1 - P) wo.z/pi + P phong_lobe_pdf_w(n, reflect(wi), wo), P = glossy_probability(wi.z);
   // 0 if wi.z <= 0 or wo.z <= 0.
   float pdf(uint32_t mat, Vec3 wi, Vec3 wo) const;
+  // f(mat, wi, wo) and pdf(mat, wo, wi) (the density of sampling wi given wo) from one lobe
+  // evaluation and one lookup of P: the same bits as the two calls (the lobe is symmetric bit
+  // for bit). 0 and *pdf_w = 0 if wi.z <= 0 or wo.z <= 0.
+  Rgb f_and_pdf(uint32_t mat, Vec3 wi, Vec3 wo, float* pdf_w) const;
 
  private:
   std::vector<Material> materials_;
@@ -114,6 +118,12 @@ class Brdfs {
 // phong_lobe, normalises axis and w before taking the cosine.
 Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2);
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w);
+
+// x^n for x in [0, 1] and n >= 0, in double: by repeated squaring (times sqrt(x) for a half
+// integer) when 2n is an integer up to 256, else std::pow. Within a few ulp of std::pow in double,
+// so the same float lobe values but for a last-bit rounding now and then; the Phong lobe's
+// exponents are mostly such numbers, and std::pow was the lobe's whole cost.
+double lobe_power(double x, double n);
 
 // Mirror direction of wi about the local normal (0, 0, 1).
 constexpr Vec3 reflect_local(Vec3 wi) { return {-wi.x, -wi.y, wi.z}; }

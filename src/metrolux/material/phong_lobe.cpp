@@ -19,12 +19,27 @@ inline double normalized_cos(double dot_ab, Vec3 a, Vec3 b) {
 }
 }  // namespace
 
+double lobe_power(double x, double n) {
+  const double twice = 2.0 * n;
+  if (twice >= 0 && twice <= 256 && twice == std::floor(twice)) {
+    auto k = static_cast<unsigned>(twice);
+    double result = (k & 1) ? std::sqrt(x) : 1.0;
+    double base = x;
+    for (k >>= 1; k != 0; k >>= 1) {
+      if (k & 1) result *= base;
+      base *= base;
+    }
+    return result;
+  }
+  return std::pow(x, n);
+}
+
 float phong_lobe(float exponent, Vec3 wi, Vec3 wo) {
   if (wi.z <= 0 || wo.z <= 0) return 0.0f;
   // dot(reflect(wi), wo) = 2 wi.z wo.z - dot(wi, wo): symmetric in (wi, wo) bit for bit.
   double cos_alpha = normalized_cos(2.0 * wi.z * wo.z - dot_d(wi, wo), wi, wo);
   if (cos_alpha <= 0) return 0.0f;
-  return (exponent + 2.0f) * kInv2Pi * static_cast<float>(std::pow(cos_alpha, double(exponent)));
+  return (exponent + 2.0f) * kInv2Pi * static_cast<float>(lobe_power(cos_alpha, double(exponent)));
 }
 
 Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2) {
@@ -42,7 +57,7 @@ Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2) {
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w) {
   double cos_alpha = normalized_cos(dot_d(axis, w), axis, w);
   if (cos_alpha <= 0) return 0.0f;
-  return (exponent + 1.0f) * kInv2Pi * static_cast<float>(std::pow(cos_alpha, double(exponent)));
+  return (exponent + 1.0f) * kInv2Pi * static_cast<float>(lobe_power(cos_alpha, double(exponent)));
 }
 
 }  // namespace metrolux

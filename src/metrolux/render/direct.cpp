@@ -21,8 +21,8 @@ Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emit
   const Vec3 wi = d / r;
   const float cos_y = -dot(wi, y.normal);
   if (!(cos_y > 0)) return Rgb{0.0f};
-  float cos_x = 0;
-  const Rgb f = eval_brdf(world, x, wi, wo_world, &cos_x);
+  float cos_x = 0, pdf_w_brdf = 0;
+  const Rgb f = eval_brdf_pdf(world, x, wi, wo_world, &cos_x, &pdf_w_brdf);
   if (is_black(f) || !(cos_x > 0)) return Rgb{0.0f};
 
   // Shadow ray between the two offset points (both pushed off their surfaces).
@@ -37,7 +37,7 @@ Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emit
   const float pdf_w_emitter = y.pdf_a * r2 / cos_y;  // area -> solid angle at x
   if (!(pdf_w_emitter > 0) || !std::isfinite(pdf_w_emitter)) return Rgb{0.0f};
   float weight = 1.0f;
-  if (mis) weight = power_heuristic(pdf_w_emitter, brdf_pdf_w(world, x, wi, wo_world));
+  if (mis) weight = power_heuristic(pdf_w_emitter, pdf_w_brdf);
   return f * y.Le * (cos_x * weight / pdf_w_emitter);
 }
 

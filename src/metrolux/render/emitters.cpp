@@ -5,7 +5,7 @@
 
 namespace metrolux {
 
-EmitterSampler::EmitterSampler(const World& world) : world_(&world) {
+EmitterSampler::EmitterSampler(const World& world) {
   const size_t n = world.patch_count();
   pdf_a_of_side_.assign(2 * n, 0.0f);
   std::vector<double> weights;
@@ -25,24 +25,26 @@ EmitterSampler::EmitterSampler(const World& world) : world_(&world) {
   for (size_t k = 0; k < sides_.size(); ++k) {
     const size_t patch = sides_[k] / 2;
     pdf_a_of_side_[sides_[k]] = static_cast<float>(distribution_.pmf(k) / world.patch(patch).area);
+    const PatchGeometry g = world.patch(patch);
+    const bool front = (sides_[k] % 2) == 0;
+    side_data_.push_back({g.p0, g.e1, g.e2, front ? g.normal : -g.normal, world.material(patch).Le,
+                          pdf_a_of_side_[sides_[k]]});
   }
 }
 
 EmitterSample EmitterSampler::sample(double u_select, float u1, float u2) const {
   const size_t k = distribution_.sample(u_select);
   const uint32_t side = sides_[k];
-  const size_t patch = side / 2;
-  const bool front = (side % 2) == 0;
-  const PatchGeometry& g = world_->patch(patch);
+  const SideData& d = side_data_[k];
   auto [b1, b2] = sample_uniform_triangle(u1, u2);
   inset_barycentrics(b1, b2);
   EmitterSample s;
-  s.point = g.point(b1, b2);
-  s.normal = front ? g.normal : -g.normal;
-  s.Le = world_->material(patch).Le;
-  s.pdf_a = pdf_a_of_side_[side];
-  s.patch = static_cast<uint32_t>(patch);
-  s.front = front;
+  s.point = d.p0 + d.e1 * b1 + d.e2 * b2;  // PatchGeometry::point
+  s.normal = d.normal;
+  s.Le = d.Le;
+  s.pdf_a = d.pdf_a;
+  s.patch = side / 2;
+  s.front = (side % 2) == 0;
   return s;
 }
 

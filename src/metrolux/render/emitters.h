@@ -25,7 +25,7 @@ struct EmitterSample {
 
 class EmitterSampler {
  public:
-  explicit EmitterSampler(const World& world);
+  explicit EmitterSampler(const World& world);  // keeps no reference to world
 
   // True if the scene has no emitting side of positive area and luminance (then sample() must
   // not be called and every pdf_a is 0).
@@ -42,8 +42,15 @@ class EmitterSampler {
   float pdf_a(size_t patch, bool front) const { return pdf_a_of_side_[side_index(patch, front)]; }
 
  private:
-  const World* world_;
+  // What sample() needs of an emitting side, in one place (no lookups through the mesh).
+  struct SideData {
+    Vec3 p0, e1, e2;   // the patch's vertex 0 and edges (PatchGeometry)
+    Vec3 normal;       // of the emitting side
+    Rgb Le;
+    float pdf_a = 0;
+  };
   std::vector<uint32_t> sides_;        // side indices of the emitting sides, Morton order kept
+  std::vector<SideData> side_data_;    // parallel to sides_
   Distribution1D distribution_;        // over sides_
   std::vector<float> pdf_a_of_side_;   // indexed by side_index, 0 for non-emitting sides
 };

@@ -30,7 +30,7 @@ bool SolutionGather::trusted(size_t patch, float distance) const {
   return diffuse_[patch] != 0 && distance >= min_distance_[patch];
 }
 
-bool SolutionGather::stop(const SurfacePoint& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
+bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
   if (!trusted(y.patch, distance)) return false;
   const Rgb v = reflected_.at(y.patch, y.front, y.b1, y.b2);
   // Non-negative already (see the header); the max only guards against a state built by hand.
@@ -116,10 +116,11 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
       direct_found += beta * Le * w;
     }
-    const SurfacePoint y = make_surface_point(world, hit);
+    const SurfaceHit y = surface_hit(hit);
     Rgb reflected;
     if (!stop || !stop->stop(y, -s.wi_world, hit.t, reflected))
-      reflected = tracer.outgoing_radiance(y, -s.wi_world, rng, /*include_emission=*/false, stop);
+      reflected = tracer.outgoing_radiance(make_surface_point(world, y), -s.wi_world, rng, /*include_emission=*/false,
+                                           stop);
     indirect += beta * reflected;
   }
   if (direct_out) *direct_out = direct + direct_found * inv_n;

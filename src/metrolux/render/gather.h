@@ -30,7 +30,7 @@ class SolutionGather final : public PathStop {
   SolutionGather(const World& world, const RadianceState& state, const SmoothVertices& smooth,
                  float short_factor = kDefaultGatherShortFactor);
 
-  bool stop(const SurfacePoint& y, Vec3 wo, float distance, Rgb& reflected) const override;
+  bool stop(const SurfaceHit& y, Vec3 wo, float distance, Rgb& reflected) const override;
 
   // Whether a ray of length `distance` landing on `patch` may take the solution there.
   bool trusted(size_t patch, float distance) const;

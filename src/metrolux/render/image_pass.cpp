@@ -9,14 +9,10 @@
 #include "metrolux/render/surface_point.h"
 #include "metrolux/util/error.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 
 namespace metrolux {
 
@@ -66,7 +62,7 @@ ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOp
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
   options.validate();
   smooth_ = build_smooth_vertices(world.mesh(), options.crease_angle_deg);
-  if (!options.gather) build_gbuffer();
+  if (!options.gather) build_snapshot_rows();
 }
 
 ImagePass::~ImagePass() = default;
@@ -92,88 +88,100 @@ FilmOptions ImagePass::film_options(uint64_t seed, double from, double to) const
   return f;
 }
 
-// ---- glossy G-buffer ------------------------------------------------------------------------
+// ---- glossy snapshots ------------------------------------------------------------------------
 
-void ImagePass::build_gbuffer() {
-  const int n = options_.glossy_spp;
-  if (n == 0) return;
-  bool any_glossy = false;
-  for (size_t p = 0; p < world_->patch_count() && !any_glossy; ++p) any_glossy = world_->material(p).is_glossy();
-  if (!any_glossy) return;
-
-  const int w = camera_.width, h = camera_.height;
-  const int grid = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
-  const bool square = grid * grid == n;
-  const uint64_t seed = derived_seed(options_.seed, kGlossySalt);
-  std::vector<std::vector<GlossySample>> rows(static_cast<size_t>(h));
-  auto do_rows = [&](const tbb::blocked_range<int>& r) {
-    std::vector<int> perm(static_cast<size_t>(n));
-    for (int y = r.begin(); y < r.end(); ++y) {
-      for (int x = 0; x < w; ++x) {
-        const auto pixel = static_cast<uint32_t>(static_cast<size_t>(y) * w + x);
-        Rng rng(seed, pixel);
-        if (!square) {  // n-rooks, as in render_film
-          std::iota(perm.begin(), perm.end(), 0);
-          for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
-        }
-        for (int s = 0; s < n; ++s) {
-          const float jx = rng.uniform(), jy = rng.uniform();
-          float ux = square ? (static_cast<float>(s % grid) + jx) / static_cast<float>(grid)
-                            : (static_cast<float>(s) + jx) / static_cast<float>(n);
-          float uy = square ? (static_cast<float>(s / grid) + jy) / static_cast<float>(grid)
-                            : (static_cast<float>(perm[s]) + jy) / static_cast<float>(n);
-          ux = std::min(ux, 0x1.fffffep-1f);
-          uy = std::min(uy, 0x1.fffffep-1f);
-          const float px = static_cast<float>(x) + 0.5f + filter_offset(options_.filter, ux);
-          const float py = static_cast<float>(y) + 0.5f + filter_offset(options_.filter, uy);
-          Ray ray;
-          Hit hit;
-          if (!primary_ray(rays_, px, py, ray) || !world_->caster().intersect(ray, hit)) continue;
-          if (!world_->material(hit.prim).is_glossy()) continue;
-          rows[y].push_back({static_cast<uint32_t>(side_index(hit.prim, hit.front)), pixel, -ray.dir, Rgbd{}});
-        }
-      }
+void ImagePass::build_snapshot_rows() {
+  const int m = options_.glossy_spp;
+  if (m == 0) return;
+  const World& world = *world_;
+  for (size_t p = 0; p < world.patch_count(); ++p) {
+    if (!world.material(p).is_glossy()) continue;
+    const PatchGeometry g = world.patch(p);
+    const float eye_side = dot(camera_.eye - g.p0, g.normal);  // > 0: the eye is on the front's side
+    for (bool front : {true, false}) {
+      if (!(front ? eye_side > 0 : eye_side < 0)) continue;  // the camera cannot see that side
+      if (row_of_side_.empty()) row_of_side_.assign(2 * world.patch_count(), UINT32_MAX);
+      row_of_side_[side_index(p, front)] = static_cast<uint32_t>(row_sides_.size());
+      row_sides_.push_back(static_cast<uint32_t>(side_index(p, front)));
     }
-  };
-  tbb::task_arena arena(options_.threads > 0 ? options_.threads : tbb::task_arena::automatic);
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, h, 2), do_rows); });
-  size_t total = 0;
-  for (const auto& r : rows) total += r.size();
-  gbuffer_.reserve(total);
-  for (const auto& r : rows) gbuffer_.insert(gbuffer_.end(), r.begin(), r.end());  // row-major order
+  }
+  snapshots_.assign(row_sides_.size() * static_cast<size_t>(m), Representative{});
+  slot_iteration_.assign(static_cast<size_t>(m), -1);
 }
 
-Vec3 ImagePass::glossy_direction(const GlossySample& g) const {
-  if (!options_.glossy_per_patch) return g.w_eye;
-  const PatchGeometry& p = world_->patch(RadianceState::patch_of(g.side));
+int ImagePass::glossy_slot_iteration(int j) const {
+  std::lock_guard<std::mutex> lock(glossy_mutex_);
+  return j >= 0 && static_cast<size_t>(j) < slot_iteration_.size() ? slot_iteration_[static_cast<size_t>(j)] : -1;
+}
+
+Vec3 ImagePass::glossy_direction(size_t side, Vec3 w_eye) const {
+  if (!options_.glossy_per_patch) return w_eye;
+  const PatchGeometry& p = world_->patch(RadianceState::patch_of(side));
   const Vec3 to_eye = camera_.eye - p.point(1.0f / 3.0f, 1.0f / 3.0f);
   const float len = length(to_eye);
-  return len > 0 ? to_eye / len : g.w_eye;
+  return len > 0 ? to_eye / len : w_eye;
 }
 
 void ImagePass::on_iteration(const RadianceState& state, const IterationStats& stats) {
-  if (stats.burn_in || stats.steps <= 0 || gbuffer_.empty()) return;
+  if (stats.burn_in || stats.steps <= 0 || row_sides_.empty()) return;
   std::lock_guard<std::mutex> lock(glossy_mutex_);
-  const double steps = static_cast<double>(stats.steps);
-  auto accumulate = [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) {
-      GlossySample& g = gbuffer_[i];
-      Rgbd add;
-      add += state.indirect_glossy_shape(g.side, glossy_direction(g));
-      add *= steps;
-      g.accumulator += add;
-    }
-  };
-  // Each entry is updated by itself, so the result does not depend on the split. Small
-  // G-buffers are cheaper serially than the cost of an arena.
-  if (gbuffer_.size() < 32768) {
-    accumulate(tbb::blocked_range<size_t>(0, gbuffer_.size()));
-  } else {
-    tbb::task_arena arena(options_.threads > 0 ? options_.threads : tbb::task_arena::automatic);
-    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, gbuffer_.size(), 4096), accumulate); });
-  }
   glossy_steps_ += stats.steps;
+  // Weighted reservoirs of one item: slot j takes this iteration with probability
+  // steps / (steps so far), so it holds iteration k with probability steps_k / total in the end.
+  // Slot j's number is u + j/M (mod 1) for one uniform u per iteration: uniform for every slot
+  // and independent across iterations (so each slot is such a reservoir), while the slots that
+  // take an iteration are M p of them give or take one (not binomially many).
+  const double p_take = static_cast<double>(stats.steps) / static_cast<double>(glossy_steps_);
+  Rng rng(derived_seed(options_.seed, kGlossySalt), static_cast<uint64_t>(glossy_iterations_));
+  const double u = rng.uniform_double();
+  const size_t m = slot_iteration_.size();
+  for (size_t j = 0; j < m; ++j) {
+    double u_j = u + static_cast<double>(j) / static_cast<double>(m);
+    if (u_j >= 1.0) u_j -= 1.0;
+    if (!(u_j < p_take)) continue;
+    slot_iteration_[j] = glossy_iterations_;
+    for (size_t row = 0; row < row_sides_.size(); ++row) snapshots_[row * m + j] = state.glossy(row_sides_[row]).rep_ind;
+  }
   ++glossy_iterations_;
+}
+
+// RadianceState::indirect_glossy_shape with a snapshot's representative instead of the state's
+// (the same operations, so the same bits: tested): rep.E ⊙ Δf(w_rep, wo) / |Lum(rep.E ⊙ Δa(w_rep))|
+// in the side's geometric frame.
+namespace {
+Rgb snapshot_shape(const World& world, const Representative& rep, size_t side, Vec3 wo_world) {
+  if (!rep.valid()) return Rgb{0};
+  const uint32_t mat = world.material_id(RadianceState::patch_of(side));
+  const Brdfs& brdfs = world.brdfs();
+  if (!brdfs.material(mat).is_glossy()) return Rgb{0};
+  const Vec3 n = world.patch(RadianceState::patch_of(side)).normal;
+  const Frame frame(RadianceState::is_front(side) ? n : -n);
+  const Vec3 wi = frame.to_local(rep.w_world), wo = frame.to_local(wo_world);
+  if (wi.z <= 0 || wo.z <= 0) return Rgb{0};
+  const float denom = std::abs(luminance(rep.E * brdfs.delta_a(mat, wi.z)));
+  if (!(denom > 0)) return Rgb{0};
+  return rep.E * brdfs.delta_f(mat, wi, wo) / denom;
+}
+}  // namespace
+
+Rgb ImagePass::glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, const PixelSequence& seq) const {
+  if (row_of_side_.empty()) return Rgb{0.0f};
+  const uint32_t row = row_of_side_[side];
+  if (row == UINT32_MAX) return Rgb{0.0f};
+  const Vec3 w = glossy_direction(side, w_eye);
+  if (glossy_steps_ == 0) return state.difference_term(side, w, /*indirect=*/true);  // no snapshot yet
+  const size_t m = slot_iteration_.size();
+  // Stratified over the pixel's camera samples: consecutive samples take consecutive slots from
+  // a random start (the pixel's key), so each slot is equally likely for every sample.
+  const size_t j = static_cast<size_t>((seq.index + seq.key) % m);
+  const Rgb v = snapshot_shape(*world_, snapshots_[row * m + j], side, w) * state.glossy(side).C_ind;
+  return is_finite(v) ? v : Rgb{0.0f};
+}
+
+Rgb ImagePass::indirect_term(const RadianceState& state, const VertexRadiance& vr, const Ray& ray, const Hit& hit,
+                             const PixelSequence& seq) const {
+  return vr.at(hit.prim, hit.front, hit.b1, hit.b2) +
+         glossy_term(state, side_index(hit.prim, hit.front), -ray.dir, seq);
 }
 
 std::function<void(const RadianceState&, const IterationStats&)> ImagePass::iteration_callback() {
@@ -231,23 +239,25 @@ VertexRadiance ImagePass::indirect_vertex_radiance(const RadianceState& state) c
   return vr;
 }
 
-Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
-  const World& world = *world_;
-  const VertexRadiance vr = indirect_vertex_radiance(state);
-  FilmOptions fo = film_options(derived_seed(options_.seed, kDiffuseSalt), 0.8, 0.95);
+FilmResult ImagePass::part_film(uint64_t salt, double from, double to, const SampleRadianceSeqFn& radiance) const {
+  FilmOptions fo = film_options(derived_seed(options_.seed, salt), from, to);
   fo.time_budget_seconds = 0;  // a smooth, cheap term: one pass is plenty
   fo.deadline = {};
   fo.on_pass = nullptr;
   fo.target_noise = 0;
   fo.passes = 1;
-  FilmResult r = render_film(camera_.width, camera_.height, fo,
-                             [&](float px, float py, Rng&) -> Rgb {
-                               Ray ray;
-                               Hit hit;
-                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
-                                 return Rgb{0.0f};
-                               return vr.at(hit.prim, hit.front, hit.b1, hit.b2);
-                             });
+  return render_film(camera_.width, camera_.height, fo, radiance);
+}
+
+Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
+  const World& world = *world_;
+  const VertexRadiance vr = indirect_vertex_radiance(state);
+  FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](float px, float py, Rng&, Rgb&, const PixelSequence&) -> Rgb {
+    Ray ray;
+    Hit hit;
+    if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+    return vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+  });
   if (stats) {
     stats->primary_rays += r.samples;
     stats->cancelled = stats->cancelled || r.cancelled;
@@ -255,28 +265,32 @@ Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassSta
   return std::move(r.image);
 }
 
+void ImagePass::glossy_stats(ImagePassStats& stats) const {
+  stats.glossy_samples = snapshots_.size();
+  stats.glossy_steps = glossy_steps_;
+  stats.glossy_iterations = glossy_iterations_;
+  stats.glossy_fallback = glossy_steps_ == 0 && !snapshots_.empty();
+}
+
 Image ImagePass::glossy_image(const RadianceState& state, ImagePassStats* stats) const {
-  Image image(camera_.width, camera_.height, Rgb{0.0f});
+  const World& world = *world_;
   std::lock_guard<std::mutex> lock(glossy_mutex_);
-  const bool fallback = glossy_steps_ == 0;
-  const double inv_spp = options_.glossy_spp > 0 ? 1.0 / options_.glossy_spp : 0.0;
-  const double inv_steps = fallback ? 0.0 : 1.0 / static_cast<double>(glossy_steps_);
-  for (const GlossySample& g : gbuffer_) {
-    Rgb v;
-    if (fallback) {
-      v = state.difference_term(g.side, glossy_direction(g), /*indirect=*/true);
-    } else {
-      v = g.accumulator.to_rgb(inv_steps * state.glossy(g.side).C_ind);
-    }
-    if (is_finite(v)) image.pixels[g.pixel] += v * static_cast<float>(inv_spp);
+  if (snapshots_.empty()) {
+    if (stats) glossy_stats(*stats);
+    return Image(camera_.width, camera_.height, Rgb{0.0f});
   }
+  FilmResult r = part_film(kGlossySalt, 0.0, 1.0, [&](float px, float py, Rng&, Rgb&, const PixelSequence& seq) -> Rgb {
+    Ray ray;
+    Hit hit;
+    if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+    return glossy_term(state, side_index(hit.prim, hit.front), -ray.dir, seq);
+  });
   if (stats) {
-    stats->glossy_samples = gbuffer_.size();
-    stats->glossy_steps = glossy_steps_;
-    stats->glossy_iterations = glossy_iterations_;
-    stats->glossy_fallback = fallback && !gbuffer_.empty();
+    glossy_stats(*stats);
+    stats->primary_rays += r.samples;
+    stats->cancelled = stats->cancelled || r.cancelled;
   }
-  return image;
+  return std::move(r.image);
 }
 
 Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats) const {
@@ -326,28 +340,39 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
   }
   const auto t0 = Clock::now();
   ImagePassStats local;
-  Image image, diffuse;
+  Image image, indirect;  // Le + direct; Ld_ind + the glossy term
   bool cached = false;
   {
     std::lock_guard<std::mutex> lock(direct_mutex_);
     cached = direct_cache_.has_value();
   }
+  const VertexRadiance vr = indirect_vertex_radiance(state);
+  const World& world = *world_;
+  std::lock_guard<std::mutex> glossy_lock(glossy_mutex_);  // the films read the snapshots
+  glossy_stats(local);
   if (cached) {  // a later compose (--write-every): only the indirect part is new
     image = direct_image(&local);
-    diffuse = diffuse_indirect_image(state, &local);
+    FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](float px, float py, Rng&, Rgb&, const PixelSequence& seq) -> Rgb {
+      Ray ray;
+      Hit hit;
+      if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+      return indirect_term(state, vr, ray, hit, seq);
+    });
+    local.primary_rays += r.samples;
+    local.cancelled = local.cancelled || r.cancelled;
+    indirect = std::move(r.image);
   } else {
-    // One primary ray per camera sample for Le + direct (the image) and Ld_ind (the aux layer).
-    const VertexRadiance vr = indirect_vertex_radiance(state);
-    const World& world = *world_;
+    // One primary ray per camera sample for Le + direct (the image) and Ld_ind + the glossy term
+    // (the aux layer).
     const int direct_samples = options_.direct_samples;
     FilmResult r = render_film(camera_.width, camera_.height,
                                film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.95),
-                               [&](float px, float py, Rng& rng, Rgb& indirect) -> Rgb {
+                               [&](float px, float py, Rng& rng, Rgb& ind, const PixelSequence& seq) -> Rgb {
                                  Ray ray;
                                  Hit hit;
                                  if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
                                    return Rgb{0.0f};
-                                 indirect = vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+                                 ind = indirect_term(state, vr, ray, hit, seq);
                                  const SurfacePoint x = make_surface_point(world, hit);
                                  return emitted_radiance(world, hit.prim, hit.front) +
                                         estimate_direct(world, emitters_, x, -ray.dir, rng, direct_samples);
@@ -359,7 +384,7 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
     local.noise = r.noise;
     local.cancelled = r.cancelled;
     image = std::move(r.image);
-    diffuse = std::move(r.aux);
+    indirect = std::move(r.aux);
     if (!r.cancelled && !r.timed_out) {
       std::lock_guard<std::mutex> lock(direct_mutex_);
       direct_cache_ = image;
@@ -367,11 +392,10 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
   }
   local.direct = image;
   const auto t1 = Clock::now();
-  const Image glossy = glossy_image(state, &local);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
-    Rgb indirect = diffuse.pixels[i] + glossy.pixels[i];
-    if (options_.clamp_negative) indirect = Rgb{std::max(0.0f, indirect.r), std::max(0.0f, indirect.g), std::max(0.0f, indirect.b)};
-    image.pixels[i] += indirect;
+    Rgb v = indirect.pixels[i];
+    if (options_.clamp_negative) v = Rgb{std::max(0.0f, v.r), std::max(0.0f, v.g), std::max(0.0f, v.b)};
+    image.pixels[i] += v;
   }
   if (options_.progress) options_.progress(1.0);
   local.indirect_seconds = seconds_since(t1);

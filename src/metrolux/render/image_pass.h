@@ -25,20 +25,30 @@
 // SMOOTH (--no-gather: gather = false): the earlier composition of three estimators,
 //
 //   pixel = Le_s + direct(x, w_eye)               per sample, cached (the state does not enter)
-//         + max(0, Ld_ind(x) + C_ind,s * avg_steps[shape_s(w_eye)])
+//         + max(0, Ld_ind(x) + C_ind,s * shape_s,j(w_eye))
 //
 // Ld_ind the indirect main part, smooth over the mesh (render/vertex_radiance.h), and the
-// glossy indirect term from a G-buffer of options.glossy_spp fixed primary samples per pixel:
-// on_iteration() adds, for every post-burn-in iteration, stats.steps * shape_s(w_eye) of the
-// side's indirect representative (RadianceState::indirect_glossy_shape); compose() divides by
-// the steps and multiplies by the final C_ind (docs/DESIGN.md §8.3, lazily per iteration). Ld_ind
-// and rep_ind/C_ind contain only light whose source radiance was reflected light, so light
-// straight from an emitter appears only through the direct term. The max(0, .) keeps the pixel
-// non-negative where the averaged difference term over-subtracts (a bias of this mode only,
-// measured in the tests; the gather has no difference term).
+// glossy indirect term (docs/DESIGN.md §8.3): its exact value would be C_ind,s times the
+// step-weighted average over the post-burn-in iterations of shape_s,k(w_eye)
+// (RadianceState::indirect_glossy_shape with iteration k's indirect representative). Instead of
+// accumulating that average per pixel after every iteration, the pass keeps for every glossy side
+// the camera can face M = options.glossy_spp SNAPSHOTS of the representative: slot j holds
+// iteration k's with probability steps_k / (post-burn-in steps) (M independent weighted
+// reservoirs of one item, on_iteration; the draws from (seed, iteration)), so that
+// E[shape_s,j(w)] is exactly that average, for any w. Each camera sample evaluates one slot
+// (stratified over the pixel's samples through its PixelSequence) with the final C_ind: one
+// lobe evaluation per camera sample, from the camera sample's own primary ray, whatever the
+// iteration count. Ld_ind and rep_ind/C_ind contain only light whose source radiance was
+// reflected light, so light straight from an emitter appears only through the direct term. The
+// max(0, .) keeps the pixel non-negative where the difference term over-subtracts (a bias of this
+// mode only, measured in the tests; the gather has no difference term).
 //
 // Determinism: the image is a function of (state, options, the sequence of on_iteration calls)
 // only, not of the thread count (unless a time budget decides the pass count).
+//
+// Cost: every part of a camera sample shares its primary ray; on_iteration does O(M) draws and
+// copies the representatives of the glossy sides facing the camera into the slots it replaces
+// (expected M (1 + ln iterations) copies per side over a whole solve), no ray and no lobe.
 //
 // Thread safety: on_iteration() and compose() may be called from different threads; a mutex
 // serialises them. The RadianceState passed to compose() must not be modified while compose()
@@ -113,8 +123,8 @@ struct ImagePassOptions {
 
   // --- smooth mode (gather = false) ----------------------------------------------------------
   int direct_samples = 1;  // estimate_direct sample pairs per camera sample (>= 1)
-  int glossy_spp = 4;      // fixed G-buffer samples per pixel for the glossy indirect term (>= 0;
-                           // 0: no glossy indirect term)
+  int glossy_spp = 16;     // representative snapshots per glossy side for the glossy indirect
+                           // term (>= 0; 0: no glossy indirect term); see SMOOTH above
 
   // --- for tests and comparisons only ----------------------------------------------------
   bool diffuse_from_total_Ld = false;  // smooth mode: Ld (direct + indirect) for Ld_ind: counts
@@ -133,9 +143,10 @@ struct ImagePassStats {
   double direct_seconds = 0;      // rendering the direct film (0 if it was cached)
   double indirect_seconds = 0;    // diffuse-indirect film + glossy composition
   long long primary_rays = 0;     // camera rays cast by this compose()
-  size_t glossy_samples = 0;      // G-buffer entries (primary samples on glossy materials)
-  long long glossy_steps = 0;     // post-burn-in solver steps accumulated into the G-buffer
-  int glossy_iterations = 0;      // post-burn-in iterations accumulated
+  size_t glossy_samples = 0;      // representative snapshots held (slots x glossy sides facing
+                                  // the camera)
+  long long glossy_steps = 0;     // post-burn-in solver steps the snapshots were drawn over
+  int glossy_iterations = 0;      // post-burn-in iterations seen
   bool glossy_fallback = false;   // no post-burn-in iteration seen: the glossy term used the
                                   // state's current representative alone
   bool direct_cached = false;     // the direct film came from the cache
@@ -150,17 +161,18 @@ struct ImagePassStats {
 
 class ImagePass {
  public:
-  // In smooth mode casts the glossy G-buffer (camera.width x camera.height pixels,
-  // options.glossy_spp samples each). Throws metrolux::Error on a non-positive image size or
-  // options that fail validate().
+  // Casts no ray. In smooth mode finds the glossy sides the camera can face (the eye strictly
+  // on the side's half-space) for the representative snapshots. Throws metrolux::Error on a
+  // non-positive image size or options that fail validate().
   ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options);
   ~ImagePass();
   ImagePass(const ImagePass&) = delete;
   ImagePass& operator=(const ImagePass&) = delete;
 
-  // The solver callback (SolverCallbacks::on_iteration): for a post-burn-in iteration adds
-  // stats.steps * indirect_glossy_shape(side, w_eye) to every G-buffer entry (smooth mode; the
-  // gather has no G-buffer). Burn-in iterations are ignored (the solver discards them too).
+  // The solver callback (SolverCallbacks::on_iteration): for a post-burn-in iteration replaces
+  // each snapshot slot with probability stats.steps / (post-burn-in steps so far) by the state's
+  // indirect representatives (smooth mode; the gather keeps none). Burn-in iterations are
+  // ignored (the solver discards them too).
   void on_iteration(const RadianceState& state, const IterationStats& stats);
   // A SolverCallbacks::on_iteration that forwards to this object.
   std::function<void(const RadianceState&, const IterationStats&)> iteration_callback();
@@ -177,29 +189,39 @@ class ImagePass {
   Image direct_image(ImagePassStats* stats = nullptr) const;
   // Ld_ind (or Ld if diffuse_from_total_Ld) interpolated smoothly over the mesh.
   Image diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats = nullptr) const;
-  // Glossy indirect term: per pixel, the mean over its glossy_spp G-buffer samples (0 for
-  // samples that missed or hit a non-glossy side) of C_ind,s * accumulated shape / steps. If no
-  // post-burn-in iteration was accumulated yet, uses the state's current representative:
+  // Glossy indirect term alone (its own film of options.spp x passes, for tests and comparisons;
+  // compose() evaluates it on the image's own camera samples): per camera sample on a side with
+  // snapshots, C_ind,s * shape of one slot (0 for samples that missed or hit another side). If
+  // no post-burn-in iteration was seen yet, uses the state's current representative:
   // difference_term(s, w_eye, indirect=true).
   Image glossy_image(const RadianceState& state, ImagePassStats* stats = nullptr) const;
 
-  size_t glossy_sample_count() const { return gbuffer_.size(); }
+  // Slots x glossy sides facing the camera (0 in gather mode or with glossy_spp = 0).
+  size_t glossy_sample_count() const { return snapshots_.size(); }
+  // The post-burn-in iteration (0, 1, ...) whose representatives slot j holds, -1 before any.
+  int glossy_slot_iteration(int j) const;
   const ImagePassOptions& options() const { return options_; }
 
  private:
-  struct GlossySample {
-    uint32_t side;
-    uint32_t pixel;
-    Vec3 w_eye;        // unit, from the surface toward the eye (world)
-    Rgbd accumulator;  // sum over post-burn-in iterations of steps * shape(side, w_eye)
-  };
-  // The viewer direction the glossy shape is evaluated toward: g.w_eye, or with
+  // The viewer direction the glossy shape is evaluated toward: w_eye, or with
   // glossy_per_patch the direction from the patch centroid to the eye.
-  Vec3 glossy_direction(const GlossySample& g) const;
-  void build_gbuffer();
+  Vec3 glossy_direction(size_t side, Vec3 w_eye) const;
+  void build_snapshot_rows();
+  // The glossy indirect term of one camera sample on `side` seen from w_eye (unit, toward the
+  // eye); seq picks the slot. Caller holds glossy_mutex_.
+  Rgb glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, const PixelSequence& seq) const;
+  // Ld_ind + glossy_term of the camera sample with primary hit `hit` along `ray`.
+  Rgb indirect_term(const RadianceState& state, const VertexRadiance& vr, const Ray& ray, const Hit& hit,
+                    const PixelSequence& seq) const;
   // Ld_ind (or Ld with diffuse_from_total_Ld) of the state per smooth vertex.
   VertexRadiance indirect_vertex_radiance(const RadianceState& state) const;
   FilmOptions film_options(uint64_t seed, double progress_from, double progress_to) const;
+  // One pass of options.spp camera samples of a cheap part (no time budget, no noise target),
+  // from the seed derived with `salt`.
+  FilmResult part_film(uint64_t salt, double progress_from, double progress_to,
+                       const SampleRadianceSeqFn& radiance) const;
+  // The glossy_* fields of the stats. Caller holds glossy_mutex_.
+  void glossy_stats(ImagePassStats& stats) const;
 
   const World* world_;
   Camera camera_;
@@ -208,10 +230,14 @@ class ImagePass {
   EmitterSampler emitters_;
   PathTracer tracer_;              // the gather's paths (max_depth from options)
   SmoothVertices smooth_;          // topology of the Ld_ind interpolation, built once
-  std::vector<GlossySample> gbuffer_;
-  long long glossy_steps_ = 0;                 // guarded by glossy_mutex_, like gbuffer_
+  // Snapshot slots: row_of_side_[s] is side s's row (UINT32_MAX: no snapshots), its slot j
+  // snapshots_[row * M + j]; rows in the order of row_sides_. Guarded by glossy_mutex_.
+  std::vector<uint32_t> row_of_side_, row_sides_;
+  std::vector<Representative> snapshots_;
+  std::vector<int> slot_iteration_;            // per slot, -1 before any
+  long long glossy_steps_ = 0;
   int glossy_iterations_ = 0;
-  mutable std::mutex glossy_mutex_;            // on_iteration vs glossy_image
+  mutable std::mutex glossy_mutex_;            // on_iteration vs the films that read the slots
   mutable std::mutex direct_mutex_;            // the direct cache (held while rendering it)
   mutable std::optional<Image> direct_cache_;
 };

@@ -43,14 +43,15 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
       L += beta * Le * w;
       if (direct && bounce == 0) *direct += beta * Le * w;
     }
-    const SurfacePoint y = make_surface_point(world, hit);
+    const SurfaceHit y_hit = surface_hit(hit);
 
     // --- the final gather's early end: the reflected radiance of y is known ----------------
     Rgb reflected;
-    if (stop && stop->stop(y, -s.wi_world, hit.t, reflected)) {
+    if (stop && stop->stop(y_hit, -s.wi_world, hit.t, reflected)) {
       L += beta * reflected;
       break;
     }
+    const SurfacePoint y = make_surface_point(world, y_hit);
 
     // --- Russian roulette -----------------------------------------------------------------------
     const float u_rr = rng.uniform();  // drawn every bounce: stream layout independent of depth

@@ -21,11 +21,12 @@ namespace metrolux {
 class PathStop {
  public:
   virtual ~PathStop() = default;
-  // y: the vertex the path reached along a ray of length `distance` from the previous vertex,
-  // wo: unit, from y back along that ray. Returns true and sets `reflected` (finite, >= 0) to
-  // the radiance y reflects toward wo (all of it: direct and indirect, without y's emission) if
-  // the path should stop at y and take it; false to let the path continue.
-  virtual bool stop(const SurfacePoint& y, Vec3 wo, float distance, Rgb& reflected) const = 0;
+  // y: the vertex the path reached along a ray of length `distance` from the previous vertex
+  // (asked before its frames are built, so a stop costs no more), wo: unit, from y back along
+  // that ray. Returns true and sets `reflected` (finite, >= 0) to the radiance y reflects toward
+  // wo (all of it: direct and indirect, without y's emission) if the path should stop at y and
+  // take it; false to let the path continue.
+  virtual bool stop(const SurfaceHit& y, Vec3 wo, float distance, Rgb& reflected) const = 0;
 };
 
 struct PathTracerOptions {

@@ -4,19 +4,29 @@
 
 namespace metrolux {
 
+SurfaceHit surface_hit(const Hit& hit) {
+  SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front};
+  inset_barycentrics(y.b1, y.b2);  // off the edges: see reference_radiosity.h
+  return y;
+}
+
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front) {
   inset_barycentrics(b1, b2);  // off the edges: see reference_radiosity.h
+  return make_surface_point(world, SurfaceHit{patch, b1, b2, front});
+}
+
+SurfacePoint make_surface_point(const World& world, const SurfaceHit& y) {
   SurfacePoint x;
-  x.patch = patch;
-  x.b1 = b1;
-  x.b2 = b2;
-  x.front = front;
-  x.material = world.material_id(patch);
-  const PatchGeometry& g = world.patch(patch);
-  x.position = g.point(b1, b2);
-  x.ng = front ? g.normal : -g.normal;
-  const Vec3 ns = world.shading_normal(patch, b1, b2);  // in the front hemisphere
-  x.shading = Frame(front ? ns : -ns);
+  x.patch = y.patch;
+  x.b1 = y.b1;
+  x.b2 = y.b2;
+  x.front = y.front;
+  x.material = world.material_id(y.patch);
+  const PatchGeometry& g = world.patch(y.patch);
+  x.position = g.point(y.b1, y.b2);
+  x.ng = y.front ? g.normal : -g.normal;
+  const Vec3 ns = world.shading_normal(y.patch, y.b1, y.b2);  // in the front hemisphere
+  x.shading = Frame(y.front ? ns : -ns);
   return x;
 }
 
@@ -57,6 +67,16 @@ Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_
   if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
   if (cos_i) *cos_i = wi_local.z;
   return world.brdfs().f(x.material, wi_local, wo_local);
+}
+
+Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
+                  float* pdf_w) {
+  const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
+  *cos_i = 0;
+  *pdf_w = 0;
+  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
+  *cos_i = wi_local.z;
+  return world.brdfs().f_and_pdf(x.material, wi_local, wo_local, pdf_w);
 }
 
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world) {

@@ -23,13 +23,25 @@ struct SurfacePoint {
   Frame shading;          // around the shading normal of that side (local z)
 };
 
+// Where a ray landed, before any frame is built: the patch side and the inset barycentrics
+// (what a lookup of the patch solution needs; SurfacePoint's first fields).
+struct SurfaceHit {
+  uint32_t patch = 0;
+  float b1 = 0, b2 = 0;  // after inset_barycentrics
+  bool front = true;
+};
+// The side and point a ray hit (side = hit.front), barycentrics inset as make_surface_point's.
+SurfaceHit surface_hit(const Hit& hit);
+
 // The point at barycentrics (b1, b2) of `patch`, seen from side `front`. Barycentrics within
 // 1e-4 of an edge are moved onto that distance first (solver/reference_radiosity.h
 // inset_barycentrics) so that rays spawned there cannot slip into a neighbouring patch's plane.
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front);
+// The point of a SurfaceHit (the same as make_surface_point of the hit it came from).
+SurfacePoint make_surface_point(const World& world, const SurfaceHit& y);
 // The point a ray hit (side = hit.front).
 inline SurfacePoint make_surface_point(const World& world, const Hit& hit) {
-  return make_surface_point(world, hit.prim, hit.b1, hit.b2, hit.front);
+  return make_surface_point(world, surface_hit(hit));
 }
 
 // Radiance emitted by side (patch, front): material Le if it emits from that side, else 0.
@@ -70,5 +82,9 @@ Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_
               float* cos_i = nullptr);
 // Solid-angle density with which sample_brdf(x, wo) produces wi (0 where eval_brdf is 0).
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world);
+// eval_brdf and brdf_pdf_w together (the same values, one change of frame and one lobe
+// evaluation: the emitter technique's f and its MIS weight's density).
+Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
+                  float* pdf_w);
 
 }  // namespace metrolux
