@@ -3,6 +3,7 @@
 // chi-square test), the image per pixel against the snapshots' analytic shapes (not per patch),
 // and the single-bounce scene where the indirect part must vanish.
 #include "metrolux/render/image_pass.h"
+#include "metrolux/scene/builtin.h"
 
 #include "image_pass_test_util.h"
 #include "render_test_scenes.h"
@@ -197,6 +198,46 @@ TEST(ImagePassGlossy, SnapshotSlotsHoldEachIterationWithProbabilityProportionalT
                 double(count[1]) / total, double(count[2]) / total, chi2);
     EXPECT_LT(chi2, 13.8);
   }
+}
+
+// Snapshots are kept only for the glossy sides the camera can see: the eye on the side's
+// half-space and the triangle not wholly outside the view pyramid. On `room` (its glossy floor
+// runs behind and beside the camera) every glossy side a primary ray hits, over a dense grid of
+// film positions reaching 1 pixel beyond the image (the tent filter's reach), keeps them, while
+// the floor behind the camera and every back side are left out.
+TEST(ImagePassGlossy, SnapshotsOnlyForGlossySidesTheCameraCanSee) {
+  const World world(make_builtin_scene("room"));
+  Camera cam = world.scene().camera;
+  cam.width = 40;
+  cam.height = 30;
+  ImagePassOptions po;
+  po.gather = false;
+  po.filter = PixelFilter::tent;
+  ImagePass pass(world, cam, po);
+  size_t glossy_sides = 0, kept = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p)
+    if (world.material(p).is_glossy())
+      for (bool front : {true, false}) {
+        ++glossy_sides;
+        kept += pass.has_glossy_snapshots(side_index(p, front)) ? 1 : 0;
+      }
+  EXPECT_EQ(pass.glossy_sample_count(), kept * static_cast<size_t>(po.glossy_spp));
+  const CameraRays rays = cam.rays();
+  size_t glossy_hits = 0;
+  const int n = 8;  // film positions per pixel and axis
+  for (int j = -n; j <= (cam.height + 1) * n; ++j)
+    for (int i = -n; i <= (cam.width + 1) * n; ++i) {
+      const Ray ray{rays.eye, rays.direction(static_cast<float>(i) / n, static_cast<float>(j) / n)};
+      Hit hit;
+      if (!world.caster().intersect(ray, hit) || !world.material(hit.prim).is_glossy()) continue;
+      ++glossy_hits;
+      ASSERT_TRUE(pass.has_glossy_snapshots(side_index(hit.prim, hit.front)))
+          << "film position (" << float(i) / n << ", " << float(j) / n << ") sees patch " << hit.prim;
+    }
+  std::printf("room: %zu of %zu glossy sides keep snapshots; %zu glossy hits checked\n", kept, glossy_sides,
+              glossy_hits);
+  EXPECT_GT(glossy_hits, 1000u);
+  EXPECT_LT(kept, glossy_sides / 2) << "back sides and the floor out of view are left out";
 }
 
 // Before any post-burn-in iteration the glossy term falls back to the state's current

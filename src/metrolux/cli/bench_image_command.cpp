@@ -95,7 +95,7 @@ int run_bench_image(BenchImageArgs a) {
     smooth_options.gather = false;
     ImagePass smooth_pass(*world, camera, smooth_options);
     SolverCallbacks callbacks;
-    callbacks.on_iteration = smooth_pass.iteration_callback();
+    if (wanted("smooth")) callbacks.on_iteration = smooth_pass.iteration_callback();
     const RadianceState state = solve(*world, so, nullptr, callbacks);
     // The limit: incoherent closest-hit rays from surface points on this world's mesh.
     const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), a.threads, 1'000'000, a.seed);

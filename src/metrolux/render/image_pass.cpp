@@ -94,8 +94,29 @@ void ImagePass::build_snapshot_rows() {
   const int m = options_.glossy_spp;
   if (m == 0) return;
   const World& world = *world_;
+  // The view pyramid, widened by 2 pixels (a camera sample lies within 1 pixel of the image for
+  // either filter): planes through the eye, inside where dot(n, p - eye) >= 0. A triangle with
+  // all its vertices outside one plane is never hit by a primary ray.
+  const float w = static_cast<float>(camera_.width), h = static_cast<float>(camera_.height);
+  auto film = [&](float px, float py) { return rays_.corner + rays_.dx * px + rays_.dy * py; };
+  const Vec3 corners[4] = {film(-2, -2), film(w + 2, -2), film(w + 2, h + 2), film(-2, h + 2)};
+  const Vec3 centre = film(0.5f * w, 0.5f * h);
+  Vec3 planes[4];
+  for (int i = 0; i < 4; ++i) {
+    planes[i] = cross(corners[i], corners[(i + 1) % 4]);
+    if (dot(planes[i], centre) < 0) planes[i] = -planes[i];
+  }
+  const TriangleMesh& mesh = world.mesh();
+  auto outside_view = [&](size_t p) {
+    for (const Vec3& n : planes) {
+      bool all_out = true;
+      for (uint32_t v : mesh.triangles[p]) all_out = all_out && dot(n, mesh.positions[v] - camera_.eye) < 0;
+      if (all_out) return true;
+    }
+    return false;
+  };
   for (size_t p = 0; p < world.patch_count(); ++p) {
-    if (!world.material(p).is_glossy()) continue;
+    if (!world.material(p).is_glossy() || outside_view(p)) continue;
     const PatchGeometry g = world.patch(p);
     const float eye_side = dot(camera_.eye - g.p0, g.normal);  // > 0: the eye is on the front's side
     for (bool front : {true, false}) {
@@ -135,12 +156,19 @@ void ImagePass::on_iteration(const RadianceState& state, const IterationStats& s
   Rng rng(derived_seed(options_.seed, kGlossySalt), static_cast<uint64_t>(glossy_iterations_));
   const double u = rng.uniform_double();
   const size_t m = slot_iteration_.size();
+  std::vector<size_t> taken;
   for (size_t j = 0; j < m; ++j) {
     double u_j = u + static_cast<double>(j) / static_cast<double>(m);
     if (u_j >= 1.0) u_j -= 1.0;
     if (!(u_j < p_take)) continue;
     slot_iteration_[j] = glossy_iterations_;
-    for (size_t row = 0; row < row_sides_.size(); ++row) snapshots_[row * m + j] = state.glossy(row_sides_[row]).rep_ind;
+    taken.push_back(j);
+  }
+  if (!taken.empty()) {
+    for (size_t row = 0; row < row_sides_.size(); ++row) {
+      const Representative& rep = state.glossy(row_sides_[row]).rep_ind;
+      for (size_t j : taken) snapshots_[row * m + j] = rep;
+    }
   }
   ++glossy_iterations_;
 }

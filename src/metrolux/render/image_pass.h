@@ -32,7 +32,7 @@
 // step-weighted average over the post-burn-in iterations of shape_s,k(w_eye)
 // (RadianceState::indirect_glossy_shape with iteration k's indirect representative). Instead of
 // accumulating that average per pixel after every iteration, the pass keeps for every glossy side
-// the camera can face M = options.glossy_spp SNAPSHOTS of the representative: slot j holds
+// the camera can see M = options.glossy_spp SNAPSHOTS of the representative: slot j holds
 // iteration k's with probability steps_k / (post-burn-in steps) (M independent weighted
 // reservoirs of one item, on_iteration; the draws from (seed, iteration)), so that
 // E[shape_s,j(w)] is exactly that average, for any w. Each camera sample evaluates one slot
@@ -161,8 +161,9 @@ struct ImagePassStats {
 
 class ImagePass {
  public:
-  // Casts no ray. In smooth mode finds the glossy sides the camera can face (the eye strictly
-  // on the side's half-space) for the representative snapshots. Throws metrolux::Error on a
+  // Casts no ray. In smooth mode finds the glossy sides the camera can see (the eye strictly
+  // on the side's half-space, the triangle not wholly outside the view pyramid) for the
+  // representative snapshots. Throws metrolux::Error on a
   // non-positive image size or options that fail validate().
   ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options);
   ~ImagePass();
@@ -196,8 +197,10 @@ class ImagePass {
   // difference_term(s, w_eye, indirect=true).
   Image glossy_image(const RadianceState& state, ImagePassStats* stats = nullptr) const;
 
-  // Slots x glossy sides facing the camera (0 in gather mode or with glossy_spp = 0).
+  // Slots x glossy sides the camera can see (0 in gather mode or with glossy_spp = 0).
   size_t glossy_sample_count() const { return snapshots_.size(); }
+  // Whether side s keeps snapshots (a glossy side the camera can see).
+  bool has_glossy_snapshots(size_t s) const { return !row_of_side_.empty() && row_of_side_[s] != UINT32_MAX; }
   // The post-burn-in iteration (0, 1, ...) whose representatives slot j holds, -1 before any.
   int glossy_slot_iteration(int j) const;
   const ImagePassOptions& options() const { return options_; }
