@@ -402,7 +402,7 @@ int run_render(const RenderArgs& a) {
                   ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
                   ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), record.timings.image);
       else
-        log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy samples in {:.2f} s",
+        log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy snapshots in {:.2f} s",
                   ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, record.timings.image);
     } else if (!a.no_image) {
       log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
