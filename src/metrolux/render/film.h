@@ -117,10 +117,17 @@ struct PixelSequence {
 
   template <int D>
   std::array<float, D> point(uint32_t dimension, uint32_t count = 1, uint32_t k = 0) const {
+    return Kronecker<D>::point(index * count + k, shift<D>(dimension));
+  }
+  // The rotation of `dimension`'s sequence: point(dimension, count, k) is
+  // Kronecker<D>::point(index * count + k, shift<D>(dimension)), for a caller that takes
+  // several points of one dimension and would otherwise draw the shift for each.
+  template <int D>
+  std::array<float, D> shift(uint32_t dimension) const {
     Rng shift_rng(key, dimension);
-    std::array<float, D> shift{};
-    for (float& c : shift) c = shift_rng.uniform();
-    return Kronecker<D>::point(index * count + k, shift);
+    std::array<float, D> s{};
+    for (float& c : s) c = shift_rng.uniform();
+    return s;
   }
 };
 

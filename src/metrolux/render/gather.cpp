@@ -3,6 +3,7 @@
 #include "metrolux/math/sampling.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -85,10 +86,12 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
   };
 
   Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
+  const std::array<float, 3> gather_shift = seq ? seq->shift<3>(kSeqGatherRays) : std::array<float, 3>{};
   for (int k = 0; k < n; ++k) {
     float u_select, u1, u2;
     if (seq) {  // consecutive points of the pixel's sequence: spread within and across samples
-      const auto u = seq->point<3>(kSeqGatherRays, static_cast<uint32_t>(n), static_cast<uint32_t>(k));
+      // = seq->point<3>(kSeqGatherRays, n, k), the shift drawn once for the n rays
+      const auto u = Kronecker<3>::point(seq->index * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
       u_select = u[0];
       u1 = u[1];
       u2 = u[2];
