@@ -3,6 +3,7 @@
 #include "metrolux/math/sampling.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -30,7 +31,7 @@ bool SolutionGather::trusted(size_t patch, float distance) const {
   return diffuse_[patch] != 0 && distance >= min_distance_[patch];
 }
 
-bool SolutionGather::stop(const SurfacePoint& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
+bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
   if (!trusted(y.patch, distance)) return false;
   const Rgb v = reflected_.at(y.patch, y.front, y.b1, y.b2);
   // Non-negative already (see the header); the max only guards against a state built by hand.
@@ -85,10 +86,12 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
   };
 
   Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
+  const std::array<float, 3> gather_shift = seq ? seq->shift<3>(kSeqGatherRays) : std::array<float, 3>{};
   for (int k = 0; k < n; ++k) {
     float u_select, u1, u2;
     if (seq) {  // consecutive points of the pixel's sequence: spread within and across samples
-      const auto u = seq->point<3>(kSeqGatherRays, static_cast<uint32_t>(n), static_cast<uint32_t>(k));
+      // = seq->point<3>(kSeqGatherRays, n, k), the shift drawn once for the n rays
+      const auto u = Kronecker<3>::point(seq->index * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
       u_select = u[0];
       u1 = u[1];
       u2 = u[2];
@@ -116,10 +119,11 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
       direct_found += beta * Le * w;
     }
-    const SurfacePoint y = make_surface_point(world, hit);
+    const SurfaceHit y = surface_hit(hit);
     Rgb reflected;
     if (!stop || !stop->stop(y, -s.wi_world, hit.t, reflected))
-      reflected = tracer.outgoing_radiance(y, -s.wi_world, rng, /*include_emission=*/false, stop);
+      reflected = tracer.outgoing_radiance(make_surface_point(world, y), -s.wi_world, rng, /*include_emission=*/false,
+                                           stop);
     indirect += beta * reflected;
   }
   if (direct_out) *direct_out = direct + direct_found * inv_n;
