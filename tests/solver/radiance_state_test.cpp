@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <vector>
+#include <utility>
 
 namespace metrolux::test {
 namespace {
@@ -61,12 +62,36 @@ TEST(RadianceState, ADiffuseWorldHasNoGlossyPartsAndItsFigureCountsNone) {
   const World world = make_world("cornell", 700);
   RadianceState state(world);
   EXPECT_EQ(state.glossy_side_count(), 0u);
-  const double per_patch = RadianceState::bytes_per_patch(world.patch_count(), 0);
-  EXPECT_LT(per_patch, 2.0 * sizeof(SideState) + 1.0);
-  EXPECT_NEAR(state.bytes_per_patch(), per_patch, 0.5);
+  // Nothing reached yet: the slot index only.
+  const double empty = RadianceState::bytes_per_patch(world.patch_count(), 0, 0.0);
+  EXPECT_LT(empty, 2.0 * sizeof(uint32_t) + 1.0);
+  EXPECT_NEAR(state.bytes_per_patch(), empty, 0.5);
   const World mixed = cornell_with_glossy("red");
   const RadianceState glossy_state(mixed);
-  EXPECT_GT(glossy_state.bytes_per_patch(), RadianceState::bytes_per_patch(mixed.patch_count(), 0));
+  EXPECT_GT(glossy_state.bytes_per_patch(), RadianceState::bytes_per_patch(mixed.patch_count(), 0, 0.0));
+}
+
+TEST(RadianceState, OnlySidesGivenAValueHaveASlotAndTheFigureCountsThem) {
+  const World world = make_world("cornell", 700);
+  RadianceState state(world);
+  state.set_side(3, SideState{});  // a zero value on a side without a slot: none given
+  EXPECT_EQ(state.slot_count(), 0u);
+  EXPECT_TRUE(is_black(std::as_const(state).side(3).Ld));  // reading does not give one either
+  state.side(5).Ld = Rgb{0.5f};
+  state.set_side(2, SideState{Rgb{0.25f}, Rgb{0.125f}});
+  ASSERT_EQ(state.slot_count(), 2u);
+  EXPECT_EQ(state.side_of_slot(0), 5u);
+  EXPECT_EQ(state.side_of_slot(1), 2u);
+  EXPECT_EQ(state.slot_of(3), RadianceState::kNoSlot);
+  EXPECT_FLOAT_EQ(std::as_const(state).side(2).Ld_ind.g, 0.125f);
+  const RadianceState copy = state;
+  EXPECT_FLOAT_EQ(copy.side(5).Ld.r, 0.5f);
+  for (size_t s = 0; s < state.side_count(); ++s) state.side(s).Ld = Rgb{1.0f};
+  EXPECT_EQ(state.slot_count(), state.side_count());
+  // Every side reached: the figure for 2 sides per patch, up to the last chunk's rounding (1/64).
+  const double full = RadianceState::bytes_per_patch(world.patch_count(), 0, 2.0);
+  EXPECT_GE(state.bytes_per_patch(), full - 0.5);
+  EXPECT_LE(state.bytes_per_patch(), full * (1 + 1.0 / 32));
 }
 
 }  // namespace

@@ -73,10 +73,8 @@ int run_bench_scale(ScaleArgs a) {
     const auto t0 = std::chrono::steady_clock::now();
     auto world = std::make_unique<World>(std::move(scene), wo);
     const double world_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const MemoryFootprint memory = memory_footprint(*world, solver_bytes_per_patch(*world));
-    const uint64_t solver_bytes = memory.parts.back().bytes;
     const double patches = static_cast<double>(world->patch_count());
-    const double world_per_patch = (static_cast<double>(memory.total_bytes() - solver_bytes)) / patches;
+    const double world_per_patch = static_cast<double>(memory_footprint(*world, 0).total_bytes()) / patches;
     const uint64_t peak_world = peak_rss_bytes();
 
     const size_t raw_rays = static_cast<size_t>(std::min<long long>(a.rays, 1'000'000));
@@ -90,6 +88,8 @@ int run_bench_scale(ScaleArgs a) {
     solve(*world, so, &st);
     const double solver_cpu = cpu_seconds() - cpu0;
     const uint64_t peak = peak_rss_bytes();
+    // The solver's part as the solve allocated it (the sides it reached).
+    const MemoryFootprint memory = memory_footprint(*world, static_cast<double>(st.bytes_per_patch));
     const double solver_us = 1e6 * solver_cpu / static_cast<double>(std::max(1LL, st.rays));
     const double raw_us = 1e6 * raw.cpu_seconds / static_cast<double>(std::max<size_t>(1, raw.rays));
     std::fprintf(out, "| %zu | %.2f | %.2f | %.1f | %.1f | %.1f | %.1f | %.2f | %.2f | %.2f |\n", world->patch_count(),

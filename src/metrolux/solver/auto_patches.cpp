@@ -279,7 +279,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
       ++st.carried_patches;
       for (bool front : {true, false}) {
         const size_t s = side_index(p, front), from = side_index(parent[p], front);
-        (*start)->side(s) = pilot_sides[from];
+        (*start)->set_side(s, pilot_sides[from]);
         // A split patch keeps its material: glossy exactly where its pilot parent was.
         if ((*start)->has_glossy(s)) (*start)->glossy(s) = pilot_glossy[from];
       }

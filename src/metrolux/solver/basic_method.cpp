@@ -3,6 +3,9 @@
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -19,22 +22,19 @@ namespace metrolux {
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 // At contacts, A is the side's open area and buried parts neither shoot nor receive
 // (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
-SourceDensities::SourceDensities(const World& world, const RadianceState& state)
-    : world_(world), state_(state), power_(state.side_count(), 0.0) {
-  // Only a world with glossy patches has lobe probabilities (all 0 on diffuse sides).
-  if (state.glossy_side_count() > 0) p_glossy_.assign(state.side_count(), 0.0f);
-  constexpr size_t kGrain = 4096;  // sides per task
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, power_.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t s = r.begin(); s != r.end(); ++s) update(s);
-  });
+BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
+  for (size_t s = 0; s < state.side_count(); ++s)
+    if (!is_black(state.emitted(s))) emitting_sides_.push_back(static_cast<uint32_t>(s));
+  rebuild();
 }
 
-void SourceDensities::update(size_t s) {
+void BasicMethod::compute_side(size_t s, std::span<double> w) {
   const double main = kPi * std::max(0.0f, luminance(state_.main_radiance(s)));
-  const double w = world_.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
-  power_[s] = std::isfinite(w) ? w : 0.0;
-  if (p_glossy_.empty()) return;
-  p_glossy_[s] = 0.0f;
+  const double power = world_.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
+  w[s] = std::isfinite(power) ? power : 0.0;
+  if (p_glossy_.empty() || !state_.has_glossy(s)) return;
+  float& pg = p_glossy_[state_.glossy_index(s)];
+  pg = 0.0f;
   const Brdfs& brdfs = world_.brdfs();
   const GlossySide& st = state_.glossy(s);
   const uint32_t mat = world_.material_id(RadianceState::patch_of(s));
@@ -43,40 +43,74 @@ void SourceDensities::update(size_t s) {
   if (!(cos_rep > 0)) return;
   const Rgb R = state_.glossy_weight(s, false);  // capped: the cosine part stays >= 0
   const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
-  if (lobe_mass > 0 && std::isfinite(lobe_mass)) p_glossy_[s] = static_cast<float>(std::min(0.9, lobe_mass / main));
+  if (lobe_mass > 0 && std::isfinite(lobe_mass)) pg = static_cast<float>(std::min(0.9, lobe_mass / main));
 }
 
-double SourceDensities::bytes_per_patch() const {
-  return 2.0 * (sizeof(double) + (p_glossy_.empty() ? 0.0 : sizeof(float)));
+void BasicMethod::rebuild() {
+  constexpr size_t kGrain = 4096;  // sides or slots per task
+  const size_t sides = state_.side_count(), slots = state_.slot_count();
+  const std::span<double> w = cdf_.begin_build(sides);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
+  });
+  // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
+  // or has a slot (a side without one has Ld = 0 and no representative).
+  if (state_.glossy_side_count() > 0) p_glossy_.assign(state_.glossy_side_count(), 0.0f);
+  for (uint32_t s : emitting_sides_) compute_side(s, w);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) compute_side(state_.side_of_slot(k), w);
+  });
+  cdf_.end_build();
 }
 
-BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
-  rebuild(SourceDensities(world, state));
+BasicMethod BasicMethod::remembered(std::span<const UnitPoint> points) const {
+  BasicMethod m(world_, state_, Remembering{});
+  for (const UnitPoint& u : points) {
+    if (cdf_.empty()) break;
+    RememberedSource r;
+    r.u1 = u[0];
+    const size_t src = cdf_.sample(u[0]);
+    r.side = static_cast<uint32_t>(src);
+    r.cdf = cdf_.cdf(src);
+    r.pmf = cdf_.pmf(src);
+    r.p_glossy = p_glossy(src);
+    m.remembered_.push_back(r);
+  }
+  return m;
 }
 
-BasicMethod::BasicMethod(const World& world, const RadianceState& state, const SourceDensities& densities)
-    : world_(world), state_(state) {
-  rebuild(densities);
-}
-
-void BasicMethod::rebuild(const SourceDensities& densities) {
-  cdf_.build(densities.power());
-  p_glossy_.assign(densities.p_glossy().begin(), densities.p_glossy().end());
+bool BasicMethod::source_of(double u1, size_t& src, double& u1r, float& pg) const {
+  if (!cdf_.empty()) {
+    src = cdf_.sample(u1, &u1r);
+    pg = p_glossy(src);
+    return true;
+  }
+  for (const RememberedSource& r : remembered_) {
+    if (r.u1 != u1) continue;
+    src = r.side;
+    u1r = std::clamp((u1 - r.cdf) / r.pmf, 0.0, std::nextafter(1.0, 0.0));  // as Distribution1D::sample
+    pg = r.p_glossy;
+    return true;
+  }
+  return false;
 }
 
 double BasicMethod::bytes_per_patch() const {
-  return 2.0 * cdf_.bytes_per_item() + 2.0 * sizeof(float) * static_cast<double>(p_glossy_.capacity()) /
-                                           static_cast<double>(std::max<size_t>(1, p_glossy_.size()));
+  const double patches = static_cast<double>(std::max<size_t>(1, world_.patch_count()));
+  return 2.0 * cdf_.bytes_per_item() +
+         static_cast<double>(p_glossy_.capacity() * sizeof(float) + emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
 }
 
 UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {
-  if (previous.cdf_.empty() || cdf_.empty()) return u;
+  if (cdf_.empty()) return u;
+  size_t src = 0;
   double u1r = 0;
-  const size_t src = previous.cdf_.sample(u[0], &u1r);
+  float pg_old_f = 0;
+  if (!previous.source_of(u[0], src, u1r, pg_old_f)) return u;
   if (!(cdf_.pmf(src) > 0)) return u;
   UnitPoint v = u;
   v[0] = std::min(cdf_.cdf(src) + u1r * cdf_.pmf(src), std::nextafter(cdf_.cdf(src + 1), 0.0));
-  const double pg_old = previous.p_glossy(src), pg_new = p_glossy(src);
+  const double pg_old = pg_old_f, pg_new = p_glossy(src);
   const bool glossy = u[2] < pg_old;
   const double r = glossy ? u[2] / pg_old : (u[2] - pg_old) / (1.0 - pg_old);
   v[2] = glossy && pg_new > 0 ? r * pg_new : pg_new + r * (1.0 - pg_new);

@@ -9,6 +9,7 @@
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -31,42 +32,25 @@ struct Transfer {
   bool glossy_receiver = false;  // the receiver's material has a lobe
 };
 
-// The per-side source densities of the current radiance (see basic_method.cpp): the power
-// pi A_open Lum(Le + Ld) a side is chosen by, and the probability of sampling its lobe. Kept up
-// to date side by side (the deposit fold recomputes the sides whose radiance it changed), so that
-// an iteration's mapping is built by one scan of `power` instead of a pass over the state.
-class SourceDensities {
- public:
-  // Every side from the state (tbb::parallel_for in the caller's arena).
-  SourceDensities(const World& world, const RadianceState& state);
-  // Recomputes side s from the state; safe to call concurrently for distinct sides.
-  void update(size_t s);
-  const std::vector<double>& power() const { return power_; }
-  // Empty (every side 0) when the world has no glossy material.
-  const std::vector<float>& p_glossy() const { return p_glossy_; }
-  double bytes_per_patch() const;
-
- private:
-  const World& world_;
-  const RadianceState& state_;
-  std::vector<double> power_;
-  std::vector<float> p_glossy_;
-};
-
 class BasicMethod {
  public:
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
-  // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch (Morton) order, and each side's lobe probability (see the .cpp).
+  // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch
+  // (Morton) order, and each glossy side's lobe probability (see the .cpp).
   BasicMethod(const World& world, const RadianceState& state);
-  // The same from densities kept up to date with `state` (SourceDensities).
-  BasicMethod(const World& world, const RadianceState& state, const SourceDensities& densities);
 
-  // Freezes the radiance again from densities kept up to date with the state, reusing this
-  // mapping's storage (the solver keeps two mappings, this and the last iteration's, and
-  // rebuilds the older one): one sequential scan of the side powers, no allocation.
-  void rebuild(const SourceDensities& densities);
+  // Freezes the radiance again from the state as it is now, reusing this mapping's storage: the
+  // powers of the emitting sides and of the sides with a slot (every other side has none), one
+  // sequential scan for the CDF, no allocation.
+  void rebuild();
 
-  // Bytes of this mapping per patch (CDF, guide table, lobe probabilities), for stats.
+  // What carry_over needs of this mapping to carry `points` over to a later one: a mapping that
+  // cannot shoot but remembers, for each point, its source side, the side's CDF interval and its
+  // lobe probability (a few bytes per point instead of a second CDF over every side).
+  BasicMethod remembered(std::span<const UnitPoint> points) const;
+
+  // Bytes of this mapping per patch (CDF, guide table, lobe probabilities, the emitting
+  // sides), for stats.
   double bytes_per_patch() const;
 
   // One ray. Deterministic in u.
@@ -75,8 +59,9 @@ class BasicMethod {
   // The point of this iteration's cube that gives the transfer `previous` gave for u (same
   // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis
   // chains keep their state across the change of CDF at an iteration boundary, so they stay
-  // close to the stationary density instead of restarting (docs/DESIGN.md §4, §6.3). If the source side
-  // no longer carries power, u is returned as it is.
+  // close to the stationary density instead of restarting (docs/DESIGN.md §4, §6.3). `previous`
+  // is the last iteration's mapping or what it remembered of u (remembered()). If the source
+  // side no longer carries power (or `previous` knows nothing of u), u is returned as it is.
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 
   bool can_shoot() const { return !cdf_.empty(); }
@@ -86,13 +71,32 @@ class BasicMethod {
   float lobe_probability(size_t side) const { return p_glossy(side); }
 
  private:
+  struct RememberedSource {
+    double u1 = 0;          // the point's u1
+    double cdf = 0, pmf = 0;  // its source's CDF interval
+    uint32_t side = 0;
+    float p_glossy = 0;
+  };
+  // The source of u1 with u1 rescaled to its interval and the source's lobe probability; false
+  // if this mapping cannot tell (empty, or a remembered one that does not know u1).
+  bool source_of(double u1, size_t& src, double& u1r, float& pg) const;
+  struct Remembering {};
+  BasicMethod(const World& world, const RadianceState& state, Remembering) : world_(world), state_(state) {}
+  // Side s's power and (if glossy) lobe probability from the state as it is now, into w[s] and
+  // p_glossy_.
+  void compute_side(size_t s, std::span<double> w);
+
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  // Probability of sampling the lobe around the mirrored w_rep, per side; empty (all 0) when the
-  // world has no glossy material.
+  // Probability of sampling the lobe around the mirrored w_rep, per glossy side (by
+  // RadianceState::glossy_index); empty when the world has no glossy material.
   std::vector<float> p_glossy_;
-  float p_glossy(size_t s) const { return p_glossy_.empty() ? 0.0f : p_glossy_[s]; }
+  std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
+  std::vector<RememberedSource> remembered_;   // only in a remembered() mapping
+  float p_glossy(size_t s) const {
+    return p_glossy_.empty() || !state_.has_glossy(s) ? 0.0f : p_glossy_[state_.glossy_index(s)];
+  }
 };
 
 }  // namespace metrolux

@@ -35,6 +35,12 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
     floor_area_ = sorted[k];
   }
+  rebuild();
+}
+
+void ReceiverConnection::rebuild() {
+  const World& world = world_;
+  const RadianceState& state = state_;
   const size_t sides = state.side_count();
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
   auto albedo = [&](size_t s) -> double {
@@ -43,8 +49,8 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
     return a > 0 && std::isfinite(a) ? a : 0.0;
   };
-  // The weights are written straight into the distribution's storage (no per-side temporaries:
-  // this is built every Metropolis iteration), the albedo recomputed rather than stored.
+  // The weights are written straight into the distribution's storage (no per-side temporaries,
+  // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
   const std::span<double> weight = receivers_.begin_build(sides);
   double radiance_sum = 0, albedo_sum = 0;
   for (size_t s = 0; s < sides; ++s) {
@@ -57,7 +63,8 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     albedo_sum += a;
   }
   if (!(albedo_sum > 0)) {
-    receivers_ = Distribution1D();  // empty: can_sample() is false
+    for (size_t s = 0; s < sides; ++s) weight[s] = 0.0;
+    receivers_.end_build();  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any

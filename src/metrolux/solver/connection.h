@@ -54,6 +54,9 @@ class ReceiverConnection {
   // area_floor_quantile in [0, 1): 0 switches the floor off.
   ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
                      double area_floor_quantile);
+  // Freezes it again from the state and `basic` as they are now (a later iteration's), reusing
+  // the receiver distribution's storage.
+  void rebuild();
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
   double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }

@@ -5,7 +5,7 @@
 
 #include <tbb/parallel_for.h>
 
-#include <bit>
+#include <algorithm>
 #include <cmath>
 
 namespace metrolux {
@@ -57,15 +57,23 @@ void offer(Representative& rep, Rgb E, Vec3 wi, float value, Rng& rng) {
 
 }  // namespace
 
+DepositFold::DepositFold(const RadianceState& state)
+    : absolute_(state.side_count()), scaled_(state.side_count()), glossy_sums_(state.glossy_side_count()) {}
+
 void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, RadianceState& state) {
   const auto bf = static_cast<float>(b);
   size_t next_glossy = 0;
   for (const Deposit& d : buffer.deposits) {
-    DCHECK(d.side < sums_.size());
-    SideSums& s = sums_[d.side];
-    active_[d.side / 64] |= uint64_t{1} << (d.side % 64);
-    (d.scaled ? s.main : s.main_abs) += d.main;
-    (d.scaled ? s.main_ind : s.main_ind_abs) += d.main_ind;
+    DCHECK(d.side < state.side_count());
+    const uint32_t k = state.slot(d.side);
+    if (k >= absolute_.size()) {
+      absolute_.grow_to(k + 1);
+      if (!scaled_.empty()) scaled_.grow_to(k + 1);
+    }
+    if (d.scaled && scaled_.size() <= k) scaled_.grow_to(absolute_.size());
+    Sums& s = d.scaled ? scaled_[k] : absolute_[k];
+    s.main += d.main;
+    s.main_ind += d.main_ind;
     if (d.glossy) {
       DCHECK(next_glossy < buffer.glossy.size());
       const GlossyDeposit& g = buffer.glossy[next_glossy++];
@@ -82,74 +90,67 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
 
 namespace {
 
-constexpr size_t kWordsPerBlock = 64;  // 4096 sides per block of the update (fixed: determinism)
-
-bool is_zero(const SideState& st, const GlossySide& gs) {
-  return is_black(st.Ld) && is_black(st.Ld_ind) && gs.C == 0 && gs.C_ind == 0;
-}
+constexpr size_t kSlotsPerBlock = 4096;  // slots per block of the update (fixed: determinism)
 
 }  // namespace
 
-DepositFold::DepositFold(const RadianceState& state)
-    : sums_(state.side_count()), glossy_sums_(state.glossy_side_count()), active_((state.side_count() + 63) / 64, 0) {
-  for (size_t s = 0; s < state.side_count(); ++s)
-    if (!is_zero(state.side(s), state.glossy(s))) active_[s / 64] |= uint64_t{1} << (s % 64);
-}
-
-DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in,
-                                        SourceDensities* densities) {
+DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in) {
   Update out;
   if (steps <= 0) return out;
   if (!burn_in) post_burn_in_steps_ += steps;
   const double n = static_cast<double>(burn_in ? steps : post_burn_in_steps_);
   const double inv = 1.0 / n;
   const World& world = state.world();
+  // Slots given by others than add (a start, a value set directly) have zero sums.
+  const size_t slots = state.slot_count();
+  absolute_.grow_to(slots);
+  if (!scaled_.empty()) scaled_.grow_to(slots);
+  const bool has_scaled = !scaled_.empty();
   // Per block: (change, power), added in block order below.
-  const size_t blocks = (active_.size() + kWordsPerBlock - 1) / kWordsPerBlock;
+  const size_t blocks = (slots + kSlotsPerBlock - 1) / kSlotsPerBlock;
   partials_.assign(2 * blocks, 0.0);
   tbb::parallel_for(size_t{0}, blocks, [&](size_t block) {
     double change = 0, power = 0;
-    const size_t word_end = std::min(active_.size(), (block + 1) * kWordsPerBlock);
-    for (size_t word = block * kWordsPerBlock; word < word_end; ++word) {
-      for (uint64_t bits = active_[word]; bits != 0; bits &= bits - 1) {
-        const size_t side = word * 64 + static_cast<size_t>(std::countr_zero(bits));
-        SideState& st = state.side(side);
-        SideSums& sum = sums_[side];
-        const Rgb old = st.Ld;
-        Rgbd m = sum.main, mi = sum.main_ind;
+    const size_t end = std::min(slots, (block + 1) * kSlotsPerBlock);
+    for (size_t k = block * kSlotsPerBlock; k < end; ++k) {
+      const size_t side = state.side_of_slot(k);
+      SideState& st = state.slot_state(k);
+      Sums& abs = absolute_[k];
+      const Rgb old = st.Ld;
+      Rgbd m{}, mi{};
+      if (has_scaled) {
+        m = scaled_[k].main;
+        mi = scaled_[k].main_ind;
         m *= b;
         mi *= b;
-        m += sum.main_abs;
-        mi += sum.main_ind_abs;
-        st.Ld = m.to_rgb(inv);
-        st.Ld_ind = mi.to_rgb(inv);
-        GlossySums* gsum = nullptr;
-        GlossySide* gs = nullptr;
-        float C = 0;
-        if (state.has_glossy(side)) {
-          const size_t g = state.glossy_index(side);
-          gsum = &glossy_sums_[g];
-          gs = &state.glossy(side);
-          gs->C = static_cast<float>((gsum->c * b + gsum->c_abs) * inv);
-          gs->C_ind = static_cast<float>((gsum->c_ind * b + gsum->c_ind_abs) * inv);
-          C = gs->C;
-          CHECK_MSG(std::isfinite(gs->C) && std::isfinite(gs->C_ind), "side {}: C {}, C_ind {} after {} steps with b = {}",
-                    side, gs->C, gs->C_ind, steps, b);
-        }
-        CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind), "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}",
-                  side, st.Ld.r, st.Ld.g, st.Ld.b, C, steps, b);
-        // Burn-in: this iteration's estimate alone (Jacobi), then afresh; a side whose sums
-        // are now zero keeps its bit only while its radiance is non-zero.
-        if (burn_in) {
-          sum = SideSums{};
-          if (gsum) *gsum = GlossySums{};
-          if (is_zero(st, gs ? *gs : GlossySide{})) active_[word] &= ~(uint64_t{1} << (side % 64));
-        }
-        if (densities) densities->update(side);
-        const double area = world.patch(RadianceState::patch_of(side)).area;
-        change += std::abs(luminance(st.Ld - old)) * area;
-        power += luminance(st.Ld) * area;
       }
+      m += abs.main;
+      mi += abs.main_ind;
+      st.Ld = m.to_rgb(inv);
+      st.Ld_ind = mi.to_rgb(inv);
+      GlossySums* gsum = nullptr;
+      float C = 0;
+      if (state.has_glossy(side)) {
+        const size_t g = state.glossy_index(side);
+        gsum = &glossy_sums_[g];
+        GlossySide& gs = state.glossy(side);
+        gs.C = static_cast<float>((gsum->c * b + gsum->c_abs) * inv);
+        gs.C_ind = static_cast<float>((gsum->c_ind * b + gsum->c_ind_abs) * inv);
+        C = gs.C;
+        CHECK_MSG(std::isfinite(gs.C) && std::isfinite(gs.C_ind), "side {}: C {}, C_ind {} after {} steps with b = {}",
+                  side, gs.C, gs.C_ind, steps, b);
+      }
+      CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind), "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}",
+                side, st.Ld.r, st.Ld.g, st.Ld.b, C, steps, b);
+      // Burn-in: this iteration's estimate alone (Jacobi), then afresh.
+      if (burn_in) {
+        abs = Sums{};
+        if (has_scaled) scaled_[k] = Sums{};
+        if (gsum) *gsum = GlossySums{};
+      }
+      const double area = world.patch(RadianceState::patch_of(side)).area;
+      change += std::abs(luminance(st.Ld - old)) * area;
+      power += luminance(st.Ld) * area;
     }
     partials_[2 * block] = change;
     partials_[2 * block + 1] = power;
@@ -164,18 +165,17 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   return out;
 }
 
-double DepositFold::bytes_per_patch(size_t patches, size_t glossy_patches) {
+double DepositFold::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled) {
   if (patches == 0) return 0.0;
-  const double sides = 2.0 * static_cast<double>(patches);
-  const double bytes = sides * sizeof(SideSums) + 2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySums) +
-                       static_cast<double>((2 * patches + 63) / 64) * sizeof(uint64_t);
+  const double bytes = reached_sides_per_patch * static_cast<double>(patches) * sizeof(Sums) * (scaled ? 2.0 : 1.0) +
+                       2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySums);
   return bytes / static_cast<double>(patches);
 }
 
 double DepositFold::bytes_per_patch(size_t patches) const {
   if (patches == 0) return 0.0;
-  const size_t bytes = sums_.capacity() * sizeof(SideSums) + glossy_sums_.capacity() * sizeof(GlossySums) +
-                       active_.capacity() * sizeof(uint64_t) + partials_.capacity() * sizeof(double);
+  const size_t bytes = absolute_.capacity_bytes() + scaled_.capacity_bytes() + glossy_sums_.capacity() * sizeof(GlossySums) +
+                       partials_.capacity() * sizeof(double);
   return static_cast<double>(bytes) / static_cast<double>(patches);
 }
 

@@ -91,53 +91,51 @@ class NormalisationEstimate {
 
 class DepositFold {
  public:
-  // Empty sums for every side of `state`. Sides whose radiance is already non-zero (a
-  // carried-over start, solve()'s `start`) are marked active, so that the first update replaces
-  // their start value like everyone else's instead of leaving it in place.
+  // Empty sums. Sides whose radiance is already non-zero (a carried-over start, solve()'s
+  // `start`) have slots in the state, and every slot is visited by the update, so that the first
+  // update replaces their start value like everyone else's instead of leaving it in place.
   explicit DepositFold(const RadianceState& state);
 
   // Adds one chain's deposits to the sums and offers the glossy ones to the sides'
   // representatives (paper §2.4) with their value scaled to absolute by b; the replacement
-  // decisions draw from fold_rng. Call once per chain, in chain order.
+  // decisions draw from fold_rng. A side reached for the first time gets its slot in the state
+  // (RadianceState::slot) here, in deposit order. Call once per chain, in chain order.
   void add(const DepositBuffer& deposits, double b, Rng& fold_rng, RadianceState& state);
 
   struct Update {
     double reflected_power = 0;  // pi * sum over sides of A Lum(Ld) after the update
     double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A
   };
-  // Sets every side's Ld, Ld_ind, C, C_ind from the sums: (b * per-unit-b sum + absolute sum)
-  // / n. Burn-in: n = steps (this iteration's), then the sums start afresh. Otherwise n = all
-  // post-burn-in steps so far, this iteration's included, and the sums are kept (the running
-  // average). Nothing changes if steps == 0. Runs with tbb::parallel_for in the caller's task
-  // arena, over fixed blocks of sides whose partial sums are added in block order: the result
-  // does not depend on the thread count. Sides whose sums and radiance are all zero (never
-  // reached, or not since the last burn-in iteration) are skipped by a per-side bit.
-  // If `densities` is given, the sides the update changes are recomputed in it too (it must have
-  // been up to date with the state before).
-  Update update(RadianceState& state, double b, long long steps, bool burn_in, SourceDensities* densities = nullptr);
+  // Sets the Ld, Ld_ind, C, C_ind of every side with a slot from the sums (a side without one
+  // has never been reached: zero): (b * per-unit-b sum + absolute sum) / n. Burn-in: n = steps
+  // (this iteration's), then the sums start afresh. Otherwise n = all post-burn-in steps so far,
+  // this iteration's included, and the sums are kept (the running average). Nothing changes if
+  // steps == 0. Runs with tbb::parallel_for in the caller's task arena, over fixed blocks of
+  // slots whose partial sums are added in block order: the result does not depend on the thread
+  // count.
+  Update update(RadianceState& state, double b, long long steps, bool burn_in);
 
-  // Bytes per patch of the sums and bits of a world of `patches` patches of which
-  // `glossy_patches` are glossy (RadianceState's glossy index).
-  static double bytes_per_patch(size_t patches, size_t glossy_patches);
+  // Bytes per patch of the sums of a world of `patches` patches of which `glossy_patches` are
+  // glossy (RadianceState's glossy index), with `reached_sides_per_patch` sides per patch
+  // reached, and per-unit-b sums (`scaled`: a Metropolis solve) or only absolute ones (shooting).
+  static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled);
   // The same from this fold's containers as allocated (their capacity), per patch of `patches`.
   double bytes_per_patch(size_t patches) const;
 
  private:
-  struct SideSums {
-    Rgbd main, main_ind;          // per unit b
-    Rgbd main_abs, main_ind_abs;  // absolute (shooting, and the large steps' MIS part)
+  struct Sums {
+    Rgbd main, main_ind;
   };
   // The C sums, for the sides of glossy patches only (by RadianceState::glossy_index).
   struct GlossySums {
     double c = 0, c_ind = 0;          // per unit b
     double c_abs = 0, c_ind_abs = 0;  // absolute
   };
-  // Burn-in: this iteration's; afterwards: all post-burn-in steps.
-  std::vector<SideSums> sums_;
+  // By slot. Burn-in: this iteration's; afterwards: all post-burn-in steps. The per-unit-b sums
+  // exist only once a per-unit-b deposit has been folded (never in a shooting solve), and then
+  // for every slot.
+  ChunkedVector<Sums> absolute_, scaled_;
   std::vector<GlossySums> glossy_sums_;
-  // Bit s: side s has non-zero sums or a non-zero Ld/C (set by add, cleared by update once both
-  // are zero); the update visits only these sides.
-  std::vector<uint64_t> active_;
   std::vector<double> partials_;  // the update's per-block (change, power)
   long long post_burn_in_steps_ = 0;
 };

@@ -9,8 +9,12 @@
 namespace metrolux {
 
 const GlossySide RadianceState::kNoGlossy{};
+const SideState RadianceState::kZeroSide{};
 
-RadianceState::RadianceState(const World& world) : world_(&world), sides_(2 * world.patch_count()) {
+RadianceState::RadianceState(const World& world)
+    : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), slots_(2 * world.patch_count()),
+      side_of_slot_(2 * world.patch_count()) {
+  CHECK_MSG(slot_of_.size() < kNoSlot, "{} patch sides: more than the slot index holds", slot_of_.size());
   const size_t n = world.patch_count(), words = (n + 63) / 64;
   glossy_bits_.assign(words, 0);
   glossy_rank_.assign(words, 0);
@@ -30,10 +34,16 @@ GlossySide& RadianceState::glossy(size_t s) {
   return glossy_[glossy_index(s)];
 }
 
-double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches) {
+void RadianceState::set_side(size_t s, const SideState& v) {
+  if (slot_of_[s] == kNoSlot && is_black(v.Ld) && is_black(v.Ld_ind)) return;
+  side(s) = v;
+}
+
+double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch) {
   if (patches == 0) return 0.0;
   const double words = static_cast<double>((patches + 63) / 64);
-  const double bytes = 2.0 * static_cast<double>(patches) * sizeof(SideState) +
+  const double bytes = 2.0 * static_cast<double>(patches) * sizeof(uint32_t) +
+                       reached_sides_per_patch * static_cast<double>(patches) * (sizeof(SideState) + sizeof(uint32_t)) +
                        2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySide) +
                        words * (sizeof(uint64_t) + sizeof(uint32_t));
   return bytes / static_cast<double>(patches);
@@ -42,7 +52,8 @@ double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches) {
 double RadianceState::bytes_per_patch() const {
   const size_t patches = world_->patch_count();
   if (patches == 0) return 0.0;
-  const double bytes = static_cast<double>(sides_.capacity() * sizeof(SideState) + glossy_.capacity() * sizeof(GlossySide) +
+  const double bytes = static_cast<double>(slot_of_.capacity() * sizeof(uint32_t) + slots_.capacity_bytes() +
+                                           side_of_slot_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) +
                                            glossy_bits_.capacity() * sizeof(uint64_t) +
                                            glossy_rank_.capacity() * sizeof(uint32_t));
   return bytes / static_cast<double>(patches);
@@ -82,7 +93,7 @@ Rgb RadianceState::shape(const Representative& rep, size_t s, Vec3 wo_world) con
 }
 
 Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
-  const SideState& st = sides_[s];
+  const SideState& st = side(s);
   const GlossySide& gs = glossy(s);
   const Representative& rep = indirect ? gs.rep_ind : gs.rep;
   if (!rep.valid()) return Rgb{0};
@@ -118,7 +129,8 @@ Rgb RadianceState::difference_term(size_t s, Vec3 wo_world, bool indirect) const
 }
 
 Rgb RadianceState::reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const {
-  const Rgb L = (indirect ? sides_[s].Ld_ind : sides_[s].Ld) + difference_term(s, wo_world, indirect);
+  const SideState& st = side(s);
+  const Rgb L = (indirect ? st.Ld_ind : st.Ld) + difference_term(s, wo_world, indirect);
   return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
 }
 

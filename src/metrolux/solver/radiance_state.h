@@ -9,10 +9,15 @@
 //   rep     representative irradiance sample E_rep from direction w_rep (and rep_ind)
 // so that the outgoing radiance toward w is
 //   L_s(w) = Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w),   R_s = E_rep * C_s / Lum(E_rep ⊙ Δa_s(w_rep)).
-// Ld and Ld_ind are kept for every side (SideState); C, C_ind, rep and rep_ind only for the sides
-// of glossy patches (GlossySide, through a dense index built once from the world's materials):
-// a diffuse side's C is always 0 and its representatives are never offered anything, so a
-// diffuse scene pays nothing for them.
+// Ld and Ld_ind (SideState) are kept only for the sides that have been given a value: a side has
+// a *slot* once light has reached it (the deposit fold appends slots in chain order, so their
+// order is deterministic) or once a value was set; every other side reads as zero. A side costs
+// its 4-byte slot index, and a reached side its slot (a closed interior reaches about one side of
+// each patch; the back sides of its walls never). C, C_ind, rep and rep_ind are kept only for the
+// sides of glossy patches (GlossySide, through a dense index built once from the world's
+// materials): a diffuse side's C is always 0 and its representatives are never offered anything,
+// so a diffuse scene pays nothing for them.
+#include "metrolux/util/chunked_vector.h"
 #include "metrolux/world/world.h"
 
 #include <bit>
@@ -42,9 +47,36 @@ class RadianceState {
  public:
   explicit RadianceState(const World& world);
 
-  size_t side_count() const { return sides_.size(); }
-  const SideState& side(size_t s) const { return sides_[s]; }
-  SideState& side(size_t s) { return sides_[s]; }
+  static constexpr uint32_t kNoSlot = UINT32_MAX;
+
+  size_t side_count() const { return slot_of_.size(); }
+  // Ld and Ld_ind of side s (zero for a side without a slot).
+  const SideState& side(size_t s) const {
+    const uint32_t k = slot_of_[s];
+    return k == kNoSlot ? kZeroSide : slots_[k];
+  }
+  // Side s's state to write; gives s a slot if it has none (not safe concurrently with anything
+  // else on this state).
+  SideState& side(size_t s) { return slots_[slot(s)]; }
+  // Sets side s's state; a side without a slot gets one only for a non-zero value.
+  void set_side(size_t s, const SideState& v);
+
+  // The slots: sides that have (or had) a value, in the order they got it.
+  size_t slot_count() const { return slots_.size(); }
+  // Side s's slot, or kNoSlot.
+  uint32_t slot_of(size_t s) const { return slot_of_[s]; }
+  // Side s's slot, appended if it has none.
+  uint32_t slot(size_t s) {
+    uint32_t& k = slot_of_[s];
+    if (k == kNoSlot) {
+      k = static_cast<uint32_t>(slots_.push_back(SideState{}));
+      side_of_slot_.push_back(static_cast<uint32_t>(s));
+    }
+    return k;
+  }
+  size_t side_of_slot(size_t k) const { return side_of_slot_[k]; }
+  SideState& slot_state(size_t k) { return slots_[k]; }
+  const SideState& slot_state(size_t k) const { return slots_[k]; }
   // Whether side s's patch is glossy (has a GlossySide).
   bool has_glossy(size_t s) const { return (glossy_bits_[patch_of(s) / 64] >> (patch_of(s) % 64)) & 1; }
   // The glossy part of side s: its own for a glossy patch, else a shared all-zero GlossySide
@@ -67,7 +99,7 @@ class RadianceState {
   // Emitted radiance of side s (Le of its material if it emits from that side, else 0).
   Rgb emitted(size_t s) const;
   // Direction-independent outgoing radiance Le + Ld of side s (what a bake stores).
-  Rgb main_radiance(size_t s) const { return emitted(s) + sides_[s].Ld; }
+  Rgb main_radiance(size_t s) const { return emitted(s) + side(s).Ld; }
   // Le + Ld of every patch's front and back side, one value per patch each (for per-vertex
   // smoothing and bakes).
   void main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const;
@@ -103,17 +135,21 @@ class RadianceState {
   const World& world() const { return *world_; }
 
   // Bytes per patch of the state of a world of `patches` patches of which `glossy_patches` are
-  // glossy: both sides' SideState, the glossy sides' GlossySide and the index (a bit and a
-  // fraction of a rank word per patch).
-  static double bytes_per_patch(size_t patches, size_t glossy_patches);
+  // glossy, when `reached_sides_per_patch` sides per patch (at most 2) have a slot: both sides'
+  // slot index, the reached sides' slots (SideState and the slot's side), the glossy sides'
+  // GlossySide and the glossy index (a bit and a fraction of a rank word per patch).
+  static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch);
   // The same from this state's containers as allocated (their capacity).
   double bytes_per_patch() const;
 
  private:
   static const GlossySide kNoGlossy;
+  static const SideState kZeroSide;
   Rgb shape(const Representative& rep, size_t s, Vec3 wo_world) const;
   const World* world_;
-  std::vector<SideState> sides_;
+  std::vector<uint32_t> slot_of_;          // per side: its slot or kNoSlot
+  ChunkedVector<SideState> slots_;         // by slot
+  ChunkedVector<uint32_t> side_of_slot_;   // by slot: its side
   std::vector<GlossySide> glossy_;     // by glossy_index
   std::vector<uint64_t> glossy_bits_;  // bit p: patch p is glossy
   std::vector<uint32_t> glossy_rank_;  // glossy patches in the words before each word

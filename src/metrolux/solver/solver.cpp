@@ -11,8 +11,8 @@
 //   3. update   Ld, Ld_ind, C, C_ind from the sums: the running average over all post-burn-in
 //               steps, or during burn-in this iteration's estimate alone (docs/DESIGN.md §7.3;
 //               burn_in.h decides which iterations are burn-in, §7.4), in parallel over the
-//               sides that have sums, which also refreshes their source densities (the next
-//               mapping is one scan of them; the two mappings' storage is reused);
+//               sides that have been reached (their slots, radiance_state.h); the next mapping
+//               is rebuilt in place from them and the emitters;
 //   4. report   the iteration's stats, the callbacks, the stopping test.
 //
 // A NOTE ON b. The paper's b = Lum(Σ Ld) only reproduces itself (docs/DESIGN.md §5.3): chains
@@ -113,21 +113,32 @@ class IterationDriver {
 
   // Phase 1: every chain runs its share of `steps` on the frozen radiance.
   void shoot(long long steps, bool metropolis_now) {
-    // The mapping two iterations old is rebuilt in place (no allocation, no page faults).
+    // The mapping is rebuilt in place (no allocation, no page faults); what the chains' carry-over
+    // needs of the last one is remembered first.
     arena_.execute([&] {
-      if (!densities_) densities_ = std::make_unique<SourceDensities>(world_, state_);
-      if (basic_)
-        basic_->rebuild(*densities_);
-      else
-        basic_ = std::make_unique<BasicMethod>(world_, state_, *densities_);
+      if (!basic_) {
+        basic_ = std::make_unique<BasicMethod>(world_, state_);
+        return;
+      }
+      std::vector<UnitPoint> points;
+      if (previous_was_metropolis_)
+        for (const TransferChain& c : chains_)
+          if (c.chain.has_state()) points.push_back(c.chain.point());
+      previous_basic_ = std::make_unique<BasicMethod>(basic_->remembered(points));
+      basic_->rebuild();
     });
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
-    std::unique_ptr<ReceiverConnection> connection;  // docs/DESIGN.md §6.5
-    if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0))
-      connection = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
-    if (connection) connection_bytes_ = std::max(connection_bytes_, connection->bytes_per_patch());
-    const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection.get());
+    // docs/DESIGN.md §6.5; built on basic_, rebuilt in place every Metropolis iteration.
+    ReceiverConnection* connection = nullptr;
+    if (metropolis_now && (o_.connection_share > 0 || o_.gathering_share > 0 || o_.area_floor_quantile > 0)) {
+      if (connection_)
+        arena_.execute([&] { connection_->rebuild(); });
+      else
+        connection_ = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+      connection = connection_.get();
+    }
+    const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection);
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
         const long long share = steps / o_.chains + (k < steps % o_.chains ? 1 : 0);
@@ -152,7 +163,7 @@ class IterationDriver {
   // Phase 3.
   DepositFold::Update update(double b, long long steps, bool burn_in) {
     DepositFold::Update u;
-    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in, densities_.get()); });
+    arena_.execute([&] { u = fold_.update(state_, b, steps, burn_in); });
     return u;
   }
 
@@ -171,7 +182,6 @@ class IterationDriver {
     if (cb_.on_progress)
       cb_.on_progress(o_.time_seconds > 0 ? std::min(1.0, is.seconds / o_.time_seconds)
                                           : static_cast<double>(stats_.steps) / static_cast<double>(o_.rays));
-    std::swap(previous_basic_, basic_);  // basic_ now holds the older mapping, to be rebuilt
     previous_was_metropolis_ = metropolis_now;
     if (tally.steps > 0) return true;
     log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
@@ -180,11 +190,10 @@ class IterationDriver {
   }
 
   SolverStats finish() {
-    // The state, the sums and the two mappings (this and the last iteration's) as allocated.
-    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count()) + connection_bytes_;
-    bytes += densities_ ? densities_->bytes_per_patch() : 0.0;
-    for (const auto* basic : {basic_.get(), previous_basic_.get()})
-      if (basic) bytes += basic->bytes_per_patch();
+    // The state, the sums, the mapping and the receiver connection as allocated.
+    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count());
+    if (basic_) bytes += basic_->bytes_per_patch();
+    if (connection_) bytes += connection_->bytes_per_patch();
     stats_.bytes_per_patch = static_cast<size_t>(std::lround(bytes));
     stats_.burn_in_iterations = burn_in_.count_among(stats_.iterations);
     stats_.interrupted = cancelled();
@@ -206,10 +215,10 @@ class IterationDriver {
   DepositFold fold_;
   NormalisationEstimate b_estimate_;
   tbb::task_arena arena_;
-  std::unique_ptr<SourceDensities> densities_;           // kept up to date by the update
-  std::unique_ptr<BasicMethod> basic_, previous_basic_;  // this and the last iteration's mapping
+  std::unique_ptr<BasicMethod> basic_;           // this iteration's mapping, rebuilt in place
+  std::unique_ptr<BasicMethod> previous_basic_;  // what the chains' carry-over needs of the last one
   bool previous_was_metropolis_ = false;
-  double connection_bytes_ = 0;  // per patch, the largest of the iterations' receiver connections
+  std::unique_ptr<ReceiverConnection> connection_;  // a Metropolis iteration's, rebuilt in place
   SolverStats stats_;
 };
 

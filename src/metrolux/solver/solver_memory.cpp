@@ -6,17 +6,19 @@
 namespace metrolux {
 
 double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
-  // Per side, a double and a float (the power and the lobe probability) in the source densities
-  // and in each of the two mappings that live at once (this iteration's and the previous one's,
-  // solver.cpp; their CDF guide tables add a fraction of a byte); the float only in a world with
-  // a glossy patch (SourceDensities). The solve's own stats report the figure from the allocated
-  // containers (SolverStats::bytes_per_patch).
-  const double basic_method_per_patch = 3.0 * 2.0 * (sizeof(double) + (glossy_patches > 0 ? sizeof(float) : 0));
-  // A Metropolis iteration's receiver connection (connection.h): a CDF entry per side and the
-  // patch's area.
-  const double connection_per_patch = 2.0 * sizeof(double) + sizeof(float);
-  return RadianceState::bytes_per_patch(patches, glossy_patches) + DepositFold::bytes_per_patch(patches, glossy_patches) +
-         basic_method_per_patch + connection_per_patch;
+  // At most: every side reached (a slot, its Ld and both kinds of sums, radiance_state.h,
+  // deposit_fold.h). A closed interior reaches about one side per patch, so a solve's own
+  // figure (SolverStats::bytes_per_patch, from the allocated containers) is usually well below.
+  constexpr double kReached = 2.0;
+  // The mapping (basic_method.h) and a Metropolis iteration's receiver connection
+  // (connection.h): a CDF entry per side each and their guide tables (at most half an entry per
+  // side), the lobe probability of each glossy side and the connection's patch areas.
+  const double cdf_per_patch = 2.0 * (sizeof(double) + 0.5 * sizeof(uint32_t));
+  const double mapping_per_patch = cdf_per_patch + 2.0 * sizeof(float) * static_cast<double>(glossy_patches) /
+                                                       static_cast<double>(patches > 0 ? patches : 1);
+  const double connection_per_patch = cdf_per_patch + sizeof(float);
+  return RadianceState::bytes_per_patch(patches, glossy_patches, kReached) +
+         DepositFold::bytes_per_patch(patches, glossy_patches, kReached, true) + mapping_per_patch + connection_per_patch;
 }
 
 double solver_bytes_per_patch(const World& world) {

@@ -1,9 +1,11 @@
 #pragma once
-// Bytes per patch of the solver's state before a solve (what `metrolux info`, the memory check
-// and `bench scale` use): the radiance state (radiance_state.h: every side's Ld, the glossy
-// sides' representatives), the fold's sums (deposit_fold.h), the source densities and the two
-// mappings (basic_method.h) and a Metropolis iteration's receiver connection (connection.h). It depends on how many patches are glossy. After a solve,
-// SolverStats::bytes_per_patch is the same sum from the containers as allocated.
+// Bytes per patch of the solver's state before a solve, at most (what `metrolux info` and the
+// memory check use): the radiance state (radiance_state.h: the slot index, the reached sides' Ld,
+// the glossy sides' representatives), the fold's sums (deposit_fold.h), the mapping
+// (basic_method.h) and a Metropolis iteration's receiver connection (connection.h), with every
+// side reached. It depends on how many patches are glossy. After a solve,
+// SolverStats::bytes_per_patch is the same sum from the containers as allocated (the sides the
+// solve actually reached).
 #include "metrolux/world/world.h"
 
 #include <cstddef>
