@@ -28,9 +28,9 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world
   rebuild();
 }
 
-void BasicMethod::compute_side(size_t s, std::span<double> w) {
-  const double main = kPi * std::max(0.0f, luminance(state_.main_radiance(s)));
-  const double power = world_.open_area_of(s) * main;  // the buried part shoots nothing (open_area.h)
+void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w) {
+  const double main = kPi * std::max(0.0f, luminance(main_radiance));
+  const double power = open_area * main;  // the buried part shoots nothing (open_area.h)
   w[s] = std::isfinite(power) ? power : 0.0;
   if (p_glossy_.empty() || !state_.has_glossy(s)) return;
   float& pg = p_glossy_[state_.glossy_index(s)];
@@ -56,9 +56,21 @@ void BasicMethod::rebuild() {
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
   // or has a slot (a side without one has Ld = 0 and no representative).
   if (state_.glossy_side_count() > 0) p_glossy_.assign(state_.glossy_side_count(), 0.0f);
-  for (uint32_t s : emitting_sides_) compute_side(s, w);
+  // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
+  // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
+  for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s), w);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t k = r.begin(); k != r.end(); ++k) compute_side(state_.side_of_slot(k), w);
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const SlotInfo& info = state_.slot_info(k);
+      const Rgb Ld = state_.slot_state(k).Ld;
+      if (!info.emits && !info.glossy) {  // the common case, without any per-side lookup
+        const double main = kPi * std::max(0.0f, luminance(Ld));  // as compute_side
+        const double power = info.open_area * main;
+        w[info.side] = std::isfinite(power) ? power : 0.0;
+        continue;
+      }
+      compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area, w);
+    }
   });
   cdf_.end_build();
 }

@@ -82,9 +82,9 @@ class BasicMethod {
   bool source_of(double u1, size_t& src, double& u1r, float& pg) const;
   struct Remembering {};
   BasicMethod(const World& world, const RadianceState& state, Remembering) : world_(world), state_(state) {}
-  // Side s's power and (if glossy) lobe probability from the state as it is now, into w[s] and
-  // p_glossy_.
-  void compute_side(size_t s, std::span<double> w);
+  // Side s's power from its main radiance Le + Ld and open area, and (if glossy) its lobe
+  // probability from the state as it is now, into w[s] and p_glossy_.
+  void compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w);
 
   const World& world_;
   const RadianceState& state_;

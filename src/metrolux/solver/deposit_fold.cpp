@@ -100,7 +100,6 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   if (!burn_in) post_burn_in_steps_ += steps;
   const double n = static_cast<double>(burn_in ? steps : post_burn_in_steps_);
   const double inv = 1.0 / n;
-  const World& world = state.world();
   // Slots given by others than add (a start, a value set directly) have zero sums.
   const size_t slots = state.slot_count();
   absolute_.grow_to(slots);
@@ -113,7 +112,8 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
     double change = 0, power = 0;
     const size_t end = std::min(slots, (block + 1) * kSlotsPerBlock);
     for (size_t k = block * kSlotsPerBlock; k < end; ++k) {
-      const size_t side = state.side_of_slot(k);
+      const SlotInfo& info = state.slot_info(k);
+      const size_t side = info.side;
       SideState& st = state.slot_state(k);
       Sums& abs = absolute_[k];
       const Rgb old = st.Ld;
@@ -130,7 +130,7 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
       st.Ld_ind = mi.to_rgb(inv);
       GlossySums* gsum = nullptr;
       float C = 0;
-      if (state.has_glossy(side)) {
+      if (info.glossy) {
         const size_t g = state.glossy_index(side);
         gsum = &glossy_sums_[g];
         GlossySide& gs = state.glossy(side);
@@ -148,7 +148,7 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
         if (has_scaled) scaled_[k] = Sums{};
         if (gsum) *gsum = GlossySums{};
       }
-      const double area = world.patch(RadianceState::patch_of(side)).area;
+      const double area = info.area;
       change += std::abs(luminance(st.Ld - old)) * area;
       power += luminance(st.Ld) * area;
     }

@@ -13,7 +13,7 @@ const SideState RadianceState::kZeroSide{};
 
 RadianceState::RadianceState(const World& world)
     : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), slots_(2 * world.patch_count()),
-      side_of_slot_(2 * world.patch_count()) {
+      slot_info_(2 * world.patch_count()) {
   CHECK_MSG(slot_of_.size() < kNoSlot, "{} patch sides: more than the slot index holds", slot_of_.size());
   const size_t n = world.patch_count(), words = (n + 63) / 64;
   glossy_bits_.assign(words, 0);
@@ -34,6 +34,19 @@ GlossySide& RadianceState::glossy(size_t s) {
   return glossy_[glossy_index(s)];
 }
 
+uint32_t RadianceState::add_slot(size_t s) {
+  SlotInfo info;
+  info.side = static_cast<uint32_t>(s);
+  info.area = world_->patch(patch_of(s)).area;
+  info.open_area = world_->open_area_of(s);
+  info.glossy = has_glossy(s);
+  info.emits = !is_black(emitted(s));
+  const auto k = static_cast<uint32_t>(slots_.push_back(SideState{}));
+  slot_info_.push_back(info);
+  slot_of_[s] = k;
+  return k;
+}
+
 void RadianceState::set_side(size_t s, const SideState& v) {
   if (slot_of_[s] == kNoSlot && is_black(v.Ld) && is_black(v.Ld_ind)) return;
   side(s) = v;
@@ -43,7 +56,7 @@ double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, dou
   if (patches == 0) return 0.0;
   const double words = static_cast<double>((patches + 63) / 64);
   const double bytes = 2.0 * static_cast<double>(patches) * sizeof(uint32_t) +
-                       reached_sides_per_patch * static_cast<double>(patches) * (sizeof(SideState) + sizeof(uint32_t)) +
+                       reached_sides_per_patch * static_cast<double>(patches) * (sizeof(SideState) + sizeof(SlotInfo)) +
                        2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySide) +
                        words * (sizeof(uint64_t) + sizeof(uint32_t));
   return bytes / static_cast<double>(patches);
@@ -53,7 +66,7 @@ double RadianceState::bytes_per_patch() const {
   const size_t patches = world_->patch_count();
   if (patches == 0) return 0.0;
   const double bytes = static_cast<double>(slot_of_.capacity() * sizeof(uint32_t) + slots_.capacity_bytes() +
-                                           side_of_slot_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) +
+                                           slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) +
                                            glossy_bits_.capacity() * sizeof(uint64_t) +
                                            glossy_rank_.capacity() * sizeof(uint32_t));
   return bytes / static_cast<double>(patches);

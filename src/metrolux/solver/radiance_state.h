@@ -37,6 +37,16 @@ struct SideState {
   Rgb Ld{0}, Ld_ind{0};
 };
 
+// What the per-iteration passes over the slots need of a slot's side, kept with the slot so
+// that they read it in slot order instead of looking it up in the world's per-side tables.
+struct SlotInfo {
+  uint32_t side = 0;
+  float area = 0;       // the patch's area
+  float open_area = 0;  // World::open_area_of(side)
+  bool glossy = false;  // has_glossy(side)
+  bool emits = false;   // emitted(side) is not black
+};
+
 // The glossy-only part of a side's state (sides of glossy patches only).
 struct GlossySide {
   float C = 0, C_ind = 0;
@@ -67,14 +77,11 @@ class RadianceState {
   uint32_t slot_of(size_t s) const { return slot_of_[s]; }
   // Side s's slot, appended if it has none.
   uint32_t slot(size_t s) {
-    uint32_t& k = slot_of_[s];
-    if (k == kNoSlot) {
-      k = static_cast<uint32_t>(slots_.push_back(SideState{}));
-      side_of_slot_.push_back(static_cast<uint32_t>(s));
-    }
-    return k;
+    const uint32_t k = slot_of_[s];
+    return k != kNoSlot ? k : add_slot(s);
   }
-  size_t side_of_slot(size_t k) const { return side_of_slot_[k]; }
+  size_t side_of_slot(size_t k) const { return slot_info_[k].side; }
+  const SlotInfo& slot_info(size_t k) const { return slot_info_[k]; }
   SideState& slot_state(size_t k) { return slots_[k]; }
   const SideState& slot_state(size_t k) const { return slots_[k]; }
   // Whether side s's patch is glossy (has a GlossySide).
@@ -136,7 +143,7 @@ class RadianceState {
 
   // Bytes per patch of the state of a world of `patches` patches of which `glossy_patches` are
   // glossy, when `reached_sides_per_patch` sides per patch (at most 2) have a slot: both sides'
-  // slot index, the reached sides' slots (SideState and the slot's side), the glossy sides'
+  // slot index, the reached sides' slots (SideState and SlotInfo), the glossy sides'
   // GlossySide and the glossy index (a bit and a fraction of a rank word per patch).
   static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch);
   // The same from this state's containers as allocated (their capacity).
@@ -147,9 +154,10 @@ class RadianceState {
   static const SideState kZeroSide;
   Rgb shape(const Representative& rep, size_t s, Vec3 wo_world) const;
   const World* world_;
-  std::vector<uint32_t> slot_of_;          // per side: its slot or kNoSlot
-  ChunkedVector<SideState> slots_;         // by slot
-  ChunkedVector<uint32_t> side_of_slot_;   // by slot: its side
+  uint32_t add_slot(size_t s);
+  std::vector<uint32_t> slot_of_;      // per side: its slot or kNoSlot
+  ChunkedVector<SideState> slots_;     // by slot
+  ChunkedVector<SlotInfo> slot_info_;  // by slot: its side
   std::vector<GlossySide> glossy_;     // by glossy_index
   std::vector<uint64_t> glossy_bits_;  // bit p: patch p is glossy
   std::vector<uint32_t> glossy_rank_;  // glossy patches in the words before each word
