@@ -35,56 +35,49 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
     floor_area_ = sorted[k];
   }
-  // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
-  // Built once: it does not depend on the radiance.
-  const std::span<double> weight = receivers_.albedo.begin_build(state.side_count());
-  for (size_t s = 0; s < weight.size(); ++s) {
-    weight[s] = 0.0;
-    if (!(world.open_area_of(s) > 0)) continue;
-    const Material& m = world.material(RadianceState::patch_of(s));
-    const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
-    weight[s] = a > 0 && std::isfinite(a) ? a : 0.0;
-  }
-  receivers_.albedo.end_build();
   rebuild();
 }
 
 void ReceiverConnection::rebuild() {
-  // The radiance term over the sides with a slot (every other side has Ld = 0), in slot order,
-  // only where the albedo term is non-zero (a receiver at all).
-  const size_t slots = state_.slot_count();
-  receivers_.state = &state_;
-  const std::span<double> weight = receivers_.radiance.begin_build(slots);
-  for (size_t k = 0; k < slots; ++k) {
-    const size_t s = state_.side_of_slot(k);
-    weight[k] = 0.0;
-    if (!(receivers_.albedo.pmf(s) > 0)) continue;
-    const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state_.slot_state(k).Ld));
-    weight[k] = std::isfinite(r) ? r : 0.0;
+  const World& world = world_;
+  const RadianceState& state = state_;
+  const size_t sides = state.side_count();
+  // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
+  auto albedo = [&](size_t s) -> double {
+    if (!(world.open_area_of(s) > 0)) return 0.0;
+    const Material& m = world.material(RadianceState::patch_of(s));
+    const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
+    return a > 0 && std::isfinite(a) ? a : 0.0;
+  };
+  // The weights are written straight into the distribution's storage (no per-side temporaries,
+  // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
+  const std::span<double> weight = receivers_.begin_build(sides);
+  double radiance_sum = 0, albedo_sum = 0;
+  for (size_t s = 0; s < sides; ++s) {
+    weight[s] = 0.0;
+    const double a = albedo(s);
+    if (!(a > 0)) continue;
+    const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state.side(s).Ld));
+    weight[s] = std::isfinite(r) ? r : 0.0;
+    radiance_sum += weight[s];
+    albedo_sum += a;
   }
-  receivers_.radiance.end_build();
-}
-
-size_t ReceiverConnection::Receivers::sample(double v) const {
-  if (radiance.empty()) return albedo.sample(v);
-  // The albedo term's share first, then the radiance term's, each with v rescaled.
-  constexpr double kLast = 0x1.fffffffffffffp-1;  // the largest double below 1
-  if (v < kAlbedoShare) return albedo.sample(std::min(v / kAlbedoShare, kLast));
-  return state->side_of_slot(radiance.sample(std::min((v - kAlbedoShare) / (1 - kAlbedoShare), kLast)));
-}
-
-double ReceiverConnection::Receivers::pmf(size_t side) const {
-  const double a = albedo.pmf(side);
-  if (radiance.empty() || !(a > 0)) return radiance.empty() ? a : 0.0;
-  const uint32_t k = state->slot_of(side);
-  return kAlbedoShare * a + (1 - kAlbedoShare) * (k == RadianceState::kNoSlot ? 0.0 : radiance.pmf(k));
+  if (!(albedo_sum > 0)) {
+    for (size_t s = 0; s < sides; ++s) weight[s] = 0.0;
+    receivers_.end_build();  // empty: can_sample() is false
+    return;
+  }
+  // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
+  // radiance has arrived).
+  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
+  for (size_t s = 0; s < sides; ++s) weight[s] += c * albedo(s);
+  receivers_.end_build();
 }
 
 double ReceiverConnection::bytes_per_patch() const {
   const size_t patches = world_.patch_count();
   if (patches == 0) return 0.0;
-  return (2.0 * static_cast<double>(patches) * receivers_.albedo.bytes_per_item() +
-          static_cast<double>(receivers_.radiance.size()) * receivers_.radiance.bytes_per_item() +
+  return (2.0 * static_cast<double>(patches) * receivers_.bytes_per_item() +
           static_cast<double>(area_.capacity() * sizeof(float))) /
          static_cast<double>(patches);
 }

@@ -31,12 +31,10 @@
 // Metropolis-Hastings with the proposal density in the ratio), and estimate b = ∫ I du by the
 // mean of I/Q over them.
 //
-// q_i = (1/3) a_i / Σa + (2/3) r_i / Σr, a_i = f_i Lum(kd_i + ks_i), r_i = f_i Lum(Ld_i) (r_i = 0
-// where a_i is; q_i = a_i / Σa while no radiance has arrived): the receiver's share of ∫I is
-// about Lum(Ld_i) (its reflected radiance, not its power: I grows like 1/A_i), and the albedo
-// term covers receivers the radiance estimate has not reached yet. f_i is the importance's area
-// factor (below). The albedo term is built once; the radiance term, rebuilt every Metropolis
-// iteration, runs over the sides light has reached only (their slots, radiance_state.h).
+// q_i ∝ f_i (Lum(Ld_i) + c Lum(kd_i + ks_i)): the receiver's share of ∫I is about Lum(Ld_i)
+// (its reflected radiance, not its power: I grows like 1/A_i), and the albedo term (a third of
+// the total) covers receivers the radiance estimate has not reached yet. f_i is the importance's
+// area factor (below).
 //
 // The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
 // A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
@@ -93,17 +91,7 @@ class ReceiverConnection {
   // (open_area.h). Both receiver-driven techniques start here.
   bool sample_receiver(double v_recv, double xb1, double xb2, uint32_t& side, PatchGeometry& gx, Vec3& x) const;
 
-  // The receivers' distribution q_i: the albedo term over all sides, the radiance term over
-  // the state's slots, sampled as their mixture with one number.
-  struct Receivers {
-    Distribution1D albedo;    // by side
-    Distribution1D radiance;  // by slot
-    const RadianceState* state = nullptr;
-    bool empty() const { return albedo.empty(); }
-    size_t sample(double v) const;  // the side for v in [0, 1)
-    double pmf(size_t side) const;  // q_side
-  };
-  Receivers receivers_;
+  Distribution1D receivers_;
   std::vector<float> area_;  // per patch: the triangle's area
   double floor_area_ = 0;
 };

@@ -104,6 +104,21 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   const size_t slots = state.slot_count();
   absolute_.grow_to(slots);
   if (!scaled_.empty()) scaled_.grow_to(slots);
+  // New slots are in fold order; once they are half as many as the ones in side order, all are
+  // put in side order (amortised: a slot is moved O(log slots) times).
+  if (slots > sorted_slots_ + sorted_slots_ / 2 + kSlotsPerBlock) {
+    std::vector<uint32_t> order;
+    state.sort_slots(order);
+    auto permute = [&](ChunkedVector<Sums>& v) {
+      if (v.empty()) return;
+      ChunkedVector<Sums> sorted(state.side_count());
+      for (uint32_t k : order) sorted.push_back(v[k]);
+      v = std::move(sorted);
+    };
+    permute(absolute_);
+    permute(scaled_);
+    sorted_slots_ = slots;
+  }
   const bool has_scaled = !scaled_.empty();
   // Per block: (change, power), added in block order below.
   const size_t blocks = (slots + kSlotsPerBlock - 1) / kSlotsPerBlock;

@@ -137,6 +137,7 @@ class DepositFold {
   ChunkedVector<Sums> absolute_, scaled_;
   std::vector<GlossySums> glossy_sums_;
   std::vector<double> partials_;  // the update's per-block (change, power)
+  size_t sorted_slots_ = 0;       // slots in side order after the last RadianceState::sort_slots
   long long post_burn_in_steps_ = 0;
 };
 

@@ -47,6 +47,25 @@ uint32_t RadianceState::add_slot(size_t s) {
   return k;
 }
 
+void RadianceState::sort_slots(std::vector<uint32_t>& order) {
+  order.clear();
+  order.reserve(slots_.size());
+  for (uint32_t& k : slot_of_)
+    if (k != kNoSlot) {
+      const auto j = static_cast<uint32_t>(order.size());
+      order.push_back(k);
+      k = j;
+    }
+  ChunkedVector<SideState> slots(slot_of_.size());
+  ChunkedVector<SlotInfo> info(slot_of_.size());
+  for (uint32_t k : order) {
+    slots.push_back(slots_[k]);
+    info.push_back(slot_info_[k]);
+  }
+  slots_ = std::move(slots);
+  slot_info_ = std::move(info);
+}
+
 void RadianceState::set_side(size_t s, const SideState& v) {
   if (slot_of_[s] == kNoSlot && is_black(v.Ld) && is_black(v.Ld_ind)) return;
   side(s) = v;

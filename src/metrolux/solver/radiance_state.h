@@ -80,6 +80,10 @@ class RadianceState {
     const uint32_t k = slot_of_[s];
     return k != kNoSlot ? k : add_slot(s);
   }
+  // Renumbers the slots in side order (the passes over the slots then read the world's and the
+  // glossy sides' tables in order); order[j] receives the old number of the new slot j, for
+  // whoever keeps arrays by slot. Deterministic: it depends on which sides have slots only.
+  void sort_slots(std::vector<uint32_t>& order);
   size_t side_of_slot(size_t k) const { return slot_info_[k].side; }
   const SlotInfo& slot_info(size_t k) const { return slot_info_[k]; }
   SideState& slot_state(size_t k) { return slots_[k]; }
