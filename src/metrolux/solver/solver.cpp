@@ -135,7 +135,9 @@ class IterationDriver {
       if (connection_)
         arena_.execute([&] { connection_->rebuild(); });
       else
-        connection_ = std::make_unique<ReceiverConnection>(world_, state_, *basic_, o_.area_floor_quantile);
+        connection_ = std::make_unique<ReceiverConnection>(
+            world_, state_, *basic_, o_.area_floor_quantile,
+            o_.receiver_complement ? 1 - o_.connection_share - o_.gathering_share : 0.0);
       connection = connection_.get();
     }
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection);
