@@ -28,7 +28,7 @@ UnitPoint with_cosine_direction(double u1, double u2, const Vec3& local, double 
 
 ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
                                        double area_floor_quantile, double uniform_share)
-    : world_(world), state_(state), basic_(basic), area_(world.patch_count()) {
+    : world_(world), state_(state), basic_(basic), area_(world.patch_count()), uniform_share_(uniform_share) {
   for (size_t p = 0; p < area_.size(); ++p) area_[p] = world.patch(p).area;
   if (area_floor_quantile > 0 && !area_.empty()) {
     std::vector<float> sorted = area_;
@@ -36,6 +36,12 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
     floor_area_ = sorted[k];
   }
+  rebuild();
+}
+
+void ReceiverConnection::rebuild() {
+  const World& world = world_;
+  const RadianceState& state = state_;
   const size_t sides = state.side_count();
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
   auto albedo = [&](size_t s) -> double {
@@ -44,8 +50,8 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
     return a > 0 && std::isfinite(a) ? a : 0.0;
   };
-  // The weights are written straight into the distribution's storage (no per-side temporaries:
-  // this is built every Metropolis iteration), the albedo recomputed rather than stored.
+  // The weights are written straight into the distribution's storage (no per-side temporaries,
+  // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
   const std::span<double> weight = receivers_.begin_build(sides);
   double radiance_sum = 0, albedo_sum = 0, area_radiance_sum = 0;
   for (size_t s = 0; s < sides; ++s) {
@@ -59,10 +65,12 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
     albedo_sum += a;
   }
   // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r.
-  const double su_over_area = uniform_share > 0 && area_radiance_sum > 0 ? uniform_share * radiance_sum / area_radiance_sum : 0.0;
+  const double su_over_area =
+      uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
   auto complement = [&](size_t s) { return std::max(kMinComplement, 1.0 - su_over_area * area_[s / 2]); };
   if (!(albedo_sum > 0)) {
-    receivers_ = Distribution1D();  // empty: can_sample() is false
+    for (size_t s = 0; s < sides; ++s) weight[s] = 0.0;
+    receivers_.end_build();  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any

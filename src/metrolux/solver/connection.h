@@ -65,6 +65,9 @@ class ReceiverConnection {
   // complement of what those cover (below; 0: the plain weights).
   ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
                      double area_floor_quantile, double uniform_share = 0);
+  // Freezes it again from the state and `basic` as they are now (a later iteration's), reusing
+  // the receiver distribution's storage.
+  void rebuild();
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
   double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }
@@ -104,6 +107,7 @@ class ReceiverConnection {
 
   Distribution1D receivers_;
   std::vector<float> area_;  // per patch: the triangle's area
+  double uniform_share_ = 0;
   double floor_area_ = 0;
 };
 
