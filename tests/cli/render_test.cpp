@@ -55,12 +55,15 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_LE(j["acceptance_rate"].get<double>(), 1.0);
   EXPECT_EQ(j["image_pass"]["kind"], "image_pass");
   // Camera samples of the gather film: passes of 4 spp until the noise target, at least 2, at
-  // most --max-spp (256).
+  // most --max-spp (256); a pass may be cut to the even spp the target is projected to need
+  // (render/film.h), so every pass has 2 to 4 spp.
   const long long samples = j["image_pass"]["samples"].get<long long>();
-  EXPECT_EQ(samples % (4 * 32 * 24), 0);
+  const long long passes = j["image_pass"]["passes"].get<long long>();
+  EXPECT_EQ(samples % (2 * 32 * 24), 0);
   EXPECT_GE(samples, 2 * 4 * 32 * 24);
   EXPECT_LE(samples, 256 * 32 * 24);
-  EXPECT_EQ(j["image_pass"]["passes"].get<long long>() * 4 * 32 * 24, samples);
+  EXPECT_LE(samples, passes * 4 * 32 * 24);
+  EXPECT_GE(samples, passes * 2 * 32 * 24);
   // --patches auto (the default): the 32 quads of the box are split to at least the smallest
   // budget (2000 patches for 20000 rays), and the options record says "auto".
   EXPECT_EQ(j["options"]["patches"], "auto");

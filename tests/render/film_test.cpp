@@ -1,6 +1,7 @@
 // Film: determinism across runs and thread counts, stratification, filters, passes, cancel,
 // progress.
 #include "metrolux/render/film.h"
+#include "metrolux/util/error.h"
 
 #include <gtest/gtest.h>
 
@@ -40,9 +41,10 @@ TEST(Film, BitIdenticalForSameSeedAndAnyThreadCount) {
   EXPECT_EQ(a.passes, 1);
 }
 
-// Stratified samples integrate a linear function over the pixel almost exactly: with a k x k
-// jittered grid (or n-rooks) the error of the mean of px over a pixel is at most 1/(2 spp)-ish,
-// far below the 1/sqrt(12 spp) of independent samples.
+// Stratified samples integrate a linear function over the pixel almost exactly: each of the
+// pixel's two streams of n_k samples has its film positions stratified into n_k strata per axis
+// (Owen-scrambled Sobol), so the error of the mean of px over a pixel has sd about
+// sqrt(sum_k 1 / (12 n_k)) / spp, far below the 1/sqrt(12 spp) of independent samples.
 TEST(Film, StratifiedSamplesCoverThePixel) {
   for (int spp : {16, 7}) {
     FilmOptions o;
@@ -52,12 +54,11 @@ TEST(Film, StratifiedSamplesCoverThePixel) {
     });
     double worst = 0;
     for (const Rgb& p : r.image.pixels) worst = std::max({worst, std::abs(p.r - 0.5), std::abs(p.g - 0.5)});
-    // Stratified: the pixel mean of the fractional position deviates from 1/2 by the mean of the
-    // spp jitters divided by the strata per axis (4 for the 4x4 grid, 7 for 7-rooks), sd
-    // 1/(strata sqrt(12 spp)). Independent samples would have sd 1/sqrt(12 spp), a worst over
-    // 64 pixels near 2.5 times that: 0.18 (spp 16) and 0.27 (spp 7), far above this bound.
-    const double strata = spp == 16 ? 4 : 7;
-    EXPECT_LT(worst, 4.5 / (strata * std::sqrt(12.0 * spp))) << "spp " << spp;
+    // Independent samples would have sd 1/sqrt(12 spp), a worst over 64 pixels near 2.5 times
+    // that: 0.18 (spp 16) and 0.27 (spp 7), far above this bound (0.041 and 0.14).
+    const double n1 = spp / 2, n0 = spp - n1;
+    const double sd = std::sqrt(1.0 / (12 * n0) + 1.0 / (12 * n1)) / spp;
+    EXPECT_LT(worst, 4.5 * sd) << "spp " << spp;
   }
 }
 
@@ -87,19 +88,21 @@ TEST(Film, PassesAverageAndVarianceOfTheMean) {
   o.passes = 8;
   o.compute_variance = true;
   // Uniform noise: mean 0.5, variance 1/12 per sample, so the variance of a 32-sample mean is
-  // 1/384 ~ 0.0026.
-  const FilmResult r = render_film(16, 16, o, [](float, float, Rng& rng) { return Rgb{rng.uniform()}; });
+  // 1/384 ~ 0.0026. Each pixel's variance_of_mean has one degree of freedom (the streams'
+  // difference): over 4096 pixels their mean has a relative sd of sqrt(2 / 4096) = 2.2%.
+  constexpr int kSize = 64, kPixels = kSize * kSize;
+  const FilmResult r = render_film(kSize, kSize, o, [](float, float, Rng& rng) { return Rgb{rng.uniform()}; });
   EXPECT_EQ(r.passes, 8);
-  EXPECT_EQ(r.samples, 16LL * 16 * 32);
+  EXPECT_EQ(r.samples, 1LL * kPixels * 32);
   double mean = 0, var = 0;
   for (size_t i = 0; i < r.image.pixels.size(); ++i) {
     mean += r.image.pixels[i].r;
     var += r.variance_of_mean.pixels[i].r;
   }
-  mean /= 256;
-  var /= 256;
-  EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(1.0 / 384 / 256));
-  EXPECT_NEAR(var, 1.0 / 384, 0.15 / 384);
+  mean /= kPixels;
+  var /= kPixels;
+  EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(1.0 / 384 / kPixels));
+  EXPECT_NEAR(var, 1.0 / 384, 0.08 / 384);
 }
 
 TEST(Film, CancelStopsAndProgressIsMonotonic) {
@@ -230,6 +233,88 @@ TEST(Film, NonFiniteSamplesCountAsZero) {
   });
   EXPECT_EQ(r.image.at(0, 0), Rgb{0.0f});
   EXPECT_EQ(r.image.at(1, 0), Rgb{1.0f});
+}
+
+}  // namespace
+}  // namespace metrolux
+
+namespace metrolux {
+namespace {
+
+// A pixel's radiance that stratified numbers integrate far better than independent ones: an
+// edge across the pixel (the film position) and a light seen or hidden (a step in one of the
+// pixel's sequence numbers, as the gather's emitter sample), plus independent noise.
+Rgb stratified_integrand(float px, float, Rng& rng, Rgb&, const PixelSequence& seq) {
+  const float edge = px - std::floor(px) < 0.4f ? 1.0f : 0.2f;
+  const float light = seq.point<3>(9)[0] < 0.3f ? 2.0f : 0.0f;
+  return Rgb{edge + light + 0.1f * rng.uniform(), edge, light};
+}
+
+// The noise estimate behind --image-noise and the progress bar is honest for stratified samples:
+// the film's predicted noise (FilmResult::noise) and its per-pixel variance_of_mean match what
+// 8 seeds measure (film_noise_across; the spread of the pixel means). The sample variance of
+// independent samples (the earlier estimate) over-states the noise of this integrand at 16 spp
+// about 5x (its variance 20x): it fails both checks.
+TEST(Film, NoiseEstimateIsHonestForStratifiedSamples) {
+  constexpr int kSize = 64, kSeeds = 8;
+  std::vector<FilmResult> runs;
+  double predicted2 = 0, predicted_var = 0;
+  for (int k = 0; k < kSeeds; ++k) {
+    FilmOptions o;
+    o.spp = 4;
+    o.passes = 4;
+    o.seed = 300 + k;
+    o.compute_variance = true;
+    runs.push_back(render_film(kSize, kSize, o, stratified_integrand));
+    predicted2 += runs.back().noise * runs.back().noise / kSeeds;
+    for (const Rgb& v : runs.back().variance_of_mean.pixels) predicted_var += v.g / (kSeeds * kSize * kSize);
+  }
+  std::vector<const Image*> images;
+  for (const FilmResult& r : runs) images.push_back(&r.image);
+  const double measured = film_noise_across(images);
+  // The variance of one pixel's mean of the edge channel (g), measured over pixels and seeds
+  // (every pixel has the same expectation).
+  double s = 0, q = 0;
+  for (const Image* im : images)
+    for (const Rgb& p : im->pixels) {
+      s += p.g;
+      q += double(p.g) * p.g;
+    }
+  const double n = double(kSeeds) * kSize * kSize;
+  const double measured_var = (q - s * s / n) / (n - 1);
+  std::printf("16 spp stratified: noise predicted %.4f, measured %.4f; edge variance predicted %.3g, measured %.3g\n",
+              std::sqrt(predicted2), measured, predicted_var, measured_var);
+  // 32k pixel terms of one degree of freedom: the ratio's sd is under 1%.
+  EXPECT_NEAR(std::sqrt(predicted2) / measured, 1.0, 0.06);
+  EXPECT_NEAR(predicted_var / measured_var, 1.0, 0.1);
+  // And the stratification is there to see: independent samples' variance of the edge mean would
+  // be 0.4 * 0.6 * 0.8^2 / 16 = 0.0096.
+  EXPECT_LT(measured_var, 0.2 * 0.0096);
+}
+
+TEST(Film, NoiseAcrossNeedsTwoRendersOfOneSize) {
+  const Image a(4, 4), b(4, 5);
+  EXPECT_THROW(film_noise_across({&a}), Error);
+  EXPECT_THROW(film_noise_across({&a, &b}), Error);
+  EXPECT_EQ(film_noise_across({&a, &a}), 0.0);  // a black image is exact
+}
+
+// A noise target ends the film near the samples it needs: the last pass is shortened to the
+// spp the measured convergence predicts (even, for the two streams), not a whole pass beyond.
+// Uniform noise 0.5 + u: mean 1, variance 1/12, floor 0.1, so noise(n) = sqrt(1 / (12 n)) / 1.1
+// reaches 0.0305 at n = 74.0; whole passes of 16 would stop at 80.
+TEST(Film, NoiseTargetShortensTheLastPass) {
+  FilmOptions o;
+  o.spp = 16;
+  o.passes = 64;
+  o.seed = 5;
+  o.target_noise = 0.0305;
+  const FilmResult r = render_film(64, 64, o, [](float, float, Rng& rng, Rgb&) { return Rgb{0.5f + rng.uniform()}; });
+  ASSERT_LE(r.noise, o.target_noise);
+  const long long spp = r.samples / (64 * 64);
+  EXPECT_EQ(spp % 2, 0);
+  EXPECT_GE(spp, 72);
+  EXPECT_LT(spp, 80);
 }
 
 }  // namespace

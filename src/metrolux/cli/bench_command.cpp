@@ -5,6 +5,7 @@
 #include "metrolux/cli/bench_compare.h"
 #include "metrolux/cli/bench_statue.h"
 #include "metrolux/cli/bench_image.h"
+#include "metrolux/cli/bench_noise.h"
 #include "metrolux/cli/bench_scale.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
@@ -207,12 +208,14 @@ Command add_bench_command(CLI::App& app) {
   Command statue = add_bench_statue_command(*bench);
   Command image = add_bench_image_command(*bench);
   Command scale = add_bench_scale_command(*bench);
+  Command noise = add_bench_noise_command(*bench);
   return {bench, [=] {
             if (raycast->parsed()) return run_bench_raycast(*raycast_args);
             if (compare.app->parsed()) return compare.run();
             if (statue.app->parsed()) return statue.run();
             if (image.app->parsed()) return image.run();
             if (scale.app->parsed()) return scale.run();
+            if (noise.app->parsed()) return noise.run();
             return run_bench_solver(*solver_args);
           }};
 }

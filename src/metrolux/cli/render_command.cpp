@@ -330,8 +330,10 @@ int run_render(const RenderArgs& a) {
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
     };
-    ipo.on_pass = [&image_bar](double noise, long long) {
-      if (image_bar) image_bar->set_note(fmt::format("noise {:.4f}", noise));
+    // The film's noise estimate (render/film.h film_noise), beside the target it stops at.
+    ipo.on_pass = [&image_bar, target = ipo.target_noise](double noise, long long) {
+      if (image_bar)
+        image_bar->set_note(target > 0 ? fmt::format("noise {:.4f} of {:.4g}", noise, target) : fmt::format("noise {:.4f}", noise));
     };
     if (!a.preview && !a.no_image) {
       if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);

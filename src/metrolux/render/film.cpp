@@ -1,5 +1,6 @@
 #include "metrolux/render/film.h"
 
+#include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
 #include <tbb/blocked_range.h>
@@ -47,43 +48,78 @@ namespace {
 
 constexpr double kWr = 0.2126, kWg = 0.7152, kWb = 0.0722;
 
+double lum(const Rgbd& c) { return kWr * c.r + kWg * c.g + kWb * c.b; }
+
 // 0.1 * the image's mean luminance: film_noise's floor.
 double noise_floor(const std::vector<Rgbd>& sum, const std::vector<uint32_t>& n) {
   double image_mean = 0;
   for (size_t i = 0; i < sum.size(); ++i) {
     const Rgbd& s = sum[i];
-    if (n[i] > 0) image_mean += (kWr * s.r + kWg * s.g + kWb * s.b) / static_cast<double>(n[i]);
+    if (n[i] > 0) image_mean += lum(s) / static_cast<double>(n[i]);
   }
   return 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, sum.size()));
 }
 
-// Var[Lum(pixel mean)] / (Lum(pixel mean) + floor)^2 of one pixel (+inf below 2 samples).
-double relative_variance_of_mean(const Rgbd& s, const Rgbd& q, uint32_t count, double floor) {
+// Var[Lum(pixel mean)] / (Lum(pixel mean) + floor)^2 of one pixel from its streams' sums (+inf
+// below 2 samples).
+double relative_variance_of_mean(const Rgbd& s, const Rgbd& s_odd, uint32_t count, double floor) {
   if (count < 2) return INFINITY;
-  const double ni = static_cast<double>(count), inv_n = 1.0 / ni;
-  // Var of the luminance from per-channel moments ignores the channels' covariance; bound it
-  // above by assuming full correlation: (sum of w_c sd_c)^2.
-  auto sd = [&](double sv, double qv) {
-    const double m = sv * inv_n;
-    return std::sqrt(std::max(0.0, qv * inv_n - m * m) * ni / (ni - 1));
-  };
-  const double sd_lum = kWr * sd(s.r, q.r) + kWg * sd(s.g, q.g) + kWb * sd(s.b, q.b);
-  const double mean_lum = std::max(0.0, (kWr * s.r + kWg * s.g + kWb * s.b) * inv_n);
-  const double rel = sd_lum / (mean_lum + floor);
-  return rel * rel * inv_n;
+  const uint32_t n1 = count / 2, n0 = count - n1;
+  // Lum is linear: Lum(m0) - Lum(m1) from the sums, the channels' covariance included.
+  const double d = (lum(s) - lum(s_odd)) / n0 - lum(s_odd) / n1;
+  const double mean_lum = std::max(0.0, lum(s) / count);
+  const double den = mean_lum + floor;
+  return film_stream_variance(d, count) / (den * den);
 }
 
 }  // namespace
 
-double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, const std::vector<uint32_t>& n) {
-  if (sum.empty() || sum.size() != sum_sq.size() || sum.size() != n.size()) return INFINITY;
+double film_stream_variance(double d, uint32_t n) {
+  if (n < 2) return 0.0;
+  const double n1 = n / 2, n0 = n - n / 2, nn = n;
+  return d * d * (n0 / nn) * (n1 / nn);
+}
+
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_odd, const std::vector<uint32_t>& n) {
+  if (sum.empty() || sum.size() != sum_odd.size() || sum.size() != n.size()) return INFINITY;
   for (uint32_t c : n)
     if (c < 2) return INFINITY;
   const double floor = noise_floor(sum, n);
   if (!(floor > 0)) return 0.0;  // a black image is exact
   double acc = 0;
-  for (size_t i = 0; i < sum.size(); ++i) acc += relative_variance_of_mean(sum[i], sum_sq[i], n[i], floor);
+  for (size_t i = 0; i < sum.size(); ++i) acc += relative_variance_of_mean(sum[i], sum_odd[i], n[i], floor);
   return std::sqrt(acc / static_cast<double>(sum.size()));
+}
+
+double film_noise_across(const std::vector<const Image*>& renders) {
+  if (renders.size() < 2) fail("film_noise_across: needs at least 2 renders (got {})", renders.size());
+  const size_t pixels = renders[0]->pixels.size();
+  for (const Image* r : renders)
+    if (r->width != renders[0]->width || r->height != renders[0]->height)
+      fail("film_noise_across: renders of different sizes ({}x{} and {}x{})", r->width, r->height, renders[0]->width,
+           renders[0]->height);
+  const double k = static_cast<double>(renders.size());
+  std::vector<double> mean(pixels, 0.0), var(pixels, 0.0);
+  for (size_t i = 0; i < pixels; ++i) {
+    double s = 0, q = 0;
+    for (const Image* r : renders) {
+      const double l = luminance(r->pixels[i]);
+      s += l;
+      q += l * l;
+    }
+    mean[i] = s / k;
+    var[i] = std::max(0.0, q - s * s / k) / (k - 1);
+  }
+  double image_mean = 0;
+  for (double m : mean) image_mean += m;
+  const double floor = 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, pixels));
+  if (!(floor > 0)) return 0.0;
+  double acc = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    const double den = std::max(0.0, mean[i]) + floor;
+    acc += var[i] / (den * den);
+  }
+  return std::sqrt(acc / static_cast<double>(std::max<size_t>(1, pixels)));
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceFn& radiance) {
@@ -110,24 +146,33 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   const bool noise_target = options.target_noise > 0;
   const int max_passes = timed ? (options.passes > 1 ? options.passes : INT32_MAX)
                                : std::max(noise_target ? 2 : 1, options.passes);
-  const bool with_sq = options.compute_variance || noise_target || static_cast<bool>(options.on_pass);
+  const bool with_streams = options.compute_variance || noise_target || static_cast<bool>(options.on_pass);
   const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
   const int tiles = tiles_x * tiles_y;
   const size_t pixel_count = static_cast<size_t>(width) * height;
 
-  // Per pixel: sums of the samples of finished tiles, and how many samples they are.
-  std::vector<Rgbd> sum(pixel_count), sum_sq(with_sq ? pixel_count : 0), aux(pixel_count);
+  // Per pixel: sums of the samples of finished tiles (all, and stream 1's: the odd indices), and
+  // how many samples they are.
+  std::vector<Rgbd> sum(pixel_count), sum_odd(with_streams ? pixel_count : 0), aux(pixel_count);
   std::vector<uint32_t> count(pixel_count, 0);
 
   std::mutex progress_mutex;
   double last_progress = 0;
-  std::atomic<int> tiles_done{0};
-  // With a noise target, the passes the target is expected to need (noise ~ 1/sqrt(passes)),
-  // re-estimated after each pass: the progress fraction is of that.
-  // With adaptive, only the tiles in `active` get another pass, and the estimate is of tile-passes.
-  // Until the noise is first measured (after two passes) the estimate is all max_passes passes:
-  // the bar then jumps forward instead of sitting at 100% while more passes follow.
-  std::atomic<double> expected_work{double(tiles) * max_passes};
+  // Work in tile-samples per pixel (a tile's pass of n spp is n): done, and expected in all. With
+  // a noise target, the samples the target is expected to need (noise ~ spp^-rate, the rate
+  // measured from the last two estimates), re-estimated after each pass: the progress fraction
+  // is of that. With adaptive, only the tiles in `active` get another pass, and the estimate is of
+  // their samples. Until the noise is first measured (after two passes) the estimate is all
+  // max_passes passes: the bar then jumps forward instead of sitting at 100% while more follow.
+  std::atomic<long long> work_done{0};
+  std::atomic<double> expected_work{double(tiles) * max_passes * spp};
+  // Samples per pixel so far (adaptive: of the tiles still active), and at most (a budget's
+  // passes count instead).
+  long long pixel_spp = 0;
+  const long long max_pixel_spp = timed ? INT64_MAX : static_cast<long long>(max_passes) * spp;
+  int next_spp = spp;  // the next pass's: a noise target shortens the pass expected to be the last
+  double rate = 0.5, prev_noise = -1;  // spp_needed's convergence rate, from the noise so far
+  long long prev_spp = 0;
   std::vector<int> active(static_cast<size_t>(tiles));
   std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
@@ -154,22 +199,14 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   // per-pixel sums. Returns false (nothing added) if `abortable` and a cancel or the time
   // budget came before a pixel.
   auto render_tile = [&](int pass, int tile, int tile_spp, bool abortable) {
-    const int grid = static_cast<int>(std::lround(std::sqrt(double(tile_spp))));
-    const bool square = grid * grid == tile_spp;
     Rng rng(options.seed, tile_stream(pass, tile));
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
-    std::vector<int> perm(static_cast<size_t>(tile_spp));
-    Rgbd t_sum[kTile * kTile], t_sq[kTile * kTile], t_aux[kTile * kTile];
+    Rgbd t_sum[kTile * kTile], t_odd[kTile * kTile], t_aux[kTile * kTile];
     for (int y = y0; y < y1; ++y) {
       for (int x = x0; x < x1; ++x) {
         if (abortable && (cancelled() || out_of_time(pass))) return false;
-        if (!square) {  // n-rooks: shuffle the y strata (Fisher-Yates)
-          std::iota(perm.begin(), perm.end(), 0);
-          for (int i = tile_spp - 1; i > 0; --i)
-            std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
-        }
-        Rgbd s_sum, s_sq, s_aux;
+        Rgbd s_sum, s_odd, s_aux;
         // The pixel's sequence goes on where its earlier samples stopped (count is this tile's
         // to write, so reading it here is race-free).
         const size_t pixel = static_cast<size_t>(y) * width + x;
@@ -177,19 +214,9 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
         seq.key = pixel_key(options.seed, pixel);
         for (int s = 0; s < tile_spp; ++s) {
           seq.index = count[pixel] + static_cast<uint64_t>(s);
-          const float jx = rng.uniform(), jy = rng.uniform();
-          float ux, uy;
-          if (square) {
-            ux = (static_cast<float>(s % grid) + jx) / static_cast<float>(grid);
-            uy = (static_cast<float>(s / grid) + jy) / static_cast<float>(grid);
-          } else {
-            ux = (static_cast<float>(s) + jx) / static_cast<float>(tile_spp);
-            uy = (static_cast<float>(perm[s]) + jy) / static_cast<float>(tile_spp);
-          }
-          ux = std::min(ux, 0x1.fffffep-1f);
-          uy = std::min(uy, 0x1.fffffep-1f);
-          const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, ux);
-          const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, uy);
+          const auto u = seq.sobol_point(kSeqFilmPosition);
+          const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, u[0]);
+          const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, u[1]);
           Rgb a{0.0f};
           Rgb L = radiance(px, py, rng, a, seq);
           if (!is_finite(L) || !is_finite(a)) {
@@ -198,11 +225,11 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
           }
           s_sum += L;
           s_aux += a;
-          if (with_sq) s_sq += L * L;
+          if (with_streams && seq.stream() == 1) s_odd += L;
         }
         const int k = (y - y0) * kTile + (x - x0);
         t_sum[k] = s_sum;
-        t_sq[k] = s_sq;
+        t_odd[k] = s_odd;
         t_aux[k] = s_aux;
       }
     }
@@ -212,7 +239,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
         const size_t i = static_cast<size_t>(y) * width + x;
         sum[i] += t_sum[k];
         aux[i] += t_aux[k];
-        if (with_sq) sum_sq[i] += t_sq[k];
+        if (with_streams) sum_odd[i] += t_odd[k];
         count[i] += static_cast<uint32_t>(tile_spp);
       }
     return true;
@@ -226,17 +253,17 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
         const size_t i = static_cast<size_t>(y) * width + x;
-        acc += relative_variance_of_mean(sum[i], sum_sq[i], count[i], floor);
+        acc += relative_variance_of_mean(sum[i], sum_odd[i], count[i], floor);
       }
     return std::sqrt(acc / double((x1 - x0) * (y1 - y0)));
   };
 
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   int pass = 0;
-  for (; pass < max_passes; ++pass) {
+  for (; pass < max_passes && pixel_spp < max_pixel_spp; ++pass) {
     if (out_of_time(pass)) break;
     // With a time budget the first pass is a quick complete image (1 spp), never cut.
-    const int pass_spp = timed && pass == 0 ? 1 : spp;
+    const int pass_spp = timed && pass == 0 ? 1 : next_spp;
     std::atomic<bool> pass_stopped{false};
     std::vector<char> tile_done(static_cast<size_t>(tiles), 0);
     arena.execute([&] {
@@ -248,7 +275,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
             return;
           }
           tile_done[static_cast<size_t>(t)] = 1;
-          const int done = tiles_done.fetch_add(1) + 1;
+          const long long done = work_done.fetch_add(pass_spp) + pass_spp;
           if (timed) {
             report(elapsed() / budget);
           } else {
@@ -277,8 +304,9 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
       ++pass;  // the partial pass's finished tiles are kept
       break;
     }
+    pixel_spp += pass_spp;
     if (options.on_pass || (noise_target && pass + 1 >= 2)) {
-      const double noise = film_noise(sum, sum_sq, count);
+      const double noise = film_noise(sum, sum_odd, count);
       if (options.on_pass) {
         long long n = 0;
         for (uint32_t c : count) n += c;
@@ -290,9 +318,19 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
           ++pass;
           break;
         }
-        auto passes_needed = [&](double n) {  // noise ~ 1/sqrt(passes)
-          const double need = std::ceil((pass + 1) * (n / options.target_noise) * (n / options.target_noise));
-          return std::clamp(need, double(pass + 2), double(max_passes));
+        // The rate noise ~ spp^-rate: 1/2 for independent samples, faster for stratified ones;
+        // measured between the last two whole-image estimates (clamped to [1/2, 1]).
+        const bool whole = static_cast<int>(active.size()) == tiles;
+        if (prev_noise > 0 && noise > 0 && whole)
+          rate = std::clamp(std::log(prev_noise / noise) / std::log(double(pixel_spp) / double(prev_spp)), 0.5, 1.0);
+        if (whole) {
+          prev_noise = noise;
+          prev_spp = pixel_spp;
+        }
+        // Samples per pixel expected to bring noise n (now, at pixel_spp) to the target.
+        auto spp_needed = [&](double n) {
+          const double need = std::ceil(double(pixel_spp) * std::pow(n / options.target_noise, 1.0 / rate));
+          return std::clamp(need, double(pixel_spp + 1), double(max_pixel_spp));
         };
         if (options.adaptive) {
           // Only the tiles still above the target go on (their noise against the image's floor).
@@ -304,7 +342,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
             const double tn = tile_noise(t, floor);
             if (!(tn <= options.target_noise)) {
               still.push_back(t);
-              remaining += passes_needed(tn) - (pass + 1);
+              remaining += spp_needed(tn) - double(pixel_spp);
             }
           }
           active = std::move(still);
@@ -313,9 +351,16 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
             ++pass;
             break;
           }
-          expected_work = double(tiles_done.load()) + std::max(1.0, remaining);
+          expected_work = double(work_done.load()) + std::max(1.0, remaining);
         } else {
-          expected_work = double(tiles) * passes_needed(noise);
+          // The next pass is shortened to what the target is expected to need (a multiple of
+          // the streams, so that they stay equal): the film ends near the target's spp, not up
+          // to a pass of spp beyond it.
+          const double need = spp_needed(noise);
+          const long long rest = static_cast<long long>(need) - pixel_spp;
+          const long long even = (rest + kPixelStreams - 1) / kPixelStreams * kPixelStreams;
+          next_spp = static_cast<int>(std::clamp<long long>(even, 1, spp));
+          expected_work = double(tiles) * need;
         }
       }
     }
@@ -333,18 +378,18 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     result.image.pixels[i] = sum[i].to_rgb(inv_n);
     result.aux.pixels[i] = aux[i].to_rgb(inv_n);
     if (options.compute_variance && n > 1) {
+      const uint32_t n1 = count[i] / 2, n0 = count[i] - n1;
       const Rgbd& s = sum[i];
-      const Rgbd& q = sum_sq[i];
-      auto var = [&](double sv, double qv) {
-        const double mean = sv * inv_n;
-        return static_cast<float>(std::max(0.0, (qv * inv_n - mean * mean)) * n / (n - 1) * inv_n);
+      const Rgbd& o = sum_odd[i];
+      auto var = [&](double sv, double ov) {
+        return static_cast<float>(film_stream_variance((sv - ov) / n0 - ov / n1, count[i]));
       };
-      result.variance_of_mean.pixels[i] = Rgb{var(s.r, q.r), var(s.g, q.g), var(s.b, q.b)};
+      result.variance_of_mean.pixels[i] = Rgb{var(s.r, o.r), var(s.g, o.g), var(s.b, o.b)};
     }
   }
   result.samples = total;
-  if (with_sq) {
-    const double noise = film_noise(sum, sum_sq, count);
+  if (with_streams) {
+    const double noise = film_noise(sum, sum_odd, count);
     if (std::isfinite(noise)) result.noise = noise;
   }
   if (nonfinite > 0) log::warn("film: {} non-finite sample values counted as 0", nonfinite.load());

@@ -6,9 +6,23 @@
 // bit-identical run to run and for any thread count (unless a time budget or a cancel decides
 // where the rendering stops).
 //
-// Stratification: spp = k*k uses a jittered k x k grid; any other spp uses n-rooks (Latin
-// hypercube: stratified 1D in x and in y, the y strata shuffled). The radiance function may also
-// stratify its own numbers across all of a pixel's samples, over passes: PixelSequence below.
+// Stratification: every camera sample's film position (PixelSequence::sobol_point) and any
+// numbers the radiance function draws from PixelSequence below come from its pixel's
+// low-discrepancy sequences, which go on over passes. A pixel's samples form kPixelStreams
+// interleaved streams (sample index i belongs to stream i % kPixelStreams), each with its own
+// random scramble or rotation: each stream is stratified within itself, the streams are
+// independent of each other. The noise estimates below (film_noise, variance_of_mean) come from
+// the spread of the streams' means, so they see the stratification's gain, which the sample
+// variance (an estimate for independent samples) does not: with stratified samples it
+// over-states the variance of the mean (1.6x the noise of the default cornell at 20 spp). The
+// price: two streams of n/2 samples are stratified less than one of n (cornell at 512x512 and
+// 16 spp: 1.2x the variance of one stream; README).
+//
+// Noise target: after each pass from the second on the film estimates its noise, stops at the
+// target, and otherwise projects the samples per pixel the target needs from the convergence
+// rate it measured (noise ~ spp^-rate between its last two estimates, 1/2 for independent
+// samples, up to 1); the next pass is cut to that (even, so the streams stay equal), so the film
+// ends near the spp the target needs, and the progress fraction is of that projection.
 //
 // Filters are applied by filter importance sampling (the sample offset is drawn from the
 // normalised filter, every sample has weight 1), so a pixel only needs its own samples:
@@ -22,6 +36,7 @@
 // budget is checked before every pixel: the film ends within one pixel's samples of it.
 #include "metrolux/image/image.h"
 #include "metrolux/math/kronecker.h"
+#include "metrolux/math/sobol.h"
 #include "metrolux/util/rng.h"
 #include "metrolux/util/timer.h"
 
@@ -59,7 +74,7 @@ struct FilmOptions {
   // threads but never concurrently. For a time budget the fraction is of the time.
   std::function<void(double)> progress;
   // Called after every complete pass (from the calling thread) with the image's film_noise so
-  // far; setting it makes the film keep the squared sums (as target_noise does).
+  // far; setting it makes the film keep the streams' sums (as target_noise does).
   std::function<void(double noise, long long samples)> on_pass;
   // If set and true, no further pixel starts (checked before each one; a tile left unfinished
   // counts as not rendered).
@@ -73,7 +88,10 @@ struct FilmOptions {
 
 struct FilmResult {
   Image image;            // mean of the samples per pixel
-  Image variance_of_mean; // per pixel and channel: sample variance / n (if compute_variance)
+  // Per pixel and channel (if compute_variance): an unbiased estimate of the variance of the
+  // pixel's mean from its two streams' means (film_stream_variance): one degree of freedom per
+  // pixel, so noisy pixel by pixel and meant to be summed over many pixels (a block, the image).
+  Image variance_of_mean;
   Image aux;              // mean of the samples' auxiliary values (render_film with an aux function)
   int passes = 0;         // passes begun and not dropped (the last one may be partial: see above)
   long long samples = 0;  // camera samples in `image` (all pixels)
@@ -85,12 +103,34 @@ struct FilmResult {
   int active_tiles = -1;  // adaptive: tiles still above the target at the end (-1: not adaptive)
 };
 
+// The interleaved independent streams of a pixel's samples (see the top of this file).
+inline constexpr uint32_t kPixelStreams = 2;
+
+// Variance of the mean of n samples made of two independent streams, stream 0 (samples with an
+// even index: n - n/2 of them, mean m0) and stream 1 (odd: n/2, mean m1), each stratified within
+// itself and unbiased for the same expectation: E[(m0 - m1)^2] = V0 + V1, and the pixel mean
+// (n0 m0 + n1 m1) / n has variance (n0^2 V0 + n1^2 V1) / n^2; both are met, for independent
+// samples exactly (V = sigma^2 / n_k) and for equal counts whatever the V_k, by
+//   Var[mean] ~ (m0 - m1)^2 * n0 * n1 / n^2
+// (= (m0 - m1)^2 / 4 for n0 = n1). `d` is m0 - m1; returns 0 if n < 2.
+double film_stream_variance(double d, uint32_t n);
+
 // Relative noise of an image estimate: sqrt(mean over pixels of Var[Lum(pixel mean)] /
-// (Lum(pixel mean) + 0.1 * mean Lum of the image)^2), from per-pixel sums of n[i] samples' values
-// and squares (every n[i] >= 2; otherwise +infinity). The floor keeps black pixels from
-// dominating; a value of 0.02 means the typical pixel is within ~2% of its expectation (no
-// visible grain).
-double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_sq, const std::vector<uint32_t>& n);
+// (Lum(pixel mean) + 0.1 * mean Lum of the image)^2), Var from film_stream_variance of the
+// luminance, from per-pixel sums of all n[i] samples' values (`sum`) and of the odd-indexed
+// samples' (stream 1, `sum_odd`) (every n[i] >= 2; otherwise +infinity). The floor keeps black
+// pixels from dominating; a value of 0.02 means the typical pixel is within ~2% of its
+// expectation (no visible grain). Pooled over many pixels it is accurate although each pixel's
+// term has one degree of freedom.
+double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_odd, const std::vector<uint32_t>& n);
+
+// film_noise's counterpart measured from K >= 2 independent renders of one image (each an
+// estimate of the same expectation, e.g. different seeds): sqrt(mean over pixels of the sample
+// variance across the renders of Lum(pixel) / (Lum(pixel's mean over renders) + floor)^2),
+// floor 0.1 * the mean render's mean luminance. Its square's expectation is the mean of the
+// renders' film_noise^2 when film_noise is honest. Throws metrolux::Error if K < 2 or the sizes
+// differ.
+double film_noise_across(const std::vector<const Image*>& renders);
 
 // Radiance of one camera sample at film position (px, py) in pixels ((0,0) top-left corner),
 // drawing further numbers from rng. Called concurrently from several threads.
@@ -105,24 +145,43 @@ using SampleRadianceAuxFn = std::function<Rgb(float px, float py, Rng& rng, Rgb&
 // pixel's camera samples (not only within one): `index` is the number of samples the pixel had
 // before this one (over all passes: 0, 1, 2, ...; a function of the pass schedule, so
 // deterministic), `key` a random number of the pixel alone (from the seed and the pixel index),
-// the same for all its samples and independent between pixels. point<D>(dimension, count, k) is
-// point index * count + k of the D-dimensional Kronecker sequence (math/kronecker.h) rotated by
-// a shift drawn from (key, dimension): every point is uniform in [0,1)^D (an estimator fed it
-// stays unbiased), the points of one pixel and one dimension are low-discrepancy together, and
-// different `dimension` labels give independent rotations. `count` > 1 gives each camera sample
-// `count` consecutive points (k in [0, count)), e.g. one per gather ray.
+// the same for all its samples and independent between pixels. The sample belongs to stream
+// index % kPixelStreams, as its index / kPixelStreams-th sample. point<D>(dimension, count, k)
+// is point (index / kPixelStreams) * count + k of the D-dimensional Kronecker sequence
+// (math/kronecker.h) rotated by a shift drawn from (key, dimension, stream): every point is
+// uniform in [0,1)^D (an estimator fed it stays unbiased), the points of one pixel, stream and
+// dimension are low-discrepancy together, and different streams or `dimension` labels give
+// independent rotations (so the streams are independent estimates: film_stream_variance).
+// `count` > 1 gives each camera sample `count` consecutive points (k in [0, count)), e.g. one
+// per gather ray.
 struct PixelSequence {
   uint64_t index = 0;
   uint64_t key = 0;
 
+  uint32_t stream() const { return static_cast<uint32_t>(index % kPixelStreams); }
+
   template <int D>
   std::array<float, D> point(uint32_t dimension, uint32_t count = 1, uint32_t k = 0) const {
-    Rng shift_rng(key, dimension);
+    Rng shift_rng(key, static_cast<uint64_t>(dimension) * kPixelStreams + stream());
     std::array<float, D> shift{};
     for (float& c : shift) c = shift_rng.uniform();
-    return Kronecker<D>::point(index * count + k, shift);
+    return Kronecker<D>::point((index / kPixelStreams) * count + k, shift);
+  }
+
+  // Point index / kPixelStreams of the stream's Owen-scrambled 2D Sobol sequence
+  // (math/sobol.h), the scrambles drawn from (key, dimension, stream): uniform in [0,1)^2, and
+  // for a stream's first 2^k samples exactly one in each of 2^k strata per axis (and in 2D):
+  // the film position, whose 1D strata matter at edges, where the R2 sequence above spreads a
+  // few points much less evenly along each axis.
+  std::array<float, 2> sobol_point(uint32_t dimension) const {
+    Rng seed_rng(key, static_cast<uint64_t>(dimension) * kPixelStreams + stream());
+    const uint32_t sx = seed_rng.next_u32(), sy = seed_rng.next_u32();
+    return owen_sobol_2d(static_cast<uint32_t>(index / kPixelStreams), {sx, sy});
   }
 };
+
+// PixelSequence dimension label of the film position (render/gather.h has the gather's).
+inline constexpr uint32_t kSeqFilmPosition = 0;
 
 // The same with the sample's PixelSequence.
 using SampleRadianceSeqFn = std::function<Rgb(float px, float py, Rng& rng, Rgb& aux, const PixelSequence& seq)>;

@@ -112,7 +112,7 @@ void ImagePass::build_gbuffer() {
       for (int x = 0; x < w; ++x) {
         const auto pixel = static_cast<uint32_t>(static_cast<size_t>(y) * w + x);
         Rng rng(seed, pixel);
-        if (!square) {  // n-rooks, as in render_film
+        if (!square) {  // n-rooks
           std::iota(perm.begin(), perm.end(), 0);
           for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng.uniform_int(static_cast<uint32_t>(i + 1))]);
         }
