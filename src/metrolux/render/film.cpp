@@ -305,12 +305,21 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
       break;
     }
     pixel_spp += pass_spp;
-    if (options.on_pass || (noise_target && pass + 1 >= 2)) {
+    if (options.on_pass || noise_target) {
       const double noise = film_noise(sum, sum_odd, count);
       if (options.on_pass) {
         long long n = 0;
         for (uint32_t c : count) n += c;
         options.on_pass(noise, n);
+      }
+      // After the first pass the film does not stop yet, but its noise (measurable from 2
+      // samples a pixel, one per stream) already sets the progress fraction (at the rate of
+      // independent samples) and the first point of the measured rate.
+      if (noise_target && pass == 0 && std::isfinite(noise) && noise > 0) {
+        expected_work = double(tiles) * std::clamp(std::ceil(double(pixel_spp) * std::pow(noise / options.target_noise, 2.0)),
+                                                   double(2 * pixel_spp), double(max_pixel_spp));
+        prev_noise = noise;
+        prev_spp = pixel_spp;
       }
       if (noise_target && pass + 1 >= 2) {
         result.noise = noise;

@@ -18,8 +18,8 @@
 // price: two streams of n/2 samples are stratified less than one of n (cornell at 512x512 and
 // 16 spp: 1.2x the variance of one stream; README).
 //
-// Noise target: after each pass from the second on the film estimates its noise, stops at the
-// target, and otherwise projects the samples per pixel the target needs from the convergence
+// Noise target: after each pass the film estimates its noise (for the progress fraction from
+// the first pass on), from the second on stops at the target, and otherwise projects the samples per pixel the target needs from the convergence
 // rate it measured (noise ~ spp^-rate between its last two estimates, 1/2 for independent
 // samples, up to 1); the next pass is cut to that (even, so the streams stay equal), so the film
 // ends near the spp the target needs, and the progress fraction is of that projection.
