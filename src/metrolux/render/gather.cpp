@@ -91,7 +91,7 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
     float u_select, u1, u2;
     if (seq) {  // consecutive points of the pixel's sequence: spread within and across samples
       // = seq->point<3>(kSeqGatherRays, n, k), the shift drawn once for the n rays
-      const auto u = Kronecker<3>::point(seq->index * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
+      const auto u = Kronecker<3>::point(seq->stream_index() * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
       u_select = u[0];
       u1 = u[1];
       u2 = u[2];
