@@ -231,7 +231,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.image.gather_rays = 3;
   changed.image.gather_short_factor = 2.5f;
   changed.image.gather = false;
-  changed.image_noise = 0.05;
+  changed.image_noise = 0.03;
   changed.image_time = 2;
   changed.max_spp = 64;
   changed.tessellation.target_patches = 99;

@@ -37,10 +37,11 @@ inline constexpr int kDefaultImageSpp = ImagePassOptions::kDefaultSpp;  // the i
                                                                  // fixed count (bench compare)
 // `render`'s image pass without --spp: passes of kImagePassSpp camera samples per pixel until
 // the image's relative noise (render/film.h film_noise) is at most image_noise (default
-// kDefaultImageNoise: about 64 spp on the built-in cornell box, no visible grain in its
-// shadows, a few seconds at 512x512 on 2 cores), or for image_time seconds; at most max_spp.
+// kDefaultImageNoise: 20 spp on the built-in cornell box, whose true noise the estimate reads
+// within a few percent, no visible grain, a few seconds at 512x512 on 2 cores), or for
+// image_time seconds; at most max_spp.
 inline constexpr int kImagePassSpp = 4;
-inline constexpr double kDefaultImageNoise = 0.07;
+inline constexpr double kDefaultImageNoise = 0.05;
 inline constexpr int kDefaultImageMaxSpp = 256;
 inline constexpr Bound<double> kImageNoiseRange{0.0, 1.0, true, true};
 inline constexpr int kDefaultPathSpp = 16;                       // --method path
