@@ -25,7 +25,7 @@ class BruteForceCaster final : public RayCaster {
     double best_u = 0, best_v = 0;
     for (size_t i = 0; i < mesh_.triangle_count(); ++i) {
       double t, u, v;
-      if (hit_triangle(ray, i, t, u, v) && t < best_t) {
+      if (i != ray.skip && hit_triangle(ray, i, t, u, v) && t < best_t) {
         best_t = t;
         best = static_cast<uint32_t>(i);
         best_u = u;
@@ -45,7 +45,7 @@ class BruteForceCaster final : public RayCaster {
     if (!ray_is_castable(ray)) return false;
     for (size_t i = 0; i < mesh_.triangle_count(); ++i) {
       double t, u, v;
-      if (hit_triangle(ray, i, t, u, v) && t < ray.tfar) return true;
+      if (i != ray.skip && hit_triangle(ray, i, t, u, v) && t < ray.tfar) return true;
     }
     return false;
   }

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cassert>
 #include <cstring>
 #include <mutex>
@@ -112,6 +113,7 @@ class EmbreeCaster final : public RayCaster {
     RTCRayHit rh;
     fill(ray, rh);
     rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.hit.primID == ray.skip) return past_skip(ray, rh.ray.tfar, hit);
     return read_hit(ray, rh, hit);
   }
 
@@ -137,13 +139,23 @@ class EmbreeCaster final : public RayCaster {
         index[m++] = static_cast<uint32_t>(i);
       }
       rtcIntersect1M(scene_, &context, rh, m, sizeof(RTCRayHit));
-      for (unsigned k = 0; k < m; ++k) read_hit(rays[index[k]], rh[k], hits[index[k]]);
+      for (unsigned k = 0; k < m; ++k) {
+        const Ray& ray = rays[index[k]];
+        if (rh[k].hit.geomID != RTC_INVALID_GEOMETRY_ID && rh[k].hit.primID == ray.skip)
+          past_skip(ray, rh[k].ray.tfar, hits[index[k]]);
+        else
+          read_hit(ray, rh[k], hits[index[k]]);
+      }
     }
   }
 
   size_t memory_bytes() const override { return bytes_; }
 
   bool occluded(const Ray& ray) const override {
+    if (ray.skip != UINT32_MAX) {  // which triangle blocks it matters: a closest-hit query
+      Hit hit;
+      return intersect(ray, hit);
+    }
     if (!accept(ray)) return false;
     count_ray();
     RTCIntersectContext context;
@@ -198,6 +210,27 @@ class EmbreeCaster final : public RayCaster {
     rtcCommitGeometry(geom);
     rtcAttachGeometry(scene_, geom);
     rtcReleaseGeometry(geom);
+  }
+
+  // The closest hit of `ray` beyond its skipped triangle, which Embree found first at t_skip:
+  // the same ray queried again from just past t_skip (not counted as another ray). The skipped
+  // triangle's plane meets the ray once, so only that triangle is lost, and anything closer
+  // would have been found first. Rare when tnear clears the origin's rounding (raycaster.h).
+  bool past_skip(const Ray& ray, float t_skip, Hit& hit) const {
+    Ray again = ray;
+    for (int tries = 0; tries < 4; ++tries) {
+      again.tnear = std::nextafter(t_skip, std::numeric_limits<float>::infinity());
+      if (!(again.tnear < again.tfar)) return false;
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      RTCRayHit rh;
+      fill(again, rh);
+      rtcIntersect1(scene_, &context, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+      if (rh.hit.primID != ray.skip) return read_hit(ray, rh, hit);
+      t_skip = rh.ray.tfar;
+    }
+    return false;
   }
 
   // False for rays Embree must never see (Debian's Embree aborts on NaN); asserts in debug

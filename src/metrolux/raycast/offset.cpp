@@ -26,3 +26,9 @@ Vec3 offset_origin(Vec3 p, Vec3 ng, Vec3 toward, float scene_scale) {
 }
 
 }  // namespace metrolux
+
+namespace metrolux {
+
+float surface_tnear(Vec3 p) { return kUlps * FLT_EPSILON * max_abs_component(p); }
+
+}  // namespace metrolux

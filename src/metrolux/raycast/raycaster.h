@@ -15,6 +15,10 @@ struct Ray {
   Vec3 org, dir;  // dir need not be unit; t is in units of |dir|
   float tnear = 0.0f;
   float tfar = std::numeric_limits<float>::infinity();
+  // A triangle the ray ignores (UINT32_MAX: none): the one its origin lies on, for a ray that
+  // leaves a surface point itself instead of an offset_origin (docs/DESIGN.md §6.5: the
+  // solver's transfers, whose visibility must be the same from either end).
+  uint32_t skip = UINT32_MAX;
 };
 
 struct Hit {
@@ -28,13 +32,13 @@ struct Hit {
 class RayCaster {
  public:
   virtual ~RayCaster() = default;
-  // Closest hit in (tnear, tfar); false (and hit untouched) if none.
+  // Closest hit in (tnear, tfar) on any triangle but ray.skip; false (and hit untouched) if none.
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
   // hits[i] = the closest hit of rays[i], as intersect gives it (prim = UINT32_MAX for none);
   // rays.size() == hits.size(). Independent rays cast together (the solver's batches) overlap
   // their memory traffic. The default calls intersect for each.
   virtual void intersect_many(std::span<const Ray> rays, std::span<Hit> hits) const;
-  // True if anything lies in (tnear, tfar).
+  // True if anything but ray.skip lies in (tnear, tfar).
   virtual bool occluded(const Ray& ray) const = 0;
   // Bytes the caster holds beyond the mesh (its acceleration structure and any copies).
   virtual size_t memory_bytes() const { return 0; }
@@ -54,5 +58,11 @@ std::unique_ptr<RayCaster> make_brute_force_caster(const TriangleMesh& mesh);
 // offset_origin(p, ng, toward) — p pushed along ±ng (the side `toward` points to) by an amount
 // that scales with |p| and with the scene size (scene_scale = bounding-box diagonal).
 Vec3 offset_origin(Vec3 p, Vec3 ng, Vec3 toward, float scene_scale);
+// The other convention, for rays whose visibility must be the same from either end (the solver's
+// transfers, docs/DESIGN.md §6.5): the ray starts at the surface point p itself, skips its own
+// triangle (Ray::skip) and starts at tnear = surface_tnear(p), offset_origin's ulps term only
+// (a ray direction is unit): it clears the origin's own rounding, so that the skipped triangle
+// is rarely met, and passes over other surfaces only within that distance of either end.
+float surface_tnear(Vec3 p);
 
 }  // namespace metrolux

@@ -127,7 +127,10 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   const float pdf_w = (1.0f - pg) * cos_y * kInvPi + (pg > 0 ? pg * phong_lobe_pdf_w(exponent, axis, w) : 0.0f);
   if (!(pdf_w > 0)) return false;
 
-  r.ray = Ray{offset_origin(y, gy.normal, n_y, world_.scene_scale()), w};
+  // From y itself, its own triangle skipped (not pushed off it): the visibility of x from y is
+  // then exactly that of y from x by a gathering ray (connection.cpp; docs/DESIGN.md §6.5).
+  r.ray = Ray{y, w, surface_tnear(y)};
+  r.ray.skip = static_cast<uint32_t>(src_patch);
   r.source = static_cast<uint32_t>(src);
   r.cos_y = cos_y;
   r.pdf_w = pdf_w;

@@ -148,13 +148,13 @@ bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side
   const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
                                                                static_cast<float>(d2)));
   if (!(dot(wg, n_x) > 0) || !is_finite(wg)) return false;
-  // From x itself, its own triangle skipped by tnear (the offset's length), not from x pushed along
-  // its normal: the gathering ray must find exactly the y whose shooting ray finds x (the density
-  // assumes it), and a pushed origin passes over neighbours closer to x than the push (the
-  // creases of a statue of tiny triangles), which the shooting ray from y does hit.
-  const Vec3 pushed = offset_origin(x, gx.normal, n_x, world_.scene_scale());
-  Ray ray{x, wg};
-  ray.tnear = length(pushed - x);
+  // From x itself with its own triangle skipped, as the shooting ray leaves y (BasicMethod::
+  // make_ray): the gathering ray finds y exactly when the shooting ray from y finds x (no triangle
+  // but x's and y's crosses the segment), which q_g assumes. An origin pushed off the surface, or
+  // a tnear, would pass over neighbours closer than the push (the creases of a statue of tiny
+  // triangles) at one end but not the other (docs/DESIGN.md §6.5).
+  Ray ray{x, wg, surface_tnear(x)};
+  ray.skip = static_cast<uint32_t>(RadianceState::patch_of(side));
   Hit hit;
   if (!world_.caster().intersect(ray, hit)) return false;
   const size_t src = side_index(hit.prim, hit.front);
