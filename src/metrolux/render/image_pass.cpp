@@ -173,25 +173,6 @@ void ImagePass::on_iteration(const RadianceState& state, const IterationStats& s
   ++glossy_iterations_;
 }
 
-// RadianceState::indirect_glossy_shape with a snapshot's representative instead of the state's
-// (the same operations, so the same bits: tested): rep.E ⊙ Δf(w_rep, wo) / |Lum(rep.E ⊙ Δa(w_rep))|
-// in the side's geometric frame.
-namespace {
-Rgb snapshot_shape(const World& world, const Representative& rep, size_t side, Vec3 wo_world) {
-  if (!rep.valid()) return Rgb{0};
-  const uint32_t mat = world.material_id(RadianceState::patch_of(side));
-  const Brdfs& brdfs = world.brdfs();
-  if (!brdfs.material(mat).is_glossy()) return Rgb{0};
-  const Vec3 n = world.patch(RadianceState::patch_of(side)).normal;
-  const Frame frame(RadianceState::is_front(side) ? n : -n);
-  const Vec3 wi = frame.to_local(rep.w_world), wo = frame.to_local(wo_world);
-  if (wi.z <= 0 || wo.z <= 0) return Rgb{0};
-  const float denom = std::abs(luminance(rep.E * brdfs.delta_a(mat, wi.z)));
-  if (!(denom > 0)) return Rgb{0};
-  return rep.E * brdfs.delta_f(mat, wi, wo) / denom;
-}
-}  // namespace
-
 Rgb ImagePass::glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, const PixelSequence& seq) const {
   if (row_of_side_.empty()) return Rgb{0.0f};
   const uint32_t row = row_of_side_[side];
@@ -202,7 +183,7 @@ Rgb ImagePass::glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, 
   // Stratified over the pixel's camera samples: consecutive samples take consecutive slots from
   // a random start (the pixel's key), so each slot is equally likely for every sample.
   const size_t j = static_cast<size_t>((seq.index + seq.key) % m);
-  const Rgb v = snapshot_shape(*world_, snapshots_[row * m + j], side, w) * state.glossy(side).C_ind;
+  const Rgb v = state.shape(snapshots_[row * m + j], side, w) * state.glossy(side).C_ind;
   return is_finite(v) ? v : Rgb{0.0f};
 }
 

@@ -137,6 +137,11 @@ class RadianceState {
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
   // representative (docs/DESIGN.md §8.3): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
+  // The same normalised shape rep.E ⊙ Δf(rep.w, wo) / |Lum(rep.E ⊙ Δa(rep.w))| for any
+  // representative `rep` of side s, in the side's geometric frame (0 for a diffuse material,
+  // an unset rep, or rep.w or wo on the other hemisphere); the image pass evaluates its
+  // snapshots of past representatives with it (render/image_pass.cpp).
+  Rgb shape(const Representative& rep, size_t s, Vec3 wo_world) const;
 
   // Normal of side s (the patch's geometric normal, flipped for the back side).
   Vec3 side_normal(size_t s) const {
@@ -156,7 +161,6 @@ class RadianceState {
  private:
   static const GlossySide kNoGlossy;
   static const SideState kZeroSide;
-  Rgb shape(const Representative& rep, size_t s, Vec3 wo_world) const;
   const World* world_;
   uint32_t add_slot(size_t s);
   std::vector<uint32_t> slot_of_;      // per side: its slot or kNoSlot
