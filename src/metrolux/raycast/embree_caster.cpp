@@ -113,8 +113,7 @@ class EmbreeCaster final : public RayCaster {
     RTCRayHit rh;
     fill(ray, rh);
     rtcIntersect1(scene_, &context, &rh);
-    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.hit.primID == ray.skip) return past_skip(ray, rh.ray.tfar, hit);
-    return read_hit(ray, rh, hit);
+    return answer(ray, rh, hit);
   }
 
   // Embree's stream query (rtcIntersect1M) flagged incoherent, in chunks of kStream rays: it
@@ -139,13 +138,7 @@ class EmbreeCaster final : public RayCaster {
         index[m++] = static_cast<uint32_t>(i);
       }
       rtcIntersect1M(scene_, &context, rh, m, sizeof(RTCRayHit));
-      for (unsigned k = 0; k < m; ++k) {
-        const Ray& ray = rays[index[k]];
-        if (rh[k].hit.geomID != RTC_INVALID_GEOMETRY_ID && rh[k].hit.primID == ray.skip)
-          past_skip(ray, rh[k].ray.tfar, hits[index[k]]);
-        else
-          read_hit(ray, rh[k], hits[index[k]]);
-      }
+      for (unsigned k = 0; k < m; ++k) answer(rays[index[k]], rh[k], hits[index[k]]);
     }
   }
 
@@ -210,6 +203,13 @@ class EmbreeCaster final : public RayCaster {
     rtcCommitGeometry(geom);
     rtcAttachGeometry(scene_, geom);
     rtcReleaseGeometry(geom);
+  }
+
+  // The hit of `ray` from Embree's first answer `rh`: that answer, or, if it is the skipped
+  // triangle, the closest hit past it (past_skip); false (hit untouched) if none.
+  bool answer(const Ray& ray, const RTCRayHit& rh, Hit& hit) const {
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.hit.primID == ray.skip) return past_skip(ray, rh.ray.tfar, hit);
+    return read_hit(ray, rh, hit);
   }
 
   // The closest hit of `ray` beyond its skipped triangle, which Embree found first at t_skip:

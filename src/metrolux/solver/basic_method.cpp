@@ -31,10 +31,19 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world
   rebuild();
 }
 
+namespace {
+// pi Lum(M), M = Le + Ld, clamped at 0: the main part's exitance per unit area.
+double main_exitance(Rgb main_radiance) { return kPi * std::max(0.0f, luminance(main_radiance)); }
+// The side's power pi A_open Lum(M) (the buried part shoots nothing, open_area.h); 0 if not finite.
+double side_power(double main_exitance, float open_area) {
+  const double power = open_area * main_exitance;
+  return std::isfinite(power) ? power : 0.0;
+}
+}  // namespace
+
 void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w) {
-  const double main = kPi * std::max(0.0f, luminance(main_radiance));
-  const double power = open_area * main;  // the buried part shoots nothing (open_area.h)
-  w[s] = std::isfinite(power) ? power : 0.0;
+  const double main = main_exitance(main_radiance);
+  w[s] = side_power(main, open_area);
   if (p_glossy_.empty() || !state_.has_glossy(s)) return;
   float& pg = p_glossy_[state_.glossy_index(s)];
   pg = 0.0f;
@@ -67,9 +76,7 @@ void BasicMethod::rebuild() {
       const SlotInfo& info = state_.slot_info(k);
       const Rgb Ld = state_.slot_state(k).Ld;
       if (!info.emits && !info.glossy) {  // the common case, without any per-side lookup
-        const double main = kPi * std::max(0.0f, luminance(Ld));  // as compute_side
-        const double power = info.open_area * main;
-        w[info.side] = std::isfinite(power) ? power : 0.0;
+        w[info.side] = side_power(main_exitance(Ld), info.open_area);
         continue;
       }
       compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area, w);

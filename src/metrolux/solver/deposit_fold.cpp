@@ -109,14 +109,8 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   if (slots > sorted_slots_ + sorted_slots_ / 2 + kSlotsPerBlock) {
     std::vector<uint32_t> order;
     state.sort_slots(order);
-    auto permute = [&](ChunkedVector<Sums>& v) {
-      if (v.empty()) return;
-      ChunkedVector<Sums> sorted(state.side_count());
-      for (uint32_t k : order) sorted.push_back(v[k]);
-      v = std::move(sorted);
-    };
-    permute(absolute_);
-    permute(scaled_);
+    absolute_.permute(order);
+    scaled_.permute(order);
     sorted_slots_ = slots;
   }
   const bool has_scaled = !scaled_.empty();

@@ -56,14 +56,8 @@ void RadianceState::sort_slots(std::vector<uint32_t>& order) {
       order.push_back(k);
       k = j;
     }
-  ChunkedVector<SideState> slots(slot_of_.size());
-  ChunkedVector<SlotInfo> info(slot_of_.size());
-  for (uint32_t k : order) {
-    slots.push_back(slots_[k]);
-    info.push_back(slot_info_[k]);
-  }
-  slots_ = std::move(slots);
-  slot_info_ = std::move(info);
+  slots_.permute(order);
+  slot_info_.permute(order);
 }
 
 void RadianceState::set_side(size_t s, const SideState& v) {

@@ -6,7 +6,9 @@
 // per reached side (solver/radiance_state.h, solver/deposit_fold.h) lives in these.
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -50,6 +52,15 @@ class ChunkedVector {
   // Grows to n elements, the new ones value-initialised (never shrinks).
   void grow_to(size_t n) {
     while (size_ < n) push_back(T{});
+  }
+  // Reorders in place to v'[j] = v[order[j]] for j < order.size() (and that many elements), in
+  // chunks of the same size; the old storage is freed once the new is filled.
+  void permute(std::span<const uint32_t> order) {
+    if (empty()) return;
+    ChunkedVector out;
+    out.log2_ = log2_;
+    for (uint32_t k : order) out.push_back((*this)[k]);
+    *this = std::move(out);
   }
   void clear() {
     chunks_.clear();
