@@ -88,19 +88,9 @@ double ReceiverConnection::bytes_per_patch() const {
          static_cast<double>(patches);
 }
 
-double ReceiverConnection::connection_density(const Transfer& t) const {
-  if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
-  const double q = receivers_.pmf(t.side);
-  const double r = t.distance;
-  return q * r * r / (static_cast<double>(area_[t.side / 2]) * t.pdf_w_cosine * t.cos_x);
-}
+double ReceiverConnection::connection_density(const Transfer& t) const { return receiver_driven_density(t, 1, 0); }
 
-double ReceiverConnection::gathering_density(const Transfer& t) const {
-  if (!t.valid || !(t.pdf_w_cosine > 0) || receivers_.empty()) return 0.0;
-  const size_t src = t.source;
-  const double P = basic_.source_distribution().pmf(src), pg = basic_.lobe_probability(src);
-  return receivers_.pmf(t.side) * area_[src / 2] / (area_[t.side / 2] * P * (1 - pg));
-}
+double ReceiverConnection::gathering_density(const Transfer& t) const { return receiver_driven_density(t, 0, 1); }
 
 double ReceiverConnection::receiver_driven_density(const Transfer& t, double connection_share,
                                                    double gathering_share) const {

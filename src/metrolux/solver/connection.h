@@ -74,7 +74,8 @@ class ReceiverConnection {
   // The chain's target at transfer t: I(u) area_factor (0 for an invalid transfer).
   double target(const Transfer& t) const { return t.valid ? t.importance * area_factor(t.side) : 0.0; }
 
-  // q_c(u) and q_g(u) of the transfer t = map(u) (0 if t is invalid or u chose the lobe).
+  // q_c(u) and q_g(u) of the transfer t = map(u) (0 if t is invalid or u chose the lobe): the
+  // one-technique cases of receiver_driven_density.
   double connection_density(const Transfer& t) const;
   double gathering_density(const Transfer& t) const;
   // connection_share q_c(u) + gathering_share q_g(u) in one pass (the receiver's pmf and area
