@@ -60,16 +60,42 @@ double noise_floor(const std::vector<Rgbd>& sum, const std::vector<uint32_t>& n)
   return 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, sum.size()));
 }
 
+// m0 - m1 of a pixel's two streams (film_stream_variance) from the sum of all its `count`
+// samples' values and of the odd-indexed ones'.
+double stream_difference(double s, double s_odd, uint32_t count) {
+  const uint32_t n1 = count / 2, n0 = count - n1;
+  return (s - s_odd) / n0 - s_odd / n1;
+}
+
+// Var[Lum(pixel mean)] of one pixel from its streams' sums (count >= 2). Lum is linear:
+// Lum(m0) - Lum(m1) from the sums, the channels' covariance included.
+double variance_of_mean_lum(const Rgbd& s, const Rgbd& s_odd, uint32_t count) {
+  return film_stream_variance(stream_difference(lum(s), lum(s_odd), count), count);
+}
+
 // Var[Lum(pixel mean)] / (Lum(pixel mean) + floor)^2 of one pixel from its streams' sums (+inf
 // below 2 samples).
 double relative_variance_of_mean(const Rgbd& s, const Rgbd& s_odd, uint32_t count, double floor) {
   if (count < 2) return INFINITY;
-  const uint32_t n1 = count / 2, n0 = count - n1;
-  // Lum is linear: Lum(m0) - Lum(m1) from the sums, the channels' covariance included.
-  const double d = (lum(s) - lum(s_odd)) / n0 - lum(s_odd) / n1;
-  const double mean_lum = std::max(0.0, lum(s) / count);
-  const double den = mean_lum + floor;
-  return film_stream_variance(d, count) / (den * den);
+  const double den = std::max(0.0, lum(s) / count) + floor;
+  return variance_of_mean_lum(s, s_odd, count) / (den * den);
+}
+
+// sqrt(mean over pixels of var[i] / (max(0, mean[i]) + floor)^2), floor = 0.1 * the mean of
+// mean[]: film_noise and film_noise_across from per-pixel luminance means and variances of the
+// mean; 0 if the floor is not positive (a black image is exact).
+double pooled_relative_noise(const std::vector<double>& mean, const std::vector<double>& var) {
+  const size_t pixels = mean.size();
+  double image_mean = 0;
+  for (double m : mean) image_mean += m;
+  const double floor = 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, pixels));
+  if (!(floor > 0)) return 0.0;
+  double acc = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    const double den = std::max(0.0, mean[i]) + floor;
+    acc += var[i] / (den * den);
+  }
+  return std::sqrt(acc / static_cast<double>(std::max<size_t>(1, pixels)));
 }
 
 }  // namespace
@@ -84,11 +110,12 @@ double film_noise(const std::vector<Rgbd>& sum, const std::vector<Rgbd>& sum_odd
   if (sum.empty() || sum.size() != sum_odd.size() || sum.size() != n.size()) return INFINITY;
   for (uint32_t c : n)
     if (c < 2) return INFINITY;
-  const double floor = noise_floor(sum, n);
-  if (!(floor > 0)) return 0.0;  // a black image is exact
-  double acc = 0;
-  for (size_t i = 0; i < sum.size(); ++i) acc += relative_variance_of_mean(sum[i], sum_odd[i], n[i], floor);
-  return std::sqrt(acc / static_cast<double>(sum.size()));
+  std::vector<double> mean(sum.size()), var(sum.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    mean[i] = lum(sum[i]) / static_cast<double>(n[i]);
+    var[i] = variance_of_mean_lum(sum[i], sum_odd[i], n[i]);
+  }
+  return pooled_relative_noise(mean, var);
 }
 
 double film_noise_across(const std::vector<const Image*>& renders) {
@@ -110,16 +137,7 @@ double film_noise_across(const std::vector<const Image*>& renders) {
     mean[i] = s / k;
     var[i] = std::max(0.0, q - s * s / k) / (k - 1);
   }
-  double image_mean = 0;
-  for (double m : mean) image_mean += m;
-  const double floor = 0.1 * image_mean / static_cast<double>(std::max<size_t>(1, pixels));
-  if (!(floor > 0)) return 0.0;
-  double acc = 0;
-  for (size_t i = 0; i < pixels; ++i) {
-    const double den = std::max(0.0, mean[i]) + floor;
-    acc += var[i] / (den * den);
-  }
-  return std::sqrt(acc / static_cast<double>(std::max<size_t>(1, pixels)));
+  return pooled_relative_noise(mean, var);
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceFn& radiance) {
@@ -387,11 +405,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     result.image.pixels[i] = sum[i].to_rgb(inv_n);
     result.aux.pixels[i] = aux[i].to_rgb(inv_n);
     if (options.compute_variance && n > 1) {
-      const uint32_t n1 = count[i] / 2, n0 = count[i] - n1;
       const Rgbd& s = sum[i];
       const Rgbd& o = sum_odd[i];
       auto var = [&](double sv, double ov) {
-        return static_cast<float>(film_stream_variance((sv - ov) / n0 - ov / n1, count[i]));
+        return static_cast<float>(film_stream_variance(stream_difference(sv, ov, count[i]), count[i]));
       };
       result.variance_of_mean.pixels[i] = Rgb{var(s.r, o.r), var(s.g, o.g), var(s.b, o.b)};
     }
