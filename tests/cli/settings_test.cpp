@@ -226,6 +226,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.solver.gathering_share = 0.1;
   changed.solver.area_floor_quantile = 0.25;
   changed.solver.local_small_steps = false;
+  changed.solver.stratified_independent_steps = false;
   changed.image.direct_samples = 2;
   changed.image.glossy_spp = 1;
   changed.image.gather_rays = 3;

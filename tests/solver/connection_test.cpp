@@ -61,7 +61,9 @@ void expect_mean_of_importance_over_density_is_b(double uniform_share) {
         [&](long long& reached) {
           UnitPoint u;
           uint32_t side = 0;
-          if (!(gathering ? conn.sample_gathering(rng, u, side) : conn.sample(rng, u, side))) return 0.0;
+          ReceiverConnection::Numbers v{};
+          for (double& x : v) x = rng.uniform_double();
+          if (!(gathering ? conn.sample_gathering(v, u, side) : conn.sample(v, u, side))) return 0.0;
           const Transfer t = basic.map(u);
           if (!t.valid || t.side != side) return 0.0;
           ++reached;

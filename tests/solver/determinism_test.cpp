@@ -41,6 +41,24 @@ TEST_P(Determinism, SameSeedSameChainsSameResultAcrossThreadCounts) {
   EXPECT_FALSE(identical(a, d)) << "a different seed must give a different estimate";
 }
 
+// The stratified sequences (docs/DESIGN.md §6.6) are seeded per chain and iteration: on by
+// default for Metropolis (above), here for shooting, and they change the result.
+TEST(Determinism, StratifiedShootingIsTheSameAcrossThreadCountsAndNotThePlainOne) {
+  World world = make_world("cornell", 800);
+  SolverOptions o;
+  o.method = SolverMethod::shooting;
+  o.stratified_shooting = true;
+  o.rays = 120000;
+  o.chains = 8;
+  o.threads = 1;
+  RadianceState a = solve(world, o);
+  o.threads = 2;
+  EXPECT_TRUE(identical(a, solve(world, o)));
+  o.stratified_shooting = false;
+  EXPECT_FALSE(identical(a, solve(world, o)));
+  EXPECT_TRUE(SolverOptions{}.stratified_independent_steps) << "the Metropolis case above tests the default";
+}
+
 INSTANTIATE_TEST_SUITE_P(Methods, Determinism,
                          ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
                          [](const auto& param_info) { return std::string(to_string(param_info.param)); });

@@ -32,11 +32,17 @@ struct FurnaceCase {
 // them; "paper" the paper's uniform large steps and box steps; "connect", "gather": only that
 // independent technique besides the uniform steps; "floor": the default with the area floor;
 // "plainweights": the default with the receiver weights that are not the uniform steps'
-// complement (connection.h; the default has the complement).
+// complement (connection.h; the default has the complement); "unstratified": the default with the
+// independent steps from the chain's pseudo-random numbers (the default has them stratified,
+// docs/DESIGN.md §6.6).
 void apply_proposals(SolverOptions& o, const std::string& proposals) {
   if (proposals == "default") return;
   if (proposals == "plainweights") {
     o.receiver_complement = false;
+    return;
+  }
+  if (proposals == "unstratified") {
+    o.stratified_independent_steps = false;
     return;
   }
   if (proposals == "floor") {
@@ -142,6 +148,7 @@ INSTANTIATE_TEST_SUITE_P(
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "gather"},
                       FurnaceCase{"furnace", 3000, SolverMethod::metropolis, true, "floor"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "plainweights"},
+                      FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "unstratified"},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::metropolis, true, "default", 1.3f},
                       FurnaceCase{"furnace_lshape", 2500, SolverMethod::shooting, true, "default", 0.7f}),
     [](const auto& param_info) {
@@ -184,7 +191,8 @@ INSTANTIATE_TEST_SUITE_P(Methods, PowerBalance,
                                            BalanceCase{SolverMethod::metropolis, "connect"},
                                            BalanceCase{SolverMethod::metropolis, "gather"},
                                            BalanceCase{SolverMethod::metropolis, "floor"},
-                                           BalanceCase{SolverMethod::metropolis, "plainweights"}),
+                                           BalanceCase{SolverMethod::metropolis, "plainweights"},
+                                           BalanceCase{SolverMethod::metropolis, "unstratified"}),
                          [](const auto& param_info) {
                            return std::string(to_string(param_info.param.method)) + suffix(param_info.param.proposals);
                          });

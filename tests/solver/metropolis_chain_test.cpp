@@ -4,6 +4,7 @@
 // the target by chi-square in 1D and 4D. A chain that accepts everything must fail the same
 // chi-square test, so the test can see a wrong chain.
 #include "metrolux/solver/metropolis_chain.h"
+#include "metrolux/solver/stratified_sequence.h"
 
 #include "material/stats.h"
 
@@ -319,11 +320,49 @@ double q_draw(Rng& rng) {
   return x < 1.0 ? x : 0.0;
 }
 
-std::vector<double> final_states_mixed(int bins, int chains, int steps, bool ignore_q) {
+// Where the independent steps' numbers come from: the chain's Rng, the chain's stratified
+// sequence (solver/stratified_sequence.h, docs/DESIGN.md §6.6: the choice between the uniform
+// and the peaked part from its choice stream, the uniform point from its 4D stream, the triangle
+// from a 2D one), or, deliberately broken, the scrambled Sobol points in their own order, without
+// the sequence's shuffle (each point the last one mirrored into the other half of every
+// coordinate).
+enum class Numbers { pseudo_random, stratified, sobol_order };
+
+struct IndependentNumbers {
+  Numbers kind;
+  StratifiedSequence seq;
+  uint32_t seed;
+  uint32_t index[StratifiedSequence::kStreams] = {};
+  template <int D>
+  std::array<double, D> next(StratifiedSequence::Stream stream) {
+    if (kind == Numbers::stratified) return seq.next<D>(stream);
+    std::array<double, D> v{};
+    for (int j = 0; j < D; ++j) v[j] = owen_sobol_double(index[stream], j, static_cast<uint32_t>(seed + 7 * stream + j));
+    ++index[stream];
+    return v;
+  }
+  // A point of Q (q_density): the peaked part's u[0] from the triangle.
+  UnitPoint draw() {
+    using S = StratifiedSequence;
+    UnitPoint u = next<4>(S::kUniform);
+    if (next<1>(S::kChoice)[0] < 0.5) return u;
+    // Triangle on [0.3, 1.3): the sum of two uniforms on [0, 0.5), shifted.
+    const std::array<double, 2> t = next<2>(S::kConnection);
+    double x = 0.3 + 0.5 * t[0] + 0.5 * t[1];
+    x -= std::floor(x);
+    u[0] = x < 1.0 ? x : 0.0;
+    return u;
+  }
+};
+
+std::vector<double> final_states_mixed(int bins, int chains, int steps, bool ignore_q,
+                                       Numbers numbers = Numbers::pseudo_random) {
   std::vector<double> counts(static_cast<size_t>(bins), 0.0);
   const ChainParameters params{0.4, 0.3};
   for (int c = 0; c < chains; ++c) {
     MetropolisChain<Empty> chain(Rng(31, static_cast<uint64_t>(c)), params);
+    const uint64_t seed = splitmix64(static_cast<uint64_t>(c));
+    IndependentNumbers sequence{numbers, StratifiedSequence(seed), static_cast<uint32_t>(seed >> 32)};
     double Q = 1;
     for (;;) {
       const UnitPoint u = uniform_point(chain.rng());
@@ -338,7 +377,9 @@ std::vector<double> final_states_mixed(int bins, int chains, int steps, bool ign
       const bool independent = rng.uniform() < params.large_step_probability;
       Proposal p;
       p.large = independent;
-      if (independent) {
+      if (independent && numbers != Numbers::pseudo_random) {
+        p.u = sequence.draw();
+      } else if (independent) {
         p.u = uniform_point(rng);
         p.u[0] = q_draw(rng);
       } else {
@@ -397,6 +438,27 @@ TEST(MetropolisChain, IndependenceAndLocalStepsKeepA1DTargetByChiSquare) {
   Histogram wrong = h;
   wrong.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/true);
   EXPECT_LT(wrong.p_value(), 1e-9);
+}
+
+// The same chain with its independent proposals from a stratified sequence (docs/DESIGN.md §6.6):
+// each proposal is still distributed as Q, and in the sequence's shuffled order consecutive ones
+// are no more related than two random points of a block, so the chain keeps the target. In Sobol
+// order it does not: with 80,000 chains bins 5-8 held 7-9% too few final states (p < 1e-9).
+TEST(MetropolisChain, StratifiedIndependentProposalsKeepA1DTargetByChiSquare) {
+  constexpr int kBins = 20;
+  const int chains = 80000;
+  Histogram h;
+  const double total = factor_integral(0, 0.0, 0.45) + factor_integral(0, 0.55, 1.0);
+  for (int k = 0; k < kBins; ++k) {
+    const double a = k / double(kBins), b = (k + 1) / double(kBins);
+    h.expected.push_back(k == 9 || k == 10 ? 0.0 : chains * factor_integral(0, a, b) / total);
+  }
+  h.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/false, Numbers::stratified);
+  EXPECT_EQ(h.observed[9] + h.observed[10], 0.0) << "the chain entered the zero-importance hole";
+  EXPECT_GT(h.p_value(), 1e-3);
+  Histogram wrong = h;
+  wrong.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/false, Numbers::sobol_order);
+  EXPECT_LT(wrong.p_value(), 1e-6);
 }
 
 }  // namespace

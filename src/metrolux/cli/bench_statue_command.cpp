@@ -115,15 +115,18 @@ Config make_config(const std::string& name, const SolverOptions& base) {
   o.gathering_share = 0;
   o.area_floor_quantile = 0;
   o.receiver_complement = false;
-  if (name == "shooting") {
+  o.stratified_independent_steps = false;
+  if (name == "shooting" || name == "shooting+qmc") {
     o.method = SolverMethod::shooting;
+    o.stratified_shooting = name == "shooting+qmc";  // a side figure: --method shooting stays plain
     return c;
   }
   if (name == "default" || name.rfind("default+", 0) == 0) {
     o = base;  // the command line's options (SolverOptions' defaults unless given)
     o.method = SolverMethod::metropolis;
   }
-  // "paper" or '+'-joined mechanisms: local, connect, gather, floor, step, large, complement, plainweights, nomis
+  // "paper" or '+'-joined mechanisms: local, connect, gather, floor, step, large, complement, plainweights, nomis,
+  // qmc (stratified independent steps), noqmc
   if (name == "paper" || name == "default") return c;
   size_t start = name.rfind("default+", 0) == 0 ? 8 : 0;
   while (start <= name.size()) {
@@ -145,13 +148,16 @@ Config make_config(const std::string& name, const SolverOptions& base) {
     else if (part == "complement") o.receiver_complement = true;
     else if (part == "plainweights") o.receiver_complement = false;
     else if (part == "nomis") o.large_step_mis = false;
+    else if (part == "qmc") o.stratified_independent_steps = true;
+    else if (part == "noqmc") o.stratified_independent_steps = false;
     else if (is("connect")) o.connection_share = value("connect", SolverOptions{}.connection_share);
     else if (is("gather")) o.gathering_share = value("gather", SolverOptions{}.gathering_share);
     else if (is("floor")) o.area_floor_quantile = value("floor", 0.05);
     else if (is("step")) o.small_step_size = value("step", o.small_step_size);
     else if (is("large")) o.large_step_probability = value("large", o.large_step_probability);
-    else usage_fail("--configs: unknown configuration part '{}' in '{}' (expected shooting, paper, default or "
-                    "local/connect/gather/floor/step/large/complement/plainweights/nomis joined by '+')", part, name);
+    else usage_fail("--configs: unknown configuration part '{}' in '{}' (expected shooting, shooting+qmc, "
+                    "paper, default or local/connect/gather/floor/step/large/complement/plainweights/nomis/qmc/noqmc "
+                    "joined by '+')", part, name);
     start = end + 1;
   }
   return c;

@@ -242,6 +242,10 @@ const std::vector<Row>& table() {
       flag_row("local_steps", "--no-local-steps",
                "Small steps may change the source patch (the paper's), instead of moving only within it",
                [](RunSettings& s) -> auto& { return s.solver.local_small_steps; }, false),
+      flag_row("stratified", "--no-stratified",
+               "Independent Metropolis steps from the chains' pseudo-random numbers instead of a scrambled Sobol "
+               "sequence per chain and iteration (docs/DESIGN.md §6.6)",
+               [](RunSettings& s) -> auto& { return s.solver.stratified_independent_steps; }, false),
       flag_row("large_step_mis", "--no-large-step-mis",
                "Deposit the paper's plain b F / I instead of combining large steps by MIS",
                [](RunSettings& s) -> auto& { return s.solver.large_step_mis; }, false),
@@ -338,7 +342,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"method"},   {"rays"},   {"time_seconds"},           {"seed"},      {"threads"},
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
-    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"},
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
@@ -348,7 +352,7 @@ const std::vector<BindSpec> kBenchSolverKeys = {
     {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
     {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},
     {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
-    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}};
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"}};
 const std::vector<BindSpec> kBenchCompareKeys = {
     {"rays", "", "Equal-ray budget: solver transfer rays of the metropolis and shooting runs"},
     {"seed", "", "Random seed of the runs (the reference has its own)"},
@@ -359,6 +363,6 @@ const std::vector<BindSpec> kBenchCompareKeys = {
     {"gather"}, {"gather_distance"}, {"final_gather", "", "Image pass of the solver methods without final gather"},
     {"direct_samples"}, {"glossy_spp"},
     {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
-    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"contacts"}};
+    {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"}, {"contacts"}};
 
 }  // namespace metrolux::cli

@@ -1,14 +1,14 @@
 #pragma once
-// The first two dimensions of the Sobol sequence (a (0,2)-sequence in base 2), Owen-scrambled by
-// a hash (Burley 2020, "Practical hash-based Owen scrambling", with Vegdahl's improved hash of
-// the reversed bits). Point i of the unscrambled sequence is
-//
-//   x_i = C0 * bits(i),  y_i = C1 * bits(i)   (over GF(2); C0 the bit reversal, C1 Pascal's
-//                                             matrix mod 2: the Sobol direction numbers of x+1)
-//
-// so for every n = 2^k, any 2^k consecutive points from a multiple of 2^k have exactly one point
-// in every elementary interval of area 2^-k (every 1/2^a x 1/2^b box, a + b = k): stratified in
-// each coordinate into n strata and in 2D for every aspect ratio, and every prefix well spread.
+// The first kSobolDimensions dimensions of the Sobol sequence, Owen-scrambled by a hash (Burley
+// 2020, "Practical hash-based Owen scrambling", with Vegdahl's improved hash of the reversed
+// bits). Coordinate j of point i of the unscrambled sequence is C_j * bits(i) over GF(2), C_0
+// the bit reversal and C_j (j >= 1) the generator matrix of the direction numbers of Joe & Kuo
+// (2008, new-joe-kuo-6.21201, their dimensions 2-6; C_1 is Pascal's matrix mod 2). Every
+// single coordinate is a (0,1)-sequence: any 2^k consecutive points from a multiple of 2^k have
+// one point in each interval of length 2^-k. Dimensions 0 and 1 form a (0,2)-sequence: such a
+// block has exactly one point in every elementary interval of area 2^-k (every 1/2^a x 1/2^b box,
+// a + b = k); dimensions 0-3 form a (3,4)-sequence (every box of volume 2^(3-k) holds 8 points),
+// dimensions 0-4 a (5,5)-sequence. Every prefix is well spread.
 // The nested uniform scramble (a random permutation of each subinterval's halves, decided by a
 // hash of the bits above it and a seed) keeps these strata and makes every point uniform in
 // [0,1)^2 (an estimator fed the points stays unbiased); different seeds give independent
@@ -41,12 +41,51 @@ constexpr uint32_t owen_permutation_reversed(uint32_t x, uint32_t seed) {
 
 }  // namespace sobol_detail
 
-// Unscrambled Sobol coordinates of point `index` as 32-bit fractions (dimension 0 and 1).
+inline constexpr int kSobolDimensions = 6;
+
+namespace sobol_detail {
+
+// A primitive polynomial of degree s with inner coefficients a and initial direction numbers m.
+struct Primitive {
+  int s;
+  uint32_t a;
+  std::array<uint32_t, 4> m;
+};
+// Joe & Kuo's dimensions 2-6 (our 1-5).
+constexpr std::array<Primitive, kSobolDimensions - 1> kPrimitives = {{
+    {1, 0, {1, 0, 0, 0}}, {2, 1, {1, 3, 0, 0}}, {3, 1, {1, 3, 1, 0}}, {3, 2, {1, 1, 1, 0}}, {4, 1, {1, 1, 3, 3}}}};
+
+// The 32 direction numbers v_k (k = 0 for the lowest index bit) of one primitive polynomial.
+constexpr std::array<uint32_t, 32> direction_numbers(const Primitive& p) {
+  std::array<uint32_t, 32> v{};
+  for (int k = 0; k < 32; ++k) {
+    if (k < p.s) {
+      v[k] = p.m[k] << (31 - k);
+      continue;
+    }
+    v[k] = v[k - p.s] ^ (v[k - p.s] >> p.s);
+    for (int l = 1; l < p.s; ++l)
+      if ((p.a >> (p.s - 1 - l)) & 1u) v[k] ^= v[k - l];
+  }
+  return v;
+}
+
+constexpr std::array<std::array<uint32_t, 32>, kSobolDimensions - 1> kDirections = [] {
+  std::array<std::array<uint32_t, 32>, kSobolDimensions - 1> d{};
+  for (int j = 0; j < kSobolDimensions - 1; ++j) d[j] = direction_numbers(kPrimitives[j]);
+  return d;
+}();
+
+}  // namespace sobol_detail
+
+// Unscrambled Sobol coordinate `dimension` (0 <= dimension < kSobolDimensions) of point `index`
+// as a 32-bit fraction.
 constexpr uint32_t sobol_bits(uint32_t index, int dimension) {
-  uint32_t r = 0;
   if (dimension == 0) return sobol_detail::reverse_bits(index);
-  for (uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1)
-    if (index & 1u) r ^= v;
+  const std::array<uint32_t, 32>& v = sobol_detail::kDirections[dimension - 1];
+  uint32_t r = 0;
+  for (int k = 0; index != 0; index >>= 1, ++k)
+    if (index & 1u) r ^= v[k];
   return r;
 }
 
@@ -62,6 +101,23 @@ inline std::array<float, 2> owen_sobol_2d(uint32_t index, const std::array<uint3
   std::array<float, 2> p{};
   for (int j = 0; j < 2; ++j) p[j] = static_cast<float>(owen_scramble(sobol_bits(index, j), seeds[j]) >> 8) * 0x1p-24f;
   return p;
+}
+
+// splitmix64 (Steele et al. 2014): the step and finaliser, a well-mixed 64-bit hash of x.
+constexpr uint64_t splitmix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Coordinate `dimension` of point `index` of the Owen-scrambled sequence with `seed`, as a double
+// in [0, 1): the scrambled 32-bit fraction, its 21 lower bits filled from a hash of (index, seed)
+// so that over seeds the point is uniform to double precision (53 bits).
+inline double owen_sobol_double(uint32_t index, int dimension, uint32_t seed) {
+  const uint64_t h = splitmix64(static_cast<uint64_t>(seed) << 32 | index);
+  const uint64_t bits = static_cast<uint64_t>(owen_scramble(sobol_bits(index, dimension), seed)) << 21 | (h >> 43);
+  return static_cast<double>(bits) * 0x1p-53;
 }
 
 }  // namespace metrolux

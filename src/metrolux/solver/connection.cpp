@@ -135,9 +135,8 @@ bool ReceiverConnection::sample_receiver(double v_recv, double xb1, double xb2, 
   return true;
 }
 
-bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const {
-  const double v_recv = rng.uniform_double(), xb1 = rng.uniform_double(), xb2 = rng.uniform_double();
-  const double d1 = rng.uniform_double(), d2 = rng.uniform_double();
+bool ReceiverConnection::sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const {
+  const auto [v_recv, xb1, xb2, d1, d2] = v;
   if (receivers_.empty() || basic_.source_distribution().empty()) return false;
   PatchGeometry gx;
   Vec3 x;
@@ -159,9 +158,8 @@ bool ReceiverConnection::sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side
   return shooting_point(src, hit.b1, hit.b2, -wg, u);
 }
 
-bool ReceiverConnection::sample(Rng& rng, UnitPoint& u, uint32_t& side) const {
-  const double v_recv = rng.uniform_double(), xb1 = rng.uniform_double(), xb2 = rng.uniform_double();
-  const double v1 = rng.uniform_double(), v2 = rng.uniform_double();
+bool ReceiverConnection::sample(const Numbers& v, UnitPoint& u, uint32_t& side) const {
+  const auto [v_recv, xb1, xb2, v1, v2] = v;
   const Distribution1D& sources = basic_.source_distribution();
   if (receivers_.empty() || sources.empty()) return false;
   PatchGeometry gx;

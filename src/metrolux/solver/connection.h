@@ -53,6 +53,7 @@
 #include "metrolux/solver/basic_method.h"
 #include "metrolux/util/rng.h"
 
+#include <array>
 #include <vector>
 
 namespace metrolux {
@@ -82,12 +83,15 @@ class ReceiverConnection {
   // read once: this is evaluated at every proposal).
   double receiver_driven_density(const Transfer& t, double connection_share, double gathering_share) const;
 
-  // Draws a connection (five doubles from rng). Returns false if it is void before any ray
-  // (y in a buried part, w below either side's horizon); else u is the proposal and `side` the
-  // receiving side it must reach (map(u).side == side, or the proposal is void).
-  bool sample(Rng& rng, UnitPoint& u, uint32_t& side) const;
-  // Draws a gathering step (seven doubles, one ray); as sample().
-  bool sample_gathering(Rng& rng, UnitPoint& u, uint32_t& side) const;
+  // The numbers of one receiver-driven draw, each uniform in [0, 1): the receiver, the point on
+  // it (two), and the source point or the gathering direction (two).
+  using Numbers = std::array<double, 5>;
+  // A connection from the numbers v. Returns false if it is void before any ray (y in a buried
+  // part, w below either side's horizon); else u is the proposal and `side` the receiving side
+  // it must reach (map(u).side == side, or the proposal is void).
+  bool sample(const Numbers& v, UnitPoint& u, uint32_t& side) const;
+  // A gathering step from the numbers v (one ray); as sample().
+  bool sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const;
 
   bool can_sample() const { return !receivers_.empty(); }
   // Bytes per patch of its containers as allocated (the receiver CDF and the patch areas).

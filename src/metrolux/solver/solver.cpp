@@ -147,7 +147,8 @@ class IterationDriver {
         if (metropolis_now)
           run_metropolis_steps(world_, *basic_, previous, mso, chains_[k], share, cb_.cancel);
         else
-          run_shooting_steps(world_, *basic_, chains_[k], share, cb_.cancel);
+          run_shooting_steps(world_, *basic_, chains_[k], share,
+                             o_.method == SolverMethod::shooting && o_.stratified_shooting, cb_.cancel);
       });
     });
   }

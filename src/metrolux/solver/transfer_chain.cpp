@@ -54,18 +54,44 @@ double chain_target(const MetropolisStepOptions& o, const Transfer& t) {
   return o.connection ? o.connection->target(t) : (t.valid ? static_cast<double>(t.importance) : 0.0);
 }
 
-IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng) {
+// The chain's stratified sequence (nullptr when not stratified), scrambled by two numbers of its
+// Rng when first needed and continued from there on (docs/DESIGN.md §6.6); nothing is drawn when
+// not stratified, so the unstratified chain is unchanged.
+StratifiedSequence* chain_sequence(bool stratified, TransferChain& c) {
+  if (!stratified) return nullptr;
+  if (!c.sequence) {
+    Rng& rng = c.chain.rng();
+    const uint64_t hi = rng.next_u32();
+    c.sequence.emplace(hi << 32 | rng.next_u32());
+  }
+  return &*c.sequence;
+}
+
+// The numbers of an independent step: from the iteration's stratified sequence if there is one
+// (docs/DESIGN.md §6.6), else from the chain's Rng.
+template <int D>
+std::array<double, D> independent_numbers(StratifiedSequence* seq, StratifiedSequence::Stream stream, Rng& rng) {
+  if (seq) return seq->next<D>(stream);
+  std::array<double, D> v{};
+  for (double& x : v) x = rng.uniform_double();
+  return v;
+}
+
+IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng,
+                                   StratifiedSequence* seq) {
+  using S = StratifiedSequence;
   IndependentSample s;
-  const double r = o.connection ? rng.uniform_double() : 1.0;
+  const double r = o.connection ? independent_numbers<1>(seq, S::kChoice, rng)[0] : 1.0;
   const bool connect = r < o.connection_share, gather = !connect && r < o.connection_share + o.gathering_share;
   if (connect || gather) {
     uint32_t side = 0;
-    const bool ok = connect ? o.connection->sample(rng, s.u, side) : o.connection->sample_gathering(rng, s.u, side);
+    const ReceiverConnection::Numbers v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
+    const bool ok = connect ? o.connection->sample(v, s.u, side) : o.connection->sample_gathering(v, s.u, side);
     if (!ok) return s;
     s.t = basic.map(s.u);
     if (s.t.valid && s.t.side != side) s.t = Transfer{};  // something in between: void
   } else {
-    s.u = uniform_point(rng);
+    s.u = independent_numbers<4>(seq, S::kUniform, rng);
     s.t = basic.map(s.u);
   }
   s.target = chain_target(o, s.t);
@@ -83,12 +109,17 @@ void add_to_b(ImportanceSum& sum, const IndependentSample& s) {
 // samples, one with probability proportional to I/Q (a weighted reservoir of size 1), so that
 // it starts close to the stationary density I/b. Every candidate counts towards b. Returns
 // false if kStartMaxDraws draws found no valid one.
+//
+// The candidates come from the chain's Rng even when the steps are stratified: how many are drawn
+// depends on their own validity (a stopping time), which leaves the sum of I/Q unbiased for
+// independent draws (Wald) but not for the stratified points, each of which depends on the
+// earlier ones (docs/DESIGN.md §6.6).
 bool start_by_resampling(const BasicMethod& basic, const MetropolisStepOptions& o, TransferChain& c) {
   Rng& rng = c.chain.rng();
   double weight_sum = 0;
   int valid = 0;
   for (int i = 0; i < kStartMaxDraws && valid < kStartCandidates; ++i) {
-    const IndependentSample s = draw_independent(basic, o, rng);
+    const IndependentSample s = draw_independent(basic, o, rng, nullptr);
     ++c.tally.rays;
     add_to_b(c.tally.uniform, s);
     if (!(s.target > 0)) continue;
@@ -141,6 +172,7 @@ MetropolisStepOptions metropolis_step_options(const SolverOptions& so, double b_
   o.connection = connection;
   o.connection_share = connection ? so.connection_share : 0.0;
   o.gathering_share = connection ? so.gathering_share : 0.0;
+  o.stratified = so.stratified_independent_steps;
   return o;
 }
 
@@ -149,9 +181,10 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
                           const std::atomic<bool>* cancel) {
   begin_iteration(c);
   MetropolisChain<Transfer>& chain = c.chain;
+  Rng& rng = chain.rng();
+  StratifiedSequence* seq = chain_sequence(options.stratified, c);
   if (chain.has_state()) carry_state_over(basic, previous, options, c);
   if (!chain.has_state() && !start_by_resampling(basic, options, c)) return;
-  Rng& rng = chain.rng();
   const double p_independent = chain.parameters().large_step_probability;
   const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
   for (long long k = 0; k < steps; ++k) {
@@ -159,7 +192,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     const bool independent = rng.uniform() < p_independent;
     IndependentSample p;
     if (independent) {
-      p = draw_independent(basic, options, rng);
+      p = draw_independent(basic, options, rng, seq);
     } else {
       p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
       p.t = basic.map(p.u);
@@ -194,9 +227,10 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
 }
 
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,
-                        const std::atomic<bool>* cancel) {
+                        bool stratified, const std::atomic<bool>* cancel) {
   begin_iteration(c);
   Rng& rng = c.chain.rng();
+  StratifiedSequence* seq = chain_sequence(stratified, c);
   // Batches of independent steps (BasicMethod::map_batch): the same points in the same order as
   // one at a time, so the same deposits in the same order. 256 is a multiple of the batch size:
   // the cancel check falls on batch starts.
@@ -206,7 +240,7 @@ void run_shooting_steps(const World& world, const BasicMethod& basic, TransferCh
   for (long long k = 0; k < steps; k += BasicMethod::kBatch) {
     if (cancelled(k, cancel)) break;
     const size_t n = static_cast<size_t>(std::min<long long>(BasicMethod::kBatch, steps - k));
-    for (size_t i = 0; i < n; ++i) u[i] = uniform_point(rng);
+    for (size_t i = 0; i < n; ++i) u[i] = independent_numbers<4>(seq, StratifiedSequence::kUniform, rng);
     basic.map_batch(std::span<const UnitPoint>(u.data(), n), std::span<Transfer>(t.data(), n));
     for (size_t i = 0; i < n; ++i) {
       ++c.tally.rays;

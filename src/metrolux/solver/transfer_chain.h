@@ -8,8 +8,10 @@
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/metropolis_chain.h"
 #include "metrolux/solver/solver.h"
+#include "metrolux/solver/stratified_sequence.h"
 
 #include <atomic>
+#include <optional>
 #include <vector>
 
 namespace metrolux {
@@ -28,6 +30,9 @@ struct TransferChain {
   DepositBuffer deposits;           // this iteration's, in step order
   ChainTally tally;                 // this iteration's
   double state_density = 1;         // Q(u) of the state: the independent steps' density there
+  // Its stratified sequence (docs/DESIGN.md §6.6): made at the first stratified iteration from the
+  // chain's Rng, continued over the iterations that follow.
+  std::optional<StratifiedSequence> sequence;
 };
 
 struct MetropolisStepOptions {
@@ -41,6 +46,9 @@ struct MetropolisStepOptions {
   // Shares of the independent steps that are connections and gathering steps (the rest are
   // uniform in U); 0 without a connection.
   double connection_share = 0, gathering_share = 0;
+  // Independent steps (and the chain start's candidates) from a stratified sequence per chain and
+  // iteration instead of the chain's pseudo-random numbers (stratified_sequence.h).
+  bool stratified = false;
 };
 
 // The step options of `o` (the solver's) for an iteration with this b̃ and connection.
@@ -59,8 +67,9 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
                           const std::atomic<bool>* cancel);
 
 // Starts the iteration for chain c, then runs `steps` plain-shooting steps (docs/DESIGN.md §5.5):
-// uniform points of U, each deposit absolute with weight 1. Checks `cancel` every 256 steps.
+// uniform points of U (with `stratified`, the points of this iteration's stratified sequence,
+// docs/DESIGN.md §6.6), each deposit absolute with weight 1. Checks `cancel` every 256 steps.
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,
-                        const std::atomic<bool>* cancel);
+                        bool stratified, const std::atomic<bool>* cancel);
 
 }  // namespace metrolux
