@@ -422,15 +422,22 @@ TEST(MetropolisChain, LocalStepsStayInTheirIntervalAndAreUniformThere) {
   }
 }
 
+// The expected final states of `chains` chains on target_1d in `bins` (20: the hole is bins 9, 10).
+std::vector<double> expected_1d(int bins, int chains) {
+  std::vector<double> expected;
+  const double total = factor_integral(0, 0.0, 0.45) + factor_integral(0, 0.55, 1.0);
+  for (int k = 0; k < bins; ++k) {
+    const double a = k / double(bins), b = (k + 1) / double(bins);
+    expected.push_back(k == 9 || k == 10 ? 0.0 : chains * factor_integral(0, a, b) / total);
+  }
+  return expected;
+}
+
 TEST(MetropolisChain, IndependenceAndLocalStepsKeepA1DTargetByChiSquare) {
   constexpr int kBins = 20;
   const int chains = 20000;
   Histogram h;
-  const double total = factor_integral(0, 0.0, 0.45) + factor_integral(0, 0.55, 1.0);
-  for (int k = 0; k < kBins; ++k) {
-    const double a = k / double(kBins), b = (k + 1) / double(kBins);
-    h.expected.push_back(k == 9 || k == 10 ? 0.0 : chains * factor_integral(0, a, b) / total);
-  }
+  h.expected = expected_1d(kBins, chains);
   h.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/false);
   EXPECT_EQ(h.observed[9] + h.observed[10], 0.0) << "the chain entered the zero-importance hole";
   EXPECT_GT(h.p_value(), 1e-3);
@@ -448,11 +455,7 @@ TEST(MetropolisChain, StratifiedIndependentProposalsKeepA1DTargetByChiSquare) {
   constexpr int kBins = 20;
   const int chains = 80000;
   Histogram h;
-  const double total = factor_integral(0, 0.0, 0.45) + factor_integral(0, 0.55, 1.0);
-  for (int k = 0; k < kBins; ++k) {
-    const double a = k / double(kBins), b = (k + 1) / double(kBins);
-    h.expected.push_back(k == 9 || k == 10 ? 0.0 : chains * factor_integral(0, a, b) / total);
-  }
+  h.expected = expected_1d(kBins, chains);
   h.observed = final_states_mixed(kBins, chains, 200, /*ignore_q=*/false, Numbers::stratified);
   EXPECT_EQ(h.observed[9] + h.observed[10], 0.0) << "the chain entered the zero-importance hole";
   EXPECT_GT(h.p_value(), 1e-3);

@@ -67,7 +67,7 @@ StratifiedSequence* chain_sequence(bool stratified, TransferChain& c) {
   return &*c.sequence;
 }
 
-// The numbers of an independent step: from the iteration's stratified sequence if there is one
+// The numbers of an independent step: from the chain's stratified sequence if there is one
 // (docs/DESIGN.md §6.6), else from the chain's Rng.
 template <int D>
 std::array<double, D> independent_numbers(StratifiedSequence* seq, StratifiedSequence::Stream stream, Rng& rng) {

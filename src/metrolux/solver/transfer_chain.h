@@ -46,8 +46,8 @@ struct MetropolisStepOptions {
   // Shares of the independent steps that are connections and gathering steps (the rest are
   // uniform in U); 0 without a connection.
   double connection_share = 0, gathering_share = 0;
-  // Independent steps (and the chain start's candidates) from a stratified sequence per chain and
-  // iteration instead of the chain's pseudo-random numbers (stratified_sequence.h).
+  // Independent steps from the chain's stratified sequence instead of its pseudo-random numbers
+  // (stratified_sequence.h; the chain start's candidates keep the Rng).
   bool stratified = false;
 };
 
@@ -67,7 +67,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
                           const std::atomic<bool>* cancel);
 
 // Starts the iteration for chain c, then runs `steps` plain-shooting steps (docs/DESIGN.md §5.5):
-// uniform points of U (with `stratified`, the points of this iteration's stratified sequence,
+// uniform points of U (with `stratified`, the points of the chain's stratified sequence,
 // docs/DESIGN.md §6.6), each deposit absolute with weight 1. Checks `cancel` every 256 steps.
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,
                         bool stratified, const std::atomic<bool>* cancel);
