@@ -11,10 +11,11 @@
 namespace metrolux::test {
 namespace {
 
+// A deposit of weight 1, per unit b (scaled) or absolute.
 Deposit diffuse_deposit(uint32_t side, bool scaled, float main, float main_ind) {
   Deposit d{};
   d.side = side;
-  d.scaled = scaled;
+  (scaled ? d.scaled_weight : d.absolute_weight) = 1.0f;
   d.main = Rgb{main};
   d.main_ind = Rgb{main_ind};
   return d;
@@ -86,25 +87,72 @@ TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
   t.rho = rho;  // as BasicMethod::map leaves them
   t.glossy_receiver = true;
   DepositBuffer out;
-  record_deposit(world, t, 0.0, true, out);
-  EXPECT_TRUE(out.empty()) << "a zero weight deposits nothing";
-  record_deposit(world, t, 0.5, true, out);
+  record_deposit(world, t, 0.0, 0.0, out);
+  EXPECT_TRUE(out.empty()) << "zero weights deposit nothing";
+  record_deposit(world, t, 0.5, 0.25, out);
   ASSERT_EQ(out.size(), 1u);
   ASSERT_EQ(out.glossy.size(), 1u);
   const Deposit& d = out.deposits[0];
   const GlossyDeposit& g = out.glossy[0];
   EXPECT_EQ(d.side, 3u);
-  EXPECT_TRUE(d.scaled && d.glossy);
-  EXPECT_NEAR(d.main.r, 2.0f * rho.r * 0.5f * kInvPi, 1e-6f);
-  EXPECT_NEAR(d.main_ind.b, 0.25f * rho.b * 0.5f * kInvPi, 1e-6f);
-  EXPECT_NEAR(g.dlum, 0.5f * std::abs(luminance(t.E * world.brdfs().delta_a(mat, 0.8f))), 1e-6f);
+  EXPECT_TRUE(d.glossy);
+  EXPECT_EQ(d.scaled_weight, 0.5f);
+  EXPECT_EQ(d.absolute_weight, 0.25f);
+  EXPECT_NEAR(d.main.r, 2.0f * rho.r * kInvPi, 1e-6f);
+  EXPECT_NEAR(d.main_ind.b, 0.25f * rho.b * kInvPi, 1e-6f);
+  EXPECT_NEAR(g.dlum, std::abs(luminance(t.E * world.brdfs().delta_a(mat, 0.8f))), 1e-6f);
   EXPECT_TRUE(g.E == t.E);
   // A diffuse receiver records no glossy part.
   t.glossy_receiver = false;
-  record_deposit(world, t, 0.5, false, out);
+  record_deposit(world, t, 0.0, 0.5, out);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_FALSE(out.deposits[1].glossy);
+  EXPECT_EQ(out.deposits[1].scaled_weight, 0.0f);
   EXPECT_EQ(out.glossy.size(), 1u);
+}
+
+// A chain's state deposit (StateDeposit) folds to the sums of the per-step deposits it stands
+// for: main, main_ind and the C sums of a glossy receiver, per unit b and absolute.
+TEST(DepositFold, StateDepositFoldsToTheSumsOfItsStepsDeposits) {
+  const World world = glossy_furnace();
+  Transfer t;
+  t.valid = true;
+  t.side = 2;
+  t.E = Rgb{2.0f, 1.0f, 0.5f};
+  t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
+  t.cos_x = 0.6f;
+  t.wi_world = world.patch(1).normal;
+  t.rho = world.brdfs().rho(world.material_id(1), 0.6f);
+  t.glossy_receiver = true;
+  const double steps[][2] = {{0.3, 0.7}, {0.25, 0}, {0.125, 0}, {0, 0}, {0.5, 0}};  // (scaled, absolute)
+  DepositBuffer one_by_one, coalesced;
+  StateDeposit held;
+  held.start(world, t, steps[0][0], steps[0][1]);
+  for (const auto& w : steps) record_deposit(world, t, w[0], w[1], one_by_one);
+  for (size_t k = 1; k < std::size(steps); ++k) held.add(steps[k][0], steps[k][1]);
+  held.flush(coalesced);
+  held.flush(coalesced);  // nothing left
+  ASSERT_EQ(coalesced.size(), 1u);
+  EXPECT_EQ(one_by_one.size(), 4u);
+  const double b = 3.0;
+  auto fold = [&](const DepositBuffer& buffer) {
+    RadianceState state(world);
+    DepositFold f(state);
+    Rng rng(7, 0);
+    f.add(buffer, b, rng, state);
+    f.update(state, b, 2, false);
+    return state;
+  };
+  const RadianceState a = fold(one_by_one), c = fold(coalesced);
+  for (int ch = 0; ch < 3; ++ch) {
+    EXPECT_NEAR(c.side(2).Ld[ch], a.side(2).Ld[ch], 1e-6f * a.side(2).Ld[ch]);
+    EXPECT_NEAR(c.side(2).Ld_ind[ch], a.side(2).Ld_ind[ch], 1e-6f * a.side(2).Ld_ind[ch]);
+  }
+  EXPECT_GT(a.glossy(2).C, 0.0f);
+  EXPECT_NEAR(c.glossy(2).C, a.glossy(2).C, 1e-6f * a.glossy(2).C);
+  EXPECT_NEAR(c.glossy(2).C_ind, a.glossy(2).C_ind, 1e-6f * a.glossy(2).C_ind);
+  // The one candidate has the whole value: b * per-unit-b weights + absolute ones.
+  EXPECT_NEAR(c.glossy(2).rep.value, (1.175 * b + 0.7) * coalesced.glossy[0].dlum, 1e-5);
 }
 
 TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio) {
@@ -122,7 +170,8 @@ TEST(DepositFold, RepresentativeTakesStrongerCandidatesAndWeakerOnesByTheirRatio
   // A weaker absolute candidate of value 0.25 replaces a representative of value 1 a quarter of
   // the time.
   Deposit weak = d;
-  weak.scaled = false;
+  weak.scaled_weight = 0;
+  weak.absolute_weight = 1;
   GlossyDeposit gweak = g;
   gweak.dlum = 0.25f;
   gweak.E = Rgb{7.0f};

@@ -10,28 +10,56 @@
 
 namespace metrolux {
 
-void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, DepositBuffer& out) {
-  if (!(weight > 0)) return;
+namespace {
+
+// The unweighted deposit of transfer t (valid); true if its receiver is glossy (g then filled).
+bool make_deposit(const World& world, const Transfer& t, Deposit& d, GlossyDeposit& g) {
   DCHECK(t.valid);
-  const auto w = static_cast<float>(weight);
-  Deposit d{};
+  d = Deposit{};
   d.side = t.side;
-  d.scaled = scaled;
-  d.main = t.rho * t.E * (w * kInvPi);
-  d.main_ind = t.rho * t.E_ind * (w * kInvPi);
-  if (!t.glossy_receiver) {
-    out.push(d);
-    return;
-  }
+  d.main = t.rho * t.E * kInvPi;
+  d.main_ind = t.rho * t.E_ind * kInvPi;
+  if (!t.glossy_receiver) return false;
   const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
   const Rgb da = world.brdfs().delta_a(mat, t.cos_x);
-  GlossyDeposit g;
-  g.dlum = w * std::abs(luminance(t.E * da));
-  g.dlum_ind = w * std::abs(luminance(t.E_ind * da));
+  g.dlum = std::abs(luminance(t.E * da));
+  g.dlum_ind = std::abs(luminance(t.E_ind * da));
   g.E = t.E;
   g.E_ind = t.E_ind;
   g.wi = t.wi_world;
-  out.push(d, &g);
+  return true;
+}
+
+// Appends d with these weights (nothing unless one is > 0).
+void push_weighted(Deposit d, const GlossyDeposit* g, double scaled_weight, double absolute_weight,
+                   DepositBuffer& out) {
+  if (!(scaled_weight > 0) && !(absolute_weight > 0)) return;
+  d.scaled_weight = scaled_weight > 0 ? static_cast<float>(scaled_weight) : 0.0f;
+  d.absolute_weight = absolute_weight > 0 ? static_cast<float>(absolute_weight) : 0.0f;
+  out.push(d, g);
+}
+
+}  // namespace
+
+void record_deposit(const World& world, const Transfer& t, double scaled_weight, double absolute_weight,
+                    DepositBuffer& out) {
+  if (!(scaled_weight > 0) && !(absolute_weight > 0)) return;
+  Deposit d;
+  GlossyDeposit g;
+  const bool glossy = make_deposit(world, t, d, g);
+  push_weighted(d, glossy ? &g : nullptr, scaled_weight, absolute_weight, out);
+}
+
+void StateDeposit::start(const World& world, const Transfer& t, double scaled_weight, double absolute_weight) {
+  active_ = true;
+  d_.glossy = make_deposit(world, t, d_, g_);
+  scaled_ = scaled_weight;
+  absolute_ = absolute_weight;
+}
+
+void StateDeposit::flush(DepositBuffer& out) {
+  if (active_) push_weighted(d_, d_.glossy ? &g_ : nullptr, scaled_, absolute_, out);
+  scaled_ = absolute_ = 0;
 }
 
 double NormalisationEstimate::add_iteration(const ImportanceSum& samples, bool metropolis) {
@@ -70,20 +98,25 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
       absolute_.grow_to(k + 1);
       if (!scaled_.empty()) scaled_.grow_to(k + 1);
     }
-    if (d.scaled && scaled_.size() <= k) scaled_.grow_to(absolute_.size());
-    Sums& s = d.scaled ? scaled_[k] : absolute_[k];
-    s.main += d.main;
-    s.main_ind += d.main_ind;
+    const float ws = d.scaled_weight, wa = d.absolute_weight;
+    if (ws > 0) {
+      if (scaled_.size() <= k) scaled_.grow_to(absolute_.size());
+      scaled_[k].add(d, ws);
+    }
+    if (wa > 0) absolute_[k].add(d, wa);
     if (d.glossy) {
       DCHECK(next_glossy < buffer.glossy.size());
       const GlossyDeposit& g = buffer.glossy[next_glossy++];
       GlossySide& st = state.glossy(d.side);
       GlossySums& gs = glossy_sums_[state.glossy_index(d.side)];
-      (d.scaled ? gs.c : gs.c_abs) += g.dlum;
-      (d.scaled ? gs.c_ind : gs.c_ind_abs) += g.dlum_ind;
-      const float scale = d.scaled ? bf : 1.0f;
-      offer(st.rep, g.E, g.wi, g.dlum * scale, fold_rng);
-      offer(st.rep_ind, g.E_ind, g.wi, g.dlum_ind * scale, fold_rng);
+      gs.c += g.dlum * ws;
+      gs.c_ind += g.dlum_ind * ws;
+      gs.c_abs += g.dlum * wa;
+      gs.c_ind_abs += g.dlum_ind * wa;
+      // One candidate of the deposit's whole value, its per-unit-b part scaled to absolute.
+      const float w = ws * bf + wa;
+      offer(st.rep, g.E, g.wi, g.dlum * w, fold_rng);
+      offer(st.rep_ind, g.E_ind, g.wi, g.dlum_ind * w, fold_rng);
     }
   }
 }

@@ -16,26 +16,30 @@
 
 namespace metrolux {
 
-// One weighted deposit on a receiving side, already divided by the sampling density of its
-// technique (I(u) for the Metropolis chain, 1 for shooting and the large steps' MIS part).
-// Main parts are w * E ⊙ rho(wi) / pi. 32 bytes: the glossy receiver's extra fields live in a
-// GlossyDeposit beside it (DepositBuffer), so diffuse receivers — most deposits — stay small.
+// One deposit on a receiving side: the transfer's integrand F = E ⊙ rho(wi) / pi with two
+// weights, each already divided by the sampling density of its technique (docs/DESIGN.md §5.2,
+// §5.4): a per-unit-b one (the Metropolis chain's, multiplied by b̄ when folded) and an absolute
+// one (shooting's, and the independent steps' own MIS part). One record serves every weight a
+// transfer gets while a chain stays on it (StateDeposit). 36 bytes: the glossy receiver's extra
+// fields live in a GlossyDeposit beside it (DepositBuffer), so diffuse receivers — most
+// deposits — stay small.
 struct Deposit {
-  uint32_t side;
-  bool glossy;              // the receiver's material has a lobe: a GlossyDeposit goes with it
-  bool scaled;              // true: per unit b (multiplied by b̄ when folded); false: absolute
-  Rgb main, main_ind;       // w * E ⊙ rho / pi (and of E_ind)
+  uint32_t side : 31;
+  uint32_t glossy : 1;       // the receiver's material has a lobe: a GlossyDeposit goes with it
+  float scaled_weight = 0;   // per unit b
+  float absolute_weight = 0;
+  Rgb main, main_ind;        // E ⊙ rho / pi (and of E_ind), unweighted
 };
 
 // The part of a deposit on a glossy receiver: C sums and the representative candidate.
 struct GlossyDeposit {
-  float dlum, dlum_ind;     // w * |Lum(E ⊙ Δa)| (and of E_ind)
+  float dlum, dlum_ind;     // |Lum(E ⊙ Δa)| (and of E_ind), unweighted
   Rgb E, E_ind;             // the irradiance sample (any scale)
   Vec3 wi;                  // toward where it came from
 };
 
-// A chain's deposits of one iteration, in step order: the k-th glossy deposit's GlossyDeposit
-// is glossy[k]. The storage is kept across iterations (clear() keeps the capacity).
+// A chain's deposits of one iteration: the k-th glossy deposit's GlossyDeposit is glossy[k].
+// The storage is kept across iterations (clear() keeps the capacity).
 struct DepositBuffer {
   std::vector<Deposit> deposits;
   std::vector<GlossyDeposit> glossy;
@@ -53,8 +57,34 @@ struct DepositBuffer {
   }
 };
 
-// Appends the deposit of transfer t (valid) with weight w to `out`; nothing if !(w > 0).
-void record_deposit(const World& world, const Transfer& t, double weight, bool scaled, DepositBuffer& out);
+// Appends the deposit of transfer t (valid) with these weights to `out`; nothing unless one of
+// them is > 0.
+void record_deposit(const World& world, const Transfer& t, double scaled_weight, double absolute_weight,
+                    DepositBuffer& out);
+
+// The deposits of a Metropolis chain's current state, coalesced (docs/DESIGN.md §5.2): while the
+// chain stays, every step's (1 - a) weight goes to the same transfer, so the weights are summed
+// here (in double) and recorded as one deposit when the chain moves or the iteration ends. The
+// folded sums are those of one deposit per step up to rounding; a glossy receiver's
+// representative gets one candidate of the summed value instead of several of the parts (the
+// replacement rule's stationary choice, frequency times value, is the same, docs/DESIGN.md §3).
+class StateDeposit {
+ public:
+  // A new state t (valid) that has already earned these weights (its proposal's parts).
+  void start(const World& world, const Transfer& t, double scaled_weight = 0, double absolute_weight = 0);
+  void add(double scaled_weight, double absolute_weight = 0) {
+    scaled_ += scaled_weight;
+    absolute_ += absolute_weight;
+  }
+  // Appends the state's summed weights as one deposit (nothing if none is > 0) and sets them to 0.
+  void flush(DepositBuffer& out);
+
+ private:
+  Deposit d_{};
+  GlossyDeposit g_{};
+  double scaled_ = 0, absolute_ = 0;
+  bool active_ = false;
+};
 
 // I summed over uniform samples of U (large steps, chain-start candidates, shooting steps); a
 // sample without a transfer counts with I = 0.
@@ -125,6 +155,10 @@ class DepositFold {
  private:
   struct Sums {
     Rgbd main, main_ind;
+    void add(const Deposit& d, float w) {
+      main += d.main * w;
+      main_ind += d.main_ind * w;
+    }
   };
   // The C sums, for the sides of glossy patches only (by RadianceState::glossy_index).
   struct GlossySums {

@@ -151,6 +151,9 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   MetropolisChain<Transfer>& chain = c.chain;
   if (chain.has_state()) carry_state_over(basic, previous, options, c);
   if (!chain.has_state() && !start_by_resampling(basic, options, c)) return;
+  // The state's weights, recorded as one deposit when the chain moves or the iteration ends.
+  StateDeposit held;
+  held.start(world, chain.sample());
   Rng& rng = chain.rng();
   const double p_independent = chain.parameters().large_step_probability;
   const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
@@ -182,15 +185,22 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
     // each divided by its density; with large-step MIS the balance-heuristic mixture of the
     // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
-    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I).
-    record_deposit(world, chain.sample(), (1.0 - a) / (I + pb * Q), true, c.deposits);
-    if (a > 0) record_deposit(world, p.t, a / (It + pb * Qt), true, c.deposits);
-    if (independent && It > 0 && pb > 0) record_deposit(world, p.t, options.b_tilde / (It + pb * Qt), false, c.deposits);
+    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I). The state's part is
+    // held until the chain moves; the proposal's two parts make one deposit, or start the held
+    // one if the chain moves there.
+    const double w_proposal = a > 0 ? a / (It + pb * Qt) : 0.0;
+    const double w_own = independent && It > 0 && pb > 0 ? options.b_tilde / (It + pb * Qt) : 0.0;
+    held.add((1.0 - a) / (I + pb * Q));
     if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
       ++c.tally.accepted;
       c.state_density = Qt;
+      held.flush(c.deposits);
+      held.start(world, p.t, w_proposal, w_own);
+    } else if (It > 0) {
+      record_deposit(world, p.t, w_proposal, w_own, c.deposits);
     }
   }
+  held.flush(c.deposits);
 }
 
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,
@@ -215,7 +225,7 @@ void run_shooting_steps(const World& world, const BasicMethod& basic, TransferCh
       ++c.tally.accepted;
       ++c.tally.large_steps;
       c.tally.uniform.add(t[i]);  // shooting samples are uniform in U too: their mean I is b (for b̃)
-      if (t[i].valid) record_deposit(world, t[i], 1.0, false, c.deposits);
+      if (t[i].valid) record_deposit(world, t[i], 0.0, 1.0, c.deposits);
     }
   }
 }
