@@ -2,7 +2,7 @@
 // every Metropolis step deposits main-part luminance (1 - a) I / I + a I_t / I_t = 1 per unit b,
 // whichever proposals the chain makes. The chain coalesces the deposits of a state it stays on
 // (StateDeposit); a weight lost, counted twice or given to the wrong transfer (the state after
-// the move instead of the one before) breaks the sum.
+// the move instead of the one before) breaks the sum. Also: the rays the chain counts.
 #include "metrolux/solver/transfer_chain.h"
 #include "solver_test_util.h"
 
@@ -46,6 +46,15 @@ void expect_one_unit_of_luminance_per_step(bool connection, long long steps) {
     // fewer than the up to two per step of depositing step by step.
     EXPECT_LE(c.deposits.size(), static_cast<size_t>(steps) + 1);
     EXPECT_LE(rejected_records, static_cast<size_t>(steps - c.tally.accepted) + 1);
+    if (it == 0) continue;
+    // The second iteration carries its state over with one ray; a gathering step (a tenth of
+    // the steps here) casts two.
+    if (connection) {
+      EXPECT_GT(c.tally.rays - steps - 1, steps / 20) << "gathering steps count their second ray";
+      EXPECT_LT(c.tally.rays - steps - 1, steps / 6);
+    } else {
+      EXPECT_EQ(c.tally.rays, steps + 1);
+    }
   }
 }
 

@@ -42,6 +42,7 @@ struct IndependentSample {
   Transfer t;
   double target = 0;   // the chain's target at u (I, or I with the area floor)
   double density = 1;  // Q(u)
+  int rays = 1;        // rays the draw counts: the mapping's, and a gathering step's own
 };
 
 double independent_density(const MetropolisStepOptions& o, const Transfer& t) {
@@ -61,6 +62,7 @@ IndependentSample draw_independent(const BasicMethod& basic, const MetropolisSte
   if (connect || gather) {
     uint32_t side = 0;
     const bool ok = connect ? o.connection->sample(rng, s.u, side) : o.connection->sample_gathering(rng, s.u, side);
+    s.rays += gather ? 1 : 0;
     if (!ok) return s;
     s.t = basic.map(s.u);
     if (s.t.valid && s.t.side != side) s.t = Transfer{};  // something in between: void
@@ -89,7 +91,7 @@ bool start_by_resampling(const BasicMethod& basic, const MetropolisStepOptions& 
   int valid = 0;
   for (int i = 0; i < kStartMaxDraws && valid < kStartCandidates; ++i) {
     const IndependentSample s = draw_independent(basic, o, rng);
-    ++c.tally.rays;
+    c.tally.rays += s.rays;
     add_to_b(c.tally.uniform, s);
     if (!(s.target > 0)) continue;
     ++valid;
@@ -169,7 +171,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
       p.target = chain_target(options, p.t);
       if (p.target > 0) p.density = independent_density(options, p.t);
     }
-    ++c.tally.rays;
+    c.tally.rays += p.rays;
     ++c.tally.steps;
     ++c.tally.proposed;
     if (independent) {

@@ -17,7 +17,7 @@ namespace metrolux {
 // What a chain did in an iteration.
 struct ChainTally {
   long long steps = 0;     // transfer steps (each may deposit)
-  long long rays = 0;      // rays cast: steps plus chain (re)starts
+  long long rays = 0;      // rays cast: one per step (two per gathering step) plus chain (re)starts
   long long proposed = 0, accepted = 0, large_steps = 0;  // shooting: every step all three
   ImportanceSum uniform;   // I over the uniform samples of U (for b̄ and b̃)
   ChainTally& operator+=(const ChainTally& o);
