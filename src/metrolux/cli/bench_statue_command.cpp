@@ -6,8 +6,10 @@
 // shooting run. Errors are relative rms over three pixel sets: the statue (pixels whose first
 // hit has the statue's material), the rest (the room's large patches) and the whole image.
 // Ratios to shooting are printed at equal rays and at equal time (error ∝ 1/√time: the ratio
-// times √(time / shooting's time)). The reference's own noise (shooting's at the reference
-// budget, known from the shooting rows) is subtracted from every squared error.
+// times √(time / shooting's time), with the solver's process CPU time, which a loaded machine
+// inflates far less than the wall-clock seconds also printed). The reference's own noise
+// (shooting's at the reference budget, known from the shooting rows) is subtracted from every
+// squared error.
 #include "metrolux/cli/bench_statue.h"
 #include "metrolux/image/image.h"
 #include "metrolux/cli/common.h"
@@ -16,6 +18,7 @@
 #include "metrolux/scene/load.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <cmath>
 #include <exception>
@@ -160,7 +163,7 @@ Config make_config(const std::string& name, const SolverOptions& base) {
 struct Row {
   std::string name;
   double err2[kSets] = {0, 0, 0}, ref2[kSets] = {0, 0, 0};
-  double seconds = 0, acceptance = 0, b_mean = 0, b2 = 0;
+  double seconds = 0, cpu_seconds = 0, acceptance = 0, b_mean = 0, b2 = 0;
   double scale[kSets] = {0, 0, 0};  // sum over runs of Σ p r / Σ r² (1: no scale error)
   int runs = 0;
 };
@@ -211,7 +214,10 @@ int run_bench_statue(BenchStatueArgs a) {
       SolverOptions o = c.options;
       o.seed = base.seed + static_cast<uint64_t>(k);
       SolverStats st;
-      const Image img = preview(solve(world, o, &st));
+      const double cpu0 = process_cpu_seconds();
+      const RadianceState solved = solve(world, o, &st);
+      row.cpu_seconds += process_cpu_seconds() - cpu0;
+      const Image img = preview(solved);
       if (k == 0 && !a.write_prefix.empty()) write_image(img, a.write_prefix + c.name + ".png");
       const ErrorSums es = compare(img, ref, masks);
       for (int s = 0; s < kSets; ++s) {
@@ -240,26 +246,26 @@ int run_bench_statue(BenchStatueArgs a) {
     return std::sqrt(e2 / (r.ref2[s] / r.runs));
   };
   nlohmann::json jrows = nlohmann::json::array();
-  std::fprintf(out, "\n| config | seconds | acceptance | b (rel. sd over seeds) | scale statue/rest | statue rel. rms | rest | all | "
+  std::fprintf(out, "\n| config | seconds | CPU s | acceptance | b (rel. sd over seeds) | scale statue/rest | statue rel. rms | rest | all | "
                "statue ratio (equal rays) | statue ratio (equal time) | rest ratio (equal time) | all ratio (equal time) |\n");
-  std::fprintf(out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::fprintf(out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Row& r : rows) {
-    const double t = r.seconds / r.runs;
+    const double t = r.seconds / r.runs, cpu = r.cpu_seconds / r.runs;
     const double bm = r.b_mean / r.runs, bsd = std::sqrt(std::max(0.0, r.b2 / r.runs - bm * bm)) * std::sqrt(r.runs / std::max(1.0, r.runs - 1.0));
     double ratio_rays[kSets] = {0, 0, 0}, ratio_time[kSets] = {0, 0, 0};
     if (shoot)
       for (int s = 0; s < kSets; ++s) {
         const double es = rel(*shoot, s);
         ratio_rays[s] = es > 0 ? rel(r, s) / es : 0;
-        ratio_time[s] = ratio_rays[s] * std::sqrt(t / (shoot->seconds / shoot->runs));
+        ratio_time[s] = ratio_rays[s] * std::sqrt(cpu / (shoot->cpu_seconds / shoot->runs));
       }
-    std::fprintf(out, "| %s | %.2f | %.3f | %.3g (%.2f%%) | %.4f/%.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f |\n",
-                 r.name.c_str(), t, r.acceptance / r.runs, bm, bm > 0 ? 100 * bsd / bm : 0.0, r.scale[kStatue] / r.runs,
+    std::fprintf(out, "| %s | %.2f | %.2f | %.3f | %.3g (%.2f%%) | %.4f/%.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f |\n",
+                 r.name.c_str(), t, cpu, r.acceptance / r.runs, bm, bm > 0 ? 100 * bsd / bm : 0.0, r.scale[kStatue] / r.runs,
                  r.scale[kRest] / r.runs, rel(r, kStatue),
                  rel(r, kRest), rel(r, kAll), ratio_rays[kStatue], ratio_time[kStatue], ratio_time[kRest],
                  ratio_time[kAll]);
     std::fflush(out);
-    nlohmann::json j = {{"config", r.name}, {"seconds", t}, {"acceptance", r.acceptance / r.runs}, {"b", bm},
+    nlohmann::json j = {{"config", r.name}, {"seconds", t}, {"cpu_seconds", cpu}, {"acceptance", r.acceptance / r.runs}, {"b", bm},
                         {"b_rel_sd", bm > 0 ? bsd / bm : 0.0}};
     j["statue_scale"] = r.scale[kStatue] / r.runs;
     j["rest_scale"] = r.scale[kRest] / r.runs;
