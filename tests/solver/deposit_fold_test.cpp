@@ -43,6 +43,20 @@ World glossy_furnace() {
   return World(std::move(scene));
 }
 
+// A transfer onto glossy side `side` (of patch 1) at cos_x, as BasicMethod::map leaves it.
+Transfer glossy_transfer(const World& world, uint32_t side, float cos_x) {
+  Transfer t;
+  t.valid = true;
+  t.side = side;
+  t.E = Rgb{2.0f, 1.0f, 0.5f};
+  t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
+  t.cos_x = cos_x;
+  t.wi_world = Vec3{0, 0, 1};
+  t.rho = world.brdfs().rho(world.material_id(1), cos_x);
+  t.glossy_receiver = true;
+  return t;
+}
+
 TEST(DepositFold, BurnInIsTheIterationAloneThenTheRunningAverageScaledByTheLatestB) {
   const World world = make_world("furnace");
   RadianceState state(world);
@@ -75,17 +89,9 @@ TEST(DepositFold, BurnInIsTheIterationAloneThenTheRunningAverageScaledByTheLates
 
 TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
   const World world = glossy_furnace();
-  Transfer t;
-  t.valid = true;
-  t.side = 3;
-  t.E = Rgb{2.0f, 1.0f, 0.5f};
-  t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
-  t.cos_x = 0.8f;
-  t.wi_world = Vec3{0, 0, 1};
+  Transfer t = glossy_transfer(world, 3, 0.8f);
   const uint32_t mat = world.material_id(1);
-  const Rgb rho = world.brdfs().rho(mat, 0.8f);
-  t.rho = rho;  // as BasicMethod::map leaves them
-  t.glossy_receiver = true;
+  const Rgb rho = t.rho;
   DepositBuffer out;
   record_deposit(world, t, 0.0, 0.0, out);
   EXPECT_TRUE(out.empty()) << "zero weights deposit nothing";
@@ -115,15 +121,7 @@ TEST(DepositFold, RecordDepositWeighsTheMainPartAndKeepsTheGlossySample) {
 // for: main, main_ind and the C sums of a glossy receiver, per unit b and absolute.
 TEST(DepositFold, StateDepositFoldsToTheSumsOfItsStepsDeposits) {
   const World world = glossy_furnace();
-  Transfer t;
-  t.valid = true;
-  t.side = 2;
-  t.E = Rgb{2.0f, 1.0f, 0.5f};
-  t.E_ind = Rgb{1.0f, 0.5f, 0.25f};
-  t.cos_x = 0.6f;
-  t.wi_world = world.patch(1).normal;
-  t.rho = world.brdfs().rho(world.material_id(1), 0.6f);
-  t.glossy_receiver = true;
+  const Transfer t = glossy_transfer(world, 2, 0.6f);
   const double steps[][2] = {{0.3, 0.7}, {0.25, 0}, {0.125, 0}, {0, 0}, {0.5, 0}};  // (scaled, absolute)
   DepositBuffer one_by_one, coalesced;
   StateDeposit held;
