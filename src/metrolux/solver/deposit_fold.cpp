@@ -86,7 +86,10 @@ void offer(Representative& rep, Rgb E, Vec3 wi, float value, Rng& rng) {
 }  // namespace
 
 DepositFold::DepositFold(const RadianceState& state)
-    : absolute_(state.side_count()), scaled_(state.side_count()), glossy_sums_(state.glossy_side_count()) {}
+    : absolute_(state.side_count()), scaled_(state.side_count()), glossy_sums_(state.glossy_side_count()) {
+  CHECK_MSG(state.side_count() <= (size_t{1} << 31), "{} patch sides: more than a Deposit's 31-bit side holds",
+            state.side_count());
+}
 
 void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, RadianceState& state) {
   const auto bf = static_cast<float>(b);
