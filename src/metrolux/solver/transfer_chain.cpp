@@ -42,6 +42,7 @@ struct IndependentSample {
   Transfer t;
   double target = 0;   // the chain's target at u (I, or I with the area floor)
   double density = 1;  // Q(u)
+  int rays = 1;        // rays the draw counts: the mapping's, and a gathering step's own
 };
 
 double independent_density(const MetropolisStepOptions& o, const Transfer& t) {
@@ -87,6 +88,7 @@ IndependentSample draw_independent(const BasicMethod& basic, const MetropolisSte
     uint32_t side = 0;
     const ReceiverConnection::Numbers v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
     const bool ok = connect ? o.connection->sample(v, s.u, side) : o.connection->sample_gathering(v, s.u, side);
+    s.rays += gather ? 1 : 0;
     if (!ok) return s;
     s.t = basic.map(s.u);
     if (s.t.valid && s.t.side != side) s.t = Transfer{};  // something in between: void
@@ -120,7 +122,7 @@ bool start_by_resampling(const BasicMethod& basic, const MetropolisStepOptions& 
   int valid = 0;
   for (int i = 0; i < kStartMaxDraws && valid < kStartCandidates; ++i) {
     const IndependentSample s = draw_independent(basic, o, rng, nullptr);
-    ++c.tally.rays;
+    c.tally.rays += s.rays;
     add_to_b(c.tally.uniform, s);
     if (!(s.target > 0)) continue;
     ++valid;
@@ -185,6 +187,9 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   StratifiedSequence* seq = chain_sequence(options.stratified, c);
   if (chain.has_state()) carry_state_over(basic, previous, options, c);
   if (!chain.has_state() && !start_by_resampling(basic, options, c)) return;
+  // The state's weights, recorded as one deposit when the chain moves or the iteration ends.
+  StateDeposit held;
+  held.start(world, chain.sample());
   const double p_independent = chain.parameters().large_step_probability;
   const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
   for (long long k = 0; k < steps; ++k) {
@@ -199,7 +204,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
       p.target = chain_target(options, p.t);
       if (p.target > 0) p.density = independent_density(options, p.t);
     }
-    ++c.tally.rays;
+    c.tally.rays += p.rays;
     ++c.tally.steps;
     ++c.tally.proposed;
     if (independent) {
@@ -215,15 +220,22 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
     // each divided by its density; with large-step MIS the balance-heuristic mixture of the
     // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
-    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I).
-    record_deposit(world, chain.sample(), (1.0 - a) / (I + pb * Q), true, c.deposits);
-    if (a > 0) record_deposit(world, p.t, a / (It + pb * Qt), true, c.deposits);
-    if (independent && It > 0 && pb > 0) record_deposit(world, p.t, options.b_tilde / (It + pb * Qt), false, c.deposits);
+    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I). The state's part is
+    // held until the chain moves; the proposal's two parts make one deposit, or start the held
+    // one if the chain moves there.
+    const double w_proposal = a > 0 ? a / (It + pb * Qt) : 0.0;
+    const double w_own = independent && It > 0 && pb > 0 ? options.b_tilde / (It + pb * Qt) : 0.0;
+    held.add((1.0 - a) / (I + pb * Q));
     if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
       ++c.tally.accepted;
       c.state_density = Qt;
+      held.flush(c.deposits);
+      held.start(world, p.t, w_proposal, w_own);
+    } else if (It > 0) {
+      record_deposit(world, p.t, w_proposal, w_own, c.deposits);
     }
   }
+  held.flush(c.deposits);
 }
 
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,
@@ -249,7 +261,7 @@ void run_shooting_steps(const World& world, const BasicMethod& basic, TransferCh
       ++c.tally.accepted;
       ++c.tally.large_steps;
       c.tally.uniform.add(t[i]);  // shooting samples are uniform in U too: their mean I is b (for b̃)
-      if (t[i].valid) record_deposit(world, t[i], 1.0, false, c.deposits);
+      if (t[i].valid) record_deposit(world, t[i], 0.0, 1.0, c.deposits);
     }
   }
 }
