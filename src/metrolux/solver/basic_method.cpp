@@ -44,8 +44,10 @@ double side_power(double main_exitance, float open_area) {
 void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w) {
   const double main = main_exitance(main_radiance);
   w[s] = side_power(main, open_area);
-  if (p_glossy_.empty() || !state_.has_glossy(s)) return;
-  float& pg = p_glossy_[state_.glossy_index(s)];
+  if (glossy_sources_.empty() || !state_.has_glossy(s)) return;
+  GlossySource& gs = glossy_sources_[state_.glossy_index(s)];
+  freeze_glossy_source(s, gs);
+  float& pg = gs.p_glossy;
   pg = 0.0f;
   const Brdfs& brdfs = world_.brdfs();
   const GlossySide& st = state_.glossy(s);
@@ -53,9 +55,38 @@ void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std
   if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
   const float cos_rep = dot(st.rep.w_world, state_.side_normal(s));
   if (!(cos_rep > 0)) return;
-  const Rgb R = state_.glossy_weight(s, false);  // capped: the cosine part stays >= 0
+  const Rgb R = gs.R;  // capped: the cosine part stays >= 0
   const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
   if (lobe_mass > 0 && std::isfinite(lobe_mass)) pg = static_cast<float>(std::min(0.9, lobe_mass / main));
+}
+
+// The representative's capped weight, its direction in the side's frame and the lobe's albedo
+// term g_n(cos_rep)/pi: what RadianceState::difference_term recomputes from the state and the
+// tables on every call, constant while the radiance is frozen.
+void BasicMethod::freeze_glossy_source(size_t s, GlossySource& g) const {
+  const Representative& rep = state_.glossy(s).rep;
+  g.R = state_.glossy_weight(s, false);
+  if (!rep.valid()) return;  // R is black
+  const Vec3 n = state_.side_normal(s);
+  g.axis = reflect(rep.w_world, n);
+  g.wi_local = Frame(n).to_local(rep.w_world);
+  const GlossyTable* table = world_.brdfs().table(world_.material_id(RadianceState::patch_of(s)));
+  g.g_pi = table ? table->g(g.wi_local.z) * kInvPi : 0.0f;
+}
+
+// RadianceState::reflected_radiance(src, w, false) = max(0, Ld + R ⊙ Δf(w_rep, w)), written as
+// difference_term and Brdfs::delta_f write it (the same operations on the same values), with n_y
+// the side's normal and R, w_rep and g_n/pi frozen.
+Rgb BasicMethod::source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, Vec3 n_y, Vec3 w) const {
+  Rgb L = state_.side(src).Ld;
+  if (g && !is_black(g->R) && g->wi_local.z > 0) {
+    const Vec3 wo = Frame(n_y).to_local(w);
+    if (wo.z > 0) {
+      const Material& m = world_.brdfs().material(mat);
+      L = L + g->R * (m.ks * (phong_lobe(m.exponent, g->wi_local, wo) - g->g_pi));
+    }
+  }
+  return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
 }
 
 void BasicMethod::rebuild() {
@@ -67,7 +98,7 @@ void BasicMethod::rebuild() {
   });
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
   // or has a slot (a side without one has Ld = 0 and no representative).
-  if (state_.glossy_side_count() > 0) p_glossy_.assign(state_.glossy_side_count(), 0.0f);
+  if (state_.glossy_side_count() > 0) glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
   // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
   // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
   for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s), w);
@@ -120,7 +151,7 @@ bool BasicMethod::source_of(double u1, size_t& src, double& u1r, float& pg) cons
 double BasicMethod::bytes_per_patch() const {
   const double patches = static_cast<double>(std::max<size_t>(1, world_.patch_count()));
   return 2.0 * cdf_.bytes_per_item() +
-         static_cast<double>(p_glossy_.capacity() * sizeof(float) + emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
+         static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) + emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
 }
 
 UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {
@@ -166,13 +197,14 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   const Vec3 n_y = state_.side_normal(src);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
-  const float pg = p_glossy(src);
+  const GlossySource* gs = glossy_source(src);
+  const float pg = gs ? gs->p_glossy : 0.0f;
   const bool glossy = u[2] < pg;
   const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
   const float u4 = static_cast<float>(u[3]);
-  const float exponent = world_.material(src_patch).exponent;
-  Vec3 axis{};
-  if (pg > 0) axis = reflect(state_.glossy(src).rep.w_world, n_y);
+  const uint32_t mat = world_.material_id(src_patch);
+  const float exponent = world_.brdfs().material(mat).exponent;
+  const Vec3 axis = pg > 0 ? gs->axis : Vec3{};
   Vec3 w = glossy ? sample_phong_lobe(exponent, axis, u3, u4)
                   : Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
   const float cos_y = dot(w, n_y);
@@ -191,7 +223,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.density_a = P_src / gy.area;
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   r.L_emit = state_.emitted(src);
-  r.L_refl = state_.reflected_radiance(src, w, false);  // >= 0: so is every deposit
+  r.L_refl = source_reflected_radiance(src, gs, mat, n_y, w);  // >= 0: so is every deposit
   return true;
 }
 
@@ -233,15 +265,15 @@ inline void touch(float v) { asm volatile("" : : "g"(v)); }
 }  // namespace
 
 // What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
-// fraction and material id, the side's radiance and lobe probability (the vertices need the
-// triangle first, and the glossy part the lobe probability: map_batch prefetches them next).
+// fraction and material id, the side's radiance and frozen glossy part (the vertices need the
+// triangle first: map_batch prefetches them next).
 void BasicMethod::prefetch_source(size_t src) const {
   const size_t p = RadianceState::patch_of(src);
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
   __builtin_prefetch(&world_.mesh().material_ids[p]);
   __builtin_prefetch(&state_.side(src));
-  if (!p_glossy_.empty() && state_.has_glossy(src)) __builtin_prefetch(&p_glossy_[state_.glossy_index(src)]);
+  if (const GlossySource* g = glossy_source(src)) __builtin_prefetch(g);
   touch(world_.open_area().fraction(src));
 }
 
@@ -265,13 +297,12 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
     src[i] = static_cast<uint32_t>(cdf_.sample(u[i][0], &u1r[i]));
     prefetch_source(src[i]);
   }
-  // 2. The source triangles' vertices and glossy parts, now that the triangles and lobe
-  // probabilities are (mostly) in cache.
+  // 2. The source triangles' vertices, now that the triangles are (mostly) in cache.
   const TriangleMesh& mesh = world_.mesh();
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
-    if (p_glossy(src[i]) > 0) __builtin_prefetch(&state_.glossy(src[i]));
+
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).
   std::array<TransferRay, kBatch> rays;

@@ -116,14 +116,33 @@ class BasicMethod {
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  // Probability of sampling the lobe around the mirrored w_rep, per glossy side (by
-  // RadianceState::glossy_index); empty when the world has no glossy material.
-  std::vector<float> p_glossy_;
+  // What make_ray needs of a glossy side's lobe, frozen with the radiance (the state changes only
+  // between iterations, at the update that precedes rebuild): per glossy side (by
+  // RadianceState::glossy_index); empty when the world has no glossy material. Computed once per
+  // side and iteration instead of once per ray (issue 11; docs/DESIGN.md §7.7).
+  struct GlossySource {
+    float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep
+    float g_pi = 0;      // g_n(cos_rep) / pi, the lobe's albedo term of Δf (brdf.h)
+    Rgb R{0};            // RadianceState::glossy_weight(s, false) (capped); black: no difference term
+    Vec3 axis{};         // reflect(w_rep, n): the lobe's axis (valid if p_glossy > 0)
+    Vec3 wi_local{};     // w_rep in the frame of the side's normal (valid if R is not black)
+  };
+  std::vector<GlossySource> glossy_sources_;
   std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
   std::vector<RememberedSource> remembered_;   // only in a remembered() mapping
-  float p_glossy(size_t s) const {
-    return p_glossy_.empty() || !state_.has_glossy(s) ? 0.0f : p_glossy_[state_.glossy_index(s)];
+  // Side s's GlossySource, or nullptr for a side of a diffuse patch.
+  const GlossySource* glossy_source(size_t s) const {
+    return glossy_sources_.empty() || !state_.has_glossy(s) ? nullptr : &glossy_sources_[state_.glossy_index(s)];
   }
+  float p_glossy(size_t s) const {
+    const GlossySource* g = glossy_source(s);
+    return g ? g->p_glossy : 0.0f;
+  }
+  // Fills side s's GlossySource (but p_glossy) from the state as it is now (rebuild).
+  void freeze_glossy_source(size_t s, GlossySource& g) const;
+  // state_.reflected_radiance(src, w, false) bit for bit, from src's GlossySource g (nullptr:
+  // a diffuse side) instead of the representative, the cap and the tables.
+  Rgb source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, Vec3 n_y, Vec3 w) const;
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
   bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.
