@@ -56,6 +56,7 @@ class GlossyTable {
   float interpolate(const std::vector<float>& values, float cos_i) const;
   float exponent_;
   std::vector<float> g_, h_;
+  std::vector<float> nodes_;  // the nodes cos_k = (k/(resolution-1))^2, in float
 };
 
 // Per-scene BRDF evaluator: one GlossyTable per distinct exponent of glossy materials.

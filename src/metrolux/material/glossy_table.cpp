@@ -112,7 +112,11 @@ GlossyTable::GlossyTable(float exponent, int resolution) : exponent_(exponent) {
   if (resolution < 2) fail("GlossyTable: resolution {} < 2", resolution);
   g_.resize(resolution);
   h_.resize(resolution);
+  nodes_.resize(resolution);
+  const int last = resolution - 1;
   for (int k = 0; k < resolution; ++k) {
+    const float xf = float(k) / float(last);
+    nodes_[k] = xf * xf;
     double x = double(k) / (resolution - 1);
     GlossyAlbedo a = glossy_albedo_quadrature(exponent, x * x);
     g_[k] = static_cast<float>(std::min(a.g, 1.0));
@@ -125,10 +129,9 @@ float GlossyTable::interpolate(const std::vector<float>& values, float cos_i) co
   int last = static_cast<int>(values.size()) - 1;
   int k = std::min(static_cast<int>(std::sqrt(c) * last), last - 1);
   // sqrt rounding can put c just outside [c_k, c_k+1]; step to the right interval.
-  auto node = [last](int j) { float x = float(j) / float(last); return x * x; };
-  if (k > 0 && c < node(k)) --k;
-  if (k < last - 1 && c > node(k + 1)) ++k;
-  float c0 = node(k), c1 = node(k + 1);
+  if (k > 0 && c < nodes_[k]) --k;
+  if (k < last - 1 && c > nodes_[k + 1]) ++k;
+  const float c0 = nodes_[k], c1 = nodes_[k + 1];
   float w = std::clamp((c - c0) / (c1 - c0), 0.0f, 1.0f);
   return std::lerp(values[k], values[k + 1], w);  // exact at the nodes (g(1) == 1)
 }

@@ -46,45 +46,28 @@ void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std
   w[s] = side_power(main, open_area);
   if (glossy_sources_.empty() || !state_.has_glossy(s)) return;
   GlossySource& gs = glossy_sources_[state_.glossy_index(s)];
-  freeze_glossy_source(s, gs);
-  float& pg = gs.p_glossy;
-  pg = 0.0f;
+  gs = GlossySource{};
   const Brdfs& brdfs = world_.brdfs();
   const GlossySide& st = state_.glossy(s);
   const uint32_t mat = world_.material_id(RadianceState::patch_of(s));
-  if (!(main > 0) || !brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
+  // glossy_weight is 0 in these two cases (its own first tests), and so is p_glossy.
+  if (!brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
   const float cos_rep = dot(st.rep.w_world, state_.side_normal(s));
   if (!(cos_rep > 0)) return;
-  const Rgb R = gs.R;  // capped: the cosine part stays >= 0
+  const Rgb R = gs.R = state_.glossy_weight(s, false);  // capped: the cosine part stays >= 0
+  if (!(main > 0)) return;
   const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
-  if (lobe_mass > 0 && std::isfinite(lobe_mass)) pg = static_cast<float>(std::min(0.9, lobe_mass / main));
-}
-
-// The representative's capped weight, its direction in the side's frame and the lobe's albedo
-// term g_n(cos_rep)/pi: what RadianceState::difference_term recomputes from the state and the
-// tables on every call, constant while the radiance is frozen.
-void BasicMethod::freeze_glossy_source(size_t s, GlossySource& g) const {
-  const Representative& rep = state_.glossy(s).rep;
-  g.R = state_.glossy_weight(s, false);
-  if (!rep.valid()) return;  // R is black
-  const Vec3 n = state_.side_normal(s);
-  g.axis = reflect(rep.w_world, n);
-  g.wi_local = Frame(n).to_local(rep.w_world);
-  const GlossyTable* table = world_.brdfs().table(world_.material_id(RadianceState::patch_of(s)));
-  g.g_pi = table ? table->g(g.wi_local.z) * kInvPi : 0.0f;
+  if (lobe_mass > 0 && std::isfinite(lobe_mass)) gs.p_glossy = static_cast<float>(std::min(0.9, lobe_mass / main));
 }
 
 // RadianceState::reflected_radiance(src, w, false) = max(0, Ld + R ⊙ Δf(w_rep, w)), written as
-// difference_term and Brdfs::delta_f write it (the same operations on the same values), with n_y
-// the side's normal and R, w_rep and g_n/pi frozen.
-Rgb BasicMethod::source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, Vec3 n_y, Vec3 w) const {
+// difference_term writes it (the same operations on the same values), with R frozen.
+Rgb BasicMethod::source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, const Frame& frame,
+                                           Vec3 w_rep, Vec3 w) const {
   Rgb L = state_.side(src).Ld;
-  if (g && !is_black(g->R) && g->wi_local.z > 0) {
-    const Vec3 wo = Frame(n_y).to_local(w);
-    if (wo.z > 0) {
-      const Material& m = world_.brdfs().material(mat);
-      L = L + g->R * (m.ks * (phong_lobe(m.exponent, g->wi_local, wo) - g->g_pi));
-    }
+  if (g && !is_black(g->R)) {
+    const Vec3 wi_local = frame.to_local(w_rep), wo = frame.to_local(w);
+    if (wi_local.z > 0 && wo.z > 0) L = L + g->R * world_.brdfs().delta_f(mat, wi_local, wo);
   }
   return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
 }
@@ -98,7 +81,7 @@ void BasicMethod::rebuild() {
   });
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
   // or has a slot (a side without one has Ld = 0 and no representative).
-  if (state_.glossy_side_count() > 0) glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
+  if (glossy_sources_.size() != state_.glossy_side_count()) glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
   // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
   // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
   for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s), w);
@@ -197,16 +180,22 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   const Vec3 n_y = state_.side_normal(src);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
-  const GlossySource* gs = glossy_source(src);
+  const GlossySource* gs = nullptr;
+  Vec3 w_rep{};
+  if (!glossy_sources_.empty() && state_.has_glossy(src)) {
+    gs = &glossy_sources_[state_.glossy_index(src)];
+    if (!is_black(gs->R)) w_rep = state_.glossy(src).rep.w_world;  // p_glossy > 0 only if so
+  }
   const float pg = gs ? gs->p_glossy : 0.0f;
   const bool glossy = u[2] < pg;
   const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
   const float u4 = static_cast<float>(u[3]);
   const uint32_t mat = world_.material_id(src_patch);
   const float exponent = world_.brdfs().material(mat).exponent;
-  const Vec3 axis = pg > 0 ? gs->axis : Vec3{};
+  const Vec3 axis = pg > 0 ? reflect(w_rep, n_y) : Vec3{};
+  const Frame frame(n_y);
   Vec3 w = glossy ? sample_phong_lobe(exponent, axis, u3, u4)
-                  : Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
+                  : frame.to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
   const float cos_y = dot(w, n_y);
   if (!(cos_y > 0) || !is_finite(w)) return false;
   const float pdf_w = (1.0f - pg) * cos_y * kInvPi + (pg > 0 ? pg * phong_lobe_pdf_w(exponent, axis, w) : 0.0f);
@@ -223,7 +212,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.density_a = P_src / gy.area;
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   r.L_emit = state_.emitted(src);
-  r.L_refl = source_reflected_radiance(src, gs, mat, n_y, w);  // >= 0: so is every deposit
+  r.L_refl = source_reflected_radiance(src, gs, mat, frame, w_rep, w);  // >= 0: so is every deposit
   return true;
 }
 
@@ -297,11 +286,13 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
     src[i] = static_cast<uint32_t>(cdf_.sample(u[i][0], &u1r[i]));
     prefetch_source(src[i]);
   }
-  // 2. The source triangles' vertices, now that the triangles are (mostly) in cache.
+  // 2. The source triangles' vertices and representatives, now that the triangles and frozen
+  // glossy parts are (mostly) in cache.
   const TriangleMesh& mesh = world_.mesh();
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
+    if (const GlossySource* g = glossy_source(src[i]); g && !is_black(g->R)) __builtin_prefetch(&state_.glossy(src[i]));
 
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).

@@ -6,6 +6,7 @@
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
 #include "metrolux/math/distribution.h"
+#include "metrolux/math/frame.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
@@ -116,16 +117,16 @@ class BasicMethod {
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  // What make_ray needs of a glossy side's lobe, frozen with the radiance (the state changes only
-  // between iterations, at the update that precedes rebuild): per glossy side (by
-  // RadianceState::glossy_index); empty when the world has no glossy material. Computed once per
-  // side and iteration instead of once per ray (issue 11; docs/DESIGN.md §7.7).
+  // What make_ray needs of a glossy side's lobe besides w_rep, frozen with the radiance (the
+  // state changes only between iterations, at the update that precedes rebuild): per glossy side
+  // (by RadianceState::glossy_index); empty when the world has no glossy material. Computed by
+  // rebuild for the sides it gives a power (the emitting ones and those with a slot), where the
+  // lobe probability needs R anyway, instead of once per ray (issue 11; docs/DESIGN.md §7.7).
+  // Slots are never taken away, so the sides rebuild computes only ever grow in number and the
+  // others keep the all-zero entry they were allocated with: no pass over every glossy side.
   struct GlossySource {
     float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep
-    float g_pi = 0;      // g_n(cos_rep) / pi, the lobe's albedo term of Δf (brdf.h)
     Rgb R{0};            // RadianceState::glossy_weight(s, false) (capped); black: no difference term
-    Vec3 axis{};         // reflect(w_rep, n): the lobe's axis (valid if p_glossy > 0)
-    Vec3 wi_local{};     // w_rep in the frame of the side's normal (valid if R is not black)
   };
   std::vector<GlossySource> glossy_sources_;
   std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
@@ -138,11 +139,10 @@ class BasicMethod {
     const GlossySource* g = glossy_source(s);
     return g ? g->p_glossy : 0.0f;
   }
-  // Fills side s's GlossySource (but p_glossy) from the state as it is now (rebuild).
-  void freeze_glossy_source(size_t s, GlossySource& g) const;
   // state_.reflected_radiance(src, w, false) bit for bit, from src's GlossySource g (nullptr:
-  // a diffuse side) instead of the representative, the cap and the tables.
-  Rgb source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, Vec3 n_y, Vec3 w) const;
+  // a diffuse side), the frame of its normal and its w_rep, without recomputing R.
+  Rgb source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, const Frame& frame, Vec3 w_rep,
+                                Vec3 w) const;
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
   bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.
