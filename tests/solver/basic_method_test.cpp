@@ -105,6 +105,40 @@ TEST(BasicMethod, BatchAndHalvesGiveMapBitForBit) {
   EXPECT_GT(glossy_receivers, 0);
 }
 
+// The mapping keeps a glossy source's capped weight R from its rebuild (BasicMethod::GlossySource):
+// the source radiance of every ray is RadianceState::reflected_radiance bit for bit, on a solved
+// state with glossy sources (the room's floor), and again after the state changed and the mapping
+// was rebuilt (the frozen R follows the state; a side's entry is not left from the last rebuild).
+TEST(BasicMethod, FrozenGlossySourcesGiveTheStatesRadianceBitForBit) {
+  const World world = make_world("room", 3000);
+  SolverOptions o;
+  o.rays = 60000;
+  o.threads = 1;
+  RadianceState state = solve(world, o);
+  BasicMethod basic(world, state);
+  ASSERT_TRUE(basic.can_shoot());
+  auto check = [&](const char* when) {
+    Rng rng(13, 0);
+    int glossy = 0;
+    for (int k = 0; k < 20000; ++k) {
+      TransferRay r;
+      if (!basic.make_ray(uniform_point(rng), r)) continue;
+      const Rgb expected = state.reflected_radiance(r.source, r.ray.dir, false);
+      ASSERT_TRUE(r.L_refl == expected) << when << ": ray " << k << ", source side " << r.source;
+      glossy += !(expected == state.side(r.source).Ld);  // a non-zero difference term
+    }
+    EXPECT_GT(glossy, 500) << when;  // the glossy path is exercised
+  };
+  check("solved state");
+  // Halve Ld on every other slot: the caps (and so R) change there; the representatives stay.
+  for (size_t k = 0; k < state.slot_count(); k += 2) {
+    SideState& st = state.slot_state(k);
+    st.Ld = st.Ld * 0.5f;
+  }
+  basic.rebuild();
+  check("changed state, rebuilt");
+}
+
 TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {
   const World world = make_world("cornell", 400);
   const RadianceState before(world);

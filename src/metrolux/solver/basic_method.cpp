@@ -81,7 +81,8 @@ void BasicMethod::rebuild() {
   });
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
   // or has a slot (a side without one has Ld = 0 and no representative).
-  if (glossy_sources_.size() != state_.glossy_side_count()) glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
+  if (glossy_sources_.size() != state_.glossy_side_count())
+    glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
   // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
   // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
   for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s), w);
@@ -134,7 +135,8 @@ bool BasicMethod::source_of(double u1, size_t& src, double& u1r, float& pg) cons
 double BasicMethod::bytes_per_patch() const {
   const double patches = static_cast<double>(std::max<size_t>(1, world_.patch_count()));
   return 2.0 * cdf_.bytes_per_item() +
-         static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) + emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
+         static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) +
+                             emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
 }
 
 UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {
@@ -292,7 +294,8 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
-    if (const GlossySource* g = glossy_source(src[i]); g && !is_black(g->R)) __builtin_prefetch(&state_.glossy(src[i]));
+    if (const GlossySource* g = glossy_source(src[i]); g && !is_black(g->R))
+      __builtin_prefetch(&state_.glossy(src[i]));
 
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).
