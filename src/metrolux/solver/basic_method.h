@@ -6,6 +6,7 @@
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
 #include "metrolux/math/distribution.h"
+#include "metrolux/math/frame.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
@@ -116,14 +117,32 @@ class BasicMethod {
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  // Probability of sampling the lobe around the mirrored w_rep, per glossy side (by
-  // RadianceState::glossy_index); empty when the world has no glossy material.
-  std::vector<float> p_glossy_;
+  // What make_ray needs of a glossy side's lobe besides w_rep, frozen with the radiance (the
+  // state changes only between iterations, at the update that precedes rebuild): per glossy side
+  // (by RadianceState::glossy_index); empty when the world has no glossy material. Computed by
+  // rebuild for the sides it gives a power (the emitting ones and those with a slot), where the
+  // lobe probability needs R anyway, instead of once per ray (issue 11; docs/DESIGN.md §7.7).
+  // Slots are never taken away, so the sides rebuild computes only ever grow in number and the
+  // others keep the all-zero entry they were allocated with: no pass over every glossy side.
+  struct GlossySource {
+    float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep
+    Rgb R{0};            // RadianceState::glossy_weight(s, false) (capped); black: no difference term
+  };
+  std::vector<GlossySource> glossy_sources_;
   std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
   std::vector<RememberedSource> remembered_;   // only in a remembered() mapping
-  float p_glossy(size_t s) const {
-    return p_glossy_.empty() || !state_.has_glossy(s) ? 0.0f : p_glossy_[state_.glossy_index(s)];
+  // Side s's GlossySource, or nullptr for a side of a diffuse patch.
+  const GlossySource* glossy_source(size_t s) const {
+    return glossy_sources_.empty() || !state_.has_glossy(s) ? nullptr : &glossy_sources_[state_.glossy_index(s)];
   }
+  float p_glossy(size_t s) const {
+    const GlossySource* g = glossy_source(s);
+    return g ? g->p_glossy : 0.0f;
+  }
+  // state_.reflected_radiance(src, w, false) bit for bit, from src's GlossySource g (nullptr:
+  // a diffuse side), the frame of its normal and its w_rep, without recomputing R.
+  Rgb source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, const Frame& frame, Vec3 w_rep,
+                                Vec3 w) const;
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
   bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.
