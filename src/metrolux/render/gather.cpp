@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <span>
 
 namespace metrolux {
 
@@ -15,12 +17,12 @@ SolutionGather::SolutionGather(const World& world, const RadianceState& state, c
   const size_t n = world.patch_count();
   std::vector<Rgb> front(n), back(n);
   min_distance_.resize(n);
-  diffuse_.resize(n);
   for (size_t p = 0; p < n; ++p) {
     front[p] = state.side(side_index(p, true)).Ld;
     back[p] = state.side(side_index(p, false)).Ld;
-    min_distance_[p] = short_factor * std::sqrt(world.patch(p).area);
-    diffuse_[p] = world.material(p).is_glossy() ? 0 : 1;
+    // A glossy patch is never trusted: no distance reaches +infinity.
+    min_distance_[p] = world.material(p).is_glossy() ? std::numeric_limits<float>::infinity()
+                                                     : short_factor * std::sqrt(world.patch_area(p));
   }
   reflected_.smooth = smooth;
   reflected_.front = average_to_vertices(world.mesh(), smooth, front, world.open_areas(true));
@@ -28,7 +30,7 @@ SolutionGather::SolutionGather(const World& world, const RadianceState& state, c
 }
 
 bool SolutionGather::trusted(size_t patch, float distance) const {
-  return diffuse_[patch] != 0 && distance >= min_distance_[patch];
+  return distance >= min_distance_[patch];
 }
 
 bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
@@ -87,44 +89,64 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
 
   Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
   const std::array<float, 3> gather_shift = seq ? seq->shift<3>(kSeqGatherRays) : std::array<float, 3>{};
-  for (int k = 0; k < n; ++k) {
-    float u_select, u1, u2;
-    if (seq) {  // consecutive points of the pixel's sequence: spread within and across samples
+  // The BRDF sample's numbers of gather ray k (its lobe choice and direction).
+  auto numbers = [&](int k) -> std::array<float, 3> {
+    if (seq)  // consecutive points of the pixel's sequence: spread within and across samples
       // = seq->point<3>(kSeqGatherRays, n, k), the shift drawn once for the n rays
-      const auto u = Kronecker<3>::point(seq->stream_index() * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
-      u_select = u[0];
-      u1 = u[1];
-      u2 = u[2];
-    } else {
-      const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
-      u_select = n > 1 ? stratum(perm_select[k], j_select, static_cast<float>(n)) : j_select;
-      u1 = j1;
-      u2 = j2;
-      if (n > 1 && square) {
-        u1 = stratum(k % grid, j1, static_cast<float>(grid));
-        u2 = stratum(k / grid, j2, static_cast<float>(grid));
-      } else if (n > 1) {
-        u1 = stratum(k, j1, static_cast<float>(n));
-        u2 = stratum(perm_rook[k], j2, static_cast<float>(n));
+      return Kronecker<3>::point(seq->stream_index() * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
+    const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
+    if (n == 1) return {j_select, j1, j2};
+    const float u_select = stratum(perm_select[k], j_select, static_cast<float>(n));
+    if (square)
+      return {u_select, stratum(k % grid, j1, static_cast<float>(grid)), stratum(k / grid, j2, static_cast<float>(grid))};
+    return {u_select, stratum(k, j1, static_cast<float>(n)), stratum(perm_rook[k], j2, static_cast<float>(n))};
+  };
+  // The rays go in chunks: a chunk's directions first, then its rays in one stream query (the
+  // caster overlaps their traversals), then each ray's vertex in order, so the continued paths
+  // draw from rng in the same order as ray by ray (with seq the directions draw nothing).
+  constexpr int kChunk = 4;
+  struct GatherRay {
+    Vec3 wi_world;
+    float pdf_w;
+    Rgb beta;  // f cos / pdf_w
+  };
+  GatherRay chunk[kChunk];
+  Ray rays[kChunk];
+  Hit hits[kChunk];
+  for (int k0 = 0; k0 < n; k0 += kChunk) {
+    int m = 0;  // rays of this chunk
+    for (int k = k0; k < std::min(n, k0 + kChunk); ++k) {
+      const auto u = numbers(k);
+      BrdfSampleWorld s;
+      if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
+      const Rgb beta = s.f * (s.cos_i / s.pdf_w);
+      if (is_black(beta) || !is_finite(beta)) continue;
+      chunk[m] = {s.wi_world, s.pdf_w, beta};
+      rays[m++] = spawn_ray(world, x, s.wi_world);
+    }
+    if (m == 1) {  // a stream of one ray costs more than the single query
+      hits[0] = Hit{};
+      world.caster().intersect(rays[0], hits[0]);
+    } else if (m > 1) {
+      world.caster().intersect_many(std::span<const Ray>(rays, static_cast<size_t>(m)),
+                                    std::span<Hit>(hits, static_cast<size_t>(m)));
+    }
+    for (int i = 0; i < m; ++i) {
+      const Hit& hit = hits[i];
+      if (!hit.valid()) continue;
+      const GatherRay& g = chunk[i];
+      const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
+      if (!is_black(Le)) {
+        const float w = power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
+        direct_found += g.beta * Le * w;
       }
+      const SurfaceHit y = surface_hit(hit);
+      Rgb reflected;
+      if (!stop || !stop->stop(y, -g.wi_world, hit.t, reflected))
+        reflected = tracer.outgoing_radiance(make_surface_point(world, y), -g.wi_world, rng,
+                                             /*include_emission=*/false, stop);
+      indirect += g.beta * reflected;
     }
-    BrdfSampleWorld s;
-    if (!sample_brdf(world, x, wo_world, u_select, u1, u2, s)) continue;
-    const Rgb beta = s.f * (s.cos_i / s.pdf_w);
-    if (is_black(beta) || !is_finite(beta)) continue;
-    Hit hit;
-    if (!world.caster().intersect(spawn_ray(world, x, s.wi_world), hit)) continue;
-    const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
-    if (!is_black(Le)) {
-      const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
-      direct_found += beta * Le * w;
-    }
-    const SurfaceHit y = surface_hit(hit);
-    Rgb reflected;
-    if (!stop || !stop->stop(y, -s.wi_world, hit.t, reflected))
-      reflected = tracer.outgoing_radiance(make_surface_point(world, y), -s.wi_world, rng, /*include_emission=*/false,
-                                           stop);
-    indirect += beta * reflected;
   }
   if (direct_out) *direct_out = direct + direct_found * inv_n;
   return direct + (direct_found + indirect) * inv_n;

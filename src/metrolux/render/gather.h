@@ -38,8 +38,9 @@ class SolutionGather final : public PathStop {
  private:
   const World* world_;
   VertexRadiance reflected_;        // Ld per smooth vertex, both sides
-  std::vector<float> min_distance_; // per patch: short_factor * sqrt(A)
-  std::vector<uint8_t> diffuse_;    // per patch: its material has ks = 0
+  // Per patch: short_factor * sqrt(A) for a diffuse patch (ks = 0), +infinity for a glossy one
+  // (one load decides trusted()).
+  std::vector<float> min_distance_;
 };
 
 // The final gather at a camera sample's visible point x (docs/DESIGN.md §8.5): an unbiased
