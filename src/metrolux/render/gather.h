@@ -62,6 +62,9 @@ class SolutionGather final : public PathStop {
 // from an emitter (the emitter sample plus the MIS-weighted emission the BRDF rays hit): the same
 // samples' direct/indirect split, as PathTracer::outgoing_radiance's `direct`.
 //
+// The n rays are cast in chunks of 4, each one RayCaster::intersect_many (the same hits as one
+// at a time); the chunk's vertices are then shaded in order, so rng is drawn as ray by ray.
+//
 // With `seq` (the camera sample's place in its pixel, render/film.h), the numbers of x's emitter
 // sample and of the n gather rays' BRDF samples are instead points of the pixel's low-discrepancy
 // sequences (one 3D sequence for the emitter sample, another for the gather rays, n consecutive
