@@ -38,8 +38,9 @@ class SolutionGather final : public PathStop {
  private:
   const World* world_;
   VertexRadiance reflected_;        // Ld per smooth vertex, both sides
-  std::vector<float> min_distance_; // per patch: short_factor * sqrt(A)
-  std::vector<uint8_t> diffuse_;    // per patch: its material has ks = 0
+  // Per patch: short_factor * sqrt(A) for a diffuse patch (ks = 0), +infinity for a glossy one
+  // (one load decides trusted()).
+  std::vector<float> min_distance_;
 };
 
 // The final gather at a camera sample's visible point x (docs/DESIGN.md §8.5): an unbiased
@@ -60,6 +61,9 @@ class SolutionGather final : public PathStop {
 // `direct_out`, *direct_out is set to the part of the returned value that arrives at x straight
 // from an emitter (the emitter sample plus the MIS-weighted emission the BRDF rays hit): the same
 // samples' direct/indirect split, as PathTracer::outgoing_radiance's `direct`.
+//
+// The n rays are cast in chunks of 4, each one RayCaster::intersect_many (the same hits as one
+// at a time); the chunk's vertices are then shaded in order, so rng is drawn as ray by ray.
 //
 // With `seq` (the camera sample's place in its pixel, render/film.h), the numbers of x's emitter
 // sample and of the n gather rays' BRDF samples are instead points of the pixel's low-discrepancy
