@@ -86,6 +86,22 @@ TEST(Sobol, DirectionNumbersAreJoeKuos) {
   for (int j = 0; j < kSobolDimensions; ++j) EXPECT_EQ(sobol_bits(2, j), index2[j]) << "dimension " << j;
 }
 
+// The byte tables give C_j * bits(i) as its definition does, the XOR of the direction numbers of
+// the set bits of i, for indices using all four bytes.
+TEST(Sobol, ByteTablesAreTheGeneratorMatrix) {
+  uint64_t x = 12345;
+  for (int n = 0; n < 20000; ++n) {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    const uint32_t i = static_cast<uint32_t>(x >> 32) >> (n % 32);
+    for (int j = 1; j < kSobolDimensions; ++j) {
+      uint32_t r = 0;
+      for (int k = 0; k < 32; ++k)
+        if ((i >> k) & 1u) r ^= sobol_detail::kDirections[j - 1][k];
+      ASSERT_EQ(sobol_bits(i, j), r) << "index " << i << ", dimension " << j;
+    }
+  }
+}
+
 // The t-value of the first D dimensions, t = sum of (degree - 1) of their polynomials: every
 // aligned block of 2^k scrambled points has exactly 2^t points in every elementary box of volume
 // 2^(t-k) (each coordinate split into 2^a_j strata, sum a_j = k - t). Checked for D = 4 (t = 3)

@@ -76,17 +76,32 @@ constexpr std::array<std::array<uint32_t, 32>, kSobolDimensions - 1> kDirections
   return d;
 }();
 
+// The generator matrices by bytes of the index: kByteColumns[j - 1][b][x] is the XOR of the
+// direction numbers v_{8b+k} of dimension j over the set bits k of the byte x, so that a
+// coordinate is four table reads instead of a loop with a data-dependent branch per index bit
+// (the loop's mispredictions were most of a stratified independent step's sequence cost).
+using ByteColumns = std::array<std::array<std::array<uint32_t, 256>, 4>, kSobolDimensions - 1>;
+constexpr ByteColumns kByteColumns = [] {
+  ByteColumns t{};
+  for (int j = 0; j < kSobolDimensions - 1; ++j)
+    for (int b = 0; b < 4; ++b)
+      for (uint32_t x = 0; x < 256; ++x) {
+        uint32_t r = 0;
+        for (int k = 0; k < 8; ++k)
+          if ((x >> k) & 1u) r ^= kDirections[j][8 * b + k];
+        t[j][b][x] = r;
+      }
+  return t;
+}();
+
 }  // namespace sobol_detail
 
 // Unscrambled Sobol coordinate `dimension` (0 <= dimension < kSobolDimensions) of point `index`
-// as a 32-bit fraction.
+// as a 32-bit fraction: C_j * bits(index) over GF(2).
 constexpr uint32_t sobol_bits(uint32_t index, int dimension) {
   if (dimension == 0) return sobol_detail::reverse_bits(index);
-  const std::array<uint32_t, 32>& v = sobol_detail::kDirections[dimension - 1];
-  uint32_t r = 0;
-  for (int k = 0; index != 0; index >>= 1, ++k)
-    if (index & 1u) r ^= v[k];
-  return r;
+  const auto& t = sobol_detail::kByteColumns[dimension - 1];
+  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^ t[3][index >> 24];
 }
 
 // The nested uniform (Owen) scramble of a 32-bit fraction with `seed`.
