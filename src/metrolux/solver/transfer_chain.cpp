@@ -78,26 +78,38 @@ std::array<double, D> independent_numbers(StratifiedSequence* seq, StratifiedSeq
   return v;
 }
 
-IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng,
-                                   StratifiedSequence* seq) {
+// The proposal half of an independent draw: its technique and numbers, and u (a gathering step
+// casts its own ray here). `receiver` is the receiving side a receiver-driven draw must reach
+// (kAnySide for a uniform one). Returns false for a void draw (no u).
+constexpr uint32_t kAnySide = ~0u;
+bool propose_independent(const MetropolisStepOptions& o, Rng& rng, StratifiedSequence* seq, IndependentSample& s,
+                         uint32_t& receiver) {
   using S = StratifiedSequence;
-  IndependentSample s;
+  receiver = kAnySide;
   const double r = o.connection ? independent_numbers<1>(seq, S::kChoice, rng)[0] : 1.0;
   const bool connect = r < o.connection_share, gather = !connect && r < o.connection_share + o.gathering_share;
-  if (connect || gather) {
-    uint32_t side = 0;
-    const ReceiverConnection::Numbers v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
-    const bool ok = connect ? o.connection->sample(v, s.u, side) : o.connection->sample_gathering(v, s.u, side);
-    s.rays += gather ? 1 : 0;
-    if (!ok) return s;
-    s.t = basic.map(s.u);
-    if (s.t.valid && s.t.side != side) s.t = Transfer{};  // something in between: void
-  } else {
+  if (!connect && !gather) {
     s.u = independent_numbers<4>(seq, S::kUniform, rng);
-    s.t = basic.map(s.u);
+    return true;
   }
+  const ReceiverConnection::Numbers v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
+  s.rays += gather ? 1 : 0;
+  return connect ? o.connection->sample(v, s.u, receiver) : o.connection->sample_gathering(v, s.u, receiver);
+}
+
+// The evaluation half: the transfer of u (void if a receiver-driven draw's ray did not reach its
+// receiver: something in between), the chain's target and Q at it.
+void complete_independent(const MetropolisStepOptions& o, const Transfer& t, uint32_t receiver, IndependentSample& s) {
+  s.t = receiver == kAnySide || !t.valid || t.side == receiver ? t : Transfer{};
   s.target = chain_target(o, s.t);
   if (s.target > 0) s.density = independent_density(o, s.t);
+}
+
+IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng,
+                                   StratifiedSequence* seq) {
+  IndependentSample s;
+  uint32_t receiver = kAnySide;
+  if (propose_independent(o, rng, seq, s, receiver)) complete_independent(o, basic.map(s.u), receiver, s);
   return s;
 }
 
@@ -192,47 +204,74 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   held.start(world, chain.sample());
   const double p_independent = chain.parameters().large_step_probability;
   const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
-  for (long long k = 0; k < steps; ++k) {
-    if (cancelled(k, cancel)) break;
-    const bool independent = rng.uniform() < p_independent;
-    IndependentSample p;
-    if (independent) {
-      p = draw_independent(basic, options, rng, seq);
-    } else {
-      p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
-      p.t = basic.map(p.u);
-      p.target = chain_target(options, p.t);
-      if (p.target > 0) p.density = independent_density(options, p.t);
+  // Steps run in blocks of kBatch: which of them are independent is drawn first, and the
+  // independent proposals, which do not depend on the state, are drawn and mapped together
+  // (BasicMethod::map_batch, as shooting is); then the steps run in order, each small step
+  // drawn from the state it finds. 256 is a multiple of the block: the cancel check falls on
+  // block starts.
+  constexpr size_t kBlock = BasicMethod::kBatch;
+  static_assert(256 % kBlock == 0);
+  std::array<bool, kBlock> independent_at{};
+  std::array<IndependentSample, kBlock> drawn;
+  std::array<uint32_t, kBlock> receiver{}, batch_index{};
+  std::array<UnitPoint, kBlock> batch_u;
+  std::array<Transfer, kBlock> batch_t;
+  for (long long k0 = 0; k0 < steps; k0 += static_cast<long long>(kBlock)) {
+    if (cancelled(k0, cancel)) break;
+    const size_t n = static_cast<size_t>(std::min<long long>(static_cast<long long>(kBlock), steps - k0));
+    size_t batched = 0;
+    for (size_t i = 0; i < n; ++i) {
+      independent_at[i] = rng.uniform() < p_independent;
+      if (!independent_at[i]) continue;
+      drawn[i] = IndependentSample{};
+      if (!propose_independent(options, rng, seq, drawn[i], receiver[i])) continue;
+      batch_u[batched] = drawn[i].u;
+      batch_index[batched++] = static_cast<uint32_t>(i);
     }
-    c.tally.rays += p.rays;
-    ++c.tally.steps;
-    ++c.tally.proposed;
-    if (independent) {
-      ++c.tally.large_steps;
-      add_to_b(c.tally.uniform, p);
-    }
-    const double I = chain.importance(), Q = c.state_density;
-    const double It = p.target, Qt = p.density;
-    // Small steps are symmetric: a = min(1, I_t / I). Independent steps have density Q: the
-    // Metropolis-Hastings ratio is (I_t / Q_t) / (I / Q) (docs/DESIGN.md §6.5).
-    const double a = independent ? independent_acceptance(I, Q, It, Qt) : chain.acceptance(It);
-    DCHECK_MSG(a >= 0 && a <= 1, "acceptance {} from I = {}, I_t = {}", a, I, It);
-    // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
-    // each divided by its density; with large-step MIS the balance-heuristic mixture of the
-    // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
-    // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I). The state's part is
-    // held until the chain moves; the proposal's two parts make one deposit, or start the held
-    // one if the chain moves there.
-    const double w_proposal = a > 0 ? a / (It + pb * Qt) : 0.0;
-    const double w_own = independent && It > 0 && pb > 0 ? options.b_tilde / (It + pb * Qt) : 0.0;
-    held.add((1.0 - a) / (I + pb * Q));
-    if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
-      ++c.tally.accepted;
-      c.state_density = Qt;
-      held.flush(c.deposits);
-      held.start(world, p.t, w_proposal, w_own);
-    } else if (It > 0) {
-      record_deposit(world, p.t, w_proposal, w_own, c.deposits);
+    basic.map_batch(std::span<const UnitPoint>(batch_u.data(), batched), std::span<Transfer>(batch_t.data(), batched));
+    for (size_t j = 0; j < batched; ++j)
+      complete_independent(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
+    for (size_t i = 0; i < n; ++i) {
+      const bool independent = independent_at[i];
+      IndependentSample p;
+      if (independent) {
+        p = drawn[i];
+      } else {
+        p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
+        p.t = basic.map(p.u);
+        p.target = chain_target(options, p.t);
+        if (p.target > 0) p.density = independent_density(options, p.t);
+      }
+      c.tally.rays += p.rays;
+      ++c.tally.steps;
+      ++c.tally.proposed;
+      if (independent) {
+        ++c.tally.large_steps;
+        add_to_b(c.tally.uniform, p);
+      }
+      const double I = chain.importance(), Q = c.state_density;
+      const double It = p.target, Qt = p.density;
+      // Small steps are symmetric: a = min(1, I_t / I). Independent steps have density Q: the
+      // Metropolis-Hastings ratio is (I_t / Q_t) / (I / Q) (docs/DESIGN.md §6.5).
+      const double a = independent ? independent_acceptance(I, Q, It, Qt) : chain.acceptance(It);
+      DCHECK_MSG(a >= 0 && a <= 1, "acceptance {} from I = {}, I_t = {}", a, I, It);
+      // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
+      // each divided by its density; with large-step MIS the balance-heuristic mixture of the
+      // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
+      // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I). The state's part is
+      // held until the chain moves; the proposal's two parts make one deposit, or start the held
+      // one if the chain moves there.
+      const double w_proposal = a > 0 ? a / (It + pb * Qt) : 0.0;
+      const double w_own = independent && It > 0 && pb > 0 ? options.b_tilde / (It + pb * Qt) : 0.0;
+      held.add((1.0 - a) / (I + pb * Q));
+      if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
+        ++c.tally.accepted;
+        c.state_density = Qt;
+        held.flush(c.deposits);
+        held.start(world, p.t, w_proposal, w_own);
+      } else if (It > 0) {
+        record_deposit(world, p.t, w_proposal, w_own, c.deposits);
+      }
     }
   }
   held.flush(c.deposits);
