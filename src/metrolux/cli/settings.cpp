@@ -244,7 +244,7 @@ const std::vector<Row>& table() {
                [](RunSettings& s) -> auto& { return s.solver.local_small_steps; }, false),
       flag_row("stratified", "--no-stratified",
                "Independent Metropolis steps from the chains' pseudo-random numbers instead of a scrambled Sobol "
-               "sequence per chain and iteration (docs/DESIGN.md §6.6)",
+               "sequence per chain (docs/DESIGN.md §6.6)",
                [](RunSettings& s) -> auto& { return s.solver.stratified_independent_steps; }, false),
       flag_row("large_step_mis", "--no-large-step-mis",
                "Deposit the paper's plain b F / I instead of combining large steps by MIS",

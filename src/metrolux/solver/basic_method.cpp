@@ -60,17 +60,6 @@ void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std
   if (lobe_mass > 0 && std::isfinite(lobe_mass)) gs.p_glossy = static_cast<float>(std::min(0.9, lobe_mass / main));
 }
 
-// RadianceState::reflected_radiance(src, w, false) = max(0, Ld + R ⊙ Δf(w_rep, w)), written as
-// difference_term writes it (the same operations on the same values), with R frozen.
-Rgb BasicMethod::source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, const Frame& frame,
-                                           Vec3 w_rep, Vec3 w) const {
-  Rgb L = state_.side(src).Ld;
-  if (g && !is_black(g->R)) {
-    const Vec3 wi_local = frame.to_local(w_rep), wo = frame.to_local(w);
-    if (wi_local.z > 0 && wo.z > 0) L = L + g->R * world_.brdfs().delta_f(mat, wi_local, wo);
-  }
-  return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
-}
 
 void BasicMethod::rebuild() {
   constexpr size_t kGrain = 4096;  // sides or slots per task
@@ -182,12 +171,9 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   const Vec3 n_y = state_.side_normal(src);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
-  const GlossySource* gs = nullptr;
+  const GlossySource* gs = glossy_source(src);
   Vec3 w_rep{};
-  if (!glossy_sources_.empty() && state_.has_glossy(src)) {
-    gs = &glossy_sources_[state_.glossy_index(src)];
-    if (!is_black(gs->R)) w_rep = state_.glossy(src).rep.w_world;  // p_glossy > 0 only if so
-  }
+  if (gs && !is_black(gs->R)) w_rep = state_.glossy(src).rep.w_world;  // p_glossy > 0 only if so
   const float pg = gs ? gs->p_glossy : 0.0f;
   const bool glossy = u[2] < pg;
   const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
@@ -214,7 +200,8 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.density_a = P_src / gy.area;
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   r.L_emit = state_.emitted(src);
-  r.L_refl = source_reflected_radiance(src, gs, mat, frame, w_rep, w);  // >= 0: so is every deposit
+  // >= 0: so is every deposit. R frozen at rebuild: reflected_radiance(src, w, false) bit for bit.
+  r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs ? gs->R : Rgb{0}, mat, frame, w_rep, w);
   return true;
 }
 
@@ -296,7 +283,6 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
     if (const GlossySource* g = glossy_source(src[i]); g && !is_black(g->R))
       __builtin_prefetch(&state_.glossy(src[i]));
-
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).
   std::array<TransferRay, kBatch> rays;

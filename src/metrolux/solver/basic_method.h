@@ -6,7 +6,6 @@
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
 #include "metrolux/math/distribution.h"
-#include "metrolux/math/frame.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
@@ -139,10 +138,6 @@ class BasicMethod {
     const GlossySource* g = glossy_source(s);
     return g ? g->p_glossy : 0.0f;
   }
-  // state_.reflected_radiance(src, w, false) bit for bit, from src's GlossySource g (nullptr:
-  // a diffuse side), the frame of its normal and its w_rep, without recomputing R.
-  Rgb source_reflected_radiance(size_t src, const GlossySource* g, uint32_t mat, const Frame& frame, Vec3 w_rep,
-                                Vec3 w) const;
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
   bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.

@@ -143,21 +143,33 @@ Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
   return R;
 }
 
+namespace {
+Rgb nonnegative(Rgb L) { return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)}; }
+}  // namespace
+
+Rgb RadianceState::difference_with(Rgb R, uint32_t mat, const Frame& frame, Vec3 w_rep_world, Vec3 wo_world) const {
+  if (is_black(R)) return Rgb{0};
+  const Vec3 wi = frame.to_local(w_rep_world), wo = frame.to_local(wo_world);
+  if (wi.z <= 0 || wo.z <= 0) return Rgb{0};
+  return R * world_->brdfs().delta_f(mat, wi, wo);
+}
+
 Rgb RadianceState::difference_term(size_t s, Vec3 wo_world, bool indirect) const {
   const GlossySide& gs = glossy(s);
   const Representative& rep = indirect ? gs.rep_ind : gs.rep;
   const Rgb R = glossy_weight(s, indirect);
-  if (is_black(R)) return Rgb{0};
-  const Frame frame(side_normal(s));
-  const Vec3 wi = frame.to_local(rep.w_world), wo = frame.to_local(wo_world);
-  if (wi.z <= 0 || wo.z <= 0) return Rgb{0};
-  return R * world_->brdfs().delta_f(world_->material_id(patch_of(s)), wi, wo);
+  if (is_black(R)) return Rgb{0};  // before the frame: most sides have no difference term
+  return difference_with(R, world_->material_id(patch_of(s)), Frame(side_normal(s)), rep.w_world, wo_world);
 }
 
 Rgb RadianceState::reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const {
   const SideState& st = side(s);
-  const Rgb L = (indirect ? st.Ld_ind : st.Ld) + difference_term(s, wo_world, indirect);
-  return Rgb{std::max(0.0f, L.r), std::max(0.0f, L.g), std::max(0.0f, L.b)};
+  return nonnegative((indirect ? st.Ld_ind : st.Ld) + difference_term(s, wo_world, indirect));
+}
+
+Rgb RadianceState::reflected_radiance_with(Rgb Ld, Rgb R, uint32_t mat, const Frame& frame, Vec3 w_rep_world,
+                                           Vec3 wo_world) const {
+  return nonnegative(Ld + difference_with(R, mat, frame, w_rep_world, wo_world));
 }
 
 Rgb RadianceState::indirect_glossy_shape(size_t s, Vec3 wo_world) const {

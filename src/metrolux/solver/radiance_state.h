@@ -17,6 +17,7 @@
 // sides of glossy patches (GlossySide, through a dense index built once from the world's
 // materials): a diffuse side's C is always 0 and its representatives are never offered anything,
 // so a diffuse scene pays nothing for them.
+#include "metrolux/math/frame.h"
 #include "metrolux/util/chunked_vector.h"
 #include "metrolux/world/world.h"
 
@@ -134,6 +135,11 @@ class RadianceState {
   // representative if `indirect`), per channel >= 0 (the cap makes it so up to float rounding,
   // which the max removes).
   Rgb reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const;
+  // The same from parts computed elsewhere: max(0, Ld + R ⊙ Δf(w_rep, wo)) per channel, with
+  // mat and frame the side's material and Frame(side_normal), and R a glossy_weight (black: no
+  // difference term). BasicMethod passes the R it froze at rebuild; given the same values it is
+  // reflected_radiance bit for bit.
+  Rgb reflected_radiance_with(Rgb Ld, Rgb R, uint32_t mat, const Frame& frame, Vec3 w_rep_world, Vec3 wo_world) const;
   // The normalised shape E_rep ⊙ Δf(w_rep, wo) / Lum(E_rep ⊙ Δa(w_rep)) of the indirect
   // representative (docs/DESIGN.md §8.3): the glossy eye term is C_ind times its average over steps.
   Rgb indirect_glossy_shape(size_t s, Vec3 wo_world) const;
@@ -159,6 +165,8 @@ class RadianceState {
   double bytes_per_patch() const;
 
  private:
+  // R ⊙ Δf(w_rep, wo) in the side's frame; 0 for a black R or wo or w_rep below the surface.
+  Rgb difference_with(Rgb R, uint32_t mat, const Frame& frame, Vec3 w_rep_world, Vec3 wo_world) const;
   static const GlossySide kNoGlossy;
   static const SideState kZeroSide;
   const World* world_;

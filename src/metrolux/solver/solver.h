@@ -63,10 +63,10 @@ struct SolverOptions {
   // Receiver weights of the connections and gathering steps as the complement of what the
   // uniform share covers (connection.h, docs/DESIGN.md §6.5).
   bool receiver_complement = true;
-  // The independent steps (uniform, connection, gathering, their choice) and the chain start's
-  // candidates from an Owen-scrambled Sobol sequence per chain and iteration instead of the
-  // chain's pseudo-random numbers: every point still uniform, the points of an iteration
-  // stratified (docs/DESIGN.md §6.6).
+  // The independent steps (uniform, connection, gathering, their choice) from an Owen-scrambled Sobol sequence per chain (continued over the
+  // iterations) instead of the chain's pseudo-random numbers: every point still uniform, the
+  // points of a chain stratified (docs/DESIGN.md §6.6). The chain start's candidates keep the
+  // pseudo-random numbers.
   bool stratified_independent_steps = true;
   // The same for the steps of --method shooting (not the burn-in of a Metropolis solve): off, the
   // paper's plain shooting; `bench statue`'s shooting+qmc measures it.

@@ -97,9 +97,10 @@ bool propose_independent(const MetropolisStepOptions& o, Rng& rng, StratifiedSeq
   return connect ? o.connection->sample(v, s.u, receiver) : o.connection->sample_gathering(v, s.u, receiver);
 }
 
-// The evaluation half: the transfer of u (void if a receiver-driven draw's ray did not reach its
-// receiver: something in between), the chain's target and Q at it.
-void complete_independent(const MetropolisStepOptions& o, const Transfer& t, uint32_t receiver, IndependentSample& s) {
+// The evaluation half of any proposal, independent or small: its transfer t (void if a
+// receiver-driven draw's ray did not reach its receiver: something in between), the chain's
+// target and Q at it.
+void evaluate_proposal(const MetropolisStepOptions& o, const Transfer& t, uint32_t receiver, IndependentSample& s) {
   s.t = receiver == kAnySide || !t.valid || t.side == receiver ? t : Transfer{};
   s.target = chain_target(o, s.t);
   if (s.target > 0) s.density = independent_density(o, s.t);
@@ -109,7 +110,7 @@ IndependentSample draw_independent(const BasicMethod& basic, const MetropolisSte
                                    StratifiedSequence* seq) {
   IndependentSample s;
   uint32_t receiver = kAnySide;
-  if (propose_independent(o, rng, seq, s, receiver)) complete_independent(o, basic.map(s.u), receiver, s);
+  if (propose_independent(o, rng, seq, s, receiver)) evaluate_proposal(o, basic.map(s.u), receiver, s);
   return s;
 }
 
@@ -230,7 +231,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     }
     basic.map_batch(std::span<const UnitPoint>(batch_u.data(), batched), std::span<Transfer>(batch_t.data(), batched));
     for (size_t j = 0; j < batched; ++j)
-      complete_independent(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
+      evaluate_proposal(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
     for (size_t i = 0; i < n; ++i) {
       const bool independent = independent_at[i];
       IndependentSample p;
@@ -238,9 +239,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
         p = drawn[i];
       } else {
         p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
-        p.t = basic.map(p.u);
-        p.target = chain_target(options, p.t);
-        if (p.target > 0) p.density = independent_density(options, p.t);
+        evaluate_proposal(options, basic.map(p.u), kAnySide, p);
       }
       c.tally.rays += p.rays;
       ++c.tally.steps;
