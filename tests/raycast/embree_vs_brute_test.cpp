@@ -147,6 +147,64 @@ TEST(EmbreeCaster, IntersectManyMatchesIntersect) {
   }
 }
 
+// Flagged coherent (Embree traces the stream as packets) the batch query finds the same closest
+// hits, but for a tie (a ray through a shared edge, two triangles at one t) it may report the
+// other triangle: t agrees, the triangle nearly always.
+TEST(EmbreeCaster, CoherentIntersectManyFindsTheSameHits) {
+  const RaySet& s = ray_set();
+  auto embree = make_embree_caster(s.mesh);
+  std::vector<Hit> many(s.rays.size());
+  embree->intersect_many(s.rays, many, RayCoherence::coherent);
+  int other = 0;
+  for (size_t i = 0; i < s.rays.size(); ++i) {
+    Hit one;
+    ASSERT_EQ(embree->intersect(s.rays[i], one), many[i].valid()) << i;
+    ASSERT_NEAR(one.t, many[i].t, 1e-5f * one.t) << i;
+    other += one.prim != many[i].prim;
+  }
+  EXPECT_LE(other, 10);
+}
+
+// The batch occlusion query answers every ray as occluded does, on both casters: empty spans,
+// any batch size (Embree's stream takes chunks of 64), rays with tfar limits before and after
+// their closest hit, rays with a skipped triangle, and rays that miss.
+TEST(EmbreeCaster, OccludedManyMatchesOccluded) {
+  const RaySet& s = ray_set();
+  auto embree = make_embree_caster(s.mesh);
+  auto brute = make_brute_force_caster(s.mesh);
+  std::vector<Ray> rays;
+  Rng rng(13, 2);
+  for (size_t i = 0; i < 2000; ++i) {
+    Ray ray = s.rays[i];
+    Hit hb;
+    ASSERT_TRUE(brute->intersect(ray, hb));
+    switch (i % 4) {
+      case 0: ray.tfar = hb.t * 0.95f * rng.uniform(); break;           // short of the hit: free
+      case 1: ray.tfar = hb.t * (1.05f + rng.uniform()); break;         // past it: blocked
+      case 2: ray.skip = hb.prim; ray.tfar = hb.t * 1.05f; break;       // the hit skipped
+      default: ray.org = ray.org + ray.dir * 100.0f; break;             // outside: mostly misses
+    }
+    rays.push_back(ray);
+  }
+  for (const RayCaster* caster : {embree.get(), brute.get()}) {
+    caster->occluded_many(std::span<const Ray>(), std::span<uint8_t>());  // an empty span is fine
+    for (size_t batch : {1u, 5u, 64u, 300u}) {
+      std::vector<uint8_t> blocked(batch);
+      int free = 0, hit = 0;
+      for (size_t begin = 0; begin + batch <= rays.size(); begin += batch) {
+        blocked.assign(batch, 7);  // garbage that must be overwritten
+        caster->occluded_many(std::span<const Ray>(rays.data() + begin, batch), blocked);
+        for (size_t i = 0; i < batch; ++i) {
+          ASSERT_EQ(blocked[i], caster->occluded(rays[begin + i]) ? 1 : 0) << "ray " << begin + i << " batch " << batch;
+          (blocked[i] ? hit : free) += 1;
+        }
+      }
+      EXPECT_GT(free, 300);
+      EXPECT_GT(hit, 300);
+    }
+  }
+}
+
 // A single triangle with winding normal +z: rays from above arrive on the front.
 TEST(EmbreeCaster, FrontFollowsWindingNormal) {
   TriangleMesh mesh;

@@ -24,6 +24,15 @@ TEST(RayCounter, CountsEveryQueryFromEveryThread) {
   for (int i = 0; i < 500; ++i) caster->occluded(ray);
   EXPECT_EQ(total_rays_cast() - before, 1500u);
 
+  // The batch queries count every ray they cast (300: more than one Embree stream chunk).
+  before = total_rays_cast();
+  const std::vector<Ray> batch(300, ray);
+  std::vector<Hit> hits(batch.size());
+  std::vector<uint8_t> blocked(batch.size());
+  caster->intersect_many(batch, hits, RayCoherence::coherent);
+  caster->occluded_many(batch, blocked);
+  EXPECT_EQ(total_rays_cast() - before, 600u);
+
   before = total_rays_cast();
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)

@@ -79,6 +79,8 @@ class EmbreeCaster final : public RayCaster {
  public:
   // Above this many triangles the BVH leaves index the shared vertices instead of copying them.
   static constexpr size_t kCompactTriangles = 1'000'000;
+  // Rays per Embree stream call of the batch queries.
+  static constexpr size_t kStream = 64;
 
   explicit EmbreeCaster(const TriangleMesh& mesh) : mesh_(mesh) {
     RTCDevice device = shared_device();
@@ -116,17 +118,17 @@ class EmbreeCaster final : public RayCaster {
     return answer(ray, rh, hit);
   }
 
-  // Embree's stream query (rtcIntersect1M) flagged incoherent, in chunks of kStream rays: it
-  // answers each ray as rtcIntersect1 would (the solver's results are bit-identical either way)
-  // and, in bench solver's mapping-only figure, is ~10% faster than rtcIntersect1 in a loop on
-  // the solver's rays (README, throughput).
-  void intersect_many(std::span<const Ray> rays, std::span<Hit> hits) const override {
-    constexpr size_t kStream = 64;
+  // Embree's stream query (rtcIntersect1M) in chunks of kStream rays: it answers each ray as
+  // rtcIntersect1 would (the solver's results are bit-identical either way; tests/raycast) and,
+  // flagged incoherent, is ~10% faster than rtcIntersect1 in a loop on the solver's rays
+  // (README, throughput). Flagged coherent (camera rays), Embree traces the stream as packets.
+  void intersect_many(std::span<const Ray> rays, std::span<Hit> hits, RayCoherence coherence) const override {
     alignas(64) RTCRayHit rh[kStream];
     uint32_t index[kStream];
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.flags = coherence == RayCoherence::coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                        : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     for (size_t begin = 0; begin < rays.size(); begin += kStream) {
       const size_t end = std::min(rays.size(), begin + kStream);
       unsigned m = 0;
@@ -139,6 +141,32 @@ class EmbreeCaster final : public RayCaster {
       }
       rtcIntersect1M(scene_, &context, rh, m, sizeof(RTCRayHit));
       for (unsigned k = 0; k < m; ++k) answer(rays[index[k]], rh[k], hits[index[k]]);
+    }
+  }
+
+  // rtcOccluded1M flagged incoherent, in chunks of kStream rays; a ray with a skipped triangle
+  // is answered by occluded (a closest-hit query), as are rays Embree must not see (blocked 0).
+  void occluded_many(std::span<const Ray> rays, std::span<uint8_t> blocked) const override {
+    alignas(64) RTCRay r[kStream];
+    uint32_t index[kStream];
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (size_t begin = 0; begin < rays.size(); begin += kStream) {
+      const size_t end = std::min(rays.size(), begin + kStream);
+      unsigned m = 0;
+      for (size_t i = begin; i < end; ++i) {
+        if (rays[i].skip != UINT32_MAX || !ray_is_castable(rays[i])) {
+          blocked[i] = occluded(rays[i]) ? 1 : 0;
+          continue;
+        }
+        count_ray();
+        fill(rays[i], r[m]);
+        index[m++] = static_cast<uint32_t>(i);
+      }
+      rtcOccluded1M(scene_, &context, r, m, sizeof(RTCRay));
+      // rtcOccluded1M sets tfar to -inf for every ray that found something.
+      for (unsigned k = 0; k < m; ++k) blocked[index[k]] = r[k].tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
     }
   }
 

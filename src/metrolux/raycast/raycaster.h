@@ -21,6 +21,11 @@ struct Ray {
   uint32_t skip = UINT32_MAX;
 };
 
+// How the rays of one intersect_many relate: incoherent (the solver's transfers, gather rays:
+// any directions) or coherent (neighbouring camera rays from one eye: Embree may then trace
+// them as packets).
+enum class RayCoherence { incoherent, coherent };
+
 struct Hit {
   uint32_t prim = UINT32_MAX;  // triangle (= patch) id
   float t = 0;                 // ray parameter of the hit
@@ -36,10 +41,16 @@ class RayCaster {
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
   // hits[i] = the closest hit of rays[i], as intersect gives it (prim = UINT32_MAX for none);
   // rays.size() == hits.size(). Independent rays cast together (the solver's batches) overlap
-  // their memory traffic. The default calls intersect for each.
-  virtual void intersect_many(std::span<const Ray> rays, std::span<Hit> hits) const;
+  // their memory traffic. `coherence` is a hint only: the hits are the same either way. The
+  // default calls intersect for each.
+  virtual void intersect_many(std::span<const Ray> rays, std::span<Hit> hits,
+                              RayCoherence coherence = RayCoherence::incoherent) const;
   // True if anything but ray.skip lies in (tnear, tfar).
   virtual bool occluded(const Ray& ray) const = 0;
+  // blocked[i] = occluded(rays[i]) (1 or 0); rays.size() == blocked.size() (may be 0). Shadow
+  // rays of many points cast together (the image pass's waves). The default calls occluded for
+  // each.
+  virtual void occluded_many(std::span<const Ray> rays, std::span<uint8_t> blocked) const;
   // Bytes the caster holds beyond the mesh (its acceleration structure and any copies).
   virtual size_t memory_bytes() const { return 0; }
 };

@@ -12,33 +12,43 @@ Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitte
   return emitter_sample_contribution(world, emitters, x, wo_world, emitters.sample(u_select, u1, u2), mis);
 }
 
-Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emitters*/, const SurfacePoint& x,
-                                Vec3 wo_world, const EmitterSample& y, bool mis) {
+bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
+                               bool mis, Rgb& value, Ray& shadow) {
   const Vec3 d = y.point - x.position;
   const float r2 = dot(d, d);
-  if (!(r2 > 0) || !std::isfinite(r2)) return Rgb{0.0f};
+  if (!(r2 > 0) || !std::isfinite(r2)) return false;
   const float r = std::sqrt(r2);
   const Vec3 wi = d / r;
   const float cos_y = -dot(wi, y.normal);
-  if (!(cos_y > 0)) return Rgb{0.0f};
+  if (!(cos_y > 0)) return false;
   float cos_x = 0, pdf_w_brdf = 0;
   const Rgb f = eval_brdf_pdf(world, x, wi, wo_world, &cos_x, &pdf_w_brdf);
-  if (is_black(f) || !(cos_x > 0)) return Rgb{0.0f};
+  if (is_black(f) || !(cos_x > 0)) return false;
 
   // Shadow ray between the two offset points (both pushed off their surfaces).
-  Ray shadow;
+  shadow = Ray{};
   shadow.org = offset_origin(x.position, x.ng, wi, world.scene_scale());
   const Vec3 target = offset_origin(y.point, y.normal, y.normal, world.scene_scale());
   shadow.dir = target - shadow.org;
   shadow.tnear = 0.0f;
   shadow.tfar = 0.9999f;
-  if (!is_finite(shadow.dir) || world.caster().occluded(shadow)) return Rgb{0.0f};
+  if (!is_finite(shadow.dir)) return false;
 
   const float pdf_w_emitter = y.pdf_a * r2 / cos_y;  // area -> solid angle at x
-  if (!(pdf_w_emitter > 0) || !std::isfinite(pdf_w_emitter)) return Rgb{0.0f};
+  if (!(pdf_w_emitter > 0) || !std::isfinite(pdf_w_emitter)) return false;
   float weight = 1.0f;
   if (mis) weight = power_heuristic(pdf_w_emitter, pdf_w_brdf);
-  return f * y.Le * (cos_x * weight / pdf_w_emitter);
+  value = f * y.Le * (cos_x * weight / pdf_w_emitter);
+  return true;
+}
+
+Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emitters*/, const SurfacePoint& x,
+                                Vec3 wo_world, const EmitterSample& y, bool mis) {
+  Rgb value;
+  Ray shadow;
+  if (!emitter_sample_unshadowed(world, x, wo_world, y, mis, value, shadow) || world.caster().occluded(shadow))
+    return Rgb{0.0f};
+  return value;
 }
 
 float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit) {
@@ -53,37 +63,89 @@ float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 fro
   return pdf_a * r2 / cos_y;
 }
 
-namespace {
-
-// One BRDF-sampling contribution toward emitters: Le * f * cos / pdf_w, weighted by the power
-// heuristic against the emitter technique if `mis`.
-Rgb brdf_sample_contribution(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                             Vec3 wo_world, Rng& rng, bool mis) {
-  BrdfSampleWorld s;
-  if (!sample_brdf(world, x, wo_world, rng, s)) return Rgb{0.0f};
-  Hit hit;
-  if (!world.caster().intersect(spawn_ray(world, x, s.wi_world), hit)) return Rgb{0.0f};
-  const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
-  if (is_black(Le)) return Rgb{0.0f};
-  float weight = 1.0f;
-  if (mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
-  return s.f * Le * (s.cos_i * weight / s.pdf_w);
+void DirectWave::clear() {
+  points_.clear();
+  samples_.clear();
+  shadows_.clear();
+  rays_.clear();
 }
 
-}  // namespace
+size_t DirectWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, int samples, DirectStrategy strategy) {
+  const World& world = *world_;
+  if (samples < 1) samples = 1;
+  const bool mis = strategy == DirectStrategy::mis;
+  Point p;
+  p.begin = static_cast<uint32_t>(samples_.size());
+  p.samples = samples;
+  for (int k = 0; k < samples; ++k) {
+    if (strategy != DirectStrategy::brdf_only) {  // emitter technique: 4 numbers
+      const double u_select = rng.uniform_double();
+      const float u1 = rng.uniform(), u2 = rng.uniform();
+      Sample e;
+      Ray shadow;
+      e.counts = !emitters_->empty() &&
+                 emitter_sample_unshadowed(world, x, wo_world, emitters_->sample(u_select, u1, u2), mis, e.value, shadow);
+      if (e.counts) e.shadow = shadows_.add(shadow);
+      samples_.push_back(e);
+    }
+    if (strategy != DirectStrategy::emitter_only) {  // BRDF technique: 3 numbers
+      Sample b;
+      BrdfSampleWorld s;
+      b.counts = sample_brdf(world, x, wo_world, rng, s);
+      if (b.counts) {
+        b.value = s.f;
+        b.pdf_w = s.pdf_w;
+        b.cos_i = s.cos_i;
+        b.mis = mis;
+        b.from = x.position;
+        b.ray = static_cast<int32_t>(rays_.size());
+        rays_.push_back(spawn_ray(world, x, s.wi_world));
+      }
+      samples_.push_back(b);
+    }
+  }
+  p.end = static_cast<uint32_t>(samples_.size());
+  points_.push_back(p);
+  return points_.size() - 1;
+}
+
+void DirectWave::cast() {
+  hits_.resize(rays_.size());
+  world_->caster().intersect_many(rays_, hits_);
+  shadows_.cast(world_->caster());
+}
+
+Rgb DirectWave::brdf_value(const Sample& s) const {
+  const Hit& hit = hits_[static_cast<size_t>(s.ray)];
+  if (!hit.valid()) return Rgb{0.0f};
+  const Rgb Le = emitted_radiance(*world_, hit.prim, hit.front);
+  if (is_black(Le)) return Rgb{0.0f};
+  float weight = 1.0f;
+  if (s.mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(*world_, *emitters_, s.from, hit));
+  return s.value * Le * (s.cos_i * weight / s.pdf_w);
+}
+
+Rgb DirectWave::value(size_t point) const {
+  const Point& p = points_[point];
+  Rgb sum{0.0f};
+  for (uint32_t i = p.begin; i < p.end; ++i) {
+    const Sample& s = samples_[i];
+    if (!s.counts) continue;  // adds 0, as estimate_direct's sum of a 0 contribution
+    if (s.ray >= 0) {
+      sum += brdf_value(s);
+    } else if (shadows_.free(s.shadow)) {
+      sum += s.value;
+    }
+  }
+  return sum / static_cast<float>(p.samples);
+}
 
 Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
                     Vec3 wo_world, Rng& rng, int samples, DirectStrategy strategy) {
-  if (samples < 1) samples = 1;
-  const bool mis = strategy == DirectStrategy::mis;
-  Rgb sum{0.0f};
-  for (int k = 0; k < samples; ++k) {
-    if (strategy != DirectStrategy::brdf_only)
-      sum += emitter_sample_contribution(world, emitters, x, wo_world, rng, mis);
-    if (strategy != DirectStrategy::emitter_only)
-      sum += brdf_sample_contribution(world, emitters, x, wo_world, rng, mis);
-  }
-  return sum / static_cast<float>(samples);
+  DirectWave wave(world, emitters);
+  const size_t i = wave.add(x, wo_world, rng, samples, strategy);
+  wave.cast();
+  return wave.value(i);
 }
 
 }  // namespace metrolux

@@ -7,8 +7,11 @@
 //                     Le, with the emitter technique's pdf_w of the same point for the weight.
 // Emission of x itself (a camera ray that hits an emitter) is not included: that is the caller's.
 #include "metrolux/raycast/raycaster.h"
+#include "metrolux/render/deferred.h"
 #include "metrolux/render/emitters.h"
 #include "metrolux/render/surface_point.h"
+
+#include <vector>
 
 namespace metrolux {
 
@@ -35,6 +38,53 @@ Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitte
 // The same for the emitter point y given (drawn by emitters.sample from the caller's numbers).
 Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
                                 Vec3 wo_world, const EmitterSample& y, bool mis);
+
+// emitter_sample_contribution before its shadow ray: false (the contribution is 0 whatever the
+// visibility, no ray) or true with `value` = the contribution if `shadow` is free and `shadow`,
+// the ray to test (its occlusion makes the contribution 0).
+bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
+                               bool mis, Rgb& value, Ray& shadow);
+
+// Direct light at a block of points with their rays cast together (estimate_direct's numbers and
+// sums, the same bits; docs/DESIGN.md §8.6): add() draws each point's numbers from rng and
+// queues its rays, cast() casts them all, value() is then a point's estimate_direct.
+class DirectWave {
+ public:
+  DirectWave(const World& world, const EmitterSampler& emitters) : world_(&world), emitters_(&emitters) {}
+  void clear();
+  // Queues estimate_direct(x, wo_world, rng, samples, strategy); returns its index for value().
+  size_t add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, int samples = 1,
+             DirectStrategy strategy = DirectStrategy::mis);
+  void cast();
+  Rgb value(size_t point) const;
+
+ private:
+  // One technique's sample: emitter, `value` if its shadow ray is free; BRDF, `value` = f times
+  // the Le and MIS weight of the emitting side its ray lands on (brdf_value), 0 if none.
+  struct Sample {
+    Rgb value;
+    int32_t shadow = -1;  // emitter technique: the shadow ray (ShadowWave index)
+    int32_t ray = -1;     // BRDF technique: the ray (rays_ index)
+    bool counts = false;  // false: 0 whatever its ray finds
+    bool mis = true;
+    float pdf_w = 0;      // BRDF technique: wi's density and wi . shading normal
+    float cos_i = 0;
+    Vec3 from;            // BRDF technique: the point the ray leaves
+  };
+  struct Point {
+    uint32_t begin = 0, end = 0;  // its samples_
+    int samples = 1;
+  };
+  Rgb brdf_value(const Sample& s) const;
+
+  const World* world_;
+  const EmitterSampler* emitters_;
+  std::vector<Point> points_;
+  std::vector<Sample> samples_;
+  ShadowWave shadows_;
+  std::vector<Ray> rays_;
+  std::vector<Hit> hits_;
+};
 
 // Solid-angle density with which the emitter technique, from point `from`, produces the point
 // hit by a ray leaving `from` (0 if that side does not emit). hit must be valid.

@@ -150,6 +150,17 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceSeqFn& radiance) {
+  return render_film(
+      width, height, options,
+      [&radiance](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux) {
+        for (size_t i = 0; i < samples.size(); ++i) L[i] = radiance(samples[i].px, samples[i].py, rng, aux[i], samples[i].seq);
+      },
+      1);
+}
+
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleBlockFn& radiance,
+                       size_t block_samples) {
+  block_samples = std::max<size_t>(1, block_samples);
   using Clock = SteadyClock;
   const auto start = Clock::now();
   FilmResult result;
@@ -221,36 +232,61 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const int x1 = std::min(width, x0 + kTile), y1 = std::min(height, y0 + kTile);
     Rgbd t_sum[kTile * kTile], t_odd[kTile * kTile], t_aux[kTile * kTile];
+    // The block being filled: its samples, their pixels' places in the tile, their values.
+    const size_t block = std::min(block_samples, static_cast<size_t>(kTile * kTile) * static_cast<size_t>(tile_spp));
+    std::vector<CameraSample> samples;
+    std::vector<int> slot;
+    std::vector<Rgb> values(block), aux_values(block);
+    samples.reserve(block);
+    slot.reserve(block);
+    // Renders the block and adds its values to the tile's sums in sample order; false (nothing
+    // added) if `abortable` and a cancel or the time budget came first.
+    auto flush = [&] {
+      if (samples.empty()) return true;
+      if (abortable && (cancelled() || out_of_time(pass))) return false;
+      const size_t m = samples.size();
+      std::fill_n(values.begin(), m, Rgb{0.0f});
+      std::fill_n(aux_values.begin(), m, Rgb{0.0f});
+      radiance(std::span<const CameraSample>(samples.data(), m), rng, std::span<Rgb>(values.data(), m),
+               std::span<Rgb>(aux_values.data(), m));
+      for (size_t i = 0; i < m; ++i) {
+        Rgb L = values[i], a = aux_values[i];
+        if (!is_finite(L) || !is_finite(a)) {
+          nonfinite.fetch_add(1, std::memory_order_relaxed);
+          L = a = Rgb{0.0f};
+        }
+        const int k = slot[i];
+        t_sum[k] += L;
+        t_aux[k] += a;
+        if (with_streams && samples[i].seq.stream() == 1) t_odd[k] += L;
+      }
+      samples.clear();
+      slot.clear();
+      return true;
+    };
     for (int y = y0; y < y1; ++y) {
       for (int x = x0; x < x1; ++x) {
-        if (abortable && (cancelled() || out_of_time(pass))) return false;
-        Rgbd s_sum, s_odd, s_aux;
+        const int k = (y - y0) * kTile + (x - x0);
+        t_sum[k] = t_odd[k] = t_aux[k] = Rgbd{};
+        // Whole pixels to a block where they fit.
+        if (samples.size() + static_cast<size_t>(tile_spp) > block && !flush()) return false;
         // The pixel's sequence goes on where its earlier samples stopped (count is this tile's
         // to write, so reading it here is race-free).
         const size_t pixel = static_cast<size_t>(y) * width + x;
-        PixelSequence seq;
-        seq.key = pixel_key(options.seed, pixel);
+        CameraSample c;
+        c.seq.key = pixel_key(options.seed, pixel);
         for (int s = 0; s < tile_spp; ++s) {
-          seq.index = count[pixel] + static_cast<uint64_t>(s);
-          const auto u = seq.sobol_point(kSeqFilmPosition);
-          const float px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, u[0]);
-          const float py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, u[1]);
-          Rgb a{0.0f};
-          Rgb L = radiance(px, py, rng, a, seq);
-          if (!is_finite(L) || !is_finite(a)) {
-            nonfinite.fetch_add(1, std::memory_order_relaxed);
-            L = a = Rgb{0.0f};
-          }
-          s_sum += L;
-          s_aux += a;
-          if (with_streams && seq.stream() == 1) s_odd += L;
+          c.seq.index = count[pixel] + static_cast<uint64_t>(s);
+          const auto u = c.seq.sobol_point(kSeqFilmPosition);
+          c.px = static_cast<float>(x) + 0.5f + filter_offset(options.filter, u[0]);
+          c.py = static_cast<float>(y) + 0.5f + filter_offset(options.filter, u[1]);
+          samples.push_back(c);
+          slot.push_back(k);
+          if (samples.size() == block && !flush()) return false;
         }
-        const int k = (y - y0) * kTile + (x - x0);
-        t_sum[k] = s_sum;
-        t_odd[k] = s_odd;
-        t_aux[k] = s_aux;
       }
     }
+    if (!flush()) return false;
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
         const int k = (y - y0) * kTile + (x - x0);

@@ -33,7 +33,16 @@
 // a time budget or a cancel stops keeps the tiles it finished (a pixel's value is the mean of its
 // own samples; tiles differ by at most one pass). With a time budget the first pass is a quick
 // one of 1 sample per pixel, so that a complete image exists early whatever the budget, and the
-// budget is checked before every pixel: the film ends within one pixel's samples of it.
+// budget (and a cancel) is checked before every block of camera samples (below; for a
+// per-sample radiance function, before every sample): the film ends within one block of it.
+//
+// Blocks (render_film with a SampleBlockFn): a tile's camera samples, in their order (pixel by
+// pixel in rows, each pixel's samples in index order), go to the radiance function in blocks of
+// whole pixels, up to block_samples samples (a pixel with more samples than that is split into
+// blocks of block_samples), so that it can cast their rays together (the image pass's waves,
+// docs/DESIGN.md §8.6). It draws from the tile's rng in the samples' order as a per-sample
+// function would; the samples' values are summed per pixel in that order, so a block function
+// that computes what a per-sample one does gives the same image bit for bit.
 #include "metrolux/image/image.h"
 #include "metrolux/math/kronecker.h"
 #include "metrolux/math/sobol.h"
@@ -44,6 +53,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -195,6 +205,16 @@ inline constexpr uint32_t kSeqFilmPosition = 0;
 // The same with the sample's PixelSequence.
 using SampleRadianceSeqFn = std::function<Rgb(float px, float py, Rng& rng, Rgb& aux, const PixelSequence& seq)>;
 
+// One camera sample of a block: its film position in pixels and its place in its pixel.
+struct CameraSample {
+  float px = 0, py = 0;
+  PixelSequence seq;
+};
+// The radiance of each of a block's camera samples: L[i] and aux[i] (both 0 on entry) for
+// samples[i] (the spans have one size). Called concurrently for different tiles.
+using SampleBlockFn = std::function<void(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L,
+                                         std::span<Rgb> aux)>;
+
 // Renders a width x height image. Non-finite sample values are counted as 0 (and logged once).
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceFn& radiance);
@@ -202,6 +222,9 @@ FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceAuxFn& radiance);
 FilmResult render_film(int width, int height, const FilmOptions& options,
                        const SampleRadianceSeqFn& radiance);
+// The same in blocks of up to block_samples (>= 1) camera samples (see Blocks above).
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleBlockFn& radiance,
+                       size_t block_samples);
 
 // Offset in [-radius, radius] of a filter-importance-sampled film sample for u in [0,1).
 float filter_offset(PixelFilter filter, float u);

@@ -42,21 +42,43 @@ bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb&
   return true;
 }
 
-Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq) {
-  const World& world = tracer.world();
-  const EmitterSampler& emitters = tracer.emitters();
-  n = std::max(1, n);
-  Rgb direct{0.0f};
-  if (seq) {
-    // 3D: the side's choice and the point on it. (Reusing one number for both, the rescaled
-    // choice as u1, spoils a Kronecker lattice: measured worse than independent numbers.)
-    const auto u = seq->point<3>(kSeqEmitterSample);
-    if (!emitters.empty())
-      direct = emitter_sample_contribution(world, emitters, x, wo_world, emitters.sample(u[0], u[1], u[2]),
-                                           /*mis=*/true);
-  } else {
-    direct = emitter_sample_contribution(world, emitters, x, wo_world, rng, /*mis=*/true);
+GatherWave::GatherWave(const PathTracer& tracer, const PathStop* stop, int n)
+    : tracer_(&tracer), stop_(stop), n_(std::max(1, n)) {}
+
+void GatherWave::clear() {
+  points_.clear();
+  gather_.clear();
+  rays_.clear();
+  terms_.clear();
+  shadows_.clear();
+}
+
+size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const PixelSequence* seq) {
+  const World& world = tracer_->world();
+  const EmitterSampler& emitters = tracer_->emitters();
+  const int n = n_;
+  Point p;
+  p.position = x.position;
+  {
+    // With seq 3D: the side's choice and the point on it. (Reusing one number for both, the
+    // rescaled choice as u1, spoils a Kronecker lattice: measured worse than independent numbers.)
+    std::array<float, 3> u{};
+    double u_select = 0;
+    if (seq) {
+      u = seq->point<3>(kSeqEmitterSample);
+      u_select = u[0];
+    } else {
+      u_select = rng.uniform_double();
+      u[1] = rng.uniform();
+      u[2] = rng.uniform();
+    }
+    Ray shadow;
+    if (!emitters.empty() &&
+        emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u_select, u[1], u[2]), /*mis=*/true, p.direct,
+                                  shadow))
+      p.shadow = shadows_.add(shadow);
+    else
+      p.direct = Rgb{0.0f};
   }
 
   const int grid = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
@@ -82,12 +104,9 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
     shuffle(perm_select);
     if (!square) shuffle(perm_rook);
   }
-  const float inv_n = 1.0f / static_cast<float>(n);
   auto stratum = [&](int index, float jitter, float count) {
     return std::min((static_cast<float>(index) + jitter) / count, 0x1.fffffep-1f);
   };
-
-  Rgb indirect{0.0f}, direct_found{0.0f};  // direct_found: MIS-weighted emission the BRDF rays hit
   const std::array<float, 3> gather_shift = seq ? seq->shift<3>(kSeqGatherRays) : std::array<float, 3>{};
   // The BRDF sample's numbers of gather ray k (its lobe choice and direction).
   auto numbers = [&](int k) -> std::array<float, 3> {
@@ -101,55 +120,76 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
       return {u_select, stratum(k % grid, j1, static_cast<float>(grid)), stratum(k / grid, j2, static_cast<float>(grid))};
     return {u_select, stratum(k, j1, static_cast<float>(n)), stratum(perm_rook[k], j2, static_cast<float>(n))};
   };
-  // The rays go in chunks: a chunk's directions first, then its rays in one stream query (the
-  // caster overlaps their traversals), then each ray's vertex in order, so the continued paths
-  // draw from rng in the same order as ray by ray (with seq the directions draw nothing).
-  constexpr int kChunk = 4;
-  struct GatherRay {
-    Vec3 wi_world;
-    float pdf_w;
-    Rgb beta;  // f cos / pdf_w
-  };
-  GatherRay chunk[kChunk];
-  Ray rays[kChunk];
-  Hit hits[kChunk];
-  for (int k0 = 0; k0 < n; k0 += kChunk) {
-    int m = 0;  // rays of this chunk
-    for (int k = k0; k < std::min(n, k0 + kChunk); ++k) {
-      const auto u = numbers(k);
-      BrdfSampleWorld s;
-      if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
-      const Rgb beta = s.f * (s.cos_i / s.pdf_w);
-      if (is_black(beta) || !is_finite(beta)) continue;
-      chunk[m] = {s.wi_world, s.pdf_w, beta};
-      rays[m++] = spawn_ray(world, x, s.wi_world);
-    }
-    if (m == 1) {  // a stream of one ray costs more than the single query
-      hits[0] = Hit{};
-      world.caster().intersect(rays[0], hits[0]);
-    } else if (m > 1) {
-      world.caster().intersect_many(std::span<const Ray>(rays, static_cast<size_t>(m)),
-                                    std::span<Hit>(hits, static_cast<size_t>(m)));
-    }
-    for (int i = 0; i < m; ++i) {
-      const Hit& hit = hits[i];
+  p.ray_begin = static_cast<uint32_t>(gather_.size());
+  for (int k = 0; k < n; ++k) {
+    const auto u = numbers(k);
+    BrdfSampleWorld s;
+    if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
+    const Rgb beta = s.f * (s.cos_i / s.pdf_w);
+    if (is_black(beta) || !is_finite(beta)) continue;
+    gather_.push_back({s.wi_world, s.pdf_w, beta});
+    rays_.push_back(spawn_ray(world, x, s.wi_world));
+  }
+  p.ray_end = static_cast<uint32_t>(gather_.size());
+  points_.push_back(p);
+  return points_.size() - 1;
+}
+
+void GatherWave::cast(Rng& rng) {
+  const World& world = tracer_->world();
+  const EmitterSampler& emitters = tracer_->emitters();
+  hits_.assign(rays_.size(), Hit{});
+  if (rays_.size() == 1) {  // a stream of one ray costs more than the single query
+    world.caster().intersect(rays_[0], hits_[0]);
+  } else {
+    world.caster().intersect_many(rays_, hits_);
+  }
+  for (Point& p : points_) {
+    for (uint32_t j = p.ray_begin; j < p.ray_end; ++j) {
+      const Hit& hit = hits_[j];
       if (!hit.valid()) continue;
-      const GatherRay& g = chunk[i];
+      GatherRay& g = gather_[j];
       const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
       if (!is_black(Le)) {
-        const float w = power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, x.position, hit));
-        direct_found += g.beta * Le * w;
+        const float w = power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit));
+        p.direct_found += g.beta * Le * w;
       }
       const SurfaceHit y = surface_hit(hit);
-      Rgb reflected;
-      if (!stop || !stop->stop(y, -g.wi_world, hit.t, reflected))
-        reflected = tracer.outgoing_radiance(make_surface_point(world, y), -g.wi_world, rng,
-                                             /*include_emission=*/false, stop);
-      indirect += g.beta * reflected;
+      g.term_begin = static_cast<uint32_t>(terms_.size());
+      g.stopped = stop_ && stop_->stop(y, -g.wi_world, hit.t, g.known);
+      if (!g.stopped)
+        tracer_->outgoing_terms(make_surface_point(world, y), -g.wi_world, rng, /*include_emission=*/false, stop_,
+                                shadows_, terms_);
+      g.term_end = static_cast<uint32_t>(terms_.size());
     }
   }
-  if (direct_out) *direct_out = direct + direct_found * inv_n;
-  return direct + (direct_found + indirect) * inv_n;
+  shadows_.cast(world.caster());
+}
+
+Rgb GatherWave::reflected(size_t point, Rgb* direct_out) const {
+  const Point& p = points_[point];
+  const Rgb direct = shadows_.free(p.shadow) ? p.direct : Rgb{0.0f};
+  Rgb indirect{0.0f};
+  for (uint32_t j = p.ray_begin; j < p.ray_end; ++j) {
+    if (!hits_[j].valid()) continue;
+    const GatherRay& g = gather_[j];
+    const Rgb reflected =
+        g.stopped
+            ? g.known
+            : deferred_sum(std::span<const DeferredTerm>(terms_.data() + g.term_begin, g.term_end - g.term_begin), shadows_);
+    indirect += g.beta * reflected;
+  }
+  const float inv_n = 1.0f / static_cast<float>(n_);
+  if (direct_out) *direct_out = direct + p.direct_found * inv_n;
+  return direct + (p.direct_found + indirect) * inv_n;
+}
+
+Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
+                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq) {
+  GatherWave wave(tracer, stop, n);
+  const size_t i = wave.add(x, wo_world, rng, seq);
+  wave.cast(rng);
+  return wave.reflected(i, direct_out);
 }
 
 }  // namespace metrolux

@@ -13,6 +13,7 @@
 // is the direct term's, MIS-weighted), interpolated smoothly over the mesh
 // (render/vertex_radiance.h). It is >= 0: every Ld of the solver is (solver/radiance_state.h
 // glossy_weight), and an interpolation of non-negative values is.
+#include "metrolux/render/deferred.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/render/vertex_radiance.h"
 #include "metrolux/solver/radiance_state.h"
@@ -62,8 +63,8 @@ class SolutionGather final : public PathStop {
 // from an emitter (the emitter sample plus the MIS-weighted emission the BRDF rays hit): the same
 // samples' direct/indirect split, as PathTracer::outgoing_radiance's `direct`.
 //
-// The n rays are cast in chunks of 4, each one RayCaster::intersect_many (the same hits as one
-// at a time); the chunk's vertices are then shaded in order, so rng is drawn as ray by ray.
+// The rays are cast as GatherWave's (below) for this one point: n gather rays in one stream, then
+// each vertex in order (rng drawn ray by ray), then the shadow rays in one stream.
 //
 // With `seq` (the camera sample's place in its pixel, render/film.h), the numbers of x's emitter
 // sample and of the n gather rays' BRDF samples are instead points of the pixel's low-discrepancy
@@ -73,6 +74,51 @@ class SolutionGather final : public PathStop {
 // so the estimate stays unbiased. The paths continued past the first gather vertex use rng.
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
                               int n, Rng& rng, Rgb* direct_out = nullptr, const PixelSequence* seq = nullptr);
+
+// The final gather of a block of visible points with their rays cast in waves (docs/DESIGN.md
+// §8.6): add() queues each point's emitter sample (its shadow ray) and gather rays (drawing its
+// numbers from rng or seq as gather_reflected_radiance does, in the points' order); cast() casts
+// all gather rays in one stream, follows the paths they continue point by point and ray by ray
+// (their BRDF rays one at a time, drawing from rng in that order), then casts every shadow ray
+// of the block in one stream; reflected(i) is then gather_reflected_radiance of point i, the same
+// float operations in the same order (bit for bit the same, if nothing drew from rng between
+// the points' add() and their cast() but the points' own numbers in that order).
+class GatherWave {
+ public:
+  GatherWave(const PathTracer& tracer, const PathStop* stop, int n);
+  void clear();
+  // Queues gather_reflected_radiance(x, wo_world, n, rng, seq)'s rays; returns the point's index.
+  size_t add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const PixelSequence* seq);
+  void cast(Rng& rng);
+  // Point i's gather_reflected_radiance (its direct part in *direct_out if given).
+  Rgb reflected(size_t point, Rgb* direct_out = nullptr) const;
+
+ private:
+  struct Point {
+    Vec3 position;
+    Rgb direct{0.0f};          // the emitter sample's contribution if its shadow ray is free
+    int32_t shadow = -1;       // ... and that ray (-1 with direct = 0: no ray)
+    Rgb direct_found{0.0f};    // MIS-weighted emission the gather rays hit (after cast)
+    uint32_t ray_begin = 0, ray_end = 0;
+  };
+  struct GatherRay {
+    Vec3 wi_world;
+    float pdf_w;
+    Rgb beta;                  // f cos / pdf_w
+    bool stopped = false;      // the path stopped at once with the stop's reflected radiance
+    Rgb known{0.0f};           // ... that radiance
+    uint32_t term_begin = 0, term_end = 0;  // else the continued path's terms
+  };
+  const PathTracer* tracer_;
+  const PathStop* stop_;
+  int n_;
+  std::vector<Point> points_;
+  std::vector<GatherRay> gather_;
+  std::vector<Ray> rays_;
+  std::vector<Hit> hits_;
+  std::vector<DeferredTerm> terms_;
+  ShadowWave shadows_;
+};
 
 // PixelSequence dimension labels of the gather's numbers.
 inline constexpr uint32_t kSeqEmitterSample = 1, kSeqGatherRays = 2;

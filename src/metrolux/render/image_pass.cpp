@@ -6,6 +6,7 @@
 #include "metrolux/util/timer.h"
 
 #include "metrolux/render/direct.h"
+#include "metrolux/render/primary_wave.h"
 #include "metrolux/render/surface_point.h"
 #include "metrolux/util/error.h"
 
@@ -29,13 +30,6 @@ uint64_t derived_seed(uint64_t seed, uint64_t salt) {
 }
 constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2, kGatherSalt = 3;
 
-// The primary ray through film position (px, py); false if its direction is not finite.
-bool primary_ray(const CameraRays& camera, float px, float py, Ray& ray) {
-  ray.org = camera.eye;
-  ray.dir = camera.direction(px, py);
-  return is_finite(ray.dir);
-}
-
 PathTracerOptions gather_tracer_options(const ImagePassOptions& o) {
   PathTracerOptions t;
   t.max_depth = o.max_depth;
@@ -53,6 +47,7 @@ void ImagePassOptions::validate() const {
   check_bound("image.gather_distance", gather_short_factor, kGatherDistanceRange);
   check_bound("image.image_noise", target_noise, kNoiseRange);
   check_bound("image.image_time", time_budget_seconds, kTimeRange);
+  check_bound("image.wave_samples", wave_samples, kWaveSamplesRange);
 }
 
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
@@ -135,6 +130,11 @@ int ImagePass::glossy_slot_iteration(int j) const {
   return j >= 0 && static_cast<size_t>(j) < slot_iteration_.size() ? slot_iteration_[static_cast<size_t>(j)] : -1;
 }
 
+size_t ImagePass::wave_block(int rays_per_sample) const {
+  const int by_rays = ImagePassOptions::kWaveRays / std::max(1, rays_per_sample);
+  return static_cast<size_t>(std::max(1, std::min(options_.wave_samples, by_rays)));
+}
+
 Vec3 ImagePass::glossy_direction(size_t side, Vec3 w_eye) const {
   if (!options_.glossy_per_patch) return w_eye;
   const PatchGeometry& p = world_->patch(RadianceState::patch_of(side));
@@ -206,19 +206,12 @@ Image ImagePass::direct_image(ImagePassStats* stats) const {
     return *direct_cache_;
   }
   const auto t0 = Clock::now();
-  const World& world = *world_;
-  const int direct_samples = options_.direct_samples;
   FilmResult r = render_film(camera_.width, camera_.height,
                              film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.8),
-                             [&](float px, float py, Rng& rng) -> Rgb {
-                               Ray ray;
-                               Hit hit;
-                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
-                                 return Rgb{0.0f};
-                               const SurfacePoint x = make_surface_point(world, hit);
-                               return emitted_radiance(world, hit.prim, hit.front) +
-                                      estimate_direct(world, emitters_, x, -ray.dir, rng, direct_samples);
-                             });
+                             [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux) {
+                               direct_block(samples, rng, L, aux, nullptr, nullptr);
+                             },
+                             wave_block(2 * options_.direct_samples));
   if (stats) {
     stats->direct_seconds = seconds_since(t0);
     stats->primary_rays += r.samples;
@@ -248,23 +241,48 @@ VertexRadiance ImagePass::indirect_vertex_radiance(const RadianceState& state) c
   return vr;
 }
 
-FilmResult ImagePass::part_film(uint64_t salt, double from, double to, const SampleRadianceSeqFn& radiance) const {
+void ImagePass::direct_block(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux,
+                             const RadianceState* state, const VertexRadiance* vr) const {
+  const World& world = *world_;
+  PrimaryWave primary;
+  primary.cast(world, rays_, samples);
+  DirectWave direct(world, emitters_);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Hit& hit = primary.hits[i];
+    if (!hit.valid()) continue;
+    if (state) aux[i] = indirect_term(*state, *vr, primary.rays[i], hit, samples[i].seq);
+    direct.add(make_surface_point(world, hit), -primary.rays[i].dir, rng, options_.direct_samples);
+  }
+  direct.cast();
+  size_t point = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Hit& hit = primary.hits[i];
+    if (hit.valid()) L[i] = emitted_radiance(world, hit.prim, hit.front) + direct.value(point++);
+  }
+}
+
+FilmResult ImagePass::part_film(uint64_t salt, double from, double to, const HitRadianceFn& radiance) const {
   FilmOptions fo = film_options(derived_seed(options_.seed, salt), from, to);
   fo.time_budget_seconds = 0;  // a smooth, cheap term: one pass is plenty
   fo.deadline = {};
   fo.on_pass = nullptr;
   fo.target_noise = 0;
   fo.passes = 1;
-  return render_film(camera_.width, camera_.height, fo, radiance);
+  const World& world = *world_;
+  return render_film(
+      camera_.width, camera_.height, fo,
+      [&](std::span<const CameraSample> samples, Rng&, std::span<Rgb> L, std::span<Rgb>) {
+        PrimaryWave primary;
+        primary.cast(world, rays_, samples);
+        for (size_t i = 0; i < samples.size(); ++i)
+          if (primary.hits[i].valid()) L[i] = radiance(primary.rays[i], primary.hits[i], samples[i].seq);
+      },
+      wave_block(1));
 }
 
 Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
-  const World& world = *world_;
   const VertexRadiance vr = indirect_vertex_radiance(state);
-  FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](float px, float py, Rng&, Rgb&, const PixelSequence&) -> Rgb {
-    Ray ray;
-    Hit hit;
-    if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+  FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](const Ray&, const Hit& hit, const PixelSequence&) {
     return vr.at(hit.prim, hit.front, hit.b1, hit.b2);
   });
   if (stats) {
@@ -282,16 +300,12 @@ void ImagePass::glossy_stats(ImagePassStats& stats) const {
 }
 
 Image ImagePass::glossy_image(const RadianceState& state, ImagePassStats* stats) const {
-  const World& world = *world_;
   std::lock_guard<std::mutex> lock(glossy_mutex_);
   if (snapshots_.empty()) {
     if (stats) glossy_stats(*stats);
     return Image(camera_.width, camera_.height, Rgb{0.0f});
   }
-  FilmResult r = part_film(kGlossySalt, 0.0, 1.0, [&](float px, float py, Rng&, Rgb&, const PixelSequence& seq) -> Rgb {
-    Ray ray;
-    Hit hit;
-    if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+  FilmResult r = part_film(kGlossySalt, 0.0, 1.0, [&](const Ray& ray, const Hit& hit, const PixelSequence& seq) {
     return glossy_term(state, side_index(hit.prim, hit.front), -ray.dir, seq);
   });
   if (stats) {
@@ -311,20 +325,36 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   fo.compute_variance = options_.compute_variance;
   // One primary ray per camera sample serves the image and its direct part (the aux layer:
   // Le + the light the gather paths' first vertex receives straight from emitters).
-  FilmResult r = render_film(camera_.width, camera_.height, fo,
-                             [&](float px, float py, Rng& rng, Rgb& direct, const PixelSequence& seq) -> Rgb {
-                               Ray ray;
-                               Hit hit;
-                               if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
-                                 return Rgb{0.0f};
-                               const SurfacePoint x = make_surface_point(world, hit);
-                               const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
-                               Rgb d{0.0f};
-                               const Rgb reflected = gather_reflected_radiance(tracer_, &gather, x, -ray.dir, n, rng, &d,
-                                                                             options_.pixel_strata ? &seq : nullptr);
-                               direct = Le + d;
-                               return Le + reflected;
-                             });
+  // In waves (docs/DESIGN.md §8.6): a block's primary rays in one coherent stream, then its
+  // gather (GatherWave). Without pixel strata the gather's numbers come from rng, so a block is
+  // one camera sample (rng is then drawn in the same order as sample by sample).
+  const size_t block = options_.pixel_strata ? wave_block(n) : 1;
+  FilmResult r = render_film(
+      camera_.width, camera_.height, fo,
+      [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> direct) {
+        const size_t m = samples.size();
+        PrimaryWave primary;
+        primary.cast(world, rays_, samples);
+        GatherWave wave(tracer_, &gather, n);
+        std::vector<Rgb> Le(m);
+        for (size_t i = 0; i < m; ++i) {
+          const Hit& hit = primary.hits[i];
+          if (!hit.valid()) continue;
+          const SurfacePoint x = make_surface_point(world, hit);
+          Le[i] = emitted_radiance(world, hit.prim, hit.front);
+          wave.add(x, -primary.rays[i].dir, rng, options_.pixel_strata ? &samples[i].seq : nullptr);
+        }
+        wave.cast(rng);
+        size_t point = 0;
+        for (size_t i = 0; i < m; ++i) {
+          if (!primary.hits[i].valid()) continue;
+          Rgb d{0.0f};
+          const Rgb reflected = wave.reflected(point++, &d);
+          direct[i] = Le[i] + d;
+          L[i] = Le[i] + reflected;
+        }
+      },
+      block);
   if (stats) {
     stats->seconds = seconds_since(t0);
     stats->indirect_seconds = stats->seconds;
@@ -356,15 +386,11 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
     cached = direct_cache_.has_value();
   }
   const VertexRadiance vr = indirect_vertex_radiance(state);
-  const World& world = *world_;
   std::lock_guard<std::mutex> glossy_lock(glossy_mutex_);  // the films read the snapshots
   glossy_stats(local);
   if (cached) {  // a later compose (--write-every): only the indirect part is new
     image = direct_image(&local);
-    FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](float px, float py, Rng&, Rgb&, const PixelSequence& seq) -> Rgb {
-      Ray ray;
-      Hit hit;
-      if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit)) return Rgb{0.0f};
+    FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](const Ray& ray, const Hit& hit, const PixelSequence& seq) {
       return indirect_term(state, vr, ray, hit, seq);
     });
     local.primary_rays += r.samples;
@@ -373,19 +399,12 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
   } else {
     // One primary ray per camera sample for Le + direct (the image) and Ld_ind + the glossy term
     // (the aux layer).
-    const int direct_samples = options_.direct_samples;
     FilmResult r = render_film(camera_.width, camera_.height,
                                film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.95),
-                               [&](float px, float py, Rng& rng, Rgb& ind, const PixelSequence& seq) -> Rgb {
-                                 Ray ray;
-                                 Hit hit;
-                                 if (!primary_ray(rays_, px, py, ray) || !world.caster().intersect(ray, hit))
-                                   return Rgb{0.0f};
-                                 ind = indirect_term(state, vr, ray, hit, seq);
-                                 const SurfacePoint x = make_surface_point(world, hit);
-                                 return emitted_radiance(world, hit.prim, hit.front) +
-                                        estimate_direct(world, emitters_, x, -ray.dir, rng, direct_samples);
-                               });
+                               [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> ind) {
+                                 direct_block(samples, rng, L, ind, &state, &vr);
+                               },
+                               wave_block(2 * options_.direct_samples));
     local.direct_seconds = seconds_since(t0);
     local.primary_rays += r.samples;
     local.passes = r.passes;

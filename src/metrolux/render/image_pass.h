@@ -89,6 +89,7 @@ struct ImagePassOptions {
   static constexpr Bound<float> kGatherDistanceRange{0.0f, 1e6f};
   static constexpr Bound<double> kNoiseRange{0.0, 1.0, false, true};   // 0: no noise target
   static constexpr Bound<double> kTimeRange{0.0, 1e6};                 // 0: no time budget
+  static constexpr Bound<int> kWaveSamplesRange{1, 1 << 16};
 
   static constexpr int kDefaultSpp = 8;
   // --- camera samples (both modes) -----------------------------------------------------------
@@ -133,6 +134,10 @@ struct ImagePassOptions {
                                        // side, toward the eye from the patch centroid (facets)
   bool clamp_negative = true;          // smooth mode: false keeps the raw (possibly negative) sum
   bool compute_variance = false;       // gather: fill ImagePassStats::variance_of_mean
+  // Camera samples per block of the waves (docs/DESIGN.md §8.6; fewer with many gather rays, so
+  // that a block holds at most kWaveRays of them). The image does not depend on it (tested).
+  int wave_samples = static_cast<int>(kWaveSamples);
+  static constexpr int kWaveRays = 2048;
 
   // Throws metrolux::Error "image.<field> must be in <range> (got <value>)".
   void validate() const;
@@ -219,10 +224,18 @@ class ImagePass {
   // Ld_ind (or Ld with diffuse_from_total_Ld) of the state per smooth vertex.
   VertexRadiance indirect_vertex_radiance(const RadianceState& state) const;
   FilmOptions film_options(uint64_t seed, double progress_from, double progress_to) const;
+  // render_film's block_samples for camera samples that queue rays_per_sample rays each.
+  size_t wave_block(int rays_per_sample) const;
   // One pass of options.spp camera samples of a cheap part (no time budget, no noise target),
   // from the seed derived with `salt`.
-  FilmResult part_film(uint64_t salt, double progress_from, double progress_to,
-                       const SampleRadianceSeqFn& radiance) const;
+  // The camera sample's value is radiance(primary ray, its hit, seq) where the ray hits, else 0;
+  // the primary rays are cast in waves.
+  using HitRadianceFn = std::function<Rgb(const Ray& ray, const Hit& hit, const PixelSequence& seq)>;
+  FilmResult part_film(uint64_t salt, double progress_from, double progress_to, const HitRadianceFn& radiance) const;
+  // Le + the direct light (estimate_direct) of a block of camera samples, in waves; with `state`
+  // and `vr` also aux[i] = indirect_term of sample i (the smooth mode's two films in one).
+  void direct_block(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux,
+                    const RadianceState* state, const VertexRadiance* vr) const;
   // The glossy_* fields of the stats. Caller holds glossy_mutex_.
   void glossy_stats(ImagePassStats& stats) const;
 

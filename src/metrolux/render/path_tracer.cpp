@@ -1,6 +1,7 @@
 #include "metrolux/render/path_tracer.h"
 
 #include "metrolux/math/sampling.h"
+#include "metrolux/render/primary_wave.h"
 
 namespace metrolux {
 
@@ -16,19 +17,32 @@ Rgb PathTracer::radiance(const Ray& ray, Rng& rng) const {
 
 Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
                                   const PathStop* stop, Rgb* direct) const {
+  ShadowWave shadows;
+  std::vector<DeferredTerm> terms;
+  outgoing_terms(x0, wo0, rng, include_emission, stop, shadows, terms);
+  shadows.cast(world_->caster());
+  return deferred_sum(terms, shadows, direct);
+}
+
+void PathTracer::outgoing_terms(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
+                                const PathStop* stop, ShadowWave& shadows, std::vector<DeferredTerm>& terms) const {
   const World& world = *world_;
-  Rgb L{0.0f};
-  if (include_emission) L += emitted_radiance(world, x0.patch, x0.front);
+  if (include_emission) terms.push_back({emitted_radiance(world, x0.patch, x0.front)});
 
   SurfacePoint x = x0;
   Vec3 wo = wo0;
   Rgb beta{1.0f};  // path throughput: product of f cos / pdf_w (and 1/q of Russian roulette)
-  if (direct) *direct = Rgb{0.0f};
   for (int bounce = 0; bounce < options_.max_depth; ++bounce) {
     // --- next-event estimation: emitter sample, MIS-weighted against BRDF sampling -----------
-    const Rgb nee = beta * emitter_sample_contribution(world, emitters_, x, wo, rng, /*mis=*/true);
-    L += nee;
-    if (direct && bounce == 0) *direct += nee;
+    {
+      const double u_select = rng.uniform_double();
+      const float u1 = rng.uniform(), u2 = rng.uniform();
+      Rgb value;
+      Ray shadow;
+      if (!emitters_.empty() &&
+          emitter_sample_unshadowed(world, x, wo, emitters_.sample(u_select, u1, u2), /*mis=*/true, value, shadow))
+        terms.push_back({beta * value, shadows.add(shadow), bounce == 0});
+    }
 
     // --- BRDF sample: continues the path, and collects emission it lands on ------------------
     BrdfSampleWorld s;
@@ -40,15 +54,14 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
     const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
     if (!is_black(Le)) {
       const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters_, x.position, hit));
-      L += beta * Le * w;
-      if (direct && bounce == 0) *direct += beta * Le * w;
+      terms.push_back({beta * Le * w, -1, bounce == 0});
     }
     const SurfaceHit y_hit = surface_hit(hit);
 
     // --- the final gather's early end: the reflected radiance of y is known ----------------
     Rgb reflected;
     if (stop && stop->stop(y_hit, -s.wi_world, hit.t, reflected)) {
-      L += beta * reflected;
+      terms.push_back({beta * reflected});
       break;
     }
     const SurfacePoint y = make_surface_point(world, y_hit);
@@ -63,18 +76,31 @@ Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bo
     x = y;
     wo = -s.wi_world;
   }
-  return L;
 }
 
 FilmResult PathTracer::render(const Camera& camera) const {
   const CameraRays rays = camera.rays();
-  return render_film(camera.width, camera.height, options_.film, [&](float px, float py, Rng& rng) {
-    Ray ray;
-    ray.org = rays.eye;
-    ray.dir = rays.direction(px, py);
-    if (!is_finite(ray.dir)) return Rgb{0.0f};
-    return radiance(ray, rng);
-  });
+  const World& world = *world_;
+  return render_film(
+      camera.width, camera.height, options_.film,
+      [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb>) {
+        const size_t m = samples.size();
+        PrimaryWave wave;
+        wave.cast(world, rays, samples);
+        ShadowWave shadows;
+        std::vector<DeferredTerm> terms;
+        std::vector<size_t> begin(m + 1);
+        for (size_t i = 0; i < m; ++i) {
+          begin[i] = terms.size();
+          if (wave.hits[i].valid())
+            outgoing_terms(make_surface_point(world, wave.hits[i]), -wave.rays[i].dir, rng, true, nullptr, shadows, terms);
+        }
+        begin[m] = terms.size();
+        shadows.cast(world.caster());
+        for (size_t i = 0; i < m; ++i)
+          L[i] = deferred_sum(std::span<const DeferredTerm>(terms.data() + begin[i], begin[i + 1] - begin[i]), shadows);
+      },
+      kWaveSamples);
 }
 
 PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front, int samples,

@@ -10,6 +10,7 @@
 // is asked at every vertex the path reaches after the first whether the path ends there with a
 // known reflected radiance (the patch solution's); the emission found there is still added (with
 // its MIS weight) before, so direct light is never counted twice.
+#include "metrolux/render/deferred.h"
 #include "metrolux/render/direct.h"
 #include "metrolux/render/emitters.h"
 #include "metrolux/render/film.h"
@@ -57,7 +58,17 @@ class PathTracer {
   Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true,
                         const PathStop* stop = nullptr, Rgb* direct = nullptr) const;
 
-  // Renders the camera's image with options().film.
+  // outgoing_radiance with its shadow rays left for later (render/deferred.h): traces the path
+  // (its BRDF rays one by one, drawing from rng as outgoing_radiance does), queues its shadow
+  // rays in `shadows` and appends its terms to `terms`, in outgoing_radiance's order (the terms
+  // of its `direct` part marked). After shadows.cast, deferred_sum of the appended terms is
+  // outgoing_radiance's value, bit for bit.
+  void outgoing_terms(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission, const PathStop* stop,
+                      ShadowWave& shadows, std::vector<DeferredTerm>& terms) const;
+
+  // Renders the camera's image with options().film, in waves of camera samples (docs/DESIGN.md
+  // §8.6): a block's primary rays cast together (coherent), then each sample's path in order,
+  // then all their shadow rays together; the same image as sample by sample, bit for bit.
   FilmResult render(const Camera& camera) const;
 
  private:
