@@ -10,30 +10,34 @@ namespace metrolux {
 namespace {
 
 // Blocks of 1, 5 (pixels split between blocks at 3 spp) and 256 samples: the same image bit for
-// bit, in both modes (the gather with its pixel strata; the smooth mode's direct film).
+// bit, in both modes (the gather with its pixel strata, its continued paths breadth-first or one
+// after the other; the smooth mode's direct film).
 TEST(ImagePassWaves, BlockSizeDoesNotChangeTheImage) {
   World world(make_builtin_scene("room"));
   const Camera cam = test::with_size(world.scene().camera, 24, 18);
   SolverOptions so;
   so.rays = 30'000;
   so.threads = 1;
-  for (const bool gather : {true, false}) {
+  for (const int mode : {0, 1, 2}) {  // gather breadth-first, gather path by path, smooth
+    const bool gather = mode < 2;
     std::vector<Image> images;
     for (const int block : {1, 5, 256}) {
       ImagePassOptions po;
       po.gather = gather;
+      po.breadth_first = mode == 0;
       po.spp = 3;
       po.threads = 2;
       po.wave_samples = block;
       images.push_back(test::solve_and_compose(world, cam, so, po, 3).image);
     }
     EXPECT_GT(test::image_mean(images[0]), 0.0);
-    for (size_t k = 1; k < images.size(); ++k) EXPECT_TRUE(images[k].pixels == images[0].pixels) << "gather " << gather << " block " << k;
+    for (size_t k = 1; k < images.size(); ++k) EXPECT_TRUE(images[k].pixels == images[0].pixels) << "mode " << mode << " block " << k;
   }
 }
 
-// The path tracer's render (primary rays in one stream, the paths' shadow rays in another) gives
-// the image of a per-sample film that casts each camera sample's rays as it goes.
+// The path tracer's render (primary rays in one stream, the paths breadth-first, their shadow
+// rays in one stream) gives the image of a per-sample film that traces each camera sample's path
+// as it goes, on the path's own numbers (path_stream) as the waves draw them.
 TEST(ImagePassWaves, PathTracerWavesMatchSampleBySample) {
   World world(make_builtin_scene("room"));
   const Camera cam = test::with_size(world.scene().camera, 24, 18);
@@ -44,8 +48,10 @@ TEST(ImagePassWaves, PathTracerWavesMatchSampleBySample) {
   const FilmResult waves = tracer.render(cam);
   const CameraRays rays = cam.rays();
   const FilmResult single = render_film(cam.width, cam.height, pto.film, [&](float px, float py, Rng& rng) {
-    Ray ray{rays.eye, rays.direction(px, py)};
-    return tracer.radiance(ray, rng);
+    Hit hit;
+    if (!world.caster().intersect(Ray{rays.eye, rays.direction(px, py)}, hit)) return Rgb{0.0f};
+    Rng path_rng = path_stream(rng);
+    return tracer.outgoing_radiance(make_surface_point(world, hit), -rays.direction(px, py), path_rng);
   });
   EXPECT_GT(test::image_mean(waves.image), 0.0);
   EXPECT_TRUE(waves.image.pixels == single.image.pixels);

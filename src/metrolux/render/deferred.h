@@ -10,7 +10,6 @@
 #include "metrolux/raycast/raycaster.h"
 
 #include <cstdint>
-#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -52,18 +51,5 @@ class ShadowWave {
   std::vector<Ray> rays_;
   std::vector<uint8_t> blocked_;
 };
-
-// The sum of `terms` in order, the blocked ones left out; *direct (if given) the same of the
-// terms marked direct.
-inline Rgb deferred_sum(std::span<const DeferredTerm> terms, const ShadowWave& shadows, Rgb* direct = nullptr) {
-  Rgb sum{0.0f}, d{0.0f};
-  for (const DeferredTerm& t : terms) {
-    if (!shadows.free(t.shadow)) continue;
-    sum += t.value;
-    if (t.direct) d += t.value;
-  }
-  if (direct) *direct = d;
-  return sum;
-}
 
 }  // namespace metrolux

@@ -63,7 +63,9 @@ float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 fro
   return pdf_a * r2 / cos_y;
 }
 
-void DirectWave::clear() {
+void DirectWave::reset(const World& world, const EmitterSampler& emitters) {
+  world_ = &world;
+  emitters_ = &emitters;
   points_.clear();
   samples_.clear();
   shadows_.clear();

@@ -50,8 +50,10 @@ bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 w
 // queues its rays, cast() casts them all, value() is then a point's estimate_direct.
 class DirectWave {
  public:
-  DirectWave(const World& world, const EmitterSampler& emitters) : world_(&world), emitters_(&emitters) {}
-  void clear();
+  DirectWave() = default;
+  DirectWave(const World& world, const EmitterSampler& emitters) { reset(world, emitters); }
+  // Empties the wave for points of `world` (keeps the buffers, as GatherWave::reset).
+  void reset(const World& world, const EmitterSampler& emitters);
   // Queues estimate_direct(x, wo_world, rng, samples, strategy); returns its index for value().
   size_t add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, int samples = 1,
              DirectStrategy strategy = DirectStrategy::mis);
@@ -77,8 +79,8 @@ class DirectWave {
   };
   Rgb brdf_value(const Sample& s) const;
 
-  const World* world_;
-  const EmitterSampler* emitters_;
+  const World* world_ = nullptr;
+  const EmitterSampler* emitters_ = nullptr;
   std::vector<Point> points_;
   std::vector<Sample> samples_;
   ShadowWave shadows_;

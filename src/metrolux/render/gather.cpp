@@ -42,14 +42,16 @@ bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb&
   return true;
 }
 
-GatherWave::GatherWave(const PathTracer& tracer, const PathStop* stop, int n)
-    : tracer_(&tracer), stop_(stop), n_(std::max(1, n)) {}
-
-void GatherWave::clear() {
+void GatherWave::reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first) {
+  tracer_ = &tracer;
+  stop_ = stop;
+  n_ = std::max(1, n);
+  breadth_first_ = breadth_first;
+  paths_.reset(tracer, stop);
+  path_rng_.clear();
   points_.clear();
   gather_.clear();
   rays_.clear();
-  terms_.clear();
   shadows_.clear();
 }
 
@@ -144,6 +146,7 @@ void GatherWave::cast(Rng& rng) {
   } else {
     world.caster().intersect_many(rays_, hits_);
   }
+  if (breadth_first_) path_rng_.reserve(gather_.size());  // no reallocation: paths_ points into it
   for (Point& p : points_) {
     for (uint32_t j = p.ray_begin; j < p.ray_end; ++j) {
       const Hit& hit = hits_[j];
@@ -155,15 +158,21 @@ void GatherWave::cast(Rng& rng) {
         p.direct_found += g.beta * Le * w;
       }
       const SurfaceHit y = surface_hit(hit);
-      g.term_begin = static_cast<uint32_t>(terms_.size());
       g.stopped = stop_ && stop_->stop(y, -g.wi_world, hit.t, g.known);
-      if (!g.stopped)
-        tracer_->outgoing_terms(make_surface_point(world, y), -g.wi_world, rng, /*include_emission=*/false, stop_,
-                                shadows_, terms_);
-      g.term_end = static_cast<uint32_t>(terms_.size());
+      if (g.stopped) continue;
+      Rng* path_rng = &rng;
+      if (breadth_first_) {
+        path_rng_.push_back(path_stream(rng));
+        path_rng = &path_rng_.back();
+      }
+      g.path = static_cast<uint32_t>(paths_.add(make_surface_point(world, y), -g.wi_world, path_rng,
+                                                /*include_emission=*/false));
+      if (!breadth_first_) paths_.trace();
     }
   }
+  if (breadth_first_) paths_.trace();
   shadows_.cast(world.caster());
+  paths_.cast_shadows();
 }
 
 Rgb GatherWave::reflected(size_t point, Rgb* direct_out) const {
@@ -173,10 +182,7 @@ Rgb GatherWave::reflected(size_t point, Rgb* direct_out) const {
   for (uint32_t j = p.ray_begin; j < p.ray_end; ++j) {
     if (!hits_[j].valid()) continue;
     const GatherRay& g = gather_[j];
-    const Rgb reflected =
-        g.stopped
-            ? g.known
-            : deferred_sum(std::span<const DeferredTerm>(terms_.data() + g.term_begin, g.term_end - g.term_begin), shadows_);
+    const Rgb reflected = g.stopped ? g.known : paths_.radiance(g.path);
     indirect += g.beta * reflected;
   }
   const float inv_n = 1.0f / static_cast<float>(n_);

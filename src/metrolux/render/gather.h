@@ -85,8 +85,15 @@ Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, co
 // the points' add() and their cast() but the points' own numbers in that order).
 class GatherWave {
  public:
-  GatherWave(const PathTracer& tracer, const PathStop* stop, int n);
-  void clear();
+  GatherWave() = default;
+  GatherWave(const PathTracer& tracer, const PathStop* stop, int n) { reset(tracer, stop, n); }
+  // Empties the wave for points gathered with n rays by `tracer` and `stop` (keeps the buffers:
+  // a wave reused block after block writes to memory that is in cache).
+  // With breadth_first, cast() draws an Rng per continued path from rng (path_stream, in the
+  // points' and rays' order) and traces all the block's continued paths together, each bounce's
+  // rays in one stream; otherwise they go one after the other on rng itself (the numbers of
+  // gather_reflected_radiance point by point).
+  void reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first = false);
   // Queues gather_reflected_radiance(x, wo_world, n, rng, seq)'s rays; returns the point's index.
   size_t add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const PixelSequence* seq);
   void cast(Rng& rng);
@@ -107,16 +114,18 @@ class GatherWave {
     Rgb beta;                  // f cos / pdf_w
     bool stopped = false;      // the path stopped at once with the stop's reflected radiance
     Rgb known{0.0f};           // ... that radiance
-    uint32_t term_begin = 0, term_end = 0;  // else the continued path's terms
+    uint32_t path = 0;         // else the continued path (paths_)
   };
-  const PathTracer* tracer_;
-  const PathStop* stop_;
-  int n_;
+  const PathTracer* tracer_ = nullptr;
+  const PathStop* stop_ = nullptr;
+  int n_ = 1;
+  bool breadth_first_ = false;
   std::vector<Point> points_;
   std::vector<GatherRay> gather_;
   std::vector<Ray> rays_;
   std::vector<Hit> hits_;
-  std::vector<DeferredTerm> terms_;
+  PathWave paths_;
+  std::vector<Rng> path_rng_;  // breadth-first: the continued paths' own numbers
   ShadowWave shadows_;
 };
 

@@ -244,9 +244,10 @@ VertexRadiance ImagePass::indirect_vertex_radiance(const RadianceState& state) c
 void ImagePass::direct_block(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux,
                              const RadianceState* state, const VertexRadiance* vr) const {
   const World& world = *world_;
-  PrimaryWave primary;
+  thread_local PrimaryWave primary;  // buffers reused block after block
+  thread_local DirectWave direct;
   primary.cast(world, rays_, samples);
-  DirectWave direct(world, emitters_);
+  direct.reset(world, emitters_);
   for (size_t i = 0; i < samples.size(); ++i) {
     const Hit& hit = primary.hits[i];
     if (!hit.valid()) continue;
@@ -272,7 +273,7 @@ FilmResult ImagePass::part_film(uint64_t salt, double from, double to, const Hit
   return render_film(
       camera_.width, camera_.height, fo,
       [&](std::span<const CameraSample> samples, Rng&, std::span<Rgb> L, std::span<Rgb>) {
-        PrimaryWave primary;
+        thread_local PrimaryWave primary;
         primary.cast(world, rays_, samples);
         for (size_t i = 0; i < samples.size(); ++i)
           if (primary.hits[i].valid()) L[i] = radiance(primary.rays[i], primary.hits[i], samples[i].seq);
@@ -333,25 +334,26 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
       camera_.width, camera_.height, fo,
       [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> direct) {
         const size_t m = samples.size();
-        PrimaryWave primary;
+        thread_local PrimaryWave primary;  // buffers reused block after block
+        thread_local GatherWave wave;
         primary.cast(world, rays_, samples);
-        GatherWave wave(tracer_, &gather, n);
-        std::vector<Rgb> Le(m);
+        wave.reset(tracer_, &gather, n, options_.breadth_first);
         for (size_t i = 0; i < m; ++i) {
           const Hit& hit = primary.hits[i];
           if (!hit.valid()) continue;
           const SurfacePoint x = make_surface_point(world, hit);
-          Le[i] = emitted_radiance(world, hit.prim, hit.front);
           wave.add(x, -primary.rays[i].dir, rng, options_.pixel_strata ? &samples[i].seq : nullptr);
         }
         wave.cast(rng);
         size_t point = 0;
         for (size_t i = 0; i < m; ++i) {
           if (!primary.hits[i].valid()) continue;
+          const Hit& hit = primary.hits[i];
+          const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
           Rgb d{0.0f};
           const Rgb reflected = wave.reflected(point++, &d);
-          direct[i] = Le[i] + d;
-          L[i] = Le[i] + reflected;
+          direct[i] = Le + d;
+          L[i] = Le + reflected;
         }
       },
       block);

@@ -121,6 +121,10 @@ struct ImagePassOptions {
   bool pixel_strata = true;
   float gather_short_factor = kDefaultGatherShortFactor;  // render/gather.h
   int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
+  // The continued paths of a block traced together, each with its own random numbers
+  // (GatherWave's breadth_first, docs/DESIGN.md §8.6); false: one after the other on the tile's
+  // numbers (slower; the images of the sample-by-sample pass before the waves).
+  bool breadth_first = true;
 
   // --- smooth mode (gather = false) ----------------------------------------------------------
   int direct_samples = 1;  // estimate_direct sample pairs per camera sample (>= 1)

@@ -17,64 +17,112 @@ Rgb PathTracer::radiance(const Ray& ray, Rng& rng) const {
 
 Rgb PathTracer::outgoing_radiance(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
                                   const PathStop* stop, Rgb* direct) const {
-  ShadowWave shadows;
-  std::vector<DeferredTerm> terms;
-  outgoing_terms(x0, wo0, rng, include_emission, stop, shadows, terms);
-  shadows.cast(world_->caster());
-  return deferred_sum(terms, shadows, direct);
+  PathWave wave;
+  wave.reset(*this, stop);
+  wave.add(x0, wo0, &rng, include_emission);
+  wave.trace();
+  wave.cast_shadows();
+  return wave.radiance(0, direct);
 }
 
-void PathTracer::outgoing_terms(const SurfacePoint& x0, Vec3 wo0, Rng& rng, bool include_emission,
-                                const PathStop* stop, ShadowWave& shadows, std::vector<DeferredTerm>& terms) const {
-  const World& world = *world_;
-  if (include_emission) terms.push_back({emitted_radiance(world, x0.patch, x0.front)});
+void PathWave::reset(const PathTracer& tracer, const PathStop* stop) {
+  tracer_ = &tracer;
+  stop_ = stop;
+  paths_.clear();
+  traced_ = 0;
+  terms_.clear();
+  shadows_.clear();
+}
 
-  SurfacePoint x = x0;
-  Vec3 wo = wo0;
-  Rgb beta{1.0f};  // path throughput: product of f cos / pdf_w (and 1/q of Russian roulette)
-  for (int bounce = 0; bounce < options_.max_depth; ++bounce) {
-    // --- next-event estimation: emitter sample, MIS-weighted against BRDF sampling -----------
-    {
+size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission) {
+  const uint32_t i = static_cast<uint32_t>(paths_.size());
+  Path p;
+  p.x = x;
+  p.wo = wo_world;
+  p.rng = rng;
+  paths_.push_back(p);
+  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front)}, i});
+  return i;
+}
+
+void PathWave::trace() {
+  const World& world = tracer_->world();
+  const EmitterSampler& emitters = tracer_->emitters();
+  const PathTracerOptions& options = tracer_->options();
+  active_.clear();
+  for (size_t i = traced_; i < paths_.size(); ++i) active_.push_back(static_cast<uint32_t>(i));
+  traced_ = paths_.size();
+  for (int bounce = 0; bounce < options.max_depth && !active_.empty(); ++bounce) {
+    // --- per path: next-event estimation (an emitter sample, MIS-weighted against BRDF
+    // sampling; its shadow ray queued) and the BRDF sample that continues the path ---------
+    next_.clear();
+    rays_.clear();
+    for (const uint32_t i : active_) {
+      Path& p = paths_[i];
+      Rng& rng = *p.rng;
       const double u_select = rng.uniform_double();
       const float u1 = rng.uniform(), u2 = rng.uniform();
       Rgb value;
       Ray shadow;
-      if (!emitters_.empty() &&
-          emitter_sample_unshadowed(world, x, wo, emitters_.sample(u_select, u1, u2), /*mis=*/true, value, shadow))
-        terms.push_back({beta * value, shadows.add(shadow), bounce == 0});
+      if (!emitters.empty() &&
+          emitter_sample_unshadowed(world, p.x, p.wo, emitters.sample(u_select, u1, u2), /*mis=*/true, value, shadow))
+        terms_.push_back({{p.beta * value, shadows_.add(shadow), bounce == 0}, i});
+      if (!sample_brdf(world, p.x, p.wo, rng, p.s)) continue;
+      p.beta *= p.s.f * (p.s.cos_i / p.s.pdf_w);
+      if (is_black(p.beta) || !is_finite(p.beta)) continue;
+      next_.push_back(i);
+      rays_.push_back(spawn_ray(world, p.x, p.s.wi_world));
     }
+    // --- the bounce's BRDF rays in one stream ------------------------------------------------
+    hits_.resize(rays_.size());
+    if (rays_.size() == 1) {  // a stream of one ray costs more than the single query
+      hits_[0] = Hit{};
+      world.caster().intersect(rays_[0], hits_[0]);
+    } else {
+      world.caster().intersect_many(rays_, hits_);
+    }
+    active_.clear();
+    for (size_t k = 0; k < next_.size(); ++k) {
+      const uint32_t i = next_[k];
+      Path& p = paths_[i];
+      const Hit& hit = hits_[k];
+      if (!hit.valid()) continue;
+      // --- the emission the BRDF sample lands on --------------------------------------------
+      const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
+      if (!is_black(Le)) {
+        const float w = power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit));
+        terms_.push_back({{p.beta * Le * w, -1, bounce == 0}, i});
+      }
+      const SurfaceHit y_hit = surface_hit(hit);
+      // --- the final gather's early end: the reflected radiance of y is known --------------
+      Rgb reflected;
+      if (stop_ && stop_->stop(y_hit, -p.s.wi_world, hit.t, reflected)) {
+        terms_.push_back({{p.beta * reflected}, i});
+        continue;
+      }
+      const SurfacePoint y = make_surface_point(world, y_hit);
+      // --- Russian roulette ---------------------------------------------------------------------
+      const float u_rr = p.rng->uniform();  // drawn every bounce: stream layout independent of depth
+      if (bounce + 1 >= options.rr_start_bounce) {
+        const float q = std::min(0.95f, max_component(p.beta));
+        if (!(u_rr < q)) continue;
+        p.beta = p.beta / q;
+      }
+      p.x = y;
+      p.wo = -p.s.wi_world;
+      active_.push_back(i);
+    }
+  }
+}
 
-    // --- BRDF sample: continues the path, and collects emission it lands on ------------------
-    BrdfSampleWorld s;
-    if (!sample_brdf(world, x, wo, rng, s)) break;
-    beta *= s.f * (s.cos_i / s.pdf_w);
-    if (is_black(beta) || !is_finite(beta)) break;
-    Hit hit;
-    if (!world.caster().intersect(spawn_ray(world, x, s.wi_world), hit)) break;
-    const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
-    if (!is_black(Le)) {
-      const float w = power_heuristic(s.pdf_w, emitter_pdf_w(world, emitters_, x.position, hit));
-      terms.push_back({beta * Le * w, -1, bounce == 0});
-    }
-    const SurfaceHit y_hit = surface_hit(hit);
-
-    // --- the final gather's early end: the reflected radiance of y is known ----------------
-    Rgb reflected;
-    if (stop && stop->stop(y_hit, -s.wi_world, hit.t, reflected)) {
-      terms.push_back({beta * reflected});
-      break;
-    }
-    const SurfacePoint y = make_surface_point(world, y_hit);
-
-    // --- Russian roulette -----------------------------------------------------------------------
-    const float u_rr = rng.uniform();  // drawn every bounce: stream layout independent of depth
-    if (bounce + 1 >= options_.rr_start_bounce) {
-      const float q = std::min(0.95f, max_component(beta));
-      if (!(u_rr < q)) break;
-      beta = beta / q;
-    }
-    x = y;
-    wo = -s.wi_world;
+void PathWave::cast_shadows() {
+  shadows_.cast(tracer_->world().caster());
+  for (Path& p : paths_) p.sum = p.direct = Rgb{0.0f};
+  for (const Term& t : terms_) {
+    if (!shadows_.free(t.term.shadow)) continue;
+    Path& p = paths_[t.path];
+    p.sum += t.term.value;
+    if (t.term.direct) p.direct += t.term.value;
   }
 }
 
@@ -85,20 +133,23 @@ FilmResult PathTracer::render(const Camera& camera) const {
       camera.width, camera.height, options_.film,
       [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb>) {
         const size_t m = samples.size();
-        PrimaryWave wave;
-        wave.cast(world, rays, samples);
-        ShadowWave shadows;
-        std::vector<DeferredTerm> terms;
-        std::vector<size_t> begin(m + 1);
+        thread_local PrimaryWave primary;  // buffers reused block after block
+        thread_local PathWave paths;
+        thread_local std::vector<Rng> path_rng;
+        primary.cast(world, rays, samples);
+        paths.reset(*this, nullptr);
+        path_rng.clear();
+        path_rng.reserve(m);  // no reallocation: the wave keeps pointers to them
         for (size_t i = 0; i < m; ++i) {
-          begin[i] = terms.size();
-          if (wave.hits[i].valid())
-            outgoing_terms(make_surface_point(world, wave.hits[i]), -wave.rays[i].dir, rng, true, nullptr, shadows, terms);
+          if (!primary.hits[i].valid()) continue;
+          path_rng.push_back(path_stream(rng));
+          paths.add(make_surface_point(world, primary.hits[i]), -primary.rays[i].dir, &path_rng.back(), true);
         }
-        begin[m] = terms.size();
-        shadows.cast(world.caster());
+        paths.trace();
+        paths.cast_shadows();
+        size_t path = 0;
         for (size_t i = 0; i < m; ++i)
-          L[i] = deferred_sum(std::span<const DeferredTerm>(terms.data() + begin[i], begin[i + 1] - begin[i]), shadows);
+          if (primary.hits[i].valid()) L[i] = paths.radiance(path++);
       },
       kWaveSamples);
 }

@@ -16,6 +16,8 @@
 #include "metrolux/render/film.h"
 #include "metrolux/scene/camera.h"
 
+#include <vector>
+
 namespace metrolux {
 
 // Where a path may end early with a known reflected radiance instead of scattering again.
@@ -58,23 +60,71 @@ class PathTracer {
   Rgb outgoing_radiance(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission = true,
                         const PathStop* stop = nullptr, Rgb* direct = nullptr) const;
 
-  // outgoing_radiance with its shadow rays left for later (render/deferred.h): traces the path
-  // (its BRDF rays one by one, drawing from rng as outgoing_radiance does), queues its shadow
-  // rays in `shadows` and appends its terms to `terms`, in outgoing_radiance's order (the terms
-  // of its `direct` part marked). After shadows.cast, deferred_sum of the appended terms is
-  // outgoing_radiance's value, bit for bit.
-  void outgoing_terms(const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool include_emission, const PathStop* stop,
-                      ShadowWave& shadows, std::vector<DeferredTerm>& terms) const;
-
   // Renders the camera's image with options().film, in waves of camera samples (docs/DESIGN.md
-  // §8.6): a block's primary rays cast together (coherent), then each sample's path in order,
-  // then all their shadow rays together; the same image as sample by sample, bit for bit.
+  // §8.6): a block's primary rays cast together (coherent), then its paths breadth-first
+  // (PathWave, each path with its own Rng seeded from the tile's in sample order), then all
+  // their shadow rays together. Independent of the block size and the thread count.
   FilmResult render(const Camera& camera) const;
 
  private:
   const World* world_;
   PathTracerOptions options_;
   EmitterSampler emitters_;
+};
+
+// A path's own random numbers for the waves: an Rng seeded (seed and stream) from four numbers
+// of `rng`, so that paths traced breadth-first draw as they would one after the other.
+inline Rng path_stream(Rng& rng) {
+  const uint64_t seed = (static_cast<uint64_t>(rng.next_u32()) << 32) | rng.next_u32();
+  const uint64_t stream = (static_cast<uint64_t>(rng.next_u32()) << 32) | rng.next_u32();
+  return Rng(seed, stream);
+}
+
+// Paths traced breadth-first (docs/DESIGN.md §8.6): PathTracer::outgoing_radiance of many
+// starting points, each path drawing from its own Rng in the order outgoing_radiance does. add()
+// queues a path; trace() takes every path queued since the last trace() one vertex at a time
+// (their BRDF rays of one bounce in one stream; their shadow rays only queued); cast_shadows()
+// casts all the wave's shadow rays in one stream; radiance(i) is then path i's
+// outgoing_radiance, the same float operations in the same order (each path's terms are summed
+// in its own order, render/deferred.h), so the same bits for the same random numbers.
+class PathWave {
+ public:
+  // Empties the wave for paths of `tracer` with `stop` (keeps the buffers).
+  void reset(const PathTracer& tracer, const PathStop* stop);
+  // Queues outgoing_radiance(x, wo_world, *rng, include_emission, stop); *rng must live until
+  // trace() and is drawn from only there. Returns the path's index.
+  size_t add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission);
+  void trace();
+  void cast_shadows();
+  // Path i's outgoing_radiance (after cast_shadows), its direct part in *direct if given.
+  Rgb radiance(size_t path, Rgb* direct = nullptr) const {
+    if (direct) *direct = paths_[path].direct;
+    return paths_[path].sum;
+  }
+
+ private:
+  struct Path {
+    SurfacePoint x;
+    Vec3 wo;
+    Rgb beta{1.0f};
+    Rng* rng = nullptr;
+    Rgb sum{0.0f}, direct{0.0f};  // after cast_shadows
+    // The BRDF sample whose ray this bounce casts.
+    BrdfSampleWorld s;
+  };
+  struct Term {
+    DeferredTerm term;
+    uint32_t path;
+  };
+  const PathTracer* tracer_ = nullptr;
+  const PathStop* stop_ = nullptr;
+  std::vector<Path> paths_;
+  size_t traced_ = 0;               // paths_[traced_..] wait for trace()
+  std::vector<uint32_t> active_, next_;  // paths going on
+  std::vector<Ray> rays_;
+  std::vector<Hit> hits_;
+  std::vector<Term> terms_;         // in the order they were added (each path's in its order)
+  ShadowWave shadows_;
 };
 
 // Mean outgoing radiance of a patch side averaged over its area, for comparison with a patch
