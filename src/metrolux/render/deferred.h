@@ -2,10 +2,10 @@
 // Sums of radiance terms whose shadow rays are cast later, many at once (the image pass's waves,
 // docs/DESIGN.md §8.6). An estimator that would cast a shadow ray and add its contribution
 // instead appends the ray to a ShadowWave and the contribution, as it would have added it, to a
-// list of DeferredTerms; after one ShadowWave::cast the terms are summed in their order, each
-// one whose shadow ray is blocked left out: the same float operations in the same order as the
-// estimator casting ray by ray (a blocked contribution is 0 there, and x + 0 = x for the sums'
-// non-negative x), so the same bits.
+// list of DeferredTerms (PathWave, DirectWave, GatherWave); after one ShadowWave::cast the terms
+// are summed in their order, each one whose shadow ray is blocked left out: the same float
+// operations in the same order as the estimator casting ray by ray (a blocked contribution is 0
+// there, and x + 0 = x for the sums' non-negative x), so the same bits.
 #include "metrolux/math/vec.h"
 #include "metrolux/raycast/raycaster.h"
 
