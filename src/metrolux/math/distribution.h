@@ -56,6 +56,8 @@ class Distribution1D {
   double cdf(size_t i) const { return cdf_[i]; }
   // Probability of item i (0 for zero-weight items).
   double pmf(size_t i) const { return cdf_[i + 1] - cdf_[i]; }
+  // Starts loading what pmf(i) and cdf(i) read (a prefetch; no effect on any result).
+  void prefetch(size_t i) const { __builtin_prefetch(&cdf_[i]); }
 
   // Item for u in [0,1): the i with cdf[i] <= u < cdf[i+1] (never a zero-weight item). If
   // u_rescaled is given, it receives (u - cdf[i]) / pmf(i) in [0,1), to reuse u (paper §2.1).

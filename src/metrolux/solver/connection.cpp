@@ -30,6 +30,7 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
                                        double area_floor_quantile, double uniform_share)
     : world_(world), state_(state), basic_(basic), area_(world.patch_count()), uniform_share_(uniform_share) {
   for (size_t p = 0; p < area_.size(); ++p) area_[p] = world.patch(p).area;
+  for (const Material& m : world.scene().materials) material_albedo_.push_back(luminance(m.kd + m.ks));
   if (area_floor_quantile > 0 && !area_.empty()) {
     std::vector<float> sorted = area_;
     const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(area_floor_quantile * static_cast<double>(sorted.size())));
@@ -46,8 +47,7 @@ void ReceiverConnection::rebuild() {
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
   auto albedo = [&](size_t s) -> double {
     if (!(world.open_area_of(s) > 0)) return 0.0;
-    const Material& m = world.material(RadianceState::patch_of(s));
-    const double a = area_factor(static_cast<uint32_t>(s)) * luminance(m.kd + m.ks);
+    const double a = area_factor(static_cast<uint32_t>(s)) * material_albedo_[world.material_id(RadianceState::patch_of(s))];
     return a > 0 && std::isfinite(a) ? a : 0.0;
   };
   // The weights are written straight into the distribution's storage (no per-side temporaries,
@@ -107,6 +107,13 @@ double ReceiverConnection::receiver_driven_density(const Transfer& t, double con
     d += gathering_share * q_over_area * area_[src / 2] / (P * (1 - pg));
   }
   return d;
+}
+
+void ReceiverConnection::prefetch_density(const Transfer& t) const {
+  if (!t.valid || receivers_.empty()) return;
+  receivers_.prefetch(t.side);
+  __builtin_prefetch(&area_[t.side / 2]);
+  __builtin_prefetch(&area_[t.source / 2]);
 }
 
 bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {

@@ -82,6 +82,9 @@ class ReceiverConnection {
   // connection_share q_c(u) + gathering_share q_g(u) in one pass (the receiver's pmf and area
   // read once: this is evaluated at every proposal).
   double receiver_driven_density(const Transfer& t, double connection_share, double gathering_share) const;
+  // Starts loading what receiver_driven_density reads of t's receiver (its pmf and area; a
+  // prefetch, no effect on any result): a block of proposals prefetches all before evaluating.
+  void prefetch_density(const Transfer& t) const;
 
   // The numbers of one receiver-driven draw, each uniform in [0, 1): the receiver, the point on
   // it (two), and the source point or the gathering direction (two).
@@ -112,6 +115,7 @@ class ReceiverConnection {
 
   Distribution1D receivers_;
   std::vector<float> area_;  // per patch: the triangle's area
+  std::vector<double> material_albedo_;  // per material: Lum(kd + ks)
   double uniform_share_ = 0;
   double floor_area_ = 0;
 };

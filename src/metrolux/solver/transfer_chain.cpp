@@ -230,6 +230,8 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
       batch_index[batched++] = static_cast<uint32_t>(i);
     }
     basic.map_batch(std::span<const UnitPoint>(batch_u.data(), batched), std::span<Transfer>(batch_t.data(), batched));
+    if (options.connection)
+      for (size_t j = 0; j < batched; ++j) options.connection->prefetch_density(batch_t[j]);
     for (size_t j = 0; j < batched; ++j)
       evaluate_proposal(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
     for (size_t i = 0; i < n; ++i) {
