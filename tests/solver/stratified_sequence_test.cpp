@@ -24,6 +24,18 @@ TEST(StratifiedSequence, SameSeedSamePointsOtherSeedsAndStreamsOthers) {
   EXPECT_EQ(d.drawn(StratifiedSequence::kChoice), 0u);
 }
 
+// The sequence's own coordinate computation (reversed direction numbers, no double reversal for
+// dimension 0) gives owen_sobol_double's value bit for bit.
+TEST(StratifiedSequence, CoordinatesAreOwenSobolDoublesBitForBit) {
+  uint32_t index = 1;
+  for (int k = 0; k < 200000; ++k, index = index * 2654435761u + 12345u)
+    for (int j = 0; j < kSobolDimensions; ++j) {
+      const uint32_t seed = 0x9e3779b9u * static_cast<uint32_t>(k + 7 * j);
+      ASSERT_EQ(StratifiedSequence::coordinate(index, j, seed), owen_sobol_double(index, j, seed))
+          << "index " << index << ", dimension " << j;
+    }
+}
+
 // The first block (2^17 draws) of a stream, in its shuffled order: 2^(17-k) points in every
 // interval of width 2^-k of each coordinate, and in every elementary box 2^-a x 2^-(k-a) of the
 // first two coordinates (u1: the source, u2: the point on it, for the uniform steps); and the

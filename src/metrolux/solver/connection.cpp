@@ -3,6 +3,7 @@
 
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
+#include "metrolux/util/check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -132,9 +133,7 @@ bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Ve
   return true;
 }
 
-bool ReceiverConnection::sample_receiver(double v_recv, double xb1, double xb2, uint32_t& side, PatchGeometry& gx,
-                                         Vec3& x) const {
-  side = static_cast<uint32_t>(receivers_.sample(v_recv));
+bool ReceiverConnection::receiver_point(uint32_t side, double xb1, double xb2, PatchGeometry& gx, Vec3& x) const {
   auto [xc1, xc2] = sample_uniform_triangle(static_cast<float>(xb1), static_cast<float>(xb2));
   if (!world_.open_area().open(side, xc1, xc2)) return false;
   gx = world_.patch(RadianceState::patch_of(side));
@@ -142,12 +141,7 @@ bool ReceiverConnection::sample_receiver(double v_recv, double xb1, double xb2, 
   return true;
 }
 
-bool ReceiverConnection::sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const {
-  const auto [v_recv, xb1, xb2, d1, d2] = v;
-  if (receivers_.empty() || basic_.source_distribution().empty()) return false;
-  PatchGeometry gx;
-  Vec3 x;
-  if (!sample_receiver(v_recv, xb1, xb2, side, gx, x)) return false;
+bool ReceiverConnection::gathering_ray(uint32_t side, const Vec3& x, double d1, double d2, Ray& ray) const {
   const Vec3 n_x = state_.side_normal(side);
   const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
                                                                static_cast<float>(d2)));
@@ -157,40 +151,108 @@ bool ReceiverConnection::sample_gathering(const Numbers& v, UnitPoint& u, uint32
   // but x's and y's crosses the segment), which q_g assumes. An origin pushed off the surface, or
   // a tnear, would pass over neighbours closer than the push (the creases of a statue of tiny
   // triangles) at one end but not the other (docs/DESIGN.md §6.5).
-  Ray ray{x, wg, surface_tnear(x)};
+  ray = Ray{x, wg, surface_tnear(x)};
   ray.skip = static_cast<uint32_t>(RadianceState::patch_of(side));
-  Hit hit;
-  if (!world_.caster().intersect(ray, hit)) return false;
-  const size_t src = side_index(hit.prim, hit.front);
-  return shooting_point(src, hit.b1, hit.b2, -wg, u);
+  return true;
 }
 
-bool ReceiverConnection::sample(const Numbers& v, UnitPoint& u, uint32_t& side) const {
-  const auto [v_recv, xb1, xb2, v1, v2] = v;
-  const Distribution1D& sources = basic_.source_distribution();
-  if (receivers_.empty() || sources.empty()) return false;
-  PatchGeometry gx;
-  Vec3 x;
-  if (!sample_receiver(v_recv, xb1, xb2, side, gx, x)) return false;
+bool ReceiverConnection::connect(const Draw& d, const PatchGeometry& gx, const Vec3& x, size_t src, double u1r,
+                                 UnitPoint& u) const {
   // The source and y exactly as BasicMethod::map does from (u1, u2) = (v1, v2).
-  double u1r = 0;
-  const size_t src = sources.sample(v1, &u1r);
+  const double v1 = d.v[3], v2 = d.v[4];
   auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(v2));
   if (!world_.open_area().open(src, b1, b2)) return false;
   const Vec3 y = world_.patch(RadianceState::patch_of(src)).point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
-  const Vec3 d = x - y;
-  const float len = length(d);
+  const Vec3 dxy = x - y;
+  const float len = length(dxy);
   if (!(len > 0) || !std::isfinite(len)) return false;
-  const Vec3 w = d / len;
+  const Vec3 w = dxy / len;
   const Vec3 local = Frame(n_y).to_local(w);
   if (!(local.z > 0)) return false;
   // The ray must arrive on the chosen side (front: against the winding normal).
   const bool front = dot(w, gx.normal) < 0;
-  if (side_index(RadianceState::patch_of(side), front) != side) return false;
+  if (side_index(RadianceState::patch_of(d.side), front) != d.side) return false;
   // The direction's numbers by the inverse of the cosine branch (with_cosine_direction).
   u = with_cosine_direction(v1, v2, local, basic_.lobe_probability(src));
   return true;
+}
+
+void ReceiverConnection::prefetch_side(size_t s) const {
+  const size_t p = RadianceState::patch_of(s);
+  __builtin_prefetch(&world_.mesh().triangles[p]);
+  __builtin_prefetch(&world_.patch_normal(p));
+  // The open fraction is only reachable by value: loading it now without using it overlaps its
+  // miss with the others the way a prefetch would.
+  const float f = world_.open_area().fraction(s);
+  asm volatile("" : : "g"(f));
+}
+
+void ReceiverConnection::sample_many(std::span<Draw> draws) const {
+  DCHECK(draws.size() <= kBatch);
+  for (Draw& d : draws) d.ok = false;
+  const Distribution1D& sources = basic_.source_distribution();
+  if (receivers_.empty() || sources.empty()) return;
+  const size_t n = draws.size();
+  // 1. The receivers (and a connection's source) by their CDFs: independent searches, which
+  // overlap; then their data prefetched.
+  std::array<uint32_t, kBatch> src{};
+  std::array<double, kBatch> u1r{};
+  for (size_t i = 0; i < n; ++i) {
+    Draw& d = draws[i];
+    d.side = static_cast<uint32_t>(receivers_.sample(d.v[0]));
+    if (!d.gathering) src[i] = static_cast<uint32_t>(sources.sample(d.v[3], &u1r[i]));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    prefetch_side(draws[i].side);
+    if (!draws[i].gathering) prefetch_side(src[i]);
+  }
+  // 2. The points x; a connection is complete there, a gathering step has its ray.
+  std::array<Ray, kBatch> rays;
+  std::array<uint8_t, kBatch> index{};
+  size_t m = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Draw& d = draws[i];
+    PatchGeometry gx;
+    Vec3 x;
+    if (!receiver_point(d.side, d.v[1], d.v[2], gx, x)) continue;
+    if (!d.gathering) {
+      d.ok = connect(d, gx, x, src[i], u1r[i], d.u);
+    } else if (gathering_ray(d.side, x, d.v[3], d.v[4], rays[m])) {
+      index[m++] = static_cast<uint8_t>(i);
+    }
+  }
+  if (m == 0) return;
+  // 3. The gathering rays, cast together; their sources prefetched, then their points of U.
+  std::array<Hit, kBatch> hits;
+  world_.caster().intersect_many(std::span<const Ray>(rays.data(), m), std::span<Hit>(hits.data(), m));
+  for (size_t k = 0; k < m; ++k) {
+    if (!hits[k].valid()) continue;
+    const size_t s = side_index(hits[k].prim, hits[k].front);
+    prefetch_side(s);
+    sources.prefetch(s);
+  }
+  for (size_t k = 0; k < m; ++k) {
+    if (!hits[k].valid()) continue;
+    Draw& d = draws[index[k]];
+    d.ok = shooting_point(side_index(hits[k].prim, hits[k].front), hits[k].b1, hits[k].b2, -rays[k].dir, d.u);
+  }
+}
+
+bool ReceiverConnection::sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const {
+  Draw d{v, true};
+  sample_many(std::span<Draw>(&d, 1));
+  u = d.u;
+  side = d.side;
+  return d.ok;
+}
+
+bool ReceiverConnection::sample(const Numbers& v, UnitPoint& u, uint32_t& side) const {
+  Draw d{v, false};
+  sample_many(std::span<Draw>(&d, 1));
+  u = d.u;
+  side = d.side;
+  return d.ok;
 }
 
 }  // namespace metrolux

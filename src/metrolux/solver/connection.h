@@ -54,6 +54,7 @@
 #include "metrolux/util/rng.h"
 
 #include <array>
+#include <span>
 #include <vector>
 
 namespace metrolux {
@@ -96,6 +97,22 @@ class ReceiverConnection {
   // A gathering step from the numbers v (one ray); as sample().
   bool sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const;
 
+  // One draw of a block (sample_many): the numbers and the technique in; out, whether it gave a
+  // proposal (`ok`), and if so the proposal u and the receiving side it must reach.
+  struct Draw {
+    Numbers v{};
+    bool gathering = false;
+    bool ok = false;
+    UnitPoint u{};
+    uint32_t side = 0;
+  };
+  // Up to kBatch draws at once, each as sample() (or sample_gathering()) gives it, bit for bit:
+  // the receivers and the connections' sources found first with their data prefetched, the
+  // gathering rays cast together (RayCaster::intersect_many), then the gathering hits' sources
+  // prefetched before their points of U are computed (docs/DESIGN.md §6.2).
+  static constexpr size_t kBatch = BasicMethod::kBatch;
+  void sample_many(std::span<Draw> draws) const;
+
   bool can_sample() const { return !receivers_.empty(); }
   // Bytes per patch of its containers as allocated (the receiver CDF and the patch areas).
   double bytes_per_patch() const;
@@ -108,10 +125,19 @@ class ReceiverConnection {
   // The point of U that shoots from y (barycentrics b1, b2 of source side src) along w through
   // the cosine part; false if src carries no power or w is below its horizon.
   bool shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const;
-  // The receiving side by the receivers' distribution (v_recv) and a uniform point x on its
-  // triangle (xb1, xb2), with that triangle's geometry; false if x lies in a buried part
-  // (open_area.h). Both receiver-driven techniques start here.
-  bool sample_receiver(double v_recv, double xb1, double xb2, uint32_t& side, PatchGeometry& gx, Vec3& x) const;
+  // A uniform point x (barycentrics xb1, xb2 of the uniform triangle sampling) on receiving side
+  // `side`, with that triangle's geometry; false if x lies in a buried part (open_area.h). Both
+  // receiver-driven techniques start here, after the side was drawn by the receivers'
+  // distribution.
+  bool receiver_point(uint32_t side, double xb1, double xb2, PatchGeometry& gx, Vec3& x) const;
+  // The rest of a connection once its receiver point x (on gx) and its source side src (and u1
+  // rescaled, u1r) are known: d.u; false if void.
+  bool connect(const Draw& d, const PatchGeometry& gx, const Vec3& x, size_t src, double u1r, UnitPoint& u) const;
+  // The gathering ray from x on receiving side `side`, direction by the numbers (d1, d2); false
+  // if there is none.
+  bool gathering_ray(uint32_t side, const Vec3& x, double d1, double d2, Ray& ray) const;
+  // Starts loading what the draws read of side s (triangle, frame, open fraction).
+  void prefetch_side(size_t s) const;
 
   Distribution1D receivers_;
   std::vector<float> area_;  // per patch: the triangle's area

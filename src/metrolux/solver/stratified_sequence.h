@@ -13,6 +13,7 @@
 #include "metrolux/math/sobol.h"
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace metrolux {
@@ -45,10 +46,23 @@ class StratifiedSequence {
   std::array<double, D> next(Stream stream) {
     static_assert(D >= 1 && D <= kSobolDimensions);
     const uint32_t n = index_[stream]++;
-    const uint32_t i = (n & ~(kBlock - 1)) | shuffle(n & (kBlock - 1), seeds_[stream][0] ^ (n >> kBlockBits));
+    // The shuffle's key of n's block, hashed at the block's first draw.
+    if ((n & (kBlock - 1)) == 0) key_[stream] = shuffle_key(seeds_[stream][0] ^ (n >> kBlockBits));
+    const uint32_t i = (n & ~(kBlock - 1)) | shuffle(n & (kBlock - 1), key_[stream]);
     std::array<double, D> p{};
-    for (int j = 0; j < D; ++j) p[j] = owen_sobol_double(i, j, seeds_[stream][j]);
+    for (int j = 0; j < D; ++j) p[j] = coordinate(i, j, seeds_[stream][j]);
     return p;
+  }
+
+  // owen_sobol_double(index, dimension, seed) (math/sobol.h), bit for bit, with fewer steps: the
+  // scramble works on the reversed bits, which are the index itself for dimension 0 (C_0 is the
+  // bit reversal) and XORs of reversed direction numbers for the others (kReversedColumns).
+  static double coordinate(uint32_t index, int dimension, uint32_t seed) {
+    using namespace sobol_detail;
+    const uint32_t reversed = dimension == 0 ? index : reversed_sobol_bits(index, dimension);
+    const uint64_t h = splitmix64(static_cast<uint64_t>(seed) << 32 | index);
+    const uint64_t bits = static_cast<uint64_t>(reverse_bits(owen_permutation_reversed(reversed, seed))) << 21 | (h >> 43);
+    return static_cast<double>(bits) * 0x1p-53;
   }
 
   // Draws made from `stream` so far.
@@ -56,11 +70,12 @@ class StratifiedSequence {
 
  private:
   std::array<std::array<uint32_t, kSobolDimensions>, kStreams> seeds_{};
-  // A bijection of [0, kBlock) keyed by `key`: rounds of an odd multiplication, a xorshift and an
-  // addition, each invertible modulo 2^kBlockBits.
-  static uint32_t shuffle(uint32_t x, uint32_t key) {
+  // The shuffle's key of a block: a hash of the stream's first seed and the block number.
+  static uint64_t shuffle_key(uint32_t key) { return splitmix64(key); }
+  // A bijection of [0, kBlock) keyed by k (shuffle_key): rounds of an odd multiplication, a
+  // xorshift and an addition, each invertible modulo 2^kBlockBits.
+  static uint32_t shuffle(uint32_t x, uint64_t k) {
     constexpr uint32_t mask = kBlock - 1;
-    const uint64_t k = splitmix64(key);
     for (int r = 0; r < 3; ++r) {
       x = (x * (static_cast<uint32_t>(k >> (20 * r)) | 1u)) & mask;
       x ^= x >> 9;
@@ -70,7 +85,23 @@ class StratifiedSequence {
     return x;
   }
 
+  // The reversed generator matrices by bytes (dimensions 1 and up): reverse_bits of
+  // sobol_detail::kByteColumns, so that reverse_bits(sobol_bits(i, j)) is four table reads.
+  using ReversedColumns = sobol_detail::ByteColumns;
+  static constexpr ReversedColumns kReversedColumns = [] {
+    ReversedColumns t{};
+    for (size_t j = 0; j < t.size(); ++j)
+      for (size_t b = 0; b < 4; ++b)
+        for (size_t x = 0; x < 256; ++x) t[j][b][x] = sobol_detail::reverse_bits(sobol_detail::kByteColumns[j][b][x]);
+    return t;
+  }();
+  static uint32_t reversed_sobol_bits(uint32_t index, int dimension) {
+    const auto& t = kReversedColumns[static_cast<size_t>(dimension - 1)];
+    return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^ t[3][index >> 24];
+  }
+
   std::array<uint32_t, kStreams> index_{};
+  std::array<uint64_t, kStreams> key_{};  // the shuffle key of each stream's current block
 };
 
 }  // namespace metrolux

@@ -78,23 +78,38 @@ std::array<double, D> independent_numbers(StratifiedSequence* seq, StratifiedSeq
   return v;
 }
 
-// The proposal half of an independent draw: its technique and numbers, and u (a gathering step
+// The technique and numbers of an independent draw, from the chain's stratified sequence or its
+// Rng (the choice, then the technique's numbers): a uniform one's u in s, or a receiver-driven
+// one's numbers in d (then it returns true; d is sampled by ReceiverConnection::sample_many).
+bool draw_numbers(const MetropolisStepOptions& o, Rng& rng, StratifiedSequence* seq, IndependentSample& s,
+                  ReceiverConnection::Draw& d) {
+  using S = StratifiedSequence;
+  const double r = o.connection ? independent_numbers<1>(seq, S::kChoice, rng)[0] : 1.0;
+  const bool connect = r < o.connection_share, gather = !connect && r < o.connection_share + o.gathering_share;
+  if (!connect && !gather) {
+    s.u = independent_numbers<4>(seq, S::kUniform, rng);
+    return false;
+  }
+  d = ReceiverConnection::Draw{};
+  d.v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
+  d.gathering = gather;
+  s.rays += gather ? 1 : 0;
+  return true;
+}
+
+// The proposal half of one independent draw: its technique and numbers, and u (a gathering step
 // casts its own ray here). `receiver` is the receiving side a receiver-driven draw must reach
 // (kAnySide for a uniform one). Returns false for a void draw (no u).
 constexpr uint32_t kAnySide = ~0u;
 bool propose_independent(const MetropolisStepOptions& o, Rng& rng, StratifiedSequence* seq, IndependentSample& s,
                          uint32_t& receiver) {
-  using S = StratifiedSequence;
   receiver = kAnySide;
-  const double r = o.connection ? independent_numbers<1>(seq, S::kChoice, rng)[0] : 1.0;
-  const bool connect = r < o.connection_share, gather = !connect && r < o.connection_share + o.gathering_share;
-  if (!connect && !gather) {
-    s.u = independent_numbers<4>(seq, S::kUniform, rng);
-    return true;
-  }
-  const ReceiverConnection::Numbers v = independent_numbers<5>(seq, connect ? S::kConnection : S::kGathering, rng);
-  s.rays += gather ? 1 : 0;
-  return connect ? o.connection->sample(v, s.u, receiver) : o.connection->sample_gathering(v, s.u, receiver);
+  ReceiverConnection::Draw d;
+  if (!draw_numbers(o, rng, seq, s, d)) return true;
+  o.connection->sample_many(std::span<ReceiverConnection::Draw>(&d, 1));
+  if (d.ok) s.u = d.u;
+  receiver = d.side;
+  return d.ok;
 }
 
 // The evaluation half of any proposal, independent or small: its transfer t (void if a
@@ -212,7 +227,9 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   // block starts.
   constexpr size_t kBlock = BasicMethod::kBatch;
   static_assert(256 % kBlock == 0);
-  std::array<bool, kBlock> independent_at{};
+  std::array<bool, kBlock> independent_at{}, proposed{};
+  std::array<ReceiverConnection::Draw, kBlock> draws;
+  std::array<uint8_t, kBlock> draw_step{};
   std::array<IndependentSample, kBlock> drawn;
   std::array<uint32_t, kBlock> receiver{}, batch_index{};
   std::array<UnitPoint, kBlock> batch_u;
@@ -220,12 +237,27 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   for (long long k0 = 0; k0 < steps; k0 += static_cast<long long>(kBlock)) {
     if (cancelled(k0, cancel)) break;
     const size_t n = static_cast<size_t>(std::min<long long>(static_cast<long long>(kBlock), steps - k0));
-    size_t batched = 0;
+    // Which steps are independent, their techniques and numbers, in step order (as one draw at a
+    // time would draw them); the receiver-driven ones sampled together.
+    size_t n_draws = 0;
     for (size_t i = 0; i < n; ++i) {
       independent_at[i] = rng.uniform() < p_independent;
       if (!independent_at[i]) continue;
       drawn[i] = IndependentSample{};
-      if (!propose_independent(options, rng, seq, drawn[i], receiver[i])) continue;
+      receiver[i] = kAnySide;
+      proposed[i] = true;
+      if (draw_numbers(options, rng, seq, drawn[i], draws[n_draws])) draw_step[n_draws++] = static_cast<uint8_t>(i);
+    }
+    if (n_draws > 0) options.connection->sample_many(std::span<ReceiverConnection::Draw>(draws.data(), n_draws));
+    for (size_t k = 0; k < n_draws; ++k) {
+      const size_t i = draw_step[k];
+      proposed[i] = draws[k].ok;
+      if (draws[k].ok) drawn[i].u = draws[k].u;
+      receiver[i] = draws[k].side;
+    }
+    size_t batched = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!independent_at[i] || !proposed[i]) continue;
       batch_u[batched] = drawn[i].u;
       batch_index[batched++] = static_cast<uint32_t>(i);
     }
