@@ -116,7 +116,10 @@ bool propose_independent(const MetropolisStepOptions& o, Rng& rng, StratifiedSeq
 // receiver-driven draw's ray did not reach its receiver: something in between), the chain's
 // target and Q at it.
 void evaluate_proposal(const MetropolisStepOptions& o, const Transfer& t, uint32_t receiver, IndependentSample& s) {
-  s.t = receiver == kAnySide || !t.valid || t.side == receiver ? t : Transfer{};
+  if (receiver == kAnySide || !t.valid || t.side == receiver)
+    s.t = t;
+  else
+    s.t = Transfer{};
   s.target = chain_target(o, s.t);
   if (s.target > 0) s.density = independent_density(o, s.t);
 }
@@ -231,6 +234,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
   std::array<ReceiverConnection::Draw, kBlock> draws;
   std::array<uint8_t, kBlock> draw_step{};
   std::array<IndependentSample, kBlock> drawn;
+  IndependentSample small;  // a small step's proposal
   std::array<uint32_t, kBlock> receiver{}, batch_index{};
   std::array<UnitPoint, kBlock> batch_u;
   std::array<Transfer, kBlock> batch_t;
@@ -268,10 +272,9 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
       evaluate_proposal(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
     for (size_t i = 0; i < n; ++i) {
       const bool independent = independent_at[i];
-      IndependentSample p;
-      if (independent) {
-        p = drawn[i];
-      } else {
+      IndependentSample& p = independent ? drawn[i] : small;
+      if (!independent) {
+        p = IndependentSample{};
         p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
         evaluate_proposal(options, basic.map(p.u), kAnySide, p);
       }
