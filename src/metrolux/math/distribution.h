@@ -42,9 +42,18 @@ class Distribution1D {
     return {cdf_.data() + 1, n};
   }
   void end_build() {
+    end_build([](size_t, double w) { return w; });
+  }
+  // The same with item i's weight weight_of(i, w), w what the caller wrote for it: a last
+  // per-item pass fused with the prefix sum.
+  template <class WeightOf>
+  void end_build(WeightOf weight_of) {
     cdf_[0] = 0.0;
     double sum = 0.0;
-    for (size_t i = 1; i < cdf_.size(); ++i) cdf_[i] = sum += cdf_[i] > 0 ? cdf_[i] : 0.0;  // also maps NaN to 0
+    for (size_t i = 1; i < cdf_.size(); ++i) {
+      const double w = weight_of(i - 1, cdf_[i]);
+      cdf_[i] = sum += w > 0 ? w : 0.0;  // also maps NaN to 0
+    }
     finish(sum);
   }
 

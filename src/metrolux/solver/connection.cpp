@@ -70,15 +70,13 @@ void ReceiverConnection::rebuild() {
       uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
   auto complement = [&](size_t s) { return std::max(kMinComplement, 1.0 - su_over_area * area_[s / 2]); };
   if (!(albedo_sum > 0)) {
-    for (size_t s = 0; s < sides; ++s) weight[s] = 0.0;
-    receivers_.end_build();  // empty: can_sample() is false
+    receivers_.end_build([](size_t, double) { return 0.0; });  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
-  // radiance has arrived).
+  // radiance has arrived), in the prefix sum's pass.
   const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
-  for (size_t s = 0; s < sides; ++s) weight[s] = complement(s) * (weight[s] + c * albedo(s));
-  receivers_.end_build();
+  receivers_.end_build([&](size_t s, double r) { return complement(s) * (r + c * albedo(s)); });
 }
 
 double ReceiverConnection::bytes_per_patch() const {
