@@ -43,6 +43,14 @@ struct IndependentSample {
   double target = 0;   // the chain's target at u (I, or I with the area floor)
   double density = 1;  // Q(u)
   int rays = 1;        // rays the draw counts: the mapping's, and a gathering step's own
+  // Back to a void proposal (u and the transfer's other fields left as they are: a proposal with
+  // target 0 is neither accepted nor deposited), without building and copying a whole sample.
+  void clear() {
+    t.valid = false;
+    target = 0;
+    density = 1;
+    rays = 1;
+  }
 };
 
 double independent_density(const MetropolisStepOptions& o, const Transfer& t) {
@@ -247,7 +255,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
     for (size_t i = 0; i < n; ++i) {
       independent_at[i] = rng.uniform() < p_independent;
       if (!independent_at[i]) continue;
-      drawn[i] = IndependentSample{};
+      drawn[i].clear();
       receiver[i] = kAnySide;
       proposed[i] = true;
       if (draw_numbers(options, rng, seq, drawn[i], draws[n_draws])) draw_step[n_draws++] = static_cast<uint8_t>(i);
@@ -274,7 +282,7 @@ void run_metropolis_steps(const World& world, const BasicMethod& basic, const Ba
       const bool independent = independent_at[i];
       IndependentSample& p = independent ? drawn[i] : small;
       if (!independent) {
-        p = IndependentSample{};
+        p.clear();
         p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
         evaluate_proposal(options, basic.map(p.u), kAnySide, p);
       }
