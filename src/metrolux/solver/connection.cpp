@@ -237,16 +237,8 @@ void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   }
 }
 
-bool ReceiverConnection::sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const {
-  Draw d{v, true};
-  sample_many(std::span<Draw>(&d, 1));
-  u = d.u;
-  side = d.side;
-  return d.ok;
-}
-
-bool ReceiverConnection::sample(const Numbers& v, UnitPoint& u, uint32_t& side) const {
-  Draw d{v, false};
+bool ReceiverConnection::sample_one(const Numbers& v, bool gathering, UnitPoint& u, uint32_t& side) const {
+  Draw d{v, gathering};
   sample_many(std::span<Draw>(&d, 1));
   u = d.u;
   side = d.side;

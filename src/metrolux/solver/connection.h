@@ -93,9 +93,9 @@ class ReceiverConnection {
   // A connection from the numbers v. Returns false if it is void before any ray (y in a buried
   // part, w below either side's horizon); else u is the proposal and `side` the receiving side
   // it must reach (map(u).side == side, or the proposal is void).
-  bool sample(const Numbers& v, UnitPoint& u, uint32_t& side) const;
+  bool sample(const Numbers& v, UnitPoint& u, uint32_t& side) const { return sample_one(v, false, u, side); }
   // A gathering step from the numbers v (one ray); as sample().
-  bool sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const;
+  bool sample_gathering(const Numbers& v, UnitPoint& u, uint32_t& side) const { return sample_one(v, true, u, side); }
 
   // One draw of a block (sample_many): the numbers and the technique in; out, whether it gave a
   // proposal (`ok`), and if so the proposal u and the receiving side it must reach.
@@ -136,6 +136,8 @@ class ReceiverConnection {
   // The gathering ray from x on receiving side `side`, direction by the numbers (d1, d2); false
   // if there is none.
   bool gathering_ray(uint32_t side, const Vec3& x, double d1, double d2, Ray& ray) const;
+  // One draw by sample_many.
+  bool sample_one(const Numbers& v, bool gathering, UnitPoint& u, uint32_t& side) const;
   // Starts loading what the draws read of side s (triangle, frame, open fraction).
   void prefetch_side(size_t s) const;
 
