@@ -42,9 +42,18 @@ class Distribution1D {
     return {cdf_.data() + 1, n};
   }
   void end_build() {
+    end_build([](size_t, double w) { return w; });
+  }
+  // The same with item i's weight weight_of(i, w), w what the caller wrote for it: a last
+  // per-item pass fused with the prefix sum.
+  template <class WeightOf>
+  void end_build(WeightOf weight_of) {
     cdf_[0] = 0.0;
     double sum = 0.0;
-    for (size_t i = 1; i < cdf_.size(); ++i) cdf_[i] = sum += cdf_[i] > 0 ? cdf_[i] : 0.0;  // also maps NaN to 0
+    for (size_t i = 1; i < cdf_.size(); ++i) {
+      const double w = weight_of(i - 1, cdf_[i]);
+      cdf_[i] = sum += w > 0 ? w : 0.0;  // also maps NaN to 0
+    }
     finish(sum);
   }
 
@@ -56,6 +65,8 @@ class Distribution1D {
   double cdf(size_t i) const { return cdf_[i]; }
   // Probability of item i (0 for zero-weight items).
   double pmf(size_t i) const { return cdf_[i + 1] - cdf_[i]; }
+  // Starts loading what pmf(i) and cdf(i) read (a prefetch; no effect on any result).
+  void prefetch(size_t i) const { __builtin_prefetch(&cdf_[i]); }
 
   // Item for u in [0,1): the i with cdf[i] <= u < cdf[i+1] (never a zero-weight item). If
   // u_rescaled is given, it receives (u - cdf[i]) / pmf(i) in [0,1), to reuse u (paper §2.1).
