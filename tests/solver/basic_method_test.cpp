@@ -139,6 +139,57 @@ TEST(BasicMethod, FrozenGlossySourcesGiveTheStatesRadianceBitForBit) {
   check("changed state, rebuilt");
 }
 
+// A mapping with more glossy slots than rays per iteration computes a glossy source's lobe
+// probability and R per ray instead of freezing them at rebuild: the same rays, radiance and
+// densities bit for bit as the frozen ones, in map_batch and one at a time, and the same lobe
+// probabilities for every side, on a solved state and after it changed and both were rebuilt.
+TEST(BasicMethod, GlossySourcesComputedPerRayAreTheFrozenOnesBitForBit) {
+  const World world = make_world("room", 3000);
+  SolverOptions o;
+  o.rays = 60000;
+  o.threads = 1;
+  RadianceState state = solve(world, o);
+  ASSERT_GT(state.glossy_slot_count(), 0u);
+  BasicMethod frozen(world, state), per_ray(world, state, 0);
+  auto check = [&](const char* when) {
+    for (size_t s = 0; s < state.side_count(); ++s)
+      ASSERT_EQ(frozen.lobe_probability(s), per_ray.lobe_probability(s)) << when << ": side " << s;
+    Rng rng(17, 0);
+    std::vector<UnitPoint> u(BasicMethod::kBatch);
+    std::vector<Transfer> a(u.size()), b(u.size());
+    int rays = 0, glossy = 0;
+    for (int batch = 0; batch < 300; ++batch) {
+      for (UnitPoint& p : u) p = uniform_point(rng);
+      frozen.map_batch(u, a);
+      per_ray.map_batch(u, b);
+      for (size_t i = 0; i < u.size(); ++i) {
+        ASSERT_EQ(a[i].valid, b[i].valid) << when;
+        ASSERT_TRUE(!a[i].valid || (a[i].E == b[i].E && a[i].E_ind == b[i].E_ind && a[i].side == b[i].side &&
+                                    a[i].importance == b[i].importance && a[i].pdf_w_cosine == b[i].pdf_w_cosine))
+            << when << ": batch " << batch << ", point " << i;
+        TransferRay ra, rb;
+        const bool ok = frozen.make_ray(u[i], ra);
+        ASSERT_EQ(ok, per_ray.make_ray(u[i], rb)) << when;
+        if (!ok) continue;
+        ++rays;
+        ASSERT_TRUE(ra.ray.dir == rb.ray.dir && ra.pdf_w == rb.pdf_w && ra.L_refl == rb.L_refl && ra.L_emit == rb.L_emit)
+            << when << ": source side " << ra.source;
+        glossy += frozen.lobe_probability(ra.source) > 0;
+      }
+    }
+    EXPECT_GT(rays, 5000) << when;
+    EXPECT_GT(glossy, 500) << when;  // the lobe path is exercised
+  };
+  check("solved state");
+  for (size_t k = 0; k < state.slot_count(); k += 2) {
+    SideState& st = state.slot_state(k);
+    st.Ld = st.Ld * 0.5f;
+  }
+  frozen.rebuild();
+  per_ray.rebuild();
+  check("changed state, rebuilt");
+}
+
 TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {
   const World world = make_world("cornell", 400);
   const RadianceState before(world);

@@ -25,15 +25,14 @@ namespace metrolux {
 // carries none); p_glossy is capped at 0.9 so that the cosine keeps the whole hemisphere covered.
 // At contacts, A is the side's open area and buried parts neither shoot nor receive
 // (open_area.cpp); with nothing buried the mapping is the one of docs/DESIGN.md §4 unchanged.
-BasicMethod::BasicMethod(const World& world, const RadianceState& state) : world_(world), state_(state) {
+BasicMethod::BasicMethod(const World& world, const RadianceState& state, size_t rays_per_iteration)
+    : world_(world), state_(state), rays_per_iteration_(rays_per_iteration) {
   for (size_t s = 0; s < state.side_count(); ++s)
     if (!is_black(state.emitted(s))) emitting_sides_.push_back(static_cast<uint32_t>(s));
   rebuild();
 }
 
 namespace {
-// pi Lum(M), M = Le + Ld, clamped at 0: the main part's exitance per unit area.
-double main_exitance(Rgb main_radiance) { return kPi * std::max(0.0f, luminance(main_radiance)); }
 // The side's power pi A_open Lum(M) (the buried part shoots nothing, open_area.h); 0 if not finite.
 double side_power(double main_exitance, float open_area) {
   const double power = open_area * main_exitance;
@@ -41,23 +40,20 @@ double side_power(double main_exitance, float open_area) {
 }
 }  // namespace
 
-void BasicMethod::compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w) {
-  const double main = main_exitance(main_radiance);
-  w[s] = side_power(main, open_area);
-  if (glossy_sources_.empty() || !state_.has_glossy(s)) return;
-  GlossySource& gs = glossy_sources_[state_.glossy_index(s)];
-  gs = GlossySource{};
+BasicMethod::GlossySource BasicMethod::compute_glossy_source(size_t s, double main) const {
+  GlossySource gs;
   const Brdfs& brdfs = world_.brdfs();
   const GlossySide& st = state_.glossy(s);
   const uint32_t mat = world_.material_id(RadianceState::patch_of(s));
   // glossy_weight is 0 in these two cases (its own first tests), and so is p_glossy.
-  if (!brdfs.material(mat).is_glossy() || !st.rep.valid()) return;
+  if (!brdfs.material(mat).is_glossy() || !st.rep.valid()) return gs;
   const float cos_rep = dot(st.rep.w_world, state_.side_normal(s));
-  if (!(cos_rep > 0)) return;
+  if (!(cos_rep > 0)) return gs;
   const Rgb R = gs.R = state_.glossy_weight(s, false);  // capped: the cosine part stays >= 0
-  if (!(main > 0)) return;
+  if (!(main > 0)) return gs;
   const double lobe_mass = luminance(R * (brdfs.rho(mat, cos_rep) - brdfs.material(mat).kd));
   if (lobe_mass > 0 && std::isfinite(lobe_mass)) gs.p_glossy = static_cast<float>(std::min(0.9, lobe_mass / main));
+  return gs;
 }
 
 
@@ -69,21 +65,31 @@ void BasicMethod::rebuild() {
     std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
   });
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
-  // or has a slot (a side without one has Ld = 0 and no representative).
-  if (glossy_sources_.size() != state_.glossy_side_count())
+  // or has a slot (a side without one has Ld = 0 and no representative). The glossy sources are
+  // frozen only while there are no more glossy slots than rays to read them.
+  const bool freeze = state_.glossy_side_count() > 0 && state_.glossy_slot_count() <= rays_per_iteration_;
+  if (!freeze)
+    std::vector<GlossySource>().swap(glossy_sources_);
+  else if (glossy_sources_.size() != state_.glossy_side_count())
     glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
+  // Side s's power, and its frozen glossy source if it has one.
+  const auto compute_side = [&](size_t s, Rgb main_radiance, float open_area) {
+    const double main = main_exitance(main_radiance);
+    w[s] = side_power(main, open_area);
+    if (freeze && state_.has_glossy(s)) glossy_sources_[state_.glossy_index(s)] = compute_glossy_source(s, main);
+  };
   // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
   // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
-  for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s), w);
+  for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
       const SlotInfo& info = state_.slot_info(k);
       const Rgb Ld = state_.slot_state(k).Ld;
-      if (!info.emits && !info.glossy) {  // the common case, without any per-side lookup
+      if (!info.emits && !(freeze && info.glossy)) {  // the common case, without any per-side lookup
         w[info.side] = side_power(main_exitance(Ld), info.open_area);
         continue;
       }
-      compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area, w);
+      compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area);
     }
   });
   cdf_.end_build();
@@ -171,10 +177,10 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   const Vec3 n_y = state_.side_normal(src);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
-  const GlossySource* gs = glossy_source(src);
+  const GlossySource gs = glossy_source(src);
   Vec3 w_rep{};
-  if (gs && !is_black(gs->R)) w_rep = state_.glossy(src).rep.w_world;  // p_glossy > 0 only if so
-  const float pg = gs ? gs->p_glossy : 0.0f;
+  if (!is_black(gs.R)) w_rep = state_.glossy(src).rep.w_world;  // p_glossy > 0 only if so
+  const float pg = gs.p_glossy;
   const bool glossy = u[2] < pg;
   const float u3 = static_cast<float>(glossy ? u[2] / pg : (u[2] - pg) / (1.0 - pg));
   const float u4 = static_cast<float>(u[3]);
@@ -201,7 +207,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   r.L_emit = state_.emitted(src);
   // >= 0: so is every deposit. R frozen at rebuild: reflected_radiance(src, w, false) bit for bit.
-  r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs ? gs->R : Rgb{0}, mat, frame, w_rep, w);
+  r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs.R, mat, frame, w_rep, w);
   return true;
 }
 
@@ -243,15 +249,22 @@ inline void touch(float v) { asm volatile("" : : "g"(v)); }
 }  // namespace
 
 // What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
-// fraction and material id, the side's radiance and frozen glossy part (the vertices need the
-// triangle first: map_batch prefetches them next).
+// fraction and material id, the side's radiance and its frozen glossy source, or without those
+// the side's glossy state it is computed from (the vertices need the triangle first: map_batch
+// prefetches them next).
 void BasicMethod::prefetch_source(size_t src) const {
   const size_t p = RadianceState::patch_of(src);
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
   __builtin_prefetch(&world_.mesh().material_ids[p]);
   __builtin_prefetch(&state_.side(src));
-  if (const GlossySource* g = glossy_source(src)) __builtin_prefetch(g);
+  if (state_.has_glossy(src)) {
+    const size_t g = state_.glossy_index(src);
+    if (!glossy_sources_.empty())
+      __builtin_prefetch(&glossy_sources_[g]);
+    else
+      __builtin_prefetch(&state_.glossy(src));
+  }
   touch(world_.open_area().fraction(src));
 }
 
@@ -281,7 +294,7 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
-    if (const GlossySource* g = glossy_source(src[i]); g && !is_black(g->R))
+    if (!glossy_sources_.empty() && state_.has_glossy(src[i]) && !is_black(glossy_sources_[state_.glossy_index(src[i])].R))
       __builtin_prefetch(&state_.glossy(src[i]));
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).

@@ -49,8 +49,13 @@ class BasicMethod {
  public:
   // Freezes the radiance of `state` for one iteration: CDF over sides by power
   // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch
-  // (Morton) order, and each glossy side's lobe probability (see the .cpp).
-  BasicMethod(const World& world, const RadianceState& state);
+  // (Morton) order, and each glossy side's lobe probability (see the .cpp). `rays_per_iteration`
+  // is about how many rays will be mapped before the next rebuild: the glossy sources' lobe
+  // probability and R are frozen at each rebuild while the glossy sides with a slot are no more
+  // than that, and computed per ray from the (frozen) state otherwise, with the same bits (work
+  // per side and iteration pays only where a side sends about a ray per iteration, docs/DESIGN.md
+  // §7.7).
+  explicit BasicMethod(const World& world, const RadianceState& state, size_t rays_per_iteration = SIZE_MAX);
 
   // Freezes the radiance again from the state as it is now, reusing this mapping's storage: the
   // powers of the emitting sides and of the sides with a slot (every other side has none), one
@@ -108,36 +113,39 @@ class BasicMethod {
   // if this mapping cannot tell (empty, or a remembered one that does not know u1).
   bool source_of(double u1, size_t& src, double& u1r, float& pg) const;
   struct Remembering {};
-  BasicMethod(const World& world, const RadianceState& state, Remembering) : world_(world), state_(state) {}
-  // Side s's power from its main radiance Le + Ld and open area, and (if glossy) its lobe
-  // probability from the state as it is now, into w[s] and p_glossy_.
-  void compute_side(size_t s, Rgb main_radiance, float open_area, std::span<double> w);
+  BasicMethod(const World& world, const RadianceState& state, Remembering)
+      : world_(world), state_(state), rays_per_iteration_(0) {}
 
   const World& world_;
   const RadianceState& state_;
   Distribution1D cdf_;
-  // What make_ray needs of a glossy side's lobe besides w_rep, frozen with the radiance (the
-  // state changes only between iterations, at the update that precedes rebuild): per glossy side
-  // (by RadianceState::glossy_index); empty when the world has no glossy material. Computed by
-  // rebuild for the sides it gives a power (the emitting ones and those with a slot), where the
-  // lobe probability needs R anyway, instead of once per ray (issue 11; docs/DESIGN.md §7.7).
-  // Slots are never taken away, so the sides rebuild computes only ever grow in number and the
-  // others keep the all-zero entry they were allocated with: no pass over every glossy side.
+  // What make_ray needs of a glossy side's lobe besides w_rep; all zero for a diffuse side.
   struct GlossySource {
     float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep
     Rgb R{0};            // RadianceState::glossy_weight(s, false) (capped); black: no difference term
   };
+  // Side s's GlossySource from the state as it is now, given its main exitance pi Lum(Le + Ld).
+  GlossySource compute_glossy_source(size_t s, double main_exitance) const;
+  // The frozen GlossySources (the state changes only between iterations, at the update that
+  // precedes rebuild), per glossy side by RadianceState::glossy_index, while the glossy slots are
+  // no more than rays_per_iteration_ (else empty, and make_ray computes them). Computed by
+  // rebuild for the sides it gives a power (the emitting ones and those with a slot). Slots are
+  // never taken away, so the sides rebuild computes only ever grow in number and the others keep
+  // the all-zero entry they were allocated with: no pass over every glossy side.
   std::vector<GlossySource> glossy_sources_;
+  size_t rays_per_iteration_;
   std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
   std::vector<RememberedSource> remembered_;   // only in a remembered() mapping
-  // Side s's GlossySource, or nullptr for a side of a diffuse patch.
-  const GlossySource* glossy_source(size_t s) const {
-    return glossy_sources_.empty() || !state_.has_glossy(s) ? nullptr : &glossy_sources_[state_.glossy_index(s)];
+  // Side s's GlossySource for this iteration: frozen or computed (the same bits); all zero for a
+  // side of a diffuse patch.
+  GlossySource glossy_source(size_t s) const {
+    if (!state_.has_glossy(s)) return {};
+    if (!glossy_sources_.empty()) return glossy_sources_[state_.glossy_index(s)];
+    return compute_glossy_source(s, main_exitance(state_.main_radiance(s)));
   }
-  float p_glossy(size_t s) const {
-    const GlossySource* g = glossy_source(s);
-    return g ? g->p_glossy : 0.0f;
-  }
+  float p_glossy(size_t s) const { return glossy_source(s).p_glossy; }
+  // pi Lum(M), M = Le + Ld, clamped at 0: the main part's exitance per unit area.
+  static double main_exitance(Rgb main_radiance) { return kPi * std::max(0.0f, luminance(main_radiance)); }
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).
   bool make_ray_from(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   // Prefetches what make_ray_from reads of side src, and what finish reads of the hit's side.

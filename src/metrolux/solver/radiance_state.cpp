@@ -24,7 +24,7 @@ RadianceState::RadianceState(const World& world)
   for (size_t w = 0; w < words; ++w) {
     CHECK_MSG(glossy_patches <= UINT32_MAX, "{} glossy patches: more than the index holds", glossy_patches);
     glossy_rank_[w] = static_cast<uint32_t>(glossy_patches);
-    glossy_patches += static_cast<size_t>(std::popcount(glossy_bits_[w]));
+    glossy_patches += static_cast<size_t>(bit_count(glossy_bits_[w]));
   }
   glossy_.resize(2 * glossy_patches);
 }
@@ -41,6 +41,7 @@ uint32_t RadianceState::add_slot(size_t s) {
   info.open_area = world_->open_area_of(s);
   info.glossy = has_glossy(s);
   info.emits = !is_black(emitted(s));
+  if (info.glossy) ++glossy_slots_;
   const auto k = static_cast<uint32_t>(slots_.push_back(SideState{}));
   slot_info_.push_back(info);
   slot_of_[s] = k;

@@ -18,10 +18,10 @@
 // materials): a diffuse side's C is always 0 and its representatives are never offered anything,
 // so a diffuse scene pays nothing for them.
 #include "metrolux/math/frame.h"
+#include "metrolux/util/bit_count.h"
 #include "metrolux/util/chunked_vector.h"
 #include "metrolux/world/world.h"
 
-#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -74,6 +74,8 @@ class RadianceState {
 
   // The slots: sides that have (or had) a value, in the order they got it.
   size_t slot_count() const { return slots_.size(); }
+  // The slots whose side is a side of a glossy patch (has_glossy).
+  size_t glossy_slot_count() const { return glossy_slots_; }
   // Side s's slot, or kNoSlot.
   uint32_t slot_of(size_t s) const { return slot_of_[s]; }
   // Side s's slot, appended if it has none.
@@ -96,6 +98,8 @@ class RadianceState {
   const GlossySide& glossy(size_t s) const { return has_glossy(s) ? glossy_[glossy_index(s)] : kNoGlossy; }
   // The glossy part of side s to write; s must be a side of a glossy patch (has_glossy).
   GlossySide& glossy(size_t s);
+  // The glossy part of the side with this glossy_index.
+  GlossySide& glossy_by_index(size_t g) { return glossy_[g]; }
   // Number of sides with a GlossySide (2 per glossy patch).
   size_t glossy_side_count() const { return glossy_.size(); }
   // Dense index of side s among the glossy sides, 2 * (glossy patches before s's) + back; s must
@@ -103,7 +107,7 @@ class RadianceState {
   size_t glossy_index(size_t s) const {
     const size_t p = patch_of(s), word = p / 64;
     const uint64_t below = glossy_bits_[word] & ((uint64_t{1} << (p % 64)) - 1);
-    return 2 * (glossy_rank_[word] + static_cast<size_t>(std::popcount(below))) + (s & 1);
+    return 2 * (glossy_rank_[word] + static_cast<size_t>(bit_count(below))) + (s & 1);
   }
   static size_t patch_of(size_t s) { return s / 2; }
   static bool is_front(size_t s) { return (s & 1) == 0; }
@@ -177,6 +181,7 @@ class RadianceState {
   std::vector<GlossySide> glossy_;     // by glossy_index
   std::vector<uint64_t> glossy_bits_;  // bit p: patch p is glossy
   std::vector<uint32_t> glossy_rank_;  // glossy patches in the words before each word
+  size_t glossy_slots_ = 0;            // slots of glossy sides
 };
 
 }  // namespace metrolux

@@ -114,18 +114,12 @@ class IterationDriver {
   // Phase 1: every chain runs its share of `steps` on the frozen radiance.
   void shoot(long long steps, bool metropolis_now) {
     // The mapping is rebuilt in place (no allocation, no page faults); what the chains' carry-over
-    // needs of the last one is remembered first.
+    // needs of the last one was remembered at the end of the last iteration's steps.
     arena_.execute([&] {
-      if (!basic_) {
-        basic_ = std::make_unique<BasicMethod>(world_, state_);
-        return;
-      }
-      std::vector<UnitPoint> points;
-      if (previous_was_metropolis_)
-        for (const TransferChain& c : chains_)
-          if (c.chain.has_state()) points.push_back(c.chain.point());
-      previous_basic_ = std::make_unique<BasicMethod>(basic_->remembered(points));
-      basic_->rebuild();
+      if (!basic_)
+        basic_ = std::make_unique<BasicMethod>(world_, state_, static_cast<size_t>(K_));
+      else
+        basic_->rebuild();
     });
     if (!basic_->can_shoot()) fail("{}: no patch carries power: nothing to shoot", world_.scene().name);
     const BasicMethod* previous = previous_was_metropolis_ ? previous_basic_.get() : nullptr;
@@ -151,6 +145,12 @@ class IterationDriver {
                              o_.method == SolverMethod::shooting && o_.stratified_shooting, cb_.cancel);
       });
     });
+    // Before the update changes the state the mapping may read its glossy sources from.
+    std::vector<UnitPoint> points;
+    if (metropolis_now)
+      for (const TransferChain& c : chains_)
+        if (c.chain.has_state()) points.push_back(c.chain.point());
+    previous_basic_ = std::make_unique<BasicMethod>(basic_->remembered(points));
   }
 
   // Phase 2: the chains' tallies and deposits, in chain order; returns b of the iteration.
