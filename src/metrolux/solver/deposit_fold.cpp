@@ -12,53 +12,58 @@ namespace metrolux {
 
 namespace {
 
-// The unweighted deposit of transfer t (valid); true if its receiver is glossy (g then filled).
-bool make_deposit(const World& world, const Transfer& t, Deposit& d, GlossyDeposit& g) {
+// The unweighted deposit of transfer t (valid) into d, and its glossy part into *g if its
+// receiver is glossy (g must then be given).
+void make_deposit(const World& world, const Transfer& t, Deposit& d, GlossyDeposit* g) {
   DCHECK(t.valid);
-  d = Deposit{};
+  DCHECK(t.glossy_receiver == (g != nullptr));
   d.side = t.side;
+  d.glossy = t.glossy_receiver;
   d.main = t.rho * t.E * kInvPi;
   d.main_ind = t.rho * t.E_ind * kInvPi;
-  if (!t.glossy_receiver) return false;
+  if (!g) return;
   const uint32_t mat = world.material_id(RadianceState::patch_of(t.side));
   const Rgb da = world.brdfs().delta_a(mat, t.cos_x);
-  g.dlum = std::abs(luminance(t.E * da));
-  g.dlum_ind = std::abs(luminance(t.E_ind * da));
-  g.E = t.E;
-  g.E_ind = t.E_ind;
-  g.wi = t.wi_world;
-  return true;
+  g->dlum = std::abs(luminance(t.E * da));
+  g->dlum_ind = std::abs(luminance(t.E_ind * da));
+  g->E = t.E;
+  g->E_ind = t.E_ind;
+  g->wi = t.wi_world;
 }
 
-// Appends d with these weights (nothing unless one is > 0).
-void push_weighted(Deposit d, const GlossyDeposit* g, double scaled_weight, double absolute_weight,
-                   DepositBuffer& out) {
-  if (!(scaled_weight > 0) && !(absolute_weight > 0)) return;
+// d's weights (at least one > 0).
+void set_weights(Deposit& d, double scaled_weight, double absolute_weight) {
   d.scaled_weight = scaled_weight > 0 ? static_cast<float>(scaled_weight) : 0.0f;
   d.absolute_weight = absolute_weight > 0 ? static_cast<float>(absolute_weight) : 0.0f;
-  out.push(d, g);
 }
+
+bool any_weight(double scaled_weight, double absolute_weight) { return scaled_weight > 0 || absolute_weight > 0; }
 
 }  // namespace
 
+// Written in place in the buffer (a Deposit built beside it and copied in cost shooting a
+// twelfth of its time at 22k patches, in partial-store stalls).
 void record_deposit(const World& world, const Transfer& t, double scaled_weight, double absolute_weight,
                     DepositBuffer& out) {
-  if (!(scaled_weight > 0) && !(absolute_weight > 0)) return;
-  Deposit d;
-  GlossyDeposit g;
-  const bool glossy = make_deposit(world, t, d, g);
-  push_weighted(d, glossy ? &g : nullptr, scaled_weight, absolute_weight, out);
+  if (!any_weight(scaled_weight, absolute_weight)) return;
+  Deposit& d = out.deposits.emplace_back();
+  make_deposit(world, t, d, t.glossy_receiver ? &out.glossy.emplace_back() : nullptr);
+  set_weights(d, scaled_weight, absolute_weight);
 }
 
 void StateDeposit::start(const World& world, const Transfer& t, double scaled_weight, double absolute_weight) {
   active_ = true;
-  d_.glossy = make_deposit(world, t, d_, g_);
+  make_deposit(world, t, d_, t.glossy_receiver ? &g_ : nullptr);
   scaled_ = scaled_weight;
   absolute_ = absolute_weight;
 }
 
 void StateDeposit::flush(DepositBuffer& out) {
-  if (active_) push_weighted(d_, d_.glossy ? &g_ : nullptr, scaled_, absolute_, out);
+  if (active_ && any_weight(scaled_, absolute_)) {
+    Deposit d = d_;
+    set_weights(d, scaled_, absolute_);
+    out.push(d, d.glossy ? &g_ : nullptr);
+  }
   scaled_ = absolute_ = 0;
 }
 
@@ -127,6 +132,7 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
 namespace {
 
 constexpr size_t kSlotsPerBlock = 4096;  // slots per block of the update (fixed: determinism)
+constexpr size_t kGlossyAhead = 8;       // slots between a glossy side's prefetch and its update
 
 }  // namespace
 
@@ -157,6 +163,16 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
     double change = 0, power = 0;
     const size_t end = std::min(slots, (block + 1) * kSlotsPerBlock);
     for (size_t k = block * kSlotsPerBlock; k < end; ++k) {
+      // The glossy sides' sums and state are by glossy index, not by slot: fetched ahead (the
+      // slots not yet in side order reach them at random).
+      if (k + kGlossyAhead < end) {
+        const SlotInfo& ahead = state.slot_info(k + kGlossyAhead);
+        if (ahead.glossy) {
+          const size_t g = state.glossy_index(ahead.side);
+          __builtin_prefetch(&glossy_sums_[g]);
+          __builtin_prefetch(&state.glossy_by_index(g));
+        }
+      }
       const SlotInfo& info = state.slot_info(k);
       const size_t side = info.side;
       SideState& st = state.slot_state(k);
@@ -178,7 +194,7 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
       if (info.glossy) {
         const size_t g = state.glossy_index(side);
         gsum = &glossy_sums_[g];
-        GlossySide& gs = state.glossy(side);
+        GlossySide& gs = state.glossy_by_index(g);
         gs.C = static_cast<float>((gsum->c * b + gsum->c_abs) * inv);
         gs.C_ind = static_cast<float>((gsum->c_ind * b + gsum->c_ind_abs) * inv);
         C = gs.C;
