@@ -26,6 +26,22 @@ Rgb emitted_radiance(const World& world) {
   return Rgb{0};
 }
 
+// A solved state of the room at 3000 patches (glossy floor, contacts).
+RadianceState solved_room(const World& world) {
+  SolverOptions o;
+  o.rays = 60000;
+  o.threads = 1;
+  return solve(world, o);
+}
+
+// Halves Ld on every other slot: the caps (and so R) change there; the representatives stay.
+void halve_every_other_slot(RadianceState& state) {
+  for (size_t k = 0; k < state.slot_count(); k += 2) {
+    SideState& st = state.slot_state(k);
+    st.Ld = st.Ld * 0.5f;
+  }
+}
+
 TEST(BasicMethod, MapIsDeterministicAndCarriesTheShootingEstimateAndItsImportance) {
   const World world = make_world("cornell", 400);
   const RadianceState state(world);  // Ld = 0: only the light carries power
@@ -67,10 +83,7 @@ TEST(BasicMethod, MapIsDeterministicAndCarriesTheShootingEstimateAndItsImportanc
 // glossy sources and receivers (the room's floor) and contacts, for batches of every size.
 TEST(BasicMethod, BatchAndHalvesGiveMapBitForBit) {
   const World world = make_world("room", 3000);
-  SolverOptions o;
-  o.rays = 60000;
-  o.threads = 1;
-  const RadianceState state = solve(world, o);
+  const RadianceState state = solved_room(world);
   const BasicMethod basic(world, state);
   ASSERT_TRUE(basic.can_shoot());
   auto same = [](const Transfer& a, const Transfer& b) {
@@ -111,10 +124,7 @@ TEST(BasicMethod, BatchAndHalvesGiveMapBitForBit) {
 // was rebuilt (the frozen R follows the state; a side's entry is not left from the last rebuild).
 TEST(BasicMethod, FrozenGlossySourcesGiveTheStatesRadianceBitForBit) {
   const World world = make_world("room", 3000);
-  SolverOptions o;
-  o.rays = 60000;
-  o.threads = 1;
-  RadianceState state = solve(world, o);
+  RadianceState state = solved_room(world);
   BasicMethod basic(world, state);
   ASSERT_TRUE(basic.can_shoot());
   auto check = [&](const char* when) {
@@ -130,11 +140,7 @@ TEST(BasicMethod, FrozenGlossySourcesGiveTheStatesRadianceBitForBit) {
     EXPECT_GT(glossy, 500) << when;  // the glossy path is exercised
   };
   check("solved state");
-  // Halve Ld on every other slot: the caps (and so R) change there; the representatives stay.
-  for (size_t k = 0; k < state.slot_count(); k += 2) {
-    SideState& st = state.slot_state(k);
-    st.Ld = st.Ld * 0.5f;
-  }
+  halve_every_other_slot(state);
   basic.rebuild();
   check("changed state, rebuilt");
 }
@@ -145,10 +151,7 @@ TEST(BasicMethod, FrozenGlossySourcesGiveTheStatesRadianceBitForBit) {
 // probabilities for every side, on a solved state and after it changed and both were rebuilt.
 TEST(BasicMethod, GlossySourcesComputedPerRayAreTheFrozenOnesBitForBit) {
   const World world = make_world("room", 3000);
-  SolverOptions o;
-  o.rays = 60000;
-  o.threads = 1;
-  RadianceState state = solve(world, o);
+  RadianceState state = solved_room(world);
   ASSERT_GT(state.glossy_slot_count(), 0u);
   BasicMethod frozen(world, state), per_ray(world, state, 0);
   auto check = [&](const char* when) {
@@ -181,10 +184,7 @@ TEST(BasicMethod, GlossySourcesComputedPerRayAreTheFrozenOnesBitForBit) {
     EXPECT_GT(glossy, 500) << when;  // the lobe path is exercised
   };
   check("solved state");
-  for (size_t k = 0; k < state.slot_count(); k += 2) {
-    SideState& st = state.slot_state(k);
-    st.Ld = st.Ld * 0.5f;
-  }
+  halve_every_other_slot(state);
   frozen.rebuild();
   per_ray.rebuild();
   check("changed state, rebuilt");

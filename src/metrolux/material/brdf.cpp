@@ -20,11 +20,6 @@ Brdfs::Brdfs(const std::vector<Material>& materials) : materials_(materials) {
   }
 }
 
-const GlossyTable* Brdfs::table(uint32_t mat) const {
-  int t = table_of_[mat];
-  return t < 0 ? nullptr : tables_[t].get();
-}
-
 Rgb Brdfs::f(uint32_t mat, Vec3 wi, Vec3 wo) const {
   if (wi.z <= 0 || wo.z <= 0) return Rgb(0.0f);
   const Material& m = materials_[mat];

@@ -13,6 +13,8 @@
 #include "metrolux/material/material.h"
 #include "metrolux/math/vec.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -50,10 +52,21 @@ class GlossyTable {
   explicit GlossyTable(float exponent, int resolution = 64);
   float exponent() const { return exponent_; }
   int resolution() const { return static_cast<int>(g_.size()); }
-  float g(float cos_i) const;  // glossy directional albedo per unit ks
-  float h(float cos_i) const;  // albedo of |lobe - g/pi| per unit ks
+  float g(float cos_i) const { return interpolate(g_, cos_i); }  // glossy directional albedo per unit ks
+  float h(float cos_i) const { return interpolate(h_, cos_i); }  // albedo of |lobe - g/pi| per unit ks
  private:
-  float interpolate(const std::vector<float>& values, float cos_i) const;
+  // Inline: the mapping looks g or h up two or three times per ray.
+  float interpolate(const std::vector<float>& values, float cos_i) const {
+    const float c = std::clamp(cos_i, 0.0f, 1.0f);
+    const int last = static_cast<int>(values.size()) - 1;
+    int k = std::min(static_cast<int>(std::sqrt(c) * static_cast<float>(last)), last - 1);
+    // sqrt rounding can put c just outside [c_k, c_k+1]; step to the right interval.
+    if (k > 0 && c < nodes_[k]) --k;
+    if (k < last - 1 && c > nodes_[k + 1]) ++k;
+    const float c0 = nodes_[k], c1 = nodes_[k + 1];
+    const float w = std::clamp((c - c0) / (c1 - c0), 0.0f, 1.0f);
+    return std::lerp(values[k], values[k + 1], w);  // exact at the nodes (g(1) == 1)
+  }
   float exponent_;
   std::vector<float> g_, h_;
   std::vector<float> nodes_;  // the nodes cos_k = (k/(resolution-1))^2, in float
@@ -67,7 +80,10 @@ class Brdfs {
   const Material& material(uint32_t id) const { return materials_[id]; }
   uint32_t size() const { return static_cast<uint32_t>(materials_.size()); }
   // The table of a glossy material's exponent, or nullptr if the material is not glossy.
-  const GlossyTable* table(uint32_t mat) const;
+  const GlossyTable* table(uint32_t mat) const {
+    const int t = table_of_[mat];
+    return t < 0 ? nullptr : tables_[t].get();
+  }
   size_t table_count() const { return tables_.size(); }
 
   // kd/pi + ks lobe(wi, wo); 0 if wi.z <= 0 or wo.z <= 0.

@@ -124,19 +124,4 @@ GlossyTable::GlossyTable(float exponent, int resolution) : exponent_(exponent) {
   }
 }
 
-float GlossyTable::interpolate(const std::vector<float>& values, float cos_i) const {
-  float c = std::clamp(cos_i, 0.0f, 1.0f);
-  int last = static_cast<int>(values.size()) - 1;
-  int k = std::min(static_cast<int>(std::sqrt(c) * last), last - 1);
-  // sqrt rounding can put c just outside [c_k, c_k+1]; step to the right interval.
-  if (k > 0 && c < nodes_[k]) --k;
-  if (k < last - 1 && c > nodes_[k + 1]) ++k;
-  const float c0 = nodes_[k], c1 = nodes_[k + 1];
-  float w = std::clamp((c - c0) / (c1 - c0), 0.0f, 1.0f);
-  return std::lerp(values[k], values[k + 1], w);  // exact at the nodes (g(1) == 1)
-}
-
-float GlossyTable::g(float cos_i) const { return interpolate(g_, cos_i); }
-float GlossyTable::h(float cos_i) const { return interpolate(h_, cos_i); }
-
 }  // namespace metrolux

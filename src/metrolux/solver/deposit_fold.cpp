@@ -115,8 +115,9 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
     if (d.glossy) {
       DCHECK(next_glossy < buffer.glossy.size());
       const GlossyDeposit& g = buffer.glossy[next_glossy++];
-      GlossySide& st = state.glossy(d.side);
-      GlossySums& gs = glossy_sums_[state.glossy_index(d.side)];
+      const size_t gi = state.glossy_index(d.side);
+      GlossySide& st = state.glossy_by_index(gi);
+      GlossySums& gs = glossy_sums_[gi];
       gs.c += g.dlum * ws;
       gs.c_ind += g.dlum_ind * ws;
       gs.c_abs += g.dlum * wa;
