@@ -175,7 +175,8 @@ TEST(BasicMethod, GlossySourcesComputedPerRayAreTheFrozenOnesBitForBit) {
         ASSERT_EQ(ok, per_ray.make_ray(u[i], rb)) << when;
         if (!ok) continue;
         ++rays;
-        ASSERT_TRUE(ra.ray.dir == rb.ray.dir && ra.pdf_w == rb.pdf_w && ra.L_refl == rb.L_refl && ra.L_emit == rb.L_emit)
+        ASSERT_TRUE(ra.ray.dir == rb.ray.dir && ra.pdf_w == rb.pdf_w && ra.L_refl == rb.L_refl &&
+                    ra.L_emit == rb.L_emit)
             << when << ": source side " << ra.source;
         glossy += frozen.lobe_probability(ra.source) > 0;
       }

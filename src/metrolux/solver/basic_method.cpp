@@ -206,7 +206,8 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.density_a = P_src / gy.area;
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   r.L_emit = state_.emitted(src);
-  // >= 0: so is every deposit. R frozen at rebuild: reflected_radiance(src, w, false) bit for bit.
+  // >= 0: so is every deposit. R frozen at rebuild or computed now from the frozen state:
+  // reflected_radiance(src, w, false) bit for bit.
   r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs.R, mat, frame, w_rep, w);
   return true;
 }
@@ -263,7 +264,7 @@ void BasicMethod::prefetch_source(size_t src) const {
     if (!glossy_sources_.empty())
       __builtin_prefetch(&glossy_sources_[g]);
     else
-      __builtin_prefetch(&state_.glossy(src));
+      __builtin_prefetch(&state_.glossy_by_index(g));
   }
   touch(world_.open_area().fraction(src));
 }
@@ -294,8 +295,10 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
-    if (!glossy_sources_.empty() && state_.has_glossy(src[i]) && !is_black(glossy_sources_[state_.glossy_index(src[i])].R))
-      __builtin_prefetch(&state_.glossy(src[i]));
+    // (Computed glossy sources had their state prefetched with the rest.)
+    if (glossy_sources_.empty() || !state_.has_glossy(src[i])) continue;
+    const size_t g = state_.glossy_index(src[i]);
+    if (!is_black(glossy_sources_[g].R)) __builtin_prefetch(&state_.glossy_by_index(g));
   }
   // 3. The rays, compacted (index[k]: the point ray k belongs to).
   std::array<TransferRay, kBatch> rays;

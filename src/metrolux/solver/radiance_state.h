@@ -100,6 +100,7 @@ class RadianceState {
   GlossySide& glossy(size_t s);
   // The glossy part of the side with this glossy_index.
   GlossySide& glossy_by_index(size_t g) { return glossy_[g]; }
+  const GlossySide& glossy_by_index(size_t g) const { return glossy_[g]; }
   // Number of sides with a GlossySide (2 per glossy patch).
   size_t glossy_side_count() const { return glossy_.size(); }
   // Dense index of side s among the glossy sides, 2 * (glossy patches before s's) + back; s must
