@@ -188,3 +188,24 @@ TEST(Brdfs, FurnaceAlbedoAndDifferenceIntegrals) {
 
 }  // namespace
 }  // namespace metrolux
+
+// lobe_power against the extended-precision power: squaring (2n an integer <= 32768) within
+// ~2n ulp of double relative (the bound in brdf.h), std::pow elsewhere; and in float (what the
+// lobe keeps) the same value as std::pow but for a rare last-bit rounding.
+TEST(Brdfs, LobePowerMatchesPow) {
+  int float_differences = 0, evaluations = 0;
+  for (double n : {0.0, 0.5, 1.0, 3.3, 7.5, 48.0, 128.0, 198.0, 1000.0, 5000.5, 10000.0, 16384.0, 20000.0}) {
+    const double bound = (2 * n + 4) * 0x1p-52;
+    for (int i = 1; i <= 4000; ++i) {
+      const double x = 1.0 - std::pow(double(i) / 4000, 3.0) * 0.999;  // dense near 1
+      const long double exact = std::pow(static_cast<long double>(x), static_cast<long double>(n));
+      const double value = metrolux::lobe_power(x, n);
+      if (exact > 1e-290L) {
+        EXPECT_LE(std::abs(static_cast<long double>(value) / exact - 1), bound) << "n=" << n << " x=" << x;
+      }
+      float_differences += static_cast<float>(value) != static_cast<float>(std::pow(x, n));
+      ++evaluations;
+    }
+  }
+  EXPECT_LE(float_differences, evaluations / 1000);
+}

@@ -137,9 +137,10 @@ Vec3 sample_phong_lobe(float exponent, Vec3 axis, float u1, float u2);
 float phong_lobe_pdf_w(float exponent, Vec3 axis, Vec3 w);
 
 // x^n for x in [0, 1] and n >= 0, in double: by repeated squaring (times sqrt(x) for a half
-// integer) when 2n is an integer up to 256, else std::pow. Within a few ulp of std::pow in double,
-// so the same float lobe values but for a last-bit rounding now and then; the Phong lobe's
-// exponents are mostly such numbers, and std::pow was the lobe's whole cost.
+// integer) when 2n is an integer up to 32768, else std::pow. Relative error <= ~2n ulp of double
+// (4e-12 at n = 1e4) against the exact power, so the same float lobe values as std::pow but for a
+// last-bit rounding now and then; the Phong lobe's exponents are mostly such numbers (the
+// staircase's 48, 198 and 1e4 too), and std::pow was the lobe's whole cost (2.5-3x the squaring).
 double lobe_power(double x, double n);
 
 // Mirror direction of wi about the local normal (0, 0, 1).

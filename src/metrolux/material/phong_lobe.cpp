@@ -9,6 +9,10 @@ namespace metrolux {
 
 namespace {
 constexpr float kInv2Pi = 0.5f * kInvPi;
+// Up to 2n = 2^15 (n <= 16384, covering the exponents the scene loaders clamp to, <= 1e4): at
+// most 15 squarings and 15 products, each adding its rounding to a relative error that doubles
+// per squaring, so <= ~2n ulp of double (4e-12 at n = 1e4), far below float resolution.
+constexpr double kLobePowerSquaringMaxTwice = 32768;
 
 // Directions arrive as float vectors whose length is 1 only to ~1e-7; cos^n amplifies that by n
 // (a 2e-8 deficit is a 2e-5 loss of density at n = 1000, 1e-3 at n = 1e5). So the cosine is
@@ -21,7 +25,7 @@ inline double normalized_cos(double dot_ab, Vec3 a, Vec3 b) {
 
 double lobe_power(double x, double n) {
   const double twice = 2.0 * n;
-  if (twice >= 0 && twice <= 256 && twice == std::floor(twice)) {
+  if (twice >= 0 && twice <= kLobePowerSquaringMaxTwice && twice == std::floor(twice)) {
     auto k = static_cast<unsigned>(twice);
     double result = (k & 1) ? std::sqrt(x) : 1.0;
     double base = x;
