@@ -1,6 +1,7 @@
 // Distribution1D: sample() gives the item whose CDF interval holds u (never a zero-weight item,
 // also exactly on interval starts and at the ends), the rescaled u stays in [0,1), and sampled
-// frequencies match the weights (chi-square).
+// frequencies match the weights (chi-square). The u include the guide table's own k/G, where an
+// off-by-one in its build would show.
 #include "metrolux/math/distribution.h"
 #include "metrolux/util/rng.h"
 
@@ -38,6 +39,7 @@ TEST(Distribution1D, SampleIsTheIntervalHoldingU) {
       Distribution1D d(w);
       std::vector<double> us = {0.0, std::nextafter(1.0, 0.0), 0.5};
       for (size_t i = 0; i < n; ++i) us.push_back(d.cdf(i));  // exactly on interval starts
+      for (int k = 0; k < 8192; ++k) us.push_back(k / 8192.0);   // exactly on the guide table's k/G
       for (int k = 0; k < 20000; ++k) us.push_back(rng.uniform_double());
       for (double u : us) {
         double r = -1;
