@@ -93,11 +93,7 @@ class Distribution1D {
 
  private:
   // Normalises the running sums by their total and builds the guide table in the same pass:
-  // guide_[k] = index of the first cdf_ entry > k/G (upper_bound), k = 0..G. Since c*G is exact
-  // (G a power of two, c in [0,1]), c > k/G is c*G > k, so entry j is the answer for the k below
-  // k_j = ceil(c_j*G) that no earlier entry answered: an index that only grows, without a
-  // data-dependent branch per entry. guide_[k] is written provisionally for the k not answered
-  // yet and overwritten until an entry answers it; the tail gets cdf_.size().
+  // guide_[k] = index of the first cdf_ entry > k/G (upper_bound), k = 0..G.
   void finish(double sum) {
     total_ = sum;
     size_t g = 1;
@@ -105,26 +101,13 @@ class Distribution1D {
     guide_size_ = g;
     guide_.resize(g + 1);
     const bool normalise = total_ > 0;
-    const double scale = static_cast<double>(g);
-    const auto g_int = static_cast<int64_t>(g);
-    int64_t k = 0;  // the first k not answered yet, <= g
+    const double inv_g = 1.0 / static_cast<double>(g);  // exact: a power of two
+    size_t k = 0;
     for (size_t j = 0; j < cdf_.size(); ++j) {
-      double c = cdf_[j];
-      if (normalise) c /= total_;
-      cdf_[j] = c;
-      const double x = c * scale;  // exact; NaN (an overflowed total) answers nothing
-      int64_t kj = 0;              // ceil(x) for x > 0: the k with k < x
-      if (x > 0) {
-        const auto t = static_cast<int64_t>(std::min(x, scale));
-        kj = t + (static_cast<double>(t) < x ? 1 : 0);
-      }
-      kj = std::min(kj, g_int);
-      const auto index = static_cast<uint32_t>(j);
-      guide_[static_cast<size_t>(k)] = index;
-      for (int64_t m = k + 1; m < kj; ++m) guide_[static_cast<size_t>(m)] = index;
-      k = std::max(k, kj);
+      if (normalise) cdf_[j] /= total_;
+      while (k <= g && cdf_[j] > static_cast<double>(k) * inv_g) guide_[k++] = static_cast<uint32_t>(j);
     }
-    for (auto m = static_cast<size_t>(k); m <= g; ++m) guide_[m] = static_cast<uint32_t>(cdf_.size());
+    for (; k <= g; ++k) guide_[k] = static_cast<uint32_t>(cdf_.size());
   }
 
   std::vector<double> cdf_;

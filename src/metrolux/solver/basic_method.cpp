@@ -58,12 +58,12 @@ BasicMethod::GlossySource BasicMethod::compute_glossy_source(size_t s, double ma
 
 
 void BasicMethod::rebuild() {
-  constexpr size_t kGrain = 4096;  // slots per task
-  const size_t sides = state_.side_count();
-  const size_t slots = state_.slot_count();
-  // Written below for the sides that emit or have a slot only; the prefix sum (end_build) takes
-  // every other side's weight as 0, so the span is never cleared.
+  constexpr size_t kGrain = 4096;  // sides or slots per task
+  const size_t sides = state_.side_count(), slots = state_.slot_count();
   const std::span<double> w = cdf_.begin_build(sides);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
+  });
   // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
   // or has a slot (a side without one has Ld = 0 and no representative). The glossy sources are
   // frozen only while there are no more glossy slots than rays to read them.
@@ -92,13 +92,7 @@ void BasicMethod::rebuild() {
       compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area);
     }
   });
-  // emitting_sides_ is in side order, and end_build visits the sides in order.
-  size_t next_emitting = 0;
-  cdf_.end_build([&](size_t s, double weight) {
-    const bool emits = next_emitting < emitting_sides_.size() && emitting_sides_[next_emitting] == s;
-    next_emitting += emits ? 1 : 0;
-    return emits || state_.slot_of(s) != RadianceState::kNoSlot ? weight : 0.0;
-  });
+  cdf_.end_build();
 }
 
 BasicMethod BasicMethod::remembered(std::span<const UnitPoint> points) const {
