@@ -42,10 +42,14 @@ constexpr long long kRaysAfterInterruptedPilot = 20000;
 constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShareAlone = 0.95;
 
 // Seconds kept back at the end of a --time budget for what follows the image pass (the film's
-// final sums, the black-image check, the compressed EXR write): measured ~0.27 s at 512x512 on
-// the loaded 2-core machine, so ~0.8 s per megapixel and a fixed margin.
-double output_reserve_seconds(const Camera& camera) {
-  return 0.05 + 0.8e-6 * static_cast<double>(camera.width) * static_cast<double>(camera.height);
+// final sums, the black-image check, the writes): per pixel of each image written (the beauty and
+// one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
+// 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
+// loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
+double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
+  const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
+  const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
+  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
 }
 
 struct RenderArgs {
@@ -205,7 +209,7 @@ int run_render(const RenderArgs& a) {
   const bool whole_budget = time_budget > 0;
   const SteadyClock::time_point deadline =
       whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
-                                 std::max(0.0, time_budget - output_reserve_seconds(camera))))
+                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
                    : SteadyClock::time_point{};
   // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
   auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
