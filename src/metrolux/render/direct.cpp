@@ -4,12 +4,12 @@
 
 namespace metrolux {
 
-Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters,
-                                const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool mis) {
+bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
+                               Vec3 wo_world, Rng& rng, bool mis, Rgb& value, Ray& shadow) {
   const double u_select = rng.uniform_double();
   const float u1 = rng.uniform(), u2 = rng.uniform();
-  if (emitters.empty()) return Rgb{0.0f};
-  return emitter_sample_contribution(world, emitters, x, wo_world, emitters.sample(u_select, u1, u2), mis);
+  return !emitters.empty() &&
+         emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u_select, u1, u2), mis, value, shadow);
 }
 
 bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
@@ -42,15 +42,6 @@ bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 w
   return true;
 }
 
-Rgb emitter_sample_contribution(const World& world, const EmitterSampler& /*emitters*/, const SurfacePoint& x,
-                                Vec3 wo_world, const EmitterSample& y, bool mis) {
-  Rgb value;
-  Ray shadow;
-  if (!emitter_sample_unshadowed(world, x, wo_world, y, mis, value, shadow) || world.caster().occluded(shadow))
-    return Rgb{0.0f};
-  return value;
-}
-
 float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit) {
   const float pdf_a = emitters.pdf_a(hit.prim, hit.front);
   if (!(pdf_a > 0)) return 0.0f;
@@ -81,12 +72,9 @@ size_t DirectWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, int sampl
   p.samples = samples;
   for (int k = 0; k < samples; ++k) {
     if (strategy != DirectStrategy::brdf_only) {  // emitter technique: 4 numbers
-      const double u_select = rng.uniform_double();
-      const float u1 = rng.uniform(), u2 = rng.uniform();
       Sample e;
       Ray shadow;
-      e.counts = !emitters_->empty() &&
-                 emitter_sample_unshadowed(world, x, wo_world, emitters_->sample(u_select, u1, u2), mis, e.value, shadow);
+      e.counts = emitter_sample_unshadowed(world, *emitters_, x, wo_world, rng, mis, e.value, shadow);
       if (e.counts) e.shadow = shadows_.add(shadow);
       samples_.push_back(e);
     }

@@ -28,22 +28,19 @@ Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const Su
                     Vec3 wo_world, Rng& rng, int samples = 1,
                     DirectStrategy strategy = DirectStrategy::mis);
 
-// --- The pieces, for the path tracer's next-event estimation ------------------------------
+// --- The pieces, for next-event estimation with the shadow ray cast later ------------------
 
 // One emitter-sampling contribution f * Le * cos_x / pdf_w, times the power-heuristic weight
-// against BRDF sampling if `mis` (else weight 1). 0 if the sample is occluded, behind x or
-// behind the emitting side. Draws 4 numbers (u_select as a double) from rng.
-Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters,
-                                const SurfacePoint& x, Vec3 wo_world, Rng& rng, bool mis);
-// The same for the emitter point y given (drawn by emitters.sample from the caller's numbers).
-Rgb emitter_sample_contribution(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                                Vec3 wo_world, const EmitterSample& y, bool mis);
-
-// emitter_sample_contribution before its shadow ray: false (the contribution is 0 whatever the
-// visibility, no ray) or true with `value` = the contribution if `shadow` is free and `shadow`,
-// the ray to test (its occlusion makes the contribution 0).
+// against BRDF sampling if `mis` (else weight 1), for the emitter point y given (drawn by
+// emitters.sample from the caller's numbers), before its shadow ray: false (the contribution is
+// 0 whatever the visibility: y behind x or x behind y's side; no ray) or true with `value` = the
+// contribution if `shadow` is free and `shadow`, the ray to test (its occlusion makes it 0).
 bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
                                bool mis, Rgb& value, Ray& shadow);
+// The same with y drawn from rng: always 4 numbers (u_select as a double), also when the scene
+// has no emitter (then false).
+bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
+                               Vec3 wo_world, Rng& rng, bool mis, Rgb& value, Ray& shadow);
 
 // Direct light at a block of points with their rays cast together (estimate_direct's numbers and
 // sums, the same bits; docs/DESIGN.md §8.6): add() draws each point's numbers from rng and

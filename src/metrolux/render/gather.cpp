@@ -64,20 +64,17 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
   {
     // With seq 3D: the side's choice and the point on it. (Reusing one number for both, the
     // rescaled choice as u1, spoils a Kronecker lattice: measured worse than independent numbers.)
-    std::array<float, 3> u{};
-    double u_select = 0;
-    if (seq) {
-      u = seq->point<3>(kSeqEmitterSample);
-      u_select = u[0];
-    } else {
-      u_select = rng.uniform_double();
-      u[1] = rng.uniform();
-      u[2] = rng.uniform();
-    }
     Ray shadow;
-    if (!emitters.empty() &&
-        emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u_select, u[1], u[2]), /*mis=*/true, p.direct,
-                                  shadow))
+    bool counts = false;
+    if (seq) {
+      const auto u = seq->point<3>(kSeqEmitterSample);
+      counts = !emitters.empty() &&
+               emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u[0], u[1], u[2]), /*mis=*/true,
+                                         p.direct, shadow);
+    } else {
+      counts = emitter_sample_unshadowed(world, emitters, x, wo_world, rng, /*mis=*/true, p.direct, shadow);
+    }
+    if (counts)
       p.shadow = shadows_.add(shadow);
     else
       p.direct = Rgb{0.0f};

@@ -60,12 +60,9 @@ void PathWave::trace() {
     for (const uint32_t i : active_) {
       Path& p = paths_[i];
       Rng& rng = *p.rng;
-      const double u_select = rng.uniform_double();
-      const float u1 = rng.uniform(), u2 = rng.uniform();
       Rgb value;
       Ray shadow;
-      if (!emitters.empty() &&
-          emitter_sample_unshadowed(world, p.x, p.wo, emitters.sample(u_select, u1, u2), /*mis=*/true, value, shadow))
+      if (emitter_sample_unshadowed(world, emitters, p.x, p.wo, rng, /*mis=*/true, value, shadow))
         terms_.push_back({{p.beta * value, shadows_.add(shadow), bounce == 0}, i});
       if (!sample_brdf(world, p.x, p.wo, rng, p.s)) continue;
       p.beta *= p.s.f * (p.s.cos_i / p.s.pdf_w);
