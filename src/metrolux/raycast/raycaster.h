@@ -55,6 +55,17 @@ class RayCaster {
   virtual size_t memory_bytes() const { return 0; }
 };
 
+// hits[i] = the closest hit of rays[i], incoherent rays: one ray alone through intersect (a
+// stream of one costs more than the single query), more in one intersect_many.
+inline void intersect_incoherent(const RayCaster& caster, std::span<const Ray> rays, std::span<Hit> hits) {
+  if (rays.size() == 1) {
+    hits[0] = Hit{};
+    caster.intersect(rays[0], hits[0]);
+  } else {
+    caster.intersect_many(rays, hits);
+  }
+}
+
 // Builds an Embree 3 BVH over the mesh (one device for the whole process, its errors routed
 // to the log as metrolux::Error). The mesh must outlive the caster and stay unchanged; if its
 // vertex array was padded by pad_for_ray_caster, Embree uses the mesh's arrays instead of copies.

@@ -138,11 +138,7 @@ void GatherWave::cast(Rng& rng) {
   const World& world = tracer_->world();
   const EmitterSampler& emitters = tracer_->emitters();
   hits_.assign(rays_.size(), Hit{});
-  if (rays_.size() == 1) {  // a stream of one ray costs more than the single query
-    world.caster().intersect(rays_[0], hits_[0]);
-  } else {
-    world.caster().intersect_many(rays_, hits_);
-  }
+  intersect_incoherent(world.caster(), rays_, hits_);
   if (breadth_first_) path_rng_.reserve(gather_.size());  // no reallocation: paths_ points into it
   for (Point& p : points_) {
     for (uint32_t j = p.ray_begin; j < p.ray_end; ++j) {

@@ -72,12 +72,7 @@ void PathWave::trace() {
     }
     // --- the bounce's BRDF rays in one stream ------------------------------------------------
     hits_.resize(rays_.size());
-    if (rays_.size() == 1) {  // a stream of one ray costs more than the single query
-      hits_[0] = Hit{};
-      world.caster().intersect(rays_[0], hits_[0]);
-    } else {
-      world.caster().intersect_many(rays_, hits_);
-    }
+    intersect_incoherent(world.caster(), rays_, hits_);
     active_.clear();
     for (size_t k = 0; k < next_.size(); ++k) {
       const uint32_t i = next_[k];
