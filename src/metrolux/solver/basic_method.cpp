@@ -3,6 +3,7 @@
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 #include "metrolux/util/check.h"
+#include "metrolux/util/touch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -242,12 +243,6 @@ Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
   t.glossy_receiver = world_.brdfs().material(recv_mat).is_glossy();
   return t;
 }
-
-namespace {
-// Loads v now without using it (for data that is only reachable by value, such as the open-area
-// fractions): the load overlaps the others the way a prefetch would.
-inline void touch(float v) { asm volatile("" : : "g"(v)); }
-}  // namespace
 
 // What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
 // fraction and material id, the side's radiance and its frozen glossy source, or without those

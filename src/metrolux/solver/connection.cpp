@@ -4,6 +4,7 @@
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 #include "metrolux/util/check.h"
+#include "metrolux/util/touch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -180,10 +181,7 @@ void ReceiverConnection::prefetch_side(size_t s) const {
   const size_t p = RadianceState::patch_of(s);
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
-  // The open fraction is only reachable by value: loading it now without using it overlaps its
-  // miss with the others the way a prefetch would.
-  const float f = world_.open_area().fraction(s);
-  asm volatile("" : : "g"(f));
+  touch(world_.open_area().fraction(s));
 }
 
 void ReceiverConnection::sample_many(std::span<Draw> draws) const {

@@ -3,6 +3,7 @@
 #include "metrolux/geometry/smooth_vertices.h"
 #include "metrolux/scene/lights.h"
 
+#include "metrolux/util/bit_count.h"
 #include "metrolux/util/capacity_bytes.h"
 
 #include <tbb/blocked_range.h>
@@ -10,7 +11,6 @@
 
 #include <malloc.h>
 
-#include <bit>
 #include <cmath>
 
 namespace metrolux {
@@ -106,7 +106,7 @@ void World::build_corner_normals() {
   uint32_t rank = 0;
   for (size_t w = 0; w < smooth_bits_.size(); ++w) {
     smooth_rank_[w] = rank;
-    rank += static_cast<uint32_t>(std::popcount(smooth_bits_[w]));
+    rank += bit_count(smooth_bits_[w]);
   }
 }
 
@@ -120,7 +120,7 @@ Vec3 World::shading_normal(size_t patch, float b1, float b2) const {
   if (smooth_bits_.empty()) return ng;
   const uint64_t word = smooth_bits_[patch / 64], below = (uint64_t{1} << (patch % 64)) - 1;
   if (!((word >> (patch % 64)) & 1)) return ng;
-  const auto& c = corner_normals_[smooth_rank_[patch / 64] + static_cast<uint32_t>(std::popcount(word & below))];
+  const auto& c = corner_normals_[smooth_rank_[patch / 64] + bit_count(word & below)];
   Vec3 n = c[0] * (1 - b1 - b2) + c[1] * b1 + c[2] * b2;
   const float len = length(n);
   if (!(len > 1e-6f) || !std::isfinite(len)) return ng;
