@@ -81,6 +81,8 @@ metrolux_private_deps(io TinyGLTF::TinyGLTF)
 # the library layers; the Google Benchmark micro-benchmarks are in the top-level bench/.
 metrolux_layer(bench DEPS metrolux_io nlohmann_json::nlohmann_json)
 metrolux_layer(cli DEPS metrolux_io metrolux_bench CLI11::CLI11)
+# The bench commands' default scenes are found in data/scenes of this source tree (find_scene_file).
+target_compile_definitions(metrolux_cli PRIVATE METROLUX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 # Debian's libdraco (pulled in by assimp) carries its own copy of tinygltf's symbols; if it comes
 # first in an executable's DT_NEEDED list, tinygltf calls land in the wrong copy and crash. Every

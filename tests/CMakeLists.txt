@@ -7,7 +7,8 @@ add_library(metrolux_test_support INTERFACE)
 target_include_directories(metrolux_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(metrolux_test_support INTERFACE
   METROLUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  METROLUX_SCENES_DIR="${PROJECT_SOURCE_DIR}/../shared/scenes"
+  METROLUX_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
+  METROLUX_LARGE_SCENES_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/scenes"
   METROLUX_BINARY="$<TARGET_FILE:metrolux>")
 
 file(GLOB layer_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

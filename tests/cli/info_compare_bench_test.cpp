@@ -44,7 +44,7 @@ TEST(CliInfo, BuiltinsMatchTheLibrary) {
   }
 }
 
-// Triangle counts from ../shared/scenes/README.md (fan triangulation of the files).
+// Triangle counts from data/scenes/README.md (fan triangulation of the files).
 TEST(CliInfo, SharedScenesTriangleCounts) {
   const std::vector<std::pair<std::string, size_t>> cases = {
       {"cornell_box_mcguire/CornellBox-Original.obj", 36},

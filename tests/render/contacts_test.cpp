@@ -305,7 +305,7 @@ std::vector<Group> mcguire_groups(const Scene& scene) {
 
 TEST(McGuireContacts, FloorAndBoxBasesAgreeWithThePathTracerAndBoxInsidesStayDark) {
   const std::string path = scene_path("cornell_box_mcguire/CornellBox-Original.obj");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " not found (data/scenes is part of the repository)";
   for (long long patches : {0LL, 1500LL}) {
     WorldOptions wo;
     wo.tessellation.target_patches = patches;
@@ -346,8 +346,8 @@ TEST(McGuireContacts, FloorAndBoxBasesAgreeWithThePathTracerAndBoxInsidesStayDar
 TEST(StaircaseContacts, NoVisiblePointIsBuried) {
   // A 262k-triangle imported interior: the precomputation finds the insides of its closed
   // objects, and nothing the camera sees.
-  const std::string path = scene_path("staircase_bitterli/scene.json");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  METROLUX_REQUIRE_LARGE_SCENE("staircase_bitterli/scene.json");
+  const std::string path = test::large_scene_path("staircase_bitterli/scene.json");
   const World w(load_scene(path));
   const OpenAreaStats& st = w.open_area().stats();
   EXPECT_GT(st.buried_sides, 0u);

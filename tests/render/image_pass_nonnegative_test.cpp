@@ -1,6 +1,6 @@
 // Never negative (render/image_pass.h, solver/radiance_state.h glossy_weight): no stored
 // radiance, no pixel of either image-pass mode, no preview value is negative or non-finite, on
-// every scene in ../shared/scenes that has an emitter; and on a glossy scene the arrangements
+// every scene in data/scenes that has an emitter; and on a glossy scene the arrangements
 // that keep them so do not move the mean: the gather's mean equals the path tracer's
 // (image_pass_gather_test.cpp), the smooth mode's clamp moves it by less than its noise.
 #include "metrolux/render/image_pass.h"
@@ -46,11 +46,13 @@ std::vector<std::string> shared_scene_files() {
   for (const auto& e : std::filesystem::recursive_directory_iterator(test::scenes_dir())) {
     if (!e.is_regular_file()) continue;
     const std::string p = e.path().string(), ext = e.path().extension().string();
-    const bool staircase_mesh = p.find("staircase_bitterli/models") != std::string::npos;
-    if ((ext == ".obj" && !staircase_mesh) || ext == ".ply" || ext == ".gltf" || ext == ".glb" ||
+    if (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb" ||
         (ext == ".json" && e.path().filename() == "scene.json"))
       out.push_back(p);
   }
+  // The large optional staircase, where it is present (test::large_scenes_dir()).
+  if (const std::string stair = test::large_scene_path("staircase_bitterli/scene.json"); std::filesystem::exists(stair))
+    out.push_back(stair);
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -106,7 +108,7 @@ TEST(ImagePassNonNegative, NoNegativeValueOnAnySharedScene) {
     EXPECT_EQ(pv.negative + pv.nonfinite, 0);
     ++rendered;
   }
-  EXPECT_GE(rendered, 10) << "the McGuire boxes, the tinyobjloader box and the staircase";
+  EXPECT_GE(rendered, 10) << "the McGuire boxes and the tinyobjloader box (and the staircase where present)";
 }
 
 // The smooth mode clamps Ld_ind + glossy term at 0 per pixel. On McGuire's sphere box at its

@@ -1,5 +1,5 @@
-// Every scene file in ../shared/scenes loads with the triangle count, bounds, materials and
-// emitters that ../shared/scenes/README.md lists for it (expected numbers are copied from the
+// Every scene file in data/scenes loads with the triangle count, bounds, materials and
+// emitters that data/scenes/README.md lists for it (expected numbers are copied from the
 // README table, which was produced by independent tools, not from this loader).
 #include "metrolux/scene/gltf_loader.h"
 #include "metrolux/scene/json_scene.h"
@@ -319,7 +319,8 @@ size_t count_degenerate(const TriangleMesh& mesh, double rel) {
 }
 
 TEST(TungstenScene, StaircaseLoads) {
-  const std::string path = scene_path("staircase_bitterli/scene.json");
+  METROLUX_REQUIRE_LARGE_SCENE("staircase_bitterli/scene.json");
+  const std::string path = test::large_scene_path("staircase_bitterli/scene.json");
   // Before clean-up: exactly the README's count (meshes + 2 for the quad light), less the
   // triangles of the meshes whose bsdf is the dielectric "Glass" (left out by the importer),
   // counted here from the OBJ files themselves.
@@ -329,7 +330,7 @@ TEST(TungstenScene, StaircaseLoads) {
     for (const auto& p : root["primitives"]) {
       if (!p.contains("bsdf") || !p["bsdf"].is_string() || p["bsdf"].get<std::string>() != "Glass") continue;
       std::string file = p["file"].get<std::string>();
-      file = scene_path("staircase_bitterli/" + file.substr(0, file.size() - 4) + ".obj");
+      file = test::large_scene_path("staircase_bitterli/" + file.substr(0, file.size() - 4) + ".obj");
       std::ifstream obj(file);
       for (std::string line; std::getline(obj, line);) glass_triangles += line.rfind("f ", 0) == 0;
     }

@@ -1,5 +1,5 @@
 // Issue 10 on its own scene (tests/data/statue_room: a room of single-quad walls with the
-// 5,030-triangle Beethoven bust of ../shared/scenes, albedo 0.85, triangle areas over four
+// 5,030-triangle Beethoven bust of data/scenes, albedo 0.85, triangle areas over four
 // orders of magnitude): at equal rays the default Metropolis iteration (local small steps,
 // connections and gathering steps, docs/DESIGN.md §6.5) has much less noise than plain shooting
 // on the bust, and the paper's chain does not (on this bust it has more). Noise without a
@@ -44,7 +44,7 @@ double bust_noise(const World& world, SolverOptions o, uint64_t first_seed, int 
 
 TEST(StatueRoom, MetropolisHasFarLessNoiseThanShootingOnTheBust) {
   const std::string path = source_dir() + "/tests/data/statue_room/statue_room.json";
-  if (!std::filesystem::exists(scene_path("beethoven/beethoven.ply"))) GTEST_SKIP() << "no ../shared/scenes/beethoven";
+  ASSERT_TRUE(std::filesystem::exists(scene_path("beethoven/beethoven.ply"))) << "no data/scenes/beethoven";
   WorldOptions wo;
   wo.tessellation.target_patches = 12000;
   World world(load_scene(path), wo);

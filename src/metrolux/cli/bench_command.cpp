@@ -50,10 +50,10 @@ FILE* table_stream(bool json) { return json ? stderr : stdout; }
 void print_json(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str()); }
 
 // The default solver-bench scenes: the built-in room and McGuire's original Cornell box, looked
-// for in ../shared/scenes (from the repository) or $METROLUX_SCENES.
+// in data/scenes (find_scene_file).
 std::vector<std::string> default_solver_scenes() {
   std::vector<std::string> scenes = {"room"};
-  if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
+  if (auto p = find_scene_file("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
   return scenes;
 }
 
@@ -226,7 +226,7 @@ Command add_bench_command(CLI::App& app) {
   CLI::App* solver = bench->add_subcommand(
       "solver",
       "Solver throughput of metropolis and shooting next to the raw caster (default: room and "
-      "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
+      "data/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
   solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
   solver->add_option("--patch-counts", solver_args->patch_counts,

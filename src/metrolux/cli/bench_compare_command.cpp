@@ -78,7 +78,7 @@ std::vector<double> validate(CompareArgs& a) {
 std::vector<std::string> default_scenes() {
   std::vector<std::string> scenes = {"cornell", "room"};
   if (std::filesystem::exists("tests/data/quad_room/room.json")) scenes.push_back("tests/data/quad_room/room.json");
-  if (auto p = find_shared_scene("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
+  if (auto p = find_scene_file("cornell_box_mcguire/CornellBox-Original.obj")) scenes.push_back(*p);
   return scenes;
 }
 
@@ -238,9 +238,9 @@ int run_bench_compare(CompareArgs a) {
 
 }  // namespace
 
-std::optional<std::string> find_shared_scene(const std::string& relative) {
-  std::vector<std::string> dirs = {"../shared/scenes", "shared/scenes"};
-  if (const char* env = std::getenv("METROLUX_SCENES")) dirs.insert(dirs.begin(), env);
+std::optional<std::string> find_scene_file(const std::string& relative) {
+  std::vector<std::string> dirs = {"data/scenes", METROLUX_DATA_DIR "/scenes", "../shared/scenes"};
+  if (const char* env = std::getenv("METROLUX_LARGE_SCENES"); env && *env) dirs.insert(dirs.begin(), env);
   for (const auto& d : dirs) {
     std::string p = d + "/" + relative;
     if (std::filesystem::exists(p)) return p;
@@ -255,7 +255,7 @@ Command add_bench_compare_command(CLI::App& bench) {
       "compare",
       "Error against a cached path-traced reference of metropolis, shooting and the path tracer at equal "
       "time, and of the solver methods at equal rays (default scenes: cornell, room and "
-      "../shared/scenes/cornell_box_mcguire/CornellBox-Original.obj if present)");
+      "data/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
   a.binding = bind_settings(*sub, a.settings, kBenchCompareKeys);
   sub->add_option("--reference-spp", a.reference_spp, "Path-traced samples per pixel of the reference")
