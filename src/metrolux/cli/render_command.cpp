@@ -2,6 +2,7 @@
 // stats JSON and a baked mesh). See add_render_command's option help for the reference.
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/light_options.h"
+#include "metrolux/cli/render_run.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/image/image.h"
@@ -31,26 +32,6 @@
 
 namespace metrolux::cli {
 namespace {
-
-constexpr long long kRaysAfterInterruptedPilot = 20000;
-
-// --time S is the whole command's wall-clock budget, load to written file. The solver gets this
-// share of what is left after the scene and the world are built (the pilot of --patches auto
-// included), the image pass the rest up to the deadline: the final gather reads the solution
-// through one bounce, so the image's samples matter more than the solver's (the smooth mode
-// shows the solution directly and splits evenly); --no-image and --preview give it all.
-constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShareAlone = 0.95;
-
-// Seconds kept back at the end of a --time budget for what follows the image pass (the film's
-// final sums, the black-image check, the writes): per pixel of each image written (the beauty and
-// one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
-// 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
-// loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
-double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
-  const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
-  const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
-  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
-}
 
 struct RenderArgs {
   std::string scene = "cornell";
@@ -104,76 +85,29 @@ void validate_outputs(const RenderArgs& a) {
   }
 }
 
-// The scene's camera (or a framing one) with the size and field of view the command line or the
-// scene's render block set.
-Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e) {
-  auto set = [&](const char* key) { return a.binding.given(key) || scene.settings.values.contains(key); };
-  Camera cam;
-  if (scene.has_camera) {
-    cam = scene.camera;
-    if (set("width")) cam.width = e.width;
-    if (set("height")) cam.height = e.height;
-  } else {
-    const Framing framing = frame_scene_camera(scene.mesh, e.width, e.height);
-    cam = framing.camera;
-    static const char* kWhere[] = {"from +z", "from -z", "from +x", "from -x", "inside, looking -z", "inside, looking +z"};
-    if (framing.candidate > 0 && a.eye.empty())
-      log::info("camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
-                "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
-                framing.front_hits, framing.hits);
-  }
-  if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
-  if (!a.target.empty()) cam.target = to_vec3(a.target);
-  if (!a.up.empty()) cam.up = to_vec3(a.up);
-  if (set("fov")) cam.fov_y_deg = e.fov;
-  Vec3 forward = cam.target - cam.eye;
-  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
-  if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
-    usage_fail("camera: --up must not be zero or parallel to the view direction");
-  if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
-    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", scene.name, cam.width,
-               cam.height, Camera::kSizeRange.text());
-  if (!Camera::kFovRange.contains(cam.fov_y_deg))
-    usage_fail("{}: the scene's camera has an unusable field of view {}", scene.name, cam.fov_y_deg);
-  return cam;
+RenderRequest make_request(const RenderArgs& a, const ProgressOptions& progress, std::atomic<bool>* cancel) {
+  RenderRequest r;
+  r.scene = a.scene;
+  r.settings = a.settings;
+  r.binding = a.binding;
+  r.eye = a.eye;
+  r.target = a.target;
+  r.up = a.up;
+  r.output = a.output;
+  r.write_every = a.write_every;
+  r.png.exposure = a.exposure;
+  r.png.tonemap = a.tonemap;
+  r.preview = a.preview;
+  r.no_image = a.no_image;
+  r.dry_run = a.dry_run;
+  r.aovs = a.aovs;
+  r.exposure = a.exposure;
+  r.tonemap = a.tonemap;
+  r.bake = a.bake;
+  r.progress = progress;
+  r.cancel = cancel;
+  return r;
 }
-
-// Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
-// pixel the films' double sums and the image pass's float images (~120 bytes); per patch the solver
-// state (solver_bytes_per_patch, with the glossy share of the patches taken as the glossy share of
-// the input triangles), ~100 bytes of mesh, BVH and patch tables (what memory_footprint measures
-// once the world is built: about 82 on the built-in scenes) and with --no-gather the glossy
-// snapshots (glossy_spp representatives per glossy patch, as if every one faced the camera).
-void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
-  const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
-  const uint64_t patches =
-      std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
-  uint64_t image_bytes = pixels * 120;
-  size_t glossy_triangles = 0;
-  for (uint32_t id : scene.mesh.material_ids)
-    glossy_triangles += id < scene.materials.size() && scene.materials[id].is_glossy() ? 1 : 0;
-  const auto glossy_patches = static_cast<size_t>(std::ceil(
-      static_cast<double>(patches) * static_cast<double>(glossy_triangles) /
-      static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
-  const uint64_t patch_bytes =
-      patches * static_cast<uint64_t>(std::ceil(solver_bytes_per_patch(patches, glossy_patches) + 100));
-  if (!e.path() && !e.image.gather)
-    image_bytes += glossy_patches * sizeof(Representative) * static_cast<uint64_t>(e.image.glossy_spp);
-  require_memory(image_bytes + patch_bytes,
-                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
-                             camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
-}
-
-void log_open_area(const OpenAreaStats& st) {
-  if (st.buried_sides + st.partial_sides == 0) {
-    log::info("contacts: no buried regions ({} cells probed, {:.2f} s)", st.cells, st.seconds);
-    return;
-  }
-  log::info("contacts: {} sides buried, {} partly ({:.4g} area taken out; {} cells, {} probe rays, {:.2f} s)",
-            st.buried_sides, st.partial_sides, st.buried_area, st.cells, st.probe_rays, st.seconds);
-}
-
-nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 int run_render(const RenderArgs& a) {
   const auto start = std::chrono::steady_clock::now();
@@ -188,267 +122,29 @@ int run_render(const RenderArgs& a) {
   install_interrupt_handler();
   reset_interrupt_flag();
   std::atomic<bool>& cancel = interrupt_flag();
-  RunRecord record;
 
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
   Scene scene = load_scene(a.scene);
   apply_light_options(scene, a.sky, a.lights);
-  check_scene_lighting(scene);
-  record.timings.load = seconds_since(t0);
-  // Scene settings apply unless the command line set the same thing (cli/settings.h).
-  RunSettings e = a.settings;
-  apply_scene_settings(e, scene.settings, a.binding);
-  const bool scene_sets_max_spp = scene.settings.values.contains("max_spp");
-  // --time (or the scene's "time"): the deadline of the whole command, set below.
-  const double time_budget = e.solver.time_seconds > 0 ? e.solver.time_seconds : 0.0;
-  const bool path = e.path();
-  const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
-  e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
-  const Camera camera = make_camera(scene, a, e);
-  const bool whole_budget = time_budget > 0;
-  const SteadyClock::time_point deadline =
-      whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
-                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
-                   : SteadyClock::time_point{};
-  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
-  auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
-  check_memory(scene, camera, e);
-  if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
-  if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
-  for (const auto& name : a.aovs)
-    if (path && (name == "direct" || name == "indirect"))
-      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --method path)", name);
-  if (a.dry_run) {
-    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
-              scene.name, camera.width, camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp, e.seed);
-    return 0;
-  }
+  const double load_seconds = seconds_since(t0);
 
-  const size_t input_triangles = scene.mesh.triangle_count();  // before the sky's
-  if (add_sky_enclosure(scene, {camera.eye}))
-    log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
-              scene.sky->r, scene.sky->g, scene.sky->b);
-  const size_t materials = scene.materials.size();
-  log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
-            scene.mesh.vertex_count(), materials, record.timings.load);
-
-  SolverOptions so = path ? SolverOptions{} : e.solver_options();
-  const double solver_share = a.no_image || a.preview ? kSolverShareAlone
-                              : e.image.gather        ? kSolverShareGather
-                                                      : kSolverShareSmooth;
-  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();  // the pilot's scale
-  t0 = std::chrono::steady_clock::now();
-  // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
-  // mesh as it is.
-  const bool auto_patches = e.auto_patches && !path;
-  AutoPatchStats auto_stats;
-  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
-  const std::unique_ptr<World> world_ptr =
-      auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options(), &pilot_state)
-                   : std::make_unique<World>(std::move(scene), e.world_options());
-  const World& world = *world_ptr;
-  record.timings.world_build = seconds_since(t0);
-  // A time budget covers the pilot solve and the world build too.
-  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
-  // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
-  // show the scene (the run is reported as interrupted).
-  const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
-  if (interrupted_in_pilot) {
-    so.rays = std::min<long long>(so.rays, kRaysAfterInterruptedPilot);
-    so.time_seconds = 0;
-  }
-  log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
-            record.timings.world_build);
-  if (world.duplicates_dropped() > 0)
-    log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
-              world.duplicates_dropped());
-  if (e.world_options().contacts.enabled) log_open_area(world.open_area().stats());
-
-  record.scene = a.scene;
-  record.method = e.method;
-  record.output = a.no_image ? std::string() : a.output;
-  size_t emissive = 0;
-  for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
-  record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
-                       {"vertices", world.mesh().vertex_count()}, {"materials", materials},
-                       {"emissive_patches", emissive}};
-  record.options = settings_to_json(e);
-  record.options.update({{"width", camera.width}, {"height", camera.height}, {"fov", camera.fov_y_deg},
-                         {"rays", path ? nlohmann::json() : nlohmann::json(e.solver.rays)},
-                         {"exposure", a.exposure}, {"tonemap", a.tonemap},
-                         {"bake", a.bake.empty() ? nlohmann::json() : nlohmann::json(a.bake)},
-                         {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)}, {"up", vec_json(camera.up)}});
-
+  // --- Settings, camera, world, solve, image (cli/render_run.h) -------------------------------
   ProgressOptions progress_options;
   progress_options.enabled = !a.quiet;
   progress_options.force = a.force_progress;
   progress_options.counter = [] { return total_rays_cast(); };
-  Image image;
-  std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
-  std::optional<RadianceState> state;
-
-  if (path) {
-    // --- Reference path tracer ----------------------------------------------------------------
-    PathTracerOptions pt;
-    pt.film.spp = e.spp;
-    pt.film.seed = e.seed;
-    pt.film.threads = e.threads;
-    pt.film.time_budget_seconds = 0;
-    pt.film.deadline = deadline;
-    pt.film.cancel = &cancel;
-    pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
-    ProgressBar bar("path", progress_options);
-    pt.film.progress = [&bar](double f) { bar.update(f); };
-    pt.film.on_pass = [&bar](double noise, long long) { bar.set_note(fmt::format("noise {:.4f}", noise)); };
-    PathTracer tracer(world, pt);
-    t0 = std::chrono::steady_clock::now();
-    FilmResult film = tracer.render(camera);
-    bar.finish();
-    record.timings.image = seconds_since(t0);
-    image = std::move(film.image);
-    record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
-    record.interrupted = record.image->interrupted;
-    log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
-              film.seconds);
-  } else {
-    // --- Metropolis iteration or plain shooting ----------------------------------------------
-    SolverStats stats;
-    SolverCallbacks callbacks;
-    ProgressBar bar("solve", progress_options);
-    callbacks.on_progress = [&bar](double f) { bar.update(f); };
-    callbacks.cancel = interrupted_in_pilot ? nullptr : &cancel;
-    // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
-    // solver's iterations, so it exists before the solve; the final gather reads only the
-    // final state and is made after it. --write-every composes from inside the loop (for the
-    // gather: a quick one-pass image).
-    std::unique_ptr<ImagePass> pass, progressive;
-    ImagePassOptions ipo = e.image_pass_options();
-    if (budgeted_image) e.apply_image_budget(ipo);
-    if (whole_budget) {  // the image pass runs to the deadline (max_spp a limit only if given)
-      ipo.deadline = deadline;
-      ipo.time_budget_seconds = 0;
-      ipo.target_noise = 0;
-      if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
-    }
-    ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
-    std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
-    ipo.progress = [&image_bar](double f) {
-      if (image_bar) image_bar->update(f);
-    };
-    // The film's noise estimate (render/film.h film_noise), beside the target it stops at.
-    ipo.on_pass = [&image_bar, target = ipo.target_noise](double noise, long long) {
-      if (image_bar)
-        image_bar->set_note(target > 0 ? fmt::format("noise {:.4f} of {:.4g}", noise, target) : fmt::format("noise {:.4f}", noise));
-    };
-    if (!a.preview && !a.no_image) {
-      if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
-      if (ipo.gather && a.write_every > 0) {
-        ImagePassOptions quick = ipo;
-        quick.spp = 1;
-        quick.passes = 1;
-        quick.time_budget_seconds = quick.target_noise = 0;
-        quick.progress = nullptr;
-        progressive = std::make_unique<ImagePass>(world, camera, quick);
-      }
-      ImagePass* writer = pass ? pass.get() : progressive.get();
-      auto last_write = std::chrono::steady_clock::now();
-      callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
-        if (pass) pass->on_iteration(st, it);
-        if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
-          PngOptions png;
-          png.exposure = a.exposure;
-          png.tonemap = a.tonemap;
-          write_image(writer->compose(st), a.output, png);
-          last_write = std::chrono::steady_clock::now();
-          log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
-        }
-      };
-    }
-    t0 = std::chrono::steady_clock::now();
-    state.emplace(solve(world, so, &stats, callbacks, pilot_state ? &*pilot_state : nullptr));
-    bar.finish();
-    record.timings.solver = seconds_since(t0);
-    record.interrupted = stats.interrupted || cancel;
-    log::info("solver: {}, {} rays in {:.2f} s ({:.2f} Mrays/s), {} iterations, acceptance {:.3f}, b = {:.4g}",
-              to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
-              stats.acceptance_rate, stats.b);
-    record.solver = stats;
-
-    t0 = std::chrono::steady_clock::now();
-    if (!a.preview && !a.no_image && ipo.gather) {
-      // Interrupted while solving: a quick image of what was solved (one pass; with the flag
-      // still set the film renders it at 1 spp, film.h cancel_fill_spp). A first Ctrl-C during
-      // the gather stops it the same way; a second signal ends the process (util/interrupt.h).
-      if (record.interrupted) {
-        ipo.passes = 1;
-        ipo.time_budget_seconds = ipo.target_noise = 0;
-        ipo.deadline = {};
-      }
-      ipo.cancel = &cancel;
-      pass = std::make_unique<ImagePass>(world, camera, ipo);
-    }
-    if (pass) {
-      image_bar = std::make_unique<ProgressBar>("image", progress_options);
-      ImagePassStats ips;
-      image = pass->compose(*state, &ips);
-      // Only for the direct/indirect AOVs: cached by the smooth pass's compose; the final gather
-      // renders it as a film of its own (its own samples, so `indirect` = image - direct is an
-      // unbiased but noisy split there).
-      if (std::find(a.aovs.begin(), a.aovs.end(), "direct") != a.aovs.end() ||
-          std::find(a.aovs.begin(), a.aovs.end(), "indirect") != a.aovs.end())
-        direct_part = std::move(ips.direct);
-      image_bar->finish();
-      record.timings.image = seconds_since(t0);
-      record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
-      record.interrupted = record.interrupted || ips.cancelled;
-      const long long pixels = static_cast<long long>(camera.width) * camera.height;
-      if (ipo.gather)
-        log::info("image pass: final gather, {} spp ({} passes, {} gather rays each){}, in {:.2f} s",
-                  ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
-                  ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), record.timings.image);
-      else
-        log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy snapshots in {:.2f} s",
-                  ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, record.timings.image);
-    } else if (!a.no_image) {
-      log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
-      VertexRadiance radiance = vertex_radiance_of(*state);
-      PatchViewOptions pv;
-      pv.spp = e.spp;
-      pv.seed = e.seed;
-      pv.threads = e.threads;
-      PatchViewStats pv_stats;
-      image = render_patch_view(world, camera, *state, radiance, pv, &pv_stats);
-      record.timings.image = seconds_since(t0);
-      record.image = ImagePassRecord{"patch_preview", pv_stats.seconds, pv_stats.rays, 1, pv_stats.interrupted};
-    }
-  }
+  RenderResult run = run_render_job(make_request(a, progress_options, &cancel), std::move(scene), start, load_seconds);
+  if (a.dry_run) return 0;
+  RunRecord& record = run.record;
+  const RunSettings& e = run.settings;
+  const bool path = e.path();
 
   // --- Outputs: image, bake, stats (also after an interrupt) ---------------------------------
   PngOptions png;
   png.exposure = a.exposure;
   png.tonemap = a.tonemap;
   if (!a.no_image) {
-    bool black = !record.interrupted;
-    for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
-    if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
-    std::vector<ImageLayer> layers;
-    for (const std::string& name : a.aovs) {
-      ImageLayer layer{name, {}};
-      if (name == "albedo" || name == "normal") {
-        FilmOptions film;
-        film.spp = e.spp;
-        film.seed = e.seed;
-        film.threads = e.threads;
-        layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
-      } else {
-        if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
-        layer.image = *direct_part;
-        if (name == "indirect")
-          for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
-      }
-      layers.push_back(std::move(layer));
-    }
     const long long rays = record.solver ? record.solver->steps : 0;
     const ImageMetadata metadata = {{"software", std::string("metrolux ") + kVersion},
                                     {"commandLine", command_line()},
@@ -459,18 +155,18 @@ int run_render(const RenderArgs& a) {
                                     {"metrolux_rays", path ? std::string("none") : std::to_string(rays)},
                                     {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
                                     {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
-    write_image(image, a.output, png, metadata, layers);
-    log::info("wrote {} ({}x{}) at {:.2f} s", a.output, image.width, image.height, seconds_since(start));
+    write_image(run.image, a.output, png, metadata, run.layers);
+    log::info("wrote {} ({}x{}) at {:.2f} s", a.output, run.image.width, run.image.height, seconds_since(start));
   }
   if (!a.bake.empty()) {
-    if (!state) {
+    if (!run.state) {
       log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.bake);
     } else {
       t0 = std::chrono::steady_clock::now();
       BakeOptions bo;
       bo.exposure_stops = a.exposure;
       bo.metres_per_unit = a.scale;
-      BakeMesh bake = make_bake_mesh(*state, bo);
+      BakeMesh bake = make_bake_mesh(*run.state, bo);
       write_bake(bake, a.bake);
       record.timings.bake = seconds_since(t0);
       log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", a.bake,
@@ -482,9 +178,6 @@ int run_render(const RenderArgs& a) {
   }
   record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
   record.timings.total = seconds_since(start);
-  // The solver's part as its containers were allocated (SolverStats::bytes_per_patch), or the
-  // estimate when the solve did not run.
-  record.memory = memory_footprint(world, path ? 0 : record.solver ? static_cast<double>(record.solver->bytes_per_patch) : solver_bytes_per_patch(world));
   record.peak_rss_bytes = peak_rss_bytes();
   log::verbose("memory: {:.0f} bytes per patch, {} in all (peak resident {})", record.memory->bytes_per_patch(),
                format_bytes(record.memory->total_bytes()), format_bytes(record.peak_rss_bytes));

@@ -55,6 +55,7 @@ CLI::Option* SettingsBinding::option(const std::string& key) const {
 }
 
 bool SettingsBinding::given(const std::string& key) const {
+  if (marked_.count(key)) return true;
   CLI::Option* o = option(key);
   return o && o->count() > 0;
 }
@@ -323,6 +324,24 @@ void apply_scene_settings(RunSettings& settings, const SceneSettings& scene, con
     if (cli.overrides(key)) continue;
     row->from_json(settings, value, scene.file);
   }
+}
+
+void apply_settings(RunSettings& settings, const nlohmann::json& values, const std::string& where,
+                    SettingsBinding& binding) {
+  if (!values.is_object()) fail("{}: settings: expected an object", where);
+  for (const auto& [key, value] : values.items()) {
+    const Row* row = find_row(key);
+    if (!row) fail("{}: unknown setting '{}' (known: {})", where, key, fmt::join(settings_keys(), ", "));
+    row->from_json(settings, value, where);
+    binding.mark_given(key);
+  }
+}
+
+std::vector<SettingInfo> settings_info() {
+  const RunSettings defaults;
+  std::vector<SettingInfo> info;
+  for (const Row& r : table()) info.push_back({r.key, r.flag, r.help, r.to_json(defaults)});
+  return info;
 }
 
 nlohmann::json settings_to_json(const RunSettings& settings) {

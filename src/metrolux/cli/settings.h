@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <set>
 #include <type_traits>
 #include <string>
 #include <vector>
@@ -112,9 +113,13 @@ class SettingsBinding {
   // the budget group: giving one ignores the scene's value of both).
   bool overrides(const std::string& key) const;
   void add(const std::string& key, CLI::Option* option) { options_[key] = option; }
+  // Marks a key as given by the caller without a command line (the Python module's keyword
+  // arguments, apply_settings): given() is then true for it.
+  void mark_given(const std::string& key) { marked_.insert(key); }
 
  private:
   std::map<std::string, CLI::Option*> options_;
+  std::set<std::string> marked_;
 };
 
 // Adds the rows named by `specs` to `app`, bound to the fields of `settings` (which must outlive
@@ -126,6 +131,22 @@ SettingsBinding bind_settings(CLI::App& app, RunSettings& settings, const std::v
 // metrolux::Error "<file>: key 'render.<key>': ..." for a wrong type or an out-of-range value;
 // warns about keys not in the table.
 void apply_scene_settings(RunSettings& settings, const SceneSettings& scene, const SettingsBinding& cli);
+
+// Applies `values` (an object of table keys, as a scene's "render" block holds them) to
+// `settings`, checked as scene-file values are, and marks each key given in `binding` (so that it
+// wins over a scene's value). Unlike apply_scene_settings, an unknown key is an error. Throws
+// metrolux::Error "<where>: key 'render.<key>': ..." (or "<where>: unknown setting '<key>'
+// (known: ...)"). The Python module's keyword settings go through this.
+void apply_settings(RunSettings& settings, const nlohmann::json& values, const std::string& where,
+                    SettingsBinding& binding);
+
+// One row of the table as documentation: key, CLI flag, help, and the default (the value a
+// default-constructed RunSettings holds, as settings_to_json writes it).
+struct SettingInfo {
+  std::string key, flag, help;
+  nlohmann::json default_value;
+};
+std::vector<SettingInfo> settings_info();
 
 // The settings as the stats record and bench reports write them, one entry per table key.
 nlohmann::json settings_to_json(const RunSettings& settings);

@@ -172,6 +172,10 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
 
 }  // namespace
 
+void apply_material_json(Material& m, const nlohmann::json& o, const std::string& where, const std::string& key) {
+  apply_override(m, o, Where{where, key});
+}
+
 Scene load_json_scene(const std::string& path) {
   json root = parse_file(path);
   if (root.is_object() && root.contains("primitives") && root.contains("bsdfs")) return load_tungsten_scene(path, root);

@@ -39,4 +39,10 @@ namespace metrolux {
 // Loads a .json scene (either dialect). The mesh is not yet cleaned.
 Scene load_json_scene(const std::string& path);
 
+// A material override object (the keys above) applied to `m`, as a JSON scene's "materials" and
+// a mesh's "material" are; `where` and `key` name it in messages ("<where>: <key>.kd: ...").
+// Throws Error for a wrong type, warns about unknown keys. (The Python module's
+// Scene.from_arrays reads its materials through this.)
+void apply_material_json(Material& m, const nlohmann::json& o, const std::string& where, const std::string& key);
+
 }  // namespace metrolux

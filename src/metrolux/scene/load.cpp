@@ -45,14 +45,18 @@ Scene load_scene(const std::string& spec) {
     require_readable_file(spec, "scene file");
     scene = ext == ".json" ? load_json_scene(spec) : load_mesh_file(spec);
   }
-  scene.name = spec;
-  clean_mesh(scene.mesh, spec);
-  if (scene.materials.empty()) fail("{}: the scene has no materials", spec);
+  finish_scene(scene, spec);
+  return scene;
+}
+
+void finish_scene(Scene& scene, const std::string& name) {
+  scene.name = name;
+  clean_mesh(scene.mesh, name);
+  if (scene.materials.empty()) fail("{}: the scene has no materials", name);
   for (uint32_t id : scene.mesh.material_ids)
     if (id >= scene.materials.size())
-      fail("{}: internal error: material id {} out of range ({} materials)", spec, id, scene.materials.size());
-  for (auto& m : scene.materials) enforce_energy_conservation(m, spec);
-  return scene;
+      fail("{}: internal error: material id {} out of range ({} materials)", name, id, scene.materials.size());
+  for (auto& m : scene.materials) enforce_energy_conservation(m, name);
 }
 
 }  // namespace metrolux

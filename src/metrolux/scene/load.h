@@ -11,6 +11,11 @@ namespace metrolux {
 
 Scene load_scene(const std::string& spec);
 
+// What load_scene does after reading: cleans the mesh (clean_mesh), checks the material ids and
+// applies the energy check to the materials; messages name `name`. For scenes made in memory
+// (the Python module's Scene.from_arrays).
+void finish_scene(Scene& scene, const std::string& name);
+
 // Loads one mesh file by its extension (.obj .ply .gltf .glb) without cleaning or the energy
 // check (used by load_scene and by JSON scenes). Throws Error naming the file for a missing file
 // or an unknown extension.

@@ -16,6 +16,13 @@ void write_info(const std::string& message);
 void write_warning(const std::string& message);
 void write_verbose(const std::string& message);
 
+// Where the messages go instead of stderr (the Python module collects them): the sink receives
+// each message the level lets through (warnings always) with its level (Level::quiet for a
+// warning, normal for info, verbose for verbose). nullptr: stderr again. The sink is called
+// under the log's mutex, from any thread.
+using Sink = void (*)(Level kind, const std::string& message, void* context);
+void set_sink(Sink sink, void* context);
+
 // Number of warnings emitted since program start (or since reset_warning_count()).
 int warning_count();
 void reset_warning_count();

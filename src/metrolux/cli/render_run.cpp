@@ -1,0 +1,480 @@
+// The render command's phases (render_run.h), shared by `metrolux render` and the Python module.
+#include "metrolux/cli/render_run.h"
+
+#include "metrolux/cli/common.h"
+#include "metrolux/geometry/tessellate.h"
+#include "metrolux/raycast/ray_counter.h"
+#include "metrolux/render/aov.h"
+#include "metrolux/render/framing.h"
+#include "metrolux/render/patch_view.h"
+#include "metrolux/render/path_tracer.h"
+#include "metrolux/scene/lights.h"
+#include "metrolux/solver/auto_patches.h"
+#include "metrolux/solver/solver.h"
+#include "metrolux/solver/solver_memory.h"
+#include "metrolux/util/log.h"
+#include "metrolux/util/memory_budget.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace metrolux::cli {
+namespace {
+
+constexpr long long kRaysAfterInterruptedPilot = 20000;
+
+// --time S is the whole command's wall-clock budget, load to written file. The solver gets this
+// share of what is left after the scene and the world are built (the pilot of --patches auto
+// included), the image pass the rest up to the deadline: the final gather reads the solution
+// through one bounce, so the image's samples matter more than the solver's (the smooth mode
+// shows the solution directly and splits evenly); --no-image and --preview give it all.
+constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShareAlone = 0.95;
+
+// Seconds kept back at the end of a --time budget for what follows the image pass (the film's
+// final sums, the black-image check, the writes): per pixel of each image written (the beauty and
+// one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
+// 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
+// loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
+double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
+  const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
+  const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
+  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
+}
+
+// One phase's progress: the bar on stderr (if its options allow) and the observer.
+class PhaseProgress {
+ public:
+  PhaseProgress(std::string phase, const ProgressOptions& options, const ProgressObserver& observer)
+      : phase_(std::move(phase)), bar_(phase_, options), observer_(observer), rays_start_(total_rays_cast()) {}
+  void update(double fraction) {
+    bar_.update(fraction);
+    fraction_ = fraction;
+    notify();
+  }
+  // The film's noise estimate, beside the target it stops at (0: none).
+  void set_noise(double noise, double target) {
+    bar_.set_note(target > 0 ? fmt::format("noise {:.4f} of {:.4g}", noise, target) : fmt::format("noise {:.4f}", noise));
+    noise_ = noise;
+    notify();
+  }
+  void finish() { bar_.finish(); }
+
+ private:
+  void notify() {
+    if (!observer_) return;
+    const double elapsed = bar_.elapsed_seconds();
+    const double rays = static_cast<double>(total_rays_cast() - rays_start_);
+    observer_({phase_, fraction_.load(), elapsed > 0 ? rays / elapsed : 0.0, noise_.load()});
+  }
+  std::string phase_;
+  ProgressBar bar_;
+  const ProgressObserver& observer_;
+  uint64_t rays_start_;
+  std::atomic<double> fraction_{0}, noise_{-1};
+};
+
+// The image pass's progress, made when its compose starts (the smooth pass exists before the
+// solve, and its callbacks with it).
+struct ImageProgressSlot {
+  std::unique_ptr<PhaseProgress> bar;
+};
+
+void attach_image_progress(ImagePassOptions& ipo, const std::shared_ptr<ImageProgressSlot>& slot) {
+  ipo.progress = [slot](double f) {
+    if (slot->bar) slot->bar->update(f);
+  };
+  ipo.on_pass = [slot, target = ipo.target_noise](double noise, long long) {
+    if (slot->bar) slot->bar->set_noise(noise, target);
+  };
+}
+
+// Refuses a render that cannot fit in memory (util/memory_budget.h) before the long work: per
+// pixel the films' double sums and the image pass's float images (~120 bytes); per patch the solver
+// state (solver_bytes_per_patch, with the glossy share of the patches taken as the glossy share of
+// the input triangles), ~100 bytes of mesh, BVH and patch tables (what memory_footprint measures
+// once the world is built: about 82 on the built-in scenes) and with --no-gather the glossy
+// snapshots (glossy_spp representatives per glossy patch, as if every one faced the camera).
+void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e) {
+  const uint64_t pixels = static_cast<uint64_t>(camera.width) * static_cast<uint64_t>(camera.height);
+  const uint64_t patches =
+      std::max<uint64_t>(static_cast<uint64_t>(e.tessellation.target_patches), scene.mesh.triangle_count());
+  uint64_t image_bytes = pixels * 120;
+  size_t glossy_triangles = 0;
+  for (uint32_t id : scene.mesh.material_ids)
+    glossy_triangles += id < scene.materials.size() && scene.materials[id].is_glossy() ? 1 : 0;
+  const auto glossy_patches = static_cast<size_t>(std::ceil(
+      static_cast<double>(patches) * static_cast<double>(glossy_triangles) /
+      static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
+  const uint64_t patch_bytes =
+      patches * static_cast<uint64_t>(std::ceil(solver_bytes_per_patch(patches, glossy_patches) + 100));
+  if (!e.path() && !e.image.gather)
+    image_bytes += glossy_patches * sizeof(Representative) * static_cast<uint64_t>(e.image.glossy_spp);
+  require_memory(image_bytes + patch_bytes,
+                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
+                             camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
+}
+
+void log_open_area(const OpenAreaStats& st) {
+  if (st.buried_sides + st.partial_sides == 0) {
+    log::info("contacts: no buried regions ({} cells probed, {:.2f} s)", st.cells, st.seconds);
+    return;
+  }
+  log::info("contacts: {} sides buried, {} partly ({:.4g} area taken out; {} cells, {} probe rays, {:.2f} s)",
+            st.buried_sides, st.partial_sides, st.buried_area, st.cells, st.probe_rays, st.seconds);
+}
+
+nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+bool wants(const std::vector<std::string>& aovs, const char* name) {
+  return std::find(aovs.begin(), aovs.end(), name) != aovs.end();
+}
+
+// The AOV layers of `image` (albedo, normal: first-hit films of their own; direct, indirect: the
+// image pass's split, `direct_part`).
+std::vector<ImageLayer> make_aov_layers(const World& world, const Camera& camera, const RunSettings& e,
+                                        const Image& image, const std::optional<Image>& direct_part,
+                                        const std::vector<std::string>& aovs) {
+  std::vector<ImageLayer> layers;
+  for (const std::string& name : aovs) {
+    ImageLayer layer{name, {}};
+    if (name == "albedo" || name == "normal") {
+      FilmOptions film;
+      film.spp = e.spp;
+      film.seed = e.seed;
+      film.threads = e.threads;
+      layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+    } else if (name == "direct" || name == "indirect") {
+      if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
+      layer.image = *direct_part;
+      if (name == "indirect")
+        for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+    } else {
+      usage_fail("aov '{}': unknown (expected albedo, normal, direct or indirect)", name);
+    }
+    layers.push_back(std::move(layer));
+  }
+  return layers;
+}
+
+// The image of a solved state: the final gather (made here), the smooth pass `smooth` (made
+// before the solve, which fed it its glossy snapshots) or the preview; then the AOVs.
+// `solve_interrupted`: the gather renders one quick pass.
+SolutionImage image_of_state(const World& world, const RadianceState& state, const Camera& camera,
+                             const RunSettings& e, ImagePassOptions ipo, std::unique_ptr<ImagePass> smooth,
+                             const std::shared_ptr<ImageProgressSlot>& slot, bool preview,
+                             const std::vector<std::string>& aovs, const ProgressOptions& progress,
+                             const ProgressObserver& observer, std::atomic<bool>* cancel, bool solve_interrupted) {
+  SolutionImage out;
+  std::optional<Image> direct_part;  // the image pass's Le + direct part, for the direct/indirect AOVs
+  std::unique_ptr<ImagePass> pass = std::move(smooth);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!preview && ipo.gather) {
+    // Interrupted while solving: a quick image of what was solved (one pass; with the flag
+    // still set the film renders it at 1 spp, film.h cancel_fill_spp). A first Ctrl-C during
+    // the gather stops it the same way; a second signal ends the process (util/interrupt.h).
+    if (solve_interrupted) {
+      ipo.passes = 1;
+      ipo.time_budget_seconds = ipo.target_noise = 0;
+      ipo.deadline = {};
+    }
+    ipo.cancel = cancel;
+    pass = std::make_unique<ImagePass>(world, camera, ipo);
+  }
+  if (pass) {
+    slot->bar = std::make_unique<PhaseProgress>("image", progress, observer);
+    ImagePassStats ips;
+    out.image = pass->compose(state, &ips);
+    // Only for the direct/indirect AOVs: cached by the smooth pass's compose; the final gather
+    // renders it as a film of its own (its own samples, so `indirect` = image - direct is an
+    // unbiased but noisy split there).
+    if (wants(aovs, "direct") || wants(aovs, "indirect")) direct_part = std::move(ips.direct);
+    slot->bar->finish();
+    const double seconds = seconds_since(t0);
+    out.record = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
+    const long long pixels = static_cast<long long>(camera.width) * camera.height;
+    if (ipo.gather)
+      log::info("image pass: final gather, {} spp ({} passes, {} gather rays each){}, in {:.2f} s",
+                ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
+                ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), seconds);
+    else
+      log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy snapshots in {:.2f} s",
+                ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, seconds);
+  } else {
+    log::info("preview: the patch solution Le + Ld with interpolated shading (no per-pixel direct light)");
+    VertexRadiance radiance = vertex_radiance_of(state);
+    PatchViewOptions pv;
+    pv.spp = e.spp;
+    pv.seed = e.seed;
+    pv.threads = e.threads;
+    PatchViewStats pv_stats;
+    out.image = render_patch_view(world, camera, state, radiance, pv, &pv_stats);
+    out.record = ImagePassRecord{"patch_preview", pv_stats.seconds, pv_stats.rays, 1, pv_stats.interrupted};
+  }
+  out.layers = make_aov_layers(world, camera, e, out.image, direct_part, aovs);
+  return out;
+}
+
+// The image pass's options: `spp` given, or passes of kImagePassSpp by image_noise / image_time
+// (`budgeted`); e.spp is set to the per-pass count the image pass uses.
+ImagePassOptions image_pass_settings(RunSettings& e, bool budgeted) {
+  if (budgeted) e.spp = kImagePassSpp;
+  ImagePassOptions ipo = e.image_pass_options();
+  if (budgeted) e.apply_image_budget(ipo);
+  return ipo;
+}
+
+void check_aovs(const std::vector<std::string>& aovs, bool path, bool preview) {
+  for (const auto& name : aovs)
+    if ((path || preview) && (name == "direct" || name == "indirect"))
+      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+}
+
+}  // namespace
+
+Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunSettings& e) {
+  auto set = [&](const char* key) { return a.binding.given(key) || scene.settings.values.contains(key); };
+  Camera cam;
+  if (scene.has_camera) {
+    cam = scene.camera;
+    if (set("width")) cam.width = e.width;
+    if (set("height")) cam.height = e.height;
+  } else {
+    const Framing framing = frame_scene_camera(scene.mesh, e.width, e.height);
+    cam = framing.camera;
+    static const char* kWhere[] = {"from +z", "from -z", "from +x", "from -x", "inside, looking -z", "inside, looking +z"};
+    if (framing.candidate > 0 && a.eye.empty())
+      log::info("camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
+                "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
+                framing.front_hits, framing.hits);
+  }
+  if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
+  if (!a.target.empty()) cam.target = to_vec3(a.target);
+  if (!a.up.empty()) cam.up = to_vec3(a.up);
+  if (set("fov")) cam.fov_y_deg = e.fov;
+  Vec3 forward = cam.target - cam.eye;
+  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
+  if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
+    usage_fail("camera: --up must not be zero or parallel to the view direction");
+  if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
+    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", scene.name, cam.width,
+               cam.height, Camera::kSizeRange.text());
+  if (!Camera::kFovRange.contains(cam.fov_y_deg))
+    usage_fail("{}: the scene's camera has an unusable field of view {}", scene.name, cam.fov_y_deg);
+  return cam;
+}
+
+SolutionImage render_solution(const World& world, const RadianceState& state, const Camera& camera,
+                              const RunSettings& settings, bool preview, const std::vector<std::string>& aovs,
+                              const ProgressOptions& progress, const ProgressObserver& observer,
+                              std::atomic<bool>* cancel) {
+  RunSettings e = settings;
+  if (e.path()) usage_fail("method 'path' renders without a solution: render the scene instead");
+  check_aovs(aovs, false, preview);
+  const bool budgeted = !preview && e.spp == 0;
+  if (!budgeted) e.spp = e.effective_spp(preview);
+  ImagePassOptions ipo = image_pass_settings(e, budgeted);
+  ipo.cancel = cancel;
+  auto slot = std::make_shared<ImageProgressSlot>();
+  attach_image_progress(ipo, slot);
+  std::unique_ptr<ImagePass> smooth;
+  if (!preview && !ipo.gather) smooth = std::make_unique<ImagePass>(world, camera, ipo);
+  return image_of_state(world, state, camera, e, ipo, std::move(smooth), slot, preview, aovs, progress, observer,
+                        cancel, false);
+}
+
+RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::time_point start, double load_seconds) {
+  RenderResult result;
+  RunRecord& record = result.record;
+  record.timings.load = load_seconds;
+  std::atomic<bool> never{false};
+  std::atomic<bool>& cancel = a.cancel ? *a.cancel : never;
+  check_scene_lighting(scene);
+  // Scene settings apply unless the caller set the same thing (cli/settings.h).
+  RunSettings e = a.settings;
+  apply_scene_settings(e, scene.settings, a.binding);
+  const bool scene_sets_max_spp = scene.settings.values.contains("max_spp");
+  // --time (or the scene's "time"): the deadline of the whole command, set below.
+  const double time_budget = e.solver.time_seconds > 0 ? e.solver.time_seconds : 0.0;
+  const bool path = e.path();
+  const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
+  e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
+  const Camera camera = make_render_camera(scene, a, e);
+  result.camera = camera;
+  const bool whole_budget = time_budget > 0;
+  const SteadyClock::time_point deadline =
+      whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
+                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
+                   : SteadyClock::time_point{};
+  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
+  auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
+  check_memory(scene, camera, e);
+  if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
+  if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
+  check_aovs(a.aovs, path, a.preview);
+  if (a.dry_run) {
+    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
+              scene.name, camera.width, camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp, e.seed);
+    result.settings = e;
+    return result;
+  }
+
+  const size_t input_triangles = scene.mesh.triangle_count();  // before the sky's
+  if (add_sky_enclosure(scene, {camera.eye}))
+    log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
+              scene.sky->r, scene.sky->g, scene.sky->b);
+  const size_t materials = scene.materials.size();
+  log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
+            scene.mesh.vertex_count(), materials, record.timings.load);
+
+  SolverOptions so = path ? SolverOptions{} : e.solver_options();
+  const double solver_share = a.no_image || a.preview ? kSolverShareAlone
+                              : e.image.gather        ? kSolverShareGather
+                                                      : kSolverShareSmooth;
+  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();  // the pilot's scale
+  auto t0 = std::chrono::steady_clock::now();
+  // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
+  // mesh as it is.
+  const bool auto_patches = e.auto_patches && !path;
+  AutoPatchStats auto_stats;
+  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
+  result.world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel,
+                                                       e.world_options(), &pilot_state)
+                              : std::make_unique<World>(std::move(scene), e.world_options());
+  const World& world = *result.world;
+  record.timings.world_build = seconds_since(t0);
+  // A time budget covers the pilot solve and the world build too.
+  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
+  // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
+  // show the scene (the run is reported as interrupted).
+  const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
+  if (interrupted_in_pilot) {
+    so.rays = std::min<long long>(so.rays, kRaysAfterInterruptedPilot);
+    so.time_seconds = 0;
+  }
+  log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
+            record.timings.world_build);
+  if (world.duplicates_dropped() > 0)
+    log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
+              world.duplicates_dropped());
+  if (e.world_options().contacts.enabled) log_open_area(world.open_area().stats());
+
+  record.scene = a.scene;
+  record.method = e.method;
+  record.output = a.no_image ? std::string() : a.output;
+  size_t emissive = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
+  record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
+                       {"vertices", world.mesh().vertex_count()}, {"materials", materials},
+                       {"emissive_patches", emissive}};
+  record.options = settings_to_json(e);
+  record.options.update({{"width", camera.width}, {"height", camera.height}, {"fov", camera.fov_y_deg},
+                         {"rays", path ? nlohmann::json() : nlohmann::json(e.solver.rays)},
+                         {"exposure", a.exposure}, {"tonemap", a.tonemap},
+                         {"bake", a.bake.empty() ? nlohmann::json() : nlohmann::json(a.bake)},
+                         {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)}, {"up", vec_json(camera.up)}});
+
+  if (path) {
+    // --- Reference path tracer ----------------------------------------------------------------
+    PathTracerOptions pt;
+    pt.film.spp = e.spp;
+    pt.film.seed = e.seed;
+    pt.film.threads = e.threads;
+    pt.film.time_budget_seconds = 0;
+    pt.film.deadline = deadline;
+    pt.film.cancel = &cancel;
+    pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
+    PhaseProgress bar("path", a.progress, a.observer);
+    pt.film.progress = [&bar](double f) { bar.update(f); };
+    pt.film.on_pass = [&bar](double noise, long long) { bar.set_noise(noise, 0); };
+    PathTracer tracer(world, pt);
+    t0 = std::chrono::steady_clock::now();
+    FilmResult film = tracer.render(camera);
+    bar.finish();
+    record.timings.image = seconds_since(t0);
+    result.image = std::move(film.image);
+    record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
+    record.interrupted = record.image->interrupted;
+    log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
+              film.seconds);
+    result.layers = make_aov_layers(world, camera, e, result.image, std::nullopt, a.aovs);
+  } else {
+    // --- Metropolis iteration or plain shooting ----------------------------------------------
+    SolverStats stats;
+    SolverCallbacks callbacks;
+    PhaseProgress bar("solve", a.progress, a.observer);
+    callbacks.on_progress = [&bar](double f) { bar.update(f); };
+    callbacks.cancel = interrupted_in_pilot ? nullptr : &cancel;
+    // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
+    // solver's iterations, so it exists before the solve; the final gather reads only the
+    // final state and is made after it. --write-every composes from inside the loop (for the
+    // gather: a quick one-pass image).
+    std::unique_ptr<ImagePass> pass, progressive;
+    ImagePassOptions ipo = image_pass_settings(e, budgeted_image);
+    if (whole_budget) {  // the image pass runs to the deadline (max_spp a limit only if given)
+      ipo.deadline = deadline;
+      ipo.time_budget_seconds = 0;
+      ipo.target_noise = 0;
+      if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
+    }
+    ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
+    auto slot = std::make_shared<ImageProgressSlot>();  // only for the final compose
+    attach_image_progress(ipo, slot);
+    if (!a.preview && !a.no_image) {
+      if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
+      if (ipo.gather && a.write_every > 0) {
+        ImagePassOptions quick = ipo;
+        quick.spp = 1;
+        quick.passes = 1;
+        quick.time_budget_seconds = quick.target_noise = 0;
+        quick.progress = nullptr;
+        progressive = std::make_unique<ImagePass>(world, camera, quick);
+      }
+      ImagePass* writer = pass ? pass.get() : progressive.get();
+      auto last_write = std::chrono::steady_clock::now();
+      callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
+        if (pass) pass->on_iteration(st, it);
+        if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+          write_image(writer->compose(st), a.output, a.png);
+          last_write = std::chrono::steady_clock::now();
+          log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
+        }
+      };
+    }
+    t0 = std::chrono::steady_clock::now();
+    result.state.emplace(solve(world, so, &stats, callbacks, pilot_state ? &*pilot_state : nullptr));
+    bar.finish();
+    record.timings.solver = seconds_since(t0);
+    record.interrupted = stats.interrupted || cancel;
+    log::info("solver: {}, {} rays in {:.2f} s ({:.2f} Mrays/s), {} iterations, acceptance {:.3f}, b = {:.4g}",
+              to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
+              stats.acceptance_rate, stats.b);
+    record.solver = stats;
+
+    if (!a.no_image) {
+      t0 = std::chrono::steady_clock::now();
+      SolutionImage img = image_of_state(world, *result.state, camera, e, ipo, std::move(pass), slot, a.preview,
+                                         a.aovs, a.progress, a.observer, &cancel, record.interrupted);
+      record.timings.image = seconds_since(t0);
+      record.image = img.record;
+      record.interrupted = record.interrupted || img.record.interrupted;
+      result.image = std::move(img.image);
+      result.layers = std::move(img.layers);
+    }
+  }
+  if (!a.no_image) {
+    bool black = !record.interrupted;
+    for (const Rgb& p : result.image.pixels) black = black && !(max_component(p) > 0);
+    if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
+  }
+  record.interrupted = record.interrupted || cancel;
+  // The solver's part as its containers were allocated (SolverStats::bytes_per_patch), or the
+  // estimate when the solve did not run.
+  record.memory = memory_footprint(world, path ? 0 : record.solver ? static_cast<double>(record.solver->bytes_per_patch) : solver_bytes_per_patch(world));
+  record.peak_rss_bytes = peak_rss_bytes();
+  record.timings.total = seconds_since(start);
+  result.settings = e;
+  result.interrupted = record.interrupted;
+  return result;
+}
+
+}  // namespace metrolux::cli

@@ -1,0 +1,104 @@
+#pragma once
+// The render command's work from a loaded scene to the image in memory, in named phases that
+// `metrolux render` (cli/render_command.cpp: parse, load, this, write the outputs) and the Python
+// module (python/) both call, so that the same scene, settings and seed give the same image
+// bit for bit from either.
+//
+//   effective settings   the table's settings: defaults < the scene's "render" block < the
+//                        caller's (RenderRequest::binding says which keys the caller set)
+//   camera               the scene's (or a framing one) with the size and fov of the settings
+//   world                tessellation (--patches auto: with the pilot solve), BVH, tables
+//   solve                Metropolis iteration or shooting (or the path tracer, which is the image)
+//   image                the final gather, the smooth pass or the preview, and the AOVs
+//
+// Nothing here writes a file or exits; messages go through util/log.h and the progress bars
+// through RenderRequest::progress (off: none), with RenderRequest::observer told as well.
+#include "metrolux/cli/settings.h"
+#include "metrolux/image/image.h"
+#include "metrolux/io/stats.h"
+#include "metrolux/render/image_pass.h"
+#include "metrolux/scene/scene.h"
+#include "metrolux/solver/radiance_state.h"
+#include "metrolux/util/progress.h"
+#include "metrolux/util/timer.h"
+#include "metrolux/world/world.h"
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace metrolux::cli {
+
+// What a long phase reports while it runs: phase "pilot" | "solve" | "image" | "path", the
+// fraction of it done, the rays cast per second since it began and the image's relative noise
+// estimate (render/film.h film_noise; -1 until a film pass has completed).
+struct RunProgress {
+  std::string phase;
+  double fraction = 0;
+  double rays_per_second = 0;
+  double noise = -1;
+};
+using ProgressObserver = std::function<void(const RunProgress&)>;  // called from any thread
+
+// Everything a render run needs besides the scene.
+struct RenderRequest {
+  std::string scene;          // the scene's spec, for the record
+  RunSettings settings;       // the caller's settings (cli/settings.h) ...
+  SettingsBinding binding;    // ... and which of them the caller set (they win over the scene's)
+  std::vector<float> eye, target, up;  // x,y,z or empty: the scene's camera (or a framing one)
+  std::string output;         // the image path: its extension sizes the --time reserve for the
+                              // writes (output_reserve_seconds); --write-every rewrites it
+  double write_every = 0;     // > 0: rewrite `output` every this many seconds while solving
+  PngOptions png;             // of the --write-every images
+  bool preview = false;       // the patch solution instead of the image pass
+  bool no_image = false;      // solve only
+  bool dry_run = false;       // stop after the checks (RenderResult::world is then null)
+  std::vector<std::string> aovs;  // albedo, normal, direct, indirect
+  float exposure = 0;         // for the record (the CLI's --exposure)
+  bool tonemap = false;
+  std::string bake;           // for the record (the CLI's --bake)
+  ProgressOptions progress;   // the bars on stderr (enabled = false: none)
+  ProgressObserver observer;  // optional
+  std::atomic<bool>* cancel = nullptr;  // set: every phase stops soon, the image still complete
+};
+
+// The result of a render run. `world` owns the tessellated scene the state refers to.
+struct RenderResult {
+  RunSettings settings;   // effective: after the scene's settings (spp as the image pass used it)
+  Camera camera;
+  std::unique_ptr<World> world;
+  std::optional<RadianceState> state;  // the solution (none for the path tracer)
+  Image image;                         // empty with no_image
+  std::vector<ImageLayer> layers;      // the AOVs, in the order asked
+  RunRecord record;                    // the stats record (timings.total up to the image)
+  bool interrupted = false;            // the cancel flag stopped some phase
+};
+
+// Runs the phases above on `scene` (as loaded, with its lights applied). `start`: when the run
+// began (a --time budget counts from there); `load_seconds` goes into the record. Throws
+// metrolux::Error / UsageError for settings, a camera or a memory need that cannot work.
+RenderResult run_render_job(const RenderRequest& request, Scene scene, SteadyClock::time_point start,
+                            double load_seconds);
+
+// The image of an already solved `state` seen by `camera` (an image pass of its own: the final
+// gather, or the smooth pass without the glossy snapshots a solve feeds it (use glossy_spp 0 or
+// run_render_job for those), or the preview), with `aovs`; the part of run_render_job after a
+// solve. `record` receives its image-pass entry.
+struct SolutionImage {
+  Image image;
+  std::vector<ImageLayer> layers;
+  ImagePassRecord record;
+};
+SolutionImage render_solution(const World& world, const RadianceState& state, const Camera& camera,
+                              const RunSettings& settings, bool preview, const std::vector<std::string>& aovs,
+                              const ProgressOptions& progress, const ProgressObserver& observer,
+                              std::atomic<bool>* cancel);
+
+// The scene's camera (or a framing one) with the size and field of view the caller or the
+// scene's render block set, and the caller's eye/target/up. Throws UsageError for an unusable one.
+Camera make_render_camera(const Scene& scene, const RenderRequest& request, const RunSettings& effective);
+
+}  // namespace metrolux::cli
