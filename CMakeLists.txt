@@ -10,6 +10,13 @@ option(METROLUX_WERROR "Treat warnings as errors" OFF)
 option(METROLUX_BUILD_TESTS "Build the test suite" ON)
 option(METROLUX_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(METROLUX_FUZZ "Build the libFuzzer targets (tests/fuzz; clang), everything with ASan + UBSan" OFF)
+option(METROLUX_BUILD_PYTHON "Build the metrolux Python module (python/; pybind11, NumPy)" ON)
+
+# The layers are static libraries that the Python module (a shared object) links too: position-
+# independent code, with -fno-semantic-interposition so that calls within the library are still
+# inlined and bound locally as they are in the (PIE) executable.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 if(METROLUX_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -99,6 +106,9 @@ if(METROLUX_BUILD_TESTS)
 endif()
 if(METROLUX_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(METROLUX_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(METROLUX_FUZZ)
   add_subdirectory(tests/fuzz)

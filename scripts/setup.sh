@@ -10,6 +10,7 @@ packages=(g++ cmake ninja-build pkg-config
   libembree-dev libtbb-dev libtinyobjloader-dev libtinygltf-dev libassimp-dev
   libopenexr-dev libpng-dev libstb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
   jq gnuplot-nox)  # the error-vs-time plot (scripts/plot_error_time.sh)
 
 missing=()

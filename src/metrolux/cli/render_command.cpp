@@ -4,31 +4,19 @@
 #include "metrolux/cli/light_options.h"
 #include "metrolux/cli/render_run.h"
 #include "metrolux/cli/settings.h"
-#include "metrolux/geometry/tessellate.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/raycast/ray_counter.h"
-#include "metrolux/render/aov.h"
-#include "metrolux/render/framing.h"
-#include "metrolux/render/image_pass.h"
-#include "metrolux/render/patch_view.h"
-#include "metrolux/render/path_tracer.h"
-#include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/auto_patches.h"
-#include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
-#include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/memory_budget.h"
 #include "metrolux/util/progress.h"
 #include "metrolux/util/version.h"
 
 #include <algorithm>
-#include <cmath>
 #include <memory>
-#include <optional>
 
 namespace metrolux::cli {
 namespace {
@@ -53,8 +41,6 @@ struct RenderArgs {
   std::vector<std::string> aovs;    // --aov albedo,normal,direct,indirect
 };
 
-constexpr float kMaxExposureStops = 64;
-constexpr Bound<float> kScaleRange{0, 1e6f, /*lo_open=*/true};
 
 void validate_outputs(const RenderArgs& a) {
   if (a.no_image) {
@@ -163,17 +149,8 @@ int run_render(const RenderArgs& a) {
       log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.bake);
     } else {
       t0 = std::chrono::steady_clock::now();
-      BakeOptions bo;
-      bo.exposure_stops = a.exposure;
-      bo.metres_per_unit = a.scale;
-      BakeMesh bake = make_bake_mesh(*run.state, bo);
-      write_bake(bake, a.bake);
+      write_solution_bake(*run.state, a.bake, a.exposure, a.scale);
       record.timings.bake = seconds_since(t0);
-      log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", a.bake,
-                bake.groups.size(), bake.vertex_count(), bake.triangle_count());
-      if (bake.clipped_vertices > 0)
-        log::info("bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
-                  "the HDR values)", bake.clipped_vertices, bake.vertex_count(), a.exposure);
     }
   }
   record.interrupted = record.interrupted || cancel;  // also a signal after the solver finished
@@ -215,7 +192,7 @@ Command add_render_command(CLI::App& app) {
   sub->add_flag("-v,--verbose", a.verbose, "More log output");
   sub->add_flag("--progress", a.force_progress, "Show the progress bar even if stderr is not a terminal");
   sub->add_option("--exposure", a.exposure, "Exposure in stops for the PNG output and the bake colours")
-      ->check(bound_validator(Bound<float>{-kMaxExposureStops, kMaxExposureStops}))
+      ->check(bound_validator(kExposureRange))
       ->capture_default_str();
   sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
   sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")

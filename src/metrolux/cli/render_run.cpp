@@ -3,6 +3,7 @@
 
 #include "metrolux/cli/common.h"
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/io/bake.h"
 #include "metrolux/raycast/ray_counter.h"
 #include "metrolux/render/aov.h"
 #include "metrolux/render/framing.h"
@@ -236,8 +237,6 @@ Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunS
   Camera cam;
   if (scene.has_camera) {
     cam = scene.camera;
-    if (set("width")) cam.width = e.width;
-    if (set("height")) cam.height = e.height;
   } else {
     const Framing framing = frame_scene_camera(scene.mesh, e.width, e.height);
     cam = framing.camera;
@@ -247,6 +246,13 @@ Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunS
                 "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
                 framing.front_hits, framing.hits);
   }
+  return aim_camera(cam, a, e, set, scene.name);
+}
+
+Camera aim_camera(Camera cam, const RenderRequest& a, const RunSettings& e,
+                  const std::function<bool(const char*)>& set, const std::string& name) {
+  if (set("width")) cam.width = e.width;
+  if (set("height")) cam.height = e.height;
   if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
   if (!a.target.empty()) cam.target = to_vec3(a.target);
   if (!a.up.empty()) cam.up = to_vec3(a.up);
@@ -256,11 +262,25 @@ Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunS
   if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
     usage_fail("camera: --up must not be zero or parallel to the view direction");
   if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
-    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", scene.name, cam.width,
+    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", name, cam.width,
                cam.height, Camera::kSizeRange.text());
   if (!Camera::kFovRange.contains(cam.fov_y_deg))
-    usage_fail("{}: the scene's camera has an unusable field of view {}", scene.name, cam.fov_y_deg);
+    usage_fail("{}: the scene's camera has an unusable field of view {}", name, cam.fov_y_deg);
   return cam;
+}
+
+BakeMesh write_solution_bake(const RadianceState& state, const std::string& path, float exposure, float scale) {
+  BakeOptions bo;
+  bo.exposure_stops = exposure;
+  bo.metres_per_unit = scale;
+  BakeMesh bake = make_bake_mesh(state, bo);
+  write_bake(bake, path);
+  log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", path,
+            bake.groups.size(), bake.vertex_count(), bake.triangle_count());
+  if (bake.clipped_vertices > 0)
+    log::info("bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
+              "the HDR values)", bake.clipped_vertices, bake.vertex_count(), exposure);
+  return bake;
 }
 
 SolutionImage render_solution(const World& world, const RadianceState& state, const Camera& camera,
@@ -282,74 +302,94 @@ SolutionImage render_solution(const World& world, const RadianceState& state, co
                         cancel, false);
 }
 
-RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::time_point start, double load_seconds) {
-  RenderResult result;
-  RunRecord& record = result.record;
-  record.timings.load = load_seconds;
-  std::atomic<bool> never{false};
-  std::atomic<bool>& cancel = a.cancel ? *a.cancel : never;
-  check_scene_lighting(scene);
-  // Scene settings apply unless the caller set the same thing (cli/settings.h).
-  RunSettings e = a.settings;
-  apply_scene_settings(e, scene.settings, a.binding);
-  const bool scene_sets_max_spp = scene.settings.values.contains("max_spp");
-  // --time (or the scene's "time"): the deadline of the whole command, set below.
-  const double time_budget = e.solver.time_seconds > 0 ? e.solver.time_seconds : 0.0;
-  const bool path = e.path();
-  const bool budgeted_image = !path && !a.preview && e.spp == 0;  // spp by image_noise or image_time
-  e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
-  const Camera camera = make_render_camera(scene, a, e);
-  result.camera = camera;
-  const bool whole_budget = time_budget > 0;
-  const SteadyClock::time_point deadline =
-      whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
-                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
-                   : SteadyClock::time_point{};
-  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
-  auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
-  check_memory(scene, camera, e);
-  if (path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
-  if (path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
-  check_aovs(a.aovs, path, a.preview);
-  if (a.dry_run) {
-    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
-              scene.name, camera.width, camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp, e.seed);
-    result.settings = e;
-    return result;
-  }
+namespace {
 
-  const size_t input_triangles = scene.mesh.triangle_count();  // before the sky's
-  if (add_sky_enclosure(scene, {camera.eye}))
+// What the settings decide before the world is built: the effective settings (defaults < the
+// scene's "render" block < the caller's), the camera and the --time deadline.
+struct RunPlan {
+  RunSettings e;
+  bool path = false;
+  bool budgeted_image = false;      // spp by image_noise or image_time
+  bool scene_sets_max_spp = false;
+  bool whole_budget = false;        // --time (or the scene's "time"): the deadline below
+  Camera camera;
+  SteadyClock::time_point deadline{};
+  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
+  double seconds_left() const {
+    return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count());
+  }
+};
+
+// Phase 1: settings, camera, deadline, and the checks that need them (memory, AOVs, methods).
+RunPlan plan_run(const RenderRequest& a, const Scene& scene, SteadyClock::time_point start) {
+  RunPlan p;
+  p.e = a.settings;
+  apply_scene_settings(p.e, scene.settings, a.binding);
+  RunSettings& e = p.e;
+  p.scene_sets_max_spp = scene.settings.values.contains("max_spp");
+  const double time_budget = e.solver.time_seconds > 0 ? e.solver.time_seconds : 0.0;
+  p.path = e.path();
+  p.budgeted_image = !p.path && !a.preview && e.spp == 0;
+  e.spp = p.budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
+  p.camera = make_render_camera(scene, a, e);
+  p.whole_budget = time_budget > 0;
+  if (p.whole_budget)
+    p.deadline = start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(std::max(
+                             0.0, time_budget - output_reserve_seconds(p.camera, a.output, a.aovs.size()))));
+  check_memory(scene, p.camera, e);
+  if (p.path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
+  if (p.path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
+  check_aovs(a.aovs, p.path, a.preview);
+  return p;
+}
+
+// The world with what its building decided for the solve.
+struct BuiltWorld {
+  std::unique_ptr<World> world;
+  SolverOptions so;
+  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
+  bool interrupted_in_pilot = false;
+  size_t input_triangles = 0, materials = 0;  // of the scene as loaded (before the sky's)
+};
+
+double solver_share(const RenderRequest& a, const RunSettings& e) {
+  return a.no_image || a.preview ? kSolverShareAlone : e.image.gather ? kSolverShareGather : kSolverShareSmooth;
+}
+
+// Phase 2: the sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables;
+// the solver's options with its share of a --time budget.
+BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene, RunRecord& record,
+                           std::atomic<bool>& cancel) {
+  const RunSettings& e = p.e;
+  BuiltWorld b;
+  b.input_triangles = scene.mesh.triangle_count();
+  if (add_sky_enclosure(scene, {p.camera.eye}))
     log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
               scene.sky->r, scene.sky->g, scene.sky->b);
-  const size_t materials = scene.materials.size();
-  log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, input_triangles,
-            scene.mesh.vertex_count(), materials, record.timings.load);
-
-  SolverOptions so = path ? SolverOptions{} : e.solver_options();
-  const double solver_share = a.no_image || a.preview ? kSolverShareAlone
-                              : e.image.gather        ? kSolverShareGather
-                                                      : kSolverShareSmooth;
-  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();  // the pilot's scale
-  auto t0 = std::chrono::steady_clock::now();
+  b.materials = scene.materials.size();
+  log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, b.input_triangles,
+            scene.mesh.vertex_count(), b.materials, record.timings.load);
+  b.so = p.path ? SolverOptions{} : e.solver_options();
+  const double share = solver_share(a, e);
+  if (p.whole_budget && !p.path) b.so.time_seconds = share * p.seconds_left();  // the pilot's scale
+  const auto t0 = SteadyClock::now();
   // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
   // mesh as it is.
-  const bool auto_patches = e.auto_patches && !path;
+  const bool auto_patches = e.auto_patches && !p.path;
   AutoPatchStats auto_stats;
-  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
-  result.world = auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel,
-                                                       e.world_options(), &pilot_state)
-                              : std::make_unique<World>(std::move(scene), e.world_options());
-  const World& world = *result.world;
+  b.world = auto_patches ? build_auto_patch_world(std::move(scene), b.so, {}, &auto_stats, &cancel, e.world_options(),
+                                                  &b.pilot_state)
+                         : std::make_unique<World>(std::move(scene), e.world_options());
+  const World& world = *b.world;
   record.timings.world_build = seconds_since(t0);
   // A time budget covers the pilot solve and the world build too.
-  if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
+  if (p.whole_budget && !p.path) b.so.time_seconds = share * p.seconds_left();
   // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
   // show the scene (the run is reported as interrupted).
-  const bool interrupted_in_pilot = auto_patches && auto_stats.interrupted;
-  if (interrupted_in_pilot) {
-    so.rays = std::min<long long>(so.rays, kRaysAfterInterruptedPilot);
-    so.time_seconds = 0;
+  b.interrupted_in_pilot = auto_patches && auto_stats.interrupted;
+  if (b.interrupted_in_pilot) {
+    b.so.rays = std::min<long long>(b.so.rays, kRaysAfterInterruptedPilot);
+    b.so.time_seconds = 0;
   }
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
@@ -357,123 +397,178 @@ RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::ti
     log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
               world.duplicates_dropped());
   if (e.world_options().contacts.enabled) log_open_area(world.open_area().stats());
+  return b;
+}
 
+// Phase 3: what the stats record says about the scene and the settings.
+void record_run(RunRecord& record, const RenderRequest& a, const RunPlan& p, const World& world,
+                const BuiltWorld& b) {
+  const Camera& camera = p.camera;
   record.scene = a.scene;
-  record.method = e.method;
+  record.method = p.e.method;
   record.output = a.no_image ? std::string() : a.output;
   size_t emissive = 0;
-  for (size_t p = 0; p < world.patch_count(); ++p) emissive += world.material(p).is_emissive();
-  record.scene_info = {{"triangles_input", input_triangles}, {"patches", world.patch_count()},
-                       {"vertices", world.mesh().vertex_count()}, {"materials", materials},
+  for (size_t i = 0; i < world.patch_count(); ++i) emissive += world.material(i).is_emissive();
+  record.scene_info = {{"triangles_input", b.input_triangles}, {"patches", world.patch_count()},
+                       {"vertices", world.mesh().vertex_count()}, {"materials", b.materials},
                        {"emissive_patches", emissive}};
-  record.options = settings_to_json(e);
+  record.options = settings_to_json(p.e);
   record.options.update({{"width", camera.width}, {"height", camera.height}, {"fov", camera.fov_y_deg},
-                         {"rays", path ? nlohmann::json() : nlohmann::json(e.solver.rays)},
+                         {"rays", p.path ? nlohmann::json() : nlohmann::json(p.e.solver.rays)},
                          {"exposure", a.exposure}, {"tonemap", a.tonemap},
                          {"bake", a.bake.empty() ? nlohmann::json() : nlohmann::json(a.bake)},
                          {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)}, {"up", vec_json(camera.up)}});
+}
 
-  if (path) {
-    // --- Reference path tracer ----------------------------------------------------------------
-    PathTracerOptions pt;
-    pt.film.spp = e.spp;
-    pt.film.seed = e.seed;
-    pt.film.threads = e.threads;
-    pt.film.time_budget_seconds = 0;
-    pt.film.deadline = deadline;
-    pt.film.cancel = &cancel;
-    pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
-    PhaseProgress bar("path", a.progress, a.observer);
-    pt.film.progress = [&bar](double f) { bar.update(f); };
-    pt.film.on_pass = [&bar](double noise, long long) { bar.set_noise(noise, 0); };
-    PathTracer tracer(world, pt);
-    t0 = std::chrono::steady_clock::now();
-    FilmResult film = tracer.render(camera);
-    bar.finish();
-    record.timings.image = seconds_since(t0);
-    result.image = std::move(film.image);
-    record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
-    record.interrupted = record.image->interrupted;
-    log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
-              film.seconds);
-    result.layers = make_aov_layers(world, camera, e, result.image, std::nullopt, a.aovs);
-  } else {
-    // --- Metropolis iteration or plain shooting ----------------------------------------------
-    SolverStats stats;
-    SolverCallbacks callbacks;
-    PhaseProgress bar("solve", a.progress, a.observer);
-    callbacks.on_progress = [&bar](double f) { bar.update(f); };
-    callbacks.cancel = interrupted_in_pilot ? nullptr : &cancel;
-    // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the
-    // solver's iterations, so it exists before the solve; the final gather reads only the
-    // final state and is made after it. --write-every composes from inside the loop (for the
-    // gather: a quick one-pass image).
-    std::unique_ptr<ImagePass> pass, progressive;
-    ImagePassOptions ipo = image_pass_settings(e, budgeted_image);
-    if (whole_budget) {  // the image pass runs to the deadline (max_spp a limit only if given)
-      ipo.deadline = deadline;
-      ipo.time_budget_seconds = 0;
-      ipo.target_noise = 0;
-      if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
-    }
-    ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
-    auto slot = std::make_shared<ImageProgressSlot>();  // only for the final compose
-    attach_image_progress(ipo, slot);
-    if (!a.preview && !a.no_image) {
-      if (!ipo.gather) pass = std::make_unique<ImagePass>(world, camera, ipo);
-      if (ipo.gather && a.write_every > 0) {
-        ImagePassOptions quick = ipo;
-        quick.spp = 1;
-        quick.passes = 1;
-        quick.time_budget_seconds = quick.target_noise = 0;
-        quick.progress = nullptr;
-        progressive = std::make_unique<ImagePass>(world, camera, quick);
-      }
-      ImagePass* writer = pass ? pass.get() : progressive.get();
-      auto last_write = std::chrono::steady_clock::now();
-      callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
-        if (pass) pass->on_iteration(st, it);
-        if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
-          write_image(writer->compose(st), a.output, a.png);
-          last_write = std::chrono::steady_clock::now();
-          log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
-        }
-      };
-    }
-    t0 = std::chrono::steady_clock::now();
-    result.state.emplace(solve(world, so, &stats, callbacks, pilot_state ? &*pilot_state : nullptr));
-    bar.finish();
-    record.timings.solver = seconds_since(t0);
-    record.interrupted = stats.interrupted || cancel;
-    log::info("solver: {}, {} rays in {:.2f} s ({:.2f} Mrays/s), {} iterations, acceptance {:.3f}, b = {:.4g}",
-              to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
-              stats.acceptance_rate, stats.b);
-    record.solver = stats;
+// Phase 4a: the reference path tracer (the image without a solution).
+void trace_paths(RenderResult& result, const RenderRequest& a, const RunPlan& p, std::atomic<bool>& cancel) {
+  const World& world = *result.world;
+  const RunSettings& e = p.e;
+  RunRecord& record = result.record;
+  PathTracerOptions pt;
+  pt.film.spp = e.spp;
+  pt.film.seed = e.seed;
+  pt.film.threads = e.threads;
+  pt.film.time_budget_seconds = 0;
+  pt.film.deadline = p.deadline;
+  pt.film.cancel = &cancel;
+  pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
+  PhaseProgress bar("path", a.progress, a.observer);
+  pt.film.progress = [&bar](double f) { bar.update(f); };
+  pt.film.on_pass = [&bar](double noise, long long) { bar.set_noise(noise, 0); };
+  PathTracer tracer(world, pt);
+  const auto t0 = SteadyClock::now();
+  FilmResult film = tracer.render(p.camera);
+  bar.finish();
+  record.timings.image = seconds_since(t0);
+  result.image = std::move(film.image);
+  record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
+  record.interrupted = record.image->interrupted;
+  log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
+            film.seconds);
+  result.layers = make_aov_layers(world, p.camera, e, result.image, std::nullopt, a.aovs);
+}
 
-    if (!a.no_image) {
-      t0 = std::chrono::steady_clock::now();
-      SolutionImage img = image_of_state(world, *result.state, camera, e, ipo, std::move(pass), slot, a.preview,
-                                         a.aovs, a.progress, a.observer, &cancel, record.interrupted);
-      record.timings.image = seconds_since(t0);
-      record.image = img.record;
-      record.interrupted = record.interrupted || img.record.interrupted;
-      result.image = std::move(img.image);
-      result.layers = std::move(img.layers);
-    }
+// The image pass's options for a run: the settings', budgeted by image_noise / image_time or
+// running to the --time deadline (max_spp a limit only if given), stopped by `cancel`.
+ImagePassOptions run_image_pass_options(const RenderRequest& a, RunPlan& p, std::atomic<bool>& cancel) {
+  ImagePassOptions ipo = image_pass_settings(p.e, p.budgeted_image);
+  if (p.whole_budget) {
+    ipo.deadline = p.deadline;
+    ipo.time_budget_seconds = 0;
+    ipo.target_noise = 0;
+    if (!a.binding.given("max_spp") && !p.scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
   }
+  ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
+  return ipo;
+}
+
+// Phase 4b: Metropolis iteration or plain shooting, then the image of the solution.
+// The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the solver's
+// iterations, so it exists before the solve; the final gather reads only the final state and is
+// made after it. --write-every composes from inside the loop (for the gather: a quick one-pass
+// image).
+void solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& p, BuiltWorld& b,
+                     std::atomic<bool>& cancel) {
+  const World& world = *result.world;
+  RunRecord& record = result.record;
+  SolverStats stats;
+  SolverCallbacks callbacks;
+  PhaseProgress bar("solve", a.progress, a.observer);
+  callbacks.on_progress = [&bar](double f) { bar.update(f); };
+  callbacks.cancel = b.interrupted_in_pilot ? nullptr : &cancel;
+  std::unique_ptr<ImagePass> pass, progressive;
+  ImagePassOptions ipo = run_image_pass_options(a, p, cancel);
+  auto slot = std::make_shared<ImageProgressSlot>();  // only for the final compose
+  attach_image_progress(ipo, slot);
+  if (!a.preview && !a.no_image) {
+    if (!ipo.gather) pass = std::make_unique<ImagePass>(world, p.camera, ipo);
+    if (ipo.gather && a.write_every > 0) {
+      ImagePassOptions quick = ipo;
+      quick.spp = 1;
+      quick.passes = 1;
+      quick.time_budget_seconds = quick.target_noise = 0;
+      quick.progress = nullptr;
+      progressive = std::make_unique<ImagePass>(world, p.camera, quick);
+    }
+    ImagePass* writer = pass ? pass.get() : progressive.get();
+    auto last_write = SteadyClock::now();
+    callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
+      if (pass) pass->on_iteration(st, it);
+      if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+        write_image(writer->compose(st), a.output, a.png);
+        last_write = SteadyClock::now();
+        log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
+      }
+    };
+  }
+  auto t0 = SteadyClock::now();
+  result.state.emplace(solve(world, b.so, &stats, callbacks, b.pilot_state ? &*b.pilot_state : nullptr));
+  bar.finish();
+  record.timings.solver = seconds_since(t0);
+  record.interrupted = stats.interrupted || cancel;
+  log::info("solver: {}, {} rays in {:.2f} s ({:.2f} Mrays/s), {} iterations, acceptance {:.3f}, b = {:.4g}",
+            to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
+            stats.acceptance_rate, stats.b);
+  record.solver = stats;
+  if (a.no_image) return;
+  t0 = SteadyClock::now();
+  SolutionImage img = image_of_state(world, *result.state, p.camera, p.e, ipo, std::move(pass), slot, a.preview,
+                                     a.aovs, a.progress, a.observer, &cancel, record.interrupted);
+  record.timings.image = seconds_since(t0);
+  record.image = img.record;
+  record.interrupted = record.interrupted || img.record.interrupted;
+  result.image = std::move(img.image);
+  result.layers = std::move(img.layers);
+}
+
+// Phase 5: the black-image check and the record's memory figure.
+void finish_run(RenderResult& result, const RenderRequest& a, const RunPlan& p, const std::atomic<bool>& cancel,
+                SteadyClock::time_point start) {
+  const World& world = *result.world;
+  RunRecord& record = result.record;
   if (!a.no_image) {
     bool black = !record.interrupted;
-    for (const Rgb& p : result.image.pixels) black = black && !(max_component(p) > 0);
-    if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
+    for (const Rgb& px : result.image.pixels) black = black && !(max_component(px) > 0);
+    if (black) log::warn("the image is black: {}", diagnose_black_image(world, p.camera));
   }
   record.interrupted = record.interrupted || cancel;
   // The solver's part as its containers were allocated (SolverStats::bytes_per_patch), or the
   // estimate when the solve did not run.
-  record.memory = memory_footprint(world, path ? 0 : record.solver ? static_cast<double>(record.solver->bytes_per_patch) : solver_bytes_per_patch(world));
+  record.memory = memory_footprint(world, p.path          ? 0
+                                          : record.solver ? static_cast<double>(record.solver->bytes_per_patch)
+                                                          : solver_bytes_per_patch(world));
   record.peak_rss_bytes = peak_rss_bytes();
   record.timings.total = seconds_since(start);
-  result.settings = e;
+  result.settings = p.e;
   result.interrupted = record.interrupted;
+}
+
+}  // namespace
+
+RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::time_point start, double load_seconds) {
+  RenderResult result;
+  result.record.timings.load = load_seconds;
+  std::atomic<bool> never{false};
+  std::atomic<bool>& cancel = a.cancel ? *a.cancel : never;
+  check_scene_lighting(scene);
+  RunPlan plan = plan_run(a, scene, start);
+  result.camera = plan.camera;
+  if (a.dry_run) {
+    const RunSettings& e = plan.e;
+    log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
+              scene.name, plan.camera.width, plan.camera.height, e.method, e.solver.rays, e.solver.time_seconds,
+              e.spp, e.seed);
+    result.settings = e;
+    return result;
+  }
+  BuiltWorld built = build_run_world(a, plan, std::move(scene), result.record, cancel);
+  result.world = std::move(built.world);
+  built.world = nullptr;
+  record_run(result.record, a, plan, *result.world, built);
+  if (plan.path) trace_paths(result, a, plan, cancel);
+  else solve_and_image(result, a, plan, built, cancel);
+  finish_run(result, a, plan, cancel, start);
   return result;
 }
 

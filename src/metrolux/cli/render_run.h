@@ -15,6 +15,7 @@
 // through RenderRequest::progress (off: none), with RenderRequest::observer told as well.
 #include "metrolux/cli/settings.h"
 #include "metrolux/image/image.h"
+#include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/scene.h"
@@ -100,5 +101,20 @@ SolutionImage render_solution(const World& world, const RadianceState& state, co
 // The scene's camera (or a framing one) with the size and field of view the caller or the
 // scene's render block set, and the caller's eye/target/up. Throws UsageError for an unusable one.
 Camera make_render_camera(const Scene& scene, const RenderRequest& request, const RunSettings& effective);
+// `camera` with the width, height and fov of `effective` where set(key) says they were set, and
+// the request's eye/target/up where given; checked as make_render_camera checks (messages name
+// `name`). make_render_camera's second half; Solution.render (python/) re-aims a solve's camera.
+Camera aim_camera(Camera camera, const RenderRequest& request, const RunSettings& effective,
+                  const std::function<bool(const char*)>& set, const std::string& name);
+
+// --exposure (stops, the PNG output and the bake colours) and --scale (metres per scene unit, the
+// bake's positions).
+inline constexpr Bound<float> kExposureRange{-64, 64};
+inline constexpr Bound<float> kScaleRange{0, 1e6f, /*lo_open=*/true};
+
+// The bake of a solved state (io/bake.h make_bake_mesh with the exposure in stops and the metres
+// per scene unit), written atomically to `path` (.ply .gltf .glb) and logged; returned for the
+// caller's record. Throws metrolux::Error naming the path.
+BakeMesh write_solution_bake(const RadianceState& state, const std::string& path, float exposure, float scale);
 
 }  // namespace metrolux::cli
