@@ -7,9 +7,8 @@ row profile printed as text, the image saved as PNG (and plotted with matplotlib
 import argparse
 import pathlib
 
+import metrolux  # first: it finds the NumPy it was built with if this interpreter has none
 import numpy as np
-
-import metrolux
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--scene", default="cornell", help="built-in name, mesh or JSON scene")

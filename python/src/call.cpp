@@ -15,6 +15,7 @@ namespace metrolux::python {
 namespace {
 
 std::mutex g_call_mutex;  // one call at a time: the log level and sink are process-wide
+thread_local bool t_in_call = false;  // this thread is waiting for a call (a progress callback runs)
 PyObject* g_warning_category = nullptr;
 
 // The log as one call sees it: warnings collected, info and verbose lines printed only when asked.
@@ -73,12 +74,17 @@ ProgressOptions CallContext::progress_options() const {
 void set_warning_category(PyObject* category) { g_warning_category = category; }
 
 void run_call(CallContext& context, const std::function<void()>& work) {
+  if (t_in_call) throw std::runtime_error("metrolux: a call from inside a progress callback is not supported");
   std::unique_lock<std::mutex> call_lock(g_call_mutex, std::defer_lock);
   {
     py::gil_scoped_release release;
     call_lock.lock();
   }
   LogCapture capture(context.verbose);
+  struct InCall {
+    InCall() { t_in_call = true; }
+    ~InCall() { t_in_call = false; }
+  } in_call;
   std::mutex done_mutex;
   std::condition_variable done_cv;
   bool done = false;

@@ -568,31 +568,8 @@ py::list settings_table() {
   return rows;
 }
 
-}  // namespace
-}  // namespace metrolux::python
-
-PYBIND11_MODULE(_metrolux, m) {
-  using namespace metrolux;
-  using namespace metrolux::python;
-  namespace py = pybind11;
-  m.doc() = "Metrolux: global illumination by Metropolis iteration (the library under the `metrolux` package)";
-  m.attr("__version__") = kVersion;
-
-  py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
-  static py::object warning = py::reinterpret_steal<py::object>(
-      PyErr_NewExceptionWithDoc("metrolux.Warning", "A warning of the Metrolux library (a loader's, a scene's, ...)",
-                                PyExc_UserWarning, nullptr));
-  m.attr("Warning") = warning;
-  set_warning_category(warning.ptr());
-  // Registered after Error's translator, so tried first: a bad option is the caller's ValueError.
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const cli::UsageError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    }
-  });
-
+// The module's parts, each a function (PYBIND11_MODULE below calls them in order).
+void bind_scene(py::module_& m) {
   py::class_<PyScene, std::shared_ptr<PyScene>>(m, "Scene", "A scene: its mesh, materials, camera and settings.")
       .def_static("from_arrays", &from_arrays, py::arg("vertices"), py::arg("triangles"), py::arg("material_ids"),
                   py::arg("materials"), py::arg("uvs") = py::none(), py::arg("name") = "arrays",
@@ -660,6 +637,9 @@ the array and index, or the material and key, that is wrong.)doc")
                            s.scene.materials.size());
       });
 
+}
+
+void bind_solution(py::module_& m) {
   py::class_<Solution>(m, "Solution", "A solved scene: the patch solution of Metropolis iteration (or shooting).")
       .def_property_readonly("stats", [](const Solution& s) { return to_python(run_to_json(s.result->record)); },
                              "The --stats record of the solve, as a dict")
@@ -687,6 +667,9 @@ up (and width, height, fov) over the solve's camera. Settings: the image pass's 
 image_noise, max_spp, gather, ...), over the solve's. Returns a float32 (H, W, 3) array, or a dict
 with "image" and each AOV.)doc");
 
+}
+
+void bind_functions(py::module_& m) {
   m.def("load", &py_load, py::arg("path"), py::kw_only(), py::arg("sky") = py::none(), py::arg("lights") = py::none(),
         py::arg("verbose") = false,
         R"doc(Loads a scene: a built-in name (cornell, room, ...), a mesh file (.obj .ply .gltf .glb) or a
@@ -726,4 +709,34 @@ The solution is the one `metrolux render --no-image --bake` bakes for the same s
         py::arg("test"), py::arg("reference"), "`compare --error-image`'s false-colour relative error map as an array.");
   m.def("settings_table", &settings_table,
         "The settings table: [{key, flag, help, default}], the keyword settings every call takes.");
+}
+
+}  // namespace
+}  // namespace metrolux::python
+
+PYBIND11_MODULE(_metrolux, m) {
+  using namespace metrolux;
+  using namespace metrolux::python;
+  namespace py = pybind11;
+  m.doc() = "Metrolux: global illumination by Metropolis iteration (the library under the `metrolux` package)";
+  m.attr("__version__") = kVersion;
+
+  py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  static py::object warning = py::reinterpret_steal<py::object>(
+      PyErr_NewExceptionWithDoc("metrolux.Warning", "A warning of the Metrolux library (a loader's, a scene's, ...)",
+                                PyExc_UserWarning, nullptr));
+  m.attr("Warning") = warning;
+  set_warning_category(warning.ptr());
+  // Registered after Error's translator, so tried first: a bad option is the caller's ValueError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const cli::UsageError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  bind_scene(m);
+  bind_solution(m);
+  bind_functions(m);
 }

@@ -36,7 +36,7 @@ def test_bad_files_name_the_file(tmp_path):
     broken.write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
     with pytest.raises(metrolux.Error, match="broken.obj"):
         metrolux.load(broken)
-    with pytest.raises(metrolux.Error, match="unknown"):
+    with pytest.raises(metrolux.Error, match="not_a_builtin_scene: not a built-in scene"):
         metrolux.load("not_a_builtin_scene")
 
 

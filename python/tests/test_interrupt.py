@@ -77,3 +77,11 @@ def test_sigint_to_a_script_writes_nothing(tmp_path):
     _, err = p.communicate(timeout=60)
     assert p.returncode != 0 and "KeyboardInterrupt" in err
     assert not out.exists()
+
+
+def test_a_call_from_the_callback_is_refused_not_deadlocked():
+    def progress(fraction, rays_per_second, noise, phase):
+        metrolux.render("cornell", width=8, height=8, spp=1, rays=1000)
+
+    with pytest.raises(RuntimeError, match="inside a progress callback"):
+        metrolux.solve("cornell", progress=progress, **LONG)

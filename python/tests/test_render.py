@@ -22,7 +22,7 @@ def test_one_liner_shape_in_a_fresh_interpreter():
 @pytest.mark.parametrize("settings", [
     dict(spp=4),  # the one-liner's settings, default rays and patches
     dict(FAST, gather=2, seed=7),
-    dict(FAST, method="path", spp=2),
+    dict(width=64, height=48, method="path", spp=2),
     dict(FAST, method="shooting", patches=500),
 ])
 def test_image_equals_the_cli_bit_for_bit(tmp_path, settings):

@@ -73,14 +73,16 @@ def test_from_arrays_round_trips_the_arrays():
     ids = np.arange(12) % 2
     mats = [{"name": "a", "kd": [0.5, 0.4, 0.3]}, {"name": "b", "kd": 0.2, "Le": 1, "two_sided_emission": False}]
     scene = metrolux.Scene.from_arrays(v, t, ids, mats)
-    assert np.array_equal(scene.vertices, v.astype(np.float32))
-    assert np.array_equal(scene.triangles, t)
+    # The mesh is cleaned as a loaded one is (its vertices renumbered): every triangle keeps its
+    # corners' positions and its material.
+    assert np.array_equal(scene.vertices[scene.triangles], v.astype(np.float32)[t])
     assert np.array_equal(scene.material_ids, ids)
     assert scene.materials[0]["name"] == "a"
     assert np.allclose(scene.materials[0]["kd"], [0.5, 0.4, 0.3])
     assert scene.materials[1]["Le"] == (1.0, 1.0, 1.0)
     again = metrolux.Scene.from_arrays(scene.vertices, scene.triangles, scene.material_ids, scene.materials)
-    assert np.array_equal(again.vertices, scene.vertices) and again.materials == scene.materials
+    assert np.array_equal(again.vertices, scene.vertices) and np.array_equal(again.triangles, scene.triangles)
+    assert again.materials == scene.materials
 
 
 @pytest.mark.parametrize("rho", [0.3, 0.6])
@@ -94,7 +96,7 @@ def test_from_arrays_furnace(rho):
     inner = sol.patch_radiance()["radiance"][:, 0]
     expected = le / (1 - rho)
     assert inner.shape[0] >= 150
-    assert abs(inner.mean() / expected - 1) < 0.02, inner.mean()
+    assert abs(inner.mean() / expected - 1) < 0.01, inner.mean()  # measured: 0.03%
     assert np.abs(inner / expected - 1).max() < 0.15, (inner.min(), inner.max())
     outer = sol.patch_radiance()["radiance"][:, 1]
     assert np.abs(outer).max() == 0  # nothing reaches the outside; one-sided emission
