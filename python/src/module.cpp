@@ -96,16 +96,20 @@ std::shared_ptr<PyScene> py_load(const py::object& path, const py::object& sky, 
 
 // The scene of a call's first argument: a Scene (copied: a solve consumes its scene) or a path /
 // built-in name loaded now; then the call's sky and lights.
+// `load_seconds` receives the loading time (0 for a Scene).
 PyScene scene_argument(const py::object& scene_or_path, const py::object& sky, const py::object& lights,
-                       bool verbose) {
+                       bool verbose, double& load_seconds) {
   PyScene s;
+  load_seconds = 0;
   if (py::isinstance<PyScene>(scene_or_path)) {
     s = scene_or_path.cast<const PyScene&>();
   } else {
     s.spec = path_string(scene_or_path);
     CallContext context;
     context.verbose = verbose;
+    const auto t0 = SteadyClock::now();
     run_call(context, [&] { s.scene = load_scene(s.spec); });
+    load_seconds = seconds_since(t0);
   }
   apply_lights(s.scene, sky, lights);
   return s;
@@ -257,8 +261,10 @@ std::vector<std::string> aov_argument(const py::object& aovs) {
   return out;
 }
 
-// Runs the render command's phases on `s` as `request` says, in a released call.
-cli::RenderResult run_job(const PyScene& s, cli::RenderRequest& request, CallOptions& options) {
+// Runs the render command's phases on `s` as `request` says, in a released call. `start`: when
+// the call began (a time budget counts from there, the scene's loading included, as the CLI's).
+cli::RenderResult run_job(const PyScene& s, cli::RenderRequest& request, CallOptions& options,
+                          SteadyClock::time_point start, double load_seconds) {
   CallContext context;
   context.callback = options.progress;
   context.verbose = options.verbose;
@@ -266,10 +272,7 @@ cli::RenderResult run_job(const PyScene& s, cli::RenderRequest& request, CallOpt
   request.observer = context.observer();
   request.cancel = &context.cancel;
   cli::RenderResult result;
-  run_call(context, [&] {
-    const auto start = SteadyClock::now();
-    result = cli::run_render_job(request, s.scene, start, 0.0);
-  });
+  run_call(context, [&] { result = cli::run_render_job(request, s.scene, start, load_seconds); });
   return result;
 }
 
@@ -286,11 +289,13 @@ py::object image_result(const Image& image, const std::vector<ImageLayer>& layer
 py::object py_render(const py::object& scene_or_path, const py::object& aovs, const py::object& eye,
                   const py::object& target, const py::object& up, bool preview, bool stats, const py::object& sky,
                   const py::object& lights, const py::object& progress, bool verbose, const py::kwargs& kwargs) {
+  const auto start = SteadyClock::now();
   const json call_settings = kwargs_json(kwargs);
   CallerSettings check;
   add_settings(check, call_settings, "metrolux.render");  // bad keys before a long load
   const std::vector<std::string> aov_names = aov_argument(aovs);
-  PyScene s = scene_argument(scene_or_path, sky, lights, verbose);
+  double load_seconds = 0;
+  PyScene s = scene_argument(scene_or_path, sky, lights, verbose, load_seconds);
   CallerSettings caller;
   cli::RenderRequest request = make_request(s, call_settings, "metrolux.render", caller);
   request.eye = vec3_argument(eye, "eye");
@@ -299,7 +304,7 @@ py::object py_render(const py::object& scene_or_path, const py::object& aovs, co
   request.preview = preview;
   request.aovs = aov_names;
   CallOptions options{progress, verbose};
-  cli::RenderResult result = run_job(s, request, options);
+  cli::RenderResult result = run_job(s, request, options, start, load_seconds);
   return image_result(result.image, result.layers, stats ? &result.record : nullptr, !aov_names.empty() || stats);
 }
 
@@ -316,10 +321,12 @@ struct Solution {
 Solution py_solve(const py::object& scene_or_path, const py::object& eye, const py::object& target, const py::object& up,
                const py::object& sky, const py::object& lights, const py::object& progress, bool verbose,
                const py::kwargs& kwargs) {
+  const auto start = SteadyClock::now();
   const json call_settings = kwargs_json(kwargs);
   CallerSettings check;
   add_settings(check, call_settings, "metrolux.solve");
-  PyScene s = scene_argument(scene_or_path, sky, lights, verbose);
+  double load_seconds = 0;
+  PyScene s = scene_argument(scene_or_path, sky, lights, verbose, load_seconds);
   CallerSettings caller;
   cli::RenderRequest request = make_request(s, call_settings, "metrolux.solve", caller);
   {
@@ -335,7 +342,7 @@ Solution py_solve(const py::object& scene_or_path, const py::object& eye, const 
   request.no_image = true;
   CallOptions options{progress, verbose};
   Solution sol;
-  sol.result = std::make_shared<cli::RenderResult>(run_job(s, request, options));
+  sol.result = std::make_shared<cli::RenderResult>(run_job(s, request, options, start, load_seconds));
   request.progress = {};
   request.observer = nullptr;
   request.cancel = nullptr;

@@ -4,15 +4,21 @@
 // module (python/) both call, so that the same scene, settings and seed give the same image
 // bit for bit from either.
 //
-//   effective settings   the table's settings: defaults < the scene's "render" block < the
-//                        caller's (RenderRequest::binding says which keys the caller set)
-//   camera               the scene's (or a framing one) with the size and fov of the settings
-//   world                tessellation (--patches auto: with the pilot solve), BVH, tables
-//   solve                Metropolis iteration or shooting (or the path tracer, which is the image)
-//   image                the final gather, the smooth pass or the preview, and the AOVs
+// run_render_job's phases (render_run.cpp, one function each):
+//   plan_run          the effective settings (defaults < the scene's "render" block < the
+//                     caller's: RenderRequest::binding says which keys the caller set), the camera
+//                     (the scene's or a framing one, make_render_camera), the --time deadline, and
+//                     the checks that need them (memory, AOVs)
+//   build_run_world   sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables
+//   record_run        the stats record's scene and options
+//   trace_paths       the path tracer (the image without a solution), or
+//   solve_and_image   Metropolis iteration or shooting, then the final gather, the smooth pass or
+//                     the preview (image_of_state), and the AOVs
+//   finish_run        the black-image check, the memory figure
 //
-// Nothing here writes a file or exits; messages go through util/log.h and the progress bars
-// through RenderRequest::progress (off: none), with RenderRequest::observer told as well.
+// Nothing here exits or writes a file (but --write-every's progressive image); messages go through
+// util/log.h and the progress bars through RenderRequest::progress (off: none), with
+// RenderRequest::observer told as well.
 #include "metrolux/cli/settings.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
