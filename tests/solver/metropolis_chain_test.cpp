@@ -1,5 +1,6 @@
-// The Metropolis chain on its own (docs/DESIGN.md §6.1-6.2), on small analytic targets over U
-// instead of rays: the small step's wrap and symmetry, the large steps' uniformity, detailed
+// The Metropolis chain on its own (docs/DESIGN.md §6.1-6.2): its step loop
+// (MetropolisChain::run_steps, which the solver runs with the basic method as its target) on small
+// analytic targets over U instead of rays: the small step's wrap and symmetry, the large steps' uniformity, detailed
 // balance (the flow between two regions equals the flow back) and the chain's histogram against
 // the target by chi-square in 1D and 4D. A chain that accepts everything must fail the same
 // chi-square test, so the test can see a wrong chain.
@@ -11,7 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <array>
 #include <functional>
+#include <span>
 #include <map>
 #include <vector>
 
@@ -26,6 +29,49 @@ struct Empty {};
 double circular_offset(double a, double b) {
   double d = b - a;
   return d - std::floor(d + 0.5);
+}
+
+// A target of MetropolisChain::run_steps (the step loop the solver runs) over an analytic
+// importance: independent proposals from `draw` (uniform in U by default) with density `density`
+// (1 by default), small steps from `small` (the paper's box by default), every step shown to
+// `seen` after the decision.
+struct AnalyticTarget {
+  using Candidate = ChainCandidate<Empty>;
+  std::function<double(const UnitPoint&)> importance;
+  std::function<UnitPoint(Rng&)> draw = [](Rng& rng) { return uniform_point(rng); };
+  std::function<double(const UnitPoint&)> density = [](const UnitPoint&) { return 1.0; };
+  std::function<UnitPoint(const MetropolisChain<Empty>&, Rng&)> small = [](const MetropolisChain<Empty>& c, Rng& rng) {
+    return perturb(c.point(), c.parameters().small_step_size, rng);
+  };
+  std::function<void(const ChainStep&, const Candidate&)> seen;
+
+  static constexpr size_t kBlock = 8;
+  std::array<Candidate, kBlock> drawn{};
+  Candidate small_candidate;
+
+  bool stop(long long) const { return false; }
+  void draw_independent(size_t i, Rng& rng) { drawn[i].u = draw(rng); }
+  void map_independent(std::span<const bool> independent) {
+    for (size_t i = 0; i < independent.size(); ++i)
+      if (independent[i]) evaluate(drawn[i]);
+  }
+  Candidate& independent(size_t i) { return drawn[i]; }
+  Candidate& small_step(const MetropolisChain<Empty>& chain, Rng& rng) {
+    small_candidate.u = small(chain, rng);
+    evaluate(small_candidate);
+    return small_candidate;
+  }
+  void record(const ChainStep& step, const Candidate& p) {
+    if (seen) seen(step, p);
+  }
+  void evaluate(Candidate& c) const {
+    c.importance = importance(c.u);
+    c.density = density(c.u);
+  }
+};
+
+void run(MetropolisChain<Empty>& chain, long long steps, AnalyticTarget& target) {
+  chain.run_steps<AnalyticTarget::kBlock>(steps, target);
 }
 
 TEST(MetropolisChain, PerturbationStaysInTheCubeAndWrapsAroundIt) {
@@ -90,16 +136,21 @@ TEST(MetropolisChain, LargeStepsAreUniformAndComeWithTheirProbability) {
   constexpr int kBins = 10;
   std::vector<double> counts(kBins, 0.0);
   const int n = 100000;
-  int large = 0;
-  for (int k = 0; k < n; ++k) {
-    const Proposal p = chain.propose();
-    if (!p.large) {
+  int large = 0, seen = 0;
+  AnalyticTarget target;
+  target.importance = [](const UnitPoint&) { return 0.0; };  // nothing is accepted: the state stays
+  target.seen = [&](const ChainStep& step, const AnalyticTarget::Candidate& p) {
+    ++seen;
+    EXPECT_FALSE(step.moved);
+    if (!step.independent) {
       for (int i = 0; i < 4; ++i) EXPECT_LE(std::abs(p.u[i] - 0.5), 0.05 + 1e-12);
-      continue;
+      return;
     }
     ++large;
     for (int i = 0; i < 4; ++i) counts[static_cast<int>(p.u[i] * kBins)] += 1;
-  }
+  };
+  run(chain, n, target);
+  EXPECT_EQ(seen, n);
   EXPECT_LT(std::abs(large - 0.3 * n), 5.0 * std::sqrt(n * 0.3 * 0.7));
   double chi2 = 0;
   const double expected = 4.0 * large / kBins;
@@ -111,30 +162,40 @@ TEST(MetropolisChain, AcceptanceIsTheImportanceRatioAndRejectionKeepsTheState) {
   EXPECT_DOUBLE_EQ(acceptance_probability(2.0, 1.0), 0.5);
   EXPECT_DOUBLE_EQ(acceptance_probability(2.0, 3.0), 1.0);
   EXPECT_DOUBLE_EQ(acceptance_probability(2.0, 0.0), 0.0);
-  MetropolisChain<int> chain(Rng(14, 0), ChainParameters{});
+  EXPECT_DOUBLE_EQ(independent_acceptance(2.0, 1.0, 1.0, 2.0), 0.25);
+  MetropolisChain<Empty> chain(Rng(14, 0), ChainParameters{});
   EXPECT_FALSE(chain.has_state());
   const UnitPoint start{0.1, 0.2, 0.3, 0.4};
-  chain.set_state(start, 7, 2.0);
+  chain.set_state(start, Empty{}, 2.0, 1.0);
   ASSERT_TRUE(chain.has_state());
-  EXPECT_DOUBLE_EQ(chain.acceptance(1.0), 0.5);
+  EXPECT_DOUBLE_EQ(chain.acceptance(AnalyticTarget::Candidate{start, {}, 1.0, 1.0}, false), 0.5);
+  EXPECT_DOUBLE_EQ(chain.acceptance(AnalyticTarget::Candidate{start, {}, 1.0, 2.0}, true), 0.25);
   int accepted = 0;
   const int n = 20000;
+  AnalyticTarget target;
+  target.importance = [](const UnitPoint&) { return 1.0; };
+  UnitPoint proposed{};
+  target.seen = [&](const ChainStep& step, const AnalyticTarget::Candidate& p) {
+    EXPECT_DOUBLE_EQ(step.acceptance, 0.5);
+    EXPECT_DOUBLE_EQ(step.importance, 2.0);
+    proposed = p.u;
+  };
   for (int k = 0; k < n; ++k) {
-    const Proposal p = chain.propose();
-    if (chain.accept_or_reject(p, 8, 1.0, chain.acceptance(1.0))) {
+    run(chain, 1, target);
+    if (chain.importance() == 1.0) {
       ++accepted;
-      EXPECT_EQ(chain.point(), p.u);
-      EXPECT_EQ(chain.sample(), 8);
-      EXPECT_DOUBLE_EQ(chain.importance(), 1.0);
-      chain.set_state(start, 7, 2.0);
+      EXPECT_EQ(chain.point(), proposed);
+      chain.set_state(start, Empty{}, 2.0);
     } else {
       EXPECT_EQ(chain.point(), start);
-      EXPECT_EQ(chain.sample(), 7);
     }
-    // An impossible proposal is never taken.
-    EXPECT_FALSE(chain.accept_or_reject(chain.propose(), 9, 0.0, chain.acceptance(0.0)));
   }
   EXPECT_LT(std::abs(accepted - 0.5 * n), 5.0 * std::sqrt(0.25 * n));
+  // An impossible proposal is never taken.
+  AnalyticTarget impossible;
+  impossible.importance = [](const UnitPoint&) { return 0.0; };
+  run(chain, 1000, impossible);
+  EXPECT_EQ(chain.point(), start);
 }
 
 // ---- the chain against a target ------------------------------------------------------------
@@ -187,21 +248,19 @@ template <class Target, class BinOf>
 std::vector<double> final_states(Target target, BinOf bin_of, size_t bins, const ChainParameters& params,
                                  int chains, int steps, bool accept_all = false) {
   std::vector<double> counts(bins, 0.0);
+  AnalyticTarget analytic;
+  // The wrong chain sees the indicator of the target's support: it accepts every valid proposal.
+  analytic.importance = [&](const UnitPoint& u) { return accept_all ? (target(u) > 0 ? 1.0 : 0.0) : target(u); };
   for (int c = 0; c < chains; ++c) {
     MetropolisChain<Empty> chain(Rng(21, static_cast<uint64_t>(c)), params);
     for (;;) {
       const UnitPoint u = uniform_point(chain.rng());
       if (target(u) > 0) {
-        chain.set_state(u, Empty{}, target(u));
+        chain.set_state(u, Empty{}, analytic.importance(u));
         break;
       }
     }
-    for (int k = 0; k < steps; ++k) {
-      const Proposal p = chain.propose();
-      const double I = target(p.u);
-      const double a = accept_all && I > 0 ? 1.0 : chain.acceptance(I);
-      chain.accept_or_reject(p, Empty{}, I, a);
-    }
+    run(chain, steps, analytic);
     counts[bin_of(chain.point())] += 1;
   }
   return counts;
@@ -268,16 +327,16 @@ TEST(MetropolisChain, DetailedBalanceOnA1DTarget) {
   std::map<std::pair<int, int>, double> flow;
   Rng start_rng(31, 0);
   const int chains = 200000;
+  AnalyticTarget target;
+  target.importance = [](const UnitPoint& u) { return target_1d(u[0]); };
   for (int c = 0; c < chains; ++c) {
     UnitPoint u;
     do u = uniform_point(start_rng);
     while (!(start_rng.uniform_double() * max_target < target_1d(u[0])));
     MetropolisChain<Empty> chain(Rng(32, static_cast<uint64_t>(c)), params);
     chain.set_state(u, Empty{}, target_1d(u[0]));
-    const Proposal p = chain.propose();
-    const double I = target_1d(p.u[0]);
     const int from = static_cast<int>(chain.point()[0] * kRegions);
-    chain.accept_or_reject(p, Empty{}, I, chain.acceptance(I));
+    run(chain, 1, target);
     const int to = static_cast<int>(chain.point()[0] * kRegions);
     if (from != to) flow[{from, to}] += 1;
   }
@@ -363,35 +422,31 @@ std::vector<double> final_states_mixed(int bins, int chains, int steps, bool ign
     MetropolisChain<Empty> chain(Rng(31, static_cast<uint64_t>(c)), params);
     const uint64_t seed = splitmix64(static_cast<uint64_t>(c));
     IndependentNumbers sequence{numbers, StratifiedSequence(seed), static_cast<uint32_t>(seed >> 32)};
-    double Q = 1;
+    AnalyticTarget target;
+    target.importance = [](const UnitPoint& u) { return target_1d(u[0]); };
+    // The wrong chain is told Q = 1: it accepts its independent steps with the plain ratio.
+    target.density = [ignore_q](const UnitPoint& u) { return ignore_q ? 1.0 : q_density(u[0]); };
+    target.draw = [&](Rng& rng) {
+      if (numbers != Numbers::pseudo_random) return sequence.draw();
+      UnitPoint u = uniform_point(rng);
+      u[0] = q_draw(rng);
+      return u;
+    };
+    target.small = [](const MetropolisChain<Empty>& ch, Rng& rng) {
+      const double x = ch.point()[0];
+      size_t j = 0;
+      while (x >= kPartition[j + 1]) ++j;
+      return perturb_in_interval(ch.point(), kPartition[j], kPartition[j + 1] - kPartition[j],
+                                 ch.parameters().small_step_size, rng);
+    };
     for (;;) {
       const UnitPoint u = uniform_point(chain.rng());
       if (target_1d(u[0]) > 0) {
-        chain.set_state(u, Empty{}, target_1d(u[0]));
-        Q = q_density(u[0]);
+        chain.set_state(u, Empty{}, target_1d(u[0]), target.density(u));
         break;
       }
     }
-    for (int k = 0; k < steps; ++k) {
-      Rng& rng = chain.rng();
-      const bool independent = rng.uniform() < params.large_step_probability;
-      Proposal p;
-      p.large = independent;
-      if (independent && numbers != Numbers::pseudo_random) {
-        p.u = sequence.draw();
-      } else if (independent) {
-        p.u = uniform_point(rng);
-        p.u[0] = q_draw(rng);
-      } else {
-        const double x = chain.point()[0];
-        size_t j = 0;
-        while (x >= kPartition[j + 1]) ++j;
-        p.u = perturb_in_interval(chain.point(), kPartition[j], kPartition[j + 1] - kPartition[j], params.small_step_size, rng);
-      }
-      const double I = target_1d(p.u[0]), Qt = q_density(p.u[0]);
-      const double a = independent && !ignore_q ? independent_acceptance(chain.importance(), Q, I, Qt) : chain.acceptance(I);
-      if (chain.accept_or_reject(p, Empty{}, I, a)) Q = Qt;
-    }
+    run(chain, steps, target);
     counts[static_cast<size_t>(std::min(bins - 1, static_cast<int>(chain.point()[0] * bins)))] += 1;
   }
   return counts;

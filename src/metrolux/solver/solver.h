@@ -4,6 +4,7 @@
 // (u -> transfer), metropolis_chain.h (the chain), transfer_chain.h (a chain's steps in an
 // iteration), deposit_fold.h (deposits, the fold, the estimate of b), burn_in.h (which
 // iterations are burn-in); solver.cpp drives the iterations.
+#include "metrolux/solver/metropolis_chain.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/util/bound.h"
 
@@ -46,8 +47,9 @@ struct SolverOptions {
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   // Probability of an independent step (uniform, connection or gathering): the paper's 0.5
   // (§2.5) large steps; 0.9 since the receiver-driven proposals (docs/DESIGN.md §6.5).
-  double large_step_probability = 0.9;
-  double small_step_size = 0.1;         // edge of the uniform perturbation box, paper §2.5
+  // The chain's parameters, with the chain's defaults (metropolis_chain.h, ChainParameters).
+  double large_step_probability = ChainParameters{}.large_step_probability;
+  double small_step_size = ChainParameters{}.small_step_size;  // edge of the small-step box, paper §2.5
   // Combine the large steps, which are uniform samples of U, with the chain by the balance
   // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
   // it keeps large, dim patches (that the chain visits rarely) at plain-shooting accuracy.

@@ -37,17 +37,14 @@ void begin_iteration(TransferChain& c) {
 // probability connection_share, a gathering step with probability gathering_share, else uniform
 // in U (connection.h); mapped with one ray. Returns the transfer (invalid for a void proposal)
 // and its density Q(u) = s_u + s_c q_c(u) + s_g q_g(u).
-struct IndependentSample {
-  UnitPoint u{};
-  Transfer t;
-  double target = 0;   // the chain's target at u (I, or I with the area floor)
-  double density = 1;  // Q(u)
-  int rays = 1;        // rays the draw counts: the mapping's, and a gathering step's own
+struct IndependentSample : ChainCandidate<Transfer> {
+  // importance: the chain's target at u (I, or I with the area floor); density: Q(u).
+  int rays = 1;  // rays the draw counts: the mapping's, and a gathering step's own
   // Back to a void proposal (u and the transfer's other fields left as they are: a proposal with
-  // target 0 is neither accepted nor deposited), without building and copying a whole sample.
+  // importance 0 is neither accepted nor deposited), without building and copying a whole sample.
   void clear() {
-    t.valid = false;
-    target = 0;
+    sample.valid = false;
+    importance = 0;
     density = 1;
     rays = 1;
   }
@@ -125,11 +122,11 @@ bool propose_independent(const MetropolisStepOptions& o, Rng& rng, StratifiedSeq
 // target and Q at it.
 void evaluate_proposal(const MetropolisStepOptions& o, const Transfer& t, uint32_t receiver, IndependentSample& s) {
   if (receiver == kAnySide || !t.valid || t.side == receiver)
-    s.t = t;
+    s.sample = t;
   else
-    s.t = Transfer{};
-  s.target = chain_target(o, s.t);
-  if (s.target > 0) s.density = independent_density(o, s.t);
+    s.sample = Transfer{};
+  s.importance = chain_target(o, s.sample);
+  if (s.importance > 0) s.density = independent_density(o, s.sample);
 }
 
 IndependentSample draw_independent(const BasicMethod& basic, const MetropolisStepOptions& o, Rng& rng,
@@ -143,7 +140,7 @@ IndependentSample draw_independent(const BasicMethod& basic, const MetropolisSte
 // Counts an independent sample towards b = ∫ I du: I/Q (0 for no transfer).
 void add_to_b(ImportanceSum& sum, const IndependentSample& s) {
   ++sum.count;
-  if (s.target > 0 && s.density > 0) sum.sum += s.target / s.density;
+  if (s.importance > 0 && s.density > 0) sum.sum += s.importance / s.density;
 }
 
 // The chain's first state by importance resampling: among kStartCandidates valid independent
@@ -163,14 +160,11 @@ bool start_by_resampling(const BasicMethod& basic, const MetropolisStepOptions& 
     const IndependentSample s = draw_independent(basic, o, rng, nullptr);
     c.tally.rays += s.rays;
     add_to_b(c.tally.uniform, s);
-    if (!(s.target > 0)) continue;
+    if (!(s.importance > 0)) continue;
     ++valid;
-    const double w = s.target / s.density;
+    const double w = s.importance / s.density;
     weight_sum += w;
-    if (rng.uniform_double() * weight_sum < w) {
-      c.chain.set_state(s.u, s.t, s.target);
-      c.state_density = s.density;
-    }
+    if (rng.uniform_double() * weight_sum < w) c.chain.set_state(s.u, s.sample, s.importance, s.density);
   }
   return valid > 0;
 }
@@ -187,19 +181,8 @@ bool carry_state_over(const BasicMethod& basic, const BasicMethod* previous, con
     c.chain.clear_state();
     return false;
   }
-  c.chain.set_state(u, t, target);
-  c.state_density = independent_density(o, t);
+  c.chain.set_state(u, t, target, independent_density(o, t));
   return true;
-}
-
-// A small step from u: the paper's box (wrapped around U), or with local_small_steps the same
-// box with u1 kept inside the current source's CDF interval.
-UnitPoint small_step(const BasicMethod& basic, const MetropolisStepOptions& o, const UnitPoint& u,
-                     const Transfer& state, double size, Rng& rng) {
-  if (!o.local_small_steps) return perturb(u, size, rng);
-  const Distribution1D& cdf = basic.source_distribution();
-  const size_t src = state.source;
-  return perturb_in_interval(u, cdf.cdf(src), cdf.pmf(src), size, rng);
 }
 
 }  // namespace
@@ -217,108 +200,137 @@ MetropolisStepOptions metropolis_step_options(const SolverOptions& so, double b_
   return o;
 }
 
+namespace {
+
+// The chain's target in the solver (MetropolisChain::run_steps): the independent proposals of a
+// block drawn in step order and mapped together (the receiver-driven ones sampled together,
+// ReceiverConnection::sample_many, then one BasicMethod::map_batch for all), a small step drawn
+// and mapped from the state, and each step's deposits (rejected samples reused, paper §1.1; large-
+// step MIS, docs/DESIGN.md §5.4) and counts.
+class SolverTarget {
+ public:
+  static constexpr size_t kBlock = BasicMethod::kBatch;
+  static_assert(256 % kBlock == 0, "the cancel check falls on block starts");
+
+  SolverTarget(const World& world, const BasicMethod& basic, const MetropolisStepOptions& options, TransferChain& c,
+               const std::atomic<bool>* cancel)
+      : world_(world), basic_(basic), o_(options), c_(c), cancel_(cancel),
+        seq_(chain_sequence(options.stratified, c)),
+        pb_(options.large_step_mis ? c.chain.parameters().large_step_probability * options.b_tilde : 0.0) {}
+
+  // The state's weights, recorded as one deposit when the chain moves or the iteration ends.
+  void start_held() { held_.start(world_, c_.chain.sample()); }
+  void flush_held() { held_.flush(c_.deposits); }
+
+  bool stop(long long step) const { return cancelled(step, cancel_); }
+
+  // Block step i's technique and numbers (the receiver-driven ones sampled in map_independent).
+  void draw_independent(size_t i, Rng& rng) {
+    drawn_[i].clear();
+    receiver_[i] = kAnySide;
+    proposed_[i] = true;
+    if (draw_numbers(o_, rng, seq_, drawn_[i], draws_[n_draws_])) draw_step_[n_draws_++] = static_cast<uint8_t>(i);
+  }
+
+  void map_independent(std::span<const bool> independent) {
+    if (n_draws_ > 0) o_.connection->sample_many(std::span<ReceiverConnection::Draw>(draws_.data(), n_draws_));
+    for (size_t k = 0; k < n_draws_; ++k) {
+      const size_t i = draw_step_[k];
+      proposed_[i] = draws_[k].ok;
+      if (draws_[k].ok) drawn_[i].u = draws_[k].u;
+      receiver_[i] = draws_[k].side;
+    }
+    n_draws_ = 0;
+    size_t batched = 0;
+    for (size_t i = 0; i < independent.size(); ++i) {
+      if (!independent[i] || !proposed_[i]) continue;
+      batch_u_[batched] = drawn_[i].u;
+      batch_index_[batched++] = static_cast<uint32_t>(i);
+    }
+    basic_.map_batch(std::span<const UnitPoint>(batch_u_.data(), batched),
+                     std::span<Transfer>(batch_t_.data(), batched));
+    if (o_.connection)
+      for (size_t j = 0; j < batched; ++j) o_.connection->prefetch_density(batch_t_[j]);
+    for (size_t j = 0; j < batched; ++j)
+      evaluate_proposal(o_, batch_t_[j], receiver_[batch_index_[j]], drawn_[batch_index_[j]]);
+  }
+
+  IndependentSample& independent(size_t i) { return drawn_[i]; }
+
+  // A small step from the state: the paper's box, or with local_small_steps the same box with u1
+  // kept inside the current source's CDF interval (docs/DESIGN.md §6.1); mapped with one ray.
+  IndependentSample& small_step(const MetropolisChain<Transfer>& chain, Rng& rng) {
+    small_.clear();
+    const double size = chain.parameters().small_step_size;
+    if (o_.local_small_steps) {
+      const Distribution1D& cdf = basic_.source_distribution();
+      const size_t src = chain.sample().source;
+      small_.u = perturb_in_interval(chain.point(), cdf.cdf(src), cdf.pmf(src), size, rng);
+    } else {
+      small_.u = perturb(chain.point(), size, rng);
+    }
+    evaluate_proposal(o_, basic_.map(small_.u), kAnySide, small_);
+    return small_;
+  }
+
+  // The step's counts and deposits: (1 - a) on the state, a on the proposal, each divided by its
+  // density; with large-step MIS the balance-heuristic mixture of the chain's I/b and the
+  // independent steps' p_large Q, plus the independent step's own absolute part (docs/DESIGN.md
+  // §5.4; pb = 0 gives the paper's plain b F / I). The state's part is held until the chain moves;
+  // the proposal's two parts make one deposit, or start the held one if the chain moved there.
+  void record(const ChainStep& s, const IndependentSample& p) {
+    c_.tally.rays += p.rays;
+    ++c_.tally.steps;
+    ++c_.tally.proposed;
+    if (s.independent) {
+      ++c_.tally.large_steps;
+      add_to_b(c_.tally.uniform, p);
+    }
+    const double It = p.importance, Qt = p.density;
+    const double w_proposal = s.acceptance > 0 ? s.acceptance / (It + pb_ * Qt) : 0.0;
+    const double w_own = s.independent && It > 0 && pb_ > 0 ? o_.b_tilde / (It + pb_ * Qt) : 0.0;
+    held_.add((1.0 - s.acceptance) / (s.importance + pb_ * s.density));
+    if (s.moved) {
+      ++c_.tally.accepted;
+      held_.flush(c_.deposits);
+      held_.start(world_, p.sample, w_proposal, w_own);
+    } else if (It > 0) {
+      record_deposit(world_, p.sample, w_proposal, w_own, c_.deposits);
+    }
+  }
+
+ private:
+  const World& world_;
+  const BasicMethod& basic_;
+  const MetropolisStepOptions& o_;
+  TransferChain& c_;
+  const std::atomic<bool>* cancel_;
+  StratifiedSequence* seq_;
+  double pb_;
+  StateDeposit held_;
+  std::array<bool, kBlock> proposed_{};
+  std::array<ReceiverConnection::Draw, kBlock> draws_;
+  std::array<uint8_t, kBlock> draw_step_{};
+  size_t n_draws_ = 0;
+  std::array<IndependentSample, kBlock> drawn_;
+  IndependentSample small_;
+  std::array<uint32_t, kBlock> receiver_{}, batch_index_{};
+  std::array<UnitPoint, kBlock> batch_u_;
+  std::array<Transfer, kBlock> batch_t_;
+};
+
+}  // namespace
+
 void run_metropolis_steps(const World& world, const BasicMethod& basic, const BasicMethod* previous,
                           const MetropolisStepOptions& options, TransferChain& c, long long steps,
                           const std::atomic<bool>* cancel) {
   begin_iteration(c);
-  MetropolisChain<Transfer>& chain = c.chain;
-  Rng& rng = chain.rng();
-  StratifiedSequence* seq = chain_sequence(options.stratified, c);
-  if (chain.has_state()) carry_state_over(basic, previous, options, c);
-  if (!chain.has_state() && !start_by_resampling(basic, options, c)) return;
-  // The state's weights, recorded as one deposit when the chain moves or the iteration ends.
-  StateDeposit held;
-  held.start(world, chain.sample());
-  const double p_independent = chain.parameters().large_step_probability;
-  const double pb = options.large_step_mis ? p_independent * options.b_tilde : 0.0;
-  // Steps run in blocks of kBatch: which of them are independent is drawn first, and the
-  // independent proposals, which do not depend on the state, are drawn and mapped together
-  // (BasicMethod::map_batch, as shooting is); then the steps run in order, each small step
-  // drawn from the state it finds. 256 is a multiple of the block: the cancel check falls on
-  // block starts.
-  constexpr size_t kBlock = BasicMethod::kBatch;
-  static_assert(256 % kBlock == 0);
-  std::array<bool, kBlock> independent_at{}, proposed{};
-  std::array<ReceiverConnection::Draw, kBlock> draws;
-  std::array<uint8_t, kBlock> draw_step{};
-  std::array<IndependentSample, kBlock> drawn;
-  IndependentSample small;  // a small step's proposal
-  std::array<uint32_t, kBlock> receiver{}, batch_index{};
-  std::array<UnitPoint, kBlock> batch_u;
-  std::array<Transfer, kBlock> batch_t;
-  for (long long k0 = 0; k0 < steps; k0 += static_cast<long long>(kBlock)) {
-    if (cancelled(k0, cancel)) break;
-    const size_t n = static_cast<size_t>(std::min<long long>(static_cast<long long>(kBlock), steps - k0));
-    // Which steps are independent, their techniques and numbers, in step order (as one draw at a
-    // time would draw them); the receiver-driven ones sampled together.
-    size_t n_draws = 0;
-    for (size_t i = 0; i < n; ++i) {
-      independent_at[i] = rng.uniform() < p_independent;
-      if (!independent_at[i]) continue;
-      drawn[i].clear();
-      receiver[i] = kAnySide;
-      proposed[i] = true;
-      if (draw_numbers(options, rng, seq, drawn[i], draws[n_draws])) draw_step[n_draws++] = static_cast<uint8_t>(i);
-    }
-    if (n_draws > 0) options.connection->sample_many(std::span<ReceiverConnection::Draw>(draws.data(), n_draws));
-    for (size_t k = 0; k < n_draws; ++k) {
-      const size_t i = draw_step[k];
-      proposed[i] = draws[k].ok;
-      if (draws[k].ok) drawn[i].u = draws[k].u;
-      receiver[i] = draws[k].side;
-    }
-    size_t batched = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (!independent_at[i] || !proposed[i]) continue;
-      batch_u[batched] = drawn[i].u;
-      batch_index[batched++] = static_cast<uint32_t>(i);
-    }
-    basic.map_batch(std::span<const UnitPoint>(batch_u.data(), batched), std::span<Transfer>(batch_t.data(), batched));
-    if (options.connection)
-      for (size_t j = 0; j < batched; ++j) options.connection->prefetch_density(batch_t[j]);
-    for (size_t j = 0; j < batched; ++j)
-      evaluate_proposal(options, batch_t[j], receiver[batch_index[j]], drawn[batch_index[j]]);
-    for (size_t i = 0; i < n; ++i) {
-      const bool independent = independent_at[i];
-      IndependentSample& p = independent ? drawn[i] : small;
-      if (!independent) {
-        p.clear();
-        p.u = small_step(basic, options, chain.point(), chain.sample(), chain.parameters().small_step_size, rng);
-        evaluate_proposal(options, basic.map(p.u), kAnySide, p);
-      }
-      c.tally.rays += p.rays;
-      ++c.tally.steps;
-      ++c.tally.proposed;
-      if (independent) {
-        ++c.tally.large_steps;
-        add_to_b(c.tally.uniform, p);
-      }
-      const double I = chain.importance(), Q = c.state_density;
-      const double It = p.target, Qt = p.density;
-      // Small steps are symmetric: a = min(1, I_t / I). Independent steps have density Q: the
-      // Metropolis-Hastings ratio is (I_t / Q_t) / (I / Q) (docs/DESIGN.md §6.5).
-      const double a = independent ? independent_acceptance(I, Q, It, Qt) : chain.acceptance(It);
-      DCHECK_MSG(a >= 0 && a <= 1, "acceptance {} from I = {}, I_t = {}", a, I, It);
-      // Rejected samples reused (paper §1.1): (1 - a) on the current state, a on the proposal,
-      // each divided by its density; with large-step MIS the balance-heuristic mixture of the
-      // chain's I/b and the independent steps' p_large Q, plus the independent step's own absolute
-      // part (docs/DESIGN.md §5.4; pb = 0 gives the paper's plain b F / I). The state's part is
-      // held until the chain moves; the proposal's two parts make one deposit, or start the held
-      // one if the chain moves there.
-      const double w_proposal = a > 0 ? a / (It + pb * Qt) : 0.0;
-      const double w_own = independent && It > 0 && pb > 0 ? options.b_tilde / (It + pb * Qt) : 0.0;
-      held.add((1.0 - a) / (I + pb * Q));
-      if (chain.accept_or_reject(Proposal{p.u, independent}, p.t, It, a)) {
-        ++c.tally.accepted;
-        c.state_density = Qt;
-        held.flush(c.deposits);
-        held.start(world, p.t, w_proposal, w_own);
-      } else if (It > 0) {
-        record_deposit(world, p.t, w_proposal, w_own, c.deposits);
-      }
-    }
-  }
-  held.flush(c.deposits);
+  SolverTarget target(world, basic, options, c, cancel);  // draws the stratified sequence's seed first
+  if (c.chain.has_state()) carry_state_over(basic, previous, options, c);
+  if (!c.chain.has_state() && !start_by_resampling(basic, options, c)) return;
+  target.start_held();
+  c.chain.run_steps<SolverTarget::kBlock>(steps, target);
+  target.flush_held();
 }
 
 void run_shooting_steps(const World& world, const BasicMethod& basic, TransferChain& c, long long steps,

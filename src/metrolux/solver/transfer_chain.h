@@ -29,7 +29,6 @@ struct TransferChain {
   MetropolisChain<Transfer> chain;  // chain k: Rng(seed, k)
   DepositBuffer deposits;           // this iteration's, in step order
   ChainTally tally;                 // this iteration's
-  double state_density = 1;         // Q(u) of the state: the independent steps' density there
   // Its stratified sequence (docs/DESIGN.md §6.6): made at the first stratified iteration from the
   // chain's Rng, continued over the iterations that follow.
   std::optional<StratifiedSequence> sequence;
@@ -56,7 +55,7 @@ MetropolisStepOptions metropolis_step_options(const SolverOptions& o, double b_t
                                               const ReceiverConnection* connection);
 
 // Starts the iteration for chain c (clears deposits and tally), then runs `steps` Metropolis
-// steps on `basic`: an independent step with probability large_step_probability (uniform in U,
+// steps on `basic` (MetropolisChain::run_steps, the loop its unit tests check): an independent step with probability large_step_probability (uniform in U,
 // or a connection, docs/DESIGN.md §6.5), else a small step. A chain with a state carries it over from `previous` (the last iteration's
 // mapping, if that iteration was a Metropolis one; else nullptr) and re-evaluates it with one
 // ray; a chain without one (or whose state lost its transfer) starts by importance resampling
