@@ -42,7 +42,10 @@ struct LogCapture {
   }
 };
 
-constexpr auto kPollInterval = std::chrono::milliseconds(20);
+// How often the waiting thread forwards progress and checks for Ctrl-C: often enough to answer at
+// once, seldom enough to cost nothing (each wake takes the GIL: 28 ms of CPU in a 9 s render at
+// 20 ms on the loaded 2-core machine, 2.4% of the render's CPU; at 100 ms a fifth of that).
+constexpr auto kPollInterval = std::chrono::milliseconds(100);
 
 }  // namespace
 
