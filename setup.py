@@ -3,7 +3,6 @@ preset's metrolux_python target, then the package folder it makes (build/release
 __init__.py and the compiled _metrolux module) copied into the wheel. Nothing is compiled twice:
 the module is the one `cmake --build --preset release` builds."""
 import pathlib
-import shutil
 import subprocess
 
 from setuptools import Distribution, setup
@@ -18,11 +17,7 @@ class CMakeBuildPy(build_py):
         if not (ROOT / "build" / "release" / "build.ninja").exists():
             subprocess.check_call(["cmake", "--preset", "release"], cwd=ROOT)
         subprocess.check_call(["cmake", "--build", "--preset", "release", "--target", "metrolux_python"], cwd=ROOT)
-        target = pathlib.Path(self.build_lib) / "metrolux"
-        target.mkdir(parents=True, exist_ok=True)
-        for f in PACKAGE.iterdir():
-            if f.suffix in (".py", ".so"):
-                shutil.copy2(f, target / f.name)
+        super().run()
 
 
 class BinaryDistribution(Distribution):
@@ -30,4 +25,5 @@ class BinaryDistribution(Distribution):
         return True
 
 
-setup(packages=[], cmdclass={"build_py": CMakeBuildPy}, distclass=BinaryDistribution)
+setup(packages=["metrolux"], package_dir={"": "build/release/python"}, package_data={"metrolux": ["*.so"]},
+      cmdclass={"build_py": CMakeBuildPy}, distclass=BinaryDistribution)
