@@ -4,6 +4,7 @@
 #include "metrolux/cli/light_options.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/image/denoise.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
@@ -26,6 +27,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+
+#include <fmt/ranges.h>
 #include <memory>
 #include <optional>
 
@@ -46,10 +50,13 @@ constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShar
 // one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
 // 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
 // loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
-double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
+// With --denoise also the guide films (albedo, normal, depth) and the filter: kDenoiseReserve per
+// pixel (measured in docs/RESULTS.md "Denoising").
+constexpr double kDenoiseReserve = 2.0e-6;
+double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs, bool denoise) {
   const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
   const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
-  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
+  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs) + (denoise ? kDenoiseReserve * pixels : 0.0);
 }
 
 struct RenderArgs {
@@ -69,7 +76,10 @@ struct RenderArgs {
   bool no_image = false;            // --no-image: solve and bake only
   std::string sky;                  // --sky R,G,B
   std::vector<std::string> lights;  // --light ... (repeatable)
-  std::vector<std::string> aovs;    // --aov albedo,normal,direct,indirect
+  std::vector<std::string> aovs;    // --aov albedo,normal,depth,direct,indirect,noisy,variance
+  bool denoise = false;             // --denoise: filter the image before writing it
+  std::string denoiser = "atrous";  // --denoiser (image/denoise.h)
+  bool has_aov(const char* name) const { return std::find(aovs.begin(), aovs.end(), name) != aovs.end(); }
 };
 
 constexpr float kMaxExposureStops = 64;
@@ -85,6 +95,17 @@ void validate_outputs(const RenderArgs& a) {
     if (std::count(a.aovs.begin(), a.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
     if ((name == "direct" || name == "indirect") && (a.preview || a.settings.path()))
       usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+    if (name == "noisy" && !a.denoise) usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
+    if (name == "variance" && (a.preview || (!a.settings.path() && !a.settings.image.gather)))
+      usage_fail("--aov variance: the per-pixel variance comes from the final gather's or the path tracer's film "
+                 "(not --preview or --no-gather)");
+  }
+  if (a.denoise) {
+    try {
+      make_denoiser(a.denoiser);
+    } catch (const Error& e) {
+      usage_fail("--denoiser: {}", e.what());
+    }
   }
   const std::string ext = lower_extension(a.output);
   if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
@@ -209,7 +230,7 @@ int run_render(const RenderArgs& a) {
   const bool whole_budget = time_budget > 0;
   const SteadyClock::time_point deadline =
       whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
-                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
+                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size(), a.denoise))))
                    : SteadyClock::time_point{};
   // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
   auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
@@ -287,6 +308,10 @@ int run_render(const RenderArgs& a) {
   Image image;
   std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
   std::optional<RadianceState> state;
+  // The film's per-pixel variance of its mean (for --denoise and --aov variance) and its noise.
+  const bool wants_variance = a.denoise || a.has_aov("variance");
+  std::optional<Image> variance;
+  double film_noise_estimate = -1;
 
   if (path) {
     // --- Reference path tracer ----------------------------------------------------------------
@@ -298,6 +323,7 @@ int run_render(const RenderArgs& a) {
     pt.film.deadline = deadline;
     pt.film.cancel = &cancel;
     pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
+    pt.film.compute_variance = wants_variance;
     ProgressBar bar("path", progress_options);
     pt.film.progress = [&bar](double f) { bar.update(f); };
     pt.film.on_pass = [&bar](double noise, long long) { bar.set_note(fmt::format("noise {:.4f}", noise)); };
@@ -307,6 +333,10 @@ int run_render(const RenderArgs& a) {
     bar.finish();
     record.timings.image = seconds_since(t0);
     image = std::move(film.image);
+    if (wants_variance) {
+      variance = std::move(film.variance_of_mean);
+      film_noise_estimate = film.noise;
+    }
     record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
     record.interrupted = record.image->interrupted;
     log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
@@ -332,6 +362,7 @@ int run_render(const RenderArgs& a) {
       if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
     }
     ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
+    ipo.compute_variance = wants_variance && ipo.gather;
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
@@ -398,6 +429,10 @@ int run_render(const RenderArgs& a) {
       if (std::find(a.aovs.begin(), a.aovs.end(), "direct") != a.aovs.end() ||
           std::find(a.aovs.begin(), a.aovs.end(), "indirect") != a.aovs.end())
         direct_part = std::move(ips.direct);
+      if (ipo.compute_variance && !ips.variance_of_mean.pixels.empty()) {
+        variance = std::move(ips.variance_of_mean);
+        film_noise_estimate = ips.noise;
+      }
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
@@ -432,20 +467,59 @@ int run_render(const RenderArgs& a) {
     bool black = !record.interrupted;
     for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
     if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
+    // The first-hit guides, each rendered once for the denoiser and the layers.
+    std::map<std::string, Image> guides;
+    auto guide = [&](const std::string& name) -> const Image& {
+      auto it = guides.find(name);
+      if (it != guides.end()) return it->second;
+      FilmOptions film;
+      film.spp = e.spp;
+      film.seed = e.seed;
+      film.threads = e.threads;
+      const FirstHitAov kind = name == "albedo" ? FirstHitAov::albedo : name == "normal" ? FirstHitAov::normal : FirstHitAov::depth;
+      return guides.emplace(name, render_first_hit_aov(world, camera, kind, film)).first->second;
+    };
+    std::optional<Image> noisy;  // the image before --denoise
+    if (a.denoise) {
+      t0 = std::chrono::steady_clock::now();
+      DenoiseInput in;
+      in.color = &image;
+      in.variance = variance ? &*variance : nullptr;
+      in.albedo = &guide("albedo");
+      in.normal = &guide("normal");
+      in.depth = &guide("depth");
+      const double guide_seconds = seconds_since(t0);
+      DenoiseOptions dopt;
+      dopt.threads = e.threads;
+      DenoiseResult dr = make_denoiser(a.denoiser, dopt)->denoise(in);
+      const double after = dr.variance.pixels.empty() ? -1.0 : relative_noise_of(dr.image, dr.variance);
+      record.denoise = {{"method", dr.method},           {"guides", dr.guides},
+                        {"iterations", dr.iterations},   {"seconds", dr.seconds},
+                        {"guide_seconds", guide_seconds}, {"noise_before", film_noise_estimate},
+                        {"noise_after", after}};
+      log::info("denoise: {} ({} passes; guides {}) in {:.2f} s (+{:.2f} s for the guides); noise estimate {} -> {}",
+                dr.method, dr.iterations, fmt::join(dr.guides, ", "), dr.seconds, guide_seconds,
+                film_noise_estimate >= 0 ? fmt::format("{:.4f}", film_noise_estimate) : std::string("n/a"),
+                after >= 0 ? fmt::format("{:.4f}", after) : std::string("n/a"));
+      noisy = std::move(image);
+      image = std::move(dr.image);
+    }
     std::vector<ImageLayer> layers;
     for (const std::string& name : a.aovs) {
       ImageLayer layer{name, {}};
-      if (name == "albedo" || name == "normal") {
-        FilmOptions film;
-        film.spp = e.spp;
-        film.seed = e.seed;
-        film.threads = e.threads;
-        layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+      if (name == "albedo" || name == "normal" || name == "depth") {
+        layer.image = guide(name);
+      } else if (name == "noisy") {
+        layer.image = *noisy;
+      } else if (name == "variance") {
+        if (!variance) usage_fail("--aov variance: this image pass kept no per-pixel variance");
+        layer.image = *variance;
       } else {
         if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
         layer.image = *direct_part;
+        const Image& total = noisy ? *noisy : image;  // the split of the unbiased image
         if (name == "indirect")
-          for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+          for (size_t i = 0; i < total.pixels.size(); ++i) layer.image.pixels[i] = total.pixels[i] - direct_part->pixels[i];
       }
       layers.push_back(std::move(layer));
     }
@@ -536,10 +610,17 @@ Command add_render_command(CLI::App& app) {
                   "E1 x E2 (repeatable)")
       ->allow_extra_args(false);
   sub->add_option("--aov", a.aovs,
-                  "Extra outputs for denoisers, comma-separated: albedo, normal (first hit), direct, indirect (image "
-                  "pass split); EXR: layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
+                  "Extra outputs, comma-separated: albedo, normal, depth (first hit), direct, indirect (image "
+                  "pass split), noisy (the image before --denoise), variance (per pixel, of the film's mean); EXR: "
+                  "layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
       ->delimiter(',')
-      ->check(CLI::IsMember({"albedo", "normal", "direct", "indirect"}));
+      ->check(CLI::IsMember({"albedo", "normal", "depth", "direct", "indirect", "noisy", "variance"}));
+  sub->add_flag("--denoise", a.denoise,
+                "Filter the image with an edge-aware denoiser guided by the albedo, normal and depth and the "
+                "film's per-pixel variance before writing it (biased; --aov noisy keeps the unbiased image)");
+  sub->add_option("--denoiser", a.denoiser,
+                  "The --denoise method: atrous (built in) or oidn (Intel Open Image Denoise, where the build found it)")
+      ->capture_default_str();
   sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))

@@ -111,6 +111,7 @@ nlohmann::json run_to_json(const RunRecord& run) {
   } else {
     j["image_pass"] = null;
   }
+  j["denoise"] = run.denoise;
   return j;
 }
 

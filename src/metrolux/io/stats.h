@@ -21,6 +21,9 @@
 //                  relative_change}] (solver; [] for path)
 //   timings      {load, world_build (tessellation + BVH + tables), solver, image, bake, total} s
 //   image_pass   {kind ("patch_preview" | "path_tracer"), seconds, samples, passes, interrupted}
+//   denoise      {method, guides [...], iterations, seconds (the filter), guide_seconds (the
+//                 albedo/normal/depth films), noise_before (the film's own estimate, -1 if none),
+//                 noise_after (the filter's propagated estimate, -1 if none)} | null (no --denoise)
 #include "metrolux/solver/solver.h"
 #include "metrolux/world/memory_footprint.h"
 
@@ -49,6 +52,7 @@ struct RunRecord {
   nlohmann::json scene_info = nlohmann::json::object();
   std::optional<SolverStats> solver;     // metropolis / shooting
   std::optional<ImagePassRecord> image;  // the pass that made the image
+  nlohmann::json denoise;                // --denoise: the object described above; null otherwise
   RunTimings timings;
   std::optional<MemoryFootprint> memory;  // memory_footprint of the run's world and solver
   uint64_t peak_rss_bytes = 0;            // peak_rss_bytes() when the record was completed

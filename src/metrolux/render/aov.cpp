@@ -20,6 +20,7 @@ Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov
       const Rgb a = m.kd + m.ks;
       return {std::clamp(a.r, 0.0f, 1.0f), std::clamp(a.g, 0.0f, 1.0f), std::clamp(a.b, 0.0f, 1.0f)};
     }
+    if (aov == FirstHitAov::depth) return Rgb{hit.t * length(ray.dir)};
     const SurfacePoint x = make_surface_point(world, hit);
     const Vec3 n = x.shading.n;
     return {n.x, n.y, n.z};

@@ -4,7 +4,9 @@
 //   albedo  kd + ks (clamped to [0, 1] per channel) of the first surface the camera ray hits;
 //           0 where the ray misses; an emitter's own reflectance (its kd + ks) as well;
 //   normal  the world-space unit shading normal at that point, on the side facing the camera
-//           (components in [-1, 1]); 0 where the ray misses.
+//           (components in [-1, 1]); 0 where the ray misses;
+//   depth   the distance from the eye to that point, in scene units, in all three channels; 0
+//           where the ray misses (a guide of the denoiser, image/denoise.h).
 // Both are pixel means over `spp` camera samples with the same film and pixel filter as the
 // beauty image (render/film.h), so edges are antialiased alike. Deterministic in the seed.
 // The direct and indirect AOVs are parts of the image pass (ImagePass::direct_image and the rest
@@ -16,7 +18,7 @@
 
 namespace metrolux {
 
-enum class FirstHitAov { albedo, normal };
+enum class FirstHitAov { albedo, normal, depth };
 
 // film.spp samples per pixel (film.passes and time budget are ignored: one pass).
 Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov aov, FilmOptions film);

@@ -1,0 +1,114 @@
+// The denoiser (image/denoise.h) on a real render: the final gather of the Cornell box at 4 spp,
+// filtered with its film's per-pixel variance and the first-hit guides (render/aov.h), is much
+// closer to a 128-spp render of the same solution, and is not worse than the noisy image at the
+// pixels on geometric edges (box corners, the blocks' silhouettes, the light's rim) — where a
+// filter that blurs would be much worse (checked with the guides and the luminance weight off).
+#include "metrolux/image/denoise.h"
+#include "metrolux/render/aov.h"
+#include "metrolux/render/image_pass.h"
+#include "metrolux/scene/builtin.h"
+#include "metrolux/solver/solver.h"
+
+#include "image_pass_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace metrolux {
+namespace {
+
+constexpr int kSize = 64;
+
+struct Errors {
+  double all = 0, edges = 0;  // relMSE (per pixel (d / (ref + 0.01))^2, mean) over the image, its edge pixels
+};
+
+// Pixels whose 3x3 neighbours' normals differ (cosine below 0.9) or mix hits and misses.
+std::vector<bool> edge_pixels(const Image& normal) {
+  std::vector<bool> edge(normal.pixels.size(), false);
+  for (int y = 0; y < normal.height; ++y)
+    for (int x = 0; x < normal.width; ++x) {
+      const Rgb n = normal.at(x, y);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = std::clamp(x + dx, 0, normal.width - 1), qy = std::clamp(y + dy, 0, normal.height - 1);
+          const Rgb m = normal.at(qx, qy);
+          if (n.r * m.r + n.g * m.g + n.b * m.b < 0.9f) edge[static_cast<size_t>(y) * normal.width + x] = true;
+        }
+    }
+  return edge;
+}
+
+Errors errors(const Image& image, const Image& ref, const std::vector<bool>& edge) {
+  Errors e;
+  int edges = 0;
+  for (size_t i = 0; i < ref.pixels.size(); ++i) {
+    const double r = luminance(ref.pixels[i]), d = luminance(image.pixels[i]) - r;
+    const double term = d * d / ((r + 0.01) * (r + 0.01));
+    e.all += term;
+    if (edge[i]) {
+      e.edges += term;
+      ++edges;
+    }
+  }
+  e.all /= static_cast<double>(ref.pixels.size());
+  e.edges /= std::max(1, edges);
+  return e;
+}
+
+TEST(DenoiseRender, CornellGatherNearerTheReferenceWithoutBlurringEdges) {
+  const World world(make_builtin_scene("cornell"));
+  const Camera cam = test::with_size(world.scene().camera, kSize, kSize);
+  SolverOptions so;
+  so.rays = 100'000;
+  so.seed = 3;
+  const RadianceState state = solve(world, so);
+
+  ImagePassOptions po;
+  po.spp = 4;
+  po.seed = 11;
+  po.compute_variance = true;
+  ImagePassStats st;
+  const Image noisy = ImagePass(world, cam, po).compose(state, &st);
+  ImagePassOptions ro = po;
+  ro.passes = 32;  // 128 spp
+  ro.seed = 12;
+  const Image ref = ImagePass(world, cam, ro).compose(state);
+
+  FilmOptions film;
+  film.spp = 4;
+  film.seed = 11;
+  const Image albedo = render_first_hit_aov(world, cam, FirstHitAov::albedo, film);
+  const Image normal = render_first_hit_aov(world, cam, FirstHitAov::normal, film);
+  const Image depth = render_first_hit_aov(world, cam, FirstHitAov::depth, film);
+  DenoiseInput in;
+  in.color = &noisy;
+  in.variance = &st.variance_of_mean;
+  in.albedo = &albedo;
+  in.normal = &normal;
+  in.depth = &depth;
+  const DenoiseResult den = make_denoiser("atrous")->denoise(in);
+
+  // The same filter blind to the guides and the luminance: a plain blur of the same reach.
+  DenoiseInput blind;
+  blind.color = &noisy;
+  blind.variance = &st.variance_of_mean;
+  DenoiseOptions no_edges;
+  no_edges.sigma_luminance = 1e4f;
+  const DenoiseResult blur = make_denoiser("atrous", no_edges)->denoise(blind);
+
+  const std::vector<bool> edge = edge_pixels(normal);
+  const Errors e_noisy = errors(noisy, ref, edge), e_den = errors(den.image, ref, edge), e_blur = errors(blur.image, ref, edge);
+  std::printf("cornell %dx%d, 4 spp vs 128 spp: relMSE noisy %.5f (edges %.5f), denoised %.5f (edges %.5f), "
+              "blind blur %.5f (edges %.5f)\n",
+              kSize, kSize, e_noisy.all, e_noisy.edges, e_den.all, e_den.edges, e_blur.all, e_blur.edges);
+  EXPECT_LT(e_den.all, e_noisy.all / 3);
+  EXPECT_LT(e_den.edges, e_noisy.edges);
+  EXPECT_GT(e_blur.edges, 2 * e_noisy.edges);  // the edge criterion can fail
+  for (const Rgb& p : den.image.pixels) ASSERT_TRUE(std::isfinite(p.r) && p.r >= 0 && p.g >= 0 && p.b >= 0);
+}
+
+}  // namespace
+}  // namespace metrolux
