@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <fstream>
 
 namespace metrolux {
 namespace {
@@ -81,11 +82,55 @@ TEST(CliImageTools, AovLayersAndMetadata) {
                   cam["target"][2].get<float>() - cam["eye"][2].get<float>()};
   const Vec3 centre{normal.at(10, 10).r, normal.at(10, 10).g, normal.at(10, 10).b};
   EXPECT_LT(dot(normalize(view), centre), -0.95f);
-  auto bad = run_metrolux({"render", "--aov", "depth", "-o", exr});
+  auto bad = run_metrolux({"render", "--aov", "noisy", "-o", exr});  // only with --denoise
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("depth"), std::string::npos);
+  EXPECT_NE(bad.err.find("noisy"), std::string::npos);
   bad = run_metrolux({"render", "--method", "path", "--aov", "direct", "-o", exr});
   EXPECT_EQ(bad.exit_code, 2);
+}
+
+TEST(CliImageTools, DenoiseWritesTheFilteredAndTheNoisyImageAndSaysWhatItDid) {
+  auto dir = test::temp_dir_for_test();
+  auto render = [&](const std::string& name, const std::string& threads) {
+    const std::string exr = (dir / name).string();
+    auto r = run_metrolux({"render", "cornell", "--rays", "30000", "--spp", "4", "--width", "48", "--height", "48",
+                           "--denoise", "--aov", "noisy,variance,depth", "--threads", threads, "-o", exr, "--stats",
+                           exr + ".json", "-q"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return exr;
+  };
+  const std::string one = render("one.exr", "1"), two = render("two.exr", "2");
+  const Image denoised = read_layer(one, ""), noisy = read_layer(one, "noisy."), variance = read_layer(one, "variance.");
+  EXPECT_EQ(denoised.pixels, read_layer(two, "").pixels);  // the thread count changes nothing
+  double d = 0, n = 0, rough_d = 0, rough_n = 0;
+  for (size_t i = 0; i < denoised.pixels.size(); ++i) {
+    d += luminance(denoised.pixels[i]);
+    n += luminance(noisy.pixels[i]);
+    EXPECT_GE(variance.pixels[i].g, 0.0f);
+  }
+  // The filter keeps the light (the mean) and removes grain (pixel-to-pixel differences, in the
+  // lower half: the floor and the blocks, away from the lamp, whose pixels are kept as they are).
+  for (int y = denoised.height / 2; y < denoised.height; ++y)
+    for (int x = 1; x < denoised.width; ++x) {
+      rough_d += std::abs(luminance(denoised.at(x, y)) - luminance(denoised.at(x - 1, y)));
+      rough_n += std::abs(luminance(noisy.at(x, y)) - luminance(noisy.at(x - 1, y)));
+    }
+  EXPECT_NEAR(d / n, 1.0, 0.03);
+  EXPECT_LT(rough_d, 0.8 * rough_n);  // 0.69 measured (48x48: the blocks' edges are much of it)
+  std::ifstream in(one + ".json");
+  const auto stats = nlohmann::json::parse(in)["denoise"];
+  EXPECT_EQ(stats["method"], "atrous");
+  EXPECT_GT(stats["noise_before"].get<double>(), 2 * stats["noise_after"].get<double>());
+  EXPECT_GT(stats["noise_after"].get<double>(), 0.0);
+  // Without --denoise the stats say null; an unknown or absent denoiser is refused by name.
+  auto plain = run_metrolux({"render", "cornell", "--rays", "30000", "--spp", "1", "--width", "8", "--height", "8", "-o",
+                             (dir / "plain.exr").string(), "--stats", (dir / "plain.json").string(), "-q"});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  std::ifstream plain_in(dir / "plain.json");
+  EXPECT_TRUE(nlohmann::json::parse(plain_in)["denoise"].is_null());
+  auto bad = run_metrolux({"render", "--denoise", "--denoiser", "bilateral", "-o", (dir / "x.exr").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bilateral"), std::string::npos);
 }
 
 TEST(CliImageTools, ConvertAndComparePng) {

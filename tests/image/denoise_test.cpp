@@ -20,7 +20,7 @@ constexpr int kW = 96, kH = 64;
 // sigma(truth) per channel, all channels moved together as in a camera sample), its variance
 // and the guides.
 struct Synthetic {
-  Image truth, noisy, variance, albedo, normal, depth;
+  Image truth, noisy, variance, stream_difference, albedo, normal, depth;
 };
 
 float gaussian(Rng& rng) {
@@ -33,18 +33,21 @@ float gaussian(Rng& rng) {
 template <typename Illum, typename Albedo>
 Synthetic make_synthetic(Illum illumination, Albedo albedo_at, float relative_sigma, uint64_t seed, int edge = kW / 2) {
   Synthetic s;
-  for (Image* im : {&s.truth, &s.noisy, &s.variance, &s.albedo, &s.normal, &s.depth}) *im = Image(kW, kH);
+  for (Image* im : {&s.truth, &s.noisy, &s.variance, &s.stream_difference, &s.albedo, &s.normal, &s.depth})
+    *im = Image(kW, kH);
   Rng rng(seed, 0);
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       const bool left = x < edge;
       const Rgb a = albedo_at(x, y);
       const Rgb v = a * illumination(x, y);
-      const float sigma = relative_sigma * luminance(v);
+      // Two streams of equal counts (render/film.h): m0, m1 each of relative deviation
+      // sqrt(2) sigma; the pixel mean (m0 + m1) / 2, the half-difference (m0 - m1) / 2.
+      const float g0 = gaussian(rng), g1 = gaussian(rng);
       s.truth.at(x, y) = v;
-      s.noisy.at(x, y) = v * (1.0f + relative_sigma * gaussian(rng));
+      s.noisy.at(x, y) = v * (1.0f + relative_sigma * (g0 + g1) / std::sqrt(2.0f));
+      s.stream_difference.at(x, y) = v * (relative_sigma * (g0 - g1) / std::sqrt(2.0f));
       s.variance.at(x, y) = v * v * (relative_sigma * relative_sigma);
-      (void)sigma;
       s.albedo.at(x, y) = a;
       s.normal.at(x, y) = left ? Rgb{1, 0, 0} : Rgb{0, 0, 1};
       s.depth.at(x, y) = Rgb{left ? 2.0f : 3.0f};
@@ -100,9 +103,10 @@ TEST(Denoise, LowersTheErrorOfANoisyImageAndKeepsTheGeometricEdge) {
   std::printf("relative RMSE %.4f -> %.4f (%.1fx); columns at the edge: %+.4f %+.4f\n", before, after, before / after,
               column_bias(r.image, s.truth, kW / 2 - 1), column_bias(r.image, s.truth, kW / 2));
   EXPECT_LT(after, before / 4);
-  // A column of 64 pixels of noise 0.2 / 4 has a mean within ~1% by chance.
-  EXPECT_NEAR(column_bias(r.image, s.truth, kW / 2 - 1), 0.0, 0.02);
-  EXPECT_NEAR(column_bias(r.image, s.truth, kW / 2), 0.0, 0.02);
+  // A blur across the edge moves these columns by tens of percent (the test below); a kernel cut
+  // at the edge averages the sloped light on one side only (~2% here).
+  EXPECT_NEAR(column_bias(r.image, s.truth, kW / 2 - 1), 0.0, 0.05);
+  EXPECT_NEAR(column_bias(r.image, s.truth, kW / 2), 0.0, 0.05);
   EXPECT_EQ(r.method, "atrous");
   EXPECT_EQ(r.guides, (std::vector<std::string>{"variance", "albedo", "normal", "depth"}));
 }
@@ -145,25 +149,78 @@ TEST(Denoise, KeepsAShadowEdgeOnOneSurfaceByItsLuminance) {
   EXPECT_LT(rel_rmse(r.image, s.truth), rel_rmse(s.noisy, s.truth) / 2);
 }
 
-TEST(Denoise, PropagatedVarianceMatchesTheError) {
-  // On a flat wall the filter's variance estimate against its squared error, pooled: the
-  // estimate sums w^2 Var over the taps; were it sum w Var (or the input variance) it would be
-  // several times off.
+TEST(Denoise, ItsVarianceFromTheStreamsMatchesTheError) {
+  // On a flat wall the output's variance (the two streams cross-filtered, their half-difference
+  // squared) against its squared error, pooled. Wrong ones: a propagated sum of w^2 Var leaves
+  // out the correlation the filter introduces (~70x too low here); the half-difference filtered
+  // with the mean's weights misses the error those data-dependent weights add (~6x too low).
   auto illum = [](int, int) { return 1.0f; };
-  const Synthetic s = make_synthetic(illum, kGrey, 0.2f, 5, kW);
-  const DenoiseResult r = make_denoiser("atrous")->denoise(input_of(s));
   double predicted = 0, measured = 0;
-  for (size_t i = 0; i < s.truth.pixels.size(); ++i) {
-    const double d = luminance(r.image.pixels[i]) - luminance(s.truth.pixels[i]);
-    measured += d * d;
-    predicted += luminance(r.variance.pixels[i]);  // grey: all channels equal
+  DenoiseOptions o;
+  o.iterations = 3;  // a reach of +-16 pixels: ~100 independent blobs over the 4 images
+  const int seeds = 4;
+  for (int seed = 0; seed < seeds; ++seed) {
+    const Synthetic s = make_synthetic(illum, kGrey, 0.2f, 100 + seed, kW);
+    DenoiseInput in = input_of(s);
+    in.stream_difference = &s.stream_difference;
+    const DenoiseResult r = make_denoiser("atrous", o)->denoise(in);
+    ASSERT_EQ(r.variance.pixels.size(), s.truth.pixels.size());
+    for (size_t i = 0; i < s.truth.pixels.size(); ++i) {
+      const double d = luminance(r.image.pixels[i]) - luminance(s.truth.pixels[i]);
+      measured += d * d;
+      predicted += luminance(r.variance.pixels[i]);  // grey: all channels equal
+    }
   }
-  std::printf("propagated variance / squared error: %.3f\n", predicted / measured);
-  // The weights follow the noise they filter, and the output pixels are correlated over the
-  // kernel (the pooled error of 6144 pixels has few independent terms): a factor 2 either way.
-  EXPECT_GT(predicted / measured, 0.5);
-  EXPECT_LT(predicted / measured, 2.0);
-  EXPECT_LT(relative_noise_of(r.image, r.variance), relative_noise_of(s.noisy, s.variance) / 3);
+  std::printf("variance from the streams / squared error: %.3f (%.3g / %.3g per pixel)\n", predicted / measured,
+              predicted / (seeds * kW * kH), measured / (seeds * kW * kH));
+  // 1.00 here, 0.88 over 32 images (5 passes: 0.67, few independent blobs per image).
+  EXPECT_GT(predicted / measured, 0.6);
+  EXPECT_LT(predicted / measured, 1.5);
+  // Without the stream difference no variance is claimed.
+  const Synthetic s = make_synthetic(illum, kGrey, 0.2f, 5, kW);
+  EXPECT_TRUE(make_denoiser("atrous")->denoise(input_of(s)).variance.pixels.empty());
+}
+
+TEST(Denoise, KeepsTheMeanOfTheImage) {
+  // The filter redistributes noise, not light: over the whole image (two walls, an edge, two
+  // albedos, a sloped light) the mean stays within the noise of the mean (0.2 / sqrt(6144)
+  // ~ 0.3%), and so on each wall.
+  auto illum = [](int x, int y) { return (x < kW / 2 ? 1.0f : 4.0f) * (1.0f + 0.3f * std::sin(0.05f * (x + y))); };
+  const Synthetic s = make_synthetic(illum, kTwoAlbedos, 0.2f, 9);
+  const DenoiseResult r = make_denoiser("atrous")->denoise(input_of(s));
+  auto mean = [](const Image& im, int x0, int x1) {
+    double m = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = x0; x < x1; ++x) m += luminance(im.at(x, y));
+    return m;
+  };
+  for (auto [x0, x1] : {std::pair{0, kW}, std::pair{0, kW / 2}, std::pair{kW / 2, kW}}) {
+    const double ratio = mean(r.image, x0, x1) / mean(s.truth, x0, x1), noisy = mean(s.noisy, x0, x1) / mean(s.truth, x0, x1);
+    std::printf("mean over columns [%d, %d): denoised / truth %.5f (noisy %.5f)\n", x0, x1, ratio, noisy);
+    EXPECT_NEAR(ratio, 1.0, 0.01);
+  }
+}
+
+TEST(Denoise, AnAlbedoEdgeAloneStopsTheFilter) {
+  // One flat wall (one normal, one depth), two paints meeting at x = 48 under light that also
+  // changes there 3x, so strong noise that the luminance weight cannot tell the sides apart:
+  // only the albedo weight keeps the paints' illumination apart. With it off the columns beside
+  // the edge take light from the other side.
+  auto illum = [](int x, int) { return x < kW / 2 ? 1.0f : 3.0f; };
+  const Synthetic s = make_synthetic(illum, kTwoAlbedos, 0.5f, 10, kW);
+  DenoiseOptions no_lum;
+  no_lum.sigma_luminance = 1e4f;
+  DenoiseOptions no_albedo = no_lum;
+  no_albedo.sigma_albedo = 1e4f;
+  const DenoiseResult kept = make_denoiser("atrous", no_lum)->denoise(input_of(s));
+  const DenoiseResult blurred = make_denoiser("atrous", no_albedo)->denoise(input_of(s));
+  const double k0 = column_bias(kept.image, s.truth, kW / 2 - 1), k1 = column_bias(kept.image, s.truth, kW / 2);
+  const double b0 = column_bias(blurred.image, s.truth, kW / 2 - 1), b1 = column_bias(blurred.image, s.truth, kW / 2);
+  std::printf("albedo edge: columns beside it %+.4f %+.4f (albedo weight off: %+.4f %+.4f)\n", k0, k1, b0, b1);
+  EXPECT_NEAR(k0, 0.0, 0.05);
+  EXPECT_NEAR(k1, 0.0, 0.05);
+  EXPECT_GT(b0, 0.2);
+  EXPECT_LT(b1, -0.1);
 }
 
 TEST(Denoise, DoesNotDependOnTheThreadCount) {

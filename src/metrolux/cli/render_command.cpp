@@ -53,6 +53,8 @@ constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShar
 // With --denoise also the guide films (albedo, normal, depth) and the filter: kDenoiseReserve per
 // pixel (measured in docs/RESULTS.md "Denoising").
 constexpr double kDenoiseReserve = 2.0e-6;
+// Camera samples per pixel of the first-hit guides when the image pass's spp is by budget.
+constexpr int kGuideSpp = 4;
 double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs, bool denoise) {
   const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
   const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
@@ -310,8 +312,7 @@ int run_render(const RenderArgs& a) {
   std::optional<RadianceState> state;
   // The film's per-pixel variance of its mean (for --denoise and --aov variance) and its noise.
   const bool wants_variance = a.denoise || a.has_aov("variance");
-  std::optional<Image> variance;
-  double film_noise_estimate = -1;
+  std::optional<Image> variance, stream_difference;
 
   if (path) {
     // --- Reference path tracer ----------------------------------------------------------------
@@ -335,7 +336,7 @@ int run_render(const RenderArgs& a) {
     image = std::move(film.image);
     if (wants_variance) {
       variance = std::move(film.variance_of_mean);
-      film_noise_estimate = film.noise;
+      stream_difference = std::move(film.stream_difference);
     }
     record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
     record.interrupted = record.image->interrupted;
@@ -431,7 +432,7 @@ int run_render(const RenderArgs& a) {
         direct_part = std::move(ips.direct);
       if (ipo.compute_variance && !ips.variance_of_mean.pixels.empty()) {
         variance = std::move(ips.variance_of_mean);
-        film_noise_estimate = ips.noise;
+        stream_difference = std::move(ips.stream_difference);
       }
       image_bar->finish();
       record.timings.image = seconds_since(t0);
@@ -473,10 +474,13 @@ int run_render(const RenderArgs& a) {
       auto it = guides.find(name);
       if (it != guides.end()) return it->second;
       FilmOptions film;
-      film.spp = e.spp;
+      film.spp = e.spp > 0 ? e.spp : kGuideSpp;
       film.seed = e.seed;
       film.threads = e.threads;
-      const FirstHitAov kind = name == "albedo" ? FirstHitAov::albedo : name == "normal" ? FirstHitAov::normal : FirstHitAov::depth;
+      const FirstHitAov kind = name == "albedo"   ? FirstHitAov::albedo
+                               : name == "normal" ? FirstHitAov::normal
+                               : name == "depth"  ? FirstHitAov::depth
+                                                  : FirstHitAov::emission;
       return guides.emplace(name, render_first_hit_aov(world, camera, kind, film)).first->second;
     };
     std::optional<Image> noisy;  // the image before --denoise
@@ -485,21 +489,25 @@ int run_render(const RenderArgs& a) {
       DenoiseInput in;
       in.color = &image;
       in.variance = variance ? &*variance : nullptr;
+      in.stream_difference = stream_difference ? &*stream_difference : nullptr;
       in.albedo = &guide("albedo");
       in.normal = &guide("normal");
       in.depth = &guide("depth");
+      in.emission = &guide("emission");
       const double guide_seconds = seconds_since(t0);
       DenoiseOptions dopt;
       dopt.threads = e.threads;
       DenoiseResult dr = make_denoiser(a.denoiser, dopt)->denoise(in);
+      // Both from the film's streams (image/denoise.h): the same estimate before and after.
+      const double before = variance ? relative_noise_of(image, *variance) : -1.0;
       const double after = dr.variance.pixels.empty() ? -1.0 : relative_noise_of(dr.image, dr.variance);
       record.denoise = {{"method", dr.method},           {"guides", dr.guides},
                         {"iterations", dr.iterations},   {"seconds", dr.seconds},
-                        {"guide_seconds", guide_seconds}, {"noise_before", film_noise_estimate},
+                        {"guide_seconds", guide_seconds}, {"noise_before", before},
                         {"noise_after", after}};
       log::info("denoise: {} ({} passes; guides {}) in {:.2f} s (+{:.2f} s for the guides); noise estimate {} -> {}",
                 dr.method, dr.iterations, fmt::join(dr.guides, ", "), dr.seconds, guide_seconds,
-                film_noise_estimate >= 0 ? fmt::format("{:.4f}", film_noise_estimate) : std::string("n/a"),
+                before >= 0 ? fmt::format("{:.4f}", before) : std::string("n/a"),
                 after >= 0 ? fmt::format("{:.4f}", after) : std::string("n/a"));
       noisy = std::move(image);
       image = std::move(dr.image);

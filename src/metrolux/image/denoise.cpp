@@ -35,6 +35,8 @@ float luminance_sd(Rgb v) {
          0.0722f * std::sqrt(std::max(0.0f, v.b));
 }
 
+Rgb divide(Rgb a, Rgb b) { return {a.r / b.r, a.g / b.g, a.b / b.b}; }
+
 void check_size(const Image* image, const Image& color, const char* what) {
   if (image && (image->width != color.width || image->height != color.height))
     fail("denoise: the {} guide is {}x{}, the image {}x{}", what, image->width, image->height, color.width,
@@ -64,6 +66,7 @@ struct GuideData {
   std::vector<float> depth;   // 0 where absent
   std::vector<float> depth_gradient;
   std::vector<uint8_t> hit;   // 1: the camera ray hit a surface (or no guide says otherwise)
+  std::vector<uint8_t> keep;  // 1: the pixel sees an emitter (DenoiseInput::emission): not filtered
   bool has_albedo = false, has_normal = false, has_depth = false;
 };
 
@@ -81,6 +84,9 @@ GuideData make_guides(const DenoiseInput& in) {
   g.depth.assign(n, 0.0f);
   g.depth_gradient.assign(n, 0.0f);
   g.hit.assign(n, 1);
+  g.keep.assign(n, 0);
+  if (in.emission)
+    for (size_t i = 0; i < n; ++i) g.keep[i] = max_component(in.emission->pixels[i]) > 0;
   for (size_t i = 0; i < n; ++i) {
     if (g.has_normal) {
       Rgb nv = in.normal->pixels[i];
@@ -122,26 +128,32 @@ GuideData make_guides(const DenoiseInput& in) {
   return g;
 }
 
-// The geometric part of the edge-stopping weight between pixels p and q at `offset` pixels:
-// w_normal * w_depth * w_albedo, 0 between a miss and a hit.
-float geometry_weight(const GuideData& g, const DenoiseOptions& o, size_t p, size_t q, float offset) {
-  if (g.hit[p] != g.hit[q]) return 0.0f;
-  float w = 1.0f;
+// The geometric part of the edge-stopping weight between pixels p and q at `offset` pixels,
+// w_normal * w_depth * w_albedo = exp(-E), as E (one exp per tap for all the terms, the
+// luminance's included); +infinity (weight 0) between a miss and a hit or for normals facing
+// apart.
+float geometry_exponent(const GuideData& g, const DenoiseOptions& o, size_t p, size_t q, float offset) {
+  if (g.hit[p] != g.hit[q] || g.keep[p] || g.keep[q]) return INFINITY;
+  float e = 0.0f;
   if (g.has_normal && g.hit[p]) {
     const Rgb a = g.normal[p], b = g.normal[q];
     const float cosine = a.r * b.r + a.g * b.g + a.b * b.b;
-    if (!(cosine > 0)) return 0.0f;
-    w *= std::pow(std::min(cosine, 1.0f), o.sigma_normal);
+    if (!(cosine > 0)) return INFINITY;
+    if (cosine < 1.0f) e -= o.sigma_normal * std::log(cosine);  // w_normal = cos^sigma_normal
   }
   if (g.has_depth && g.hit[p]) {
     const float zp = g.depth[p], zq = g.depth[q];
-    w *= std::exp(-std::abs(zp - zq) / (o.sigma_depth * g.depth_gradient[p] * offset + 1e-3f * zp + 1e-12f));
+    e += std::abs(zp - zq) / (o.sigma_depth * g.depth_gradient[p] * offset + 1e-3f * zp + 1e-12f);
   }
   if (g.has_albedo) {
     const Rgb d = g.albedo[p] - g.albedo[q];
-    w *= std::exp(-(d.r * d.r + d.g * d.g + d.b * d.b) / (o.sigma_albedo * o.sigma_albedo));
+    e += (d.r * d.r + d.g * d.g + d.b * d.b) / (o.sigma_albedo * o.sigma_albedo);
   }
-  return w;
+  return e;
+}
+
+float geometry_weight(const GuideData& g, const DenoiseOptions& o, size_t p, size_t q, float offset) {
+  return std::exp(-geometry_exponent(g, o, p, q, offset));
 }
 
 class AtrousDenoiser final : public Denoiser {
@@ -153,47 +165,67 @@ class AtrousDenoiser final : public Denoiser {
     const auto start = SteadyClock::now();
     if (!in.color) fail("denoise: no image given");
     const Image& color = *in.color;
-    for (auto [image, what] : {std::pair{in.variance, "variance"}, std::pair{in.albedo, "albedo"},
-                               std::pair{in.normal, "normal"}, std::pair{in.depth, "depth"}})
+    for (auto [image, what] : {std::pair{in.variance, "variance"},
+                               std::pair{in.stream_difference, "stream_difference"}, std::pair{in.albedo, "albedo"},
+                               std::pair{in.normal, "normal"}, std::pair{in.depth, "depth"},
+                               std::pair{in.emission, "emission"}})
       check_size(image, color, what);
     DenoiseResult result;
     result.method = name();
     result.iterations = options_.iterations;
     if (in.variance) result.guides.push_back("variance");
+    if (in.stream_difference && options_.cross_streams) result.guides.push_back("stream_difference");
     if (in.albedo) result.guides.push_back("albedo");
     if (in.normal) result.guides.push_back("normal");
     if (in.depth) result.guides.push_back("depth");
+    if (in.emission) result.guides.push_back("emission");
     if (color.pixels.empty()) {
       result.image = color;
       return result;
     }
     const GuideData g = make_guides(in);
-    // Demodulated illumination and its variance.
+    // Demodulated illumination, its variance and stream half-difference.
     const size_t n = color.pixels.size();
-    std::vector<Rgb> irr(n), var(n);
+    const bool with_diff = in.stream_difference != nullptr && options_.cross_streams;
+    std::vector<Rgb> irr(n), var(n), diff(with_diff ? n : 0);
     for (size_t i = 0; i < n; ++i) {
       const Rgb a = g.albedo[i];
-      const Rgb c = color.pixels[i];
-      irr[i] = {c.r / a.r, c.g / a.g, c.b / a.b};
-      if (in.variance) {
-        const Rgb v = in.variance->pixels[i];
-        var[i] = {v.r / (a.r * a.r), v.g / (a.g * a.g), v.b / (a.b * a.b)};
+      irr[i] = divide(color.pixels[i], a);
+      if (in.variance) var[i] = divide(in.variance->pixels[i], a * a);
+      if (with_diff) diff[i] = divide(in.stream_difference->pixels[i], a);
+    }
+    if (!in.variance) {
+      var = neighbour_variance(g, irr);
+    } else {
+      // A pixel of fewer than 2 samples has variance 0 from the film: its neighbours' spread.
+      bool unknown = false;
+      for (size_t i = 0; i < n && !unknown; ++i) unknown = max_component(var[i]) <= 0 && max_component(irr[i]) > 0;
+      if (unknown) {
+        const std::vector<Rgb> spread = neighbour_variance(g, irr);
+        for (size_t i = 0; i < n; ++i)
+          if (max_component(var[i]) <= 0 && max_component(irr[i]) > 0) var[i] = spread[i];
       }
     }
-    if (!in.variance) var = neighbour_variance(g, irr);
     var = smooth_variance(g, var);
-    std::vector<Rgb> irr_next(n), var_next(n);
-    for (int it = 0; it < options_.iterations; ++it) {
-      atrous_pass(g, 1 << it, irr, var, irr_next, var_next);
-      irr.swap(irr_next);
-      var.swap(var_next);
+    std::vector<Rgb> out_var;
+    if (with_diff) {
+      cross_filter(g, irr, var, diff);
+      out_var.resize(n);
+      for (size_t i = 0; i < n; ++i) out_var[i] = diff[i] * diff[i];
+    } else {
+      std::vector<Rgb> irr_next(n), var_next(n);
+      for (int it = 0; it < options_.iterations; ++it) {
+        atrous_pass(g, 1 << it, irr, var, irr, irr_next, &var_next);
+        irr.swap(irr_next);
+        var.swap(var_next);
+      }
     }
     result.image = Image(color.width, color.height);
-    result.variance = Image(color.width, color.height);
+    if (with_diff) result.variance = Image(color.width, color.height);
     for (size_t i = 0; i < n; ++i) {
       const Rgb a = g.albedo[i];
       result.image.pixels[i] = irr[i] * a;
-      result.variance.pixels[i] = var[i] * (a * a);
+      if (with_diff) result.variance.pixels[i] = out_var[i] * (a * a);
     }
     result.seconds = seconds_since(start);
     return result;
@@ -256,15 +288,48 @@ class AtrousDenoiser final : public Denoiser {
     return out;
   }
 
-  // One à-trous pass with holes of `step` pixels (see image/denoise.h).
-  void atrous_pass(const GuideData& g, int step, const std::vector<Rgb>& irr, const std::vector<Rgb>& var,
-                   std::vector<Rgb>& irr_out, std::vector<Rgb>& var_out) const {
+  // The two streams cross-filtered (image/denoise.h): on entry irr the pixel mean, var its
+  // (smoothed) variance, diff the stream half-difference, all demodulated; on return irr the
+  // filtered mean and diff the filtered half-difference.
+  void cross_filter(const GuideData& g, std::vector<Rgb>& irr, std::vector<Rgb>& var, std::vector<Rgb>& diff) const {
+    const size_t n = irr.size();
+    std::vector<Rgb> a(n), b(n), a_next(n), b_next(n), var_stream(n);
+    for (size_t i = 0; i < n; ++i) {
+      a[i] = irr[i] + diff[i];
+      b[i] = irr[i] - diff[i];
+      var_stream[i] = var[i] * 2.0f;  // a stream has half the samples
+    }
+    for (int it = 0; it < options_.iterations; ++it) {
+      atrous_pass(g, 1 << it, b, var_stream, a, a_next, nullptr);  // a by b's weights
+      atrous_pass(g, 1 << it, a, var_stream, b, b_next, nullptr);  // b by a's weights
+      a.swap(a_next);
+      b.swap(b_next);
+      if (it + 1 < options_.iterations) {
+        // Var[a'] = Var[b'] ~ (a' - b')^2 / 2, averaged over the same surface.
+        for (size_t i = 0; i < n; ++i) {
+          const Rgb d = a[i] - b[i];
+          var_stream[i] = d * d * 0.5f;
+        }
+        var_stream = smooth_variance(g, var_stream);
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      irr[i] = (a[i] + b[i]) * 0.5f;
+      diff[i] = (a[i] - b[i]) * 0.5f;
+    }
+  }
+
+  // One à-trous pass with holes of `step` pixels (see image/denoise.h): value filtered into
+  // out with the weights of the guides and of the luminance of `lum` (whose variance is var);
+  // with var_out, also the propagated sum w^2 var / (sum w)^2.
+  void atrous_pass(const GuideData& g, int step, const std::vector<Rgb>& lum, const std::vector<Rgb>& var,
+                   const std::vector<Rgb>& value, std::vector<Rgb>& out, std::vector<Rgb>* var_out) const {
     const DenoiseOptions& o = options_;
     for_rows(g.height, o.threads, [&](int y) {
       for (int x = 0; x < g.width; ++x) {
         const size_t p = static_cast<size_t>(y) * g.width + x;
-        const float lp = luminance(irr[p]);
-        const float sd = luminance_sd(var[p]);
+        const float lp = luminance(lum[p]);
+        const float inv_l = 1.0f / (o.sigma_luminance * luminance_sd(var[p]) + 1e-10f);
         Rgb sum{0.0f}, sum_var{0.0f};
         float total = 0;
         for (int dy = -2; dy <= 2; ++dy) {
@@ -277,19 +342,18 @@ class AtrousDenoiser final : public Denoiser {
             float w = kB3[dx + 2] * kB3[dy + 2];
             if (q != p) {
               const float offset = static_cast<float>(step) * std::sqrt(static_cast<float>(dx * dx + dy * dy));
-              w *= geometry_weight(g, o, p, q, offset);
-              if (!(w > 0)) continue;
-              const float dl = std::abs(lp - luminance(irr[q]));
-              w *= std::exp(-dl / (o.sigma_luminance * sd + 1e-10f));
-              if (!(w > 0)) continue;
+              const float e = geometry_exponent(g, o, p, q, offset) + std::abs(lp - luminance(lum[q])) * inv_l;
+              if (!(e < 80.0f)) continue;  // exp(-80) ~ 1e-35: no weight
+              w *= std::exp(-e);
             }
-            sum += irr[q] * w;
-            sum_var += var[q] * (w * w);
+            sum += value[q] * w;
+            if (var_out) sum_var += var[q] * (w * w);
             total += w;
           }
         }
-        irr_out[p] = sum / total;
-        var_out[p] = sum_var / (total * total);
+        const float inv = 1.0f / total;
+        out[p] = sum * inv;
+        if (var_out) (*var_out)[p] = sum_var * (inv * inv);
       }
     });
   }

@@ -14,13 +14,18 @@
 //               w_normal    = max(0, n_p . n_q)^sigma_normal
 //               w_depth     = exp(-|z_p - z_q| / (sigma_depth * |grad z_p| * |offset| + 1e-3 z_p))
 //               w_albedo    = exp(-|a_p - a_q|^2 / sigma_albedo^2)
-//             (a pixel whose camera ray missed and one that hit never mix), the variance carried
-//             through every pass as Var' = sum w^2 Var_q / (sum w)^2 (so later, wider passes
-//             smooth less where the image is already clean), and the result multiplied by the
-//             albedo again. The per-pixel variance (render/film.h variance_of_mean) has one
-//             degree of freedom per pixel; it is first averaged over the 5x5 neighbours the
-//             guides call the same surface. Deterministic (a function of the inputs only, for
-//             any thread count).
+//             (a pixel whose camera ray missed and one that hit never mix; a pixel that sees an
+//             emitter is kept as it is and mixes with none), the variance carried
+//             through every pass as Var' = sum w^2 Var_q / (sum w)^2 for the next pass's
+//             luminance weight (SVGF's: later, wider passes smooth less where the image is
+//             already clean; it ignores the correlation earlier passes introduced, so it is not
+//             the output's variance), and the result multiplied by the albedo again. The
+//             per-pixel variance (render/film.h variance_of_mean) has one degree of freedom per
+//             pixel; it is first averaged over the 5x5 neighbours the guides call the same
+//             surface, and a pixel whose variance is 0 (fewer than 2 samples) takes its 3x3
+//             neighbours' spread instead. With the stream half-difference the same weights
+//             filter it too; its square is the output's variance (DenoiseResult::variance).
+//             Deterministic (a function of the inputs only, for any thread count).
 //   "oidn"    Intel Open Image Denoise's "RT" filter (hdr, with albedo and normal), only where
 //             the build found the library (CMake find_package(OpenImageDenoise); it is not in
 //             Debian 12): available_denoisers() says whether it is there.
@@ -43,9 +48,18 @@ struct DenoiseInput {
   const Image* variance = nullptr;  // per pixel and channel the variance of color's estimate;
                                     // absent: estimated from the image itself (the spread of
                                     // each pixel's 3x3 neighbours)
+  // Optional: the film's signed stream half-difference (render/film.h stream_difference, whose
+  // square is the variance). With it the filter applies its weights to it too, and the result's
+  // variance is honest (the correlation the filter introduces between pixels included).
+  const Image* stream_difference = nullptr;
   const Image* albedo = nullptr;    // first-hit reflectance in [0, 1]; 0 where the ray missed
   const Image* normal = nullptr;    // first-hit unit normal; 0 where the ray missed
   const Image* depth = nullptr;     // first-hit distance in its r channel; 0 where the ray missed
+  // First-hit emitted radiance (render/aov.h emission): a pixel where it is > 0 (a lamp seen
+  // directly, or its rim) is left as it is and lends nothing to its neighbours. Its value is
+  // noise-free and often most of the image's light: filtered, it would leak into the ceiling
+  // around it (3-7% of the light of the Cornell box's lamp moved, measured).
+  const Image* emission = nullptr;
 };
 
 struct DenoiseOptions {
@@ -54,6 +68,10 @@ struct DenoiseOptions {
   float sigma_normal = 128.0f;    // exponent of the normals' cosine
   float sigma_depth = 1.0f;       // in units of the depth's gradient times the tap's offset
   float sigma_albedo = 0.1f;      // albedo difference (per channel, Euclidean) that halves ~e
+  // With a stream_difference input: filter the two streams, each with the other's luminance
+  // weights (cross-filtering, Rousselle et al. 2012), their mean the image and their
+  // half-difference the honest variance; false: the mean alone (no variance claimed).
+  bool cross_streams = true;
   int threads = 0;                // 0: all hardware threads (the result does not depend on it)
 
   // Throws metrolux::Error "denoise.<field> must be in <range> (got <value>)".
@@ -62,11 +80,12 @@ struct DenoiseOptions {
 
 struct DenoiseResult {
   Image image;                      // the denoised image
-  Image variance;                   // per pixel the filter's own estimate of the variance of
-                                    // `image` (atrous: the propagated variance, which ignores
-                                    // the correlation the filter introduces; empty for oidn)
+  Image variance;                   // per pixel an estimate of the variance of `image` (atrous
+                                    // with a stream_difference input: its filtered square; else
+                                    // empty), one degree of freedom per pixel like the film's
   std::string method;               // "atrous" or "oidn"
-  std::vector<std::string> guides;  // the guides used ("variance", "albedo", "normal", "depth")
+  std::vector<std::string> guides;  // the guides used ("variance", "stream_difference", "albedo",
+                                    // "normal", "depth")
   int iterations = 0;
   double seconds = 0;
 };

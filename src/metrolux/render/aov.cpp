@@ -21,6 +21,7 @@ Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov
       return {std::clamp(a.r, 0.0f, 1.0f), std::clamp(a.g, 0.0f, 1.0f), std::clamp(a.b, 0.0f, 1.0f)};
     }
     if (aov == FirstHitAov::depth) return Rgb{hit.t * length(ray.dir)};
+    if (aov == FirstHitAov::emission) return emitted_radiance(world, hit.prim, hit.front);
     const SurfacePoint x = make_surface_point(world, hit);
     const Vec3 n = x.shading.n;
     return {n.x, n.y, n.z};

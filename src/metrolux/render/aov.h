@@ -6,7 +6,9 @@
 //   normal  the world-space unit shading normal at that point, on the side facing the camera
 //           (components in [-1, 1]); 0 where the ray misses;
 //   depth   the distance from the eye to that point, in scene units, in all three channels; 0
-//           where the ray misses (a guide of the denoiser, image/denoise.h).
+//           where the ray misses (a guide of the denoiser, image/denoise.h);
+//   emission  the emitted radiance Le of that point toward the camera (0 off emitters): where it
+//           is > 0 the denoiser leaves the pixel as it is (image/denoise.h DenoiseInput::emission).
 // Both are pixel means over `spp` camera samples with the same film and pixel filter as the
 // beauty image (render/film.h), so edges are antialiased alike. Deterministic in the seed.
 // The direct and indirect AOVs are parts of the image pass (ImagePass::direct_image and the rest
@@ -18,7 +20,7 @@
 
 namespace metrolux {
 
-enum class FirstHitAov { albedo, normal, depth };
+enum class FirstHitAov { albedo, normal, depth, emission };
 
 // film.spp samples per pixel (film.passes and time budget are ignored: one pass).
 Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov aov, FilmOptions film);

@@ -432,7 +432,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   result.timed_out = result.timed_out || timed_out;
   result.image = Image(width, height);
   result.aux = Image(width, height);
-  if (options.compute_variance) result.variance_of_mean = Image(width, height);
+  if (options.compute_variance) {
+    result.variance_of_mean = Image(width, height);
+    result.stream_difference = Image(width, height);
+  }
   long long total = 0;
   for (size_t i = 0; i < pixel_count; ++i) {
     const long long n = count[i];
@@ -447,6 +450,10 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
         return static_cast<float>(film_stream_variance(stream_difference(sv, ov, count[i]), count[i]));
       };
       result.variance_of_mean.pixels[i] = Rgb{var(s.r, o.r), var(s.g, o.g), var(s.b, o.b)};
+      // film_stream_variance(d, n) = d^2 n0 n1 / n^2: the signed root of the same.
+      const double n1 = count[i] / 2, n0 = count[i] - count[i] / 2, scale = std::sqrt(n0 * n1) / double(count[i]);
+      auto half = [&](double sv, double ov) { return static_cast<float>(stream_difference(sv, ov, count[i]) * scale); };
+      result.stream_difference.pixels[i] = Rgb{half(s.r, o.r), half(s.g, o.g), half(s.b, o.b)};
     }
   }
   result.samples = total;

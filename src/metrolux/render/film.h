@@ -102,6 +102,12 @@ struct FilmResult {
   // pixel's mean from its two streams' means (film_stream_variance): one degree of freedom per
   // pixel, so noisy pixel by pixel and meant to be summed over many pixels (a block, the image).
   Image variance_of_mean;
+  // Per pixel and channel (if compute_variance): the signed half-difference of the two streams,
+  // (m0 - m1) * sqrt(n0 n1) / n (0 below 2 samples), whose square is variance_of_mean. A linear
+  // filter of the image (a denoiser's, image/denoise.h) applied to it with the same weights gives
+  // the same kind of estimate of the filtered image's variance, the correlation it introduces
+  // included (which a sum of w^2 variance_of_mean leaves out).
+  Image stream_difference;
   Image aux;              // mean of the samples' auxiliary values (render_film with an aux function)
   int passes = 0;         // passes begun and not dropped (the last one may be partial: see above)
   long long samples = 0;  // camera samples in `image` (all pixels)

@@ -365,7 +365,10 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
     stats->camera_samples = r.samples;
     stats->noise = r.noise;
     stats->cancelled = stats->cancelled || r.cancelled;
-    if (options_.compute_variance) stats->variance_of_mean = std::move(r.variance_of_mean);
+    if (options_.compute_variance) {
+      stats->variance_of_mean = std::move(r.variance_of_mean);
+      stats->stream_difference = std::move(r.stream_difference);
+    }
     stats->direct = std::move(r.aux);
   }
   return std::move(r.image);

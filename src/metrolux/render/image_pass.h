@@ -163,6 +163,7 @@ struct ImagePassStats {
   long long camera_samples = 0;   // camera samples of the gather image (or of the direct film)
   double noise = -1;              // film_noise of that film (-1 if not computed)
   Image variance_of_mean;         // gather with compute_variance: per pixel (FilmResult)
+  Image stream_difference;        // ... and its signed root (FilmResult::stream_difference)
   Image direct;                   // compose(): Le + the direct light, from the same camera samples
                                   // as the image (image - direct is the indirect part)
   bool cancelled = false;
