@@ -131,5 +131,25 @@ TEST(DenoiseRender, CornellGatherNearerTheReferenceWithoutBlurringEdges) {
   for (const Rgb& p : den.image.pixels) ASSERT_TRUE(std::isfinite(p.r) && p.r >= 0 && p.g >= 0 && p.b >= 0);
 }
 
+TEST(DenoiseRender, GuidesFromTwoFilmsAreEachKindsOwnFilm) {
+  const World world(make_builtin_scene("cornell"));
+  const Camera cam = test::with_size(world.scene().camera, 24, 24);
+  FilmOptions film;
+  film.spp = 4;
+  film.seed = 5;
+  const FirstHitGuides g = render_first_hit_guides(world, cam, film);
+  EXPECT_EQ(g.albedo.pixels, render_first_hit_aov(world, cam, FirstHitAov::albedo, film).pixels);
+  EXPECT_EQ(g.normal.pixels, render_first_hit_aov(world, cam, FirstHitAov::normal, film).pixels);
+  EXPECT_EQ(g.depth.pixels, render_first_hit_aov(world, cam, FirstHitAov::depth, film).pixels);
+  EXPECT_EQ(g.emission.pixels, render_first_hit_aov(world, cam, FirstHitAov::emission, film).pixels);
+  double lamp = 0, depth = 0;
+  for (size_t i = 0; i < g.emission.pixels.size(); ++i) {
+    lamp += max_component(g.emission.pixels[i]) > 0;
+    depth += g.depth.pixels[i].r;
+  }
+  EXPECT_GT(lamp, 0);  // the camera sees the lamp
+  EXPECT_GT(depth, 0);
+}
+
 }  // namespace
 }  // namespace metrolux

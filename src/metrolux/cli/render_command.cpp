@@ -50,15 +50,15 @@ constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShar
 // one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
 // 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
 // loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
-// With --denoise also the guide films (albedo, normal, depth) and the filter: kDenoiseReserve per
-// pixel (measured in docs/RESULTS.md "Denoising").
-constexpr double kDenoiseReserve = 2.0e-6;
-// Camera samples per pixel of the first-hit guides when the image pass's spp is by budget.
+// Camera samples per pixel of the first-hit guides (at most; fewer if --spp is lower).
 constexpr int kGuideSpp = 4;
-double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs, bool denoise) {
+// The cross filter's time over the guides' (render_first_hit_guides at kGuideSpp): 1.7 at
+// 320x240 and 256x256 (docs/DESIGN.md §8.7), 2 with a margin.
+constexpr double kFilterPerGuideSeconds = 2.0;
+double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
   const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
   const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
-  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs) + (denoise ? kDenoiseReserve * pixels : 0.0);
+  return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
 }
 
 struct RenderArgs {
@@ -230,9 +230,9 @@ int run_render(const RenderArgs& a) {
   e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
   const Camera camera = make_camera(scene, a, e);
   const bool whole_budget = time_budget > 0;
-  const SteadyClock::time_point deadline =
+  SteadyClock::time_point deadline =  // --denoise moves it earlier by the filter's time (below)
       whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
-                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size(), a.denoise))))
+                                 std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
                    : SteadyClock::time_point{};
   // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
   auto seconds_left = [&] { return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()); };
@@ -272,6 +272,36 @@ int run_render(const RenderArgs& a) {
                    : std::make_unique<World>(std::move(scene), e.world_options());
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
+  // The first-hit guides, each rendered once for the denoiser and the layers.
+  std::map<std::string, Image> guides;
+  FilmOptions guide_film;
+  guide_film.spp = e.spp > 0 ? std::min(e.spp, kGuideSpp) : kGuideSpp;
+  guide_film.seed = e.seed;
+  guide_film.threads = e.threads;
+  auto guide = [&](const std::string& name) -> const Image& {
+    auto it = guides.find(name);
+    if (it != guides.end()) return it->second;
+    const FirstHitAov kind = name == "albedo"   ? FirstHitAov::albedo
+                             : name == "normal" ? FirstHitAov::normal
+                             : name == "depth"  ? FirstHitAov::depth
+                                                : FirstHitAov::emission;
+    return guides.emplace(name, render_first_hit_aov(world, camera, kind, guide_film)).first->second;
+  };
+  // --denoise: the guides first, inside the time budget, and the filter's time kept back from
+  // it, estimated from the guides' own (same pixels, same machine load).
+  double guide_seconds = 0;
+  if (a.denoise && !a.no_image) {
+    t0 = std::chrono::steady_clock::now();
+    FirstHitGuides g = render_first_hit_guides(world, camera, guide_film);
+    guides.emplace("albedo", std::move(g.albedo));
+    guides.emplace("normal", std::move(g.normal));
+    guides.emplace("depth", std::move(g.depth));
+    guides.emplace("emission", std::move(g.emission));
+    guide_seconds = seconds_since(t0);
+    if (whole_budget)
+      deadline -= std::chrono::duration_cast<SteadyClock::duration>(
+          std::chrono::duration<double>(kFilterPerGuideSeconds * guide_seconds));
+  }
   // A time budget covers the pilot solve and the world build too.
   if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
   // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
@@ -468,24 +498,8 @@ int run_render(const RenderArgs& a) {
     bool black = !record.interrupted;
     for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
     if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
-    // The first-hit guides, each rendered once for the denoiser and the layers.
-    std::map<std::string, Image> guides;
-    auto guide = [&](const std::string& name) -> const Image& {
-      auto it = guides.find(name);
-      if (it != guides.end()) return it->second;
-      FilmOptions film;
-      film.spp = e.spp > 0 ? e.spp : kGuideSpp;
-      film.seed = e.seed;
-      film.threads = e.threads;
-      const FirstHitAov kind = name == "albedo"   ? FirstHitAov::albedo
-                               : name == "normal" ? FirstHitAov::normal
-                               : name == "depth"  ? FirstHitAov::depth
-                                                  : FirstHitAov::emission;
-      return guides.emplace(name, render_first_hit_aov(world, camera, kind, film)).first->second;
-    };
     std::optional<Image> noisy;  // the image before --denoise
     if (a.denoise) {
-      t0 = std::chrono::steady_clock::now();
       DenoiseInput in;
       in.color = &image;
       in.variance = variance ? &*variance : nullptr;
@@ -494,7 +508,6 @@ int run_render(const RenderArgs& a) {
       in.normal = &guide("normal");
       in.depth = &guide("depth");
       in.emission = &guide("emission");
-      const double guide_seconds = seconds_since(t0);
       DenoiseOptions dopt;
       dopt.threads = e.threads;
       DenoiseResult dr = make_denoiser(a.denoiser, dopt)->denoise(in);

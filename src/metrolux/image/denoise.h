@@ -4,27 +4,29 @@
 // depth: render/aov.h) and returns a smoother estimate that keeps the edges the guides show.
 //
 // One interface, Denoiser, with two implementations behind make_denoiser:
-//   "atrous"  (always built) an edge-avoiding à-trous wavelet filter guided by the variance, in
-//             the manner of Dammertz et al. 2010 and SVGF (Schied et al. 2017): the image is
-//             divided by the albedo (so texture and colour edges are kept exactly and only the
-//             illumination is filtered), then `iterations` passes of a 5x5 B3-spline kernel with
-//             holes (step 1, 2, 4, ...), each tap weighted by the guides' similarity:
-//               w = h(offset) * w_luminance * w_normal * w_depth * w_albedo
-//               w_luminance = exp(-|L_p - L_q| / (sigma_luminance * sqrt(Var L_p) + eps))
-//               w_normal    = max(0, n_p . n_q)^sigma_normal
-//               w_depth     = exp(-|z_p - z_q| / (sigma_depth * |grad z_p| * |offset| + 1e-3 z_p))
-//               w_albedo    = exp(-|a_p - a_q|^2 / sigma_albedo^2)
+//   "atrous"  (always built) an edge-avoiding à-trous wavelet filter, in the manner of Dammertz
+//             et al. 2010 and SVGF (Schied et al. 2017): the image is divided by the albedo (so
+//             texture and colour edges are kept exactly and only the illumination is filtered),
+//             then `iterations` passes of a 5x5 B3-spline kernel with holes (step 1, 2, 4, ...),
+//             each tap weighted by the guides' similarity, w = h(offset) * exp(-E), with
+//               E = sigma_normal * -ln(n_p . n_q)                                (normals)
+//                 + |z_p - z_q| / (sigma_depth * |grad z_p| * |offset| + 1e-3 z_p) (depth)
+//                 + |a_p - a_q|^2 / sigma_albedo^2                                (albedo)
+//                 + |L_p - L_q| / (sigma_luminance * sd(L_p))                     (luminance)
 //             (a pixel whose camera ray missed and one that hit never mix; a pixel that sees an
-//             emitter is kept as it is and mixes with none), the variance carried
-//             through every pass as Var' = sum w^2 Var_q / (sum w)^2 for the next pass's
-//             luminance weight (SVGF's: later, wider passes smooth less where the image is
-//             already clean; it ignores the correlation earlier passes introduced, so it is not
-//             the output's variance), and the result multiplied by the albedo again. The
-//             per-pixel variance (render/film.h variance_of_mean) has one degree of freedom per
-//             pixel; it is first averaged over the 5x5 neighbours the guides call the same
-//             surface, and a pixel whose variance is 0 (fewer than 2 samples) takes its 3x3
-//             neighbours' spread instead. With the stream half-difference the same weights
-//             filter it too; its square is the output's variance (DenoiseResult::variance).
+//             emitter is kept as it is and mixes with none), and the result multiplied by the
+//             albedo again. sd comes from the per-pixel variance (render/film.h
+//             variance_of_mean), first averaged over the 5x5 neighbours the guides call the same
+//             surface (a pixel's own has one degree of freedom); a pixel whose variance is 0
+//             (fewer than 2 samples) takes its 3x3 neighbours' spread instead.
+//             With the stream half-difference (DenoiseInput::stream_difference, cross_streams):
+//             the film's two stream means m0 = mean + d and m1 = mean - d are each filtered with
+//             the other's luminance weights (cross-filtering, Rousselle et al. 2012), so each
+//             filter is linear in the stream it filters; the image is their mean and the
+//             variance their half-difference squared (honest: the correlation the filter
+//             introduces included), which also sets the next pass's luminance weights. Without
+//             it: the mean alone, the next pass's sd from the propagated sum w^2 Var / (sum w)^2
+//             (which ignores that correlation, so is no output variance: none is returned).
 //             Deterministic (a function of the inputs only, for any thread count).
 //   "oidn"    Intel Open Image Denoise's "RT" filter (hdr, with albedo and normal), only where
 //             the build found the library (CMake find_package(OpenImageDenoise); it is not in

@@ -22,8 +22,9 @@
 //   timings      {load, world_build (tessellation + BVH + tables), solver, image, bake, total} s
 //   image_pass   {kind ("patch_preview" | "path_tracer"), seconds, samples, passes, interrupted}
 //   denoise      {method, guides [...], iterations, seconds (the filter), guide_seconds (the
-//                 albedo/normal/depth films), noise_before (the film's own estimate, -1 if none),
-//                 noise_after (the filter's propagated estimate, -1 if none)} | null (no --denoise)
+//                 albedo/normal/depth/emission films), noise_before (relative_noise_of the image
+//                 and the film's variance, -1 if none), noise_after (the same of the denoised
+//                 image and the cross-filtered streams' variance, -1 if none)} | null (no --denoise)
 #include "metrolux/solver/solver.h"
 #include "metrolux/world/memory_footprint.h"
 

@@ -25,4 +25,12 @@ enum class FirstHitAov { albedo, normal, depth, emission };
 // film.spp samples per pixel (film.passes and time budget are ignored: one pass).
 Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov aov, FilmOptions film);
 
+// All four (the denoiser's guides), from two films of film.spp samples per pixel instead of four:
+// albedo and normal share one film's camera rays, depth and emission the other's; each image is
+// exactly render_first_hit_aov's of its kind.
+struct FirstHitGuides {
+  Image albedo, normal, depth, emission;
+};
+FirstHitGuides render_first_hit_guides(const World& world, const Camera& camera, FilmOptions film);
+
 }  // namespace metrolux
