@@ -53,10 +53,10 @@ TEST(CliInfo, SharedScenesTriangleCounts) {
       {"gltf/Box/Box.gltf", 12},
   };
   for (const auto& [file, triangles] : cases) {
-    auto j = info_json({test::scene_path(file)});
+    auto j = info_json({test::scene_path(file), "--patches", "0"});
     ASSERT_FALSE(j.is_null()) << file;
     EXPECT_EQ(j["triangles"].get<size_t>(), triangles) << file;
-    // No --patches: no subdivision; the world render builds drops coincident repeated triangles.
+    // --patches 0: no subdivision; the world render builds drops coincident repeated triangles.
     EXPECT_EQ(j["patches"].get<size_t>() + j["duplicates_dropped"].get<size_t>(), triangles) << file;
   }
   auto j = info_json({test::scene_path("cornell_box_mcguire/CornellBox-Original.obj"), "--patches", "2000"});
@@ -67,9 +67,11 @@ TEST(CliInfo, SharedScenesTriangleCounts) {
 }
 
 TEST(CliInfo, TextOutput) {
-  auto r = run_metrolux({"info", test::scene_path("cornell_box_mcguire/CornellBox-Original.obj")});
+  auto r = run_metrolux({"info", test::scene_path("cornell_box_mcguire/CornellBox-Original.obj"), "--rays", "20000"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("triangles   36"), std::string::npos) << r.out;
+  // The default is render's --patches auto: the budget's 2000 patches at least, not the 36 triangles.
+  EXPECT_NE(r.out.find("(auto: budget 2000 for 20000 rays"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("light"), std::string::npos) << r.out;
 }
 

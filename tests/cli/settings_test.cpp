@@ -398,6 +398,12 @@ TEST(SettingsCli, CommandsAgreeOnTheScenesSettings) {
   EXPECT_EQ(info_patches({"--patches", "300"}), from_cli);
   EXPECT_EQ(bench_solver_patches({"--patches", "300"}), from_cli);
   EXPECT_EQ(bench_compare_patches({"--patches", "300"}), from_cli);
+
+  // --patches auto (render's default for a scene without a patches setting, and info's): info runs
+  // the same pilot for the same budget, so it reports the patches render solves on.
+  const long long auto_render = render_patches({"--patches", "auto", "--step-size", "0.5"});
+  EXPECT_GT(auto_render, 1000);  // the budget's minimum is 2000 patches (auto_patches.h)
+  EXPECT_EQ(info_patches({"--patches", "auto", "--rays", "20000"}), auto_render);
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
-// `metrolux info SCENE [--patches N] [--json]`: what a scene holds and what solving it costs.
+// `metrolux info SCENE [--patches auto|N] [--rays N] [--json]`: what a scene holds and what solving
+// it costs, on the patches render would solve it on (--patches auto, the default, runs the same
+// pilot solve as render: solver/auto_patches.h).
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/render/framing.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/solver/solver_memory.h"
@@ -21,11 +24,7 @@ namespace {
 
 struct InfoArgs {
   std::string scene;
-  RunSettings settings = [] {
-    RunSettings s;
-    s.auto_patches = false;  // no budget to size patches for: the mesh as loaded unless --patches N
-    return s;
-  }();
+  RunSettings settings;
   SettingsBinding binding;
   bool json = false;
 };
@@ -46,9 +45,14 @@ int run_info(const InfoArgs& a) {
   for (uint32_t id : scene.mesh.material_ids) ++triangles_per_material[id];
   const std::vector<Material> materials = scene.materials;  // as loaded (the world may add a sky)
   const bool has_camera = scene.has_camera;
-  // The world as render builds it (tessellation, BVH, open areas): its memory is measured, not guessed.
-  const World world(std::move(scene), e.world_options());
-  const TessellationStats& ts = world.tessellation();
+  // The world as render builds it (tessellation or automatic patches with their pilot, BVH, open
+  // areas): its patches are counted and its memory measured, not guessed.
+  AutoPatchStats auto_stats;
+  const std::unique_ptr<World> world_ptr =
+      e.auto_patches ? build_auto_patch_world(std::move(scene), e.solver_options(), {}, &auto_stats, nullptr, e.world_options())
+                     : std::make_unique<World>(std::move(scene), e.world_options());
+  const World& world = *world_ptr;
+  const size_t patches = world.patch_count();
   const double bytes = solver_bytes_per_patch(world);
   const MemoryFootprint memory = memory_footprint(world, bytes);
 
@@ -56,7 +60,10 @@ int run_info(const InfoArgs& a) {
   j["scene"] = a.scene;
   j["triangles"] = summary.triangles;
   j["vertices"] = summary.vertices;
-  j["patches"] = ts.patches;
+  j["patches"] = patches;
+  if (e.auto_patches)
+    j["auto_patches"] = {{"budget", auto_stats.budget_patches}, {"rays", e.solver.rays},
+                         {"pilot_patches", auto_stats.initial_patches}, {"refined", auto_stats.marked}};
   j["duplicates_dropped"] = world.duplicates_dropped();  // coincident repeats (drop_duplicate_triangles)
   j["bounds"] = {{"min", vec_json(summary.bounds.lo)}, {"max", vec_json(summary.bounds.hi)}};
   j["area"] = summary.area;
@@ -86,7 +93,12 @@ int run_info(const InfoArgs& a) {
   out += fmt::format("scene       {}\n", a.scene);
   out += fmt::format("triangles   {}\n", summary.triangles);
   out += fmt::format("vertices    {}\n", summary.vertices);
-  out += fmt::format("patches     {}{}\n", ts.patches, target_patches > 0 ? fmt::format(" (patches {})", target_patches) : "");
+  const std::string how =
+      e.auto_patches ? fmt::format(" (auto: budget {} for {} rays, {} pilot patches, {} refined)", auto_stats.budget_patches,
+                                   e.solver.rays, auto_stats.initial_patches, auto_stats.marked)
+      : target_patches > 0 ? fmt::format(" (patches {})", target_patches)
+                           : std::string(" (the mesh as loaded)");
+  out += fmt::format("patches     {}{}\n", patches, how);
   out += fmt::format("bounds      ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n", summary.bounds.lo.x,
                      summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
                      summary.bounds.hi.z);
@@ -101,9 +113,9 @@ int run_info(const InfoArgs& a) {
   out += fmt::format("emitters    {} triangles, power {} (luminance {:.6g})\n", summary.emissive_triangles,
                      rgb_text(summary.emitted_power), luminance(summary.emitted_power));
   out += fmt::format("memory      {:.0f} bytes per patch, {} for {} patches:", memory.bytes_per_patch(),
-                     format_bytes(memory.total_bytes()), ts.patches);
+                     format_bytes(memory.total_bytes()), patches);
   for (const MemoryPart& p : memory.parts)
-    out += fmt::format(" {} {:.1f}", p.name, ts.patches > 0 ? static_cast<double>(p.bytes) / ts.patches : 0.0);
+    out += fmt::format(" {} {:.1f}", p.name, patches > 0 ? static_cast<double>(p.bytes) / patches : 0.0);
   out += " (bytes per patch)\n";
   out += fmt::format("camera      {} eye ({:.4g}, {:.4g}, {:.4g}) target ({:.4g}, {:.4g}, {:.4g}) up ({:.3g}, {:.3g}, "
                      "{:.3g}) fov {:g} {}x{}\n",

@@ -346,8 +346,9 @@ const std::vector<BindSpec> kRenderKeys = {
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}};
 const std::vector<BindSpec> kInfoKeys = {
-    {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded; auto is not "
-                    "known before a solve: as loaded)"}};
+    {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
+                    "about N, or 0 (the mesh as loaded)"},
+    {"rays", "", "The solver budget --patches auto sizes the patches for"}, {"seed"}};
 const std::vector<BindSpec> kBenchSolverKeys = {
     {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
     {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},

@@ -61,8 +61,9 @@ struct RunSettings {
   double image_time = 0;                    // > 0: that budget in seconds instead
   int max_spp = kDefaultImageMaxSpp;
   TessellationOptions tessellation;   // target_patches (when not auto_patches)
-  // --patches auto (solver/auto_patches.h): the default of render and bench compare; info and
-  // bench solver, which do not solve a budget, default to false (the mesh as loaded).
+  // --patches auto (solver/auto_patches.h): the default of render, info (which runs the same pilot,
+  // to report the patches render solves on) and bench compare; bench solver, which compares solvers
+  // on fixed patches, defaults to false (the mesh as loaded).
   bool auto_patches = true;
   OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
 
