@@ -1,7 +1,7 @@
 // The fuzzing seed corpus (tests/fuzz/corpus/<target>/) through the same entry points as the
 // libFuzzer targets (tests/fuzz/fuzz_entry.h), in the normal build: every file loads or fails
 // with metrolux::Error (never a crash, a hang or another exception), and the files that stand
-// for a case of the robustness table (issue 12) or for a good sample give the expected outcome.
+// for a case of the robustness table (README, Bad input and faults) or for a good sample give the expected outcome.
 #include "fuzz/fuzz_entry.h"
 #include "support/test_paths.h"
 

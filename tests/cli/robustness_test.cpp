@@ -1,4 +1,5 @@
-// Issue 12's table, end to end with the release binary: bad files end in a clean error, faults
+// The bad-input table (README, Bad input and faults), end to end with the release binary: bad
+// files end in a clean error, faults
 // (disk full, /dev/full, unwritable folders, signals, concurrent writers) never leave a corrupt
 // output or exit 0 with a broken one. Fault injection uses a small tmpfs mount where the OS
 // allows it (root); those tests are skipped elsewhere.

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the seed corpus tests/fuzz/corpus/<target>/ (small files only): samples from
-data/scenes cut down, and every bad-input case of issue 12's table. Re-run to regenerate;
+data/scenes cut down, and every bad-input case of the README's table (Bad input and faults). Re-run to regenerate;
 the files are committed. Usage: tests/fuzz/make_corpus.py [SCENES_DIR]"""
 import json, os, re, struct, sys, zlib
 

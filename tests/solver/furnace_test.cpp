@@ -22,7 +22,7 @@ struct FurnaceCase {
   long long patches;  // 0: native tessellation
   SolverMethod method;
   bool large_step_mis = true;  // false: the paper's plain b F / I deposits
-  const char* proposals = "default";  // apply_proposals: issue 10's mechanisms one at a time
+  const char* proposals = "default";  // apply_proposals: the proposals of docs/DESIGN.md §6.1, §6.5, §6.6 one at a time
   // > 0: the solves start from a carried-over state (solve()'s start, as auto patches give it)
   // that is this times the solution everywhere: a wrong start must not change the result.
   float start_scale = 0;

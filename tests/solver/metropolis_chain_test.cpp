@@ -353,7 +353,7 @@ TEST(MetropolisChain, DetailedBalanceOnA1DTarget) {
   EXPECT_GT(chi2_p_value(chi2, dof), 1e-3) << "chi2 " << chi2 << " over " << dof << " pairs";
 }
 
-// Issue 10's proposals (docs/DESIGN.md §6.1, §6.5) on the same analytic 1D target: small steps
+// The solver's proposals (docs/DESIGN.md §6.1, §6.5) on the same analytic 1D target: small steps
 // that stay inside the interval of a fixed partition of [0, 1) (the source's CDF interval in the
 // solver), and independent steps from a non-uniform density Q accepted with
 // (I(v)/Q(v)) / (I(u)/Q(u)). The chain's histogram must match the target by chi-square; the same

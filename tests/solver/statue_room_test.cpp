@@ -1,4 +1,5 @@
-// Issue 10 on its own scene (tests/data/statue_room: a room of single-quad walls with the
+// The receiver-driven proposals (docs/DESIGN.md §6.5) on their own scene (tests/data/statue_room:
+// a room of single-quad walls with the
 // 5,030-triangle Beethoven bust of data/scenes, albedo 0.85, triangle areas over four
 // orders of magnitude): at equal rays the default Metropolis iteration (local small steps,
 // connections and gathering steps, docs/DESIGN.md §6.5) has much less noise than plain shooting

@@ -1,4 +1,4 @@
-// Tessellation keeps every patch's winding (issue 8 item 3). On non-convex closed enclosures (the
+// Tessellation keeps every patch's winding. On non-convex closed enclosures (the
 // built-in L shape, and a stepped enclosure with a reentrant corner on two axes), as built and
 // with separate vertex copies per triangle, at several patch counts and by both tessellation
 // limits: every child triangle's geometric normal is its parent's (the input triangle that

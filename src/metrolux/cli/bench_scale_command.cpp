@@ -1,5 +1,5 @@
 // `metrolux bench scale [SCENE] --patches N,N,...`: how the world and the solver scale with the
-// patch count (issue 11): tessellation and world-build time, the memory figure
+// patch count (the memory budget at scale): tessellation and world-build time, the memory figure
 // (world/memory_footprint.h) next to the process's peak resident memory, and the solver's time
 // per transfer ray next to the raw caster's on the same mesh. scripts/plot_scale.sh plots it.
 #include "metrolux/cli/bench_scale.h"

@@ -1,4 +1,4 @@
-// `metrolux bench statue [SCENE]` (issue 10): the solver noise of Metropolis iteration against
+// `metrolux bench statue [SCENE]`: the solver noise of Metropolis iteration against
 // plain shooting where the paper says Metropolis pays off, on small high-albedo patches. Each
 // configuration (an ablation: the paper's chain, then each mechanism of docs/DESIGN.md §6 added)
 // is solved with several seeds on the same patches; each solution is shown as a `--preview`
@@ -295,7 +295,7 @@ int run_bench_statue(BenchStatueArgs a) {
 Command add_bench_statue_command(CLI::App& bench) {
   auto a = std::make_shared<BenchStatueArgs>();
   CLI::App* sub = bench.add_subcommand(
-      "statue", "Metropolis/shooting solver-noise ratios on a statue of small patches (issue 10 ablation; "
+      "statue", "Metropolis/shooting solver-noise ratios on a statue of small patches (the ablation of docs/DESIGN.md §6.5; "
                 "default scene " + std::string(kDefaultScene) + ")");
   sub->add_option("scene", a->scene, "Scene with a statue")->capture_default_str();
   sub->add_option("--material", a->material, "The statue's material name")->capture_default_str();

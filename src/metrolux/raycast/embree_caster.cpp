@@ -1,7 +1,7 @@
 // Embree 3 backend of RayCaster (raycaster.h): one process-wide device, one scene per mesh with
 // a single indexed triangle geometry (prim id = triangle index = patch id).
 //
-// Memory (docs/DESIGN.md §2.1, issue 11): the geometry shares the mesh's own vertex and index
+// Memory (docs/DESIGN.md §2.1): the geometry shares the mesh's own vertex and index
 // arrays (rtcSetSharedGeometryBuffer) when the vertex array carries the padding Embree needs, and
 // meshes above kCompactTriangles use the compact (indexed, triangle4i) BVH leaves, which keep vertex
 // indices instead of vertex copies: 20 instead of 44 bytes a triangle in the leaves, for some

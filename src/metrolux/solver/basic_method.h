@@ -77,7 +77,7 @@ class BasicMethod {
   // Up to kBatch points at once, out[i] = map(u[i]) bit for bit: the source halves of all, with
   // the source data of the later points prefetched while the earlier ones are computed, the rays
   // cast together (RayCaster::intersect_many), then the receiver halves with their data
-  // prefetched the same way (issue 11: independent rays overlap their cache misses).
+  // prefetched the same way (independent rays overlap their cache misses).
   static constexpr size_t kBatch = 32;
   void map_batch(std::span<const UnitPoint> u, std::span<Transfer> out) const;
 

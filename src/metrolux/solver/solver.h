@@ -54,7 +54,7 @@ struct SolverOptions {
   // heuristic (Kelemen et al. 2002 §4) instead of the paper's plain b F / I. Unbiased either way;
   // it keeps large, dim patches (that the chain visits rarely) at plain-shooting accuracy.
   bool large_step_mis = true;
-  // Issue 10 (docs/DESIGN.md §6.1, §6.5): small steps that keep the current source (u1 moves
+  // Receiver-driven proposals (docs/DESIGN.md §6.1, §6.5): small steps that keep the current source (u1 moves
   // inside its CDF interval); a share of the independent steps that are receiver-driven
   // connections or gathering steps instead of uniform points; the quantile of patch areas below which the target
   // falls off with the area (0: the paper's I).
