@@ -14,6 +14,7 @@ namespace metrolux {
 namespace {
 
 using Maker = Scene (*)();
+Scene window_room_defaults() { return builtin::window_room(); }
 const std::vector<std::pair<std::string, Maker>>& registry() {
   static const std::vector<std::pair<std::string, Maker>> makers = {
       {"cornell", builtin::cornell},
@@ -21,6 +22,7 @@ const std::vector<std::pair<std::string, Maker>>& registry() {
       {"furnace", builtin::furnace},
       {"furnace_lshape", builtin::furnace_lshape},
       {"furnace_sphere", builtin::furnace_sphere},
+      {"window_room", window_room_defaults},
   };
   return makers;
 }

@@ -19,4 +19,20 @@ Scene furnace_lshape();
 // Inward icosphere (radius 1, 1280 triangles), kd = 0.5, Le = 1 on the cap y > 0.5, else 0.
 Scene furnace_sphere();
 
+// A 4 x 2.8 x 5 m room lit only by a uniform sky (Rgb 1) through a window opening in the wall
+// z = 0, behind the camera (builtin_window_room.cpp). Defaults: the opening is 17% of that wall
+// (1.6 x 1.2 m), the wall a ring joined to the room's edges, a box and a cabinet on the floor.
+struct WindowRoomOptions {
+  float opening_fraction = 0.17f;  // opening area / window wall area, in [1e-4, 0.8]
+  bool t_junctions = false;        // the window wall as four rectangles ending on other edges
+  bool resting_objects = true;     // a closed box on the floor, a bottomless cabinet at a wall
+};
+// The opening's rectangle in the wall z = 0: [x0, x0 + width] x [y0, y0 + height].
+struct WindowOpening {
+  float x0 = 0, y0 = 0, width = 0, height = 0;
+};
+WindowOpening window_opening(float fraction);
+Scene window_room(const WindowRoomOptions& options);
+Scene window_room();  // the defaults
+
 }  // namespace metrolux::builtin

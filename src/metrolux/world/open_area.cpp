@@ -71,6 +71,7 @@
 #include <chrono>
 #include <array>
 #include <numeric>
+#include <span>
 #include <unordered_map>
 
 namespace metrolux {
@@ -302,6 +303,7 @@ class Classifier {
     // points are kept), two = an adjacency (same winding iff they run along it oppositely),
     // more = not orientable.
     std::vector<std::pair<uint32_t, uint32_t>> rim;  // (component, canonical vertex)
+    std::vector<std::array<uint32_t, 3>> rim_edges;  // (component, canonical a, canonical b)
     std::vector<std::array<uint32_t, 3>> links;      // (t1, t2, same orientation)
     std::vector<std::pair<uint32_t, uint32_t>> on_edge;  // (component, triangle)
     for (size_t i = 0; i < uses.size();) {
@@ -321,6 +323,7 @@ class Classifier {
           c.closed = false;
           rim.emplace_back(on_edge[x].first, ca);
           rim.emplace_back(on_edge[x].first, cb);
+          rim_edges.push_back({on_edge[x].first, ca, cb});
         } else if (y - x == 2) {
           const uint32_t t1 = on_edge[x].second, t2 = on_edge[x + 1].second;
           links.push_back({t1, t2, direction(t1, ca, cb, canon) != direction(t2, ca, cb, canon) ? 1u : 0u});
@@ -343,6 +346,7 @@ class Classifier {
       i = j;
     }
     orient(links);
+    unseal_open_caps(rim_edges);
     // A component with an emitter within its bounds lights its own inside.
     std::vector<Vec3> lights;
     for (size_t t = 0; t < nt; ++t)
@@ -419,6 +423,74 @@ class Classifier {
     }
     for (size_t t = 0; t < nt; ++t)
       if (volume[comp_of_[t]] == -1) flip_[t] = static_cast<uint8_t>(1 - flip_[t]);
+  }
+
+  // An open component with a planar rim encloses a volume only together with its cap: the
+  // region of the rim plane P inside the rim. That volume is sealed only if other geometry
+  // covers the whole cap (a floor under a box without a bottom). Where part of the cap is not
+  // covered, light enters through it (a window opening whose rim is the room's only boundary;
+  // a wall cut into pieces around a window, whose T-junctions leave the room's boundary in the
+  // wall's plane), and the component buries nothing (docs/DESIGN.md §4.1). The test: points of
+  // a grid over the cap (inside the rim by the even-odd rule) must each lie on a triangle of
+  // another component in P, found by a short ray across P.
+  void unseal_open_caps(const std::vector<std::array<uint32_t, 3>>& rim_edges) {
+    std::vector<std::array<uint32_t, 3>> edges(rim_edges);
+    std::sort(edges.begin(), edges.end());
+    std::vector<size_t> starts;
+    for (size_t i = 0; i < edges.size(); ++i)
+      if (i == 0 || edges[i][0] != edges[i - 1][0]) starts.push_back(i);
+    starts.push_back(edges.size());
+    tbb::parallel_for(size_t{0}, starts.size() - 1, [&](size_t k) {
+      Component& c = comps_[edges[starts[k]][0]];
+      if (!c.buries || c.closed || !c.rim_planar) return;
+      if (!cap_covered(c, edges[starts[k]][0], std::span(edges).subspan(starts[k], starts[k + 1] - starts[k])))
+        c.buries = false;
+    });
+  }
+
+  bool cap_covered(const Component& c, uint32_t id, std::span<const std::array<uint32_t, 3>> rim) const {
+    const Frame frame(c.rim_n);
+    const Vec3 origin = c.rim_n * c.rim_d;
+    struct Seg { float ax, ay, bx, by; };
+    std::vector<Seg> segs;
+    segs.reserve(rim.size());
+    float lo_x = INFINITY, lo_y = INFINITY, hi_x = -INFINITY, hi_y = -INFINITY;
+    for (const auto& e : rim) {
+      const Vec3 a = frame.to_local(mesh_.positions[e[1]] - origin), b = frame.to_local(mesh_.positions[e[2]] - origin);
+      segs.push_back({a.x, a.y, b.x, b.y});
+      lo_x = std::min({lo_x, a.x, b.x}); hi_x = std::max({hi_x, a.x, b.x});
+      lo_y = std::min({lo_y, a.y, b.y}); hi_y = std::max({hi_y, a.y, b.y});
+    }
+    const auto inside = [&](float x, float y) {
+      bool in = false;
+      for (const Seg& s : segs)
+        if ((s.ay > y) != (s.by > y)) {
+          const float xc = s.ax + (y - s.ay) * (s.bx - s.ax) / (s.by - s.ay);
+          if (xc > x) in = !in;
+        }
+      return in;
+    };
+    const float reach = 8.0f * plane_eps_;
+    const auto covered = [&](Vec3 p) {
+      for (float side : {1.0f, -1.0f}) {
+        Hit hit;
+        const Ray ray{p + c.rim_n * (side * reach), c.rim_n * -side, 0.0f, 2.0f * reach};
+        if (caster_.intersect(ray, hit) && comp_of_[hit.prim] != id && plane_matches(c, hit.prim)) return true;
+      }
+      return false;
+    };
+    // Cell centres of a kCapGrid x kCapGrid grid over the rim's bounds, nudged off the lattice
+    // the scene's own edges tend to lie on.
+    constexpr int kCapGrid = 48;
+    const float dx = (hi_x - lo_x) / kCapGrid, dy = (hi_y - lo_y) / kCapGrid;
+    if (!(dx > 0) || !(dy > 0)) return true;
+    for (int j = 0; j < kCapGrid; ++j)
+      for (int i = 0; i < kCapGrid; ++i) {
+        const float x = lo_x + (static_cast<float>(i) + 0.4871f) * dx, y = lo_y + (static_cast<float>(j) + 0.5133f) * dy;
+        if (!inside(x, y)) continue;
+        if (!covered(origin + frame.s * x + frame.t * y)) return false;
+      }
+    return true;
   }
 
   void grid_range(const Bounds& b, int lo[3], int hi[3]) const {
