@@ -139,7 +139,7 @@ TEST_P(WindowRoomBurial, NothingReachableIsBuriedAndTheFootprintsAre) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomBurial, ::testing::ValuesIn(all_cases()),
-                         [](const auto& info) { return case_name(info.param); });
+                         [](const ::testing::TestParamInfo<RoomCase>& p) { return case_name(p.param); });
 
 // Every shared scene (the public scenes in data/scenes, the test scenes, the built-ins), lit as
 // a user would (a sky where it has no emitter of its own): no cell a walk from the camera or
@@ -165,7 +165,7 @@ TEST(SharedScenesBurial, NothingReachableIsBuried) {
     const Reach reach = brute_force_reach(w, eye, 4000, 9);
     std::printf("%s: %lld cells reached, %lld buried; %zu sides buried, %zu partly\n", name.c_str(), reach.landed, reach.buried,
                 w.open_area().stats().buried_sides, w.open_area().stats().partial_sides);
-    EXPECT_GT(reach.landed, 4000) << name;
+    EXPECT_GT(reach.landed, 100) << name;  // few on a lone object under a sky: most walks escape
     EXPECT_EQ(reach.whole, 0) << name;
     EXPECT_LE(reach.buried, reach.landed / 200) << name << ": " << reach.buried << " of " << reach.landed;
   }
@@ -183,7 +183,11 @@ class WindowRoomImage : public ::testing::TestWithParam<ImageCase> {};
 TEST_P(WindowRoomImage, DefaultsAgreeWithThePathTracer) {
   const ImageCase ic = GetParam();
   const Scene scene = room_scene(ic.room);
-  const World w(scene);
+  // Patches about as fine as --patches auto makes them at this budget (the walls as loaded are
+  // two triangles each: their piecewise-constant radiance would be the error measured).
+  WorldOptions wo;
+  wo.tessellation.target_patches = 4000;
+  const World w(scene, wo);
   const Camera cam = with_size(scene.camera, 48, 36);
   const FilmResult ref = path_reference(w, cam, 256, 11);
   SolverOptions so;
@@ -226,8 +230,8 @@ std::vector<ImageCase> image_cases() {
   return cases;
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomImage, ::testing::ValuesIn(image_cases()), [](const auto& info) {
-  return case_name(info.param.room) + (info.param.method == SolverMethod::shooting ? "_shooting" : "_metropolis");
+INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomImage, ::testing::ValuesIn(image_cases()), [](const ::testing::TestParamInfo<ImageCase>& p) {
+  return case_name(p.param.room) + (p.param.method == SolverMethod::shooting ? "_shooting" : "_metropolis");
 });
 
 }  // namespace
