@@ -78,12 +78,18 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
   // Compact vertices to those still referenced.
   std::vector<uint32_t> remap(nv, UINT32_MAX);
   std::vector<Vec3> positions, normals;
+  std::vector<Vec2> uvs;
   bool with_normals = mesh.normals.size() == nv;
+  const bool with_uvs = mesh.uvs.size() == nv;
   for (auto& t : tris)
     for (auto& v : t) {
       if (remap[v] == UINT32_MAX) {
         remap[v] = static_cast<uint32_t>(positions.size());
         positions.push_back(mesh.positions[v]);
+        if (with_uvs) {
+          const Vec2 uv = mesh.uvs[v];
+          uvs.push_back(std::isfinite(uv.x) && std::isfinite(uv.y) ? uv : Vec2{});
+        }
         if (with_normals) {
           Vec3 n = mesh.normals[v];
           float len = length(n);
@@ -94,6 +100,7 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
     }
   mesh.positions = std::move(positions);
   mesh.normals = with_normals ? std::move(normals) : std::vector<Vec3>{};
+  mesh.uvs = with_uvs ? std::move(uvs) : std::vector<Vec2>{};
   mesh.triangles = std::move(tris);
   mesh.material_ids = std::move(mats);
   return stats;

@@ -15,6 +15,9 @@ struct TriangleMesh {
   // Optional per-vertex shading normals: empty, or one per position; a zero (or otherwise
   // invalid) normal means "unknown" and is replaced by a smooth one (world/world.h).
   std::vector<Vec3> normals;
+  // Optional per-vertex texture coordinates: empty, or one per position (math/vec.h Vec2 for the
+  // convention). Clean-up, tessellation (midpoints) and append carry them.
+  std::vector<Vec2> uvs;
   std::vector<std::array<uint32_t, 3>> triangles;
   // Index into Scene::materials, one per triangle.
   std::vector<uint32_t> material_ids;
@@ -22,6 +25,7 @@ struct TriangleMesh {
   size_t triangle_count() const { return triangles.size(); }
   size_t vertex_count() const { return positions.size(); }
   bool has_normals() const { return !normals.empty(); }
+  bool has_uvs() const { return !uvs.empty(); }
 
   Vec3 vertex(size_t tri, int corner) const { return positions[triangles[tri][corner]]; }
   // Unnormalised geometric normal (p1-p0)x(p2-p0): its length is twice the area.
@@ -31,11 +35,12 @@ struct TriangleMesh {
   float area(size_t tri) const { return 0.5f * length(cross_normal(tri)); }
   Vec3 centroid(size_t tri) const { return (vertex(tri, 0) + vertex(tri, 1) + vertex(tri, 2)) / 3.0f; }
 
-  // Bytes of the four arrays (capacity).
+  // Bytes of the five arrays (capacity).
   size_t memory_bytes() const;
 
   // Appends another mesh; its material ids are offset by material_offset. If either mesh has
-  // shading normals, the result has them, with zero ("unknown") normals for the other's vertices.
+  // shading normals, the result has them, with zero ("unknown") normals for the other's vertices;
+  // the same for texture coordinates (0, 0 for the vertices of a part without them).
   void append(const TriangleMesh& other, uint32_t material_offset);
 };
 

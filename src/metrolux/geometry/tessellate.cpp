@@ -145,6 +145,7 @@ class Bisector {
     const size_t nv = mesh.positions.size();
     canon_ = weld_positions(mesh.positions);
     with_normals_ = mesh.normals.size() == nv && nv > 0;
+    with_uvs_ = mesh.uvs.size() == nv && nv > 0;
     if (mesh.material_ids.size() != mesh.triangles.size()) mesh.material_ids.resize(mesh.triangles.size(), 0);
     for (uint32_t m : unsplit_materials) {
       if (m >= unsplit_.size()) unsplit_.resize(m + 1, false);
@@ -158,6 +159,7 @@ class Bisector {
       mesh.material_ids.reserve(room);
       mesh.positions.reserve(mesh.positions.size() + room / 2 + room / 16);
       if (with_normals_) mesh.normals.reserve(mesh.positions.capacity());
+      if (with_uvs_) mesh.uvs.reserve(mesh.positions.capacity());
       canon_.reserve(mesh.positions.capacity());
     }
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -237,10 +239,11 @@ class Bisector {
     return best;
   }
 
-  uint32_t add_vertex(Vec3 p, Vec3 n, uint32_t canon) {
+  uint32_t add_vertex(Vec3 p, Vec3 n, Vec2 uv, uint32_t canon) {
     auto id = static_cast<uint32_t>(mesh_.positions.size());
     mesh_.positions.push_back(p);
     if (with_normals_) mesh_.normals.push_back(n);
+    if (with_uvs_) mesh_.uvs.push_back(uv);
     canon_.push_back(canon == kNone ? id : canon);
     return id;
   }
@@ -268,7 +271,10 @@ class Bisector {
         Vec3 p = (pa + pb) * 0.5f;
         Vec3 n{};
         if (with_normals_) n = interpolate_normal(mesh_.normals[lo], mesh_.normals[hi], s);
-        m = add_vertex(p, n, canon_mid);
+        // Texture coordinates of the copy's own endpoints (a UV seam keeps both sides' UVs).
+        Vec2 uv{};
+        if (with_uvs_) uv = (mesh_.uvs[lo] + mesh_.uvs[hi]) * 0.5f;
+        m = add_vertex(p, n, uv, canon_mid);
         if (canon_mid == kNone) canon_mid = m;
         mids_.push_back({lo, hi, m});
       }
@@ -307,6 +313,7 @@ class Bisector {
   std::vector<bool> unsplit_;  // by material id
   std::vector<uint32_t> canon_;
   bool with_normals_ = false;
+  bool with_uvs_ = false;
   EdgeMap edges_;
   std::vector<uint32_t> generation_;
   std::vector<uint32_t> stack_, sharers_;

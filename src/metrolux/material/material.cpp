@@ -4,6 +4,11 @@
 
 namespace metrolux {
 
+void offset_texture_ids(Material& m, int32_t offset) {
+  for (TextureRef* r : {&m.kd_map, &m.ks_map, &m.Le_map, &m.alpha_map})
+    if (r->valid()) r->id += offset;
+}
+
 bool enforce_energy_conservation(Material& m, const std::string& where) {
   bool changed = false;
   auto sanitize = [&](float& v) {

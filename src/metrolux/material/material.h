@@ -5,10 +5,16 @@
 // same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
 // two_sided_emission.
 #include "metrolux/math/vec.h"
+#include "metrolux/texture/texture.h"
 
 #include <string>
 
 namespace metrolux {
+
+// How a material's alpha (its alpha_map's alpha channel times `alpha`) cuts it out
+// (docs/DESIGN.md §2.5): opaque ignores it; mask makes a point with alpha < alpha_cutoff absent for
+// every ray; blend makes it absent with probability 1 - alpha (a stochastic cutoff).
+enum class AlphaMode : uint8_t { opaque, mask, blend };
 
 struct Material {
   std::string name;
@@ -17,11 +23,24 @@ struct Material {
   float exponent = 1.0f; // modified-Phong exponent n >= 0
   Rgb Le{0.0f};          // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
   bool two_sided_emission = false;
+  // Textures (docs/DESIGN.md §2.5), indices into Scene::textures: the parameter at a point is the
+  // constant above times the texel (kd ⊙ texel(kd_map), ...; the loaders set the constant to 1
+  // where the texture replaces the colour). alpha_map's alpha channel (or its red channel if it
+  // has none) times `alpha` is the coverage of AlphaMode.
+  TextureRef kd_map, ks_map, Le_map, alpha_map;
+  float alpha = 1.0f;
+  AlphaMode alpha_mode = AlphaMode::opaque;
+  float alpha_cutoff = 0.5f;
 
+  bool is_textured() const { return kd_map.valid() || ks_map.valid() || Le_map.valid(); }
+  bool is_cut_out() const { return alpha_mode != AlphaMode::opaque; }
   bool is_emissive() const { return max_component(Le) > 0; }
   bool is_glossy() const { return max_component(ks) > 0; }
   bool emits_from(bool front_side) const { return is_emissive() && (front_side || two_sided_emission); }
 };
+
+// Adds `offset` to every valid texture id of the material (merging scenes' texture sets).
+void offset_texture_ids(Material& material, int32_t offset);
 
 // Energy check at load (docs/DESIGN.md §2.2): if kd + ks > 1 in a channel, both are scaled down in that
 // channel so that kd + ks = 1 (ratio kept) and a warning naming `where` and the material is

@@ -41,6 +41,18 @@ inline float max_abs_component(Vec3 a) { return std::max({std::abs(a.x), std::ab
 // Mirror of w about the unit normal n (both pointing away from the surface).
 constexpr Vec3 reflect(Vec3 w, Vec3 n) { return 2.0f * dot(w, n) * n - w; }
 
+// Texture coordinates (u, v): v = 0 is the top row of the image (glTF's convention; the OBJ and
+// Tungsten loaders store 1 - vt).
+struct Vec2 {
+  float x = 0, y = 0;
+  constexpr Vec2() = default;
+  constexpr Vec2(float x_, float y_) : x(x_), y(y_) {}
+};
+constexpr Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+constexpr Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+constexpr Vec2 operator*(Vec2 a, float s) { return {a.x * s, a.y * s}; }
+constexpr bool operator==(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
+
 // Linear RGB triple (radiance, irradiance, reflectance, power).
 struct Rgb {
   float r = 0, g = 0, b = 0;

@@ -82,7 +82,7 @@ class EmbreeCaster final : public RayCaster {
   // Rays per Embree stream call of the batch queries.
   static constexpr size_t kStream = 64;
 
-  explicit EmbreeCaster(const TriangleMesh& mesh) : mesh_(mesh) {
+  explicit EmbreeCaster(const TriangleMesh& mesh, const HitFilter* filter) : mesh_(mesh), filter_(filter) {
     RTCDevice device = shared_device();
     const long long bytes_before = g_embree_bytes.load();
     scene_ = rtcNewScene(device);
@@ -198,6 +198,11 @@ class EmbreeCaster final : public RayCaster {
       fail("Embree: rtcNewGeometry failed");
     }
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    if (filter_) {  // alpha masks: the same filter for closest hits and occlusion
+      rtcSetGeometryUserData(geom, const_cast<HitFilter*>(filter_));
+      rtcSetGeometryIntersectFilterFunction(geom, &EmbreeCaster::filter_hits);
+      rtcSetGeometryOccludedFilterFunction(geom, &EmbreeCaster::filter_hits);
+    }
     static_assert(sizeof(Vec3) == 3 * sizeof(float));
     static_assert(sizeof(mesh.triangles[0]) == 3 * sizeof(uint32_t));
     // Embree reads the last vertex with a 16-byte load: the mesh's array can be shared if its
@@ -227,10 +232,23 @@ class EmbreeCaster final : public RayCaster {
            mesh.triangle_count());
     }
     std::memcpy(vertices, mesh.positions.data(), mesh.vertex_count() * sizeof(Vec3));
+    // (the filter, if any, was set above)
     std::memcpy(indices, mesh.triangles.data(), mesh.triangle_count() * 3 * sizeof(uint32_t));
     rtcCommitGeometry(geom);
     rtcAttachGeometry(scene_, geom);
     rtcReleaseGeometry(geom);
+  }
+
+  // Embree's filter callback: a candidate hit on a cut-out triangle that the HitFilter rejects is
+  // made invalid, and traversal goes on past it.
+  static void filter_hits(const RTCFilterFunctionNArguments* args) {
+    const auto* filter = static_cast<const HitFilter*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+      if (!filter->cut_out(prim)) continue;
+      if (!filter->keeps(prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i))) args->valid[i] = 0;
+    }
   }
 
   // The hit of `ray` from Embree's first answer `rh`: that answer, or, if it is the skipped
@@ -313,6 +331,7 @@ class EmbreeCaster final : public RayCaster {
   }
 
   const TriangleMesh& mesh_;
+  const HitFilter* filter_ = nullptr;
   RTCScene scene_ = nullptr;
   size_t bytes_ = 0;  // what the device allocated for this scene (BVH and any buffer copies)
   mutable std::atomic<size_t> rejected_{0};
@@ -324,8 +343,8 @@ void pad_for_ray_caster(TriangleMesh& mesh) {
   if (mesh.positions.capacity() <= mesh.positions.size()) mesh.positions.reserve(mesh.positions.size() + 1);
 }
 
-std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh) {
-  return std::make_unique<EmbreeCaster>(mesh);
+std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh, const HitFilter* filter) {
+  return std::make_unique<EmbreeCaster>(mesh, filter);
 }
 
 }  // namespace metrolux

@@ -66,10 +66,23 @@ inline void intersect_incoherent(const RayCaster& caster, std::span<const Ray> r
   }
 }
 
+// Which hits count on triangles that are partly cut out (alpha masks, docs/DESIGN.md §2.5): the
+// caster asks keeps() for every candidate hit on a triangle with cut_out(prim), and a hit it
+// rejects is passed through by every query (closest hit and occlusion alike).
+class HitFilter {
+ public:
+  virtual ~HitFilter() = default;
+  virtual bool cut_out(uint32_t prim) const = 0;
+  // True if the point at barycentrics (b1, b2) of prim is solid. Deterministic in its arguments.
+  virtual bool keeps(uint32_t prim, float b1, float b2) const = 0;
+};
+
 // Builds an Embree 3 BVH over the mesh (one device for the whole process, its errors routed
 // to the log as metrolux::Error). The mesh must outlive the caster and stay unchanged; if its
 // vertex array was padded by pad_for_ray_caster, Embree uses the mesh's arrays instead of copies.
-std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh);
+// With a filter (which must outlive the caster), hits it rejects are ignored through Embree's
+// filter functions.
+std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh, const HitFilter* filter = nullptr);
 // Reserves room for one more vertex (without adding one) so that make_embree_caster can share
 // the vertex array: Embree reads 4 bytes past the last vertex.
 void pad_for_ray_caster(TriangleMesh& mesh);

@@ -2,6 +2,7 @@
 
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/loader_util.h"
+#include "metrolux/texture/texture_file.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
@@ -99,40 +100,105 @@ std::vector<uint32_t> read_indices(const GltfContext& g, int accessor_index) {
   return out;
 }
 
-float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
-
-// Mean linear RGB of a decoded 8-bit image (sRGB-encoded, as glTF base colour textures are), or
-// white if the image is not available.
-Rgb mean_texel(const tinygltf::Image& img) {
-  if (img.image.empty() || img.bits != 8 || img.component < 3 || img.width <= 0 || img.height <= 0) return Rgb(1.0f);
-  float lut[256];
-  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(float(i) / 255.0f);
-  Rgbd sum;
-  size_t n = size_t(img.width) * size_t(img.height), comp = size_t(img.component);
-  if (img.image.size() < n * comp) return Rgb(1.0f);
-  for (size_t i = 0; i < n; ++i) {
-    const unsigned char* p = &img.image[i * comp];
-    sum += Rgb{lut[p[0]], lut[p[1]], lut[p[2]]};
+std::vector<Vec2> read_vec2(const GltfContext& g, int accessor_index, const char* what) {
+  AccessorView v = view_of(g, accessor_index, what);
+  if (v.components != 2) fail("{}: {} accessor {} is not a VEC2", g.path, what, accessor_index);
+  std::vector<Vec2> out(v.count);
+  for (size_t i = 0; i < v.count; ++i) {
+    const unsigned char* p = v.data + i * v.stride;
+    float f[2] = {0, 0};
+    for (int c = 0; c < 2; ++c) {
+      switch (v.component_type) {  // glTF 2.0: float, or normalised unsigned byte / short
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&f[c], p + 4 * c, 4); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: f[c] = float(p[c]) / 255.0f; break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; std::memcpy(&u, p + 2 * c, 2); f[c] = float(u) / 65535.0f; break; }
+        default: fail("{}: {} accessor {} has component type {} (float, ubyte or ushort expected)", g.path, what,
+                      accessor_index, v.component_type);
+      }
+    }
+    out[i] = {f[0], f[1]};
   }
-  return sum.to_rgb(1.0 / double(n));
+  return out;
 }
 
-Material convert_material(const GltfContext& g, const tinygltf::Material& mat, size_t index) {
+Wrap wrap_of(int gl_wrap) {
+  switch (gl_wrap) {
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::clamp;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::mirror;
+    default: return Wrap::repeat;
+  }
+}
+
+// The texture of a textureInfo (its image decoded once into scene.textures, its sampler's wrap
+// modes, its KHR_texture_transform); invalid if there is none. Only TEXCOORD_0 is read: another
+// set is a warning and the texture uses TEXCOORD_0.
+TextureRef gltf_texture(const GltfContext& g, Scene& scene, int index, int texcoord, const tinygltf::ExtensionMap& ext,
+                        TexelEncoding encoding, const std::string& material) {
+  TextureRef ref;
+  if (index < 0 || size_t(index) >= g.model.textures.size()) return ref;
+  const tinygltf::Texture& tex = g.model.textures[size_t(index)];
+  if (tex.source < 0 || size_t(tex.source) >= g.model.images.size()) return ref;
+  const tinygltf::Image& img = g.model.images[size_t(tex.source)];
+  if (img.image.empty() || img.width <= 0 || img.height <= 0) {
+    log::warn("{}: material '{}': image {} could not be decoded; the material uses its constant colour", g.path, material,
+              tex.source);
+    return ref;
+  }
+  if (texcoord != 0)
+    log::warn("{}: material '{}': texture uses TEXCOORD_{}; only TEXCOORD_0 is read", g.path, material, texcoord);
+  const std::string name = g.path + ": image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " (" + img.uri + ")");
+  ref.id = scene.textures.get_or_add(name + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear"), [&] {
+    return texture_from_pixels(name, img.width, img.height, img.component, img.bits, img.image.data(), img.image.size(),
+                               encoding);
+  });
+  if (tex.sampler >= 0 && size_t(tex.sampler) < g.model.samplers.size()) {
+    ref.wrap_u = wrap_of(g.model.samplers[size_t(tex.sampler)].wrapS);
+    ref.wrap_v = wrap_of(g.model.samplers[size_t(tex.sampler)].wrapT);
+  }
+  auto it = ext.find("KHR_texture_transform");
+  if (it != ext.end() && it->second.IsObject()) {
+    const tinygltf::Value& t = it->second;
+    auto vec2 = [&](const char* key, Vec2 fallback) {
+      if (!t.Has(key) || !t.Get(key).IsArray() || t.Get(key).ArrayLen() != 2) return fallback;
+      return Vec2{float(t.Get(key).Get(0).GetNumberAsDouble()), float(t.Get(key).Get(1).GetNumberAsDouble())};
+    };
+    const float rotation = t.Has("rotation") ? float(t.Get("rotation").GetNumberAsDouble()) : 0.0f;
+    ref.transform = UvTransform::khr(vec2("offset", {0, 0}), rotation, vec2("scale", {1, 1}));
+    if (t.Has("texCoord") && t.Get("texCoord").GetNumberAsInt() != 0)
+      log::warn("{}: material '{}': KHR_texture_transform texCoord {} ignored (TEXCOORD_0 is used)", g.path, material,
+                t.Get("texCoord").GetNumberAsInt());
+  }
+  return ref;
+}
+
+Material convert_material(const GltfContext& g, Scene& scene, const tinygltf::Material& mat, size_t index) {
   const auto& pbr = mat.pbrMetallicRoughness;
   Rgb base{float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]), float(pbr.baseColorFactor[2])};
-  int tex = pbr.baseColorTexture.index;
-  if (tex >= 0 && size_t(tex) < g.model.textures.size()) {
-    int src = g.model.textures[size_t(tex)].source;
-    if (src >= 0 && size_t(src) < g.model.images.size()) base *= mean_texel(g.model.images[size_t(src)]);
-  }
   Rgb emission{float(mat.emissiveFactor[0]), float(mat.emissiveFactor[1]), float(mat.emissiveFactor[2])};
   auto ext = mat.extensions.find("KHR_materials_emissive_strength");
   if (ext != mat.extensions.end() && ext->second.Has("emissiveStrength"))
     emission *= float(ext->second.Get("emissiveStrength").GetNumberAsDouble());
   std::string name = mat.name.empty() ? "material" + std::to_string(index) : mat.name;
   Material m = gltf_pbr_to_phong(name, base, float(pbr.metallicFactor), float(pbr.roughnessFactor), emission);
-  if (mat.extensions.count("KHR_materials_transmission") || mat.alphaMode == "BLEND")
-    log::warn("{}: material '{}' is transparent (transmission/alpha blend); not supported, rendered opaque", g.path, name);
+  // The base colour texture scales kd (and ks where the material is mostly metal: ks is then the
+  // base colour); the emissive texture scales Le.
+  const TextureRef base_map = gltf_texture(g, scene, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                           pbr.baseColorTexture.extensions, TexelEncoding::srgb, name);
+  if (base_map.valid()) {
+    m.kd_map = base_map;
+    if (pbr.metallicFactor >= 0.5) m.ks_map = base_map;
+  }
+  m.Le_map = gltf_texture(g, scene, mat.emissiveTexture.index, mat.emissiveTexture.texCoord,
+                          mat.emissiveTexture.extensions, TexelEncoding::srgb, name);
+  // Alpha (docs/DESIGN.md §2.5): MASK cuts at alphaCutoff, BLEND is a stochastic cutoff.
+  if (mat.alphaMode == "MASK" || mat.alphaMode == "BLEND") {
+    m.alpha = float(std::clamp(pbr.baseColorFactor[3], 0.0, 1.0));
+    m.alpha_map = base_map;
+    m.alpha_mode = mat.alphaMode == "MASK" ? AlphaMode::mask : AlphaMode::blend;
+    m.alpha_cutoff = float(mat.alphaCutoff);
+  }
+  if (mat.extensions.count("KHR_materials_transmission"))
+    log::warn("{}: material '{}' is transmissive; not supported, rendered opaque", g.path, name);
   return m;
 }
 
@@ -172,6 +238,11 @@ struct Walker {
     if (n_it != prim.attributes.end()) {
       part.normals = read_vec3(g, n_it->second, "NORMAL");
       if (part.normals.size() != part.positions.size()) part.normals.clear();
+    }
+    auto t_it = prim.attributes.find("TEXCOORD_0");
+    if (t_it != prim.attributes.end()) {
+      part.uvs = read_vec2(g, t_it->second, "TEXCOORD_0");
+      if (part.uvs.size() != part.positions.size()) part.uvs.clear();
     }
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
@@ -251,7 +322,7 @@ Scene load_gltf(const std::string& path) {
   GltfContext g{path, model};
   Scene scene;
   scene.name = path;
-  for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(convert_material(g, model.materials[i], i));
+  for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(convert_material(g, scene, model.materials[i], i));
   Walker walker{g, scene, uint32_t(scene.materials.size())};
 
   if (!model.scenes.empty()) {

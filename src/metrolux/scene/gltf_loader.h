@@ -7,11 +7,14 @@
 // instanced once per node. Primitive modes TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN are
 // loaded; points and lines are skipped with a warning. NORMAL is kept as shading normals if every
 // primitive has it.
-// Materials (metallic-roughness -> modified Phong), with base = baseColorFactor times the mean
-// linear texel of the baseColorTexture if it has one:
+// Materials (metallic-roughness -> modified Phong), with base = baseColorFactor:
 //   kd = base * (1 - metallic); ks = mix(0.04, base, metallic), reduced so that kd + ks <= 1;
 //   exponent n = 2 / alpha^2 - 2 with alpha = roughness^2, clamped to [1, 10000];
-//   Le = emissiveFactor * KHR_materials_emissive_strength.emissiveStrength (textures ignored).
+//   Le = emissiveFactor * KHR_materials_emissive_strength.emissiveStrength.
+//   baseColorTexture -> kd_map (and ks_map if metallic >= 0.5), emissiveTexture -> Le_map, each
+//   with its sampler's wrap modes and KHR_texture_transform; TEXCOORD_0 -> the mesh's UVs.
+//   alphaMode MASK (alphaCutoff) and BLEND (a stochastic cutoff) -> an alpha mask from the base
+//   colour's alpha times baseColorFactor's.
 //   Primitives without a material get default_material() (grey kd 0.75).
 // Camera: the first perspective camera met in the scene graph (depth first) becomes
 // Scene::camera (has_camera = true): eye = node origin, looking along the node's -z, up +y;

@@ -140,6 +140,8 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
       if (entry.contains("material"))
         for (auto& m : part.materials) apply_override(m, entry["material"], w / "material");
       scene.mesh.append(part.mesh, uint32_t(scene.materials.size()));
+      const int32_t texture_offset = scene.textures.append(part.textures);
+      for (auto& m : part.materials) offset_texture_ids(m, texture_offset);
       scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
     }
   }

@@ -1,6 +1,7 @@
 #include "metrolux/scene/obj_loader.h"
 
 #include "metrolux/scene/loader_util.h"
+#include "metrolux/texture/texture_file.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
@@ -18,7 +19,34 @@ namespace {
 
 Rgb rgb(const tinyobj::real_t* v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
-Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& where) {
+// A texture named in the MTL (relative to the OBJ's folder), decoded into the scene's set; an
+// option -clamp on gives Wrap::clamp, -s scales and -o offsets the coordinates.
+TextureRef mtl_texture(Scene& scene, const std::string& dir, const std::string& name,
+                       const tinyobj::texture_option_t& opt, TexelEncoding encoding, const std::string& where) {
+  TextureRef ref;
+  if (name.empty()) return ref;
+  std::string file = name;
+  for (char& c : file)
+    if (c == '\\') c = '/';
+  if (!std::filesystem::path(file).is_absolute()) file = (std::filesystem::path(dir) / file).string();
+  if (!std::filesystem::exists(file)) {
+    log::warn("{}: texture {} not found; the material uses its constant colour", where, file);
+    return ref;
+  }
+  const std::string key = file + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear");
+  ref.id = scene.textures.get_or_add(key, [&] { return read_texture(file, encoding); });
+  ref.wrap_u = ref.wrap_v = opt.clamp ? Wrap::clamp : Wrap::repeat;
+  // OBJ's v points up, the texture's rows down (math/vec.h): the loader stores 1 - vt, so an
+  // offset o and scale s of the MTL act on v as 1 - (s (1 - v') + o).
+  ref.transform.m[0][0] = float(opt.scale[0]);
+  ref.transform.m[0][2] = float(opt.origin_offset[0]);
+  ref.transform.m[1][1] = float(opt.scale[1]);
+  ref.transform.m[1][2] = 1.0f - float(opt.scale[1]) - float(opt.origin_offset[1]);
+  return ref;
+}
+
+Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& where, Scene& scene,
+                         const std::string& dir) {
   Material m;
   m.name = mtl.name;
   m.kd = rgb(mtl.diffuse);
@@ -32,8 +60,24 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
               where, m.name, ka.r, ka.g, ka.b);
   }
   if (mtl.illum == 0 || mtl.illum == 1) m.ks = Rgb(0.0f);
+  // Textures replace the constant colour (as Blender's and Cycles' OBJ import do); map_Ke scales Ke
+  // (or 1 if Ke is black); map_d is an alpha mask (cutoff 0.5).
+  const std::string at = where + ": material '" + mtl.name + "'";
+  m.kd_map = mtl_texture(scene, dir, mtl.diffuse_texname, mtl.diffuse_texopt, TexelEncoding::srgb, at);
+  if (m.kd_map.valid()) m.kd = Rgb(1.0f);
+  if (!(mtl.illum == 0 || mtl.illum == 1)) {
+    m.ks_map = mtl_texture(scene, dir, mtl.specular_texname, mtl.specular_texopt, TexelEncoding::srgb, at);
+    if (m.ks_map.valid()) m.ks = Rgb(1.0f);
+  }
+  m.Le_map = mtl_texture(scene, dir, mtl.emissive_texname, mtl.emissive_texopt, TexelEncoding::srgb, at);
+  if (m.Le_map.valid() && !m.is_emissive()) m.Le = Rgb(1.0f);
+  m.alpha_map = mtl_texture(scene, dir, mtl.alpha_texname, mtl.alpha_texopt, TexelEncoding::linear, at);
+  if (m.alpha_map.valid()) {
+    m.alpha_mode = AlphaMode::mask;
+    m.alpha_cutoff = 0.5f;
+  }
   bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
-  if (refractive || mtl.dissolve < 1.0f) {
+  if (refractive || (mtl.dissolve < 1.0f && !m.alpha_map.valid())) {
     log::warn("{}: material '{}' is transparent/refractive (illum {}, d {}, Ni {}); not supported, "
               "approximated as opaque with its reflective part kd={} {} {}, ks={} {} {}",
               where, m.name, mtl.illum, mtl.dissolve, mtl.ior, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
@@ -116,18 +160,24 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
   for (size_t v : nonfinite_vertex_lines(path))
     if (3 * v + 2 < attrib.vertices.size()) attrib.vertices[3 * v] = std::numeric_limits<tinyobj::real_t>::quiet_NaN();
   const auto& shapes = reader.GetShapes();
-  const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3;
+  const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3, nt = attrib.texcoords.size() / 2;
 
   Scene scene;
   scene.name = path;
   const size_t n_mtl = options.use_mtl ? reader.GetMaterials().size() : 0;
-  for (size_t i = 0; i < n_mtl; ++i) scene.materials.push_back(mtl_to_material(reader.GetMaterials()[i], path));
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  for (size_t i = 0; i < n_mtl; ++i)
+    scene.materials.push_back(mtl_to_material(reader.GetMaterials()[i], path, scene, dir));
   const auto default_id = static_cast<uint32_t>(scene.materials.size());
   bool used_default = false;
 
   // Shading normals if the file has any; corners without a valid vn index get a zero
   // ("unknown") normal, filled in smoothly later (world/world.h).
   const bool with_normals = options.keep_normals && nn > 0;
+  // Texture coordinates if the file has any (corners without a vt index get (0, 0)), stored as
+  // (u, 1 - v) (math/vec.h). A vertex is then a (v, vt, vn) triple, so UV seams stay seams.
+  const bool with_uvs = options.keep_uvs && nt > 0;
+  const bool split = with_normals || with_uvs;
   size_t corners = 0;
   for (const auto& s : shapes) {
     for (unsigned fv : s.mesh.num_face_vertices)
@@ -145,22 +195,37 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
   auto pos = [&](int i) {
     return Vec3{attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]};
   };
-  std::unordered_map<uint64_t, uint32_t> pair_to_vertex;
-  if (!with_normals) {
+  struct CornerKey {
+    uint32_t v, n, t;
+    bool operator==(const CornerKey&) const = default;
+  };
+  struct CornerHash {
+    size_t operator()(const CornerKey& k) const {
+      return size_t((uint64_t(k.v) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(k.n) * 0xC2B2AE3D27D4EB4Full) ^
+                    (uint64_t(k.t) * 0x165667B19E3779F9ull));
+    }
+  };
+  std::unordered_map<CornerKey, uint32_t, CornerHash> pair_to_vertex;
+  if (!split) {
     mesh.positions.reserve(nv);
     for (size_t i = 0; i < nv; ++i) mesh.positions.push_back(pos(int(i)));
   }
   auto vertex_of = [&](const tinyobj::index_t& idx) -> uint32_t {
-    if (!with_normals) return uint32_t(idx.vertex_index);
-    const bool has_n = idx.normal_index >= 0 && size_t(idx.normal_index) < nn;
-    const uint32_t n_key = has_n ? uint32_t(idx.normal_index) : UINT32_MAX;
-    uint64_t key = (uint64_t(uint32_t(idx.vertex_index)) << 32) | n_key;
+    if (!split) return uint32_t(idx.vertex_index);
+    const bool has_n = with_normals && idx.normal_index >= 0 && size_t(idx.normal_index) < nn;
+    const bool has_t = with_uvs && idx.texcoord_index >= 0 && size_t(idx.texcoord_index) < nt;
+    const CornerKey key{uint32_t(idx.vertex_index), has_n ? uint32_t(idx.normal_index) : UINT32_MAX,
+                        has_t ? uint32_t(idx.texcoord_index) : UINT32_MAX};
     auto [it, inserted] = pair_to_vertex.emplace(key, uint32_t(mesh.positions.size()));
     if (inserted) {
       mesh.positions.push_back(pos(idx.vertex_index));
-      const int n = idx.normal_index;
-      mesh.normals.push_back(has_n ? Vec3{attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2]}
-                                   : Vec3{});
+      const int n = idx.normal_index, t = idx.texcoord_index;
+      if (with_normals)
+        mesh.normals.push_back(has_n ? Vec3{attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2]}
+                                     : Vec3{});
+      if (with_uvs)
+        mesh.uvs.push_back(has_t ? Vec2{float(attrib.texcoords[2 * t]), 1.0f - float(attrib.texcoords[2 * t + 1])}
+                                 : Vec2{});
     }
     return it->second;
   };

@@ -10,9 +10,13 @@
 //   Transparent/refractive materials (illum 4, 6, 7 or 9, or dissolve d < 1) cannot be rendered:
 //     the transmitted part is dropped and the reflective part (Kd, Ks, Ns) kept, with one warning
 //     per material. Tf and Ni on an opaque illum model (e.g. `illum 2 ... Tf 1 1 1`) are ignored.
+//   map_Kd / map_Ks / map_Ke -> kd_map / ks_map / Le_map (the texture replaces Kd and Ks; it scales
+//     Ke, or is the emission if Ke is black); map_d -> an alpha mask (cutoff 0.5). Options -clamp,
+//     -s, -o are honoured. A texture file that does not exist is a warning (constant colour kept).
 //   Faces without a material (no usemtl, or an unknown name) get default_material() (kd 0.75).
 //   load_scene() runs enforce_energy_conservation() on every material.
-// Shading normals are kept if every face corner of the file has a `vn` index.
+// Shading normals are kept if every face corner of the file has a `vn` index; texture coordinates
+// (vt) are kept as (u, 1 - v) (math/vec.h).
 #include "metrolux/scene/scene.h"
 
 #include <string>
@@ -22,6 +26,7 @@ namespace metrolux {
 struct ObjLoadOptions {
   bool use_mtl = true;       // false: ignore mtllib/usemtl, one default material
   bool keep_normals = true;  // false: drop vn data (flat shading)
+  bool keep_uvs = true;      // false: drop vt data
 };
 
 // Loads the OBJ (and its MTL files, searched next to it) into a Scene with mesh and materials

@@ -26,6 +26,8 @@ struct Scene {
   std::string name;         // built-in name or file path
   TriangleMesh mesh;
   std::vector<Material> materials;
+  // The decoded textures the materials' TextureRefs index (texture/texture.h).
+  TextureSet textures;
   Camera camera;
   bool has_camera = false;  // false: the CLI frames the scene with frame_camera()
   SceneSettings settings;

@@ -7,7 +7,9 @@
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
-#include <tiny_gltf.h>
+#include "metrolux/texture/texture_file.h"
+
+#include <fmt/format.h>
 
 #include <filesystem>
 #include <map>
@@ -16,35 +18,6 @@ namespace metrolux {
 namespace {
 
 using namespace json_util;
-
-float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
-
-// Mean linear RGB of an sRGB-encoded image file, decoded by stb_image through tinygltf's image
-// callback; nullopt if it cannot be read or decoded.
-std::optional<Rgb> mean_texel_of_file(const std::string& file) {
-  std::string bytes;
-  try {
-    bytes = read_file_bytes(file);
-  } catch (const Error&) {
-    return std::nullopt;
-  }
-  tinygltf::Image img;
-  std::string err, warn;
-  if (!tinygltf::LoadImageData(&img, 0, &err, &warn, 0, 0, reinterpret_cast<const unsigned char*>(bytes.data()),
-                               int(bytes.size()), nullptr) ||
-      img.bits != 8 || img.component < 3 || img.width <= 0 || img.height <= 0)
-    return std::nullopt;
-  float lut[256];
-  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(float(i) / 255.0f);
-  size_t n = size_t(img.width) * size_t(img.height), comp = size_t(img.component);
-  if (img.image.size() < n * comp) return std::nullopt;
-  Rgbd sum;
-  for (size_t i = 0; i < n; ++i) {
-    const unsigned char* p = &img.image[i * comp];
-    sum += Rgb{lut[p[0]], lut[p[1]], lut[p[2]]};
-  }
-  return sum.to_rgb(1.0 / double(n));
-}
 
 // Grey normal-incidence reflectance (Rec. 709 luminance of F0) of Tungsten's named conductors.
 float conductor_grey_f0(const std::string& metal) {
@@ -121,28 +94,39 @@ struct Importer {
   std::map<std::string, uint32_t> bsdf_ids{};
   std::map<std::string, std::string> bsdf_types{};
   size_t refractive_skipped = 0;
-  std::map<std::string, Rgb> texture_means{};
 
-  Rgb albedo(const json& b, const Where& w) {
-    if (!b.contains("albedo")) return Rgb(1.0f);
+  // A bsdf's "albedo": a colour, or a bitmap texture (a file name, or {"file": ...}); then `file`
+  // is the resolved path and `value` 1.
+  struct Albedo {
+    Rgb value{1.0f};
+    std::string file;
+  };
+  Albedo albedo(const json& b, const Where& w) {
+    if (!b.contains("albedo")) return {};
     const json& a = b["albedo"];
     if (a.is_string() || a.is_object()) {
       std::string tex = a.is_string() ? a.get<std::string>()
                                       : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
       if (tex.empty()) {
         log::warn("{}: {}: procedural albedo texture not supported; using 0.5 grey", path, w.key);
-        return Rgb(0.5f);
+        return {Rgb(0.5f), ""};
       }
-      auto it = texture_means.find(tex);
-      if (it != texture_means.end()) return it->second;
       std::string file = resolve_relative(path, tex);
-      auto mean = mean_texel_of_file(file);
-      if (!mean) log::warn("{}: {}: cannot decode albedo texture {}; using 0.5 grey", path, w.key, file);
-      Rgb value = mean.value_or(Rgb(0.5f));
-      texture_means[tex] = value;
-      return value;
+      if (!std::filesystem::exists(file)) {
+        log::warn("{}: {}: albedo texture {} not found; using 0.5 grey", path, w.key, file);
+        return {Rgb(0.5f), ""};
+      }
+      return {Rgb(1.0f), file};
     }
-    return rgb(a, w / "albedo");
+    return {rgb(a, w / "albedo"), ""};
+  }
+
+  // The texture of `file` (sRGB colour), each texel mapped by `map` (named by `map_key` in the
+  // set, so that two bsdfs with the same file and map share it).
+  TextureRef texture(const std::string& file, const std::string& map_key, const TexelMap& map) {
+    TextureRef ref;
+    ref.id = scene.textures.get_or_add(file + "#" + map_key, [&] { return read_texture(file, TexelEncoding::srgb, false, map); });
+    return ref;
   }
 
   Material bsdf_to_material(const json& b, const Where& w, const std::string& name) {
@@ -151,10 +135,13 @@ struct Importer {
     m.name = name;
     std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
     if (is_refractive(type)) return m;  // no albedo needed: the primitives are left out
-    Rgb a = albedo(b, w);
+    const Albedo albedo_of = albedo(b, w);
+    const Rgb a = albedo_of.value;
+    const bool textured = !albedo_of.file.empty();
     double roughness = b.contains("roughness") && b["roughness"].is_number() ? b["roughness"].get<double>() : 0.0;
     if (type == "lambert" || type == "oren_nayar") {
       m.kd = a;
+      if (textured) m.kd_map = texture(albedo_of.file, "", {});
     } else if (type == "plastic" || type == "rough_plastic") {
       // Tungsten's (rough) plastic is a diffuse substrate under a dielectric coat: the substrate
       // is reached through the coat's Fresnel transmission twice, diluted by 1/ior^2, and
@@ -170,10 +157,21 @@ struct Importer {
       m.ks = Rgb(float(tungsten::diffuse_fresnel(1.0 / ior)));
       m.exponent = type == "plastic" ? 1000.0f : exponent_from_roughness(roughness);
       for (int c = 0; c < 3; ++c) m.kd[c] = std::min(m.kd[c], 1.0f - m.ks[c]);
+      if (textured) {  // the same map applied to every texel of the albedo texture
+        const Rgb ks = m.ks, absorption = sigma_a * float(thickness);
+        m.kd = Rgb(1.0f);
+        m.kd_map = texture(albedo_of.file, fmt::format("plastic {} {} {} {}", ior, absorption.r, absorption.g, absorption.b),
+                           [ior, absorption, ks](Rgb texel) {
+                             Rgb kd = tungsten::plastic_diffuse_albedo(texel, ior, absorption);
+                             for (int c = 0; c < 3; ++c) kd[c] = std::min(kd[c], 1.0f - ks[c]);
+                             return kd;
+                           });
+      }
     } else if (type == "conductor" || type == "rough_conductor") {
       std::string metal = b.contains("material") && b["material"].is_string() ? b["material"].get<std::string>() : "";
       m.kd = Rgb(0.0f);
       m.ks = a * conductor_grey_f0(metal);
+      if (textured) m.ks_map = texture(albedo_of.file, "", {});
       m.exponent = type == "conductor" ? 1000.0f : exponent_from_roughness(roughness);
     } else if (is_refractive(type)) {
       // Only reached for a material no primitive is left out for (see refractive_primitive).
@@ -281,6 +279,7 @@ struct Importer {
     // Tungsten's unit quad; corners ordered so that the winding normal is local +y (its
     // emitting side).
     quad.positions = {{-0.5f, 0, -0.5f}, {0.5f, 0, -0.5f}, {0.5f, 0, 0.5f}, {-0.5f, 0, 0.5f}};
+    quad.uvs = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};  // Tungsten's (x + 1/2, z + 1/2), v flipped (math/vec.h)
     quad.triangles = {{0, 2, 1}, {0, 3, 2}};
     quad.material_ids = {0, 0};
     transform_mesh(quad, transform(p, w));
