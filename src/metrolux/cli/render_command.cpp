@@ -247,6 +247,8 @@ int run_render(const RenderArgs& a) {
   const std::unique_ptr<World> world_ptr =
       auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options(), &pilot_state)
                    : std::make_unique<World>(std::move(scene), e.world_options());
+  // Texture lookups pick their mip level for a footprint of one pixel of this camera.
+  world_ptr->set_texture_spread(camera.fov_y_deg * kPi / 180.0f / static_cast<float>(camera.height));
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
   // A time budget covers the pilot solve and the world build too.

@@ -27,7 +27,7 @@ struct Material {
   // constant above times the texel (kd ⊙ texel(kd_map), ...; the loaders set the constant to 1
   // where the texture replaces the colour). alpha_map's alpha channel (or its red channel if it
   // has none) times `alpha` is the coverage of AlphaMode.
-  TextureRef kd_map, ks_map, Le_map, alpha_map;
+  TextureRef kd_map{}, ks_map{}, Le_map{}, alpha_map{};
   float alpha = 1.0f;
   AlphaMode alpha_mode = AlphaMode::opaque;
   float alpha_cutoff = 0.5f;

@@ -17,7 +17,9 @@ Image render_first_hit_aov(const World& world, const Camera& camera, FirstHitAov
     if (!world.caster().intersect(ray, hit)) return Rgb{0.0f};
     if (aov == FirstHitAov::albedo) {
       const Material& m = world.material(hit.prim);
-      const Rgb a = m.kd + m.ks;
+      const SurfaceHit y = surface_hit(hit);  // the texel at the hit (world/surface_texture.h)
+      const AlbedoTint t = world.textures().at(y.patch, y.b1, y.b2, y.distance);
+      const Rgb a = m.kd * t.kd + m.ks * t.ks;
       return {std::clamp(a.r, 0.0f, 1.0f), std::clamp(a.g, 0.0f, 1.0f), std::clamp(a.b, 0.0f, 1.0f)};
     }
     const SurfacePoint x = make_surface_point(world, hit);

@@ -1,7 +1,8 @@
 #pragma once
 // Auxiliary images (AOVs) for denoisers such as Intel Open Image Denoise, which take the noisy
 // beauty image plus the first-hit albedo and normal (`metrolux render --aov albedo,normal`):
-//   albedo  kd + ks (clamped to [0, 1] per channel) of the first surface the camera ray hits;
+//   albedo  kd + ks with the texel there (kd ⊙ tint.kd + ks ⊙ tint.ks, world/surface_texture.h;
+//           clamped to [0, 1] per channel) of the first surface the camera ray hits;
 //           0 where the ray misses; an emitter's own reflectance (its kd + ks) as well;
 //   normal  the world-space unit shading normal at that point, on the side facing the camera
 //           (components in [-1, 1]); 0 where the ray misses.

@@ -35,7 +35,10 @@ bool SolutionGather::trusted(size_t patch, float distance) const {
 
 bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
   if (!trusted(y.patch, distance)) return false;
-  const Rgb v = reflected_.at(y.patch, y.front, y.b1, y.b2);
+  // The patch's light at the point, scaled by the point's albedo over the patch's (its texture's
+  // texel against its mean over the patch; exact for a diffuse patch lit uniformly).
+  Rgb v = reflected_.at(y.patch, y.front, y.b1, y.b2);
+  if (world_->textures().textured()) v *= world_->textures().albedo_ratio(y.patch, y.b1, y.b2, y.distance);
   // Non-negative already (see the header); the max only guards against a state built by hand.
   reflected = Rgb{std::max(0.0f, v.r), std::max(0.0f, v.g), std::max(0.0f, v.b)};
   if (!is_finite(reflected)) reflected = Rgb{0.0f};

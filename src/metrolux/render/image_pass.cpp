@@ -189,8 +189,11 @@ Rgb ImagePass::glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, 
 
 Rgb ImagePass::indirect_term(const RadianceState& state, const VertexRadiance& vr, const Ray& ray, const Hit& hit,
                              const PixelSequence& seq) const {
-  return vr.at(hit.prim, hit.front, hit.b1, hit.b2) +
-         glossy_term(state, side_index(hit.prim, hit.front), -ray.dir, seq);
+  // The patch's diffuse light at the point, scaled by the point's albedo over the patch's
+  // (textures: world/surface_texture.h albedo_ratio).
+  Rgb diffuse = vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+  if (world_->textures().textured()) diffuse *= world_->textures().albedo_ratio(hit.prim, hit.b1, hit.b2, hit.t);
+  return diffuse + glossy_term(state, side_index(hit.prim, hit.front), -ray.dir, seq);
 }
 
 std::function<void(const RadianceState&, const IterationStats&)> ImagePass::iteration_callback() {
@@ -284,7 +287,9 @@ FilmResult ImagePass::part_film(uint64_t salt, double from, double to, const Hit
 Image ImagePass::diffuse_indirect_image(const RadianceState& state, ImagePassStats* stats) const {
   const VertexRadiance vr = indirect_vertex_radiance(state);
   FilmResult r = part_film(kDiffuseSalt, 0.8, 0.95, [&](const Ray&, const Hit& hit, const PixelSequence&) {
-    return vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+    Rgb diffuse = vr.at(hit.prim, hit.front, hit.b1, hit.b2);
+    if (world_->textures().textured()) diffuse *= world_->textures().albedo_ratio(hit.prim, hit.b1, hit.b2, hit.t);
+    return diffuse;
   });
   if (stats) {
     stats->primary_rays += r.samples;

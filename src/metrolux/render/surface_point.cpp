@@ -5,7 +5,7 @@
 namespace metrolux {
 
 SurfaceHit surface_hit(const Hit& hit) {
-  SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front};
+  SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front, hit.t};
   inset_barycentrics(y.b1, y.b2);  // off the edges: see reference_radiosity.h
   return y;
 }
@@ -27,6 +27,7 @@ SurfacePoint make_surface_point(const World& world, const SurfaceHit& y) {
   x.ng = y.front ? g.normal : -g.normal;
   const Vec3 ns = world.shading_normal(y.patch, y.b1, y.b2);  // in the front hemisphere
   x.shading = Frame(y.front ? ns : -ns);
+  if (world.textures().textured()) x.tint = world.textures().at(y.patch, y.b1, y.b2, y.distance);
   return x;
 }
 
@@ -34,6 +35,15 @@ namespace {
 // Both directions above x's side in the geometric and the shading hemisphere.
 inline bool same_side(const SurfacePoint& x, Vec3 a_world, Vec3 a_local) {
   return dot(a_world, x.ng) > 0 && a_local.z > 0;
+}
+// The material's BRDF value f = kd/pi + ks lobe at x with x's texture tint: kd ⊙ tint.kd / pi +
+// (f - kd/pi) ⊙ tint.ks (f's glossy part is ks times a scalar lobe). f is 0 exactly where the
+// directions are below the surface, and so is the result.
+inline Rgb tinted(const World& world, const SurfacePoint& x, Rgb f) {
+  if (!world.textures().textured() || is_black(f)) return f;
+  const Rgb fd = world.brdfs().material(x.material).kd * kInvPi;
+  const Rgb fs = f - fd;
+  return fd * x.tint.kd + Rgb{std::max(0.0f, fs.r), std::max(0.0f, fs.g), std::max(0.0f, fs.b)} * x.tint.ks;
 }
 }  // namespace
 
@@ -55,7 +65,7 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float
   const Vec3 wi_world = normalize(x.shading.to_world(s.wo));
   if (!is_finite(wi_world) || !(dot(wi_world, x.ng) > 0)) return false;
   out.wi_world = wi_world;
-  out.f = s.f;
+  out.f = tinted(world, x, s.f);
   out.pdf_w = s.pdf_w;
   out.cos_i = s.wo.z;
   return true;
@@ -66,7 +76,7 @@ Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_
   if (cos_i) *cos_i = 0;
   if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
   if (cos_i) *cos_i = wi_local.z;
-  return world.brdfs().f(x.material, wi_local, wo_local);
+  return tinted(world, x, world.brdfs().f(x.material, wi_local, wo_local));
 }
 
 Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
@@ -76,7 +86,7 @@ Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3
   *pdf_w = 0;
   if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
   *cos_i = wi_local.z;
-  return world.brdfs().f_and_pdf(x.material, wi_local, wo_local, pdf_w);
+  return tinted(world, x, world.brdfs().f_and_pdf(x.material, wi_local, wo_local, pdf_w));
 }
 
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world) {

@@ -21,6 +21,9 @@ struct SurfacePoint {
   Vec3 position;
   Vec3 ng;                // unit geometric normal of that side
   Frame shading;          // around the shading normal of that side (local z)
+  // The material's kd and ks multipliers at this point (its textures' texels; 1 untextured):
+  // every BRDF evaluation and sample below uses kd ⊙ tint.kd and ks ⊙ tint.ks.
+  AlbedoTint tint;
 };
 
 // Where a ray landed, before any frame is built: the patch side and the inset barycentrics
@@ -29,6 +32,7 @@ struct SurfaceHit {
   uint32_t patch = 0;
   float b1 = 0, b2 = 0;  // after inset_barycentrics
   bool front = true;
+  float distance = 0;    // the ray's length to it (the texture lookup's footprint), 0 if none
 };
 // The side and point a ray hit (side = hit.front), barycentrics inset as make_surface_point's.
 SurfaceHit surface_hit(const Hit& hit);

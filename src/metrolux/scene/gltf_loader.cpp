@@ -147,10 +147,15 @@ TextureRef gltf_texture(const GltfContext& g, Scene& scene, int index, int texco
   if (texcoord != 0)
     log::warn("{}: material '{}': texture uses TEXCOORD_{}; only TEXCOORD_0 is read", g.path, material, texcoord);
   const std::string name = g.path + ": image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " (" + img.uri + ")");
-  ref.id = scene.textures.get_or_add(name + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear"), [&] {
-    return texture_from_pixels(name, img.width, img.height, img.component, img.bits, img.image.data(), img.image.size(),
-                               encoding);
-  });
+  try {
+    ref.id = scene.textures.get_or_add(name + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear"), [&] {
+      return texture_from_pixels(name, img.width, img.height, img.component, img.bits, img.image.data(),
+                                 img.image.size(), encoding);
+    });
+  } catch (const Error& e) {
+    log::warn("{}: material '{}': {}; the material uses its constant colour", g.path, material, e.what());
+    return TextureRef{};
+  }
   if (tex.sampler >= 0 && size_t(tex.sampler) < g.model.samplers.size()) {
     ref.wrap_u = wrap_of(g.model.samplers[size_t(tex.sampler)].wrapS);
     ref.wrap_v = wrap_of(g.model.samplers[size_t(tex.sampler)].wrapT);
@@ -179,17 +184,21 @@ Material convert_material(const GltfContext& g, Scene& scene, const tinygltf::Ma
   if (ext != mat.extensions.end() && ext->second.Has("emissiveStrength"))
     emission *= float(ext->second.Get("emissiveStrength").GetNumberAsDouble());
   std::string name = mat.name.empty() ? "material" + std::to_string(index) : mat.name;
-  Material m = gltf_pbr_to_phong(name, base, float(pbr.metallicFactor), float(pbr.roughnessFactor), emission);
   // The base colour texture scales kd (and ks where the material is mostly metal: ks is then the
-  // base colour); the emissive texture scales Le.
+  // base colour); the emissive texture scales Le. The constants are made with the textures' means
+  // (texture/texture.h: the parameter at a point is the constant times texel / mean).
   const TextureRef base_map = gltf_texture(g, scene, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
                                            pbr.baseColorTexture.extensions, TexelEncoding::srgb, name);
+  if (base_map.valid()) base *= scene.textures[base_map.id].mean().rgb;
+  const TextureRef emission_map = gltf_texture(g, scene, mat.emissiveTexture.index, mat.emissiveTexture.texCoord,
+                                               mat.emissiveTexture.extensions, TexelEncoding::srgb, name);
+  if (emission_map.valid()) emission *= scene.textures[emission_map.id].mean().rgb;
+  Material m = gltf_pbr_to_phong(name, base, float(pbr.metallicFactor), float(pbr.roughnessFactor), emission);
   if (base_map.valid()) {
     m.kd_map = base_map;
     if (pbr.metallicFactor >= 0.5) m.ks_map = base_map;
   }
-  m.Le_map = gltf_texture(g, scene, mat.emissiveTexture.index, mat.emissiveTexture.texCoord,
-                          mat.emissiveTexture.extensions, TexelEncoding::srgb, name);
+  m.Le_map = emission_map;
   // Alpha (docs/DESIGN.md §2.5): MASK cuts at alphaCutoff, BLEND is a stochastic cutoff.
   if (mat.alphaMode == "MASK" || mat.alphaMode == "BLEND") {
     m.alpha = float(std::clamp(pbr.baseColorFactor[3], 0.0, 1.0));

@@ -34,7 +34,12 @@ TextureRef mtl_texture(Scene& scene, const std::string& dir, const std::string& 
     return ref;
   }
   const std::string key = file + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear");
-  ref.id = scene.textures.get_or_add(key, [&] { return read_texture(file, encoding); });
+  try {
+    ref.id = scene.textures.get_or_add(key, [&] { return read_texture(file, encoding); });
+  } catch (const Error& e) {
+    log::warn("{}: cannot decode texture ({}); the material uses its constant colour", where, e.what());
+    return TextureRef{};
+  }
   ref.wrap_u = ref.wrap_v = opt.clamp ? Wrap::clamp : Wrap::repeat;
   // OBJ's v points up, the texture's rows down (math/vec.h): the loader stores 1 - vt, so an
   // offset o and scale s of the MTL act on v as 1 - (s (1 - v') + o).
@@ -63,14 +68,17 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
   // Textures replace the constant colour (as Blender's and Cycles' OBJ import do); map_Ke scales Ke
   // (or 1 if Ke is black); map_d is an alpha mask (cutoff 0.5).
   const std::string at = where + ": material '" + mtl.name + "'";
+  // The constants become the textures' means (texture/texture.h: the parameter at a point is the
+  // constant times texel / mean).
+  auto mean = [&](const TextureRef& ref) { return scene.textures[ref.id].mean().rgb; };
   m.kd_map = mtl_texture(scene, dir, mtl.diffuse_texname, mtl.diffuse_texopt, TexelEncoding::srgb, at);
-  if (m.kd_map.valid()) m.kd = Rgb(1.0f);
+  if (m.kd_map.valid()) m.kd = mean(m.kd_map);
   if (!(mtl.illum == 0 || mtl.illum == 1)) {
     m.ks_map = mtl_texture(scene, dir, mtl.specular_texname, mtl.specular_texopt, TexelEncoding::srgb, at);
-    if (m.ks_map.valid()) m.ks = Rgb(1.0f);
+    if (m.ks_map.valid()) m.ks = mean(m.ks_map);
   }
   m.Le_map = mtl_texture(scene, dir, mtl.emissive_texname, mtl.emissive_texopt, TexelEncoding::srgb, at);
-  if (m.Le_map.valid() && !m.is_emissive()) m.Le = Rgb(1.0f);
+  if (m.Le_map.valid()) m.Le = (m.is_emissive() ? m.Le : Rgb(1.0f)) * mean(m.Le_map);
   m.alpha_map = mtl_texture(scene, dir, mtl.alpha_texname, mtl.alpha_texopt, TexelEncoding::linear, at);
   if (m.alpha_map.valid()) {
     m.alpha_mode = AlphaMode::mask;

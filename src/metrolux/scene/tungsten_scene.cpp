@@ -65,8 +65,11 @@ double diffuse_fresnel(double eta) {
 }
 
 Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption) {
-  const double f_in = diffuse_fresnel(ior);            // inside the coating, with total internal reflection
-  const double f_out = diffuse_fresnel(1.0 / ior);     // from the air
+  // f_in: inside the coating, with total internal reflection; f_out: from the air.
+  return plastic_diffuse_albedo(albedo, ior, absorption, diffuse_fresnel(ior), diffuse_fresnel(1.0 / ior));
+}
+
+Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption, double f_in, double f_out) {
   const double through = (1 - f_out) * (1 - f_out) / (ior * ior);
   Rgb kd;
   for (int c = 0; c < 3; ++c) {
@@ -116,6 +119,12 @@ struct Importer {
         log::warn("{}: {}: albedo texture {} not found; using 0.5 grey", path, w.key, file);
         return {Rgb(0.5f), ""};
       }
+      try {  // decoded here once (the maps below reuse the file)
+        texture(file, "", {});
+      } catch (const Error& e) {
+        log::warn("{}: {}: cannot decode albedo texture ({}); using 0.5 grey", path, w.key, e.what());
+        return {Rgb(0.5f), ""};
+      }
       return {Rgb(1.0f), file};
     }
     return {rgb(a, w / "albedo"), ""};
@@ -129,6 +138,9 @@ struct Importer {
     return ref;
   }
 
+  // A texture's mean linear colour (the material's constant: texture/texture.h).
+  Rgb mean(const TextureRef& ref) const { return scene.textures[ref.id].mean().rgb; }
+
   Material bsdf_to_material(const json& b, const Where& w, const std::string& name) {
     object(b, w);
     Material m;
@@ -141,7 +153,10 @@ struct Importer {
     double roughness = b.contains("roughness") && b["roughness"].is_number() ? b["roughness"].get<double>() : 0.0;
     if (type == "lambert" || type == "oren_nayar") {
       m.kd = a;
-      if (textured) m.kd_map = texture(albedo_of.file, "", {});
+      if (textured) {
+        m.kd_map = texture(albedo_of.file, "", {});
+        m.kd = mean(m.kd_map);
+      }
     } else if (type == "plastic" || type == "rough_plastic") {
       // Tungsten's (rough) plastic is a diffuse substrate under a dielectric coat: the substrate
       // is reached through the coat's Fresnel transmission twice, diluted by 1/ior^2, and
@@ -159,19 +174,23 @@ struct Importer {
       for (int c = 0; c < 3; ++c) m.kd[c] = std::min(m.kd[c], 1.0f - m.ks[c]);
       if (textured) {  // the same map applied to every texel of the albedo texture
         const Rgb ks = m.ks, absorption = sigma_a * float(thickness);
-        m.kd = Rgb(1.0f);
+        const double f_in = tungsten::diffuse_fresnel(ior), f_out = tungsten::diffuse_fresnel(1.0 / ior);
         m.kd_map = texture(albedo_of.file, fmt::format("plastic {} {} {} {}", ior, absorption.r, absorption.g, absorption.b),
-                           [ior, absorption, ks](Rgb texel) {
-                             Rgb kd = tungsten::plastic_diffuse_albedo(texel, ior, absorption);
+                           [ior, absorption, ks, f_in, f_out](Rgb texel) {
+                             Rgb kd = tungsten::plastic_diffuse_albedo(texel, ior, absorption, f_in, f_out);
                              for (int c = 0; c < 3; ++c) kd[c] = std::min(kd[c], 1.0f - ks[c]);
                              return kd;
                            });
+        m.kd = mean(m.kd_map);
       }
     } else if (type == "conductor" || type == "rough_conductor") {
       std::string metal = b.contains("material") && b["material"].is_string() ? b["material"].get<std::string>() : "";
       m.kd = Rgb(0.0f);
       m.ks = a * conductor_grey_f0(metal);
-      if (textured) m.ks_map = texture(albedo_of.file, "", {});
+      if (textured) {
+        m.ks_map = texture(albedo_of.file, "", {});
+        m.ks = mean(m.ks_map) * conductor_grey_f0(metal);
+      }
       m.exponent = type == "conductor" ? 1000.0f : exponent_from_roughness(roughness);
     } else if (is_refractive(type)) {
       // Only reached for a material no primitive is left out for (see refractive_primitive).

@@ -213,6 +213,15 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   return true;
 }
 
+// The receiving patch's directional albedo kd + ks g(cos_x), its kd tinted by the texture's
+// mean over the patch (world/surface_texture.h): the patch reflects its own part of the texture.
+Rgb BasicMethod::receiver_rho(uint32_t mat, uint32_t patch, float cos_x) const {
+  const Rgb rho = world_.brdfs().rho(mat, cos_x);
+  if (!world_.textures().textured()) return rho;
+  const Rgb kd = world_.brdfs().material(mat).kd;
+  return rho + kd * (world_.textures().patch_tint(patch).kd - Rgb{1.0f});
+}
+
 Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
   Transfer t;
   const size_t recv = side_index(hit.prim, hit.front);
@@ -224,7 +233,7 @@ Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
   const float cos_x = std::abs(dot(w, world_.patch_normal(hit.prim)));
   if (!(cos_x > 0)) return t;
   const uint32_t recv_mat = world_.material_id(hit.prim);
-  const Rgb rho = world_.brdfs().rho(recv_mat, cos_x);
+  const Rgb rho = receiver_rho(recv_mat, hit.prim, cos_x);
   if (is_black(rho)) return t;
 
   const double K = r.cos_y / (area_x * r.density_a * r.pdf_w);

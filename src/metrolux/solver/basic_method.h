@@ -87,6 +87,8 @@ class BasicMethod {
   bool make_ray(const UnitPoint& u, TransferRay& r) const;
   // The receiver half of map: the transfer of ray r (from make_ray) that hit `hit` (valid).
   Transfer finish(const TransferRay& r, const Hit& hit) const;
+  // The receiving patch's directional albedo at cos_x, kd tinted by its texture mean.
+  Rgb receiver_rho(uint32_t mat, uint32_t patch, float cos_x) const;
 
   // The point of this iteration's cube that gives the transfer `previous` gave for u (same
   // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis

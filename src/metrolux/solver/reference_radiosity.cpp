@@ -97,7 +97,7 @@ RadiosityReference solve_reference_radiosity(const World& world, const Radiosity
     const Material& m = world.material(s / 2);
     const bool front = s % 2 == 0;
     if (m.emits_from(front)) Le[s] = Rgbd{m.Le.r, m.Le.g, m.Le.b};
-    kd[s] = m.kd;
+    kd[s] = m.kd * world.textures().patch_tint(uint32_t(s / 2)).kd;  // the texture's mean over the patch
     B[s] = Le[s];
   }
   RadiosityReference out;

@@ -123,8 +123,8 @@ Rgba Texture::triangle_mean(Vec2 a, Vec2 b, Vec2 c, Wrap wrap_u, Wrap wrap_v) co
   const Vec2 e1 = b - a, e2 = c - a;
   const double texels = 0.5 * std::abs(double(e1.x) * e2.y - double(e1.y) * e2.x) * width() * height();
   if (!std::isfinite(texels)) return mean_;
-  // The level where the triangle covers about 16 x 16 texels; samples 1/16 of its side apart.
-  constexpr int kGrid = 16;  // kGrid^2 samples
+  // The level where the triangle covers about 8 x 8 texels; samples 1/8 of its side apart.
+  constexpr int kGrid = 8;  // kGrid^2 samples
   const float lod = texels > kGrid * kGrid ? 0.5f * float(std::log2(texels / (kGrid * kGrid))) : 0.0f;
   if (lod >= float(levels() - 1)) return mean_;
   // Stratified barycentric points: the kGrid^2 sub-triangles of the uniform subdivision, each

@@ -66,7 +66,7 @@ class Texture {
   static float lod_of_footprint(float texels) { return texels > 1 ? std::log2(texels) : 0.0f; }
 
   // Mean of the texture over the triangle (a, b, c) of UV space (after wrapping): stratified
-  // bilinear samples on the level where the triangle spans about 16 x 16 texels (so that every
+  // bilinear samples (64) on the level where the triangle spans about 8 x 8 texels (so that every
   // texel it covers is weighed), the exact mean texel when it covers the whole pyramid's top.
   Rgba triangle_mean(Vec2 a, Vec2 b, Vec2 c, Wrap wrap_u, Wrap wrap_v) const;
 

@@ -25,6 +25,9 @@ MemoryFootprint memory_footprint(const World& world, double solver_bytes_per_pat
              {"open area", world.open_area().memory_bytes()},
              {"bvh", world.caster().memory_bytes()},
              {"solver state", static_cast<uint64_t>(std::llround(solver_bytes_per_patch * static_cast<double>(m.patches)))}};
+  // A textured scene's decoded textures (their mip pyramids) and per-patch tints.
+  if (!world.scene().textures.empty())
+    m.parts.push_back({"textures", world.scene().textures.memory_bytes() + world.textures().memory_bytes()});
   return m;
 }
 

@@ -27,7 +27,8 @@ struct MemoryFootprint {
 
 // The world's parts (mesh vertices, normals, indices and material ids; per-patch frames; stored
 // corner normals; open-area fractions and masks; the caster's BVH and any buffer copies)
-// followed by "solver state": solver_bytes_per_patch times the patch count (rounded to a byte).
+// followed by "solver state": solver_bytes_per_patch times the patch count (rounded to a byte),
+// and for a scene with textures "textures" (their decoded pyramids and the per-patch tints).
 MemoryFootprint memory_footprint(const World& world, double solver_bytes_per_patch);
 
 // The most resident memory this process has held so far (getrusage ru_maxrss), in bytes.

@@ -12,6 +12,8 @@
 #include <malloc.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string_view>
 
 namespace metrolux {
 
@@ -36,7 +38,11 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
     }
   });
   build_corner_normals();
-  caster_ = make_embree_caster(scene_.mesh);
+  // METROLUX_TEXTURES=mean: every texture reduced to its mean, as before textures were looked up
+  // per point (the A/B switch of the staircase comparison in docs/; alpha masks are ignored too).
+  const char* textures_env = std::getenv("METROLUX_TEXTURES");
+  if (!(textures_env && std::string_view(textures_env) == "mean")) textures_.build(scene_);
+  caster_ = make_embree_caster(scene_.mesh, textures_.any_cut_out() ? &textures_ : nullptr);
   brdfs_ = std::make_unique<Brdfs>(scene_.materials);
   std::vector<bool> emits(frames_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();

@@ -7,6 +7,7 @@
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/world/open_area.h"
+#include "metrolux/world/surface_texture.h"
 
 #include <array>
 #include <memory>
@@ -58,6 +59,12 @@ class World {
   const TriangleMesh& mesh() const { return scene_.mesh; }
   const RayCaster& caster() const { return *caster_; }
   const Brdfs& brdfs() const { return *brdfs_; }
+  // The textures on the patches (kd/ks tints at a point and per patch) and the alpha masks the
+  // caster honours (world/surface_texture.h).
+  const SurfaceTextures& textures() const { return textures_; }
+  // The pixel spread (radians) the texture lookups' mip level assumes (the camera's field of
+  // view over its height; SurfaceTextures::kDefaultSpread until set).
+  void set_texture_spread(float radians) { textures_.set_spread(radians); }
   // Patch i's vertex 0, edges and frame (the edges computed from the mesh's vertices: the same
   // bits every time).
   PatchGeometry patch(size_t i) const {
@@ -104,6 +111,7 @@ class World {
  private:
   void build_corner_normals();
   Scene scene_;
+  SurfaceTextures textures_;  // before caster_: its alpha filter
   TessellationStats tess_stats_;
   std::unique_ptr<RayCaster> caster_;
   std::unique_ptr<Brdfs> brdfs_;

@@ -1,0 +1,226 @@
+// Textures and alpha masks against closed forms (world/surface_texture.h): a textured plane
+// under a uniform sky L reflects rho(texel) * L at every point (it sees the sky over its whole
+// hemisphere and nothing of itself), in the path tracer and in the image; the solver's patches
+// reflect the texture's mean over each patch (checked against a brute-force average); an
+// alpha-masked half of a large occluder lets exactly half the sky through to the floor below it
+// (solver and path tracer), and rays pass exactly through the masked part.
+#include "image_pass_test_util.h"
+#include "render_test_scenes.h"
+
+#include "metrolux/render/surface_point.h"
+#include "metrolux/scene/lights.h"
+#include "metrolux/util/rng.h"
+
+#include <gtest/gtest.h>
+
+namespace metrolux {
+namespace {
+
+constexpr float kSky = 1.0f;
+
+// The plane y = 0 over [-1, 1]^2 (front +y), u = (x + 1) / 2, v = (z + 1) / 2.
+void add_plane(Scene& s, float half, float y, uint32_t mat) {
+  const auto base = static_cast<uint32_t>(s.mesh.positions.size());
+  s.mesh.positions.insert(s.mesh.positions.end(), {{-half, y, -half}, {half, y, -half}, {half, y, half}, {-half, y, half}});
+  s.mesh.uvs.insert(s.mesh.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  s.mesh.triangles.push_back({base, base + 2, base + 1});  // winding normal +y
+  s.mesh.triangles.push_back({base, base + 3, base + 2});
+  s.mesh.material_ids.insert(s.mesh.material_ids.end(), {mat, mat});
+}
+
+// A texture of w x h grey texels (linear values).
+int32_t add_texture(Scene& s, const std::string& key, int w, int h, int channels, const std::vector<float>& texels) {
+  return s.textures.get_or_add(key, [&] { return Texture(key, w, h, channels, texels); });
+}
+
+// The plane under the sky with kd = its texture's mean and kd_map = the texture (clamped).
+Scene textured_plane(int w, int h, const std::vector<float>& grey) {
+  Scene s;
+  s.name = "textured_plane";
+  std::vector<float> rgb;
+  for (float g : grey) rgb.insert(rgb.end(), {g, g, g});
+  Material m;
+  m.name = "textured";
+  m.kd_map.id = add_texture(s, "grey", w, h, 3, rgb);
+  m.kd_map.wrap_u = m.kd_map.wrap_v = Wrap::clamp;
+  m.kd = s.textures[m.kd_map.id].mean().rgb;
+  s.materials = {m};
+  add_plane(s, 1.0f, 0.0f, 0);
+  s.sky = Rgb{kSky};
+  return s;
+}
+
+// Path-traced outgoing radiance toward +y at the plane's point (x, 0, z).
+Rgb traced_at(const World& world, const PathTracer& tracer, Vec3 p, int samples, uint64_t seed) {
+  const test::PatchAt at = test::find_patch(world, p);
+  EXPECT_LT(at.patch, world.patch_count());
+  const SurfacePoint x = make_surface_point(world, uint32_t(at.patch), at.b1, at.b2, true);
+  Rng rng(seed, 0);
+  Rgbd sum;
+  for (int i = 0; i < samples; ++i) sum += tracer.outgoing_radiance(x, {0, 1, 0}, rng, /*include_emission=*/false);
+  return sum.to_rgb(1.0 / samples);
+}
+
+TEST(Textures, TexturedPlaneUnderSkyReflectsTheTexelTimesTheSky) {
+  // Two texels along u: 0.2 (u < 1/2) and 0.8; clamped, so u <= 1/4 is 0.2 and u >= 3/4 is 0.8.
+  World world(textured_plane(2, 1, {0.2f, 0.8f}));
+  PathTracerOptions pt;
+  pt.film.threads = 1;
+  const PathTracer tracer(world, pt);
+  EXPECT_NEAR(traced_at(world, tracer, {-0.7f, 0, 0.3f}, 64, 1).g, 0.2f * kSky, 0.004f);
+  EXPECT_NEAR(traced_at(world, tracer, {0.6f, 0, -0.4f}, 64, 2).g, 0.8f * kSky, 0.016f);
+  // Half-way (u = 1/2) the bilinear blend: 0.5.
+  EXPECT_NEAR(traced_at(world, tracer, {0.0f, 0, 0.1f}, 64, 3).g, 0.5f * kSky, 0.01f);
+}
+
+TEST(Textures, ImageShowsTheTexture) {
+  Scene scene = textured_plane(2, 1, {0.2f, 0.8f});
+  Camera camera;
+  camera.eye = {0, 4, 0};
+  camera.target = {0, 0, 0};
+  camera.up = {0, 0, 1};
+  camera.fov_y_deg = 20;  // the plane fills the view (+-0.7 at the centre line)
+  camera.width = camera.height = 16;
+  add_sky_enclosure(scene, {camera.eye});
+  World world(std::move(scene));
+  SolverOptions so;
+  so.rays = 100000;
+  ImagePassOptions po;
+  po.spp = 4;
+  po.threads = 2;
+  const test::PassRun run = test::solve_and_compose(world, camera, so, po, 5);
+  // The two outer columns on each side (|x| >= 0.53: u <= 1/4 or >= 3/4): 0.2 L on one side,
+  // 0.8 L on the other.
+  Rgbd left, right;
+  for (int y = 4; y < 12; ++y)
+    for (int x = 0; x < 2; ++x) {
+      left += run.image.at(x, y);
+      right += run.image.at(15 - x, y);
+    }
+  const float a = float(left.g / 16), b = float(right.g / 16);
+  const float lo = std::min(a, b), hi = std::max(a, b);
+  EXPECT_NEAR(lo, 0.2f * kSky, 0.01f);
+  EXPECT_NEAR(hi, 0.8f * kSky, 0.03f);
+}
+
+TEST(Textures, PatchTintIsTheTextureMeanOverThePatch) {
+  Rng rng(3, 0);
+  std::vector<float> grey(16 * 8);
+  for (float& g : grey) g = 0.05f + 0.9f * rng.uniform();
+  Scene scene = textured_plane(16, 8, grey);
+  const Texture texture = scene.textures[0];
+  const float kd = scene.materials[0].kd.g;
+  WorldOptions wo;
+  wo.tessellation.target_patches = 300;
+  World world(std::move(scene), wo);
+  size_t checked = 0;
+  double worst = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p) {
+    if (world.material(p).name != "textured") continue;
+    // Brute force: the texel at 4000 uniform points of the patch (barycentrics -> UV).
+    const auto& tri = world.mesh().triangles[p];
+    const Vec2 a = world.mesh().uvs[tri[0]], b = world.mesh().uvs[tri[1]], c = world.mesh().uvs[tri[2]];
+    double sum = 0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      float s = rng.uniform(), t = rng.uniform();
+      if (s + t > 1) s = 1 - s, t = 1 - t;
+      sum += texture.sample(a * (1 - s - t) + b * s + c * t, 0, Wrap::clamp, Wrap::clamp).rgb.g;
+    }
+    const double brute = sum / n;
+    worst = std::max(worst, std::abs(double(kd * world.textures().patch_tint(uint32_t(p)).kd.g) - brute));
+    ++checked;
+  }
+  EXPECT_GE(checked, 250u);
+  EXPECT_LT(worst, 0.02);
+
+  // The solver: each patch's reflected radiance is its own mean albedo times L (within noise),
+  // so the spread of the patches' radiance follows the texture.
+  SolverOptions so;
+  so.rays = 400000;
+  so.seed = 9;
+  const RadianceState state = solve(world, so);
+  double num = 0, den = 0, err = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p) {
+    if (world.material(p).name != "textured") continue;
+    const double expected = kd * world.textures().patch_tint(uint32_t(p)).kd.g * kSky;
+    const double got = state.main_radiance(side_index(p, true)).g;
+    const double a = world.patch_area(p);
+    num += a * got;
+    den += a * expected;
+    err += a * (got - expected) * (got - expected);
+  }
+  EXPECT_NEAR(num / den, 1.0, 0.03);
+  // The per-patch error is the solver's noise, well below the texture's spread (0.26 in albedo).
+  EXPECT_LT(std::sqrt(err / 4.0), 0.06);
+}
+
+// A floor (kd 0.5) under a black occluder 100 times wider than its height above the floor, cut
+// out by an alpha mask where x > 0 (coverage 1 for u < 1/2, 0 beyond, cutoff 0.5). Every floor
+// point x sees the sky through the half-plane x > 0 of the occluder, and points x and -x together
+// see a whole hemisphere: the floor's mean irradiance is half the sky's.
+Scene floor_under_half_masked_occluder() {
+  Scene s;
+  s.name = "half_masked";
+  Material floor;
+  floor.name = "floor";
+  floor.kd = Rgb(0.5f);
+  Material occluder;
+  occluder.name = "occluder";
+  occluder.kd = Rgb(0.0f);
+  occluder.alpha_map.id = add_texture(s, "alpha", 2, 1, 4, {0, 0, 0, 1, 0, 0, 0, 0});
+  occluder.alpha_map.wrap_u = occluder.alpha_map.wrap_v = Wrap::clamp;
+  occluder.alpha_mode = AlphaMode::mask;
+  occluder.alpha_cutoff = 0.5f;
+  s.materials = {floor, occluder};
+  add_plane(s, 1.0f, 0.0f, 0);
+  add_plane(s, 100.0f, 0.02f, 1);
+  s.sky = Rgb{kSky};
+  return s;
+}
+
+TEST(AlphaMask, RaysPassExactlyThroughTheMaskedPart) {
+  World world(floor_under_half_masked_occluder());
+  ASSERT_TRUE(world.textures().any_cut_out());
+  Rng rng(1, 0);
+  int wrong = 0, n = 2000;
+  for (int i = 0; i < n; ++i) {
+    const float x = (rng.uniform() - 0.5f) * 1.8f, z = (rng.uniform() - 0.5f) * 1.8f;
+    if (std::abs(x) < 1e-3f) continue;
+    Ray ray;
+    ray.org = {x, 1.0f, z};
+    ray.dir = {0, -1, 0};
+    Hit hit;
+    ASSERT_TRUE(world.caster().intersect(ray, hit));
+    const bool on_occluder = world.material(hit.prim).name == "occluder";
+    wrong += on_occluder != (x < 0);
+    // Occlusion agrees: a ray ending just above the floor is blocked only where x < 0.
+    ray.tfar = 0.99f;
+    wrong += world.caster().occluded(ray) != (x < 0);
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(AlphaMask, HalfMaskedOccluderLetsHalfTheSkyThrough) {
+  World world(floor_under_half_masked_occluder());
+  // Path tracer at the floor's centre: the half-plane x > 0 is open, so rho L / 2.
+  PathTracerOptions pt;
+  pt.film.threads = 1;
+  const PathTracer tracer(world, pt);
+  EXPECT_NEAR(traced_at(world, tracer, {0.0f, 0, 0.2f}, 4000, 4).g, 0.25f * kSky, 0.015f);
+  // Solver: the floor's front side, by area, receives half the sky (0 if the mask were ignored).
+  SolverOptions so;
+  so.rays = 300000;
+  so.seed = 2;
+  const RadianceState state = solve(world, so);
+  double sum = 0, area = 0;
+  for (size_t p = 0; p < world.patch_count(); ++p) {
+    if (world.material(p).name != "floor") continue;
+    sum += world.patch_area(p) * state.main_radiance(side_index(p, true)).g;
+    area += world.patch_area(p);
+  }
+  EXPECT_NEAR(sum / area, 0.25 * kSky, 0.0125);
+}
+
+}  // namespace
+}  // namespace metrolux
