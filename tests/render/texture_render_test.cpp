@@ -67,10 +67,12 @@ TEST(Textures, TexturedPlaneUnderSkyReflectsTheTexelTimesTheSky) {
   PathTracerOptions pt;
   pt.film.threads = 1;
   const PathTracer tracer(world, pt);
-  EXPECT_NEAR(traced_at(world, tracer, {-0.7f, 0, 0.3f}, 64, 1).g, 0.2f * kSky, 0.004f);
-  EXPECT_NEAR(traced_at(world, tracer, {0.6f, 0, -0.4f}, 64, 2).g, 0.8f * kSky, 0.016f);
-  // Half-way (u = 1/2) the bilinear blend: 0.5.
-  EXPECT_NEAR(traced_at(world, tracer, {0.0f, 0, 0.1f}, 64, 3).g, 0.5f * kSky, 0.01f);
+  // (The estimate is not noiseless: the sky is sampled by its triangles with MIS; 1024 paths
+  // bring the noise to about 0.5%.)
+  EXPECT_NEAR(traced_at(world, tracer, {-0.7f, 0, 0.3f}, 1024, 1).g, 0.2f * kSky, 0.004f);
+  EXPECT_NEAR(traced_at(world, tracer, {0.6f, 0, -0.4f}, 1024, 2).g, 0.8f * kSky, 0.016f);
+  // Between the texel centres the bilinear blend: u = 0.4 -> 0.2 + 0.6 (0.4 - 0.25) / 0.5 = 0.38.
+  EXPECT_NEAR(traced_at(world, tracer, {-0.2f, 0, 0.1f}, 1024, 3).g, 0.38f * kSky, 0.008f);
 }
 
 TEST(Textures, ImageShowsTheTexture) {
@@ -111,7 +113,7 @@ TEST(Textures, PatchTintIsTheTextureMeanOverThePatch) {
   const Texture texture = scene.textures[0];
   const float kd = scene.materials[0].kd.g;
   WorldOptions wo;
-  wo.tessellation.target_patches = 300;
+  wo.tessellation.target_patches = 1000;  // with the sky's 320 triangles
   World world(std::move(scene), wo);
   size_t checked = 0;
   double worst = 0;
@@ -140,7 +142,7 @@ TEST(Textures, PatchTintIsTheTextureMeanOverThePatch) {
   so.rays = 400000;
   so.seed = 9;
   const RadianceState state = solve(world, so);
-  double num = 0, den = 0, err = 0;
+  double num = 0, den = 0, err = 0, err_mean = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) {
     if (world.material(p).name != "textured") continue;
     const double expected = kd * world.textures().patch_tint(uint32_t(p)).kd.g * kSky;
@@ -149,10 +151,12 @@ TEST(Textures, PatchTintIsTheTextureMeanOverThePatch) {
     num += a * got;
     den += a * expected;
     err += a * (got - expected) * (got - expected);
+    err_mean += a * (got - kd * kSky) * (got - kd * kSky);  // what the texture's global mean predicts
   }
   EXPECT_NEAR(num / den, 1.0, 0.03);
-  // The per-patch error is the solver's noise, well below the texture's spread (0.26 in albedo).
-  EXPECT_LT(std::sqrt(err / 4.0), 0.06);
+  // The per-patch error is the solver's noise (rms 0.06 here), far below the error of the global
+  // mean (the texture's spread, 0.26 in albedo, plus that noise).
+  EXPECT_LT(std::sqrt(err / 4.0), 0.5 * std::sqrt(err_mean / 4.0));
 }
 
 // A floor (kd 0.5) under a black occluder 100 times wider than its height above the floor, cut

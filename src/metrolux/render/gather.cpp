@@ -153,7 +153,7 @@ void GatherWave::cast(Rng& rng) {
         const float w = power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit));
         p.direct_found += g.beta * Le * w;
       }
-      const SurfaceHit y = surface_hit(hit);
+      const SurfaceHit y = surface_hit_indirect(hit);
       g.stopped = stop_ && stop_->stop(y, -g.wi_world, hit.t, g.known);
       if (g.stopped) continue;
       Rng* path_rng = &rng;

@@ -85,7 +85,7 @@ void PathWave::trace() {
         const float w = power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit));
         terms_.push_back({{p.beta * Le * w, -1, bounce == 0}, i});
       }
-      const SurfaceHit y_hit = surface_hit(hit);
+      const SurfaceHit y_hit = surface_hit_indirect(hit);
       // --- the final gather's early end: the reflected radiance of y is known --------------
       Rgb reflected;
       if (stop_ && stop_->stop(y_hit, -p.s.wi_world, hit.t, reflected)) {

@@ -10,6 +10,12 @@ SurfaceHit surface_hit(const Hit& hit) {
   return y;
 }
 
+SurfaceHit surface_hit_indirect(const Hit& hit) {
+  SurfaceHit y = surface_hit(hit);
+  y.distance *= kIndirectConeScale;
+  return y;
+}
+
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front) {
   inset_barycentrics(b1, b2);  // off the edges: see reference_radiosity.h
   return make_surface_point(world, SurfaceHit{patch, b1, b2, front});

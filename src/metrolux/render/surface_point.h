@@ -36,6 +36,12 @@ struct SurfaceHit {
 };
 // The side and point a ray hit (side = hit.front), barycentrics inset as make_surface_point's.
 SurfaceHit surface_hit(const Hit& hit);
+// The same for a ray that left a surface (a gather ray, a path's next segment): its texture
+// lookups assume a cone kIndirectConeScale times wider than a camera pixel's (distance scaled by
+// it), so they read coarser mip levels: such a ray stands for a whole lobe of directions, and the
+// coarse levels stay in cache (the full-resolution lookups there cost the image pass a third).
+inline constexpr float kIndirectConeScale = 16.0f;
+SurfaceHit surface_hit_indirect(const Hit& hit);
 
 // The point at barycentrics (b1, b2) of `patch`, seen from side `front`. Barycentrics within
 // 1e-4 of an edge are moved onto that distance first (solver/reference_radiosity.h
