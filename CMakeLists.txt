@@ -30,6 +30,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# stb_image's header reader (util/image_claim.h): Debian's libstb-dev, the library tinygltf uses.
+find_library(STB_LIBRARY stb REQUIRED)
 
 # Warnings: on and clean everywhere; third-party headers come in as SYSTEM.
 add_library(metrolux_warnings INTERFACE)
@@ -63,6 +65,7 @@ function(metrolux_private_deps name)
 endfunction()
 
 metrolux_layer(util DEPS fmt::fmt TBB::tbb Threads::Threads)
+metrolux_private_deps(util ${STB_LIBRARY})
 metrolux_layer(math DEPS metrolux_util)
 metrolux_layer(geometry DEPS metrolux_math)
 metrolux_layer(material DEPS metrolux_math)

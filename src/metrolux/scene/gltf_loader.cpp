@@ -2,13 +2,21 @@
 
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/loader_util.h"
+#include "metrolux/util/checked.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/image_claim.h"
+#include "metrolux/util/input_file.h"
+#include "metrolux/util/memory_budget.h"
 #include "metrolux/util/log.h"
 
 #include <tiny_gltf.h>
 
+#include <climits>
 #include <cstring>
-#include <set>
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
 
 namespace metrolux {
 
@@ -30,6 +38,10 @@ Material gltf_pbr_to_phong(const std::string& name, Rgb base, float metallic, fl
 }
 
 namespace {
+
+// Bounds of the node walk (check_hierarchy).
+constexpr size_t kMaxGltfNodeDepth = 4096;
+constexpr uint64_t kMaxGltfInstances = uint64_t(1) << 22;
 
 struct GltfContext {
   const std::string& path;
@@ -64,10 +76,18 @@ AccessorView view_of(const GltfContext& g, int accessor_index, const char* what)
   if (stride <= 0) fail("{}: malformed glTF: accessor {} has an invalid byteStride", g.path, accessor_index);
   v.stride = size_t(stride);
   v.count = acc.count;
-  size_t elem = size_t(v.components) * size_t(csize);
-  size_t begin = bv.byteOffset + acc.byteOffset;
-  size_t end = v.count == 0 ? begin : begin + v.stride * (v.count - 1) + elem;
-  if (end > bv.byteOffset + bv.byteLength || end > buf.data.size())
+  // Every sum and product checked (util/checked.h): a byteOffset + byteStride * (count - 1)
+  // that wraps past 2^64 must not pass the bounds check.
+  const std::string what_overflow =
+      fmt::format("{}: accessors[{}] ({}): byteOffset {} + byteStride {} x count {}", g.path, accessor_index, what,
+                  acc.byteOffset, v.stride, v.count);
+  const size_t elem = size_t(v.components) * size_t(csize);
+  const size_t view_end = add_or_fail(bv.byteOffset, bv.byteLength, what_overflow);
+  const size_t begin = add_or_fail(bv.byteOffset, acc.byteOffset, what_overflow);
+  const size_t end =
+      v.count == 0 ? begin : add_or_fail(add_or_fail(begin, mul_or_fail(v.stride, v.count - 1, what_overflow), what_overflow),
+                                         elem, what_overflow);
+  if (end > view_end || end > buf.data.size())
     fail("{}: malformed glTF: accessor {} ({}) reads past the end of buffer {} ({} bytes; truncated .bin?)", g.path,
          accessor_index, what, bv.buffer, buf.data.size());
   v.data = buf.data.data() + begin;
@@ -204,44 +224,264 @@ struct Walker {
     scene.mesh.append(part, 0);
   }
 
-  void node(int index, const Affine& parent, size_t depth) {
-    const auto& nodes = g.model.nodes;
-    if (index < 0 || size_t(index) >= nodes.size()) fail("{}: malformed glTF: node index {} out of range", g.path, index);
-    if (depth > nodes.size()) fail("{}: malformed glTF: the node hierarchy has a cycle", g.path);
-    const auto& n = nodes[size_t(index)];
-    Affine world = parent * node_transform(n);
-    if (n.mesh >= 0) {
-      if (size_t(n.mesh) >= g.model.meshes.size()) fail("{}: malformed glTF: mesh index {} out of range", g.path, n.mesh);
-      for (const auto& prim : g.model.meshes[size_t(n.mesh)].primitives) primitive(prim, world);
+  void camera(const tinygltf::Node& n, const Affine& world) {
+    if (n.camera < 0 || size_t(n.camera) >= g.model.cameras.size() || scene.has_camera) return;
+    const auto& cam = g.model.cameras[size_t(n.camera)];
+    if (cam.type != "perspective") return;
+    const std::string key = fmt::format("cameras[{}].perspective", n.camera);
+    const double yfov_deg = cam.perspective.yfov * 180.0 / std::numbers::pi;
+    if (!Camera::kFovRange.contains(float(yfov_deg)) || !finite_as_float(yfov_deg))
+      fail("{}: key '{}.yfov': {} radians is not a usable field of view (must be in (0, pi))", g.path, key,
+           cam.perspective.yfov);
+    Camera c;
+    c.eye = world.point({0, 0, 0});
+    c.target = c.eye + normalize(world.vector({0, 0, -1}));
+    c.up = normalize(world.vector({0, 1, 0}));
+    c.fov_y_deg = float(yfov_deg);
+    c.height = 512;
+    if (cam.perspective.aspectRatio > 0) {
+      const double w = 512 * cam.perspective.aspectRatio;
+      if (!(w >= 0.5 && w <= double(Camera::kMaxImageSize)))
+        fail("{}: key '{}.aspectRatio': {} gives an image width of {} pixels (must be in {})", g.path, key,
+             cam.perspective.aspectRatio, w, Camera::kSizeRange.text());
+      c.width = int(std::lround(w));
+    } else {
+      c.width = 512;
     }
-    if (n.camera >= 0 && size_t(n.camera) < g.model.cameras.size() && !scene.has_camera) {
-      const auto& cam = g.model.cameras[size_t(n.camera)];
-      if (cam.type == "perspective") {
-        Camera c;
-        c.eye = world.point({0, 0, 0});
-        c.target = c.eye + normalize(world.vector({0, 0, -1}));
-        c.up = normalize(world.vector({0, 1, 0}));
-        c.fov_y_deg = float(cam.perspective.yfov * 180.0 / std::numbers::pi);
-        c.height = 512;
-        c.width = cam.perspective.aspectRatio > 0 ? int(std::lround(512 * cam.perspective.aspectRatio)) : 512;
-        scene.camera = c;
-        scene.has_camera = true;
+    if (!std::isfinite(c.eye.x + c.eye.y + c.eye.z) || !std::isfinite(c.target.x + c.target.y + c.target.z) ||
+        !(length(cross(c.target - c.eye, c.up)) > 0))
+      fail("{}: key 'nodes': the node carrying camera {} has a degenerate or non-finite transform", g.path, n.camera);
+    scene.camera = c;
+    scene.has_camera = true;
+  }
+
+  // The hierarchy below `roots`, walked with an explicit stack (no recursion: 50,000 nested
+  // nodes are no stack overflow); a node met again on its own path is a cycle.
+  void walk(const std::vector<int>& roots) {
+    struct Item {
+      int index;
+      Affine world;
+      size_t depth;
+    };
+    std::vector<Item> stack;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, Affine{}, 0});
+    while (!stack.empty()) {
+      Item item = std::move(stack.back());
+      stack.pop_back();
+      const auto& n = g.model.nodes[size_t(item.index)];
+      const Affine world = item.world * node_transform(n);
+      if (n.mesh >= 0)
+        for (const auto& prim : g.model.meshes[size_t(n.mesh)].primitives) primitive(prim, world);
+      camera(n, world);
+      for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({*it, world, item.depth + 1});
+    }
+  }
+};
+
+// Triangles one primitive gives (from the accessor counts, before reading anything).
+uint64_t primitive_triangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  int accessor = prim.indices;
+  if (accessor < 0) {
+    auto it = prim.attributes.find("POSITION");
+    accessor = it == prim.attributes.end() ? -1 : it->second;
+  }
+  if (accessor < 0 || size_t(accessor) >= model.accessors.size()) return 0;
+  const uint64_t count = model.accessors[size_t(accessor)].count;
+  if (mode == TINYGLTF_MODE_TRIANGLES) return count / 3;
+  if (mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN) return count > 2 ? count - 2 : 0;
+  return 0;
+}
+
+uint64_t saturating_add(uint64_t a, uint64_t b) { return checked_add(a, b).value_or(UINT64_MAX); }
+
+// Checks the hierarchy below `roots` before anything is built: indices in range, no cycle, depth
+// at most kMaxGltfNodeDepth, at most kMaxGltfInstances node instances (a DAG whose nodes share
+// children is walked once per path: fan-out 2 over 40 levels is 2^40 instances), and the
+// instanced triangles within the memory budget. Counted per node once (memoised, iterative
+// post-order), so this costs O(nodes + edges) whatever the DAG multiplies out to.
+void check_hierarchy(const std::string& path, const tinygltf::Model& model, const std::vector<int>& roots) {
+  const auto& nodes = model.nodes;
+  auto check_index = [&](int index, const std::string& where) {
+    if (index < 0 || size_t(index) >= nodes.size())
+      fail("{}: malformed glTF: key '{}': node index {} out of range ({} nodes)", path, where, index, nodes.size());
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].mesh >= 0 && size_t(nodes[i].mesh) >= model.meshes.size())
+      fail("{}: malformed glTF: key 'nodes[{}].mesh': mesh index {} out of range", path, i, nodes[i].mesh);
+    for (int c : nodes[i].children) check_index(c, fmt::format("nodes[{}].children", i));
+  }
+  std::vector<uint64_t> mesh_triangles(model.meshes.size(), 0);
+  for (size_t m = 0; m < model.meshes.size(); ++m)
+    for (const auto& prim : model.meshes[m].primitives)
+      mesh_triangles[m] = saturating_add(mesh_triangles[m], primitive_triangles(model, prim));
+  // state: 0 unvisited, 1 on the current path, 2 done; instances/triangles of the subtree below.
+  std::vector<uint8_t> state(nodes.size(), 0);
+  std::vector<uint64_t> instances(nodes.size(), 0), triangles(nodes.size(), 0);
+  std::vector<uint32_t> height(nodes.size(), 0);
+  struct Frame {
+    int node;
+    size_t next_child;
+  };
+  std::vector<Frame> stack;
+  uint64_t total_instances = 0, total_triangles = 0;
+  for (int root : roots) {
+    check_index(root, "scenes.nodes");
+    if (state[size_t(root)] == 0) {
+      stack.push_back({root, 0});
+      state[size_t(root)] = 1;
+    }
+    while (!stack.empty()) {
+      Frame& f = stack.back();
+      const auto& n = nodes[size_t(f.node)];
+      if (stack.size() > kMaxGltfNodeDepth)
+        fail("{}: the node hierarchy is more than {} levels deep: refused", path, kMaxGltfNodeDepth);
+      if (f.next_child < n.children.size()) {
+        const int c = n.children[f.next_child++];
+        if (state[size_t(c)] == 1) fail("{}: malformed glTF: the node hierarchy has a cycle (through node {})", path, c);
+        if (state[size_t(c)] == 0) {
+          state[size_t(c)] = 1;
+          stack.push_back({c, 0});
+        }
+        continue;
       }
+      const size_t i = size_t(f.node);
+      uint64_t inst = 1, tris = n.mesh >= 0 ? mesh_triangles[size_t(n.mesh)] : 0;
+      uint32_t h = 0;
+      for (int c : n.children) {
+        inst = saturating_add(inst, instances[size_t(c)]);
+        tris = saturating_add(tris, triangles[size_t(c)]);
+        h = std::max(h, height[size_t(c)] + 1);
+      }
+      instances[i] = inst;
+      triangles[i] = tris;
+      height[i] = h;
+      state[i] = 2;
+      stack.pop_back();
     }
-    for (int child : n.children) node(child, world, depth + 1);
+    if (height[size_t(root)] + 1 > kMaxGltfNodeDepth)
+      fail("{}: the node hierarchy is more than {} levels deep: refused", path, kMaxGltfNodeDepth);
+    total_instances = saturating_add(total_instances, instances[size_t(root)]);
+    total_triangles = saturating_add(total_triangles, triangles[size_t(root)]);
+  }
+  if (total_instances > kMaxGltfInstances)
+    fail("{}: the node hierarchy instances {} nodes (nodes that share children are repeated once per path), more "
+         "than the {} allowed: refused",
+         path, total_instances == UINT64_MAX ? std::string("more than 2^64") : std::to_string(total_instances),
+         kMaxGltfInstances);
+  // About 64 bytes per instanced triangle while loading (3 corners, positions and normals, the
+  // material id and the merged copy).
+  const uint64_t bytes = checked_mul<uint64_t>(total_triangles, 64).value_or(UINT64_MAX);
+  require_memory(bytes, fmt::format("{}: {} instanced triangles", path, total_triangles));
+}
+
+// The glTF's buffers named by uri, by file identity, with the byteLength each declares: a buffer
+// file is read only up to that length (a 44-byte buffer whose uri names a 2.5 GB file is refused
+// before reading). The JSON is read with nlohmann first (a .glb's JSON chunk); anything it cannot
+// read is left to tinygltf to report.
+std::map<std::pair<uint64_t, uint64_t>, uint64_t> buffer_limits(const std::string& path, const std::string& bytes,
+                                                                 bool binary) {
+  std::map<std::pair<uint64_t, uint64_t>, uint64_t> limits;
+  std::string_view text = bytes;
+  if (binary) {
+    if (bytes.size() < 20) return limits;
+    uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, 4);
+    if (length > bytes.size() - 20) return limits;
+    text = std::string_view(bytes).substr(20, length);
+  }
+  nlohmann::json root = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return limits;
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  for (const auto& b : root["buffers"]) {
+    if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string() || !b.contains("byteLength") ||
+        !b["byteLength"].is_number())
+      continue;
+    const std::string uri = b["uri"].get<std::string>();
+    if (uri.rfind("data:", 0) == 0) continue;
+    const auto length = checked_cast<uint64_t>(b["byteLength"].get<double>());
+    const auto id = file_identity(dir.empty() ? uri : dir + "/" + uri);
+    if (!length || !id) continue;
+    auto [it, inserted] = limits.emplace(std::pair{id->device, id->inode}, *length);
+    if (!inserted) it->second = std::max(it->second, *length);
+  }
+  return limits;
+}
+
+// tinygltf's file and image callbacks: files through util/input_file.h, images checked before
+// decoding. Errors are kept (tinygltf only reports a bool) and thrown after it returns.
+struct GltfIo {
+  std::string path;
+  tinygltf::Model* model = nullptr;
+  std::map<std::pair<uint64_t, uint64_t>, uint64_t> buffer_limits;
+  std::string error;
+
+  static bool exists(const std::string& file, void*) { return file_identity(file).has_value(); }
+  static std::string expand(const std::string& file, void*) { return file; }  // no ~ or $VAR expansion
+  static bool read(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+    auto* io = static_cast<GltfIo*>(user);
+    try {
+      uint64_t cap = input_limit_bytes();
+      if (const auto id = file_identity(file)) {
+        auto it = io->buffer_limits.find({id->device, id->inode});
+        if (it != io->buffer_limits.end()) cap = it->second;
+      }
+      const std::string bytes = read_input_file(file, "glTF buffer or image file", cap);
+      out->assign(bytes.begin(), bytes.end());
+      return true;
+    } catch (const Error& e) {
+      if (io->error.empty()) io->error = e.what();
+      if (err) *err = e.what();
+      return false;
+    }
+  }
+  static bool write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "writing is not allowed while loading";
+    return false;
+  }
+  static bool image(tinygltf::Image* img, const int index, std::string* err, std::string* warn, int req_w, int req_h,
+                    const unsigned char* data, int size, void* user) {
+    auto* io = static_cast<GltfIo*>(user);
+    const std::string where = fmt::format("{}: images[{}]", io->path, index);
+    try {
+      if (img->bufferView >= 0) {
+        // tinygltf hands the bytes of the bufferView over without checking that it lies inside
+        // its buffer (it checked only the indices).
+        const auto& bv = io->model->bufferViews[size_t(img->bufferView)];
+        const auto& buf = io->model->buffers[size_t(bv.buffer)];
+        const auto end = checked_add(bv.byteOffset, bv.byteLength);
+        if (!end || *end > buf.data.size() || bv.byteLength > size_t(INT32_MAX))
+          fail("{}: bufferView {} (byteOffset {}, byteLength {}) lies outside buffer {} ({} bytes)", where,
+               img->bufferView, bv.byteOffset, bv.byteLength, bv.buffer, buf.data.size());
+      }
+      if (size <= 0) fail("{}: empty image data", where);
+      check_encoded_image(where, data, size_t(size), 0);
+    } catch (const Error& e) {
+      if (io->error.empty()) io->error = e.what();
+      if (err) *err = e.what();
+      return false;
+    }
+    return tinygltf::LoadImageData(img, index, err, warn, req_w, req_h, data, size, nullptr);
   }
 };
 
 }  // namespace
 
 Scene load_gltf(const std::string& path) {
-  require_readable_file(path, "glTF file");
+  const bool binary = lower_extension(path) == ".glb";
+  // tinygltf takes a 32-bit length.
+  const std::string bytes = read_input_file(path, "glTF file", std::min<uint64_t>(input_limit_bytes(), UINT32_MAX));
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  GltfIo io{path, &model, buffer_limits(path, bytes, binary), {}};
+  loader.SetFsCallbacks({&GltfIo::exists, &GltfIo::expand, &GltfIo::read, &GltfIo::write, &io});
+  loader.SetImageLoader(&GltfIo::image, &io);
   std::string err, warn;
-  bool binary = lower_extension(path) == ".glb";
-  bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                   : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                 unsigned(bytes.size()), base_dir)
+                   : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
+  if (!io.error.empty()) fail("{}: cannot load glTF: {}", path, io.error);
   if (!ok || !err.empty()) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     fail("{}: cannot load glTF (malformed file or missing buffer): {}", path, err.empty() ? "unknown error" : err);
@@ -254,15 +494,21 @@ Scene load_gltf(const std::string& path) {
   for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(convert_material(g, model.materials[i], i));
   Walker walker{g, scene, uint32_t(scene.materials.size())};
 
+  std::vector<int> roots;
   if (!model.scenes.empty()) {
     int s = model.defaultScene >= 0 && size_t(model.defaultScene) < model.scenes.size() ? model.defaultScene : 0;
-    for (int n : model.scenes[size_t(s)].nodes) walker.node(n, Affine{}, 0);
+    roots = model.scenes[size_t(s)].nodes;
   } else {
-    std::set<int> children;
-    for (const auto& n : model.nodes) children.insert(n.children.begin(), n.children.end());
+    std::vector<bool> is_child(model.nodes.size(), false);
+    for (const auto& n : model.nodes)
+      for (int c : n.children)
+        if (c >= 0 && size_t(c) < is_child.size()) is_child[size_t(c)] = true;
     for (size_t i = 0; i < model.nodes.size(); ++i)
-      if (!children.count(int(i))) walker.node(int(i), Affine{}, 0);
+      if (!is_child[i]) roots.push_back(int(i));
+    if (roots.empty() && !model.nodes.empty()) fail("{}: malformed glTF: the node hierarchy has a cycle", path);
   }
+  check_hierarchy(path, model, roots);
+  walker.walk(roots);
   if (walker.skipped_primitives > 0)
     log::warn("{}: ignored {} point/line primitives (only triangles are rendered)", path, walker.skipped_primitives);
   if (walker.used_default) scene.materials.push_back(default_material());

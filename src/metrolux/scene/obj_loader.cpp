@@ -1,6 +1,8 @@
 #include "metrolux/scene/obj_loader.h"
 
 #include "metrolux/scene/loader_util.h"
+#include "metrolux/scene/obj_check.h"
+#include "metrolux/util/input_file.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
@@ -9,7 +11,7 @@
 #include <cctype>
 #include <filesystem>
 #include <limits>
-#include <fstream>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -43,9 +45,9 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
 
 // Names listed on `mtllib` lines of the OBJ (read only when tinyobjloader reports that a material
 // file could not be loaded, to name it in the error).
-std::vector<std::string> mtllib_names(const std::string& path) {
+std::vector<std::string> mtllib_names(const std::string& bytes) {
   std::vector<std::string> names;
-  std::ifstream in(path);
+  std::istringstream in(bytes);
   std::string line;
   while (std::getline(in, line)) {
     std::istringstream ls(line);
@@ -56,53 +58,54 @@ std::vector<std::string> mtllib_names(const std::string& path) {
   return names;
 }
 
-// tinyobjloader reads a non-numeric coordinate such as "nan" or "inf" as 0, which would turn a
-// broken vertex into a plausible one. Returns the 0-based indices of `v` lines holding such a
-// token so that the loader can mark them non-finite (clean_mesh then drops their triangles).
-std::vector<size_t> nonfinite_vertex_lines(const std::string& path) {
-  std::vector<size_t> out;
-  std::string bytes = read_file_bytes(path);
-  auto lower = [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); };
-  bool suspicious = false;
-  for (size_t i = 0; i + 2 < bytes.size() && !suspicious; ++i) {
-    char a = lower(bytes[i]), b = lower(bytes[i + 1]), c = lower(bytes[i + 2]);
-    suspicious = (a == 'n' && b == 'a' && c == 'n') || (a == 'i' && b == 'n' && c == 'f');
-  }
-  if (!suspicious) return out;
-  std::istringstream in(bytes);
-  std::string line;
-  size_t vertex = 0;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string key;
-    if (!(ls >> key) || key != "v") continue;
-    bool bad = false;
-    for (std::string tok; ls >> tok;) {
-      for (auto& ch : tok) ch = lower(ch);
-      bad = bad || tok.find("nan") != std::string::npos || tok.find("inf") != std::string::npos;
+// Material libraries read through util/input_file.h (never a FIFO or a device, capped), each
+// failure kept to be named in the error.
+class SafeMtlReader : public tinyobj::MaterialReader {
+ public:
+  explicit SafeMtlReader(std::string dir) : dir_(std::move(dir)) {}
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* map, std::string* warn, std::string* err) override {
+    std::string text;
+    try {
+      text = read_input_file(dir_ + name, "MTL file", kMaxMtlBytes);
+    } catch (const Error& e) {
+      failures.emplace_back(e.what());
+      return false;
     }
-    if (bad) out.push_back(vertex);
-    ++vertex;
+    std::istringstream in(text);
+    tinyobj::LoadMtl(map, materials, &in, warn, err);
+    return true;
   }
-  return out;
-}
+  std::vector<std::string> failures;
+
+ private:
+  static constexpr uint64_t kMaxMtlBytes = uint64_t(1) << 28;
+  std::string dir_;
+};
 
 }  // namespace
 
 Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
-  require_readable_file(path, "OBJ file");
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  config.vertex_color = false;
-  config.mtl_search_path = std::filesystem::path(path).parent_path().string();
-  if (!config.mtl_search_path.empty()) config.mtl_search_path += "/";
-  tinyobj::ObjReader reader;
-  bool ok = reader.ParseFromFile(path, config);
-  const std::string& warning = reader.Warning();
-  if (!ok) fail("{}: cannot parse OBJ (malformed): {}", path, reader.Error());
+  // The bytes are read once, checked (scene/obj_check.h) and parsed from memory.
+  const std::string bytes = read_file_bytes(path, "OBJ file");
+  const ObjScan scan = check_obj(path, bytes);
+  std::string mtl_dir = std::filesystem::path(path).parent_path().string();
+  if (!mtl_dir.empty()) mtl_dir += "/";
+  SafeMtlReader mtl_reader(mtl_dir);
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warning, error;
+  std::istringstream obj_stream(bytes);
+  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &obj_stream,
+                                   options.use_mtl ? &mtl_reader : nullptr, /*triangulate=*/true,
+                                   /*default_vcols_fallback=*/false);
+  if (!ok) fail("{}: cannot parse OBJ (malformed): {}", path, error);
   if (options.use_mtl && warning.find("Failed to load material file") != std::string::npos) {
+    for (const auto& f : mtl_reader.failures)
+      if (f.find("not found") == std::string::npos) fail("{}: material library: {}", path, f);
     std::string listed;
-    for (const auto& n : mtllib_names(path)) listed += (listed.empty() ? "" : ", ") + n;
+    for (const auto& n : mtllib_names(bytes)) listed += (listed.empty() ? "" : ", ") + n;
     fail("{}: material library {} not found (missing MTL file next to the OBJ)", path,
          listed.empty() ? std::string("(unnamed)") : listed);
   }
@@ -110,18 +113,16 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
     fail("{}: malformed OBJ: a face has fewer than 3 vertices (truncated file?)", path);
   if (warning.find("invalid vertex index") != std::string::npos)
     fail("{}: malformed OBJ: a face references a vertex that does not exist (truncated file?)", path);
-  if (!reader.Error().empty()) log::warn("{}: {}", path, reader.Error());
+  if (!error.empty()) log::warn("{}: {}", path, error);
 
-  tinyobj::attrib_t attrib = reader.GetAttrib();
-  for (size_t v : nonfinite_vertex_lines(path))
+  for (size_t v : scan.nonfinite_vertices)
     if (3 * v + 2 < attrib.vertices.size()) attrib.vertices[3 * v] = std::numeric_limits<tinyobj::real_t>::quiet_NaN();
-  const auto& shapes = reader.GetShapes();
   const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3;
 
   Scene scene;
   scene.name = path;
-  const size_t n_mtl = options.use_mtl ? reader.GetMaterials().size() : 0;
-  for (size_t i = 0; i < n_mtl; ++i) scene.materials.push_back(mtl_to_material(reader.GetMaterials()[i], path));
+  const size_t n_mtl = options.use_mtl ? materials.size() : 0;
+  for (size_t i = 0; i < n_mtl; ++i) scene.materials.push_back(mtl_to_material(materials[i], path));
   const auto default_id = static_cast<uint32_t>(scene.materials.size());
   bool used_default = false;
 

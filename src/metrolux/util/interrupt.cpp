@@ -8,6 +8,7 @@ namespace metrolux {
 namespace {
 std::atomic<bool> g_interrupted{false};
 std::atomic<int> g_signal{0};
+std::atomic<int> g_loading{0};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free slots");
 struct sigaction g_previous_int, g_previous_term;
@@ -20,7 +21,13 @@ char g_paths[kSlots][kPathMax];
 std::atomic<int> g_slot_state[kSlots];
 
 extern "C" void on_signal(int sig) {
-  if (!g_interrupted.exchange(true)) {
+  const bool first = !g_interrupted.exchange(true);
+  if (first && g_loading.load() > 0) {
+    // Loading: nothing is done that could be written, so the first signal ends the process.
+    static const char message[] = "\nmetrolux: interrupted while loading: stopping\n";
+    ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
+    (void)ignored;
+  } else if (first) {
     g_signal.store(sig);
     static const char message[] =
         "\nmetrolux: interrupted: stopping and writing what is done "
@@ -69,6 +76,9 @@ void reset_interrupt_flag() {
   g_interrupted = false;
   g_signal = 0;
 }
+
+LoadingPhase::LoadingPhase() { g_loading.fetch_add(1); }
+LoadingPhase::~LoadingPhase() { g_loading.fetch_sub(1); }
 
 int register_temp_file(const char* path) {
   const size_t n = std::strlen(path);

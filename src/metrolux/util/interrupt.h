@@ -22,6 +22,18 @@ int interrupt_signal();
 // Clears the flag (tests; a command starting fresh).
 void reset_interrupt_flag();
 
+// While a LoadingPhase is alive (the command is reading its inputs: nothing is done yet that
+// could be written), the first SIGINT/SIGTERM already ends the process as a second one does
+// (temporary files removed, default action re-raised), instead of setting the flag that only
+// the solver and the image passes look at. Nestable; thread-safe.
+class LoadingPhase {
+ public:
+  LoadingPhase();
+  ~LoadingPhase();
+  LoadingPhase(const LoadingPhase&) = delete;
+  LoadingPhase& operator=(const LoadingPhase&) = delete;
+};
+
 // Temporary files the second signal removes before ending the process. register_temp_file()
 // copies `path` (up to 4095 bytes) into one of a few fixed slots and returns its slot, or -1 if
 // none is free or the path is too long (the file is then simply not cleaned up on abort);
