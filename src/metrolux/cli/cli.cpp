@@ -1,10 +1,12 @@
 #include "metrolux/cli/cli.h"
 
 #include "metrolux/cli/common.h"
+#include "metrolux/util/input_file.h"
 #include "metrolux/util/version.h"
 
 #include <cstdio>
 #include <exception>
+#include <new>
 
 namespace metrolux::cli {
 
@@ -37,6 +39,7 @@ int run(int argc, char** argv) {
     }
   }
   set_command_line(argc, argv);
+  clear_noted_input_files();  // the inputs of this command only (outputs are compared with them)
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -62,6 +65,10 @@ int run(int argc, char** argv) {
     return 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "metrolux: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "metrolux: error: out of memory (a memory estimate fell short; METROLUX_MEMORY_BUDGET "
+                         "sets the budget the checks use)\n");
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "metrolux: error: %s\n", e.what());

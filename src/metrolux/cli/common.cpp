@@ -1,6 +1,8 @@
 #include "metrolux/cli/common.h"
 
 #include "metrolux/util/atomic_file.h"
+#include "metrolux/util/checked.h"
+#include "metrolux/util/input_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +30,15 @@ const CLI::Validator FiniteNumber(
     },
     "NUMBER");
 
+const CLI::Validator FiniteFloat(
+    [](std::string& text) {
+      double v = 0;
+      if (!to_double(text, v) || !std::isfinite(v)) return "'" + text + "' is not a finite number";
+      if (!finite_as_float(v)) return "'" + text + "' is not finite as a 32-bit float (overflow: |value| must be at most 3.4e38)";
+      return std::string();
+    },
+    "NUMBER");
+
 const CLI::Validator NonEmpty(
     [](std::string& text) { return text.empty() ? std::string("empty value") : std::string(); }, "");
 
@@ -49,7 +60,7 @@ void add_bench_output_flags(CLI::App& app, bool& json, bool& quiet) {
 
 CLI::Option* add_vec3_option(CLI::App& app, const std::string& flag, std::vector<float>& values,
                              const std::string& help) {
-  return app.add_option(flag, values, help)->delimiter(',')->expected(3)->check(FiniteNumber)->type_name("X,Y,Z");
+  return app.add_option(flag, values, help)->delimiter(',')->expected(3)->check(FiniteFloat)->type_name("X,Y,Z");
 }
 
 void require_writable_path(const std::string& path, const std::string& option) {
@@ -59,6 +70,18 @@ void require_writable_path(const std::string& path, const std::string& option) {
   } catch (const Error& e) {
     usage_fail("{}: {}", option, e.what());
   }
+}
+
+void refuse_input_as_output(const std::string& path, const std::string& option, const std::vector<std::string>& inputs) {
+  const auto output = file_identity(path);
+  if (!output) return;
+  auto refuse = [&](const std::string& input) {
+    usage_fail("{} {}: this is the input {} (the same file): refused, an output never overwrites an input", option,
+               path, input);
+  };
+  for (const std::string& input : inputs)
+    if (file_identity(input) == output) refuse(input);
+  if (const auto input = same_file_as_input(path)) refuse(*input);
 }
 
 namespace {

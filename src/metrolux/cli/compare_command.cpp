@@ -34,6 +34,7 @@ int run_compare(const CompareArgs& a) {
     if (ext != ".png" && ext != ".exr" && ext != ".pfm")
       usage_fail("--error-image {}: unknown image extension '{}' (expected .png, .exr or .pfm)", a.error_image, ext);
     require_writable_path(a.error_image, "--error-image");
+    refuse_input_as_output(a.error_image, "--error-image", {a.test, a.reference});
   }
   const Image test = read_image(a.test);
   const Image reference = read_image(a.reference);

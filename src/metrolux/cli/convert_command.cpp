@@ -32,6 +32,7 @@ int run_convert(const ConvertArgs& a) {
   if (a.tonemap && out_ext != ".png")
     usage_fail("--tonemap is a display transform: only for a .png output (got {})", a.output);
   require_writable_path(a.output, "OUT");
+  refuse_input_as_output(a.output, "OUT", {a.input});
   Image image = read_image(a.input);
   PngOptions png;
   png.exposure = a.exposure;

@@ -15,6 +15,7 @@
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/scene/loader_util.h"
 #include "metrolux/solver/auto_patches.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
@@ -104,6 +105,32 @@ void validate_outputs(const RenderArgs& a) {
   }
 }
 
+// A camera that --eye/--target/--up placed is checked as options (exit 2, naming them); one the
+// scene placed as the scene's (scene/loader_util.h: check_scene_camera, exit 1, naming it).
+void check_camera_placement(const Camera& cam, const RenderArgs& a, const std::string& scene_name) {
+  if (a.eye.empty() && a.target.empty() && a.up.empty()) return check_scene_camera(cam, scene_name, "camera");
+  const Vec3 forward = cam.target - cam.eye;
+  if (!std::isfinite(length(forward)))
+    usage_fail("camera: --eye/--target: target - eye is not finite as a 32-bit float (overflow)");
+  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
+  if (!(length(cam.up) > 0) || !(length(cross(normalize(forward), normalize(cam.up))) >= 1e-4f))
+    usage_fail("camera: --up must not be zero or parallel to the view direction");
+  check_scene_camera(cam, scene_name, "camera");  // the size and field of view the scene gave
+}
+
+// Refuses (exit 2) an output that is an input: before loading the scene file itself, after
+// loading also every file the loaders read (meshes, material libraries, buffers, textures).
+void refuse_inputs_as_outputs(const RenderArgs& a) {
+  const std::vector<std::string> scene = {a.scene};
+  if (!a.no_image) {
+    refuse_input_as_output(a.output, "-o/--output", scene);
+    if (lower_extension(a.output) != ".exr")
+      for (const auto& name : a.aovs) refuse_input_as_output(layer_path(a.output, name), "--aov " + name, scene);
+  }
+  if (!a.stats.empty()) refuse_input_as_output(a.stats, "--stats", scene);
+  if (!a.bake.empty()) refuse_input_as_output(a.bake, "--bake", scene);
+}
+
 // The scene's camera (or a framing one) with the size and field of view the command line or the
 // scene's render block set.
 Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e) {
@@ -126,15 +153,7 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
   if (!a.target.empty()) cam.target = to_vec3(a.target);
   if (!a.up.empty()) cam.up = to_vec3(a.up);
   if (set("fov")) cam.fov_y_deg = e.fov;
-  Vec3 forward = cam.target - cam.eye;
-  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
-  if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
-    usage_fail("camera: --up must not be zero or parallel to the view direction");
-  if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
-    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", scene.name, cam.width,
-               cam.height, Camera::kSizeRange.text());
-  if (!Camera::kFovRange.contains(cam.fov_y_deg))
-    usage_fail("{}: the scene's camera has an unusable field of view {}", scene.name, cam.fov_y_deg);
+  check_camera_placement(cam, a, scene.name);
   return cam;
 }
 
@@ -182,6 +201,7 @@ int run_render(const RenderArgs& a) {
 
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
+  refuse_inputs_as_outputs(a);
   if (!a.eye.empty() && !a.target.empty() && to_vec3(a.eye) == to_vec3(a.target))
     usage_fail("camera: --eye and --target are the same point");
 
@@ -192,7 +212,12 @@ int run_render(const RenderArgs& a) {
 
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
-  Scene scene = load_scene(a.scene);
+  Scene scene;
+  {
+    const LoadingPhase loading;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
+    scene = load_scene(a.scene);
+  }
+  refuse_inputs_as_outputs(a);
   apply_light_options(scene, a.sky, a.lights);
   check_scene_lighting(scene);
   record.timings.load = seconds_since(t0);

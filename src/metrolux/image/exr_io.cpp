@@ -3,6 +3,7 @@
 #include "metrolux/image/formats.h"
 #include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/input_file.h"
 #include "metrolux/util/memory_budget.h"
 
 #include <OpenEXR/ImfChannelList.h>
@@ -104,6 +105,7 @@ void write_exr(const Image& image, const std::string& path, const ImageMetadata&
 }
 
 Image read_exr(const std::string& path) {
+  check_input_file(path, "EXR image");  // a regular file (never a FIFO or a device), noted as an input
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();

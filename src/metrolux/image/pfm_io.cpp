@@ -4,6 +4,7 @@
 #include "metrolux/image/formats.h"
 #include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/input_file.h"
 #include "metrolux/util/memory_budget.h"
 
 #include <bit>
@@ -62,6 +63,7 @@ std::string encode_pfm(const Image& image) {
 void write_pfm(const Image& image, const std::string& path) { write_file_atomically(path, encode_pfm(image)); }
 
 Image read_pfm(const std::string& path) {
+  check_input_file(path, "PFM image");  // a regular file (never a FIFO or a device), noted as an input
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot open '{}' for reading", path);
   std::string magic = token(in);
@@ -75,8 +77,11 @@ Image read_pfm(const std::string& path) {
   double scale = std::strtod(scale_text.c_str(), &end);
   if (scale_text.empty() || *end != '\0' || !std::isfinite(scale) || scale == 0)
     fail("malformed PFM header in '{}': bad scale '{}'", path, scale_text.substr(0, 32));
-  // Exactly one whitespace character separates the header from the data.
-  if (!std::isspace(in.get())) fail("malformed PFM header in '{}': no whitespace after the scale", path);
+  // One whitespace character separates the header from the data; a CRLF line end (a header
+  // written on Windows) counts as one, else the data would be read one byte off.
+  const int separator = in.get();
+  if (!std::isspace(separator)) fail("malformed PFM header in '{}': no whitespace after the scale", path);
+  if (separator == '\r' && in.peek() == '\n') in.get();
   bool file_little = scale < 0;
 
   // The header's claim is checked against the file before anything is allocated.

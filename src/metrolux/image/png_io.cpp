@@ -2,6 +2,8 @@
 #include "metrolux/image/formats.h"
 #include "metrolux/util/atomic_file.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/image_claim.h"
+#include "metrolux/util/input_file.h"
 
 #include <png.h>
 
@@ -65,6 +67,7 @@ void write_png(const Image& image, const std::string& path, const PngOptions& op
 }
 
 Image read_png(const std::string& path) {
+  const uint64_t file_bytes = check_input_file(path, "PNG image");  // never a FIFO or a device
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str())) {
@@ -78,6 +81,22 @@ Image read_png(const std::string& path) {
   if (png.width == 0 || png.height == 0 || static_cast<unsigned long long>(png.width) * png.height > (1ull << 31)) {
     png_image_free(&png);
     fail("cannot read PNG '{}': bad size {}x{}", path, png.width, png.height);
+  }
+  // The header's claim against the file's size and the memory budget before any allocation.
+  ImageClaim claim;
+  claim.file = path;
+  claim.format = "PNG";
+  claim.width = png.width;
+  claim.height = png.height;
+  claim.channels = 3;
+  claim.file_bytes = file_bytes;
+  claim.max_pixels_per_byte = kPngPixelsPerByte;
+  claim.extra_bytes_per_pixel = sizeof(Rgb);
+  try {
+    check_image_claim(claim);
+  } catch (const Error&) {
+    png_image_free(&png);
+    throw;
   }
   std::vector<uint8_t> data(PNG_IMAGE_SIZE(png));
   if (!png_image_finish_read(&png, nullptr, data.data(), 0, nullptr)) {

@@ -248,9 +248,7 @@ struct Walker {
     } else {
       c.width = 512;
     }
-    if (!std::isfinite(c.eye.x + c.eye.y + c.eye.z) || !std::isfinite(c.target.x + c.target.y + c.target.z) ||
-        !(length(cross(c.target - c.eye, c.up)) > 0))
-      fail("{}: key 'nodes': the node carrying camera {} has a degenerate or non-finite transform", g.path, n.camera);
+    check_scene_camera(c, g.path, key + " (through the transform of the node carrying it)");
     scene.camera = c;
     scene.has_camera = true;
   }
@@ -455,7 +453,7 @@ struct GltfIo {
                img->bufferView, bv.byteOffset, bv.byteLength, bv.buffer, buf.data.size());
       }
       if (size <= 0) fail("{}: empty image data", where);
-      check_encoded_image(where, data, size_t(size), 0);
+      check_encoded_image(where, data, size_t(size), 4);  // tinygltf decodes to RGBA
     } catch (const Error& e) {
       if (io->error.empty()) io->error = e.what();
       if (err) *err = e.what();

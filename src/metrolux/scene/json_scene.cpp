@@ -24,7 +24,7 @@ void apply_override(Material& m, const json& o, const Where& w) {
   if (o.contains("ks")) m.ks = rgb(o["ks"], w / "ks");
   if (o.contains("emission")) m.Le = rgb(o["emission"], w / "emission");
   if (o.contains("Le")) m.Le = rgb(o["Le"], w / "Le");
-  if (o.contains("exponent")) m.exponent = float(number(o["exponent"], w / "exponent"));
+  if (o.contains("exponent")) m.exponent = real_in(o["exponent"], w / "exponent", kExponentRange);
   if (o.contains("two_sided_emission")) m.two_sided_emission = boolean(o["two_sided_emission"], w / "two_sided_emission");
 }
 
@@ -85,13 +85,10 @@ Camera parse_camera(const json& c, const Where& w) {
   cam.eye = vec3(c["eye"], w / "eye");
   cam.target = vec3(c["target"], w / "target");
   if (c.contains("up")) cam.up = vec3(c["up"], w / "up");
-  if (c.contains("fov")) cam.fov_y_deg = float(number(c["fov"], w / "fov"));
-  if (c.contains("width")) cam.width = int(integer(c["width"], w / "width"));
-  if (c.contains("height")) cam.height = int(integer(c["height"], w / "height"));
-  if (cam.width <= 0 || cam.height <= 0 || !(cam.fov_y_deg > 0 && cam.fov_y_deg < 180))
-    fail("{}: key '{}': camera needs width, height > 0 and 0 < fov < 180", w.file, w.key);
-  if (!(length(cam.target - cam.eye) > 0) || !(length(cross(cam.target - cam.eye, cam.up)) > 0))
-    fail("{}: key '{}': camera eye equals target or up is parallel to the view direction", w.file, w.key);
+  if (c.contains("fov")) cam.fov_y_deg = real_in(c["fov"], w / "fov", Camera::kFovRange);
+  if (c.contains("width")) cam.width = int(integer_in(c["width"], w / "width", 1, Camera::kMaxImageSize));
+  if (c.contains("height")) cam.height = int(integer_in(c["height"], w / "height", 1, Camera::kMaxImageSize));
+  check_scene_camera(cam, w.file, w.key);
   return cam;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Small helpers shared by the scene loaders: file checks, extensions, default material.
 #include "metrolux/material/material.h"
+#include "metrolux/scene/camera.h"
+#include "metrolux/util/bound.h"
 #include "metrolux/util/path.h"  // lower_extension
 
 #include <string>
@@ -21,5 +23,15 @@ std::string resolve_relative(const std::string& base_file, const std::string& re
 // primitives without material): diffuse grey kd = 0.75.
 inline constexpr float kDefaultGrey = 0.75f;
 Material default_material(const std::string& name = "default");
+
+// The Phong exponents a scene file may give: an MTL's Ns is clamped into it, a JSON exponent
+// outside it is refused (3e38 would give NaN samples).
+inline constexpr Bound<float> kExponentRange{0.0f, 10000.0f};
+
+// Throws Error "<file>: key '<key>': <what is wrong>" unless a camera read from a scene file is
+// usable: eye, target and up finite, target - eye finite and non-zero, up neither zero nor
+// parallel to the view direction, width and height in Camera::kSizeRange, the vertical field of
+// view in Camera::kFovRange.
+void check_scene_camera(const Camera& cam, const std::string& file, const std::string& key);
 
 }  // namespace metrolux

@@ -5,6 +5,7 @@
 #include "metrolux/scene/loader_util.h"
 #include "metrolux/scene/obj_loader.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/image_claim.h"
 #include "metrolux/util/log.h"
 
 #include <tiny_gltf.h>
@@ -24,8 +25,10 @@ float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c 
 std::optional<Rgb> mean_texel_of_file(const std::string& file) {
   std::string bytes;
   try {
-    bytes = read_file_bytes(file);
-  } catch (const Error&) {
+    bytes = read_file_bytes(file, "texture");  // never a FIFO or a device, capped
+    check_encoded_image(file, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 4);
+  } catch (const Error& e) {
+    log::warn("{}", e.what());
     return std::nullopt;
   }
   tinygltf::Image img;
@@ -293,15 +296,15 @@ struct Importer {
     if (c.contains("resolution")) {
       const json& r = c["resolution"];
       if (r.is_number()) {
-        cam.width = cam.height = int(integer(r, w / "resolution"));
+        cam.width = cam.height = int(integer_in(r, w / "resolution", 1, Camera::kMaxImageSize));
       } else {
         if (!r.is_array() || r.size() != 2) type_error(w / "resolution", "a number or [width, height]", r);
-        cam.width = int(integer(r[0], w / "resolution"));
-        cam.height = int(integer(r[1], w / "resolution"));
+        cam.width = int(integer_in(r[0], w / "resolution", 1, Camera::kMaxImageSize));
+        cam.height = int(integer_in(r[1], w / "resolution", 1, Camera::kMaxImageSize));
       }
     }
-    if (cam.width <= 0 || cam.height <= 0) fail("{}: key '{}': resolution must be positive", path, (w / "resolution").key);
-    double fov_x = c.contains("fov") ? number(c["fov"], w / "fov") : 60.0;
+    // The horizontal field of view, degrees, in the same open range as ours.
+    const double fov_x = c.contains("fov") ? real_in(c["fov"], w / "fov", Camera::kFovRange) : 60.0;
     // Tungsten's fov spans the image width; ours is vertical.
     double t = std::tan(0.5 * fov_x * std::numbers::pi / 180.0) * double(cam.height) / double(cam.width);
     cam.fov_y_deg = float(2.0 * std::atan(t) * 180.0 / std::numbers::pi);
@@ -313,6 +316,7 @@ struct Importer {
     }
     if (c.contains("type") && c["type"].is_string() && c["type"].get<std::string>() != "pinhole")
       log::warn("{}: camera type '{}' imported as a pinhole camera", path, c["type"].get<std::string>());
+    check_scene_camera(cam, path, w.key);
     scene.camera = cam;
     scene.has_camera = true;
   }
