@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(obj ply gltf json tungsten texture exr pfm options)
+((${#targets[@]})) || targets=(obj ply gltf json tungsten texture exr pfm options nodes camera)
 
 cmake --preset fuzz >/dev/null || exit 1
 cmake --build --preset fuzz -j2 >/dev/null || { echo "fuzz build failed"; exit 1; }
@@ -24,7 +24,11 @@ printf '%-9s %12s %8s %8s\n' target executions corpus crashes
 for t in "${targets[@]}"; do
   work=build/fuzz/corpus/$t findings=build/fuzz/findings/$t log=build/fuzz/fuzz_$t.log
   mkdir -p "$work" "$findings"
-  build/fuzz/tests/fuzz/fuzz_"$t" "$work" tests/fuzz/corpus/"$t" -max_total_time="$seconds" -timeout=10 \
+  # Dictionary: tests/fuzz/dict/numbers.dict plus the target's own (tungsten and texture share json's).
+  dict=build/fuzz/fuzz_$t.dict
+  own=$t; [[ $t == tungsten || $t == texture || $t == camera ]] && own=json; [[ $t == nodes ]] && own=gltf
+  cat tests/fuzz/dict/numbers.dict $( [[ -f tests/fuzz/dict/$own.dict ]] && echo tests/fuzz/dict/$own.dict ) >"$dict"
+  build/fuzz/tests/fuzz/fuzz_"$t" "$work" tests/fuzz/corpus/"$t" -dict="$dict" -max_total_time="$seconds" -timeout=10 \
     -rss_limit_mb=4096 -malloc_limit_mb=4096 -max_len=16384 -close_fd_mask=3 -print_final_stats=1 \
     -artifact_prefix="$findings/" >"$log" 2>&1
   rc=$?

@@ -43,6 +43,21 @@ const std::map<std::string, bool>& expected_outcomes() {
       {"exr/window_20000.exr", false},           {"exr/window_46340.exr", false},
       {"pfm/rgb_2x2.pfm", true},                 {"pfm/grey_big_endian.pfm", true},
       {"pfm/claims_32768.pfm", false},           {"pfm/truncated.pfm", false},
+      // Issue 27: offsets and counts near 2^64, 2^62 and 2^32, DAGs and cycles, floats beyond
+      // float range, a CRLF PFM header, a PNG claiming 30000x30000.
+      {"gltf/accessor_end_wraps_2e64.gltf", false}, {"gltf/accessor_count_2e62.gltf", false},
+      {"gltf/image_view_outside_buffer.gltf", false}, {"gltf/dag_fanout2_40.gltf", false},
+      {"gltf/dag_fanout2_10.gltf", true},           {"gltf/node_cycle.gltf", false},
+      {"obj/index_2e32_plus_3.obj", false},         {"obj/face_1100_corners.obj", false},
+      {"json/camera_width_2e32_plus_16.json", false}, {"json/camera_fov_180.json", false},
+      {"json/integer_2e64.json", false},            {"json/exponent_3e38.json", false},
+      {"json/vertex_1e39.json", false},             {"tungsten/fov_1e300.json", false},
+      {"tungsten/resolution_2e32_plus_16.json", false}, {"tungsten/camera_same_point.json", false},
+      {"texture/claims_30000x30000.png", true},  // refused before decoding: a warning (0.5 grey)
+      {"pfm/crlf_header.pfm", true},
+      {"nodes/single.bin", true},                   {"nodes/chain_8.bin", true},
+      {"nodes/dag_fanout2_40.bin", false},          {"nodes/cycle_3.bin", false},
+      {"nodes/self_loop.bin", false},
   };
   return m;
 }

@@ -7,10 +7,12 @@
 
 #include <csignal>
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,6 +57,12 @@ struct TimedSignal {
   std::string after_stderr;
 };
 
+// An address-space limit (RLIMIT_AS, bytes) for the children run_metrolux forks; 0: none.
+inline uint64_t& child_address_space_limit() {
+  static uint64_t bytes = 0;
+  return bytes;
+}
+
 // Runs metrolux with args, sending `signals` in order; a child still running after
 // timeout_seconds is killed (SIGKILL; the result then has signal == SIGKILL). `last_signal_at`,
 // if given, receives the seconds since start when the last signal was sent.
@@ -89,6 +97,10 @@ inline CliResult run_metrolux_signals(const std::vector<std::string>& args, cons
     argv.push_back(nullptr);
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
+    if (const uint64_t limit = child_address_space_limit()) {
+      const struct rlimit as{limit, limit};
+      setrlimit(RLIMIT_AS, &as);
+    }
     execv(binary.c_str(), argv.data());
     _exit(127);
   }

@@ -16,6 +16,14 @@
 //   texture   "fuzz_tex.png": the bytes of an albedo texture of a fixed Tungsten scene (image
 //             decoding through stb_image)
 //   exr, pfm  "fuzz.exr" / "fuzz.pfm" through read_image()
+//   nodes     a glTF node hierarchy (the node walk): byte 0 gives the node count (1 + b % 64),
+//             each following pair of bytes (parent, child) an edge (mod the count, so cycles,
+//             shared children and deep chains all occur); every node carries the one-triangle
+//             mesh, the roots are the nodes no edge points to; "nodes.gltf"
+//   camera    the arguments of `metrolux render cam.json --dry-run`, where cam.json is a lit quad
+//             whose "camera" object is the first line of the input verbatim (eye, target, up,
+//             fov, width, height as the fuzzer writes them) and the other lines are options
+//             (--eye, --fov, ...): the scene's camera checks and the command line's together
 //   options   the input split at NUL bytes (or newlines if there is no NUL) into the arguments of
 //             `metrolux render ARGS --dry-run`, run by cli::run (any exit code but a crash)
 #include "metrolux/cli/cli.h"
@@ -36,7 +44,7 @@
 
 namespace metrolux::fuzz {
 
-enum class Target { obj, ply, gltf, json, tungsten, texture, exr, pfm, options };
+enum class Target { obj, ply, gltf, json, tungsten, texture, exr, pfm, options, nodes, camera };
 
 inline const char* target_name(Target t) {
   switch (t) {
@@ -49,13 +57,16 @@ inline const char* target_name(Target t) {
     case Target::exr: return "exr";
     case Target::pfm: return "pfm";
     case Target::options: return "options";
+    case Target::nodes: return "nodes";
+    case Target::camera: return "camera";
   }
   return "?";
 }
 
 inline const std::vector<Target>& all_targets() {
-  static const std::vector<Target> targets = {Target::obj,     Target::ply, Target::gltf, Target::json,   Target::tungsten,
-                                              Target::texture, Target::exr, Target::pfm,  Target::options};
+  static const std::vector<Target> targets = {Target::obj,     Target::ply,   Target::gltf,    Target::json,
+                                              Target::tungsten, Target::texture, Target::exr,   Target::pfm,
+                                              Target::options,  Target::nodes,   Target::camera};
   return targets;
 }
 
@@ -148,6 +159,54 @@ inline void run_options(std::string_view bytes) {
   std::filesystem::current_path(cwd);
 }
 
+// The glTF text of the `nodes` target's input (see the header comment).
+inline std::string nodes_gltf(std::string_view bytes) {
+  const size_t n = bytes.empty() ? 1 : 1 + static_cast<unsigned char>(bytes[0]) % 64;
+  std::vector<std::vector<size_t>> children(n);
+  std::vector<bool> is_child(n, false);
+  for (size_t i = 1; i + 1 < bytes.size(); i += 2) {
+    const size_t parent = static_cast<unsigned char>(bytes[i]) % n, child = static_cast<unsigned char>(bytes[i + 1]) % n;
+    children[parent].push_back(child);
+    is_child[child] = true;
+  }
+  std::string nodes, roots;
+  for (size_t i = 0; i < n; ++i) {
+    // (Appended piece by piece: g++ 12's -Wrestrict misfires on "literal" + std::string.)
+    if (i) nodes += ',';
+    nodes += "{\"mesh\":0,\"children\":[";
+    for (size_t k = 0; k < children[i].size(); ++k) {
+      if (k) nodes += ',';
+      nodes += std::to_string(children[i][k]);
+    }
+    nodes += "]}";
+    if (!is_child[i]) {
+      if (!roots.empty()) roots += ',';
+      roots += std::to_string(i);
+    }
+  }
+  return R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)"
+         R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[)" +
+         nodes + R"(],"scenes":[{"nodes":[)" + roots + "]}]}";
+}
+
+inline void run_camera(std::string_view bytes) {
+  std::string_view first, rest;
+  const size_t newline = bytes.find('\n');
+  first = bytes.substr(0, newline);
+  rest = newline == std::string_view::npos ? std::string_view{} : bytes.substr(newline + 1);
+  put_file("cam.json", std::string(R"({"meshes":[{"file":"fuzz_mesh.obj"}],"emitters":[{"corner":[0,0,2],)"
+                                   R"("edge1":[0,1,0],"edge2":[1,0,0],"radiance":5}],"camera":)") +
+                           std::string(first) + "}");
+  std::string options = "cam.json";
+  if (!rest.empty()) {
+    options += '\n';
+    options.append(rest);
+  }
+  run_options(options);
+}
+
 // Runs one input through `target`. Returns true if it loaded, false if it failed with
 // metrolux::Error; anything else escapes (a finding).
 inline bool run_one(Target target, const uint8_t* data, size_t size) {
@@ -184,6 +243,8 @@ inline bool run_one(Target target, const uint8_t* data, size_t size) {
       case Target::exr: read_image(put_file("fuzz.exr", bytes)); return true;
       case Target::pfm: read_image(put_file("fuzz.pfm", bytes)); return true;
       case Target::options: run_options(bytes); return true;
+      case Target::nodes: load_scene(put_file("nodes.gltf", nodes_gltf(bytes))); return true;
+      case Target::camera: run_camera(bytes); return true;
     }
   } catch (const Error&) {
     return false;

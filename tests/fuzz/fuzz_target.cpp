@@ -1,5 +1,5 @@
-// One libFuzzer target: METROLUX_FUZZ_TARGET (obj, ply, gltf, json, tungsten, texture, exr, pfm
-// or options) names the parser; tests/fuzz/CMakeLists.txt builds one executable per parser.
+// One libFuzzer target: METROLUX_FUZZ_TARGET (obj, ply, gltf, json, tungsten, texture, exr, pfm,
+// options, nodes or camera) names the parser; tests/fuzz/CMakeLists.txt builds one executable per parser.
 // See fuzz_entry.h for how an input is fed and what counts as a finding.
 #include "fuzz_entry.h"
 

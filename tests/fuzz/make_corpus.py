@@ -183,3 +183,70 @@ for name, args in [("defaults", []), ("time_1e30", ["--time", "1e30"]),
                    ("outputs", ["-o", "out.png", "--stats", "s.json", "--bake", "b.glb"]),
                    ("unwritable", ["-o", "/sys/o.png"]), ("room", ["room", "--patches", "200", "--chains", "3"])]:
     put("options", name + ".txt", "\0".join(args) if any(a == "" for a in args) else "\n".join(args))
+
+# ---- issue 27: limits before reading, checked arithmetic, walks that cannot blow up -----------
+tri = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+def gltf27(views=None, accessors=None, nodes=None, **extra):
+    import base64
+    g = {"asset": {"version": "2.0"},
+         "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," + base64.b64encode(tri).decode()}],
+         "bufferViews": views or [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
+         "accessors": accessors or [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+         "nodes": nodes or [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}
+    g.update(extra)
+    return json.dumps(g)
+put("gltf", "accessor_end_wraps_2e64.gltf", gltf27(
+    views=[{"buffer": 0, "byteOffset": 0, "byteLength": 36, "byteStride": 12}],
+    accessors=[{"bufferView": 0, "componentType": 5126, "count": 2**64 // 12 + 2, "type": "VEC3"}]))
+put("gltf", "accessor_count_2e62.gltf", gltf27(
+    accessors=[{"bufferView": 0, "componentType": 5126, "count": 2**62, "type": "VEC3"}]))
+put("gltf", "image_view_outside_buffer.gltf", gltf27(
+    views=[{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 10**8, "byteLength": 100}],
+    images=[{"bufferView": 1, "mimeType": "image/png"}]))
+put("gltf", "dag_fanout2_40.gltf", gltf27(nodes=[{"children": [i + 1, i + 1]} for i in range(40)] + [{"mesh": 0}]))
+put("gltf", "dag_fanout2_10.gltf", gltf27(nodes=[{"children": [i + 1, i + 1]} for i in range(10)] + [{"mesh": 0}]))
+put("gltf", "node_cycle.gltf", gltf27(nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}]))
+put("obj", "index_2e32_plus_3.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967299\n")
+put("obj", "face_1100_corners.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3" * 366 + " 1 2\n")
+put("json", "camera_width_2e32_plus_16.json", json.dumps({"meshes": [{"file": "fuzz_mesh.obj"}],
+    "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "width": 2**32 + 16, "height": 16}}))
+put("json", "camera_fov_180.json", json.dumps({"meshes": [{"file": "fuzz_mesh.obj"}],
+    "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 180}}))
+put("json", "integer_2e64.json", '{"meshes": [{"file": "fuzz_mesh.obj"}], "camera": {"eye": [0, 0, 5], '
+    '"target": [0, 0, 0], "width": 18446744073709551615}}')
+put("json", "exponent_3e38.json", json.dumps({"meshes": [{"file": "fuzz_mesh.obj", "material": {"exponent": 3e38}}]}))
+put("json", "vertex_1e39.json", '{"meshes": [{"file": "fuzz_mesh.obj", "transform": {"translate": [1e39, 0, 0]}}]}')
+tscene = lambda cam: json.dumps({"bsdfs": [{"name": "w", "type": "lambert", "albedo": 0.5}],
+                                 "primitives": [{"type": "quad", "bsdf": "w", "emission": 5}], "camera": cam})
+put("tungsten", "fov_1e300.json", tscene({"fov": 1e300, "resolution": 64}))
+put("tungsten", "resolution_2e32_plus_16.json", tscene({"resolution": [2**32 + 16, 64]}))
+put("tungsten", "camera_same_point.json", tscene({"transform": {"position": [1, 2, 3], "look_at": [1, 2, 3]}}))
+def chunk27(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+# 68 bytes whose header claims 30000x30000 RGB (2.7 GB decoded).
+put("texture", "claims_30000x30000.png", b"\x89PNG\r\n\x1a\n"
+    + chunk27(b"IHDR", struct.pack(">IIBBBBB", 30000, 30000, 8, 2, 0, 0, 0))
+    + chunk27(b"IDAT", zlib.compress(b"\0" * 10)) + chunk27(b"IEND", b""))
+put("pfm", "crlf_header.pfm", b"PF\r\n2 1\r\n-1.0\r\n" + struct.pack("<6f", 1, 2, 3, 4, 5, 6))
+for name, args in [("eye_1e39", ["--eye", "1e39,0,0"]), ("eye_target_overflow", ["--eye", "3e38,0,0", "--target", "-3e38,0,0"]),
+                   ("width_2e32_plus_16", ["--width", "4294967312"]), ("fov_1e300", ["--fov", "1e300"])]:
+    put("options", name + ".txt", "\n".join(args))
+
+# ---- node walk (fuzz_nodes: byte 0 -> 1 + b % 64 nodes, then (parent, child) byte pairs) -------
+put("nodes", "single.bin", bytes([0]))
+put("nodes", "chain_8.bin", bytes([7] + [x for i in range(7) for x in (i, i + 1)]))
+put("nodes", "dag_fanout2_40.bin", bytes([40] + [x for i in range(40) for x in (i, i + 1, i, i + 1)]))
+put("nodes", "cycle_3.bin", bytes([2, 0, 1, 1, 2, 2, 0]))
+put("nodes", "self_loop.bin", bytes([1, 0, 1, 1, 1]))  # 0 -> 1 -> 1 -> ...
+
+# ---- camera (fuzz_camera: line 1 is the scene's "camera" object, the rest options) -----------
+for name, text in [("plain", '{"eye":[0,0,5],"target":[0,0,0]}'),
+                   ("width_2e32_plus_16", '{"eye":[0,0,5],"target":[0,0,0],"width":4294967312}'),
+                   ("eye_1e39", '{"eye":[1e39,0,0],"target":[0,0,0]}'),
+                   ("same_point", '{"eye":[0,0,5],"target":[0,0,5]}'),
+                   ("up_parallel", '{"eye":[0,0,5],"target":[0,0,0],"up":[0,0,1]}'),
+                   ("fov_1e300", '{"eye":[0,0,5],"target":[0,0,0],"fov":1e300}'),
+                   ("option_eye_1e39", '{"eye":[0,0,5],"target":[0,0,0]}\n--eye\n1e39,0,0'),
+                   ("option_overflow", '{"eye":[0,0,5],"target":[0,0,0]}\n--eye\n3e38,0,0\n--target\n-3e38,0,0')]:
+    put("camera", name + ".txt", text)

@@ -30,5 +30,10 @@ inline std::string large_scene_missing(const std::string& relative) {
   } while (0)
 
 inline std::string source_dir() { return METROLUX_SOURCE_DIR; }
-inline std::string metrolux_binary() { return METROLUX_BINARY; }
+// The binary the CLI tests run: METROLUX_TEST_BINARY if set (e.g. an older build, to see which
+// tests fail on it), else the one this build made.
+inline std::string metrolux_binary() {
+  const char* other = std::getenv("METROLUX_TEST_BINARY");
+  return other && *other ? other : METROLUX_BINARY;
+}
 }  // namespace metrolux::test

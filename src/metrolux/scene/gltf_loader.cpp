@@ -276,6 +276,21 @@ struct Walker {
   }
 };
 
+// Every accessor a triangle primitive reads (POSITION, NORMAL, indices) lies inside its buffer
+// view and buffer (view_of, overflow-checked), before the hierarchy's size is estimated from
+// their counts and before anything is read.
+void check_accessors(const GltfContext& g) {
+  for (const auto& mesh : g.model.meshes)
+    for (const auto& prim : mesh.primitives) {
+      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+      if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+        continue;
+      for (const char* attribute : {"POSITION", "NORMAL"})
+        if (auto it = prim.attributes.find(attribute); it != prim.attributes.end()) view_of(g, it->second, attribute);
+      if (prim.indices >= 0) view_of(g, prim.indices, "indices");
+    }
+}
+
 // Triangles one primitive gives (from the accessor counts, before reading anything).
 uint64_t primitive_triangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
@@ -505,6 +520,7 @@ Scene load_gltf(const std::string& path) {
       if (!is_child[i]) roots.push_back(int(i));
     if (roots.empty() && !model.nodes.empty()) fail("{}: malformed glTF: the node hierarchy has a cycle", path);
   }
+  check_accessors(g);
   check_hierarchy(path, model, roots);
   walker.walk(roots);
   if (walker.skipped_primitives > 0)

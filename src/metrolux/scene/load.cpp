@@ -10,7 +10,10 @@
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
+#include <numbers>
 
 namespace metrolux {
 namespace {
@@ -19,6 +22,35 @@ std::string builtin_list() {
   std::string s;
   for (const auto& n : builtin_scene_names()) s += (s.empty() ? "" : ", ") + n;
   return s;
+}
+
+// The largest emitted power (pi x radiance x area, summed per material) a scene may have: finite
+// as a float with 2^16 to spare for the solver's sums (FLT_MAX / 2^16 = 5.2e33).
+constexpr double kMaxEmittedPower = double(std::numeric_limits<float>::max()) / 65536.0;
+
+// Throws Error "<spec>: material 'M': ... overflow" if an emitter's power is beyond
+// kMaxEmittedPower (a radiance of 3e38, finite as a float, times an area of 10 is not; the
+// solver would find no patch with a finite power to shoot from).
+void check_emitted_power(const Scene& scene, const std::string& spec) {
+  std::vector<double> area(scene.materials.size(), 0.0);
+  const auto& mesh = scene.mesh;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const uint32_t id = mesh.material_ids[t];
+    if (id >= area.size() || !scene.materials[id].is_emissive()) continue;
+    const auto& tri = mesh.triangles[t];
+    const Vec3 a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
+    const double e0[3] = {double(b.x) - a.x, double(b.y) - a.y, double(b.z) - a.z};
+    const double e1[3] = {double(c.x) - a.x, double(c.y) - a.y, double(c.z) - a.z};
+    const double n[3] = {e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]};
+    area[id] += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  for (size_t m = 0; m < area.size(); ++m) {
+    const Material& mat = scene.materials[m];
+    const double power = std::numbers::pi * double(max_component(mat.Le)) * area[m];
+    if (!(power <= kMaxEmittedPower))
+      fail("{}: material '{}': radiance {} over an area of {:.4g} emits {:.4g} W, beyond {:.2g}: refused (float "
+           "overflow in the solver)", spec, mat.name, max_component(mat.Le), area[m], power, kMaxEmittedPower);
+  }
 }
 
 }  // namespace
@@ -52,6 +84,7 @@ Scene load_scene(const std::string& spec) {
     if (id >= scene.materials.size())
       fail("{}: internal error: material id {} out of range ({} materials)", spec, id, scene.materials.size());
   for (auto& m : scene.materials) enforce_energy_conservation(m, spec);
+  check_emitted_power(scene, spec);
   return scene;
 }
 

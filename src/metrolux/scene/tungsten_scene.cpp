@@ -21,11 +21,14 @@ using namespace json_util;
 float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 // Mean linear RGB of an sRGB-encoded image file, decoded by stb_image through tinygltf's image
-// callback; nullopt if it cannot be read or decoded.
+// callback; nullopt if it does not exist or cannot be decoded.
 std::optional<Rgb> mean_texel_of_file(const std::string& file) {
-  std::string bytes;
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return std::nullopt;
+  // A FIFO, a device, a directory or a file beyond the input limit is refused (Error), not
+  // read; an image stb cannot decode, or whose header claims more than it can hold, is a warning.
+  const std::string bytes = read_file_bytes(file, "texture");
   try {
-    bytes = read_file_bytes(file, "texture");  // never a FIFO or a device, capped
     check_encoded_image(file, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 4);
   } catch (const Error& e) {
     log::warn("{}", e.what());
