@@ -48,7 +48,7 @@ const std::map<std::string, bool>& expected_outcomes() {
       {"gltf/accessor_end_wraps_2e64.gltf", false}, {"gltf/accessor_count_2e62.gltf", false},
       {"gltf/image_view_outside_buffer.gltf", false}, {"gltf/dag_fanout2_40.gltf", false},
       {"gltf/dag_fanout2_10.gltf", true},           {"gltf/node_cycle.gltf", false},
-      {"obj/index_2e32_plus_3.obj", false},         {"obj/face_1100_corners.obj", false},
+      {"obj/index_2e32_plus_3.obj", false},         {"obj/face_4100_corners.obj", false},
       {"json/camera_width_2e32_plus_16.json", false}, {"json/camera_fov_180.json", false},
       {"json/integer_2e64.json", false},            {"json/exponent_3e38.json", false},
       {"json/vertex_1e39.json", false},             {"tungsten/fov_1e300.json", false},

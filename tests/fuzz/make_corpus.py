@@ -208,7 +208,7 @@ put("gltf", "dag_fanout2_40.gltf", gltf27(nodes=[{"children": [i + 1, i + 1]} fo
 put("gltf", "dag_fanout2_10.gltf", gltf27(nodes=[{"children": [i + 1, i + 1]} for i in range(10)] + [{"mesh": 0}]))
 put("gltf", "node_cycle.gltf", gltf27(nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}]))
 put("obj", "index_2e32_plus_3.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967299\n")
-put("obj", "face_1100_corners.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3" * 366 + " 1 2\n")
+put("obj", "face_4100_corners.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3 1" * 1025 + "\n")
 put("json", "camera_width_2e32_plus_16.json", json.dumps({"meshes": [{"file": "fuzz_mesh.obj"}],
     "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "width": 2**32 + 16, "height": 16}}))
 put("json", "camera_fov_180.json", json.dumps({"meshes": [{"file": "fuzz_mesh.obj"}],

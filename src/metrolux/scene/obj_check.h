@@ -14,8 +14,8 @@
 
 namespace metrolux {
 
-inline constexpr size_t kMaxObjFaceVertices = 1024;
-inline constexpr uint64_t kMaxObjPolygonWork = uint64_t(1) << 28;  // sum of n^2, about a second
+inline constexpr size_t kMaxObjFaceVertices = 4096;
+inline constexpr uint64_t kMaxObjPolygonWork = uint64_t(1) << 28;  // sum of n^2: 0.66 CPU s measured
 
 struct ObjScan {
   std::vector<size_t> nonfinite_vertices;

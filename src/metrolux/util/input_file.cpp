@@ -30,8 +30,8 @@ void note(const std::string& path, const struct stat& st) {
   g_inputs.emplace_back(path, id);
 }
 
-// Throws unless st describes a regular file of at most max_bytes.
-void require_regular(const std::string& path, const std::string& what, const struct stat& st, uint64_t max_bytes) {
+// Throws unless st describes a regular file (a FIFO would block, a device never end).
+void require_regular_type(const std::string& path, const std::string& what, const struct stat& st) {
   const mode_t m = st.st_mode;
   if (S_ISDIR(m)) fail("{}: {} is a directory, not a file", path, what);
   if (S_ISFIFO(m)) fail("{}: {} is a FIFO (named pipe), not a regular file: refused (it could block forever)", path, what);
@@ -39,6 +39,11 @@ void require_regular(const std::string& path, const std::string& what, const str
   if (S_ISBLK(m)) fail("{}: {} is a block device, not a regular file: refused", path, what);
   if (S_ISSOCK(m)) fail("{}: {} is a socket, not a regular file: refused", path, what);
   if (!S_ISREG(m)) fail("{}: {} is not a regular file: refused", path, what);
+}
+
+// Throws unless st describes a regular file of at most max_bytes.
+void require_regular(const std::string& path, const std::string& what, const struct stat& st, uint64_t max_bytes) {
+  require_regular_type(path, what, st);
   const auto size = static_cast<uint64_t>(st.st_size);
   if (size > max_bytes)
     fail("{}: {} is {} bytes ({}), more than the limit of {} for it: refused", path, what, size, format_bytes(size),
@@ -81,9 +86,13 @@ std::string read_input_file(const std::string& path, const std::string& what, ui
   } closer{fd};
   struct stat st;
   if (::fstat(fd, &st) != 0) fail_stat(path, what, errno);
-  require_regular(path, what, st, max_bytes);
+  // A cap of the caller's below the memory budget (a glTF buffer's byteLength) is named as
+  // such; the budget itself with require_memory's message.
   const auto size = static_cast<uint64_t>(st.st_size);
+  if (max_bytes < memory_budget_bytes()) require_regular(path, what, st, max_bytes);
+  require_regular_type(path, what, st);
   require_memory(size, fmt::format("{}: reading {} ({} bytes)", path, what, size));
+  require_regular(path, what, st, max_bytes);
   note(path, st);
   std::string bytes;
   bytes.resize(static_cast<size_t>(size));

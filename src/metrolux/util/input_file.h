@@ -27,14 +27,16 @@ uint64_t input_limit_bytes();
 // returns its size; notes it as an input. Throws Error "<path>: <what> not found (no such file)",
 // "... is a directory, not a file", "... is a FIFO (named pipe), not a regular file: refused",
 // "... is a character device ...", "... is N bytes, more than the limit of M" and so on. For
-// libraries that open the file themselves (libpng, OpenEXR, assimp, tinyobjloader).
+// readers that stream the file themselves (libpng, OpenEXR, assimp, the PFM reader), which
+// check what its header claims against its size and the memory budget: no size limit by default.
 uint64_t check_input_file(const std::string& path, const std::string& what = "file",
-                          uint64_t max_bytes = input_limit_bytes());
+                          uint64_t max_bytes = UINT64_MAX);
 
 // The whole file: opened with O_NONBLOCK (a FIFO cannot block), checked as check_input_file
 // does on the open descriptor, read in chunks (EINTR retried) up to max_bytes, and refused if it
 // turns out longer than it claimed or than max_bytes; stops with Error if SIGINT/SIGTERM arrived
-// (util/interrupt.h). A file larger than the memory budget gets require_memory's message.
+// (util/interrupt.h). A file larger than the memory budget gets require_memory's message ("...
+// needs about X GiB of memory ..."), one larger than max_bytes "... more than the limit of M".
 std::string read_input_file(const std::string& path, const std::string& what = "file",
                             uint64_t max_bytes = input_limit_bytes());
 
