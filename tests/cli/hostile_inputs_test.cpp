@@ -288,6 +288,24 @@ TEST_F(HostileInputs, SceneCameraErrorsNameTheFileNotOptions) {
 
 // --- Signals during loading ------------------------------------------------------------------
 
+// SIGTERM while a 10 MB OBJ loads (or its world is built): the process ends by that signal at
+// once, writing nothing (before: loading went on for ~20 s under load, then an image was written).
+TEST_F(HostileInputs, SigtermWhileLoadingEndsTheProcessPromptly) {
+  std::string obj;
+  for (long long i = 0; i < 300000; ++i) obj += fmt::format("v {} {} {}\n", (i * 7919) % 1000, (i * 104729) % 997, i % 991);
+  for (int i = 1; i + 2 <= 300000; i += 3) obj += fmt::format("f {} {} {}\n", i, i + 1, i + 2);
+  const std::string path = file("many.obj", obj);
+  const std::string out = (dir / "out.png").string();
+  double signalled = 0;
+  const CliResult r = test::run_metrolux_signals(
+      {"render", path, "--sky", "1", "--patches", "2000", "-o", out, "--spp", "1", "--width", "32", "--height", "32"},
+      {{0.1, SIGTERM, "", ""}}, 120, &signalled);
+  EXPECT_EQ(r.signal, SIGTERM) << r.err;
+  EXPECT_LT(r.seconds - signalled, 2.0) << r.err;
+  EXPECT_NE(r.err.find("interrupted while loading"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // While a LoadingPhase is alive the first SIGTERM ends the process by that signal (nothing is
 // done that could be written); outside one it only sets the interrupt flag.
 TEST(LoadingPhase, FirstSignalWhileLoadingEndsTheProcess) {

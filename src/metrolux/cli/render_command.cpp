@@ -271,7 +271,10 @@ int run_render(const RenderArgs& a) {
   std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
   const std::unique_ptr<World> world_ptr =
       auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options(), &pilot_state)
-                   : std::make_unique<World>(std::move(scene), e.world_options());
+                   : [&] {
+                       const LoadingPhase building;  // nothing to write yet either
+                       return std::make_unique<World>(std::move(scene), e.world_options());
+                     }();
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
   // A time budget covers the pilot solve and the world build too.

@@ -46,8 +46,7 @@ Affine parse_transform(const json& t, const Where& w) {
   if (t.contains("rotate_deg")) {
     const json& r = t["rotate_deg"];
     if (!r.is_array() || r.size() != 4) type_error(w / "rotate_deg", "an array [axis_x, axis_y, axis_z, angle_deg]", r);
-    Vec3 axis{float(number(r[0], w / "rotate_deg")), float(number(r[1], w / "rotate_deg")),
-              float(number(r[2], w / "rotate_deg"))};
+    Vec3 axis{real(r[0], w / "rotate_deg"), real(r[1], w / "rotate_deg"), real(r[2], w / "rotate_deg")};
     if (!(length(axis) > 0)) fail("{}: key '{}': rotation axis is zero", w.file, (w / "rotate_deg").key);
     xf = xf * Affine::rotate_deg(axis, number(r[3], w / "rotate_deg"));
   }
