@@ -43,7 +43,7 @@ const std::map<std::string, bool>& expected_outcomes() {
       {"exr/window_20000.exr", false},           {"exr/window_46340.exr", false},
       {"pfm/rgb_2x2.pfm", true},                 {"pfm/grey_big_endian.pfm", true},
       {"pfm/claims_32768.pfm", false},           {"pfm/truncated.pfm", false},
-      // Issue 27: offsets and counts near 2^64, 2^62 and 2^32, DAGs and cycles, floats beyond
+      // Hostile inputs: offsets and counts near 2^64, 2^62 and 2^32, DAGs and cycles, floats beyond
       // float range, a CRLF PFM header, a PNG claiming 30000x30000.
       {"gltf/accessor_end_wraps_2e64.gltf", false}, {"gltf/accessor_count_2e62.gltf", false},
       {"gltf/image_view_outside_buffer.gltf", false}, {"gltf/dag_fanout2_40.gltf", false},

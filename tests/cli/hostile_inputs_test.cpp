@@ -1,8 +1,9 @@
-// Issue 27's classes of hostile and careless inputs, end to end with the release binary: each
-// case is a small file written by the test (or a FIFO, a device link, a sparse file) and must end
-// in exit 1 (a file) or 2 (an option) with a message naming the file or option and what is
-// wrong, no signal, in under 20 s and within a 1 GiB address space. Every case here crashed,
-// hung, allocated gigabytes, was accepted with exit 0 or overwrote its input before.
+// Hostile and careless inputs by class (the README's "Bad input and faults"), end to end with
+// the release binary: each case is a small file written by the test (or a FIFO, a device link, a
+// sparse file) and must end in exit 1 (a file) or 2 (an option) with a message naming the file or
+// option and what is wrong, no signal, in under 20 s and within a 1 GiB address space. Every case
+// here crashed, hung, allocated gigabytes, was accepted with exit 0 or overwrote its input before
+// (METROLUX_TEST_BINARY=<an older build> shows it).
 #include "run_cli.h"
 
 #include "metrolux/image/image.h"

@@ -184,7 +184,7 @@ for name, args in [("defaults", []), ("time_1e30", ["--time", "1e30"]),
                    ("unwritable", ["-o", "/sys/o.png"]), ("room", ["room", "--patches", "200", "--chains", "3"])]:
     put("options", name + ".txt", "\0".join(args) if any(a == "" for a in args) else "\n".join(args))
 
-# ---- issue 27: limits before reading, checked arithmetic, walks that cannot blow up -----------
+# ---- hostile inputs: limits before reading, checked arithmetic, walks that cannot blow up ------
 tri = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
 def gltf27(views=None, accessors=None, nodes=None, **extra):
     import base64
