@@ -2,6 +2,8 @@
 
 #include "metrolux/image/image.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/image_claim.h"
+#include "metrolux/util/input_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -98,6 +100,8 @@ Texture decode_texture(const std::string& name, const unsigned char* bytes, size
   if (!stbi_info_from_memory(bytes, int(size), &w, &h, &comp))
     fail("{}: cannot decode image: {}", name, stbi_failure_reason() ? stbi_failure_reason() : "unknown format");
   check_size(name, w, h);
+  // What the header claims against the file's size and the memory budget (util/image_claim.h).
+  check_encoded_image(name, bytes, size);
   if (stbi_is_hdr_from_memory(bytes, int(size))) {
     float* data = stbi_loadf_from_memory(bytes, int(size), &w, &h, &comp, 0);
     if (!data) fail("{}: cannot decode image: {}", name, stbi_failure_reason());
@@ -121,10 +125,9 @@ Texture read_texture(const std::string& path, TexelEncoding encoding, bool keep_
     check_size(path, img.width, img.height);
     return make_texture(path, img.width, img.height, 3, false, map, [&](size_t i, int c) { return img.pixels[i][c]; });
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("{}: cannot open texture file", path);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) fail("{}: cannot read texture file", path);
+  // A FIFO, a device, a directory or a file beyond the input limit is refused by name, not read
+  // (util/input_file.h).
+  const std::string bytes = read_input_file(path, "texture file");
   if (bytes.empty()) fail("{}: texture file is empty", path);
   return decode_texture(path, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), encoding, keep_alpha,
                         map);
