@@ -6,7 +6,7 @@
 // on the bust, and the paper's chain does not (on this bust it has more). Noise without a
 // reference, from independent seeds: E[(v1 - v2)^2] / 2 = Var(v) per side, summed over the
 // bust's sides and divided by the squared mean (pooled over all runs), as in
-// metropolis_vs_shooting_test.cpp. The full benchmark (`metrolux bench statue`, README) measures
+// metropolis_vs_shooting_test.cpp. The full benchmark (`metrolux bench statue`, docs/RESULTS.md) measures
 // the same against a long shooting run, per pixel, at equal time.
 #include "solver_test_util.h"
 #include "support/test_paths.h"

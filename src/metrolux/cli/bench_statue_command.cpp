@@ -37,7 +37,7 @@ struct BenchStatueArgs {
   std::string material = "default";  // the bust of statue_room (a PLY: assimp's default material)
   int seeds = 3;
   long long reference_rays = 16'000'000;
-  // The ablation of the README: the paper's chain, then each mechanism added, then the default.
+  // The ablation of docs/RESULTS.md: the paper's chain, then each mechanism added, then the default.
   std::string configs =
       "shooting,paper,local,local+large0.8,local+large0.8+connect0.2,local+large0.8+gather0.2,"
       "local+large0.8+connect0.2+gather0.2,local+large0.8+connect0.2+gather0.2+complement,default+plainweights,default,"

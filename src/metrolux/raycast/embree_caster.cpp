@@ -121,7 +121,7 @@ class EmbreeCaster final : public RayCaster {
   // Embree's stream query (rtcIntersect1M) in chunks of kStream rays: it answers each ray as
   // rtcIntersect1 would (the solver's results are bit-identical either way; tests/raycast) and,
   // flagged incoherent, is ~10% faster than rtcIntersect1 in a loop on the solver's rays
-  // (README, throughput). Flagged coherent (camera rays), Embree traces the stream as packets.
+  // (docs/RESULTS.md, throughput). Flagged coherent (camera rays), Embree traces the stream as packets.
   void intersect_many(std::span<const Ray> rays, std::span<Hit> hits, RayCoherence coherence) const override {
     alignas(64) RTCRayHit rh[kStream];
     uint32_t index[kStream];
