@@ -13,6 +13,7 @@
 #include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/log.h"
 #include "metrolux/world/memory_footprint.h"
+#include "metrolux/util/timer.h"
 
 #include <sys/resource.h>
 
@@ -72,7 +73,7 @@ int run_bench_scale(ScaleArgs a) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     auto world = std::make_unique<World>(std::move(scene), wo);
-    const double world_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double world_seconds = seconds_since(t0);
     const double patches = static_cast<double>(world->patch_count());
     const double world_per_patch = static_cast<double>(memory_footprint(*world, 0).total_bytes()) / patches;
     const uint64_t peak_world = peak_rss_bytes();

@@ -21,6 +21,7 @@
 
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/timer.h"
 
 #include <algorithm>
 #include <bit>
@@ -383,7 +384,7 @@ TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& opti
   stats.patches = mesh.triangle_count();
   stats.max_area_used = max_triangle_area(mesh);
   if (options.morton_order) morton_reorder(mesh);
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats.seconds = seconds_since(t0);
   return stats;
 }
 

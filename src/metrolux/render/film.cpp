@@ -2,6 +2,7 @@
 
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -205,7 +206,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   std::vector<int> active(static_cast<size_t>(tiles));
   std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto elapsed = [&] { return seconds_since(start); };
   auto report = [&](double fraction) {
     if (!options.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);

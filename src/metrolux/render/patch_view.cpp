@@ -2,6 +2,7 @@
 
 #include "metrolux/util/error.h"
 #include "metrolux/util/rng.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -81,7 +82,7 @@ Image render_patch_view(const World& world, const Camera& camera, const Radiance
 
   if (stats) {
     stats->rays = static_cast<long long>(rows_done.load()) * w * options.spp;
-    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats->seconds = seconds_since(start);
     stats->interrupted = stopped.load();
   }
   return image;

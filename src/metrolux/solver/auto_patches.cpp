@@ -7,6 +7,7 @@
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -19,10 +20,6 @@
 
 namespace metrolux {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 double budget_rays(const SolverOptions& solver, const AutoPatchOptions& o) {
   return solver.time_seconds > 0 ? solver.time_seconds * o.nominal_rays_per_second : double(solver.rays);

@@ -31,6 +31,7 @@
 #include "metrolux/scene/lights.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -99,7 +100,7 @@ class IterationDriver {
     // The state, the sums and the mappings as they were allocated: finish().
   }
 
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  double elapsed() const { return seconds_since(t0_); }
   bool cancelled() const { return cb_.cancel && cb_.cancel->load(); }
 
   // Steps of iteration `it`, or 0 when the budget is spent or the run was cancelled.

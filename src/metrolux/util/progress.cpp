@@ -1,4 +1,5 @@
 #include "metrolux/util/progress.h"
+#include "metrolux/util/timer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ void ProgressBar::set_note(std::string note) {
 ProgressBar::~ProgressBar() { finish(); }
 
 double ProgressBar::elapsed_seconds() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  return seconds_since(start_);
 }
 
 bool ProgressBar::stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }

@@ -63,6 +63,7 @@
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 #include "metrolux/util/disjoint_sets.h"
+#include "metrolux/util/timer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -665,7 +666,7 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
     multi_cells_per_edge_.push_back(cells[t]);
     multi_mask_offset_.push_back(mask_offset[t]);
   }
-  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.seconds = seconds_since(t0);
 }
 
 size_t OpenArea::memory_bytes() const {
