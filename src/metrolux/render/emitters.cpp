@@ -1,7 +1,7 @@
 #include "metrolux/render/emitters.h"
 
 #include "metrolux/math/sampling.h"
-#include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+#include "metrolux/geometry/barycentric.h"
 
 namespace metrolux {
 

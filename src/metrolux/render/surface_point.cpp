@@ -1,12 +1,12 @@
 #include "metrolux/render/surface_point.h"
 
-#include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+#include "metrolux/geometry/barycentric.h"
 
 namespace metrolux {
 
 SurfaceHit surface_hit(const Hit& hit) {
   SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front, hit.t};
-  inset_barycentrics(y.b1, y.b2);  // off the edges: see reference_radiosity.h
+  inset_barycentrics(y.b1, y.b2);  // off the edges: see geometry/barycentric.h
   return y;
 }
 
@@ -17,7 +17,7 @@ SurfaceHit surface_hit_indirect(const Hit& hit) {
 }
 
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front) {
-  inset_barycentrics(b1, b2);  // off the edges: see reference_radiosity.h
+  inset_barycentrics(b1, b2);  // off the edges: see geometry/barycentric.h
   return make_surface_point(world, SurfaceHit{patch, b1, b2, front});
 }
 

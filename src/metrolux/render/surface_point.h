@@ -44,7 +44,7 @@ inline constexpr float kIndirectConeScale = 16.0f;
 SurfaceHit surface_hit_indirect(const Hit& hit);
 
 // The point at barycentrics (b1, b2) of `patch`, seen from side `front`. Barycentrics within
-// 1e-4 of an edge are moved onto that distance first (solver/reference_radiosity.h
+// 1e-4 of an edge are moved onto that distance first (geometry/barycentric.h
 // inset_barycentrics) so that rays spawned there cannot slip into a neighbouring patch's plane.
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front);
 // The point of a SurfaceHit (the same as make_surface_point of the hit it came from).

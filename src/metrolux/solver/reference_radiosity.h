@@ -12,6 +12,7 @@
 //
 // The result is a deterministic function of (world, rays_per_side, seed): side s uses
 // Rng(seed, s) only, whatever the thread count.
+#include "metrolux/geometry/barycentric.h"
 #include "metrolux/world/world.h"
 
 #include <algorithm>
@@ -19,26 +20,6 @@
 #include <vector>
 
 namespace metrolux {
-
-// Moves barycentrics (b1, b2) that lie within kInsetBarycentric of an edge of the triangle onto
-// that distance (b1, b2 and 1 - b1 - b2 all >= the inset; points further inside unchanged).
-// A point exactly on an edge lies in the plane of the neighbouring patch too, and a ray leaving
-// it (even from offset_origin, which pushes only along its own normal) can find that neighbour
-// at t = 0 from behind, or slip through the corner. Moving such points inside by 1e-4 of the
-// triangle's size keeps them a distance of the order of offset_origin's offset from every
-// neighbouring plane; the bias (a band of relative area ~6e-4 mapped onto its inner edge) is far
-// below any statistical tolerance here.
-inline constexpr float kInsetBarycentric = 1e-4f;
-inline void inset_barycentrics(float& b1, float& b2) {
-  constexpr float d = kInsetBarycentric;
-  b1 = std::max(b1, d);
-  b2 = std::max(b2, d);
-  const float sum = b1 + b2;
-  if (sum > 1 - d) {
-    b1 *= (1 - d) / sum;
-    b2 *= (1 - d) / sum;
-  }
-}
 
 struct RadiosityReference {
   std::vector<Rgb> radiance;   // per side_index: Le + reflected (outgoing radiance, diffuse)
