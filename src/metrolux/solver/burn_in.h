@@ -12,7 +12,8 @@
 //              solver/auto_patches.h) starts with a relative error start_error instead of 1
 //              (emission alone): ceil(ln(1e-3 / start_error) / ln albedo) iterations bring it
 //              to the same 1e-3, with the same limits.
-#include "metrolux/solver/solver.h"
+#include "metrolux/solver/solver_options.h"
+#include "metrolux/world/world.h"
 
 namespace metrolux {
 

@@ -1,5 +1,5 @@
-// SolverOptions::validate(): the solver's settings against the limits solver.h names.
-#include "metrolux/solver/solver.h"
+// SolverOptions::validate(): the solver's settings against the limits solver_options.h names.
+#include "metrolux/solver/solver_options.h"
 #include "metrolux/util/error.h"
 
 namespace metrolux {

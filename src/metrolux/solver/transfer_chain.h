@@ -7,7 +7,7 @@
 #include "metrolux/solver/connection.h"
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/metropolis_chain.h"
-#include "metrolux/solver/solver.h"
+#include "metrolux/solver/solver_options.h"
 #include "metrolux/solver/stratified_sequence.h"
 
 #include <atomic>
