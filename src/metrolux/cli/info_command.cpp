@@ -3,7 +3,6 @@
 // pilot solve as render: solver/auto_patches.h).
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
-#include "metrolux/geometry/tessellate.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/solver/auto_patches.h"
 #include "metrolux/scene/load.h"
