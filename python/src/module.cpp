@@ -21,6 +21,7 @@
 #include "metrolux/util/timer.h"
 #include "metrolux/util/version.h"
 
+#include <fmt/ranges.h>
 #include <pybind11/stl.h>
 
 #include <algorithm>
@@ -133,8 +134,6 @@ std::shared_ptr<PyScene> from_arrays(const py::object& vertices, const py::objec
   if (m.ndim() != 1 || m.shape(0) != t.shape(0))
     throw py::value_error(fmt::format("material_ids: expected shape ({},), one per triangle", t.shape(0)));
   if (materials.empty()) throw py::value_error("materials: at least one material is needed");
-  if (!uvs.is_none())
-    throw py::value_error("uvs: texture coordinates are not supported yet (the scene model has no UVs)");
   auto s = std::make_shared<PyScene>();
   s->spec = name;
   Scene& scene = s->scene;
@@ -145,6 +144,18 @@ std::shared_ptr<PyScene> from_arrays(const py::object& vertices, const py::objec
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw py::value_error(fmt::format("vertices[{}]: not a finite float position", i));
     scene.mesh.positions.push_back(p);
+  }
+  if (!uvs.is_none()) {  // one (u, v) per vertex (geometry/mesh.h TriangleMesh::uvs)
+    auto u = array_of<double>(uvs, "uvs");
+    if (u.ndim() != 2 || u.shape(0) != v.shape(0) || u.shape(1) != 2)
+      throw py::value_error(fmt::format("uvs: expected shape ({}, 2), one per vertex", v.shape(0)));
+    const auto uu = u.unchecked<2>();
+    for (py::ssize_t i = 0; i < u.shape(0); ++i) {
+      const Vec2 uv{static_cast<float>(uu(i, 0)), static_cast<float>(uu(i, 1))};
+      if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
+        throw py::value_error(fmt::format("uvs[{}]: not a finite float pair", i));
+      scene.mesh.uvs.push_back(uv);
+    }
   }
   const auto tt = t.unchecked<2>();
   const auto mm = m.unchecked<1>();
@@ -193,10 +204,10 @@ std::shared_ptr<PyScene> from_arrays(const py::object& vertices, const py::objec
   return s;
 }
 
-py::dict scene_info(const PyScene& s, const py::object& patches) {
-  CallerSettings cs;
-  cs.settings.auto_patches = false;  // as `metrolux info`: the mesh as loaded unless patches=N
+py::dict scene_info(const PyScene& s, const py::object& patches, const py::object& rays) {
+  CallerSettings cs;  // as `metrolux info`: patches auto (a pilot solve for `rays`), N or 0
   if (!patches.is_none()) add_settings(cs, json{{"patches", to_json(patches, "patches")}}, "Scene.info");
+  if (!rays.is_none()) add_settings(cs, json{{"rays", to_json(rays, "rays")}}, "Scene.info");
   json report;
   CallContext context;
   run_call(context, [&] {
@@ -252,8 +263,8 @@ std::vector<std::string> aov_argument(const py::object& aovs) {
   if (py::isinstance<py::str>(aovs)) throw py::value_error("aovs: expected a list of names, e.g. ['albedo', 'normal']");
   for (py::handle a : aovs) {
     const std::string name = py::str(a).cast<std::string>();
-    if (name != "albedo" && name != "normal" && name != "direct" && name != "indirect")
-      throw py::value_error(fmt::format("aovs: unknown '{}' (expected albedo, normal, direct or indirect)", name));
+    if (std::find(cli::kAovNames.begin(), cli::kAovNames.end(), name) == cli::kAovNames.end())
+      throw py::value_error(fmt::format("aovs: unknown '{}' (expected {})", name, fmt::join(cli::kAovNames, ", ")));
     if (std::find(out.begin(), out.end(), name) != out.end())
       throw py::value_error(fmt::format("aovs: '{}' given twice", name));
     out.push_back(name);
@@ -586,10 +597,11 @@ vertices: (N, 3) positions; triangles: (M, 3) vertex indices (counter-clockwise:
 which one-sided emission leaves); material_ids: (M,) indices into `materials`, a list of dicts with
 the JSON scene's material keys ("name", "kd", "ks", "exponent", "Le", "two_sided_emission"; colours
 as a number or [r, g, b]). The mesh is cleaned as a loaded one is (degenerate triangles dropped)
-and the materials' energy checked. uvs: not supported yet (must be None). Raises ValueError naming
+and the materials' energy checked. uvs: optional (N, 2) texture coordinates, one per vertex. Raises ValueError naming
 the array and index, or the material and key, that is wrong.)doc")
-      .def("info", &scene_info, py::arg("patches") = py::none(),
-           "What `metrolux info --json` says about the scene, as a dict (patches: tessellate to about N first).")
+      .def("info", &scene_info, py::arg("patches") = py::none(), py::arg("rays") = py::none(),
+           "What `metrolux info --json` says about the scene, as a dict (patches: \"auto\", the default, sizes "
+           "them with render's pilot solve for `rays`; N: tessellate to about N; 0: the mesh as loaded).")
       .def_property_readonly("name", [](const PyScene& s) { return s.spec; })
       .def_property_readonly("settings", [](const PyScene& s) { return to_python(s.settings); },
                              "The keyword settings given to load() (applied below each call's own).")
@@ -604,6 +616,16 @@ the array and index, or the material and key, that is wrong.)doc")
             return a;
           },
           "(N, 3) float32 positions (a copy)")
+      .def_property_readonly(
+          "uvs",
+          [](const PyScene& s) -> py::object {
+            const auto& uvs = s.scene.mesh.uvs;
+            if (uvs.empty()) return py::none();
+            auto a = new_array<float>({static_cast<py::ssize_t>(uvs.size()), 2});
+            std::memcpy(a.mutable_data(), uvs.data(), uvs.size() * sizeof(Vec2));
+            return a;
+          },
+          "(N, 2) float32 texture coordinates, one per vertex (a copy), or None")
       .def_property_readonly(
           "triangles",
           [](const PyScene& s) {

@@ -42,7 +42,7 @@ def test_bad_files_name_the_file(tmp_path):
 
 def test_call_arguments():
     with pytest.raises(ValueError, match="aovs"):
-        metrolux.render("cornell", aovs=["depth"])
+        metrolux.render("cornell", aovs=["bogus"])
     with pytest.raises(ValueError, match="eye"):
         metrolux.render("cornell", eye=[1, 2])
     with pytest.raises(ValueError, match="camera"):

@@ -52,13 +52,16 @@ def test_the_gil_is_released_while_solving():
 
     t = threading.Thread(target=ticker)
     t.start()
+    t0 = time.monotonic()
     try:
-        metrolux.solve("cornell", rays=400_000, patches=1000)
+        metrolux.solve("cornell", rays=2_000_000, patches=1000)
     finally:
+        seconds = time.monotonic() - t0
         done.set()
         t.join()
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]
-    assert len(ticks) > 20 and max(gaps) < 0.5, max(gaps)
+    # The ticker ran all along (at 10 ms a tick, at least a third of the ticks it could have made).
+    assert len(ticks) > max(5, seconds / 0.01 / 3) and max(gaps) < 0.5, (len(ticks), seconds, max(gaps))
 
 
 def test_sigint_to_a_script_writes_nothing(tmp_path):

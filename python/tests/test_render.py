@@ -49,6 +49,23 @@ def test_no_gather_and_aovs_equal_the_cli(tmp_path):
     assert np.array_equal(result["direct"], metrolux.read_image(tmp_path / "cli.direct.pfm"))
 
 
+@pytest.mark.parametrize("settings", [dict(FAST, seed=3), dict(width=64, height=48, method="path", spp=4)])
+def test_denoised_render_and_its_aovs_equal_the_cli(tmp_path, settings):
+    # denoise= is the settings table's --denoise; the guides, the filter and the layers are the CLI's.
+    settings = dict(settings, denoise=True)
+    aovs = ["depth", "noisy", "variance"]
+    pfm = tmp_path / "cli.pfm"
+    run_cli("render", "cornell", "-q", "-o", pfm, "--aov", ",".join(aovs), *cli_flags(settings))
+    result = metrolux.render("cornell", aovs=aovs, stats=True, **settings)
+    assert np.array_equal(result["image"], metrolux.read_image(pfm))
+    for name in aovs:
+        assert np.array_equal(result[name], metrolux.read_image(tmp_path / f"cli.{name}.pfm")), name
+    assert not np.array_equal(result["image"], result["noisy"])  # the filter did something
+    assert result["stats"]["denoise"]["method"] == "atrous"
+    with pytest.raises(ValueError, match="noisy"):
+        metrolux.render("cornell", aovs=["noisy"], **FAST)  # only with denoise=True
+
+
 def test_stats_record_has_the_cli_keys(tmp_path):
     stats_file = tmp_path / "stats.json"
     run_cli("render", "cornell", "-q", "-o", tmp_path / "x.exr", "--stats", stats_file, *cli_flags(FAST))

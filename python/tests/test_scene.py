@@ -113,5 +113,18 @@ def test_from_arrays_errors():
         metrolux.Scene.from_arrays(v[:, :2], t, ids, [{}])
     with pytest.raises(ValueError, match="kd"):
         metrolux.Scene.from_arrays(v, t, ids, [{"kd": "red"}])
-    with pytest.raises(ValueError, match="uvs"):
-        metrolux.Scene.from_arrays(v, t, ids, [{}], uvs=np.zeros((8, 2)))
+    with pytest.raises(ValueError, match=r"uvs: expected shape \(8, 2\)"):
+        metrolux.Scene.from_arrays(v, t, ids, [{}], uvs=np.zeros((7, 2)))
+    with pytest.raises(ValueError, match=r"uvs\[3\]"):
+        metrolux.Scene.from_arrays(v, t, ids, [{}], uvs=np.array([[0, 0]] * 3 + [[np.inf, 0]] * 5))
+
+
+def test_from_arrays_uvs_are_kept():
+    v, t = cube()
+    ids = np.zeros(12, dtype=np.int64)
+    uvs = np.stack([v[:, 0] * 0.5 + 0.5, v[:, 1] * 0.5 + 0.5], axis=1)
+    scene = metrolux.Scene.from_arrays(v, t, ids, [{}], uvs=uvs)
+    assert scene.uvs.shape == (8, 2)
+    for p, uv in zip(scene.vertices, scene.uvs):  # the clean-up may reorder the vertices
+        assert np.allclose(uv, [p[0] * 0.5 + 0.5, p[1] * 0.5 + 0.5])
+    assert metrolux.Scene.from_arrays(v, t, ids, [{}]).uvs is None

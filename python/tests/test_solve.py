@@ -55,6 +55,14 @@ def test_solution_render_gather_equals_a_full_render():
     assert np.array_equal(sol.render(), full)
 
 
+def test_solution_render_denoised_equals_a_full_render():
+    settings = dict(FAST, patches=400)
+    full = metrolux.render("cornell", denoise=True, aovs=["noisy"], **settings)
+    sol = metrolux.solve("cornell", **settings)
+    mine = sol.render(denoise=True, aovs=["noisy"])
+    assert np.array_equal(mine["image"], full["image"]) and np.array_equal(mine["noisy"], full["noisy"])
+
+
 def test_path_method_has_no_solution():
     import pytest
 

@@ -1,11 +1,12 @@
-// Issue 10 on its own scene (tests/data/statue_room: a room of single-quad walls with the
+// The receiver-driven proposals (docs/DESIGN.md §6.5) on their own scene (tests/data/statue_room:
+// a room of single-quad walls with the
 // 5,030-triangle Beethoven bust of data/scenes, albedo 0.85, triangle areas over four
 // orders of magnitude): at equal rays the default Metropolis iteration (local small steps,
 // connections and gathering steps, docs/DESIGN.md §6.5) has much less noise than plain shooting
 // on the bust, and the paper's chain does not (on this bust it has more). Noise without a
 // reference, from independent seeds: E[(v1 - v2)^2] / 2 = Var(v) per side, summed over the
 // bust's sides and divided by the squared mean (pooled over all runs), as in
-// metropolis_vs_shooting_test.cpp. The full benchmark (`metrolux bench statue`, README) measures
+// metropolis_vs_shooting_test.cpp. The full benchmark (`metrolux bench statue`, docs/RESULTS.md) measures
 // the same against a long shooting run, per pixel, at equal time.
 #include "solver_test_util.h"
 #include "support/test_paths.h"

@@ -1,5 +1,5 @@
 // `metrolux bench scale [SCENE] --patches N,N,...`: how the world and the solver scale with the
-// patch count (issue 11): tessellation and world-build time, the memory figure
+// patch count (the memory budget at scale): tessellation and world-build time, the memory figure
 // (world/memory_footprint.h) next to the process's peak resident memory, and the solver's time
 // per transfer ray next to the raw caster's on the same mesh. scripts/plot_scale.sh plots it.
 #include "metrolux/cli/bench_scale.h"
@@ -13,6 +13,7 @@
 #include "metrolux/solver/solver_memory.h"
 #include "metrolux/util/log.h"
 #include "metrolux/world/memory_footprint.h"
+#include "metrolux/util/timer.h"
 
 #include <sys/resource.h>
 
@@ -72,7 +73,7 @@ int run_bench_scale(ScaleArgs a) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     auto world = std::make_unique<World>(std::move(scene), wo);
-    const double world_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double world_seconds = seconds_since(t0);
     const double patches = static_cast<double>(world->patch_count());
     const double world_per_patch = static_cast<double>(memory_footprint(*world, 0).total_bytes()) / patches;
     const uint64_t peak_world = peak_rss_bytes();

@@ -1,8 +1,9 @@
-// `metrolux info SCENE [--patches N] [--json]`: what a scene holds and what solving it costs.
+// `metrolux info SCENE [--patches auto|N] [--rays N] [--json]`: what a scene holds and what solving
+// it costs, on the patches render would solve it on (--patches auto, the default, runs the same
+// pilot solve as render: cli/scene_report.h describe_scene, solver/auto_patches.h).
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/scene_report.h"
 #include "metrolux/cli/settings.h"
-#include "metrolux/geometry/tessellate.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/io/stats.h"
@@ -22,11 +23,7 @@ namespace {
 
 struct InfoArgs {
   std::string scene;
-  RunSettings settings = [] {
-    RunSettings s;
-    s.auto_patches = false;  // no budget to size patches for: the mesh as loaded unless --patches N
-    return s;
-  }();
+  RunSettings settings;
   SettingsBinding binding;
   bool json = false;
 };
@@ -51,7 +48,12 @@ int run_info(const InfoArgs& a) {
   out += fmt::format("scene       {}\n", a.scene);
   out += fmt::format("triangles   {}\n", summary.triangles);
   out += fmt::format("vertices    {}\n", summary.vertices);
-  out += fmt::format("patches     {}{}\n", r.patches, target_patches > 0 ? fmt::format(" (patches {})", target_patches) : "");
+  const std::string how =
+      r.auto_patches ? fmt::format(" (auto: budget {} for {} rays, {} pilot patches, {} refined)",
+                                   r.auto_stats.budget_patches, r.rays, r.auto_stats.initial_patches, r.auto_stats.marked)
+      : target_patches > 0 ? fmt::format(" (patches {})", target_patches)
+                           : std::string(" (the mesh as loaded)");
+  out += fmt::format("patches     {}{}\n", r.patches, how);
   out += fmt::format("bounds      ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n", summary.bounds.lo.x,
                      summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
                      summary.bounds.hi.z);

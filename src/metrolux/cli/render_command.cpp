@@ -38,7 +38,7 @@ struct RenderArgs {
   bool no_image = false;            // --no-image: solve and bake only
   std::string sky;                  // --sky R,G,B
   std::vector<std::string> lights;  // --light ... (repeatable)
-  std::vector<std::string> aovs;    // --aov albedo,normal,direct,indirect
+  std::vector<std::string> aovs;    // --aov (render_run.h kAovNames); --denoise is in the settings table
 };
 
 
@@ -48,11 +48,9 @@ void validate_outputs(const RenderArgs& a) {
     if (a.settings.path()) usage_fail("--no-image: --method path has no patch solution to bake");
     if (!a.aovs.empty()) usage_fail("--aov needs an image: it cannot be combined with --no-image");
   }
-  for (const auto& name : a.aovs) {
+  for (const auto& name : a.aovs)
     if (std::count(a.aovs.begin(), a.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
-    if ((name == "direct" || name == "indirect") && (a.preview || a.settings.path()))
-      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
-  }
+  check_image_outputs(a.aovs, a.settings, a.preview);  // the command line's settings (render_run.h)
   const std::string ext = lower_extension(a.output);
   if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
     usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.output, ext);
@@ -69,6 +67,19 @@ void validate_outputs(const RenderArgs& a) {
     }
     require_writable_path(a.bake, "--bake");
   }
+}
+
+// Refuses (exit 2) an output that is an input: before loading the scene file itself, after
+// loading also every file the loaders read (meshes, material libraries, buffers, textures).
+void refuse_inputs_as_outputs(const RenderArgs& a) {
+  const std::vector<std::string> scene = {a.scene};
+  if (!a.no_image) {
+    refuse_input_as_output(a.output, "-o/--output", scene);
+    if (lower_extension(a.output) != ".exr")
+      for (const auto& name : a.aovs) refuse_input_as_output(layer_path(a.output, name), "--aov " + name, scene);
+  }
+  if (!a.stats.empty()) refuse_input_as_output(a.stats, "--stats", scene);
+  if (!a.bake.empty()) refuse_input_as_output(a.bake, "--bake", scene);
 }
 
 RenderRequest make_request(const RenderArgs& a, const ProgressOptions& progress, std::atomic<bool>* cancel) {
@@ -102,6 +113,7 @@ int run_render(const RenderArgs& a) {
 
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
+  refuse_inputs_as_outputs(a);
   if (!a.eye.empty() && !a.target.empty() && to_vec3(a.eye) == to_vec3(a.target))
     usage_fail("camera: --eye and --target are the same point");
 
@@ -111,7 +123,12 @@ int run_render(const RenderArgs& a) {
 
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
-  Scene scene = load_scene(a.scene);
+  Scene scene;
+  {
+    const LoadingPhase loading;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
+    scene = load_scene(a.scene);
+  }
+  refuse_inputs_as_outputs(a);
   apply_light_options(scene, a.sky, a.lights);
   const double load_seconds = seconds_since(t0);
 
@@ -206,10 +223,11 @@ Command add_render_command(CLI::App& app) {
                   "E1 x E2 (repeatable)")
       ->allow_extra_args(false);
   sub->add_option("--aov", a.aovs,
-                  "Extra outputs for denoisers, comma-separated: albedo, normal (first hit), direct, indirect (image "
-                  "pass split); EXR: layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
+                  "Extra outputs, comma-separated: albedo, normal, depth (first hit), direct, indirect (image "
+                  "pass split), noisy (the image before --denoise), variance (per pixel, of the film's mean); EXR: "
+                  "layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
       ->delimiter(',')
-      ->check(CLI::IsMember({"albedo", "normal", "direct", "indirect"}));
+      ->check(CLI::IsMember(kAovNames));
   sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))

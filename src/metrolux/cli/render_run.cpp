@@ -2,7 +2,7 @@
 #include "metrolux/cli/render_run.h"
 
 #include "metrolux/cli/common.h"
-#include "metrolux/geometry/tessellate.h"
+#include "metrolux/image/denoise.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/raycast/ray_counter.h"
 #include "metrolux/render/aov.h"
@@ -10,14 +10,18 @@
 #include "metrolux/render/patch_view.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/lights.h"
-#include "metrolux/solver/auto_patches.h"
+#include "metrolux/scene/loader_util.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/solver/solver_memory.h"
+#include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/memory_budget.h"
 
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace metrolux::cli {
 namespace {
@@ -41,6 +45,12 @@ double output_reserve_seconds(const Camera& camera, const std::string& output, s
   const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
   return 0.05 + per_pixel * pixels * static_cast<double>(1 + aovs);
 }
+
+// Camera samples per pixel of the first-hit guides (at most; fewer if the spp is lower).
+constexpr int kGuideSpp = 4;
+// The cross filter's time over the guides' (render_first_hit_guides at kGuideSpp): 1.7 at
+// 320x240 and 256x256 (docs/DESIGN.md §8.7), 2 with a margin.
+constexpr double kFilterPerGuideSeconds = 2.0;
 
 // One phase's progress: the bar on stderr (if its options allow) and the observer.
 class PhaseProgress {
@@ -130,43 +140,135 @@ bool wants(const std::vector<std::string>& aovs, const char* name) {
   return std::find(aovs.begin(), aovs.end(), name) != aovs.end();
 }
 
-// The AOV layers of `image` (albedo, normal: first-hit films of their own; direct, indirect: the
-// image pass's split, `direct_part`).
-std::vector<ImageLayer> make_aov_layers(const World& world, const Camera& camera, const RunSettings& e,
-                                        const Image& image, const std::optional<Image>& direct_part,
+bool wants_variance(const RunSettings& e, const std::vector<std::string>& aovs) {
+  return e.denoise || wants(aovs, "variance");
+}
+
+// The first-hit images (albedo, normal, depth, emission) of one camera, each rendered once at
+// min(spp, kGuideSpp) samples per pixel: the denoiser's guides and the first-hit AOVs.
+class FirstHitImages {
+ public:
+  FirstHitImages(const World& world, const Camera& camera, const RunSettings& e) : world_(world), camera_(camera) {
+    film_.spp = e.spp > 0 ? std::min(e.spp, kGuideSpp) : kGuideSpp;
+    film_.seed = e.seed;
+    film_.threads = e.threads;
+  }
+  // The four at once (render_first_hit_guides: two films instead of four); returns the seconds.
+  double render_all() {
+    const auto t0 = SteadyClock::now();
+    FirstHitGuides g = render_first_hit_guides(world_, camera_, film_);
+    images_.emplace("albedo", std::move(g.albedo));
+    images_.emplace("normal", std::move(g.normal));
+    images_.emplace("depth", std::move(g.depth));
+    images_.emplace("emission", std::move(g.emission));
+    return seconds_since(t0);
+  }
+  const Image& get(const std::string& name) {
+    auto it = images_.find(name);
+    if (it != images_.end()) return it->second;
+    const FirstHitAov kind = name == "albedo"   ? FirstHitAov::albedo
+                             : name == "normal" ? FirstHitAov::normal
+                             : name == "depth"  ? FirstHitAov::depth
+                                                : FirstHitAov::emission;
+    return images_.emplace(name, render_first_hit_aov(world_, camera_, kind, film_)).first->second;
+  }
+
+ private:
+  const World& world_;
+  Camera camera_;
+  FilmOptions film_;
+  std::map<std::string, Image> images_;
+};
+
+// An image pass's output before the denoiser and the AOV layers.
+struct RawImage {
+  Image image;
+  std::optional<Image> direct_part;                  // Le + direct, for the direct/indirect AOVs
+  std::optional<Image> variance, stream_difference;  // the film's (denoise, the variance AOV)
+  ImagePassRecord record;
+};
+
+// Denoises raw.image in place with the guides (e.denoise); returns the image before, and the
+// stats record's "denoise" object in `record` (null: none wanted).
+Image denoise_image(RawImage& raw, FirstHitImages& guides, const RunSettings& e, double guide_seconds,
+                    nlohmann::json* record) {
+  DenoiseInput in;
+  in.color = &raw.image;
+  in.variance = raw.variance ? &*raw.variance : nullptr;
+  in.stream_difference = raw.stream_difference ? &*raw.stream_difference : nullptr;
+  in.albedo = &guides.get("albedo");
+  in.normal = &guides.get("normal");
+  in.depth = &guides.get("depth");
+  in.emission = &guides.get("emission");
+  DenoiseOptions dopt;
+  dopt.threads = e.threads;
+  DenoiseResult dr = make_denoiser(e.denoiser, dopt)->denoise(in);
+  // Both from the film's streams (image/denoise.h): the same estimate before and after.
+  const double before = raw.variance ? relative_noise_of(raw.image, *raw.variance) : -1.0;
+  const double after = dr.variance.pixels.empty() ? -1.0 : relative_noise_of(dr.image, dr.variance);
+  if (record)
+    *record = {{"method", dr.method},           {"guides", dr.guides},          {"iterations", dr.iterations},
+               {"seconds", dr.seconds},         {"guide_seconds", guide_seconds}, {"noise_before", before},
+               {"noise_after", after}};
+  log::info("denoise: {} ({} passes; guides {}) in {:.2f} s (+{:.2f} s for the guides); noise estimate {} -> {}",
+            dr.method, dr.iterations, fmt::join(dr.guides, ", "), dr.seconds, guide_seconds,
+            before >= 0 ? fmt::format("{:.4f}", before) : std::string("n/a"),
+            after >= 0 ? fmt::format("{:.4f}", after) : std::string("n/a"));
+  Image noisy = std::move(raw.image);
+  raw.image = std::move(dr.image);
+  return noisy;
+}
+
+// The AOV layers: the first-hit guides, the image before the denoiser, the film's variance, the
+// image pass's split (indirect = the unbiased image - direct).
+std::vector<ImageLayer> make_aov_layers(const RawImage& raw, const std::optional<Image>& noisy, FirstHitImages& guides,
                                         const std::vector<std::string>& aovs) {
   std::vector<ImageLayer> layers;
   for (const std::string& name : aovs) {
     ImageLayer layer{name, {}};
-    if (name == "albedo" || name == "normal") {
-      FilmOptions film;
-      film.spp = e.spp;
-      film.seed = e.seed;
-      film.threads = e.threads;
-      layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+    if (name == "albedo" || name == "normal" || name == "depth") {
+      layer.image = guides.get(name);
+    } else if (name == "noisy") {
+      if (!noisy) usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
+      layer.image = *noisy;
+    } else if (name == "variance") {
+      if (!raw.variance) usage_fail("--aov variance: this image pass kept no per-pixel variance");
+      layer.image = *raw.variance;
     } else if (name == "direct" || name == "indirect") {
-      if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
-      layer.image = *direct_part;
+      if (!raw.direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
+      layer.image = *raw.direct_part;
+      const Image& total = noisy ? *noisy : raw.image;  // the split of the unbiased image
       if (name == "indirect")
-        for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+        for (size_t i = 0; i < total.pixels.size(); ++i) layer.image.pixels[i] = total.pixels[i] - raw.direct_part->pixels[i];
     } else {
-      usage_fail("aov '{}': unknown (expected albedo, normal, direct or indirect)", name);
+      usage_fail("aov '{}': unknown (expected {})", name, fmt::join(kAovNames, ", "));
     }
     layers.push_back(std::move(layer));
   }
   return layers;
 }
 
-// The image of a solved state: the final gather (made here), the smooth pass `smooth` (made
-// before the solve, which fed it its glossy snapshots) or the preview; then the AOVs.
-// `solve_interrupted`: the gather renders one quick pass.
-SolutionImage image_of_state(const World& world, const RadianceState& state, const Camera& camera,
-                             const RunSettings& e, ImagePassOptions ipo, std::unique_ptr<ImagePass> smooth,
-                             const std::shared_ptr<ImageProgressSlot>& slot, bool preview,
-                             const std::vector<std::string>& aovs, const ProgressOptions& progress,
-                             const ProgressObserver& observer, std::atomic<bool>* cancel, bool solve_interrupted) {
+// The image written and its layers: raw denoised if e.denoise, then the AOVs.
+SolutionImage finish_image(RawImage raw, FirstHitImages& guides, const RunSettings& e,
+                           const std::vector<std::string>& aovs, double guide_seconds, nlohmann::json* record) {
+  std::optional<Image> noisy;  // the image before the denoiser
+  if (e.denoise) noisy = denoise_image(raw, guides, e, guide_seconds, record);
   SolutionImage out;
-  std::optional<Image> direct_part;  // the image pass's Le + direct part, for the direct/indirect AOVs
+  out.layers = make_aov_layers(raw, noisy, guides, aovs);
+  out.image = std::move(raw.image);
+  out.record = raw.record;
+  return out;
+}
+
+// The image of a solved state: the final gather (made here), the smooth pass `smooth` (made
+// before the solve, which fed it its glossy snapshots) or the preview (ipo.compute_variance: the
+// gather's film keeps its variance). `solve_interrupted`: the gather renders one quick pass.
+RawImage image_of_state(const World& world, const RadianceState& state, const Camera& camera, const RunSettings& e,
+                        ImagePassOptions ipo, std::unique_ptr<ImagePass> smooth,
+                        const std::shared_ptr<ImageProgressSlot>& slot, bool preview,
+                        const std::vector<std::string>& aovs, const ProgressOptions& progress,
+                        const ProgressObserver& observer, std::atomic<bool>* cancel, bool solve_interrupted) {
+  RawImage out;
   std::unique_ptr<ImagePass> pass = std::move(smooth);
   const auto t0 = std::chrono::steady_clock::now();
   if (!preview && ipo.gather) {
@@ -188,7 +290,11 @@ SolutionImage image_of_state(const World& world, const RadianceState& state, con
     // Only for the direct/indirect AOVs: cached by the smooth pass's compose; the final gather
     // renders it as a film of its own (its own samples, so `indirect` = image - direct is an
     // unbiased but noisy split there).
-    if (wants(aovs, "direct") || wants(aovs, "indirect")) direct_part = std::move(ips.direct);
+    if (wants(aovs, "direct") || wants(aovs, "indirect")) out.direct_part = std::move(ips.direct);
+    if (ipo.compute_variance && !ips.variance_of_mean.pixels.empty()) {
+      out.variance = std::move(ips.variance_of_mean);
+      out.stream_difference = std::move(ips.stream_difference);
+    }
     slot->bar->finish();
     const double seconds = seconds_since(t0);
     out.record = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
@@ -211,7 +317,6 @@ SolutionImage image_of_state(const World& world, const RadianceState& state, con
     out.image = render_patch_view(world, camera, state, radiance, pv, &pv_stats);
     out.record = ImagePassRecord{"patch_preview", pv_stats.seconds, pv_stats.rays, 1, pv_stats.interrupted};
   }
-  out.layers = make_aov_layers(world, camera, e, out.image, direct_part, aovs);
   return out;
 }
 
@@ -224,13 +329,38 @@ ImagePassOptions image_pass_settings(RunSettings& e, bool budgeted) {
   return ipo;
 }
 
-void check_aovs(const std::vector<std::string>& aovs, bool path, bool preview) {
-  for (const auto& name : aovs)
-    if ((path || preview) && (name == "direct" || name == "indirect"))
+}  // namespace
+
+void check_image_outputs(const std::vector<std::string>& aovs, const RunSettings& e, bool preview) {
+  for (const auto& name : aovs) {
+    if ((name == "direct" || name == "indirect") && (preview || e.path()))
       usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+    if (name == "noisy" && !e.denoise) usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
+    if (name == "variance" && (preview || (!e.path() && !e.image.gather)))
+      usage_fail("--aov variance: the per-pixel variance comes from the final gather's or the path tracer's film "
+                 "(not --preview or --no-gather)");
+  }
+  if (e.denoise) {
+    try {
+      make_denoiser(e.denoiser);
+    } catch (const Error& err) {
+      usage_fail("--denoiser: {}", err.what());
+    }
+  }
 }
 
-}  // namespace
+PatchWorld build_patch_world(Scene scene, const RunSettings& e, bool auto_patches, const SolverOptions& so,
+                             const std::atomic<bool>* cancel, bool carry_pilot) {
+  PatchWorld b;
+  if (auto_patches) {
+    b.world = build_auto_patch_world(std::move(scene), so, {}, &b.auto_stats, cancel, e.world_options(),
+                                     carry_pilot ? &b.pilot_state : nullptr);
+  } else {
+    const LoadingPhase building;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
+    b.world = std::make_unique<World>(std::move(scene), e.world_options());
+  }
+  return b;
+}
 
 Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunSettings& e) {
   auto set = [&](const char* key) { return a.binding.given(key) || scene.settings.values.contains(key); };
@@ -257,15 +387,19 @@ Camera aim_camera(Camera cam, const RenderRequest& a, const RunSettings& e,
   if (!a.target.empty()) cam.target = to_vec3(a.target);
   if (!a.up.empty()) cam.up = to_vec3(a.up);
   if (set("fov")) cam.fov_y_deg = e.fov;
-  Vec3 forward = cam.target - cam.eye;
+  // A camera the caller's eye/target/up placed is checked as options (UsageError, naming them);
+  // one the scene placed as the scene's (scene/loader_util.h: check_scene_camera, Error naming it).
+  if (a.eye.empty() && a.target.empty() && a.up.empty()) {
+    check_scene_camera(cam, name, "camera");
+    return cam;
+  }
+  const Vec3 forward = cam.target - cam.eye;
+  if (!std::isfinite(length(forward)))
+    usage_fail("camera: --eye/--target: target - eye is not finite as a 32-bit float (overflow)");
   if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
-  if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
+  if (!(length(cam.up) > 0) || !(length(cross(normalize(forward), normalize(cam.up))) >= 1e-4f))
     usage_fail("camera: --up must not be zero or parallel to the view direction");
-  if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
-    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", name, cam.width,
-               cam.height, Camera::kSizeRange.text());
-  if (!Camera::kFovRange.contains(cam.fov_y_deg))
-    usage_fail("{}: the scene's camera has an unusable field of view {}", name, cam.fov_y_deg);
+  check_scene_camera(cam, name, "camera");  // the size and field of view the scene gave
   return cam;
 }
 
@@ -289,17 +423,22 @@ SolutionImage render_solution(const World& world, const RadianceState& state, co
                               std::atomic<bool>* cancel) {
   RunSettings e = settings;
   if (e.path()) usage_fail("method 'path' renders without a solution: render the scene instead");
-  check_aovs(aovs, false, preview);
+  check_image_outputs(aovs, e, preview);
   const bool budgeted = !preview && e.spp == 0;
   if (!budgeted) e.spp = e.effective_spp(preview);
   ImagePassOptions ipo = image_pass_settings(e, budgeted);
   ipo.cancel = cancel;
+  ipo.compute_variance = wants_variance(e, aovs) && ipo.gather;
   auto slot = std::make_shared<ImageProgressSlot>();
   attach_image_progress(ipo, slot);
   std::unique_ptr<ImagePass> smooth;
   if (!preview && !ipo.gather) smooth = std::make_unique<ImagePass>(world, camera, ipo);
-  return image_of_state(world, state, camera, e, ipo, std::move(smooth), slot, preview, aovs, progress, observer,
-                        cancel, false);
+  RawImage raw = image_of_state(world, state, camera, e, ipo, std::move(smooth), slot, preview, aovs, progress,
+                                observer, cancel, false);
+  FirstHitImages guides(world, camera, e);
+  double guide_seconds = 0;
+  if (e.denoise) guide_seconds = guides.render_all();
+  return finish_image(std::move(raw), guides, e, aovs, guide_seconds, nullptr);
 }
 
 namespace {
@@ -339,7 +478,7 @@ RunPlan plan_run(const RenderRequest& a, const Scene& scene, SteadyClock::time_p
   check_memory(scene, p.camera, e);
   if (p.path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
   if (p.path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
-  check_aovs(a.aovs, p.path, a.preview);
+  check_image_outputs(a.aovs, e, a.preview);
   return p;
 }
 
@@ -348,8 +487,10 @@ struct BuiltWorld {
   std::unique_ptr<World> world;
   SolverOptions so;
   std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
-  bool interrupted_in_pilot = false;
+  bool auto_patches = false;
+  AutoPatchStats auto_stats;
   size_t input_triangles = 0, materials = 0;  // of the scene as loaded (before the sky's)
+  double guide_seconds = 0;                   // render_guides'
 };
 
 double solver_share(const RenderRequest& a, const RunSettings& e) {
@@ -357,7 +498,7 @@ double solver_share(const RenderRequest& a, const RunSettings& e) {
 }
 
 // Phase 2: the sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables;
-// the solver's options with its share of a --time budget.
+// the solver's options (the pilot's scale: its share of a --time budget).
 BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene, RunRecord& record,
                            std::atomic<bool>& cancel) {
   const RunSettings& e = p.e;
@@ -370,27 +511,19 @@ BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, b.input_triangles,
             scene.mesh.vertex_count(), b.materials, record.timings.load);
   b.so = p.path ? SolverOptions{} : e.solver_options();
-  const double share = solver_share(a, e);
-  if (p.whole_budget && !p.path) b.so.time_seconds = share * p.seconds_left();  // the pilot's scale
+  if (p.whole_budget && !p.path) b.so.time_seconds = solver_share(a, e) * p.seconds_left();  // the pilot's scale
   const auto t0 = SteadyClock::now();
   // --patches auto (solver/auto_patches.h); the path tracer does not use patches and takes the
   // mesh as it is.
-  const bool auto_patches = e.auto_patches && !p.path;
-  AutoPatchStats auto_stats;
-  b.world = auto_patches ? build_auto_patch_world(std::move(scene), b.so, {}, &auto_stats, &cancel, e.world_options(),
-                                                  &b.pilot_state)
-                         : std::make_unique<World>(std::move(scene), e.world_options());
+  b.auto_patches = e.auto_patches && !p.path;
+  PatchWorld built = build_patch_world(std::move(scene), e, b.auto_patches, b.so, &cancel, true);
+  b.world = std::move(built.world);
+  b.pilot_state = std::move(built.pilot_state);
+  b.auto_stats = built.auto_stats;
+  // Texture lookups pick their mip level for a footprint of one pixel of this camera.
+  b.world->set_texture_spread(p.camera.fov_y_deg * kPi / 180.0f / static_cast<float>(p.camera.height));
   const World& world = *b.world;
   record.timings.world_build = seconds_since(t0);
-  // A time budget covers the pilot solve and the world build too.
-  if (p.whole_budget && !p.path) b.so.time_seconds = share * p.seconds_left();
-  // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
-  // show the scene (the run is reported as interrupted).
-  b.interrupted_in_pilot = auto_patches && auto_stats.interrupted;
-  if (b.interrupted_in_pilot) {
-    b.so.rays = std::min<long long>(b.so.rays, kRaysAfterInterruptedPilot);
-    b.so.time_seconds = 0;
-  }
   log::info("world: {} patches (tessellation, BVH and tables in {:.2f} s)", world.patch_count(),
             record.timings.world_build);
   if (world.duplicates_dropped() > 0)
@@ -400,7 +533,28 @@ BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene
   return b;
 }
 
-// Phase 3: what the stats record says about the scene and the settings.
+// Phase 3: with denoise, the first-hit guides, inside the time budget, and the filter's time
+// kept back from it, estimated from the guides' own (same pixels, same machine load).
+void render_guides(const RenderRequest& a, RunPlan& p, FirstHitImages& guides, BuiltWorld& b) {
+  if (!p.e.denoise || a.no_image) return;
+  b.guide_seconds = guides.render_all();
+  if (p.whole_budget)
+    p.deadline -= std::chrono::duration_cast<SteadyClock::duration>(
+        std::chrono::duration<double>(kFilterPerGuideSeconds * b.guide_seconds));
+}
+
+// Phase 4: the solver's share of what a --time budget has left after the world, the pilot and
+// the guides. Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs
+// still show the scene (the run is reported as interrupted).
+void budget_solver(const RenderRequest& a, const RunPlan& p, BuiltWorld& b) {
+  if (p.whole_budget && !p.path) b.so.time_seconds = solver_share(a, p.e) * p.seconds_left();
+  if (b.auto_patches && b.auto_stats.interrupted) {
+    b.so.rays = std::min<long long>(b.so.rays, kRaysAfterInterruptedPilot);
+    b.so.time_seconds = 0;
+  }
+}
+
+// Phase 5: what the stats record says about the scene and the settings.
 void record_run(RunRecord& record, const RenderRequest& a, const RunPlan& p, const World& world,
                 const BuiltWorld& b) {
   const Camera& camera = p.camera;
@@ -420,8 +574,8 @@ void record_run(RunRecord& record, const RenderRequest& a, const RunPlan& p, con
                          {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)}, {"up", vec_json(camera.up)}});
 }
 
-// Phase 4a: the reference path tracer (the image without a solution).
-void trace_paths(RenderResult& result, const RenderRequest& a, const RunPlan& p, std::atomic<bool>& cancel) {
+// Phase 6a: the reference path tracer (the image without a solution).
+RawImage trace_paths(RenderResult& result, const RenderRequest& a, const RunPlan& p, std::atomic<bool>& cancel) {
   const World& world = *result.world;
   const RunSettings& e = p.e;
   RunRecord& record = result.record;
@@ -433,6 +587,7 @@ void trace_paths(RenderResult& result, const RenderRequest& a, const RunPlan& p,
   pt.film.deadline = p.deadline;
   pt.film.cancel = &cancel;
   pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
+  pt.film.compute_variance = wants_variance(e, a.aovs);
   PhaseProgress bar("path", a.progress, a.observer);
   pt.film.progress = [&bar](double f) { bar.update(f); };
   pt.film.on_pass = [&bar](double noise, long long) { bar.set_noise(noise, 0); };
@@ -441,12 +596,18 @@ void trace_paths(RenderResult& result, const RenderRequest& a, const RunPlan& p,
   FilmResult film = tracer.render(p.camera);
   bar.finish();
   record.timings.image = seconds_since(t0);
-  result.image = std::move(film.image);
-  record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
+  RawImage raw;
+  raw.image = std::move(film.image);
+  if (pt.film.compute_variance) {
+    raw.variance = std::move(film.variance_of_mean);
+    raw.stream_difference = std::move(film.stream_difference);
+  }
+  raw.record = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
+  record.image = raw.record;
   record.interrupted = record.image->interrupted;
   log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
             film.seconds);
-  result.layers = make_aov_layers(world, p.camera, e, result.image, std::nullopt, a.aovs);
+  return raw;
 }
 
 // The image pass's options for a run: the settings', budgeted by image_noise / image_time or
@@ -460,23 +621,24 @@ ImagePassOptions run_image_pass_options(const RenderRequest& a, RunPlan& p, std:
     if (!a.binding.given("max_spp") && !p.scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
   }
   ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
+  ipo.compute_variance = wants_variance(p.e, a.aovs) && ipo.gather;
   return ipo;
 }
 
-// Phase 4b: Metropolis iteration or plain shooting, then the image of the solution.
+// Phase 6b: Metropolis iteration or plain shooting, then the image of the solution.
 // The smooth image pass (--no-gather) accumulates the per-pixel glossy term over the solver's
 // iterations, so it exists before the solve; the final gather reads only the final state and is
 // made after it. --write-every composes from inside the loop (for the gather: a quick one-pass
 // image).
-void solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& p, BuiltWorld& b,
-                     std::atomic<bool>& cancel) {
+RawImage solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& p, BuiltWorld& b,
+                         std::atomic<bool>& cancel) {
   const World& world = *result.world;
   RunRecord& record = result.record;
   SolverStats stats;
   SolverCallbacks callbacks;
   PhaseProgress bar("solve", a.progress, a.observer);
   callbacks.on_progress = [&bar](double f) { bar.update(f); };
-  callbacks.cancel = b.interrupted_in_pilot ? nullptr : &cancel;
+  callbacks.cancel = b.auto_patches && b.auto_stats.interrupted ? nullptr : &cancel;
   std::unique_ptr<ImagePass> pass, progressive;
   ImagePassOptions ipo = run_image_pass_options(a, p, cancel);
   auto slot = std::make_shared<ImageProgressSlot>();  // only for the final compose
@@ -511,27 +673,32 @@ void solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& p, B
             to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
             stats.acceptance_rate, stats.b);
   record.solver = stats;
-  if (a.no_image) return;
+  if (a.no_image) return {};
   t0 = SteadyClock::now();
-  SolutionImage img = image_of_state(world, *result.state, p.camera, p.e, ipo, std::move(pass), slot, a.preview,
-                                     a.aovs, a.progress, a.observer, &cancel, record.interrupted);
+  RawImage raw = image_of_state(world, *result.state, p.camera, p.e, ipo, std::move(pass), slot, a.preview, a.aovs,
+                                a.progress, a.observer, &cancel, record.interrupted);
   record.timings.image = seconds_since(t0);
-  record.image = img.record;
-  record.interrupted = record.interrupted || img.record.interrupted;
+  record.image = raw.record;
+  record.interrupted = record.interrupted || raw.record.interrupted;
+  return raw;
+}
+
+// Phase 7: the black-image check (of the image before the denoiser), the denoiser, the AOVs.
+void finish_run_image(RenderResult& result, RawImage raw, FirstHitImages& guides, const RenderRequest& a,
+                      const RunPlan& p, double guide_seconds) {
+  bool black = !result.record.interrupted;
+  for (const Rgb& px : raw.image.pixels) black = black && !(max_component(px) > 0);
+  if (black) log::warn("the image is black: {}", diagnose_black_image(*result.world, p.camera));
+  SolutionImage img = finish_image(std::move(raw), guides, p.e, a.aovs, guide_seconds, &result.record.denoise);
   result.image = std::move(img.image);
   result.layers = std::move(img.layers);
 }
 
-// Phase 5: the black-image check and the record's memory figure.
-void finish_run(RenderResult& result, const RenderRequest& a, const RunPlan& p, const std::atomic<bool>& cancel,
+// Phase 8: the record's memory figure.
+void finish_run(RenderResult& result, const RunPlan& p, const std::atomic<bool>& cancel,
                 SteadyClock::time_point start) {
   const World& world = *result.world;
   RunRecord& record = result.record;
-  if (!a.no_image) {
-    bool black = !record.interrupted;
-    for (const Rgb& px : result.image.pixels) black = black && !(max_component(px) > 0);
-    if (black) log::warn("the image is black: {}", diagnose_black_image(world, p.camera));
-  }
   record.interrupted = record.interrupted || cancel;
   // The solver's part as its containers were allocated (SolverStats::bytes_per_patch), or the
   // estimate when the solve did not run.
@@ -564,11 +731,13 @@ RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::ti
   }
   BuiltWorld built = build_run_world(a, plan, std::move(scene), result.record, cancel);
   result.world = std::move(built.world);
-  built.world = nullptr;
+  FirstHitImages guides(*result.world, plan.camera, plan.e);
+  render_guides(a, plan, guides, built);
+  budget_solver(a, plan, built);
   record_run(result.record, a, plan, *result.world, built);
-  if (plan.path) trace_paths(result, a, plan, cancel);
-  else solve_and_image(result, a, plan, built, cancel);
-  finish_run(result, a, plan, cancel, start);
+  RawImage raw = plan.path ? trace_paths(result, a, plan, cancel) : solve_and_image(result, a, plan, built, cancel);
+  if (!a.no_image) finish_run_image(result, std::move(raw), guides, a, plan, built.guide_seconds);
+  finish_run(result, plan, cancel, start);
   return result;
 }
 

@@ -8,13 +8,17 @@
 //   plan_run          the effective settings (defaults < the scene's "render" block < the
 //                     caller's: RenderRequest::binding says which keys the caller set), the camera
 //                     (the scene's or a framing one, make_render_camera), the --time deadline, and
-//                     the checks that need them (memory, AOVs)
-//   build_run_world   sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables
+//                     the checks that need them (memory, AOVs, the denoiser)
+//   build_run_world   sky enclosure, tessellation (--patches auto: with the pilot solve;
+//                     build_patch_world, which `info` uses too), BVH, tables, texture spread
+//   render_guides     with denoise: the first-hit guides, their filter's time kept back from --time
+//   budget_solver     the solver's share of what --time has left (and the interrupted pilot's cut)
 //   record_run        the stats record's scene and options
 //   trace_paths       the path tracer (the image without a solution), or
 //   solve_and_image   Metropolis iteration or shooting, then the final gather, the smooth pass or
-//                     the preview (image_of_state), and the AOVs
-//   finish_run        the black-image check, the memory figure
+//                     the preview (image_of_state)
+//   finish_image      the black-image check, the denoiser (denoise_image), the AOVs
+//   finish_run        the memory figure
 //
 // Nothing here exits or writes a file (but --write-every's progressive image); messages go through
 // util/log.h and the progress bars through RenderRequest::progress (off: none), with
@@ -25,6 +29,7 @@
 #include "metrolux/io/stats.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/scene.h"
+#include "metrolux/solver/auto_patches.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/util/progress.h"
 #include "metrolux/util/timer.h"
@@ -38,6 +43,28 @@
 #include <vector>
 
 namespace metrolux::cli {
+
+// The AOVs (extra images) a render can give: albedo, normal, depth (first hit), direct, indirect
+// (the image pass's split), noisy (the image before the denoiser), variance (per pixel, of the
+// film's mean).
+inline const std::vector<std::string> kAovNames = {"albedo", "normal", "depth", "direct", "indirect", "noisy",
+                                                   "variance"};
+
+// Throws UsageError for AOVs the settings `e` cannot give (direct/indirect without the image pass,
+// noisy without denoise, variance without a film's variance) and for a denoiser this build lacks.
+void check_image_outputs(const std::vector<std::string>& aovs, const RunSettings& e, bool preview);
+
+// The world a run solves on: with `auto_patches` the automatic patches and their pilot solve for
+// `so` (solver/auto_patches.h; `cancel` stops the pilot; `carry_pilot` keeps the pilot's state as
+// the solve's start), else the tessellation of `e`; BVH, tables, open areas. `render`
+// (build_run_world) and `info` (scene_report.h, without the carry-over) both build it here.
+struct PatchWorld {
+  std::unique_ptr<World> world;
+  AutoPatchStats auto_stats;                 // with auto_patches
+  std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
+};
+PatchWorld build_patch_world(Scene scene, const RunSettings& e, bool auto_patches, const SolverOptions& so,
+                             const std::atomic<bool>* cancel, bool carry_pilot);
 
 // What a long phase reports while it runs: phase "pilot" | "solve" | "image" | "path", the
 // fraction of it done, the rays cast per second since it began and the image's relative noise
@@ -63,7 +90,7 @@ struct RenderRequest {
   bool preview = false;       // the patch solution instead of the image pass
   bool no_image = false;      // solve only
   bool dry_run = false;       // stop after the checks (RenderResult::world is then null)
-  std::vector<std::string> aovs;  // albedo, normal, direct, indirect
+  std::vector<std::string> aovs;  // of kAovNames
   float exposure = 0;         // for the record (the CLI's --exposure)
   bool tonemap = false;
   std::string bake;           // for the record (the CLI's --bake)
@@ -92,8 +119,8 @@ RenderResult run_render_job(const RenderRequest& request, Scene scene, SteadyClo
 
 // The image of an already solved `state` seen by `camera` (an image pass of its own: the final
 // gather, or the smooth pass without the glossy snapshots a solve feeds it (use glossy_spp 0 or
-// run_render_job for those), or the preview), with `aovs`; the part of run_render_job after a
-// solve. `record` receives its image-pass entry.
+// run_render_job for those), or the preview), denoised if settings.denoise, with `aovs`; the part
+// of run_render_job after a solve. `record` receives its image-pass entry.
 struct SolutionImage {
   Image image;
   std::vector<ImageLayer> layers;

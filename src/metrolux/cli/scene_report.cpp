@@ -1,6 +1,8 @@
 // `metrolux info`'s description of a scene (scene_report.h), shared with the Python module.
 #include "metrolux/cli/scene_report.h"
 
+#include "metrolux/cli/render_run.h"
+
 #include "metrolux/io/stats.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/solver/solver_memory.h"
@@ -25,9 +27,14 @@ SceneReport describe_scene(Scene scene, const RunSettings& e) {
   r.triangles_per_material.assign(scene.materials.size(), 0);
   for (uint32_t id : scene.mesh.material_ids) ++r.triangles_per_material[id];
   r.materials = scene.materials;
-  // The world as render builds it (tessellation, BVH, open areas): its memory is measured, not guessed.
-  const World world(std::move(scene), e.world_options());
-  r.patches = world.tessellation().patches;
+  // The world as render builds it (automatic patches with their pilot or tessellation, BVH, open
+  // areas): its patches are counted and its memory measured, not guessed.
+  r.auto_patches = e.auto_patches;
+  r.rays = e.solver.rays;
+  const PatchWorld built = build_patch_world(std::move(scene), e, e.auto_patches, e.solver_options(), nullptr, false);
+  r.auto_stats = built.auto_stats;
+  const World& world = *built.world;
+  r.patches = world.patch_count();
   r.duplicates_dropped = world.duplicates_dropped();  // coincident repeats (drop_duplicate_triangles)
   r.solver_bytes_per_patch = solver_bytes_per_patch(world);
   r.memory = memory_footprint(world, r.solver_bytes_per_patch);
@@ -40,6 +47,9 @@ nlohmann::json scene_report_json(const SceneReport& r, const std::string& spec) 
   j["triangles"] = r.summary.triangles;
   j["vertices"] = r.summary.vertices;
   j["patches"] = r.patches;
+  if (r.auto_patches)
+    j["auto_patches"] = {{"budget", r.auto_stats.budget_patches}, {"rays", r.rays},
+                         {"pilot_patches", r.auto_stats.initial_patches}, {"refined", r.auto_stats.marked}};
   j["duplicates_dropped"] = r.duplicates_dropped;
   j["bounds"] = {{"min", vec_json(r.summary.bounds.lo)}, {"max", vec_json(r.summary.bounds.hi)}};
   j["area"] = r.summary.area;

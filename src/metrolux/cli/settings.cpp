@@ -278,6 +278,13 @@ const std::vector<Row>& table() {
       number_row("glossy_spp", "--glossy-spp",
                  "With --no-gather: representative snapshots per glossy side for the per-pixel glossy indirect term (0: none)",
                  [](RunSettings& s) -> auto& { return s.image.glossy_spp; }, ImagePassOptions::kGlossySppRange),
+      flag_row("denoise", "--denoise",
+               "Filter the image with an edge-aware denoiser guided by the albedo, normal and depth and the "
+               "film's per-pixel variance before writing it (biased; --aov noisy keeps the unbiased image)",
+               [](RunSettings& s) -> auto& { return s.denoise; }, true),
+      choice_row("denoiser", "--denoiser",
+                 "The --denoise method: atrous (built in) or oidn (Intel Open Image Denoise, where the build found it)",
+                 [](RunSettings& s) -> auto& { return s.denoiser; }, {"atrous", "oidn"}),
   };
   return rows;
 }
@@ -363,10 +370,11 @@ const std::vector<BindSpec> kRenderKeys = {
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
-    {"direct_samples"}, {"glossy_spp"}};
+    {"direct_samples"}, {"glossy_spp"}, {"denoise"}, {"denoiser"}};
 const std::vector<BindSpec> kInfoKeys = {
-    {"patches", "", "Report the patch count after tessellating to about N patches (0: as loaded; auto is not "
-                    "known before a solve: as loaded)"}};
+    {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
+                    "about N, or 0 (the mesh as loaded)"},
+    {"rays", "", "The solver budget --patches auto sizes the patches for"}, {"seed"}};
 const std::vector<BindSpec> kBenchSolverKeys = {
     {"rays", "", "Solver transfer rays per run"}, {"seed"}, {"patches"},
     {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},

@@ -12,7 +12,7 @@ namespace metrolux {
 Scene load_scene(const std::string& spec);
 
 // What load_scene does after reading: cleans the mesh (clean_mesh), checks the material ids and
-// applies the energy check to the materials; messages name `name`. For scenes made in memory
+// applies the energy and emitted-power checks to the materials; messages name `name`. For scenes made in memory
 // (the Python module's Scene.from_arrays).
 void finish_scene(Scene& scene, const std::string& name);
 

@@ -77,7 +77,7 @@ class BasicMethod {
   // Up to kBatch points at once, out[i] = map(u[i]) bit for bit: the source halves of all, with
   // the source data of the later points prefetched while the earlier ones are computed, the rays
   // cast together (RayCaster::intersect_many), then the receiver halves with their data
-  // prefetched the same way (issue 11: independent rays overlap their cache misses).
+  // prefetched the same way (independent rays overlap their cache misses).
   static constexpr size_t kBatch = 32;
   void map_batch(std::span<const UnitPoint> u, std::span<Transfer> out) const;
 
@@ -87,6 +87,8 @@ class BasicMethod {
   bool make_ray(const UnitPoint& u, TransferRay& r) const;
   // The receiver half of map: the transfer of ray r (from make_ray) that hit `hit` (valid).
   Transfer finish(const TransferRay& r, const Hit& hit) const;
+  // The receiving patch's directional albedo at cos_x, kd tinted by its texture mean.
+  Rgb receiver_rho(uint32_t mat, uint32_t patch, float cos_x) const;
 
   // The point of this iteration's cube that gives the transfer `previous` gave for u (same
   // source side, point and, where the diffuse/glossy choice survives, direction): Metropolis
