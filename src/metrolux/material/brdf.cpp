@@ -18,6 +18,75 @@ Brdfs::Brdfs(const std::vector<Material>& materials) : materials_(materials) {
       tables_.push_back(std::make_unique<GlossyTable>(mat.exponent));
     }
   }
+  transmits_.assign(materials_.size(), 0);
+  for (Material& mat : materials_) {
+    prepare_bsdf(mat.bsdf);
+    if (mat.bsdf.type == BsdfType::mixture &&
+        (mat.bsdf.mix_a >= materials_.size() || mat.bsdf.mix_b >= materials_.size() ||
+         materials_[mat.bsdf.mix_a].bsdf.type == BsdfType::mixture ||
+         materials_[mat.bsdf.mix_b].bsdf.type == BsdfType::mixture))
+      mat.bsdf.type = BsdfType::phong;  // loaders build mixtures of plain models only; never recurse
+  }
+  for (size_t m = 0; m < materials_.size(); ++m) {
+    const BsdfParams& b = materials_[m].bsdf;
+    transmits_[m] = b.type == BsdfType::mixture
+                        ? (bsdf_transmits(materials_[b.mix_a].bsdf) || bsdf_transmits(materials_[b.mix_b].bsdf))
+                        : bsdf_transmits(b);
+  }
+}
+
+Rgb Brdfs::eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const {
+  const BsdfParams& b = materials_[mat].bsdf;
+  switch (b.type) {
+    case BsdfType::phong: return f(mat, wi, wo);
+    case BsdfType::mixture:
+      return eval(b.mix_a, front, wo, wi) * b.mix_weight + eval(b.mix_b, front, wo, wi) * (1.0f - b.mix_weight);
+    default: return bsdf_eval(b, front, wo, wi);
+  }
+}
+
+float Brdfs::density(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const {
+  const BsdfParams& b = materials_[mat].bsdf;
+  switch (b.type) {
+    case BsdfType::phong: return pdf(mat, wo, wi);
+    case BsdfType::mixture:
+      return density(b.mix_a, front, wo, wi) * b.mix_weight + density(b.mix_b, front, wo, wi) * (1.0f - b.mix_weight);
+    default: return bsdf_pdf(b, front, wo, wi);
+  }
+}
+
+Rgb Brdfs::eval_density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, float* pdf_w) const {
+  if (materials_[mat].bsdf.type == BsdfType::phong) return f_and_pdf(mat, wi, wo, pdf_w);
+  *pdf_w = density(mat, front, wo, wi);
+  return eval(mat, front, wo, wi);
+}
+
+bool Brdfs::sample_bsdf(uint32_t mat, bool front, Vec3 wo, float u_select, float u1, float u2,
+                        BsdfSample& out) const {
+  out = BsdfSample{};
+  const BsdfParams& b = materials_[mat].bsdf;
+  if (b.type == BsdfType::phong) {
+    Sample s;
+    if (!sample(mat, wo, u_select, u1, u2, s)) return false;
+    out.wi = s.wo;
+    out.f = s.f;
+    out.pdf_w = s.pdf_w;
+    return true;
+  }
+  if (b.type != BsdfType::mixture) return bsdf_sample(b, front, wo, u_select, u1, u2, out);
+  const float w = std::clamp(b.mix_weight, 0.0f, 1.0f);
+  const bool first = u_select < w;
+  const float u = first ? u_select / w : (u_select - w) / (1.0f - w);
+  if (!sample_bsdf(first ? b.mix_a : b.mix_b, front, wo, std::min(u, 0x1.fffffep-1f), u1, u2, out)) return false;
+  if (out.delta) {
+    const float pick = first ? w : 1.0f - w;
+    out.pdf_w *= pick;
+    out.f = out.f * pick;
+    return out.pdf_w > 0;
+  }
+  out.f = eval(mat, front, wo, out.wi);
+  out.pdf_w = density(mat, front, wo, out.wi);
+  return out.pdf_w > 0;
 }
 
 Rgb Brdfs::f(uint32_t mat, Vec3 wi, Vec3 wo) const {

@@ -122,10 +122,26 @@ class Brdfs {
   // for bit). 0 and *pdf_w = 0 if wi.z <= 0 or wo.z <= 0.
   Rgb f_and_pdf(uint32_t mat, Vec3 wi, Vec3 wo, float* pdf_w) const;
 
+  // --- The exact material (material/bsdf.h's conventions: local frame on the viewer's side,
+  // wo toward the viewer, wi toward the light, wi.z < 0 transmission; `front` the viewer's side).
+  // For phong materials these are f, pdf(mat, wo, wi) and sample(mat, wo, ...) above (the same
+  // bits); mixtures combine their two materials; every other type is bsdf_eval & co.
+  // Non-delta part of the BSDF.
+  Rgb eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const;
+  // Solid-angle density of wi under sample_bsdf (non-delta lobes).
+  float density(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const;
+  // eval and density together.
+  Rgb eval_density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, float* pdf_w) const;
+  // A sample of wi (BsdfSample: delta lobes flagged).
+  bool sample_bsdf(uint32_t mat, bool front, Vec3 wo, float u_select, float u1, float u2, BsdfSample& out) const;
+  // The material (or a part of a mixture) sends light to the other side.
+  bool transmits(uint32_t mat) const { return transmits_[mat] != 0; }
+
  private:
   std::vector<Material> materials_;
   std::vector<int> table_of_;  // material -> index into tables_ (-1: not glossy)
   std::vector<std::unique_ptr<GlossyTable>> tables_;
+  std::vector<uint8_t> transmits_;
 };
 
 // Samples the Phong lobe around the unit axis: cos(alpha) = u1^(1/(n+1)), phi = 2 pi u2 (computed

@@ -1,9 +1,10 @@
 #pragma once
-// Surface material (docs/DESIGN.md §2.2): BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
+// Surface material (docs/DESIGN.md §2.2, §2.5). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
 // alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
 // Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
 // same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
 // two_sided_emission.
+#include "metrolux/material/bsdf.h"
 #include "metrolux/math/vec.h"
 
 #include <string>
@@ -17,9 +18,17 @@ struct Material {
   float exponent = 1.0f; // modified-Phong exponent n >= 0
   Rgb Le{0.0f};          // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
   bool two_sided_emission = false;
+  // The exact material of per-pixel shading (material/bsdf.h). Type phong (the default): the
+  // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of
+  // it (material/phong_fit.h), which the loaders fill in.
+  BsdfParams bsdf;
 
   bool is_emissive() const { return max_component(Le) > 0; }
   bool is_glossy() const { return max_component(ks) > 0; }
+  // The exact material is the solver's diffuse reflector: per-pixel gathers may stop on it.
+  bool is_exactly_diffuse() const {
+    return !is_glossy() && (bsdf.type == BsdfType::phong || bsdf.type == BsdfType::lambert);
+  }
   bool emits_from(bool front_side) const { return is_emissive() && (front_side || two_sided_emission); }
 };
 

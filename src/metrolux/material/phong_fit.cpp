@@ -1,0 +1,115 @@
+// The solver's diffuse + Phong representation of an exact material (material/phong_fit.h).
+#include "metrolux/material/phong_fit.h"
+
+#include "metrolux/material/brdf.h"
+#include "metrolux/material/microfacet.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+
+namespace metrolux {
+namespace {
+
+// Stratified quadrature of sample(): sum of weights of reflected (or transmitted) samples.
+Rgb albedo(const BsdfParams& p, float cos_i, int strata, bool reflected) {
+  BsdfParams q = p;
+  prepare_bsdf(q);
+  const float c = std::clamp(cos_i, 1e-4f, 1.0f);
+  const Vec3 wo{std::sqrt(std::max(0.0f, 1.0f - c * c)), 0.0f, c};
+  const float eta = p.ior;
+  Rgbd sum;
+  const int selects = 8;
+  for (int s = 0; s < selects; ++s)
+    for (int i = 0; i < strata; ++i)
+      for (int j = 0; j < strata; ++j) {
+        BsdfSample b;
+        const float us = (static_cast<float>(s) + 0.5f) / selects;
+        const float u1 = (static_cast<float>(i) + 0.5f) / static_cast<float>(strata);
+        const float u2 = (static_cast<float>(j) + 0.5f) / static_cast<float>(strata);
+        if (!bsdf_sample(q, true, wo, us, u1, u2, b)) continue;
+        if ((b.wi.z > 0) != reflected) continue;
+        Rgb w = b.f * (std::abs(b.wi.z) / b.pdf_w);
+        if (!reflected && q.type == BsdfType::dielectric) w = w * (eta * eta);
+        sum += w;
+      }
+  return sum.to_rgb(1.0 / (double(selects) * strata * strata));
+}
+
+float phong_exponent(float alpha) {
+  if (alpha < kMinMicrofacetAlpha) return 1e4f;
+  return std::clamp(2.0f / (alpha * alpha) - 2.0f, 1.0f, 1e4f);
+}
+
+// The specular part alone: the model with its diffuse part removed (nullopt: no specular part).
+std::optional<BsdfParams> specular_part(const BsdfParams& p) {
+  BsdfParams q = p;
+  switch (p.type) {
+    case BsdfType::lambert: return std::nullopt;
+    case BsdfType::coated_diffuse: q.albedo = Rgb{0.0f}; return q;
+    case BsdfType::gltf_pbr: q.transmission = 1.0f; return q;  // the diffuse part becomes transmission
+    default: return q;
+  }
+}
+
+}  // namespace
+
+Rgb reflection_albedo(const BsdfParams& params, float cos_i, int strata) {
+  return albedo(params, cos_i, strata, true);
+}
+Rgb transmission_albedo(const BsdfParams& params, float cos_i, int strata) {
+  return albedo(params, cos_i, strata, false);
+}
+
+PhongFit fit_phong(const BsdfParams& p) {
+  PhongFit fit;
+  fit.exponent = phong_exponent(p.alpha);
+  if (p.type == BsdfType::lambert) {
+    fit.kd = p.albedo;
+    fit.exponent = 1.0f;
+    return fit;
+  }
+  const GlossyTable table(fit.exponent);
+  const std::optional<BsdfParams> spec = specular_part(p);
+  // Cosine-weighted means over mu^2 in [0, 1] (midpoint nodes).
+  constexpr int kNodes = 12;
+  Rgbd total, specular;
+  double g_mean = 0;
+  std::array<Rgb, kNodes> rho{};
+  std::array<float, kNodes> cosines{};
+  for (int i = 0; i < kNodes; ++i) {
+    const float c = std::sqrt((static_cast<float>(i) + 0.5f) / kNodes);
+    cosines[static_cast<size_t>(i)] = c;
+    rho[static_cast<size_t>(i)] = reflection_albedo(p, c, 16);
+    total += rho[static_cast<size_t>(i)];
+    if (spec) specular += reflection_albedo(*spec, c, 16);
+    g_mean += table.g(c);
+  }
+  const Rgb t = total.to_rgb(1.0 / kNodes), s = specular.to_rgb(1.0 / kNodes);
+  g_mean /= kNodes;
+  for (int ch = 0; ch < 3; ++ch) {
+    fit.kd[ch] = std::max(0.0f, t[ch] - s[ch]);
+    fit.ks[ch] = g_mean > 0 ? std::max(0.0f, s[ch] / static_cast<float>(g_mean)) : 0.0f;
+    const float sum = fit.kd[ch] + fit.ks[ch];
+    if (sum > 1.0f) {
+      fit.kd[ch] /= sum;
+      fit.ks[ch] /= sum;
+    }
+  }
+  for (int i = 0; i < kNodes; ++i) {
+    const Rgb model = fit.kd + fit.ks * table.g(cosines[static_cast<size_t>(i)]);
+    fit.albedo_error = std::max(fit.albedo_error, std::abs(luminance(model) - luminance(rho[static_cast<size_t>(i)])));
+  }
+  return fit;
+}
+
+void apply_phong_fit(Material& m) {
+  if (m.bsdf.type == BsdfType::phong || m.bsdf.type == BsdfType::mixture) return;
+  const PhongFit fit = fit_phong(m.bsdf);
+  m.kd = fit.kd;
+  m.ks = fit.ks;
+  m.exponent = fit.exponent;
+}
+
+}  // namespace metrolux
