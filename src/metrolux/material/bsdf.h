@@ -43,8 +43,9 @@ const char* bsdf_type_name(BsdfType type);
 struct BsdfParams {
   BsdfType type = BsdfType::phong;
   // lambert, coated_diffuse: diffuse albedo; gltf_pbr: base colour; conductor: a tint on the
-  // Fresnel reflectance; dielectric, thin_dielectric: a tint on both lobes (1: clear).
+  // Fresnel reflectance; dielectric, thin_dielectric: a tint on the reflected lobe (1: clear).
   Rgb albedo{1.0f};
+  Rgb transmittance{1.0f};  // dielectric, thin_dielectric: a tint on the transmitted lobe
   float alpha = 0.0f;  // GGX width (material/microfacet.h); < kMinMicrofacetAlpha: smooth
   float ior = 1.5f;    // dielectric, thin_dielectric, coat, gltf_pbr: index of the material (> 1)
   Rgb eta{0.2f, 0.92f, 1.1f}, k{3.9f, 2.45f, 2.14f};  // conductor: complex index (default Cu)

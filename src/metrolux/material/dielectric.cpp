@@ -2,10 +2,10 @@
 // rough_dielectric, pbrt-v4's DielectricBxDF): reflection and refraction with the unpolarised
 // Fresnel factor F of the relative index eta = ior seen from the front, 1/ior from the back.
 // Smooth (alpha < kMinMicrofacetAlpha): two delta lobes, reflection chosen with probability F,
-// weights albedo (reflection) and albedo / eta^2 (refraction, radiance transport). Rough (Walter
-// et al. 2007 with GGX): with the generalised half vector m = normalize(wo + eta wi),
+// weights albedo (reflection) and transmittance / eta^2 (refraction, radiance transport). Rough
+// (Walter et al. 2007 with GGX): with the generalised half vector m = normalize(wo + eta wi),
 //   reflection   f = albedo F D G / (4 |wo.z wi.z|)
-//   refraction   f = albedo (1 - F) D G |wi.m| |wo.m| / (|wi.z| wo.z (wi.m + wo.m / eta)^2) / eta^2
+//   refraction   f = transmittance (1 - F) D G |wi.m| |wo.m| / (|wi.z| wo.z (wi.m + wo.m / eta)^2) / eta^2
 // sampled by visible normals, the lobe chosen with probability F(wo.m).
 #include "metrolux/material/bsdf.h"
 #include "metrolux/material/fresnel.h"
@@ -52,7 +52,7 @@ Rgb rough_eval_pdf(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi, float* pdf
   if (!(denom2 > 0)) return Rgb{0.0f};
   *pdf_w = vis * std::abs(cos_im) / denom2 * (1.0f - F);
   const float f = (1.0f - F) * d * g * std::abs(cos_im * cos_om) / (std::abs(wi.z) * wo.z * denom2);
-  return p.albedo * (f / (eta * eta));
+  return p.transmittance * (f / (eta * eta));
 }
 
 }  // namespace
@@ -84,7 +84,7 @@ bool dielectric_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select,
     } else {
       if (!refract(wo, Vec3{0, 0, 1}, eta, out.wi)) return false;
       out.pdf_w = 1.0f - F;
-      out.f = p.albedo * ((1.0f - F) / (eta * eta * std::abs(out.wi.z)));
+      out.f = p.transmittance * ((1.0f - F) / (eta * eta * std::abs(out.wi.z)));
     }
     return true;
   }

@@ -1,11 +1,17 @@
 // glTF 2.0 metallic-roughness (the specification's appendix B BRDF), with
 // KHR_materials_transmission (thin-walled: no volume extension) and KHR_materials_ior:
-//   f = metallic * F_m spec + (1 - metallic) * [F_d spec + (1 - F_d)((1 - tr) base / pi + tr base spec~)]
+//   f = metallic * F_m spec + (1 - metallic) * [F_d spec + (1 - F_d) tr base spec~ + (1 - tr) base / pi c_d]
 // spec = the GGX lobe D G / (4 wo.z wi.z) of width alpha (= roughness^2), F_m = Schlick with
 // f0 = base colour, F_d = Schlick with f0 = ((ior - 1)/(ior + 1))^2, both at the half vector
 // of (wo, wi); spec~ = the same lobe mirrored through the surface plane (thin-walled
-// transmission: light passes the sheet without refraction). Smooth (alpha < kMinMicrofacetAlpha):
-// spec and spec~ are delta lobes (F at wo.z). Lobes chosen by their estimated weights at wo.
+// transmission: light passes the sheet without refraction). The diffuse base is weighted by
+//   c_d = (1 - S(wo.z)) (1 - S(wi.z)) / (1 - S_avg),  S = Schlick of f0 at the macro normal,
+//   S_avg = f0 + (1 - f0)/21 its cosine-weighted mean,
+// instead of the specification's (1 - F_d(h)): reciprocal, and its albedo is exactly
+// 1 - S(wo.z), so the material never reflects more than it receives (the specification's
+// weighting gains up to 18% at grazing incidence; measured by the furnace test). Smooth
+// (alpha < kMinMicrofacetAlpha): spec and spec~ are delta lobes (F at wo.z). Lobes chosen by
+// their estimated weights at wo.
 #include "metrolux/material/bsdf.h"
 #include "metrolux/material/fresnel.h"
 #include "metrolux/material/microfacet.h"
@@ -58,8 +64,9 @@ Rgb eval_pdf(const BsdfParams& p, Vec3 wo, Vec3 wi, float* pdf_w) {
   if (wi.z > 0) {
     const Vec3 h = normalize(wo + wi);
     const float c = std::max(0.0f, dot(wo, h));
-    const float Fd = fresnel_schlick(Rgb(f0), c).r;
-    Rgb f = p.albedo * ((1.0f - m) * (1.0f - Fd) * (1.0f - tr) * kInvPi);
+    const float so = fresnel_schlick(Rgb(f0), wo.z).r, si = fresnel_schlick(Rgb(f0), wi.z).r;
+    const float s_avg = f0 + (1.0f - f0) / 21.0f;
+    Rgb f = p.albedo * ((1.0f - m) * (1.0f - so) * (1.0f - si) / (1.0f - s_avg) * (1.0f - tr) * kInvPi);
     *pdf_w = l.diffuse * cosine_hemisphere_pdf_w(wi.z);
     if (!smooth(p)) {
       float spec_pdf = 0;

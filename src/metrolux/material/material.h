@@ -21,7 +21,7 @@ struct Material {
   // The exact material of per-pixel shading (material/bsdf.h). Type phong (the default): the
   // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of
   // it (material/phong_fit.h), which the loaders fill in.
-  BsdfParams bsdf;
+  BsdfParams bsdf = BsdfParams{};
 
   bool is_emissive() const { return max_component(Le) > 0; }
   bool is_glossy() const { return max_component(ks) > 0; }

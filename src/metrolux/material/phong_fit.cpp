@@ -3,6 +3,7 @@
 
 #include "metrolux/material/brdf.h"
 #include "metrolux/material/microfacet.h"
+#include "metrolux/math/kronecker.h"
 
 #include <algorithm>
 #include <array>
@@ -12,7 +13,10 @@
 namespace metrolux {
 namespace {
 
-// Stratified quadrature of sample(): sum of weights of reflected (or transmitted) samples.
+// Quasi-Monte Carlo quadrature of sample() over 8 strata^2 points of the 3D Kronecker sequence
+// (the lobe choice is a step in u_select: a grid of a few selection values would quantise a
+// delta lobe's probability, e.g. lose a 4% Fresnel reflection entirely): the mean weight of the
+// reflected (or transmitted) samples.
 Rgb albedo(const BsdfParams& p, float cos_i, int strata, bool reflected) {
   BsdfParams q = p;
   prepare_bsdf(q);
@@ -20,21 +24,17 @@ Rgb albedo(const BsdfParams& p, float cos_i, int strata, bool reflected) {
   const Vec3 wo{std::sqrt(std::max(0.0f, 1.0f - c * c)), 0.0f, c};
   const float eta = p.ior;
   Rgbd sum;
-  const int selects = 8;
-  for (int s = 0; s < selects; ++s)
-    for (int i = 0; i < strata; ++i)
-      for (int j = 0; j < strata; ++j) {
-        BsdfSample b;
-        const float us = (static_cast<float>(s) + 0.5f) / selects;
-        const float u1 = (static_cast<float>(i) + 0.5f) / static_cast<float>(strata);
-        const float u2 = (static_cast<float>(j) + 0.5f) / static_cast<float>(strata);
-        if (!bsdf_sample(q, true, wo, us, u1, u2, b)) continue;
-        if ((b.wi.z > 0) != reflected) continue;
-        Rgb w = b.f * (std::abs(b.wi.z) / b.pdf_w);
-        if (!reflected && q.type == BsdfType::dielectric) w = w * (eta * eta);
-        sum += w;
-      }
-  return sum.to_rgb(1.0 / (double(selects) * strata * strata));
+  const uint64_t n = 8 * static_cast<uint64_t>(strata) * static_cast<uint64_t>(strata);
+  for (uint64_t i = 0; i < n; ++i) {
+    const std::array<float, 3> u = Kronecker<3>::point(i, {0.5f, 0.5f, 0.5f});
+    BsdfSample b;
+    if (!bsdf_sample(q, true, wo, u[0], u[1], u[2], b)) continue;
+    if ((b.wi.z > 0) != reflected) continue;
+    Rgb w = b.f * (std::abs(b.wi.z) / b.pdf_w);
+    if (!reflected && q.type == BsdfType::dielectric) w = w * (eta * eta);
+    sum += w;
+  }
+  return sum.to_rgb(1.0 / static_cast<double>(n));
 }
 
 float phong_exponent(float alpha) {
@@ -102,6 +102,19 @@ PhongFit fit_phong(const BsdfParams& p) {
     fit.albedo_error = std::max(fit.albedo_error, std::abs(luminance(model) - luminance(rho[static_cast<size_t>(i)])));
   }
   return fit;
+}
+
+void fit_exact_materials(std::vector<Material>& materials) {
+  for (Material& m : materials) apply_phong_fit(m);
+  for (Material& m : materials) {
+    const BsdfParams& b = m.bsdf;
+    if (b.type != BsdfType::mixture || b.mix_a >= materials.size() || b.mix_b >= materials.size()) continue;
+    const Material &a = materials[b.mix_a], &c = materials[b.mix_b];
+    const float w = std::clamp(b.mix_weight, 0.0f, 1.0f);
+    m.kd = a.kd * w + c.kd * (1.0f - w);
+    m.ks = a.ks * w + c.ks * (1.0f - w);
+    m.exponent = luminance(a.ks) * w >= luminance(c.ks) * (1.0f - w) ? a.exponent : c.exponent;
+  }
 }
 
 void apply_phong_fit(Material& m) {

@@ -11,6 +11,8 @@
 // on only through specular transmitters; see §2.5).
 #include "metrolux/material/material.h"
 
+#include <vector>
+
 namespace metrolux {
 
 struct PhongFit {
@@ -30,7 +32,12 @@ Rgb reflection_albedo(const BsdfParams& params, float cos_i, int strata = 24);
 // The albedo transmitted to the other side (radiance weights times eta^2, i.e. of energy).
 Rgb transmission_albedo(const BsdfParams& params, float cos_i, int strata = 24);
 
-// Sets material.kd/ks/exponent to fit_phong(material.bsdf) (nothing for phong materials).
+// Sets material.kd/ks/exponent to fit_phong(material.bsdf) (nothing for phong materials and
+// mixtures).
 void apply_phong_fit(Material& material);
+// apply_phong_fit to every material, then each mixture gets the mix of its two parts' fits
+// (kd and ks mixed by the weight, the exponent of the part with the larger ks). What
+// load_scene does with every scene (the loaders fill in only the exact materials).
+void fit_exact_materials(std::vector<Material>& materials);
 
 }  // namespace metrolux

@@ -2,8 +2,8 @@
 // interference): two parallel smooth interfaces of index ior with the light's internal
 // reflections summed, R' = R + T^2 R / (1 - R^2) = 2R / (1 + R) for the single-interface
 // Fresnel R at the incidence angle, T' = 1 - R'. Transmission goes straight through (wi = -wo:
-// no offset, no refraction, no 1/eta^2 since both sides are air), tinted by albedo. Both lobes are
-// deltas; reflection is chosen with probability R'.
+// no offset, no refraction, no 1/eta^2 since both sides are air), tinted by transmittance; the
+// reflection by albedo. Both lobes are deltas; reflection is chosen with probability R'.
 #include "metrolux/material/bsdf.h"
 #include "metrolux/material/fresnel.h"
 
@@ -21,11 +21,11 @@ bool thin_dielectric_sample(const BsdfParams& p, bool, Vec3 wo, float u_select, 
   if (u_select < R2) {
     out.wi = Vec3{-wo.x, -wo.y, wo.z};
     out.pdf_w = R2;
-    out.f = Rgb(R2 / out.wi.z);
+    out.f = p.albedo * (R2 / out.wi.z);
   } else {
     out.wi = -wo;
     out.pdf_w = 1.0f - R2;
-    out.f = p.albedo * ((1.0f - R2) / std::abs(out.wi.z));
+    out.f = p.transmittance * ((1.0f - R2) / std::abs(out.wi.z));
   }
   return true;
 }

@@ -86,7 +86,7 @@ size_t DirectWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, int sampl
         b.value = s.f;
         b.pdf_w = s.pdf_w;
         b.cos_i = s.cos_i;
-        b.mis = mis;
+        b.mis = mis && !s.delta;  // a delta lobe's direction is found by no emitter sample
         b.from = x.position;
         b.ray = static_cast<int32_t>(rays_.size());
         rays_.push_back(spawn_ray(world, x, s.wi_world));

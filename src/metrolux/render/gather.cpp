@@ -20,8 +20,9 @@ SolutionGather::SolutionGather(const World& world, const RadianceState& state, c
   for (size_t p = 0; p < n; ++p) {
     front[p] = state.side(side_index(p, true)).Ld;
     back[p] = state.side(side_index(p, false)).Ld;
-    // A glossy patch is never trusted: no distance reaches +infinity.
-    min_distance_[p] = world.material(p).is_glossy() ? std::numeric_limits<float>::infinity()
+    // A glossy patch, or one whose exact material is not diffuse (glass, metal: the solution
+    // holds only its fit), is never trusted: no distance reaches +infinity.
+    min_distance_[p] = !world.material(p).is_exactly_diffuse() ? std::numeric_limits<float>::infinity()
                                                      : short_factor * std::sqrt(world.patch_area(p));
   }
   reflected_.smooth = smooth;
@@ -126,7 +127,7 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
     if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
     const Rgb beta = s.f * (s.cos_i / s.pdf_w);
     if (is_black(beta) || !is_finite(beta)) continue;
-    gather_.push_back({s.wi_world, s.pdf_w, beta});
+    gather_.push_back({s.wi_world, s.pdf_w, beta, s.delta});
     rays_.push_back(spawn_ray(world, x, s.wi_world));
   }
   p.ray_end = static_cast<uint32_t>(gather_.size());
@@ -147,7 +148,7 @@ void GatherWave::cast(Rng& rng) {
       GatherRay& g = gather_[j];
       const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
       if (!is_black(Le)) {
-        const float w = power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit));
+        const float w = g.delta ? 1.0f : power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit));
         p.direct_found += g.beta * Le * w;
       }
       const SurfaceHit y = surface_hit(hit);

@@ -3,7 +3,8 @@
 // camera sample's visible point lands on a surface whose patch solution can be trusted, the path
 // stops there and takes the solution's reflected radiance; elsewhere it scatters on
 // (render/path_tracer.h PathStop). A vertex y reached along a ray of length r is trusted iff
-//   * y's material is diffuse (ks = 0): the solution's Ld is then the whole reflected radiance
+//   * y's material is diffuse (ks = 0, and its exact material Phong or Lambert,
+//     Material::is_exactly_diffuse): the solution's Ld is then the whole reflected radiance
 //     of y, direct + indirect, toward every direction (for glossy y the representative's
 //     difference term is only a one-sample sketch of the lobe: mirrors, spheres);
 //   * r >= short_factor * sqrt(A_y): the ray is not short against y's patch. Near corners and
@@ -112,6 +113,7 @@ class GatherWave {
     Vec3 wi_world;
     float pdf_w;
     Rgb beta;                  // f cos / pdf_w
+    bool delta = false;        // a delta lobe's sample: the emission it lands on has MIS weight 1
     bool stopped = false;      // the path stopped at once with the stop's reflected radiance
     Rgb known{0.0f};           // ... that radiance
     uint32_t path = 0;         // else the continued path (paths_)

@@ -82,7 +82,9 @@ void PathWave::trace() {
       // --- the emission the BRDF sample lands on --------------------------------------------
       const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
       if (!is_black(Le)) {
-        const float w = power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit));
+        // A delta lobe's direction is found by no emitter sample: weight 1.
+        const float w =
+            p.s.delta ? 1.0f : power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit));
         terms_.push_back({{p.beta * Le * w, -1, bounce == 0}, i});
       }
       const SurfaceHit y_hit = surface_hit(hit);

@@ -35,6 +35,13 @@ namespace {
 inline bool same_side(const SurfacePoint& x, Vec3 a_world, Vec3 a_local) {
   return dot(a_world, x.ng) > 0 && a_local.z > 0;
 }
+// wi (world and local) is on x's side in both hemispheres, or on the other side in both for a
+// material that transmits.
+inline bool consistent_side(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wi_local) {
+  const bool above = dot(wi_world, x.ng) > 0;
+  if (above != (wi_local.z > 0) || wi_local.z == 0) return false;
+  return above || world.brdfs().transmits(x.material);
+}
 }  // namespace
 
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
@@ -49,24 +56,25 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float
                  BrdfSampleWorld& out) {
   const Vec3 wo_local = x.shading.to_local(wo_world);
   if (!same_side(x, wo_world, wo_local)) return false;
-  Brdfs::Sample s;
-  if (!world.brdfs().sample(x.material, wo_local, u_select, u1, u2, s)) return false;
-  if (!(s.wo.z > 0) || !(s.pdf_w > 0) || !std::isfinite(s.pdf_w)) return false;
-  const Vec3 wi_world = normalize(x.shading.to_world(s.wo));
-  if (!is_finite(wi_world) || !(dot(wi_world, x.ng) > 0)) return false;
+  BsdfSample s;
+  if (!world.brdfs().sample_bsdf(x.material, x.front, wo_local, u_select, u1, u2, s)) return false;
+  if (s.wi.z == 0 || !(s.pdf_w > 0) || !std::isfinite(s.pdf_w)) return false;
+  const Vec3 wi_world = normalize(x.shading.to_world(s.wi));
+  if (!is_finite(wi_world) || !consistent_side(world, x, wi_world, s.wi)) return false;
   out.wi_world = wi_world;
   out.f = s.f;
   out.pdf_w = s.pdf_w;
-  out.cos_i = s.wo.z;
+  out.cos_i = std::abs(s.wi.z);
+  out.delta = s.delta;
   return true;
 }
 
 Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i) {
   const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
   if (cos_i) *cos_i = 0;
-  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
-  if (cos_i) *cos_i = wi_local.z;
-  return world.brdfs().f(x.material, wi_local, wo_local);
+  if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
+  if (cos_i) *cos_i = std::abs(wi_local.z);
+  return world.brdfs().eval(x.material, x.front, wo_local, wi_local);
 }
 
 Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
@@ -74,16 +82,16 @@ Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3
   const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
   *cos_i = 0;
   *pdf_w = 0;
-  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
-  *cos_i = wi_local.z;
-  return world.brdfs().f_and_pdf(x.material, wi_local, wo_local, pdf_w);
+  if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
+  *cos_i = std::abs(wi_local.z);
+  return world.brdfs().eval_density(x.material, x.front, wo_local, wi_local, pdf_w);
 }
 
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world) {
   const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
-  if (!same_side(x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return 0.0f;
-  // Brdfs::pdf(mat, given, sampled): the viewer direction is the given one (see sample_brdf).
-  return world.brdfs().pdf(x.material, wo_local, wi_local);
+  if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return 0.0f;
+  // The viewer direction is the given one (see sample_brdf).
+  return world.brdfs().density(x.material, x.front, wo_local, wi_local);
 }
 
 }  // namespace metrolux

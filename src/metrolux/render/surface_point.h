@@ -58,17 +58,24 @@ inline Ray spawn_ray(const World& world, const SurfacePoint& x, Vec3 dir_world) 
   return r;
 }
 
-// A BRDF sample of the incoming-light direction at x for the viewer direction wo.
+// A sample of the incoming-light direction from x's exact material (material/bsdf.h) for the
+// viewer direction wo.
 struct BrdfSampleWorld {
-  Vec3 wi_world;        // unit, toward the light, on x's side geometrically and in shading
-  Rgb f;                // f(wi, wo)
-  float pdf_w = 0;      // solid-angle density of wi (Brdfs::pdf with wo as the given direction)
-  float cos_i = 0;      // wi . shading normal (> 0)
+  Vec3 wi_world;        // unit, toward the light: on x's side (reflection) or, for a material
+                        // that transmits, on the other side (transmission), geometrically and
+                        // in shading alike
+  Rgb f;                // f(wo, wi); for a delta lobe, f |wi.n| / pdf_w is the sample's weight
+  float pdf_w = 0;      // solid-angle density of wi (Brdfs::density with wo given); for a delta
+                        // lobe the probability of choosing it
+  float cos_i = 0;      // |wi . shading normal| (> 0)
+  bool delta = false;   // a delta lobe (mirror, smooth glass, thin sheet): no other technique
+                        // can find this direction, so what it lands on takes MIS weight 1
 };
 
-// Samples wi from the BRDF at x given wo_world (unit, toward the viewer). The modified-Phong BRDF
-// is symmetric, so Brdfs::sample's "given" direction is the viewer's. Returns false if no
-// direction was made, or if wi or wo lie below x's side (geometric or shading hemisphere).
+// Samples wi from the exact material at x given wo_world (unit, toward the viewer): the paper's
+// modified Phong (symmetric, Brdfs::sample with the viewer's direction given) or any other model
+// (Brdfs::sample_bsdf). Returns false if no direction was made, if wo lies below x's side, or if
+// wi's geometric and shading sides disagree (or it is below x for a reflection).
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
                  BrdfSampleWorld& out);
 // The same from given numbers in [0,1): u_select picks the lobe (diffuse or glossy), (u1, u2)
@@ -76,8 +83,9 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& 
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float u_select, float u1, float u2,
                  BrdfSampleWorld& out);
 
-// f(wi, wo) at x for world directions (both unit, away from the surface); 0 unless both are on
-// x's side of the geometric and the shading hemisphere. cos_i receives wi . shading normal.
+// The non-delta part of f(wo, wi) at x for world directions (both unit, away from the surface);
+// 0 unless wo is on x's side of the geometric and the shading hemisphere and wi is on one side of
+// both (x's side, or the other for a material that transmits). cos_i receives |wi . shading normal|.
 Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world,
               float* cos_i = nullptr);
 // Solid-angle density with which sample_brdf(x, wo) produces wi (0 where eval_brdf is 0).

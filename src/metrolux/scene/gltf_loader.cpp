@@ -117,6 +117,28 @@ Rgb mean_texel(const tinygltf::Image& img) {
   return sum.to_rgb(1.0 / double(n));
 }
 
+// The exact material (material/bsdf.h) of a glTF metallic-roughness material of base colour
+// `base`: gltf_pbr with alpha = roughness^2, KHR_materials_ior's ior (1.5 if absent),
+// KHR_materials_transmission's factor (thin-walled; its texture is ignored).
+BsdfParams gltf_exact_bsdf(const tinygltf::Material& mat, Rgb base) {
+  const auto& pbr = mat.pbrMetallicRoughness;
+  BsdfParams p;
+  p.type = BsdfType::gltf_pbr;
+  p.albedo = Rgb{std::clamp(base.r, 0.0f, 1.0f), std::clamp(base.g, 0.0f, 1.0f), std::clamp(base.b, 0.0f, 1.0f)};
+  p.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+  const float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+  p.alpha = roughness * roughness;
+  auto number = [&](const char* ext, const char* key, double fallback) {
+    auto it = mat.extensions.find(ext);
+    if (it == mat.extensions.end() || !it->second.Has(key) || !it->second.Get(key).IsNumber()) return fallback;
+    return it->second.Get(key).GetNumberAsDouble();
+  };
+  const double ior = number("KHR_materials_ior", "ior", 1.5);
+  p.ior = ior > 1.0 && ior < 10.0 ? float(ior) : 1.5f;
+  p.transmission = std::clamp(float(number("KHR_materials_transmission", "transmissionFactor", 0.0)), 0.0f, 1.0f);
+  return p;
+}
+
 Material convert_material(const GltfContext& g, const tinygltf::Material& mat, size_t index) {
   const auto& pbr = mat.pbrMetallicRoughness;
   Rgb base{float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]), float(pbr.baseColorFactor[2])};
@@ -131,8 +153,9 @@ Material convert_material(const GltfContext& g, const tinygltf::Material& mat, s
     emission *= float(ext->second.Get("emissiveStrength").GetNumberAsDouble());
   std::string name = mat.name.empty() ? "material" + std::to_string(index) : mat.name;
   Material m = gltf_pbr_to_phong(name, base, float(pbr.metallicFactor), float(pbr.roughnessFactor), emission);
-  if (mat.extensions.count("KHR_materials_transmission") || mat.alphaMode == "BLEND")
-    log::warn("{}: material '{}' is transparent (transmission/alpha blend); not supported, rendered opaque", g.path, name);
+  m.bsdf = gltf_exact_bsdf(mat, base);
+  if (mat.alphaMode == "BLEND")
+    log::warn("{}: material '{}' is alpha blended; not supported, rendered opaque", g.path, name);
   return m;
 }
 

@@ -13,6 +13,10 @@
 //   exponent n = 2 / alpha^2 - 2 with alpha = roughness^2, clamped to [1, 10000];
 //   Le = emissiveFactor * KHR_materials_emissive_strength.emissiveStrength (textures ignored).
 //   Primitives without a material get default_material() (grey kd 0.75).
+//   The exact material of per-pixel shading (material/bsdf.h) is gltf_pbr of the same base,
+//   metallic and alpha = roughness^2, with KHR_materials_ior and KHR_materials_transmission
+//   (thin-walled); load_scene replaces the Phong values above by the solver's fit of it
+//   (material/phong_fit.h). alphaMode BLEND is rendered opaque with a warning.
 // Camera: the first perspective camera met in the scene graph (depth first) becomes
 // Scene::camera (has_camera = true): eye = node origin, looking along the node's -z, up +y;
 // yfov radians -> degrees; height 512, width = round(512 * aspectRatio) (512 if unset).

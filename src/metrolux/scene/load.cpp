@@ -1,6 +1,7 @@
 #include "metrolux/scene/load.h"
 
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/material/phong_fit.h"
 #include "metrolux/scene/builtin.h"
 #include "metrolux/scene/gltf_loader.h"
 #include "metrolux/scene/json_scene.h"
@@ -51,6 +52,7 @@ Scene load_scene(const std::string& spec) {
   for (uint32_t id : scene.mesh.material_ids)
     if (id >= scene.materials.size())
       fail("{}: internal error: material id {} out of range ({} materials)", spec, id, scene.materials.size());
+  fit_exact_materials(scene.materials);
   for (auto& m : scene.materials) enforce_energy_conservation(m, spec);
   return scene;
 }

@@ -18,6 +18,25 @@ namespace {
 
 Rgb rgb(const tinyobj::real_t* v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
+// The exact material of a refractive MTL illum model (4, 6, 7, 9): a smooth dielectric of index
+// Ni (1.5 if Ni <= 1, with a warning), its transmitted lobe tinted by Tf (the MTL's transmission
+// filter; white if Tf is black or absent), its reflection untinted (Fresnel). False for the
+// other illum models, which stay the paper's modified Phong.
+bool obj_exact_bsdf(const tinyobj::material_t& mtl, const std::string& where, BsdfParams& p) {
+  const bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
+  if (!refractive) return false;
+  p.type = BsdfType::dielectric;
+  p.alpha = 0.0f;
+  p.ior = float(mtl.ior);
+  if (!(p.ior > 1.0f && p.ior < 10.0f)) {
+    log::warn("{}: material '{}' (illum {}) has Ni {}; refracting with index 1.5", where, mtl.name, mtl.illum, mtl.ior);
+    p.ior = 1.5f;
+  }
+  const Rgb tf = rgb(mtl.transmittance);
+  p.transmittance = max_component(tf) > 0 && is_finite(tf) ? tf : Rgb(1.0f);
+  return true;
+}
+
 Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& where) {
   Material m;
   m.name = mtl.name;
@@ -32,11 +51,13 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
               where, m.name, ka.r, ka.g, ka.b);
   }
   if (mtl.illum == 0 || mtl.illum == 1) m.ks = Rgb(0.0f);
-  bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
-  if (refractive || mtl.dissolve < 1.0f) {
-    log::warn("{}: material '{}' is transparent/refractive (illum {}, d {}, Ni {}); not supported, "
-              "approximated as opaque with its reflective part kd={} {} {}, ks={} {} {}",
-              where, m.name, mtl.illum, mtl.dissolve, mtl.ior, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
+  if (obj_exact_bsdf(mtl, where, m.bsdf)) {
+    log::info("{}: material '{}' (illum {}) is glass: a smooth dielectric of index {}, transmission {} {} {}", where,
+              m.name, mtl.illum, m.bsdf.ior, m.bsdf.transmittance.r, m.bsdf.transmittance.g, m.bsdf.transmittance.b);
+  } else if (mtl.dissolve < 1.0f) {
+    log::warn("{}: material '{}' is partly transparent (d {}); not supported, rendered opaque with kd={} {} {}, "
+              "ks={} {} {}",
+              where, m.name, mtl.dissolve, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
   }
   return m;
 }

@@ -7,9 +7,12 @@
 //   illum 0 and 1 (no specular term in the MTL model) -> ks = 0.
 //   Ka with any channel > 1 and no Ke -> emission Le = Ka (embree's convention, used by the
 //     tinyobjloader Cornell box: `Ka 20 20 20`); an info line is logged. Ka <= 1 is ignored.
-//   Transparent/refractive materials (illum 4, 6, 7 or 9, or dissolve d < 1) cannot be rendered:
-//     the transmitted part is dropped and the reflective part (Kd, Ks, Ns) kept, with one warning
-//     per material. Tf and Ni on an opaque illum model (e.g. `illum 2 ... Tf 1 1 1`) are ignored.
+//   Refractive illum models (4, 6, 7, 9) -> the exact material (material/bsdf.h) is a smooth
+//     dielectric of index Ni (1.5 with a warning if Ni <= 1), its transmission tinted by Tf (white
+//     if Tf is black or absent), reflection by Fresnel alone; kd/ks/exponent become the solver's
+//     fit of it at load (material/phong_fit.h). Every other illum model stays the paper's
+//     modified Phong of Kd/Ks/Ns. Dissolve d < 1 on an opaque model is not supported: rendered
+//     opaque, one warning per material. Tf and Ni on an opaque model are ignored.
 //   Faces without a material (no usemtl, or an unknown name) get default_material() (kd 0.75).
 //   load_scene() runs enforce_energy_conservation() on every material.
 // Shading normals are kept if every face corner of the file has a `vn` index.

@@ -1,5 +1,7 @@
 #include "metrolux/scene/tungsten_scene.h"
 
+#include "metrolux/material/conductors.h"
+#include "metrolux/material/microfacet.h"
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/json_util.h"
 #include "metrolux/scene/loader_util.h"
@@ -46,23 +48,6 @@ std::optional<Rgb> mean_texel_of_file(const std::string& file) {
   return sum.to_rgb(1.0 / double(n));
 }
 
-// Grey normal-incidence reflectance (Rec. 709 luminance of F0) of Tungsten's named conductors.
-float conductor_grey_f0(const std::string& metal) {
-  static const std::map<std::string, Rgb> f0 = {
-      {"Ag", {0.972f, 0.960f, 0.915f}}, {"Al", {0.913f, 0.922f, 0.924f}}, {"Au", {1.000f, 0.766f, 0.336f}},
-      {"Cu", {0.955f, 0.638f, 0.538f}}, {"Cr", {0.549f, 0.556f, 0.554f}}, {"Fe", {0.562f, 0.565f, 0.578f}},
-      {"Ni", {0.660f, 0.609f, 0.526f}}, {"Pt", {0.673f, 0.637f, 0.585f}}, {"Ti", {0.542f, 0.497f, 0.449f}},
-      {"W", {0.504f, 0.498f, 0.478f}}};
-  auto it = f0.find(metal);
-  return it == f0.end() ? 0.8f : luminance(it->second);
-}
-
-float exponent_from_roughness(double roughness) {
-  double alpha = roughness;
-  double n = alpha > 0 ? 2.0 / (alpha * alpha) - 2.0 : 1e300;
-  return float(std::clamp(n, 1.0, 10000.0));
-}
-
 }  // namespace
 
 namespace tungsten {
@@ -107,20 +92,71 @@ Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption) {
 
 namespace {
 
-bool is_refractive(const std::string& bsdf_type) {
-  return bsdf_type == "dielectric" || bsdf_type == "rough_dielectric" || bsdf_type == "thinsheet";
-}
-
-std::string bsdf_type(const json& b) {
-  return b.is_object() && b.contains("type") && b["type"].is_string() ? b["type"].get<std::string>() : "lambert";
+// The exact material (material/bsdf.h) of a Tungsten bsdf of type `type` and albedo a; false if
+// the type has none (the caller warns). The solver's Phong fit of it is made at load
+// (scene/load.cpp, material/phong_fit.h).
+bool tungsten_exact_bsdf(const std::string& path, const json& b, const Where& w, const std::string& type, Rgb a,
+                         BsdfParams& p) {
+  auto num = [&](const char* key, double fallback) { return b.contains(key) ? number(b[key], w / key) : fallback; };
+  const bool rough = type.rfind("rough_", 0) == 0;
+  if (rough) {
+    const std::string dist = b.contains("distribution") ? string(b["distribution"], w / "distribution") : "ggx";
+    if (dist != "ggx")
+      log::warn("{}: {}: microfacet distribution '{}' imported as GGX of the same roughness", path, w.key, dist);
+    const double roughness = num("roughness", 0.1);
+    if (!(roughness >= 0 && roughness <= 1))
+      fail("{}: key '{}': roughness must be in [0, 1] (got {})", path, (w / "roughness").key, roughness);
+    p.alpha = std::max(float(roughness), kMinMicrofacetAlpha);  // Tungsten's GGX alpha = roughness
+  }
+  auto ior = [&](double fallback) {
+    const double v = num("ior", fallback);
+    if (!(v > 1.0 && v < 10.0)) fail("{}: key '{}': ior must be in (1, 10) (got {})", path, (w / "ior").key, v);
+    return float(v);
+  };
+  p.albedo = a;
+  if (type == "lambert" || type == "oren_nayar") {
+    p.type = BsdfType::lambert;
+  } else if (type == "plastic" || type == "rough_plastic") {
+    p.type = BsdfType::coated_diffuse;
+    p.ior = ior(1.5);
+    const Rgb sigma_a = b.contains("sigma_a") ? rgb(b["sigma_a"], w / "sigma_a") : Rgb(0.0f);
+    p.coat_absorption = sigma_a * float(num("thickness", 1.0));
+  } else if (type == "conductor" || type == "rough_conductor" || type == "mirror") {
+    p.type = BsdfType::conductor;
+    if (type == "mirror") {
+      p.eta = Rgb(0.0f), p.k = Rgb(1e4f);  // F = 1 at every angle
+    } else if (b.contains("eta") && b.contains("k")) {
+      p.eta = rgb(b["eta"], w / "eta"), p.k = rgb(b["k"], w / "k");
+    } else {
+      const std::string metal = b.contains("material") ? string(b["material"], w / "material") : "Cu";
+      const std::optional<ComplexIor> c = named_conductor(metal);
+      if (!c)
+        log::warn("{}: {}: unknown conductor '{}' (known: {}); using Cu", path, w.key, metal, named_conductor_list());
+      const ComplexIor v = c.value_or(*named_conductor("Cu"));
+      p.eta = v.eta, p.k = v.k;
+    }
+  } else if (type == "dielectric" || type == "rough_dielectric") {
+    p.type = BsdfType::dielectric;
+    p.ior = ior(1.5);
+    p.transmittance = a;  // Tungsten's dielectric albedo tints both lobes
+    if (b.contains("enable_refraction") && !boolean(b["enable_refraction"], w / "enable_refraction"))
+      log::warn("{}: {}: enable_refraction false is not supported; the dielectric refracts", path, w.key);
+  } else if (type == "thinsheet") {
+    p.type = BsdfType::thin_dielectric;
+    p.ior = ior(1.5);
+    p.transmittance = a;  // Tungsten's thin sheet albedo tints both lobes
+    if (b.contains("enable_interference") && boolean(b["enable_interference"], w / "enable_interference"))
+      log::warn("{}: {}: thin-film interference is not supported; a plain thin sheet", path, w.key);
+  } else {
+    return false;
+  }
+  return true;
 }
 
 struct Importer {
   const std::string& path;
   Scene scene{};
   std::map<std::string, uint32_t> bsdf_ids{};
-  std::map<std::string, std::string> bsdf_types{};
-  size_t refractive_skipped = 0;
   std::map<std::string, Rgb> texture_means{};
 
   Rgb albedo(const json& b, const Where& w) {
@@ -150,60 +186,16 @@ struct Importer {
     Material m;
     m.name = name;
     std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
-    if (is_refractive(type)) return m;  // no albedo needed: the primitives are left out
-    Rgb a = albedo(b, w);
-    double roughness = b.contains("roughness") && b["roughness"].is_number() ? b["roughness"].get<double>() : 0.0;
-    if (type == "lambert" || type == "oren_nayar") {
-      m.kd = a;
-    } else if (type == "plastic" || type == "rough_plastic") {
-      // Tungsten's (rough) plastic is a diffuse substrate under a dielectric coat: the substrate
-      // is reached through the coat's Fresnel transmission twice, diluted by 1/ior^2, and
-      // re-reflected inside (PlasticBsdf / RoughPlasticBsdf); kd is that layer's albedo.
-      double ior = b.contains("ior") ? number(b["ior"], w / "ior") : 1.5;
-      if (!(ior > 1.0 && ior < 10.0)) fail("{}: key '{}': ior must be in (1, 10) (got {})", path, (w / "ior").key, ior);
-      double thickness = b.contains("thickness") ? number(b["thickness"], w / "thickness") : 1.0;
-      Rgb sigma_a = b.contains("sigma_a") ? rgb(b["sigma_a"], w / "sigma_a") : Rgb(0.0f);
-      m.kd = tungsten::plastic_diffuse_albedo(a, ior, sigma_a * float(thickness));
-      // The coat's own reflection: Fresnel grows towards grazing (0.04 at normal incidence for
-      // ior 1.5, 0.092 averaged over the cosine-weighted hemisphere); the lobe gets the average,
-      // so the material reflects the energy Tungsten's does in diffuse light.
-      m.ks = Rgb(float(tungsten::diffuse_fresnel(1.0 / ior)));
-      m.exponent = type == "plastic" ? 1000.0f : exponent_from_roughness(roughness);
-      for (int c = 0; c < 3; ++c) m.kd[c] = std::min(m.kd[c], 1.0f - m.ks[c]);
-    } else if (type == "conductor" || type == "rough_conductor") {
-      std::string metal = b.contains("material") && b["material"].is_string() ? b["material"].get<std::string>() : "";
+    const Rgb a = albedo(b, w);
+    if (type == "null") {
       m.kd = Rgb(0.0f);
-      m.ks = a * conductor_grey_f0(metal);
-      m.exponent = type == "conductor" ? 1000.0f : exponent_from_roughness(roughness);
-    } else if (is_refractive(type)) {
-      // Only reached for a material no primitive is left out for (see refractive_primitive).
-      m.kd = Rgb(0.0f);
-    } else if (type == "null") {
-      m.kd = Rgb(0.0f);
+    } else if (tungsten_exact_bsdf(path, b, w, type, a, m.bsdf)) {
+      m.kd = a;  // replaced by the exact material's Phong fit at load (scene/load.cpp)
     } else {
       m.kd = Rgb(0.5f);
       log::warn("{}: bsdf '{}' has unsupported type '{}'; approximated as diffuse kd = 0.5", path, name, type);
     }
     return m;
-  }
-
-  // True (and counted) for a non-emitting primitive whose bsdf refracts: Metrolux has no
-  // transmission, and a clear object left out is far closer to Tungsten's image than an opaque
-  // one (an opaque glass lamp shade shadows the room under it).
-  bool refractive_primitive(const json& p) {
-    if (p.contains("emission") || !p.contains("bsdf")) return false;
-    const json& b = p["bsdf"];
-    std::string type;
-    if (b.is_string()) {
-      auto it = bsdf_types.find(b.get<std::string>());
-      if (it == bsdf_types.end()) return false;  // unknown name: primitive_material reports it
-      type = it->second;
-    } else {
-      type = bsdf_type(b);
-    }
-    if (!is_refractive(type)) return false;
-    ++refractive_skipped;
-    return true;
   }
 
   uint32_t add_material(Material m) {
@@ -330,7 +322,6 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     object(bsdfs[i], w);
     std::string name = bsdfs[i].contains("name") ? string(bsdfs[i]["name"], w / "name") : "bsdf" + std::to_string(i);
     imp.bsdf_ids[name] = imp.add_material(imp.bsdf_to_material(bsdfs[i], w, name));
-    imp.bsdf_types[name] = bsdf_type(bsdfs[i]);
   }
   const json& prims = array(root["primitives"], top / "primitives");
   size_t skipped = 0;
@@ -338,7 +329,6 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     Where w = (top / "primitives")[i];
     const json& p = object(prims[i], w);
     std::string type = p.contains("type") ? string(p["type"], w / "type") : "";
-    if ((type == "mesh" || type == "quad") && imp.refractive_primitive(p)) continue;
     if (type == "mesh") {
       imp.mesh_primitive(p, w);
     } else if (type == "quad") {
@@ -349,10 +339,6 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
     }
   }
   if (root.contains("camera")) imp.camera(root["camera"], top / "camera");
-  if (imp.refractive_skipped > 0)
-    log::warn("{}: {} primitives with a refractive bsdf (dielectric, rough_dielectric, thinsheet) left out: "
-              "Metrolux has no transmission, and clear objects are closer to absent than to opaque",
-              path, imp.refractive_skipped);
   if (imp.scene.mesh.triangles.empty()) fail("{}: Tungsten scene has no triangles (empty mesh)", path);
   log::info("{}: imported Tungsten scene: {} primitives ({} skipped), {} triangles, {} bsdfs", path, prims.size(),
             skipped, imp.scene.mesh.triangle_count(), bsdfs.size());
