@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -427,6 +428,33 @@ TEST(PhongFit, MatchesAlbedoAndStaysEnergyConserving) {
   const PhongFit gold = fit_phong(conductor(0.0f, "Au"));
   EXPECT_GT(gold.ks.r, gold.ks.b + 0.2f);  // the metallic colour survives the fit
   EXPECT_LT(max_component(gold.kd), 0.02f);
+}
+
+// The table of docs/DESIGN.md §2.5 (the staircase's materials): printed, and held to it.
+TEST(PhongFit, StaircaseTable) {
+  struct Row {
+    const char* name;
+    BsdfParams p;
+    float kd, ks_r, n, error;
+  };
+  BsdfParams al = conductor(0.1f, "Al"), vn = conductor(0.1f, "VN"), au = conductor(0.0f, "Au");
+  const Row rows[] = {{"rough_plastic 0.579 a0.1", coated(0.1f, Rgb(0.578596f)), 0.326f, 0.115f, 198, 0.12f},
+                      {"rough_plastic 0.579 a0.2", coated(0.2f, Rgb(0.578596f)), 0.325f, 0.095f, 48, 0.05f},
+                      {"plastic 0.579", coated(0.0f, Rgb(0.578596f)), 0.325f, 0.131f, 1e4f, 0.22f},
+                      {"rough_conductor VN a0.1", vn, 0.0f, 0.75f, 198, 0.31f},
+                      {"conductor Au", au, 0.0f, 1.0f, 1e4f, 0.66f},
+                      {"rough_conductor Al a0.1", al, 0.0f, 1.0f, 198, 0.59f},
+                      {"dielectric 1.5", dielectric(0.0f), 0.0f, 0.13f, 1e4f, 0.31f},
+                      {"thin sheet 1.5", thin(), 0.0f, 0.23f, 1e4f, 0.45f}};
+  for (const Row& r : rows) {
+    const PhongFit f = fit_phong(r.p);
+    std::printf("%-26s kd %.3f %.3f %.3f  ks %.3f %.3f %.3f  n %.0f  albedo error %.3f\n", r.name, f.kd.r, f.kd.g,
+                f.kd.b, f.ks.r, f.ks.g, f.ks.b, f.exponent, f.albedo_error);
+    EXPECT_NEAR(f.kd.g, r.kd, 0.006f) << r.name;
+    EXPECT_NEAR(f.ks.r, r.ks_r, 0.006f) << r.name;
+    EXPECT_NEAR(f.exponent, r.n, 0.5f) << r.name;
+    EXPECT_NEAR(f.albedo_error, r.error, 0.011f) << r.name;
+  }
 }
 
 // ---- Brdfs: the exact interface of the render layer --------------------------------------------

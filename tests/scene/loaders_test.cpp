@@ -1,6 +1,8 @@
 // Every scene file in data/scenes loads with the triangle count, bounds, materials and
 // emitters that data/scenes/README.md lists for it (expected numbers are copied from the
 // README table, which was produced by independent tools, not from this loader).
+#include "metrolux/material/conductors.h"
+#include "metrolux/material/microfacet.h"
 #include "metrolux/scene/gltf_loader.h"
 #include "metrolux/scene/json_scene.h"
 #include "metrolux/scene/load.h"
@@ -167,15 +169,22 @@ TEST(ObjLoader, McGuireMaterialMapping) {
   EXPECT_NEAR(floor->kd.r / floor->ks.r, 0.725f / 0.3f, 1e-4f);
 }
 
-TEST(ObjLoader, RefractiveMaterialBecomesOpaqueWithWarning) {
-  log::reset_warning_count();
+TEST(ObjLoader, RefractiveIllumBecomesGlass) {
   Scene s = load_scene(scene_path("cornell_box_mcguire/CornellBox-Sphere.obj"));
-  EXPECT_GE(log::warning_count(), 1);  // rightSphere: illum 7, Tf, Ni 2.5
-  const Material* sphere = find_material(s, "rightSphere");
+  const Material* sphere = find_material(s, "rightSphere");  // illum 7, Tf 0.1, Ni 2.5
   ASSERT_NE(sphere, nullptr);
-  expect_rgb(sphere->kd, Rgb(0.01f));
-  expect_rgb(sphere->ks, Rgb(0.3f));
+  EXPECT_EQ(sphere->bsdf.type, BsdfType::dielectric);
+  EXPECT_FLOAT_EQ(sphere->bsdf.ior, 2.5f);
+  EXPECT_LT(sphere->bsdf.alpha, kMinMicrofacetAlpha);  // smooth
+  expect_rgb(sphere->bsdf.transmittance, Rgb(0.9f));  // 1 - Tf, as G3D reads McGuire's files
+  // The solver's fit: no diffuse part, a narrow lobe of the Fresnel reflection.
+  EXPECT_LT(max_component(sphere->kd), 1e-3f);
+  EXPECT_GT(sphere->ks.g, 0.1f);
   EXPECT_FALSE(sphere->is_emissive());
+  const Material* mirror = find_material(s, "leftSphere");  // illum 5: stays the modified Phong
+  ASSERT_NE(mirror, nullptr);
+  EXPECT_EQ(mirror->bsdf.type, BsdfType::phong);
+  expect_rgb(mirror->ks, Rgb(0.95f));
 }
 
 // ---- PLY --------------------------------------------------------------------------------------
@@ -239,12 +248,20 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(GltfLoader, BoxMaterialFollowsMetallicDefault) {
   // Box: baseColorFactor (0.8, 0, 0), metallic and roughness unset (spec default 1): a pure
-  // metal, so kd = 0 and ks = baseColor, exponent 2/1 - 2 clamped to 1.
+  // metal of GGX alpha 1; the solver's fit has kd = 0, a red lobe (Schlick of f0 = base: the
+  // green and blue channels only reflect at grazing) and exponent 2/1 - 2 clamped to 1.
   Scene s = load_scene(scene_path("gltf/Box/Box.gltf"));
   ASSERT_EQ(s.materials.size(), 1u);
-  expect_rgb(s.materials[0].kd, Rgb(0.0f));
-  expect_rgb(s.materials[0].ks, {0.8f, 0, 0});
-  EXPECT_FLOAT_EQ(s.materials[0].exponent, 1.0f);
+  const Material& m = s.materials[0];
+  EXPECT_EQ(m.bsdf.type, BsdfType::gltf_pbr);
+  EXPECT_FLOAT_EQ(m.bsdf.metallic, 1.0f);
+  EXPECT_FLOAT_EQ(m.bsdf.alpha, 1.0f);
+  expect_rgb(m.bsdf.albedo, {0.8f, 0, 0});
+  expect_rgb(m.kd, Rgb(0.0f));
+  EXPECT_GT(m.ks.r, 0.3f);  // 0.44: a GGX lobe of alpha 1 loses much of its energy to masking
+  EXPECT_LT(m.ks.g, 0.15f);
+  EXPECT_GT(m.ks.r, 3 * m.ks.g);
+  EXPECT_FLOAT_EQ(m.exponent, 1.0f);
 }
 
 TEST(GltfLoader, TexturedBaseColorUsesMeanTexel) {
@@ -257,7 +274,9 @@ TEST(GltfLoader, TexturedBaseColorUsesMeanTexel) {
     EXPECT_GT(m.kd[c], 0.05f);
     EXPECT_LT(m.kd[c] + m.ks[c], 1.0f + 1e-6f);
   }
-  EXPECT_NEAR(m.ks.r, 0.04f, 1e-3f);
+  // The dielectric specular lobe of f0 = 0.04 (its fit, averaged over incidence: grazing adds).
+  EXPECT_GT(m.ks.r, 0.02f);
+  EXPECT_LT(m.ks.r, 0.15f);
 }
 
 TEST(GltfLoader, PbrMapping) {
@@ -321,9 +340,9 @@ size_t count_degenerate(const TriangleMesh& mesh, double rel) {
 TEST(TungstenScene, StaircaseLoads) {
   METROLUX_REQUIRE_LARGE_SCENE("staircase_bitterli/scene.json");
   const std::string path = test::large_scene_path("staircase_bitterli/scene.json");
-  // Before clean-up: exactly the README's count (meshes + 2 for the quad light), less the
-  // triangles of the meshes whose bsdf is the dielectric "Glass" (left out by the importer),
-  // counted here from the OBJ files themselves.
+  // Before clean-up: exactly the README's count (meshes + 2 for the quad light), the triangles
+  // of the meshes whose bsdf is the dielectric "Glass" included (counted here from the OBJ
+  // files themselves).
   size_t glass_triangles = 0;
   {
     const nlohmann::json root = nlohmann::json::parse(std::ifstream(path));
@@ -337,7 +356,7 @@ TEST(TungstenScene, StaircaseLoads) {
   }
   EXPECT_GT(glass_triangles, 1000u);
   Scene raw = load_json_scene(path);
-  EXPECT_EQ(raw.mesh.triangle_count(), 262661u + 2u - glass_triangles);
+  EXPECT_EQ(raw.mesh.triangle_count(), 262661u + 2u);
   // clean_mesh then drops the zero-area triangles the meshes contain; bracket the count by an
   // independent double-precision degeneracy test with thresholds around clean_mesh's 1e-12.
   size_t degenerate_strict = count_degenerate(raw.mesh, 0.0), degenerate_loose = count_degenerate(raw.mesh, 1e-9);
@@ -373,22 +392,34 @@ TEST(TungstenScene, StaircaseLoads) {
   expect_rgb(chair->kd, {0.117647f, 0.054902f, 0.0666667f});
   const Material* paint = find_material(s, "WhitePaint");  // rough_plastic, albedo 0.578596, ior 1.5
   ASSERT_NE(paint, nullptr);
-  expect_rgb(paint->kd, tungsten::plastic_diffuse_albedo(Rgb(0.578596f), 1.5, Rgb(0.0f)));
-  expect_rgb(paint->ks, Rgb(float(tungsten::diffuse_fresnel(1 / 1.5))));
+  EXPECT_EQ(paint->bsdf.type, BsdfType::coated_diffuse);
+  EXPECT_FLOAT_EQ(paint->bsdf.alpha, 0.2f);
+  EXPECT_FLOAT_EQ(paint->bsdf.ior, 1.5f);
+  // The solver's fit of it: the diffuse part within 0.01 of Tungsten's substrate albedo (an
+  // independent formula), the coat's lobe width 2/alpha^2 - 2.
+  EXPECT_NEAR(paint->kd.g, tungsten::plastic_diffuse_albedo(Rgb(0.578596f), 1.5, Rgb(0.0f)).g, 0.01f);
   EXPECT_NEAR(paint->exponent, 2 / (0.2 * 0.2) - 2, 1e-3);
   const Material* white = find_material(s, "White");  // lambert: the albedo as it is
   ASSERT_NE(white, nullptr);
   expect_rgb(white->kd, Rgb(0.691535f));
-  size_t glass_left = 0;  // no triangle is left with the refractive material
-  for (size_t t = 0; t < s.mesh.triangle_count(); ++t) glass_left += s.material_of(t).name == "Glass";
-  EXPECT_EQ(glass_left, 0u);
+  size_t glass = 0;  // the chandelier's glass is rendered: a smooth dielectric
+  for (size_t t = 0; t < s.mesh.triangle_count(); ++t)
+    glass += s.material_of(t).name == "Glass" && s.material_of(t).bsdf.type == BsdfType::dielectric;
+  EXPECT_GT(glass, 1000u);
   const Material* floor = find_material(s, "WoodFloor");  // textured: mean texel, not grey 0.5
   ASSERT_NE(floor, nullptr);
   EXPECT_GT(floor->kd.r, floor->kd.b);  // wood is reddish-brown
   const Material* gold = find_material(s, "Gold");
   ASSERT_NE(gold, nullptr);
-  EXPECT_GT(gold->ks.r, 0.5f);
+  EXPECT_EQ(gold->bsdf.type, BsdfType::conductor);
+  EXPECT_LT(gold->bsdf.alpha, kMinMicrofacetAlpha);
+  EXPECT_GT(gold->ks.r, gold->ks.b + 0.2f);  // the fit keeps gold's colour
   expect_rgb(gold->kd, Rgb(0.0f));
+  const Material* brass = find_material(s, "Brass");  // rough_conductor VN, roughness 0.1
+  ASSERT_NE(brass, nullptr);
+  EXPECT_EQ(brass->bsdf.type, BsdfType::conductor);
+  EXPECT_FLOAT_EQ(brass->bsdf.alpha, 0.1f);
+  EXPECT_NEAR(brass->bsdf.eta.r, named_conductor("VN")->eta.r, 1e-6f);
 }
 
 // Tungsten's plastic, by an independent quadrature of the textbook Fresnel equations (Simpson in

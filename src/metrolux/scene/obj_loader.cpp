@@ -19,9 +19,11 @@ namespace {
 Rgb rgb(const tinyobj::real_t* v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
 // The exact material of a refractive MTL illum model (4, 6, 7, 9): a smooth dielectric of index
-// Ni (1.5 if Ni <= 1, with a warning), its transmitted lobe tinted by Tf (the MTL's transmission
-// filter; white if Tf is black or absent), its reflection untinted (Fresnel). False for the
-// other illum models, which stay the paper's modified Phong.
+// Ni (1.5 if Ni <= 1, with a warning), its reflection untinted (Fresnel), its transmitted lobe
+// tinted by 1 - Tf: Tf read as G3D reads it (ArticulatedModel's OBJ import sets transmissive =
+// white - Tf for these illum models), the convention McGuire's archive is written in (its glass
+// and water have Tf 0.1: clear); white if 1 - Tf is black (an exporter's default Tf 1 1 1).
+// False for the other illum models, which stay the paper's modified Phong.
 bool obj_exact_bsdf(const tinyobj::material_t& mtl, const std::string& where, BsdfParams& p) {
   const bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
   if (!refractive) return false;
@@ -33,7 +35,9 @@ bool obj_exact_bsdf(const tinyobj::material_t& mtl, const std::string& where, Bs
     p.ior = 1.5f;
   }
   const Rgb tf = rgb(mtl.transmittance);
-  p.transmittance = max_component(tf) > 0 && is_finite(tf) ? tf : Rgb(1.0f);
+  Rgb t;
+  for (int c = 0; c < 3; ++c) t[c] = std::clamp(1.0f - tf[c], 0.0f, 1.0f);
+  p.transmittance = max_component(t) > 0 && is_finite(t) ? t : Rgb(1.0f);
   return true;
 }
 

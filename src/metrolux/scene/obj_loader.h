@@ -8,8 +8,9 @@
 //   Ka with any channel > 1 and no Ke -> emission Le = Ka (embree's convention, used by the
 //     tinyobjloader Cornell box: `Ka 20 20 20`); an info line is logged. Ka <= 1 is ignored.
 //   Refractive illum models (4, 6, 7, 9) -> the exact material (material/bsdf.h) is a smooth
-//     dielectric of index Ni (1.5 with a warning if Ni <= 1), its transmission tinted by Tf (white
-//     if Tf is black or absent), reflection by Fresnel alone; kd/ks/exponent become the solver's
+//     dielectric of index Ni (1.5 with a warning if Ni <= 1), its transmission tinted by 1 - Tf
+//     (G3D's reading, in which McGuire's archive is written; white if that is black), reflection
+//     by Fresnel alone; kd/ks/exponent become the solver's
 //     fit of it at load (material/phong_fit.h). Every other illum model stays the paper's
 //     modified Phong of Kd/Ks/Ns. Dissolve d < 1 on an opaque model is not supported: rendered
 //     opaque, one warning per material. Tf and Ni on an opaque model are ignored.

@@ -10,22 +10,20 @@
 // order)} composed as T * R * S. "emission" (number or [r,g,b]) -> Le (front side only). Other
 // primitive types (sphere, infinite_sphere, skydome, ...) are skipped with a warning.
 // BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path -> mean linear texel
-// of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded):
-//   lambert, oren_nayar            -> kd = a
-//   plastic, rough_plastic         -> kd = plastic_diffuse_albedo(a, ior, thickness * sigma_a) (the
-//                                     coated substrate's albedo, see below), ks = the coat's
-//                                     Fresnel reflectance averaged over the cosine-weighted
-//                                     hemisphere, diffuse_fresnel(1/ior) (0.092 for 1.5), exponent
-//                                     2/alpha^2 - 2 with alpha = roughness (1000 for smooth
-//                                     "plastic"), clamped [1, 10000]
-//   conductor, rough_conductor     -> ks = a * grey F0 of the named metal (luminance of its
-//                                     normal-incidence reflectance; 0.8 if unknown), kd = 0,
-//                                     exponent from roughness (1000 for smooth "conductor")
-//   dielectric, rough_dielectric, thinsheet -> the primitives using it are left out (one warning
-//                                     with the count): no transmission in Metrolux, and a clear
-//                                     object is closer to absent than to opaque
+// of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded), each
+// mapped to its exact material (material/bsdf.h; the solver's Phong fit of it is made by
+// load_scene, material/phong_fit.h). "rough_*" types: GGX alpha = roughness (Tungsten's), another
+// "distribution" is imported as GGX with a warning:
+//   lambert, oren_nayar            -> lambert of albedo a
+//   plastic, rough_plastic         -> coated_diffuse: base a under a coat of "ior" (1.5), coat
+//                                     absorption sigma_a * thickness
+//   conductor, rough_conductor     -> conductor of the named "material" (Cu if absent; an unknown
+//                                     name warns and uses Cu) or explicit "eta"/"k", tinted by a
+//   mirror                         -> a smooth conductor of reflectance 1
+//   dielectric, rough_dielectric   -> dielectric of "ior" (1.5), both lobes tinted by a
+//   thinsheet                      -> thin_dielectric of "ior" (interference ignored, warned)
 //   null                           -> kd = 0 (only sensible on emitters)
-//   anything else                  -> kd = 0.5 with a warning
+//   anything else                  -> the modified Phong kd = 0.5 with a warning naming it
 // Bump maps are ignored. Camera: pinhole "transform" {position, look_at, up}, "fov" is Tungsten's
 // horizontal field of view (converted to vertical), "resolution" [w, h].
 #include "metrolux/scene/scene.h"

@@ -2,6 +2,7 @@
 
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
+#include "metrolux/solver/thin_sheets.h"
 #include "metrolux/util/check.h"
 #include "metrolux/util/touch.h"
 
@@ -152,11 +153,30 @@ UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previou
   return v;
 }
 
+namespace {
+// finish() of a hit that may lie on a thin sheet: the transfer to what the line meets behind
+// the sheets, scaled by their transmittance (solver/thin_sheets.h).
+Transfer finish_through_sheets(const BasicMethod& basic, const World& world, const TransferRay& r, Hit hit) {
+  if (!passes_solver_rays(world, hit.prim)) return basic.finish(r, hit);
+  Rgb T{1.0f};
+  float distance = 0;
+  if (!through_thin_sheets(world, r.ray, hit, T, distance)) return Transfer{};
+  Transfer t = basic.finish(r, hit);
+  if (!t.valid) return t;
+  t.E = t.E * T;
+  t.E_ind = t.E_ind * T;
+  t.importance = std::abs(luminance(t.E * t.rho)) * kInvPi;
+  t.distance = distance;
+  if (!(t.importance > 0) || !std::isfinite(t.importance)) return Transfer{};
+  return t;
+}
+}  // namespace
+
 Transfer BasicMethod::map(const UnitPoint& u) const {
   TransferRay r;
   Hit hit;
   if (!make_ray(u, r) || !world_.caster().intersect(r.ray, hit)) return Transfer{};
-  return finish(r, hit);
+  return finish_through_sheets(*this, world_, r, hit);
 }
 
 bool BasicMethod::make_ray(const UnitPoint& u, TransferRay& r) const {
@@ -312,7 +332,7 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t k = 0; k < m; ++k)
     if (hits[k].valid()) prefetch_receiver(hits[k]);
   for (size_t k = 0; k < m; ++k)
-    if (hits[k].valid()) out[index[k]] = finish(rays[k], hits[k]);
+    if (hits[k].valid()) out[index[k]] = finish_through_sheets(*this, world_, rays[k], hits[k]);
 }
 
 }  // namespace metrolux

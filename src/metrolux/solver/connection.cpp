@@ -1,6 +1,8 @@
 // Receiver-driven proposals (docs/DESIGN.md §6.5; see connection.h).
 #include "metrolux/solver/connection.h"
 
+#include "metrolux/solver/thin_sheets.h"
+
 #include "metrolux/math/frame.h"
 #include "metrolux/math/sampling.h"
 #include "metrolux/util/check.h"
@@ -224,6 +226,12 @@ void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   world_.caster().intersect_many(std::span<const Ray>(rays.data(), m), std::span<Hit>(hits.data(), m));
   for (size_t k = 0; k < m; ++k) {
     if (!hits[k].valid()) continue;
+    if (passes_solver_rays(world_, hits[k].prim)) {  // the same straight line as map's (thin_sheets.h)
+      Rgb T{1.0f};
+      float distance = 0;
+      through_thin_sheets(world_, rays[k], hits[k], T, distance);
+      if (!hits[k].valid()) continue;
+    }
     const size_t s = side_index(hits[k].prim, hits[k].front);
     prefetch_side(s);
     sources.prefetch(s);
