@@ -127,7 +127,7 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
     if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
     const Rgb beta = s.f * (s.cos_i / s.pdf_w);
     if (is_black(beta) || !is_finite(beta)) continue;
-    gather_.push_back({s.wi_world, s.pdf_w, beta, s.delta});
+    gather_.push_back({s.wi_world, s.pdf_w, beta, s.delta, solution_carries(world, x, s)});
     rays_.push_back(spawn_ray(world, x, s.wi_world));
   }
   p.ray_end = static_cast<uint32_t>(gather_.size());
@@ -152,7 +152,7 @@ void GatherWave::cast(Rng& rng) {
         p.direct_found += g.beta * Le * w;
       }
       const SurfaceHit y = surface_hit(hit);
-      g.stopped = stop_ && stop_->stop(y, -g.wi_world, hit.t, g.known);
+      g.stopped = stop_ && g.may_stop && stop_->stop(y, -g.wi_world, hit.t, g.known);
       if (g.stopped) continue;
       Rng* path_rng = &rng;
       if (breadth_first_) {
@@ -160,7 +160,7 @@ void GatherWave::cast(Rng& rng) {
         path_rng = &path_rng_.back();
       }
       g.path = static_cast<uint32_t>(paths_.add(make_surface_point(world, y), -g.wi_world, path_rng,
-                                                /*include_emission=*/false));
+                                                /*include_emission=*/false, g.may_stop));
       if (!breadth_first_) paths_.trace();
     }
   }

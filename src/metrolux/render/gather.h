@@ -114,6 +114,7 @@ class GatherWave {
     float pdf_w;
     Rgb beta;                  // f cos / pdf_w
     bool delta = false;        // a delta lobe's sample: the emission it lands on has MIS weight 1
+    bool may_stop = true;      // false past glass the solution does not see through
     bool stopped = false;      // the path stopped at once with the stop's reflected radiance
     Rgb known{0.0f};           // ... that radiance
     uint32_t path = 0;         // else the continued path (paths_)

@@ -34,12 +34,13 @@ void PathWave::reset(const PathTracer& tracer, const PathStop* stop) {
   shadows_.clear();
 }
 
-size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission) {
+size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission, bool may_stop) {
   const uint32_t i = static_cast<uint32_t>(paths_.size());
   Path p;
   p.x = x;
   p.wo = wo_world;
   p.rng = rng;
+  p.may_stop = may_stop;
   paths_.push_back(p);
   if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front)}, i});
   return i;
@@ -65,6 +66,7 @@ void PathWave::trace() {
       if (emitter_sample_unshadowed(world, emitters, p.x, p.wo, rng, /*mis=*/true, value, shadow))
         terms_.push_back({{p.beta * value, shadows_.add(shadow), bounce == 0}, i});
       if (!sample_brdf(world, p.x, p.wo, rng, p.s)) continue;
+      if (!solution_carries(world, p.x, p.s)) p.may_stop = false;
       p.beta *= p.s.f * (p.s.cos_i / p.s.pdf_w);
       if (is_black(p.beta) || !is_finite(p.beta)) continue;
       next_.push_back(i);
@@ -90,7 +92,7 @@ void PathWave::trace() {
       const SurfaceHit y_hit = surface_hit(hit);
       // --- the final gather's early end: the reflected radiance of y is known --------------
       Rgb reflected;
-      if (stop_ && stop_->stop(y_hit, -p.s.wi_world, hit.t, reflected)) {
+      if (stop_ && p.may_stop && stop_->stop(y_hit, -p.s.wi_world, hit.t, reflected)) {
         terms_.push_back({{p.beta * reflected}, i});
         continue;
       }

@@ -9,7 +9,9 @@
 // The same loop is the final gather of the image pass (render/gather.h): a PathStop, if given,
 // is asked at every vertex the path reaches after the first whether the path ends there with a
 // known reflected radiance (the patch solution's); the emission found there is still added (with
-// its MIS weight) before, so direct light is never counted twice.
+// its MIS weight) before, so direct light is never counted twice. A path that has crossed glass
+// whose transmitted light the solution does not carry (solution_carries, render/surface_point.h)
+// is never asked again: from there on it is the path tracer's.
 #include "metrolux/render/deferred.h"
 #include "metrolux/render/direct.h"
 #include "metrolux/render/emitters.h"
@@ -92,8 +94,9 @@ class PathWave {
   // Empties the wave for paths of `tracer` with `stop` (keeps the buffers).
   void reset(const PathTracer& tracer, const PathStop* stop);
   // Queues outgoing_radiance(x, wo_world, *rng, include_emission, stop); *rng must live until
-  // trace() and is drawn from only there. Returns the path's index.
-  size_t add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission);
+  // trace() and is drawn from only there. may_stop = false: the path never asks the stop (it
+  // starts past glass the solution does not see through). Returns the path's index.
+  size_t add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool include_emission, bool may_stop = true);
   void trace();
   void cast_shadows();
   // Path i's outgoing_radiance (after cast_shadows), its direct part in *direct if given.
@@ -107,6 +110,7 @@ class PathWave {
     SurfacePoint x;
     Vec3 wo;
     Rgb beta{1.0f};
+    bool may_stop = true;  // false past glass the solution does not see through
     Rng* rng = nullptr;
     Rgb sum{0.0f}, direct{0.0f};  // after cast_shadows
     // The BRDF sample whose ray this bounce casts.

@@ -1,6 +1,7 @@
 #include "metrolux/render/surface_point.h"
 
 #include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+#include "metrolux/solver/thin_sheets.h"
 
 namespace metrolux {
 
@@ -66,7 +67,12 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float
   out.pdf_w = s.pdf_w;
   out.cos_i = std::abs(s.wi.z);
   out.delta = s.delta;
+  out.transmitted = s.wi.z < 0;
   return true;
+}
+
+bool solution_carries(const World& world, const SurfacePoint& x, const BrdfSampleWorld& s) {
+  return !s.transmitted || passes_solver_rays(world, x.patch);
 }
 
 Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i) {

@@ -70,7 +70,15 @@ struct BrdfSampleWorld {
   float cos_i = 0;      // |wi . shading normal| (> 0)
   bool delta = false;   // a delta lobe (mirror, smooth glass, thin sheet): no other technique
                         // can find this direction, so what it lands on takes MIS weight 1
+  bool transmitted = false;  // wi is on the other side of x (the material transmitted)
 };
+
+// Whether the patch solution carries the light a sample `s` at x brings: everything but light
+// transmitted by glass other than a thin sheet (solver/thin_sheets.h: sheets pass the solver's
+// rays; glass volumes block them, docs/DESIGN.md §2.5). A path past such a transmission must
+// not stop on the solution (render/path_tracer.h PathStop): the light behind the glass is
+// missing from it.
+bool solution_carries(const World& world, const SurfacePoint& x, const BrdfSampleWorld& s);
 
 // Samples wi from the exact material at x given wo_world (unit, toward the viewer): the paper's
 // modified Phong (symmetric, Brdfs::sample with the viewer's direction given) or any other model
