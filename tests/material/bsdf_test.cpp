@@ -485,5 +485,53 @@ TEST(Brdfs, ExactInterfaceMatchesModelsAndMixes) {
   EXPECT_NEAR(mean / n, 0.25 * mean_a / n + 0.75 * 0.6, 0.01);
 }
 
+// A texture's tint (texel / mean) at a point scales an exact material's albedo: for a Lambertian
+// the value is exactly albedo ⊙ tint / pi, for the coated and glTF models it is the model of
+// the tinted albedo (not the untinted value times the tint: both are nonlinear in it), sampling
+// under the tint estimates the tinted model's albedo, and a Phong material's kd and ks parts take
+// tint.kd and tint.ks separately.
+TEST(Brdfs, TextureTintScalesTheExactAlbedo) {
+  std::vector<Material> m(4);
+  m[0].bsdf = lambert(Rgb(0.4f));
+  m[1].bsdf = coated(0.1f, Rgb(0.4f));
+  m[2].bsdf = gltf(0.2f, 0.0f, 0.0f, Rgb(0.4f));
+  m[3].kd = Rgb(0.3f), m[3].ks = Rgb(0.2f), m[3].exponent = 20.0f;
+  for (int i = 0; i < 3; ++i) apply_phong_fit(m[size_t(i)]);
+  const Brdfs brdfs(m);
+  const AlbedoTint tint{Rgb{2.0f, 1.0f, 0.5f}, Rgb{0.5f}};
+  const Vec3 wo = at_angle(30), wi = at_angle(-20);
+  const Rgb fl = brdfs.eval(0, true, wo, wi, tint);
+  EXPECT_FLOAT_EQ(fl.r, 0.8f / float(std::numbers::pi));
+  EXPECT_FLOAT_EQ(fl.b, 0.2f / float(std::numbers::pi));
+  for (uint32_t id : {1u, 2u}) {
+    BsdfParams p = m[id].bsdf;
+    prepare_bsdf(p);
+    p.albedo = p.albedo * tint.kd;
+    const Rgb want = bsdf_eval(p, true, wo, wi), got = brdfs.eval(id, true, wo, wi, tint);
+    EXPECT_FLOAT_EQ(got.r, want.r) << id;
+    EXPECT_FLOAT_EQ(got.b, want.b) << id;
+    EXPECT_NE(got.r, brdfs.eval(id, true, wo, wi).r * 2.0f) << id;
+  }
+  // Sampling under the tint: the mean weight is the tinted Lambertian's albedo.
+  Rng rng(5, 5);
+  double mean_r = 0, mean_b = 0;
+  const int n = 40000;
+  for (int i = 0; i < n; ++i) {
+    BsdfSample s;
+    const float us = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+    if (!brdfs.sample_bsdf(0, true, wo, us, u1, u2, s, tint)) continue;
+    mean_r += s.f.r * std::abs(s.wi.z) / s.pdf_w;
+    mean_b += s.f.b * std::abs(s.wi.z) / s.pdf_w;
+  }
+  EXPECT_NEAR(mean_r / n, 0.8, 0.005);
+  EXPECT_NEAR(mean_b / n, 0.2, 0.005);
+  // Phong: kd/pi ⊙ tint.kd + (f - kd/pi) ⊙ tint.ks.
+  const Vec3 mirror{-wo.x, -wo.y, wo.z};
+  const Rgb f = brdfs.eval(3, true, wo, mirror), ft = brdfs.eval(3, true, wo, mirror, tint);
+  const float fd = 0.3f / float(std::numbers::pi);
+  EXPECT_NEAR(ft.r, fd * 2.0f + (f.r - fd) * 0.5f, 1e-5f);
+  EXPECT_NEAR(ft.b, fd * 0.5f + (f.b - fd) * 0.5f, 1e-5f);
+}
+
 }  // namespace
 }  // namespace metrolux

@@ -4,6 +4,7 @@
 #include "metrolux/cli/light_options.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/image/denoise.h"
 #include "metrolux/image/image.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/io/stats.h"
@@ -15,6 +16,7 @@
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/scene/loader_util.h"
 #include "metrolux/solver/auto_patches.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/util/interrupt.h"
@@ -26,6 +28,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+
+#include <fmt/ranges.h>
 #include <memory>
 #include <optional>
 
@@ -46,6 +51,11 @@ constexpr double kSolverShareGather = 0.2, kSolverShareSmooth = 0.5, kSolverShar
 // one per AOV), a PNG ~0.25 us (sRGB encoding and deflate) and an EXR or PFM ~0.2 us on the idle
 // 2-core machine (what `render --time` left over after its deadline at 800x600), doubled for a
 // loaded one, and a fixed margin. (A flat 0.8 us per pixel ended an 800x600 `render room --time 2` 15% early.)
+// Camera samples per pixel of the first-hit guides (at most; fewer if --spp is lower).
+constexpr int kGuideSpp = 4;
+// The cross filter's time over the guides' (render_first_hit_guides at kGuideSpp): 1.7 at
+// 320x240 and 256x256 (docs/DESIGN.md §8.7), 2 with a margin.
+constexpr double kFilterPerGuideSeconds = 2.0;
 double output_reserve_seconds(const Camera& camera, const std::string& output, size_t aovs) {
   const double per_pixel = lower_extension(output) == ".png" ? 0.5e-6 : 0.4e-6;
   const double pixels = static_cast<double>(camera.width) * static_cast<double>(camera.height);
@@ -69,7 +79,10 @@ struct RenderArgs {
   bool no_image = false;            // --no-image: solve and bake only
   std::string sky;                  // --sky R,G,B
   std::vector<std::string> lights;  // --light ... (repeatable)
-  std::vector<std::string> aovs;    // --aov albedo,normal,direct,indirect
+  std::vector<std::string> aovs;    // --aov albedo,normal,depth,direct,indirect,noisy,variance
+  bool denoise = false;             // --denoise: filter the image before writing it
+  std::string denoiser = "atrous";  // --denoiser (image/denoise.h)
+  bool has_aov(const char* name) const { return std::find(aovs.begin(), aovs.end(), name) != aovs.end(); }
 };
 
 constexpr float kMaxExposureStops = 64;
@@ -85,6 +98,17 @@ void validate_outputs(const RenderArgs& a) {
     if (std::count(a.aovs.begin(), a.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
     if ((name == "direct" || name == "indirect") && (a.preview || a.settings.path()))
       usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
+    if (name == "noisy" && !a.denoise) usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
+    if (name == "variance" && (a.preview || (!a.settings.path() && !a.settings.image.gather)))
+      usage_fail("--aov variance: the per-pixel variance comes from the final gather's or the path tracer's film "
+                 "(not --preview or --no-gather)");
+  }
+  if (a.denoise) {
+    try {
+      make_denoiser(a.denoiser);
+    } catch (const Error& e) {
+      usage_fail("--denoiser: {}", e.what());
+    }
   }
   const std::string ext = lower_extension(a.output);
   if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
@@ -102,6 +126,32 @@ void validate_outputs(const RenderArgs& a) {
     }
     require_writable_path(a.bake, "--bake");
   }
+}
+
+// A camera that --eye/--target/--up placed is checked as options (exit 2, naming them); one the
+// scene placed as the scene's (scene/loader_util.h: check_scene_camera, exit 1, naming it).
+void check_camera_placement(const Camera& cam, const RenderArgs& a, const std::string& scene_name) {
+  if (a.eye.empty() && a.target.empty() && a.up.empty()) return check_scene_camera(cam, scene_name, "camera");
+  const Vec3 forward = cam.target - cam.eye;
+  if (!std::isfinite(length(forward)))
+    usage_fail("camera: --eye/--target: target - eye is not finite as a 32-bit float (overflow)");
+  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
+  if (!(length(cam.up) > 0) || !(length(cross(normalize(forward), normalize(cam.up))) >= 1e-4f))
+    usage_fail("camera: --up must not be zero or parallel to the view direction");
+  check_scene_camera(cam, scene_name, "camera");  // the size and field of view the scene gave
+}
+
+// Refuses (exit 2) an output that is an input: before loading the scene file itself, after
+// loading also every file the loaders read (meshes, material libraries, buffers, textures).
+void refuse_inputs_as_outputs(const RenderArgs& a) {
+  const std::vector<std::string> scene = {a.scene};
+  if (!a.no_image) {
+    refuse_input_as_output(a.output, "-o/--output", scene);
+    if (lower_extension(a.output) != ".exr")
+      for (const auto& name : a.aovs) refuse_input_as_output(layer_path(a.output, name), "--aov " + name, scene);
+  }
+  if (!a.stats.empty()) refuse_input_as_output(a.stats, "--stats", scene);
+  if (!a.bake.empty()) refuse_input_as_output(a.bake, "--bake", scene);
 }
 
 // The scene's camera (or a framing one) with the size and field of view the command line or the
@@ -126,15 +176,7 @@ Camera make_camera(const Scene& scene, const RenderArgs& a, const RunSettings& e
   if (!a.target.empty()) cam.target = to_vec3(a.target);
   if (!a.up.empty()) cam.up = to_vec3(a.up);
   if (set("fov")) cam.fov_y_deg = e.fov;
-  Vec3 forward = cam.target - cam.eye;
-  if (!(length(forward) > 0)) usage_fail("camera: --eye and --target are the same point");
-  if (!(length(cam.up) > 0) || length(cross(normalize(forward), normalize(cam.up))) < 1e-4f)
-    usage_fail("camera: --up must not be zero or parallel to the view direction");
-  if (!Camera::kSizeRange.contains(cam.width) || !Camera::kSizeRange.contains(cam.height))
-    usage_fail("{}: the scene's camera has an unusable size {}x{} (each must be in {})", scene.name, cam.width,
-               cam.height, Camera::kSizeRange.text());
-  if (!Camera::kFovRange.contains(cam.fov_y_deg))
-    usage_fail("{}: the scene's camera has an unusable field of view {}", scene.name, cam.fov_y_deg);
+  check_camera_placement(cam, a, scene.name);
   return cam;
 }
 
@@ -182,6 +224,7 @@ int run_render(const RenderArgs& a) {
 
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
+  refuse_inputs_as_outputs(a);
   if (!a.eye.empty() && !a.target.empty() && to_vec3(a.eye) == to_vec3(a.target))
     usage_fail("camera: --eye and --target are the same point");
 
@@ -192,7 +235,12 @@ int run_render(const RenderArgs& a) {
 
   // --- Scene --------------------------------------------------------------------------------
   auto t0 = std::chrono::steady_clock::now();
-  Scene scene = load_scene(a.scene);
+  Scene scene;
+  {
+    const LoadingPhase loading;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
+    scene = load_scene(a.scene);
+  }
+  refuse_inputs_as_outputs(a);
   apply_light_options(scene, a.sky, a.lights);
   check_scene_lighting(scene);
   record.timings.load = seconds_since(t0);
@@ -207,7 +255,7 @@ int run_render(const RenderArgs& a) {
   e.spp = budgeted_image ? kImagePassSpp : e.effective_spp(a.preview);
   const Camera camera = make_camera(scene, a, e);
   const bool whole_budget = time_budget > 0;
-  const SteadyClock::time_point deadline =
+  SteadyClock::time_point deadline =  // --denoise moves it earlier by the filter's time (below)
       whole_budget ? start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
                                  std::max(0.0, time_budget - output_reserve_seconds(camera, a.output, a.aovs.size()))))
                    : SteadyClock::time_point{};
@@ -246,9 +294,44 @@ int run_render(const RenderArgs& a) {
   std::optional<RadianceState> pilot_state;  // the pilot's state carried over (auto_patches.h)
   const std::unique_ptr<World> world_ptr =
       auto_patches ? build_auto_patch_world(std::move(scene), so, {}, &auto_stats, &cancel, e.world_options(), &pilot_state)
-                   : std::make_unique<World>(std::move(scene), e.world_options());
+                   : [&] {
+                       const LoadingPhase building;  // nothing to write yet either
+                       return std::make_unique<World>(std::move(scene), e.world_options());
+                     }();
+  // Texture lookups pick their mip level for a footprint of one pixel of this camera.
+  world_ptr->set_texture_spread(camera.fov_y_deg * kPi / 180.0f / static_cast<float>(camera.height));
   const World& world = *world_ptr;
   record.timings.world_build = seconds_since(t0);
+  // The first-hit guides, each rendered once for the denoiser and the layers.
+  std::map<std::string, Image> guides;
+  FilmOptions guide_film;
+  guide_film.spp = e.spp > 0 ? std::min(e.spp, kGuideSpp) : kGuideSpp;
+  guide_film.seed = e.seed;
+  guide_film.threads = e.threads;
+  auto guide = [&](const std::string& name) -> const Image& {
+    auto it = guides.find(name);
+    if (it != guides.end()) return it->second;
+    const FirstHitAov kind = name == "albedo"   ? FirstHitAov::albedo
+                             : name == "normal" ? FirstHitAov::normal
+                             : name == "depth"  ? FirstHitAov::depth
+                                                : FirstHitAov::emission;
+    return guides.emplace(name, render_first_hit_aov(world, camera, kind, guide_film)).first->second;
+  };
+  // --denoise: the guides first, inside the time budget, and the filter's time kept back from
+  // it, estimated from the guides' own (same pixels, same machine load).
+  double guide_seconds = 0;
+  if (a.denoise && !a.no_image) {
+    t0 = std::chrono::steady_clock::now();
+    FirstHitGuides g = render_first_hit_guides(world, camera, guide_film);
+    guides.emplace("albedo", std::move(g.albedo));
+    guides.emplace("normal", std::move(g.normal));
+    guides.emplace("depth", std::move(g.depth));
+    guides.emplace("emission", std::move(g.emission));
+    guide_seconds = seconds_since(t0);
+    if (whole_budget)
+      deadline -= std::chrono::duration_cast<SteadyClock::duration>(
+          std::chrono::duration<double>(kFilterPerGuideSeconds * guide_seconds));
+  }
   // A time budget covers the pilot solve and the world build too.
   if (whole_budget && !path) so.time_seconds = solver_share * seconds_left();
   // Ctrl-C during the pilot: a short solve that is not cancelled, so that the outputs still
@@ -287,6 +370,9 @@ int run_render(const RenderArgs& a) {
   Image image;
   std::optional<Image> direct_part;  // the image pass's Le + direct part, for --aov direct/indirect
   std::optional<RadianceState> state;
+  // The film's per-pixel variance of its mean (for --denoise and --aov variance) and its noise.
+  const bool wants_variance = a.denoise || a.has_aov("variance");
+  std::optional<Image> variance, stream_difference;
 
   if (path) {
     // --- Reference path tracer ----------------------------------------------------------------
@@ -298,6 +384,7 @@ int run_render(const RenderArgs& a) {
     pt.film.deadline = deadline;
     pt.film.cancel = &cancel;
     pt.film.cancel_fill_spp = 1;  // interrupted in the first pass: still a complete image
+    pt.film.compute_variance = wants_variance;
     ProgressBar bar("path", progress_options);
     pt.film.progress = [&bar](double f) { bar.update(f); };
     pt.film.on_pass = [&bar](double noise, long long) { bar.set_note(fmt::format("noise {:.4f}", noise)); };
@@ -307,6 +394,10 @@ int run_render(const RenderArgs& a) {
     bar.finish();
     record.timings.image = seconds_since(t0);
     image = std::move(film.image);
+    if (wants_variance) {
+      variance = std::move(film.variance_of_mean);
+      stream_difference = std::move(film.stream_difference);
+    }
     record.image = ImagePassRecord{"path_tracer", film.seconds, film.samples, film.passes, film.cancelled || cancel};
     record.interrupted = record.image->interrupted;
     log::info("path tracer: {} passes of {} spp, {} camera samples in {:.2f} s", film.passes, e.spp, film.samples,
@@ -332,6 +423,7 @@ int run_render(const RenderArgs& a) {
       if (!a.binding.given("max_spp") && !scene_sets_max_spp) ipo.passes = ImagePassOptions::kMaxSpp;
     }
     ipo.cancel = &cancel;  // interrupted: the compose finishes at 1 spp (image_pass.h)
+    ipo.compute_variance = wants_variance && ipo.gather;
     std::unique_ptr<ProgressBar> image_bar;  // only for the final compose
     ipo.progress = [&image_bar](double f) {
       if (image_bar) image_bar->update(f);
@@ -398,6 +490,10 @@ int run_render(const RenderArgs& a) {
       if (std::find(a.aovs.begin(), a.aovs.end(), "direct") != a.aovs.end() ||
           std::find(a.aovs.begin(), a.aovs.end(), "indirect") != a.aovs.end())
         direct_part = std::move(ips.direct);
+      if (ipo.compute_variance && !ips.variance_of_mean.pixels.empty()) {
+        variance = std::move(ips.variance_of_mean);
+        stream_difference = std::move(ips.stream_difference);
+      }
       image_bar->finish();
       record.timings.image = seconds_since(t0);
       record.image = ImagePassRecord{"image_pass", ips.seconds, ips.primary_rays, std::max(1, ips.passes), ips.cancelled};
@@ -432,20 +528,49 @@ int run_render(const RenderArgs& a) {
     bool black = !record.interrupted;
     for (const Rgb& p : image.pixels) black = black && !(max_component(p) > 0);
     if (black) log::warn("the image is black: {}", diagnose_black_image(world, camera));
+    std::optional<Image> noisy;  // the image before --denoise
+    if (a.denoise) {
+      DenoiseInput in;
+      in.color = &image;
+      in.variance = variance ? &*variance : nullptr;
+      in.stream_difference = stream_difference ? &*stream_difference : nullptr;
+      in.albedo = &guide("albedo");
+      in.normal = &guide("normal");
+      in.depth = &guide("depth");
+      in.emission = &guide("emission");
+      DenoiseOptions dopt;
+      dopt.threads = e.threads;
+      DenoiseResult dr = make_denoiser(a.denoiser, dopt)->denoise(in);
+      // Both from the film's streams (image/denoise.h): the same estimate before and after.
+      const double before = variance ? relative_noise_of(image, *variance) : -1.0;
+      const double after = dr.variance.pixels.empty() ? -1.0 : relative_noise_of(dr.image, dr.variance);
+      record.denoise = {{"method", dr.method},           {"guides", dr.guides},
+                        {"iterations", dr.iterations},   {"seconds", dr.seconds},
+                        {"guide_seconds", guide_seconds}, {"noise_before", before},
+                        {"noise_after", after}};
+      log::info("denoise: {} ({} passes; guides {}) in {:.2f} s (+{:.2f} s for the guides); noise estimate {} -> {}",
+                dr.method, dr.iterations, fmt::join(dr.guides, ", "), dr.seconds, guide_seconds,
+                before >= 0 ? fmt::format("{:.4f}", before) : std::string("n/a"),
+                after >= 0 ? fmt::format("{:.4f}", after) : std::string("n/a"));
+      noisy = std::move(image);
+      image = std::move(dr.image);
+    }
     std::vector<ImageLayer> layers;
     for (const std::string& name : a.aovs) {
       ImageLayer layer{name, {}};
-      if (name == "albedo" || name == "normal") {
-        FilmOptions film;
-        film.spp = e.spp;
-        film.seed = e.seed;
-        film.threads = e.threads;
-        layer.image = render_first_hit_aov(world, camera, name == "albedo" ? FirstHitAov::albedo : FirstHitAov::normal, film);
+      if (name == "albedo" || name == "normal" || name == "depth") {
+        layer.image = guide(name);
+      } else if (name == "noisy") {
+        layer.image = *noisy;
+      } else if (name == "variance") {
+        if (!variance) usage_fail("--aov variance: this image pass kept no per-pixel variance");
+        layer.image = *variance;
       } else {
         if (!direct_part) usage_fail("--aov {}: the direct/indirect split comes from the image pass", name);
         layer.image = *direct_part;
+        const Image& total = noisy ? *noisy : image;  // the split of the unbiased image
         if (name == "indirect")
-          for (size_t i = 0; i < image.pixels.size(); ++i) layer.image.pixels[i] = image.pixels[i] - direct_part->pixels[i];
+          for (size_t i = 0; i < total.pixels.size(); ++i) layer.image.pixels[i] = total.pixels[i] - direct_part->pixels[i];
       }
       layers.push_back(std::move(layer));
     }
@@ -536,10 +661,17 @@ Command add_render_command(CLI::App& app) {
                   "E1 x E2 (repeatable)")
       ->allow_extra_args(false);
   sub->add_option("--aov", a.aovs,
-                  "Extra outputs for denoisers, comma-separated: albedo, normal (first hit), direct, indirect (image "
-                  "pass split); EXR: layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
+                  "Extra outputs, comma-separated: albedo, normal, depth (first hit), direct, indirect (image "
+                  "pass split), noisy (the image before --denoise), variance (per pixel, of the film's mean); EXR: "
+                  "layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
       ->delimiter(',')
-      ->check(CLI::IsMember({"albedo", "normal", "direct", "indirect"}));
+      ->check(CLI::IsMember({"albedo", "normal", "depth", "direct", "indirect", "noisy", "variance"}));
+  sub->add_flag("--denoise", a.denoise,
+                "Filter the image with an edge-aware denoiser guided by the albedo, normal and depth and the "
+                "film's per-pixel variance before writing it (biased; --aov noisy keeps the unbiased image)");
+  sub->add_option("--denoiser", a.denoiser,
+                  "The --denoise method: atrous (built in) or oidn (Intel Open Image Denoise, where the build found it)")
+      ->capture_default_str();
   sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
   sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))

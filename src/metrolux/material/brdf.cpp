@@ -35,57 +35,88 @@ Brdfs::Brdfs(const std::vector<Material>& materials) : materials_(materials) {
   }
 }
 
-Rgb Brdfs::eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const {
+BsdfParams tinted_params(const BsdfParams& b, const AlbedoTint& t) {
+  if (t.kd == Rgb(1.0f)) return b;
+  BsdfParams p = b;
+  p.albedo = p.albedo * t.kd;
+  if (p.type == BsdfType::dielectric || p.type == BsdfType::thin_dielectric) p.transmittance = p.transmittance * t.kd;
+  return p;
+}
+
+namespace {
+// The modified Phong value f = kd/pi + ks lobe of material m with kd ⊙ t.kd and ks ⊙ t.ks:
+// fd ⊙ t.kd + (f - fd) ⊙ t.ks with fd = kd/pi (f's glossy part is ks times a scalar lobe). f is
+// 0 exactly where the directions are below the surface, and so is the result.
+Rgb tinted_phong(const Material& m, Rgb f, const AlbedoTint& t) {
+  if (t.identity() || is_black(f)) return f;
+  const Rgb fd = m.kd * kInvPi;
+  const Rgb fs = f - fd;
+  return fd * t.kd + Rgb{std::max(0.0f, fs.r), std::max(0.0f, fs.g), std::max(0.0f, fs.b)} * t.ks;
+}
+
+// call(b) for an untinted point (no copy on the untextured path), else call(tinted_params(b, t)).
+template <class Call>
+auto with_tint(const BsdfParams& b, const AlbedoTint& t, Call call) {
+  if (t.kd == Rgb(1.0f)) return call(b);
+  const BsdfParams p = tinted_params(b, t);
+  return call(p);
+}
+}  // namespace
+
+Rgb Brdfs::eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint) const {
   const BsdfParams& b = materials_[mat].bsdf;
   switch (b.type) {
-    case BsdfType::phong: return f(mat, wi, wo);
+    case BsdfType::phong: return tinted_phong(materials_[mat], f(mat, wi, wo), tint);
     case BsdfType::mixture:
-      return eval(b.mix_a, front, wo, wi) * b.mix_weight + eval(b.mix_b, front, wo, wi) * (1.0f - b.mix_weight);
-    default: return bsdf_eval(b, front, wo, wi);
+      return eval(b.mix_a, front, wo, wi, tint) * b.mix_weight + eval(b.mix_b, front, wo, wi, tint) * (1.0f - b.mix_weight);
+    default: return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_eval(p, front, wo, wi); });
   }
 }
 
-float Brdfs::density(uint32_t mat, bool front, Vec3 wo, Vec3 wi) const {
+float Brdfs::density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint) const {
   const BsdfParams& b = materials_[mat].bsdf;
   switch (b.type) {
-    case BsdfType::phong: return pdf(mat, wo, wi);
+    case BsdfType::phong: return pdf(mat, wo, wi);  // sampling does not see the tint
     case BsdfType::mixture:
-      return density(b.mix_a, front, wo, wi) * b.mix_weight + density(b.mix_b, front, wo, wi) * (1.0f - b.mix_weight);
-    default: return bsdf_pdf(b, front, wo, wi);
+      return density(b.mix_a, front, wo, wi, tint) * b.mix_weight +
+             density(b.mix_b, front, wo, wi, tint) * (1.0f - b.mix_weight);
+    default: return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_pdf(p, front, wo, wi); });
   }
 }
 
-Rgb Brdfs::eval_density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, float* pdf_w) const {
-  if (materials_[mat].bsdf.type == BsdfType::phong) return f_and_pdf(mat, wi, wo, pdf_w);
-  *pdf_w = density(mat, front, wo, wi);
-  return eval(mat, front, wo, wi);
+Rgb Brdfs::eval_density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, float* pdf_w, const AlbedoTint& tint) const {
+  if (materials_[mat].bsdf.type == BsdfType::phong)
+    return tinted_phong(materials_[mat], f_and_pdf(mat, wi, wo, pdf_w), tint);
+  *pdf_w = density(mat, front, wo, wi, tint);
+  return eval(mat, front, wo, wi, tint);
 }
 
-bool Brdfs::sample_bsdf(uint32_t mat, bool front, Vec3 wo, float u_select, float u1, float u2,
-                        BsdfSample& out) const {
+bool Brdfs::sample_bsdf(uint32_t mat, bool front, Vec3 wo, float u_select, float u1, float u2, BsdfSample& out,
+                        const AlbedoTint& tint) const {
   out = BsdfSample{};
   const BsdfParams& b = materials_[mat].bsdf;
   if (b.type == BsdfType::phong) {
     Sample s;
     if (!sample(mat, wo, u_select, u1, u2, s)) return false;
     out.wi = s.wo;
-    out.f = s.f;
+    out.f = tinted_phong(materials_[mat], s.f, tint);
     out.pdf_w = s.pdf_w;
     return true;
   }
-  if (b.type != BsdfType::mixture) return bsdf_sample(b, front, wo, u_select, u1, u2, out);
+  if (b.type != BsdfType::mixture)
+    return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_sample(p, front, wo, u_select, u1, u2, out); });
   const float w = std::clamp(b.mix_weight, 0.0f, 1.0f);
   const bool first = u_select < w;
   const float u = first ? u_select / w : (u_select - w) / (1.0f - w);
-  if (!sample_bsdf(first ? b.mix_a : b.mix_b, front, wo, std::min(u, 0x1.fffffep-1f), u1, u2, out)) return false;
+  if (!sample_bsdf(first ? b.mix_a : b.mix_b, front, wo, std::min(u, 0x1.fffffep-1f), u1, u2, out, tint)) return false;
   if (out.delta) {
     const float pick = first ? w : 1.0f - w;
     out.pdf_w *= pick;
     out.f = out.f * pick;
     return out.pdf_w > 0;
   }
-  out.f = eval(mat, front, wo, out.wi);
-  out.pdf_w = density(mat, front, wo, out.wi);
+  out.f = eval(mat, front, wo, out.wi, tint);
+  out.pdf_w = density(mat, front, wo, out.wi, tint);
   return out.pdf_w > 0;
 }
 

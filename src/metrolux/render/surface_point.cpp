@@ -1,18 +1,24 @@
 #include "metrolux/render/surface_point.h"
 
-#include "metrolux/solver/reference_radiosity.h"  // inset_barycentrics
+#include "metrolux/geometry/barycentric.h"
 #include "metrolux/solver/thin_sheets.h"
 
 namespace metrolux {
 
 SurfaceHit surface_hit(const Hit& hit) {
-  SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front};
-  inset_barycentrics(y.b1, y.b2);  // off the edges: see reference_radiosity.h
+  SurfaceHit y{hit.prim, hit.b1, hit.b2, hit.front, hit.t};
+  inset_barycentrics(y.b1, y.b2);  // off the edges: see geometry/barycentric.h
+  return y;
+}
+
+SurfaceHit surface_hit_indirect(const Hit& hit) {
+  SurfaceHit y = surface_hit(hit);
+  y.distance *= kIndirectConeScale;
   return y;
 }
 
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front) {
-  inset_barycentrics(b1, b2);  // off the edges: see reference_radiosity.h
+  inset_barycentrics(b1, b2);  // off the edges: see geometry/barycentric.h
   return make_surface_point(world, SurfaceHit{patch, b1, b2, front});
 }
 
@@ -28,6 +34,7 @@ SurfacePoint make_surface_point(const World& world, const SurfaceHit& y) {
   x.ng = y.front ? g.normal : -g.normal;
   const Vec3 ns = world.shading_normal(y.patch, y.b1, y.b2);  // in the front hemisphere
   x.shading = Frame(y.front ? ns : -ns);
+  if (world.textures().textured()) x.tint = world.textures().at(y.patch, y.b1, y.b2, y.distance);
   return x;
 }
 
@@ -58,7 +65,7 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float
   const Vec3 wo_local = x.shading.to_local(wo_world);
   if (!same_side(x, wo_world, wo_local)) return false;
   BsdfSample s;
-  if (!world.brdfs().sample_bsdf(x.material, x.front, wo_local, u_select, u1, u2, s)) return false;
+  if (!world.brdfs().sample_bsdf(x.material, x.front, wo_local, u_select, u1, u2, s, x.tint)) return false;
   if (s.wi.z == 0 || !(s.pdf_w > 0) || !std::isfinite(s.pdf_w)) return false;
   const Vec3 wi_world = normalize(x.shading.to_world(s.wi));
   if (!is_finite(wi_world) || !consistent_side(world, x, wi_world, s.wi)) return false;
@@ -80,7 +87,7 @@ Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_
   if (cos_i) *cos_i = 0;
   if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
   if (cos_i) *cos_i = std::abs(wi_local.z);
-  return world.brdfs().eval(x.material, x.front, wo_local, wi_local);
+  return world.brdfs().eval(x.material, x.front, wo_local, wi_local, x.tint);
 }
 
 Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
@@ -90,14 +97,14 @@ Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3
   *pdf_w = 0;
   if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return Rgb{0.0f};
   *cos_i = std::abs(wi_local.z);
-  return world.brdfs().eval_density(x.material, x.front, wo_local, wi_local, pdf_w);
+  return world.brdfs().eval_density(x.material, x.front, wo_local, wi_local, pdf_w, x.tint);
 }
 
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world) {
   const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
   if (!consistent_side(world, x, wi_world, wi_local) || !same_side(x, wo_world, wo_local)) return 0.0f;
   // The viewer direction is the given one (see sample_brdf).
-  return world.brdfs().density(x.material, x.front, wo_local, wi_local);
+  return world.brdfs().density(x.material, x.front, wo_local, wi_local, x.tint);
 }
 
 }  // namespace metrolux

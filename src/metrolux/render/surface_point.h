@@ -21,6 +21,9 @@ struct SurfacePoint {
   Vec3 position;
   Vec3 ng;                // unit geometric normal of that side
   Frame shading;          // around the shading normal of that side (local z)
+  // The material's kd and ks multipliers at this point (its textures' texels; 1 untextured):
+  // every BRDF evaluation and sample below uses kd ⊙ tint.kd and ks ⊙ tint.ks.
+  AlbedoTint tint;
 };
 
 // Where a ray landed, before any frame is built: the patch side and the inset barycentrics
@@ -29,12 +32,19 @@ struct SurfaceHit {
   uint32_t patch = 0;
   float b1 = 0, b2 = 0;  // after inset_barycentrics
   bool front = true;
+  float distance = 0;    // the ray's length to it (the texture lookup's footprint), 0 if none
 };
 // The side and point a ray hit (side = hit.front), barycentrics inset as make_surface_point's.
 SurfaceHit surface_hit(const Hit& hit);
+// The same for a ray that left a surface (a gather ray, a path's next segment): its texture
+// lookups assume a cone kIndirectConeScale times wider than a camera pixel's (distance scaled by
+// it), so they read coarser mip levels: such a ray stands for a whole lobe of directions, and the
+// coarse levels stay in cache (the full-resolution lookups there cost the image pass a third).
+inline constexpr float kIndirectConeScale = 16.0f;
+SurfaceHit surface_hit_indirect(const Hit& hit);
 
 // The point at barycentrics (b1, b2) of `patch`, seen from side `front`. Barycentrics within
-// 1e-4 of an edge are moved onto that distance first (solver/reference_radiosity.h
+// 1e-4 of an edge are moved onto that distance first (geometry/barycentric.h
 // inset_barycentrics) so that rays spawned there cannot slip into a neighbouring patch's plane.
 SurfacePoint make_surface_point(const World& world, uint32_t patch, float b1, float b2, bool front);
 // The point of a SurfaceHit (the same as make_surface_point of the hit it came from).

@@ -24,7 +24,7 @@ void apply_override(Material& m, const json& o, const Where& w) {
   if (o.contains("ks")) m.ks = rgb(o["ks"], w / "ks");
   if (o.contains("emission")) m.Le = rgb(o["emission"], w / "emission");
   if (o.contains("Le")) m.Le = rgb(o["Le"], w / "Le");
-  if (o.contains("exponent")) m.exponent = float(number(o["exponent"], w / "exponent"));
+  if (o.contains("exponent")) m.exponent = real_in(o["exponent"], w / "exponent", kExponentRange);
   if (o.contains("two_sided_emission")) m.two_sided_emission = boolean(o["two_sided_emission"], w / "two_sided_emission");
 }
 
@@ -46,8 +46,7 @@ Affine parse_transform(const json& t, const Where& w) {
   if (t.contains("rotate_deg")) {
     const json& r = t["rotate_deg"];
     if (!r.is_array() || r.size() != 4) type_error(w / "rotate_deg", "an array [axis_x, axis_y, axis_z, angle_deg]", r);
-    Vec3 axis{float(number(r[0], w / "rotate_deg")), float(number(r[1], w / "rotate_deg")),
-              float(number(r[2], w / "rotate_deg"))};
+    Vec3 axis{real(r[0], w / "rotate_deg"), real(r[1], w / "rotate_deg"), real(r[2], w / "rotate_deg")};
     if (!(length(axis) > 0)) fail("{}: key '{}': rotation axis is zero", w.file, (w / "rotate_deg").key);
     xf = xf * Affine::rotate_deg(axis, number(r[3], w / "rotate_deg"));
   }
@@ -85,13 +84,10 @@ Camera parse_camera(const json& c, const Where& w) {
   cam.eye = vec3(c["eye"], w / "eye");
   cam.target = vec3(c["target"], w / "target");
   if (c.contains("up")) cam.up = vec3(c["up"], w / "up");
-  if (c.contains("fov")) cam.fov_y_deg = float(number(c["fov"], w / "fov"));
-  if (c.contains("width")) cam.width = int(integer(c["width"], w / "width"));
-  if (c.contains("height")) cam.height = int(integer(c["height"], w / "height"));
-  if (cam.width <= 0 || cam.height <= 0 || !(cam.fov_y_deg > 0 && cam.fov_y_deg < 180))
-    fail("{}: key '{}': camera needs width, height > 0 and 0 < fov < 180", w.file, w.key);
-  if (!(length(cam.target - cam.eye) > 0) || !(length(cross(cam.target - cam.eye, cam.up)) > 0))
-    fail("{}: key '{}': camera eye equals target or up is parallel to the view direction", w.file, w.key);
+  if (c.contains("fov")) cam.fov_y_deg = real_in(c["fov"], w / "fov", Camera::kFovRange);
+  if (c.contains("width")) cam.width = int(integer_in(c["width"], w / "width", 1, Camera::kMaxImageSize));
+  if (c.contains("height")) cam.height = int(integer_in(c["height"], w / "height", 1, Camera::kMaxImageSize));
+  check_scene_camera(cam, w.file, w.key);
   return cam;
 }
 
@@ -140,6 +136,8 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
       if (entry.contains("material"))
         for (auto& m : part.materials) apply_override(m, entry["material"], w / "material");
       scene.mesh.append(part.mesh, uint32_t(scene.materials.size()));
+      const int32_t texture_offset = scene.textures.append(part.textures);
+      for (auto& m : part.materials) offset_texture_ids(m, texture_offset);
       scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
     }
   }

@@ -14,9 +14,14 @@
 //     fit of it at load (material/phong_fit.h). Every other illum model stays the paper's
 //     modified Phong of Kd/Ks/Ns. Dissolve d < 1 on an opaque model is not supported: rendered
 //     opaque, one warning per material. Tf and Ni on an opaque model are ignored.
+//   map_Kd / map_Ks / map_Ke -> kd_map / ks_map / Le_map (the texture replaces Kd and Ks; it scales
+//     Ke, or is the emission if Ke is black); map_d -> an alpha mask (cutoff 0.5), and then a
+//     dissolve d < 1 is that mask's, not a warning. Options -clamp, -s, -o are honoured. A texture
+//     file that does not exist is a warning (constant colour kept).
 //   Faces without a material (no usemtl, or an unknown name) get default_material() (kd 0.75).
 //   load_scene() runs enforce_energy_conservation() on every material.
-// Shading normals are kept if every face corner of the file has a `vn` index.
+// Shading normals are kept if every face corner of the file has a `vn` index; texture coordinates
+// (vt) are kept as (u, 1 - v) (math/vec.h).
 #include "metrolux/scene/scene.h"
 
 #include <string>
@@ -26,6 +31,7 @@ namespace metrolux {
 struct ObjLoadOptions {
   bool use_mtl = true;       // false: ignore mtllib/usemtl, one default material
   bool keep_normals = true;  // false: drop vn data (flat shading)
+  bool keep_uvs = true;      // false: drop vt data
 };
 
 // Loads the OBJ (and its MTL files, searched next to it) into a Scene with mesh and materials

@@ -7,9 +7,12 @@
 #include "metrolux/scene/loader_util.h"
 #include "metrolux/scene/obj_loader.h"
 #include "metrolux/util/error.h"
+#include "metrolux/util/image_claim.h"
 #include "metrolux/util/log.h"
 
-#include <tiny_gltf.h>
+#include "metrolux/texture/texture_file.h"
+
+#include <fmt/format.h>
 
 #include <filesystem>
 #include <map>
@@ -18,35 +21,6 @@ namespace metrolux {
 namespace {
 
 using namespace json_util;
-
-float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
-
-// Mean linear RGB of an sRGB-encoded image file, decoded by stb_image through tinygltf's image
-// callback; nullopt if it cannot be read or decoded.
-std::optional<Rgb> mean_texel_of_file(const std::string& file) {
-  std::string bytes;
-  try {
-    bytes = read_file_bytes(file);
-  } catch (const Error&) {
-    return std::nullopt;
-  }
-  tinygltf::Image img;
-  std::string err, warn;
-  if (!tinygltf::LoadImageData(&img, 0, &err, &warn, 0, 0, reinterpret_cast<const unsigned char*>(bytes.data()),
-                               int(bytes.size()), nullptr) ||
-      img.bits != 8 || img.component < 3 || img.width <= 0 || img.height <= 0)
-    return std::nullopt;
-  float lut[256];
-  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(float(i) / 255.0f);
-  size_t n = size_t(img.width) * size_t(img.height), comp = size_t(img.component);
-  if (img.image.size() < n * comp) return std::nullopt;
-  Rgbd sum;
-  for (size_t i = 0; i < n; ++i) {
-    const unsigned char* p = &img.image[i * comp];
-    sum += Rgb{lut[p[0]], lut[p[1]], lut[p[2]]};
-  }
-  return sum.to_rgb(1.0 / double(n));
-}
 
 }  // namespace
 
@@ -77,8 +51,11 @@ double diffuse_fresnel(double eta) {
 }
 
 Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption) {
-  const double f_in = diffuse_fresnel(ior);            // inside the coating, with total internal reflection
-  const double f_out = diffuse_fresnel(1.0 / ior);     // from the air
+  // f_in: inside the coating, with total internal reflection; f_out: from the air.
+  return plastic_diffuse_albedo(albedo, ior, absorption, diffuse_fresnel(ior), diffuse_fresnel(1.0 / ior));
+}
+
+Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption, double f_in, double f_out) {
   const double through = (1 - f_out) * (1 - f_out) / (ior * ior);
   Rgb kd;
   for (int c = 0; c < 3; ++c) {
@@ -157,40 +134,68 @@ struct Importer {
   const std::string& path;
   Scene scene{};
   std::map<std::string, uint32_t> bsdf_ids{};
-  std::map<std::string, Rgb> texture_means{};
 
-  Rgb albedo(const json& b, const Where& w) {
-    if (!b.contains("albedo")) return Rgb(1.0f);
+  // A bsdf's "albedo": a colour, or a bitmap texture (a file name, or {"file": ...}); then `file`
+  // is the resolved path and `value` 1.
+  struct Albedo {
+    Rgb value{1.0f};
+    std::string file;
+  };
+  Albedo albedo(const json& b, const Where& w) {
+    if (!b.contains("albedo")) return {};
     const json& a = b["albedo"];
     if (a.is_string() || a.is_object()) {
       std::string tex = a.is_string() ? a.get<std::string>()
                                       : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
       if (tex.empty()) {
         log::warn("{}: {}: procedural albedo texture not supported; using 0.5 grey", path, w.key);
-        return Rgb(0.5f);
+        return {Rgb(0.5f), ""};
       }
-      auto it = texture_means.find(tex);
-      if (it != texture_means.end()) return it->second;
       std::string file = resolve_relative(path, tex);
-      auto mean = mean_texel_of_file(file);
-      if (!mean) log::warn("{}: {}: cannot decode albedo texture {}; using 0.5 grey", path, w.key, file);
-      Rgb value = mean.value_or(Rgb(0.5f));
-      texture_means[tex] = value;
-      return value;
+      if (!std::filesystem::exists(file)) {
+        log::warn("{}: {}: albedo texture {} not found; using 0.5 grey", path, w.key, file);
+        return {Rgb(0.5f), ""};
+      }
+      try {  // decoded here once (the maps below reuse the file)
+        texture(file, "", {});
+      } catch (const Error& e) {
+        log::warn("{}: {}: cannot decode albedo texture ({}); using 0.5 grey", path, w.key, e.what());
+        return {Rgb(0.5f), ""};
+      }
+      return {Rgb(1.0f), file};
     }
-    return rgb(a, w / "albedo");
+    return {rgb(a, w / "albedo"), ""};
   }
+
+  // The texture of `file` (sRGB colour), each texel mapped by `map` (named by `map_key` in the
+  // set, so that two bsdfs with the same file and map share it).
+  TextureRef texture(const std::string& file, const std::string& map_key, const TexelMap& map) {
+    TextureRef ref;
+    ref.id = scene.textures.get_or_add(file + "#" + map_key, [&] { return read_texture(file, TexelEncoding::srgb, false, map); });
+    return ref;
+  }
+
+  // A texture's mean linear colour (the material's constant: texture/texture.h).
+  Rgb mean(const TextureRef& ref) const { return scene.textures[ref.id].mean().rgb; }
 
   Material bsdf_to_material(const json& b, const Where& w, const std::string& name) {
     object(b, w);
     Material m;
     m.name = name;
     std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
-    const Rgb a = albedo(b, w);
+    const Albedo albedo_of = albedo(b, w);
+    // A textured albedo: the exact material's albedo is the texture's mean and the texture its
+    // kd_map (texture/texture.h: the parameter at a point is the constant times texel / mean).
+    const TextureRef albedo_map = albedo_of.file.empty() ? TextureRef{} : texture(albedo_of.file, "", {});
+    const Rgb a = albedo_map.valid() ? mean(albedo_map) : albedo_of.value;
     if (type == "null") {
       m.kd = Rgb(0.0f);
     } else if (tungsten_exact_bsdf(path, b, w, type, a, m.bsdf)) {
       m.kd = a;  // replaced by the exact material's Phong fit at load (scene/load.cpp)
+      if (albedo_map.valid()) {  // a conductor's fit is all ks: the map tints that too
+        m.kd_map = albedo_map;
+        if (m.bsdf.type == BsdfType::conductor) m.ks_map = albedo_map;
+      }
     } else {
       m.kd = Rgb(0.5f);
       log::warn("{}: bsdf '{}' has unsupported type '{}'; approximated as diffuse kd = 0.5", path, name, type);
@@ -273,6 +278,7 @@ struct Importer {
     // Tungsten's unit quad; corners ordered so that the winding normal is local +y (its
     // emitting side).
     quad.positions = {{-0.5f, 0, -0.5f}, {0.5f, 0, -0.5f}, {0.5f, 0, 0.5f}, {-0.5f, 0, 0.5f}};
+    quad.uvs = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};  // Tungsten's (x + 1/2, z + 1/2), v flipped (math/vec.h)
     quad.triangles = {{0, 2, 1}, {0, 3, 2}};
     quad.material_ids = {0, 0};
     transform_mesh(quad, transform(p, w));
@@ -285,15 +291,15 @@ struct Importer {
     if (c.contains("resolution")) {
       const json& r = c["resolution"];
       if (r.is_number()) {
-        cam.width = cam.height = int(integer(r, w / "resolution"));
+        cam.width = cam.height = int(integer_in(r, w / "resolution", 1, Camera::kMaxImageSize));
       } else {
         if (!r.is_array() || r.size() != 2) type_error(w / "resolution", "a number or [width, height]", r);
-        cam.width = int(integer(r[0], w / "resolution"));
-        cam.height = int(integer(r[1], w / "resolution"));
+        cam.width = int(integer_in(r[0], w / "resolution", 1, Camera::kMaxImageSize));
+        cam.height = int(integer_in(r[1], w / "resolution", 1, Camera::kMaxImageSize));
       }
     }
-    if (cam.width <= 0 || cam.height <= 0) fail("{}: key '{}': resolution must be positive", path, (w / "resolution").key);
-    double fov_x = c.contains("fov") ? number(c["fov"], w / "fov") : 60.0;
+    // The horizontal field of view, degrees, in the same open range as ours.
+    const double fov_x = c.contains("fov") ? real_in(c["fov"], w / "fov", Camera::kFovRange) : 60.0;
     // Tungsten's fov spans the image width; ours is vertical.
     double t = std::tan(0.5 * fov_x * std::numbers::pi / 180.0) * double(cam.height) / double(cam.width);
     cam.fov_y_deg = float(2.0 * std::atan(t) * 180.0 / std::numbers::pi);
@@ -305,6 +311,7 @@ struct Importer {
     }
     if (c.contains("type") && c["type"].is_string() && c["type"].get<std::string>() != "pinhole")
       log::warn("{}: camera type '{}' imported as a pinhole camera", path, c["type"].get<std::string>());
+    check_scene_camera(cam, path, w.key);
     scene.camera = cam;
     scene.has_camera = true;
   }
