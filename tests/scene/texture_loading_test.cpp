@@ -98,8 +98,8 @@ TEST(TextureLoading, StaircaseLoadsEveryAlbedoTexture) {
     const Texture& t = s.textures[m->kd_map.id];
     EXPECT_GE(t.width(), 256) << name;
     names.insert(t.name());
-    // The constant is the (mapped) texture's mean.
-    EXPECT_NEAR(m->kd.g, t.mean().rgb.g, 1e-5f) << name;
+    // The exact material's albedo is the texture's mean (texel / mean tints it per point).
+    EXPECT_NEAR(m->bsdf.albedo.g, t.mean().rgb.g, 1e-5f) << name;
   }
   EXPECT_EQ(names.size(), 9u);
   EXPECT_GT(s.textures.memory_bytes(), 9u * 256 * 256 * 12);

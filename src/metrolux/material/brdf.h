@@ -74,6 +74,10 @@ class GlossyTable {
 
 // Per-scene BRDF evaluator: one GlossyTable per distinct exponent of glossy materials.
 // Move-only. Material ids are not range-checked (hot path).
+// The exact parameters b at a point of tint t: albedo ⊙ t.kd, and for a dielectric or thin sheet
+// its transmittance ⊙ t.kd too (b itself if t.kd is 1).
+BsdfParams tinted_params(const BsdfParams& b, const AlbedoTint& t);
+
 class Brdfs {
  public:
   explicit Brdfs(const std::vector<Material>& materials);
@@ -122,10 +126,29 @@ class Brdfs {
   // for bit). 0 and *pdf_w = 0 if wi.z <= 0 or wo.z <= 0.
   Rgb f_and_pdf(uint32_t mat, Vec3 wi, Vec3 wo, float* pdf_w) const;
 
+  // --- The exact material (material/bsdf.h's conventions: local frame on the viewer's side,
+  // wo toward the viewer, wi toward the light, wi.z < 0 transmission; `front` the viewer's side),
+  // at a point whose textures give `tint` (AlbedoTint: 1 where untextured).
+  // For phong materials these are f, pdf(mat, wo, wi) and sample(mat, wo, ...) above (the same
+  // bits when the tint is 1) with kd ⊙ tint.kd and ks ⊙ tint.ks; mixtures combine their two
+  // materials under the same tint; every other type is bsdf_eval & co. of tinted_params.
+  // Non-delta part of the BSDF.
+  Rgb eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint = {}) const;
+  // Solid-angle density of wi under sample_bsdf (non-delta lobes).
+  float density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint = {}) const;
+  // eval and density together.
+  Rgb eval_density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, float* pdf_w, const AlbedoTint& tint = {}) const;
+  // A sample of wi (BsdfSample: delta lobes flagged).
+  bool sample_bsdf(uint32_t mat, bool front, Vec3 wo, float u_select, float u1, float u2, BsdfSample& out,
+                   const AlbedoTint& tint = {}) const;
+  // The material (or a part of a mixture) sends light to the other side.
+  bool transmits(uint32_t mat) const { return transmits_[mat] != 0; }
+
  private:
   std::vector<Material> materials_;
   std::vector<int> table_of_;  // material -> index into tables_ (-1: not glossy)
   std::vector<std::unique_ptr<GlossyTable>> tables_;
+  std::vector<uint8_t> transmits_;
 };
 
 // Samples the Phong lobe around the unit axis: cos(alpha) = u1^(1/(n+1)), phi = 2 pi u2 (computed

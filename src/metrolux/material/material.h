@@ -1,9 +1,10 @@
 #pragma once
-// Surface material (docs/DESIGN.md §2.2): BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
+// Surface material (docs/DESIGN.md §2.2, §2.5). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
 // alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
 // Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
 // same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
 // two_sided_emission.
+#include "metrolux/material/bsdf.h"
 #include "metrolux/math/vec.h"
 #include "metrolux/texture/texture.h"
 
@@ -16,6 +17,14 @@ namespace metrolux {
 // every ray; blend makes it absent with probability 1 - alpha (a stochastic cutoff).
 enum class AlphaMode : uint8_t { opaque, mask, blend };
 
+// Multipliers of a material's kd and ks at a point or over a patch (its textures' texel / mean:
+// world/surface_texture.h). The exact materials (material/bsdf.h) take tint.kd on their albedo
+// (and a dielectric's on its transmittance too); ks is the modified Phong's alone.
+struct AlbedoTint {
+  Rgb kd{1.0f}, ks{1.0f};
+  bool identity() const { return kd == Rgb(1.0f) && ks == Rgb(1.0f); }
+};
+
 struct Material {
   std::string name;
   Rgb kd{0.5f};          // diffuse reflectance (albedo of the diffuse part)
@@ -23,10 +32,14 @@ struct Material {
   float exponent = 1.0f; // modified-Phong exponent n >= 0
   Rgb Le{0.0f};          // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
   bool two_sided_emission = false;
-  // Textures (docs/DESIGN.md §2.5), indices into Scene::textures: the parameter at a point is the
-  // constant above times the texel (kd ⊙ texel(kd_map), ...; the loaders set the constant to 1
-  // where the texture replaces the colour). alpha_map's alpha channel (or its red channel if it
-  // has none) times `alpha` is the coverage of AlphaMode.
+  // The exact material of per-pixel shading (material/bsdf.h). Type phong (the default): the
+  // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of
+  // it (material/phong_fit.h), which the loaders fill in.
+  BsdfParams bsdf = BsdfParams{};
+  // Textures (docs/DESIGN.md §2.5), indices into Scene::textures. The loaders make each textured
+  // constant (kd, ks, Le, an exact material's albedo) the texture's mean colour times its factor;
+  // the parameter at a point is the constant times texel / mean (AlbedoTint). alpha_map's alpha
+  // channel (or its red channel if it has none) times `alpha` is the coverage of AlphaMode.
   TextureRef kd_map{}, ks_map{}, Le_map{}, alpha_map{};
   float alpha = 1.0f;
   AlphaMode alpha_mode = AlphaMode::opaque;
@@ -36,6 +49,10 @@ struct Material {
   bool is_cut_out() const { return alpha_mode != AlphaMode::opaque; }
   bool is_emissive() const { return max_component(Le) > 0; }
   bool is_glossy() const { return max_component(ks) > 0; }
+  // The exact material is the solver's diffuse reflector: per-pixel gathers may stop on it.
+  bool is_exactly_diffuse() const {
+    return !is_glossy() && (bsdf.type == BsdfType::phong || bsdf.type == BsdfType::lambert);
+  }
   bool emits_from(bool front_side) const { return is_emissive() && (front_side || two_sided_emission); }
 };
 

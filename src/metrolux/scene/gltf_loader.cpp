@@ -141,6 +141,28 @@ std::vector<Vec2> read_vec2(const GltfContext& g, int accessor_index, const char
   return out;
 }
 
+// The exact material (material/bsdf.h) of a glTF metallic-roughness material of base colour
+// `base`: gltf_pbr with alpha = roughness^2, KHR_materials_ior's ior (1.5 if absent),
+// KHR_materials_transmission's factor (thin-walled; its texture is ignored).
+BsdfParams gltf_exact_bsdf(const tinygltf::Material& mat, Rgb base) {
+  const auto& pbr = mat.pbrMetallicRoughness;
+  BsdfParams p;
+  p.type = BsdfType::gltf_pbr;
+  p.albedo = Rgb{std::clamp(base.r, 0.0f, 1.0f), std::clamp(base.g, 0.0f, 1.0f), std::clamp(base.b, 0.0f, 1.0f)};
+  p.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+  const float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+  p.alpha = roughness * roughness;
+  auto number = [&](const char* ext, const char* key, double fallback) {
+    auto it = mat.extensions.find(ext);
+    if (it == mat.extensions.end() || !it->second.Has(key) || !it->second.Get(key).IsNumber()) return fallback;
+    return it->second.Get(key).GetNumberAsDouble();
+  };
+  const double ior = number("KHR_materials_ior", "ior", 1.5);
+  p.ior = ior > 1.0 && ior < 10.0 ? float(ior) : 1.5f;
+  p.transmission = std::clamp(float(number("KHR_materials_transmission", "transmissionFactor", 0.0)), 0.0f, 1.0f);
+  return p;
+}
+
 Wrap wrap_of(int gl_wrap) {
   switch (gl_wrap) {
     case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::clamp;
@@ -214,6 +236,7 @@ Material convert_material(const GltfContext& g, Scene& scene, const tinygltf::Ma
                                                mat.emissiveTexture.extensions, TexelEncoding::srgb, name);
   if (emission_map.valid()) emission *= scene.textures[emission_map.id].mean().rgb;
   Material m = gltf_pbr_to_phong(name, base, float(pbr.metallicFactor), float(pbr.roughnessFactor), emission);
+  m.bsdf = gltf_exact_bsdf(mat, base);
   if (base_map.valid()) {
     m.kd_map = base_map;
     if (pbr.metallicFactor >= 0.5) m.ks_map = base_map;
@@ -226,8 +249,6 @@ Material convert_material(const GltfContext& g, Scene& scene, const tinygltf::Ma
     m.alpha_mode = mat.alphaMode == "MASK" ? AlphaMode::mask : AlphaMode::blend;
     m.alpha_cutoff = float(mat.alphaCutoff);
   }
-  if (mat.extensions.count("KHR_materials_transmission"))
-    log::warn("{}: material '{}' is transmissive; not supported, rendered opaque", g.path, name);
   return m;
 }
 

@@ -21,6 +21,29 @@ namespace {
 
 Rgb rgb(const tinyobj::real_t* v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
+// The exact material of a refractive MTL illum model (4, 6, 7, 9): a smooth dielectric of index
+// Ni (1.5 if Ni <= 1, with a warning), its reflection untinted (Fresnel), its transmitted lobe
+// tinted by 1 - Tf: Tf read as G3D reads it (ArticulatedModel's OBJ import sets transmissive =
+// white - Tf for these illum models), the convention McGuire's archive is written in (its glass
+// and water have Tf 0.1: clear); white if 1 - Tf is black (an exporter's default Tf 1 1 1).
+// False for the other illum models, which stay the paper's modified Phong.
+bool obj_exact_bsdf(const tinyobj::material_t& mtl, const std::string& where, BsdfParams& p) {
+  const bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
+  if (!refractive) return false;
+  p.type = BsdfType::dielectric;
+  p.alpha = 0.0f;
+  p.ior = float(mtl.ior);
+  if (!(p.ior > 1.0f && p.ior < 10.0f)) {
+    log::warn("{}: material '{}' (illum {}) has Ni {}; refracting with index 1.5", where, mtl.name, mtl.illum, mtl.ior);
+    p.ior = 1.5f;
+  }
+  const Rgb tf = rgb(mtl.transmittance);
+  Rgb t;
+  for (int c = 0; c < 3; ++c) t[c] = std::clamp(1.0f - tf[c], 0.0f, 1.0f);
+  p.transmittance = max_component(t) > 0 && is_finite(t) ? t : Rgb(1.0f);
+  return true;
+}
+
 // A texture named in the MTL (relative to the OBJ's folder), decoded into the scene's set; an
 // option -clamp on gives Wrap::clamp, -s scales and -o offsets the coordinates.
 TextureRef mtl_texture(Scene& scene, const std::string& dir, const std::string& name,
@@ -86,11 +109,13 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
     m.alpha_mode = AlphaMode::mask;
     m.alpha_cutoff = 0.5f;
   }
-  bool refractive = mtl.illum == 4 || mtl.illum == 6 || mtl.illum == 7 || mtl.illum == 9;
-  if (refractive || (mtl.dissolve < 1.0f && !m.alpha_map.valid())) {
-    log::warn("{}: material '{}' is transparent/refractive (illum {}, d {}, Ni {}); not supported, "
-              "approximated as opaque with its reflective part kd={} {} {}, ks={} {} {}",
-              where, m.name, mtl.illum, mtl.dissolve, mtl.ior, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
+  if (obj_exact_bsdf(mtl, where, m.bsdf)) {
+    log::info("{}: material '{}' (illum {}) is glass: a smooth dielectric of index {}, transmission {} {} {}", where,
+              m.name, mtl.illum, m.bsdf.ior, m.bsdf.transmittance.r, m.bsdf.transmittance.g, m.bsdf.transmittance.b);
+  } else if (mtl.dissolve < 1.0f && !m.alpha_map.valid()) {
+    log::warn("{}: material '{}' is partly transparent (d {}); not supported, rendered opaque with kd={} {} {}, "
+              "ks={} {} {}",
+              where, m.name, mtl.dissolve, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
   }
   return m;
 }

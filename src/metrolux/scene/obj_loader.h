@@ -7,12 +7,17 @@
 //   illum 0 and 1 (no specular term in the MTL model) -> ks = 0.
 //   Ka with any channel > 1 and no Ke -> emission Le = Ka (embree's convention, used by the
 //     tinyobjloader Cornell box: `Ka 20 20 20`); an info line is logged. Ka <= 1 is ignored.
-//   Transparent/refractive materials (illum 4, 6, 7 or 9, or dissolve d < 1) cannot be rendered:
-//     the transmitted part is dropped and the reflective part (Kd, Ks, Ns) kept, with one warning
-//     per material. Tf and Ni on an opaque illum model (e.g. `illum 2 ... Tf 1 1 1`) are ignored.
+//   Refractive illum models (4, 6, 7, 9) -> the exact material (material/bsdf.h) is a smooth
+//     dielectric of index Ni (1.5 with a warning if Ni <= 1), its transmission tinted by 1 - Tf
+//     (G3D's reading, in which McGuire's archive is written; white if that is black), reflection
+//     by Fresnel alone; kd/ks/exponent become the solver's
+//     fit of it at load (material/phong_fit.h). Every other illum model stays the paper's
+//     modified Phong of Kd/Ks/Ns. Dissolve d < 1 on an opaque model is not supported: rendered
+//     opaque, one warning per material. Tf and Ni on an opaque model are ignored.
 //   map_Kd / map_Ks / map_Ke -> kd_map / ks_map / Le_map (the texture replaces Kd and Ks; it scales
-//     Ke, or is the emission if Ke is black); map_d -> an alpha mask (cutoff 0.5). Options -clamp,
-//     -s, -o are honoured. A texture file that does not exist is a warning (constant colour kept).
+//     Ke, or is the emission if Ke is black); map_d -> an alpha mask (cutoff 0.5), and then a
+//     dissolve d < 1 is that mask's, not a warning. Options -clamp, -s, -o are honoured. A texture
+//     file that does not exist is a warning (constant colour kept).
 //   Faces without a material (no usemtl, or an unknown name) get default_material() (kd 0.75).
 //   load_scene() runs enforce_energy_conservation() on every material.
 // Shading normals are kept if every face corner of the file has a `vn` index; texture coordinates

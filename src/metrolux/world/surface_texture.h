@@ -18,11 +18,6 @@
 
 namespace metrolux {
 
-// Multipliers of a material's kd and ks at a point or over a patch.
-struct AlbedoTint {
-  Rgb kd{1.0f}, ks{1.0f};
-};
-
 class SurfaceTextures final : public HitFilter {
  public:
   // The pixel's spread (radians) assumed until set_spread: a 40-degree field of view over
