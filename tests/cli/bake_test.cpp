@@ -252,5 +252,39 @@ TEST(CliBake, NoImageWritesOnlyTheBake) {
   EXPECT_NE(bad.err.find("--bake"), std::string::npos) << bad.err;
 }
 
+// A textured glTF (the Khronos BoxTextured sample) under a sky: the bake keeps the texture (one
+// PNG image, TEXCOORD_0 on the textured primitive), 0 errors and 0 warnings from the validator,
+// and the textured primitive's COLOR_0 is the light (radiance / reflectance), above the radiance.
+TEST(CliBake, TexturedGltfKeepsItsTexture) {
+  auto dir = test::temp_dir_for_test();
+  const std::string glb = (dir / "box.glb").string();
+  auto r = bake(std::string(METROLUX_SCENES_DIR) + "/gltf/BoxTextured/BoxTextured.gltf", glb, 1,
+                (dir / "img.exr").string(), {"--sky", "1,1,1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = validate(glb);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["errors"], 0) << report.dump(1);
+  EXPECT_EQ(report["warnings"], 0) << report.dump(1);
+  const tinygltf::Model model = load_gltf(glb);
+  ASSERT_EQ(model.images.size(), 1u);
+  EXPECT_EQ(model.images[0].width, 211);  // CesiumLogoFlat.png, 211 x 211
+  EXPECT_FALSE(model.images[0].image.empty());
+  size_t textured = 0;
+  for (const auto& mesh : model.meshes) {
+    const auto& prim = mesh.primitives.at(0);
+    if (!prim.attributes.count("TEXCOORD_0")) continue;
+    ++textured;
+    EXPECT_EQ(model.materials.at(prim.material).pbrMetallicRoughness.baseColorTexture.index, 0);
+    const auto color = accessor_data<float>(model, prim.attributes.at("COLOR_0"), 3);
+    const auto radiance = accessor_data<float>(model, prim.attributes.at("_RADIANCE"), 3);
+    const auto uv = accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
+    ASSERT_EQ(uv.size() / 2, color.size() / 3);
+    double light = 0, rad = 0;
+    for (size_t k = 0; k < color.size(); ++k) light += color[k], rad += radiance[k];
+    EXPECT_GT(light, 1.2 * rad);  // light = radiance / reflectance (< 1)
+  }
+  EXPECT_EQ(textured, 1u);
+}
+
 }  // namespace
 }  // namespace metrolux

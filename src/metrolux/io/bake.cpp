@@ -12,7 +12,9 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
+#include <map>
 #include <unordered_map>
 
 namespace metrolux {
@@ -48,6 +50,76 @@ size_t BakeMesh::triangle_count() const {
   for (const auto& g : groups) n += g.triangles.size();
   return n;
 }
+
+namespace {
+
+// Level 0 of a texture as an 8-bit sRGB PNG (linear texels clamped to [0, 1]).
+std::string texture_png(const Texture& t) {
+  Image image(t.width(), t.height());
+  for (int y = 0; y < t.height(); ++y)
+    for (int x = 0; x < t.width(); ++x) image.at(x, y) = t.texel(0, x, y, Wrap::clamp, Wrap::clamp).rgb;
+  return encode_png(image, PngOptions{});
+}
+
+// The light of the textured groups' sides, smoothed to the smooth vertices (empty where no
+// group is textured), and each bake texture's UV transform.
+struct TexturedLight {
+  std::vector<Rgb> front, back;
+  std::vector<UvTransform> transform;  // per BakeMesh::textures entry
+};
+
+// Marks the groups of `out` that are textured (BakeGroup::texture, base_color_factor; the
+// textures appended to out.textures once each) and computes their sides' light.
+TexturedLight textured_light(const TriangleMesh& mesh, const std::vector<Material>& materials,
+                             const SmoothVertices& smooth, const std::vector<Rgb>& front_radiance,
+                             const std::vector<Rgb>& back_radiance, const BakeOptions& options,
+                             const std::vector<float>& front_weights, const std::vector<float>& back_weights,
+                             BakeMesh& out) {
+  TexturedLight light;
+  if (!options.textures || !mesh.has_uvs()) return light;
+  std::map<std::pair<int32_t, std::array<float, 6>>, int> texture_of;  // (id, transform) -> index
+  bool any = false;
+  for (BakeGroup& g : out.groups) {
+    const Material& m = materials[g.material_id];
+    if (!m.kd_map.valid() || size_t(m.kd_map.id) >= options.textures->size()) continue;
+    const Texture& t = (*options.textures)[m.kd_map.id];
+    const TextureRef& ref = m.kd_map;
+    const std::array<float, 6> xf = {ref.transform.m[0][0], ref.transform.m[0][1], ref.transform.m[0][2],
+                                     ref.transform.m[1][0], ref.transform.m[1][1], ref.transform.m[1][2]};
+    auto [it, added] = texture_of.try_emplace({ref.id, xf}, int(out.textures.size()));
+    if (added) {
+      out.textures.push_back({t.name(), texture_png(t), ref.wrap_u, ref.wrap_v});
+      light.transform.push_back(ref.transform);
+    }
+    g.texture = it->second;
+    const Rgb mean = t.mean().rgb;
+    for (int c = 0; c < 3; ++c) g.base_color_factor[c] = mean[c] > 0 ? std::clamp(m.kd[c] / mean[c], 0.0f, 1.0f) : 0.0f;
+    any = true;
+  }
+  if (!any) return light;
+  const size_t nt = mesh.triangle_count();
+  if (!options.reflectance.empty() && options.reflectance.size() != nt)
+    fail("bake: {} patch reflectances for {} triangles", options.reflectance.size(), nt);
+  std::vector<Rgb> front(nt), back(nt);
+  for (size_t t = 0; t < nt; ++t) {
+    const Material& m = materials[mesh.material_ids.empty() ? 0u : mesh.material_ids[t]];
+    const Rgb rho = options.reflectance.empty() ? m.kd + m.ks : options.reflectance[t];
+    auto side_light = [&](Rgb L, bool front_side) {
+      const Rgb Le = m.emits_from(front_side) ? m.Le : Rgb(0.0f);
+      Rgb out_light = Le;
+      for (int c = 0; c < 3; ++c)
+        if (rho[c] > 0) out_light[c] += std::max(0.0f, L[c] - Le[c]) / rho[c];
+      return out_light;
+    };
+    front[t] = side_light(front_radiance[t], true);
+    back[t] = side_light(back_radiance[t], false);
+  }
+  light.front = average_to_vertices(mesh, smooth, front, front_weights);
+  light.back = average_to_vertices(mesh, smooth, back, back_weights);
+  return light;
+}
+
+}  // namespace
 
 BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& materials,
                         const std::vector<Rgb>& front_radiance, const std::vector<Rgb>& back_radiance,
@@ -92,10 +164,20 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
     out.groups.push_back(std::move(g));
   }
 
-  // Output vertex of (smooth vertex, side) within its group, made on first use.
+  const TexturedLight light = textured_light(mesh, materials, smooth, front_radiance, back_radiance, options,
+                                             front_weights, back_weights, out);
+
+  // Output vertex of (smooth vertex, side) within its group, made on first use; in a textured
+  // group of (smooth vertex, mesh vertex, side), so that UV seams split.
   std::vector<uint32_t> id_of(2 * smooth.vertex_count(), UINT32_MAX);
-  auto vertex = [&](BakeGroup& g, uint32_t sv, bool front) {
-    uint32_t& id = id_of[2 * sv + (front ? 0 : 1)];
+  std::unordered_map<uint64_t, uint32_t> textured_id_of;
+  auto vertex = [&](BakeGroup& g, uint32_t sv, uint32_t mv, bool front) {
+    uint32_t* slot = &id_of[2 * sv + (front ? 0 : 1)];
+    if (g.texture >= 0) {
+      const uint64_t key = (uint64_t(sv) << 33) | (uint64_t(mv) << 1) | (front ? 0 : 1);
+      slot = &textured_id_of.try_emplace(key, UINT32_MAX).first->second;
+    }
+    uint32_t& id = *slot;
     if (id == UINT32_MAX) {
       id = static_cast<uint32_t>(g.positions.size());
       g.positions.push_back(mesh.positions[smooth.position_index[sv]] * options.metres_per_unit);
@@ -103,9 +185,14 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
       g.normals.push_back(front ? n : -n);
       const Rgb L = non_negative((front ? radiance.front : radiance.back)[sv]);
       g.radiance.push_back(L);
-      const Rgb scaled = L * out.radiance_scale;
+      const Rgb shown = g.texture >= 0 ? non_negative((front ? light.front : light.back)[sv]) : L;
+      if (g.texture >= 0) {
+        g.light.push_back(shown);
+        g.uvs.push_back(light.transform[size_t(g.texture)].apply(mesh.uvs[mv]));
+      }
+      const Rgb scaled = shown * out.radiance_scale;
       out.clipped_vertices += max_component(scaled) > 1.0f;
-      g.colors.push_back(clamp01(scaled));
+      g.colors.push_back(clamp01(L * out.radiance_scale));
     }
     return id;
   };
@@ -113,8 +200,9 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
     if (group_of_material[material_of(t)] < 0) continue;
     BakeGroup& g = out.groups[group_of_material[material_of(t)]];
     const auto& c = smooth.corners[t];
-    g.triangles.push_back({vertex(g, c[0], true), vertex(g, c[1], true), vertex(g, c[2], true)});
-    g.triangles.push_back({vertex(g, c[0], false), vertex(g, c[2], false), vertex(g, c[1], false)});
+    const auto& v = mesh.triangles[t];
+    g.triangles.push_back({vertex(g, c[0], v[0], true), vertex(g, c[1], v[1], true), vertex(g, c[2], v[2], true)});
+    g.triangles.push_back({vertex(g, c[0], v[0], false), vertex(g, c[2], v[2], false), vertex(g, c[1], v[1], false)});
   }
   return out;
 }
@@ -167,20 +255,38 @@ std::string ply_bytes(const BakeMesh& bake) {
   return bytes;
 }
 
-// Appends float VEC3 data to the buffer and returns the accessor index (min/max if asked).
-int add_vec3_accessor(tinygltf::Model& model, const std::vector<Vec3>& data, bool with_bounds) {
+// Appends bytes to the buffer as a new buffer view (4-byte aligned); returns the view's index.
+int add_buffer_view(tinygltf::Model& model, const void* data, size_t bytes, int target) {
   auto& buffer = model.buffers[0].data;
+  buffer.resize((buffer.size() + 3) / 4 * 4);
   const size_t offset = buffer.size();
-  buffer.resize(offset + 12 * data.size());
-  if (!data.empty()) std::memcpy(buffer.data() + offset, data.data(), 12 * data.size());
+  buffer.resize(offset + bytes);
+  if (bytes > 0) std::memcpy(buffer.data() + offset, data, bytes);
   tinygltf::BufferView view;
   view.buffer = 0;
   view.byteOffset = offset;
-  view.byteLength = 12 * data.size();
-  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  view.byteLength = bytes;
+  view.target = target;
   model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size() - 1);
+}
+
+// Appends float VEC2 data (TEXCOORD_0) and returns the accessor index.
+int add_vec2_accessor(tinygltf::Model& model, const std::vector<Vec2>& data) {
+  static_assert(sizeof(Vec2) == 8, "tightly packed float pairs");
   tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(model.bufferViews.size() - 1);
+  a.bufferView = add_buffer_view(model, data.data(), 8 * data.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.count = data.size();
+  a.type = TINYGLTF_TYPE_VEC2;
+  model.accessors.push_back(a);
+  return static_cast<int>(model.accessors.size() - 1);
+}
+
+// Appends float VEC3 data to the buffer and returns the accessor index (min/max if asked).
+int add_vec3_accessor(tinygltf::Model& model, const std::vector<Vec3>& data, bool with_bounds) {
+  tinygltf::Accessor a;
+  a.bufferView = add_buffer_view(model, data.data(), 12 * data.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   a.count = data.size();
   a.type = TINYGLTF_TYPE_VEC3;
@@ -203,6 +309,46 @@ std::vector<Vec3> as_vec3(const std::vector<Rgb>& c) {
   return v;
 }
 
+// A textured group's COLOR_0: min(1, light * radiance_scale).
+std::vector<Rgb> light_colors(const BakeMesh& bake, const BakeGroup& g) {
+  std::vector<Rgb> c(g.light.size());
+  for (size_t i = 0; i < c.size(); ++i) c[i] = clamp01(g.light[i] * bake.radiance_scale);
+  return c;
+}
+
+int gltf_wrap(Wrap w) {
+  switch (w) {
+    case Wrap::clamp: return TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    case Wrap::mirror: return TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT;
+    default: return TINYGLTF_TEXTURE_WRAP_REPEAT;
+  }
+}
+
+// The bake's textures as glTF images (PNG in a buffer view), samplers and textures; returns the
+// glTF texture index of each BakeMesh::textures entry.
+std::vector<int> add_textures(tinygltf::Model& model, const BakeMesh& bake) {
+  std::vector<int> index;
+  for (const BakeTexture& t : bake.textures) {
+    tinygltf::Image image;
+    image.name = std::filesystem::path(t.name).filename().string();
+    image.mimeType = "image/png";
+    image.bufferView = add_buffer_view(model, t.png.data(), t.png.size(), 0);
+    model.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.wrapS = gltf_wrap(t.wrap_u);
+    sampler.wrapT = gltf_wrap(t.wrap_v);
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    model.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = static_cast<int>(model.images.size() - 1);
+    texture.sampler = static_cast<int>(model.samplers.size() - 1);
+    model.textures.push_back(texture);
+    index.push_back(static_cast<int>(model.textures.size() - 1));
+  }
+  return index;
+}
+
 std::string gltf_bytes(const BakeMesh& bake, bool binary) {
   static_assert(sizeof(Vec3) == 12 && sizeof(Rgb) == 12, "tightly packed float triples");
   tinygltf::Model model;
@@ -212,7 +358,9 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
   info["exposure_stops"] = tinygltf::Value(static_cast<double>(bake.exposure_stops));
   info["radiance_scale"] = tinygltf::Value(static_cast<double>(bake.radiance_scale));
   info["metres_per_scene_unit"] = tinygltf::Value(static_cast<double>(bake.metres_per_unit));
-  info["COLOR_0"] = tinygltf::Value(std::string("linear min(1, radiance * radiance_scale)"));
+  info["COLOR_0"] = tinygltf::Value(std::string(
+      "linear min(1, radiance * radiance_scale); in textured primitives (TEXCOORD_0) min(1, light * radiance_scale), "
+      "light = reflected radiance / patch reflectance + emission, so that base colour * COLOR_0 is the radiance"));
   info["_RADIANCE"] = tinygltf::Value(std::string("linear HDR outgoing radiance Le + Ld, scene radiance units, unscaled"));
   info["sides"] = tinygltf::Value(std::string("both sides of every patch; single-sided material, cull back faces"));
   tinygltf::Value::Object extras;
@@ -221,27 +369,19 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
   model.buffers.emplace_back();
   model.extensionsUsed.push_back("KHR_materials_unlit");
 
+  const std::vector<int> gltf_texture_index = add_textures(model, bake);
   tinygltf::Scene scene;
   for (const auto& g : bake.groups) {
     if (g.triangles.empty()) continue;
     tinygltf::Primitive primitive;
     primitive.attributes["POSITION"] = add_vec3_accessor(model, g.positions, true);
     primitive.attributes["NORMAL"] = add_vec3_accessor(model, g.normals, false);
-    primitive.attributes["COLOR_0"] = add_vec3_accessor(model, as_vec3(g.colors), false);
+    primitive.attributes["COLOR_0"] = add_vec3_accessor(model, as_vec3(g.texture >= 0 ? light_colors(bake, g) : g.colors), false);
     primitive.attributes["_RADIANCE"] = add_vec3_accessor(model, as_vec3(g.radiance), false);
+    if (g.texture >= 0) primitive.attributes["TEXCOORD_0"] = add_vec2_accessor(model, g.uvs);
     {
-      auto& buffer = model.buffers[0].data;
-      const size_t offset = buffer.size(), bytes = 12 * g.triangles.size();
-      buffer.resize(offset + bytes);
-      std::memcpy(buffer.data() + offset, g.triangles.data(), bytes);
-      tinygltf::BufferView view;
-      view.buffer = 0;
-      view.byteOffset = offset;
-      view.byteLength = bytes;
-      view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-      model.bufferViews.push_back(view);
       tinygltf::Accessor a;
-      a.bufferView = static_cast<int>(model.bufferViews.size() - 1);
+      a.bufferView = add_buffer_view(model, g.triangles.data(), 12 * g.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
       a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
       a.count = 3 * g.triangles.size();
       a.type = TINYGLTF_TYPE_SCALAR;
@@ -254,6 +394,11 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
     material.pbrMetallicRoughness.metallicFactor = 0;
     material.pbrMetallicRoughness.roughnessFactor = 1;
     material.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+    if (g.texture >= 0) {
+      material.pbrMetallicRoughness.baseColorFactor = {g.base_color_factor.r, g.base_color_factor.g,
+                                                       g.base_color_factor.b, 1.0};
+      material.pbrMetallicRoughness.baseColorTexture.index = gltf_texture_index[size_t(g.texture)];
+    }
     model.materials.push_back(material);
     primitive.material = static_cast<int>(model.materials.size() - 1);
     primitive.mode = TINYGLTF_MODE_TRIANGLES;

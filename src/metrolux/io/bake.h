@@ -34,6 +34,20 @@
 //         (KHR_materials_unlit, baseColorFactor 1) so viewers show COLOR_0 as is.
 //         asset.extras.metrolux records the exposure, the radiance scale 2^exposure, the
 //         metres per scene unit and what each attribute holds. Written with tinygltf.
+//         Textured groups (below) add TEXCOORD_0 (float VEC2) and the material's
+//         baseColorTexture (the texture embedded as an sRGB PNG, its wrap modes in a sampler)
+//         with baseColorFactor = kd / mean(texture), and their COLOR_0 is the LIGHT, not the
+//         radiance, so that a viewer's base colour x COLOR_0 is the textured surface's radiance
+//         (engines multiply baked light by their own albedo the same way).
+//
+// Textured groups (BakeOptions::textures set, the group's material has a kd_map and the mesh has
+// UVs; docs/DESIGN.md §8.2): vertices are also split where the mesh's UVs are (a UV seam), and
+//   light = Ld / rho_patch + Le   per side (Ld = radiance - Le the reflected part, rho_patch the
+//           side's patch reflectance, BakeOptions::reflectance), smoothed over the vertices like
+//           the radiance; COLOR_0 = min(1, max(0, light * 2^exposure_stops)) in glTF.
+// For a diffuse patch lit uniformly, base colour (kd ⊙ texel / mean) x light is its radiance at
+// each texel, as the renderer's final gather reads it (world/surface_texture.h albedo_ratio).
+//
 //   .ply  binary little-endian, all groups in one mesh: vertex {float x y z, float nx ny nz,
 //         uchar red green blue (COLOR_0 sRGB-encoded, as Blender and MeshLab read PLY colours),
 //         float radiance_r radiance_g radiance_b (= _RADIANCE)}, face {list uchar uint
@@ -42,6 +56,7 @@
 #include "metrolux/geometry/mesh.h"
 #include "metrolux/material/material.h"
 #include "metrolux/render/vertex_radiance.h"
+#include "metrolux/texture/texture.h"
 
 #include <array>
 #include <string>
@@ -63,6 +78,20 @@ struct BakeOptions {
   // Materials whose triangles are left out (make_bake_mesh(state) puts the scene's
   // unsplit_materials here: the sky enclosure, which is lighting, not scene geometry).
   std::vector<uint32_t> exclude_materials;
+  // The materials' textures (the scene's set; it must outlive the call): groups of a material
+  // with a kd_map on a mesh with UVs become textured. nullptr: every group is vertex-coloured.
+  const TextureSet* textures = nullptr;
+  // Per triangle, the reflectance rho of its patch (kd ⊙ tint.kd + ks ⊙ tint.ks integrated over
+  // the patch: world/surface_texture.h) that turns a textured side's radiance into light; empty:
+  // kd + ks of its material.
+  std::vector<Rgb> reflectance;
+};
+
+// The image of a textured group's base colour: level 0 of the material's kd_map.
+struct BakeTexture {
+  std::string name;  // the texture's name (its file)
+  std::string png;   // 8-bit sRGB PNG of its linear texels (clamped to [0, 1])
+  Wrap wrap_u = Wrap::repeat, wrap_v = Wrap::repeat;
 };
 
 // One node / mesh / material of the bake.
@@ -73,10 +102,16 @@ struct BakeGroup {
   std::vector<Rgb> radiance;             // _RADIANCE: HDR, unscaled, >= 0
   std::vector<Rgb> colors;               // COLOR_0: in [0, 1]
   std::vector<std::array<uint32_t, 3>> triangles;  // indices into this group's vertices
+  // Textured groups only (texture >= 0), one per vertex like the above:
+  int texture = -1;              // index into BakeMesh::textures; -1: vertex-coloured
+  Rgb base_color_factor{1.0f};   // kd / mean(texture), in [0, 1]
+  std::vector<Vec2> uvs;         // TEXCOORD_0: the mesh's UV with the texture's transform applied
+  std::vector<Rgb> light;        // Ld / rho_patch + Le, >= 0, unscaled (COLOR_0 = min(1, light * scale))
 };
 
 struct BakeMesh {
   std::vector<BakeGroup> groups;
+  std::vector<BakeTexture> textures;
   float exposure_stops = 0.0f;
   float radiance_scale = 1.0f;  // 2^exposure_stops
   float metres_per_unit = 1.0f;
@@ -94,7 +129,8 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
                         const BakeOptions& options = {}, const std::vector<float>& front_weights = {},
                         const std::vector<float>& back_weights = {});
 // The same from a solver state (its world's tessellated mesh and materials, main_radiance of
-// each side, the open areas as weights), leaving out the sky enclosure (Scene::unsplit_materials).
+// each side, the open areas as weights, the scene's textures and each patch's textured
+// reflectance), leaving out the sky enclosure (Scene::unsplit_materials).
 BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options = {});
 
 // Writes by extension (bake_format_of). Throws metrolux::Error naming the path on failure.
