@@ -5,6 +5,7 @@
 
 #include "metrolux/image/image.h"
 #include "metrolux/scene/load.h"
+#include "metrolux/util/error.h"
 #include "support/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -71,6 +72,47 @@ TEST(TextureLoading, ObjMapKdAndMapDWithTextureCoordinates) {
   const Texture& m = s.textures[leaf->alpha_map.id];
   EXPECT_NEAR(m.texel(0, 0, 0, Wrap::clamp, Wrap::clamp).rgb.r, 1.0f, 1e-6f);
   EXPECT_NEAR(m.texel(0, 1, 0, Wrap::clamp, Wrap::clamp).rgb.r, 0.0f, 1e-6f);
+}
+
+// Tungsten's transparency bsdf: the base bsdf (named or inline) cut out stochastically by its
+// alpha, a number or a bitmap read linear as the mean of its channels; an unknown base names
+// the key.
+TEST(TextureLoading, TungstenTransparencyIsAStochasticCutout) {
+  test::TempDir dir;
+  Image leaf(2, 1);
+  leaf.at(0, 0) = Rgb{0.9f, 0.6f, 0.3f};  // mean 0.6
+  leaf.at(1, 0) = Rgb(0.0f);
+  write_image(leaf, dir.file("leaf.pfm"));
+  const std::string quad = R"({"type": "quad", "transform": {"position": [0, 0, 0]}, "bsdf": )";
+  dir.write("scene.json", std::string(R"({"bsdfs": [
+      {"name": "green", "type": "lambert", "albedo": [0.1, 0.5, 0.1]},
+      {"name": "leaves", "type": "transparency", "base": "green", "alpha": "leaf.pfm"},
+      {"name": "veil", "type": "transparency", "base": {"type": "lambert", "albedo": 0.8}, "alpha": 0.25}],
+    "primitives": [)") + quad + R"("leaves"}, )" + quad + R"("veil"}]})");
+  const Scene s = load_scene(dir.file("scene.json"));
+  const Material* leaves = find(s, "leaves");
+  const Material* veil = find(s, "veil");
+  ASSERT_TRUE(leaves && veil);
+  EXPECT_EQ(leaves->alpha_mode, AlphaMode::blend);
+  EXPECT_NEAR(leaves->bsdf.albedo.g, 0.5f, 1e-6f);  // the base's material
+  ASSERT_TRUE(leaves->alpha_map.valid());
+  const Texture& a = s.textures[leaves->alpha_map.id];
+  EXPECT_NEAR(a.texel(0, 0, 0, Wrap::clamp, Wrap::clamp).rgb.r, 0.6f, 1e-5f);
+  EXPECT_NEAR(a.texel(0, 1, 0, Wrap::clamp, Wrap::clamp).rgb.r, 0.0f, 1e-6f);
+  EXPECT_EQ(veil->alpha_mode, AlphaMode::blend);
+  EXPECT_FALSE(veil->alpha_map.valid());
+  EXPECT_FLOAT_EQ(veil->alpha, 0.25f);
+  EXPECT_NEAR(veil->bsdf.albedo.g, 0.8f, 1e-6f);
+
+  dir.write("bad.json", std::string(R"({"bsdfs": [{"name": "x", "type": "transparency", "base": "nowhere"}],
+    "primitives": [)") + quad + R"("x"}]})");
+  try {
+    load_scene(dir.file("bad.json"));
+    ADD_FAILURE() << "an unknown base bsdf loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("base"), std::string::npos) << e.what();
+  }
 }
 
 TEST(TextureLoading, MissingTextureIsAWarningAndKeepsTheColour) {

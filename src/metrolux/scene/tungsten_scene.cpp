@@ -169,10 +169,49 @@ struct Importer {
 
   // The texture of `file` (sRGB colour), each texel mapped by `map` (named by `map_key` in the
   // set, so that two bsdfs with the same file and map share it).
-  TextureRef texture(const std::string& file, const std::string& map_key, const TexelMap& map) {
+  TextureRef texture(const std::string& file, const std::string& map_key, const TexelMap& map,
+                     TexelEncoding encoding = TexelEncoding::srgb) {
     TextureRef ref;
-    ref.id = scene.textures.get_or_add(file + "#" + map_key, [&] { return read_texture(file, TexelEncoding::srgb, false, map); });
+    ref.id = scene.textures.get_or_add(file + "#" + map_key, [&] { return read_texture(file, encoding, false, map); });
     return ref;
+  }
+
+  // Tungsten's `transparency` bsdf: its `base` bsdf (a name of an earlier bsdf, or an object)
+  // with `alpha` (a number or a bitmap, the mean of its channels: Tungsten's REQUEST_AVERAGE,
+  // read linear) the probability that a ray stops there: Tungsten's forward lobe of weight
+  // 1 - alpha is AlphaMode::blend (docs/DESIGN.md §2.5).
+  Material transparency_to_material(const json& b, const Where& w, const std::string& name) {
+    if (!b.contains("base")) fail("{}: key '{}': a transparency bsdf needs a \"base\" bsdf", path, w.key);
+    const json& base = b["base"];
+    Material m;
+    if (base.is_string()) {
+      auto it = bsdf_ids.find(base.get<std::string>());
+      if (it == bsdf_ids.end())
+        fail("{}: key '{}': unknown bsdf '{}' (a base must be defined before it is used)", path, (w / "base").key,
+             base.get<std::string>());
+      m = scene.materials[it->second];
+    } else {
+      m = bsdf_to_material(base, w / "base", name + "/base");
+    }
+    m.name = name;
+    m.alpha_mode = AlphaMode::blend;
+    if (!b.contains("alpha")) return m;  // Tungsten's default opacity is 1
+    const json& a = b["alpha"];
+    if (a.is_number()) {
+      m.alpha = float(std::clamp(number(a, w / "alpha"), 0.0, 1.0));
+      return m;
+    }
+    const std::string tex = a.is_string() ? a.get<std::string>()
+                                          : (a.is_object() && a.contains("file") ? string(a["file"], w / "alpha" / "file") : "");
+    if (tex.empty()) fail("{}: key '{}': alpha must be a number or a bitmap file", path, (w / "alpha").key);
+    const std::string file = resolve_relative(path, tex);
+    try {
+      m.alpha_map = texture(file, "average", [](Rgb c) { return Rgb((c.r + c.g + c.b) / 3.0f); }, TexelEncoding::linear);
+    } catch (const Error& e) {
+      log::warn("{}: {}: cannot use alpha texture {} ({}); the material is opaque", path, w.key, file, e.what());
+      m.alpha_mode = AlphaMode::opaque;
+    }
+    return m;
   }
 
   // A texture's mean linear colour (the material's constant: texture/texture.h).
@@ -183,6 +222,7 @@ struct Importer {
     Material m;
     m.name = name;
     std::string type = b.contains("type") ? string(b["type"], w / "type") : "lambert";
+    if (type == "transparency") return transparency_to_material(b, w, name);
     const Albedo albedo_of = albedo(b, w);
     // A textured albedo: the exact material's albedo is the texture's mean and the texture its
     // kd_map (texture/texture.h: the parameter at a point is the constant times texel / mean).

@@ -9,8 +9,9 @@
 // the transform. Transforms are {"position", "scale", "rotation" (Euler degrees, Tungsten's Y*X*Z
 // order)} composed as T * R * S. "emission" (number or [r,g,b]) -> Le (front side only). Other
 // primitive types (sphere, infinite_sphere, skydome, ...) are skipped with a warning.
-// BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path -> mean linear texel
-// of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded), each
+// BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path: the exact material's
+// albedo is the texture's mean and the texture its kd_map, looked up per point; 0.5 grey with a
+// warning if it cannot be decoded), each
 // mapped to its exact material (material/bsdf.h; the solver's Phong fit of it is made by
 // load_scene, material/phong_fit.h). "rough_*" types: GGX alpha = roughness (Tungsten's), another
 // "distribution" is imported as GGX with a warning:
@@ -23,6 +24,9 @@
 //   dielectric, rough_dielectric   -> dielectric of "ior" (1.5), both lobes tinted by a
 //   thinsheet                      -> thin_dielectric of "ior" (interference ignored, warned)
 //   null                           -> kd = 0 (only sensible on emitters)
+//   transparency                   -> its "base" bsdf (a name or an object) cut out
+//                                     stochastically (AlphaMode::blend) by "alpha" (a number or a
+//                                     bitmap: the mean of its channels, linear)
 //   anything else                  -> the modified Phong kd = 0.5 with a warning naming it
 // Bump maps are ignored. Camera: pinhole "transform" {position, look_at, up}, "fov" is Tungsten's
 // horizontal field of view (converted to vertical), "resolution" [w, h].
