@@ -11,6 +11,7 @@ option(METROLUX_BUILD_TESTS "Build the test suite" ON)
 option(METROLUX_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(METROLUX_FUZZ "Build the libFuzzer targets (tests/fuzz; clang), everything with ASan + UBSan" OFF)
 option(METROLUX_BUILD_PYTHON "Build the metrolux Python module (python/; pybind11, NumPy)" ON)
+option(METROLUX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (the asan preset)" OFF)
 
 # The layers are static libraries that the Python module (a shared object) links too: position-
 # independent code, with -fno-semantic-interposition so that calls within the library are still
@@ -22,7 +23,10 @@ if(METROLUX_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "METROLUX_FUZZ needs clang (libFuzzer): use the `fuzz` preset")
   endif()
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+endif()
+if(METROLUX_FUZZ OR METROLUX_SANITIZE)
+  # Any UB report is an error (it aborts the test that found it); frame pointers for the stacks.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,6 +1,7 @@
 // `metrolux render` end to end: outputs, stats, bakes, Ctrl-C.
 #include "run_cli.h"
 
+#include "metrolux/cli/settings.h"
 #include "metrolux/image/image.h"
 #include "metrolux/scene/load.h"
 
@@ -8,6 +9,7 @@
 
 #include <cmath>
 #include <regex>
+#include <set>
 
 namespace metrolux {
 namespace {
@@ -44,6 +46,12 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_EQ(j["method"], "metropolis");
   EXPECT_EQ(j["interrupted"], false);
   EXPECT_EQ(j["options"]["width"], 32);
+  // The options are the settings table's keys (cli::settings_keys()) and the six output keys.
+  const std::vector<std::string> table = cli::settings_keys();
+  std::set<std::string> option_keys, expected(table.begin(), table.end());
+  for (const char* key : {"exposure", "tonemap", "bake", "eye", "target", "up"}) expected.insert(key);
+  for (const auto& [key, value] : j["options"].items()) option_keys.insert(key);
+  EXPECT_EQ(option_keys, expected);
   for (const char* key : {"load", "world_build", "solver", "image", "bake", "total"})
     EXPECT_TRUE(j["timings"].contains(key)) << key;
   ASSERT_TRUE(j["convergence"].is_array());

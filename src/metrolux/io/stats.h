@@ -2,11 +2,11 @@
 // The stats JSON of a run (`metrolux render --stats FILE.json`). Keys (all always present;
 // null where a part did not run):
 //   metrolux_version, scene, method, output, interrupted (bool),
-//   options      every key of the settings table (cli/settings.h: method, rays, time_seconds,
-//                 seed, threads, spp, patches, width, height, fov, chains, large_step_probability,
-//                 step_size, burn_in, large_step_mis, direct_samples, glossy_spp; rays null for
-//                 path) and exposure, tonemap, bake, eye, target, up (the effective values after
-//                 scene settings and CLI overrides; width/height/fov those of the camera used)
+//   options      every key of the settings table, by its key (cli::settings_keys(), the table in
+//                 cli/settings.cpp: the list is the table's and is not repeated here; the tests
+//                 check that the record has exactly those keys), plus exposure, tonemap, bake, eye,
+//                 target, up (the effective values after scene settings and CLI overrides;
+//                 width/height/fov those of the camera used; rays null for path)
 //   scene_info   {triangles_input, patches, vertices, materials, emitters}
 //   rays         transfer rays of the solver (steps) or camera samples of the path tracer
 //   rays_total   every ray the solver cast (incl. chain re-evaluation) | null
