@@ -1,7 +1,9 @@
 #include "metrolux/cli/light_options.h"
 
 #include "metrolux/cli/common.h"
+#include "metrolux/image/image.h"
 #include "metrolux/scene/lights.h"
+#include "metrolux/util/path.h"
 
 #include <cmath>
 
@@ -32,13 +34,27 @@ std::vector<float> parse_floats(std::string text, const std::string& option) {
 }  // namespace
 
 void apply_light_options(Scene& scene, const std::string& sky, const std::vector<std::string>& lights) {
-  if (!sky.empty()) {
+  const bool sky_is_file = !sky.empty() && sky.find_first_not_of("0123456789.,;+-eE ") != std::string::npos;
+  if (sky_is_file) {
+    const std::string ext = lower_extension(sky);
+    if (ext != ".exr" && ext != ".hdr" && ext != ".pfm")
+      usage_fail("--sky '{}': expected R,G,B (radiance), one grey value, or an equirectangular image file "
+                 ".exr, .hdr or .pfm", sky);
+    try {
+      scene.sky_image = std::make_shared<const Image>(read_image(sky));
+    } catch (const Error& e) {
+      usage_fail("--sky: {}", e.what());
+    }
+    scene.sky_image_name = sky;
+    scene.sky.reset();
+  } else if (!sky.empty()) {
     auto v = parse_floats(sky, "--sky");
     if (v.size() == 1) v = {v[0], v[0], v[0]};
     if (v.size() != 3) usage_fail("--sky: expected R,G,B (three radiance values) or one grey value (got '{}')", sky);
     if (v[0] < 0 || v[1] < 0 || v[2] < 0 || !(std::max({v[0], v[1], v[2]}) > 0))
       usage_fail("--sky: the radiance must be >= 0 and not all zero (got '{}')", sky);
     scene.sky = Rgb{v[0], v[1], v[2]};
+    scene.sky_image.reset();
   }
   for (size_t i = 0; i < lights.size(); ++i) {
     const std::string option = fmt::format("--light[{}]", i);
@@ -54,6 +70,32 @@ void apply_light_options(Scene& scene, const std::string& sky, const std::vector
       usage_fail("--light '{}': {}", lights[i], e.what());
     }
   }
+}
+
+Sun parse_sun(const std::string& text, const std::string& option) {
+  const auto v = parse_floats(text, option);
+  if (v.size() != 4 && v.size() != 5 && v.size() != 6 && v.size() != 7)
+    usage_fail("{} '{}': expected DX,DY,DZ,R,G,B[,DEG] (direction toward the sun, irradiance, angular diameter "
+               "in degrees) or DX,DY,DZ,E[,DEG], got {} numbers", option, text, v.size());
+  Sun sun;
+  sun.toward = Vec3{v[0], v[1], v[2]};
+  if (!(length(sun.toward) > 0)) usage_fail("{} '{}': the direction toward the sun is zero", option, text);
+  const bool grey = v.size() <= 5;
+  sun.irradiance = grey ? Rgb{v[3]} : Rgb{v[3], v[4], v[5]};
+  if (sun.irradiance.r < 0 || sun.irradiance.g < 0 || sun.irradiance.b < 0 || !(max_component(sun.irradiance) > 0))
+    usage_fail("{} '{}': the irradiance must be >= 0 and not all zero", option, text);
+  const size_t deg = grey ? 4 : 6;
+  if (v.size() > deg) sun.diameter_deg = v[deg];
+  if (!(sun.diameter_deg > 0 && sun.diameter_deg <= 90))
+    usage_fail("{} '{}': the angular diameter must be in (0, 90] degrees (got {})", option, text, sun.diameter_deg);
+  return sun;
+}
+
+void apply_sky_settings(Scene& scene, const RunSettings& settings) {
+  // Away from their defaults only: a JSON scene's sky object may set them too.
+  if (settings.sky_rotate != 0) scene.sky_rotate_deg = settings.sky_rotate;
+  if (settings.sky_scale != 1) scene.sky_scale = settings.sky_scale;
+  if (!settings.sun.empty()) scene.sun = parse_sun(settings.sun);
 }
 
 }  // namespace metrolux::cli

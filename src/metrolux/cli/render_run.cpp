@@ -2,6 +2,7 @@
 #include "metrolux/cli/render_run.h"
 
 #include "metrolux/cli/common.h"
+#include "metrolux/cli/light_options.h"
 #include "metrolux/image/denoise.h"
 #include "metrolux/io/bake.h"
 #include "metrolux/raycast/ray_counter.h"
@@ -504,9 +505,14 @@ BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene
   const RunSettings& e = p.e;
   BuiltWorld b;
   b.input_triangles = scene.mesh.triangle_count();
-  if (add_sky_enclosure(scene, {p.camera.eye}))
-    log::info("sky: uniform radiance {},{},{} from an emitting enclosure around the scene and the camera",
-              scene.sky->r, scene.sky->g, scene.sky->b);
+  if (add_sky_enclosure(scene, {p.camera.eye})) {
+    const Rgb m = scene.environment->mean_radiance();
+    log::info("sky: {}{}, mean radiance {:.4g},{:.4g},{:.4g}, from an emitting enclosure around the scene and the camera",
+              scene.sky_image ? fmt::format("image '{}'", scene.sky_image_name)
+                              : scene.sky ? std::string("uniform") : std::string("none"),
+              scene.sun ? fmt::format(" and a sun of {:.3g} degrees", scene.sun->diameter_deg) : std::string(), m.r, m.g,
+              m.b);
+  }
   b.materials = scene.materials.size();
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, b.input_triangles,
             scene.mesh.vertex_count(), b.materials, record.timings.load);
@@ -718,8 +724,9 @@ RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::ti
   result.record.timings.load = load_seconds;
   std::atomic<bool> never{false};
   std::atomic<bool>& cancel = a.cancel ? *a.cancel : never;
-  check_scene_lighting(scene);
   RunPlan plan = plan_run(a, scene, start);
+  apply_sky_settings(scene, plan.e);  // --sun, --sky-rotate, --sky-scale (cli/light_options.h)
+  check_scene_lighting(scene);
   result.camera = plan.camera;
   if (a.dry_run) {
     const RunSettings& e = plan.e;

@@ -147,6 +147,21 @@ Row flag_row(const char* key, const char* flag, std::string help, Access access,
   return r;
 }
 
+// A text checked where it is applied ("" = not set).
+template <typename Access>
+Row text_row(const char* key, const char* flag, std::string help, Access access) {
+  Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
+  r.add = [access](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    return app.add_option(f, access(s), h);
+  };
+  r.from_json = [access, key](RunSettings& s, const json& v, const std::string& where) {
+    if (!v.is_string()) fail("{}: key 'render.{}': expected a string", where, key);
+    access(s) = v.get<std::string>();
+  };
+  r.to_json = [access](const RunSettings& s) { return json(access(const_cast<RunSettings&>(s))); };
+  return r;
+}
+
 // "patches": "auto" (RunSettings::auto_patches) or a count in TessellationOptions::kPatchesRange.
 Row patches_row(const char* key, const char* flag, std::string help) {
   Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
@@ -278,6 +293,15 @@ const std::vector<Row>& table() {
       number_row("glossy_spp", "--glossy-spp",
                  "With --no-gather: representative snapshots per glossy side for the per-pixel glossy indirect term (0: none)",
                  [](RunSettings& s) -> auto& { return s.image.glossy_spp; }, ImagePassOptions::kGlossySppRange),
+      number_row("sky_rotate", "--sky-rotate",
+                 "Turn the sky (a --sky image) about +Y by this many degrees, counter-clockwise seen from above",
+                 [](RunSettings& s) -> auto& { return s.sky_rotate; }, kSkyRotateRange),
+      number_row("sky_scale", "--sky-scale", "Multiply the sky's radiance (a --sky image or R,G,B) by this",
+                 [](RunSettings& s) -> auto& { return s.sky_scale; }, kSkyScaleRange),
+      text_row("sun", "--sun",
+               "A sun DX,DY,DZ,R,G,B[,DEG]: direction toward it, its irradiance on a surface facing it (W/m^2, "
+               "as Blender's and glTF's sun strength), angular diameter in degrees (default 0.53)",
+               [](RunSettings& s) -> auto& { return s.sun; }),
       flag_row("denoise", "--denoise",
                "Filter the image with an edge-aware denoiser guided by the albedo, normal and depth and the "
                "film's per-pixel variance before writing it (biased; --aov noisy keeps the unbiased image)",
@@ -370,7 +394,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
-    {"direct_samples"}, {"glossy_spp"}, {"denoise"}, {"denoiser"}};
+    {"direct_samples"}, {"glossy_spp"}, {"sky_rotate"}, {"sky_scale"}, {"sun"}, {"denoise"}, {"denoiser"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
                     "about N, or 0 (the mesh as loaded)"},

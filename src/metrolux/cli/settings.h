@@ -47,6 +47,8 @@ inline constexpr int kDefaultImageMaxSpp = 256;
 inline constexpr Bound<double> kImageNoiseRange{0.0, 1.0, true, true};
 inline constexpr int kDefaultPathSpp = 16;                       // --method path
 inline constexpr int kDefaultPreviewSpp = 1;                     // --preview
+inline constexpr Bound<float> kSkyRotateRange{-360.0f, 360.0f};
+inline constexpr Bound<float> kSkyScaleRange{0.0f, 1e12f, true, false};
 
 struct RunSettings {
   std::string method = "metropolis";  // metropolis | shooting | path
@@ -67,6 +69,11 @@ struct RunSettings {
   // on fixed patches, defaults to false (the mesh as loaded).
   bool auto_patches = true;
   OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
+  // The sky and the sun (cli/light_options.h apply_sky_settings; docs/DESIGN.md §2.6): the
+  // sky's turn about +Y in degrees and its scale (a --sky image's or uniform radiance's), and
+  // the sun "DX,DY,DZ,R,G,B[,DEG]" ("" none).
+  float sky_rotate = 0, sky_scale = 1;
+  std::string sun;
   bool denoise = false;               // filter the image before it is written (image/denoise.h)
   std::string denoiser = "atrous";    // the method: atrous, or oidn where the build found it
 

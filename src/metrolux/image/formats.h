@@ -22,7 +22,8 @@ Image read_exr(const std::string& path);                      // R, G, B (or Y) 
 void write_pfm(const Image& image, const std::string& path);  // "PF", scale -1, rows bottom-up
 Image read_pfm(const std::string& path);                      // "PF" (RGB) or "Pf" (grey), either byte order
 void write_png(const Image& image, const std::string& path, const PngOptions& options);
-Image read_png(const std::string& path);  // 8-bit codes (16-bit files reduced) -> decode_srgb8
+Image read_png(const std::string& path);
+Image read_hdr(const std::string& path);  // Radiance RGBE (.hdr) through stb_image, linear float  // 8-bit codes (16-bit files reduced) -> decode_srgb8
 
 // The 8-bit value write_png stores for one linear channel value after exposure and tone
 // mapping: NaN -> 0, clamped to [0, 1], sRGB transfer (IEC 61966-2-1), rounded to nearest.

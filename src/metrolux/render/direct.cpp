@@ -12,8 +12,33 @@ bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitter
          emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u_select, u1, u2), mis, value, shadow);
 }
 
+namespace {
+// The environment's sample (docs/DESIGN.md §2.6): the direction itself, its shadow ray ending at
+// the sphere that holds the scene inside the enclosure (World::sky_distance).
+bool environment_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
+                                   bool mis, Rgb& value, Ray& shadow) {
+  const Vec3 wi = y.direction;
+  if (!(y.pdf_w > 0) || !std::isfinite(y.pdf_w) || is_black(y.Le)) return false;
+  float cos_x = 0, pdf_w_brdf = 0;
+  const Rgb f = eval_brdf_pdf(world, x, wi, wo_world, &cos_x, &pdf_w_brdf);
+  if (is_black(f) || !(cos_x > 0)) return false;
+  shadow = Ray{};
+  shadow.org = offset_origin(x.position, x.ng, wi, world.scene_scale());
+  const float t = world.sky_distance(shadow.org, wi);
+  if (!(t > 0)) return false;
+  shadow.dir = wi * t;
+  shadow.tnear = 0.0f;
+  shadow.tfar = 1.0f;
+  if (!is_finite(shadow.dir)) return false;
+  const float weight = mis ? power_heuristic(y.pdf_w, pdf_w_brdf) : 1.0f;
+  value = f * y.Le * (cos_x * weight / y.pdf_w);
+  return true;
+}
+}  // namespace
+
 bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
                                bool mis, Rgb& value, Ray& shadow) {
+  if (y.environment) return environment_sample_unshadowed(world, x, wo_world, y, mis, value, shadow);
   const Vec3 d = y.point - x.position;
   const float r2 = dot(d, d);
   if (!(r2 > 0) || !std::isfinite(r2)) return false;
@@ -42,7 +67,10 @@ bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 w
   return true;
 }
 
-float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit) {
+float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit, Vec3 dir) {
+  // The sky by the ray's own direction, the one its radiance was looked up by (emitted_radiance):
+  // a direction recomputed from the hit point could fall on the other side of the sun's rim.
+  if (world.is_sky(hit.prim)) return emitters.environment_pdf_w(normalize(dir));  // docs/DESIGN.md §2.6
   const float pdf_a = emitters.pdf_a(hit.prim, hit.front);
   if (!(pdf_a > 0)) return 0.0f;
   const PatchGeometry& g = world.patch(hit.prim);
@@ -108,10 +136,10 @@ void DirectWave::cast() {
 Rgb DirectWave::brdf_value(const Sample& s) const {
   const Hit& hit = hits_[static_cast<size_t>(s.ray)];
   if (!hit.valid()) return Rgb{0.0f};
-  const Rgb Le = emitted_radiance(*world_, hit.prim, hit.front);
+  const Rgb Le = emitted_radiance(*world_, hit.prim, hit.front, rays_[static_cast<size_t>(s.ray)].dir);
   if (is_black(Le)) return Rgb{0.0f};
   float weight = 1.0f;
-  if (s.mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(*world_, *emitters_, s.from, hit));
+  if (s.mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(*world_, *emitters_, s.from, hit, rays_[static_cast<size_t>(s.ray)].dir));
   return s.value * Le * (s.cos_i * weight / s.pdf_w);
 }
 

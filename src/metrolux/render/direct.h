@@ -86,7 +86,8 @@ class DirectWave {
 };
 
 // Solid-angle density with which the emitter technique, from point `from`, produces the point
-// hit by a ray leaving `from` (0 if that side does not emit). hit must be valid.
-float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit);
+// hit by a ray leaving `from` along `dir` (0 if that side does not emit; for the sky, the density
+// of the direction dir itself, EmitterSampler::environment_pdf_w). hit must be valid.
+float emitter_pdf_w(const World& world, const EmitterSampler& emitters, Vec3 from, const Hit& hit, Vec3 dir);
 
 }  // namespace metrolux

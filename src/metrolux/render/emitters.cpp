@@ -9,8 +9,13 @@ EmitterSampler::EmitterSampler(const World& world) {
   const size_t n = world.patch_count();
   pdf_a_of_side_.assign(2 * n, 0.0f);
   std::vector<double> weights;
+  double sky_area = 0;
   for (size_t p = 0; p < n; ++p) {
     const Material& m = world.material(p);
+    if (world.is_sky(p)) {
+      if (world.patch(p).area > 0 && std::isfinite(world.patch(p).area)) sky_area += world.patch(p).area;
+      continue;
+    }
     const float area = world.patch(p).area;
     if (!(area > 0) || !std::isfinite(area)) continue;
     for (bool front : {true, false}) {
@@ -21,8 +26,23 @@ EmitterSampler::EmitterSampler(const World& world) {
       weights.push_back(power);
     }
   }
+  const Environment* env = world.environment();
+  if (env && !env->black()) {
+    const double power = double(kPi) * sky_area * luminance(env->mean_radiance());
+    if (power > 0 && std::isfinite(power)) {
+      env_ = env;
+      env_item_ = sides_.size();
+      sides_.push_back(UINT32_MAX);
+      weights.push_back(power);
+    }
+  }
   distribution_.build(weights);
+  if (env_) env_pmf_ = static_cast<float>(distribution_.pmf(env_item_));
   for (size_t k = 0; k < sides_.size(); ++k) {
+    if (k == env_item_) {
+      side_data_.push_back({});
+      continue;
+    }
     const size_t patch = sides_[k] / 2;
     pdf_a_of_side_[sides_[k]] = static_cast<float>(distribution_.pmf(k) / world.patch(patch).area);
     const PatchGeometry g = world.patch(patch);
@@ -34,6 +54,15 @@ EmitterSampler::EmitterSampler(const World& world) {
 
 EmitterSample EmitterSampler::sample(double u_select, float u1, float u2) const {
   const size_t k = distribution_.sample(u_select);
+  if (k == env_item_) {
+    EmitterSample s;
+    s.environment = true;
+    float pdf = 0;
+    s.direction = env_->sample(u1, u2, pdf);
+    s.pdf_w = env_pmf_ * pdf;
+    s.Le = env_->radiance(s.direction);
+    return s;
+  }
   const uint32_t side = sides_[k];
   const SideData& d = side_data_[k];
   auto [b1, b2] = sample_uniform_triangle(u1, u2);

@@ -3,6 +3,10 @@
 // side is (patch, side) with material.emits_from(side) and area > 0; it is chosen with
 // probability proportional to its power pi * A * Lum(Le) (Distribution1D), then a point uniformly
 // on the triangle, so the area density of a point y on side s is pdf_a = pmf(s) / A.
+// The sky enclosure's sides are not among them: the sky is one item of the distribution, of
+// weight pi * A_sky * Lum(mean radiance) (the sum its sides had as a uniform sky), sampled by
+// direction from the environment's own distribution (docs/DESIGN.md §2.6): a sample at infinity
+// with a solid-angle density.
 #include <cmath>  // before distribution.h, which uses std::nextafter without including it
 
 #include "metrolux/math/distribution.h"
@@ -15,6 +19,11 @@
 namespace metrolux {
 
 struct EmitterSample {
+  // A sample of the environment (the sky): a direction with a solid-angle density; `point`,
+  // `normal`, `pdf_a`, `patch` and `front` are then unspecified.
+  bool environment = false;
+  Vec3 direction;      // environment: unit, from the scene toward the sky
+  float pdf_w = 0;     // environment: pmf(sky) * Environment::pdf(direction)
   Vec3 point;          // on the triangle
   Vec3 normal;         // unit normal of the emitting side (light leaves into this hemisphere)
   Rgb Le;              // emitted radiance of that side (diffuse, same in every direction)
@@ -39,7 +48,11 @@ class EmitterSampler {
 
   // Area density with which sample() produces a point on side (patch, front): pmf / A, or 0 if
   // that side does not emit (the MIS weight of a BRDF-sampled hit on it is then 1).
+  // For a side of the sky enclosure it is 0: see environment_pdf_w.
   float pdf_a(size_t patch, bool front) const { return pdf_a_of_side_[side_index(patch, front)]; }
+  // Solid-angle density with which sample() produces the sky direction d (unit): pmf(sky) *
+  // Environment::pdf(d); 0 without a sky.
+  float environment_pdf_w(Vec3 d) const { return env_ ? env_pmf_ * env_->pdf(d) : 0.0f; }
 
  private:
   // What sample() needs of an emitting side, in one place (no lookups through the mesh).
@@ -53,6 +66,9 @@ class EmitterSampler {
   std::vector<SideData> side_data_;    // parallel to sides_
   Distribution1D distribution_;        // over sides_
   std::vector<float> pdf_a_of_side_;   // indexed by side_index, 0 for non-emitting sides
+  const Environment* env_ = nullptr;   // the sky (owned by the scene), if it has power
+  size_t env_item_ = SIZE_MAX;         // its item in distribution_ (sides_ holds UINT32_MAX there)
+  float env_pmf_ = 0;
 };
 
 }  // namespace metrolux

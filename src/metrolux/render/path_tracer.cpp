@@ -42,7 +42,7 @@ size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool includ
   p.rng = rng;
   p.may_stop = may_stop;
   paths_.push_back(p);
-  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front)}, i});
+  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front, -wo_world)}, i});
   return i;
 }
 
@@ -82,11 +82,11 @@ void PathWave::trace() {
       const Hit& hit = hits_[k];
       if (!hit.valid()) continue;
       // --- the emission the BRDF sample lands on --------------------------------------------
-      const Rgb Le = emitted_radiance(world, hit.prim, hit.front);
+      const Rgb Le = emitted_radiance(world, hit.prim, hit.front, p.s.wi_world);
       if (!is_black(Le)) {
         // A delta lobe's direction is found by no emitter sample: weight 1.
         const float w =
-            p.s.delta ? 1.0f : power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit));
+            p.s.delta ? 1.0f : power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit, p.s.wi_world));
         terms_.push_back({{p.beta * Le * w, -1, bounce == 0}, i});
       }
       const SurfaceHit y_hit = surface_hit_indirect(hit);

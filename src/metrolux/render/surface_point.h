@@ -54,10 +54,14 @@ inline SurfacePoint make_surface_point(const World& world, const Hit& hit) {
   return make_surface_point(world, surface_hit(hit));
 }
 
-// Radiance emitted by side (patch, front): material Le if it emits from that side, else 0.
-inline Rgb emitted_radiance(const World& world, size_t patch, bool front) {
+// Radiance emitted by side (patch, front) toward a viewer whose ray met it travelling along
+// `dir` (any length > 0): the environment's radiance(dir / |dir|) on the sky enclosure (docs/
+// DESIGN.md §2.6), else material Le if it emits from that side, else 0.
+inline Rgb emitted_radiance(const World& world, size_t patch, bool front, Vec3 dir) {
   const Material& m = world.material(patch);
-  return m.emits_from(front) ? m.Le : Rgb{0.0f};
+  if (!m.emits_from(front)) return Rgb{0.0f};
+  if (world.is_sky(patch)) return world.environment()->radiance(normalize(dir));
+  return m.Le;
 }
 
 // A ray leaving x along unit direction dir_world (offset against self-intersection).

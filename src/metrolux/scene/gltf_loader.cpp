@@ -354,6 +354,41 @@ struct Walker {
     scene.has_camera = true;
   }
 
+  // KHR_lights_punctual on a node (docs/DESIGN.md §2.6): a directional light becomes the scene's
+  // sun, pointing along the node's -Z, its irradiance color * intensity (lux in the file, taken as
+  // the scene's irradiance unit), the default angular diameter; point and spot lights are not
+  // read yet (a warning names them).
+  void light(const tinygltf::Node& n, int node_index, const Affine& world) {
+    const auto it = n.extensions.find("KHR_lights_punctual");
+    if (it == n.extensions.end() || !it->second.IsObject() || !it->second.Has("light")) return;
+    const std::string key = fmt::format("nodes[{}].extensions.KHR_lights_punctual.light", node_index);
+    const tinygltf::Value& v = it->second.Get("light");
+    if (!v.IsNumber() && !v.IsInt()) fail("{}: key '{}': expected a light index", g.path, key);
+    const int index = v.GetNumberAsInt();
+    if (index < 0 || size_t(index) >= g.model.lights.size())
+      fail("{}: key '{}': light {} does not exist ({} lights)", g.path, key, index, g.model.lights.size());
+    const tinygltf::Light& l = g.model.lights[size_t(index)];
+    const std::string name = l.name.empty() ? fmt::format("lights[{}]", index) : "'" + l.name + "'";
+    if (l.type != "directional") {
+      log::warn("{}: KHR_lights_punctual {} light {} is not supported yet; ignored", g.path, l.type, name);
+      return;
+    }
+    Rgb color{1.0f};
+    if (l.color.size() == 3) color = Rgb{float(l.color[0]), float(l.color[1]), float(l.color[2])};
+    const Rgb E = color * float(l.intensity);
+    const Vec3 toward = -world.vector({0, 0, -1});
+    if (!(max_component(E) > 0) || !is_finite(E) || E.r < 0 || E.g < 0 || E.b < 0 || !(length(toward) > 0) ||
+        !is_finite(toward)) {
+      log::warn("{}: directional light {}: zero, negative or non-finite intensity or direction; ignored", g.path, name);
+      return;
+    }
+    if (scene.sun) {
+      log::warn("{}: directional light {}: the scene has a sun already (one sun is used); ignored", g.path, name);
+      return;
+    }
+    scene.sun = Sun{normalize(toward), E, kDefaultSunDiameterDeg};
+  }
+
   // The hierarchy below `roots`, walked with an explicit stack (no recursion: 50,000 nested
   // nodes are no stack overflow); a node met again on its own path is a cycle.
   void walk(const std::vector<int>& roots) {
@@ -372,6 +407,7 @@ struct Walker {
       if (n.mesh >= 0)
         for (const auto& prim : g.model.meshes[size_t(n.mesh)].primitives) primitive(prim, world);
       camera(n, world);
+      light(n, item.index, world);
       for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({*it, world, item.depth + 1});
     }
   }

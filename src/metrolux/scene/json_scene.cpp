@@ -1,5 +1,6 @@
 #include "metrolux/scene/json_scene.h"
 
+#include "metrolux/image/image.h"
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/builtin.h"
 #include "metrolux/scene/json_util.h"
@@ -100,10 +101,59 @@ SceneSettings parse_render(const json& r, const Where& w) {
   return s;
 }
 
+// "sky": r | [r,g,b] | {"file": "sky.exr", "radiance": r | [r,g,b], "rotate_deg": 0, "scale": 1}
+// (scene/environment.h; one of file or radiance).
+void parse_sky(Scene& scene, const json& v, const Where& w) {
+  if (!v.is_object()) {
+    const Rgb L = rgb(v, w);
+    if (!(L.r >= 0 && L.g >= 0 && L.b >= 0) || !(max_component(L) > 0))
+      fail("{}: key '{}': the sky radiance must be >= 0 and not all zero", w.file, w.key);
+    scene.sky = L;
+    return;
+  }
+  warn_unknown_keys(v, w, {"file", "radiance", "rotate_deg", "scale"});
+  if (v.contains("file") == v.contains("radiance"))
+    fail("{}: key '{}': a sky object needs exactly one of \"file\" or \"radiance\"", w.file, w.key);
+  if (v.contains("radiance")) {
+    parse_sky(scene, v["radiance"], w / "radiance");
+  } else {
+    const std::string file = resolve_relative(w.file, string(v["file"], w / "file"));
+    const std::string ext = lower_extension(file);
+    if (ext != ".exr" && ext != ".hdr" && ext != ".pfm")
+      fail("{}: key '{}': the sky image must be an equirectangular .exr, .hdr or .pfm (got '{}')", w.file,
+           (w / "file").key, file);
+    try {
+      scene.sky_image = std::make_shared<const Image>(read_image(file));
+    } catch (const Error& e) {
+      fail("{}: key '{}': {}", w.file, (w / "file").key, e.what());
+    }
+    scene.sky_image_name = file;
+  }
+  if (v.contains("rotate_deg")) scene.sky_rotate_deg = real_in(v["rotate_deg"], w / "rotate_deg", {-360.0f, 360.0f});
+  if (v.contains("scale")) scene.sky_scale = real_in(v["scale"], w / "scale", {0.0f, 1e12f, true, false});
+}
+
+// "sun": {"direction": [x,y,z] (toward the sun), "irradiance": E | [r,g,b], "diameter_deg": 0.53}.
+void parse_sun(Scene& scene, const json& v, const Where& w) {
+  object(v, w);
+  warn_unknown_keys(v, w, {"direction", "irradiance", "diameter_deg"});
+  if (!v.contains("direction") || !v.contains("irradiance"))
+    fail("{}: key '{}': a sun needs \"direction\" (toward the sun) and \"irradiance\"", w.file, w.key);
+  Sun sun;
+  sun.toward = vec3(v["direction"], w / "direction");
+  if (!(length(sun.toward) > 0)) fail("{}: key '{}': the direction is zero", w.file, (w / "direction").key);
+  sun.irradiance = rgb(v["irradiance"], w / "irradiance");
+  if (!(sun.irradiance.r >= 0 && sun.irradiance.g >= 0 && sun.irradiance.b >= 0) || !(max_component(sun.irradiance) > 0))
+    fail("{}: key '{}': the irradiance must be >= 0 and not all zero", w.file, (w / "irradiance").key);
+  if (v.contains("diameter_deg"))
+    sun.diameter_deg = real_in(v["diameter_deg"], w / "diameter_deg", {0.0f, 90.0f, true, false});
+  scene.sun = sun;
+}
+
 Scene load_metrolux_json(const std::string& path, const json& root) {
   Where top{path, ""};
   object(root, top);
-  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "sky", "camera", "render"});
+  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "sky", "sun", "camera", "render"});
   Scene scene;
   scene.name = path;
   if (root.contains("meshes")) {
@@ -139,6 +189,7 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
       const int32_t texture_offset = scene.textures.append(part.textures);
       for (auto& m : part.materials) offset_texture_ids(m, texture_offset);
       scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
+      if (part.sun && !scene.sun) scene.sun = part.sun;  // a glTF's directional light
     }
   }
   if (root.contains("materials")) {
@@ -153,12 +204,8 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
     const json& emitters = array(root["emitters"], top / "emitters");
     for (size_t i = 0; i < emitters.size(); ++i) add_quad_emitter(scene, emitters[i], (top / "emitters")[i]);
   }
-  if (root.contains("sky")) {
-    const Rgb L = rgb(root["sky"], top / "sky");
-    if (!(L.r >= 0 && L.g >= 0 && L.b >= 0) || !(max_component(L) > 0))
-      fail("{}: key 'sky': the sky radiance must be >= 0 and not all zero", path);
-    scene.sky = L;
-  }
+  if (root.contains("sky")) parse_sky(scene, root["sky"], top / "sky");
+  if (root.contains("sun")) parse_sun(scene, root["sun"], top / "sun");
   if (root.contains("camera")) {
     scene.camera = parse_camera(root["camera"], top / "camera");
     scene.has_camera = true;

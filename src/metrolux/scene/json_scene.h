@@ -17,6 +17,12 @@
 //                   "radiance": r | [r,g,b], "two_sided": false, "kd": 0 } ],
 //                 // two triangles; the front (emitting) side is along edge1 x edge2
 //   "sky": r | [r,g,b],                         // uniform environment radiance (scene/lights.h)
+//       or { "file": "sky.exr",                 // an equirectangular .exr/.hdr/.pfm (relative to the JSON)
+//            // or "radiance": r | [r,g,b]
+//            "rotate_deg": 0, "scale": 1 },     // scene/environment.h
+//   "sun": { "direction": [x,y,z],              // toward the sun
+//            "irradiance": E | [r,g,b],         // on a surface facing it
+//            "diameter_deg": 0.53 },
 //   "camera": { "eye": [..], "target": [..], "up": [0,1,0], "fov": 40 /* vertical, degrees */,
 //               "width": 512, "height": 512 },
 //   "render": { "method": "metropolis", "rays": 1000000, "time_seconds": 10, "spp": 4,

@@ -31,14 +31,29 @@ uint32_t add_quad_light(Scene& scene, Vec3 corner, Vec3 e1, Vec3 e2, Rgb Le, con
   return id;
 }
 
+std::shared_ptr<const Environment> make_environment(const Scene& scene) {
+  auto env = std::make_shared<Environment>();
+  if (scene.sky_image) {
+    *env = Environment(*scene.sky_image, scene.sky_rotate_deg, scene.sky_scale,
+                       scene.sky_image_name.empty() ? scene.name : scene.sky_image_name);
+  } else if (scene.sky) {
+    const Rgb L = *scene.sky;
+    for (float c : {L.r, L.g, L.b})
+      if (!(c >= 0) || !std::isfinite(c)) fail("{}: sky radiance must be finite and >= 0", scene.name);
+    *env = Environment(Image(1, 1, L), scene.sky_rotate_deg, scene.sky_scale, scene.name);
+  }
+  if (scene.sun) env->add_sun(*scene.sun, scene.name + ": sun");
+  if (env->black())
+    fail("{}: the sky {}is black: it lights nothing", scene.name,
+         scene.sky_image ? fmt::format("image '{}' ", scene.sky_image_name) : std::string());
+  return env;
+}
+
 bool add_sky_enclosure(Scene& scene, const std::vector<Vec3>& also_enclose) {
-  if (!scene.sky) return false;
+  if (!scene.has_sky() || scene.environment) return false;
   for (const auto& m : scene.materials)
     if (m.name == kSkyMaterialName && m.is_emissive() && !(max_component(m.kd) > 0)) return false;
-  const Rgb L = *scene.sky;
-  for (float c : {L.r, L.g, L.b})
-    if (!(c >= 0) || !std::isfinite(c)) fail("{}: sky radiance must be finite and >= 0", scene.name);
-  if (!(max_component(L) > 0)) fail("{}: the sky radiance is zero: it lights nothing", scene.name);
+  std::shared_ptr<const Environment> env = make_environment(scene);
   Bounds b = bounds_of(scene.mesh);
   for (Vec3 p : also_enclose) b.extend(p);
   if (b.empty()) fail("{}: cannot place a sky around an empty scene", scene.name);
@@ -60,11 +75,16 @@ bool add_sky_enclosure(Scene& scene, const std::vector<Vec3>& also_enclose) {
   sky.name = kSkyMaterialName;
   sky.kd = Rgb(0.0f);
   sky.ks = Rgb(0.0f);
-  sky.Le = L;
+  // What reports show; the enclosure emits env->radiance by direction (docs/DESIGN.md §2.6).
+  sky.Le = env->mean_radiance();
   const auto id = static_cast<uint32_t>(scene.materials.size());
   scene.mesh.append(sphere, id);
   scene.materials.push_back(sky);
   scene.unsplit_materials.push_back(id);
+  scene.environment = std::move(env);
+  scene.sky_material = id;
+  scene.sky_center = center;
+  scene.sky_clear_radius = 1.025f * needed;
   return true;
 }
 
@@ -120,13 +140,14 @@ std::vector<std::string> emitters_facing_away(const Scene& scene) {
 }
 
 std::string how_to_add_light() {
-  return "add a light: --sky R,G,B for a uniform sky (e.g. --sky 1,1,1), --light "
+  return "add a light: --sky R,G,B for a uniform sky (e.g. --sky 1,1,1) or --sky FILE.exr|.hdr|.pfm for an "
+         "environment image, --sun DX,DY,DZ,R,G,B[,DEG] for a sun, --light "
          "CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B for a quad emitter (corner, two edges, radiance; it emits "
          "toward E1 x E2), or \"sky\" / \"emitters\" in a JSON scene";
 }
 
 void check_scene_lighting(const Scene& scene) {
-  if (!has_emitter(scene) && !scene.sky)
+  if (!has_emitter(scene) && !scene.has_sky())
     fail("{}: the scene has no emitter (no material with emission), so every image would be black; {}", scene.name,
          how_to_add_light());
   size_t emitting = 0;
@@ -139,7 +160,7 @@ void check_scene_lighting(const Scene& scene) {
   if (away.empty()) return;
   std::string names;
   for (const auto& n : away) names += (names.empty() ? "'" : ", '") + n + "'";
-  if (away.size() == emitting && !scene.sky)
+  if (away.size() == emitting && !scene.has_sky())
     fail("{}: every emitter faces away from the rest of the scene ({}): no geometry lies in front of its emitting "
          "side, so its light reaches nothing. Reverse the quad's winding (swap its two edges), make it two-sided, or {}",
          scene.name, names, how_to_add_light());

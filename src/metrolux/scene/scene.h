@@ -4,9 +4,11 @@
 #include "metrolux/geometry/mesh.h"
 #include "metrolux/material/material.h"
 #include "metrolux/scene/camera.h"
+#include "metrolux/scene/environment.h"
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,9 +33,26 @@ struct Scene {
   Camera camera;
   bool has_camera = false;  // false: the CLI frames the scene with frame_camera()
   SceneSettings settings;
-  // A uniform environment of this radiance (--sky, JSON "sky"); made into emitting geometry by
-  // add_sky_enclosure (scene/lights.h) when the world is built.
+  // The sky, made into an Environment (scene/environment.h) and an enclosure of emitting
+  // geometry by add_sky_enclosure (scene/lights.h) when the world is built:
+  //   sky        a uniform radiance (--sky R,G,B, JSON "sky": rgb);
+  //   sky_image  an equirectangular HDR image instead (--sky FILE, JSON "sky": {"file": ...}),
+  //              turned by sky_rotate_deg about +Y; both scaled by sky_scale;
+  //   sun        a sun (--sun, JSON "sun", glTF directional lights), alone or with either sky.
   std::optional<Rgb> sky;
+  std::shared_ptr<const Image> sky_image;
+  std::string sky_image_name;  // its file, for messages
+  float sky_rotate_deg = 0, sky_scale = 1;
+  std::optional<Sun> sun;
+  // Set by add_sky_enclosure: the environment the enclosure emits (docs/DESIGN.md §2.6), the
+  // enclosure's material, and a sphere (centre, radius) that holds all other geometry and lies
+  // inside the enclosure: a ray from inside it toward the sky meets nothing but the enclosure
+  // beyond it.
+  std::shared_ptr<const Environment> environment;
+  uint32_t sky_material = UINT32_MAX;
+  Vec3 sky_center{0, 0, 0};
+  float sky_clear_radius = 0;
+  bool has_sky() const { return sky || sky_image || sun; }
   // Materials whose triangles tessellation never subdivides (the sky enclosure).
   std::vector<uint32_t> unsplit_materials;
 

@@ -2,6 +2,7 @@
 
 #include "metrolux/material/conductors.h"
 #include "metrolux/material/microfacet.h"
+#include "metrolux/image/image.h"
 #include "metrolux/scene/affine.h"
 #include "metrolux/scene/json_util.h"
 #include "metrolux/scene/loader_util.h"
@@ -273,6 +274,37 @@ struct Importer {
     scene.mesh.append(part.mesh, mid);
   }
 
+  // "infinite_sphere": the sky (docs/DESIGN.md §2.6), its "emission" an image file (.exr, .hdr,
+  // .pfm; laid out as Metrolux's equirectangular images) or a radiance; a "transform" whose
+  // "rotation" is [0, ry, 0] (degrees) turns it about +Y. Other rotations are ignored (warned).
+  void infinite_sphere(const json& p, const Where& w) {
+    if (!p.contains("emission")) {
+      log::warn("{}: {}: infinite_sphere without emission; skipped", path, w.key);
+      return;
+    }
+    const json& e = p["emission"];
+    if (e.is_string()) {
+      const std::string file = resolve_relative(path, string(e, w / "emission"));
+      try {
+        scene.sky_image = std::make_shared<const Image>(read_image(file));
+      } catch (const Error& err) {
+        fail("{}: key '{}': {}", path, (w / "emission").key, err.what());
+      }
+      scene.sky_image_name = file;
+    } else {
+      const Rgb L = rgb(e, w / "emission");
+      if (!(L.r >= 0 && L.g >= 0 && L.b >= 0) || !(max_component(L) > 0))
+        fail("{}: key '{}': the sky radiance must be >= 0 and not all zero", path, (w / "emission").key);
+      scene.sky = L;
+    }
+    if (p.contains("transform") && p["transform"].is_object() && p["transform"].contains("rotation")) {
+      const Vec3 r = vec3(p["transform"]["rotation"], w / "transform" / "rotation");
+      if (r.x != 0 || r.z != 0)
+        log::warn("{}: {}: only the rotation about Y of an infinite_sphere is used", path, w.key);
+      scene.sky_rotate_deg = r.y;
+    }
+  }
+
   void quad_primitive(const json& p, const Where& w) {
     TriangleMesh quad;
     // Tungsten's unit quad; corners ordered so that the winding normal is local +y (its
@@ -340,6 +372,8 @@ Scene load_tungsten_scene(const std::string& path, const json& root) {
       imp.mesh_primitive(p, w);
     } else if (type == "quad") {
       imp.quad_primitive(p, w);
+    } else if (type == "infinite_sphere") {
+      imp.infinite_sphere(p, w);
     } else {
       ++skipped;
       log::warn("{}: {}: primitive type '{}' is not supported; skipped", path, w.key, type);

@@ -8,7 +8,8 @@
 // two triangles: Tungsten's unit quad in the local xz plane, emitting along local +y, placed by
 // the transform. Transforms are {"position", "scale", "rotation" (Euler degrees, Tungsten's Y*X*Z
 // order)} composed as T * R * S. "emission" (number or [r,g,b]) -> Le (front side only). Other
-// primitive types (sphere, infinite_sphere, skydome, ...) are skipped with a warning.
+// primitive types (sphere, skydome, ...) are skipped with a warning; "infinite_sphere" is the sky
+// (an image file or a radiance as its emission, scene/environment.h).
 // BSDFs (by name, or inline), albedo a (number, [r,g,b], or a texture path -> mean linear texel
 // of the image decoded with stb_image via tinygltf, 0.5 grey if it cannot be decoded), each
 // mapped to its exact material (material/bsdf.h; the solver's Phong fit of it is made by

@@ -196,6 +196,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   if (!world_.open_area().open(src, b1, b2)) return false;
   const Vec3 y = gy.point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
+  if (world_.is_sky(src_patch)) return make_sky_ray(src, src_patch, y, n_y, P_src / gy.area, u, r);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
   const GlossySource gs = glossy_source(src);
@@ -230,6 +231,43 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   // >= 0: so is every deposit. R frozen at rebuild or computed now from the frozen state:
   // reflected_radiance(src, w, false) bit for bit.
   r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs.R, mat, frame, w_rep, w);
+  return true;
+}
+
+// A ray from the sky enclosure (docs/DESIGN.md §2.6): u3 < p_env (sky_branch_probability; 0
+// for a uniform sky) takes the direction from the environment's own distribution (w = -d, d ~
+// Environment::sample), else the cosine about the inward normal, as every diffuse source; the
+// density is the mixture's, (1 - p_env) cos/pi + p_env pdf_env(-w), so both branches are one
+// estimator, and the cosine branch is what connections and gathering steps invert (pdf_w_cosine,
+// lobe_probability). The ray carries the environment's radiance seen along -w.
+bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
+                               TransferRay& r) const {
+  const Environment& env = *world_.environment();
+  const float pe = sky_branch_probability(src);
+  const bool from_env = u[2] < pe;
+  const float u3 = static_cast<float>(from_env ? u[2] / pe : (u[2] - pe) / (1.0 - pe));
+  const float u4 = static_cast<float>(u[3]);
+  Vec3 w;
+  if (from_env) {
+    float pdf = 0;
+    w = -env.sample(u3, u4, pdf);
+    if (!(pdf > 0)) return false;
+  } else {
+    w = Frame(n_y).to_world(sample_cosine_hemisphere(std::min(u3, 0.99999994f), u4));
+  }
+  const float cos_y = dot(w, n_y);
+  if (!(cos_y > 0) || !is_finite(w)) return false;
+  const float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  if (!(pdf_w > 0)) return false;
+  r.ray = Ray{y, w, surface_tnear(y)};
+  r.ray.skip = static_cast<uint32_t>(src_patch);
+  r.source = static_cast<uint32_t>(src);
+  r.cos_y = cos_y;
+  r.pdf_w = pdf_w;
+  r.pdf_w_cosine = from_env ? 0.0f : (1.0f - pe) * cos_y * kInvPi;
+  r.density_a = density_a;
+  r.L_emit = env.radiance(-w);
+  r.L_refl = Rgb{0.0f};
   return true;
 }
 

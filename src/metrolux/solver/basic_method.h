@@ -145,7 +145,17 @@ class BasicMethod {
     if (!glossy_sources_.empty()) return glossy_sources_[state_.glossy_index(s)];
     return compute_glossy_source(s, main_exitance(state_.main_radiance(s)));
   }
-  float p_glossy(size_t s) const { return glossy_source(s).p_glossy; }
+  // The probability of the non-cosine branch of side s's shooting: its lobe's (glossy sides) or
+  // the environment's own distribution (sky sides, make_sky_ray).
+  float p_glossy(size_t s) const {
+    return state_.has_glossy(s) ? glossy_source(s).p_glossy : sky_branch_probability(s);
+  }
+  float sky_branch_probability(size_t s) const {
+    const float p = world_.sky_shoot_environment_probability();
+    return p > 0 && world_.is_sky(RadianceState::patch_of(s)) ? p : 0.0f;
+  }
+  bool make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
+                    TransferRay& r) const;
   // pi Lum(M), M = Le + Ld, clamped at 0: the main part's exitance per unit area.
   static double main_exitance(Rgb main_radiance) { return kPi * std::max(0.0f, luminance(main_radiance)); }
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).

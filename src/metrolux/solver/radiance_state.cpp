@@ -86,10 +86,7 @@ double RadianceState::bytes_per_patch() const {
   return bytes / static_cast<double>(patches);
 }
 
-Rgb RadianceState::emitted(size_t s) const {
-  const Material& m = world_->material(patch_of(s));
-  return m.emits_from(is_front(s)) ? m.Le : Rgb{0};
-}
+Rgb RadianceState::emitted(size_t s) const { return world_->emission(patch_of(s), is_front(s)); }
 
 void RadianceState::main_radiance_by_side(std::vector<Rgb>& front, std::vector<Rgb>& back) const {
   const size_t n = world_->patch_count();

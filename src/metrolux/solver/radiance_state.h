@@ -113,7 +113,8 @@ class RadianceState {
   static size_t patch_of(size_t s) { return s / 2; }
   static bool is_front(size_t s) { return (s & 1) == 0; }
 
-  // Emitted radiance of side s (Le of its material if it emits from that side, else 0).
+  // Emitted radiance of side s (World::emission: Le of its material if it emits from that side,
+  // else 0; for the sky enclosure, the radiance its power is weighed by, docs/DESIGN.md §2.6).
   Rgb emitted(size_t s) const;
   // Direction-independent outgoing radiance Le + Ld of side s (what a bake stores).
   Rgb main_radiance(size_t s) const { return emitted(s) + side(s).Ld; }

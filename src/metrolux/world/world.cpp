@@ -11,6 +11,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <string_view>
@@ -38,6 +39,7 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
     }
   });
   build_corner_normals();
+  build_sky_emission();
   // METROLUX_TEXTURES=mean: every texture reduced to its mean, as before textures were looked up
   // per point (the A/B switch of the staircase comparison in docs/; alpha masks are ignored too).
   const char* textures_env = std::getenv("METROLUX_TEXTURES");
@@ -51,6 +53,64 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   // freed by now; hand the heap they leave back to the system, so that it does not stay resident
   // under what the solver allocates next (glibc keeps freed heap memory otherwise).
   malloc_trim(0);
+}
+
+// The sky patches' source radiance (World::emission): (1/pi) int L(-w) cos(w, n) dw over the
+// inward hemisphere, estimated once with kSkyEmissionSamples stratified samples of the
+// environment's own distribution (the same for every patch, so deterministic), with a floor of
+// 1e-3 of the largest so that no patch that sends light into the scene is never chosen (the
+// weights only choose sources: the shooting estimator divides by them, docs/DESIGN.md §2.6).
+void World::build_sky_emission() {
+  const Environment* env = environment();
+  if (!env) return;
+  sky_environment_share_ = env->uniform() ? 0.0f : 0.75f;
+  std::vector<uint32_t> sky;
+  for (size_t p = 0; p < patch_count(); ++p)
+    if (is_sky(p)) sky.push_back(static_cast<uint32_t>(p));
+  if (sky.empty()) return;
+  constexpr int kSide = 64;  // kSkyEmissionSamples = 64 x 64
+  std::vector<std::pair<Vec3, Rgb>> samples;  // d, L(d) / pdf(d)
+  samples.reserve(kSide * kSide);
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j) {
+      float pdf = 0;
+      const Vec3 d = env->sample((i + 0.5f) / kSide, (j + 0.5f) / kSide, pdf);
+      if (pdf > 0) samples.push_back({d, env->radiance(d) / pdf});
+    }
+  const float inv_n = 1.0f / static_cast<float>(kSide * kSide);
+  std::vector<Rgb> Le(sky.size(), Rgb{0.0f});
+  float largest = 0;
+  for (size_t k = 0; k < sky.size(); ++k) {
+    const Vec3 n = patch_normal(sky[k]) * (material(sky[k]).emits_from(true) ? 1.0f : -1.0f);
+    Rgb sum{0.0f};
+    for (const auto& [d, weight] : samples) sum += weight * std::max(0.0f, -dot(d, n));
+    Le[k] = sum * (inv_n * kInvPi);
+    largest = std::max(largest, luminance(Le[k]));
+  }
+  const Rgb mean = env->mean_radiance();
+  const float floor_lum = 1e-3f * largest;
+  for (size_t k = 0; k < sky.size(); ++k) {
+    Rgb L = Le[k];
+    if (!(luminance(L) >= floor_lum)) L = mean * (floor_lum / std::max(luminance(mean), 1e-30f));
+    if (env->uniform()) L = mean;  // exact: the uniform sky as before
+    sky_emission_.push_back({sky[k], L});
+  }
+}
+
+Rgb World::sky_emission(size_t patch) const {
+  auto it = std::lower_bound(sky_emission_.begin(), sky_emission_.end(), static_cast<uint32_t>(patch),
+                             [](const std::pair<uint32_t, Rgb>& e, uint32_t p) { return e.first < p; });
+  return it != sky_emission_.end() && it->first == patch ? it->second : material(patch).Le;
+}
+
+float World::sky_distance(Vec3 p, Vec3 d) const {
+  // |p + t d - c| = R, the positive root: t = -b + sqrt(b^2 - (|p-c|^2 - R^2)), b = d.(p-c).
+  const Vec3 o = p - scene_.sky_center;
+  const float R = scene_.sky_clear_radius;
+  const float b = dot(d, o);
+  const float c = dot(o, o) - R * R;
+  const float disc = b * b - c;
+  return disc > 0 ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f;
 }
 
 std::vector<float> World::open_areas(bool front) const {

@@ -79,6 +79,26 @@ class World {
   uint32_t material_id(size_t patch) const { return scene_.mesh.material_ids[patch]; }
   const Material& material(size_t patch) const { return scene_.material_of(patch); }
   float scene_scale() const { return scene_scale_; }  // bounding-box diagonal
+
+  // The sky (docs/DESIGN.md §2.6): the environment its enclosure emits (nullptr without a sky),
+  // whether a patch is one of the enclosure's, and how far a ray from p (inside
+  // Scene::sky_clear_radius of Scene::sky_center) along unit d travels to that sphere's surface
+  // (a shadow ray toward the sky ends there: beyond lies only the enclosure).
+  const Environment* environment() const { return scene_.environment.get(); }
+  bool is_sky(size_t patch) const { return material_id(patch) == scene_.sky_material; }
+  float sky_distance(Vec3 p, Vec3 d) const;
+  // The radiance side (patch, front) emits as the solver weighs its power (RadianceState::
+  // emitted): its material's Le, or for a patch of the sky enclosure the cosine-weighted mean of
+  // the environment over the directions it emits into, (1/pi) int L(-w) cos dw, so that the
+  // enclosure's patches shoot in proportion to the power each sends into the scene.
+  Rgb emission(size_t patch, bool front) const {
+    const Material& m = material(patch);
+    if (!m.emits_from(front)) return Rgb{0.0f};
+    return is_sky(patch) ? sky_emission(patch) : m.Le;
+  }
+  // With which probability a sky patch's shooting direction comes from the environment's own
+  // distribution instead of the cosine (0 for a uniform sky: its cosine shooting is exact).
+  float sky_shoot_environment_probability() const { return sky_environment_share_; }
   const TessellationStats& tessellation() const { return tess_stats_; }
   // Coincident duplicate triangles dropped before tessellation (drop_duplicate_triangles).
   size_t duplicates_dropped() const { return duplicates_dropped_; }
@@ -110,6 +130,10 @@ class World {
 
  private:
   void build_corner_normals();
+  void build_sky_emission();
+  Rgb sky_emission(size_t patch) const;
+  std::vector<std::pair<uint32_t, Rgb>> sky_emission_;  // (patch, radiance), by patch
+  float sky_environment_share_ = 0;
   Scene scene_;
   SurfaceTextures textures_;  // before caster_: its alpha filter
   TessellationStats tess_stats_;
