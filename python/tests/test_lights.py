@@ -30,3 +30,17 @@ def test_hdr_sky_from_a_file(tmp_path):
 def test_malformed_sun_names_the_setting():
     with pytest.raises(Exception, match="--sun"):
         metrolux.render(str(BUNNY), sun="0,0,0,1", **FAST)
+
+
+def test_point_light_lights_a_bare_mesh_and_equals_the_cli(tmp_path):
+    lamp = "point:0,0.3,0.3,0.02,0.02,0.02"  # in front of and above the bunny (about 0.15 m tall)
+    image = metrolux.render(str(BUNNY), lights=[lamp], **FAST)
+    assert float(image.mean()) > 0
+    out = tmp_path / "cli.exr"
+    run_cli("render", BUNNY, "-q", "-o", out, "--light", lamp, *cli_flags(FAST))
+    assert np.array_equal(image, metrolux.read_image(out))
+
+
+def test_malformed_point_light_names_the_option():
+    with pytest.raises(ValueError, match="--light"):
+        metrolux.render(str(BUNNY), lights=["point:0,1"], **FAST)

@@ -58,6 +58,10 @@ void apply_light_options(Scene& scene, const std::string& sky, const std::vector
   }
   for (size_t i = 0; i < lights.size(); ++i) {
     const std::string option = fmt::format("--light[{}]", i);
+    if (lights[i].rfind("point:", 0) == 0 || lights[i].rfind("spot:", 0) == 0) {
+      scene.point_lights.push_back(parse_point_light(lights[i], option));
+      continue;
+    }
     const auto v = parse_floats(lights[i], "--light");
     if (v.size() != 12)
       usage_fail("--light '{}': expected 12 numbers CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B (corner, two edges, "
@@ -70,6 +74,37 @@ void apply_light_options(Scene& scene, const std::string& sky, const std::vector
       usage_fail("--light '{}': {}", lights[i], e.what());
     }
   }
+}
+
+PointLight parse_point_light(const std::string& text, const std::string& name) {
+  const bool spot = text.rfind("spot:", 0) == 0;
+  const std::string body = text.substr(spot ? 5 : 6);
+  const auto v = parse_floats(body, "--light");
+  PointLight light;
+  light.name = name;
+  light.spot = spot;
+  if (!spot) {
+    if (v.size() != 6 && v.size() != 4)
+      usage_fail("--light '{}': expected point:X,Y,Z,R,G,B (position, intensity in W/sr) or point:X,Y,Z,I, got {} numbers",
+                 text, v.size());
+    light.position = {v[0], v[1], v[2]};
+    light.intensity = v.size() == 4 ? Rgb{v[3]} : Rgb{v[3], v[4], v[5]};
+  } else {
+    if (v.size() != 10 && v.size() != 11)
+      usage_fail("--light '{}': expected spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] (position, direction, intensity in "
+                 "W/sr, cone half-angles in degrees), got {} numbers", text, v.size());
+    light.position = {v[0], v[1], v[2]};
+    light.axis = {v[3], v[4], v[5]};
+    light.intensity = Rgb{v[6], v[7], v[8]};
+    light.outer_deg = v[9];
+    light.inner_deg = v.size() == 11 ? v[10] : 0.0f;
+  }
+  try {
+    check_point_light(light);
+  } catch (const Error& e) {
+    usage_fail("--light '{}': {}", text, e.what());
+  }
+  return light;
 }
 
 Sun parse_sun(const std::string& text, const std::string& option) {

@@ -34,11 +34,35 @@ bool environment_sample_unshadowed(const World& world, const SurfacePoint& x, Ve
   value = f * y.Le * (cos_x * weight / y.pdf_w);
   return true;
 }
+
+// A point or spot light's sample (docs/DESIGN.md §2.7): f I(-wi) cos_x / (r^2 pmf), weight 1 (no
+// BRDF sample finds a delta light), the shadow ray to the light's position.
+bool point_light_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
+                                   Rgb& value, Ray& shadow) {
+  const Vec3 d = y.point - x.position;
+  const float r2 = dot(d, d);
+  if (!(r2 > 0) || !std::isfinite(r2) || !(y.pdf_w > 0)) return false;
+  const Vec3 wi = d / std::sqrt(r2);
+  const Rgb I = y.light->intensity_toward(-wi);
+  if (is_black(I)) return false;
+  float cos_x = 0, pdf_w_brdf = 0;
+  const Rgb f = eval_brdf_pdf(world, x, wi, wo_world, &cos_x, &pdf_w_brdf);
+  if (is_black(f) || !(cos_x > 0)) return false;
+  shadow = Ray{};
+  shadow.org = offset_origin(x.position, x.ng, wi, world.scene_scale());
+  shadow.dir = y.point - shadow.org;
+  shadow.tnear = 0.0f;
+  shadow.tfar = 0.9999f;
+  if (!is_finite(shadow.dir)) return false;
+  value = f * I * (cos_x / (r2 * y.pdf_w));
+  return true;
+}
 }  // namespace
 
 bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 wo_world, const EmitterSample& y,
                                bool mis, Rgb& value, Ray& shadow) {
   if (y.environment) return environment_sample_unshadowed(world, x, wo_world, y, mis, value, shadow);
+  if (y.light) return point_light_sample_unshadowed(world, x, wo_world, y, value, shadow);
   const Vec3 d = y.point - x.position;
   const float r2 = dot(d, d);
   if (!(r2 > 0) || !std::isfinite(r2)) return false;

@@ -36,10 +36,16 @@ EmitterSampler::EmitterSampler(const World& world) {
       weights.push_back(power);
     }
   }
+  lights_ = &world.point_lights();
+  lights_begin_ = sides_.size();
+  for (const PointLight& light : *lights_) {
+    sides_.push_back(UINT32_MAX);
+    weights.push_back(std::max(0.0, double(luminance(light.power()))));
+  }
   distribution_.build(weights);
   if (env_) env_pmf_ = static_cast<float>(distribution_.pmf(env_item_));
   for (size_t k = 0; k < sides_.size(); ++k) {
-    if (k == env_item_) {
+    if (k == env_item_ || k >= lights_begin_) {
       side_data_.push_back({});
       continue;
     }
@@ -54,6 +60,13 @@ EmitterSampler::EmitterSampler(const World& world) {
 
 EmitterSample EmitterSampler::sample(double u_select, float u1, float u2) const {
   const size_t k = distribution_.sample(u_select);
+  if (k >= lights_begin_) {
+    EmitterSample s;
+    s.light = &(*lights_)[k - lights_begin_];
+    s.point = s.light->position;
+    s.pdf_w = static_cast<float>(distribution_.pmf(k));
+    return s;
+  }
   if (k == env_item_) {
     EmitterSample s;
     s.environment = true;

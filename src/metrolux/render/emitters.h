@@ -6,7 +6,8 @@
 // The sky enclosure's sides are not among them: the sky is one item of the distribution, of
 // weight pi * A_sky * Lum(mean radiance) (the sum its sides had as a uniform sky), sampled by
 // direction from the environment's own distribution (docs/DESIGN.md §2.6): a sample at infinity
-// with a solid-angle density.
+// with a solid-angle density. Each point or spot light (scene/point_light.h) is one item too, of
+// weight Lum(its power), sampled as its position (a delta light: pdf = pmf, no MIS).
 #include <cmath>  // before distribution.h, which uses std::nextafter without including it
 
 #include "metrolux/math/distribution.h"
@@ -22,6 +23,9 @@ struct EmitterSample {
   // A sample of the environment (the sky): a direction with a solid-angle density; `point`,
   // `normal`, `pdf_a`, `patch` and `front` are then unspecified.
   bool environment = false;
+  // A sample of a point or spot light: this light (point = its position; Le, normal, pdf_a
+  // unspecified), chosen with probability pdf_w (= pmf). nullptr otherwise.
+  const PointLight* light = nullptr;
   Vec3 direction;      // environment: unit, from the scene toward the sky
   float pdf_w = 0;     // environment: pmf(sky) * Environment::pdf(direction)
   Vec3 point;          // on the triangle
@@ -67,6 +71,8 @@ class EmitterSampler {
   Distribution1D distribution_;        // over sides_
   std::vector<float> pdf_a_of_side_;   // indexed by side_index, 0 for non-emitting sides
   const Environment* env_ = nullptr;   // the sky (owned by the scene), if it has power
+  const std::vector<PointLight>* lights_ = nullptr;  // the world's
+  size_t lights_begin_ = SIZE_MAX;     // their items: lights_begin_ + light index (sides_: UINT32_MAX)
   size_t env_item_ = SIZE_MAX;         // its item in distribution_ (sides_ holds UINT32_MAX there)
   float env_pmf_ = 0;
 };

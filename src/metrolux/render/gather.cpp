@@ -18,8 +18,9 @@ SolutionGather::SolutionGather(const World& world, const RadianceState& state, c
   std::vector<Rgb> front(n), back(n);
   min_distance_.resize(n);
   for (size_t p = 0; p < n; ++p) {
-    front[p] = state.side(side_index(p, true)).Ld;
-    back[p] = state.side(side_index(p, false)).Ld;
+    // Ld and the lamps' direct light the side reflects (World::point_direct, docs/DESIGN.md §2.7).
+    front[p] = state.side(side_index(p, true)).Ld + world.point_direct(side_index(p, true));
+    back[p] = state.side(side_index(p, false)).Ld + world.point_direct(side_index(p, false));
     // A glossy patch, or one whose exact material is not diffuse (glass, metal: the solution
     // holds only its fit), is never trusted: no distance reaches +infinity.
     min_distance_[p] = !world.material(p).is_exactly_diffuse() ? std::numeric_limits<float>::infinity()

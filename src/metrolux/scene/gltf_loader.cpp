@@ -354,10 +354,11 @@ struct Walker {
     scene.has_camera = true;
   }
 
-  // KHR_lights_punctual on a node (docs/DESIGN.md §2.6): a directional light becomes the scene's
-  // sun, pointing along the node's -Z, its irradiance color * intensity (lux in the file, taken as
-  // the scene's irradiance unit), the default angular diameter; point and spot lights are not
-  // read yet (a warning names them).
+  // KHR_lights_punctual on a node (docs/DESIGN.md §2.6, §2.7): a directional light becomes the
+  // scene's sun, pointing along the node's -Z, its irradiance color * intensity (lux in the file,
+  // taken as the scene's irradiance unit), the default angular diameter; a point or spot light a
+  // PointLight at the node's origin (a spot along its -Z, the file's cone angles), its intensity
+  // color * intensity (candela, taken as W/sr). `range` is ignored (no cut-off).
   void light(const tinygltf::Node& n, int node_index, const Affine& world) {
     const auto it = n.extensions.find("KHR_lights_punctual");
     if (it == n.extensions.end() || !it->second.IsObject() || !it->second.Has("light")) return;
@@ -369,13 +370,32 @@ struct Walker {
       fail("{}: key '{}': light {} does not exist ({} lights)", g.path, key, index, g.model.lights.size());
     const tinygltf::Light& l = g.model.lights[size_t(index)];
     const std::string name = l.name.empty() ? fmt::format("lights[{}]", index) : "'" + l.name + "'";
-    if (l.type != "directional") {
-      log::warn("{}: KHR_lights_punctual {} light {} is not supported yet; ignored", g.path, l.type, name);
-      return;
-    }
     Rgb color{1.0f};
     if (l.color.size() == 3) color = Rgb{float(l.color[0]), float(l.color[1]), float(l.color[2])};
     const Rgb E = color * float(l.intensity);
+    if (l.type == "point" || l.type == "spot") {
+      PointLight p;
+      p.name = g.path + ": light " + name;
+      p.position = world.point({0, 0, 0});
+      p.intensity = E;  // candela, taken as W/sr
+      p.spot = l.type == "spot";
+      if (p.spot) {
+        p.axis = world.vector({0, 0, -1});
+        p.inner_deg = float(l.spot.innerConeAngle * 180.0 / std::numbers::pi);
+        p.outer_deg = float(l.spot.outerConeAngle * 180.0 / std::numbers::pi);
+      }
+      if (!(max_component(E) > 0)) {
+        log::warn("{}: {} light {} has zero intensity; ignored", g.path, l.type, name);
+        return;
+      }
+      check_point_light(p);
+      scene.point_lights.push_back(p);
+      return;
+    }
+    if (l.type != "directional") {
+      log::warn("{}: KHR_lights_punctual light {} of type '{}' is not supported; ignored", g.path, name, l.type);
+      return;
+    }
     const Vec3 toward = -world.vector({0, 0, -1});
     if (!(max_component(E) > 0) || !is_finite(E) || E.r < 0 || E.g < 0 || E.b < 0 || !(length(toward) > 0) ||
         !is_finite(toward)) {

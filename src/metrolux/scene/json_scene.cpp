@@ -58,11 +58,38 @@ Affine parse_transform(const json& t, const Where& w) {
   return xf;
 }
 
+// {"type": "point", "position": [..], "intensity": I | [r,g,b]} or {"type": "spot", ...,
+// "direction": [..], "outer_deg": 45, "inner_deg": 0} (scene/point_light.h; W/sr).
+void add_point_emitter(Scene& scene, const json& e, const Where& w, bool spot) {
+  warn_unknown_keys(e, w, {"type", "position", "intensity", "direction", "outer_deg", "inner_deg", "name"});
+  for (const char* k : {"position", "intensity"})
+    if (!e.contains(k)) fail("{}: key '{}': missing required key '{}'", w.file, w.key, k);
+  PointLight light;
+  light.name = e.contains("name") ? string(e["name"], w / "name") : w.key;
+  light.position = vec3(e["position"], w / "position");
+  light.intensity = rgb(e["intensity"], w / "intensity");
+  light.spot = spot;
+  if (spot) {
+    if (!e.contains("direction")) fail("{}: key '{}': missing required key 'direction'", w.file, w.key);
+    light.axis = vec3(e["direction"], w / "direction");
+    if (e.contains("outer_deg")) light.outer_deg = real(e["outer_deg"], w / "outer_deg");
+    if (e.contains("inner_deg")) light.inner_deg = real(e["inner_deg"], w / "inner_deg");
+  }
+  try {
+    check_point_light(light);
+  } catch (const Error& error) {
+    fail("{}: key '{}': {}", w.file, w.key, error.what());
+  }
+  scene.point_lights.push_back(light);
+}
+
 void add_quad_emitter(Scene& scene, const json& e, const Where& w) {
   object(e, w);
-  warn_unknown_keys(e, w, {"type", "corner", "edge1", "edge2", "radiance", "two_sided", "kd", "name"});
   std::string type = e.contains("type") ? string(e["type"], w / "type") : "quad";
-  if (type != "quad") fail("{}: key '{}': unknown emitter type '{}' (only \"quad\")", w.file, (w / "type").key, type);
+  if (type == "point" || type == "spot") return add_point_emitter(scene, e, w, type == "spot");
+  warn_unknown_keys(e, w, {"type", "corner", "edge1", "edge2", "radiance", "two_sided", "kd", "name"});
+  if (type != "quad")
+    fail("{}: key '{}': unknown emitter type '{}' (\"quad\", \"point\" or \"spot\")", w.file, (w / "type").key, type);
   for (const char* k : {"corner", "edge1", "edge2", "radiance"})
     if (!e.contains(k)) fail("{}: key '{}': missing required key '{}'", w.file, w.key, k);
   Vec3 c = vec3(e["corner"], w / "corner"), e1 = vec3(e["edge1"], w / "edge1"), e2 = vec3(e["edge2"], w / "edge2");
@@ -189,7 +216,15 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
       const int32_t texture_offset = scene.textures.append(part.textures);
       for (auto& m : part.materials) offset_texture_ids(m, texture_offset);
       scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
-      if (part.sun && !scene.sun) scene.sun = part.sun;  // a glTF's directional light
+      if (part.sun && !scene.sun) scene.sun = part.sun;  // a glTF's lights
+      for (PointLight light : part.point_lights) {
+        if (entry.contains("transform")) {
+          const Affine t = parse_transform(entry["transform"], w / "transform");
+          light.position = t.point(light.position);
+          light.axis = normalize(t.vector(light.axis));
+        }
+        scene.point_lights.push_back(light);
+      }
     }
   }
   if (root.contains("materials")) {

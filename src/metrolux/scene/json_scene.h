@@ -16,6 +16,9 @@
 //   "emitters": [ { "type": "quad", "corner": [..], "edge1": [..], "edge2": [..],
 //                   "radiance": r | [r,g,b], "two_sided": false, "kd": 0 } ],
 //                 // two triangles; the front (emitting) side is along edge1 x edge2
+//                 { "type": "point", "position": [..], "intensity": I | [r,g,b] },   // W/sr
+//                 { "type": "spot", "position": [..], "direction": [..], "intensity": ..,
+//                   "outer_deg": 45, "inner_deg": 0 } ],  // scene/point_light.h
 //   "sky": r | [r,g,b],                         // uniform environment radiance (scene/lights.h)
 //       or { "file": "sky.exr",                 // an equirectangular .exr/.hdr/.pfm (relative to the JSON)
 //            // or "radiance": r | [r,g,b]

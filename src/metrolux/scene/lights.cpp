@@ -141,13 +141,13 @@ std::vector<std::string> emitters_facing_away(const Scene& scene) {
 
 std::string how_to_add_light() {
   return "add a light: --sky R,G,B for a uniform sky (e.g. --sky 1,1,1) or --sky FILE.exr|.hdr|.pfm for an "
-         "environment image, --sun DX,DY,DZ,R,G,B[,DEG] for a sun, --light "
+         "environment image, --sun DX,DY,DZ,R,G,B[,DEG] for a sun, --light point:X,Y,Z,R,G,B or spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] for a point or spot light, --light "
          "CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B for a quad emitter (corner, two edges, radiance; it emits "
          "toward E1 x E2), or \"sky\" / \"emitters\" in a JSON scene";
 }
 
 void check_scene_lighting(const Scene& scene) {
-  if (!has_emitter(scene) && !scene.has_sky())
+  if (!has_emitter(scene) && !scene.has_sky() && scene.point_lights.empty())
     fail("{}: the scene has no emitter (no material with emission), so every image would be black; {}", scene.name,
          how_to_add_light());
   size_t emitting = 0;
@@ -160,7 +160,7 @@ void check_scene_lighting(const Scene& scene) {
   if (away.empty()) return;
   std::string names;
   for (const auto& n : away) names += (names.empty() ? "'" : ", '") + n + "'";
-  if (away.size() == emitting && !scene.has_sky())
+  if (away.size() == emitting && !scene.has_sky() && scene.point_lights.empty())
     fail("{}: every emitter faces away from the rest of the scene ({}): no geometry lies in front of its emitting "
          "side, so its light reaches nothing. Reverse the quad's winding (swap its two edges), make it two-sided, or {}",
          scene.name, names, how_to_add_light());

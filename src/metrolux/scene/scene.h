@@ -5,6 +5,7 @@
 #include "metrolux/material/material.h"
 #include "metrolux/scene/camera.h"
 #include "metrolux/scene/environment.h"
+#include "metrolux/scene/point_light.h"
 
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,9 @@ struct Scene {
   Vec3 sky_center{0, 0, 0};
   float sky_clear_radius = 0;
   bool has_sky() const { return sky || sky_image || sun; }
+  // Point and spot lights (--light point:..., spot:..., JSON "emitters", glTF
+  // KHR_lights_punctual; scene/point_light.h, docs/DESIGN.md §2.7).
+  std::vector<PointLight> point_lights;
   // Materials whose triangles tessellation never subdivides (the sky enclosure).
   std::vector<uint32_t> unsplit_materials;
 

@@ -227,10 +227,13 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.pdf_w_cosine = glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi;
   r.density_a = P_src / gy.area;
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
-  r.L_emit = state_.emitted(src);
+  // The lamps' light the side reflects (World::point_direct, docs/DESIGN.md §2.7) is reflected
+  // light: it goes with L_refl (0 without point lights: the same bits as before).
+  r.L_emit = world_.own_emission(src_patch, RadianceState::is_front(src));
   // >= 0: so is every deposit. R frozen at rebuild or computed now from the frozen state:
   // reflected_radiance(src, w, false) bit for bit.
   r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs.R, mat, frame, w_rep, w);
+  if (!world_.point_lights().empty()) r.L_refl += world_.point_direct(src);
   return true;
 }
 

@@ -61,6 +61,10 @@ void check_inputs(const World& world, const SolverOptions& o, const RadianceStat
   o.validate();
   bool any_emitter = false;
   for (size_t s = 0; s < state.side_count() && !any_emitter; ++s) any_emitter = !is_black(state.emitted(s));
+  // Point and spot lights reach the solution through the sides they light (World::emission);
+  // coarse patches may have none of their sample points in a narrow spot's cone: nothing to
+  // solve, but the image pass lights such a scene per pixel (docs/DESIGN.md §2.7).
+  if (!any_emitter && !world.point_lights().empty()) return;
   if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
                           how_to_add_light());
 }

@@ -49,6 +49,7 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   std::vector<bool> emits(frames_.size());
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
+  build_point_direct();
   // The build's temporaries (tessellation, welding, the BVH builder, the contact classifier) are
   // freed by now; hand the heap they leave back to the system, so that it does not stay resident
   // under what the solver allocates next (glibc keeps freed heap memory otherwise).
@@ -95,6 +96,67 @@ void World::build_sky_emission() {
     if (env->uniform()) L = mean;  // exact: the uniform sky as before
     sky_emission_.push_back({sky[k], L});
   }
+}
+
+// The "first shot" of the point and spot lights (docs/DESIGN.md §2.7): per side and light, the
+// mean over k x k stratified points of the side's triangle that are open (world/open_area.h) of
+// rho(cos)/pi * I(w) cos / r^2 with a shadow ray each, rho the side's directional albedo tinted by
+// its texture's mean. k = clamp(ceil(4 s / (d tan c)), 4, 32), s the patch's size (sqrt area), d
+// its centroid's distance to the light and c the spot's outer angle (45 degrees for a point
+// light): a patch large against the light's footprint on it gets more points, so that a narrow
+// cone is not missed. Deterministic (fixed points); in parallel over patches.
+void World::build_point_direct() {
+  const auto& lights = scene_.point_lights;
+  if (lights.empty()) return;
+  point_direct_.assign(2 * patch_count(), Rgb{0.0f});
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patch_count(), 256), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t p = r.begin(); p < r.end(); ++p) {
+      if (is_sky(p)) continue;
+      const PatchGeometry g = patch(p);
+      const uint32_t mat = material_id(p);
+      const Vec3 centroid = g.point(1.0f / 3.0f, 1.0f / 3.0f);
+      const float size = std::sqrt(std::max(g.area, 0.0f));
+      for (bool front : {true, false}) {
+        const size_t s = side_index(p, front);
+        const Vec3 n = front ? g.normal : -g.normal;
+        Rgb sum{0.0f};
+        for (const PointLight& light : lights) {
+          const float d = std::max(length(light.position - centroid), 1e-20f);
+          const float tan_c = std::tan(std::min(light.spot ? light.outer_deg : 45.0f, 80.0f) * kPi / 180.0f);
+          const int k = static_cast<int>(std::clamp(std::ceil(4.0f * size / (d * tan_c)), 4.0f, 32.0f));
+          Rgb part{0.0f};
+          int open = 0;
+          for (int i = 0; i < k; ++i)
+            for (int j = 0; j < k; ++j) {
+              const float su = std::sqrt((i + 0.5f) / k), v = (j + 0.5f) / k;
+              const float b1 = su * (1.0f - v), b2 = su * v;
+              if (!open_area_.open(s, b1, b2)) continue;
+              ++open;
+              const Vec3 x = g.point(b1, b2);
+              const Vec3 dx = light.position - x;
+              const float r2 = dot(dx, dx);
+              if (!(r2 > 0)) continue;
+              const Vec3 wi = dx / std::sqrt(r2);
+              const float cos_x = dot(wi, n);
+              if (!(cos_x > 0)) continue;
+              const Rgb I = light.intensity_toward(-wi);
+              if (is_black(I)) continue;
+              Ray ray;
+              ray.org = offset_origin(x, n, wi, scene_scale_);
+              ray.dir = light.position - ray.org;
+              ray.tnear = 0.0f;
+              ray.tfar = 0.9999f;
+              if (caster_->occluded(ray)) continue;
+              Rgb rho = brdfs_->rho(mat, cos_x);
+              if (textures_.textured()) rho = rho + brdfs_->material(mat).kd * (textures_.patch_tint(p).kd - Rgb{1.0f});
+              part += rho * I * (cos_x / r2 * kInvPi);
+            }
+          if (open > 0) sum += part / static_cast<float>(open);
+        }
+        point_direct_[s] = sum;
+      }
+    }
+  });
 }
 
 Rgb World::sky_emission(size_t patch) const {

@@ -91,11 +91,27 @@ class World {
   // emitted): its material's Le, or for a patch of the sky enclosure the cosine-weighted mean of
   // the environment over the directions it emits into, (1/pi) int L(-w) cos dw, so that the
   // enclosure's patches shoot in proportion to the power each sends into the scene.
+  // Plus, where the scene has point or spot lights, the radiance the side reflects of their
+  // direct light (point_direct: the solver shoots it on as emission, docs/DESIGN.md §2.7).
   Rgb emission(size_t patch, bool front) const {
+    const Rgb own = own_emission(patch, front);
+    return point_direct_.empty() ? own : own + point_direct_[side_index(patch, front)];
+  }
+  // The part of emission() that the side emits itself (material Le, the sky's), without the
+  // lamps' light it reflects: what the solver's transfers carry as emitted (the rest as
+  // reflected, so that it counts as indirect light where it lands, docs/DESIGN.md §2.7).
+  Rgb own_emission(size_t patch, bool front) const {
     const Material& m = material(patch);
     if (!m.emits_from(front)) return Rgb{0.0f};
     return is_sky(patch) ? sky_emission(patch) : m.Le;
   }
+  // The point and spot lights (scene/point_light.h).
+  const std::vector<PointLight>& point_lights() const { return scene_.point_lights; }
+  // The diffuse radiance side s reflects of the point and spot lights' direct light: rho/pi
+  // times the mean irradiance over 4 x 4 to 32 x 32 stratified points of its open part (more
+  // where the patch is large against the light's footprint, world.cpp), each with a shadow ray
+  // (0 for every side without point lights).
+  Rgb point_direct(size_t side) const { return point_direct_.empty() ? Rgb{0.0f} : point_direct_[side]; }
   // With which probability a sky patch's shooting direction comes from the environment's own
   // distribution instead of the cosine (0 for a uniform sky: its cosine shooting is exact).
   float sky_shoot_environment_probability() const { return sky_environment_share_; }
@@ -131,6 +147,8 @@ class World {
  private:
   void build_corner_normals();
   void build_sky_emission();
+  void build_point_direct();
+  std::vector<Rgb> point_direct_;  // per side index, empty without point lights
   Rgb sky_emission(size_t patch) const;
   std::vector<std::pair<uint32_t, Rgb>> sky_emission_;  // (patch, radiance), by patch
   float sky_environment_share_ = 0;
