@@ -62,6 +62,54 @@ TEST(CliLight, QuadLightAndFacingAway) {
   EXPECT_NE(bad.err.find("12 numbers"), std::string::npos) << bad.err;
 }
 
+// --sky FILE (an equirectangular EXR), --sun and --light point:/spot: light a bare mesh; the
+// solution itself (--preview, what a bake writes) holds the sun's and the lamp's light; bad
+// values name the option and exit 2.
+TEST(CliLight, EnvironmentSunAndPointLights) {
+  auto dir = test::temp_dir_for_test();
+  const std::string bunny = shared("stanford_bunny/bun_zipper_res4.ply"), exr = (dir / "o.exr").string();
+  Image sky(16, 8, Rgb{0.2f});
+  sky.at(9, 2) = Rgb{50.0f, 40.0f, 30.0f};
+  const std::string sky_file = (dir / "sky.exr").string();
+  write_image(sky, sky_file);
+  const std::vector<std::string> small = {"--rays", "40000", "--spp", "2", "-o", exr, "--width", "16", "--height", "16", "-q"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"render", bunny});
+    args.insert(args.end(), small.begin(), small.end());
+    return run_metrolux(args);
+  };
+  for (const std::vector<std::string>& lights :
+       {std::vector<std::string>{"--sky", sky_file, "--sky-rotate", "30", "--sky-scale", "2"},
+        std::vector<std::string>{"--sun", "0.3,1,0.2,3"}, std::vector<std::string>{"--light", "point:0,0.4,0.3,0.05"},
+        std::vector<std::string>{"--light", "spot:0,0.5,0.3,0,-1,-0.6,0.2,0.2,0.2,40,30"}}) {
+    auto r = with(lights);
+    ASSERT_EQ(r.exit_code, 0) << lights[0] << " " << lights[1] << ": " << r.err;
+    EXPECT_GT(mean_of(read_image(exr)), 0.0) << lights[1];
+    std::vector<std::string> preview = lights;
+    preview.push_back("--preview");
+    auto p = with(preview);
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    EXPECT_GT(mean_of(read_image(exr)), 0.0) << "the solution holds " << lights[1];
+  }
+  auto missing = with({"--sky", (dir / "missing.exr").string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("--sky"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("missing.exr"), std::string::npos) << missing.err;
+  auto not_image = with({"--sky", "sky.txt"});
+  EXPECT_EQ(not_image.exit_code, 2);
+  EXPECT_NE(not_image.err.find("--sky"), std::string::npos) << not_image.err;
+  for (const char* sun : {"0,1", "0,0,0,1", "0,1,0,1,1,1,0", "0,1,0,-1"}) {
+    auto bad = with({"--sun", sun});
+    EXPECT_EQ(bad.exit_code, 2) << sun;
+    EXPECT_NE(bad.err.find("--sun"), std::string::npos) << sun << ": " << bad.err;
+  }
+  for (const char* light : {"point:0,1", "spot:0,1,0,0,-1,0,1,1,1,30,40", "spot:0,1,0,0,0,0,1,1,1,30"}) {
+    auto bad = with({"--light", light});
+    EXPECT_EQ(bad.exit_code, 2) << light;
+    EXPECT_NE(bad.err.find("--light"), std::string::npos) << light << ": " << bad.err;
+  }
+}
+
 // Both tinyobjloader Cornell boxes are open toward -z and their walls face inward: the default
 // view from +z sees the unlit outside of the back wall. The framing camera must see the lit
 // inside instead.
