@@ -238,6 +238,9 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.tessellation.target_patches = 99;
   changed.auto_patches = false;  // "patches": 99 instead of "auto"
   changed.contacts.enabled = false;
+  changed.sky_rotate = 30;
+  changed.sky_scale = 2;
+  changed.sun = "0,1,0,3";
   changed.denoise = true;
   changed.denoiser = "oidn";  // a scene may name it; render refuses it where the build lacks it
   const nlohmann::json written = cli::settings_to_json(changed);

@@ -67,12 +67,12 @@ TEST(Textures, TexturedPlaneUnderSkyReflectsTheTexelTimesTheSky) {
   PathTracerOptions pt;
   pt.film.threads = 1;
   const PathTracer tracer(world, pt);
-  // (The estimate is not noiseless: the sky is sampled by its triangles with MIS; 1024 paths
-  // bring the noise to about 0.5%.)
-  EXPECT_NEAR(traced_at(world, tracer, {-0.7f, 0, 0.3f}, 1024, 1).g, 0.2f * kSky, 0.004f);
-  EXPECT_NEAR(traced_at(world, tracer, {0.6f, 0, -0.4f}, 1024, 2).g, 0.8f * kSky, 0.016f);
+  // (The estimate is not noiseless: the sky is sampled by direction, uniformly over the sphere,
+  // with MIS (docs/DESIGN.md §2.6): a relative sigma of about 0.25 per path, 0.4% at 4096.)
+  EXPECT_NEAR(traced_at(world, tracer, {-0.7f, 0, 0.3f}, 4096, 1).g, 0.2f * kSky, 0.004f);
+  EXPECT_NEAR(traced_at(world, tracer, {0.6f, 0, -0.4f}, 4096, 2).g, 0.8f * kSky, 0.016f);
   // Between the texel centres the bilinear blend: u = 0.4 -> 0.2 + 0.6 (0.4 - 0.25) / 0.5 = 0.38.
-  EXPECT_NEAR(traced_at(world, tracer, {-0.2f, 0, 0.1f}, 1024, 3).g, 0.38f * kSky, 0.008f);
+  EXPECT_NEAR(traced_at(world, tracer, {-0.2f, 0, 0.1f}, 4096, 3).g, 0.38f * kSky, 0.008f);
 }
 
 TEST(Textures, ImageShowsTheTexture) {
