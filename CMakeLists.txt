@@ -10,6 +10,7 @@ option(METROLUX_WERROR "Treat warnings as errors" OFF)
 option(METROLUX_BUILD_TESTS "Build the test suite" ON)
 option(METROLUX_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(METROLUX_FUZZ "Build the libFuzzer targets (tests/fuzz; clang), everything with ASan + UBSan" OFF)
+option(METROLUX_MPI "Run under MPI (mpirun/srun) where CMake finds an MPI (util/cluster.h)" ON)
 option(METROLUX_BUILD_PYTHON "Build the metrolux Python module (python/; pybind11, NumPy)" ON)
 
 # The layers are static libraries that the Python module (a shared object) links too: position-
@@ -73,6 +74,19 @@ endfunction()
 
 metrolux_layer(util DEPS fmt::fmt TBB::tbb Threads::Threads)
 metrolux_private_deps(util ${STB_LIBRARY})
+# MPI, where installed (Debian: libopenmpi-dev, openmpi-bin): only util/cluster.cpp includes mpi.h;
+# without it the same executable is a job of one process (docs/DESIGN.md §12).
+if(METROLUX_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  metrolux_private_deps(util MPI::MPI_CXX)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/metrolux/util/cluster.cpp PROPERTIES
+    COMPILE_DEFINITIONS METROLUX_HAVE_MPI=1)
+  message(STATUS "metrolux: MPI found (${MPI_CXX_LIBRARIES}); mpirun: ${MPIEXEC_EXECUTABLE}")
+else()
+  message(STATUS "metrolux: no MPI: one process only (util/cluster.h)")
+endif()
 metrolux_layer(math DEPS metrolux_util)
 metrolux_layer(geometry DEPS metrolux_math)
 metrolux_layer(image DEPS metrolux_math)

@@ -11,6 +11,7 @@ packages=(g++ cmake ninja-build pkg-config
   libopenexr-dev libpng-dev libstb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
+  libopenmpi-dev openmpi-bin  # optional MPI: the same metrolux under mpirun (README "Running on a cluster")
   jq gnuplot-nox)  # the error-vs-time plot (scripts/plot_error_time.sh)
 
 missing=()

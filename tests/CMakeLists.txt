@@ -10,6 +10,12 @@ target_compile_definitions(metrolux_test_support INTERFACE
   METROLUX_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
   METROLUX_LARGE_SCENES_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/scenes"
   METROLUX_BINARY="$<TARGET_FILE:metrolux>")
+# The MPI tests (tests/cli/cluster_test.cpp) run the binary under this launcher; "" skips them.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(metrolux_test_support INTERFACE METROLUX_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+else()
+  target_compile_definitions(metrolux_test_support INTERFACE METROLUX_MPIEXEC="")
+endif()
 
 file(GLOB layer_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${layer_dirs})

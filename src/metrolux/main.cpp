@@ -1,8 +1,27 @@
-// metrolux: command-line entry point. All commands live in src/metrolux/cli.
+// metrolux: command-line entry point. All commands live in src/metrolux/cli. Under an MPI launcher
+// (mpirun, srun) the process is one rank of a job (util/cluster.h; docs/DESIGN.md §12); alone it
+// is a job of one process and MPI is never initialised.
 #include "metrolux/cli/cli.h"
 #include "metrolux/util/check.h"
+#include "metrolux/util/cluster.h"
+
+#include <cstdio>
+#include <exception>
+#include <string>
 
 int main(int argc, char** argv) {
   metrolux::set_reproduction_command(argc, argv);  // printed by a failed CHECK (util/check.h)
-  return metrolux::cli::run(argc, argv);
+  try {
+    metrolux::cluster::start(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "metrolux: error: %s\n", e.what());
+    return 1;
+  }
+  const int code = metrolux::cli::run(argc, argv);
+  // A rank that ends with a failure the command reported itself ends the whole job (the other
+  // ranks would wait for it in their next collective).
+  if (code != 0 && metrolux::cluster::distributed())
+    metrolux::cluster::abort_job("the command failed (exit code " + std::to_string(code) + ")", code);
+  metrolux::cluster::finish();
+  return code;
 }

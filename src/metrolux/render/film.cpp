@@ -1,5 +1,6 @@
 #include "metrolux/render/film.h"
 
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/timer.h"
@@ -206,6 +207,41 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   std::vector<int> active(static_cast<size_t>(tiles));
   std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
+  // A job of several processes (util/cluster.h, docs/DESIGN.md §12): tile t belongs to rank
+  // t % ranks in every pass, and only its owner renders it and keeps its pixels' sums up to
+  // date; merge() gives every rank every pixel's sums from its owner (a rank-order sum in which
+  // the other ranks add 0: exact), so the image, the noise and every decision below are the same
+  // bits on every rank and in one process. The time budget and a cancel are agreed by all ranks
+  // (any_rank) where they end a pass.
+  const int ranks = cluster::size(), my_rank = cluster::rank();
+  auto mine = [&](int t) { return ranks == 1 || t % ranks == my_rank; };
+  auto any_rank = [&](bool b) { return ranks > 1 ? cluster::max_over_ranks(b ? 1 : 0) != 0 : b; };
+  auto merge = [&] {
+    if (ranks == 1) return;
+    const size_t per = with_streams ? 10 : 7;
+    std::vector<double> buf(pixel_count * per, 0.0);
+    for (int t = 0; t < tiles; ++t) {
+      if (!mine(t)) continue;
+      const int x0 = (t % tiles_x) * kTile, y0 = (t / tiles_x) * kTile;
+      for (int y = y0; y < std::min(height, y0 + kTile); ++y)
+        for (int x = x0; x < std::min(width, x0 + kTile); ++x) {
+          const size_t i = static_cast<size_t>(y) * width + x;
+          double* b = &buf[i * per];
+          b[0] = sum[i].r, b[1] = sum[i].g, b[2] = sum[i].b;
+          b[3] = aux[i].r, b[4] = aux[i].g, b[5] = aux[i].b;
+          b[6] = count[i];
+          if (with_streams) b[7] = sum_odd[i].r, b[8] = sum_odd[i].g, b[9] = sum_odd[i].b;
+        }
+    }
+    cluster::sum_in_rank_order(buf);
+    for (size_t i = 0; i < pixel_count; ++i) {
+      const double* b = &buf[i * per];
+      sum[i] = Rgbd{b[0], b[1], b[2]};
+      aux[i] = Rgbd{b[3], b[4], b[5]};
+      count[i] = static_cast<uint32_t>(b[6]);
+      if (with_streams) sum_odd[i] = Rgbd{b[7], b[8], b[9]};
+    }
+  };
   auto elapsed = [&] { return seconds_since(start); };
   auto report = [&](double fraction) {
     if (!options.progress) return;
@@ -316,21 +352,28 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   int pass = 0;
   for (; pass < max_passes && pixel_spp < max_pixel_spp; ++pass) {
-    if (out_of_time(pass)) break;
+    if (any_rank(out_of_time(pass))) {
+      timed_out = true;
+      break;
+    }
     // With a time budget the first pass is a quick complete image (1 spp), never cut.
     const int pass_spp = timed && pass == 0 ? 1 : next_spp;
     std::atomic<bool> pass_stopped{false};
     std::vector<char> tile_done(static_cast<size_t>(tiles), 0);
+    std::vector<int> my_active;
+    for (int t : active)
+      if (mine(t)) my_active.push_back(t);
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, active.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, my_active.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t k = r.begin(); k < r.end(); ++k) {
-          const int t = active[k];
+          const int t = my_active[k];
           if (pass_stopped.load(std::memory_order_relaxed) || !render_tile(pass, t, pass_spp, /*abortable=*/true)) {
             pass_stopped = true;
             return;
           }
           tile_done[static_cast<size_t>(t)] = 1;
-          const long long done = work_done.fetch_add(pass_spp) + pass_spp;
+          // Rank 0 reports the job's progress as ranks times its own (the ranks' shares are equal).
+          const long long done = (work_done.fetch_add(pass_spp) + pass_spp) * ranks;
           if (timed) {
             report(elapsed() / budget);
           } else {
@@ -339,13 +382,28 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
         }
       }, tbb::simple_partitioner());
     });
+    if (ranks > 1) {  // the ranks' verdicts on the pass, and the tiles any rank finished
+      pass_stopped = any_rank(pass_stopped);
+      if (pass_stopped) {
+        if (any_rank(timed_out)) timed_out = true;
+        const bool any_cancel = any_rank(cancelled());
+        if (any_cancel && options.cancel) options.cancel->store(true);
+        std::vector<double> done(tile_done.begin(), tile_done.end());
+        cluster::sum_in_rank_order(done);
+        for (int t = 0; t < tiles; ++t) tile_done[static_cast<size_t>(t)] = done[static_cast<size_t>(t)] > 0;
+      }
+    }
     if (pass_stopped) {
       result.cancelled = cancelled();
       result.timed_out = !result.cancelled && timed_out;
       if (pass == 0 && options.cancel_fill_spp > 0) {  // complete the image with fewer samples
         std::vector<int> missing;
+        int missing_count = 0;
         for (int t = 0; t < tiles; ++t)
-          if (!tile_done[static_cast<size_t>(t)]) missing.push_back(t);
+          if (!tile_done[static_cast<size_t>(t)]) {
+            ++missing_count;
+            if (mine(t)) missing.push_back(t);
+          }
         const int fill_spp = std::min(options.cancel_fill_spp, pass_spp);
         arena.execute([&] {
           tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
@@ -354,13 +412,14 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
                             },
                             tbb::simple_partitioner());
         });
-        result.filled_tiles = static_cast<int>(missing.size());
+        result.filled_tiles = missing_count;
       }
       ++pass;  // the partial pass's finished tiles are kept
       break;
     }
     pixel_spp += pass_spp;
     if (options.on_pass || noise_target) {
+      merge();
       const double noise = film_noise(sum, sum_odd, count);
       if (options.on_pass) {
         long long n = 0;
@@ -429,6 +488,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
       }
     }
   }
+  merge();
   result.passes = pass;
   result.timed_out = result.timed_out || timed_out;
   result.image = Image(width, height);

@@ -11,6 +11,8 @@
 //      new complete file, never a mix). On any failure the temporary file is removed, the old
 //      file is left as it was, and metrolux::Error names the file and the system's reason
 //      ("No space left on device", ...).
+// In a job of several processes (util/cluster.h) only rank 0 writes: on the other ranks
+// write_file_atomically returns at once, so every output of the job is written once, by rank 0.
 // While the temporary file exists it is registered with util/interrupt.h, so that a second
 // Ctrl-C/SIGTERM (which ends the process at once) removes it instead of leaving it behind.
 #include <string>

@@ -1,4 +1,6 @@
 #include "metrolux/util/progress.h"
+
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/timer.h"
 
 #include <algorithm>
@@ -16,7 +18,8 @@ ProgressBar::ProgressBar(std::string label, const ProgressOptions& options)
       next_draw_at_(options.delay_seconds) {
   if (!options_.stream) options_.stream = stderr;
   bool terminal = options_.stream == stderr ? stderr_is_terminal() : isatty(fileno(options_.stream)) != 0;
-  active_ = options_.enabled && (options_.force || terminal);
+  // In a job of several processes only rank 0 draws (util/cluster.h).
+  active_ = options_.enabled && (options_.force || terminal) && cluster::root();
   if (options_.counter) counter_start_ = options_.counter();
 }
 

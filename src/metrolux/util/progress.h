@@ -2,7 +2,7 @@
 // A one-line progress bar on stderr:
 //   "label [=====>    ]  42.0%  0:12 elapsed  ETA 0:16  3.21 Mrays/s  noise 0.052"
 // (the rate when a counter is given, then the note of set_note, e.g. a convergence figure).
-// Drawn only if stderr is a terminal (or `force`), never before `delay_seconds` have passed (so
+// Drawn only on rank 0 of a job (util/cluster.h), only if stderr is a terminal (or `force`), never before `delay_seconds` have passed (so
 // work under ~1 s stays silent), and redrawn at most every `min_interval_seconds`. update() may
 // be called from any thread at any rate; it returns at once when there is nothing to draw.
 #include <atomic>
