@@ -25,8 +25,10 @@
 #include "metrolux/solver/solver.h"
 
 #include "metrolux/solver/burn_in.h"
+#include "metrolux/solver/chain_exchange.h"
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/transfer_chain.h"
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/check.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/util/error.h"
@@ -103,11 +105,16 @@ class IterationDriver {
   double elapsed() const { return seconds_since(t0_); }
   bool cancelled() const { return cb_.cancel && cb_.cancel->load(); }
 
-  // Steps of iteration `it`, or 0 when the budget is spent or the run was cancelled.
-  long long steps_for(int it) const {
+  // Steps of iteration `it`, or 0 when the budget is spent or the run was cancelled (on any rank
+  // of a job: chain_exchange.h).
+  long long steps_for(int it) const { return agreed_steps(local_steps_for(it)); }
+  long long local_steps_for(int it) const {
     if (cancelled()) return 0;
     if (o_.time_seconds > 0) return it > 0 && elapsed() >= o_.time_seconds ? 0 : K_;
     return std::max(0LL, std::min(K_, o_.rays - stats_.steps));
+  }
+  static long long agreed_steps(long long steps) {
+    return cluster::distributed() && cluster::max_over_ranks(steps <= 0 ? 1 : 0) ? 0 : steps;
   }
 
   bool burn_in(int it) const { return burn_in_.is_burn_in(it); }
@@ -138,6 +145,7 @@ class IterationDriver {
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection);
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
+        if (!owns_chain(k)) return;  // another rank's (chain_exchange.h)
         const long long share = steps / o_.chains + (k < steps % o_.chains ? 1 : 0);
         if (metropolis_now)
           run_metropolis_steps(world_, *basic_, previous, mso, chains_[k], share, cb_.cancel);
@@ -146,6 +154,7 @@ class IterationDriver {
                              o_.method == SolverMethod::shooting && o_.stratified_shooting, cb_.cancel);
       });
     });
+    exchange_chain_results(chains_);  // every chain's deposits and tally on every rank
     // Before the update changes the state the mapping may read its glossy sources from.
     std::vector<UnitPoint> points;
     if (metropolis_now)
@@ -160,7 +169,7 @@ class IterationDriver {
     const double b = b_estimate_.add_iteration(tally.uniform, metropolis_now);
     Rng fold_rng(o_.seed ^ 0x9e3779b97f4a7c15ULL, 0x51ed27ULL + static_cast<uint64_t>(it));
     for (const TransferChain& c : chains_) fold_.add(c.deposits, b, fold_rng, state_);
-    burn_in_.iteration_ended(elapsed());
+    burn_in_.iteration_ended(cluster::from_root(elapsed()));  // rank 0's clock in a job
     return b;
   }
 
