@@ -76,8 +76,19 @@ inline CliResult run_metrolux(const std::vector<std::string>& args, double inter
   return run_metrolux_signals(args, signals);
 }
 
+// The same for any program (e.g. mpirun running metrolux: cluster_test.cpp).
+CliResult run_program_signals(const std::string& program, const std::vector<std::string>& args,
+                              const std::vector<TimedSignal>& signals, double timeout_seconds = 600,
+                              double* last_signal_at = nullptr);
+
 inline CliResult run_metrolux_signals(const std::vector<std::string>& args, const std::vector<TimedSignal>& signals,
                                       double timeout_seconds, double* last_signal_at) {
+  return run_program_signals(metrolux_binary(), args, signals, timeout_seconds, last_signal_at);
+}
+
+inline CliResult run_program_signals(const std::string& program, const std::vector<std::string>& args,
+                                     const std::vector<TimedSignal>& signals, double timeout_seconds,
+                                     double* last_signal_at) {
   static int counter = 0;
   auto base = std::filesystem::temp_directory_path() /
               ("metrolux_cli_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
@@ -90,7 +101,7 @@ inline CliResult run_metrolux_signals(const std::vector<std::string>& args, cons
     dup2(out, 1);
     dup2(err, 2);
     std::vector<std::string> storage = args;
-    std::string binary = metrolux_binary();
+    std::string binary = program;
     std::vector<char*> argv;
     argv.push_back(binary.data());
     for (auto& a : storage) argv.push_back(a.data());
