@@ -1,9 +1,10 @@
 // metrolux: command-line entry point. All commands live in src/metrolux/cli. Under an MPI launcher
-// (mpirun, srun) the process is one rank of a job (util/cluster.h; docs/DESIGN.md §12); alone it
+// (mpirun, srun) the process is one rank of a job (util/cluster.h; docs/DESIGN.md §13); alone it
 // is a job of one process and MPI is never initialised.
 #include "metrolux/cli/cli.h"
 #include "metrolux/util/check.h"
 #include "metrolux/util/cluster.h"
+#include "metrolux/util/interrupt.h"
 
 #include <cstdio>
 #include <exception>
@@ -19,8 +20,9 @@ int main(int argc, char** argv) {
   }
   const int code = metrolux::cli::run(argc, argv);
   // A rank that ends with a failure the command reported itself ends the whole job (the other
-  // ranks would wait for it in their next collective).
-  if (code != 0 && metrolux::cluster::distributed())
+  // ranks would wait for it in their next collective). An interrupted run (128 + the signal) ended
+  // on every rank together, having written what it had: no abort.
+  if (code != 0 && metrolux::cluster::distributed() && !metrolux::interrupt_requested())
     metrolux::cluster::abort_job("the command failed (exit code " + std::to_string(code) + ")", code);
   metrolux::cluster::finish();
   return code;

@@ -1,4 +1,4 @@
-// The same metrolux under mpirun (docs/DESIGN.md §12, util/cluster.h): 2 and 3 ranks of one
+// The same metrolux under mpirun (docs/DESIGN.md §13, util/cluster.h): 2 and 3 ranks of one
 // thread on this machine (--oversubscribe) give the same image bits as one process, for the path
 // tracer, the image pass and both solver methods; rank 0 alone writes; a failing rank ends the
 // job with its rank and cause and leaves no output. Skipped (with a message) where CMake found no
@@ -124,6 +124,25 @@ TEST(ClusterRun, AFailingRankEndsTheJobNamingItAndWritesNothing) {
   EXPECT_NE(r.err.find("no_such_scene.json"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   for (const auto& e : std::filesystem::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
+TEST(ClusterRun, SigusrToMpirunStopsEveryRankAndWritesWhatIsDone) {
+  REQUIRE_MPI();
+  const auto dir = test::temp_dir_for_test();
+  const std::string out = (dir / "out.exr").string(), stats = (dir / "out.json").string();
+  const std::vector<std::string> a = {"--oversubscribe", "-np", "2", test::metrolux_binary(), "render", "cornell",
+                                      "--threads", "1", "--time", "60", "--width", "40", "--height", "32", "-o", out,
+                                      "--stats", stats};
+  // mpirun forwards SIGUSR1 to every rank (SIGINT/SIGTERM it answers by killing them).
+  const auto r = test::run_program_signals(mpiexec(), a, {{1.0, SIGUSR1, "", "world:"}}, 120);
+  EXPECT_LT(r.seconds, 50) << r.err;
+  EXPECT_EQ(r.exit_code, 128 + SIGUSR1) << r.err;
+  const Image img = read_image(out);  // complete
+  EXPECT_EQ(img.width, 40);
+  const auto j = nlohmann::json::parse(test::read_text(stats));
+  EXPECT_TRUE(j["interrupted"].get<bool>());
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string()[0] == '.') ADD_FAILURE() << "left behind: " << e.path();
 }
 
 }  // namespace

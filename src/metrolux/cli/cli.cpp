@@ -18,7 +18,7 @@ namespace metrolux::cli {
 
 namespace {
 
-// A rank other than 0 of a job (docs/DESIGN.md §12) prints nothing of its own: its stdout goes to
+// A rank other than 0 of a job (docs/DESIGN.md §13) prints nothing of its own: its stdout goes to
 // /dev/null, its info messages are dropped and its warnings carry its rank. Rank 0 alone prints
 // progress and results (and writes the outputs: util/atomic_file.h).
 void quiet_other_ranks() {

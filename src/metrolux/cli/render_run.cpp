@@ -13,6 +13,7 @@
 #include "metrolux/scene/loader_util.h"
 #include "metrolux/solver/solver.h"
 #include "metrolux/solver/solver_memory.h"
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/memory_budget.h"
@@ -453,9 +454,10 @@ struct RunPlan {
   bool whole_budget = false;        // --time (or the scene's "time"): the deadline below
   Camera camera;
   SteadyClock::time_point deadline{};
-  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once).
+  // Seconds left until the deadline (>= a millisecond, so that every phase still runs once); in a
+  // job of several processes rank 0's (collective), so that every rank splits the budget alike.
   double seconds_left() const {
-    return std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count());
+    return cluster::from_root(std::max(1e-3, std::chrono::duration<double>(deadline - SteadyClock::now()).count()));
   }
 };
 
@@ -630,6 +632,14 @@ ImagePassOptions run_image_pass_options(const RenderRequest& a, RunPlan& p, std:
 // iterations, so it exists before the solve; the final gather reads only the final state and is
 // made after it. --write-every composes from inside the loop (for the gather: a quick one-pass
 // image).
+// The bytes all ranks of the job sent since this rank's cluster::bytes_sent() was `mark`
+// (collective).
+double job_bytes_since(uint64_t mark) {
+  double sent[1] = {static_cast<double>(cluster::bytes_sent() - mark)};
+  cluster::sum_in_rank_order(sent);
+  return sent[0];
+}
+
 RawImage solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& p, BuiltWorld& b,
                          std::atomic<bool>& cancel) {
   const World& world = *result.world;
@@ -657,7 +667,9 @@ RawImage solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& 
     auto last_write = SteadyClock::now();
     callbacks.on_iteration = [&, writer](const RadianceState& st, const IterationStats& it) {
       if (pass) pass->on_iteration(st, it);
-      if (writer && a.write_every > 0 && seconds_since(last_write) >= a.write_every) {
+      // In a job of several processes rank 0's clock decides for all (the compose is collective).
+      if (writer && a.write_every > 0 &&
+          cluster::from_root(seconds_since(last_write) >= a.write_every ? 1.0 : 0.0) > 0) {
         write_image(writer->compose(st), a.output, a.png);
         last_write = SteadyClock::now();
         log::verbose("progressive: wrote {} after iteration {}", a.output, it.index);
@@ -665,6 +677,7 @@ RawImage solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& 
     };
   }
   auto t0 = SteadyClock::now();
+  const uint64_t sent_before_solve = cluster::bytes_sent();
   result.state.emplace(solve(world, b.so, &stats, callbacks, b.pilot_state ? &*b.pilot_state : nullptr));
   bar.finish();
   record.timings.solver = seconds_since(t0);
@@ -673,11 +686,20 @@ RawImage solve_and_image(RenderResult& result, const RenderRequest& a, RunPlan& 
             to_string(stats.method), stats.steps, stats.seconds, stats.rays_per_second * 1e-6, stats.iterations,
             stats.acceptance_rate, stats.b);
   record.solver = stats;
+  if (cluster::distributed()) {
+    // The ranks agree on whether the solve was interrupted (the image pass depends on it).
+    record.interrupted = cluster::max_over_ranks(record.interrupted ? 1 : 0) != 0;
+    log::info("cluster: {} ranks; the solve sent {:.4g} bytes per iteration (all ranks)", cluster::size(),
+              job_bytes_since(sent_before_solve) / std::max(1, stats.iterations));
+  }
   if (a.no_image) return {};
   t0 = SteadyClock::now();
+  const uint64_t sent_before_image = cluster::bytes_sent();
   RawImage raw = image_of_state(world, *result.state, p.camera, p.e, ipo, std::move(pass), slot, a.preview, a.aovs,
                                 a.progress, a.observer, &cancel, record.interrupted);
   record.timings.image = seconds_since(t0);
+  if (cluster::distributed())
+    log::info("cluster: the image pass sent {:.4g} bytes (all ranks)", job_bytes_since(sent_before_image));
   record.image = raw.record;
   record.interrupted = record.interrupted || raw.record.interrupted;
   return raw;

@@ -207,7 +207,7 @@ FilmResult render_film(int width, int height, const FilmOptions& options, const 
   std::vector<int> active(static_cast<size_t>(tiles));
   std::iota(active.begin(), active.end(), 0);
   std::atomic<long long> nonfinite{0};
-  // A job of several processes (util/cluster.h, docs/DESIGN.md §12): tile t belongs to rank
+  // A job of several processes (util/cluster.h, docs/DESIGN.md §13): tile t belongs to rank
   // t % ranks in every pass, and only its owner renders it and keeps its pixels' sums up to
   // date; merge() gives every rank every pixel's sums from its owner (a rank-order sum in which
   // the other ranks add 0: exact), so the image, the noise and every decision below are the same

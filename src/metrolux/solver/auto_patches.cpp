@@ -5,6 +5,7 @@
 
 #include "metrolux/geometry/position_key.h"
 #include "metrolux/geometry/tessellate.h"
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/error.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/timer.h"
@@ -229,9 +230,11 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     SolverStats pilot_stats;
     const auto tp = std::chrono::steady_clock::now();
     RadianceState state = solve(pilot_world, pilot, &pilot_stats, callbacks);
-    st.pilot_seconds = seconds_since(tp);
+    // In a job of several processes rank 0's clock and any rank's interrupt decide for all, so that
+    // every rank builds the same world (docs/DESIGN.md §13).
+    st.pilot_seconds = cluster::from_root(seconds_since(tp));
     st.pilot_rays = pilot_stats.steps;
-    st.interrupted = pilot_stats.interrupted || (cancel && cancel->load());
+    st.interrupted = cluster::max_over_ranks(pilot_stats.interrupted || (cancel && cancel->load())) != 0;
     if (solver.time_seconds > 0 && st.pilot_seconds > 0) {
       // The final solve gets the rest of the time (the pilot's rays are its start, step 6).
       const double rate = o.time_rate_factor * double(st.pilot_rays) / st.pilot_seconds;

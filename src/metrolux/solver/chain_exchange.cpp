@@ -1,4 +1,4 @@
-// Every chain's deposits and tally to every rank (chain_exchange.h; docs/DESIGN.md §12).
+// Every chain's deposits and tally to every rank (chain_exchange.h; docs/DESIGN.md §13).
 #include "metrolux/solver/chain_exchange.h"
 
 #include "metrolux/util/cluster.h"

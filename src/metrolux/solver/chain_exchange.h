@@ -1,5 +1,5 @@
 #pragma once
-// The chains of a solve divided among the ranks of a job (docs/DESIGN.md §12; util/cluster.h):
+// The chains of a solve divided among the ranks of a job (docs/DESIGN.md §13; util/cluster.h):
 // chain k runs on rank k % ranks only, which alone keeps its state (its Metropolis state, Rng and
 // stratified sequence); after an iteration's steps every rank receives every chain's deposits and
 // tally (exchange_chain_results), so that every rank folds all of them in chain order exactly as

@@ -101,7 +101,7 @@ struct TempFile {
 
 void write_file_atomically(const std::string& path, std::string_view bytes) {
   if (path.empty()) fail("cannot write a file with an empty name");
-  if (!cluster::root()) return;  // a job's outputs are rank 0's alone (docs/DESIGN.md §12)
+  if (!cluster::root()) return;  // a job's outputs are rank 0's alone (docs/DESIGN.md §13)
   const fs::path target = resolve_links(path);
   std::error_code ec;
   if (fs::is_directory(target, ec)) fail("cannot write {}: it is a directory", path);

@@ -1,5 +1,5 @@
 #pragma once
-// Invariant checks (docs/DESIGN.md §12), in the spirit of pbrt-v4's util/check.h. A failed CHECK is a bug in
+// Invariant checks (docs/DESIGN.md §13), in the spirit of pbrt-v4's util/check.h. A failed CHECK is a bug in
 // metrolux, not bad input: bad input is reported by throwing metrolux::Error (util/error.h,
 // exit code 1), a bad command line exits with 2; a broken invariant prints where it broke and
 // how to reproduce it, then ends the process at once with kInvariantExitCode. It does not throw:

@@ -1,4 +1,4 @@
-// The job's processes over MPI, or a job of one process (util/cluster.h; docs/DESIGN.md §12).
+// The job's processes over MPI, or a job of one process (util/cluster.h; docs/DESIGN.md §13).
 #include "metrolux/util/cluster.h"
 
 #include "metrolux/util/error.h"

@@ -1,5 +1,5 @@
 #pragma once
-// The job's processes (docs/DESIGN.md §12, "Running on a cluster"): the one interface through
+// The job's processes (docs/DESIGN.md §13, "Running on a cluster"): the one interface through
 // which the rest of the code sees MPI. Only util/cluster.cpp includes mpi.h, and only in a build
 // with MPI (CMake found it: METROLUX_HAVE_MPI). Without MPI, or in a process that no MPI launcher
 // started (no OMPI_COMM_WORLD_SIZE / PMIX_RANK / PMI_RANK in the environment), start() does

@@ -1,5 +1,7 @@
 #include "metrolux/util/interrupt.h"
 
+#include "metrolux/util/cluster.h"
+
 #include <csignal>
 #include <cstring>
 #include <unistd.h>
@@ -11,7 +13,8 @@ std::atomic<int> g_signal{0};
 std::atomic<int> g_loading{0};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free slots");
-struct sigaction g_previous_int, g_previous_term;
+struct sigaction g_previous_int, g_previous_term, g_previous_usr1;
+bool g_usr1 = false;  // SIGUSR1 handled too (a rank of a job)
 bool g_installed = false;
 
 // Temp-file slots: state 0 free, 1 being filled, 2 holds a path the handler may unlink.
@@ -60,6 +63,9 @@ void install_interrupt_handler() {
     sigaction(SIGINT, &g_previous_int, nullptr);
     return;
   }
+  // A rank of a job (util/cluster.h): mpirun answers SIGINT/SIGTERM by killing the ranks, but
+  // forwards SIGUSR1 to every rank, so SIGUSR1 is the job's "stop and write what is done".
+  g_usr1 = cluster::distributed() && sigaction(SIGUSR1, &action, &g_previous_usr1) == 0;
   g_installed = true;
 }
 
@@ -67,6 +73,8 @@ void uninstall_interrupt_handler() {
   if (!g_installed) return;
   sigaction(SIGINT, &g_previous_int, nullptr);
   sigaction(SIGTERM, &g_previous_term, nullptr);
+  if (g_usr1) sigaction(SIGUSR1, &g_previous_usr1, nullptr);
+  g_usr1 = false;
   g_installed = false;
 }
 

@@ -4,7 +4,9 @@
 // the path tracer as their cancel flag: each stops within a fraction of a second and the work
 // done so far is still written); a second SIGINT or SIGTERM removes the temporary files of
 // writes in progress (util/atomic_file.h), so that no output is touched, restores the default
-// action and re-raises the signal, ending the process at once.
+// action and re-raises the signal, ending the process at once. In a job of several processes
+// (util/cluster.h) SIGUSR1 acts as SIGINT does too: mpirun forwards it to every rank (SIGINT and
+// SIGTERM to mpirun kill the ranks), docs/DESIGN.md §13.
 #include <atomic>
 
 namespace metrolux {
