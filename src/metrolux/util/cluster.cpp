@@ -2,6 +2,7 @@
 #include "metrolux/util/cluster.h"
 
 #include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -77,6 +78,9 @@ void start(int* argc, char*** argv) {
 #else
   (void)argc;
   (void)argv;
+  if (launched_by_mpi())
+    log::warn("started by an MPI launcher, but this metrolux was built without MPI: every process runs the whole "
+              "job alone (rebuild with libopenmpi-dev installed)");
 #endif
 }
 

@@ -30,7 +30,8 @@ bool built_with_mpi();
 // True if the environment says an MPI launcher (mpirun, srun) started this process.
 bool launched_by_mpi();
 
-// Initialises MPI if built_with_mpi() and launched_by_mpi(), else nothing. Idempotent. Throws
+// Initialises MPI if built_with_mpi() and launched_by_mpi(), else nothing (warning if launched but
+// built without MPI). Idempotent. Throws
 // metrolux::Error if MPI_Init_thread fails.
 void start(int* argc, char*** argv);
 // MPI_Finalize if start() initialised MPI (nothing otherwise); idempotent.
