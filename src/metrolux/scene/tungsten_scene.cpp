@@ -8,12 +8,9 @@
 #include "metrolux/scene/loader_util.h"
 #include "metrolux/scene/obj_loader.h"
 #include "metrolux/util/error.h"
-#include "metrolux/util/image_claim.h"
 #include "metrolux/util/log.h"
 
 #include "metrolux/texture/texture_file.h"
-
-#include <fmt/format.h>
 
 #include <filesystem>
 #include <map>
@@ -52,11 +49,8 @@ double diffuse_fresnel(double eta) {
 }
 
 Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption) {
-  // f_in: inside the coating, with total internal reflection; f_out: from the air.
-  return plastic_diffuse_albedo(albedo, ior, absorption, diffuse_fresnel(ior), diffuse_fresnel(1.0 / ior));
-}
-
-Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption, double f_in, double f_out) {
+  const double f_in = diffuse_fresnel(ior);         // inside the coating, with total internal reflection
+  const double f_out = diffuse_fresnel(1.0 / ior);  // from the air
   const double through = (1 - f_out) * (1 - f_out) / (ior * ior);
   Rgb kd;
   for (int c = 0; c < 3; ++c) {
@@ -136,11 +130,11 @@ struct Importer {
   Scene scene{};
   std::map<std::string, uint32_t> bsdf_ids{};
 
-  // A bsdf's "albedo": a colour, or a bitmap texture (a file name, or {"file": ...}); then `file`
-  // is the resolved path and `value` 1.
+  // A bsdf's "albedo": a colour, or a bitmap texture (a file name, or {"file": ...}); then `map`
+  // is the decoded texture and `value` 1.
   struct Albedo {
     Rgb value{1.0f};
-    std::string file;
+    TextureRef map{};
   };
   Albedo albedo(const json& b, const Where& w) {
     if (!b.contains("albedo")) return {};
@@ -150,26 +144,25 @@ struct Importer {
                                       : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
       if (tex.empty()) {
         log::warn("{}: {}: procedural albedo texture not supported; using 0.5 grey", path, w.key);
-        return {Rgb(0.5f), ""};
+        return {Rgb(0.5f), {}};
       }
       std::string file = resolve_relative(path, tex);
       if (!std::filesystem::exists(file)) {
         log::warn("{}: {}: albedo texture {} not found; using 0.5 grey", path, w.key, file);
-        return {Rgb(0.5f), ""};
+        return {Rgb(0.5f), {}};
       }
-      try {  // decoded here once (the maps below reuse the file)
-        texture(file, "", {});
+      try {
+        return {Rgb(1.0f), texture(file, "", {})};
       } catch (const Error& e) {
         log::warn("{}: {}: cannot decode albedo texture ({}); using 0.5 grey", path, w.key, e.what());
-        return {Rgb(0.5f), ""};
+        return {Rgb(0.5f), {}};
       }
-      return {Rgb(1.0f), file};
     }
-    return {rgb(a, w / "albedo"), ""};
+    return {rgb(a, w / "albedo"), {}};
   }
 
-  // The texture of `file` (sRGB colour), each texel mapped by `map` (named by `map_key` in the
-  // set, so that two bsdfs with the same file and map share it).
+  // The texture of `file` (in `encoding`: sRGB colour unless told), each texel mapped by `map`
+  // (named by `map_key` in the set, so that two bsdfs with the same file and map share it).
   TextureRef texture(const std::string& file, const std::string& map_key, const TexelMap& map,
                      TexelEncoding encoding = TexelEncoding::srgb) {
     TextureRef ref;
@@ -227,7 +220,7 @@ struct Importer {
     const Albedo albedo_of = albedo(b, w);
     // A textured albedo: the exact material's albedo is the texture's mean and the texture its
     // kd_map (texture/texture.h: the parameter at a point is the constant times texel / mean).
-    const TextureRef albedo_map = albedo_of.file.empty() ? TextureRef{} : texture(albedo_of.file, "", {});
+    const TextureRef albedo_map = albedo_of.map;
     const Rgb a = albedo_map.valid() ? mean(albedo_map) : albedo_of.value;
     if (type == "null") {
       m.kd = Rgb(0.0f);

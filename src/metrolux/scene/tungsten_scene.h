@@ -55,9 +55,6 @@ double diffuse_fresnel(double eta);
 // substrate term (1-Fi)(1-Fo) eta^2 a / (pi (1 - a F_in)), integrated over both directions;
 // absorption = thickness * sigma_a, taken at normal incidence both ways). a is clamped to [0, 1].
 Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption);
-// The same with f_in = diffuse_fresnel(ior) and f_out = diffuse_fresnel(1/ior) given (computed
-// once for every texel of an albedo texture).
-Rgb plastic_diffuse_albedo(Rgb albedo, double ior, Rgb absorption, double f_in, double f_out);
 }  // namespace tungsten
 
 }  // namespace metrolux
