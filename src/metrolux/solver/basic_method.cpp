@@ -170,6 +170,19 @@ Transfer finish_through_sheets(const BasicMethod& basic, const World& world, con
   if (!(t.importance > 0) || !std::isfinite(t.importance)) return Transfer{};
   return t;
 }
+
+// The geometry and densities of a source ray from y (on patch src_patch, side src) along w, as
+// every branch of make_ray_from sets them; its radiance is the caller's.
+void set_source_ray(TransferRay& r, Vec3 y, Vec3 w, size_t src_patch, size_t src, float cos_y, float pdf_w,
+                    float pdf_w_cosine, double density_a) {
+  r.ray = Ray{y, w, surface_tnear(y)};
+  r.ray.skip = static_cast<uint32_t>(src_patch);
+  r.source = static_cast<uint32_t>(src);
+  r.cos_y = cos_y;
+  r.pdf_w = pdf_w;
+  r.pdf_w_cosine = pdf_w_cosine;
+  r.density_a = density_a;
+}
 }  // namespace
 
 Transfer BasicMethod::map(const UnitPoint& u) const {
@@ -219,13 +232,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
 
   // From y itself, its own triangle skipped (not pushed off it): the visibility of x from y is
   // then exactly that of y from x by a gathering ray (connection.cpp; docs/DESIGN.md §6.5).
-  r.ray = Ray{y, w, surface_tnear(y)};
-  r.ray.skip = static_cast<uint32_t>(src_patch);
-  r.source = static_cast<uint32_t>(src);
-  r.cos_y = cos_y;
-  r.pdf_w = pdf_w;
-  r.pdf_w_cosine = glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi;
-  r.density_a = P_src / gy.area;
+  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, glossy ? 0.0f : (1.0f - pg) * cos_y * kInvPi, P_src / gy.area);
   // Source radiance toward w, split by linearity into emitted and reflected parts (§5).
   // The lamps' light the side reflects (World::point_direct, docs/DESIGN.md §2.7) is reflected
   // light: it goes with L_refl (0 without point lights: the same bits as before).
@@ -262,13 +269,7 @@ bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, d
   if (!(cos_y > 0) || !is_finite(w)) return false;
   const float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
   if (!(pdf_w > 0)) return false;
-  r.ray = Ray{y, w, surface_tnear(y)};
-  r.ray.skip = static_cast<uint32_t>(src_patch);
-  r.source = static_cast<uint32_t>(src);
-  r.cos_y = cos_y;
-  r.pdf_w = pdf_w;
-  r.pdf_w_cosine = from_env ? 0.0f : (1.0f - pe) * cos_y * kInvPi;
-  r.density_a = density_a;
+  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, from_env ? 0.0f : (1.0f - pe) * cos_y * kInvPi, density_a);
   r.L_emit = env.radiance(-w);
   r.L_refl = Rgb{0.0f};
   return true;
