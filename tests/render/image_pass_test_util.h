@@ -6,6 +6,7 @@
 #include "metrolux/solver/solver.h"
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace metrolux::test {
@@ -86,6 +87,36 @@ inline double block_variance_of_mean(const Image& var, int bx, int by, int b) {
       s += wr * wr * v.r + wg * wg * v.g + wb * wb * v.b;
     }
   return s / (double(b * b) * double(b * b));
+}
+
+// An image against a path-traced reference block by block (b x b pixels, luminance): a block is
+// off where |image - path| > rel * path + 4 sigma, sigma its reference mean's standard error
+// (each off block is printed). The means are over the blocks; path_sigma is the standard error
+// of the reference's mean.
+struct BlockComparison {
+  int failed = 0, blocks = 0;
+  double image_mean = 0, path_mean = 0, path_sigma = 0;
+};
+inline BlockComparison compare_blocks(const Image& image, const FilmResult& ref, int b, double rel) {
+  BlockComparison c;
+  double var_pt = 0;
+  for (int by = 0; by < ref.image.height / b; ++by)
+    for (int bx = 0; bx < ref.image.width / b; ++bx) {
+      const double pt = block_mean(ref.image, bx, by, b), ip = block_mean(image, bx, by, b);
+      const double v = block_variance_of_mean(ref.variance_of_mean, bx, by, b);
+      c.path_mean += pt;
+      c.image_mean += ip;
+      var_pt += v;
+      ++c.blocks;
+      if (std::abs(ip - pt) > rel * pt + 4 * std::sqrt(v)) {
+        ++c.failed;
+        std::printf("block (%d,%d): default %.5g path %.5g sigma %.3g\n", bx, by, ip, pt, std::sqrt(v));
+      }
+    }
+  c.path_sigma = std::sqrt(var_pt) / c.blocks;
+  c.path_mean /= c.blocks;
+  c.image_mean /= c.blocks;
+  return c;
 }
 
 inline double image_mean(const Image& img) {

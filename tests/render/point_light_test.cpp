@@ -188,25 +188,9 @@ TEST(PointLight, LampInARoomAgreesWithThePathTracer) {
     ImagePassOptions po;
     po.spp = 16;
     const test::PassRun run = test::solve_and_compose(w, cam, so, po, 3);
-    constexpr int kB = 12;
-    double pt_mean = 0, ip_mean = 0, var_pt = 0;
-    int failed = 0;
-    for (int by = 0; by < cam.height / kB; ++by)
-      for (int bx = 0; bx < cam.width / kB; ++bx) {
-        const double pt = test::block_mean(ref.image, bx, by, kB), ip = test::block_mean(run.image, bx, by, kB);
-        const double v = test::block_variance_of_mean(ref.variance_of_mean, bx, by, kB);
-        pt_mean += pt;
-        ip_mean += ip;
-        var_pt += v;
-        if (std::abs(ip - pt) > 0.06 * pt + 4 * std::sqrt(v)) {
-          ++failed;
-          std::printf("block (%d,%d): default %.5g path %.5g sigma %.3g\n", bx, by, ip, pt, std::sqrt(v));
-        }
-      }
-    const int blocks = (cam.width / kB) * (cam.height / kB);
-    const double sigma = std::sqrt(var_pt) / blocks;
-    pt_mean /= blocks;
-    ip_mean /= blocks;
+    const test::BlockComparison c = test::compare_blocks(run.image, ref, 12, 0.06);
+    const int failed = c.failed, blocks = c.blocks;
+    const double pt_mean = c.path_mean, ip_mean = c.image_mean, sigma = c.path_sigma;
     std::printf("%s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", to_string(method), ip_mean / pt_mean,
                 sigma / pt_mean, failed, blocks);
     EXPECT_EQ(failed, 0) << to_string(method);

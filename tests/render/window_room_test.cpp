@@ -232,31 +232,16 @@ TEST_P(WindowRoomImage, DefaultsAgreeWithThePathTracer) {
   ImagePassOptions po;
   po.spp = 16;
   const PassRun run = solve_and_compose(w, cam, so, po, 3);
-  constexpr int kB = 12;
-  double pt_mean = 0, ip_mean = 0, var_pt = 0;
-  int failed = 0;
-  for (int by = 0; by < cam.height / kB; ++by)
-    for (int bx = 0; bx < cam.width / kB; ++bx) {
-      const double pt = block_mean(ref.image, bx, by, kB), ip = block_mean(run.image, bx, by, kB);
-      const double v = block_variance_of_mean(ref.variance_of_mean, bx, by, kB);
-      pt_mean += pt;
-      ip_mean += ip;
-      var_pt += v;
-      if (std::abs(ip - pt) > 0.06 * pt + 4 * std::sqrt(v)) {
-        ++failed;
-        std::printf("block (%d,%d): default %.5g path %.5g sigma %.3g\n", bx, by, ip, pt, std::sqrt(v));
-      }
-    }
+  const test::BlockComparison c = test::compare_blocks(run.image, ref, 12, 0.06);
+  const int failed = c.failed;
   // Known and open (not the buried parts: the room has none): with the 5% opening the default
   // image leaves block (2,1) 14-16% dark with either method (0.0096 and 0.0098 against 0.0114;
   // shooting just inside the tolerance), at 2M and at 6M rays alike. The direct image plus the
   // patches' indirect reads 0.0131 there: the final gather, not the solution, is off.
   const int allowed = ic.room.opening < 0.1f ? 1 : 0;
   EXPECT_LE(failed, allowed) << "blocks off (printed above)";
-  const int blocks = (cam.width / kB) * (cam.height / kB);
-  pt_mean /= blocks;
-  ip_mean /= blocks;
-  const double sigma = std::sqrt(var_pt) / blocks;
+  const int blocks = c.blocks;
+  const double pt_mean = c.path_mean, ip_mean = c.image_mean, sigma = c.path_sigma;
   std::printf("%s %s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", case_name(ic.room).c_str(),
               ic.method == SolverMethod::shooting ? "shooting" : "metropolis", ip_mean / pt_mean, sigma / pt_mean, failed,
               blocks);
