@@ -3,7 +3,9 @@
 // hemisphere and nothing of itself), in the path tracer and in the image; the solver's patches
 // reflect the texture's mean over each patch (checked against a brute-force average); an
 // alpha-masked half of a large occluder lets exactly half the sky through to the floor below it
-// (solver and path tracer), and rays pass exactly through the masked part.
+// (solver and path tracer), and rays pass exactly through the masked part; a lamp with an
+// emission texture lights the floor below it as a direct integration of Le(texel) says (path
+// tracer, image pass and solver), and each of its patches emits the texture's mean over it.
 #include "image_pass_test_util.h"
 #include "render_test_scenes.h"
 
@@ -224,6 +226,125 @@ TEST(AlphaMask, HalfMaskedOccluderLetsHalfTheSkyThrough) {
     area += world.patch_area(p);
   }
   EXPECT_NEAR(sum / area, 0.25 * kSky, 0.0125);
+}
+
+
+// A lamp over a floor: the quad y = 1, |x|, |z| <= 1, emitting downward (kd 0), its emission
+// texture two texels along u = (x + 1) / 2 of 0 and 1 (clamped: Le(u) = 0 for u <= 1/4, a linear
+// ramp to 1 at u = 3/4, 1 beyond), Le = the texture's mean (1/2) as the loaders set it; the
+// floor y = 0, |x|, |z| <= 3, kd 0.5. Nothing else: the floor's light is the lamp's direct light.
+Scene floor_under_textured_lamp() {
+  Scene s;
+  s.name = "textured_lamp";
+  Material floor;
+  floor.name = "floor";
+  floor.kd = Rgb(0.5f);
+  Material lamp;
+  lamp.name = "lamp";
+  lamp.kd = Rgb(0.0f);
+  lamp.Le_map.id = add_texture(s, "ramp", 2, 1, 3, {0, 0, 0, 1, 1, 1});
+  lamp.Le_map.wrap_u = lamp.Le_map.wrap_v = Wrap::clamp;
+  lamp.Le = s.textures[lamp.Le_map.id].mean().rgb;
+  s.materials = {floor, lamp};
+  add_plane(s, 3.0f, 0.0f, 0);
+  const auto base = static_cast<uint32_t>(s.mesh.positions.size());
+  s.mesh.positions.insert(s.mesh.positions.end(), {{-1, 1, -1}, {1, 1, -1}, {1, 1, 1}, {-1, 1, 1}});
+  s.mesh.uvs.insert(s.mesh.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  s.mesh.triangles.push_back({base, base + 1, base + 2});  // winding normal -y: emits downward
+  s.mesh.triangles.push_back({base, base + 2, base + 3});
+  s.mesh.material_ids.insert(s.mesh.material_ids.end(), {1u, 1u});
+  return s;
+}
+
+// The floor's outgoing radiance at (x, 0, z) by direct integration over the lamp (a 400 x 400
+// midpoint grid): rho / pi * int Le(y) cos_x cos_y / r^2 dA, with cos_x = cos_y = 1 / r.
+double integrated_floor_radiance(const Texture& ramp, float x, float z) {
+  const int n = 400;
+  double sum = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double lx = -1 + 2 * (i + 0.5) / n, lz = -1 + 2 * (j + 0.5) / n;
+      const double Le = ramp.sample({float((lx + 1) / 2), float((lz + 1) / 2)}, 0, Wrap::clamp, Wrap::clamp).rgb.g;
+      const double r2 = (lx - x) * (lx - x) + 1 + (lz - z) * (lz - z);
+      sum += Le / (r2 * r2);
+    }
+  return 0.5 / kPi * sum * (4.0 / (n * n));
+}
+
+TEST(EmissionTexture, LampLightsTheFloorAsItsTexelsSay) {
+  const Scene scene = floor_under_textured_lamp();
+  const Texture ramp = scene.textures[0];
+  World world(scene);
+  ASSERT_TRUE(world.textures().emission_textured());
+  PathTracerOptions pt;
+  pt.film.threads = 1;
+  const PathTracer tracer(world, pt);
+  // Under the dark end, the middle and the bright end: 0.0268, 0.0719, 0.1170 (the untextured
+  // lamp of the same power would give 0.0719 at both ends). Relative sigma per path ~0.5.
+  for (float x : {-0.8f, 0.0f, 0.8f}) {
+    const double expected = integrated_floor_radiance(ramp, x, 0.1f);
+    EXPECT_NEAR(traced_at(world, tracer, {x, 0, 0.1f}, 8000, uint64_t(7 + 10 * x)).g, expected, 0.03 * expected + 0.001)
+        << "x = " << x;
+  }
+  // Each lamp patch emits the texture's mean over it (a brute-force average of the texel).
+  Rng rng(5, 0);
+  for (size_t p = 0; p < world.patch_count(); ++p) {
+    if (world.material(p).name != "lamp") continue;
+    const PatchGeometry g = world.patch(p);
+    double sum = 0;
+    for (int i = 0; i < 2000; ++i) {
+      float s = rng.uniform(), t = rng.uniform();
+      if (s + t > 1) s = 1 - s, t = 1 - t;
+      const Vec3 y = g.point(s, t);
+      sum += ramp.sample({(y.x + 1) / 2, (y.z + 1) / 2}, 0, Wrap::clamp, Wrap::clamp).rgb.g;
+    }
+    EXPECT_NEAR(world.own_emission(p, true).g, sum / 2000, 0.01);
+  }
+}
+
+TEST(EmissionTexture, SolverAndImagePassSeeTheTexturedLamp) {
+  WorldOptions wo;
+  wo.tessellation.target_patches = 4000;  // floor patches about 0.14 m across
+  World world(floor_under_textured_lamp(), wo);
+  SolverOptions so;
+  so.rays = 1000000;
+  so.seed = 4;
+  const RadianceState state = solve(world, so);
+  // The solver's floor under the dark and the bright end (patches within 0.2 of x = -0.8 / 0.8).
+  for (float x : {-0.8f, 0.8f}) {
+    double sum = 0, area = 0;
+    for (size_t p = 0; p < world.patch_count(); ++p) {
+      if (world.material(p).name != "floor") continue;
+      const PatchGeometry g = world.patch(p);
+      const Vec3 c = g.point(1.0f / 3, 1.0f / 3);
+      if (std::abs(c.x - x) > 0.2f || std::abs(c.z) > 0.2f) continue;
+      sum += world.patch_area(p) * state.main_radiance(side_index(p, true)).g;
+      area += world.patch_area(p);
+    }
+    ASSERT_GT(area, 0);
+    const double expected = integrated_floor_radiance(world.scene().textures[0], x, 0);
+    EXPECT_NEAR(sum / area, expected, 0.08 * expected) << "x = " << x;
+  }
+  // The camera looking up at the lamp from the floor sees its texture: the pixels near u = 1
+  // are the texel 1 (Le 0.5 times tint 2), those near u = 0 black.
+  Camera camera;
+  camera.eye = {0, 0.01f, 0};
+  camera.target = {0, 1, 0};
+  camera.up = {0, 0, 1};
+  camera.fov_y_deg = 60;
+  camera.width = camera.height = 16;
+  ImagePassOptions po;
+  po.spp = 4;
+  po.threads = 1;
+  const test::PassRun run = test::solve_and_compose(world, camera, so, po, 6);
+  Rgbd a, b;
+  for (int y = 6; y < 10; ++y) {
+    a += run.image.at(0, y);
+    b += run.image.at(15, y);
+  }
+  const double lo = std::min(a.g, b.g) / 4, hi = std::max(a.g, b.g) / 4;
+  EXPECT_LT(lo, 0.01);
+  EXPECT_NEAR(hi, 1.0, 0.02);
 }
 
 }  // namespace

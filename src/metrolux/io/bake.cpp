@@ -100,12 +100,15 @@ TexturedLight textured_light(const TriangleMesh& mesh, const std::vector<Materia
   const size_t nt = mesh.triangle_count();
   if (!options.reflectance.empty() && options.reflectance.size() != nt)
     fail("bake: {} patch reflectances for {} triangles", options.reflectance.size(), nt);
+  if (!options.emission_tint.empty() && options.emission_tint.size() != nt)
+    fail("bake: {} patch emission tints for {} triangles", options.emission_tint.size(), nt);
   std::vector<Rgb> front(nt), back(nt);
   for (size_t t = 0; t < nt; ++t) {
     const Material& m = materials[mesh.material_ids.empty() ? 0u : mesh.material_ids[t]];
     const Rgb rho = options.reflectance.empty() ? m.kd + m.ks : options.reflectance[t];
     auto side_light = [&](Rgb L, bool front_side) {
-      const Rgb Le = m.emits_from(front_side) ? m.Le : Rgb(0.0f);
+      const Rgb tint = options.emission_tint.empty() ? Rgb(1.0f) : options.emission_tint[t];
+      const Rgb Le = m.emits_from(front_side) ? m.Le * tint : Rgb(0.0f);
       Rgb out_light = Le;
       for (int c = 0; c < 3; ++c)
         if (rho[c] > 0) out_light[c] += std::max(0.0f, L[c] - Le[c]) / rho[c];

@@ -85,6 +85,10 @@ struct BakeOptions {
   // the patch: world/surface_texture.h) that turns a textured side's radiance into light; empty:
   // kd + ks of its material.
   std::vector<Rgb> reflectance;
+  // Per triangle, the multiplier of its material's Le over the patch (an emission texture's mean
+  // over it / the texture's mean: SurfaceTextures::patch_emission_tint), so that light = Ld /
+  // rho_patch + Le subtracts the patch's own emission; empty: 1.
+  std::vector<Rgb> emission_tint;
 };
 
 // The image of a textured group's base colour: level 0 of the material's kd_map.

@@ -21,7 +21,7 @@ Rgb first_hit_value(const World& world, const Ray& ray, const Hit& hit, FirstHit
     case FirstHitAov::depth:
       return Rgb{hit.t * length(ray.dir)};
     case FirstHitAov::emission:
-      return emitted_radiance(world, hit.prim, hit.front, ray.dir);
+      return emitted_radiance(world, hit, ray.dir);
     case FirstHitAov::normal:
       break;
   }

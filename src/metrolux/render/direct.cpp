@@ -160,7 +160,7 @@ void DirectWave::cast() {
 Rgb DirectWave::brdf_value(const Sample& s) const {
   const Hit& hit = hits_[static_cast<size_t>(s.ray)];
   if (!hit.valid()) return Rgb{0.0f};
-  const Rgb Le = emitted_radiance(*world_, hit.prim, hit.front, rays_[static_cast<size_t>(s.ray)].dir);
+  const Rgb Le = emitted_radiance(*world_, hit, rays_[static_cast<size_t>(s.ray)].dir);
   if (is_black(Le)) return Rgb{0.0f};
   float weight = 1.0f;
   if (s.mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(*world_, *emitters_, s.from, hit, rays_[static_cast<size_t>(s.ray)].dir));

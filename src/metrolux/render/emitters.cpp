@@ -20,7 +20,7 @@ EmitterSampler::EmitterSampler(const World& world) {
     if (!(area > 0) || !std::isfinite(area)) continue;
     for (bool front : {true, false}) {
       if (!m.emits_from(front)) continue;
-      const double power = double(kPi) * area * luminance(m.Le);
+      const double power = double(kPi) * area * luminance(world.own_emission(p, front));
       if (!(power > 0) || !std::isfinite(power)) continue;
       sides_.push_back(static_cast<uint32_t>(side_index(p, front)));
       weights.push_back(power);
@@ -43,6 +43,7 @@ EmitterSampler::EmitterSampler(const World& world) {
     weights.push_back(std::max(0.0, double(luminance(light.power()))));
   }
   distribution_.build(weights);
+  if (world.textures().emission_textured()) emission_textures_ = &world.textures();
   if (env_) env_pmf_ = static_cast<float>(distribution_.pmf(env_item_));
   for (size_t k = 0; k < sides_.size(); ++k) {
     if (k == env_item_ || k >= lights_begin_) {
@@ -86,6 +87,7 @@ EmitterSample EmitterSampler::sample(double u_select, float u1, float u2) const 
   s.Le = d.Le;
   s.pdf_a = d.pdf_a;
   s.patch = side / 2;
+  if (emission_textures_) s.Le = s.Le * emission_textures_->emission_tint(s.patch, b1, b2);
   s.front = (side % 2) == 0;
   return s;
 }

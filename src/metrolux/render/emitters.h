@@ -30,7 +30,8 @@ struct EmitterSample {
   float pdf_w = 0;     // environment: pmf(sky) * Environment::pdf(direction)
   Vec3 point;          // on the triangle
   Vec3 normal;         // unit normal of the emitting side (light leaves into this hemisphere)
-  Rgb Le;              // emitted radiance of that side (diffuse, same in every direction)
+  Rgb Le;              // emitted radiance at `point` (diffuse, the same in every direction;
+                       // the material's Le times its emission texture's tint there)
   float pdf_a = 0;     // area density of `point` over all emitting sides: pmf(side) / A
   uint32_t patch = 0;
   bool front = true;   // emitting side: true = the winding-normal side
@@ -38,13 +39,14 @@ struct EmitterSample {
 
 class EmitterSampler {
  public:
-  explicit EmitterSampler(const World& world);  // keeps no reference to world
+  // Keeps references to the world's point lights, environment and textures (not to the world).
+  explicit EmitterSampler(const World& world);
 
   // True if the scene has no emitting side of positive area and luminance (then sample() must
   // not be called and every pdf_a is 0).
   bool empty() const { return sides_.empty(); }
   size_t side_count() const { return sides_.size(); }
-  // Sum over emitting sides of pi * A * Lum(Le) (the weights of the distribution).
+  // Sum over emitting sides of pi * A * Lum(Le) (the weights of the distribution; Le over the patch).
   double total_power() const { return distribution_.total(); }
 
   // Emitting side from u_select, uniform point on it from (u1, u2), all in [0,1).
@@ -63,9 +65,10 @@ class EmitterSampler {
   struct SideData {
     Vec3 p0, e1, e2;   // the patch's vertex 0 and edges (PatchGeometry)
     Vec3 normal;       // of the emitting side
-    Rgb Le;
+    Rgb Le;            // the material's (an emission texture's mean)
     float pdf_a = 0;
   };
+  const SurfaceTextures* emission_textures_ = nullptr;  // the world's, if some emission is textured
   std::vector<uint32_t> sides_;        // side indices of the emitting sides, Morton order kept
   std::vector<SideData> side_data_;    // parallel to sides_
   Distribution1D distribution_;        // over sides_

@@ -150,7 +150,7 @@ void GatherWave::cast(Rng& rng) {
       const Hit& hit = hits_[j];
       if (!hit.valid()) continue;
       GatherRay& g = gather_[j];
-      const Rgb Le = emitted_radiance(world, hit.prim, hit.front, g.wi_world);
+      const Rgb Le = emitted_radiance(world, hit, g.wi_world);
       if (!is_black(Le)) {
         const float w = g.delta ? 1.0f : power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit, g.wi_world));
         p.direct_found += g.beta * Le * w;

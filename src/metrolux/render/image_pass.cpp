@@ -261,7 +261,7 @@ void ImagePass::direct_block(std::span<const CameraSample> samples, Rng& rng, st
   size_t point = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
     const Hit& hit = primary.hits[i];
-    if (hit.valid()) L[i] = emitted_radiance(world, hit.prim, hit.front, primary.rays[i].dir) + direct.value(point++);
+    if (hit.valid()) L[i] = emitted_radiance(world, hit, primary.rays[i].dir) + direct.value(point++);
   }
 }
 
@@ -354,7 +354,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
         for (size_t i = 0; i < m; ++i) {
           if (!primary.hits[i].valid()) continue;
           const Hit& hit = primary.hits[i];
-          const Rgb Le = emitted_radiance(world, hit.prim, hit.front, primary.rays[i].dir);
+          const Rgb Le = emitted_radiance(world, hit, primary.rays[i].dir);
           Rgb d{0.0f};
           const Rgb reflected = wave.reflected(point++, &d);
           direct[i] = Le + d;

@@ -42,7 +42,7 @@ size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool includ
   p.rng = rng;
   p.may_stop = may_stop;
   paths_.push_back(p);
-  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front, -wo_world)}, i});
+  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front, x.b1, x.b2, -wo_world)}, i});
   return i;
 }
 
@@ -82,7 +82,7 @@ void PathWave::trace() {
       const Hit& hit = hits_[k];
       if (!hit.valid()) continue;
       // --- the emission the BRDF sample lands on --------------------------------------------
-      const Rgb Le = emitted_radiance(world, hit.prim, hit.front, p.s.wi_world);
+      const Rgb Le = emitted_radiance(world, hit, p.s.wi_world);
       if (!is_black(Le)) {
         // A delta lobe's direction is found by no emitter sample: weight 1.
         const float w =

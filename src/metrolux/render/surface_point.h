@@ -54,14 +54,19 @@ inline SurfacePoint make_surface_point(const World& world, const Hit& hit) {
   return make_surface_point(world, surface_hit(hit));
 }
 
-// Radiance emitted by side (patch, front) toward a viewer whose ray met it travelling along
-// `dir` (any length > 0): the environment's radiance(dir / |dir|) on the sky enclosure (docs/
-// DESIGN.md §2.6), else material Le if it emits from that side, else 0.
-inline Rgb emitted_radiance(const World& world, size_t patch, bool front, Vec3 dir) {
+// Radiance emitted at barycentrics (b1, b2) of side (patch, front) toward a viewer whose ray met
+// it travelling along `dir` (any length > 0): the environment's radiance(dir / |dir|) on the sky
+// enclosure (docs/DESIGN.md §2.6), else material Le times its emission texture's tint at the
+// point (world/surface_texture.h emission_tint) if it emits from that side, else 0.
+inline Rgb emitted_radiance(const World& world, uint32_t patch, bool front, float b1, float b2, Vec3 dir) {
   const Material& m = world.material(patch);
   if (!m.emits_from(front)) return Rgb{0.0f};
   if (world.is_sky(patch)) return world.environment()->radiance(normalize(dir));
-  return m.Le;
+  return world.textures().emission_textured() ? m.Le * world.textures().emission_tint(patch, b1, b2) : m.Le;
+}
+// The same where a ray met a surface.
+inline Rgb emitted_radiance(const World& world, const Hit& hit, Vec3 dir) {
+  return emitted_radiance(world, hit.prim, hit.front, hit.b1, hit.b2, dir);
 }
 
 // A ray leaving x along unit direction dir_world (offset against self-intersection).

@@ -35,7 +35,7 @@ void SurfaceTextures::build(const Scene& scene) {
   scene_ = &scene;
   materials_.assign(scene.materials.size(), MaterialTextures{});
   any_cut_out_ = false;
-  bool any_textured = false;
+  bool any_textured = false, any_emission_textured = false;
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& m = scene.materials[i];
     MaterialTextures& mt = materials_[i];
@@ -53,30 +53,35 @@ void SurfaceTextures::build(const Scene& scene) {
       mt.alpha_ref = &m.alpha_map;
       any_cut_out_ = true;
     }
+    if (m.is_emissive()) {
+      mt.Le = texture(m.Le_map);
+      mt.Le_ref = &m.Le_map;
+      if (mt.Le) mt.Le_inv_mean = inverse_mean(mt.Le->mean().rgb);
+    }
     any_textured = any_textured || mt.textured();
+    any_emission_textured = any_emission_textured || mt.Le;
   }
+  build_patch_tints(any_textured, any_emission_textured);
+}
+
+void SurfaceTextures::build_patch_tints(bool albedo, bool emission) {
+  const TriangleMesh& mesh = scene_->mesh;
   patch_tint_.clear();
-  if (!any_textured) return;
-  const TriangleMesh& mesh = scene.mesh;
-  patch_tint_.assign(mesh.triangle_count(), AlbedoTint{});
-  if (!mesh.has_uvs()) {  // every point at (0, 0): the texel there
-    for (size_t p = 0; p < patch_tint_.size(); ++p) patch_tint_[p] = at(uint32_t(p), 0, 0, 0);
-    return;
-  }
+  patch_emission_tint_.clear();
+  if (albedo) patch_tint_.assign(mesh.triangle_count(), AlbedoTint{});
+  if (emission) patch_emission_tint_.assign(mesh.triangle_count(), Rgb{1.0f});
+  if (!albedo && !emission) return;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangle_count(), 1024), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t p = r.begin(); p < r.end(); ++p) {
-      const Material& m = scene.materials[mesh.material_ids[p]];
-      const MaterialTextures& mt = materials_[mesh.material_ids[p]];
-      if (!mt.textured()) continue;
-      const auto& tri = mesh.triangles[p];
-      auto mean = [&](const Texture* t, const TextureRef* ref) {
-        const UvTransform& xf = ref->transform;
-        return t->triangle_mean(xf.apply(mesh.uvs[tri[0]]), xf.apply(mesh.uvs[tri[1]]), xf.apply(mesh.uvs[tri[2]]),
-                                ref->wrap_u, ref->wrap_v).rgb;
-      };
-      const Rgb kd = mt.kd ? mean(mt.kd, mt.kd_ref) : Rgb{0.0f};
-      const Rgb ks = mt.ks ? mean(mt.ks, mt.ks_ref) : Rgb{0.0f};
-      patch_tint_[p] = tint_of(m, mt, kd, ks);
+      const uint32_t mat = mesh.material_ids[p];
+      const MaterialTextures& mt = materials_[mat];
+      const uint32_t patch = uint32_t(p);
+      if (albedo && mt.textured()) {
+        const Rgb kd = mt.kd ? triangle_mean(patch, *mt.kd, *mt.kd_ref) : Rgb{0.0f};
+        const Rgb ks = mt.ks ? triangle_mean(patch, *mt.ks, *mt.ks_ref) : Rgb{0.0f};
+        patch_tint_[p] = tint_of(scene_->materials[mat], mt, kd, ks);
+      }
+      if (emission && mt.Le) patch_emission_tint_[p] = triangle_mean(patch, *mt.Le, *mt.Le_ref) * mt.Le_inv_mean;
     }
   });
 }
@@ -86,6 +91,22 @@ Vec2 SurfaceTextures::uv(uint32_t patch, float b1, float b2) const {
   if (!mesh.has_uvs()) return {};
   const auto& tri = mesh.triangles[patch];
   return mesh.uvs[tri[0]] * (1 - b1 - b2) + mesh.uvs[tri[1]] * b1 + mesh.uvs[tri[2]] * b2;
+}
+
+Rgb SurfaceTextures::texel(uint32_t patch, float b1, float b2, float distance, const Texture& t,
+                           const TextureRef& ref) const {
+  const float width = std::max(0.0f, distance) * spread_;  // the footprint's side in world units
+  const float texels = width * texels_per_length(patch, t, ref);
+  return t.sample(ref.transform.apply(uv(patch, b1, b2)), Texture::lod_of_footprint(texels), ref.wrap_u, ref.wrap_v).rgb;
+}
+
+Rgb SurfaceTextures::triangle_mean(uint32_t patch, const Texture& t, const TextureRef& ref) const {
+  const TriangleMesh& mesh = scene_->mesh;
+  if (!mesh.has_uvs()) return texel(patch, 0, 0, 0, t, ref);  // every point at (0, 0): the texel there
+  const auto& tri = mesh.triangles[patch];
+  const UvTransform& xf = ref.transform;
+  return t.triangle_mean(xf.apply(mesh.uvs[tri[0]]), xf.apply(mesh.uvs[tri[1]]), xf.apply(mesh.uvs[tri[2]]), ref.wrap_u,
+                         ref.wrap_v).rgb;
 }
 
 float SurfaceTextures::texels_per_length(uint32_t patch, const Texture& t, const TextureRef& ref) const {
@@ -118,14 +139,15 @@ AlbedoTint SurfaceTextures::at(uint32_t patch, float b1, float b2, float distanc
   const uint32_t mat = scene_->mesh.material_ids[patch];
   const MaterialTextures& mt = materials_[mat];
   if (!mt.textured()) return {};
-  const Vec2 p = uv(patch, b1, b2);
-  const float width = std::max(0.0f, distance) * spread_;  // the footprint's side in world units
-  auto texel = [&](const Texture* t, const TextureRef* ref) {
-    const float texels = width * texels_per_length(patch, *t, *ref);
-    return t->sample(ref->transform.apply(p), Texture::lod_of_footprint(texels), ref->wrap_u, ref->wrap_v).rgb;
-  };
-  return tint_of(scene_->materials[mat], mt, mt.kd ? texel(mt.kd, mt.kd_ref) : Rgb{0.0f},
-                 mt.ks ? texel(mt.ks, mt.ks_ref) : Rgb{0.0f});
+  return tint_of(scene_->materials[mat], mt, mt.kd ? texel(patch, b1, b2, distance, *mt.kd, *mt.kd_ref) : Rgb{0.0f},
+                 mt.ks ? texel(patch, b1, b2, distance, *mt.ks, *mt.ks_ref) : Rgb{0.0f});
+}
+
+Rgb SurfaceTextures::emission_tint(uint32_t patch, float b1, float b2) const {
+  if (patch_emission_tint_.empty()) return Rgb{1.0f};
+  const MaterialTextures& mt = materials_[scene_->mesh.material_ids[patch]];
+  if (!mt.Le) return Rgb{1.0f};
+  return texel(patch, b1, b2, 0.0f, *mt.Le, *mt.Le_ref) * mt.Le_inv_mean;
 }
 
 Rgb SurfaceTextures::albedo_ratio(uint32_t patch, float b1, float b2, float distance) const {
@@ -167,6 +189,8 @@ bool SurfaceTextures::keeps(uint32_t prim, float b1, float b2) const {
   return a >= m.alpha_cutoff;
 }
 
-size_t SurfaceTextures::memory_bytes() const { return capacity_bytes(patch_tint_) + capacity_bytes(materials_); }
+size_t SurfaceTextures::memory_bytes() const {
+  return capacity_bytes(patch_tint_) + capacity_bytes(patch_emission_tint_) + capacity_bytes(materials_);
+}
 
 }  // namespace metrolux

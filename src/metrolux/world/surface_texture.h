@@ -32,6 +32,8 @@ class SurfaceTextures final : public HitFilter {
 
   // True if some material has a kd or ks texture (otherwise every tint is 1).
   bool textured() const { return !patch_tint_.empty(); }
+  // True if some material has an emission texture (Le_map; otherwise every emission tint is 1).
+  bool emission_textured() const { return !patch_emission_tint_.empty(); }
   // True if some material is cut out by an alpha mask.
   bool any_cut_out() const { return any_cut_out_; }
 
@@ -47,6 +49,20 @@ class SurfaceTextures final : public HitFilter {
   // normal incidence): the factor the final gather applies to the patch's reflected light at a
   // point (exact for a diffuse patch lit uniformly). 1 where untextured or rho(patch) is 0.
   Rgb albedo_ratio(uint32_t patch, float b1, float b2, float distance) const;
+
+  // Emission at a point (docs/DESIGN.md §2.5): the multiplier of the material's Le at
+  // barycentrics (b1, b2) of `patch`, texel(Le_map) / mean(Le_map) per channel (Le is the
+  // texture's mean times its factor, as kd is); 1 for a material without an emission texture.
+  // Read bilinearly at full resolution whatever the ray (as pbrt's area lights do), so the light
+  // sampler and a ray that happens to meet the emitter see the same Le(point) and MIS combines
+  // estimates of one function.
+  Rgb emission_tint(uint32_t patch, float b1, float b2) const;
+  // The same integrated over the patch (Texture::triangle_mean of its UV triangle, divided by
+  // the mean): the patch's own emission in the solver and the light sampler's power. 1 for a
+  // patch without an emission texture.
+  Rgb patch_emission_tint(uint32_t patch) const {
+    return patch_emission_tint_.empty() ? Rgb{1.0f} : patch_emission_tint_[patch];
+  }
 
   void set_spread(float radians) { spread_ = radians > 0 && radians < 1 ? radians : kDefaultSpread; }
   float spread() const { return spread_; }
@@ -67,14 +83,22 @@ class SurfaceTextures final : public HitFilter {
     const Texture* kd = nullptr;
     const Texture* ks = nullptr;
     const Texture* alpha = nullptr;
+    const Texture* Le = nullptr;
     const TextureRef* kd_ref = nullptr;
+    const TextureRef* Le_ref = nullptr;
     const TextureRef* ks_ref = nullptr;
     const TextureRef* alpha_ref = nullptr;
-    Rgb kd_inv_mean{1.0f}, ks_inv_mean{1.0f};
+    Rgb kd_inv_mean{1.0f}, ks_inv_mean{1.0f}, Le_inv_mean{1.0f};
     bool textured() const { return kd || ks; }
   };
   Vec2 uv(uint32_t patch, float b1, float b2) const;
+  // Texture t (through ref's transform and wrap) at a point of `patch`, its mip level from a
+  // footprint of distance * spread; and t's mean over the patch's UV triangle.
+  Rgb texel(uint32_t patch, float b1, float b2, float distance, const Texture& t, const TextureRef& ref) const;
+  Rgb triangle_mean(uint32_t patch, const Texture& t, const TextureRef& ref) const;
   // Level-0 texels per unit of world length along the surface, for a texture of w x h texels.
+  // Fills patch_tint_ (albedo) and patch_emission_tint_ (emission), each only if asked.
+  void build_patch_tints(bool albedo, bool emission);
   float texels_per_length(uint32_t patch, const Texture& t, const TextureRef& ref) const;
   // The tint from texel values (kd_texel, ks_texel: the textures' colours, or the means), capped.
   AlbedoTint tint_of(const Material& m, const MaterialTextures& mt, Rgb kd_texel, Rgb ks_texel) const;
@@ -82,6 +106,7 @@ class SurfaceTextures final : public HitFilter {
   const Scene* scene_ = nullptr;
   std::vector<MaterialTextures> materials_;
   std::vector<AlbedoTint> patch_tint_;  // per patch; empty if nothing is textured
+  std::vector<Rgb> patch_emission_tint_;  // per patch; empty if no emission is textured
   bool any_cut_out_ = false;
   float spread_ = kDefaultSpread;
 };

@@ -97,13 +97,14 @@ class World {
     const Rgb own = own_emission(patch, front);
     return point_direct_.empty() ? own : own + point_direct_[side_index(patch, front)];
   }
-  // The part of emission() that the side emits itself (material Le, the sky's), without the
+  // The part of emission() that the side emits itself (material Le times its emission
+  // texture's mean over the patch, SurfaceTextures::patch_emission_tint; the sky's), without the
   // lamps' light it reflects: what the solver's transfers carry as emitted (the rest as
   // reflected, so that it counts as indirect light where it lands, docs/DESIGN.md §2.7).
   Rgb own_emission(size_t patch, bool front) const {
     const Material& m = material(patch);
     if (!m.emits_from(front)) return Rgb{0.0f};
-    return is_sky(patch) ? sky_emission(patch) : m.Le;
+    return is_sky(patch) ? sky_emission(patch) : m.Le * textures_.patch_emission_tint(uint32_t(patch));
   }
   // The point and spot lights (scene/point_light.h).
   const std::vector<PointLight>& point_lights() const { return scene_.point_lights; }
