@@ -1,7 +1,8 @@
 // The same metrolux under mpirun (docs/DESIGN.md §13, util/cluster.h): 2 and 3 ranks of one
 // thread on this machine (--oversubscribe) give the same image bits as one process, for the path
 // tracer, the image pass and both solver methods; rank 0 alone writes; a failing rank ends the
-// job with its rank and cause and leaves no output. Skipped (with a message) where CMake found no
+// job with its rank and cause and leaves no output, and so does a rank killed mid-solve (no rank
+// waits for it forever). Skipped (with a message) where CMake found no
 // MPI launcher.
 #include "run_cli.h"
 
@@ -143,6 +144,27 @@ TEST(ClusterRun, SigusrToMpirunStopsEveryRankAndWritesWhatIsDone) {
   EXPECT_TRUE(j["interrupted"].get<bool>());
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().filename().string()[0] == '.') ADD_FAILURE() << "left behind: " << e.path();
+}
+
+
+TEST(ClusterRun, ARankKilledMidSolveEndsTheJobAndWritesNothing) {
+  REQUIRE_MPI();
+  const auto dir = test::temp_dir_for_test();
+  const std::string out = (dir / "out.exr").string();
+  // Rank 1 is a shell that starts metrolux (which joins the job as rank 1: it inherits the
+  // launcher's environment), kills it with SIGKILL two seconds into a 60-second solve and exits
+  // with its status, as a node that crashes or runs out of memory would.
+  std::string render = test::metrolux_binary();
+  for (const char* s : {"render", "cornell", "--threads", "1", "--time", "60", "--width", "40", "--height", "32", "-o"})
+    render += std::string(" ") + s;
+  render += " " + out;
+  const std::vector<std::string> a = {"--oversubscribe", "-np", "1", "/bin/sh", "-c", "exec " + render, ":", "-np",
+                                      "1", "/bin/sh", "-c", render + " & p=$!; sleep 2; kill -9 $p; wait $p; exit $?"};
+  const auto r = test::run_program_signals(mpiexec(), a, {}, 120);
+  EXPECT_LT(r.seconds, 50) << r.err;  // rank 0 does not wait for the dead rank until --time
+  EXPECT_NE(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const auto& e : std::filesystem::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << e.path();
 }
 
 }  // namespace
