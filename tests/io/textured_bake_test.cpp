@@ -166,5 +166,58 @@ TEST(TexturedBake, UntexturedOptionKeepsVertexColours) {
   EXPECT_EQ(bake.groups[0].positions.size(), 12u);  // welded at the seam without textures
 }
 
+
+// A cut-out textured material (an alpha map of its own, mask mode, cutoff 0.4): the glb's texture
+// is RGBA with the coverage at each texel centre as its alpha (linear, 8 bits), the material's
+// alphaMode is MASK with that cutoff; a BLEND material with a constant alpha keeps RGB texels and
+// puts the alpha in baseColorFactor.
+TEST(TexturedBake, AlphaMaskIsBakedIntoTheTexture) {
+  for (const AlphaMode mode : {AlphaMode::mask, AlphaMode::blend}) {
+    Scene scene = textured_plane(random_grey(8 * 4, 6), 8, 4);
+    Material& m = scene.materials[0];
+    m.alpha_mode = mode;
+    m.alpha_cutoff = 0.4f;
+    std::vector<float> coverage(8 * 4);
+    if (mode == AlphaMode::mask) {  // 2 x 1 alpha texels: 0.2 left, 0.9 right (clamped)
+      m.alpha_map.id = scene.textures.get_or_add("alpha", [&] { return Texture("alpha.png", 2, 1, 4, {0, 0, 0, 0.2f, 0, 0, 0, 0.9f}); });
+      m.alpha_map.wrap_u = m.alpha_map.wrap_v = Wrap::clamp;
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x)  // texel centre u = (x + 0.5) / 8; ramp between u = 1/4 and 3/4
+          coverage[size_t(y * 8 + x)] = 0.2f + 0.7f * std::clamp(((x + 0.5f) / 8 - 0.25f) / 0.5f, 0.0f, 1.0f);
+    } else {
+      m.alpha = 0.6f;
+    }
+    World world(std::move(scene));
+    SolverOptions so;
+    so.rays = 50000;
+    const BakeMesh bake = make_bake_mesh(solve(world, so));
+    const std::filesystem::path file = std::filesystem::temp_directory_path() / "metrolux_alpha_bake_test.glb";
+    write_bake(bake, file.string());
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, file.string())) << err;
+    std::filesystem::remove(file);
+    ASSERT_EQ(model.images.size(), 1u);
+    const tinygltf::Image& image = model.images[0];
+    const tinygltf::Material* mat = nullptr;
+    for (const auto& x : model.materials)
+      if (x.name == "textured") mat = &x;
+    ASSERT_NE(mat, nullptr);
+    if (mode == AlphaMode::mask) {
+      EXPECT_EQ(mat->alphaMode, "MASK");
+      EXPECT_NEAR(mat->alphaCutoff, 0.4, 1e-6);
+      EXPECT_NEAR(mat->pbrMetallicRoughness.baseColorFactor[3], 1.0, 1e-6);
+      ASSERT_EQ(image.component, 4);
+      for (size_t i = 0; i < coverage.size(); ++i)
+        EXPECT_NEAR(image.image[i * 4 + 3] / 255.0, coverage[i], 0.6 / 255) << "texel " << i;
+    } else {
+      EXPECT_EQ(mat->alphaMode, "BLEND");
+      EXPECT_NEAR(mat->pbrMetallicRoughness.baseColorFactor[3], 0.6, 1e-6);
+      EXPECT_TRUE(image.component == 3 || (image.component == 4 && image.image[3] == 255));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace metrolux

@@ -16,6 +16,9 @@ namespace metrolux {
 std::string encode_exr(const Image& image, const ImageMetadata& metadata = {}, const std::vector<ImageLayer>& layers = {});
 std::string encode_pfm(const Image& image);                    // "PF", scale -1, rows bottom-up
 std::string encode_png(const Image& image, const PngOptions& options);
+// The same with an alpha channel: alpha[i] (linear coverage, clamped to [0, 1]) for pixel i,
+// stored as 8-bit linear alpha (PNG's alpha is never sRGB-encoded); alpha.size() == pixel count.
+std::string encode_png_with_alpha(const Image& image, const std::vector<float>& alpha, const PngOptions& options);
 void write_exr(const Image& image, const std::string& path, const ImageMetadata& metadata = {},
                const std::vector<ImageLayer>& layers = {});
 Image read_exr(const std::string& path);                      // R, G, B (or Y) as float

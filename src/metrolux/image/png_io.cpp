@@ -34,24 +34,34 @@ float decode_srgb8(uint8_t code) {
   return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
 }
 
-std::string encode_png(const Image& image, const PngOptions& options) {
-  std::vector<uint8_t> bytes(image.pixels.size() * 3);
+namespace {
+// 8-bit samples (sRGB colour, linear alpha if `alpha`), PNG-encoded in memory.
+std::string encode_png_samples(const Image& image, const std::vector<float>* alpha, const PngOptions& options) {
+  const int channels = alpha ? 4 : 3;
+  if (alpha && alpha->size() != image.pixels.size())
+    fail("cannot encode PNG: {} alpha values for {} pixels", alpha->size(), image.pixels.size());
+  std::vector<uint8_t> bytes(image.pixels.size() * size_t(channels));
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     Rgb c = apply_exposure_tonemap(image.pixels[i], options);
-    for (int k = 0; k < 3; ++k) bytes[i * 3 + k] = encode_srgb8(c[k]);
+    for (int k = 0; k < 3; ++k) bytes[i * size_t(channels) + size_t(k)] = encode_srgb8(c[k]);
+    if (alpha) {
+      const float a = std::isfinite((*alpha)[i]) ? std::clamp((*alpha)[i], 0.0f, 1.0f) : 0.0f;
+      bytes[i * 4 + 3] = static_cast<uint8_t>(std::lround(a * 255.0f));
+    }
   }
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
-  png.format = PNG_FORMAT_RGB;  // 8-bit sRGB-encoded samples, written as given
+  png.format = alpha ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;  // 8-bit samples, written as given
   png_alloc_size_t size = 0;
   std::string out;
+  const png_int_32 stride = channels * image.width;
   // First call: the size needed; second: the encoding.
-  bool ok = png_image_write_to_memory(&png, nullptr, &size, 0, bytes.data(), 3 * image.width, nullptr);
+  bool ok = png_image_write_to_memory(&png, nullptr, &size, 0, bytes.data(), stride, nullptr);
   if (ok) {
     out.resize(size);
-    ok = png_image_write_to_memory(&png, out.data(), &size, 0, bytes.data(), 3 * image.width, nullptr);
+    ok = png_image_write_to_memory(&png, out.data(), &size, 0, bytes.data(), stride, nullptr);
     out.resize(size);
   }
   if (!ok) {
@@ -60,6 +70,15 @@ std::string encode_png(const Image& image, const PngOptions& options) {
     fail("cannot encode PNG: {}", message);
   }
   return out;
+}
+}  // namespace
+
+std::string encode_png(const Image& image, const PngOptions& options) {
+  return encode_png_samples(image, nullptr, options);
+}
+
+std::string encode_png_with_alpha(const Image& image, const std::vector<float>& alpha, const PngOptions& options) {
+  return encode_png_samples(image, &alpha, options);
 }
 
 void write_png(const Image& image, const std::string& path, const PngOptions& options) {

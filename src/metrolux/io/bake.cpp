@@ -3,6 +3,7 @@
 #include "metrolux/util/atomic_file.h"
 #include "metrolux/image/formats.h"  // encode_srgb8
 #include "metrolux/util/error.h"
+#include "metrolux/util/log.h"
 #include "metrolux/util/path.h"
 #include "metrolux/util/version.h"
 
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <sstream>
 #include <map>
+#include <tuple>
 #include <unordered_map>
 
 namespace metrolux {
@@ -53,12 +55,37 @@ size_t BakeMesh::triangle_count() const {
 
 namespace {
 
-// Level 0 of a texture as an 8-bit sRGB PNG (linear texels clamped to [0, 1]).
-std::string texture_png(const Texture& t) {
+// Level 0 of a texture as an 8-bit sRGB PNG (linear texels clamped to [0, 1]); with the
+// coverage `alpha` per texel as its alpha channel if it is not empty.
+std::string texture_png(const Texture& t, const std::vector<float>& alpha) {
   Image image(t.width(), t.height());
   for (int y = 0; y < t.height(); ++y)
     for (int x = 0; x < t.width(); ++x) image.at(x, y) = t.texel(0, x, y, Wrap::clamp, Wrap::clamp).rgb;
-  return encode_png(image, PngOptions{});
+  return alpha.empty() ? encode_png(image, PngOptions{}) : encode_png_with_alpha(image, alpha, PngOptions{});
+}
+
+// The coverage of cut-out material m at each texel centre of its kd texture t (the alpha map's
+// alpha channel, or its red channel, times Material::alpha); empty if m is not cut out or has no
+// alpha map (then its coverage is the constant m.alpha), or if the alpha map's UV transform is
+// not the kd map's (the bake then stays opaque, with a warning).
+std::vector<float> texel_coverage(const Material& m, const Texture& t, const TextureSet& textures) {
+  if (!m.is_cut_out() || !m.alpha_map.valid() || size_t(m.alpha_map.id) >= textures.size()) return {};
+  const TextureRef& ref = m.alpha_map;
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c)
+      if (ref.transform.m[r][c] != m.kd_map.transform.m[r][c]) {
+        log::warn("bake: material '{}': its alpha map's UV transform is not its base colour's; baked opaque", m.name);
+        return {};
+      }
+  const Texture& a = textures[ref.id];
+  std::vector<float> alpha(size_t(t.width()) * size_t(t.height()));
+  for (int y = 0; y < t.height(); ++y)
+    for (int x = 0; x < t.width(); ++x) {
+      const Vec2 uv{(float(x) + 0.5f) / float(t.width()), (float(y) + 0.5f) / float(t.height())};
+      const Rgba v = a.sample(uv, 0.0f, ref.wrap_u, ref.wrap_v);
+      alpha[size_t(y) * size_t(t.width()) + size_t(x)] = m.alpha * (a.has_alpha() ? v.a : v.rgb.r);
+    }
+  return alpha;
 }
 
 // The light of the textured groups' sides, smoothed to the smooth vertices (empty where no
@@ -77,7 +104,8 @@ TexturedLight textured_light(const TriangleMesh& mesh, const std::vector<Materia
                              BakeMesh& out) {
   TexturedLight light;
   if (!options.textures || !mesh.has_uvs()) return light;
-  std::map<std::pair<int32_t, std::array<float, 6>>, int> texture_of;  // (id, transform) -> index
+  // (kd texture, alpha texture or -1, transform) -> index
+  std::map<std::tuple<int32_t, int32_t, std::array<float, 6>>, int> texture_of;
   bool any = false;
   for (BakeGroup& g : out.groups) {
     const Material& m = materials[g.material_id];
@@ -86,12 +114,19 @@ TexturedLight textured_light(const TriangleMesh& mesh, const std::vector<Materia
     const TextureRef& ref = m.kd_map;
     const std::array<float, 6> xf = {ref.transform.m[0][0], ref.transform.m[0][1], ref.transform.m[0][2],
                                      ref.transform.m[1][0], ref.transform.m[1][1], ref.transform.m[1][2]};
-    auto [it, added] = texture_of.try_emplace({ref.id, xf}, int(out.textures.size()));
+    const std::vector<float> coverage = texel_coverage(m, t, *options.textures);
+    const int32_t alpha_id = coverage.empty() ? -1 : m.alpha_map.id;
+    auto [it, added] = texture_of.try_emplace({ref.id, alpha_id, xf}, int(out.textures.size()));
     if (added) {
-      out.textures.push_back({t.name(), texture_png(t), ref.wrap_u, ref.wrap_v});
+      out.textures.push_back({t.name(), texture_png(t, coverage), ref.wrap_u, ref.wrap_v});
       light.transform.push_back(ref.transform);
     }
     g.texture = it->second;
+    if (m.is_cut_out() && (!coverage.empty() || !m.alpha_map.valid())) {
+      g.alpha_mode = m.alpha_mode;
+      g.alpha_cutoff = m.alpha_cutoff;
+      g.alpha_factor = coverage.empty() ? m.alpha : 1.0f;
+    }
     const Rgb mean = t.mean().rgb;
     for (int c = 0; c < 3; ++c) g.base_color_factor[c] = mean[c] > 0 ? std::clamp(m.kd[c] / mean[c], 0.0f, 1.0f) : 0.0f;
     any = true;
@@ -399,8 +434,14 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
     material.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
     if (g.texture >= 0) {
       material.pbrMetallicRoughness.baseColorFactor = {g.base_color_factor.r, g.base_color_factor.g,
-                                                       g.base_color_factor.b, 1.0};
+                                                       g.base_color_factor.b, g.alpha_factor};
       material.pbrMetallicRoughness.baseColorTexture.index = gltf_texture_index[size_t(g.texture)];
+      if (g.alpha_mode == AlphaMode::mask) {
+        material.alphaMode = "MASK";
+        material.alphaCutoff = g.alpha_cutoff;
+      } else if (g.alpha_mode == AlphaMode::blend) {
+        material.alphaMode = "BLEND";
+      }
     }
     model.materials.push_back(material);
     primitive.material = static_cast<int>(model.materials.size() - 1);

@@ -94,7 +94,8 @@ struct BakeOptions {
 // The image of a textured group's base colour: level 0 of the material's kd_map.
 struct BakeTexture {
   std::string name;  // the texture's name (its file)
-  std::string png;   // 8-bit sRGB PNG of its linear texels (clamped to [0, 1])
+  std::string png;   // 8-bit sRGB PNG of its linear texels (clamped to [0, 1]); RGBA with the
+                     // material's coverage (alpha map sampled at each texel) if it is cut out
   Wrap wrap_u = Wrap::repeat, wrap_v = Wrap::repeat;
 };
 
@@ -109,6 +110,12 @@ struct BakeGroup {
   // Textured groups only (texture >= 0), one per vertex like the above:
   int texture = -1;              // index into BakeMesh::textures; -1: vertex-coloured
   Rgb base_color_factor{1.0f};   // kd / mean(texture), in [0, 1]
+  // A cut-out material's alpha (docs/DESIGN.md §8.8): its mode and cutoff, and the constant
+  // coverage (Material::alpha) where the texture carries none; the coverage texels are the
+  // texture's PNG alpha. opaque for every other group.
+  AlphaMode alpha_mode = AlphaMode::opaque;
+  float alpha_cutoff = 0.5f;
+  float alpha_factor = 1.0f;
   std::vector<Vec2> uvs;         // TEXCOORD_0: the mesh's UV with the texture's transform applied
   std::vector<Rgb> light;        // Ld / rho_patch + Le, >= 0, unscaled (COLOR_0 = min(1, light * scale))
 };
