@@ -300,7 +300,7 @@ TEST_F(HostileInputs, SigtermWhileLoadingEndsTheProcessPromptly) {
   double signalled = 0;
   const CliResult r = test::run_metrolux_signals(
       {"render", path, "--sky", "1", "--patches", "2000", "-o", out, "--spp", "1", "--width", "32", "--height", "32"},
-      {{0.1, SIGTERM, "", ""}}, 120, &signalled);
+      {{0.3, SIGTERM, "", ""}}, 120, &signalled);  // after start-up (0.1-0.2 s under load), inside loading
   EXPECT_EQ(r.signal, SIGTERM) << r.err;
   EXPECT_LT(r.seconds - signalled, 2.0) << r.err;
   EXPECT_NE(r.err.find("interrupted while loading"), std::string::npos) << r.err;
@@ -308,7 +308,8 @@ TEST_F(HostileInputs, SigtermWhileLoadingEndsTheProcessPromptly) {
 }
 
 // While a LoadingPhase is alive the first SIGTERM ends the process by that signal (nothing is
-// done that could be written); outside one it only sets the interrupt flag.
+// done that could be written); outside one it only sets the interrupt flag, and a LoadingPhase
+// that starts after it ends the process then.
 TEST(LoadingPhase, FirstSignalWhileLoadingEndsTheProcess) {
   const pid_t child = fork();
   if (child == 0) {
@@ -329,6 +330,18 @@ TEST(LoadingPhase, FirstSignalWhileLoadingEndsTheProcess) {
   }
   ASSERT_EQ(waitpid(after, &status, 0), after);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << status;
+
+  // A signal between two loading steps sets the flag; the next LoadingPhase ends the process.
+  const pid_t between = fork();
+  if (between == 0) {
+    install_interrupt_handler();
+    raise(SIGTERM);
+    if (!interrupt_requested()) _exit(4);
+    const LoadingPhase next;
+    _exit(5);  // not reached
+  }
+  ASSERT_EQ(waitpid(between, &status, 0), between);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
 }
 
 }  // namespace

@@ -127,9 +127,9 @@ int run_render(const RenderArgs& a) {
   {
     const LoadingPhase loading;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
     scene = load_scene(a.scene);
+    refuse_inputs_as_outputs(a);
+    apply_light_options(scene, a.sky, a.lights);
   }
-  refuse_inputs_as_outputs(a);
-  apply_light_options(scene, a.sky, a.lights);
   const double load_seconds = seconds_since(t0);
 
   // --- Settings, camera, world, solve, image (cli/render_run.h) -------------------------------

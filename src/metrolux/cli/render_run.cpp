@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace metrolux::cli {
 namespace {
@@ -746,9 +747,12 @@ RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::ti
   result.record.timings.load = load_seconds;
   std::atomic<bool> never{false};
   std::atomic<bool>& cancel = a.cancel ? *a.cancel : never;
+  std::optional<LoadingPhase> planning;  // nothing to write yet (the camera's framing casts rays)
+  planning.emplace();
   RunPlan plan = plan_run(a, scene, start);
   apply_sky_settings(scene, plan.e);  // --sun, --sky-rotate, --sky-scale (cli/light_options.h)
   check_scene_lighting(scene);
+  planning.reset();
   result.camera = plan.camera;
   if (a.dry_run) {
     const RunSettings& e = plan.e;

@@ -23,6 +23,18 @@ constexpr size_t kPathMax = 4096;
 char g_paths[kSlots][kPathMax];
 std::atomic<int> g_slot_state[kSlots];
 
+// Removes the temporary files (unlink is async-signal-safe), then the signal's default action.
+void end_by_signal(int sig) {
+  for (int i = 0; i < kSlots; ++i)
+    if (g_slot_state[i].load() == 2) unlink(g_paths[i]);
+  struct sigaction dfl;
+  std::memset(&dfl, 0, sizeof dfl);
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigaction(sig, &dfl, nullptr);
+  raise(sig);
+}
+
 extern "C" void on_signal(int sig) {
   const bool first = !g_interrupted.exchange(true);
   if (first && g_loading.load() > 0) {
@@ -39,15 +51,7 @@ extern "C" void on_signal(int sig) {
     (void)ignored;
     return;
   }
-  // Second signal: remove temporary files (unlink is async-signal-safe), then the default action.
-  for (int i = 0; i < kSlots; ++i)
-    if (g_slot_state[i].load() == 2) unlink(g_paths[i]);
-  struct sigaction dfl;
-  std::memset(&dfl, 0, sizeof dfl);
-  dfl.sa_handler = SIG_DFL;
-  sigemptyset(&dfl.sa_mask);
-  sigaction(sig, &dfl, nullptr);
-  raise(sig);
+  end_by_signal(sig);  // the second signal (or the first while loading)
 }
 }  // namespace
 
@@ -85,7 +89,17 @@ void reset_interrupt_flag() {
   g_signal = 0;
 }
 
-LoadingPhase::LoadingPhase() { g_loading.fetch_add(1); }
+LoadingPhase::LoadingPhase() {
+  g_loading.fetch_add(1);
+  // A signal that came between two loading steps (it only set the flag): nothing is done yet,
+  // so it ends the process now, as it would have inside one.
+  if (const int sig = g_signal.load(); g_installed && sig != 0) {
+    static const char message[] = "\nmetrolux: interrupted while loading: stopping\n";
+    ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
+    (void)ignored;
+    end_by_signal(sig);
+  }
+}
 LoadingPhase::~LoadingPhase() { g_loading.fetch_sub(1); }
 
 int register_temp_file(const char* path) {

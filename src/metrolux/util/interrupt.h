@@ -27,7 +27,8 @@ void reset_interrupt_flag();
 // While a LoadingPhase is alive (the command is reading its inputs: nothing is done yet that
 // could be written), the first SIGINT/SIGTERM already ends the process as a second one does
 // (temporary files removed, default action re-raised), instead of setting the flag that only
-// the solver and the image passes look at. Nestable; thread-safe.
+// the solver and the image passes look at. A LoadingPhase that starts after a signal has set the
+// flag (it came between two loading steps) ends the process the same way. Nestable; thread-safe.
 class LoadingPhase {
  public:
   LoadingPhase();
