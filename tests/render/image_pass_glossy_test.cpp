@@ -39,9 +39,9 @@ Camera floor_camera(int w, int h) {
 void set_floor_representative(RadianceState& state, const World& world, Vec3 w_world, float C_ind) {
   for (size_t p = 0; p < world.patch_count(); ++p) {
     if (!world.material(p).is_glossy()) continue;
-    GlossySide& s = state.glossy(side_index(p, true));
-    s.rep_ind = {Rgb{1.0f, 0.8f, 0.6f}, normalize(w_world), 1.0f};
-    s.C_ind = C_ind;
+    const size_t side = side_index(p, true);
+    state.glossy(side).rep_ind = {Rgb{1.0f, 0.8f, 0.6f}, normalize(w_world), 1.0f};
+    state.set_C(side, state.C(side, false), C_ind);
   }
 }
 
@@ -84,7 +84,10 @@ TEST(ImagePassGlossy, EvaluatesTheSnapshotsPerPixel) {
   per_patch.on_iteration(state, is);
   const float C_final = 0.25f;  // C_ind of the final state scales the snapshot's shape
   for (size_t p = 0; p < world.patch_count(); ++p)
-    if (world.material(p).is_glossy()) state.glossy(side_index(p, true)).C_ind = C_final;
+    if (world.material(p).is_glossy()) {
+      const size_t side = side_index(p, true);
+      state.set_C(side, state.C(side, false), C_final);
+    }
   ImagePassStats st;
   const Image g = pass.glossy_image(state, &st);
   const Image gp = per_patch.glossy_image(state);
@@ -253,7 +256,7 @@ TEST(ImagePassGlossy, FallsBackToTheCurrentRepresentativeBeforeAnyIteration) {
   RadianceState state(world);
   set_floor_representative(state, world, {0.0f, 0.8f, 0.6f}, 0.5f);
   // Enough main part that the capped representative (RadianceState::glossy_weight) is not 0.
-  for (size_t s = 0; s < state.side_count(); ++s) state.side(s).Ld_ind = Rgb{1.0f};
+  for (size_t s = 0; s < state.side_count(); ++s) state.set_side(s, SideState{state.side(s).Ld, Rgb{1.0f}});
   ImagePassStats st;
   const Image g = pass.glossy_image(state, &st);
   EXPECT_TRUE(st.glossy_fallback);
@@ -288,7 +291,7 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
   double ld_total = 0;
   for (size_t s = 0; s < state.side_count(); ++s) {
     EXPECT_EQ(luminance(state.side(s).Ld_ind), 0.0f) << "side " << s;
-    EXPECT_EQ(state.glossy(s).C_ind, 0.0f);
+    EXPECT_EQ(state.C(s, true), 0.0f);
     ld_total += luminance(state.side(s).Ld);
   }
   EXPECT_GT(ld_total, 0.0);

@@ -85,7 +85,7 @@ TEST(ImagePassNonNegative, NoNegativeValueOnAnySharedScene) {
       const SideState& st = state.side(s);
       for (int k = 0; k < 3; ++k)
         if (!(st.Ld[k] >= 0) || !(st.Ld_ind[k] >= 0) || !std::isfinite(st.Ld[k])) ++bad_state;
-      if (!(state.glossy(s).C >= 0) || !(state.glossy(s).C_ind >= 0)) ++bad_state;
+      if (!(state.C(s, false) >= 0) || !(state.C(s, true) >= 0)) ++bad_state;
       // Outgoing radiance toward the side's own normal and a grazing direction.
       const Vec3 n = state.side_normal(s);
       const Vec3 t = normalize(Frame(n).to_world(Vec3{0.9f, 0.0f, 0.1f}));

@@ -37,8 +37,10 @@ RadianceState solved_room(const World& world) {
 // Halves Ld on every other slot: the caps (and so R) change there; the representatives stay.
 void halve_every_other_slot(RadianceState& state) {
   for (size_t k = 0; k < state.slot_count(); k += 2) {
-    SideState& st = state.slot_state(k);
+    const size_t s = state.side_of_slot(k);
+    SideState st = state.side(s);
     st.Ld = st.Ld * 0.5f;
+    state.set_side(s, st);
   }
 }
 
@@ -195,7 +197,7 @@ TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {
   const World world = make_world("cornell", 400);
   const RadianceState before(world);
   RadianceState after(world);
-  for (size_t s = 0; s < after.side_count(); ++s) after.side(s).Ld = Rgb{0.05f * static_cast<float>(1 + s % 7)};
+  for (size_t s = 0; s < after.side_count(); ++s) after.set_side(s, SideState{Rgb{0.05f * static_cast<float>(1 + s % 7)}, Rgb{0}});
   const BasicMethod old_mapping(world, before), new_mapping(world, after);
   Rng rng(6, 0);
   int valid = 0, same = 0;

@@ -43,7 +43,7 @@ void expect_mean_of_importance_over_density_is_b(double uniform_share) {
   const World world = make_world("cornell", 300);
   RadianceState state(world);
   for (size_t s = 0; s < state.side_count(); ++s)  // a smooth, non-uniform reflected radiance
-    state.side(s).Ld = Rgb(0.2f + 0.1f * static_cast<float>(s % 7) / 7.0f);
+    state.set_side(s, SideState{Rgb(0.2f + 0.1f * static_cast<float>(s % 7) / 7.0f), Rgb{0}});
   const BasicMethod basic(world, state);
   const ReceiverConnection conn(world, state, basic, 0.0, uniform_share);
   ASSERT_TRUE(conn.can_sample());

@@ -146,9 +146,9 @@ TEST(DepositFold, StateDepositFoldsToTheSumsOfItsStepsDeposits) {
     EXPECT_NEAR(c.side(2).Ld[ch], a.side(2).Ld[ch], 1e-6f * a.side(2).Ld[ch]);
     EXPECT_NEAR(c.side(2).Ld_ind[ch], a.side(2).Ld_ind[ch], 1e-6f * a.side(2).Ld_ind[ch]);
   }
-  EXPECT_GT(a.glossy(2).C, 0.0f);
-  EXPECT_NEAR(c.glossy(2).C, a.glossy(2).C, 1e-6f * a.glossy(2).C);
-  EXPECT_NEAR(c.glossy(2).C_ind, a.glossy(2).C_ind, 1e-6f * a.glossy(2).C_ind);
+  EXPECT_GT(a.C(2, false), 0.0f);
+  EXPECT_NEAR(c.C(2, false), a.C(2, false), 1e-6f * a.C(2, false));
+  EXPECT_NEAR(c.C(2, true), a.C(2, true), 1e-6f * a.C(2, true));
   // The one candidate has the whole value: b * per-unit-b weights + absolute ones.
   EXPECT_NEAR(c.glossy(2).rep.value, (1.175 * b + 0.7) * coalesced.glossy[0].dlum, 1e-5);
 }

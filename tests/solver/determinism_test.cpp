@@ -11,9 +11,9 @@ namespace {
 bool identical(const RadianceState& a, const RadianceState& b) {
   if (a.side_count() != b.side_count()) return false;
   for (size_t s = 0; s < a.side_count(); ++s) {
-    const SideState &x = a.side(s), &y = b.side(s);
+    const SideState x = a.side(s), y = b.side(s);
     const GlossySide &gx = a.glossy(s), &gy = b.glossy(s);
-    if (!(x.Ld == y.Ld) || !(x.Ld_ind == y.Ld_ind) || gx.C != gy.C || gx.C_ind != gy.C_ind ||
+    if (!(x.Ld == y.Ld) || !(x.Ld_ind == y.Ld_ind) || a.C(s, false) != b.C(s, false) || a.C(s, true) != b.C(s, true) ||
         !(gx.rep.E == gy.rep.E) || gx.rep.value != gy.rep.value)
       return false;
   }

@@ -84,8 +84,8 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
   if (fc.start_scale > 0) {
     start.emplace(world);
     for (size_t s = 0; s < start->side_count(); ++s) {
-      start->side(s).Ld = Rgb{float(fc.start_scale * (expected - kLe))};
-      start->side(s).Ld_ind = Rgb{float(fc.start_scale * (expected - kLe - kRho * kLe))};
+      start->set_side(s, SideState{Rgb{float(fc.start_scale * (expected - kLe))},
+                                   Rgb{float(fc.start_scale * (expected - kLe - kRho * kLe))}});
     }
   }
   SeedRuns r = run_seeds(world, o, runs, start ? &*start : nullptr);

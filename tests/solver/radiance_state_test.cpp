@@ -47,11 +47,11 @@ TEST(RadianceState, GlossyPartsAreSeparateAndDiffuseSidesReadZero) {
   RadianceState state(world);
   // Write a distinct C into every glossy side, then read all sides back.
   for (size_t s = 0; s < state.side_count(); ++s)
-    if (state.has_glossy(s)) state.glossy(s).C = static_cast<float>(s + 1);
+    if (state.has_glossy(s)) state.set_C(s, static_cast<float>(s + 1), 0.0f);
   const RadianceState& cs = state;
   for (size_t s = 0; s < cs.side_count(); ++s) {
     const GlossySide& g = cs.glossy(s);
-    EXPECT_EQ(g.C, cs.has_glossy(s) ? static_cast<float>(s + 1) : 0.0f) << "side " << s;
+    EXPECT_EQ(cs.C(s, false), cs.has_glossy(s) ? static_cast<float>(s + 1) : 0.0f) << "side " << s;
     if (!cs.has_glossy(s)) {
       EXPECT_FALSE(g.rep.valid());
     }
@@ -64,7 +64,7 @@ TEST(RadianceState, ADiffuseWorldHasNoGlossyPartsAndItsFigureCountsNone) {
   EXPECT_EQ(state.glossy_side_count(), 0u);
   // Nothing reached yet: the slot index only.
   const double empty = RadianceState::bytes_per_patch(world.patch_count(), 0, 0.0);
-  EXPECT_LT(empty, 2.0 * sizeof(uint32_t) + 1.0);
+  EXPECT_LT(empty, 2.0 * sizeof(uint32_t) + 1.5);
   EXPECT_NEAR(state.bytes_per_patch(), empty, 0.5);
   const World mixed = cornell_with_glossy("red");
   const RadianceState glossy_state(mixed);
@@ -77,7 +77,7 @@ TEST(RadianceState, OnlySidesGivenAValueHaveASlotAndTheFigureCountsThem) {
   state.set_side(3, SideState{});  // a zero value on a side without a slot: none given
   EXPECT_EQ(state.slot_count(), 0u);
   EXPECT_TRUE(is_black(std::as_const(state).side(3).Ld));  // reading does not give one either
-  state.side(5).Ld = Rgb{0.5f};
+  state.set_side(5, SideState{Rgb{0.5f}, Rgb{0}});
   state.set_side(2, SideState{Rgb{0.25f}, Rgb{0.125f}});
   ASSERT_EQ(state.slot_count(), 2u);
   EXPECT_EQ(state.side_of_slot(0), 5u);
@@ -86,10 +86,10 @@ TEST(RadianceState, OnlySidesGivenAValueHaveASlotAndTheFigureCountsThem) {
   EXPECT_FLOAT_EQ(std::as_const(state).side(2).Ld_ind.g, 0.125f);
   const RadianceState copy = state;
   EXPECT_FLOAT_EQ(copy.side(5).Ld.r, 0.5f);
-  for (size_t s = 0; s < state.side_count(); ++s) state.side(s).Ld = Rgb{1.0f};
+  for (size_t s = 0; s < state.side_count(); ++s) state.set_side(s, SideState{Rgb{1.0f}, Rgb{0}});
   EXPECT_EQ(state.slot_count(), state.side_count());
   // Every side reached: the figure for 2 sides per patch, up to the last chunk's rounding (1/64).
-  const double full = RadianceState::bytes_per_patch(world.patch_count(), 0, 2.0);
+  const double full = RadianceState::bytes_per_patch(world.patch_count(), 0, 2.0, /*scaled=*/false);
   EXPECT_GE(state.bytes_per_patch(), full - 0.5);
   EXPECT_LE(state.bytes_per_patch(), full * (1 + 1.0 / 32));
 }

@@ -183,7 +183,7 @@ Rgb ImagePass::glossy_term(const RadianceState& state, size_t side, Vec3 w_eye, 
   // Stratified over the pixel's camera samples: consecutive samples take consecutive slots from
   // a random start (the pixel's key), so each slot is equally likely for every sample.
   const size_t j = static_cast<size_t>((seq.index + seq.key) % m);
-  const Rgb v = state.shape(snapshots_[row * m + j], side, w) * state.glossy(side).C_ind;
+  const Rgb v = state.shape(snapshots_[row * m + j], side, w) * state.C(side, true);
   return is_finite(v) ? v : Rgb{0.0f};
 }
 

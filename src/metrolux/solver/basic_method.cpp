@@ -34,14 +34,6 @@ BasicMethod::BasicMethod(const World& world, const RadianceState& state, size_t 
   rebuild();
 }
 
-namespace {
-// The side's power pi A_open Lum(M) (the buried part shoots nothing, open_area.h); 0 if not finite.
-double side_power(double main_exitance, float open_area) {
-  const double power = open_area * main_exitance;
-  return std::isfinite(power) ? power : 0.0;
-}
-}  // namespace
-
 BasicMethod::GlossySource BasicMethod::compute_glossy_source(size_t s, double main) const {
   GlossySource gs;
   const Brdfs& brdfs = world_.brdfs();
@@ -59,42 +51,53 @@ BasicMethod::GlossySource BasicMethod::compute_glossy_source(size_t s, double ma
 }
 
 
+SourceDistribution::Columns BasicMethod::source_columns(size_t s) const {
+  const double open = world_.open_area_of(s);
+  const std::array<double, 2> l = state_.luminance_sums(s);
+  const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+  return {column(open * luminance(state_.emitted(s))), column(open * l[0]), column(open * l[1])};
+}
+
+void BasicMethod::build_all() {
+  cdf_.reset(state_.side_count());
+  // A side's power is non-zero only if it emits or has a slot (a side without one has Ld = 0).
+  for (uint32_t s : emitting_sides_) cdf_.set_columns(s, source_columns(s));
+  for (size_t k = 0; k < state_.slot_count(); ++k) {
+    const size_t s = state_.side_of_slot(k);
+    cdf_.set_columns(s, source_columns(s));
+  }
+  cdf_.rebuild();
+  built_ = true;
+}
+
 void BasicMethod::rebuild() {
-  constexpr size_t kGrain = 4096;  // sides or slots per task
-  const size_t sides = state_.side_count(), slots = state_.slot_count();
-  const std::span<double> w = cdf_.begin_build(sides);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides, kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
-  });
-  // A side's power pi A_open Lum(Le + Ld) and its lobe probability are non-zero only if it emits
-  // or has a slot (a side without one has Ld = 0 and no representative). The glossy sources are
-  // frozen only while there are no more glossy slots than rays to read them.
+  if (!built_ || (state_.epoch() != epoch_ && state_.epoch() != epoch_ + 1)) {
+    if (getenv("MLX_DEBUG")) fprintf(stderr, "basic: full build epoch %lu mine %lu\n", (unsigned long)state_.epoch(), (unsigned long)epoch_);
+    build_all();
+  } else if (state_.epoch() == epoch_ + 1) {
+    if (getenv("MLX_DEBUG")) fprintf(stderr, "basic: incremental %zu changed\n", state_.changed_sides().size());
+    for (uint32_t s : state_.changed_sides()) cdf_.update(s, source_columns(s));
+  }
+  epoch_ = state_.epoch();
+  cdf_.set_coefficients(1.0, state_.factor_b() * state_.factor_inv_n(), state_.factor_inv_n());
+  // The glossy sources are frozen only while there are no more glossy slots than rays to read
+  // them; a side's lobe probability is non-zero only if it emits or has a slot.
   const bool freeze = state_.glossy_side_count() > 0 && state_.glossy_slot_count() <= rays_per_iteration_;
-  if (!freeze)
+  if (!freeze) {
     std::vector<GlossySource>().swap(glossy_sources_);
-  else if (glossy_sources_.size() != state_.glossy_side_count())
+    return;
+  }
+  if (glossy_sources_.size() != state_.glossy_side_count())
     glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
-  // Side s's power, and its frozen glossy source if it has one.
-  const auto compute_side = [&](size_t s, Rgb main_radiance, float open_area) {
-    const double main = main_exitance(main_radiance);
-    w[s] = side_power(main, open_area);
-    if (freeze && state_.has_glossy(s)) glossy_sources_[state_.glossy_index(s)] = compute_glossy_source(s, main);
+  const auto compute = [&](size_t s) {
+    glossy_sources_[state_.glossy_index(s)] = compute_glossy_source(s, main_exitance(state_.main_radiance(s)));
   };
-  // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
-  // same value), in slot order with what it needs of its side kept in the slot (SlotInfo).
-  for (uint32_t s : emitting_sides_) compute_side(s, state_.main_radiance(s), world_.open_area_of(s));
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t k = r.begin(); k != r.end(); ++k) {
-      const SlotInfo& info = state_.slot_info(k);
-      const Rgb Ld = state_.slot_state(k).Ld;
-      if (!info.emits && !(freeze && info.glossy)) {  // the common case, without any per-side lookup
-        w[info.side] = side_power(main_exitance(Ld), info.open_area);
-        continue;
-      }
-      compute_side(info.side, info.emits ? state_.emitted(info.side) + Ld : Ld, info.open_area);
-    }
+  for (uint32_t s : emitting_sides_)
+    if (state_.has_glossy(s)) compute(s);
+  const std::vector<uint32_t>& glossy = state_.glossy_slot_sides();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, glossy.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t j = r.begin(); j != r.end(); ++j) compute(glossy[j]);
   });
-  cdf_.end_build();
 }
 
 BasicMethod BasicMethod::remembered(std::span<const UnitPoint> points) const {
@@ -122,7 +125,7 @@ bool BasicMethod::source_of(double u1, size_t& src, double& u1r, float& pg) cons
   for (const RememberedSource& r : remembered_) {
     if (r.u1 != u1) continue;
     src = r.side;
-    u1r = std::clamp((u1 - r.cdf) / r.pmf, 0.0, std::nextafter(1.0, 0.0));  // as Distribution1D::sample
+    u1r = std::clamp((u1 - r.cdf) / r.pmf, 0.0, std::nextafter(1.0, 0.0));  // as the distribution's sample
     pg = r.p_glossy;
     return true;
   }
@@ -282,7 +285,7 @@ void BasicMethod::prefetch_source(size_t src) const {
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
   __builtin_prefetch(&world_.mesh().material_ids[p]);
-  __builtin_prefetch(&state_.side(src));
+  state_.prefetch_side(src);
   if (state_.has_glossy(src)) {
     const size_t g = state_.glossy_index(src);
     if (!glossy_sources_.empty())
@@ -307,10 +310,14 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (Transfer& t : out) t = Transfer{};
   if (cdf_.empty()) return;
   // 1. The source sides (independent searches of the CDF overlap), their data prefetched.
+  static_assert(kBatch <= SourceDistribution::kMany);
   std::array<uint32_t, kBatch> src;
-  std::array<double, kBatch> u1r;
+  std::array<double, kBatch> u1, u1r;
+  std::array<size_t, kBatch> found;
+  for (size_t i = 0; i < n; ++i) u1[i] = u[i][0];
+  cdf_.sample_many(u1.data(), n, found.data(), u1r.data());  // the walks down the tree together
   for (size_t i = 0; i < n; ++i) {
-    src[i] = static_cast<uint32_t>(cdf_.sample(u[i][0], &u1r[i]));
+    src[i] = static_cast<uint32_t>(found[i]);
     prefetch_source(src[i]);
   }
   // 2. The source triangles' vertices and representatives, now that the triangles and frozen

@@ -5,7 +5,7 @@
 // part of j's outgoing radiance, rescaled u3 and u4 sample it) and, by casting one ray, the
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
-#include "metrolux/math/distribution.h"
+#include "metrolux/math/weight_tree.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
@@ -45,9 +45,14 @@ struct TransferRay {
   Rgb L_emit{0}, L_refl{0};  // L_j(w), split into its emitted and reflected parts (docs/DESIGN.md §5)
 };
 
+// The source sides by power (docs/DESIGN.md §4 step 1, §7.3): columns A_open Lum(Le),
+// A_open Lum(S_scaled), A_open Lum(S_absolute) with the coefficients 1, b/n, 1/n, so that
+// w_s = A_open Lum(Le + Ld) (Ld read from the sums, up to its rounding to float).
+using SourceDistribution = WeightTree<UnitMultiplier>;
+
 class BasicMethod {
  public:
-  // Freezes the radiance of `state` for one iteration: CDF over sides by power
+  // Freezes the radiance of `state` for one iteration: the distribution of the sides by power
   // pi A_open Lum(Le + Ld) (A_open: the side's open area, World::open_area_of), in patch
   // (Morton) order, and each glossy side's lobe probability (see the .cpp). `rays_per_iteration`
   // is about how many rays will be mapped before the next rebuild: the glossy sources' lobe
@@ -57,9 +62,11 @@ class BasicMethod {
   // §7.7).
   explicit BasicMethod(const World& world, const RadianceState& state, size_t rays_per_iteration = SIZE_MAX);
 
-  // Freezes the radiance again from the state as it is now, reusing this mapping's storage: the
-  // powers of the emitting sides and of the sides with a slot (every other side has none), one
-  // sequential scan for the CDF, no allocation.
+  // Freezes the radiance again from the state as it is now, reusing this mapping's storage: if
+  // the state's change log is one epoch on from the last (re)build, only the sides it changed are
+  // updated in the distribution (O(changed log N)) and the new factors b, 1/n applied to all at
+  // once; otherwise (or the first time) every side is (O(sides)). The frozen glossy sources of
+  // the glossy sides with a slot are recomputed (their number is bounded by the rays, below).
   void rebuild();
 
   // What carry_over needs of this mapping to carry `points` over to a later one: a mapping that
@@ -67,7 +74,7 @@ class BasicMethod {
   // lobe probability (a few bytes per point instead of a second CDF over every side).
   BasicMethod remembered(std::span<const UnitPoint> points) const;
 
-  // Bytes of this mapping per patch (CDF, guide table, lobe probabilities, the emitting
+  // Bytes of this mapping per patch (the source distribution, lobe probabilities, the emitting
   // sides), for stats.
   double bytes_per_patch() const;
 
@@ -99,9 +106,9 @@ class BasicMethod {
   UnitPoint carry_over(const UnitPoint& u, const BasicMethod& previous) const;
 
   bool can_shoot() const { return !cdf_.empty(); }
-  // The source CDF (u1 -> side) and a side's lobe probability (u3 < p_glossy: the lobe), for
-  // mappings built on this one (solver/connection.h) and patch-local small steps.
-  const Distribution1D& source_distribution() const { return cdf_; }
+  // The source distribution (u1 -> side) and a side's lobe probability (u3 < p_glossy: the
+  // lobe), for mappings built on this one (solver/connection.h) and patch-local small steps.
+  const SourceDistribution& source_distribution() const { return cdf_; }
   float lobe_probability(size_t side) const { return p_glossy(side); }
 
  private:
@@ -120,7 +127,12 @@ class BasicMethod {
 
   const World& world_;
   const RadianceState& state_;
-  Distribution1D cdf_;
+  SourceDistribution cdf_;
+  uint64_t epoch_ = 0;  // the state's change-log epoch cdf_ was last brought up to
+  bool built_ = false;
+  // Side s's columns in cdf_ from the state as it is now.
+  SourceDistribution::Columns source_columns(size_t s) const;
+  void build_all();
   // What make_ray needs of a glossy side's lobe besides w_rep; all zero for a diffuse side.
   struct GlossySource {
     float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep

@@ -44,42 +44,73 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   rebuild();
 }
 
-void ReceiverConnection::rebuild() {
-  const World& world = world_;
-  const RadianceState& state = state_;
-  const size_t sides = state.side_count();
+double ReceiverConnection::Complement::operator()(size_t s) const {
+  return alpha > 0 ? std::max(kMinComplement, 1.0 - alpha * area[s / 2]) : 1.0;
+}
+
+WeightTree<ReceiverConnection::Complement>::Columns ReceiverConnection::receiver_columns(size_t s) const {
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
-  auto albedo = [&](size_t s) -> double {
-    if (!(world.open_area_of(s) > 0)) return 0.0;
-    const double a = area_factor(static_cast<uint32_t>(s)) * material_albedo_[world.material_id(RadianceState::patch_of(s))];
-    return a > 0 && std::isfinite(a) ? a : 0.0;
-  };
-  // The weights are written straight into the distribution's storage (no per-side temporaries,
-  // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
-  const std::span<double> weight = receivers_.begin_build(sides);
-  double radiance_sum = 0, albedo_sum = 0, area_radiance_sum = 0;
-  for (size_t s = 0; s < sides; ++s) {
-    weight[s] = 0.0;
-    const double a = albedo(s);
-    if (!(a > 0)) continue;
-    const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state.side(s).Ld));
-    weight[s] = std::isfinite(r) ? r : 0.0;
-    radiance_sum += weight[s];
-    area_radiance_sum += weight[s] * area_[s / 2];
-    albedo_sum += a;
+  if (!(world_.open_area_of(s) > 0)) return {0, 0, 0};
+  const double f = area_factor(static_cast<uint32_t>(s));
+  const double a = f * material_albedo_[world_.material_id(RadianceState::patch_of(s))];
+  if (!(a > 0) || !std::isfinite(a)) return {0, 0, 0};
+  const std::array<double, 2> l = state_.luminance_sums(s);
+  const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+  return {column(a), column(f * l[0]), column(f * l[1])};
+}
+
+void ReceiverConnection::add_to_totals(size_t s, const WeightTree<Complement>::Columns& c, double sign) {
+  const double area = area_[s / 2];
+  totals_[0] += sign * c[1];
+  totals_[1] += sign * c[2];
+  totals_[2] += sign * area * c[1];
+  totals_[3] += sign * area * c[2];
+  albedo_sum_ += sign * c[0];
+}
+
+void ReceiverConnection::rebuild() {
+  const RadianceState& state = state_;
+  const bool incremental = built_ && (state.epoch() == epoch_ || state.epoch() == epoch_ + 1);
+  if (!incremental) {
+    // Every side (the weights are written straight into the tree's columns, reused).
+    receivers_.reset(state.side_count(), Complement{area_.data(), 0.0});
+    totals_ = {};
+    albedo_sum_ = 0;
+    for (size_t s = 0; s < state.side_count(); ++s) {
+      const auto c = receiver_columns(s);
+      if (c[0] == 0) continue;
+      receivers_.set_columns(s, c);
+      add_to_totals(s, c, 1);
+    }
+  } else if (state.epoch() == epoch_ + 1) {
+    for (uint32_t s : state.changed_sides()) {
+      const auto c = receiver_columns(s);
+      add_to_totals(s, receivers_.columns(s), -1);
+      add_to_totals(s, c, 1);
+      receivers_.update(s, c);
+    }
   }
-  // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r.
-  const double su_over_area =
-      uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
-  auto complement = [&](size_t s) { return std::max(kMinComplement, 1.0 - su_over_area * area_[s / 2]); };
-  if (!(albedo_sum > 0)) {
-    receivers_.end_build([](size_t, double) { return 0.0; });  // empty: can_sample() is false
+  epoch_ = state.epoch();
+  const double b = state.factor_b(), inv = state.factor_inv_n();
+  const double radiance_sum = std::max(0.0, (b * totals_[0] + totals_[1]) * inv);
+  const double area_radiance_sum = std::max(0.0, (b * totals_[2] + totals_[3]) * inv);
+  // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r; frozen
+  // until it moves by more than kRefreeze.
+  const double alpha = uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
+  const double frozen = receivers_.multiplier().alpha;
+  if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen) {
+    if (getenv("MLX_DEBUG")) fprintf(stderr, "connection: full %d alpha %g frozen %g changed %zu\n", int(!incremental), alpha, frozen, state.changed_sides().size());
+    receivers_.set_multiplier(Complement{area_.data(), alpha});
+  } else if (getenv("MLX_DEBUG")) fprintf(stderr, "connection: incremental alpha %g frozen %g changed %zu\n", alpha, frozen, state.changed_sides().size());
+  built_ = true;
+  if (!(albedo_sum_ > 0)) {
+    receivers_.set_coefficients(0, 0, 0);  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
-  // radiance has arrived), in the prefix sum's pass.
-  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
-  receivers_.end_build([&](size_t s, double r) { return complement(s) * (r + c * albedo(s)); });
+  // radiance has arrived).
+  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum_ : 1.0;
+  receivers_.set_coefficients(c, b * inv, inv);
 }
 
 double ReceiverConnection::bytes_per_patch() const {
@@ -119,7 +150,7 @@ void ReceiverConnection::prefetch_density(const Transfer& t) const {
 }
 
 bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {
-  const Distribution1D& sources = basic_.source_distribution();
+  const SourceDistribution& sources = basic_.source_distribution();
   const double P = sources.pmf(src);
   if (!(P > 0)) return false;
   const Vec3 local = Frame(state_.side_normal(src)).to_local(w);
@@ -189,17 +220,30 @@ void ReceiverConnection::prefetch_side(size_t s) const {
 void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   DCHECK(draws.size() <= kBatch);
   for (Draw& d : draws) d.ok = false;
-  const Distribution1D& sources = basic_.source_distribution();
+  const SourceDistribution& sources = basic_.source_distribution();
   if (receivers_.empty() || sources.empty()) return;
   const size_t n = draws.size();
   // 1. The receivers (and a connection's source) by their CDFs: independent searches, which
   // overlap; then their data prefetched.
+  static_assert(kBatch <= SourceDistribution::kMany);
   std::array<uint32_t, kBatch> src{};
-  std::array<double, kBatch> u1r{};
+  std::array<double, kBatch> u1r{}, v{}, vr{};
+  std::array<size_t, kBatch> found{}, connection{};
+  // The walks down the two trees a level at a time together (WeightTree::sample_many).
+  for (size_t i = 0; i < n; ++i) v[i] = draws[i].v[0];
+  receivers_.sample_many(v.data(), n, found.data(), nullptr);
+  size_t m = 0;
   for (size_t i = 0; i < n; ++i) {
-    Draw& d = draws[i];
-    d.side = static_cast<uint32_t>(receivers_.sample(d.v[0]));
-    if (!d.gathering) src[i] = static_cast<uint32_t>(sources.sample(d.v[3], &u1r[i]));
+    draws[i].side = static_cast<uint32_t>(found[i]);
+    if (!draws[i].gathering) {
+      connection[m] = i;
+      v[m++] = draws[i].v[3];
+    }
+  }
+  sources.sample_many(v.data(), m, found.data(), vr.data());
+  for (size_t j = 0; j < m; ++j) {
+    src[connection[j]] = static_cast<uint32_t>(found[j]);
+    u1r[connection[j]] = vr[j];
   }
   for (size_t i = 0; i < n; ++i) {
     prefetch_side(draws[i].side);
@@ -208,7 +252,7 @@ void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   // 2. The points x; a connection is complete there, a gathering step has its ray.
   std::array<Ray, kBatch> rays;
   std::array<uint8_t, kBatch> index{};
-  size_t m = 0;
+  m = 0;
   for (size_t i = 0; i < n; ++i) {
     Draw& d = draws[i];
     PatchGeometry gx;

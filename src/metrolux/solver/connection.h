@@ -43,13 +43,17 @@
 // max(kMinComplement, 1 - s_u A_i / Ā), so that the receiver-driven steps go where the uniform
 // ones do not and the mixture Q comes close to I / b on small and large patches alike (the chain
 // then mixes like independent sampling, and I/Q, which b̄ averages, is flat). Any weights give
-// exact densities; these only make them better.
+// exact densities; these only make them better. So the complement's s_u / Ā is frozen: kept from
+// one rebuild to the next until the live value has moved by more than kRefreeze of it (then
+// every weight is recomputed, O(sides)), so that a rebuild costs what the iteration changed
+// (docs/DESIGN.md §7.3): the weights are a WeightTree with the columns f_i c kd-albedo,
+// f_i Lum(S_scaled), f_i Lum(S_absolute), the coefficients c, b/n, 1/n and the complement as the
+// multiplier.
 //
 // The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
 // A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
 // shooting does (in proportion to area), which bounds the target where it is most peaked. Any
 // positive target gives an unbiased estimator as long as deposits are divided by it.
-#include "metrolux/math/distribution.h"
 #include "metrolux/solver/basic_method.h"
 #include "metrolux/util/rng.h"
 
@@ -68,8 +72,12 @@ class ReceiverConnection {
   ReceiverConnection(const World& world, const RadianceState& state, const BasicMethod& basic,
                      double area_floor_quantile, double uniform_share = 0);
   // Freezes it again from the state and `basic` as they are now (a later iteration's), reusing
-  // the receiver distribution's storage.
+  // the receiver distribution's storage: the sides the state's change log names (if it is one
+  // epoch on from the last rebuild, else every side), and the global factors.
   void rebuild();
+  // How far (relative) the live s_u / Ā may move from the frozen one before the complement is
+  // recomputed for every side.
+  static constexpr double kRefreeze = 0.2;
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
   double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }
@@ -141,7 +149,23 @@ class ReceiverConnection {
   // Starts loading what the draws read of side s (triangle, frame, open fraction).
   void prefetch_side(size_t s) const;
 
-  Distribution1D receivers_;
+  // The complement max(kMinComplement, 1 - alpha A_i) of receiving side i (1 for alpha = 0).
+  struct Complement {
+    const float* area = nullptr;  // per patch
+    double alpha = 0;             // s_u / Ā, frozen
+    double operator()(size_t s) const;
+  };
+  WeightTree<Complement> receivers_;
+  // Side s's columns from the state as it is now (all 0 for a side that receives nothing).
+  WeightTree<Complement>::Columns receiver_columns(size_t s) const;
+  // Adds (sign +1) or removes (-1) side s's columns c to the radiance totals.
+  void add_to_totals(size_t s, const WeightTree<Complement>::Columns& c, double sign);
+  uint64_t epoch_ = 0;
+  bool built_ = false;
+  // Over the receiving sides: Σ f Lum(S_scaled), Σ f Lum(S_abs) and the same times the area, as
+  // the tree's columns hold them; Σ albedo weight.
+  std::array<double, 4> totals_{};
+  double albedo_sum_ = 0;
   std::vector<float> area_;  // per patch: the triangle's area
   std::vector<double> material_albedo_;  // per material: Lum(kd + ks)
   double uniform_share_ = 0;

@@ -3,8 +3,6 @@
 
 #include "metrolux/util/check.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 
@@ -90,38 +88,44 @@ void offer(Representative& rep, Rgb E, Vec3 wi, float value, Rng& rng) {
 
 }  // namespace
 
-DepositFold::DepositFold(const RadianceState& state)
-    : absolute_(state.side_count()), scaled_(state.side_count()), glossy_sums_(state.glossy_side_count()) {
+DepositFold::DepositFold(RadianceState& state) {
   CHECK_MSG(state.side_count() <= (size_t{1} << 31), "{} patch sides: more than a Deposit's 31-bit side holds",
             state.side_count());
+  state.touch_all_for_reset();
 }
 
+void DepositFold::begin(RadianceState& state) {
+  state.begin_epoch(reset_next_);
+  reset_next_ = false;
+  open_ = true;
+}
+
+namespace {
+void add_weighted(SideSums& sums, const Deposit& d, float w) {
+  sums.main += d.main * w;
+  sums.main_ind += d.main_ind * w;
+}
+}  // namespace
+
 void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, RadianceState& state) {
+  if (!open_) begin(state);
   const auto bf = static_cast<float>(b);
   size_t next_glossy = 0;
   for (const Deposit& d : buffer.deposits) {
     DCHECK(d.side < state.side_count());
     const uint32_t k = state.slot(d.side);
-    if (k >= absolute_.size()) {
-      absolute_.grow_to(k + 1);
-      if (!scaled_.empty()) scaled_.grow_to(k + 1);
-    }
+    state.touch(d.side);
     const float ws = d.scaled_weight, wa = d.absolute_weight;
-    if (ws > 0) {
-      if (scaled_.size() <= k) scaled_.grow_to(absolute_.size());
-      scaled_[k].add(d, ws);
-    }
-    if (wa > 0) absolute_[k].add(d, wa);
+    if (ws > 0) add_weighted(state.scaled_sums(k), d, ws);
+    if (wa > 0) add_weighted(state.absolute_sums(k), d, wa);
     if (d.glossy) {
       DCHECK(next_glossy < buffer.glossy.size());
       const GlossyDeposit& g = buffer.glossy[next_glossy++];
-      const size_t gi = state.glossy_index(d.side);
-      GlossySide& st = state.glossy_by_index(gi);
-      GlossySums& gs = glossy_sums_[gi];
-      gs.c += g.dlum * ws;
-      gs.c_ind += g.dlum_ind * ws;
-      gs.c_abs += g.dlum * wa;
-      gs.c_ind_abs += g.dlum_ind * wa;
+      GlossySide& st = state.glossy_by_index(state.glossy_index(d.side));
+      st.c += g.dlum * ws;
+      st.c_ind += g.dlum_ind * ws;
+      st.c_abs += g.dlum * wa;
+      st.c_ind_abs += g.dlum_ind * wa;
       // One candidate of the deposit's whole value, its per-unit-b part scaled to absolute.
       const float w = ws * bf + wa;
       offer(st.rep, g.E, g.wi, g.dlum * w, fold_rng);
@@ -131,114 +135,55 @@ void DepositFold::add(const DepositBuffer& buffer, double b, Rng& fold_rng, Radi
 }
 
 namespace {
-
-constexpr size_t kSlotsPerBlock = 4096;  // slots per block of the update (fixed: determinism)
-constexpr size_t kGlossyAhead = 8;       // slots between a glossy side's prefetch and its update
-
+constexpr size_t kSortSlack = 4096;  // new slots besides half the sorted ones before a sort
 }  // namespace
+
+void DepositFold::end(RadianceState& state) {
+  open_ = false;
+  state.end_changes();
+  const size_t slots = state.slot_count();
+  // New slots are in fold order; once they are half as many as the ones in side order, all are
+  // put in side order (amortised: a slot is moved O(log slots) times).
+  if (slots > sorted_slots_ + sorted_slots_ / 2 + kSortSlack) {
+    state.sort_slots();
+    sorted_slots_ = slots;
+  }
+}
 
 DepositFold::Update DepositFold::update(RadianceState& state, double b, long long steps, bool burn_in) {
   Update out;
+  if (open_) end(state);
   if (steps <= 0) return out;
   if (!burn_in) post_burn_in_steps_ += steps;
+  reset_next_ = burn_in;
   const double n = static_cast<double>(burn_in ? steps : post_burn_in_steps_);
   const double inv = 1.0 / n;
-  // Slots given by others than add (a start, a value set directly) have zero sums.
-  const size_t slots = state.slot_count();
-  absolute_.grow_to(slots);
-  if (!scaled_.empty()) scaled_.grow_to(slots);
-  // New slots are in fold order; once they are half as many as the ones in side order, all are
-  // put in side order (amortised: a slot is moved O(log slots) times).
-  if (slots > sorted_slots_ + sorted_slots_ / 2 + kSlotsPerBlock) {
-    std::vector<uint32_t> order;
-    state.sort_slots(order);
-    absolute_.permute(order);
-    scaled_.permute(order);
-    sorted_slots_ = slots;
+  const double b0 = state.factor_b(), inv0 = state.factor_inv_n();
+  state.set_factors(b, inv);
+  // The changed sides: exact, and their new sums (the others' are the totals less these).
+  const std::vector<uint32_t>& changed = state.changed_sides();
+  const std::vector<double>& old = state.changed_old_area_luminance();
+  double change = 0, changed0 = 0, changed1 = 0;
+  for (size_t j = 0; j < changed.size(); ++j) {
+    const size_t side = changed[j];
+    const std::array<double, 2> l = state.area_luminance_sums(side);
+    changed0 += l[0];
+    changed1 += l[1];
+    change += std::abs((b * l[0] + l[1]) * inv - old[j]);
+    const SideState st = state.side(side);
+    const float C = state.C(side, false), C_ind = state.C(side, true);
+    CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind) && std::isfinite(C) && std::isfinite(C_ind),
+              "side {}: Ld ({}, {}, {}), C {}, C_ind {} after {} steps with b = {}", side, st.Ld.r, st.Ld.g, st.Ld.b, C,
+              C_ind, steps, b);
   }
-  const bool has_scaled = !scaled_.empty();
-  // Per block: (change, power), added in block order below.
-  const size_t blocks = (slots + kSlotsPerBlock - 1) / kSlotsPerBlock;
-  partials_.assign(2 * blocks, 0.0);
-  tbb::parallel_for(size_t{0}, blocks, [&](size_t block) {
-    double change = 0, power = 0;
-    const size_t end = std::min(slots, (block + 1) * kSlotsPerBlock);
-    for (size_t k = block * kSlotsPerBlock; k < end; ++k) {
-      // The glossy sides' sums and state are by glossy index, not by slot: fetched ahead (the
-      // slots not yet in side order reach them at random).
-      if (k + kGlossyAhead < end) {
-        const SlotInfo& ahead = state.slot_info(k + kGlossyAhead);
-        if (ahead.glossy) {
-          const size_t g = state.glossy_index(ahead.side);
-          __builtin_prefetch(&glossy_sums_[g]);
-          __builtin_prefetch(&state.glossy_by_index(g));
-        }
-      }
-      const SlotInfo& info = state.slot_info(k);
-      const size_t side = info.side;
-      SideState& st = state.slot_state(k);
-      Sums& abs = absolute_[k];
-      const Rgb old = st.Ld;
-      Rgbd m{}, mi{};
-      if (has_scaled) {
-        m = scaled_[k].main;
-        mi = scaled_[k].main_ind;
-        m *= b;
-        mi *= b;
-      }
-      m += abs.main;
-      mi += abs.main_ind;
-      st.Ld = m.to_rgb(inv);
-      st.Ld_ind = mi.to_rgb(inv);
-      GlossySums* gsum = nullptr;
-      float C = 0;
-      if (info.glossy) {
-        const size_t g = state.glossy_index(side);
-        gsum = &glossy_sums_[g];
-        GlossySide& gs = state.glossy_by_index(g);
-        gs.C = static_cast<float>((gsum->c * b + gsum->c_abs) * inv);
-        gs.C_ind = static_cast<float>((gsum->c_ind * b + gsum->c_ind_abs) * inv);
-        C = gs.C;
-        CHECK_MSG(std::isfinite(gs.C) && std::isfinite(gs.C_ind), "side {}: C {}, C_ind {} after {} steps with b = {}",
-                  side, gs.C, gs.C_ind, steps, b);
-      }
-      CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind), "side {}: Ld ({}, {}, {}), C {} after {} steps with b = {}",
-                side, st.Ld.r, st.Ld.g, st.Ld.b, C, steps, b);
-      // Burn-in: this iteration's estimate alone (Jacobi), then afresh.
-      if (burn_in) {
-        abs = Sums{};
-        if (has_scaled) scaled_[k] = Sums{};
-        if (gsum) *gsum = GlossySums{};
-      }
-      const double area = info.area;
-      change += std::abs(luminance(st.Ld - old)) * area;
-      power += luminance(st.Ld) * area;
-    }
-    partials_[2 * block] = change;
-    partials_[2 * block + 1] = power;
-  });
-  double change = 0, power = 0;
-  for (size_t block = 0; block < blocks; ++block) {
-    change += partials_[2 * block];
-    power += partials_[2 * block + 1];
-  }
+  const std::array<double, 2>& total = state.total_area_luminance();
+  const double u0 = std::max(0.0, total[0] - changed0), u1 = std::max(0.0, total[1] - changed1);
+  const double d0 = b * inv - b0 * inv0, d1 = inv - inv0;
+  change += d0 * d1 >= 0 ? std::abs(d0 * u0 + d1 * u1) : std::abs(d0) * u0 + std::abs(d1) * u1;
+  const double power = std::max(0.0, (b * total[0] + total[1]) * inv);
   out.reflected_power = kPi * power;
   out.relative_change = power > 0 ? change / power : 0.0;
   return out;
-}
-
-double DepositFold::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled) {
-  if (patches == 0) return 0.0;
-  const double bytes = reached_sides_per_patch * static_cast<double>(patches) * sizeof(Sums) * (scaled ? 2.0 : 1.0) +
-                       2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySums);
-  return bytes / static_cast<double>(patches);
-}
-
-double DepositFold::bytes_per_patch(size_t patches) const {
-  if (patches == 0) return 0.0;
-  const size_t bytes = absolute_.capacity_bytes() + scaled_.capacity_bytes() + glossy_sums_.capacity() * sizeof(GlossySums) +
-                       partials_.capacity() * sizeof(double);
-  return static_cast<double>(bytes) / static_cast<double>(patches);
 }
 
 }  // namespace metrolux

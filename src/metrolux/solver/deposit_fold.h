@@ -119,60 +119,49 @@ class NormalisationEstimate {
   double b_tilde_ = 0;
 };
 
+// The fold of an iteration's deposits into the state's sums and the update of the factors they
+// are read with (docs/DESIGN.md §7.2, §7.3). Per iteration: begin, add per chain in chain order,
+// end, update; every step costs O(what the iteration touched), never a pass over the sides.
 class DepositFold {
  public:
-  // Empty sums. Sides whose radiance is already non-zero (a carried-over start, solve()'s
-  // `start`) have slots in the state, and every slot is visited by the update, so that the first
-  // update replaces their start value like everyone else's instead of leaving it in place.
-  explicit DepositFold(const RadianceState& state);
+  // Sides whose radiance is already non-zero (a carried-over start, solve()'s `start`) are
+  // marked in the state's change log for reset, so that the first fold replaces their start
+  // value like everyone else's instead of leaving it in place.
+  explicit DepositFold(RadianceState& state);
 
+  // Starts the fold of an iteration (add calls it if it was not called): a new epoch of the
+  // state's change log, with the sums of the last one reset after a burn-in iteration (its
+  // estimate is replaced by this one's, docs/DESIGN.md §7.4) or a start. Only for an iteration
+  // that ran steps: update(steps = 0) keeps the estimate as it was.
+  void begin(RadianceState& state);
   // Adds one chain's deposits to the sums and offers the glossy ones to the sides'
   // representatives (paper §2.4) with their value scaled to absolute by b; the replacement
   // decisions draw from fold_rng. A side reached for the first time gets its slot in the state
   // (RadianceState::slot) here, in deposit order. Call once per chain, in chain order.
   void add(const DepositBuffer& deposits, double b, Rng& fold_rng, RadianceState& state);
+  // Ends the fold (update calls it if it was not called): the state's totals follow the changed
+  // sums; the slots are renumbered in side order when the new ones (in fold order) have become
+  // half as many as the ordered ones.
+  void end(RadianceState& state);
 
   struct Update {
     double reflected_power = 0;  // pi * sum over sides of A Lum(Ld) after the update
-    double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A
+    double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A (below)
   };
-  // Sets the Ld, Ld_ind, C, C_ind of every side with a slot from the sums (a side without one
-  // has never been reached: zero): (b * per-unit-b sum + absolute sum) / n. Burn-in: n = steps
-  // (this iteration's), then the sums start afresh. Otherwise n = all post-burn-in steps so far,
-  // this iteration's included, and the sums are kept (the running average). Nothing changes if
-  // steps == 0. Runs with tbb::parallel_for in the caller's task arena, over fixed blocks of
-  // slots whose partial sums are added in block order: the result does not depend on the thread
-  // count.
+  // Sets the factors every side's Ld, Ld_ind, C, C_ind are read with: (b * per-unit-b sum +
+  // absolute sum) / n. Burn-in: n = steps (this iteration's), and the next fold starts afresh.
+  // Otherwise n = all post-burn-in steps so far, this iteration's included, and the sums are kept
+  // (the running average). Nothing changes if steps == 0. O(changed sides): the relative change
+  // is exact over the changed sides and, for the others (whose sums did not change, only the
+  // factors), exact when the two factors moved the same way (then the sum of the changes is the
+  // change of the sum) and otherwise the bound |Δ(b/n)| A Lum(S_scaled) + |Δ(1/n)| A Lum(S_abs).
   Update update(RadianceState& state, double b, long long steps, bool burn_in);
 
-  // Bytes per patch of the sums of a world of `patches` patches of which `glossy_patches` are
-  // glossy (RadianceState's glossy index), with `reached_sides_per_patch` sides per patch
-  // reached, and per-unit-b sums (`scaled`: a Metropolis solve) or only absolute ones (shooting).
-  static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled);
-  // The same from this fold's containers as allocated (their capacity), per patch of `patches`.
-  double bytes_per_patch(size_t patches) const;
-
  private:
-  struct Sums {
-    Rgbd main, main_ind;
-    void add(const Deposit& d, float w) {
-      main += d.main * w;
-      main_ind += d.main_ind * w;
-    }
-  };
-  // The C sums, for the sides of glossy patches only (by RadianceState::glossy_index).
-  struct GlossySums {
-    double c = 0, c_ind = 0;          // per unit b
-    double c_abs = 0, c_ind_abs = 0;  // absolute
-  };
-  // By slot. Burn-in: this iteration's; afterwards: all post-burn-in steps. The per-unit-b sums
-  // exist only once a per-unit-b deposit has been folded (never in a shooting solve), and then
-  // for every slot.
-  ChunkedVector<Sums> absolute_, scaled_;
-  std::vector<GlossySums> glossy_sums_;
-  std::vector<double> partials_;  // the update's per-block (change, power)
-  size_t sorted_slots_ = 0;       // slots in side order after the last RadianceState::sort_slots
+  size_t sorted_slots_ = 0;  // slots in side order after the last RadianceState::sort_slots
   long long post_burn_in_steps_ = 0;
+  bool reset_next_ = false;  // the last update was a burn-in one
+  bool open_ = false;        // begun and not ended
 };
 
 }  // namespace metrolux

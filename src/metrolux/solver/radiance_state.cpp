@@ -9,11 +9,11 @@
 namespace metrolux {
 
 const GlossySide RadianceState::kNoGlossy{};
-const SideState RadianceState::kZeroSide{};
 
 RadianceState::RadianceState(const World& world)
-    : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), slots_(2 * world.patch_count()),
-      slot_info_(2 * world.patch_count()) {
+    : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), absolute_(2 * world.patch_count()),
+      scaled_(2 * world.patch_count()), slot_info_(2 * world.patch_count()),
+      touched_((2 * world.patch_count() + 63) / 64, 0) {
   CHECK_MSG(slot_of_.size() < kNoSlot, "{} patch sides: more than the slot index holds", slot_of_.size());
   const size_t n = world.patch_count(), words = (n + 63) / 64;
   glossy_bits_.assign(words, 0);
@@ -41,36 +41,157 @@ uint32_t RadianceState::add_slot(size_t s) {
   info.open_area = world_->open_area_of(s);
   info.glossy = has_glossy(s);
   info.emits = !is_black(emitted(s));
-  if (info.glossy) ++glossy_slots_;
-  const auto k = static_cast<uint32_t>(slots_.push_back(SideState{}));
-  slot_info_.push_back(info);
+  if (info.glossy) glossy_slot_sides_.push_back(static_cast<uint32_t>(s));
+  const auto k = static_cast<uint32_t>(slot_info_.push_back(info));
+  absolute_.grow_to(k + 1);
   slot_of_[s] = k;
   return k;
 }
 
-void RadianceState::sort_slots(std::vector<uint32_t>& order) {
-  order.clear();
-  order.reserve(slots_.size());
+void RadianceState::sort_slots() {
+  std::vector<uint32_t> order;
+  order.reserve(slot_info_.size());
   for (uint32_t& k : slot_of_)
     if (k != kNoSlot) {
       const auto j = static_cast<uint32_t>(order.size());
       order.push_back(k);
       k = j;
     }
-  slots_.permute(order);
   slot_info_.permute(order);
+  absolute_.permute(order);
+  if (!scaled_.empty()) {
+    scaled_.grow_to(absolute_.size());
+    scaled_.permute(order);
+  }
 }
 
 void RadianceState::set_side(size_t s, const SideState& v) {
   if (slot_of_[s] == kNoSlot && is_black(v.Ld) && is_black(v.Ld_ind)) return;
-  side(s) = v;
+  const uint32_t k = slot(s);
+  const double n = 1.0 / inv_n_;
+  SideSums& a = absolute_[k];
+  a = SideSums{};
+  a.main += v.Ld;
+  a.main_ind += v.Ld_ind;
+  a.main *= n;
+  a.main_ind *= n;
+  if (k < scaled_.size()) scaled_[k] = SideSums{};
 }
 
-double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch) {
+void RadianceState::set_C(size_t s, float C, float C_ind) {
+  GlossySide& g = glossy(s);
+  const double n = 1.0 / inv_n_;
+  g.c = g.c_ind = 0;
+  g.c_abs = C * n;
+  g.c_ind_abs = C_ind * n;
+}
+
+std::array<double, 2> RadianceState::luminance_sums(size_t s) const {
+  const uint32_t k = slot_of_[s];
+  if (k == kNoSlot) return {0, 0};
+  const auto lum = [](const Rgbd& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; };  // as luminance()
+  return {k < scaled_.size() ? lum(scaled_[k].main) : 0.0, lum(absolute_[k].main)};
+}
+
+std::array<double, 2> RadianceState::area_luminance_sums(size_t s) const {
+  const uint32_t k = slot_of_[s];
+  if (k == kNoSlot) return {0, 0};
+  const double area = slot_info_[k].area;
+  const std::array<double, 2> l = luminance_sums(s);
+  return {area * l[0], area * l[1]};
+}
+
+void RadianceState::record_change(size_t s) {
+  touched_[s / 64] |= uint64_t{1} << (s % 64);
+  changed_.push_back(static_cast<uint32_t>(s));
+  const std::array<double, 2> l = area_luminance_sums(s);
+  changed_old_.push_back((b_ * l[0] + l[1]) * inv_n_);
+  totals_[0] -= l[0];
+  totals_[1] -= l[1];
+}
+
+void RadianceState::begin_epoch(bool reset) {
+  ++epoch_;
+  const bool do_reset = reset || reset_next_;
+  reset_next_ = false;
+  std::vector<uint32_t> previous;
+  previous.swap(changed_);
+  changed_old_.clear();
+  for (uint32_t s : previous) touched_[s / 64] &= ~(uint64_t{1} << (s % 64));
+  if (!do_reset) return;
+  // The previous epoch's sides are the ones with non-zero sums (burn-in: each epoch starts
+  // afresh): zeroed, and changed in this one.
+  const auto zero = [](const SideSums& x) {
+    return x.main.r == 0 && x.main.g == 0 && x.main.b == 0 && x.main_ind.r == 0 && x.main_ind.g == 0 && x.main_ind.b == 0;
+  };
+  for (uint32_t s : previous) {
+    const uint32_t k = slot_of_[s];
+    if (k == kNoSlot) continue;
+    // Already zero (reset before and not reached since): no change.
+    GlossySide* g = has_glossy(s) ? &glossy_[glossy_index(s)] : nullptr;
+    if (zero(absolute_[k]) && (k >= scaled_.size() || zero(scaled_[k])) &&
+        (!g || (g->c == 0 && g->c_ind == 0 && g->c_abs == 0 && g->c_ind_abs == 0)))
+      continue;
+    record_change(s);
+    absolute_[k] = SideSums{};
+    if (k < scaled_.size()) scaled_[k] = SideSums{};
+    if (g) g->c = g->c_ind = g->c_abs = g->c_ind_abs = 0;
+  }
+}
+
+void RadianceState::touch_all_for_reset() {
+  totals_ = {0, 0};
+  for (size_t k = 0; k < slot_info_.size(); ++k) {
+    const std::array<double, 2> l = area_luminance_sums(slot_info_[k].side);
+    totals_[0] += l[0];
+    totals_[1] += l[1];
+  }
+  for (size_t k = 0; k < slot_info_.size(); ++k) touch(slot_info_[k].side);
+  end_changes();
+  reset_next_ = true;
+}
+
+void RadianceState::end_changes() {
+  for (uint32_t s : changed_) {
+    const std::array<double, 2> l = area_luminance_sums(s);
+    totals_[0] += l[0];
+    totals_[1] += l[1];
+  }
+}
+
+void RadianceState::materialize() {
+  for (size_t k = 0; k < slot_info_.size(); ++k) {
+    const SideState v = slot_value(k);
+    SideSums& a = absolute_[k];
+    a = SideSums{};
+    a.main += v.Ld;
+    a.main_ind += v.Ld_ind;
+  }
+  for (uint32_t s : glossy_slot_sides_) {
+    const float C0 = C(s, false), C1 = C(s, true);
+    GlossySide& g = glossy_[glossy_index(s)];
+    g.c = g.c_ind = 0;
+    g.c_abs = C0;
+    g.c_ind_abs = C1;
+  }
+  scaled_.clear();
+  b_ = 0;
+  inv_n_ = 1;
+  for (uint32_t s : changed_) touched_[s / 64] &= ~(uint64_t{1} << (s % 64));
+  changed_.clear();
+  changed_old_.clear();
+  reset_next_ = false;
+  ++epoch_;
+  totals_ = {0, 0};
+  for (size_t k = 0; k < slot_info_.size(); ++k) totals_[1] += area_luminance_sums(slot_info_[k].side)[1];
+}
+
+double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled) {
   if (patches == 0) return 0.0;
   const double words = static_cast<double>((patches + 63) / 64);
-  const double bytes = 2.0 * static_cast<double>(patches) * sizeof(uint32_t) +
-                       reached_sides_per_patch * static_cast<double>(patches) * (sizeof(SideState) + sizeof(SlotInfo)) +
+  const double per_slot = sizeof(SlotInfo) + sizeof(SideSums) * (scaled ? 2.0 : 1.0);
+  const double bytes = 2.0 * static_cast<double>(patches) * (sizeof(uint32_t) + 1.0 / 8.0) +
+                       reached_sides_per_patch * static_cast<double>(patches) * per_slot +
                        2.0 * static_cast<double>(glossy_patches) * sizeof(GlossySide) +
                        words * (sizeof(uint64_t) + sizeof(uint32_t));
   return bytes / static_cast<double>(patches);
@@ -79,10 +200,11 @@ double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, dou
 double RadianceState::bytes_per_patch() const {
   const size_t patches = world_->patch_count();
   if (patches == 0) return 0.0;
-  const double bytes = static_cast<double>(slot_of_.capacity() * sizeof(uint32_t) + slots_.capacity_bytes() +
-                                           slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) +
-                                           glossy_bits_.capacity() * sizeof(uint64_t) +
-                                           glossy_rank_.capacity() * sizeof(uint32_t));
+  const double bytes = static_cast<double>(
+      slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() + scaled_.capacity_bytes() +
+      slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) + glossy_bits_.capacity() * sizeof(uint64_t) +
+      glossy_rank_.capacity() * sizeof(uint32_t) + touched_.capacity() * sizeof(uint64_t) +
+      (changed_.capacity() + glossy_slot_sides_.capacity()) * sizeof(uint32_t) + changed_old_.capacity() * sizeof(double));
   return bytes / static_cast<double>(patches);
 }
 
@@ -120,10 +242,10 @@ Rgb RadianceState::shape(const Representative& rep, size_t s, Vec3 wo_world) con
 }
 
 Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
-  const SideState& st = side(s);
   const GlossySide& gs = glossy(s);
   const Representative& rep = indirect ? gs.rep_ind : gs.rep;
   if (!rep.valid()) return Rgb{0};
+  const SideState st = side(s);
   const uint32_t mat = world_->material_id(patch_of(s));
   const Brdfs& brdfs = world_->brdfs();
   const Material& m = brdfs.material(mat);
@@ -132,7 +254,7 @@ Rgb RadianceState::glossy_weight(size_t s, bool indirect) const {
   if (!(cos_rep > 0)) return Rgb{0};
   const float denom = std::abs(luminance(rep.E * brdfs.delta_a(mat, cos_rep)));
   if (!(denom > 0)) return Rgb{0};
-  Rgb R = rep.E * ((indirect ? gs.C_ind : gs.C) / denom);
+  Rgb R = rep.E * (C(s, indirect) / denom);
   // The cap: R ks g/pi <= Ld per channel (ks g = rho − kd, the lobe's directional albedo).
   const Rgb lobe_albedo = brdfs.rho(mat, cos_rep) - m.kd;
   const Rgb& Ld = indirect ? st.Ld_ind : st.Ld;
@@ -164,7 +286,7 @@ Rgb RadianceState::difference_term(size_t s, Vec3 wo_world, bool indirect) const
 }
 
 Rgb RadianceState::reflected_radiance(size_t s, Vec3 wo_world, bool indirect) const {
-  const SideState& st = side(s);
+  const SideState st = side(s);
   return nonnegative((indirect ? st.Ld_ind : st.Ld) + difference_term(s, wo_world, indirect));
 }
 

@@ -9,12 +9,21 @@
 //   rep     representative irradiance sample E_rep from direction w_rep (and rep_ind)
 // so that the outgoing radiance toward w is
 //   L_s(w) = Le_s + Ld_s + R_s ⊙ Δf_s(w_rep, w),   R_s = E_rep * C_s / Lum(E_rep ⊙ Δa_s(w_rep)).
-// Ld and Ld_ind (SideState) are kept only for the sides that have been given a value: a side has
-// a *slot* once light has reached it (the deposit fold appends slots in chain order, so their
-// order is deterministic) or once a value was set; every other side reads as zero. A side costs
-// its 4-byte slot index, and a reached side its slot (a closed interior reaches about one side of
-// each patch; the back sides of its walls never). C, C_ind, rep and rep_ind are kept only for the
-// sides of glossy patches (GlossySide, through a dense index built once from the world's
+// Ld, Ld_ind, C and C_ind are not stored: they are read from the sums of the side's deposits
+// with the global factors applied at read time (docs/DESIGN.md §7.3, the lazy update),
+//   Ld = (b · S_scaled + S_absolute) / n,
+// S_scaled the per-unit-b sums (a Metropolis solve's chain deposits), S_absolute the absolute
+// ones (shooting's, the independent steps' own MIS part), b = b̄ and n the step count the
+// solver set last (set_factors). A state outside a solve reads its values with b = 0, n = 1 (a
+// value set with set_side is its absolute sum). So an iteration changes only the sums of the
+// sides it touched; the log of which sides those were (changed_sides, by epoch) lets the
+// distributions built on the state follow in O(touched) (basic_method.h, connection.h).
+// The sums are kept only for the sides that have been given a value: a side has a *slot* once
+// light has reached it (the deposit fold appends slots in chain order, so their order is
+// deterministic) or once a value was set; every other side reads as zero. A side costs its 4-byte
+// slot index, and a reached side its slot (a closed interior reaches about one side of each
+// patch; the back sides of its walls never). The C sums and the representatives are kept only for
+// the sides of glossy patches (GlossySide, through a dense index built once from the world's
 // materials): a diffuse side's C is always 0 and its representatives are never offered anything,
 // so a diffuse scene pays nothing for them.
 #include "metrolux/math/frame.h"
@@ -22,6 +31,7 @@
 #include "metrolux/util/chunked_vector.h"
 #include "metrolux/world/world.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -34,8 +44,14 @@ struct Representative {
   bool valid() const { return value > 0; }
 };
 
+// A side's main part (a value read from the sums, or one to set).
 struct SideState {
   Rgb Ld{0}, Ld_ind{0};
+};
+
+// A slot's deposit sums of E ⊙ rho / pi (main) and of E_ind ⊙ rho / pi (main_ind), weighted.
+struct SideSums {
+  Rgbd main, main_ind;
 };
 
 // What the per-iteration passes over the slots need of a slot's side, kept with the slot so
@@ -48,9 +64,11 @@ struct SlotInfo {
   bool emits = false;   // emitted(side) is not black
 };
 
-// The glossy-only part of a side's state (sides of glossy patches only).
+// The glossy-only part of a side's state (sides of glossy patches only): the sums C is read from,
+// C = (b · c + c_abs) / n (RadianceState::C), and the representatives.
 struct GlossySide {
-  float C = 0, C_ind = 0;
+  double c = 0, c_ind = 0;          // per unit b: sums of |Lum(E ⊙ Δa)| (and of E_ind) times the weights
+  double c_abs = 0, c_ind_abs = 0;  // absolute
   Representative rep, rep_ind;
 };
 
@@ -61,21 +79,35 @@ class RadianceState {
   static constexpr uint32_t kNoSlot = UINT32_MAX;
 
   size_t side_count() const { return slot_of_.size(); }
-  // Ld and Ld_ind of side s (zero for a side without a slot).
-  const SideState& side(size_t s) const {
+  // Ld and Ld_ind of side s (zero for a side without a slot), read from its sums.
+  // (A const value: an assignment to it, which would change nothing, does not compile.)
+  const SideState side(size_t s) const {
     const uint32_t k = slot_of_[s];
-    return k == kNoSlot ? kZeroSide : slots_[k];
+    return k == kNoSlot ? SideState{} : slot_value(k);
   }
-  // Side s's state to write; gives s a slot if it has none (not safe concurrently with anything
-  // else on this state).
-  SideState& side(size_t s) { return slots_[slot(s)]; }
-  // Sets side s's state; a side without a slot gets one only for a non-zero value.
+  // Sets side s's value (its sums become v with n as it is, its per-unit-b sums 0); a side
+  // without a slot gets one only for a non-zero value. Exact outside a solve (n = 1).
   void set_side(size_t s, const SideState& v);
+  // C (indirect: C_ind) of side s, read from its sums; 0 for a side of a diffuse patch.
+  float C(size_t s, bool indirect) const {
+    if (!has_glossy(s)) return 0.0f;
+    const GlossySide& g = glossy_[glossy_index(s)];
+    return indirect ? static_cast<float>((g.c_ind * b_ + g.c_ind_abs) * inv_n_) : static_cast<float>((g.c * b_ + g.c_abs) * inv_n_);
+  }
+  // Sets C and C_ind of side s (a side of a glossy patch): as set_side.
+  void set_C(size_t s, float C, float C_ind);
+  // Starts loading what side(s) reads (a prefetch, except for the slot index itself).
+  void prefetch_side(size_t s) const {
+    const uint32_t k = slot_of_[s];
+    if (k == kNoSlot) return;
+    __builtin_prefetch(&absolute_[k]);
+    if (k < scaled_.size()) __builtin_prefetch(&scaled_[k]);
+  }
 
   // The slots: sides that have (or had) a value, in the order they got it.
-  size_t slot_count() const { return slots_.size(); }
+  size_t slot_count() const { return slot_info_.size(); }
   // The slots whose side is a side of a glossy patch (has_glossy).
-  size_t glossy_slot_count() const { return glossy_slots_; }
+  size_t glossy_slot_count() const { return glossy_slot_sides_.size(); }
   // Side s's slot, or kNoSlot.
   uint32_t slot_of(size_t s) const { return slot_of_[s]; }
   // Side s's slot, appended if it has none.
@@ -83,18 +115,81 @@ class RadianceState {
     const uint32_t k = slot_of_[s];
     return k != kNoSlot ? k : add_slot(s);
   }
-  // Renumbers the slots in side order (the passes over the slots then read the world's and the
-  // glossy sides' tables in order); order[j] receives the old number of the new slot j, for
-  // whoever keeps arrays by slot. Deterministic: it depends on which sides have slots only.
-  void sort_slots(std::vector<uint32_t>& order);
+  // Renumbers the slots in side order (the sums of nearby sides are then near each other).
+  // Deterministic: it depends on which sides have slots only.
+  void sort_slots();
   size_t side_of_slot(size_t k) const { return slot_info_[k].side; }
   const SlotInfo& slot_info(size_t k) const { return slot_info_[k]; }
-  SideState& slot_state(size_t k) { return slots_[k]; }
-  const SideState& slot_state(size_t k) const { return slots_[k]; }
+  // Slot k's Ld and Ld_ind, read from its sums.
+  const SideState slot_value(size_t k) const {
+    Rgbd m{}, mi{};
+    if (k < scaled_.size()) {
+      m = scaled_[k].main;
+      mi = scaled_[k].main_ind;
+      m *= b_;
+      mi *= b_;
+    }
+    m += absolute_[k].main;
+    mi += absolute_[k].main_ind;
+    return {m.to_rgb(inv_n_), mi.to_rgb(inv_n_)};
+  }
+  // The sides of the glossy slots, in the order they got their slot.
+  const std::vector<uint32_t>& glossy_slot_sides() const { return glossy_slot_sides_; }
+
+  // --- The sums and their factors, for the deposit fold (deposit_fold.h) ---
+  // Slot k's absolute sums.
+  SideSums& absolute_sums(size_t k) { return absolute_[k]; }
+  const SideSums& absolute_sums(size_t k) const { return absolute_[k]; }
+  // Slot k's per-unit-b sums; the first call makes them for every slot (a Metropolis solve).
+  SideSums& scaled_sums(size_t k) {
+    if (scaled_.size() < absolute_.size()) scaled_.grow_to(absolute_.size());
+    return scaled_[k];
+  }
+  bool has_scaled_sums() const { return !scaled_.empty(); }
+  // The factors the sums are read with: b (per-unit-b sums) and 1/n.
+  void set_factors(double b, double inv_n) {
+    b_ = b;
+    inv_n_ = inv_n;
+  }
+  double factor_b() const { return b_; }
+  double factor_inv_n() const { return inv_n_; }
+  // Lum of side s's sums (Lum(S_scaled), Lum(S_absolute)), in double; Lum(Ld) is b times the
+  // first plus the second, over n (up to Ld's rounding to float). 0 for a side without a slot.
+  std::array<double, 2> luminance_sums(size_t s) const;
+  // The same times the patch's area (A Lum(Ld) = (b first + second) / n).
+  std::array<double, 2> area_luminance_sums(size_t s) const;
+
+  // The change log: a new epoch starts (the sides changed in the last one are forgotten, or with
+  // `reset` their sums are set to 0 and they are the first changed sides of the new one: a
+  // burn-in iteration's estimate replaced by the next, docs/DESIGN.md §7.3). Then touch() every
+  // side before its sums change. Not safe concurrently with anything else on this state.
+  void begin_epoch(bool reset);
+  // Marks side s (with a slot) as changed in this epoch; the first time, its A Lum(Ld) under the
+  // factors as they are is remembered (changed_old_area_luminance).
+  void touch(size_t s) {
+    if (!(touched_[s / 64] >> (s % 64) & 1)) record_change(s);
+  }
+  // Every side with a slot marked as changed, with its sums reset at the next begin_epoch
+  // (solve()'s start: a carried-over state is replaced by the first estimate).
+  void touch_all_for_reset();
+  uint64_t epoch() const { return epoch_; }
+  // The sides changed in this epoch, each once, in the order they were touched.
+  const std::vector<uint32_t>& changed_sides() const { return changed_; }
+  // A Lum(Ld) of changed_sides()[j] when it was first touched (under the factors of then).
+  const std::vector<double>& changed_old_area_luminance() const { return changed_old_; }
+  // Sums of area_luminance_sums over every slot, kept as the sums change (begin_epoch's resets,
+  // and end_changes after the touched sides' sums were added to).
+  const std::array<double, 2>& total_area_luminance() const { return totals_; }
+  // After the touched sides' sums have changed: brings total_area_luminance up to date.
+  void end_changes();
+  // Sets every slot's sums to its value under the factors (absolute, per-unit-b sums dropped) and
+  // the factors to b = 0, n = 1, so that the state reads the same and can be copied, set or
+  // solved again from there (solve()'s end; O(slots)).
+  void materialize();
   // Whether side s's patch is glossy (has a GlossySide).
   bool has_glossy(size_t s) const { return (glossy_bits_[patch_of(s) / 64] >> (patch_of(s) % 64)) & 1; }
   // The glossy part of side s: its own for a glossy patch, else a shared all-zero GlossySide
-  // (C = C_ind = 0, representatives unset: what a diffuse side always has).
+  // (C sums 0, representatives unset: what a diffuse side always has).
   const GlossySide& glossy(size_t s) const { return has_glossy(s) ? glossy_[glossy_index(s)] : kNoGlossy; }
   // The glossy part of side s to write; s must be a side of a glossy patch (has_glossy).
   GlossySide& glossy(size_t s);
@@ -163,9 +258,11 @@ class RadianceState {
 
   // Bytes per patch of the state of a world of `patches` patches of which `glossy_patches` are
   // glossy, when `reached_sides_per_patch` sides per patch (at most 2) have a slot: both sides'
-  // slot index, the reached sides' slots (SideState and SlotInfo), the glossy sides'
-  // GlossySide and the glossy index (a bit and a fraction of a rank word per patch).
-  static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch);
+  // slot index and change bit, the reached sides' slots (SlotInfo and the absolute sums, and the
+  // per-unit-b sums if `scaled`: a Metropolis solve), the glossy sides' GlossySide and the glossy
+  // index (a bit and a fraction of a rank word per patch).
+  static double bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch,
+                                bool scaled = true);
   // The same from this state's containers as allocated (their capacity).
   double bytes_per_patch() const;
 
@@ -173,16 +270,24 @@ class RadianceState {
   // R ⊙ Δf(w_rep, wo) in the side's frame; 0 for a black R or wo or w_rep below the surface.
   Rgb difference_with(Rgb R, uint32_t mat, const Frame& frame, Vec3 w_rep_world, Vec3 wo_world) const;
   static const GlossySide kNoGlossy;
-  static const SideState kZeroSide;
   const World* world_;
   uint32_t add_slot(size_t s);
-  std::vector<uint32_t> slot_of_;      // per side: its slot or kNoSlot
-  ChunkedVector<SideState> slots_;     // by slot
-  ChunkedVector<SlotInfo> slot_info_;  // by slot: its side
-  std::vector<GlossySide> glossy_;     // by glossy_index
-  std::vector<uint64_t> glossy_bits_;  // bit p: patch p is glossy
-  std::vector<uint32_t> glossy_rank_;  // glossy patches in the words before each word
-  size_t glossy_slots_ = 0;            // slots of glossy sides
+  void record_change(size_t s);
+  std::vector<uint32_t> slot_of_;       // per side: its slot or kNoSlot
+  ChunkedVector<SideSums> absolute_;    // by slot
+  ChunkedVector<SideSums> scaled_;      // by slot, once a per-unit-b sum exists (then every slot)
+  ChunkedVector<SlotInfo> slot_info_;   // by slot: its side
+  std::vector<GlossySide> glossy_;      // by glossy_index
+  std::vector<uint64_t> glossy_bits_;   // bit p: patch p is glossy
+  std::vector<uint32_t> glossy_rank_;   // glossy patches in the words before each word
+  std::vector<uint32_t> glossy_slot_sides_;  // the sides of the glossy slots
+  double b_ = 0, inv_n_ = 1;            // the factors the sums are read with
+  std::vector<uint64_t> touched_;       // per side: in changed_
+  std::vector<uint32_t> changed_;       // this epoch's changed sides
+  std::vector<double> changed_old_;     // their A Lum(Ld) when first touched
+  bool reset_next_ = false;             // touch_all_for_reset was called: begin_epoch resets
+  uint64_t epoch_ = 0;
+  std::array<double, 2> totals_ = {0, 0};
 };
 
 }  // namespace metrolux

@@ -8,11 +8,12 @@
 //   2. fold     one thread folds the chains' deposits in chain order into the per-side sums and
 //               the representatives, and pools the uniform samples' I into b̄
 //               (deposit_fold.h; docs/DESIGN.md §5.3, §7.2);
-//   3. update   Ld, Ld_ind, C, C_ind from the sums: the running average over all post-burn-in
-//               steps, or during burn-in this iteration's estimate alone (docs/DESIGN.md §7.3;
-//               burn_in.h decides which iterations are burn-in, §7.4), in parallel over the
-//               sides that have been reached (their slots, radiance_state.h); the next mapping
-//               is rebuilt in place from them and the emitters;
+//   3. update   the factors b, 1/n that Ld, Ld_ind, C, C_ind are read with from the sums: the
+//               running average over all post-burn-in steps, or during burn-in this iteration's
+//               estimate alone (docs/DESIGN.md §7.3; burn_in.h decides which iterations are
+//               burn-in, §7.4); the next mapping is brought up to date in place from the sides
+//               the fold changed (the state's change log, radiance_state.h): every phase costs
+//               what the iteration touched, not the number of sides;
 //   4. report   the iteration's stats, the callbacks, the stopping test.
 //
 // A NOTE ON b. The paper's b = Lum(Σ Ld) only reproduces itself (docs/DESIGN.md §5.3): chains
@@ -159,7 +160,11 @@ class IterationDriver {
     for (const TransferChain& c : chains_) tally += c.tally;
     const double b = b_estimate_.add_iteration(tally.uniform, metropolis_now);
     Rng fold_rng(o_.seed ^ 0x9e3779b97f4a7c15ULL, 0x51ed27ULL + static_cast<uint64_t>(it));
-    for (const TransferChain& c : chains_) fold_.add(c.deposits, b, fold_rng, state_);
+    if (tally.steps > 0) {  // (a fold of nothing would end the burn-in estimate it replaces)
+      fold_.begin(state_);
+      for (const TransferChain& c : chains_) fold_.add(c.deposits, b, fold_rng, state_);
+      fold_.end(state_);
+    }
     burn_in_.iteration_ended(elapsed());
     return b;
   }
@@ -195,7 +200,7 @@ class IterationDriver {
 
   SolverStats finish() {
     // The state, the sums, the mapping and the receiver connection as allocated.
-    double bytes = state_.bytes_per_patch() + fold_.bytes_per_patch(world_.patch_count());
+    double bytes = state_.bytes_per_patch();
     if (basic_) bytes += basic_->bytes_per_patch();
     if (connection_) bytes += connection_->bytes_per_patch();
     stats_.bytes_per_patch = static_cast<size_t>(std::lround(bytes));
@@ -258,6 +263,7 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     if (!driver.report(is, tally, metropolis_now)) break;
   }
   if (stats_out) *stats_out = driver.finish();
+  state.materialize();  // the values as they are, read with b = 0, n = 1 (radiance_state.h)
   return state;
 }
 

@@ -1,24 +1,25 @@
 #include "metrolux/solver/solver_memory.h"
 
-#include "metrolux/solver/deposit_fold.h"
+#include "metrolux/solver/basic_method.h"
 #include "metrolux/solver/radiance_state.h"
 
 namespace metrolux {
 
 double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
-  // At most: every side reached (a slot, its Ld and both kinds of sums, radiance_state.h,
-  // deposit_fold.h). A closed interior reaches about one side per patch, so a solve's own
-  // figure (SolverStats::bytes_per_patch, from the allocated containers) is usually well below.
+  // At most: every side reached (a slot and both kinds of sums, radiance_state.h). A closed
+  // interior reaches about one side per patch, so a solve's own figure
+  // (SolverStats::bytes_per_patch, from the allocated containers) is usually well below.
   constexpr double kReached = 2.0;
   // The mapping (basic_method.h) and a Metropolis iteration's receiver connection
-  // (connection.h): a CDF entry per side each and their guide tables (at most half an entry per
-  // side), the lobe probability of each glossy side and the connection's patch areas.
-  const double cdf_per_patch = 2.0 * (sizeof(double) + 0.5 * sizeof(uint32_t));
+  // (connection.h): a WeightTree each over the sides (three float columns per side and, per
+  // block of WeightTree::kBlock sides, at most four nodes of three doubles: the tree padded to a
+  // power of two), the lobe probability of each glossy side and the connection's patch areas.
+  const double cdf_per_patch =
+      2.0 * (3 * sizeof(float) + 4.0 * 3 * sizeof(double) / static_cast<double>(SourceDistribution::kBlock));
   const double mapping_per_patch = cdf_per_patch + 2.0 * sizeof(float) * static_cast<double>(glossy_patches) /
                                                        static_cast<double>(patches > 0 ? patches : 1);
   const double connection_per_patch = cdf_per_patch + sizeof(float);
-  return RadianceState::bytes_per_patch(patches, glossy_patches, kReached) +
-         DepositFold::bytes_per_patch(patches, glossy_patches, kReached, true) + mapping_per_patch + connection_per_patch;
+  return RadianceState::bytes_per_patch(patches, glossy_patches, kReached) + mapping_per_patch + connection_per_patch;
 }
 
 double solver_bytes_per_patch(const World& world) {

@@ -263,7 +263,7 @@ class SolverTarget {
     small_.clear();
     const double size = chain.parameters().small_step_size;
     if (o_.local_small_steps) {
-      const Distribution1D& cdf = basic_.source_distribution();
+      const SourceDistribution& cdf = basic_.source_distribution();
       const size_t src = chain.sample().source;
       small_.u = perturb_in_interval(chain.point(), cdf.cdf(src), cdf.pmf(src), size, rng);
     } else {
