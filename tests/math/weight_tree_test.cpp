@@ -1,5 +1,5 @@
 // WeightTree (math/weight_tree.h): the weights m_i (k · c_i) with per-item columns, global
-// coefficients and a multiplier; sampled in O(log N), updated per item. Checked against the
+// coefficients and a multiplier; sampled through its three levels, updated per item. Checked against the
 // weights written out by hand: pmf and cdf, the interval sample() gives each u, sampling
 // frequencies by chi-square (before and after updates, new coefficients and a new multiplier),
 // and that an emptied item or subtree is never sampled.
@@ -126,13 +126,15 @@ TEST(WeightTree, SampleIsTheIntervalHoldingUAndRescalesU) {
 
 TEST(WeightTree, FrequenciesMatchTheWeightsBeforeAndAfterUpdates) {
   Rng rng(5, 0);
-  Tree t = random_tree(rng, 60);
+  Tree t = random_tree(rng, 150);  // three blocks of 64
   t.set_coefficients(1.0, 1.0, 1.0);
   expect_frequencies_match(t, rng, 300000, "built");
   // Point updates: some items grow, some are emptied, some emptied ones get weight.
   for (size_t i = 0; i < t.size(); i += 3) t.update(i, {0, 0, 0});
   for (size_t i = 1; i < t.size(); i += 5) t.update(i, {0.0f, 4.0f * rng.uniform(), 0.5f});
+  for (size_t i = 64; i < 128; ++i) t.update(i, {0, 0, 0});  // a whole block emptied
   t.update(59, {3, 0, 0});
+  t.refresh();
   expect_frequencies_match(t, rng, 300000, "updated");
   // New coefficients change every weight at once; column 0 switched off.
   t.set_coefficients(0.0, 3.0, 0.25);
@@ -153,6 +155,7 @@ TEST(WeightTree, UpdatesLeaveTheTreeAFreshBuildGives) {
     const bool empty = rng.uniform() < 0.4;
     t.update(i, empty ? Tree::Columns{0, 0, 0} : Tree::Columns{rng.uniform(), rng.uniform() * 1e3f, rng.uniform() * 1e-3f});
   }
+  t.refresh();
   Tree fresh;
   fresh.reset(500);
   for (size_t i = 0; i < 500; ++i) fresh.set_columns(i, t.columns(i));
@@ -165,10 +168,12 @@ TEST(WeightTree, UpdatesLeaveTheTreeAFreshBuildGives) {
   }
   // Everything emptied: exactly empty.
   for (size_t i = 0; i < 500; ++i) t.update(i, {0, 0, 0});
+  t.refresh();
   EXPECT_TRUE(t.empty());
   EXPECT_EQ(t.total(), 0.0);
   // One item left: always that one, whatever u.
   t.update(417, {0, 0, 1});
+  t.refresh();
   for (double u : {0.0, 1e-300, 0.25, 0.5, std::nextafter(1.0, 0.0)}) EXPECT_EQ(t.sample(u), 417u) << u;
 }
 

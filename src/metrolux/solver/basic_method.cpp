@@ -72,11 +72,14 @@ void BasicMethod::build_all() {
 
 void BasicMethod::rebuild() {
   if (!built_ || (state_.epoch() != epoch_ && state_.epoch() != epoch_ + 1)) {
-    if (getenv("MLX_DEBUG")) fprintf(stderr, "basic: full build epoch %lu mine %lu\n", (unsigned long)state_.epoch(), (unsigned long)epoch_);
     build_all();
   } else if (state_.epoch() == epoch_ + 1) {
-    if (getenv("MLX_DEBUG")) fprintf(stderr, "basic: incremental %zu changed\n", state_.changed_sides().size());
-    for (uint32_t s : state_.changed_sides()) cdf_.update(s, source_columns(s));
+    // From the log alone (its lum and areas), not the sides' slots and the world's tables.
+    const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+    for (const SideChange& c : state_.changes()) {
+      const float emission = c.emits ? cdf_.columns(c.side)[0] : 0.0f;  // static: as built
+      cdf_.update(c.side, {emission, column(c.open_area * c.lum[0]), column(c.open_area * c.lum[1])});
+    }
   }
   epoch_ = state_.epoch();
   cdf_.set_coefficients(1.0, state_.factor_b() * state_.factor_inv_n(), state_.factor_inv_n());
@@ -277,15 +280,15 @@ Transfer BasicMethod::finish(const TransferRay& r, const Hit& hit) const {
 }
 
 // What make_ray_from reads of side src besides the CDF: the patch's triangle, frame, open
-// fraction and material id, the side's radiance and its frozen glossy source, or without those
-// the side's glossy state it is computed from (the vertices need the triangle first: map_batch
-// prefetches them next).
+// fraction and material id, the side's slot index and its frozen glossy source, or without those
+// the side's glossy state it is computed from (the vertices need the triangle first and the
+// side's sums its slot index: map_batch prefetches them next).
 void BasicMethod::prefetch_source(size_t src) const {
   const size_t p = RadianceState::patch_of(src);
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
   __builtin_prefetch(&world_.mesh().material_ids[p]);
-  state_.prefetch_side(src);
+  state_.prefetch_slot_index(src);  // (its sums: map_batch's next phase, once the index is in)
   if (state_.has_glossy(src)) {
     const size_t g = state_.glossy_index(src);
     if (!glossy_sources_.empty())
@@ -326,6 +329,7 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
+    state_.prefetch_side(src[i]);  // the sums Ld is read from
     // (Computed glossy sources had their state prefetched with the rest.)
     if (glossy_sources_.empty() || !state_.has_glossy(src[i])) continue;
     const size_t g = state_.glossy_index(src[i]);

@@ -83,11 +83,17 @@ void ReceiverConnection::rebuild() {
       add_to_totals(s, c, 1);
     }
   } else if (state.epoch() == epoch_ + 1) {
-    for (uint32_t s : state.changed_sides()) {
-      const auto c = receiver_columns(s);
-      add_to_totals(s, receivers_.columns(s), -1);
-      add_to_totals(s, c, 1);
-      receivers_.update(s, c);
+    // From the log alone: a side's albedo column is static (0: it receives nothing), its area
+    // factor from the area in the log.
+    const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+    for (const SideChange& ch : state.changes()) {
+      const WeightTree<Complement>::Columns old = receivers_.columns(ch.side);
+      if (old[0] == 0) continue;
+      const double f = floor_area_ > 0 ? std::min(1.0, ch.area / floor_area_) : 1.0;  // area_factor
+      const WeightTree<Complement>::Columns c = {old[0], column(f * ch.lum[0]), column(f * ch.lum[1])};
+      add_to_totals(ch.side, old, -1);
+      add_to_totals(ch.side, c, 1);
+      receivers_.update(ch.side, c);
     }
   }
   epoch_ = state.epoch();
@@ -98,10 +104,8 @@ void ReceiverConnection::rebuild() {
   // until it moves by more than kRefreeze.
   const double alpha = uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
   const double frozen = receivers_.multiplier().alpha;
-  if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen) {
-    if (getenv("MLX_DEBUG")) fprintf(stderr, "connection: full %d alpha %g frozen %g changed %zu\n", int(!incremental), alpha, frozen, state.changed_sides().size());
+  if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen)
     receivers_.set_multiplier(Complement{area_.data(), alpha});
-  } else if (getenv("MLX_DEBUG")) fprintf(stderr, "connection: incremental alpha %g frozen %g changed %zu\n", alpha, frozen, state.changed_sides().size());
   built_ = true;
   if (!(albedo_sum_ > 0)) {
     receivers_.set_coefficients(0, 0, 0);  // empty: can_sample() is false

@@ -161,20 +161,19 @@ DepositFold::Update DepositFold::update(RadianceState& state, double b, long lon
   const double b0 = state.factor_b(), inv0 = state.factor_inv_n();
   state.set_factors(b, inv);
   // The changed sides: exact, and their new sums (the others' are the totals less these).
-  const std::vector<uint32_t>& changed = state.changed_sides();
-  const std::vector<double>& old = state.changed_old_area_luminance();
   double change = 0, changed0 = 0, changed1 = 0;
-  for (size_t j = 0; j < changed.size(); ++j) {
-    const size_t side = changed[j];
-    const std::array<double, 2> l = state.area_luminance_sums(side);
-    changed0 += l[0];
-    changed1 += l[1];
-    change += std::abs((b * l[0] + l[1]) * inv - old[j]);
-    const SideState st = state.side(side);
-    const float C = state.C(side, false), C_ind = state.C(side, true);
-    CHECK_MSG(is_finite(st.Ld) && is_finite(st.Ld_ind) && std::isfinite(C) && std::isfinite(C_ind),
-              "side {}: Ld ({}, {}, {}), C {}, C_ind {} after {} steps with b = {}", side, st.Ld.r, st.Ld.g, st.Ld.b, C,
-              C_ind, steps, b);
+  for (const SideChange& c : state.changes()) {
+    const double l0 = c.area * c.lum[0], l1 = c.area * c.lum[1];
+    changed0 += l0;
+    changed1 += l1;
+    change += std::abs((b * l0 + l1) * inv - c.old_area_luminance);
+    bool finite = std::isfinite(l0) && std::isfinite(l1);
+    if (c.glossy) finite = finite && std::isfinite(state.C(c.side, false)) && std::isfinite(state.C(c.side, true));
+    if (!finite) {
+      const SideState st = state.side(c.side);
+      CHECK_MSG(finite, "side {}: Ld ({}, {}, {}), C {}, C_ind {} after {} steps with b = {}", c.side, st.Ld.r, st.Ld.g,
+                st.Ld.b, state.C(c.side, false), state.C(c.side, true), steps, b);
+    }
   }
   const std::array<double, 2>& total = state.total_area_luminance();
   const double u0 = std::max(0.0, total[0] - changed0), u1 = std::max(0.0, total[1] - changed1);

@@ -103,28 +103,36 @@ std::array<double, 2> RadianceState::area_luminance_sums(size_t s) const {
 
 void RadianceState::record_change(size_t s) {
   touched_[s / 64] |= uint64_t{1} << (s % 64);
-  changed_.push_back(static_cast<uint32_t>(s));
-  const std::array<double, 2> l = area_luminance_sums(s);
-  changed_old_.push_back((b_ * l[0] + l[1]) * inv_n_);
-  totals_[0] -= l[0];
-  totals_[1] -= l[1];
+  const uint32_t k = slot_of_[s];
+  const SlotInfo& info = slot_info_[k];
+  SideChange& c = changes_.emplace_back();
+  c.side = static_cast<uint32_t>(s);
+  c.area = info.area;
+  c.open_area = info.open_area;
+  c.emits = info.emits;
+  c.glossy = info.glossy;
+  const std::array<double, 2> l = luminance_sums(s);
+  c.old_area_luminance = info.area * (b_ * l[0] + l[1]) * inv_n_;
+  totals_[0] -= info.area * l[0];
+  totals_[1] -= info.area * l[1];
 }
 
 void RadianceState::begin_epoch(bool reset) {
   ++epoch_;
   const bool do_reset = reset || reset_next_;
   reset_next_ = false;
-  std::vector<uint32_t> previous;
-  previous.swap(changed_);
-  changed_old_.clear();
-  for (uint32_t s : previous) touched_[s / 64] &= ~(uint64_t{1} << (s % 64));
+  std::vector<SideChange> previous;
+  previous.swap(changes_);
+  changes_.reserve(previous.capacity());
+  for (const SideChange& c : previous) touched_[c.side / 64] &= ~(uint64_t{1} << (c.side % 64));
   if (!do_reset) return;
   // The previous epoch's sides are the ones with non-zero sums (burn-in: each epoch starts
   // afresh): zeroed, and changed in this one.
   const auto zero = [](const SideSums& x) {
     return x.main.r == 0 && x.main.g == 0 && x.main.b == 0 && x.main_ind.r == 0 && x.main_ind.g == 0 && x.main_ind.b == 0;
   };
-  for (uint32_t s : previous) {
+  for (const SideChange& c : previous) {
+    const size_t s = c.side;
     const uint32_t k = slot_of_[s];
     if (k == kNoSlot) continue;
     // Already zero (reset before and not reached since): no change.
@@ -152,10 +160,12 @@ void RadianceState::touch_all_for_reset() {
 }
 
 void RadianceState::end_changes() {
-  for (uint32_t s : changed_) {
-    const std::array<double, 2> l = area_luminance_sums(s);
-    totals_[0] += l[0];
-    totals_[1] += l[1];
+  for (SideChange& c : changes_) {
+    const std::array<double, 2> l = luminance_sums(c.side);
+    c.lum[0] = l[0];
+    c.lum[1] = l[1];
+    totals_[0] += c.area * l[0];
+    totals_[1] += c.area * l[1];
   }
 }
 
@@ -177,9 +187,8 @@ void RadianceState::materialize() {
   scaled_.clear();
   b_ = 0;
   inv_n_ = 1;
-  for (uint32_t s : changed_) touched_[s / 64] &= ~(uint64_t{1} << (s % 64));
-  changed_.clear();
-  changed_old_.clear();
+  for (const SideChange& c : changes_) touched_[c.side / 64] &= ~(uint64_t{1} << (c.side % 64));
+  changes_.clear();
   reset_next_ = false;
   ++epoch_;
   totals_ = {0, 0};
@@ -204,7 +213,7 @@ double RadianceState::bytes_per_patch() const {
       slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() + scaled_.capacity_bytes() +
       slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) + glossy_bits_.capacity() * sizeof(uint64_t) +
       glossy_rank_.capacity() * sizeof(uint32_t) + touched_.capacity() * sizeof(uint64_t) +
-      (changed_.capacity() + glossy_slot_sides_.capacity()) * sizeof(uint32_t) + changed_old_.capacity() * sizeof(double));
+      glossy_slot_sides_.capacity() * sizeof(uint32_t) + changes_.capacity() * sizeof(SideChange));
   return bytes / static_cast<double>(patches);
 }
 

@@ -64,6 +64,17 @@ struct SlotInfo {
   bool emits = false;   // emitted(side) is not black
 };
 
+// One entry of the change log (RadianceState::changes): a side whose sums changed in this epoch,
+// with what the passes over the changed sides need of it, so that they read the log in order
+// instead of the side's slot and the world's tables at random.
+struct SideChange {
+  uint32_t side = 0;
+  float area = 0, open_area = 0;  // the patch's area and the side's open area (SlotInfo)
+  bool emits = false, glossy = false;
+  double old_area_luminance = 0;  // A Lum(Ld) when first touched, under the factors of then
+  double lum[2] = {0, 0};         // Lum(S_scaled), Lum(S_absolute) as of end_changes
+};
+
 // The glossy-only part of a side's state (sides of glossy patches only): the sums C is read from,
 // C = (b · c + c_abs) / n (RadianceState::C), and the representatives.
 struct GlossySide {
@@ -96,6 +107,8 @@ class RadianceState {
   }
   // Sets C and C_ind of side s (a side of a glossy patch): as set_side.
   void set_C(size_t s, float C, float C_ind);
+  // Starts loading side s's slot index (a prefetch), for a prefetch_side a little later.
+  void prefetch_slot_index(size_t s) const { __builtin_prefetch(&slot_of_[s]); }
   // Starts loading what side(s) reads (a prefetch, except for the slot index itself).
   void prefetch_side(size_t s) const {
     const uint32_t k = slot_of_[s];
@@ -165,7 +178,7 @@ class RadianceState {
   // side before its sums change. Not safe concurrently with anything else on this state.
   void begin_epoch(bool reset);
   // Marks side s (with a slot) as changed in this epoch; the first time, its A Lum(Ld) under the
-  // factors as they are is remembered (changed_old_area_luminance).
+  // factors as they are is remembered (SideChange::old_area_luminance).
   void touch(size_t s) {
     if (!(touched_[s / 64] >> (s % 64) & 1)) record_change(s);
   }
@@ -173,14 +186,14 @@ class RadianceState {
   // (solve()'s start: a carried-over state is replaced by the first estimate).
   void touch_all_for_reset();
   uint64_t epoch() const { return epoch_; }
-  // The sides changed in this epoch, each once, in the order they were touched.
-  const std::vector<uint32_t>& changed_sides() const { return changed_; }
-  // A Lum(Ld) of changed_sides()[j] when it was first touched (under the factors of then).
-  const std::vector<double>& changed_old_area_luminance() const { return changed_old_; }
+  // The sides changed in this epoch, each once, in the order they were touched (their lum as of
+  // the last end_changes).
+  const std::vector<SideChange>& changes() const { return changes_; }
   // Sums of area_luminance_sums over every slot, kept as the sums change (begin_epoch's resets,
   // and end_changes after the touched sides' sums were added to).
   const std::array<double, 2>& total_area_luminance() const { return totals_; }
-  // After the touched sides' sums have changed: brings total_area_luminance up to date.
+  // After the touched sides' sums have changed: brings total_area_luminance and the log's lum up
+  // to date.
   void end_changes();
   // Sets every slot's sums to its value under the factors (absolute, per-unit-b sums dropped) and
   // the factors to b = 0, n = 1, so that the state reads the same and can be copied, set or
@@ -283,8 +296,7 @@ class RadianceState {
   std::vector<uint32_t> glossy_slot_sides_;  // the sides of the glossy slots
   double b_ = 0, inv_n_ = 1;            // the factors the sums are read with
   std::vector<uint64_t> touched_;       // per side: in changed_
-  std::vector<uint32_t> changed_;       // this epoch's changed sides
-  std::vector<double> changed_old_;     // their A Lum(Ld) when first touched
+  std::vector<SideChange> changes_;     // this epoch's changed sides
   bool reset_next_ = false;             // touch_all_for_reset was called: begin_epoch resets
   uint64_t epoch_ = 0;
   std::array<double, 2> totals_ = {0, 0};
