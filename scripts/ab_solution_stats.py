@@ -69,8 +69,14 @@ def main():
           f'|z|>3: {sum(1 for z in zs_abs if z > 3)} of {len(zs)}')
     print(f'variance ratio new/old per block: median {ratios[len(ratios)//2]:.3f}, '
           f'geometric mean {math.exp(sum(math.log(r) for r in ratios if r > 0)/len(ratios)):.3f}')
-    tot_o = sum(sum(r) for r in runs[old]) / seeds
-    tot_n = sum(sum(r) for r in runs[new]) / seeds
-    print(f'image mean: old {tot_o/nb:.6g}, new {tot_n/nb:.6g} ({(tot_n/tot_o-1)*100:+.3f}%)')
+    def whole(r):
+        xs = [sum(run) / nb for run in r]
+        m = sum(xs) / len(xs)
+        return m, sum((x - m) ** 2 for x in xs) / (len(xs) - 1)
+    mo, vo = whole(runs[old])
+    mn, vn = whole(runs[new])
+    z = (mn - mo) / math.sqrt((vo + vn) / seeds)
+    print(f'image mean: old {mo:.6g} (sd over seeds {math.sqrt(vo):.3g}), new {mn:.6g} (sd {math.sqrt(vn):.3g}): '
+          f'{(mn/mo-1)*100:+.3f}%, z {z:+.2f}')
 
 main()
