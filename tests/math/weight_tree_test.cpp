@@ -89,6 +89,24 @@ TEST(WeightTree, PmfCdfAndTotalAreTheWeightsWrittenOut) {
   }
 }
 
+// The columns are stored as bfloat16: within half a unit of the 8th significant bit of what was
+// given (relative 2^-8), zero exactly zero, and a stored value stores again to itself.
+TEST(WeightTree, StoredColumnsAreTheGivenOnesRoundedTo8SignificantBits) {
+  Rng rng(8, 0);
+  Tree t;
+  t.reset(1);
+  for (int k = 0; k < 10000; ++k) {
+    const float x = std::ldexp(rng.uniform() + 0.5f, static_cast<int>(rng.uniform() * 200) - 100);
+    t.update(0, {x, 0.0f, x * 3.0f});
+    const auto c = t.columns(0);
+    ASSERT_LE(std::abs(c[0] - x), x * (1.0f / 256.0f)) << x;
+    ASSERT_EQ(c[1], 0.0f);
+    t.update(0, c);
+    ASSERT_EQ(t.columns(0)[0], c[0]);
+    ASSERT_EQ(t.columns(0)[2], c[2]);
+  }
+}
+
 // sample(u) is the item whose interval [cdf, cdf + pmf) holds u, and u rescaled is its place in
 // the interval (what the solver's carry-over and inverse mappings rely on).
 TEST(WeightTree, SampleIsTheIntervalHoldingUAndRescalesU) {

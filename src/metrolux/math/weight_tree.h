@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -51,13 +52,30 @@ class WeightTree {
   static constexpr size_t kGroup = 8;                     // items per group, groups per block
   static constexpr size_t kBlockItems = kGroup * kGroup;  // items per block
   using Columns = std::array<float, 3>;
+  // A column as stored: the top 16 bits of the float (bfloat16: 8 exponent bits, 8 significant
+  // bits, rounded to nearest), 6 bytes a leaf instead of 12. The sums, the weights, pmf and the
+  // sampling all use the stored values, so the distribution is exactly the one pmf() reports
+  // (what an estimator divides by); only how close the weights follow the columns given changes
+  // (within 0.4%, docs/DESIGN.md §7.3).
+  static uint16_t encode(float x) {
+    uint32_t b;
+    std::memcpy(&b, &x, sizeof b);
+    b += 0x7fffu + ((b >> 16) & 1u);
+    return static_cast<uint16_t>(b >> 16);
+  }
+  static float decode(uint16_t h) {
+    const uint32_t b = static_cast<uint32_t>(h) << 16;
+    float x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+  }
 
   WeightTree() = default;
   // n items with all columns 0 and the multiplier m; coefficients (1, 1, 1); refreshed (empty).
   void reset(size_t n, Multiplier m = Multiplier{}) {
     m_ = m;
     n_ = n;
-    leaves_.assign(n, Columns{0, 0, 0});
+    leaves_.assign(n, Leaf{0, 0, 0});
     groups_.assign((n + kGroup - 1) / kGroup, Sums{});
     blocks_.assign((n + kBlockItems - 1) / kBlockItems, Sums{});
     refresh();
@@ -65,16 +83,21 @@ class WeightTree {
 
   size_t size() const { return n_; }
 
-  // Sets item i's columns without touching the sums (then rebuild()): a full refill.
-  void set_columns(size_t i, const Columns& c) { leaves_[i] = c; }
+  // Sets item i's columns (as stored: rounded, encode) without touching the sums (then
+  // rebuild()): a full refill.
+  void set_columns(size_t i, const Columns& c) { leaves_[i] = {encode(c[0]), encode(c[1]), encode(c[2])}; }
   // Sets item i's columns and recomputes its group's and block's sums (O(kGroup)); call refresh()
   // (or set_coefficients) before the next sample.
   void update(size_t i, const Columns& c) {
-    leaves_[i] = c;
+    set_columns(i, c);
     groups_[i / kGroup] = group_sums(i / kGroup);
     blocks_[i / kBlockItems] = block_sums(i / kBlockItems);
   }
-  const Columns& columns(size_t i) const { return leaves_[i]; }
+  // Item i's columns as stored.
+  Columns columns(size_t i) const {
+    const Leaf& l = leaves_[i];
+    return {decode(l[0]), decode(l[1]), decode(l[2])};
+  }
 
   // A new multiplier (m_i of every item), then every sum recomputed from the columns (O(N)).
   void set_multiplier(Multiplier m) {
@@ -106,7 +129,7 @@ class WeightTree {
 
   // Item i's weight w_i.
   double weight(size_t i) const {
-    const Columns& c = leaves_[i];
+    const Columns c = columns(i);
     const double w = k_[0] * c[0] + k_[1] * c[1] + k_[2] * c[2];
     return w > 0 ? m_(i) * w : 0.0;
   }
@@ -156,7 +179,7 @@ class WeightTree {
   // Bytes held per item (columns and sums), for memory figures.
   double bytes_per_item() const {
     if (n_ == 0) return 0.0;
-    const double bytes = static_cast<double>(leaves_.capacity() * sizeof(Columns) +
+    const double bytes = static_cast<double>(leaves_.capacity() * sizeof(Leaf) +
                                              (groups_.capacity() + blocks_.capacity()) * sizeof(Sums)) +
                          top_.bytes_per_item() * static_cast<double>(blocks_.size());
     return bytes / static_cast<double>(n_);
@@ -174,7 +197,7 @@ class WeightTree {
     Sums x;
     const size_t end = std::min(n_, (g + 1) * kGroup);
     for (size_t i = g * kGroup; i < end; ++i) {
-      const Columns& c = leaves_[i];
+      const Columns c = columns(i);
       if (c[0] == 0 && c[1] == 0 && c[2] == 0) continue;
       const double m = m_(i);
       for (int j = 0; j < 3; ++j) x.s[j] += m * c[j];
@@ -263,7 +286,8 @@ class WeightTree {
 
   Multiplier m_{};
   size_t n_ = 0;
-  std::vector<Columns> leaves_;
+  using Leaf = std::array<uint16_t, 3>;
+  std::vector<Leaf> leaves_;
   std::vector<Sums> groups_, blocks_;
   Distribution1D top_;  // over the blocks, weights k · S_block
   std::array<double, 3> k_ = {1, 1, 1};

@@ -80,7 +80,7 @@ void ReceiverConnection::rebuild() {
       const auto c = receiver_columns(s);
       if (c[0] == 0) continue;
       receivers_.set_columns(s, c);
-      add_to_totals(s, c, 1);
+      add_to_totals(s, receivers_.columns(s), 1);  // as stored
     }
   } else if (state.epoch() == epoch_ + 1) {
     // From the log alone: a side's albedo column is static (0: it receives nothing), its area
@@ -92,8 +92,8 @@ void ReceiverConnection::rebuild() {
       const double f = floor_area_ > 0 ? std::min(1.0, ch.area / floor_area_) : 1.0;  // area_factor
       const WeightTree<Complement>::Columns c = {old[0], column(f * ch.lum[0]), column(f * ch.lum[1])};
       add_to_totals(ch.side, old, -1);
-      add_to_totals(ch.side, c, 1);
       receivers_.update(ch.side, c);
+      add_to_totals(ch.side, receivers_.columns(ch.side), 1);  // as stored
     }
   }
   epoch_ = state.epoch();

@@ -11,11 +11,11 @@ double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
   // (SolverStats::bytes_per_patch, from the allocated containers) is usually well below.
   constexpr double kReached = 2.0;
   // The mapping (basic_method.h) and a Metropolis iteration's receiver connection
-  // (connection.h): a WeightTree each over the sides (three float columns per side, three double
+  // (connection.h): a WeightTree each over the sides (three 16-bit columns per side, three double
   // sums per group of kGroup sides and per block of kBlockItems, and the blocks' CDF), the lobe
   // probability of each glossy side and the connection's patch areas.
   const double cdf_per_patch =
-      2.0 * (3 * sizeof(float) + 3 * sizeof(double) / static_cast<double>(SourceDistribution::kGroup) +
+      2.0 * (3 * sizeof(uint16_t) + 3 * sizeof(double) / static_cast<double>(SourceDistribution::kGroup) +
              (3 * sizeof(double) + sizeof(double) + sizeof(uint32_t)) / static_cast<double>(SourceDistribution::kBlockItems));
   const double mapping_per_patch = cdf_per_patch + 2.0 * sizeof(float) * static_cast<double>(glossy_patches) /
                                                        static_cast<double>(patches > 0 ? patches : 1);
