@@ -43,12 +43,14 @@
 // max(kMinComplement, 1 - s_u A_i / Ā), so that the receiver-driven steps go where the uniform
 // ones do not and the mixture Q comes close to I / b on small and large patches alike (the chain
 // then mixes like independent sampling, and I/Q, which b̄ averages, is flat). Any weights give
-// exact densities; these only make them better. So the complement's s_u / Ā is frozen: kept from
-// one rebuild to the next until the live value has moved by more than kRefreeze of it (then
-// every weight is recomputed, O(sides)), so that a rebuild costs what the iteration changed
-// (docs/DESIGN.md §7.3): the weights are a WeightTree with the columns f_i c kd-albedo,
-// f_i Lum(S_scaled), f_i Lum(S_absolute), the coefficients c, b/n, 1/n and the complement as the
-// multiplier.
+// exact densities; these only make them better. The weights are a WeightTree with the columns
+// f_i c kd-albedo, f_i Lum(S_scaled), f_i Lum(S_absolute), the coefficients c, b/n, 1/n and the
+// complement as the multiplier; a rebuild updates the sides the iteration changed (docs/DESIGN.md
+// §7.3). The complement's s_u / Ā could be frozen until it moves by more than kRefreeze (then
+// every weight is recomputed); kRefreeze = 0 recomputes the complement of every side whenever
+// s_u / Ā moves at all, i.e. every Metropolis iteration (O(sides), the one per-iteration pass
+// over all sides left): a frozen value changed no mean but moved fixed-seed tests
+// (docs/RESULTS.md, the lazy update), and there was no time to show it harmless.
 //
 // The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
 // A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
@@ -76,8 +78,8 @@ class ReceiverConnection {
   // epoch on from the last rebuild, else every side), and the global factors.
   void rebuild();
   // How far (relative) the live s_u / Ā may move from the frozen one before the complement is
-  // recomputed for every side.
-  static constexpr double kRefreeze = 0.2;
+  // recomputed for every side (0: whenever it moves).
+  static constexpr double kRefreeze = 0.0;
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
   double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }
