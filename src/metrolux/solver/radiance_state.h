@@ -16,7 +16,7 @@
 // ones (shooting's, the independent steps' own MIS part), b = b̄ and n the step count the
 // solver set last (set_factors). A state outside a solve reads its values with b = 0, n = 1 (a
 // value set with set_side is its absolute sum). So an iteration changes only the sums of the
-// sides it touched; the log of which sides those were (changed_sides, by epoch) lets the
+// sides it touched; the log of which sides those were (changes, by epoch) lets the
 // distributions built on the state follow in O(touched) (basic_method.h, connection.h).
 // The sums are kept only for the sides that have been given a value: a side has a *slot* once
 // light has reached it (the deposit fold appends slots in chain order, so their order is
@@ -221,7 +221,8 @@ class RadianceState {
   static size_t patch_of(size_t s) { return s / 2; }
   static bool is_front(size_t s) { return (s & 1) == 0; }
 
-  // Emitted radiance of side s (Le of its material if it emits from that side, else 0).
+  // Emitted radiance of side s (World::emission: Le of its material if it emits from that side,
+  // else 0; for the sky enclosure, the radiance its power is weighed by, docs/DESIGN.md §2.6).
   Rgb emitted(size_t s) const;
   // Direction-independent outgoing radiance Le + Ld of side s (what a bake stores).
   Rgb main_radiance(size_t s) const { return emitted(s) + side(s).Ld; }

@@ -26,8 +26,10 @@
 #include "metrolux/solver/solver.h"
 
 #include "metrolux/solver/burn_in.h"
+#include "metrolux/solver/chain_exchange.h"
 #include "metrolux/solver/deposit_fold.h"
 #include "metrolux/solver/transfer_chain.h"
+#include "metrolux/util/cluster.h"
 #include "metrolux/util/check.h"
 #include "metrolux/scene/lights.h"
 #include "metrolux/util/error.h"
@@ -62,6 +64,10 @@ void check_inputs(const World& world, const SolverOptions& o, const RadianceStat
   o.validate();
   bool any_emitter = false;
   for (size_t s = 0; s < state.side_count() && !any_emitter; ++s) any_emitter = !is_black(state.emitted(s));
+  // Point and spot lights reach the solution through the sides they light (World::emission);
+  // coarse patches may have none of their sample points in a narrow spot's cone: nothing to
+  // solve, but the image pass lights such a scene per pixel (docs/DESIGN.md §2.7).
+  if (!any_emitter && !world.point_lights().empty()) return;
   if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
                           how_to_add_light());
 }
@@ -104,11 +110,16 @@ class IterationDriver {
   double elapsed() const { return seconds_since(t0_); }
   bool cancelled() const { return cb_.cancel && cb_.cancel->load(); }
 
-  // Steps of iteration `it`, or 0 when the budget is spent or the run was cancelled.
-  long long steps_for(int it) const {
+  // Steps of iteration `it`, or 0 when the budget is spent or the run was cancelled (on any rank
+  // of a job: chain_exchange.h).
+  long long steps_for(int it) const { return agreed_steps(local_steps_for(it)); }
+  long long local_steps_for(int it) const {
     if (cancelled()) return 0;
     if (o_.time_seconds > 0) return it > 0 && elapsed() >= o_.time_seconds ? 0 : K_;
     return std::max(0LL, std::min(K_, o_.rays - stats_.steps));
+  }
+  static long long agreed_steps(long long steps) {
+    return cluster::distributed() && cluster::max_over_ranks(steps <= 0 ? 1 : 0) ? 0 : steps;
   }
 
   bool burn_in(int it) const { return burn_in_.is_burn_in(it); }
@@ -139,6 +150,7 @@ class IterationDriver {
     const MetropolisStepOptions mso = metropolis_step_options(o_, b_estimate_.b_tilde(), connection);
     arena_.execute([&] {
       tbb::parallel_for(0, o_.chains, [&](int k) {
+        if (!owns_chain(k)) return;  // another rank's (chain_exchange.h)
         const long long share = steps / o_.chains + (k < steps % o_.chains ? 1 : 0);
         if (metropolis_now)
           run_metropolis_steps(world_, *basic_, previous, mso, chains_[k], share, cb_.cancel);
@@ -147,6 +159,7 @@ class IterationDriver {
                              o_.method == SolverMethod::shooting && o_.stratified_shooting, cb_.cancel);
       });
     });
+    exchange_chain_results(chains_);  // every chain's deposits and tally on every rank
     // Before the update changes the state the mapping may read its glossy sources from.
     std::vector<UnitPoint> points;
     if (metropolis_now)
@@ -165,7 +178,7 @@ class IterationDriver {
       for (const TransferChain& c : chains_) fold_.add(c.deposits, b, fold_rng, state_);
       fold_.end(state_);
     }
-    burn_in_.iteration_ended(elapsed());
+    burn_in_.iteration_ended(cluster::from_root(elapsed()));  // rank 0's clock in a job
     return b;
   }
 
