@@ -58,31 +58,71 @@ SourceDistribution::Columns BasicMethod::source_columns(size_t s) const {
   return {column(open * luminance(state_.emitted(s))), column(open * l[0]), column(open * l[1])};
 }
 
-void BasicMethod::build_all() {
-  cdf_.reset(state_.side_count());
-  // A side's power is non-zero only if it emits or has a slot (a side without one has Ld = 0).
-  for (uint32_t s : emitting_sides_) cdf_.set_columns(s, source_columns(s));
-  for (size_t k = 0; k < state_.slot_count(); ++k) {
-    const size_t s = state_.side_of_slot(k);
-    cdf_.set_columns(s, source_columns(s));
-  }
-  cdf_.rebuild();
-  built_ = true;
+namespace {
+// The side's power pi A_open Lum(M) (the buried part shoots nothing, open_area.h); 0 if not finite.
+double side_power(double main_exitance, float open_area) {
+  const double power = open_area * main_exitance;
+  return std::isfinite(power) ? power : 0.0;
+}
+}  // namespace
+
+void BasicMethod::rebuild_flat() {
+  constexpr size_t kGrain = 4096;  // sides or slots per task
+  const size_t sides = state_.side_count(), slots = state_.slot_count();
+  const std::span<double> w = cdf_.begin_flat(sides);
+  frozen_Ld_.resize(sides);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
+    std::fill(frozen_Ld_.begin() + static_cast<std::ptrdiff_t>(r.begin()),
+              frozen_Ld_.begin() + static_cast<std::ptrdiff_t>(r.end()), Rgb{0});
+  });
+  // A side's power pi A_open Lum(Le + Ld) is non-zero only if it emits or has a slot (a side
+  // without one has Ld = 0): the emitting sides first, then every slot (emitting ones again, the
+  // same value), with what it needs of its side kept in the slot (SlotInfo).
+  for (uint32_t s : emitting_sides_) w[s] = side_power(main_exitance(state_.main_radiance(s)), world_.open_area_of(s));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const SlotInfo& info = state_.slot_info(k);
+      const Rgb Ld = frozen_Ld_[info.side] = state_.slot_value(k).Ld;
+      w[info.side] = side_power(main_exitance(info.emits ? state_.emitted(info.side) + Ld : Ld), info.open_area);
+    }
+  });
+  cdf_.end_flat();
 }
 
-void BasicMethod::rebuild() {
-  if (!built_ || (state_.epoch() != epoch_ && state_.epoch() != epoch_ + 1)) {
-    build_all();
+void BasicMethod::rebuild_tree(bool from_log) {
+  std::vector<Rgb>().swap(frozen_Ld_);  // read from the sums instead
+  SourceDistribution::Tree& tree = cdf_.begin_tree();
+  if (cdf_.tree_is_new() || !from_log) {
+    tree.reset(state_.side_count());
+    // A side's power is non-zero only if it emits or has a slot (a side without one has Ld = 0).
+    for (uint32_t s : emitting_sides_) tree.set_columns(s, source_columns(s));
+    for (size_t k = 0; k < state_.slot_count(); ++k) {
+      const size_t s = state_.side_of_slot(k);
+      tree.set_columns(s, source_columns(s));
+    }
+    tree.rebuild();
   } else if (state_.epoch() == epoch_ + 1) {
     // From the log alone (its lum and areas), not the sides' slots and the world's tables.
     const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
     for (const SideChange& c : state_.changes()) {
-      const float emission = c.emits ? cdf_.columns(c.side)[0] : 0.0f;  // static: as built
-      cdf_.update(c.side, {emission, column(c.open_area * c.lum[0]), column(c.open_area * c.lum[1])});
+      const float emission = c.emits ? tree.columns(c.side)[0] : 0.0f;  // static: as built
+      tree.update(c.side, {emission, column(c.open_area * c.lum[0]), column(c.open_area * c.lum[1])});
     }
   }
+  tree.set_coefficients(1.0, state_.factor_b() * state_.factor_inv_n(), state_.factor_inv_n());
+}
+
+void BasicMethod::rebuild() {
+  // The log names what changed since the last build if the state is at most one epoch on.
+  const bool from_log = built_ && (state_.epoch() == epoch_ || state_.epoch() == epoch_ + 1);
+  const size_t changed = !from_log ? state_.side_count() : state_.epoch() == epoch_ ? 0 : state_.changes().size();
+  if (SourceDistribution::use_tree(state_.side_count(), changed))
+    rebuild_tree(from_log);
+  else
+    rebuild_flat();
+  built_ = true;
   epoch_ = state_.epoch();
-  cdf_.set_coefficients(1.0, state_.factor_b() * state_.factor_inv_n(), state_.factor_inv_n());
   // The glossy sources are frozen only while there are no more glossy slots than rays to read
   // them; a side's lobe probability is non-zero only if it emits or has a slot.
   const bool freeze = state_.glossy_side_count() > 0 && state_.glossy_slot_count() <= rays_per_iteration_;
@@ -138,7 +178,7 @@ bool BasicMethod::source_of(double u1, size_t& src, double& u1r, float& pg) cons
 double BasicMethod::bytes_per_patch() const {
   const double patches = static_cast<double>(std::max<size_t>(1, world_.patch_count()));
   return 2.0 * cdf_.bytes_per_item() +
-         static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) +
+         static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) + frozen_Ld_.capacity() * sizeof(Rgb) +
                              emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
 }
 
@@ -245,7 +285,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   r.L_emit = world_.own_emission(src_patch, RadianceState::is_front(src));
   // >= 0: so is every deposit. R frozen at rebuild or computed now from the frozen state:
   // reflected_radiance(src, w, false) bit for bit.
-  r.L_refl = state_.reflected_radiance_with(state_.side(src).Ld, gs.R, mat, frame, w_rep, w);
+  r.L_refl = state_.reflected_radiance_with(source_Ld(src), gs.R, mat, frame, w_rep, w);
   if (!world_.point_lights().empty()) r.L_refl += world_.point_direct(src);
   return true;
 }
@@ -330,7 +370,10 @@ void BasicMethod::prefetch_source(size_t src) const {
   __builtin_prefetch(&world_.mesh().triangles[p]);
   __builtin_prefetch(&world_.patch_normal(p));
   __builtin_prefetch(&world_.mesh().material_ids[p]);
-  state_.prefetch_slot_index(src);  // (its sums: map_batch's next phase, once the index is in)
+  if (!frozen_Ld_.empty())
+    __builtin_prefetch(&frozen_Ld_[src]);
+  else
+    state_.prefetch_slot_index(src);  // (its sums: map_batch's next phase, once the index is in)
   if (state_.has_glossy(src)) {
     const size_t g = state_.glossy_index(src);
     if (!glossy_sources_.empty())
@@ -371,7 +414,7 @@ void BasicMethod::map_batch(std::span<const UnitPoint> u, std::span<Transfer> ou
   for (size_t i = 0; i < n; ++i) {
     const auto& tri = mesh.triangles[RadianceState::patch_of(src[i])];
     for (uint32_t v : tri) __builtin_prefetch(&mesh.positions[v]);
-    state_.prefetch_side(src[i]);  // the sums Ld is read from
+    if (frozen_Ld_.empty()) state_.prefetch_side(src[i]);  // the sums Ld is read from
     // (Computed glossy sources had their state prefetched with the rest.)
     if (glossy_sources_.empty() || !state_.has_glossy(src[i])) continue;
     const size_t g = state_.glossy_index(src[i]);

@@ -5,7 +5,7 @@
 // part of j's outgoing radiance, rescaled u3 and u4 sample it) and, by casting one ray, the
 // receiving point x on side i. It returns the transfer's plain-shooting irradiance sample and
 // the Metropolis importance I(u) (docs/DESIGN.md §5.1).
-#include "metrolux/math/weight_tree.h"
+#include "metrolux/math/weight_distribution.h"
 #include "metrolux/solver/radiance_state.h"
 #include "metrolux/solver/unit_point.h"
 
@@ -45,10 +45,11 @@ struct TransferRay {
   Rgb L_emit{0}, L_refl{0};  // L_j(w), split into its emitted and reflected parts (docs/DESIGN.md §5)
 };
 
-// The source sides by power (docs/DESIGN.md §4 step 1, §7.3): columns A_open Lum(Le),
-// A_open Lum(S_scaled), A_open Lum(S_absolute) with the coefficients 1, b/n, 1/n, so that
+// The source sides by power (docs/DESIGN.md §4 step 1, §7.3): flat, the weights
+// pi A_open Lum(Le + Ld) from the float Ld; or a tree with the columns A_open Lum(Le),
+// A_open Lum(S_scaled), A_open Lum(S_absolute) and the coefficients 1, b/n, 1/n, so that
 // w_s = A_open Lum(Le + Ld) (Ld read from the sums, up to its rounding to float).
-using SourceDistribution = WeightTree<UnitMultiplier>;
+using SourceDistribution = WeightDistribution<UnitMultiplier>;
 
 class BasicMethod {
  public:
@@ -62,10 +63,12 @@ class BasicMethod {
   // §7.7).
   explicit BasicMethod(const World& world, const RadianceState& state, size_t rays_per_iteration = SIZE_MAX);
 
-  // Freezes the radiance again from the state as it is now, reusing this mapping's storage: if
-  // the state's change log is one epoch on from the last (re)build, only the sides it changed are
-  // updated in the distribution (O(changed log N)) and the new factors b, 1/n applied to all at
-  // once; otherwise (or the first time) every side is (O(sides)). The frozen glossy sources of
+  // Freezes the radiance again from the state as it is now, reusing this mapping's storage. In
+  // the flat form (SourceDistribution::use_tree false: few sides, or many of them changed) every
+  // side's power is computed (O(sides)); in the tree form, if the state's change log is one epoch
+  // on from the last (re)build, only the sides it changed are updated (O(changed + sides/64)) and
+  // the new factors b, 1/n applied to all at once; otherwise (or the first tree build) every side
+  // is (O(sides)). The frozen glossy sources of
   // the glossy sides with a slot are recomputed (their number is bounded by the rays, below).
   void rebuild();
 
@@ -130,9 +133,19 @@ class BasicMethod {
   SourceDistribution cdf_;
   uint64_t epoch_ = 0;  // the state's change-log epoch cdf_ was last brought up to
   bool built_ = false;
-  // Side s's columns in cdf_ from the state as it is now.
+  // Side s's columns in the tree form from the state as it is now.
   SourceDistribution::Columns source_columns(size_t s) const;
-  void build_all();
+  // The flat form from every side's power (the emitting sides and the slots), and frozen_Ld_,
+  // O(sides).
+  void rebuild_flat();
+  // With the flat form, every side's Ld as read from the state at rebuild (12 bytes a side:
+  // the flat form is for few sides), so that a ray reads its source's Ld with one load instead of
+  // from the sums through the slot index (the same bits); empty with the tree form.
+  std::vector<Rgb> frozen_Ld_;
+  Rgb source_Ld(size_t s) const { return !frozen_Ld_.empty() ? frozen_Ld_[s] : state_.side(s).Ld; }
+  // The tree form: every side (the first tree build, or !from_log), or the sides the log names;
+  // then the factors as coefficients.
+  void rebuild_tree(bool from_log);
   // What make_ray needs of a glossy side's lobe besides w_rep; all zero for a diffuse side.
   struct GlossySource {
     float p_glossy = 0;  // probability of sampling the lobe around the mirrored w_rep

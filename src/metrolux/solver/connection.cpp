@@ -48,7 +48,7 @@ double ReceiverConnection::Complement::operator()(size_t s) const {
   return alpha > 0 ? std::max(kMinComplement, 1.0 - alpha * area[s / 2]) : 1.0;
 }
 
-WeightTree<ReceiverConnection::Complement>::Columns ReceiverConnection::receiver_columns(size_t s) const {
+ReceiverConnection::ReceiverDistribution::Columns ReceiverConnection::receiver_columns(size_t s) const {
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
   if (!(world_.open_area_of(s) > 0)) return {0, 0, 0};
   const double f = area_factor(static_cast<uint32_t>(s));
@@ -59,7 +59,7 @@ WeightTree<ReceiverConnection::Complement>::Columns ReceiverConnection::receiver
   return {column(a), column(f * l[0]), column(f * l[1])};
 }
 
-void ReceiverConnection::add_to_totals(size_t s, const WeightTree<Complement>::Columns& c, double sign) {
+void ReceiverConnection::add_to_totals(size_t s, const ReceiverDistribution::Columns& c, double sign) {
   const double area = area_[s / 2];
   totals_[0] += sign * c[1];
   totals_[1] += sign * c[2];
@@ -69,52 +69,102 @@ void ReceiverConnection::add_to_totals(size_t s, const WeightTree<Complement>::C
 }
 
 void ReceiverConnection::rebuild() {
+  // The log names what changed since the last build if the state is at most one epoch on.
   const RadianceState& state = state_;
-  const bool incremental = built_ && (state.epoch() == epoch_ || state.epoch() == epoch_ + 1);
+  const bool from_log = built_ && (state.epoch() == epoch_ || state.epoch() == epoch_ + 1);
+  const size_t changed = !from_log ? state.side_count() : state.epoch() == epoch_ ? 0 : state.changes().size();
+  if (ReceiverDistribution::use_tree(state.side_count(), changed))
+    rebuild_tree(from_log);
+  else
+    rebuild_flat();
+  built_ = true;
+  epoch_ = state.epoch();
+}
+
+void ReceiverConnection::rebuild_flat() {
+  const World& world = world_;
+  const RadianceState& state = state_;
+  const size_t sides = state.side_count();
+  // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
+  auto albedo = [&](size_t s) -> double {
+    if (!(world.open_area_of(s) > 0)) return 0.0;
+    const double a = area_factor(static_cast<uint32_t>(s)) * material_albedo_[world.material_id(RadianceState::patch_of(s))];
+    return a > 0 && std::isfinite(a) ? a : 0.0;
+  };
+  // The weights are written straight into the distribution's storage (no per-side temporaries,
+  // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
+  const std::span<double> weight = receivers_.begin_flat(sides);
+  double radiance_sum = 0, albedo_sum = 0, area_radiance_sum = 0;
+  for (size_t s = 0; s < sides; ++s) {
+    weight[s] = 0.0;
+    const double a = albedo(s);
+    if (!(a > 0)) continue;
+    const double r = area_factor(static_cast<uint32_t>(s)) * std::max(0.0f, luminance(state.side(s).Ld));
+    weight[s] = std::isfinite(r) ? r : 0.0;
+    radiance_sum += weight[s];
+    area_radiance_sum += weight[s] * area_[s / 2];
+    albedo_sum += a;
+  }
+  // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r.
+  const double su_over_area =
+      uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
+  const Complement complement{area_.data(), su_over_area};
+  if (!(albedo_sum > 0)) {
+    receivers_.end_flat([](size_t, double) { return 0.0; });  // empty: can_sample() is false
+    return;
+  }
+  // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
+  // radiance has arrived), in the prefix sum's pass.
+  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
+  receivers_.end_flat([&](size_t s, double r) { return complement(s) * (r + c * albedo(s)); });
+}
+
+void ReceiverConnection::rebuild_tree(bool from_log) {
+  const RadianceState& state = state_;
+  ReceiverDistribution::Tree& tree = receivers_.begin_tree();
+  const bool incremental = from_log && !receivers_.tree_is_new();
   if (!incremental) {
     // Every side (the weights are written straight into the tree's columns, reused).
-    receivers_.reset(state.side_count(), Complement{area_.data(), 0.0});
+    tree.reset(state.side_count(), Complement{area_.data(), 0.0});
     totals_ = {};
     albedo_sum_ = 0;
     for (size_t s = 0; s < state.side_count(); ++s) {
       const auto c = receiver_columns(s);
       if (c[0] == 0) continue;
-      receivers_.set_columns(s, c);
-      add_to_totals(s, receivers_.columns(s), 1);  // as stored
+      tree.set_columns(s, c);
+      add_to_totals(s, tree.columns(s), 1);  // as stored
     }
   } else if (state.epoch() == epoch_ + 1) {
     // From the log alone: a side's albedo column is static (0: it receives nothing), its area
     // factor from the area in the log.
     const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
     for (const SideChange& ch : state.changes()) {
-      const WeightTree<Complement>::Columns old = receivers_.columns(ch.side);
+      const ReceiverDistribution::Columns old = tree.columns(ch.side);
       if (old[0] == 0) continue;
       const double f = floor_area_ > 0 ? std::min(1.0, ch.area / floor_area_) : 1.0;  // area_factor
-      const WeightTree<Complement>::Columns c = {old[0], column(f * ch.lum[0]), column(f * ch.lum[1])};
+      const ReceiverDistribution::Columns c = {old[0], column(f * ch.lum[0]), column(f * ch.lum[1])};
       add_to_totals(ch.side, old, -1);
-      receivers_.update(ch.side, c);
-      add_to_totals(ch.side, receivers_.columns(ch.side), 1);  // as stored
+      tree.update(ch.side, c);
+      add_to_totals(ch.side, tree.columns(ch.side), 1);  // as stored
     }
   }
-  epoch_ = state.epoch();
   const double b = state.factor_b(), inv = state.factor_inv_n();
   const double radiance_sum = std::max(0.0, (b * totals_[0] + totals_[1]) * inv);
   const double area_radiance_sum = std::max(0.0, (b * totals_[2] + totals_[3]) * inv);
   // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r; frozen
   // until it moves by more than kRefreeze.
   const double alpha = uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
-  const double frozen = receivers_.multiplier().alpha;
+  const double frozen = tree.multiplier().alpha;
   if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen)
-    receivers_.set_multiplier(Complement{area_.data(), alpha});
-  built_ = true;
+    tree.set_multiplier(Complement{area_.data(), alpha});
   if (!(albedo_sum_ > 0)) {
-    receivers_.set_coefficients(0, 0, 0);  // empty: can_sample() is false
+    tree.set_coefficients(0, 0, 0);  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
   // radiance has arrived).
   const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum_ : 1.0;
-  receivers_.set_coefficients(c, b * inv, inv);
+  tree.set_coefficients(c, b * inv, inv);
 }
 
 double ReceiverConnection::bytes_per_patch() const {

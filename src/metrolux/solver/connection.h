@@ -43,10 +43,11 @@
 // max(kMinComplement, 1 - s_u A_i / Ā), so that the receiver-driven steps go where the uniform
 // ones do not and the mixture Q comes close to I / b on small and large patches alike (the chain
 // then mixes like independent sampling, and I/Q, which b̄ averages, is flat). Any weights give
-// exact densities; these only make them better. The weights are a WeightTree with the columns
+// exact densities; these only make them better. The weights are a WeightDistribution
+// (math/weight_distribution.h, docs/DESIGN.md §7.3): flat (few sides, or many changed), every
+// side's weight computed at every rebuild from its Ld; or a WeightTree with the columns
 // f_i c kd-albedo, f_i Lum(S_scaled), f_i Lum(S_absolute), the coefficients c, b/n, 1/n and the
-// complement as the multiplier; a rebuild updates the sides the iteration changed (docs/DESIGN.md
-// §7.3). The complement's s_u / Ā could be frozen until it moves by more than kRefreeze (then
+// complement as the multiplier, where a rebuild updates the sides the iteration changed. The complement's s_u / Ā could be frozen until it moves by more than kRefreeze (then
 // every weight is recomputed); kRefreeze = 0 recomputes the complement of every side whenever
 // s_u / Ā moves at all, i.e. every Metropolis iteration (O(sides), the one per-iteration pass
 // over all sides left): a frozen value changed no mean but moved fixed-seed tests
@@ -157,11 +158,18 @@ class ReceiverConnection {
     double alpha = 0;             // s_u / Ā, frozen
     double operator()(size_t s) const;
   };
-  WeightTree<Complement> receivers_;
-  // Side s's columns from the state as it is now (all 0 for a side that receives nothing).
-  WeightTree<Complement>::Columns receiver_columns(size_t s) const;
+  using ReceiverDistribution = WeightDistribution<Complement>;
+  ReceiverDistribution receivers_;
+  // The flat form: every side's weight from its Ld, the complement and the albedo term (O(sides)).
+  void rebuild_flat();
+  // The tree form: every side (the first tree build, or !from_log) or the sides the log names,
+  // then the complement (every side's, when it moved) and the coefficients.
+  void rebuild_tree(bool from_log);
+  // Side s's columns in the tree form from the state as it is now (all 0 for a side that
+  // receives nothing).
+  ReceiverDistribution::Columns receiver_columns(size_t s) const;
   // Adds (sign +1) or removes (-1) side s's columns c to the radiance totals.
-  void add_to_totals(size_t s, const WeightTree<Complement>::Columns& c, double sign);
+  void add_to_totals(size_t s, const ReceiverDistribution::Columns& c, double sign);
   uint64_t epoch_ = 0;
   bool built_ = false;
   // Over the receiving sides: Σ f Lum(S_scaled), Σ f Lum(S_abs) and the same times the area, as

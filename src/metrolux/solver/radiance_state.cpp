@@ -12,7 +12,7 @@ const GlossySide RadianceState::kNoGlossy{};
 
 RadianceState::RadianceState(const World& world)
     : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), absolute_(2 * world.patch_count()),
-      scaled_(2 * world.patch_count()), slot_info_(2 * world.patch_count()),
+      scaled_(2 * world.patch_count()), values_(2 * world.patch_count()), slot_info_(2 * world.patch_count()),
       touched_((2 * world.patch_count() + 63) / 64, 0) {
   CHECK_MSG(slot_of_.size() < kNoSlot, "{} patch sides: more than the slot index holds", slot_of_.size());
   const size_t n = world.patch_count(), words = (n + 63) / 64;
@@ -41,6 +41,7 @@ uint32_t RadianceState::add_slot(size_t s) {
   info.open_area = world_->open_area_of(s);
   info.glossy = has_glossy(s);
   info.emits = !is_black(emitted(s));
+  if (packed_) unpack();
   if (info.glossy) glossy_slot_sides_.push_back(static_cast<uint32_t>(s));
   const auto k = static_cast<uint32_t>(slot_info_.push_back(info));
   absolute_.grow_to(k + 1);
@@ -49,6 +50,7 @@ uint32_t RadianceState::add_slot(size_t s) {
 }
 
 void RadianceState::sort_slots() {
+  if (packed_) unpack();
   std::vector<uint32_t> order;
   order.reserve(slot_info_.size());
   for (uint32_t& k : slot_of_)
@@ -67,6 +69,7 @@ void RadianceState::sort_slots() {
 
 void RadianceState::set_side(size_t s, const SideState& v) {
   if (slot_of_[s] == kNoSlot && is_black(v.Ld) && is_black(v.Ld_ind)) return;
+  if (packed_) unpack();
   const uint32_t k = slot(s);
   const double n = 1.0 / inv_n_;
   SideSums& a = absolute_[k];
@@ -88,9 +91,7 @@ void RadianceState::set_C(size_t s, float C, float C_ind) {
 
 std::array<double, 2> RadianceState::luminance_sums(size_t s) const {
   const uint32_t k = slot_of_[s];
-  if (k == kNoSlot) return {0, 0};
-  const auto lum = [](const Rgbd& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; };  // as luminance()
-  return {k < scaled_.size() ? lum(scaled_[k].main) : 0.0, lum(absolute_[k].main)};
+  return k == kNoSlot ? std::array<double, 2>{0, 0} : slot_luminance_sums(k);
 }
 
 std::array<double, 2> RadianceState::area_luminance_sums(size_t s) const {
@@ -111,13 +112,14 @@ void RadianceState::record_change(size_t s) {
   c.open_area = info.open_area;
   c.emits = info.emits;
   c.glossy = info.glossy;
-  const std::array<double, 2> l = luminance_sums(s);
+  const std::array<double, 2> l = slot_luminance_sums(k);
   c.old_area_luminance = info.area * (b_ * l[0] + l[1]) * inv_n_;
   totals_[0] -= info.area * l[0];
   totals_[1] -= info.area * l[1];
 }
 
 void RadianceState::begin_epoch(bool reset) {
+  if (packed_) unpack();
   ++epoch_;
   const bool do_reset = reset || reset_next_;
   reset_next_ = false;
@@ -160,8 +162,15 @@ void RadianceState::touch_all_for_reset() {
 }
 
 void RadianceState::end_changes() {
-  for (SideChange& c : changes_) {
-    const std::array<double, 2> l = luminance_sums(c.side);
+  // The changed sides' sums are read in the order they were touched, i.e. at random: their slot
+  // indices and then their sums are prefetched ahead (no effect on any result).
+  constexpr size_t kAhead = 8;
+  const size_t n = changes_.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (i + 2 * kAhead < n) prefetch_slot_index(changes_[i + 2 * kAhead].side);
+    if (i + kAhead < n) prefetch_side(changes_[i + kAhead].side);
+    SideChange& c = changes_[i];
+    const std::array<double, 2> l = slot_luminance_sums(slot_of_[c.side]);
     c.lum[0] = l[0];
     c.lum[1] = l[1];
     totals_[0] += c.area * l[0];
@@ -170,12 +179,12 @@ void RadianceState::end_changes() {
 }
 
 void RadianceState::materialize() {
-  for (size_t k = 0; k < slot_info_.size(); ++k) {
-    const SideState v = slot_value(k);
-    SideSums& a = absolute_[k];
-    a = SideSums{};
-    a.main += v.Ld;
-    a.main_ind += v.Ld_ind;
+  if (!packed_) {
+    values_.clear();
+    for (size_t k = 0; k < slot_info_.size(); ++k) values_.push_back(slot_value(k));
+    absolute_.clear();
+    scaled_.clear();
+    packed_ = true;
   }
   for (uint32_t s : glossy_slot_sides_) {
     const float C0 = C(s, false), C1 = C(s, true);
@@ -184,15 +193,26 @@ void RadianceState::materialize() {
     g.c_abs = C0;
     g.c_ind_abs = C1;
   }
-  scaled_.clear();
   b_ = 0;
   inv_n_ = 1;
   for (const SideChange& c : changes_) touched_[c.side / 64] &= ~(uint64_t{1} << (c.side % 64));
-  changes_.clear();
+  std::vector<SideChange>().swap(changes_);
   reset_next_ = false;
   ++epoch_;
   totals_ = {0, 0};
   for (size_t k = 0; k < slot_info_.size(); ++k) totals_[1] += area_luminance_sums(slot_info_[k].side)[1];
+}
+
+void RadianceState::unpack() {
+  absolute_.clear();
+  for (size_t k = 0; k < values_.size(); ++k) {
+    SideSums a{};
+    a.main += values_[k].Ld;
+    a.main_ind += values_[k].Ld_ind;
+    absolute_.push_back(a);
+  }
+  values_.clear();
+  packed_ = false;
 }
 
 double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled) {
@@ -210,7 +230,7 @@ double RadianceState::bytes_per_patch() const {
   const size_t patches = world_->patch_count();
   if (patches == 0) return 0.0;
   const double bytes = static_cast<double>(
-      slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() + scaled_.capacity_bytes() +
+      slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() + scaled_.capacity_bytes() + values_.capacity_bytes() +
       slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) + glossy_bits_.capacity() * sizeof(uint64_t) +
       glossy_rank_.capacity() * sizeof(uint32_t) + touched_.capacity() * sizeof(uint64_t) +
       glossy_slot_sides_.capacity() * sizeof(uint32_t) + changes_.capacity() * sizeof(SideChange));

@@ -113,6 +113,7 @@ class RadianceState {
   void prefetch_side(size_t s) const {
     const uint32_t k = slot_of_[s];
     if (k == kNoSlot) return;
+    if (packed_) return __builtin_prefetch(&values_[k]);
     __builtin_prefetch(&absolute_[k]);
     if (k < scaled_.size()) __builtin_prefetch(&scaled_[k]);
   }
@@ -135,6 +136,7 @@ class RadianceState {
   const SlotInfo& slot_info(size_t k) const { return slot_info_[k]; }
   // Slot k's Ld and Ld_ind, read from its sums.
   const SideState slot_value(size_t k) const {
+    if (packed_) return values_[k];
     Rgbd m{}, mi{};
     if (k < scaled_.size()) {
       m = scaled_[k].main;
@@ -151,16 +153,20 @@ class RadianceState {
 
   // --- The sums and their factors, for the deposit fold (deposit_fold.h) ---
   // Slot k's absolute sums.
-  SideSums& absolute_sums(size_t k) { return absolute_[k]; }
-  const SideSums& absolute_sums(size_t k) const { return absolute_[k]; }
+  SideSums& absolute_sums(size_t k) {
+    if (packed_) unpack();
+    return absolute_[k];
+  }
   // Slot k's per-unit-b sums; the first call makes them for every slot (a Metropolis solve).
   SideSums& scaled_sums(size_t k) {
+    if (packed_) unpack();
     if (scaled_.size() < absolute_.size()) scaled_.grow_to(absolute_.size());
     return scaled_[k];
   }
   bool has_scaled_sums() const { return !scaled_.empty(); }
   // The factors the sums are read with: b (per-unit-b sums) and 1/n.
   void set_factors(double b, double inv_n) {
+    if (packed_) unpack();
     b_ = b;
     inv_n_ = inv_n;
   }
@@ -195,9 +201,12 @@ class RadianceState {
   // After the touched sides' sums have changed: brings total_area_luminance and the log's lum up
   // to date.
   void end_changes();
-  // Sets every slot's sums to its value under the factors (absolute, per-unit-b sums dropped) and
-  // the factors to b = 0, n = 1, so that the state reads the same and can be copied, set or
-  // solved again from there (solve()'s end; O(slots)).
+  // Sets every slot's value to what it reads under the factors and the factors to b = 0, n = 1,
+  // so that the state reads the same and can be copied, set or solved again from there (solve()'s
+  // end; O(slots)). The values are kept *packed*, as floats (SideState, 24 bytes a slot instead of
+  // the 48 of the double sums: what a render holds through its image pass), and the double sums
+  // and the change log's storage are freed; anything that changes sums or factors first unpacks
+  // them into the absolute sums (the same values, exactly).
   void materialize();
   // Whether side s's patch is glossy (has a GlossySide).
   bool has_glossy(size_t s) const { return (glossy_bits_[patch_of(s) / 64] >> (patch_of(s) % 64)) & 1; }
@@ -287,9 +296,23 @@ class RadianceState {
   const World* world_;
   uint32_t add_slot(size_t s);
   void record_change(size_t s);
+  // luminance_sums of slot k (packed: of the absolute sums it unpacks to).
+  std::array<double, 2> slot_luminance_sums(size_t k) const {
+    const auto lum = [](const Rgbd& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; };  // as luminance()
+    if (packed_) {
+      Rgbd m{};
+      m += values_[k].Ld;
+      return {0.0, lum(m)};
+    }
+    return {k < scaled_.size() ? lum(scaled_[k].main) : 0.0, lum(absolute_[k].main)};
+  }
+  // The packed values (materialize) back into absolute sums; values_ freed.
+  void unpack();
   std::vector<uint32_t> slot_of_;       // per side: its slot or kNoSlot
   ChunkedVector<SideSums> absolute_;    // by slot
   ChunkedVector<SideSums> scaled_;      // by slot, once a per-unit-b sum exists (then every slot)
+  ChunkedVector<SideState> values_;     // by slot, while packed_ (then absolute_, scaled_ empty)
+  bool packed_ = false;
   ChunkedVector<SlotInfo> slot_info_;   // by slot: its side
   std::vector<GlossySide> glossy_;      // by glossy_index
   std::vector<uint64_t> glossy_bits_;   // bit p: patch p is glossy
