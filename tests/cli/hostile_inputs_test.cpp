@@ -300,7 +300,9 @@ TEST_F(HostileInputs, SigtermWhileLoadingEndsTheProcessPromptly) {
   double signalled = 0;
   const CliResult r = test::run_metrolux_signals(
       {"render", path, "--sky", "1", "--patches", "2000", "-o", out, "--spp", "1", "--width", "32", "--height", "32"},
-      {{0.3, SIGTERM, "", ""}}, 120, &signalled);  // after start-up (0.1-0.2 s under load), inside loading
+      // When the loader has warned of the file's degenerate triangles: surely loading, whatever
+      // the machine's load (a fixed delay could land before start-up under load).
+      {{0.0, SIGTERM, "", "dropped"}}, 120, &signalled);
   EXPECT_EQ(r.signal, SIGTERM) << r.err;
   EXPECT_LT(r.seconds - signalled, 2.0) << r.err;
   EXPECT_NE(r.err.find("interrupted while loading"), std::string::npos) << r.err;
