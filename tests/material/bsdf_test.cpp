@@ -448,13 +448,66 @@ TEST(PhongFit, StaircaseTable) {
                       {"thin sheet 1.5", thin(), 0.0f, 0.23f, 1e4f, 0.45f}};
   for (const Row& r : rows) {
     const PhongFit f = fit_phong(r.p);
-    std::printf("%-26s kd %.3f %.3f %.3f  ks %.3f %.3f %.3f  n %.0f  albedo error %.3f\n", r.name, f.kd.r, f.kd.g,
-                f.kd.b, f.ks.r, f.ks.g, f.ks.b, f.exponent, f.albedo_error);
+    std::printf("%-26s kd %.3f %.3f %.3f  ks %.3f %.3f %.3f  n %.0f  albedo error %.3f  with the table %.3f\n", r.name,
+                f.kd.r, f.kd.g, f.kd.b, f.ks.r, f.ks.g, f.ks.b, f.exponent, f.albedo_error, f.table_error);
     EXPECT_NEAR(f.kd.g, r.kd, 0.006f) << r.name;
     EXPECT_NEAR(f.ks.r, r.ks_r, 0.006f) << r.name;
     EXPECT_NEAR(f.exponent, r.n, 0.5f) << r.name;
     EXPECT_NEAR(f.albedo_error, r.error, 0.011f) << r.name;
   }
+}
+
+// The solver's reflection of a fitted material follows the exact directional albedo at every
+// incidence (docs/DESIGN.md §2.5 "The albedo per incidence"), where the Phong fit alone is off by
+// up to 0.5 (a metal toward grazing): Brdfs::rho against the exact albedo, the difference term
+// still integrating to 0 against the cosine and delta_a its absolute albedo (lobe-sampled
+// quadrature), and a Phong material untouched.
+TEST(PhongFit, SolverFollowsTheExactAlbedoAtEveryIncidence) {
+  for (const BsdfParams& p : {coated(0.1f, Rgb(0.578596f)), coated(0.2f, Rgb(0.5f, 0.3f, 0.2f)), conductor(0.1f, "VN"),
+                              conductor(0.1f, "Al"), conductor(0.0f, "Au"), dielectric(0.0f)}) {
+    Material m;
+    m.bsdf = p;
+    apply_phong_fit(m);
+    const PhongFit fit = fit_phong(p);
+    ASSERT_EQ(m.solver_albedo.size(), size_t(kSolverAlbedoNodes));
+    const Brdfs brdfs(std::vector<Material>{m});
+    ASSERT_TRUE(brdfs.has_solver_albedo(0));
+    const GlossyTable table(m.exponent);
+    for (float c : {0.03f, 0.1f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+      const float exact = luminance(reflection_albedo(p, c, 32));
+      const float phong = luminance(m.kd + m.ks * table.g(c));
+      // Within the table's interpolation error.
+      EXPECT_NEAR(luminance(brdfs.rho(0, c)), exact, 0.01f + fit.table_error) << bsdf_type_name(p.type) << " cos " << c
+                                                                              << " (Phong alone " << phong << ")";
+    }
+    for (float c : {0.15f, 0.6f}) {
+      const Vec3 wi{std::sqrt(1 - c * c), 0.0f, c};
+      Rng rng(5, 1);
+      const int n = 200000;
+      double sum = 0, abs_sum = 0;
+      for (int i = 0; i < n; ++i) {  // lobe samples around the mirror direction, plus cosine samples
+        const bool lobe = (i & 1) == 0;
+        const float u1 = rng.uniform(), u2 = rng.uniform();
+        const Vec3 w = lobe ? sample_phong_lobe(m.exponent, Vec3{-wi.x, -wi.y, wi.z}, u1, u2)
+                            : sample_cosine_hemisphere(u1, u2);
+        if (w.z <= 0) continue;
+        const double pdf = 0.5 * phong_lobe_pdf_w(m.exponent, Vec3{-wi.x, -wi.y, wi.z}, w) + 0.5 * w.z * kInvPi;
+        const double d = luminance(brdfs.delta_f(0, wi, w)) * w.z / pdf;
+        sum += d;
+        abs_sum += std::abs(d);
+      }
+      const double da = luminance(brdfs.delta_a(0, c));
+      EXPECT_NEAR(sum / n, 0.0, 0.01 * da + 1e-4) << bsdf_type_name(p.type) << " cos " << c;
+      EXPECT_NEAR(abs_sum / n, da, 0.02 * da + 1e-4) << bsdf_type_name(p.type) << " cos " << c;
+    }
+  }
+  Material phong;
+  phong.kd = Rgb(0.3f);
+  phong.ks = Rgb(0.4f);
+  phong.exponent = 30.0f;
+  const Brdfs brdfs(std::vector<Material>{phong});
+  EXPECT_FALSE(brdfs.has_solver_albedo(0));
+  EXPECT_FLOAT_EQ(brdfs.rho(0, 0.5f).g, 0.3f + 0.4f * GlossyTable(30.0f).g(0.5f));
 }
 
 // ---- Brdfs: the exact interface of the render layer --------------------------------------------

@@ -2,6 +2,7 @@
 // the diffuse or glossy part by luminance).
 #include "metrolux/material/brdf.h"
 
+#include "metrolux/material/phong_fit.h"
 #include "metrolux/math/sampling.h"
 
 namespace metrolux {
@@ -17,6 +18,12 @@ Brdfs::Brdfs(const std::vector<Material>& materials) : materials_(materials) {
       table_of_[m] = static_cast<int>(tables_.size());
       tables_.push_back(std::make_unique<GlossyTable>(mat.exponent));
     }
+  }
+  albedo_.assign(materials_.size(), {});
+  for (size_t m = 0; m < materials_.size(); ++m) {
+    const Material& mat = materials_[m];
+    if (mat.is_glossy() && mat.solver_albedo.size() == static_cast<size_t>(kSolverAlbedoNodes))
+      albedo_[m] = mat.solver_albedo;
   }
   transmits_.assign(materials_.size(), 0);
   for (Material& mat : materials_) {
@@ -128,24 +135,37 @@ Rgb Brdfs::f(uint32_t mat, Vec3 wi, Vec3 wo) const {
   return value;
 }
 
+Rgb Brdfs::lobe_albedo(uint32_t mat, float cos_i) const {
+  const Rgb a = interpolate_solver_albedo(albedo_[mat], cos_i) - materials_[mat].kd;
+  return Rgb{std::max(0.0f, a.r), std::max(0.0f, a.g), std::max(0.0f, a.b)};
+}
+
 Rgb Brdfs::rho(uint32_t mat, float cos_i) const {
   if (cos_i <= 0) return Rgb(0.0f);
   const Material& m = materials_[mat];
   const GlossyTable* t = table(mat);
+  if (t && has_solver_albedo(mat)) return interpolate_solver_albedo(albedo_[mat], cos_i);
   return t ? m.kd + m.ks * t->g(cos_i) : m.kd;
 }
 
+// With a table: A (lobe - g/pi) / g, i.e. the lobe scaled to carry A (0 where g vanishes, at
+// exact grazing).
 Rgb Brdfs::delta_f(uint32_t mat, Vec3 wi, Vec3 wo) const {
   const GlossyTable* t = table(mat);
   if (!t || wi.z <= 0 || wo.z <= 0) return Rgb(0.0f);
   const Material& m = materials_[mat];
-  return m.ks * (phong_lobe(m.exponent, wi, wo) - t->g(wi.z) * kInvPi);
+  const float g = t->g(wi.z);
+  if (!has_solver_albedo(mat)) return m.ks * (phong_lobe(m.exponent, wi, wo) - g * kInvPi);
+  if (!(g > 0)) return Rgb(0.0f);
+  return lobe_albedo(mat, wi.z) * ((phong_lobe(m.exponent, wi, wo) - g * kInvPi) / g);
 }
 
 Rgb Brdfs::delta_a(uint32_t mat, float cos_i) const {
   const GlossyTable* t = table(mat);
   if (!t || cos_i <= 0) return Rgb(0.0f);
-  return materials_[mat].ks * t->h(cos_i);
+  if (!has_solver_albedo(mat)) return materials_[mat].ks * t->h(cos_i);
+  const float g = t->g(cos_i);
+  return g > 0 ? lobe_albedo(mat, cos_i) * (t->h(cos_i) / g) : Rgb(0.0f);
 }
 
 float Brdfs::glossy_probability(uint32_t mat, float cos_i) const {

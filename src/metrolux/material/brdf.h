@@ -9,6 +9,13 @@
 //   Δa(wi)     = ∫ |Δf| cos dw = ks * h_n(cos_i)
 //
 // g_n and h_n depend only on the exponent and cos_i; GlossyTable holds them tabulated.
+// For an exact material with a solver albedo table (Material::solver_albedo, material/phong_fit.h)
+// the directional albedo is the exact one, rho_exact(cos_i) (the table, interpolated), and the
+// lobe carries A(cos_i) = max(0, rho_exact(cos_i) - kd) per channel in place of ks g_n(cos_i),
+// keeping its shape (docs/DESIGN.md §2.5 "The albedo per incidence"):
+//   rho(wi) = rho_exact(cos_i),  Δf(wi, wo) = A(cos_i) (lobe - g_n/pi) / g_n,  Δa(wi) = A(cos_i) h_n / g_n
+// (not reciprocal, which shooting does not need; ∫ Δf cos dw = 0 still). Where rho_exact < kd
+// (a coat's base toward grazing) A is 0: that light is reflected, diffusely.
 // All integrals ∫ ... dw are over the upper hemisphere H+ (wo.z > 0) in solid angle.
 #include "metrolux/material/material.h"
 #include "metrolux/math/vec.h"
@@ -92,6 +99,8 @@ class Brdfs {
 
   // kd/pi + ks lobe(wi, wo); 0 if wi.z <= 0 or wo.z <= 0.
   Rgb f(uint32_t mat, Vec3 wi, Vec3 wo) const;
+  // The solver's reflection (the header's first lines; with a solver albedo table, its A in place
+  // of ks g_n):
   // kd + ks g_n(cos_i); 0 if cos_i <= 0.
   Rgb rho(uint32_t mat, float cos_i) const;
   // ks (lobe(wi, wo) - g_n(cos_i)/pi) = f - rho/pi; 0 if wi.z <= 0 or wo.z <= 0, and 0 for
@@ -99,6 +108,8 @@ class Brdfs {
   Rgb delta_f(uint32_t mat, Vec3 wi, Vec3 wo) const;
   // ks h_n(cos_i) = ∫ |delta_f| cos dw; 0 if cos_i <= 0 or the material is not glossy.
   Rgb delta_a(uint32_t mat, float cos_i) const;
+  // Whether the solver's reflection of the material follows its albedo table.
+  bool has_solver_albedo(uint32_t mat) const { return !albedo_[mat].empty(); }
 
   // Probability that sample() picks the glossy lobe: Lum(ks g(cos_i)) / (Lum(kd) + Lum(ks g));
   // 0 if the material is not glossy, if cos_i <= 0 or if the BRDF is black.
@@ -149,6 +160,11 @@ class Brdfs {
   std::vector<int> table_of_;  // material -> index into tables_ (-1: not glossy)
   std::vector<std::unique_ptr<GlossyTable>> tables_;
   std::vector<uint8_t> transmits_;
+  // Per material: its solver albedo table (Material::solver_albedo) if it is glossy and has
+  // one, else empty.
+  std::vector<std::vector<Rgb>> albedo_;
+  // A(cos_i) = max(0, rho_exact(cos_i) - kd) of a material with a table.
+  Rgb lobe_albedo(uint32_t mat, float cos_i) const;
 };
 
 // Samples the Phong lobe around the unit axis: cos(alpha) = u1^(1/(n+1)), phi = 2 pi u2 (computed

@@ -9,6 +9,7 @@
 #include "metrolux/texture/texture.h"
 
 #include <string>
+#include <vector>
 
 namespace metrolux {
 
@@ -36,6 +37,10 @@ struct Material {
   // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of
   // it (material/phong_fit.h), which the loaders fill in.
   BsdfParams bsdf = BsdfParams{};
+  // The solver's directional albedo of the exact material at the nodes of material/phong_fit.h
+  // (solver_albedo_node), which Brdfs::rho, delta_f and delta_a follow instead of the Phong's
+  // own kd + ks g_n (docs/DESIGN.md §2.5); empty (phong, lambert): the Phong's own.
+  std::vector<Rgb> solver_albedo{};
   // Textures (docs/DESIGN.md §2.5), indices into Scene::textures. The loaders make each textured
   // constant (kd, ks, Le, an exact material's albedo) the texture's mean colour times its factor;
   // the parameter at a point is the constant times texel / mean (AlbedoTint). alpha_map's alpha

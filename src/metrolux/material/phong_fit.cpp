@@ -53,7 +53,34 @@ std::optional<BsdfParams> specular_part(const BsdfParams& p) {
   }
 }
 
+// The exact albedo at the solver's nodes, and the error left by interpolating it: max over the
+// midpoints between nodes of |Lum(interpolated rho) - Lum(rho)|.
+void fit_albedo_table(const BsdfParams& p, PhongFit& fit) {
+  fit.albedo.resize(kSolverAlbedoNodes);
+  for (int k = 0; k < kSolverAlbedoNodes; ++k)
+    fit.albedo[static_cast<size_t>(k)] = reflection_albedo(p, solver_albedo_node(k), 16);
+  for (int k = 0; k + 1 < kSolverAlbedoNodes; ++k) {
+    const float c = 0.5f * (solver_albedo_node(k) + solver_albedo_node(k + 1));
+    const float table = luminance(interpolate_solver_albedo(fit.albedo, c));
+    fit.table_error = std::max(fit.table_error, std::abs(table - luminance(reflection_albedo(p, c, 16))));
+  }
+}
+
 }  // namespace
+
+Rgb interpolate_solver_albedo(const std::vector<Rgb>& table, float cos_i) {
+  const float c = std::clamp(cos_i, 0.0f, 1.0f);
+  constexpr int last = kSolverAlbedoNodes - 1;
+  int k = std::min(static_cast<int>(std::sqrt(c) * static_cast<float>(last)), last - 1);
+  // sqrt rounding can put c just outside [c_k, c_k+1]; step to the right interval.
+  if (k > 0 && c < solver_albedo_node(k)) --k;
+  if (k < last - 1 && c > solver_albedo_node(k + 1)) ++k;
+  const float c0 = solver_albedo_node(k), c1 = solver_albedo_node(k + 1);
+  const float w = std::clamp((c - c0) / (c1 - c0), 0.0f, 1.0f);
+  const Rgb& a = table[static_cast<size_t>(k)];
+  const Rgb& b = table[static_cast<size_t>(k + 1)];
+  return Rgb{std::lerp(a.r, b.r, w), std::lerp(a.g, b.g, w), std::lerp(a.b, b.b, w)};
+}
 
 Rgb reflection_albedo(const BsdfParams& params, float cos_i, int strata) {
   return albedo(params, cos_i, strata, true);
@@ -101,8 +128,29 @@ PhongFit fit_phong(const BsdfParams& p) {
     const Rgb model = fit.kd + fit.ks * table.g(cosines[static_cast<size_t>(i)]);
     fit.albedo_error = std::max(fit.albedo_error, std::abs(luminance(model) - luminance(rho[static_cast<size_t>(i)])));
   }
+  fit_albedo_table(p, fit);
   return fit;
 }
+
+namespace {
+// A material's solver albedo at node k: its table's, or the Phong's own kd + ks g_n.
+Rgb solver_albedo_at(const Material& m, const GlossyTable* table, int k) {
+  if (!m.solver_albedo.empty()) return m.solver_albedo[static_cast<size_t>(k)];
+  return table ? m.kd + m.ks * table->g(solver_albedo_node(k)) : m.kd;
+}
+
+// The mixture's table w a + (1 - w) c (empty if neither part has one: the mix is then a Phong's).
+std::vector<Rgb> mixed_albedo(const Material& a, const Material& c, float w) {
+  if (a.solver_albedo.empty() && c.solver_albedo.empty()) return {};
+  const std::optional<GlossyTable> ta = a.is_glossy() ? std::optional<GlossyTable>(a.exponent) : std::nullopt;
+  const std::optional<GlossyTable> tc = c.is_glossy() ? std::optional<GlossyTable>(c.exponent) : std::nullopt;
+  std::vector<Rgb> mix(kSolverAlbedoNodes);
+  for (int k = 0; k < kSolverAlbedoNodes; ++k)
+    mix[static_cast<size_t>(k)] = solver_albedo_at(a, ta ? &*ta : nullptr, k) * w +
+                                  solver_albedo_at(c, tc ? &*tc : nullptr, k) * (1.0f - w);
+  return mix;
+}
+}  // namespace
 
 void fit_exact_materials(std::vector<Material>& materials) {
   for (Material& m : materials) apply_phong_fit(m);
@@ -114,6 +162,7 @@ void fit_exact_materials(std::vector<Material>& materials) {
     m.kd = a.kd * w + c.kd * (1.0f - w);
     m.ks = a.ks * w + c.ks * (1.0f - w);
     m.exponent = luminance(a.ks) * w >= luminance(c.ks) * (1.0f - w) ? a.exponent : c.exponent;
+    m.solver_albedo = mixed_albedo(a, c, w);
   }
 }
 
@@ -123,6 +172,7 @@ void apply_phong_fit(Material& m) {
   m.kd = fit.kd;
   m.ks = fit.ks;
   m.exponent = fit.exponent;
+  m.solver_albedo = fit.albedo;
 }
 
 }  // namespace metrolux
