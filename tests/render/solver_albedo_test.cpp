@@ -5,11 +5,11 @@
 // materials reflect far more than the Phong fit's kd + ks g_n(cos) (which falls like cos); the
 // final gather reads the solution on the floor and the ceiling (the walls it bounces on), so
 // light the solver loses at the walls makes the default image dark. Default method (Metropolis,
-// final gather) against the path tracer: the whole image's mean within 3% + 4 sigma, 4 x 4
-// blocks of 8 x 8 pixels within 8% + 4 sigma. Measured with the CLI on the same shaft (64 x 64,
-// default settings, against --method path --spp 512): before the solver followed the exact
-// albedo 0.941 (varnish) and 0.926 (metal), after 0.978 and 1.004 (the varnish's remaining 2%
-// is the direction its light leaves in: one representative per side, the Phong lobe's shape).
+// final gather) against the path tracer: the whole image's mean within 2% + 4 sigma (sigma
+// 0.5-0.6%), 4 x 4 blocks of 8 x 8 pixels within 8% + 4 sigma. Measured here: 0.988 (varnish)
+// and 1.000 (metal). With the CLI on the same shaft (64 x 64, default settings, against
+// --method path --spp 512): before the solver followed the exact albedo 0.941 and 0.926, after
+// 0.978 and 1.004.
 #include "metrolux/material/conductors.h"
 #include "metrolux/material/phong_fit.h"
 
@@ -100,7 +100,7 @@ TEST_P(SolverAlbedo, ShaftAgreesWithThePathTracer) {
   const BlockComparison c = compare_blocks(run.image, ref, 8, 0.08);
   std::printf("%s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", wc.name, c.image_mean / c.path_mean,
               c.path_sigma / c.path_mean, c.failed, c.blocks);
-  EXPECT_LT(std::abs(c.image_mean - c.path_mean), 0.03 * c.path_mean + 4 * c.path_sigma);
+  EXPECT_LT(std::abs(c.image_mean - c.path_mean), 0.02 * c.path_mean + 4 * c.path_sigma);
   EXPECT_EQ(c.failed, 0) << "blocks off (printed above)";
 }
 
