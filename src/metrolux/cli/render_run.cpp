@@ -305,7 +305,10 @@ RawImage image_of_state(const World& world, const RadianceState& state, const Ca
       log::info("image pass: final gather, {} spp ({} passes, {} gather rays each){}, in {:.2f} s",
                 ips.camera_samples / pixels, ips.passes, ipo.gather_rays,
                 ips.noise >= 0 ? fmt::format(", noise {:.4f}", ips.noise) : std::string(), seconds);
-    else
+    if (ipo.gather && ipo.guide.fraction > 0)
+      log::info("gather guide: {} cells from {} visible points, {} rays in {:.2f} s, fraction {}", ips.guide.cells,
+                ips.guide.points, ips.guide.rays, ips.guide.seconds, ipo.guide.fraction);
+    if (!ipo.gather)
       log::info("image pass: smooth Ld_ind, {} spp, {} direct samples, {} glossy snapshots in {:.2f} s",
                 ips.camera_samples / pixels, ipo.direct_samples, ips.glossy_samples, seconds);
   } else {

@@ -276,6 +276,13 @@ const std::vector<Row>& table() {
                  "of reading the solution",
                  [](RunSettings& s) -> auto& { return s.image.gather_short_factor; },
                  ImagePassOptions::kGatherDistanceRange),
+      number_row("gather_guide", "--gather-guide",
+                 "Share of the gather rays drawn from a directional guide learnt from the patch solution, combined "
+                 "with BRDF sampling by MIS (0: BRDF sampling only; docs/DESIGN.md §8.9)",
+                 [](RunSettings& s) -> auto& { return s.image.guide.fraction; }, GatherGuideOptions::kFractionRange),
+      number_row("gather_guide_rays", "--gather-guide-rays",
+                 "Rays per cell with which the gather guide learns the solution's directional light",
+                 [](RunSettings& s) -> auto& { return s.image.guide.rays_per_cell; }, GatherGuideOptions::kRaysRange),
       flag_row("final_gather", "--no-gather",
                "Image pass without final gather: smooth Ld_ind + per-pixel glossy G-buffer term (--glossy-spp)",
                [](RunSettings& s) -> auto& { return s.image.gather; }, false),
@@ -393,7 +400,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
-    {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
+    {"contacts"}, {"gather"},   {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}, {"sky_rotate"}, {"sky_scale"}, {"sun"}, {"denoise"}, {"denoiser"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
@@ -411,7 +418,8 @@ const std::vector<BindSpec> kBenchCompareKeys = {
     {"spp", "--image-spp",
      "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it so that the "
      "image pass takes --image-fraction of the budget"},
-    {"gather"}, {"gather_distance"}, {"final_gather", "", "Image pass of the solver methods without final gather"},
+    {"gather"}, {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"},
+    {"final_gather", "", "Image pass of the solver methods without final gather"},
     {"direct_samples"}, {"glossy_spp"},
     {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"}, {"contacts"}};

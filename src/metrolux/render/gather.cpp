@@ -1,5 +1,7 @@
 #include "metrolux/render/gather.h"
 
+#include "metrolux/render/gather_guide.h"
+
 #include "metrolux/math/sampling.h"
 
 #include <algorithm>
@@ -37,19 +39,49 @@ bool SolutionGather::trusted(size_t patch, float distance) const {
 
 bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
   if (!trusted(y.patch, distance)) return false;
+  reflected = value(y);
+  return true;
+}
+
+Rgb SolutionGather::value(const SurfaceHit& y) const {
   // The patch's light at the point, scaled by the point's albedo over the patch's (its texture's
   // texel against its mean over the patch; exact for a diffuse patch lit uniformly).
   Rgb v = reflected_.at(y.patch, y.front, y.b1, y.b2);
   if (world_->textures().textured()) v *= world_->textures().albedo_ratio(y.patch, y.b1, y.b2, y.distance);
   // Non-negative already (see the header); the max only guards against a state built by hand.
-  reflected = Rgb{std::max(0.0f, v.r), std::max(0.0f, v.g), std::max(0.0f, v.b)};
-  if (!is_finite(reflected)) reflected = Rgb{0.0f};
-  return true;
+  const Rgb reflected{std::max(0.0f, v.r), std::max(0.0f, v.g), std::max(0.0f, v.b)};
+  return is_finite(reflected) ? reflected : Rgb{0.0f};
 }
 
-void GatherWave::reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first) {
+namespace {
+// A gather direction at a guided point x (gather_reflected_radiance's `guide`): s as sample_brdf
+// fills it (s.pdf_w the BRDF's density of the direction, for the emitter MIS weight) and `pdf`
+// the density it was drawn with, the mixture's c p_cell + (1 - c) p_brdf (a delta lobe's
+// (1 - c) times its probability). False if no direction was made or f is 0 there.
+bool sample_guided(const World& world, const SurfacePoint& x, Vec3 wo_world, const GuideCell& cell, float c,
+                   const std::array<float, 3>& u, BrdfSampleWorld& s, float& pdf) {
+  if (u[0] < c) {
+    float p_cell = 0;
+    if (!cell.sample(u[1], u[2], s.wi_world, p_cell)) return false;
+    s.f = eval_brdf_pdf(world, x, s.wi_world, wo_world, &s.cos_i, &s.pdf_w);
+    if (is_black(s.f) || !(s.cos_i > 0)) return false;
+    s.delta = false;
+    s.transmitted = dot(s.wi_world, x.ng) < 0;
+    pdf = c * p_cell + (1.0f - c) * s.pdf_w;
+    return pdf > 0;
+  }
+  const float u_select = std::min((u[0] - c) / (1.0f - c), 0x1.fffffep-1f);
+  if (!sample_brdf(world, x, wo_world, u_select, u[1], u[2], s)) return false;
+  pdf = s.delta ? (1.0f - c) * s.pdf_w : c * cell.pdf_w(s.wi_world) + (1.0f - c) * s.pdf_w;
+  return pdf > 0;
+}
+}  // namespace
+
+void GatherWave::reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first,
+                       const GatherGuide* guide) {
   tracer_ = &tracer;
   stop_ = stop;
+  guide_ = guide && guide->fraction() > 0 ? guide : nullptr;
   n_ = std::max(1, n);
   breadth_first_ = breadth_first;
   paths_.reset(tracer, stop);
@@ -125,11 +157,16 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
     return {u_select, stratum(k, j1, static_cast<float>(n)), stratum(perm_rook[k], j2, static_cast<float>(n))};
   };
   p.ray_begin = static_cast<uint32_t>(gather_.size());
+  const GuideCell* cell = guide_ ? guide_->find(world, x) : nullptr;
   for (int k = 0; k < n; ++k) {
     const auto u = numbers(k);
     BrdfSampleWorld s;
-    if (!sample_brdf(world, x, wo_world, u[0], u[1], u[2], s)) continue;
-    const Rgb beta = s.f * (s.cos_i / s.pdf_w);
+    float pdf = 0;  // the density the direction was drawn with (the mixture's at a guided point)
+    if (cell ? !sample_guided(world, x, wo_world, *cell, guide_->fraction(), u, s, pdf)
+             : !sample_brdf(world, x, wo_world, u[0], u[1], u[2], s))
+      continue;
+    if (!cell) pdf = s.pdf_w;
+    const Rgb beta = s.f * (s.cos_i / pdf);
     if (is_black(beta) || !is_finite(beta)) continue;
     gather_.push_back({s.wi_world, s.pdf_w, beta, s.delta, solution_carries(world, x, s)});
     rays_.push_back(spawn_ray(world, x, s.wi_world));
@@ -189,8 +226,10 @@ Rgb GatherWave::reflected(size_t point, Rgb* direct_out) const {
 }
 
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq) {
-  GatherWave wave(tracer, stop, n);
+                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq,
+                              const GatherGuide* guide) {
+  GatherWave wave;
+  wave.reset(tracer, stop, n, false, guide);
   const size_t i = wave.add(x, wo_world, rng, seq);
   wave.cast(rng);
   return wave.reflected(i, direct_out);

@@ -23,6 +23,9 @@
 
 namespace metrolux {
 
+struct GuideCell;
+class GatherGuide;
+
 inline constexpr float kDefaultGatherShortFactor = 1.0f;
 
 class SolutionGather final : public PathStop {
@@ -36,6 +39,9 @@ class SolutionGather final : public PathStop {
 
   // Whether a ray of length `distance` landing on `patch` may take the solution there.
   bool trusted(size_t patch, float distance) const;
+  // The solution's reflected radiance at y (what stop() returns there when trusted), whether or
+  // not y is trusted: >= 0, finite.
+  Rgb value(const SurfaceHit& y) const;
 
  private:
   const World* world_;
@@ -73,8 +79,18 @@ class SolutionGather final : public PathStop {
 // points per camera sample): stratified across all the pixel's camera samples, so the penumbrae
 // and the gathered light converge faster than with independent numbers; each point is uniform,
 // so the estimate stays unbiased. The paths continued past the first gather vertex use rng.
+//
+// With `guide` (render/gather_guide.h, docs/DESIGN.md §8.9), at a point x it guides (a cell found)
+// each gather ray's first number u0 chooses the technique: u0 < c (the guide's fraction) draws
+// the direction from the cell with (u1, u2), else from the BRDF with ((u0 - c) / (1 - c), u1, u2);
+// a non-delta direction weighs f cos / (c p_cell + (1 - c) p_brdf) either way (the one-sample
+// balance heuristic), a delta one f cos / ((1 - c) p_brdf). The emission a gather ray lands on
+// keeps the power-heuristic weight against the emitter sample computed with p_brdf (the weights
+// still sum to 1 with the emitter sample's, which is unchanged), so the estimator is unbiased.
+// Without a guide (or where it finds no cell) the numbers and the result are as before.
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out = nullptr, const PixelSequence* seq = nullptr);
+                              int n, Rng& rng, Rgb* direct_out = nullptr, const PixelSequence* seq = nullptr,
+                              const GatherGuide* guide = nullptr);
 
 // The final gather of a block of visible points with their rays cast in waves (docs/DESIGN.md
 // §8.6): add() queues each point's emitter sample (its shadow ray) and gather rays (drawing its
@@ -94,7 +110,9 @@ class GatherWave {
   // points' and rays' order) and traces all the block's continued paths together, each bounce's
   // rays in one stream; otherwise they go one after the other on rng itself (the numbers of
   // gather_reflected_radiance point by point).
-  void reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first = false);
+  // With `guide`, the gather directions as gather_reflected_radiance's with that guide.
+  void reset(const PathTracer& tracer, const PathStop* stop, int n, bool breadth_first = false,
+             const GatherGuide* guide = nullptr);
   // Queues gather_reflected_radiance(x, wo_world, n, rng, seq)'s rays; returns the point's index.
   size_t add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const PixelSequence* seq);
   void cast(Rng& rng);
@@ -121,6 +139,7 @@ class GatherWave {
   };
   const PathTracer* tracer_ = nullptr;
   const PathStop* stop_ = nullptr;
+  const GatherGuide* guide_ = nullptr;
   int n_ = 1;
   bool breadth_first_ = false;
   std::vector<Point> points_;

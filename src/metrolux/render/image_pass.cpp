@@ -28,7 +28,7 @@ uint64_t derived_seed(uint64_t seed, uint64_t salt) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
-constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2, kGatherSalt = 3;
+constexpr uint64_t kDirectSalt = 0, kDiffuseSalt = 1, kGlossySalt = 2, kGatherSalt = 3, kGuideSalt = 4;
 
 PathTracerOptions gather_tracer_options(const ImagePassOptions& o) {
   PathTracerOptions t;
@@ -44,6 +44,8 @@ void ImagePassOptions::validate() const {
   check_bound("image.direct_samples", direct_samples, kDirectSamplesRange);
   check_bound("image.glossy_spp", glossy_spp, kGlossySppRange);
   check_bound("image.gather", gather_rays, kGatherRaysRange);
+  check_bound("image.gather_guide", guide.fraction, GatherGuideOptions::kFractionRange);
+  check_bound("image.gather_guide_rays", guide.rays_per_cell, GatherGuideOptions::kRaysRange);
   check_bound("image.gather_distance", gather_short_factor, kGatherDistanceRange);
   check_bound("image.image_noise", target_noise, kNoiseRange);
   check_bound("image.image_time", time_budget_seconds, kTimeRange);
@@ -326,6 +328,13 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
   const auto t0 = Clock::now();
   const World& world = *world_;
   const SolutionGather gather(world, state, smooth_, options_.gather_short_factor);
+  GatherGuide guide;
+  if (options_.guide.fraction > 0) {
+    GatherGuideOptions go = options_.guide;
+    go.threads = options_.threads;
+    guide = GatherGuide(world, gather, guide_points(world, rays_, camera_.width, camera_.height), go,
+                        derived_seed(options_.seed, kGuideSalt));
+  }
   const int n = options_.gather_rays;
   FilmOptions fo = film_options(derived_seed(options_.seed, kGatherSalt), 0.0, 1.0);
   fo.compute_variance = options_.compute_variance;
@@ -342,7 +351,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
         thread_local PrimaryWave primary;  // buffers reused block after block
         thread_local GatherWave wave;
         primary.cast(world, rays_, samples);
-        wave.reset(tracer_, &gather, n, options_.breadth_first);
+        wave.reset(tracer_, &gather, n, options_.breadth_first, &guide);
         for (size_t i = 0; i < m; ++i) {
           const Hit& hit = primary.hits[i];
           if (!hit.valid()) continue;
@@ -375,6 +384,7 @@ Image ImagePass::gather_image(const RadianceState& state, ImagePassStats* stats)
       stats->stream_difference = std::move(r.stream_difference);
     }
     stats->direct = std::move(r.aux);
+    stats->guide = guide.stats();
   }
   return std::move(r.image);
 }

@@ -57,6 +57,7 @@
 #include "metrolux/render/emitters.h"
 #include "metrolux/render/film.h"
 #include "metrolux/render/gather.h"
+#include "metrolux/render/gather_guide.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/render/vertex_radiance.h"
 #include "metrolux/scene/camera.h"
@@ -120,6 +121,9 @@ struct ImagePassOptions {
   // camera samples (render/gather.h seq); false: independent per camera sample (for comparison).
   bool pixel_strata = true;
   float gather_short_factor = kDefaultGatherShortFactor;  // render/gather.h
+  // Gather directions guided by the solution (render/gather_guide.h, docs/DESIGN.md §8.9):
+  // fraction = the share of gather rays drawn from the guide at guided points (0: off).
+  GatherGuideOptions guide;
   int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
   // The continued paths of a block traced together, each with its own random numbers
   // (GatherWave's breadth_first, docs/DESIGN.md §8.6); false: one after the other on the tile's
@@ -167,6 +171,7 @@ struct ImagePassStats {
   Image direct;                   // compose(): Le + the direct light, from the same camera samples
                                   // as the image (image - direct is the indirect part)
   bool cancelled = false;
+  GatherGuideStats guide;         // gather: the guide built for this compose() (zeros if off)
 };
 
 class ImagePass {
