@@ -35,14 +35,15 @@ struct BenchImageArgs {
   int width = 0, height = 0;  // 0: the scene's camera (or 256 for a framed one)
   int threads = 0;
   uint64_t seed = 1;
+  float guide = 0.3f;  // the guided modes' gather-guide fraction (docs/RESULTS.md "Gather guided by the solution")
   std::vector<std::string> modes;  // empty: all of kModes
   bool json = false;
   bool quiet = false;
 };
 
-// The modes measured, in order: the final gather with 1 and 4 gather paths, the smooth mode
-// (--no-gather), the path tracer.
-const std::vector<std::string> kModes = {"gather1", "gather4", "smooth", "path"};
+// The modes measured, in order: the final gather with 1 and 4 gather paths (with the guide as
+// set, render/gather_guide.h), with 4 and no guide, the smooth mode (--no-gather), the path tracer.
+const std::vector<std::string> kModes = {"gather1", "gather4", "gather4-unguided", "smooth", "path"};
 
 struct Measured {
   uint64_t rays = 0;
@@ -120,8 +121,10 @@ int run_bench_image(BenchImageArgs a) {
       std::string key, name;
       bool gather;
       int gather_rays;
+      bool guided = true;
     };
     for (const Mode& mode : {Mode{"gather1", "gather 1", true, 1}, Mode{"gather4", "gather 4", true, 4},
+                             Mode{"gather4-unguided", "gather 4 unguided", true, 4, false},
                              Mode{"smooth", "smooth", false, 1}}) {
       if (!wanted(mode.key)) continue;
       ImagePassOptions po = e.image_pass_options();
@@ -129,6 +132,7 @@ int run_bench_image(BenchImageArgs a) {
       po.passes = 1;
       po.gather = mode.gather;
       po.gather_rays = mode.gather_rays;
+      po.guide.fraction = mode.guided ? a.guide : 0.0f;
       // The whole image pass: its construction and compose (the smooth mode's compose only).
       row(mode.name, measure([&] {
             if (!mode.gather) {
@@ -165,6 +169,9 @@ Command add_bench_image_command(CLI::App& bench) {
   sub->add_option("--height", a.height, "Image height (0: the scene's camera, 256 if framed)")->capture_default_str();
   sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  sub->add_option("--gather-guide", a.guide, "Gather-guide fraction of the guided gather modes (0: off)")
+      ->check(CLI::Range(0.0f, 0.999f))
+      ->capture_default_str();
   sub->add_option("--modes", a.modes, "Modes to measure (default: all)")
       ->check(CLI::IsMember(kModes))
       ->delimiter(',');

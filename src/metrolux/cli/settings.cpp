@@ -283,6 +283,10 @@ const std::vector<Row>& table() {
       number_row("gather_guide_rays", "--gather-guide-rays",
                  "Rays per cell with which the gather guide learns the solution's directional light",
                  [](RunSettings& s) -> auto& { return s.image.guide.rays_per_cell; }, GatherGuideOptions::kRaysRange),
+      number_row("gather_guide_grid", "--gather-guide-grid",
+                 "Gather-guide cells along the largest extent of the visible surfaces (each also split by the "
+                 "normal's dominant axis)",
+                 [](RunSettings& s) -> auto& { return s.image.guide.grid; }, GatherGuideOptions::kGridRange),
       flag_row("final_gather", "--no-gather",
                "Image pass without final gather: smooth Ld_ind + per-pixel glossy G-buffer term (--glossy-spp)",
                [](RunSettings& s) -> auto& { return s.image.gather; }, false),
@@ -400,7 +404,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"spp"},      {"patches"}, {"width"},                 {"height"},    {"fov"},
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
-    {"contacts"}, {"gather"},   {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
+    {"contacts"}, {"gather"},   {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"}, {"gather_guide_grid"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
     {"direct_samples"}, {"glossy_spp"}, {"sky_rotate"}, {"sky_scale"}, {"sun"}, {"denoise"}, {"denoiser"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
@@ -418,7 +422,7 @@ const std::vector<BindSpec> kBenchCompareKeys = {
     {"spp", "--image-spp",
      "Camera samples per pixel of the image pass in the equal-ray runs; the equal-time runs scale it so that the "
      "image pass takes --image-fraction of the budget"},
-    {"gather"}, {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"},
+    {"gather"}, {"gather_distance"}, {"gather_guide"}, {"gather_guide_rays"}, {"gather_guide_grid"},
     {"final_gather", "", "Image pass of the solver methods without final gather"},
     {"direct_samples"}, {"glossy_spp"},
     {"chains"}, {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},

@@ -159,7 +159,7 @@ GatherGuide::GatherGuide(const World& world, const SolutionGather& solution, std
   stats_.points = diffuse.size();
   if (diffuse.empty() || !(fraction_ > 0)) return;
   const Vec3 extent = hi - lo;
-  const float size = std::max({extent.x, extent.y, extent.z, 1e-6f}) / kGridCells;
+  const float size = std::max({extent.x, extent.y, extent.z, 1e-6f}) / static_cast<float>(options.grid);
   origin_ = lo;
   inv_cell_ = 1.0f / size;
   // Points grouped by cell, cells in key order (deterministic whatever the points' order within).

@@ -7,7 +7,7 @@
 // gather ray at a guided point weighs f cos / (c p_guide + (1 - c) p_brdf), so the estimator
 // stays unbiased for any guide (the BRDF technique keeps the density > 0 wherever f > 0).
 //
-// CELLS. A cell is a cube of a grid over the visible points (kGridCells cubes along the largest
+// CELLS. A cell is a cube of a grid over the visible points (options.grid cubes along the largest
 // extent of their bounds) crossed with the dominant axis of the surface normal (+-x, +-y, +-z):
 // one cell holds the nearby points that face about the same way. Its distribution is an
 // 8 x 8 histogram over the hemisphere around its axis in the cosine-warped square of
@@ -39,8 +39,11 @@ namespace metrolux {
 struct GatherGuideOptions {
   static constexpr Bound<float> kFractionRange{0.0f, 1.0f, false, true};
   static constexpr Bound<int> kRaysRange{1, 1 << 16};
-  float fraction = 0.5f;    // c: the share of gather rays drawn from the guide at guided points (0: off)
+  float fraction = 0.0f;    // c: the share of gather rays drawn from the guide at guided points (0: off, the
+                            // default: docs/RESULTS.md "Gather guided by the solution")
+  static constexpr Bound<int> kGridRange{1, 1024};
   int rays_per_cell = 128;  // learning rays per cell
+  int grid = 16;            // cells along the largest extent of the visible points' bounds
   int threads = 0;          // 0: all hardware threads (the result does not depend on it)
 };
 
@@ -74,7 +77,6 @@ struct GatherGuideStats {
 
 class GatherGuide {
  public:
-  static constexpr int kGridCells = 16;
   static constexpr size_t kMaxPoints = 1 << 16;
 
   GatherGuide() = default;

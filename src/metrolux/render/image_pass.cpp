@@ -46,6 +46,7 @@ void ImagePassOptions::validate() const {
   check_bound("image.gather", gather_rays, kGatherRaysRange);
   check_bound("image.gather_guide", guide.fraction, GatherGuideOptions::kFractionRange);
   check_bound("image.gather_guide_rays", guide.rays_per_cell, GatherGuideOptions::kRaysRange);
+  check_bound("image.gather_guide_grid", guide.grid, GatherGuideOptions::kGridRange);
   check_bound("image.gather_distance", gather_short_factor, kGatherDistanceRange);
   check_bound("image.image_noise", target_noise, kNoiseRange);
   check_bound("image.image_time", time_budget_seconds, kTimeRange);
