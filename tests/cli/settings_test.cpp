@@ -231,6 +231,9 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.image.glossy_spp = 1;
   changed.image.gather_rays = 3;
   changed.image.gather_short_factor = 2.5f;
+  changed.image.guide.fraction = 0.25f;
+  changed.image.guide.rays_per_cell = 64;
+  changed.image.guide.grid = 8;
   changed.image.gather = false;
   changed.image_noise = 0.03;
   changed.image_time = 2;
