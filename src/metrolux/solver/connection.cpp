@@ -44,7 +44,44 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   rebuild();
 }
 
+double ReceiverConnection::Complement::operator()(size_t s) const {
+  return alpha > 0 ? std::max(kMinComplement, 1.0 - alpha * area[s / 2]) : 1.0;
+}
+
+ReceiverConnection::ReceiverDistribution::Columns ReceiverConnection::receiver_columns(size_t s) const {
+  // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
+  if (!(world_.open_area_of(s) > 0)) return {0, 0, 0};
+  const double f = area_factor(static_cast<uint32_t>(s));
+  const double a = f * material_albedo_[world_.material_id(RadianceState::patch_of(s))];
+  if (!(a > 0) || !std::isfinite(a)) return {0, 0, 0};
+  const std::array<double, 2> l = state_.luminance_sums(s);
+  const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+  return {column(a), column(f * l[0]), column(f * l[1])};
+}
+
+void ReceiverConnection::add_to_totals(size_t s, const ReceiverDistribution::Columns& c, double sign) {
+  const double area = area_[s / 2];
+  totals_[0] += sign * c[1];
+  totals_[1] += sign * c[2];
+  totals_[2] += sign * area * c[1];
+  totals_[3] += sign * area * c[2];
+  albedo_sum_ += sign * c[0];
+}
+
 void ReceiverConnection::rebuild() {
+  // The log names what changed since the last build if the state is at most one epoch on.
+  const RadianceState& state = state_;
+  const bool from_log = built_ && (state.epoch() == epoch_ || state.epoch() == epoch_ + 1);
+  const size_t changed = !from_log ? state.side_count() : state.epoch() == epoch_ ? 0 : state.changes().size();
+  if (ReceiverDistribution::use_tree(state.side_count(), changed))
+    rebuild_tree(from_log);
+  else
+    rebuild_flat();
+  built_ = true;
+  epoch_ = state.epoch();
+}
+
+void ReceiverConnection::rebuild_flat() {
   const World& world = world_;
   const RadianceState& state = state_;
   const size_t sides = state.side_count();
@@ -56,7 +93,7 @@ void ReceiverConnection::rebuild() {
   };
   // The weights are written straight into the distribution's storage (no per-side temporaries,
   // reused: this is rebuilt every Metropolis iteration), the albedo recomputed rather than stored.
-  const std::span<double> weight = receivers_.begin_build(sides);
+  const std::span<double> weight = receivers_.begin_flat(sides);
   double radiance_sum = 0, albedo_sum = 0, area_radiance_sum = 0;
   for (size_t s = 0; s < sides; ++s) {
     weight[s] = 0.0;
@@ -71,15 +108,63 @@ void ReceiverConnection::rebuild() {
   // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r.
   const double su_over_area =
       uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
-  auto complement = [&](size_t s) { return std::max(kMinComplement, 1.0 - su_over_area * area_[s / 2]); };
+  const Complement complement{area_.data(), su_over_area};
   if (!(albedo_sum > 0)) {
-    receivers_.end_build([](size_t, double) { return 0.0; });  // empty: can_sample() is false
+    receivers_.end_flat([](size_t, double) { return 0.0; });  // empty: can_sample() is false
     return;
   }
   // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
   // radiance has arrived), in the prefix sum's pass.
   const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum : 1.0;
-  receivers_.end_build([&](size_t s, double r) { return complement(s) * (r + c * albedo(s)); });
+  receivers_.end_flat([&](size_t s, double r) { return complement(s) * (r + c * albedo(s)); });
+}
+
+void ReceiverConnection::rebuild_tree(bool from_log) {
+  const RadianceState& state = state_;
+  ReceiverDistribution::Tree& tree = receivers_.begin_tree();
+  const bool incremental = from_log && !receivers_.tree_is_new();
+  if (!incremental) {
+    // Every side (the weights are written straight into the tree's columns, reused).
+    tree.reset(state.side_count(), Complement{area_.data(), 0.0});
+    totals_ = {};
+    albedo_sum_ = 0;
+    for (size_t s = 0; s < state.side_count(); ++s) {
+      const auto c = receiver_columns(s);
+      if (c[0] == 0) continue;
+      tree.set_columns(s, c);
+      add_to_totals(s, tree.columns(s), 1);  // as stored
+    }
+  } else if (state.epoch() == epoch_ + 1) {
+    // From the log alone: a side's albedo column is static (0: it receives nothing), its area
+    // factor from the area in the log.
+    const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
+    for (const SideChange& ch : state.changes()) {
+      const ReceiverDistribution::Columns old = tree.columns(ch.side);
+      if (old[0] == 0) continue;
+      const double f = floor_area_ > 0 ? std::min(1.0, ch.area / floor_area_) : 1.0;  // area_factor
+      const ReceiverDistribution::Columns c = {old[0], column(f * ch.lum[0]), column(f * ch.lum[1])};
+      add_to_totals(ch.side, old, -1);
+      tree.update(ch.side, c);
+      add_to_totals(ch.side, tree.columns(ch.side), 1);  // as stored
+    }
+  }
+  const double b = state.factor_b(), inv = state.factor_inv_n();
+  const double radiance_sum = std::max(0.0, (b * totals_[0] + totals_[1]) * inv);
+  const double area_radiance_sum = std::max(0.0, (b * totals_[2] + totals_[3]) * inv);
+  // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r; frozen
+  // until it moves by more than kRefreeze.
+  const double alpha = uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
+  const double frozen = tree.multiplier().alpha;
+  if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen)
+    tree.set_multiplier(Complement{area_.data(), alpha});
+  if (!(albedo_sum_ > 0)) {
+    tree.set_coefficients(0, 0, 0);  // empty: can_sample() is false
+    return;
+  }
+  // Weights: radiance + c albedo, the albedo term a third of the total (all of it before any
+  // radiance has arrived).
+  const double c = radiance_sum > 0 ? kAlbedoShare / (1 - kAlbedoShare) * radiance_sum / albedo_sum_ : 1.0;
+  tree.set_coefficients(c, b * inv, inv);
 }
 
 double ReceiverConnection::bytes_per_patch() const {
@@ -119,7 +204,7 @@ void ReceiverConnection::prefetch_density(const Transfer& t) const {
 }
 
 bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {
-  const Distribution1D& sources = basic_.source_distribution();
+  const SourceDistribution& sources = basic_.source_distribution();
   const double P = sources.pmf(src);
   if (!(P > 0)) return false;
   const Vec3 local = Frame(state_.side_normal(src)).to_local(w);
@@ -189,17 +274,30 @@ void ReceiverConnection::prefetch_side(size_t s) const {
 void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   DCHECK(draws.size() <= kBatch);
   for (Draw& d : draws) d.ok = false;
-  const Distribution1D& sources = basic_.source_distribution();
+  const SourceDistribution& sources = basic_.source_distribution();
   if (receivers_.empty() || sources.empty()) return;
   const size_t n = draws.size();
   // 1. The receivers (and a connection's source) by their CDFs: independent searches, which
   // overlap; then their data prefetched.
+  static_assert(kBatch <= SourceDistribution::kMany);
   std::array<uint32_t, kBatch> src{};
-  std::array<double, kBatch> u1r{};
+  std::array<double, kBatch> u1r{}, v{}, vr{};
+  std::array<size_t, kBatch> found{}, connection{};
+  // The walks down the two trees a level at a time together (WeightTree::sample_many).
+  for (size_t i = 0; i < n; ++i) v[i] = draws[i].v[0];
+  receivers_.sample_many(v.data(), n, found.data(), nullptr);
+  size_t m = 0;
   for (size_t i = 0; i < n; ++i) {
-    Draw& d = draws[i];
-    d.side = static_cast<uint32_t>(receivers_.sample(d.v[0]));
-    if (!d.gathering) src[i] = static_cast<uint32_t>(sources.sample(d.v[3], &u1r[i]));
+    draws[i].side = static_cast<uint32_t>(found[i]);
+    if (!draws[i].gathering) {
+      connection[m] = i;
+      v[m++] = draws[i].v[3];
+    }
+  }
+  sources.sample_many(v.data(), m, found.data(), vr.data());
+  for (size_t j = 0; j < m; ++j) {
+    src[connection[j]] = static_cast<uint32_t>(found[j]);
+    u1r[connection[j]] = vr[j];
   }
   for (size_t i = 0; i < n; ++i) {
     prefetch_side(draws[i].side);
@@ -208,7 +306,7 @@ void ReceiverConnection::sample_many(std::span<Draw> draws) const {
   // 2. The points x; a connection is complete there, a gathering step has its ray.
   std::array<Ray, kBatch> rays;
   std::array<uint8_t, kBatch> index{};
-  size_t m = 0;
+  m = 0;
   for (size_t i = 0; i < n; ++i) {
     Draw& d = draws[i];
     PatchGeometry gx;
