@@ -5,6 +5,8 @@
 
 #include "metrolux/image/image.h"
 
+#include <fstream>
+
 namespace metrolux {
 namespace {
 
@@ -108,6 +110,54 @@ TEST(CliLight, EnvironmentSunAndPointLights) {
     EXPECT_EQ(bad.exit_code, 2) << light;
     EXPECT_NE(bad.err.find("--light"), std::string::npos) << light << ": " << bad.err;
   }
+}
+
+// Sky portals (docs/DESIGN.md §2.8): --portal on the window room's opening lights the room as the
+// built-in window_room_portal does; bad quads and counts, a bad fallback and a bad JSON portal
+// name what is wrong and exit 2.
+TEST(CliLight, PortalsLightTheRoomAndBadPortalsExit2) {
+  auto dir = test::temp_dir_for_test();
+  const std::string exr = (dir / "o.exr").string();
+  const std::vector<std::string> small = {"--rays", "40000", "--spp", "2", "-o", exr, "--width", "16", "--height", "12",
+                                          "--patches", "0", "-q"};
+  auto with = [&](std::string scene, std::vector<std::string> args) {
+    args.insert(args.begin(), {"render", scene});
+    args.insert(args.end(), small.begin(), small.end());
+    return run_metrolux(args);
+  };
+  const std::string window = "1.2,0.9,0,2.8,0.9,0,2.8,2.1,0,1.2,2.1,0";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--portal", window}, std::vector<std::string>{"--portal", window, "--portal-fallback", "0.2"},
+        std::vector<std::string>{"--preview"}}) {
+    auto r = with(args[0] == "--preview" ? "window_room_portal" : "window_room", args);
+    ASSERT_EQ(r.exit_code, 0) << args[0] << ": " << r.err;
+    EXPECT_GT(mean_of(read_image(exr)), 0.0) << args[0];
+  }
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"1,2,3", "12 numbers"},
+      {window + ",1", "12 numbers"},
+      {"0,0,0,0,0,0,0,0,0,0,0,0", "degenerate"},
+      {"0,0,0,1,0,0,2,2,0,0,1,0", "parallelogram"},
+      {"0,0,0,1,0,0,1,1,0,x,1,0", "not a finite number"}};
+  for (const auto& [portal, message] : bad) {
+    auto r = with("window_room", {"--portal", portal});
+    EXPECT_EQ(r.exit_code, 2) << portal;
+    EXPECT_NE(r.err.find("--portal"), std::string::npos) << portal << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << portal << ": " << r.err;
+  }
+  auto fallback = with("window_room", {"--portal", window, "--portal-fallback", "1.5"});
+  EXPECT_EQ(fallback.exit_code, 2);
+  EXPECT_NE(fallback.err.find("--portal-fallback"), std::string::npos) << fallback.err;
+  const std::string json = (dir / "scene.json").string();
+  {
+    std::ofstream f(json);
+    f << R"({"meshes": [{"builtin": "window_room"}], "sky": [1, 1, 1],
+             "portals": [[[1.2, 0.9, 0], [2.8, 0.9, 0], [2.8, 2.1, 0]]]})";
+  }
+  auto three = with(json, {});
+  EXPECT_EQ(three.exit_code, 2);
+  EXPECT_NE(three.err.find("portals[0]"), std::string::npos) << three.err;
+  EXPECT_NE(three.err.find("four corners"), std::string::npos) << three.err;
 }
 
 // Both tinyobjloader Cornell boxes are open toward -z and their walls face inward: the default

@@ -241,6 +241,8 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.sky_rotate = 30;
   changed.sky_scale = 2;
   changed.sun = "0,1,0,3";
+  changed.portal = "0,0,0,1,0,0,1,1,0,0,1,0";
+  changed.portal_fallback = 0.2f;
   changed.denoise = true;
   changed.denoiser = "oidn";  // a scene may name it; render refuses it where the build lacks it
   const nlohmann::json written = cli::settings_to_json(changed);

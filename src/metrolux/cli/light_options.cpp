@@ -131,6 +131,15 @@ void apply_sky_settings(Scene& scene, const RunSettings& settings) {
   if (settings.sky_rotate != 0) scene.sky_rotate_deg = settings.sky_rotate;
   if (settings.sky_scale != 1) scene.sky_scale = settings.sky_scale;
   if (!settings.sun.empty()) scene.sun = parse_sun(settings.sun);
+  if (!settings.portal.empty()) {
+    const auto v = parse_floats(settings.portal, "--portal");
+    try {
+      scene.portals = portals_from_numbers(v, "--portal");
+    } catch (const Error& e) {
+      usage_fail("{} (in '{}')", e.what(), settings.portal);
+    }
+  }
+  if (settings.portal_fallback != 0) scene.portal_fallback = settings.portal_fallback;
 }
 
 }  // namespace metrolux::cli

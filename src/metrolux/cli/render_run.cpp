@@ -18,6 +18,7 @@
 #include "metrolux/util/interrupt.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/memory_budget.h"
+#include "metrolux/world/portal_view.h"
 
 #include <fmt/ranges.h>
 
@@ -500,6 +501,22 @@ double solver_share(const RenderRequest& a, const RunSettings& e) {
   return a.no_image || a.preview ? kSolverShareAlone : e.image.gather ? kSolverShareGather : kSolverShareSmooth;
 }
 
+// The sky portals (docs/DESIGN.md §2.8): what the solver makes of them, and a warning where the
+// camera sees the outside while they are the only openings to the sky.
+void log_portals(const World& world, const Camera& camera) {
+  log::info("sky: {} portal{} of {:.3g} (scene units^2), {:.0f}% of the sky's solver rays through them, the sky's "
+            "shooting weight x {:.3g}", world.portals().size(), world.portals().size() == 1 ? "" : "s",
+            world.portals().total_area(), 100.0 * world.portal_share(), world.sky_source_scale());
+  if (world.portal_share() < 1) return;
+  const PortalView v = portal_view(world, camera);
+  if (v.sky_elsewhere + v.beyond > v.rays / 200)
+    log::warn("--portal: {:.1f}% of the camera's view is the sky seen other than through a portal, {:.1f}% surfaces "
+              "beyond a portal; with the portals as the only openings to the sky the solver lights nothing outside "
+              "them (their direct light is still exact per pixel): add the other openings as portals or keep "
+              "ordinary sky rays with --portal-fallback 0.1", 100.0 * v.sky_elsewhere / v.rays,
+              100.0 * v.beyond / v.rays);
+}
+
 // Phase 2: the sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables;
 // the solver's options (the pilot's scale: its share of a --time budget).
 BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene, RunRecord& record,
@@ -538,6 +555,7 @@ BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene
     log::info("world: dropped {} triangles that repeat an earlier one (same positions and material)",
               world.duplicates_dropped());
   if (e.world_options().contacts.enabled) log_open_area(world.open_area().stats());
+  if (!world.portals().empty()) log_portals(world, p.camera);
   return b;
 }
 

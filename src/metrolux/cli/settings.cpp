@@ -302,6 +302,15 @@ const std::vector<Row>& table() {
                "A sun DX,DY,DZ,R,G,B[,DEG]: direction toward it, its irradiance on a surface facing it (W/m^2, "
                "as Blender's and glTF's sun strength), angular diameter in degrees (default 0.53)",
                [](RunSettings& s) -> auto& { return s.sun; }),
+      text_row("portal", "--portal",
+               "Sky portals: X,Y,Z of four corners in order around each opening the sky lights the interior "
+               "through (12 numbers per portal, several portals one after another); the solver's sky rays start "
+               "through them, and the portals are taken as the only openings to the sky (see --portal-fallback)",
+               [](RunSettings& s) -> auto& { return s.portal; }),
+      number_row("portal_fallback", "--portal-fallback",
+                 "With --portal: the share of the sky's solver rays still shot from the whole sky (0: the "
+                 "portals are the only openings; > 0 also lights what the sky reaches elsewhere)",
+                 [](RunSettings& s) -> auto& { return s.portal_fallback; }, kPortalFallbackRange),
       flag_row("denoise", "--denoise",
                "Filter the image with an edge-aware denoiser guided by the albedo, normal and depth and the "
                "film's per-pixel variance before writing it (biased; --aov noisy keeps the unbiased image)",
@@ -394,7 +403,7 @@ const std::vector<BindSpec> kRenderKeys = {
     {"chains"},   {"large_step_probability"}, {"step_size"}, {"burn_in"}, {"large_step_mis"},
     {"connection_share"}, {"gathering_share"}, {"area_floor"}, {"local_steps"}, {"stratified"},
     {"contacts"}, {"gather"},   {"gather_distance"}, {"final_gather"}, {"image_noise"}, {"image_time"}, {"max_spp"},
-    {"direct_samples"}, {"glossy_spp"}, {"sky_rotate"}, {"sky_scale"}, {"sun"}, {"denoise"}, {"denoiser"}};
+    {"direct_samples"}, {"glossy_spp"}, {"sky_rotate"}, {"sky_scale"}, {"sun"}, {"portal"}, {"portal_fallback"}, {"denoise"}, {"denoiser"}};
 const std::vector<BindSpec> kInfoKeys = {
     {"patches", "", "The patches to report on: auto (the default, as render: a pilot solve sizes them for --rays), "
                     "about N, or 0 (the mesh as loaded)"},

@@ -49,6 +49,7 @@ inline constexpr int kDefaultPathSpp = 16;                       // --method pat
 inline constexpr int kDefaultPreviewSpp = 1;                     // --preview
 inline constexpr Bound<float> kSkyRotateRange{-360.0f, 360.0f};
 inline constexpr Bound<float> kSkyScaleRange{0.0f, 1e12f, true, false};
+inline constexpr Bound<float> kPortalFallbackRange{0.0f, 1.0f, true, true};
 
 struct RunSettings {
   std::string method = "metropolis";  // metropolis | shooting | path
@@ -74,6 +75,10 @@ struct RunSettings {
   // the sun "DX,DY,DZ,R,G,B[,DEG]" ("" none).
   float sky_rotate = 0, sky_scale = 1;
   std::string sun;
+  // Sky portals (docs/DESIGN.md §2.8): "" none, or 12 numbers per quad (four corners in order
+  // around it); the share of the sky's solver rays still shot from the whole enclosure.
+  std::string portal;
+  float portal_fallback = 0;
   bool denoise = false;               // filter the image before it is written (image/denoise.h)
   std::string denoiser = "atrous";    // the method: atrous, or oidn where the build found it
 

@@ -15,6 +15,7 @@ namespace {
 
 using Maker = Scene (*)();
 Scene window_room_defaults() { return builtin::window_room(); }
+Scene window_room_portal() { return builtin::window_room({.portal = true}); }
 const std::vector<std::pair<std::string, Maker>>& registry() {
   static const std::vector<std::pair<std::string, Maker>> makers = {
       {"cornell", builtin::cornell},
@@ -23,6 +24,7 @@ const std::vector<std::pair<std::string, Maker>>& registry() {
       {"furnace_lshape", builtin::furnace_lshape},
       {"furnace_sphere", builtin::furnace_sphere},
       {"window_room", window_room_defaults},
+      {"window_room_portal", window_room_portal},
   };
   return makers;
 }

@@ -26,6 +26,7 @@ struct WindowRoomOptions {
   float opening_fraction = 0.17f;  // opening area / window wall area, in [1e-4, 0.8]
   bool t_junctions = false;        // the window wall as four rectangles ending on other edges
   bool resting_objects = true;     // a closed box on the floor, a bottomless cabinet at a wall
+  bool portal = false;             // a sky portal over the opening (scene/portal.h): "window_room_portal"
 };
 // The opening's rectangle in the wall z = 0: [x0, x0 + width] x [y0, y0 + height].
 struct WindowOpening {

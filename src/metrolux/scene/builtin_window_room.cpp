@@ -10,6 +10,7 @@
 //   t_junctions    four rectangles (left and right full height, sill and lintel between them):
 //                  their edges end on the floor's, ceiling's and the side pieces' edges
 //                  (T-junctions), so the shell is several surfaces with boundaries in z = 0.
+// With `portal`, a sky portal covers the opening (docs/DESIGN.md §2.8).
 // Resting objects: a closed box on the floor and a bottomless cabinet against the x = 4 wall.
 #include "metrolux/scene/builtin_scenes.h"
 #include "metrolux/scene/shape_builder.h"
@@ -86,6 +87,8 @@ Scene window_room(const WindowRoomOptions& options) {
 
   scene.mesh = b.take();
   scene.sky = Rgb{1.0f};
+  if (options.portal)
+    scene.portals.push_back(make_portal({Vec3{x0, y0, 0}, Vec3{x1, y0, 0}, Vec3{x1, y1, 0}, Vec3{x0, y1, 0}}, "window"));
   scene.camera.eye = {2.0f, 1.4f, 0.3f};
   scene.camera.target = {2.0f, 1.1f, 5.0f};
   scene.camera.up = {0, 1, 0};

@@ -177,10 +177,29 @@ void parse_sun(Scene& scene, const json& v, const Where& w) {
   scene.sun = sun;
 }
 
+// "portals": [[[x,y,z], [x,y,z], [x,y,z], [x,y,z]], ...]: each the four corners of a sky portal in
+// order around it (scene/portal.h).
+void parse_portals(Scene& scene, const json& v, const Where& w) {
+  const json& list = array(v, w);
+  for (size_t i = 0; i < list.size(); ++i) {
+    const Where wi = w[i];
+    const json& corners = array(list[i], wi);
+    if (corners.size() != 4)
+      fail("{}: key '{}': a portal is four corners [x,y,z] in order around it, got {}", w.file, wi.key, corners.size());
+    std::array<Vec3, 4> c;
+    for (size_t k = 0; k < 4; ++k) c[k] = vec3(corners[k], wi[k]);
+    try {
+      scene.portals.push_back(make_portal(c, fmt::format("{}: key '{}'", w.file, wi.key)));
+    } catch (const Error& e) {
+      fail("{}", e.what());
+    }
+  }
+}
+
 Scene load_metrolux_json(const std::string& path, const json& root) {
   Where top{path, ""};
   object(root, top);
-  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "sky", "sun", "camera", "render"});
+  warn_unknown_keys(root, top, {"meshes", "materials", "emitters", "sky", "sun", "portals", "camera", "render"});
   Scene scene;
   scene.name = path;
   if (root.contains("meshes")) {
@@ -241,6 +260,7 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
   }
   if (root.contains("sky")) parse_sky(scene, root["sky"], top / "sky");
   if (root.contains("sun")) parse_sun(scene, root["sun"], top / "sun");
+  if (root.contains("portals")) parse_portals(scene, root["portals"], top / "portals");
   if (root.contains("camera")) {
     scene.camera = parse_camera(root["camera"], top / "camera");
     scene.has_camera = true;

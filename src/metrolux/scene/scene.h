@@ -6,6 +6,7 @@
 #include "metrolux/scene/camera.h"
 #include "metrolux/scene/environment.h"
 #include "metrolux/scene/point_light.h"
+#include "metrolux/scene/portal.h"
 
 #include <nlohmann/json.hpp>
 
@@ -57,6 +58,11 @@ struct Scene {
   // Point and spot lights (--light point:..., spot:..., JSON "emitters", glTF
   // KHR_lights_punctual; scene/point_light.h, docs/DESIGN.md §2.7).
   std::vector<PointLight> point_lights;
+  // Sky portals (--portal, JSON "portals"; scene/portal.h, docs/DESIGN.md §2.8): the openings the
+  // environment's light enters by. portal_fallback: the share of the sky's solver rays still shot
+  // from the whole enclosure (0: the portals are the only openings to the environment).
+  std::vector<Portal> portals;
+  float portal_fallback = 0;
   // Materials whose triangles tessellation never subdivides (the sky enclosure).
   std::vector<uint32_t> unsplit_materials;
 

@@ -75,9 +75,12 @@ void BasicMethod::rebuild() {
   else if (glossy_sources_.size() != state_.glossy_side_count())
     glossy_sources_.assign(state_.glossy_side_count(), GlossySource{});
   // Side s's power, and its frozen glossy source if it has one.
+  // The sky's sides weighed by World::sky_source_scale (1 without portals, docs/DESIGN.md §2.8).
+  const float sky_scale = world_.sky_source_scale();
   const auto compute_side = [&](size_t s, Rgb main_radiance, float open_area) {
     const double main = main_exitance(main_radiance);
     w[s] = side_power(main, open_area);
+    if (sky_scale != 1.0f && world_.is_sky(RadianceState::patch_of(s))) w[s] *= sky_scale;
     if (freeze && state_.has_glossy(s)) glossy_sources_[state_.glossy_index(s)] = compute_glossy_source(s, main);
   };
   // The emitting sides first (they may have no slot), then every slot (emitting ones again, the
@@ -95,6 +98,10 @@ void BasicMethod::rebuild() {
     }
   });
   cdf_.end_build();
+  sky_pmf_ = 0;
+  if (world_.portal_share() > 0 && !cdf_.empty())
+    for (uint32_t s : emitting_sides_)
+      if (world_.is_sky(RadianceState::patch_of(s))) sky_pmf_ += cdf_.pmf(s);
 }
 
 BasicMethod BasicMethod::remembered(std::span<const UnitPoint> points) const {
@@ -209,7 +216,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   if (!world_.open_area().open(src, b1, b2)) return false;
   const Vec3 y = gy.point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
-  if (world_.is_sky(src_patch)) return make_sky_ray(src, src_patch, y, n_y, P_src / gy.area, u, r);
+  if (world_.is_sky(src_patch)) return make_sky_ray(src, src_patch, u1r, y, n_y, P_src / gy.area, u, r);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
   const GlossySource gs = glossy_source(src);
@@ -244,18 +251,23 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   return true;
 }
 
-// A ray from the sky enclosure (docs/DESIGN.md §2.6): u3 < p_env (sky_branch_probability; 0
-// for a uniform sky) takes the direction from the environment's own distribution (w = -d, d ~
-// Environment::sample), else the cosine about the inward normal, as every diffuse source; the
-// density is the mixture's, (1 - p_env) cos/pi + p_env pdf_env(-w), so both branches are one
-// estimator, and the cosine branch is what connections and gathering steps invert (pdf_w_cosine,
+// A ray from the sky enclosure (docs/DESIGN.md §2.6, §2.8). With portals, u3 < p_portal
+// (World::portal_share) makes it a portal shot (make_portal_ray); otherwise, u3 rescaled, u3 <
+// p_env (0 for a uniform sky) takes the direction from the environment's own distribution (w =
+// -d, d ~ Environment::sample), else the cosine about the inward normal, as every diffuse source.
+// The density is the mixture's, (1 - p_env) cos/pi + p_env pdf_env(-w) (times 1 - p_portal, plus
+// the portal shots' density of the same line, sky_line_density), so that all branches are one
+// estimator; the cosine branch is what connections and gathering steps invert (pdf_w_cosine,
 // lobe_probability). The ray carries the environment's radiance seen along -w.
-bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
-                               TransferRay& r) const {
+bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y, Vec3 n_y, double density_a,
+                               const UnitPoint& u, TransferRay& r) const {
   const Environment& env = *world_.environment();
-  const float pe = sky_branch_probability(src);
-  const bool from_env = u[2] < pe;
-  const float u3 = static_cast<float>(from_env ? u[2] / pe : (u[2] - pe) / (1.0 - pe));
+  const float pp = world_.portal_share();
+  if (pp > 0 && u[2] < pp) return make_portal_ray(src, u1r, u, r);
+  const float pe = world_.sky_shoot_environment_probability();
+  const double u3o = pp > 0 ? (u[2] - pp) / (1.0 - pp) : u[2];
+  const bool from_env = u3o < pe;
+  const float u3 = static_cast<float>(from_env ? u3o / pe : (u3o - pe) / (1.0 - pe));
   const float u4 = static_cast<float>(u[3]);
   Vec3 w;
   if (from_env) {
@@ -267,9 +279,57 @@ bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, d
   }
   const float cos_y = dot(w, n_y);
   if (!(cos_y > 0) || !is_finite(w)) return false;
-  const float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  if (pp > 0) pdf_w = static_cast<float>(sky_line_density(y, w, cos_y, density_a, pdf_w, SIZE_MAX) / density_a);
   if (!(pdf_w > 0)) return false;
-  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, from_env ? 0.0f : (1.0f - pe) * cos_y * kInvPi, density_a);
+  const float pdf_cos = from_env ? 0.0f : (1.0f - pp) * (1.0f - pe) * cos_y * kInvPi;
+  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, pdf_cos, density_a);
+  r.L_emit = env.radiance(-w);
+  r.L_refl = Rgb{0.0f};
+  return true;
+}
+
+// The density per unit area at y and unit solid angle of every sky shot along the line y + t w
+// (docs/DESIGN.md §2.8): the enclosure's own, (1 - p_portal) density_a pdf_w_own (pdf_w_own: its
+// env/cosine mixture at y), plus the portal shots', P_sky p_portal SkyPortals::density (P_sky: the
+// probability that u1 chooses a sky side, each of which makes a portal shot with p_portal).
+double BasicMethod::sky_line_density(Vec3 y, Vec3 w, float cos_y, double density_a, float pdf_w_own,
+                                     size_t portal) const {
+  const float pp = world_.portal_share();
+  const float pe = world_.sky_shoot_environment_probability();
+  const double own = pp < 1 ? (1.0 - pp) * density_a * pdf_w_own : 0.0;
+  return own + sky_pmf_ * pp * world_.portals().density(y, w, cos_y, pe, *world_.environment(), portal);
+}
+
+// A portal shot (docs/DESIGN.md §2.8): u1 (rescaled within the sky side it chose) picks a portal
+// by area and, with u2, a uniform point p on it; u3 (rescaled) and u4 a direction w entering
+// through it (SkyPortals::sample_direction). The line is traced back from p to the enclosure
+// (y on face j'), and the ray leaves y along w as any sky ray, so that whatever lies between the
+// enclosure and the portal is met; its density is sky_line_density of the line. The transfer's
+// source stays the side u1 chose (its CDF interval is where local steps keep u1).
+bool BasicMethod::make_portal_ray(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const {
+  const Environment& env = *world_.environment();
+  const SkyPortals& portals = world_.portals();
+  const float pp = world_.portal_share(), pe = world_.sky_shoot_environment_probability();
+  double a = 0;
+  const size_t k = portals.pick(u1r, a);
+  const SkyPortals::PortalFrame& f = portals.portal(k);
+  const Vec3 p = f.corner + f.e1 * static_cast<float>(a) + f.e2 * static_cast<float>(u[1]);
+  Vec3 w;
+  if (!portals.sample_direction(k, static_cast<float>(u[2] / pp), static_cast<float>(u[3]), pe, env, w)) return false;
+  Vec3 y;
+  const SkyPortals::Face* face = portals.enclosure_exit(p, -w, y);
+  if (!face) return false;
+  const size_t patch = face->patch, side = face->side;
+  const float cos_y = dot(w, state_.side_normal(side));
+  if (!(cos_y > 0)) return false;
+  const double density_a = cdf_.pmf(side) / world_.patch_area(patch);
+  if (!(density_a > 0)) return false;
+  const float pdf_own = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  const float pdf_w = static_cast<float>(sky_line_density(y, w, cos_y, density_a, pdf_own, k) / density_a);
+  if (!(pdf_w > 0) || !std::isfinite(pdf_w)) return false;
+  set_source_ray(r, y, w, patch, side, cos_y, pdf_w, 0.0f, density_a);
+  r.source = static_cast<uint32_t>(src);
   r.L_emit = env.radiance(-w);
   r.L_refl = Rgb{0.0f};
   return true;

@@ -150,12 +150,17 @@ class BasicMethod {
   float p_glossy(size_t s) const {
     return state_.has_glossy(s) ? glossy_source(s).p_glossy : sky_branch_probability(s);
   }
+  // A sky side's non-cosine share: the portal shots' p_portal plus (1 - p_portal) p_env.
   float sky_branch_probability(size_t s) const {
-    const float p = world_.sky_shoot_environment_probability();
-    return p > 0 && world_.is_sky(RadianceState::patch_of(s)) ? p : 0.0f;
+    const float p = world_.sky_shoot_environment_probability(), pp = world_.portal_share();
+    if (!(p > 0 || pp > 0) || !world_.is_sky(RadianceState::patch_of(s))) return 0.0f;
+    return pp > 0 ? pp + (1.0f - pp) * p : p;
   }
-  bool make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
-                    TransferRay& r) const;
+  bool make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y, Vec3 n_y, double density_a,
+                    const UnitPoint& u, TransferRay& r) const;
+  bool make_portal_ray(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
+  double sky_line_density(Vec3 y, Vec3 w, float cos_y, double density_a, float pdf_w_own, size_t portal) const;
+  double sky_pmf_ = 0;  // with portals: the probability that u1 chooses a sky side
   // pi Lum(M), M = Le + Ld, clamped at 0: the main part's exitance per unit area.
   static double main_exitance(Rgb main_radiance) { return kPi * std::max(0.0f, luminance(main_radiance)); }
   // make_ray after the source side was chosen (src = cdf_.sample(u[0], &u1r)).

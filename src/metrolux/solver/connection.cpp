@@ -121,7 +121,9 @@ void ReceiverConnection::prefetch_density(const Transfer& t) const {
 bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Vec3& w, UnitPoint& u) const {
   const Distribution1D& sources = basic_.source_distribution();
   const double P = sources.pmf(src);
-  if (!(P > 0)) return false;
+  // A source without a cosine branch (the sky when portals are its only openings, docs/DESIGN.md
+  // §2.8) has no point of U that shoots along w this way.
+  if (!(P > 0) || !(basic_.lobe_probability(src) < 1)) return false;
   const Vec3 local = Frame(state_.side_normal(src)).to_local(w);
   if (!(local.z > 0)) return false;
   // The inverse of sample_uniform_triangle (b1 = √u1' (1 - u2), b2 = √u1' u2) and of the cosine
@@ -159,7 +161,9 @@ bool ReceiverConnection::gathering_ray(uint32_t side, const Vec3& x, double d1, 
 
 bool ReceiverConnection::connect(const Draw& d, const PatchGeometry& gx, const Vec3& x, size_t src, double u1r,
                                  UnitPoint& u) const {
-  // The source and y exactly as BasicMethod::map does from (u1, u2) = (v1, v2).
+  // The source and y exactly as BasicMethod::map does from (u1, u2) = (v1, v2); none through a
+  // source without a cosine branch (shooting_point).
+  if (!(basic_.lobe_probability(src) < 1)) return false;
   const double v1 = d.v[3], v2 = d.v[4];
   auto [b1, b2] = sample_uniform_triangle(static_cast<float>(u1r), static_cast<float>(v2));
   if (!world_.open_area().open(src, b1, b2)) return false;

@@ -1,7 +1,10 @@
 #include "metrolux/world/world.h"
 
 #include "metrolux/geometry/smooth_vertices.h"
+#include "metrolux/math/frame.h"
+#include "metrolux/math/sampling.h"
 #include "metrolux/scene/lights.h"
+#include "metrolux/util/log.h"
 
 #include "metrolux/util/bit_count.h"
 #include "metrolux/util/capacity_bytes.h"
@@ -50,6 +53,7 @@ World::World(Scene scene, const WorldOptions& options) : scene_(std::move(scene)
   for (size_t i = 0; i < emits.size(); ++i) emits[i] = material(i).is_emissive();
   open_area_ = OpenArea(mesh, *caster_, emits, scene_scale_, options.contacts);
   build_point_direct();
+  build_portals();
   // The build's temporaries (tessellation, welding, the BVH builder, the contact classifier) are
   // freed by now; hand the heap they leave back to the system, so that it does not stay resident
   // under what the solver allocates next (glibc keeps freed heap memory otherwise).
@@ -173,6 +177,69 @@ float World::sky_distance(Vec3 p, Vec3 d) const {
   const float c = dot(o, o) - R * R;
   const float disc = b * b - c;
   return disc > 0 ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f;
+}
+
+// Portal k's inside (docs/DESIGN.md §2.8): from 4 x 4 points of it, 4 cosine rays into each
+// side; the side from which fewer reach the sky (or nothing) is the interior. A warning if both
+// sides see the sky as often (a portal not in an opening, or floating outside).
+Vec3 World::inward_normal(const Portal& portal) const {
+  const Vec3 n = portal.normal();
+  int escaped[2] = {0, 0};
+  const float push = 1e-4f * scene_scale_;
+  for (int side = 0; side < 2; ++side) {
+    const Vec3 ns = side == 0 ? n : -n;
+    const Frame frame(ns);
+    for (int i = 0; i < 16; ++i) {
+      const Vec3 p = portal.corner + portal.edge1 * ((i % 4 + 0.5f) / 4) + portal.edge2 * ((i / 4 + 0.5f) / 4);
+      for (int j = 0; j < 4; ++j) {
+        const Vec3 d = frame.to_world(sample_cosine_hemisphere((j + 0.5f) / 4, (i * 4 + j + 0.5f) / 64));
+        Hit hit;
+        if (!caster_->intersect(Ray{p + ns * push, d}, hit) || is_sky(hit.prim)) ++escaped[side];
+      }
+    }
+  }
+  if (escaped[0] == escaped[1])
+    log::warn("{}: as many probe rays reach the sky from both sides ({} of 64); is it in an opening? Its inside is "
+         "taken as the side its corners turn counter-clockwise about", portal.name, escaped[0]);
+  return escaped[0] <= escaped[1] ? n : -n;
+}
+
+// The portals as the solver shoots through them, and the sky patches' weight factor: the power
+// entering through the portals (A_k (1/N) sum over the environment's own samples of
+// Lum(L/pdf) cos, without occlusion) over the enclosure's sum of pi A_j Lum(L_j).
+void World::build_portals() {
+  const Environment* env = environment();
+  if (!env || scene_.portals.empty()) return;
+  std::vector<SkyPortals::PortalFrame> frames;
+  for (const Portal& p : scene_.portals)
+    frames.push_back(SkyPortals::frame_of(p.corner, p.edge1, p.edge2, inward_normal(p)));
+  std::vector<SkyPortals::Face> faces;
+  double enclosure = 0;
+  for (size_t p = 0; p < patch_count(); ++p) {
+    if (!is_sky(p)) continue;
+    // The side that faces the scene (the enclosure is convex around sky_center).
+    const bool front = dot(patch_normal(p), scene_.sky_center - mesh().vertex(p, 0)) > 0;
+    const Vec3 n_out = front ? -patch_normal(p) : patch_normal(p);
+    faces.push_back({n_out, dot(n_out, mesh().vertex(p, 0)), static_cast<uint32_t>(p),
+                     static_cast<uint32_t>(side_index(p, front))});
+    enclosure += kPi * patch_area(p) * std::max(0.0f, luminance(sky_emission(p)));
+  }
+  constexpr int kSide = 64;
+  double entering = 0;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j) {
+      float pdf = 0;
+      const Vec3 d = env->sample((i + 0.5f) / kSide, (j + 0.5f) / kSide, pdf);
+      if (!(pdf > 0)) continue;
+      const double L = luminance(env->radiance(d)) / pdf;
+      for (const auto& f : frames) entering += f.area * L * std::max(0.0f, -dot(d, f.n_in));
+    }
+  entering /= kSide * kSide;
+  portal_share_ = 1.0f - std::clamp(scene_.portal_fallback, 0.0f, 1.0f);
+  sky_source_scale_ = enclosure > 0 ? static_cast<float>(std::min(1.0, entering / enclosure + scene_.portal_fallback))
+                                    : 1.0f;
+  if (!(sky_source_scale_ > 0)) sky_source_scale_ = 1.0f;
+  portals_ = SkyPortals(std::move(frames), std::move(faces));
 }
 
 std::vector<float> World::open_areas(bool front) const {

@@ -7,6 +7,7 @@
 #include "metrolux/raycast/raycaster.h"
 #include "metrolux/scene/scene.h"
 #include "metrolux/world/open_area.h"
+#include "metrolux/world/sky_portals.h"
 #include "metrolux/world/surface_texture.h"
 
 #include <array>
@@ -115,6 +116,16 @@ class World {
   // With which probability a sky patch's shooting direction comes from the environment's own
   // distribution instead of the cosine (0 for a uniform sky: its cosine shooting is exact).
   float sky_shoot_environment_probability() const { return sky_environment_share_; }
+  // The sky's portals (docs/DESIGN.md §2.8; empty without a sky or portals), oriented: each
+  // normal points to the side fewer of its probe rays escape from.
+  const SkyPortals& portals() const { return portals_; }
+  // With which probability a sky patch's solver ray starts through a portal (1 - the scene's
+  // portal_fallback; 0 without portals).
+  float portal_share() const { return portal_share_; }
+  // The factor on the sky patches' shooting weights (1 without portals): with portals, the
+  // power entering through them over the enclosure's, plus the fallback share (the weights only
+  // choose sources; the estimator divides by them).
+  float sky_source_scale() const { return sky_source_scale_; }
   const TessellationStats& tessellation() const { return tess_stats_; }
   // Coincident duplicate triangles dropped before tessellation (drop_duplicate_triangles).
   size_t duplicates_dropped() const { return duplicates_dropped_; }
@@ -148,6 +159,11 @@ class World {
   void build_corner_normals();
   void build_sky_emission();
   void build_point_direct();
+  void build_portals();
+  // Which side of portal k is the interior: the one fewer cosine probe rays escape to the sky from.
+  Vec3 inward_normal(const Portal& portal) const;
+  SkyPortals portals_;
+  float portal_share_ = 0, sky_source_scale_ = 1;
   std::vector<Rgb> point_direct_;  // per side index, empty without point lights
   Rgb sky_emission(size_t patch) const;
   std::vector<std::pair<uint32_t, Rgb>> sky_emission_;  // (patch, radiance), by patch
