@@ -113,8 +113,8 @@ TEST(CliLight, EnvironmentSunAndPointLights) {
 }
 
 // Sky portals (docs/DESIGN.md §2.8): --portal on the window room's opening lights the room as the
-// built-in window_room_portal does; bad quads and counts, a bad fallback and a bad JSON portal
-// name what is wrong and exit 2.
+// built-in window_room_portal does; bad quads and counts and a bad fallback name the option and
+// exit 2, a bad JSON portal names its key (exit 1, a scene's error).
 TEST(CliLight, PortalsLightTheRoomAndBadPortalsExit2) {
   auto dir = test::temp_dir_for_test();
   const std::string exr = (dir / "o.exr").string();
@@ -155,7 +155,7 @@ TEST(CliLight, PortalsLightTheRoomAndBadPortalsExit2) {
              "portals": [[[1.2, 0.9, 0], [2.8, 0.9, 0], [2.8, 2.1, 0]]]})";
   }
   auto three = with(json, {});
-  EXPECT_EQ(three.exit_code, 2);
+  EXPECT_EQ(three.exit_code, 1);  // a scene file's error, as for every key of a scene (options: 2)
   EXPECT_NE(three.err.find("portals[0]"), std::string::npos) << three.err;
   EXPECT_NE(three.err.find("four corners"), std::string::npos) << three.err;
 }
