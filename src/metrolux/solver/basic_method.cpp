@@ -55,7 +55,8 @@ SourceDistribution::Columns BasicMethod::source_columns(size_t s) const {
   const double open = world_.open_area_of(s);
   const std::array<double, 2> l = state_.luminance_sums(s);
   const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
-  return {column(open * luminance(state_.emitted(s))), column(open * l[0]), column(open * l[1])};
+  const double scaled = open * source_scale(s);
+  return {column(scaled * luminance(state_.emitted(s))), column(scaled * l[0]), column(scaled * l[1])};
 }
 
 namespace {
@@ -78,13 +79,16 @@ void BasicMethod::rebuild_flat() {
   });
   // A side's power pi A_open Lum(Le + Ld) is non-zero only if it emits or has a slot (a side
   // without one has Ld = 0): the emitting sides first, then every slot (emitting ones again, the
-  // same value), with what it needs of its side kept in the slot (SlotInfo).
-  for (uint32_t s : emitting_sides_) w[s] = side_power(main_exitance(state_.main_radiance(s)), world_.open_area_of(s));
+  // same value), with what it needs of its side kept in the slot (SlotInfo). The sky's sides are
+  // weighed by World::sky_source_scale (1 without portals, docs/DESIGN.md §2.8).
+  for (uint32_t s : emitting_sides_)
+    w[s] = side_power(main_exitance(state_.main_radiance(s)), world_.open_area_of(s)) * source_scale(s);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k != r.end(); ++k) {
       const SlotInfo& info = state_.slot_info(k);
       const Rgb Ld = frozen_Ld_[info.side] = state_.slot_value(k).Ld;
       w[info.side] = side_power(main_exitance(info.emits ? state_.emitted(info.side) + Ld : Ld), info.open_area);
+      if (info.emits) w[info.side] *= source_scale(info.side);
     }
   });
   cdf_.end_flat();
@@ -107,7 +111,8 @@ void BasicMethod::rebuild_tree(bool from_log) {
     const auto column = [](double x) { return std::isfinite(x) && x > 0 ? static_cast<float>(x) : 0.0f; };
     for (const SideChange& c : state_.changes()) {
       const float emission = c.emits ? tree.columns(c.side)[0] : 0.0f;  // static: as built
-      tree.update(c.side, {emission, column(c.open_area * c.lum[0]), column(c.open_area * c.lum[1])});
+      const double scaled = c.open_area * source_scale(c.side);
+      tree.update(c.side, {emission, column(scaled * c.lum[0]), column(scaled * c.lum[1])});
     }
   }
   tree.set_coefficients(1.0, state_.factor_b() * state_.factor_inv_n(), state_.factor_inv_n());
@@ -123,6 +128,11 @@ void BasicMethod::rebuild() {
     rebuild_flat();
   built_ = true;
   epoch_ = state_.epoch();
+  // The probability that a source is a sky side (the portal shots' share, docs/DESIGN.md §2.8).
+  sky_pmf_ = 0;
+  if (world_.portal_share() > 0 && !cdf_.empty())
+    for (uint32_t s : emitting_sides_)
+      if (world_.is_sky(RadianceState::patch_of(s))) sky_pmf_ += cdf_.pmf(s);
   // The glossy sources are frozen only while there are no more glossy slots than rays to read
   // them; a side's lobe probability is non-zero only if it emits or has a slot.
   const bool freeze = state_.glossy_side_count() > 0 && state_.glossy_slot_count() <= rays_per_iteration_;
@@ -255,7 +265,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   if (!world_.open_area().open(src, b1, b2)) return false;
   const Vec3 y = gy.point(b1, b2);
   const Vec3 n_y = state_.side_normal(src);
-  if (world_.is_sky(src_patch)) return make_sky_ray(src, src_patch, y, n_y, P_src / gy.area, u, r);
+  if (world_.is_sky(src_patch)) return make_sky_ray(src, src_patch, u1r, y, n_y, P_src / gy.area, u, r);
 
   // u3 chooses the diffuse or the glossy part; rescaled u3 and u4 sample the direction.
   const GlossySource gs = glossy_source(src);
@@ -290,18 +300,23 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   return true;
 }
 
-// A ray from the sky enclosure (docs/DESIGN.md §2.6): u3 < p_env (sky_branch_probability; 0
-// for a uniform sky) takes the direction from the environment's own distribution (w = -d, d ~
-// Environment::sample), else the cosine about the inward normal, as every diffuse source; the
-// density is the mixture's, (1 - p_env) cos/pi + p_env pdf_env(-w), so both branches are one
-// estimator, and the cosine branch is what connections and gathering steps invert (pdf_w_cosine,
+// A ray from the sky enclosure (docs/DESIGN.md §2.6, §2.8). With portals, u3 < p_portal
+// (World::portal_share) makes it a portal shot (make_portal_ray); otherwise, u3 rescaled, u3 <
+// p_env (0 for a uniform sky) takes the direction from the environment's own distribution (w =
+// -d, d ~ Environment::sample), else the cosine about the inward normal, as every diffuse source.
+// The density is the mixture's, (1 - p_env) cos/pi + p_env pdf_env(-w) (times 1 - p_portal, plus
+// the portal shots' density of the same line, sky_line_density), so that all branches are one
+// estimator; the cosine branch is what connections and gathering steps invert (pdf_w_cosine,
 // lobe_probability). The ray carries the environment's radiance seen along -w.
-bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
-                               TransferRay& r) const {
+bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y, Vec3 n_y, double density_a,
+                               const UnitPoint& u, TransferRay& r) const {
   const Environment& env = *world_.environment();
-  const float pe = sky_branch_probability(src);
-  const bool from_env = u[2] < pe;
-  const float u3 = static_cast<float>(from_env ? u[2] / pe : (u[2] - pe) / (1.0 - pe));
+  const float pp = world_.portal_share();
+  if (pp > 0 && u[2] < pp) return make_portal_ray(src, u1r, u, r);
+  const float pe = world_.sky_shoot_environment_probability();
+  const double u3o = pp > 0 ? (u[2] - pp) / (1.0 - pp) : u[2];
+  const bool from_env = u3o < pe;
+  const float u3 = static_cast<float>(from_env ? u3o / pe : (u3o - pe) / (1.0 - pe));
   const float u4 = static_cast<float>(u[3]);
   Vec3 w;
   if (from_env) {
@@ -313,9 +328,57 @@ bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, Vec3 y, Vec3 n_y, d
   }
   const float cos_y = dot(w, n_y);
   if (!(cos_y > 0) || !is_finite(w)) return false;
-  const float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  float pdf_w = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  if (pp > 0) pdf_w = static_cast<float>(sky_line_density(y, w, cos_y, density_a, pdf_w, SIZE_MAX) / density_a);
   if (!(pdf_w > 0)) return false;
-  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, from_env ? 0.0f : (1.0f - pe) * cos_y * kInvPi, density_a);
+  const float pdf_cos = from_env ? 0.0f : (1.0f - pp) * (1.0f - pe) * cos_y * kInvPi;
+  set_source_ray(r, y, w, src_patch, src, cos_y, pdf_w, pdf_cos, density_a);
+  r.L_emit = env.radiance(-w);
+  r.L_refl = Rgb{0.0f};
+  return true;
+}
+
+// The density per unit area at y and unit solid angle of every sky shot along the line y + t w
+// (docs/DESIGN.md §2.8): the enclosure's own, (1 - p_portal) density_a pdf_w_own (pdf_w_own: its
+// env/cosine mixture at y), plus the portal shots', P_sky p_portal SkyPortals::density (P_sky: the
+// probability that u1 chooses a sky side, each of which makes a portal shot with p_portal).
+double BasicMethod::sky_line_density(Vec3 y, Vec3 w, float cos_y, double density_a, float pdf_w_own,
+                                     size_t portal) const {
+  const float pp = world_.portal_share();
+  const float pe = world_.sky_shoot_environment_probability();
+  const double own = pp < 1 ? (1.0 - pp) * density_a * pdf_w_own : 0.0;
+  return own + sky_pmf_ * pp * world_.portals().density(y, w, cos_y, pe, *world_.environment(), portal);
+}
+
+// A portal shot (docs/DESIGN.md §2.8): u1 (rescaled within the sky side it chose) picks a portal
+// by area and, with u2, a uniform point p on it; u3 (rescaled) and u4 a direction w entering
+// through it (SkyPortals::sample_direction). The line is traced back from p to the enclosure
+// (y on face j'), and the ray leaves y along w as any sky ray, so that whatever lies between the
+// enclosure and the portal is met; its density is sky_line_density of the line. The transfer's
+// source stays the side u1 chose (its CDF interval is where local steps keep u1).
+bool BasicMethod::make_portal_ray(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const {
+  const Environment& env = *world_.environment();
+  const SkyPortals& portals = world_.portals();
+  const float pp = world_.portal_share(), pe = world_.sky_shoot_environment_probability();
+  double a = 0;
+  const size_t k = portals.pick(u1r, a);
+  const SkyPortals::PortalFrame& f = portals.portal(k);
+  const Vec3 p = f.corner + f.e1 * static_cast<float>(a) + f.e2 * static_cast<float>(u[1]);
+  Vec3 w;
+  if (!portals.sample_direction(k, static_cast<float>(u[2] / pp), static_cast<float>(u[3]), pe, env, w)) return false;
+  Vec3 y;
+  const SkyPortals::Face* face = portals.enclosure_exit(p, -w, y);
+  if (!face) return false;
+  const size_t patch = face->patch, side = face->side;
+  const float cos_y = dot(w, state_.side_normal(side));
+  if (!(cos_y > 0)) return false;
+  const double density_a = cdf_.pmf(side) / world_.patch_area(patch);
+  if (!(density_a > 0)) return false;
+  const float pdf_own = (1.0f - pe) * cos_y * kInvPi + (pe > 0 ? pe * env.pdf(-w) : 0.0f);
+  const float pdf_w = static_cast<float>(sky_line_density(y, w, cos_y, density_a, pdf_own, k) / density_a);
+  if (!(pdf_w > 0) || !std::isfinite(pdf_w)) return false;
+  set_source_ray(r, y, w, patch, side, cos_y, pdf_w, 0.0f, density_a);
+  r.source = static_cast<uint32_t>(src);
   r.L_emit = env.radiance(-w);
   r.L_refl = Rgb{0.0f};
   return true;
