@@ -115,9 +115,14 @@ metrolux_private_deps(io TinyGLTF::TinyGLTF)
 # Benchmark code (bench compare's runs and report, ray throughput, the procedural mesh) sits above
 # the library layers; the Google Benchmark micro-benchmarks are in the top-level bench/.
 metrolux_layer(bench DEPS metrolux_io nlohmann_json::nlohmann_json)
-metrolux_layer(cli DEPS metrolux_io metrolux_bench CLI11::CLI11)
+# The commands: cli (render, info, compare, convert, bake, and what every command shares: the
+# binding table cli/settings.h, cli/common.h), benchcli beside it (the bench commands, over cli's
+# shared pieces and the bench library), and app on top (the dispatch, app/dispatch.h).
+metrolux_layer(cli DEPS metrolux_io CLI11::CLI11)
+metrolux_layer(benchcli DEPS metrolux_cli metrolux_bench)
 # The bench commands' default scenes are found in data/scenes of this source tree (find_scene_file).
-target_compile_definitions(metrolux_cli PRIVATE METROLUX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(metrolux_benchcli PRIVATE METROLUX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+metrolux_layer(app DEPS metrolux_cli metrolux_benchcli)
 
 # Debian's libdraco (pulled in by assimp) carries its own copy of tinygltf's symbols; if it comes
 # first in an executable's DT_NEEDED list, tinygltf calls land in the wrong copy and crash. Every
@@ -126,7 +131,7 @@ add_library(metrolux_link_order INTERFACE)
 target_link_libraries(metrolux_link_order INTERFACE "-Wl,--no-as-needed" TinyGLTF::TinyGLTF "-Wl,--as-needed")
 
 add_executable(metrolux src/metrolux/main.cpp)
-target_link_libraries(metrolux PRIVATE metrolux_link_order metrolux_cli metrolux_warnings)
+target_link_libraries(metrolux PRIVATE metrolux_link_order metrolux_app metrolux_warnings)
 
 if(METROLUX_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,7 @@
 // (tessellation, BVH, tables). Scenes are found by find_scene_file (data/scenes; the staircase in $METROLUX_LARGE_SCENES).
 // The before/after errors against the path tracer are printed by the contact tests
 // (test_render --gtest_filter='*Contact*').
-#include "metrolux/cli/bench_compare.h"
+#include "metrolux/benchcli/bench_compare.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/world/world.h"
 #include "metrolux/util/log.h"

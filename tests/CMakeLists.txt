@@ -36,8 +36,9 @@ foreach(dir ${layer_dirs})
   if(layer STREQUAL "raycast")  # the procedural test mesh lives in the bench layer
     target_link_libraries(test_raycast PRIVATE metrolux_bench)
   endif()
-  if(layer STREQUAL "cli")
+  if(layer STREQUAL "cli")  # the fuzz corpus runs through the dispatch (app/dispatch.h)
     add_dependencies(test_cli metrolux)
+    target_link_libraries(test_cli PRIVATE metrolux_app)
   endif()
   if(layer STREQUAL "image" OR layer STREQUAL "cli")  # AOV layers read back by OpenEXR itself
     target_link_libraries(test_${layer} PRIVATE OpenEXR::OpenEXR)

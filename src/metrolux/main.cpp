@@ -1,7 +1,8 @@
-// metrolux: command-line entry point. All commands live in src/metrolux/cli. Under an MPI launcher
+// metrolux: command-line entry point. The commands live in src/metrolux/cli and (the bench
+// commands) src/metrolux/benchcli; app/dispatch.h runs the one asked for. Under an MPI launcher
 // (mpirun, srun) the process is one rank of a job (util/cluster.h; docs/DESIGN.md §13); alone it
 // is a job of one process and MPI is never initialised.
-#include "metrolux/cli/cli.h"
+#include "metrolux/app/dispatch.h"
 #include "metrolux/util/check.h"
 #include "metrolux/util/cluster.h"
 #include "metrolux/util/interrupt.h"

@@ -5,7 +5,7 @@
 foreach(target obj ply gltf json tungsten texture exr pfm options nodes camera)
   add_executable(fuzz_${target} fuzz_target.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE METROLUX_FUZZ_TARGET=${target})
-  target_link_libraries(fuzz_${target} PRIVATE metrolux_link_order metrolux_cli)
+  target_link_libraries(fuzz_${target} PRIVATE metrolux_link_order metrolux_app)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -26,7 +26,7 @@
 //             (--eye, --fov, ...): the scene's camera checks and the command line's together
 //   options   the input split at NUL bytes (or newlines if there is no NUL) into the arguments of
 //             `metrolux render ARGS --dry-run`, run by cli::run (any exit code but a crash)
-#include "metrolux/cli/cli.h"
+#include "metrolux/app/dispatch.h"
 #include "metrolux/image/image.h"
 #include "metrolux/scene/load.h"
 #include "metrolux/util/error.h"

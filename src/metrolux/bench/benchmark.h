@@ -1,7 +1,7 @@
 #pragma once
 // The pieces of `metrolux bench compare` that are not command-line handling: the
 // cached path-traced reference image, one run of each method under an equal-time or equal-ray
-// budget, and the equal-time error ratios. The CLI (cli/bench_compare_command.cpp) loops over scenes and
+// budget, and the equal-time error ratios. The CLI (benchcli/bench_compare_command.cpp) loops over scenes and
 // budgets; bench/bench_report.h formats the rows.
 //
 // What a "run" costs (MethodRun::seconds): everything that produces that method's image from the

@@ -1,7 +1,6 @@
 // `metrolux bake SCENE OUT.glb|.gltf|.ply [render options]`: the bake-only workflow, the same as
 // `metrolux render SCENE --bake OUT --no-image [render options]` (solve, no image pass, no
 // image). The render options go after SCENE and OUT.
-#include "metrolux/cli/cli.h"
 #include "metrolux/cli/common.h"
 
 #include <memory>
@@ -20,7 +19,18 @@ int run_bake(const BakeArgs& a) {
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
-  return run(static_cast<int>(words.size()), argv.data());
+  // The render command itself, parsed from these words (a command line error in them is a usage
+  // error of this command, reported by the dispatch as any other).
+  CLI::App app{"metrolux", "metrolux"};
+  Command render = add_render_command(app);
+  try {
+    app.parse(static_cast<int>(words.size()), argv.data());
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    usage_fail("{}", e.what());
+  }
+  return render.run();
 }
 
 }  // namespace

@@ -32,11 +32,11 @@ struct Command {
   std::function<int()> run;
 };
 
-// Each command file adds its subcommand(s) to the top-level app.
+// Each command file adds its subcommand(s) to the top-level app (app/dispatch.cpp; `bench` is
+// benchcli/bench_command.h's).
 Command add_render_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
-Command add_bench_command(CLI::App& app);
 Command add_convert_command(CLI::App& app);
 Command add_bake_command(CLI::App& app);
 

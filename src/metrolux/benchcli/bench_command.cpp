@@ -2,11 +2,13 @@
 // solver next to it (our Mrays/s beside the raw ray-casting limit).
 // `metrolux bench compare` (error against a reference at equal time) is in
 // bench_compare_command.cpp.
-#include "metrolux/cli/bench_compare.h"
-#include "metrolux/cli/bench_statue.h"
-#include "metrolux/cli/bench_image.h"
-#include "metrolux/cli/bench_noise.h"
-#include "metrolux/cli/bench_scale.h"
+#include "metrolux/benchcli/bench_command.h"
+
+#include "metrolux/benchcli/bench_compare.h"
+#include "metrolux/benchcli/bench_statue.h"
+#include "metrolux/benchcli/bench_image.h"
+#include "metrolux/benchcli/bench_noise.h"
+#include "metrolux/benchcli/bench_scale.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/io/stats.h"
@@ -28,19 +30,13 @@
 namespace metrolux::cli {
 namespace {
 
+// bench raycast's settings: the table's (cli/settings.h: rays, threads, seed) and its own.
 struct BenchArgs {
   std::vector<std::string> scenes;
-  long long rays = 1'000'000;
-  int threads = 0;
-  uint64_t seed = 1;
+  RunSettings settings;
   bool json = false;  // --json: JSON on stdout, the table on stderr
   bool quiet = false;
 };
-
-void validate(const BenchArgs& a) {
-  if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
-  if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-}
 
 int all_threads(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
@@ -58,11 +54,11 @@ std::vector<std::string> default_solver_scenes() {
 }
 
 int run_bench_raycast(BenchArgs a) {
-  validate(a);
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = {"cornell"};
-  const size_t rays = static_cast<size_t>(a.rays);
-  const int threads = all_threads(a.threads);
+  const size_t rays = static_cast<size_t>(a.settings.solver.rays);
+  const int threads = all_threads(a.settings.threads);
+  const uint64_t seed = a.settings.seed;
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = table_stream(a.json);
   std::fprintf(out, "| scene | triangles | Mrays/s (1 thread) | Mrays/s (%d threads) | hit fraction |\n", threads);
@@ -70,8 +66,8 @@ int run_bench_raycast(BenchArgs a) {
   for (const auto& name : a.scenes) {
     Scene scene = load_scene(name);
     auto caster = make_embree_caster(scene.mesh);
-    RaycastBenchResult one = measure_raw_throughput(scene.mesh, *caster, 1, rays, a.seed);
-    RaycastBenchResult all = measure_raw_throughput(scene.mesh, *caster, threads, rays, a.seed);
+    RaycastBenchResult one = measure_raw_throughput(scene.mesh, *caster, 1, rays, seed);
+    RaycastBenchResult all = measure_raw_throughput(scene.mesh, *caster, threads, rays, seed);
     std::fprintf(out, "| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(),
                  one.mrays_per_s, all.mrays_per_s, all.hit_fraction);
     std::fflush(out);
@@ -204,11 +200,12 @@ int run_bench_solver(BenchSolverArgs a) {
   return 0;
 }
 
-void add_common(CLI::App* sub, BenchArgs& a, const std::string& rays_help) {
+void add_raycast_options(CLI::App* sub, BenchArgs& a) {
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
-  sub->add_option("--rays", a.rays, rays_help)->capture_default_str();
-  sub->add_option("--threads", a.threads, "Threads for the multi-threaded runs (0: all cores)")->capture_default_str();
-  sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  bind_settings(*sub, a.settings,
+                {{"rays", "", "Rays per measurement"},
+                 {"threads", "", "Threads for the multi-threaded runs (0: all cores)"},
+                 {"seed"}});
   add_bench_output_flags(*sub, a.json, a.quiet);
 }
 
@@ -221,7 +218,7 @@ Command add_bench_command(CLI::App& app) {
   auto raycast_args = std::make_shared<BenchArgs>();
   CLI::App* raycast = bench->add_subcommand(
       "raycast", "Raw incoherent closest-hit throughput of the Embree caster (default scene: cornell)");
-  add_common(raycast, *raycast_args, "Rays per measurement");
+  add_raycast_options(raycast, *raycast_args);
   auto solver_args = std::make_shared<BenchSolverArgs>();
   CLI::App* solver = bench->add_subcommand(
       "solver",

@@ -1,5 +1,5 @@
 #pragma once
-// `metrolux bench statue [SCENE]` (cli/bench_statue_command.cpp), registered under the `bench`
+// `metrolux bench statue [SCENE]` (benchcli/bench_statue_command.cpp), registered under the `bench`
 // command by add_bench_command.
 #include "metrolux/cli/common.h"
 

@@ -3,7 +3,7 @@
 // budget) and the two solver methods at equal rays (--rays), each scored against the reference
 // (RMSE, relMSE); the headline is relMSE(metropolis) / relMSE(other) at equal time.
 // The logic lives in bench/benchmark.h, the tables in bench/bench_report.h.
-#include "metrolux/cli/bench_compare.h"
+#include "metrolux/benchcli/bench_compare.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/image/compare.h"
 #include "metrolux/bench/bench_report.h"

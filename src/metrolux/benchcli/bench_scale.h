@@ -1,5 +1,5 @@
 #pragma once
-// `metrolux bench scale` (bench_scale_command.cpp), a subcommand of `metrolux bench`.
+// `metrolux bench scale` (benchcli/bench_scale_command.cpp), a subcommand of `metrolux bench`.
 #include "metrolux/cli/common.h"
 
 namespace metrolux::cli {

@@ -2,10 +2,10 @@
 // patch count (the memory budget at scale): tessellation and world-build time, the memory figure
 // (world/memory_footprint.h) next to the process's peak resident memory, and the solver's time
 // per transfer ray next to the raw caster's on the same mesh. scripts/plot_scale.sh plots it.
-#include "metrolux/cli/bench_scale.h"
+#include "metrolux/benchcli/bench_scale.h"
 
 #include "metrolux/bench/throughput.h"
-#include "metrolux/cli/common.h"
+#include "metrolux/cli/settings.h"
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/io/stats.h"
 #include "metrolux/scene/load.h"
@@ -25,15 +25,18 @@
 namespace metrolux::cli {
 namespace {
 
+// bench scale's settings: the table's (cli/settings.h: rays, threads, seed) and the command's own.
 struct ScaleArgs {
   std::string scene = "cornell";
   std::vector<long long> patches = {100'000, 300'000, 1'000'000, 3'000'000};
-  long long rays = 1'000'000;
-  int threads = 0;
-  uint64_t seed = 1;
+  RunSettings settings;
+  SettingsBinding binding;
   bool json = false;
   bool quiet = false;
 };
+
+// --patches: each count a tessellation target of at least one patch.
+constexpr Bound<long long> kScalePatchesRange{1, TessellationOptions::kMaxPatches};
 
 // Process CPU time (user + system, all threads) in seconds.
 double cpu_seconds() {
@@ -45,11 +48,6 @@ double cpu_seconds() {
 
 int run_bench_scale(ScaleArgs a) {
   if (a.quiet) log::set_level(log::Level::quiet);
-  if (a.rays <= 0) usage_fail("--rays must be positive (got {})", a.rays);
-  if (a.threads < 0) usage_fail("--threads must be >= 0 (0: all cores; got {})", a.threads);
-  for (long long n : a.patches)
-    if (!TessellationOptions::kPatchesRange.contains(n) || n < 1)
-      usage_fail("--patches: each count must be in [1, {}] (got {})", TessellationOptions::kMaxPatches, n);
   // Increasing sizes: the process's peak resident memory after a size is that size's peak (the
   // smaller ones before it held less and were freed).
   std::sort(a.patches.begin(), a.patches.end());
@@ -60,8 +58,11 @@ int run_bench_scale(ScaleArgs a) {
   nlohmann::json rows = nlohmann::json::array();
   for (long long n : a.patches) {
     Scene scene = load_scene(a.scene);
-    WorldOptions wo;
-    wo.tessellation.target_patches = n;
+    RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+    apply_scene_settings(e, scene.settings, a.binding);
+    e.auto_patches = false;
+    e.tessellation.target_patches = n;
+    const WorldOptions wo = e.world_options();
     // Tessellation alone, timed in CPU seconds (it is serial: CPU time is what it costs on an
     // idle machine), on a copy, before the world is built.
     double tessellation_cpu = 0;
@@ -78,12 +79,9 @@ int run_bench_scale(ScaleArgs a) {
     const double world_per_patch = static_cast<double>(memory_footprint(*world, 0).total_bytes()) / patches;
     const uint64_t peak_world = peak_rss_bytes();
 
-    const size_t raw_rays = static_cast<size_t>(std::min<long long>(a.rays, 1'000'000));
-    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), a.threads, raw_rays, a.seed);
-    SolverOptions so;
-    so.rays = a.rays;
-    so.threads = a.threads;
-    so.seed = a.seed;
+    const SolverOptions so = e.solver_options();
+    const size_t raw_rays = static_cast<size_t>(std::min<long long>(so.rays, 1'000'000));
+    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), so.threads, raw_rays, so.seed);
     SolverStats st;
     const double cpu0 = cpu_seconds();
     solve(*world, so, &st);
@@ -129,10 +127,10 @@ Command add_bench_scale_command(CLI::App& bench) {
   sub->add_option("scene", args->scene, "Scene (built-in name or file)")->capture_default_str();
   sub->add_option("--patches", args->patches, "Patch counts to tessellate to, e.g. 1000000,5000000")
       ->delimiter(',')
+      ->check(bound_validator(kScalePatchesRange))
       ->capture_default_str();
-  sub->add_option("--rays", args->rays, "Transfer rays of each solve (metropolis)")->capture_default_str();
-  sub->add_option("--threads", args->threads, "Worker threads (0: all cores)")->capture_default_str();
-  sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  args->binding = bind_settings(*sub, args->settings,
+                                {{"rays", "", "Transfer rays of each solve (metropolis)"}, {"threads"}, {"seed"}});
   add_bench_output_flags(*sub, args->json, args->quiet);
   return {sub, [args] { return run_bench_scale(*args); }};
 }

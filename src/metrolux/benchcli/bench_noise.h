@@ -1,5 +1,5 @@
 #pragma once
-// `metrolux bench noise [SCENE...]` (cli/bench_noise_command.cpp), registered under the `bench`
+// `metrolux bench noise [SCENE...]` (benchcli/bench_noise_command.cpp), registered under the `bench`
 // command by add_bench_command.
 #include "metrolux/cli/common.h"
 

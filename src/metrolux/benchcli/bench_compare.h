@@ -1,5 +1,5 @@
 #pragma once
-// `metrolux bench compare [SCENE...]` (cli/bench_compare_command.cpp), registered under the
+// `metrolux bench compare [SCENE...]` (benchcli/bench_compare_command.cpp), registered under the
 // `bench` command by add_bench_command.
 #include "metrolux/cli/common.h"
 

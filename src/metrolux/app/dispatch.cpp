@@ -1,5 +1,6 @@
-#include "metrolux/cli/cli.h"
+#include "metrolux/app/dispatch.h"
 
+#include "metrolux/benchcli/bench_command.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/util/cluster.h"
 #include "metrolux/util/input_file.h"

@@ -8,13 +8,13 @@
 // the image seed changes: the film can only see its own camera-sample noise. --solver-seeds
 // solves once per seed too, exactly as `metrolux render --seed k --spp N` does, so the measured
 // figures then include the solution's own noise seen through the gather.
-#include "metrolux/cli/bench_noise.h"
+#include "metrolux/benchcli/bench_noise.h"
+#include "metrolux/cli/render_run.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/image/compare.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/auto_patches.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/timer.h"
 
@@ -28,34 +28,43 @@
 namespace metrolux::cli {
 namespace {
 
+// bench noise's settings: the table's (cli/settings.h: rays, width, height, threads, seed, with
+// render's defaults) and the command's own.
 struct BenchNoiseArgs {
   std::vector<std::string> scenes;
-  long long rays = 1'000'000;  // render's default
+  RunSettings settings;
+  SettingsBinding binding;
   std::vector<int> spp = {4, 8, 16};
   int seeds = 6;
-  int width = 0, height = 0;  // 0: as `render` (the scene's camera, else framed at render's size)
-  int threads = 0;
-  uint64_t seed = 1;
   bool solver_seeds = false;
   bool pixel_strata = true;
   bool json = false;
   bool quiet = false;
 };
 
+// The camera of `scene` as `render` makes it (the scene's, or a framing one at the settings'
+// size; the size of `e` where the command line or the scene's render block set it).
+Camera noise_camera(const Scene& scene, const RunSettings& e, const SettingsBinding& binding) {
+  RenderRequest request;
+  request.binding = binding;
+  return make_render_camera(scene, request, e);
+}
+
+// --spp: every count at least 2 (a film's noise needs two samples); --seeds: at least 2 (a noise
+// across renders needs two).
+constexpr Bound<int> kNoiseSppRange{2, ImagePassOptions::kMaxSpp};
+constexpr Bound<int> kSeedsRange{2, 1'000'000};
+
 struct Solved {
   std::unique_ptr<World> world;
   std::optional<RadianceState> state;
 };
 
-// The scene's camera (or a framing one at render's default size), resized by width/height if > 0.
-Solved solve_scene(const std::string& name, const RunSettings& e, int width, int height, Camera& camera) {
-  Scene scene = load_scene(name);
-  camera = scene.has_camera ? scene.camera : frame_scene_camera(scene.mesh, e.width, e.height).camera;
-  if (width > 0) camera.width = width;
-  if (height > 0) camera.height = height;
+// The world and solution of `e` on `scene` (the patches of e.patches, as `render`).
+Solved solve_scene(Scene scene, const RunSettings& e) {
   SolverOptions so = e.solver_options();
   Solved s;
-  s.world = build_auto_patch_world(std::move(scene), so, {}, nullptr, nullptr, e.world_options());
+  s.world = build_patch_world(std::move(scene), e, e.auto_patches, so, nullptr, false).world;
   s.state.emplace(solve(*s.world, so));
   return s;
 }
@@ -63,32 +72,27 @@ Solved solve_scene(const std::string& name, const RunSettings& e, int width, int
 int run_bench_noise(BenchNoiseArgs a) {
   if (a.quiet) log::set_level(log::Level::quiet);
   if (a.scenes.empty()) a.scenes = {"cornell"};
-  if (a.rays <= 0 || a.seeds < 2 || a.threads < 0 || a.width < 0 || a.height < 0 || a.spp.empty())
-    usage_fail("bench noise: --rays must be positive, --seeds at least 2, --threads/--width/--height >= 0");
-  for (int s : a.spp)
-    if (s < 2 || s > ImagePassOptions::kMaxSpp) usage_fail("bench noise: every --spp must be in [2, {}]", ImagePassOptions::kMaxSpp);
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = a.json ? stderr : stdout;
   std::fprintf(out, "| scene | pixels | solver seeds | spp | noise predicted | noise measured | ratio | relMSE predicted "
                     "| relMSE measured | ratio | relMSE pairs (compare) | CPU s/render |\n");
   std::fprintf(out, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& name : a.scenes) {
-    RunSettings e;
-    e.seed = a.seed;
-    e.threads = a.threads;
-    e.solver.rays = a.rays;
-    Camera camera;
+    const Scene scene = load_scene(name);
+    RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+    apply_scene_settings(e, scene.settings, a.binding);
+    const Camera camera = noise_camera(scene, e, a.binding);
     Solved shared;
-    if (!a.solver_seeds) shared = solve_scene(name, e, a.width, a.height, camera);
+    if (!a.solver_seeds) shared = solve_scene(scene, e);
     for (int spp : a.spp) {
       std::vector<Image> images;
       double predicted2 = 0, cpu = 0;
       std::vector<Image> variances;
       for (int k = 0; k < a.seeds; ++k) {
         RunSettings ek = e;
-        ek.seed = a.seed + static_cast<uint64_t>(k);
+        ek.seed = e.seed + static_cast<uint64_t>(k);
         Solved own;
-        if (a.solver_seeds) own = solve_scene(name, ek, a.width, a.height, camera);
+        if (a.solver_seeds) own = solve_scene(scene, ek);
         const Solved& s = a.solver_seeds ? own : shared;
         ImagePassOptions po = ek.image_pass_options();
         // `render`'s passes of kImagePassSpp (the pixels' sequences as the default's), spp in all.
@@ -161,15 +165,20 @@ Command add_bench_noise_command(CLI::App& bench) {
       "The image pass's noise estimate (--image-noise, the progress bar) against the noise measured across image "
       "seeds, at each --spp (default scene: cornell)");
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
-  sub->add_option("--rays", a.rays, "Solver transfer rays before the image pass")->capture_default_str();
+  a.binding = bind_settings(*sub, a.settings,
+                            {{"rays", "", "Solver transfer rays before the image pass"},
+                             {"width", "", "Image width (default: the scene camera's; a framed scene's this, as render)"},
+                             {"height", "", "Image height (default: the scene camera's; a framed scene's this, as render)"},
+                             {"threads"},
+                             {"seed", "", "First seed (and the solver's without --solver-seeds)"},
+                             {"patches"}});
   sub->add_option("--spp", a.spp, "Camera samples per pixel, comma-separated (passes of 4 where divisible)")
       ->delimiter(',')
+      ->check(bound_validator(kNoiseSppRange))
       ->capture_default_str();
-  sub->add_option("--seeds", a.seeds, "Image seeds per spp (from --seed on)")->capture_default_str();
-  sub->add_option("--width", a.width, "Image width (0: as render)")->capture_default_str();
-  sub->add_option("--height", a.height, "Image height (0: as render)")->capture_default_str();
-  sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
-  sub->add_option("--seed", a.seed, "First seed (and the solver's without --solver-seeds)")->capture_default_str();
+  sub->add_option("--seeds", a.seeds, "Image seeds per spp (from --seed on)")
+      ->check(bound_validator(kSeedsRange))
+      ->capture_default_str();
   sub->add_flag("--solver-seeds", a.solver_seeds,
                 "Solve once per seed too (as `metrolux render --seed k`): the measured noise includes the solution's");
   sub->add_flag("!--no-pixel-strata", a.pixel_strata,

@@ -10,7 +10,7 @@
 // inflates far less than the wall-clock seconds also printed). The reference's own noise
 // (shooting's at the reference budget, known from the shooting rows) is subtracted from every
 // squared error.
-#include "metrolux/cli/bench_statue.h"
+#include "metrolux/benchcli/bench_statue.h"
 #include "metrolux/image/image.h"
 #include "metrolux/cli/common.h"
 #include "metrolux/cli/settings.h"
@@ -176,7 +176,6 @@ struct Row {
 
 int run_bench_statue(BenchStatueArgs a) {
   if (a.quiet) log::set_level(log::Level::quiet);
-  if (a.seeds < 1) usage_fail("--seeds must be >= 1 (got {})", a.seeds);
   if (!std::filesystem::exists(a.scene))
     usage_fail("{}: no such scene (run from the repository, or name a scene with a statue and --material)", a.scene);
   Scene scene = load_scene(a.scene);
@@ -299,8 +298,12 @@ Command add_bench_statue_command(CLI::App& bench) {
                 "default scene " + std::string(kDefaultScene) + ")");
   sub->add_option("scene", a->scene, "Scene with a statue")->capture_default_str();
   sub->add_option("--material", a->material, "The statue's material name")->capture_default_str();
-  sub->add_option("--seeds", a->seeds, "Seeds per configuration")->capture_default_str();
-  sub->add_option("--reference-rays", a->reference_rays, "Rays of the shooting reference")->capture_default_str();
+  sub->add_option("--seeds", a->seeds, "Seeds per configuration")
+      ->check(bound_validator(Bound<int>{1, 1'000'000}))
+      ->capture_default_str();
+  sub->add_option("--reference-rays", a->reference_rays, "Rays of the shooting reference")
+      ->check(bound_validator(SolverOptions::kRaysRange))
+      ->capture_default_str();
   sub->add_option("--configs", a->configs,
                   "Comma-separated configurations: shooting; paper (large steps 0.5, box steps); default (the "
                   "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP, complement, plainweights, nomis joined by '+'")

@@ -8,14 +8,14 @@
 // closest-hit rays per CPU-second on the same mesh and thread count. CPU-seconds, not wall
 // seconds: the machine may be shared.
 #include "metrolux/bench/throughput.h"
-#include "metrolux/cli/bench_image.h"
+#include "metrolux/benchcli/bench_image.h"
+#include "metrolux/cli/render_run.h"
 #include "metrolux/cli/settings.h"
 #include "metrolux/raycast/ray_counter.h"
 #include "metrolux/render/framing.h"
 #include "metrolux/render/image_pass.h"
 #include "metrolux/render/path_tracer.h"
 #include "metrolux/scene/load.h"
-#include "metrolux/solver/auto_patches.h"
 #include "metrolux/util/log.h"
 #include "metrolux/util/timer.h"
 
@@ -28,13 +28,18 @@
 namespace metrolux::cli {
 namespace {
 
+// bench image's settings: the table's (cli/settings.h: rays, spp, width, height, threads, seed,
+// with this command's defaults) and the command's own.
 struct BenchImageArgs {
   std::vector<std::string> scenes;
-  long long rays = 200'000;  // solver rays before the image pass
-  int spp = 4;
-  int width = 0, height = 0;  // 0: the scene's camera (or 256 for a framed one)
-  int threads = 0;
-  uint64_t seed = 1;
+  RunSettings settings = [] {
+    RunSettings s;
+    s.solver.rays = 200'000;  // solver rays before the image pass
+    s.spp = 4;
+    s.width = s.height = 256;  // a framed scene's size; a scene's camera keeps its own unless set
+    return s;
+  }();
+  SettingsBinding binding;
   std::vector<std::string> modes;  // empty: all of kModes
   bool json = false;
   bool quiet = false;
@@ -67,30 +72,25 @@ int run_bench_image(BenchImageArgs a) {
   if (a.scenes.empty()) a.scenes = {"cornell"};
   if (a.modes.empty()) a.modes = kModes;
   auto wanted = [&](const std::string& m) { return std::find(a.modes.begin(), a.modes.end(), m) != a.modes.end(); };
-  if (a.rays <= 0 || a.spp <= 0 || a.threads < 0 || a.width < 0 || a.height < 0)
-    usage_fail("bench image: --rays and --spp must be positive, --threads/--width/--height >= 0");
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = a.json ? stderr : stdout;
   std::fprintf(out, "| scene | patches | pixels | mode | spp | rays | rays/sample | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio |\n");
   std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& name : a.scenes) {
     Scene scene = load_scene(name);
-    Camera camera = scene.has_camera ? scene.camera
-                                     : frame_scene_camera(scene.mesh, a.width > 0 ? a.width : 256,
-                                                          a.height > 0 ? a.height : 256).camera;
-    if (a.width > 0) camera.width = a.width;
-    if (a.height > 0) camera.height = a.height;
-    RunSettings e;
-    e.seed = a.seed;
-    e.threads = a.threads;
-    e.solver.rays = a.rays;
+    RunSettings e = a.settings;  // the scene's settings below the command line, as render does
+    apply_scene_settings(e, scene.settings, a.binding);
+    RenderRequest camera_request;
+    camera_request.binding = a.binding;
+    const Camera camera = make_render_camera(scene, camera_request, e);
+    const int spp = e.spp;
     SolverOptions so = e.solver_options();
     const std::unique_ptr<World> world =
-        build_auto_patch_world(std::move(scene), so, {}, nullptr, nullptr, e.world_options());
+        build_patch_world(std::move(scene), e, e.auto_patches, so, nullptr, false).world;
     // The smooth mode's pass exists during the solve, as in `render --no-gather`: its glossy
     // term then reads representative snapshots (no ray is cast for them; its compose is measured).
     ImagePassOptions smooth_options = e.image_pass_options();
-    smooth_options.spp = a.spp;
+    smooth_options.spp = spp;
     smooth_options.passes = 1;
     smooth_options.gather = false;
     ImagePass smooth_pass(*world, camera, smooth_options);
@@ -98,20 +98,20 @@ int run_bench_image(BenchImageArgs a) {
     if (wanted("smooth")) callbacks.on_iteration = smooth_pass.iteration_callback();
     const RadianceState state = solve(*world, so, nullptr, callbacks);
     // The limit: incoherent closest-hit rays from surface points on this world's mesh.
-    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), a.threads, 1'000'000, a.seed);
+    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), e.threads, 1'000'000, e.seed);
     const double raw_rate = raw.cpu_seconds > 0 ? double(raw.rays) / raw.cpu_seconds * 1e-6 : 0;
-    const long long samples = static_cast<long long>(a.spp) * camera.width * camera.height;
+    const long long samples = static_cast<long long>(spp) * camera.width * camera.height;
 
     auto row = [&](const std::string& mode, const Measured& m) {
       const double rate = m.cpu_seconds > 0 ? double(m.rays) / m.cpu_seconds * 1e-6 : 0;
       const double ratio = raw_rate > 0 ? rate / raw_rate : 0;
       std::fprintf(out, "| %s | %zu | %d | %s | %d | %llu | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
-                   world->patch_count(), camera.width * camera.height, mode.c_str(), a.spp,
+                   world->patch_count(), camera.width * camera.height, mode.c_str(), spp,
                    static_cast<unsigned long long>(m.rays), double(m.rays) / double(samples), m.cpu_seconds, rate,
                    raw_rate, ratio);
       std::fflush(out);
       rows.push_back({{"scene", name}, {"patches", world->patch_count()}, {"width", camera.width},
-                      {"height", camera.height}, {"mode", mode}, {"spp", a.spp}, {"rays", m.rays},
+                      {"height", camera.height}, {"mode", mode}, {"spp", spp}, {"rays", m.rays},
                       {"camera_samples", samples}, {"cpu_seconds", m.cpu_seconds}, {"wall_seconds", m.wall_seconds},
                       {"mrays_per_cpu_s", rate}, {"raw_mrays_per_cpu_s", raw_rate}, {"ratio_to_raw", ratio}});
     };
@@ -125,7 +125,7 @@ int run_bench_image(BenchImageArgs a) {
                              Mode{"smooth", "smooth", false, 1}}) {
       if (!wanted(mode.key)) continue;
       ImagePassOptions po = e.image_pass_options();
-      po.spp = a.spp;
+      po.spp = spp;
       po.passes = 1;
       po.gather = mode.gather;
       po.gather_rays = mode.gather_rays;
@@ -140,9 +140,9 @@ int run_bench_image(BenchImageArgs a) {
           }));
     }
     PathTracerOptions pt;
-    pt.film.spp = a.spp;
-    pt.film.seed = a.seed;
-    pt.film.threads = a.threads;
+    pt.film.spp = spp;
+    pt.film.seed = e.seed;
+    pt.film.threads = e.threads;
     if (wanted("path")) row("path", measure([&] { (void)PathTracer(*world, pt).render(camera); }));
   }
   if (a.json) std::printf("%s\n", nlohmann::json{{"bench", "image"}, {"rows", rows}}.dump(2).c_str());
@@ -159,12 +159,12 @@ Command add_bench_image_command(CLI::App& bench) {
       "Image-pass rays per CPU-second (final gather, smooth mode, path tracer) beside the raw ray-casting limit of "
       "the same world (default scene: cornell)");
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
-  sub->add_option("--rays", a.rays, "Solver transfer rays before the image pass")->capture_default_str();
-  sub->add_option("--spp", a.spp, "Camera samples per pixel of each image pass")->capture_default_str();
-  sub->add_option("--width", a.width, "Image width (0: the scene's camera, 256 if framed)")->capture_default_str();
-  sub->add_option("--height", a.height, "Image height (0: the scene's camera, 256 if framed)")->capture_default_str();
-  sub->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
-  sub->add_option("--seed", a.seed, "Random seed")->capture_default_str();
+  a.binding = bind_settings(*sub, a.settings,
+                            {{"rays", "", "Solver transfer rays before the image pass"},
+                             {"spp", "", "Camera samples per pixel of each image pass"},
+                             {"width", "", "Image width (default: the scene camera's; a framed scene's this)"},
+                             {"height", "", "Image height (default: the scene camera's; a framed scene's this)"},
+                             {"threads"}, {"seed"}, {"patches"}});
   sub->add_option("--modes", a.modes, "Modes to measure (default: all)")
       ->check(CLI::IsMember(kModes))
       ->delimiter(',');

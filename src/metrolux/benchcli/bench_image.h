@@ -1,5 +1,5 @@
 #pragma once
-// `metrolux bench image [SCENE...]` (cli/bench_image_command.cpp), registered under the `bench`
+// `metrolux bench image [SCENE...]` (benchcli/bench_image_command.cpp), registered under the `bench`
 // command by add_bench_command.
 #include "metrolux/cli/common.h"
 
