@@ -33,7 +33,7 @@ TEST(Settings, DefaultsAreTheSettingsTypesDefaults) {
   EXPECT_EQ(so.chains, defaults.chains);
   EXPECT_EQ(so.large_step_probability, defaults.large_step_probability);
   EXPECT_EQ(so.small_step_size, defaults.small_step_size);
-  EXPECT_EQ(so.burn_in_iterations, defaults.burn_in_iterations);
+  EXPECT_EQ(so.burn_in, defaults.burn_in);
   EXPECT_EQ(so.large_step_mis, defaults.large_step_mis);
   const ImagePassOptions io = s.image_pass_options();
   EXPECT_EQ(io.spp, ImagePassOptions{}.spp);
@@ -62,7 +62,7 @@ TEST(Settings, CommandLineReachesEveryComponent) {
   EXPECT_EQ(so.small_step_size, 0.25);
   EXPECT_EQ(so.large_step_probability, 0.3);
   EXPECT_EQ(so.chains, 7);
-  EXPECT_EQ(so.burn_in_iterations, 3);
+  EXPECT_EQ(so.burn_in, BurnIn::fixed(3));
   EXPECT_FALSE(so.large_step_mis);
   EXPECT_EQ(so.rays, 4321);
   EXPECT_FALSE(s.world_options().contacts.enabled);
@@ -113,6 +113,43 @@ TEST(Settings, PatchesAutoOrACount) {
     CLI::App app;
     EXPECT_THROW(parse_render_args(s, app, {"--patches", bad}), CLI::ParseError) << bad;
   }
+}
+
+TEST(Settings, BurnInAutoOrACount) {
+  auto parsed = [](std::vector<std::string> args) {
+    RunSettings s;
+    CLI::App app;
+    parse_render_args(s, app, std::move(args));
+    return s.solver.burn_in;
+  };
+  EXPECT_TRUE(parsed({}).automatic) << "automatic by default";
+  EXPECT_EQ(cli::settings_to_json(RunSettings{})["burn_in"], "auto");
+  EXPECT_TRUE(parsed({"--burn-in", "auto"}).automatic);
+  EXPECT_TRUE(parsed({"--burn-in", "-1"}).automatic) << "the earlier spelling of auto";
+  EXPECT_EQ(parsed({"--burn-in", "0"}), BurnIn::fixed(0));
+  EXPECT_EQ(parsed({"--burn-in", "7"}), BurnIn::fixed(7));
+  for (const char* bad : {"-2", "many", "1000001", "3x"}) {
+    RunSettings s;
+    CLI::App app;
+    EXPECT_THROW(parse_render_args(s, app, {"--burn-in", bad}), CLI::ParseError) << bad;
+  }
+  SceneSettings scene;
+  scene.file = "scene.json";
+  for (const nlohmann::json& v : {nlohmann::json("auto"), nlohmann::json(-1)}) {
+    RunSettings t;
+    t.solver.burn_in = BurnIn::fixed(2);
+    scene.values = {{"burn_in", v}};
+    cli::apply_scene_settings(t, scene, cli::SettingsBinding{});
+    EXPECT_TRUE(t.solver.burn_in.automatic) << v.dump();
+  }
+  for (const nlohmann::json& v : {nlohmann::json("soon"), nlohmann::json(-5), nlohmann::json(2.5)}) {
+    RunSettings t;
+    scene.values = {{"burn_in", v}};
+    EXPECT_THROW(cli::apply_scene_settings(t, scene, cli::SettingsBinding{}), Error) << v.dump();
+  }
+  SolverOptions negative;
+  negative.burn_in = BurnIn::fixed(-1);
+  EXPECT_THROW(negative.validate(), Error) << "a fixed count is >= 0";
 }
 
 TEST(Settings, CommandLineRangesPrintTheLimit) {
@@ -220,7 +257,7 @@ TEST(Settings, EveryKeyRoundTripsThroughASceneBlock) {
   changed.solver.chains = 9;
   changed.solver.large_step_probability = 0.7;
   changed.solver.small_step_size = 0.3;
-  changed.solver.burn_in_iterations = 5;
+  changed.solver.burn_in = BurnIn::fixed(5);
   changed.solver.large_step_mis = false;
   changed.solver.connection_share = 0.3;
   changed.solver.gathering_share = 0.1;

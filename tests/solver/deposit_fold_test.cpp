@@ -224,13 +224,13 @@ TEST(BurnInPolicy, ExplicitAutomaticAndDecidedAfterTheFirstIterationUnderATimeBu
   EXPECT_NEAR(mean_albedo(world), 0.5, 1e-6);
 
   SolverOptions o;
-  o.burn_in_iterations = 3;
+  o.burn_in = BurnIn::fixed(3);
   BurnInPolicy fixed(o, 0.5, 1000);
   EXPECT_TRUE(fixed.is_burn_in(2));
   EXPECT_FALSE(fixed.is_burn_in(3));
   EXPECT_EQ(fixed.count_among(2), 2);
 
-  o.burn_in_iterations = -1;  // automatic
+  o.burn_in = BurnIn{};  // automatic
   o.rays = 100 * 1000;
   BurnInPolicy by_rays(o, 0.5, 1000);  // 100 iterations expected
   EXPECT_TRUE(by_rays.is_burn_in(9));

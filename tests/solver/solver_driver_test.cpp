@@ -17,7 +17,7 @@ TEST(SolverDriver, StatsAddUpOverTheIterationsAndBurnInComesFirst) {
     SolverOptions o;
     o.method = method;
     o.rays = 60000;
-    o.burn_in_iterations = 4;
+    o.burn_in = BurnIn::fixed(4);
     SolverStats stats;
     std::vector<std::string> contexts;
     SolverCallbacks cb;

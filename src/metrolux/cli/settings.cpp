@@ -201,6 +201,45 @@ Row patches_row(const char* key, const char* flag, std::string help) {
   return r;
 }
 
+// "burn_in": "auto" (BurnIn automatic) or a fixed count in SolverOptions::kBurnInRange; -1, the
+// earlier spelling of auto, is read as auto.
+Row burn_in_row(const char* key, const char* flag, std::string help) {
+  Row r{key, flag, std::move(help), nullptr, {}, {}, {}};
+  r.add = [](CLI::App& app, RunSettings& s, const std::string& f, const std::string& h) {
+    CLI::Option* o = app.add_option_function<std::string>(
+        f, [&s](const std::string& v) { s.solver.burn_in = v == "auto" || v == "-1" ? BurnIn{} : BurnIn::fixed(std::stoi(v)); },
+        h);
+    o->check(CLI::Validator(
+        [](std::string& input) {
+          if (input == "auto" || input == "-1") return std::string();
+          int n = 0;
+          if (!CLI::detail::lexical_cast(input, n)) return "expected 'auto' or an iteration count (got '" + input + "')";
+          if (!SolverOptions::kBurnInRange.contains(n))
+            return fmt::format("must be 'auto' or in {} (got {})", SolverOptions::kBurnInRange.text(), input);
+          return std::string();
+        },
+        "auto|" + SolverOptions::kBurnInRange.text()));
+    o->default_str(s.solver.burn_in.automatic ? "auto" : std::to_string(s.solver.burn_in.iterations));
+    return o;
+  };
+  r.from_json = [key](RunSettings& s, const json& v, const std::string& where) {
+    if ((v.is_string() && v.get<std::string>() == "auto") || (v.is_number_integer() && v.get<long long>() == -1)) {
+      s.solver.burn_in = BurnIn{};
+      return;
+    }
+    if (!v.is_number_integer())
+      fail("{}: key 'render.{}': expected \"auto\" or an integer (got {})", where, key, v.dump());
+    const long long n = v.get<long long>();
+    if (!(n >= 0 && n <= SolverOptions::kMaxBurnIn))
+      fail("{}: key 'render.{}': must be \"auto\" or in {} (got {})", where, key, SolverOptions::kBurnInRange.text(), n);
+    s.solver.burn_in = BurnIn::fixed(static_cast<int>(n));
+  };
+  r.to_json = [](const RunSettings& s) {
+    return s.solver.burn_in.automatic ? json("auto") : json(s.solver.burn_in.iterations);
+  };
+  return r;
+}
+
 // Seconds of a time budget: (0, SolverOptions::kMaxSeconds] when given (0, the default, means
 // "no time budget").
 constexpr Bound<double> kTimeBudget{0, SolverOptions::kMaxSeconds, true, false};
@@ -244,8 +283,9 @@ const std::vector<Row>& table() {
                  SolverOptions::kProbabilityRange),
       number_row("step_size", "--step-size", "Edge of the small-step perturbation box",
                  [](RunSettings& s) -> auto& { return s.solver.small_step_size; }, SolverOptions::kProbabilityRange),
-      number_row("burn_in", "--burn-in", "Burn-in iterations whose averages are discarded (-1: automatic)",
-                 [](RunSettings& s) -> auto& { return s.solver.burn_in_iterations; }, SolverOptions::kBurnInRange),
+      burn_in_row("burn_in", "--burn-in",
+                  "Burn-in iterations whose averages are discarded: auto (from the scene's albedo and the budget, "
+                  "docs/DESIGN.md §7.4) or a count (-1: the earlier spelling of auto)"),
       number_row("connection_share", "--connection-share",
                  "Share of the independent steps that connect a chosen receiver to a source (docs/DESIGN.md §6.5)",
                  [](RunSettings& s) -> auto& { return s.solver.connection_share; }, SolverOptions::kShareRange),

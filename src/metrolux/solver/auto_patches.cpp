@@ -224,7 +224,7 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     // By rays (deterministic), or for a time budget by time: its measured rate then sets N.
     pilot.time_seconds = solver.time_seconds > 0 ? o.pilot_fraction * solver.time_seconds : 0;
     pilot.rays = std::max<long long>(10000, static_cast<long long>(o.pilot_fraction * budget_rays(solver, o)));
-    pilot.burn_in_iterations = -1;
+    pilot.burn_in = BurnIn{};  // automatic
     SolverCallbacks callbacks;
     callbacks.cancel = cancel;
     SolverStats pilot_stats;

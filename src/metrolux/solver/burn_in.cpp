@@ -28,8 +28,8 @@ int automatic_burn_in(double albedo, long long expected_iterations, double start
 
 BurnInPolicy::BurnInPolicy(const SolverOptions& o, double albedo, long long steps_per_iteration, double start_error)
     : albedo_(albedo), start_error_(start_error), time_budget_seconds_(o.time_seconds) {
-  if (o.burn_in_iterations >= 0) {
-    count_ = o.burn_in_iterations;
+  if (!o.burn_in.automatic) {
+    count_ = o.burn_in.iterations;
   } else if (o.time_seconds > 0) {
     decided_ = false;
   } else {

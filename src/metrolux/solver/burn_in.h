@@ -2,8 +2,8 @@
 // Which of the first iterations are burn-in (docs/DESIGN.md §7.4): they shoot with the previous
 // iteration's estimate alone (plain shooting, Jacobi) and their averages are discarded.
 //
-//   explicit   SolverOptions::burn_in_iterations >= 0: that many;
-//   automatic  SolverOptions::burn_in_iterations < 0: ceil(ln 1e-3 / ln albedo) iterations (the
+//   fixed      SolverOptions::burn_in = BurnIn::fixed(n): n iterations;
+//   automatic  SolverOptions::burn_in automatic (the default): ceil(ln 1e-3 / ln albedo) iterations (the
 //              Jacobi error falls like albedo^k), in [1, 40] (40 if albedo is 0 or >= 1), and
 //              at most 30% of the expected iterations. With a ray budget the expected count is
 //              rays / K, known at the start. With a time budget it is not: the first iteration is

@@ -17,7 +17,7 @@ void SolverOptions::validate() const {
     fail("solver.connection_share + solver.gathering_share must be below 1 (got {} + {}): uniform steps keep the chain "
          "ergodic", connection_share, gathering_share);
   check_bound("solver.area_floor_quantile", area_floor_quantile, kShareRange);
-  check_bound("solver.burn_in", burn_in_iterations, kBurnInRange);
+  if (!burn_in.automatic) check_bound("solver.burn_in", burn_in.iterations, kBurnInRange);
 }
 
 }  // namespace metrolux

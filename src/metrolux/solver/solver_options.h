@@ -13,6 +13,15 @@ enum class SolverMethod { metropolis, shooting };
 SolverMethod parse_solver_method(const std::string& name);
 const char* to_string(SolverMethod method);
 
+// A burn-in (docs/DESIGN.md §7.4): automatic (BurnInPolicy's count, solver/burn_in.h: from the
+// scene's mean albedo, at most 30% of the iterations) or a fixed number of iterations.
+struct BurnIn {
+  bool automatic = true;
+  int iterations = 0;  // the fixed count (automatic false), in SolverOptions::kBurnInRange
+  static constexpr BurnIn fixed(int n) { return {false, n}; }
+  bool operator==(const BurnIn&) const = default;
+};
+
 // The solver's settings: defaults here, limits as named constants, validate() checks them all
 // (the command line and scene files bind these fields through cli/settings.h).
 struct SolverOptions {
@@ -26,7 +35,7 @@ struct SolverOptions {
   static constexpr Bound<int> kChainsRange{1, kMaxChains};
   static constexpr Bound<int> kThreadsRange{0, kMaxThreads};  // 0: all hardware threads
   static constexpr Bound<double> kProbabilityRange{0, 1, true, false};  // (0, 1]
-  static constexpr Bound<int> kBurnInRange{-1, kMaxBurnIn};    // -1: automatic
+  static constexpr Bound<int> kBurnInRange{0, kMaxBurnIn};    // a fixed burn-in's iterations
   static constexpr Bound<double> kShareRange{0, 1, false, true};  // [0, 1)
 
   SolverMethod method = SolverMethod::metropolis;
@@ -39,7 +48,7 @@ struct SolverOptions {
   int threads = 0;              // 0: all hardware threads
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   // Probability of an independent step (uniform, connection or gathering): the paper's 0.5
-  // (§2.5) large steps; 0.9 since the receiver-driven proposals (docs/DESIGN.md §6.5).
+  // (paper §2.5) large steps; 0.9 since the receiver-driven proposals (docs/DESIGN.md §6.5).
   // The chain's parameters, with the chain's defaults (metropolis_chain.h, ChainParameters).
   double large_step_probability = ChainParameters{}.large_step_probability;
   double small_step_size = ChainParameters{}.small_step_size;  // edge of the small-step box, paper §2.5
@@ -66,11 +75,10 @@ struct SolverOptions {
   // The same for the steps of --method shooting (not the burn-in of a Metropolis solve): off, the
   // paper's plain shooting; `bench statue`'s shooting+qmc measures it.
   bool stratified_shooting = false;
-  // Burn-in iterations (docs/DESIGN.md §7.4): during them every iteration shoots with the
+  // Burn-in (docs/DESIGN.md §7.4): during its iterations every iteration shoots with the
   // previous iteration's estimate alone (Jacobi: converges geometrically in the mean) and their
-  // averages are discarded. < 0: automatic (from the scene's mean albedo, at most 30% of the
-  // iterations).
-  int burn_in_iterations = -1;
+  // averages are discarded. Default automatic.
+  BurnIn burn_in;
 
   // Throws metrolux::Error "solver.<field> must be in <range> (got <value>)" for a value out of
   // its range (rays is checked only when time_seconds is 0, i.e. when it is the budget).
