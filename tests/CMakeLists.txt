@@ -48,3 +48,12 @@ foreach(dir ${layer_dirs})
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${layer})
 endforeach()
+
+# docs/DESIGN.md's sections are unique and in order, and every section the code, tests and docs
+# cite exists (scripts/check_design_citations.py).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME DesignNote.CitedSectionsExist
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_design_citations.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(DesignNote.CitedSectionsExist PROPERTIES LABELS docs)
+endif()

@@ -421,7 +421,7 @@ TEST(PhongFit, MatchesAlbedoAndStaysEnergyConserving) {
       EXPECT_NEAR(model / n, exact / n, 0.01) << bsdf_type_name(p.type);
     }
   }
-  // The fit's albedo error (DESIGN.md §2.5): small for the coated diffuse, whose base dominates.
+  // The fit's albedo error (DESIGN.md §2.4): small for the coated diffuse, whose base dominates.
   EXPECT_LT(fit_phong(coated(0.1f, Rgb(0.5f, 0.3f, 0.2f))).albedo_error, 0.2f);  // measured 0.167
   // The coat's lobe width: alpha 0.1 -> n = 2/alpha^2 - 2 = 198 (the staircase's floors).
   EXPECT_NEAR(fit_phong(coated(0.1f, Rgb(0.5f))).exponent, 198.0f, 0.5f);
@@ -430,7 +430,7 @@ TEST(PhongFit, MatchesAlbedoAndStaysEnergyConserving) {
   EXPECT_LT(max_component(gold.kd), 0.02f);
 }
 
-// The table of docs/DESIGN.md §2.5 (the staircase's materials): printed, and held to it.
+// The table of docs/DESIGN.md §2.4 (the staircase's materials): printed, and held to it.
 TEST(PhongFit, StaircaseTable) {
   struct Row {
     const char* name;

@@ -131,7 +131,7 @@ TEST(ImagePassGather, MirrorBoxMatchesPathTracer) {
 
 TEST(ImagePassGather, SphereBoxMatchesPathTracer) {
   const GatherComparison c = compare_gather(mcguire("CornellBox-Sphere", 0), 300'000, 256, 1024);
-  // The right sphere is glass (illum 7, docs/DESIGN.md §2.5): the light it transmits is not in
+  // The right sphere is glass (illum 7, docs/DESIGN.md §2.4): the light it transmits is not in
   // the patch solution, so the gather finds the sphere's caustics only along its own paths and
   // the walls' second bounce of them is missing: measured -2.3% in the mean (0 blocks failed).
   expect_agreement(c, 0.03);

@@ -1,4 +1,4 @@
-// Light through a window pane in the solver (solver/thin_sheets.h, docs/DESIGN.md §2.5): two
+// Light through a window pane in the solver (solver/thin_sheets.h, docs/DESIGN.md §2.4): two
 // closed rooms share a wall; the light is in the left room. With the shared wall a thin glass
 // sheet, the right room receives the light that reaches it with the wall open, less the sheet's
 // Fresnel loss (1 - 2R/(1+R): 7.7% at normal incidence, more toward grazing), by plain shooting

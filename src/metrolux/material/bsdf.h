@@ -1,5 +1,5 @@
 #pragma once
-// The exact materials of per-pixel shading (docs/DESIGN.md §2.5): the BSDF models a scene file
+// The exact materials of per-pixel shading (docs/DESIGN.md §2.4): the BSDF models a scene file
 // can name, their parameters, and evaluation, density and sampling of each in the local shading
 // frame. One model per file (lambert.cpp, conductor.cpp, dielectric.cpp, thin_dielectric.cpp,
 // coated_diffuse.cpp, gltf_pbr.cpp); the paper's modified Phong (brdf.h) and the mixture of two

@@ -1,5 +1,5 @@
 #pragma once
-// Surface material (docs/DESIGN.md §2.2, §2.5). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
+// Surface material (docs/DESIGN.md §2.2, §2.4, §2.8). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
 // alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
 // Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
 // same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
@@ -13,7 +13,7 @@
 namespace metrolux {
 
 // How a material's alpha (its alpha_map's alpha channel times `alpha`) cuts it out
-// (docs/DESIGN.md §2.5): opaque ignores it; mask makes a point with alpha < alpha_cutoff absent for
+// (docs/DESIGN.md §2.8): opaque ignores it; mask makes a point with alpha < alpha_cutoff absent for
 // every ray; blend makes it absent with probability 1 - alpha (a stochastic cutoff).
 enum class AlphaMode : uint8_t { opaque, mask, blend };
 
@@ -36,7 +36,7 @@ struct Material {
   // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of
   // it (material/phong_fit.h), which the loaders fill in.
   BsdfParams bsdf = BsdfParams{};
-  // Textures (docs/DESIGN.md §2.5), indices into Scene::textures. The loaders make each textured
+  // Textures (docs/DESIGN.md §2.8), indices into Scene::textures. The loaders make each textured
   // constant (kd, ks, Le, an exact material's albedo) the texture's mean colour times its factor;
   // the parameter at a point is the constant times texel / mean (AlbedoTint). alpha_map's alpha
   // channel (or its red channel if it has none) times `alpha` is the coverage of AlphaMode.

@@ -1,5 +1,5 @@
 #pragma once
-// What the solver carries of an exact material (docs/DESIGN.md §2.5): a diffuse part kd and a
+// What the solver carries of an exact material (docs/DESIGN.md §2.4): a diffuse part kd and a
 // modified-Phong lobe (ks, exponent) fitted to the BSDF's reflection, so that the patch state of
 // the paper represents every material. The fit matches
 //   kd       = the cosine-weighted hemispherical mean of the BSDF's diffuse reflection albedo,
@@ -8,7 +8,7 @@
 //   exponent = 2 / alpha^2 - 2 (the Phong lobe whose width matches GGX's near the mirror
 //              direction, Walter et al. 2007), clamped to [1, 1e4]; 1e4 for smooth interfaces,
 // then kd + ks <= 1 per channel. Light a BSDF transmits is not in the fit (the solver passes it
-// on only through specular transmitters; see §2.5).
+// on only through specular transmitters; see §2.4).
 #include "metrolux/material/material.h"
 
 #include <vector>

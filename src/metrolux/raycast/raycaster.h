@@ -66,7 +66,7 @@ inline void intersect_incoherent(const RayCaster& caster, std::span<const Ray> r
   }
 }
 
-// Which hits count on triangles that are partly cut out (alpha masks, docs/DESIGN.md §2.5): the
+// Which hits count on triangles that are partly cut out (alpha masks, docs/DESIGN.md §2.8): the
 // caster asks keeps() for every candidate hit on a triangle with cut_out(prim), and a hit it
 // rejects is passed through by every query (closest hit and occlusion alike).
 class HitFilter {

@@ -89,7 +89,7 @@ struct BrdfSampleWorld {
 
 // Whether the patch solution carries the light a sample `s` at x brings: everything but light
 // transmitted by glass other than a thin sheet (solver/thin_sheets.h: sheets pass the solver's
-// rays; glass volumes block them, docs/DESIGN.md §2.5). A path past such a transmission must
+// rays; glass volumes block them, docs/DESIGN.md §2.4). A path past such a transmission must
 // not stop on the solution (render/path_tracer.h PathStop): the light behind the glass is
 // missing from it.
 bool solution_carries(const World& world, const SurfacePoint& x, const BrdfSampleWorld& s);

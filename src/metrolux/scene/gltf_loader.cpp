@@ -242,7 +242,7 @@ Material convert_material(const GltfContext& g, Scene& scene, const tinygltf::Ma
     if (pbr.metallicFactor >= 0.5) m.ks_map = base_map;
   }
   m.Le_map = emission_map;
-  // Alpha (docs/DESIGN.md §2.5): MASK cuts at alphaCutoff, BLEND is a stochastic cutoff.
+  // Alpha (docs/DESIGN.md §2.8): MASK cuts at alphaCutoff, BLEND is a stochastic cutoff.
   if (mat.alphaMode == "MASK" || mat.alphaMode == "BLEND") {
     m.alpha = float(std::clamp(pbr.baseColorFactor[3], 0.0, 1.0));
     m.alpha_map = base_map;

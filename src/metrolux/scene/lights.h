@@ -3,7 +3,7 @@
 // scene's "sky" and "emitters"), and the checks that explain a scene that cannot be lit.
 //
 // Both sources are ordinary emitting geometry, so the solver, the image pass and the path tracer
-// all see exactly the same light (docs/DESIGN.md §2.4: diffuse emission Le from the front side):
+// all see exactly the same light (docs/DESIGN.md §2.5: diffuse emission Le from the front side):
 //   quad light     two triangles corner, corner+e1, corner+e1+e2, corner+e2; emits from the side
 //                  cross(e1, e2) points to (both sides if two_sided); kd as given (default 0).
 //   sky            an environment (scene/environment.h; uniform radiance L, an HDR image, a sun):

@@ -173,7 +173,7 @@ struct Importer {
   // Tungsten's `transparency` bsdf: its `base` bsdf (a name of an earlier bsdf, or an object)
   // with `alpha` (a number or a bitmap, the mean of its channels: Tungsten's REQUEST_AVERAGE,
   // read linear) the probability that a ray stops there: Tungsten's forward lobe of weight
-  // 1 - alpha is AlphaMode::blend (docs/DESIGN.md §2.5).
+  // 1 - alpha is AlphaMode::blend (docs/DESIGN.md §2.8).
   Material transparency_to_material(const json& b, const Where& w, const std::string& name) {
     if (!b.contains("base")) fail("{}: key '{}': a transparency bsdf needs a \"base\" bsdf", path, w.key);
     const json& base = b["base"];

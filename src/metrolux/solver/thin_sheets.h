@@ -1,5 +1,5 @@
 #pragma once
-// Thin sheets in the solver (docs/DESIGN.md §2.5): window glass (material/bsdf.h
+// Thin sheets in the solver (docs/DESIGN.md §2.4): window glass (material/bsdf.h
 // thin_dielectric) transmits straight through, without offset, so a transfer from a source
 // point y to a receiver x through a pane stays on the straight line y -> x. The solver's rays
 // therefore pass every sheet, and the transfer carries the sheets' transmittance as a factor of

@@ -1,5 +1,5 @@
 #pragma once
-// Textures (docs/DESIGN.md §2.5): images decoded once into linear float texels with a mip
+// Textures (docs/DESIGN.md §2.8): images decoded once into linear float texels with a mip
 // pyramid, shared between materials (TextureSet), looked up with a wrap mode, bilinear
 // filtering and a mip level chosen from the ray's footprint; and the reference a material holds
 // to one (TextureRef, with its UV transform). Texture coordinates follow glTF: (0, 0) is the

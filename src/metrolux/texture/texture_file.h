@@ -1,5 +1,5 @@
 #pragma once
-// Reading textures (docs/DESIGN.md §2.5): image files and encoded images (glTF's embedded ones)
+// Reading textures (docs/DESIGN.md §2.8): image files and encoded images (glTF's embedded ones)
 // decoded once into a linear-float Texture.
 #include "metrolux/texture/texture.h"
 

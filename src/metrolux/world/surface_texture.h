@@ -1,5 +1,5 @@
 #pragma once
-// Textures on the world's surfaces (docs/DESIGN.md §2.5): what a material's kd and ks are at a
+// Textures on the world's surfaces (docs/DESIGN.md §2.8): what a material's kd and ks are at a
 // point of a patch (the texel at the point's texture coordinates, mip level from the ray's
 // footprint), what they are over a whole patch (the texture integrated over the patch's UV
 // triangle: the solver's reflectance), and which hits alpha masks cut out (the ray caster's
