@@ -104,7 +104,8 @@ double pooled_relative_noise(const std::vector<double>& mean, const std::vector<
 
 double film_stream_variance(double d, uint32_t n) {
   if (n < 2) return 0.0;
-  const double n1 = n / 2, n0 = n - n / 2, nn = n;
+  // The streams' sample counts (whole numbers: stream 1 has the odd indices).
+  const double n1 = static_cast<double>(n / 2), n0 = static_cast<double>(n - n / 2), nn = n;
   return d * d * (n0 / nn) * (n1 / nn);
 }
 
@@ -594,7 +595,8 @@ FilmResult FilmRender::finish(int passes) {
       };
       result.variance_of_mean.pixels[i] = Rgb{var(s.r, o.r), var(s.g, o.g), var(s.b, o.b)};
       // film_stream_variance(d, n) = d^2 n0 n1 / n^2: the signed root of the same.
-      const double n1 = c / 2, n0 = c - c / 2, scale = std::sqrt(n0 * n1) / double(c);
+      const double n1 = static_cast<double>(c / 2), n0 = static_cast<double>(c - c / 2);
+      const double scale = std::sqrt(n0 * n1) / double(c);
       auto half = [&](double sv, double ov) { return static_cast<float>(stream_difference(sv, ov, c) * scale); };
       result.stream_difference.pixels[i] = Rgb{half(s.r, o.r), half(s.g, o.g), half(s.b, o.b)};
     }
