@@ -22,85 +22,65 @@ namespace metrolux::cli {
 namespace {
 
 struct RenderArgs {
-  std::string scene = "cornell";
-  std::string output = "metrolux.exr";
-  RunSettings settings;      // the table's settings (cli/settings.h), as the command line gave them
-  SettingsBinding binding;
-  std::vector<float> eye, target, up;  // x,y,z or empty
-  std::string stats, bake;
+  // The options run_render_job takes (cli/render_run.h), bound by the command line directly.
+  RenderRequest request = [] {
+    RenderRequest r;
+    r.scene = "cornell";
+    r.output = "metrolux.exr";
+    return r;
+  }();
+  std::string stats;
   bool quiet = false, verbose = false, force_progress = false;
-  double write_every = 0;
-  bool preview = false;
-  float exposure = 0;
-  bool tonemap = false;
-  bool dry_run = false;
   float scale = 1.0f;               // --scale: metres per scene unit, for the bake
-  bool no_image = false;            // --no-image: solve and bake only
   std::string sky;                  // --sky R,G,B
   std::vector<std::string> lights;  // --light ... (repeatable)
-  std::vector<std::string> aovs;    // --aov (render_run.h kAovNames); --denoise is in the settings table
 };
 
 
 void validate_outputs(const RenderArgs& a) {
-  if (a.no_image) {
-    if (a.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
-    if (a.settings.path()) usage_fail("--no-image: --method path has no patch solution to bake");
-    if (!a.aovs.empty()) usage_fail("--aov needs an image: it cannot be combined with --no-image");
+  if (a.request.no_image) {
+    if (a.request.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
+    if (a.request.settings.path()) usage_fail("--no-image: --method path has no patch solution to bake");
+    if (!a.request.aovs.empty()) usage_fail("--aov needs an image: it cannot be combined with --no-image");
   }
-  for (const auto& name : a.aovs)
-    if (std::count(a.aovs.begin(), a.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
-  check_image_outputs(a.aovs, a.settings, a.preview);  // the command line's settings (render_run.h)
-  const std::string ext = lower_extension(a.output);
-  if (!a.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
-    usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.output, ext);
-  if (!a.no_image) require_writable_path(a.output, "-o/--output");
+  for (const auto& name : a.request.aovs)
+    if (std::count(a.request.aovs.begin(), a.request.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
+  check_image_outputs(a.request.aovs, a.request.settings, a.request.preview);  // the command line's settings (render_run.h)
+  const std::string ext = lower_extension(a.request.output);
+  if (!a.request.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
+    usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.request.output, ext);
+  if (!a.request.no_image) require_writable_path(a.request.output, "-o/--output");
   if (!a.stats.empty()) {
     if (lower_extension(a.stats) != ".json") usage_fail("--stats {}: the stats file must end in .json", a.stats);
     require_writable_path(a.stats, "--stats");
   }
-  if (!a.bake.empty()) {
+  if (!a.request.bake.empty()) {
     try {
-      bake_format_of(a.bake);
+      bake_format_of(a.request.bake);
     } catch (const Error& e) {
       usage_fail("--bake {}", e.what());
     }
-    require_writable_path(a.bake, "--bake");
+    require_writable_path(a.request.bake, "--bake");
   }
 }
 
 // Refuses (exit 2) an output that is an input: before loading the scene file itself, after
 // loading also every file the loaders read (meshes, material libraries, buffers, textures).
 void refuse_inputs_as_outputs(const RenderArgs& a) {
-  const std::vector<std::string> scene = {a.scene};
-  if (!a.no_image) {
-    refuse_input_as_output(a.output, "-o/--output", scene);
-    if (lower_extension(a.output) != ".exr")
-      for (const auto& name : a.aovs) refuse_input_as_output(layer_path(a.output, name), "--aov " + name, scene);
+  const std::vector<std::string> scene = {a.request.scene};
+  if (!a.request.no_image) {
+    refuse_input_as_output(a.request.output, "-o/--output", scene);
+    if (lower_extension(a.request.output) != ".exr")
+      for (const auto& name : a.request.aovs) refuse_input_as_output(layer_path(a.request.output, name), "--aov " + name, scene);
   }
   if (!a.stats.empty()) refuse_input_as_output(a.stats, "--stats", scene);
-  if (!a.bake.empty()) refuse_input_as_output(a.bake, "--bake", scene);
+  if (!a.request.bake.empty()) refuse_input_as_output(a.request.bake, "--bake", scene);
 }
 
 RenderRequest make_request(const RenderArgs& a, const ProgressOptions& progress, std::atomic<bool>* cancel) {
-  RenderRequest r;
-  r.scene = a.scene;
-  r.settings = a.settings;
-  r.binding = a.binding;
-  r.eye = a.eye;
-  r.target = a.target;
-  r.up = a.up;
-  r.output = a.output;
-  r.write_every = a.write_every;
-  r.png.exposure = a.exposure;
-  r.png.tonemap = a.tonemap;
-  r.preview = a.preview;
-  r.no_image = a.no_image;
-  r.dry_run = a.dry_run;
-  r.aovs = a.aovs;
-  r.exposure = a.exposure;
-  r.tonemap = a.tonemap;
-  r.bake = a.bake;
+  RenderRequest r = a.request;  // as the command line bound it
+  r.png.exposure = r.exposure;  // the --write-every images as the output image
+  r.png.tonemap = r.tonemap;
   r.progress = progress;
   r.cancel = cancel;
   return r;
@@ -114,7 +94,7 @@ int run_render(const RenderArgs& a) {
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
   refuse_inputs_as_outputs(a);
-  if (!a.eye.empty() && !a.target.empty() && to_vec3(a.eye) == to_vec3(a.target))
+  if (!a.request.eye.empty() && !a.request.target.empty() && to_vec3(a.request.eye) == to_vec3(a.request.target))
     usage_fail("camera: --eye and --target are the same point");
 
   install_interrupt_handler();
@@ -126,7 +106,7 @@ int run_render(const RenderArgs& a) {
   Scene scene;
   {
     const LoadingPhase loading;  // nothing to write yet: the first SIGINT/SIGTERM ends the process
-    scene = load_scene(a.scene);
+    scene = load_scene(a.request.scene);
   }
   refuse_inputs_as_outputs(a);
   apply_light_options(scene, a.sky, a.lights);
@@ -138,35 +118,35 @@ int run_render(const RenderArgs& a) {
   progress_options.force = a.force_progress;
   progress_options.counter = [] { return total_rays_cast(); };
   RenderResult run = run_render_job(make_request(a, progress_options, &cancel), std::move(scene), start, load_seconds);
-  if (a.dry_run) return 0;
+  if (a.request.dry_run) return 0;
   RunRecord& record = run.record;
   const RunSettings& e = run.settings;
   const bool path = e.path();
 
   // --- Outputs: image, bake, stats (also after an interrupt) ---------------------------------
   PngOptions png;
-  png.exposure = a.exposure;
-  png.tonemap = a.tonemap;
-  if (!a.no_image) {
+  png.exposure = a.request.exposure;
+  png.tonemap = a.request.tonemap;
+  if (!a.request.no_image) {
     const long long rays = record.solver ? record.solver->steps : 0;
     const ImageMetadata metadata = {{"software", std::string("metrolux ") + kVersion},
                                     {"commandLine", command_line()},
-                                    {"metrolux_scene", a.scene},
+                                    {"metrolux_scene", a.request.scene},
                                     {"metrolux_method", e.method},
                                     {"metrolux_seed", std::to_string(e.seed)},
                                     {"metrolux_spp", std::to_string(e.spp)},
                                     {"metrolux_rays", path ? std::string("none") : std::to_string(rays)},
                                     {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
                                     {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
-    write_image(run.image, a.output, png, metadata, run.layers);
-    log::info("wrote {} ({}x{}) at {:.2f} s", a.output, run.image.width, run.image.height, seconds_since(start));
+    write_image(run.image, a.request.output, png, metadata, run.layers);
+    log::info("wrote {} ({}x{}) at {:.2f} s", a.request.output, run.image.width, run.image.height, seconds_since(start));
   }
-  if (!a.bake.empty()) {
+  if (!a.request.bake.empty()) {
     if (!run.state) {
-      log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.bake);
+      log::warn("--bake needs a patch solution: --method path has none, so {} is not written", a.request.bake);
     } else {
       t0 = std::chrono::steady_clock::now();
-      write_solution_bake(*run.state, a.bake, a.exposure, a.scale);
+      write_solution_bake(*run.state, a.request.bake, a.request.exposure, a.scale);
       record.timings.bake = seconds_since(t0);
     }
   }
@@ -192,26 +172,26 @@ Command add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   RenderArgs& a = *args;
   CLI::App* sub = app.add_subcommand("render", "Solve a scene and write an image (and optionally stats and a bake)");
-  sub->add_option("scene", a.scene,
+  sub->add_option("scene", a.request.scene,
                   "Built-in scene name, mesh file (.obj .ply .gltf .glb) or JSON scene (.json)")
       ->capture_default_str();
-  sub->add_option("-o,--output", a.output, "Output image; format by extension: .exr, .pfm (linear) or .png (sRGB)")
+  sub->add_option("-o,--output", a.request.output, "Output image; format by extension: .exr, .pfm (linear) or .png (sRGB)")
       ->capture_default_str();
-  add_vec3_option(*sub, "--eye", a.eye, "Camera position x,y,z (default: the scene's camera, or framed)");
-  add_vec3_option(*sub, "--target", a.target, "Camera look-at point x,y,z");
-  add_vec3_option(*sub, "--up", a.up, "Camera up vector x,y,z");
-  a.binding = bind_settings(*sub, a.settings, kRenderKeys);
-  a.binding.option("rays")->excludes(a.binding.option("time_seconds"));
+  add_vec3_option(*sub, "--eye", a.request.eye, "Camera position x,y,z (default: the scene's camera, or framed)");
+  add_vec3_option(*sub, "--target", a.request.target, "Camera look-at point x,y,z");
+  add_vec3_option(*sub, "--up", a.request.up, "Camera up vector x,y,z");
+  a.request.binding = bind_settings(*sub, a.request.settings, kRenderKeys);
+  a.request.binding.option("rays")->excludes(a.request.binding.option("time_seconds"));
   sub->add_option("--stats", a.stats, "Write run statistics to this JSON file")->check(NonEmpty);
-  sub->add_option("--bake", a.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)")
+  sub->add_option("--bake", a.request.bake, "Write the patch solution as a vertex-coloured mesh (.ply, .gltf, .glb)")
       ->check(NonEmpty);
   sub->add_flag("-q,--quiet", a.quiet, "No log output and no progress bar (warnings and errors only)");
   sub->add_flag("-v,--verbose", a.verbose, "More log output");
   sub->add_flag("--progress", a.force_progress, "Show the progress bar even if stderr is not a terminal");
-  sub->add_option("--exposure", a.exposure, "Exposure in stops for the PNG output and the bake colours")
+  sub->add_option("--exposure", a.request.exposure, "Exposure in stops for the PNG output and the bake colours")
       ->check(bound_validator(kExposureRange))
       ->capture_default_str();
-  sub->add_flag("--tonemap", a.tonemap, "Reinhard tone mapping for the PNG output");
+  sub->add_flag("--tonemap", a.request.tonemap, "Reinhard tone mapping for the PNG output");
   sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
       ->check(bound_validator(kScaleRange))
       ->capture_default_str();
@@ -222,19 +202,19 @@ Command add_render_command(CLI::App& app) {
                   "Quad emitter CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B: corner, two edges, radiance; emits toward "
                   "E1 x E2 (repeatable)")
       ->allow_extra_args(false);
-  sub->add_option("--aov", a.aovs,
+  sub->add_option("--aov", a.request.aovs,
                   "Extra outputs, comma-separated: albedo, normal, depth (first hit), direct, indirect (image "
                   "pass split), noisy (the image before --denoise), variance (per pixel, of the film's mean); EXR: "
                   "layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
       ->delimiter(',')
       ->check(CLI::IsMember(kAovNames));
-  sub->add_flag("--no-image", a.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
-  sub->add_option("--write-every", a.write_every, "Rewrite the output image every this many seconds while solving")
+  sub->add_flag("--no-image", a.request.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
+  sub->add_option("--write-every", a.request.write_every, "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))
       ->capture_default_str();
-  sub->add_flag("--preview", a.preview,
+  sub->add_flag("--preview", a.request.preview,
                 "Show the patch solution (Le + Ld, interpolated) instead of running the image pass");
-  sub->add_flag("--dry-run", a.dry_run,
+  sub->add_flag("--dry-run", a.request.dry_run,
                 "Check the options, the outputs (really creating a file there) and the scene, then stop "
                 "without rendering");
   sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
