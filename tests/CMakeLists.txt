@@ -36,8 +36,9 @@ foreach(dir ${layer_dirs})
   if(layer STREQUAL "raycast")  # the procedural test mesh lives in the bench layer
     target_link_libraries(test_raycast PRIVATE metrolux_bench)
   endif()
-  if(layer STREQUAL "cli")
+  if(layer STREQUAL "cli")  # the fuzz corpus runs through the dispatch (app/dispatch.h)
     add_dependencies(test_cli metrolux)
+    target_link_libraries(test_cli PRIVATE metrolux_app)
   endif()
   if(layer STREQUAL "image" OR layer STREQUAL "cli")  # AOV layers read back by OpenEXR itself
     target_link_libraries(test_${layer} PRIVATE OpenEXR::OpenEXR)
@@ -47,3 +48,12 @@ foreach(dir ${layer_dirs})
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${layer})
 endforeach()
+
+# docs/DESIGN.md's sections are unique and in order, and every section the code, tests and docs
+# cite exists (scripts/check_design_citations.py).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME DesignNote.CitedSectionsExist
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_design_citations.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(DesignNote.CitedSectionsExist PROPERTIES LABELS docs)
+endif()

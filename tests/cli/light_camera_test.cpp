@@ -112,7 +112,7 @@ TEST(CliLight, EnvironmentSunAndPointLights) {
   }
 }
 
-// Sky portals (docs/DESIGN.md §2.8): --portal on the window room's opening lights the room as the
+// Sky portals (docs/DESIGN.md §2.9): --portal on the window room's opening lights the room as the
 // built-in window_room_portal does; bad quads and counts and a bad fallback name the option and
 // exit 2, a bad JSON portal names its key (exit 1, a scene's error).
 TEST(CliLight, PortalsLightTheRoomAndBadPortalsExit2) {

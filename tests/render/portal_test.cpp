@@ -1,4 +1,4 @@
-// Sky portals (docs/DESIGN.md §2.8): the window room (scene/builtin_scenes.h), a closed room lit
+// Sky portals (docs/DESIGN.md §2.9): the window room (scene/builtin_scenes.h), a closed room lit
 // only through a window, with a portal over the window and without one.
 //   - The solver's light inside the room (the reflected power of every inside side, plain
 //     shooting over seeds) is the same with the portal as without, under a uniform sky, under a

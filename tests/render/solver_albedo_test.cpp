@@ -1,4 +1,4 @@
-// The solver's reflection of exact glossy materials at every incidence (docs/DESIGN.md §2.5 "The
+// The solver's reflection of exact glossy materials at every incidence (docs/DESIGN.md §2.4 "The
 // albedo per incidence"): a tall closed shaft lit by a small lamp at its top, its four walls a
 // varnish (coated diffuse, GGX alpha 0.1, as the staircase's paint and wood) or a rough metal,
 // floor and ceiling Lambertian. The lamp's light meets the walls near grazing, where the exact

@@ -505,7 +505,7 @@ double solver_share(const RenderRequest& a, const RunSettings& e) {
   return a.no_image || a.preview ? kSolverShareAlone : e.image.gather ? kSolverShareGather : kSolverShareSmooth;
 }
 
-// The sky portals (docs/DESIGN.md §2.8): what the solver makes of them, and a warning where the
+// The sky portals (docs/DESIGN.md §2.9): what the solver makes of them, and a warning where the
 // camera sees the outside while they are the only openings to the sky.
 void log_portals(const World& world, const Camera& camera) {
   log::info("sky: {} portal{} of {:.3g} (scene units^2), {:.0f}% of the sky's solver rays through them, the sky's "

@@ -75,7 +75,7 @@ struct RunSettings {
   // the sun "DX,DY,DZ,R,G,B[,DEG]" ("" none).
   float sky_rotate = 0, sky_scale = 1;
   std::string sun;
-  // Sky portals (docs/DESIGN.md §2.8): "" none, or 12 numbers per quad (four corners in order
+  // Sky portals (docs/DESIGN.md §2.9): "" none, or 12 numbers per quad (four corners in order
   // around it); the share of the sky's solver rays still shot from the whole enclosure.
   std::string portal;
   float portal_fallback = 0;

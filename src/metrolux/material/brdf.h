@@ -12,7 +12,7 @@
 // For an exact material with a solver albedo table (Material::solver_albedo, material/phong_fit.h)
 // the directional albedo is the exact one, rho_exact(cos_i) (the table, interpolated), and the
 // lobe carries A(cos_i) = max(0, rho_exact(cos_i) - kd) per channel in place of ks g_n(cos_i),
-// keeping its shape (docs/DESIGN.md §2.5 "The albedo per incidence"):
+// keeping its shape (docs/DESIGN.md §2.4 "The albedo per incidence"):
 //   rho(wi) = rho_exact(cos_i),  Δf(wi, wo) = A(cos_i) (lobe - g_n/pi) / g_n,  Δa(wi) = A(cos_i) h_n / g_n
 // (not reciprocal, which shooting does not need; ∫ Δf cos dw = 0 still). Where rho_exact < kd
 // (a coat's base toward grazing) A is 0: that light is reflected, diffusely.

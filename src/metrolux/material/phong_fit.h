@@ -1,5 +1,5 @@
 #pragma once
-// What the solver carries of an exact material (docs/DESIGN.md §2.5): a diffuse part kd and a
+// What the solver carries of an exact material (docs/DESIGN.md §2.4): a diffuse part kd and a
 // modified-Phong lobe (ks, exponent) fitted to the BSDF's reflection, so that the patch state of
 // the paper represents every material. The fit matches
 //   kd       = the cosine-weighted hemispherical mean of the BSDF's diffuse reflection albedo,
@@ -8,13 +8,13 @@
 //   exponent = 2 / alpha^2 - 2 (the Phong lobe whose width matches GGX's near the mirror
 //              direction, Walter et al. 2007), clamped to [1, 1e4]; 1e4 for smooth interfaces,
 // then kd + ks <= 1 per channel. Light a BSDF transmits is not in the fit (the solver passes it
-// on only through specular transmitters; see §2.5).
+// on only through specular transmitters; see §2.4).
 // The Phong lobe's directional albedo falls like cos_i toward grazing (g_n(c) ~ c), a metal's or a
 // coat's does not (Fresnel), so kd + ks g_n(cos_i) is wrong by up to 0.5 at a given incidence
 // even where its mean over diffuse light is right. The fit therefore also keeps the exact
 // reflection albedo rho(cos_k) at kSolverAlbedoNodes nodes (`albedo`): the solver reflects that
 // much at every incidence, its lobe part max(0, rho - kd) shaped by the Phong lobe (material/brdf.h
-// Brdfs::rho, docs/DESIGN.md §2.5 "The albedo per incidence").
+// Brdfs::rho, docs/DESIGN.md §2.4 "The albedo per incidence").
 #include "metrolux/material/material.h"
 
 #include <vector>

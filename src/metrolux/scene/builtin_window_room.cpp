@@ -10,7 +10,7 @@
 //   t_junctions    four rectangles (left and right full height, sill and lintel between them):
 //                  their edges end on the floor's, ceiling's and the side pieces' edges
 //                  (T-junctions), so the shell is several surfaces with boundaries in z = 0.
-// With `portal`, a sky portal covers the opening (docs/DESIGN.md §2.8).
+// With `portal`, a sky portal covers the opening (docs/DESIGN.md §2.9).
 // Resting objects: a closed box on the floor and a bottomless cabinet against the x = 4 wall.
 #include "metrolux/scene/builtin_scenes.h"
 #include "metrolux/scene/shape_builder.h"

@@ -1,5 +1,5 @@
 #pragma once
-// Sky portals (docs/DESIGN.md §2.8): planar parallelograms that cover the openings (windows,
+// Sky portals (docs/DESIGN.md §2.9): planar parallelograms that cover the openings (windows,
 // doors) through which the environment's light enters an interior. They are not geometry: no ray
 // meets them. The solver starts the environment's rays on them (world/sky_portals.h).
 #include "metrolux/math/vec.h"

@@ -80,7 +80,7 @@ void BasicMethod::rebuild_flat() {
   // A side's power pi A_open Lum(Le + Ld) is non-zero only if it emits or has a slot (a side
   // without one has Ld = 0): the emitting sides first, then every slot (emitting ones again, the
   // same value), with what it needs of its side kept in the slot (SlotInfo). The sky's sides are
-  // weighed by World::sky_source_scale (1 without portals, docs/DESIGN.md §2.8).
+  // weighed by World::sky_source_scale (1 without portals, docs/DESIGN.md §2.9).
   for (uint32_t s : emitting_sides_)
     w[s] = side_power(main_exitance(state_.main_radiance(s)), world_.open_area_of(s)) * source_scale(s);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, slots, kGrain), [&](const tbb::blocked_range<size_t>& r) {
@@ -128,7 +128,7 @@ void BasicMethod::rebuild() {
     rebuild_flat();
   built_ = true;
   epoch_ = state_.epoch();
-  // The probability that a source is a sky side (the portal shots' share, docs/DESIGN.md §2.8).
+  // The probability that a source is a sky side (the portal shots' share, docs/DESIGN.md §2.9).
   sky_pmf_ = 0;
   if (world_.portal_share() > 0 && !cdf_.empty())
     for (uint32_t s : emitting_sides_)
@@ -300,7 +300,7 @@ bool BasicMethod::make_ray_from(size_t src, double u1r, const UnitPoint& u, Tran
   return true;
 }
 
-// A ray from the sky enclosure (docs/DESIGN.md §2.6, §2.8). With portals, u3 < p_portal
+// A ray from the sky enclosure (docs/DESIGN.md §2.6, §2.9). With portals, u3 < p_portal
 // (World::portal_share) makes it a portal shot (make_portal_ray); otherwise, u3 rescaled, u3 <
 // p_env (0 for a uniform sky) takes the direction from the environment's own distribution (w =
 // -d, d ~ Environment::sample), else the cosine about the inward normal, as every diffuse source.
@@ -339,7 +339,7 @@ bool BasicMethod::make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y,
 }
 
 // The density per unit area at y and unit solid angle of every sky shot along the line y + t w
-// (docs/DESIGN.md §2.8): the enclosure's own, (1 - p_portal) density_a pdf_w_own (pdf_w_own: its
+// (docs/DESIGN.md §2.9): the enclosure's own, (1 - p_portal) density_a pdf_w_own (pdf_w_own: its
 // env/cosine mixture at y), plus the portal shots', P_sky p_portal SkyPortals::density (P_sky: the
 // probability that u1 chooses a sky side, each of which makes a portal shot with p_portal).
 double BasicMethod::sky_line_density(Vec3 y, Vec3 w, float cos_y, double density_a, float pdf_w_own,
@@ -350,7 +350,7 @@ double BasicMethod::sky_line_density(Vec3 y, Vec3 w, float cos_y, double density
   return own + sky_pmf_ * pp * world_.portals().density(y, w, cos_y, pe, *world_.environment(), portal);
 }
 
-// A portal shot (docs/DESIGN.md §2.8): u1 (rescaled within the sky side it chose) picks a portal
+// A portal shot (docs/DESIGN.md §2.9): u1 (rescaled within the sky side it chose) picks a portal
 // by area and, with u2, a uniform point p on it; u3 (rescaled) and u4 a direction w entering
 // through it (SkyPortals::sample_direction). The line is traced back from p to the enclosure
 // (y on face j'), and the ray leaves y along w as any sky ray, so that whatever lies between the

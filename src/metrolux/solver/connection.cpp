@@ -207,7 +207,7 @@ bool ReceiverConnection::shooting_point(size_t src, float b1, float b2, const Ve
   const SourceDistribution& sources = basic_.source_distribution();
   const double P = sources.pmf(src);
   // A source without a cosine branch (the sky when portals are its only openings, docs/DESIGN.md
-  // §2.8) has no point of U that shoots along w this way.
+  // §2.9) has no point of U that shoots along w this way.
   if (!(P > 0) || !(basic_.lobe_probability(src) < 1)) return false;
   const Vec3 local = Frame(state_.side_normal(src)).to_local(w);
   if (!(local.z > 0)) return false;

@@ -1,6 +1,6 @@
 #pragma once
 // What a camera sees of the outside when sky portals are the only openings to the sky
-// (docs/DESIGN.md §2.8): the solver lights nothing beyond the portals with the sky, so a view of
+// (docs/DESIGN.md §2.9): the solver lights nothing beyond the portals with the sky, so a view of
 // the sky through another opening, or of surfaces beyond a portal, is worth a warning.
 #include "metrolux/scene/camera.h"
 #include "metrolux/world/world.h"

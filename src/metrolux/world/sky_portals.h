@@ -1,5 +1,5 @@
 #pragma once
-// The sky's portals as the solver shoots through them (docs/DESIGN.md §2.8): each portal's frame
+// The sky's portals as the solver shoots through them (docs/DESIGN.md §2.9): each portal's frame
 // with its normal turned into the interior (World::build_portals finds which side that is), the
 // choice of a portal by area and of a point on it, the directions that enter through it (the
 // environment/cosine mixture of §2.6, restricted to the inward hemisphere), and the densities of

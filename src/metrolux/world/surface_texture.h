@@ -1,5 +1,5 @@
 #pragma once
-// Textures on the world's surfaces (docs/DESIGN.md §2.5): what a material's kd and ks are at a
+// Textures on the world's surfaces (docs/DESIGN.md §2.8): what a material's kd and ks are at a
 // point of a patch (the texel at the point's texture coordinates, mip level from the ray's
 // footprint), what they are over a whole patch (the texture integrated over the patch's UV
 // triangle: the solver's reflectance), and which hits alpha masks cut out (the ray caster's
@@ -50,7 +50,7 @@ class SurfaceTextures final : public HitFilter {
   // point (exact for a diffuse patch lit uniformly). 1 where untextured or rho(patch) is 0.
   Rgb albedo_ratio(uint32_t patch, float b1, float b2, float distance) const;
 
-  // Emission at a point (docs/DESIGN.md §2.5): the multiplier of the material's Le at
+  // Emission at a point (docs/DESIGN.md §2.8): the multiplier of the material's Le at
   // barycentrics (b1, b2) of `patch`, texel(Le_map) / mean(Le_map) per channel (Le is the
   // texture's mean times its factor, as kd is); 1 for a material without an emission texture.
   // Read bilinearly at full resolution whatever the ray (as pbrt's area lights do), so the light

@@ -179,7 +179,7 @@ float World::sky_distance(Vec3 p, Vec3 d) const {
   return disc > 0 ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f;
 }
 
-// Portal k's inside (docs/DESIGN.md §2.8): from 4 x 4 points of it, 4 cosine rays into each
+// Portal k's inside (docs/DESIGN.md §2.9): from 4 x 4 points of it, 4 cosine rays into each
 // side; the side from which fewer reach the sky (or nothing) is the interior. A warning if both
 // sides see the sky as often (a portal not in an opening, or floating outside).
 Vec3 World::inward_normal(const Portal& portal) const {

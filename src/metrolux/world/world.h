@@ -117,7 +117,7 @@ class World {
   // With which probability a sky patch's shooting direction comes from the environment's own
   // distribution instead of the cosine (0 for a uniform sky: its cosine shooting is exact).
   float sky_shoot_environment_probability() const { return sky_environment_share_; }
-  // The sky's portals (docs/DESIGN.md §2.8; empty without a sky or portals), oriented: each
+  // The sky's portals (docs/DESIGN.md §2.9; empty without a sky or portals), oriented: each
   // normal points to the side fewer of its probe rays escape from.
   const SkyPortals& portals() const { return portals_; }
   // With which probability a sky patch's solver ray starts through a portal (1 - the scene's
