@@ -1,8 +1,8 @@
 // Cost of finding the buried regions at contacts (world/open_area.h): the OpenArea
 // precomputation alone (components, orientation, probe rays) on McGuire's CornellBox-Original at
 // 1500 patches and on the 262k-triangle Tungsten staircase, next to the rest of the World build
-// (tessellation, BVH, tables). Scenes are found by find_scene_file (data/scenes; the staircase in $METROLUX_LARGE_SCENES).
-// The before/after errors against the path tracer are printed by the contact tests
+// (tessellation, BVH, tables). Scenes are found by find_scene_file (data/scenes; the staircase in
+// $METROLUX_LARGE_SCENES). The before/after errors against the path tracer are printed by the contact tests
 // (test_render --gtest_filter='*Contact*').
 #include "metrolux/benchcli/bench_compare.h"
 #include "metrolux/scene/load.h"
@@ -19,7 +19,8 @@ namespace {
 void open_area_scene(benchmark::State& state, const char* relative, long long patches) {
   const auto path = metrolux::cli::find_scene_file(relative);
   if (!path) {
-    state.SkipWithError("scene not found: the staircase is looked for in $METROLUX_LARGE_SCENES (default ../shared/scenes)");
+    state.SkipWithError(
+        "scene not found: the staircase is looked for in $METROLUX_LARGE_SCENES (default ../shared/scenes)");
     return;
   }
   metrolux::log::set_level(metrolux::log::Level::quiet);

@@ -45,7 +45,8 @@ void BM_EmbreeClosestHit(benchmark::State& state) {
     benchmark::DoNotOptimize(hit);
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["hit_fraction"] = benchmark::Counter(double(hits) / double(state.iterations()), benchmark::Counter::kAvgThreads);
+  state.counters["hit_fraction"] =
+      benchmark::Counter(double(hits) / double(state.iterations()), benchmark::Counter::kAvgThreads);
   state.counters["triangles"] = benchmark::Counter(double(f.mesh.triangle_count()), benchmark::Counter::kAvgThreads);
 }
 

@@ -12,6 +12,7 @@ packages=(g++ cmake ninja-build pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
   libopenmpi-dev openmpi-bin  # optional MPI: the same metrolux under mpirun (README "Running on a cluster")
+  clang-format-14  # the format check (scripts/check_format.sh, a ctest)
   jq gnuplot-nox)  # the error-vs-time plot (scripts/plot_error_time.sh)
 
 missing=()

@@ -57,3 +57,8 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_design_citations.py ${PROJECT_SOURCE_DIR})
   set_tests_properties(DesignNote.CitedSectionsExist PROPERTIES LABELS docs)
 endif()
+
+# Every C++ file of src, tests, bench and python/src is as clang-format-14 formats it with
+# .clang-format (scripts/check_format.sh; scripts/setup.sh installs clang-format-14).
+add_test(NAME Format.SourcesFollowClangFormat COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Format.SourcesFollowClangFormat PROPERTIES LABELS docs)

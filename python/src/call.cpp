@@ -14,7 +14,7 @@
 namespace metrolux::python {
 namespace {
 
-std::mutex g_call_mutex;  // one call at a time: the log level and sink are process-wide
+std::mutex g_call_mutex;              // one call at a time: the log level and sink are process-wide
 thread_local bool t_in_call = false;  // this thread is waiting for a call (a progress callback runs)
 PyObject* g_warning_category = nullptr;
 
@@ -37,8 +37,10 @@ struct LogCapture {
 
   static void sink(log::Level kind, const std::string& message, void* context) {
     auto* self = static_cast<LogCapture*>(context);
-    if (kind == log::Level::quiet) self->warnings.push_back(message);  // under the log's mutex
-    else if (self->verbose) std::fprintf(stderr, "%s\n", message.c_str());
+    if (kind == log::Level::quiet)
+      self->warnings.push_back(message);  // under the log's mutex
+    else if (self->verbose)
+      std::fprintf(stderr, "%s\n", message.c_str());
   }
 };
 

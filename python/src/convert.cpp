@@ -11,12 +11,18 @@ static_assert(sizeof(Rgb) == 3 * sizeof(float), "Rgb must be three packed floats
 
 py::object to_python(const nlohmann::json& j) {
   switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.get<long long>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<unsigned long long>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::null:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(j.get<long long>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(j.get<unsigned long long>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(j.get<std::string>());
     case nlohmann::json::value_t::array: {
       py::list list;
       for (const auto& v : j) list.append(to_python(v));
@@ -27,7 +33,8 @@ py::object to_python(const nlohmann::json& j) {
       for (const auto& [k, v] : j.items()) dict[py::str(k)] = to_python(v);
       return dict;
     }
-    default: return py::none();
+    default:
+      return py::none();
   }
 }
 
@@ -71,8 +78,10 @@ void add_settings(CallerSettings& s, const nlohmann::json& values, const std::st
   given.update(values);
   if (given.contains("rays") && given.contains("time_seconds") && !given["rays"].is_null() &&
       !given["time_seconds"].is_null())
-    throw py::value_error(fmt::format("{}: rays and time_seconds exclude each other (a budget in rays or in seconds, "
-                                      "as --rays and --time)", where));
+    throw py::value_error(
+        fmt::format("{}: rays and time_seconds exclude each other (a budget in rays or in seconds, "
+                    "as --rays and --time)",
+                    where));
   try {
     cli::apply_settings(s.settings, values, where, s.binding);
   } catch (const Error& e) {
@@ -91,8 +100,7 @@ nlohmann::json kwargs_json(const py::kwargs& kwargs) {
 }
 
 py::array_t<float> image_array(const Image& image) {
-  py::array_t<float> a({static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width),
-                        py::ssize_t{3}});
+  py::array_t<float> a({static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width), py::ssize_t{3}});
   if (!image.pixels.empty()) std::memcpy(a.mutable_data(), image.pixels.data(), image.pixels.size() * sizeof(Rgb));
   return a;
 }

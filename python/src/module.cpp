@@ -41,8 +41,8 @@ using nlohmann::json;
 // which later solve/render calls apply below their own keyword settings.
 struct PyScene {
   Scene scene;
-  std::string spec;                  // the path or built-in name (the stats record's "scene")
-  json settings = json::object();    // checked keyword settings of load()
+  std::string spec;                // the path or built-in name (the stats record's "scene")
+  json settings = json::object();  // checked keyword settings of load()
 };
 
 // "--sky" / "--light" text from a Python value: a string as the CLI takes it, or a number or a
@@ -65,7 +65,8 @@ std::string light_text(py::handle value, const std::string& what) {
 
 void apply_lights(Scene& scene, const py::object& sky, const py::object& lights) {
   std::vector<std::string> light_texts;
-  if (py::isinstance<py::str>(lights)) light_texts.push_back(lights.cast<std::string>());
+  if (py::isinstance<py::str>(lights))
+    light_texts.push_back(lights.cast<std::string>());
   else if (!lights.is_none())
     for (py::handle light : lights) light_texts.push_back(light_text(light, "lights"));
   try {
@@ -84,7 +85,7 @@ json checked_settings(const py::kwargs& kwargs, const std::string& where) {
 }
 
 std::shared_ptr<PyScene> py_load(const py::object& path, const py::object& sky, const py::object& lights, bool verbose,
-                              const py::kwargs& kwargs) {
+                                 const py::kwargs& kwargs) {
   auto s = std::make_shared<PyScene>();
   s->spec = path_string(path);
   s->settings = checked_settings(kwargs, "metrolux.load");
@@ -98,8 +99,8 @@ std::shared_ptr<PyScene> py_load(const py::object& path, const py::object& sky, 
 // The scene of a call's first argument: a Scene (copied: a solve consumes its scene) or a path /
 // built-in name loaded now; then the call's sky and lights.
 // `load_seconds` receives the loading time (0 for a Scene).
-PyScene scene_argument(const py::object& scene_or_path, const py::object& sky, const py::object& lights,
-                       bool verbose, double& load_seconds) {
+PyScene scene_argument(const py::object& scene_or_path, const py::object& sky, const py::object& lights, bool verbose,
+                       double& load_seconds) {
   PyScene s;
   load_seconds = 0;
   if (py::isinstance<PyScene>(scene_or_path)) {
@@ -124,8 +125,8 @@ py::array_t<T, Flags> array_of(const py::handle& h, const char* what) {
 }
 
 std::shared_ptr<PyScene> from_arrays(const py::object& vertices, const py::object& triangles,
-                                     const py::object& material_ids, const py::list& materials,
-                                     const py::object& uvs, const std::string& name) {
+                                     const py::object& material_ids, const py::list& materials, const py::object& uvs,
+                                     const std::string& name) {
   auto v = array_of<double>(vertices, "vertices");
   auto t = array_of<long long>(triangles, "triangles");
   auto m = array_of<long long>(material_ids, "material_ids");
@@ -164,14 +165,14 @@ std::shared_ptr<PyScene> from_arrays(const py::object& vertices, const py::objec
     for (int c = 0; c < 3; ++c) {
       const long long k = tt(i, c);
       if (k < 0 || k >= v.shape(0))
-        throw py::value_error(fmt::format("triangles[{}]: vertex index {} out of range ({} vertices)", i, k, v.shape(0)));
+        throw py::value_error(
+            fmt::format("triangles[{}]: vertex index {} out of range ({} vertices)", i, k, v.shape(0)));
       tri[static_cast<size_t>(c)] = static_cast<uint32_t>(k);
     }
     scene.mesh.triangles.push_back(tri);
     const long long id = mm(i);
     if (id < 0 || id >= static_cast<long long>(materials.size()))
-      throw py::value_error(
-          fmt::format("material_ids[{}]: {} out of range ({} materials)", i, id, materials.size()));
+      throw py::value_error(fmt::format("material_ids[{}]: {} out of range ({} materials)", i, id, materials.size()));
     scene.mesh.material_ids.push_back(static_cast<uint32_t>(id));
   }
   std::vector<json> material_json;
@@ -298,8 +299,8 @@ py::object image_result(const Image& image, const std::vector<ImageLayer>& layer
 }
 
 py::object py_render(const py::object& scene_or_path, const py::object& aovs, const py::object& eye,
-                  const py::object& target, const py::object& up, bool preview, bool stats, const py::object& sky,
-                  const py::object& lights, const py::object& progress, bool verbose, const py::kwargs& kwargs) {
+                     const py::object& target, const py::object& up, bool preview, bool stats, const py::object& sky,
+                     const py::object& lights, const py::object& progress, bool verbose, const py::kwargs& kwargs) {
   const auto start = SteadyClock::now();
   const json call_settings = kwargs_json(kwargs);
   CallerSettings check;
@@ -329,9 +330,9 @@ struct Solution {
   const RadianceState& state() const { return *result->state; }
 };
 
-Solution py_solve(const py::object& scene_or_path, const py::object& eye, const py::object& target, const py::object& up,
-               const py::object& sky, const py::object& lights, const py::object& progress, bool verbose,
-               const py::kwargs& kwargs) {
+Solution py_solve(const py::object& scene_or_path, const py::object& eye, const py::object& target,
+                  const py::object& up, const py::object& sky, const py::object& lights, const py::object& progress,
+                  bool verbose, const py::kwargs& kwargs) {
   const auto start = SteadyClock::now();
   const json call_settings = kwargs_json(kwargs);
   CallerSettings check;
@@ -344,8 +345,9 @@ Solution py_solve(const py::object& scene_or_path, const py::object& eye, const 
     cli::RunSettings e = request.settings;
     cli::apply_scene_settings(e, s.scene.settings, request.binding);
     if (e.path())
-      throw py::value_error("metrolux.solve: method 'path' has no patch solution (use metrolux.render for the path "
-                            "tracer)");
+      throw py::value_error(
+          "metrolux.solve: method 'path' has no patch solution (use metrolux.render for the path "
+          "tracer)");
   }
   request.eye = vec3_argument(eye, "eye");
   request.target = vec3_argument(target, "target");
@@ -376,20 +378,24 @@ py::object solution_render(const Solution& sol, const py::object& camera, const 
     const py::dict c = camera.cast<py::dict>();
     for (auto [k, v] : c) {
       const std::string key = py::str(k).cast<std::string>();
-      if (key == "eye") view.eye = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.eye");
-      else if (key == "target") view.target = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.target");
-      else if (key == "up") view.up = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.up");
+      if (key == "eye")
+        view.eye = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.eye");
+      else if (key == "target")
+        view.target = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.target");
+      else if (key == "up")
+        view.up = vec3_argument(py::reinterpret_borrow<py::object>(v), "camera.up");
       else if (key == "width" || key == "height" || key == "fov")
         add_settings(caller, json{{key, to_json(v, key)}}, "Solution.render: camera");
       else if (key != "from_scene")
-        throw py::value_error(fmt::format("camera: unknown key '{}' (expected eye, target, up, width, height, fov)", key));
+        throw py::value_error(
+            fmt::format("camera: unknown key '{}' (expected eye, target, up, width, height, fov)", key));
     }
     view.binding = caller.binding;
   }
   cli::RunSettings e = caller.settings;
   cli::apply_scene_settings(e, sol.world().scene().settings, caller.binding);
-  const Camera cam = cli::aim_camera(sol.result->camera, view, e,
-                                     [&](const char* key) { return caller.binding.given(key); }, sol.request.scene);
+  const Camera cam = cli::aim_camera(
+      sol.result->camera, view, e, [&](const char* key) { return caller.binding.given(key); }, sol.request.scene);
   const std::vector<std::string> aov_names = aov_argument(aovs);
   CallContext context;
   context.callback = progress;
@@ -528,7 +534,8 @@ py::dict py_compare(const py::object& test, const py::object& reference, const p
     std::vector<int> v;
     for (py::handle h : rect) v.push_back(h.cast<int>());
     if (v.size() != 4) throw py::value_error("rect: expected x, y, width, height");
-    if (v[2] <= 0 || v[3] <= 0) throw py::value_error(fmt::format("rect: width and height must be positive (got {}x{})", v[2], v[3]));
+    if (v[2] <= 0 || v[3] <= 0)
+      throw py::value_error(fmt::format("rect: width and height must be positive (got {}x{})", v[2], v[3]));
     region = PixelRect{v[0], v[1], v[2], v[3]};
   }
   ImageDiff d;
@@ -537,7 +544,9 @@ py::dict py_compare(const py::object& test, const py::object& reference, const p
   } catch (const Error& e) {
     throw py::value_error(e.what());
   }
-  auto number = [](double v) -> py::object { return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none()); };
+  auto number = [](double v) -> py::object {
+    return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none());
+  };
   auto rgb = [&](Rgb c) { return py::make_tuple(number(c.r), number(c.g), number(c.b)); };
   py::dict out;
   out["width"] = a.width;
@@ -603,10 +612,12 @@ the array and index, or the material and key, that is wrong.)doc")
            "What `metrolux info --json` says about the scene, as a dict (patches: \"auto\", the default, sizes "
            "them with render's pilot solve for `rays`; N: tessellate to about N; 0: the mesh as loaded).")
       .def_property_readonly("name", [](const PyScene& s) { return s.spec; })
-      .def_property_readonly("settings", [](const PyScene& s) { return to_python(s.settings); },
-                             "The keyword settings given to load() (applied below each call's own).")
-      .def_property_readonly("file_settings", [](const PyScene& s) { return to_python(s.scene.settings.values); },
-                             "The scene file's \"render\" block (applied below the caller's settings).")
+      .def_property_readonly(
+          "settings", [](const PyScene& s) { return to_python(s.settings); },
+          "The keyword settings given to load() (applied below each call's own).")
+      .def_property_readonly(
+          "file_settings", [](const PyScene& s) { return to_python(s.scene.settings.values); },
+          "The scene file's \"render\" block (applied below the caller's settings).")
       .def_property_readonly(
           "vertices",
           [](const PyScene& s) {
@@ -631,7 +642,8 @@ the array and index, or the material and key, that is wrong.)doc")
           [](const PyScene& s) {
             auto a = new_array<uint32_t>({static_cast<py::ssize_t>(s.scene.mesh.triangle_count()), 3});
             if (s.scene.mesh.triangle_count())
-              std::memcpy(a.mutable_data(), s.scene.mesh.triangles.data(), s.scene.mesh.triangle_count() * 3 * sizeof(uint32_t));
+              std::memcpy(a.mutable_data(), s.scene.mesh.triangles.data(),
+                          s.scene.mesh.triangle_count() * 3 * sizeof(uint32_t));
             return a;
           },
           "(M, 3) uint32 vertex indices (a copy)")
@@ -640,7 +652,8 @@ the array and index, or the material and key, that is wrong.)doc")
           [](const PyScene& s) {
             auto a = new_array<uint32_t>({static_cast<py::ssize_t>(s.scene.mesh.triangle_count())});
             if (s.scene.mesh.triangle_count())
-              std::memcpy(a.mutable_data(), s.scene.mesh.material_ids.data(), s.scene.mesh.triangle_count() * sizeof(uint32_t));
+              std::memcpy(a.mutable_data(), s.scene.mesh.material_ids.data(),
+                          s.scene.mesh.triangle_count() * sizeof(uint32_t));
             return a;
           },
           "(M,) uint32 material index per triangle (a copy)")
@@ -665,15 +678,16 @@ the array and index, or the material and key, that is wrong.)doc")
         return fmt::format("<metrolux.Scene '{}': {} triangles, {} materials>", s.spec, s.scene.mesh.triangle_count(),
                            s.scene.materials.size());
       });
-
 }
 
 void bind_solution(py::module_& m) {
   py::class_<Solution>(m, "Solution", "A solved scene: the patch solution of Metropolis iteration (or shooting).")
-      .def_property_readonly("stats", [](const Solution& s) { return to_python(run_to_json(s.result->record)); },
-                             "The --stats record of the solve, as a dict")
-      .def_property_readonly("settings", [](const Solution& s) { return to_python(cli::settings_to_json(s.result->settings)); },
-                             "The effective settings of the solve (defaults < scene file < load() < solve())")
+      .def_property_readonly(
+          "stats", [](const Solution& s) { return to_python(run_to_json(s.result->record)); },
+          "The --stats record of the solve, as a dict")
+      .def_property_readonly(
+          "settings", [](const Solution& s) { return to_python(cli::settings_to_json(s.result->settings)); },
+          "The effective settings of the solve (defaults < scene file < load() < solve())")
       .def_property_readonly("camera", &solution_camera, "The camera of the solve (the scene's or the framing one)")
       .def_property_readonly("patch_count", [](const Solution& s) { return s.world().patch_count(); })
       .def_property_readonly("interrupted", [](const Solution& s) { return s.result->interrupted; })
@@ -695,7 +709,6 @@ snapshots a solve feeds it), or the patch preview with preview=True. camera: a d
 up (and width, height, fov) over the solve's camera. Settings: the image pass's keys (spp,
 image_noise, max_spp, gather, ...), over the solve's. Returns a float32 (H, W, 3) array, or a dict
 with "image" and each AOV.)doc");
-
 }
 
 void bind_functions(py::module_& m) {
@@ -706,36 +719,38 @@ JSON scene (either dialect). sky: uniform environment radiance (a number, [r, g,
 lights: quad emitters, each 12 numbers (corner, edge1, edge2, radiance) as for --light. Keyword
 settings (keys of the settings table, metrolux.settings_table()) are kept with the scene and applied
 below each solve/render call's own. Raises metrolux.Error naming the file, ValueError for a bad key.)doc");
-  m.def("render", &py_render, py::arg("scene"), py::kw_only(), py::arg("aovs") = py::none(), py::arg("eye") = py::none(),
-        py::arg("target") = py::none(), py::arg("up") = py::none(), py::arg("preview") = false,
-        py::arg("stats") = false, py::arg("sky") = py::none(), py::arg("lights") = py::none(),
-        py::arg("progress") = py::none(), py::arg("verbose") = false,
+  m.def("render", &py_render, py::arg("scene"), py::kw_only(), py::arg("aovs") = py::none(),
+        py::arg("eye") = py::none(), py::arg("target") = py::none(), py::arg("up") = py::none(),
+        py::arg("preview") = false, py::arg("stats") = false, py::arg("sky") = py::none(),
+        py::arg("lights") = py::none(), py::arg("progress") = py::none(), py::arg("verbose") = false,
         R"doc(Renders a scene (a Scene, a path or a built-in name) exactly as `metrolux render` does: the same
 settings and seed give the same image bit for bit. Keyword settings: the keys of the settings table
 (method, rays, time_seconds, seed, spp, width, height, patches, ...). Returns a float32 (H, W, 3)
 linear RGB array; with aovs=[...] or stats=True a dict with "image", each AOV and "stats" (the
 --stats record). progress: callable(fraction, rays_per_second, noise, phase), called on this thread.
 Ctrl-C stops the run and raises KeyboardInterrupt.)doc");
-  m.def("solve", &py_solve, py::arg("scene"), py::kw_only(), py::arg("eye") = py::none(), py::arg("target") = py::none(),
-        py::arg("up") = py::none(), py::arg("sky") = py::none(), py::arg("lights") = py::none(),
-        py::arg("progress") = py::none(), py::arg("verbose") = false,
+  m.def("solve", &py_solve, py::arg("scene"), py::kw_only(), py::arg("eye") = py::none(),
+        py::arg("target") = py::none(), py::arg("up") = py::none(), py::arg("sky") = py::none(),
+        py::arg("lights") = py::none(), py::arg("progress") = py::none(), py::arg("verbose") = false,
         R"doc(Solves a scene (Metropolis iteration or shooting; the patch tessellation, `patches`, as for render)
 and returns a Solution: .stats, .patch_radiance(), .vertex_radiance(), .bake(path), .render(...).
 The solution is the one `metrolux render --no-image --bake` bakes for the same settings and seed.)doc");
   m.def("compare", &py_compare, py::arg("test"), py::arg("reference"), py::arg("rect") = py::none(),
         "`metrolux compare` of two images (arrays (H, W, 3) or paths): a dict of rmse, rel_mse, mae, mean_test, "
         "mean_reference, pixels, nonfinite, width, height. rect: (x, y, width, height) to compare only that.");
-  m.def("read_image", [](const py::object& path) { return image_array(read_image(path_string(path))); },
-        py::arg("path"),
-        "Reads .exr, .pfm (linear) or .png (sRGB, decoded to linear) as a float32 (H, W, 3) array.");
+  m.def(
+      "read_image", [](const py::object& path) { return image_array(read_image(path_string(path))); }, py::arg("path"),
+      "Reads .exr, .pfm (linear) or .png (sRGB, decoded to linear) as a float32 (H, W, 3) array.");
   m.def("write_image", &write_image_py, py::arg("path"), py::arg("image"), py::kw_only(), py::arg("exposure") = 0.0f,
         py::arg("tonemap") = false, py::arg("layers") = py::none(),
         "Writes a (H, W, 3) array by extension: .exr/.pfm linear, .png sRGB (exposure in stops, tonemap: "
         "Reinhard); layers: {name: array} (EXR layers, or sidecar files). Atomic.");
-  m.def("error_image", [](const py::object& test, const py::object& reference) {
-          return image_array(error_image(array_image(test, "test"), array_image(reference, "reference")));
-        },
-        py::arg("test"), py::arg("reference"), "`compare --error-image`'s false-colour relative error map as an array.");
+  m.def(
+      "error_image",
+      [](const py::object& test, const py::object& reference) {
+        return image_array(error_image(array_image(test, "test"), array_image(reference, "reference")));
+      },
+      py::arg("test"), py::arg("reference"), "`compare --error-image`'s false-colour relative error map as an array.");
   m.def("settings_table", &settings_table,
         "The settings table: [{key, flag, help, default}], the keyword settings every call takes.");
 }

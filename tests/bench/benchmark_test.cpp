@@ -165,7 +165,8 @@ TEST(BenchmarkHelpers, ReferenceNoiseAndNetRatios) {
 }
 
 std::filesystem::path temp_dir(const char* name) {
-  auto dir = std::filesystem::temp_directory_path() / (std::string("metrolux_bench_") + name + "_" + std::to_string(getpid()));
+  auto dir =
+      std::filesystem::temp_directory_path() / (std::string("metrolux_bench_") + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

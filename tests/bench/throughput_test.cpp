@@ -74,7 +74,7 @@ TEST(SolverRays, FromTheMappingAndCastLikeTheSolver) {
   const RaycastBenchResult map = measure_map_throughput(basic, 2, 20000, 3);
   EXPECT_GT(map.rays, 20000u * 9 / 10);  // the points that gave a ray (few fall in buried parts)
   EXPECT_LE(map.rays, 20000u);
-  EXPECT_GT(map.hit_fraction, 0.9);      // transfers over points
+  EXPECT_GT(map.hit_fraction, 0.9);  // transfers over points
   EXPECT_GT(map.cpu_seconds, 0);
 }
 

@@ -23,8 +23,9 @@ using test::run_metrolux;
 
 test::CliResult bake(const std::string& scene, const std::string& out, uint64_t seed, const std::string& image,
                      std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {"render", scene, "--rays", "30000", "--seed", std::to_string(seed), "--width", "8",
-                                   "--height", "8", "--spp", "1", "-o", image, "--bake", out, "-q"};
+  std::vector<std::string> args = {"render",  scene, "--rays",   "30000", "--seed", std::to_string(seed),
+                                   "--width", "8",   "--height", "8",     "--spp",  "1",
+                                   "-o",      image, "--bake",   out,     "-q"};
   args.insert(args.end(), extra.begin(), extra.end());
   return run_metrolux(args);
 }
@@ -44,7 +45,8 @@ template <typename T>
 std::vector<T> accessor_data(const tinygltf::Model& model, int accessor, int components) {
   const auto& a = model.accessors.at(accessor);
   const auto& view = model.bufferViews.at(a.bufferView);
-  const auto* p = reinterpret_cast<const T*>(model.buffers.at(view.buffer).data.data() + view.byteOffset + a.byteOffset);
+  const auto* p =
+      reinterpret_cast<const T*>(model.buffers.at(view.buffer).data.data() + view.byteOffset + a.byteOffset);
   return std::vector<T>(p, p + a.count * components);
 }
 

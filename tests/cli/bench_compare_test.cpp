@@ -16,8 +16,8 @@ using test::run_metrolux;
 
 // --json: the report as JSON on stdout, the markdown tables on stderr.
 std::vector<std::string> tiny_args(const std::filesystem::path& cache) {
-  return {"bench", "compare", "cornell", "--width", "16", "--height", "16", "--times", "0.2", "--rays", "20000",
-          "--reference-spp", "16", "--cache", cache.string(), "--json"};
+  return {"bench", "compare", "cornell", "--width",         "16", "--height", "16",           "--times",
+          "0.2",   "--rays",  "20000",   "--reference-spp", "16", "--cache",  cache.string(), "--json"};
 }
 
 TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
@@ -125,12 +125,13 @@ TEST(CliBenchCompare, RowsRatiosAndCacheReuse) {
 TEST(CliBenchCompare, AbsurdOptionsAreUsageErrors) {
   const auto dir = test::temp_dir_for_test();
   const std::string cache = (dir / "cache").string();
-  const std::vector<std::vector<std::string>> bad = {
-      {"--times", "0"},         {"--times", "1,0,4"},     {"--times", "-1"},   {"--times", "abc"},
-      {"--times", "1e9"},       {"--width", "0"},         {"--height", "100000"}, {"--reference-spp", "0"},
-      {"--rays", "0"},          {"--threads", "-1"},      {"--image-spp", "0"}, {"--image-fraction", "1"},
-      {"--glossy-spp", "-1"},
-      {"--cache", (dir / "file").string()}};
+  const std::vector<std::vector<std::string>> bad = {{"--times", "0"},       {"--times", "1,0,4"},
+                                                     {"--times", "-1"},      {"--times", "abc"},
+                                                     {"--times", "1e9"},     {"--width", "0"},
+                                                     {"--height", "100000"}, {"--reference-spp", "0"},
+                                                     {"--rays", "0"},        {"--threads", "-1"},
+                                                     {"--image-spp", "0"},   {"--image-fraction", "1"},
+                                                     {"--glossy-spp", "-1"}, {"--cache", (dir / "file").string()}};
   std::ofstream(dir / "file") << "x";  // a file where the cache directory should be
   for (const auto& extra : bad) {
     std::vector<std::string> args = {"bench", "compare", "cornell", "--cache", cache, "-q"};

@@ -23,14 +23,14 @@ namespace {
 std::string mpiexec() { return METROLUX_MPIEXEC; }
 
 // Skips the test unless an MPI launcher is there; lets Open MPI run as root (as in a container).
-#define REQUIRE_MPI()                                                                                   \
-  do {                                                                                                  \
-    if (mpiexec().empty() || !std::filesystem::exists(mpiexec()))                                       \
-      GTEST_SKIP() << "no MPI launcher (CMake found no MPI; scripts/setup.sh installs libopenmpi-dev "  \
-                      "and openmpi-bin)";                                                               \
-    setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);                                                           \
-    setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);                                                   \
-    setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);                                                \
+#define REQUIRE_MPI()                                                                                  \
+  do {                                                                                                 \
+    if (mpiexec().empty() || !std::filesystem::exists(mpiexec()))                                      \
+      GTEST_SKIP() << "no MPI launcher (CMake found no MPI; scripts/setup.sh installs libopenmpi-dev " \
+                      "and openmpi-bin)";                                                              \
+    setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);                                                          \
+    setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);                                                  \
+    setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);                                               \
   } while (0)
 
 // mpirun -np n metrolux args...
@@ -53,8 +53,7 @@ void expect_same_bits(const std::string& a, const std::string& b) {
   ASSERT_EQ(x.height, y.height);
   ASSERT_EQ(x.pixels.size(), y.pixels.size());
   size_t differ = 0;
-  for (size_t i = 0; i < x.pixels.size(); ++i)
-    differ += std::memcmp(&x.pixels[i], &y.pixels[i], sizeof(Rgb)) != 0;
+  for (size_t i = 0; i < x.pixels.size(); ++i) differ += std::memcmp(&x.pixels[i], &y.pixels[i], sizeof(Rgb)) != 0;
   EXPECT_EQ(differ, 0u) << a << " vs " << b;
 }
 
@@ -80,7 +79,8 @@ void expect_rank_independent(const std::vector<std::string>& args, bool solve) {
     expect_same_bits((dir / "one.exr").string(), (dir / (name + ".exr")).string());
     const auto j = nlohmann::json::parse(test::read_text(dir / (name + ".json")));
     if (solve) {  // every rank's chains counted once: the totals of one process
-      for (const char* key : {"rays", "iterations", "accepted", "proposed", "large_steps"}) EXPECT_EQ(j[key], j1[key]) << key;
+      for (const char* key : {"rays", "iterations", "accepted", "proposed", "large_steps"})
+        EXPECT_EQ(j[key], j1[key]) << key;
       EXPECT_EQ(j["b"].get<double>(), j1["b"].get<double>());
     }
   }
@@ -89,20 +89,23 @@ void expect_rank_independent(const std::vector<std::string>& args, bool solve) {
 TEST(ClusterRun, PathTracerSameBitsOnTwoAndThreeRanks) {
   REQUIRE_MPI();
   expect_rank_independent({"render", "cornell", "--method", "path", "--threads", "1", "--seed", "3", "--spp", "8",
-                           "--width", "40", "--height", "32"}, false);
+                           "--width", "40", "--height", "32"},
+                          false);
 }
 
 TEST(ClusterRun, MetropolisAndFinalGatherSameBitsOnTwoAndThreeRanks) {
   REQUIRE_MPI();
   // Without --spp the image pass runs to a noise target: every pass's noise from all ranks' tiles.
-  expect_rank_independent({"render", "cornell", "--threads", "1", "--seed", "3", "--rays", "200000", "--width",
-                           "40", "--height", "32"}, true);
+  expect_rank_independent(
+      {"render", "cornell", "--threads", "1", "--seed", "3", "--rays", "200000", "--width", "40", "--height", "32"},
+      true);
 }
 
 TEST(ClusterRun, ShootingAndSmoothImagePassSameBitsOnTwoAndThreeRanks) {
   REQUIRE_MPI();
-  expect_rank_independent({"render", "cornell", "--method", "shooting", "--no-gather", "--threads", "1", "--seed",
-                           "5", "--rays", "200000", "--spp", "4", "--width", "40", "--height", "32"}, true);
+  expect_rank_independent({"render", "cornell", "--method", "shooting", "--no-gather", "--threads", "1", "--seed", "5",
+                           "--rays", "200000", "--spp", "4", "--width", "40", "--height", "32"},
+                          true);
 }
 
 TEST(ClusterRun, AFailingRankEndsTheJobNamingItAndWritesNothing) {
@@ -110,8 +113,8 @@ TEST(ClusterRun, AFailingRankEndsTheJobNamingItAndWritesNothing) {
   const auto dir = test::temp_dir_for_test();
   const std::string out = (dir / "out.exr").string(), missing = (dir / "no_such_scene.json").string();
   // Rank 0 gets a good scene, rank 1 a missing file (as a node without the file would).
-  const std::vector<std::string> common = {"--threads", "1", "--rays", "200000", "--width", "40", "--height", "32",
-                                           "-o", out};
+  const std::vector<std::string> common = {"--threads", "1",        "--rays", "200000", "--width",
+                                           "40",        "--height", "32",     "-o",     out};
   std::vector<std::string> a = {"--oversubscribe", "-np", "1", test::metrolux_binary(), "render", "cornell"};
   a.insert(a.end(), common.begin(), common.end());
   for (const char* s : {":", "-np", "1"}) a.push_back(s);
@@ -131,9 +134,11 @@ TEST(ClusterRun, SigusrToMpirunStopsEveryRankAndWritesWhatIsDone) {
   REQUIRE_MPI();
   const auto dir = test::temp_dir_for_test();
   const std::string out = (dir / "out.exr").string(), stats = (dir / "out.json").string();
-  const std::vector<std::string> a = {"--oversubscribe", "-np", "2", test::metrolux_binary(), "render", "cornell",
-                                      "--threads", "1", "--time", "60", "--width", "40", "--height", "32", "-o", out,
-                                      "--stats", stats};
+  const std::vector<std::string> a = {"--oversubscribe", "-np",     "2",         test::metrolux_binary(),
+                                      "render",          "cornell", "--threads", "1",
+                                      "--time",          "60",      "--width",   "40",
+                                      "--height",        "32",      "-o",        out,
+                                      "--stats",         stats};
   // mpirun forwards SIGUSR1 to every rank (SIGINT/SIGTERM it answers by killing them).
   const auto r = test::run_program_signals(mpiexec(), a, {{1.0, SIGUSR1, "", "world:"}}, 120);
   EXPECT_LT(r.seconds, 50) << r.err;
@@ -146,7 +151,6 @@ TEST(ClusterRun, SigusrToMpirunStopsEveryRankAndWritesWhatIsDone) {
     if (e.path().filename().string()[0] == '.') ADD_FAILURE() << "left behind: " << e.path();
 }
 
-
 TEST(ClusterRun, ARankKilledMidSolveEndsTheJobAndWritesNothing) {
   REQUIRE_MPI();
   const auto dir = test::temp_dir_for_test();
@@ -158,8 +162,18 @@ TEST(ClusterRun, ARankKilledMidSolveEndsTheJobAndWritesNothing) {
   for (const char* s : {"render", "cornell", "--threads", "1", "--time", "60", "--width", "40", "--height", "32", "-o"})
     render += std::string(" ") + s;
   render += " " + out;
-  const std::vector<std::string> a = {"--oversubscribe", "-np", "1", "/bin/sh", "-c", "exec " + render, ":", "-np",
-                                      "1", "/bin/sh", "-c", render + " & p=$!; sleep 2; kill -9 $p; wait $p; exit $?"};
+  const std::vector<std::string> a = {"--oversubscribe",
+                                      "-np",
+                                      "1",
+                                      "/bin/sh",
+                                      "-c",
+                                      "exec " + render,
+                                      ":",
+                                      "-np",
+                                      "1",
+                                      "/bin/sh",
+                                      "-c",
+                                      render + " & p=$!; sleep 2; kill -9 $p; wait $p; exit $?"};
   const auto r = test::run_program_signals(mpiexec(), a, {}, 120);
   EXPECT_LT(r.seconds, 50) << r.err;  // rank 0 does not wait for the dead rank until --time
   EXPECT_NE(r.exit_code, 0) << r.err;

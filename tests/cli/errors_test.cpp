@@ -102,9 +102,13 @@ TEST(CliGeneral, VersionMatchesCmakeProject) {
 }
 
 TEST(CliGeneral, HelpOnEveryCommand) {
-  for (std::vector<std::string> args : std::vector<std::vector<std::string>>{
-           {"--help"}, {"render", "--help"}, {"info", "--help"}, {"compare", "--help"},
-           {"bench", "--help"}, {"bench", "raycast", "--help"}, {"bench", "solver", "--help"}}) {
+  for (std::vector<std::string> args : std::vector<std::vector<std::string>>{{"--help"},
+                                                                             {"render", "--help"},
+                                                                             {"info", "--help"},
+                                                                             {"compare", "--help"},
+                                                                             {"bench", "--help"},
+                                                                             {"bench", "raycast", "--help"},
+                                                                             {"bench", "solver", "--help"}}) {
     auto r = run_metrolux(args);
     EXPECT_EQ(r.exit_code, 0) << args[0];
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << args[0] << ": " << r.out;

@@ -51,9 +51,9 @@ void expect_refused(const CliResult& r, int code, const std::vector<std::string>
 // A glTF of one mesh (primitive 0 reads accessor 0 as POSITION) from its parts' JSON text.
 std::string gltf(const std::string& buffers, const std::string& views, const std::string& accessors,
                  const std::string& nodes = R"([{"mesh":0}])", const std::string& extra = "") {
-  return R"({"asset":{"version":"2.0"},"buffers":)" + buffers + R"(,"bufferViews":)" + views +
-         R"(,"accessors":)" + accessors + R"(,"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":)" +
-         nodes + R"(,"scenes":[{"nodes":[0]}],"scene":0)" + extra + "}";
+  return R"({"asset":{"version":"2.0"},"buffers":)" + buffers + R"(,"bufferViews":)" + views + R"(,"accessors":)" +
+         accessors + R"(,"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":)" + nodes +
+         R"(,"scenes":[{"nodes":[0]}],"scene":0)" + extra + "}";
 }
 // 36 bytes: (0,0,0) (1,0,0) (0,1,0) as little-endian floats, base64.
 const char* kTriangleBuffer =
@@ -64,7 +64,8 @@ const char* kAccessor = R"([{"bufferView":0,"componentType":5126,"count":3,"type
 // A Tungsten scene: a lit quad with `camera` (a JSON object) as its camera.
 std::string tungsten(const std::string& camera) {
   return R"({"bsdfs":[{"name":"w","type":"lambert","albedo":0.5}],
-             "primitives":[{"type":"quad","bsdf":"w","emission":5}],"camera":)" + camera + "}";
+             "primitives":[{"type":"quad","bsdf":"w","emission":5}],"camera":)" +
+         camera + "}";
 }
 
 class HostileInputs : public ::testing::Test {
@@ -99,9 +100,8 @@ TEST_F(HostileInputs, GltfImageWhoseBufferViewLiesOutsideItsBuffer) {
   const std::string views =
       R"([{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":100000000,"byteLength":100}])";
   const std::string extra = R"(,"images":[{"bufferView":1,"mimeType":"image/png"}])";
-  const auto r =
-      run_limited({"render", file("image.gltf", gltf(kTriangleBuffer, views, kAccessor, R"([{"mesh":0}])", extra)),
-                   "--dry-run"});
+  const auto r = run_limited(
+      {"render", file("image.gltf", gltf(kTriangleBuffer, views, kAccessor, R"([{"mesh":0}])", extra)), "--dry-run"});
   expect_refused(r, 1, {"image.gltf", "images[0]", "outside buffer 0"});
 }
 
@@ -109,7 +109,8 @@ TEST_F(HostileInputs, GltfNodesNested50000DeepAreRefusedNotAStackOverflow) {
   std::string nodes = "[";
   for (int i = 0; i < 49999; ++i) nodes += fmt::format("{{\"children\":[{}]}},", i + 1);
   nodes += "{\"mesh\":0}]";
-  const auto r = run_limited({"render", file("deep.gltf", gltf(kTriangleBuffer, kView, kAccessor, nodes)), "--dry-run"});
+  const auto r =
+      run_limited({"render", file("deep.gltf", gltf(kTriangleBuffer, kView, kAccessor, nodes)), "--dry-run"});
   expect_refused(r, 1, {"deep.gltf", "levels deep"});
 }
 
@@ -139,8 +140,7 @@ TEST_F(HostileInputs, GltfDagWithFanOut2Over40LevelsIsRefusedNotWalked2To40Times
 TEST_F(HostileInputs, ObjFaceOf60000VerticesIsRefusedNotTriangulatedQuadratically) {
   std::string obj;
   const int n = 60000;
-  for (int i = 0; i < n; ++i)
-    obj += fmt::format("v {} {} 0\n", std::cos(6.283185 * i / n), std::sin(6.283185 * i / n));
+  for (int i = 0; i < n; ++i) obj += fmt::format("v {} {} 0\n", std::cos(6.283185 * i / n), std::sin(6.283185 * i / n));
   obj += "f";
   for (int i = 1; i <= n; ++i) obj += fmt::format(" {}", i);
   obj += "\n";
@@ -165,9 +165,7 @@ TEST_F(HostileInputs, SceneMtlAndTextureNamingDevZeroAreRefusedByName) {
 }
 
 TEST_F(HostileInputs, GltfBufferOf44BytesNamingA2GBFileIsNotRead) {
-  {
-    std::ofstream f(dir / "big.bin", std::ios::binary);
-  }
+  { std::ofstream f(dir / "big.bin", std::ios::binary); }
   fs::resize_file(dir / "big.bin", uint64_t(2500) * 1000 * 1000);  // sparse: no disk used
   const std::string buffers = R"([{"byteLength":44,"uri":"big.bin"}])";
   const auto r = run_limited({"render", file("big.gltf", gltf(buffers, kView, kAccessor)), "--dry-run"});
@@ -176,17 +174,18 @@ TEST_F(HostileInputs, GltfBufferOf44BytesNamingA2GBFileIsNotRead) {
 
 // A 68-byte PNG whose header claims 30000x30000 RGB pixels.
 std::string huge_claim_png() {
-  const unsigned char bytes[] = {
-      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
-      0x75, 0x30, 0x00, 0x00, 0x75, 0x30, 0x08, 0x02, 0x00, 0x00, 0x00, 0xe9, 0x45, 0x6f, 0xed, 0x00, 0x00, 0x00,
-      0x0b, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x60, 0x80, 0x01, 0x00, 0x00, 0x0a, 0x00, 0x01, 0x7f, 0x80,
-      0x74, 0x5e, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+  const unsigned char bytes[] = {0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48,
+                                 0x44, 0x52, 0x00, 0x00, 0x75, 0x30, 0x00, 0x00, 0x75, 0x30, 0x08, 0x02, 0x00, 0x00,
+                                 0x00, 0xe9, 0x45, 0x6f, 0xed, 0x00, 0x00, 0x00, 0x0b, 0x49, 0x44, 0x41, 0x54, 0x78,
+                                 0x9c, 0x63, 0x60, 0x80, 0x01, 0x00, 0x00, 0x0a, 0x00, 0x01, 0x7f, 0x80, 0x74, 0x5e,
+                                 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
   return std::string(reinterpret_cast<const char*>(bytes), sizeof bytes);
 }
 
 TEST_F(HostileInputs, PngClaiming30000SquaredIsRefusedBeforeAllocating) {
   const std::string png = file("claim.png", huge_claim_png());
-  expect_refused(run_limited({"convert", png, (dir / "out.pfm").string()}), 1, {"claim.png", "30000x30000", "cannot hold"});
+  expect_refused(run_limited({"convert", png, (dir / "out.pfm").string()}), 1,
+                 {"claim.png", "30000x30000", "cannot hold"});
   EXPECT_FALSE(fs::exists(dir / "out.pfm"));
 }
 
@@ -250,11 +249,13 @@ TEST_F(HostileInputs, PfmWhoseHeaderEndsInCrlfIsReadExactly) {
 // --- Outputs that destroy inputs -------------------------------------------------------------
 
 TEST_F(HostileInputs, NoCommandOverwritesItsInput) {
-  const std::string ply = file("b.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const std::string ply = file("b.ply",
+                               "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                               "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                               "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   const std::string before = test::read_text(ply);
-  expect_refused(run_limited({"render", ply, "--bake", ply, "--no-image", "--sky", "1"}), 2, {"--bake", "b.ply", "input"});
+  expect_refused(run_limited({"render", ply, "--bake", ply, "--no-image", "--sky", "1"}), 2,
+                 {"--bake", "b.ply", "input"});
   expect_refused(run_limited({"bake", ply, ply, "--sky", "1"}), 2, {"--bake", "b.ply", "input"});
   // Another spelling and a symbolic link are the same file.
   fs::create_symlink(ply, dir / "link.ply");
@@ -293,7 +294,8 @@ TEST_F(HostileInputs, SceneCameraErrorsNameTheFileNotOptions) {
 // once, writing nothing (before: loading went on for ~20 s under load, then an image was written).
 TEST_F(HostileInputs, SigtermWhileLoadingEndsTheProcessPromptly) {
   std::string obj;
-  for (long long i = 0; i < 300000; ++i) obj += fmt::format("v {} {} {}\n", (i * 7919) % 1000, (i * 104729) % 997, i % 991);
+  for (long long i = 0; i < 300000; ++i)
+    obj += fmt::format("v {} {} {}\n", (i * 7919) % 1000, (i * 104729) % 997, i % 991);
   for (int i = 1; i + 2 <= 300000; i += 3) obj += fmt::format("f {} {} {}\n", i, i + 1, i + 2);
   const std::string path = file("many.obj", obj);
   const std::string out = (dir / "out.png").string();

@@ -93,14 +93,32 @@ TEST(CliImageTools, DenoiseWritesTheFilteredAndTheNoisyImageAndSaysWhatItDid) {
   auto dir = test::temp_dir_for_test();
   auto render = [&](const std::string& name, const std::string& threads) {
     const std::string exr = (dir / name).string();
-    auto r = run_metrolux({"render", "cornell", "--rays", "30000", "--spp", "4", "--width", "48", "--height", "48",
-                           "--denoise", "--aov", "noisy,variance,depth", "--threads", threads, "-o", exr, "--stats",
-                           exr + ".json", "-q"});
+    auto r = run_metrolux({"render",
+                           "cornell",
+                           "--rays",
+                           "30000",
+                           "--spp",
+                           "4",
+                           "--width",
+                           "48",
+                           "--height",
+                           "48",
+                           "--denoise",
+                           "--aov",
+                           "noisy,variance,depth",
+                           "--threads",
+                           threads,
+                           "-o",
+                           exr,
+                           "--stats",
+                           exr + ".json",
+                           "-q"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return exr;
   };
   const std::string one = render("one.exr", "1"), two = render("two.exr", "2");
-  const Image denoised = read_layer(one, ""), noisy = read_layer(one, "noisy."), variance = read_layer(one, "variance.");
+  const Image denoised = read_layer(one, ""), noisy = read_layer(one, "noisy."),
+              variance = read_layer(one, "variance.");
   EXPECT_EQ(denoised.pixels, read_layer(two, "").pixels);  // the thread count changes nothing
   double d = 0, n = 0, rough_d = 0, rough_n = 0;
   for (size_t i = 0; i < denoised.pixels.size(); ++i) {
@@ -123,8 +141,8 @@ TEST(CliImageTools, DenoiseWritesTheFilteredAndTheNoisyImageAndSaysWhatItDid) {
   EXPECT_GT(stats["noise_before"].get<double>(), 2 * stats["noise_after"].get<double>());
   EXPECT_GT(stats["noise_after"].get<double>(), 0.0);
   // Without --denoise the stats say null; an unknown or absent denoiser is refused by name.
-  auto plain = run_metrolux({"render", "cornell", "--rays", "30000", "--spp", "1", "--width", "8", "--height", "8", "-o",
-                             (dir / "plain.exr").string(), "--stats", (dir / "plain.json").string(), "-q"});
+  auto plain = run_metrolux({"render", "cornell", "--rays", "30000", "--spp", "1", "--width", "8", "--height", "8",
+                             "-o", (dir / "plain.exr").string(), "--stats", (dir / "plain.json").string(), "-q"});
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   std::ifstream plain_in(dir / "plain.json");
   EXPECT_TRUE(nlohmann::json::parse(plain_in)["denoise"].is_null());

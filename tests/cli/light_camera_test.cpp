@@ -34,8 +34,8 @@ TEST(CliLight, BunnyRendersUnderSky) {
   EXPECT_NE(none.err.find("--sky"), std::string::npos) << none.err;
   EXPECT_NE(none.err.find("--light"), std::string::npos) << none.err;
   for (const char* method : {"metropolis", "path"}) {
-    auto r = run_metrolux({"render", bunny, "--sky", "1,1,1", "--method", method, "--rays", "40000", "--spp", "4",
-                           "-o", exr, "--width", "24", "--height", "24", "-q"});
+    auto r = run_metrolux({"render", bunny, "--sky", "1,1,1", "--method", method, "--rays", "40000", "--spp", "4", "-o",
+                           exr, "--width", "24", "--height", "24", "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Image img = read_image(exr);
     // The background is the sky itself (exactly 1); the bunny (kd 0.75) is darker but lit.
@@ -74,7 +74,8 @@ TEST(CliLight, EnvironmentSunAndPointLights) {
   sky.at(9, 2) = Rgb{50.0f, 40.0f, 30.0f};
   const std::string sky_file = (dir / "sky.exr").string();
   write_image(sky, sky_file);
-  const std::vector<std::string> small = {"--rays", "40000", "--spp", "2", "-o", exr, "--width", "16", "--height", "16", "-q"};
+  const std::vector<std::string> small = {"--rays",  "40000", "--spp",    "2",  "-o", exr,
+                                          "--width", "16",    "--height", "16", "-q"};
   auto with = [&](std::vector<std::string> args) {
     args.insert(args.begin(), {"render", bunny});
     args.insert(args.end(), small.begin(), small.end());
@@ -118,27 +119,26 @@ TEST(CliLight, EnvironmentSunAndPointLights) {
 TEST(CliLight, PortalsLightTheRoomAndBadPortalsExit2) {
   auto dir = test::temp_dir_for_test();
   const std::string exr = (dir / "o.exr").string();
-  const std::vector<std::string> small = {"--rays", "40000", "--spp", "2", "-o", exr, "--width", "16", "--height", "12",
-                                          "--patches", "0", "-q"};
+  const std::vector<std::string> small = {"--rays", "40000",    "--spp", "2",         "-o", exr, "--width",
+                                          "16",     "--height", "12",    "--patches", "0",  "-q"};
   auto with = [&](std::string scene, std::vector<std::string> args) {
     args.insert(args.begin(), {"render", scene});
     args.insert(args.end(), small.begin(), small.end());
     return run_metrolux(args);
   };
   const std::string window = "1.2,0.9,0,2.8,0.9,0,2.8,2.1,0,1.2,2.1,0";
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"--portal", window}, std::vector<std::string>{"--portal", window, "--portal-fallback", "0.2"},
-        std::vector<std::string>{"--preview"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--portal", window},
+                                               std::vector<std::string>{"--portal", window, "--portal-fallback", "0.2"},
+                                               std::vector<std::string>{"--preview"}}) {
     auto r = with(args[0] == "--preview" ? "window_room_portal" : "window_room", args);
     ASSERT_EQ(r.exit_code, 0) << args[0] << ": " << r.err;
     EXPECT_GT(mean_of(read_image(exr)), 0.0) << args[0];
   }
-  const std::vector<std::pair<std::string, std::string>> bad = {
-      {"1,2,3", "12 numbers"},
-      {window + ",1", "12 numbers"},
-      {"0,0,0,0,0,0,0,0,0,0,0,0", "degenerate"},
-      {"0,0,0,1,0,0,2,2,0,0,1,0", "parallelogram"},
-      {"0,0,0,1,0,0,1,1,0,x,1,0", "not a finite number"}};
+  const std::vector<std::pair<std::string, std::string>> bad = {{"1,2,3", "12 numbers"},
+                                                                {window + ",1", "12 numbers"},
+                                                                {"0,0,0,0,0,0,0,0,0,0,0,0", "degenerate"},
+                                                                {"0,0,0,1,0,0,2,2,0,0,1,0", "parallelogram"},
+                                                                {"0,0,0,1,0,0,1,1,0,x,1,0", "not a finite number"}};
   for (const auto& [portal, message] : bad) {
     auto r = with("window_room", {"--portal", portal});
     EXPECT_EQ(r.exit_code, 2) << portal;
@@ -202,8 +202,8 @@ TEST(CliCamera, BlackImageIsExplained) {
   auto dir = test::temp_dir_for_test();
   const std::string exr = (dir / "black.exr").string();
   // The built-in Cornell box seen from far away, looking away from it.
-  auto r = run_metrolux({"render", "cornell", "--eye=0,0,100000", "--target=0,0,200000", "--rays", "20000", "--spp", "1",
-                         "-o", exr, "--width", "8", "--height", "8"});
+  auto r = run_metrolux({"render", "cornell", "--eye=0,0,100000", "--target=0,0,200000", "--rays", "20000", "--spp",
+                         "1", "-o", exr, "--width", "8", "--height", "8"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("the image is black: the camera sees no geometry"), std::string::npos) << r.err;
 }

@@ -36,10 +36,19 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
   EXPECT_GT(mean, 0.0);
 
   auto j = nlohmann::json::parse(test::read_text(stats));
-  for (const char* key : {"metrolux_version", "scene", "method", "output", "interrupted", "options", "scene_info",
-                          "rays", "rays_total", "seconds", "rays_per_second", "patches", "bytes_per_patch",
-                          "acceptance_rate", "large_steps", "accepted", "proposed", "b", "iterations",
-                          "burn_in_iterations", "chains", "threads", "convergence", "timings", "image_pass"})
+  for (const char* key : {"metrolux_version", "scene",
+                          "method",           "output",
+                          "interrupted",      "options",
+                          "scene_info",       "rays",
+                          "rays_total",       "seconds",
+                          "rays_per_second",  "patches",
+                          "bytes_per_patch",  "acceptance_rate",
+                          "large_steps",      "accepted",
+                          "proposed",         "b",
+                          "iterations",       "burn_in_iterations",
+                          "chains",           "threads",
+                          "convergence",      "timings",
+                          "image_pass"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["rays"].get<long long>(), 20000);
   EXPECT_EQ(j["scene"], "cornell");
@@ -82,8 +91,8 @@ TEST(CliRender, DefaultSceneWritesNonBlackExrAndStats) {
 TEST(CliRender, PreviewShowsThePatchSolution) {
   auto dir = test::temp_dir_for_test();
   auto exr = (dir / "out.exr").string(), stats = (dir / "out.json").string();
-  auto r = run_metrolux({"render", "--preview", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr,
-                         "--stats", stats});
+  auto r = run_metrolux(
+      {"render", "--preview", "--rays", "20000", "--width", "32", "--height", "24", "-o", exr, "--stats", stats});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("preview: the patch solution"), std::string::npos) << r.err;
   EXPECT_GT(mean_of(read_image(exr)), 0.0);
@@ -95,8 +104,8 @@ TEST(CliRender, PreviewShowsThePatchSolution) {
 TEST(CliRender, PngOutputAndShootingMethod) {
   auto dir = test::temp_dir_for_test();
   auto png = (dir / "out.png").string();
-  auto r = run_metrolux({"render", "room", "--method", "shooting", "--rays", "20000", "--width", "16", "--height",
-                         "16", "-o", png, "-q"});
+  auto r = run_metrolux({"render", "room", "--method", "shooting", "--rays", "20000", "--width", "16", "--height", "16",
+                         "-o", png, "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::string bytes = test::read_text(png);
   ASSERT_GT(bytes.size(), 8u);
@@ -165,8 +174,8 @@ namespace {
 TEST(CliRender, WriteEveryUpdatesTheOutputWhileSolving) {
   auto dir = test::temp_dir_for_test();
   auto exr = (dir / "progressive.exr").string();
-  auto r = test::run_metrolux({"render", "--rays", "300000", "--width", "16", "--height", "16", "--write-every",
-                               "0.000001", "-v", "-o", exr});
+  auto r = test::run_metrolux(
+      {"render", "--rays", "300000", "--width", "16", "--height", "16", "--write-every", "0.000001", "-v", "-o", exr});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   size_t writes = 0;
   for (size_t pos = r.err.find("progressive: wrote"); pos != std::string::npos;

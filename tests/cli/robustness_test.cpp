@@ -94,9 +94,9 @@ double mean_of(const Image& img) {
 // Table rows 1-4: assimp's assert, segfault and hang on PLY never happen; each is exit 1 naming
 // the file, well within the timeout (a hang would be killed and fail here).
 TEST(Robustness, MalformedPlyEndsInACleanError) {
-  for (const char* name : {"beethoven_first3000.ply", "garbled_face_list.ply", "binary_no_end_header.ply",
-                           "ascii_no_end_header.ply", "ascii_end_header_semicolon.ply", "malformed_header.ply",
-                           "huge_count.ply", "index_out_of_range.ply"}) {
+  for (const char* name :
+       {"beethoven_first3000.ply", "garbled_face_list.ply", "binary_no_end_header.ply", "ascii_no_end_header.ply",
+        "ascii_end_header_semicolon.ply", "malformed_header.ply", "huge_count.ply", "index_out_of_range.ply"}) {
     const std::string file = corpus(std::string("ply/") + name);
     CliResult r = run_metrolux_signals({"render", file, "--dry-run", "-q"}, {}, /*timeout_seconds=*/60);
     EXPECT_EQ(r.signal, 0) << name << ": killed (crash or hang)";
@@ -106,8 +106,8 @@ TEST(Robustness, MalformedPlyEndsInACleanError) {
   }
   // The good samples still load.
   for (const char* name : {"triangle_ascii.ply", "triangle_binary.ply", "bunny_small.ply"}) {
-    CliResult r = run_metrolux_signals({"render", corpus(std::string("ply/") + name), "--sky", "1", "--dry-run", "-q"},
-                                       {}, 60);
+    CliResult r =
+        run_metrolux_signals({"render", corpus(std::string("ply/") + name), "--sky", "1", "--dry-run", "-q"}, {}, 60);
     EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
   }
 }
@@ -241,9 +241,8 @@ TEST(Robustness, UnwritableOutputsFailBeforeTheWork) {
   r = run_metrolux_signals(render_args({"-o", (ro.path() / "o.exr").string()}, long_run), {}, 60);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("Read-only file system"), std::string::npos) << r.err;
-  r = run_metrolux_signals(render_args({"-o", (dir / "o.exr").string(), "--bake", (ro.path() / "b.ply").string()},
-                                       long_run),
-                           {}, 60);
+  r = run_metrolux_signals(
+      render_args({"-o", (dir / "o.exr").string(), "--bake", (ro.path() / "b.ply").string()}, long_run), {}, 60);
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
@@ -252,8 +251,8 @@ TEST(Robustness, ConcurrentRendersLeaveAValidFile) {
   const fs::path dir = test::temp_dir_for_test();
   for (const char* name : {"same.exr", "same.png"}) {
     const std::string out = (dir / name).string();
-    const std::vector<std::string> base = {"--rays", "300000", "--width", "48", "--height", "48", "--spp", "1",
-                                           "--write-every", "0.01", "-q", "-o", out};
+    const std::vector<std::string> base = {"--rays", "300000",        "--width", "48", "--height", "48", "--spp",
+                                           "1",      "--write-every", "0.01",    "-q", "-o",       out};
     CliResult a, b;
     std::thread other([&] { b = run_metrolux(render_args({"--seed", "2"}, base)); });
     a = run_metrolux(render_args({"--seed", "1"}, base));
@@ -336,8 +335,9 @@ TEST(Robustness, SecondSignalExitsAtOnceWithoutTouchingOutputs) {
   for (int sig : {SIGTERM, SIGINT}) {
     // 1024x1024: the image pass (at 1 spp after the first signal) is still running at the
     // second, sent once the first was handled (two pending signals would merge into one).
-    CliResult r = run_metrolux_signals({"render", "--time", "60", "--width", "1024", "--height", "1024", "-q", "-o", out},
-                                       {{2.0, sig, "", ""}, {0.0, sig, "", "interrupted: stopping"}}, 120);
+    CliResult r =
+        run_metrolux_signals({"render", "--time", "60", "--width", "1024", "--height", "1024", "-q", "-o", out},
+                             {{2.0, sig, "", ""}, {0.0, sig, "", "interrupted: stopping"}}, 120);
     EXPECT_EQ(r.signal, sig) << "a second signal ends the process by that signal: " << r.err;
     const std::string now = bytes_of(out);
     if (now != old_bytes) {

@@ -23,8 +23,8 @@
 namespace metrolux::test {
 
 struct CliResult {
-  int exit_code = -1;     // exit status, or -1 if killed by a signal
-  int signal = 0;         // the signal that killed it, 0 if it exited
+  int exit_code = -1;  // exit status, or -1 if killed by a signal
+  int signal = 0;      // the signal that killed it, 0 if it exited
   std::string out, err;
   double seconds = 0;
 };
@@ -40,8 +40,7 @@ inline std::string read_text(const std::filesystem::path& p) {
 inline std::filesystem::path temp_dir_for_test() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   auto dir = std::filesystem::temp_directory_path() /
-             (std::string("metrolux_") + info->test_suite_name() + "_" + info->name() + "_" +
-              std::to_string(getpid()));
+             (std::string("metrolux_") + info->test_suite_name() + "_" + info->name() + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -109,7 +108,7 @@ inline CliResult run_program_signals(const std::string& program, const std::vect
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     if (const uint64_t limit = child_address_space_limit()) {
-      const struct rlimit as{limit, limit};
+      const struct rlimit as { limit, limit };
       setrlimit(RLIMIT_AS, &as);
     }
     execv(binary.c_str(), argv.data());
@@ -136,8 +135,7 @@ inline CliResult run_program_signals(const std::string& program, const std::vect
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       from = elapsed();
     }
-    while (!poll() && elapsed() < from + s.after_seconds)
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    while (!poll() && elapsed() < from + s.after_seconds) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     if (poll()) break;
     kill(pid, s.signal);
     from = elapsed();

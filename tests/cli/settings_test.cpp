@@ -52,9 +52,32 @@ TEST(Settings, CommandLineReachesEveryComponent) {
   RunSettings s;
   CLI::App app;
   parse_render_args(s, app,
-                    {"--seed", "9", "--threads", "2", "--step-size", "0.25", "--large-step", "0.3", "--chains", "7",
-                     "--burn-in", "3", "--no-large-step-mis", "--spp", "5", "--glossy-spp", "2", "--direct-samples",
-                     "3", "--patches", "1234", "--method", "shooting", "--rays", "4321", "--no-contacts"});
+                    {"--seed",
+                     "9",
+                     "--threads",
+                     "2",
+                     "--step-size",
+                     "0.25",
+                     "--large-step",
+                     "0.3",
+                     "--chains",
+                     "7",
+                     "--burn-in",
+                     "3",
+                     "--no-large-step-mis",
+                     "--spp",
+                     "5",
+                     "--glossy-spp",
+                     "2",
+                     "--direct-samples",
+                     "3",
+                     "--patches",
+                     "1234",
+                     "--method",
+                     "shooting",
+                     "--rays",
+                     "4321",
+                     "--no-contacts"});
   const SolverOptions so = s.solver_options();
   EXPECT_EQ(so.method, SolverMethod::shooting);
   EXPECT_EQ(so.seed, 9u);
@@ -216,14 +239,13 @@ TEST(Settings, SceneValuesAreCheckedNamingFileAndKey) {
     nlohmann::json values;
     std::string expected;
   };
-  for (const Case& c : std::vector<Case>{
-           {{{"chains", 5000}}, "[1, 4096]"},
-           {{{"rays", "many"}}, "expected a number"},
-           {{{"spp", 2.5}}, "expected an integer"},
-           {{{"seed", -1}}, "render.seed"},
-           {{{"method", "radiosity"}}, "radiosity"},
-           {{{"large_step_mis", 1}}, "true or false"},
-           {{{"patches", 1e9}}, std::to_string(TessellationOptions::kMaxPatches)}}) {
+  for (const Case& c : std::vector<Case>{{{{"chains", 5000}}, "[1, 4096]"},
+                                         {{{"rays", "many"}}, "expected a number"},
+                                         {{{"spp", 2.5}}, "expected an integer"},
+                                         {{{"seed", -1}}, "render.seed"},
+                                         {{{"method", "radiosity"}}, "radiosity"},
+                                         {{{"large_step_mis", 1}}, "true or false"},
+                                         {{{"patches", 1e9}}, std::to_string(TessellationOptions::kMaxPatches)}}) {
     SceneSettings scene;
     scene.file = "dir/s.json";
     scene.values = c.values;
@@ -398,8 +420,9 @@ TEST(SettingsCli, CommandsAgreeOnTheScenesSettings) {
 
   auto render_patches = [&](std::vector<std::string> extra) {
     auto stats = (dir / "stats.json").string();
-    std::vector<std::string> args = {"render", scene, "--rays", "20000", "--width", "8", "--height", "8",
-                                     "-o", (dir / "a.exr").string(), "--stats", stats, "-q"};
+    std::vector<std::string> args = {"render",  scene,      "--rays", "20000", "--width",
+                                     "8",       "--height", "8",      "-o",    (dir / "a.exr").string(),
+                                     "--stats", stats,      "-q"};
     args.insert(args.end(), extra.begin(), extra.end());
     auto r = run_metrolux(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -424,8 +447,11 @@ TEST(SettingsCli, CommandsAgreeOnTheScenesSettings) {
     return j["rows"][0]["patches"].get<long long>();
   };
   auto bench_compare_patches = [&](std::vector<std::string> extra) {
-    std::vector<std::string> args = {"bench", "compare", scene, "--width", "8", "--height", "8", "--times", "0.05",
-                                     "--rays", "5000", "--reference-spp", "2", "--cache", (dir / "cache").string()};
+    std::vector<std::string> args = {"bench",   "compare", scene,
+                                     "--width", "8",       "--height",
+                                     "8",       "--times", "0.05",
+                                     "--rays",  "5000",    "--reference-spp",
+                                     "2",       "--cache", (dir / "cache").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     auto r = run_metrolux(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -24,8 +24,8 @@ TEST(TimeBudget, IsTheWholeCommandForEveryMethod) {
   const double budget = 3.0;
   for (const char* method : {"metropolis", "shooting", "path"}) {
     const std::string out = (dir / (std::string(method) + ".exr")).string();
-    const CliResult r = run_metrolux({"render", "--method", method, "--time", "3", "--width", "96", "--height", "96",
-                                      "-q", "-o", out});
+    const CliResult r =
+        run_metrolux({"render", "--method", method, "--time", "3", "--width", "96", "--height", "96", "-q", "-o", out});
     ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
     std::printf("%s: --time %.1f took %.2f s\n", method, budget, r.seconds);
     EXPECT_LT(r.seconds, 1.4 * budget) << method;

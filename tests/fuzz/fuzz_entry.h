@@ -48,23 +48,34 @@ enum class Target { obj, ply, gltf, json, tungsten, texture, exr, pfm, options, 
 
 inline const char* target_name(Target t) {
   switch (t) {
-    case Target::obj: return "obj";
-    case Target::ply: return "ply";
-    case Target::gltf: return "gltf";
-    case Target::json: return "json";
-    case Target::tungsten: return "tungsten";
-    case Target::texture: return "texture";
-    case Target::exr: return "exr";
-    case Target::pfm: return "pfm";
-    case Target::options: return "options";
-    case Target::nodes: return "nodes";
-    case Target::camera: return "camera";
+    case Target::obj:
+      return "obj";
+    case Target::ply:
+      return "ply";
+    case Target::gltf:
+      return "gltf";
+    case Target::json:
+      return "json";
+    case Target::tungsten:
+      return "tungsten";
+    case Target::texture:
+      return "texture";
+    case Target::exr:
+      return "exr";
+    case Target::pfm:
+      return "pfm";
+    case Target::options:
+      return "options";
+    case Target::nodes:
+      return "nodes";
+    case Target::camera:
+      return "camera";
   }
   return "?";
 }
 
 inline const std::vector<Target>& all_targets() {
-  static const std::vector<Target> targets = {Target::obj,     Target::ply,   Target::gltf,    Target::json,
+  static const std::vector<Target> targets = {Target::obj,      Target::ply,     Target::gltf,  Target::json,
                                               Target::tungsten, Target::texture, Target::exr,   Target::pfm,
                                               Target::options,  Target::nodes,   Target::camera};
   return targets;
@@ -73,12 +84,10 @@ inline const std::vector<Target>& all_targets() {
 // A 2x2 RGB PNG (red, green, blue, white).
 inline const std::string& tiny_png() {
   static const unsigned char bytes[] = {
-      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
-      0x00, 0x02, 0x00, 0x00, 0x00, 0x02, 0x08, 0x02, 0x00, 0x00, 0x00, 0xfd, 0xd4, 0x9a, 0x73, 0x00, 0x00, 0x00,
-      0x12, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0xf8, 0xcf, 0xc0, 0xc0, 0x00, 0xc2, 0x0c, 0xff, 0x81, 0x00,
-      0x00, 0x1f, 0xee, 0x05, 0xfb, 0x0b, 0xd9, 0x68, 0x8b, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae,
-      0x42, 0x60, 0x82
-  };
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00, 0x00,
+      0x02, 0x00, 0x00, 0x00, 0x02, 0x08, 0x02, 0x00, 0x00, 0x00, 0xfd, 0xd4, 0x9a, 0x73, 0x00, 0x00, 0x00, 0x12, 0x49,
+      0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0xf8, 0xcf, 0xc0, 0xc0, 0x00, 0xc2, 0x0c, 0xff, 0x81, 0x00, 0x00, 0x1f, 0xee,
+      0x05, 0xfb, 0x0b, 0xd9, 0x68, 0x8b, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
   static const std::string png(reinterpret_cast<const char*>(bytes), sizeof bytes);
   return png;
 }
@@ -165,7 +174,8 @@ inline std::string nodes_gltf(std::string_view bytes) {
   std::vector<std::vector<size_t>> children(n);
   std::vector<bool> is_child(n, false);
   for (size_t i = 1; i + 1 < bytes.size(); i += 2) {
-    const size_t parent = static_cast<unsigned char>(bytes[i]) % n, child = static_cast<unsigned char>(bytes[i + 1]) % n;
+    const size_t parent = static_cast<unsigned char>(bytes[i]) % n,
+                 child = static_cast<unsigned char>(bytes[i + 1]) % n;
     children[parent].push_back(child);
     is_child[child] = true;
   }
@@ -221,17 +231,25 @@ inline bool run_one(Target target, const uint8_t* data, size_t size) {
         load_scene(put_file("fuzz.obj", main_part));
         return true;
       }
-      case Target::ply: load_scene(put_file("fuzz.ply", bytes)); return true;
+      case Target::ply:
+        load_scene(put_file("fuzz.ply", bytes));
+        return true;
       case Target::gltf: {
         const bool glb = bytes.substr(0, 4) == "glTF";
-        if (glb) main_part = bytes;
-        else split_at_marker(bytes, "@@BIN@@", main_part, extra);
+        if (glb)
+          main_part = bytes;
+        else
+          split_at_marker(bytes, "@@BIN@@", main_part, extra);
         put_file("fuzz.bin", extra);
         load_scene(put_file(glb ? "fuzz.glb" : "fuzz.gltf", main_part));
         return true;
       }
-      case Target::json: load_scene(put_file("fuzz.json", bytes)); return true;
-      case Target::tungsten: load_scene(put_file("scene.json", bytes)); return true;
+      case Target::json:
+        load_scene(put_file("fuzz.json", bytes));
+        return true;
+      case Target::tungsten:
+        load_scene(put_file("scene.json", bytes));
+        return true;
       case Target::texture: {
         put_file("fuzz_tex2.png", bytes);
         static const std::string scene = R"({"bsdfs": [{"name": "t", "type": "lambert", "albedo": "fuzz_tex2.png"}],
@@ -240,11 +258,21 @@ inline bool run_one(Target target, const uint8_t* data, size_t size) {
         load_scene(put_file("texture_scene.json", scene));
         return true;
       }
-      case Target::exr: read_image(put_file("fuzz.exr", bytes)); return true;
-      case Target::pfm: read_image(put_file("fuzz.pfm", bytes)); return true;
-      case Target::options: run_options(bytes); return true;
-      case Target::nodes: load_scene(put_file("nodes.gltf", nodes_gltf(bytes))); return true;
-      case Target::camera: run_camera(bytes); return true;
+      case Target::exr:
+        read_image(put_file("fuzz.exr", bytes));
+        return true;
+      case Target::pfm:
+        read_image(put_file("fuzz.pfm", bytes));
+        return true;
+      case Target::options:
+        run_options(bytes);
+        return true;
+      case Target::nodes:
+        load_scene(put_file("nodes.gltf", nodes_gltf(bytes)));
+        return true;
+      case Target::camera:
+        run_camera(bytes);
+        return true;
     }
   } catch (const Error&) {
     return false;

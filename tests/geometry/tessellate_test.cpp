@@ -119,7 +119,10 @@ TEST(Tessellate, TargetCountWithinFivePercent) {
       // Always splitting the largest patch keeps areas within a factor 2 of each other once
       // every original triangle has been refined (up to the LEPP closure: allow 4x).
       float lo = INFINITY, hi = 0;
-      for (size_t t = 0; t < m.triangle_count(); ++t) { lo = std::min(lo, m.area(t)); hi = std::max(hi, m.area(t)); }
+      for (size_t t = 0; t < m.triangle_count(); ++t) {
+        lo = std::min(lo, m.area(t));
+        hi = std::max(hi, m.area(t));
+      }
       if (target >= 1000) {
         EXPECT_LE(hi / lo, 4.0f) << target;
       }
@@ -145,7 +148,10 @@ TEST(Tessellate, ClosedCubeStaysWatertightAndOriented) {
       TriangleMesh m = box_mesh({1, 1, 1}, shared);
       ASSERT_TRUE(test::edge_report(m).watertight());
       TessellationOptions opt;
-      if (mode == 0) opt.max_area = 0.0007; else opt.target_patches = 5000;
+      if (mode == 0)
+        opt.max_area = 0.0007;
+      else
+        opt.target_patches = 5000;
       tessellate(m, opt);
       test::EdgeReport r = test::edge_report(m);
       EXPECT_EQ(r.boundary, 0u) << "shared=" << shared << " mode=" << mode;
@@ -156,7 +162,8 @@ TEST(Tessellate, ClosedCubeStaysWatertightAndOriented) {
       for (const auto& t : m.triangles)
         for (auto v : t) verts[{m.positions[v].x, m.positions[v].y, m.positions[v].z}] = 1;
       EXPECT_EQ(static_cast<long long>(verts.size()) - static_cast<long long>(r.edges) +
-                    static_cast<long long>(m.triangle_count()), 2);
+                    static_cast<long long>(m.triangle_count()),
+                2);
     }
   }
 }
@@ -177,7 +184,10 @@ TEST(Tessellate, SharedEdgeOfDifferentSizedNeighboursIsConforming) {
   for (auto [a, b] : r.boundary_edges) {
     Vec3 mid = (a + b) * 0.5f;
     bool on_outer = false;
-    const Vec3 outer[4][2] = {{{1, 0, 0}, {0.5f, 5, 0}}, {{0.5f, 5, 0}, {0, 0, 0}}, {{0, 0, 0}, {0.5f, -0.01f, 0}}, {{0.5f, -0.01f, 0}, {1, 0, 0}}};
+    const Vec3 outer[4][2] = {{{1, 0, 0}, {0.5f, 5, 0}},
+                              {{0.5f, 5, 0}, {0, 0, 0}},
+                              {{0, 0, 0}, {0.5f, -0.01f, 0}},
+                              {{0.5f, -0.01f, 0}, {1, 0, 0}}};
     for (auto& e : outer) {
       Vec3 d = e[1] - e[0];
       float dist = length(cross(mid - e[0], d)) / length(d);
@@ -236,7 +246,10 @@ TEST(Tessellate, NoOptionsOnlyReorders) {
   TessellationStats st = tessellate(m, {});
   EXPECT_EQ(st.patches, 200u);
   EXPECT_EQ(m.positions, before.positions);
-  auto sorted = [](std::vector<std::array<uint32_t, 3>> t) { std::sort(t.begin(), t.end()); return t; };
+  auto sorted = [](std::vector<std::array<uint32_t, 3>> t) {
+    std::sort(t.begin(), t.end());
+    return t;
+  };
   EXPECT_EQ(sorted(m.triangles), sorted(before.triangles));
   EXPECT_NE(m.triangles, before.triangles);  // 200 random triangles are not already in Morton order
 }

@@ -195,7 +195,8 @@ TEST(Denoise, KeepsTheMeanOfTheImage) {
     return m;
   };
   for (auto [x0, x1] : {std::pair{0, kW}, std::pair{0, kW / 2}, std::pair{kW / 2, kW}}) {
-    const double ratio = mean(r.image, x0, x1) / mean(s.truth, x0, x1), noisy = mean(s.noisy, x0, x1) / mean(s.truth, x0, x1);
+    const double ratio = mean(r.image, x0, x1) / mean(s.truth, x0, x1),
+                 noisy = mean(s.noisy, x0, x1) / mean(s.truth, x0, x1);
     std::printf("mean over columns [%d, %d): denoised / truth %.5f (noisy %.5f)\n", x0, x1, ratio, noisy);
     EXPECT_NEAR(ratio, 1.0, 0.01);
   }

@@ -69,9 +69,9 @@ TEST_F(ImageIo, PfmRoundTripIsBitExact) {
 TEST_F(ImageIo, PfmLayoutFollowsTheSpec) {
   // 2x2 image; PFM stores the bottom row first, little-endian with a negative scale.
   Image image(2, 2);
-  image.at(0, 0) = Rgb(1, 2, 3);    // top-left
+  image.at(0, 0) = Rgb(1, 2, 3);  // top-left
   image.at(1, 0) = Rgb(4, 5, 6);
-  image.at(0, 1) = Rgb(7, 8, 9);    // bottom-left: first in the file
+  image.at(0, 1) = Rgb(7, 8, 9);  // bottom-left: first in the file
   image.at(1, 1) = Rgb(10, 11, 12);
   write_image(image, path("b.pfm"));
   std::ifstream in(path("b.pfm"), std::ios::binary);
@@ -85,9 +85,7 @@ TEST_F(ImageIo, PfmLayoutFollowsTheSpec) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(data[i], expected[i]) << i;
 }
 
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void write_bytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 TEST_F(ImageIo, ReadsGreyAndBigEndianPfm) {
   // "Pf" grey, positive scale = big-endian, 2x1: values 1.0 (3f800000) and -2.0 (c0000000).
@@ -201,7 +199,7 @@ TEST_F(ImageIo, PngStoresSrgbValues) {
 
   write_image(image, path("b.png"), PngOptions{1.0f, false});
   px = read_png_rgb8(path("b.png"), w, h);
-  EXPECT_EQ(px[9], 188);  // 0.25 * 2
+  EXPECT_EQ(px[9], 188);   // 0.25 * 2
   EXPECT_EQ(px[10], 137);  // 0.125 * 2
 }
 

@@ -63,7 +63,8 @@ TEST_F(ImageLayers, ExrCarriesMetadataAndLayers) {
   // The albedo layer's pixels, read by OpenEXR, are the albedo image's.
   std::vector<float> green(6 * 4);
   Imf::FrameBuffer fb;
-  fb.insert("albedo.G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(green.data()), sizeof(float), 6 * sizeof(float)));
+  fb.insert("albedo.G",
+            Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(green.data()), sizeof(float), 6 * sizeof(float)));
   file.setFrameBuffer(fb);
   file.readPixels(0, 3);
   for (int y = 0; y < 4; ++y)

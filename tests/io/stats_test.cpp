@@ -21,10 +21,19 @@ TEST(Stats, SolverRunKeysAndValues) {
   run.solver = s;
   run.image = ImagePassRecord{"patch_preview", 0.1, 64, 1, false};
   auto j = run_to_json(run);
-  for (const char* key : {"metrolux_version", "scene", "method", "output", "interrupted", "options", "scene_info",
-                          "rays", "rays_total", "seconds", "rays_per_second", "patches", "bytes_per_patch",
-                          "acceptance_rate", "large_steps", "accepted", "proposed", "b", "iterations",
-                          "burn_in_iterations", "chains", "threads", "convergence", "timings", "image_pass"})
+  for (const char* key : {"metrolux_version", "scene",
+                          "method",           "output",
+                          "interrupted",      "options",
+                          "scene_info",       "rays",
+                          "rays_total",       "seconds",
+                          "rays_per_second",  "patches",
+                          "bytes_per_patch",  "acceptance_rate",
+                          "large_steps",      "accepted",
+                          "proposed",         "b",
+                          "iterations",       "burn_in_iterations",
+                          "chains",           "threads",
+                          "convergence",      "timings",
+                          "image_pass"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["rays"], 1000);
   EXPECT_EQ(j["rays_total"], 1016);

@@ -129,7 +129,8 @@ TEST(TexturedBake, LightIsTheSkyAndUvsAndTextureAreKept) {
   ASSERT_EQ(image.height, 4);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 8; ++x)
-      EXPECT_EQ(int(image.image[size_t(image.component) * size_t(y * 8 + x)]), int(encode_srgb8(grey[size_t(y * 8 + x)])));
+      EXPECT_EQ(int(image.image[size_t(image.component) * size_t(y * 8 + x)]),
+                int(encode_srgb8(grey[size_t(y * 8 + x)])));
   ASSERT_EQ(model.samplers.size(), 1u);
   EXPECT_EQ(model.samplers[0].wrapS, TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE);
   bool found = false;
@@ -166,7 +167,6 @@ TEST(TexturedBake, UntexturedOptionKeepsVertexColours) {
   EXPECT_EQ(bake.groups[0].positions.size(), 12u);  // welded at the seam without textures
 }
 
-
 // A cut-out textured material (an alpha map of its own, mask mode, cutoff 0.4): the glb's texture
 // is RGBA with the coverage at each texel centre as its alpha (linear, 8 bits), the material's
 // alphaMode is MASK with that cutoff; a BLEND material with a constant alpha keeps RGB texels and
@@ -179,7 +179,9 @@ TEST(TexturedBake, AlphaMaskIsBakedIntoTheTexture) {
     m.alpha_cutoff = 0.4f;
     std::vector<float> coverage(8 * 4);
     if (mode == AlphaMode::mask) {  // 2 x 1 alpha texels: 0.2 left, 0.9 right (clamped)
-      m.alpha_map.id = scene.textures.get_or_add("alpha", [&] { return Texture("alpha.png", 2, 1, 4, {0, 0, 0, 0.2f, 0, 0, 0, 0.9f}); });
+      m.alpha_map.id = scene.textures.get_or_add("alpha", [&] {
+        return Texture("alpha.png", 2, 1, 4, {0, 0, 0, 0.2f, 0, 0, 0, 0.9f});
+      });
       m.alpha_map.wrap_u = m.alpha_map.wrap_v = Wrap::clamp;
       for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 8; ++x)  // texel centre u = (x + 0.5) / 8; ramp between u = 1/4 and 3/4

@@ -136,8 +136,10 @@ TEST(Bake, TopologyDoesNotDependOnTheLight) {
     const auto& t = g.triangles[k];
     const Vec3 n = cross(g.positions[t[1]] - g.positions[t[0]], g.positions[t[2]] - g.positions[t[0]]);
     const float along = dot(n, m.cross_normal(k / 2));
-    if (k % 2 == 0) EXPECT_GT(along, 0.0f) << k;
-    else EXPECT_LT(along, 0.0f) << k;
+    if (k % 2 == 0)
+      EXPECT_GT(along, 0.0f) << k;
+    else
+      EXPECT_LT(along, 0.0f) << k;
     // The vertex normals are unit and point to the side's hemisphere.
     for (uint32_t v : t) {
       EXPECT_NEAR(length(g.normals[v]), 1.0f, 1e-6f);

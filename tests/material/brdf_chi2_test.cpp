@@ -2,8 +2,8 @@
 // Mitsuba's chi2 with odd resolutions). Directions of H+ are binned on a (cos theta, phi) grid;
 // the expected count of a bin is N times the pdf integrated over it (adaptive quadrature in
 // dcos dphi = dw, absolute error ~1e-7 per bin, i.e. ~0.1
-// count, or 1e-4 relative: float pdfs of narrow lobes are noisy at ~1e-5); rejected samples (lobe samples below the horizon) are their own bin with the
-// expected count N (1 - ∫_{H+} pdf). Bins expected below 5 are pooled.
+// count, or 1e-4 relative: float pdfs of narrow lobes are noisy at ~1e-5); rejected samples (lobe samples below the
+// horizon) are their own bin with the expected count N (1 - ∫_{H+} pdf). Bins expected below 5 are pooled.
 #include "metrolux/material/brdf.h"
 #include "metrolux/util/rng.h"
 #include "stats.h"
@@ -99,9 +99,9 @@ Chi2Result run_chi2(const Brdfs& sampler, const Brdfs& density, uint32_t mat, Ve
 
 std::vector<Material> mixes(float exponent) {
   std::vector<Material> m(3);
-  m[0].kd = Rgb(0.5f), m[0].ks = Rgb(0.5f);                                   // even mix
-  m[1].kd = Rgb(0.0f), m[1].ks = Rgb(0.9f);                                   // pure glossy
-  m[2].kd = Rgb(0.6f, 0.2f, 0.1f), m[2].ks = Rgb(0.1f, 0.3f, 0.4f);           // coloured
+  m[0].kd = Rgb(0.5f), m[0].ks = Rgb(0.5f);                          // even mix
+  m[1].kd = Rgb(0.0f), m[1].ks = Rgb(0.9f);                          // pure glossy
+  m[2].kd = Rgb(0.6f, 0.2f, 0.1f), m[2].ks = Rgb(0.1f, 0.3f, 0.4f);  // coloured
   for (auto& x : m) x.exponent = exponent;
   return m;
 }
@@ -124,9 +124,9 @@ TEST_P(BrdfChi2, SampleMatchesPdf) {
   Vec3 wi = incident(angle);
   for (uint32_t mat = 0; mat < 3; ++mat) {
     Chi2Result r = run_chi2(brdfs, brdfs, mat, wi, 1000 * mat + uint64_t(exponent) + uint64_t(angle) * 7);
-    EXPECT_GT(r.p_value, kAlpha) << "n=" << exponent << " angle=" << angle << " material " << mat
-                                 << ": chi2=" << r.chi2 << " dof=" << r.dof << " rejected=" << r.rejected
-                                 << " expected " << r.expected_rejected;
+    EXPECT_GT(r.p_value, kAlpha) << "n=" << exponent << " angle=" << angle << " material " << mat << ": chi2=" << r.chi2
+                                 << " dof=" << r.dof << " rejected=" << r.rejected << " expected "
+                                 << r.expected_rejected;
     EXPECT_GT(r.dof, 3);
   }
 }

@@ -27,10 +27,8 @@ Material glossy(Rgb kd, Rgb ks, float n) {
 
 std::vector<Material> test_materials() {
   return {glossy(Rgb(0.5f), Rgb(0.0f), 1),  // diffuse
-          glossy(Rgb(0.3f), Rgb(0.7f), 1),
-          glossy(Rgb(0.2f, 0.5f, 0.8f), Rgb(0.8f, 0.5f, 0.2f), 20),
-          glossy(Rgb(0.1f), Rgb(0.9f), 500),
-          glossy(Rgb(0.0f), Rgb(1.0f), 20),  // pure glossy
+          glossy(Rgb(0.3f), Rgb(0.7f), 1),   glossy(Rgb(0.2f, 0.5f, 0.8f), Rgb(0.8f, 0.5f, 0.2f), 20),
+          glossy(Rgb(0.1f), Rgb(0.9f), 500), glossy(Rgb(0.0f), Rgb(1.0f), 20),  // pure glossy
           glossy(Rgb(0.4f), Rgb(0.6f), 0)};
 }
 
@@ -133,7 +131,8 @@ TEST(Brdfs, SampleReturnsFullBrdfAndMixturePdf) {
       float g = b.table(m) ? b.table(m)->g(wi.z) : 0.0f;
       float lum_d = luminance(mat.kd), lum_g = b.table(m) ? luminance(mat.ks * g) : 0.0f;
       float p = lum_g / (lum_d + lum_g);
-      float expected = (1 - p) * s.wo.z / kPi + (p > 0 ? p * phong_lobe_pdf_w(mat.exponent, reflect_local(wi), s.wo) : 0.0f);
+      float expected =
+          (1 - p) * s.wo.z / kPi + (p > 0 ? p * phong_lobe_pdf_w(mat.exponent, reflect_local(wi), s.wo) : 0.0f);
       EXPECT_NEAR(s.pdf_w, expected, 1e-5f * expected);
     }
 }

@@ -90,10 +90,10 @@ BsdfParams gltf(float alpha, float metallic, float transmission, Rgb base) {
 // ---- closed forms ---------------------------------------------------------------------------
 
 TEST(Fresnel, NormalIncidenceClosedForms) {
-  EXPECT_NEAR(fresnel_dielectric(1.0f, 1.5f), 0.04f, 1e-6f);           // ((n-1)/(n+1))^2
-  EXPECT_NEAR(fresnel_dielectric(1.0f, 1.0f / 1.5f), 0.04f, 1e-6f);    // the same from inside
+  EXPECT_NEAR(fresnel_dielectric(1.0f, 1.5f), 0.04f, 1e-6f);         // ((n-1)/(n+1))^2
+  EXPECT_NEAR(fresnel_dielectric(1.0f, 1.0f / 1.5f), 0.04f, 1e-6f);  // the same from inside
   EXPECT_NEAR(fresnel_dielectric(1.0f, 1.333f), std::pow(0.333f / 2.333f, 2.0f), 1e-6f);
-  EXPECT_FLOAT_EQ(fresnel_dielectric(0.0f, 1.5f), 1.0f);               // grazing: all reflected
+  EXPECT_FLOAT_EQ(fresnel_dielectric(0.0f, 1.5f), 1.0f);  // grazing: all reflected
   // Total internal reflection beyond the critical angle (sin = 1/1.5).
   EXPECT_FLOAT_EQ(fresnel_dielectric(std::cos(std::asin(1.0f / 1.5f)) - 1e-3f, 1.0f / 1.5f), 1.0f);
   EXPECT_LT(fresnel_dielectric(std::cos(std::asin(1.0f / 1.5f)) + 1e-3f, 1.0f / 1.5f), 1.0f);
@@ -114,8 +114,7 @@ TEST(Fresnel, DiffuseFresnelIdentityAndKnownValue) {
   // The hemispherical average of n = 1.5 is 0.0918 (e.g. d'Eon & Irving 2011's fit: 0.0919).
   EXPECT_NEAR(diffuse_fresnel(1.5), 0.0918, 5e-4);
   // Energy balance across the interface: 1 - Fdr(n) = n^2 (1 - Fdr(1/n)).
-  for (double n : {1.2, 1.5, 2.0})
-    EXPECT_NEAR(1 - diffuse_fresnel(n), n * n * (1 - diffuse_fresnel(1 / n)), 2e-4) << n;
+  for (double n : {1.2, 1.5, 2.0}) EXPECT_NEAR(1 - diffuse_fresnel(n), n * n * (1 - diffuse_fresnel(1 / n)), 2e-4) << n;
 }
 
 TEST(Ggx, DistributionAndVisibleNormalsNormalised) {
@@ -191,11 +190,16 @@ TEST(BsdfFurnace, LosslessModelsConserveEnergy) {
 }
 
 TEST(BsdfFurnace, RoughAndAbsorbingModelsLoseEnergyOnly) {
-  const std::vector<BsdfParams> models = {conductor(0.3f),          conductor(0.0f, "Cu"),
-                                          dielectric(0.3f),         dielectric(0.1f, 1.33f),
-                                          coated(0.1f, Rgb(1.0f)),  coated(0.3f, Rgb(0.6f, 0.3f, 0.1f)),
-                                          gltf(0.25f, 1.0f, 0.0f, Rgb(1.0f)), gltf(0.25f, 0.0f, 0.0f, Rgb(1.0f)),
-                                          gltf(0.1f, 0.0f, 1.0f, Rgb(1.0f)),  gltf(0.0f, 0.0f, 0.5f, Rgb(1.0f))};
+  const std::vector<BsdfParams> models = {conductor(0.3f),
+                                          conductor(0.0f, "Cu"),
+                                          dielectric(0.3f),
+                                          dielectric(0.1f, 1.33f),
+                                          coated(0.1f, Rgb(1.0f)),
+                                          coated(0.3f, Rgb(0.6f, 0.3f, 0.1f)),
+                                          gltf(0.25f, 1.0f, 0.0f, Rgb(1.0f)),
+                                          gltf(0.25f, 0.0f, 0.0f, Rgb(1.0f)),
+                                          gltf(0.1f, 0.0f, 1.0f, Rgb(1.0f)),
+                                          gltf(0.0f, 0.0f, 0.5f, Rgb(1.0f))};
   for (size_t m = 0; m < models.size(); ++m)
     for (bool front : {true, false})
       for (double angle : {0.0, 45.0, 80.0}) {
@@ -323,12 +327,12 @@ TEST(BsdfChi2, SamplingMatchesDensity) {
   for (size_t m = 0; m < models.size(); ++m)
     for (bool front : {true, false})
       for (double angle : {20.0, 55.0}) {  // (70 degrees: the quadrature misses the sharp edge of
-                                            // the 1.33 refraction lobe, measured: expected counts
-                                            // converge to the observed ones as bins are refined)
+                                           // the 1.33 refraction lobe, measured: expected counts
+                                           // converge to the observed ones as bins are refined)
         if (!front && models[m].type != BsdfType::dielectric) continue;
         const Chi2 r = chi2_test(models[m], front, at_angle(angle), 100 * m + uint64_t(angle));
-        EXPECT_GT(r.p_value, alpha) << bsdf_type_name(models[m].type) << " #" << m << " front " << front
-                                    << " angle " << angle << ": chi2 " << r.chi2 << " dof " << r.dof;
+        EXPECT_GT(r.p_value, alpha) << bsdf_type_name(models[m].type) << " #" << m << " front " << front << " angle "
+                                    << angle << ": chi2 " << r.chi2 << " dof " << r.dof;
         EXPECT_GT(r.dof, 5) << "#" << m;
       }
 }
@@ -477,8 +481,8 @@ TEST(PhongFit, SolverFollowsTheExactAlbedoAtEveryIncidence) {
       const float exact = luminance(reflection_albedo(p, c, 32));
       const float phong = luminance(m.kd + m.ks * table.g(c));
       // Within the table's interpolation error.
-      EXPECT_NEAR(luminance(brdfs.rho(0, c)), exact, 0.01f + fit.table_error) << bsdf_type_name(p.type) << " cos " << c
-                                                                              << " (Phong alone " << phong << ")";
+      EXPECT_NEAR(luminance(brdfs.rho(0, c)), exact, 0.01f + fit.table_error)
+          << bsdf_type_name(p.type) << " cos " << c << " (Phong alone " << phong << ")";
     }
     for (float c : {0.15f, 0.6f}) {
       const Vec3 wi{std::sqrt(1 - c * c), 0.0f, c};
@@ -488,8 +492,8 @@ TEST(PhongFit, SolverFollowsTheExactAlbedoAtEveryIncidence) {
       for (int i = 0; i < n; ++i) {  // lobe samples around the mirror direction, plus cosine samples
         const bool lobe = (i & 1) == 0;
         const float u1 = rng.uniform(), u2 = rng.uniform();
-        const Vec3 w = lobe ? sample_phong_lobe(m.exponent, Vec3{-wi.x, -wi.y, wi.z}, u1, u2)
-                            : sample_cosine_hemisphere(u1, u2);
+        const Vec3 w =
+            lobe ? sample_phong_lobe(m.exponent, Vec3{-wi.x, -wi.y, wi.z}, u1, u2) : sample_cosine_hemisphere(u1, u2);
         if (w.z <= 0) continue;
         const double pdf = 0.5 * phong_lobe_pdf_w(m.exponent, Vec3{-wi.x, -wi.y, wi.z}, w) + 0.5 * w.z * kInvPi;
         const double d = luminance(brdfs.delta_f(0, wi, w)) * w.z / pdf;

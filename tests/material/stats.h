@@ -47,21 +47,19 @@ inline double sidak(double alpha, int tests) { return 1.0 - std::pow(1.0 - alpha
 // piece (an integrand evaluated in float has a noise floor below which refining never converges),
 // Lyness' criterion, depth limited.
 template <class F>
-double simpson_step(F& f, double a, double b, double fa, double fm, double fb, double whole, double tol,
-                    double rel, int depth) {
+double simpson_step(F& f, double a, double b, double fa, double fm, double fb, double whole, double tol, double rel,
+                    int depth) {
   double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
   double flm = f(lm), frm = f(rm);
   double left = (m - a) / 6 * (fa + 4 * flm + fm), right = (b - m) / 6 * (fm + 4 * frm + fb);
   double diff = left + right - whole;
-  if (depth <= 0 || std::abs(diff) <= 15 * std::max(tol, rel * std::abs(left + right)))
-    return left + right + diff / 15;
+  if (depth <= 0 || std::abs(diff) <= 15 * std::max(tol, rel * std::abs(left + right))) return left + right + diff / 15;
   return simpson_step(f, a, m, fa, flm, fm, left, 0.5 * tol, rel, depth - 1) +
          simpson_step(f, m, b, fm, frm, fb, right, 0.5 * tol, rel, depth - 1);
 }
 // Starts from `pieces` equal pieces so that a narrow peak cannot hide between the first nodes.
 template <class F>
-double adaptive_simpson(F f, double a, double b, double tol, double rel = 1e-5, int pieces = 4,
-                        int depth = 16) {
+double adaptive_simpson(F f, double a, double b, double tol, double rel = 1e-5, int pieces = 4, int depth = 16) {
   double sum = 0, h = (b - a) / pieces;
   for (int i = 0; i < pieces; ++i) {
     double lo = a + i * h, hi = lo + h, mid = lo + 0.5 * h;
@@ -75,7 +73,11 @@ double adaptive_simpson(F f, double a, double b, double tol, double rel = 1e-5, 
 struct MeanError {
   double sum = 0, sum2 = 0;
   long n = 0;
-  void add(double x) { sum += x; sum2 += x * x; ++n; }
+  void add(double x) {
+    sum += x;
+    sum2 += x * x;
+    ++n;
+  }
   double mean() const { return sum / n; }
   double standard_error() const {
     double m = mean();

@@ -38,8 +38,8 @@ TEST(Distribution1D, SampleIsTheIntervalHoldingU) {
       w[rng.uniform_int(static_cast<uint32_t>(n))] = 1.0;  // at least one item carries weight
       Distribution1D d(w);
       std::vector<double> us = {0.0, std::nextafter(1.0, 0.0), 0.5};
-      for (size_t i = 0; i < n; ++i) us.push_back(d.cdf(i));  // exactly on interval starts
-      for (int k = 0; k < 8192; ++k) us.push_back(k / 8192.0);   // exactly on the guide table's k/G
+      for (size_t i = 0; i < n; ++i) us.push_back(d.cdf(i));    // exactly on interval starts
+      for (int k = 0; k < 8192; ++k) us.push_back(k / 8192.0);  // exactly on the guide table's k/G
       for (int k = 0; k < 20000; ++k) us.push_back(rng.uniform_double());
       for (double u : us) {
         double r = -1;

@@ -48,7 +48,8 @@ void expect_uniform_over_shifts(uint64_t index) {
   constexpr int kTrials = 64'000;
   std::vector<int> counts(static_cast<size_t>(bins), 0);
   Rng rng(5, static_cast<uint64_t>(D) * 1000 + index);
-  for (int t = 0; t < kTrials; ++t) ++counts[static_cast<size_t>(cell_of<D>(Kronecker<D>::point(index, random_shift<D>(rng)), kCells))];
+  for (int t = 0; t < kTrials; ++t)
+    ++counts[static_cast<size_t>(cell_of<D>(Kronecker<D>::point(index, random_shift<D>(rng)), kCells))];
   const double p = test::chi2_p_value(chi2_of<D>(counts, double(kTrials) / bins), bins - 1);
   SCOPED_TRACE(testing::Message() << "D = " << D << ", index " << index);
   EXPECT_GT(p, test::sidak(0.01, 12));
@@ -75,7 +76,8 @@ void expect_stratified(int cells_per_axis) {
   for (int t = 0; t < 20; ++t) {
     const auto shift = random_shift<D>(rng);
     std::vector<int> counts(static_cast<size_t>(bins), 0);
-    for (int i = 0; i < n; ++i) ++counts[static_cast<size_t>(cell_of<D>(Kronecker<D>::point(i, shift), cells_per_axis))];
+    for (int i = 0; i < n; ++i)
+      ++counts[static_cast<size_t>(cell_of<D>(Kronecker<D>::point(i, shift), cells_per_axis))];
     worst = std::max(worst, chi2_of<D>(counts, 4.0));
   }
   SCOPED_TRACE(testing::Message() << "D = " << D);

@@ -26,7 +26,8 @@ TEST(Sobol, ScrambledPrefixesFillEveryElementaryInterval) {
           std::vector<int> hits(n, 0);
           for (uint32_t i = start; i < start + n; ++i) {
             const auto p = owen_sobol_2d(i, seeds);
-            const auto cx = static_cast<uint32_t>(p[0] * float(1u << a)), cy = static_cast<uint32_t>(p[1] * float(1u << b));
+            const auto cx = static_cast<uint32_t>(p[0] * float(1u << a)),
+                       cy = static_cast<uint32_t>(p[1] * float(1u << b));
             ++hits[(cy << a) | cx];
           }
           for (int h : hits) ASSERT_EQ(h, 1) << "k " << k << " a " << a << " start " << start;
@@ -82,7 +83,8 @@ TEST(Sobol, DirectionNumbersAreJoeKuos) {
     EXPECT_EQ(sobol_bits(1, j), 0x80000000u) << "dimension " << j;
   }
   // Index 2: m_2 / 4 with m_2 = 3, 3, 3, 1, 1 for dimensions 1-5 (dimension 0: 1/4).
-  const uint32_t index2[kSobolDimensions] = {0x40000000u, 0xc0000000u, 0xc0000000u, 0xc0000000u, 0x40000000u, 0x40000000u};
+  const uint32_t index2[kSobolDimensions] = {0x40000000u, 0xc0000000u, 0xc0000000u,
+                                             0xc0000000u, 0x40000000u, 0x40000000u};
   for (int j = 0; j < kSobolDimensions; ++j) EXPECT_EQ(sobol_bits(2, j), index2[j]) << "dimension " << j;
 }
 
@@ -123,7 +125,8 @@ TEST(Sobol, ScrambledBlocksAreNetsInFourAndFiveDimensions) {
           for (int d = 0; d < dims; ++d) {
             const double x = owen_sobol_double(i, d, seeds[static_cast<size_t>(d)]);
             ASSERT_TRUE(x >= 0 && x < 1);
-            cell = (cell << a[static_cast<size_t>(d)]) | static_cast<uint32_t>(x * double(1u << a[static_cast<size_t>(d)]));
+            cell = (cell << a[static_cast<size_t>(d)]) |
+                   static_cast<uint32_t>(x * double(1u << a[static_cast<size_t>(d)]));
           }
           ++hits[cell];
         }
@@ -167,7 +170,7 @@ TEST(Sobol, DoubleCoordinatesAreUniformInEveryDimension) {
       double chi2 = 0;
       const double e = double(kTrials) / kBins;
       for (int c : bins) chi2 += (c - e) * (c - e) / e;
-      EXPECT_LT(chi2, 37.7) << "dimension " << d << " index " << index;  // p = 0.001 for 15 dof
+      EXPECT_LT(chi2, 37.7) << "dimension " << d << " index " << index;                   // p = 0.001 for 15 dof
       EXPECT_NEAR(low / kTrials, 0.5, 0.012) << "dimension " << d << " index " << index;  // sd 0.002
     }
 }

@@ -68,8 +68,8 @@ TEST(WeightDistribution, TreeFormIsTheTreeAndSwitchesRebuildIt) {
   ref.rebuild();
 
   Dist d;
-  fill_flat(d, w);                  // flat first
-  auto& tree = d.begin_tree();      // then the tree: new, to be filled from every item
+  fill_flat(d, w);              // flat first
+  auto& tree = d.begin_tree();  // then the tree: new, to be filled from every item
   EXPECT_TRUE(d.tree_is_new());
   tree.reset(n);
   for (size_t i = 0; i < n; ++i) tree.set_columns(i, {static_cast<float>(w[i]), 0.0f, 0.0f});

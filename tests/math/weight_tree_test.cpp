@@ -171,7 +171,8 @@ TEST(WeightTree, UpdatesLeaveTheTreeAFreshBuildGives) {
   for (int round = 0; round < 2000; ++round) {
     const size_t i = static_cast<size_t>(rng.uniform_double() * 500);
     const bool empty = rng.uniform() < 0.4;
-    t.update(i, empty ? Tree::Columns{0, 0, 0} : Tree::Columns{rng.uniform(), rng.uniform() * 1e3f, rng.uniform() * 1e-3f});
+    t.update(
+        i, empty ? Tree::Columns{0, 0, 0} : Tree::Columns{rng.uniform(), rng.uniform() * 1e3f, rng.uniform() * 1e-3f});
   }
   t.refresh();
   Tree fresh;

@@ -179,10 +179,19 @@ TEST(EmbreeCaster, OccludedManyMatchesOccluded) {
     Hit hb;
     ASSERT_TRUE(brute->intersect(ray, hb));
     switch (i % 4) {
-      case 0: ray.tfar = hb.t * 0.95f * rng.uniform(); break;           // short of the hit: free
-      case 1: ray.tfar = hb.t * (1.05f + rng.uniform()); break;         // past it: blocked
-      case 2: ray.skip = hb.prim; ray.tfar = hb.t * 1.05f; break;       // the hit skipped
-      default: ray.org = ray.org + ray.dir * 100.0f; break;             // outside: mostly misses
+      case 0:
+        ray.tfar = hb.t * 0.95f * rng.uniform();
+        break;  // short of the hit: free
+      case 1:
+        ray.tfar = hb.t * (1.05f + rng.uniform());
+        break;  // past it: blocked
+      case 2:
+        ray.skip = hb.prim;
+        ray.tfar = hb.t * 1.05f;
+        break;  // the hit skipped
+      default:
+        ray.org = ray.org + ray.dir * 100.0f;
+        break;  // outside: mostly misses
     }
     rays.push_back(ray);
   }
@@ -232,10 +241,10 @@ TEST(EmbreeCaster, NonFiniteRaysMissWithoutAborting) {
   TriangleMesh mesh = test::random_mesh(10, 3);
   auto embree = make_embree_caster(mesh);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-  std::vector<Ray> bad = {
-      Ray{{nan, 0, 0}, {0, 0, 1}},       Ray{{0, 0, 0}, {0, nan, 1}},  Ray{{inf, 0, 0}, {0, 0, 1}},
-      Ray{{0, 0, 0}, {0, 0, -inf}},      Ray{{0, 0, 0}, {0, 0, 0}},    Ray{{0, 0, 0}, {1, 0, 0}, nan},
-      Ray{{0, 0, 0}, {1, 0, 0}, 0, nan}, Ray{{1e30f, 0, 0}, {1, 0, 0}}};
+  std::vector<Ray> bad = {Ray{{nan, 0, 0}, {0, 0, 1}},       Ray{{0, 0, 0}, {0, nan, 1}},
+                          Ray{{inf, 0, 0}, {0, 0, 1}},       Ray{{0, 0, 0}, {0, 0, -inf}},
+                          Ray{{0, 0, 0}, {0, 0, 0}},         Ray{{0, 0, 0}, {1, 0, 0}, nan},
+                          Ray{{0, 0, 0}, {1, 0, 0}, 0, nan}, Ray{{1e30f, 0, 0}, {1, 0, 0}}};
   for (const Ray& ray : bad) {
     Hit hit;
     [[maybe_unused]] bool got = true, blocked = true;

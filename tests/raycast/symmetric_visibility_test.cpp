@@ -65,7 +65,8 @@ TEST(SymmetricVisibility, TheReverseRayFindsTheSource) {
       const Counts c = reverse_ray_check(scale, offset, false);
       EXPECT_GT(c.hits, c.rays / 4);
       EXPECT_EQ(c.self, 0) << "scale " << scale;
-      ::testing::Test::RecordProperty("asym_" + std::to_string(scale) + "_" + std::to_string(offset.x), std::to_string(c.asymmetric) + "/" + std::to_string(c.hits));
+      ::testing::Test::RecordProperty("asym_" + std::to_string(scale) + "_" + std::to_string(offset.x),
+                                      std::to_string(c.asymmetric) + "/" + std::to_string(c.hits));
       EXPECT_LE(c.asymmetric, c.hits / 2000) << "scale " << scale << ": " << c.asymmetric << " of " << c.hits;
     }
   }

@@ -23,12 +23,18 @@ inline void contact_quad(TriangleMesh& mesh, Vec3 p0, Vec3 p1, Vec3 p2, Vec3 p3,
 // for the back, ...) are left out.
 inline void contact_box(TriangleMesh& mesh, Vec3 lo, Vec3 hi, uint32_t mat, const std::string& skip = "") {
   auto want = [&](const char* f) { return skip.find(f) == std::string::npos; };
-  if (want("-y")) contact_quad(mesh, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, lo.y, hi.z}, {lo.x, lo.y, hi.z}, mat, {0, -1, 0});
-  if (want("+y")) contact_quad(mesh, {lo.x, hi.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}, mat, {0, 1, 0});
-  if (want("-x")) contact_quad(mesh, {lo.x, lo.y, lo.z}, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z}, {lo.x, lo.y, hi.z}, mat, {-1, 0, 0});
-  if (want("+x")) contact_quad(mesh, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {hi.x, lo.y, hi.z}, mat, {1, 0, 0});
-  if (want("-z")) contact_quad(mesh, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z}, mat, {0, 0, -1});
-  if (want("+z")) contact_quad(mesh, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}, mat, {0, 0, 1});
+  if (want("-y"))
+    contact_quad(mesh, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, lo.y, hi.z}, {lo.x, lo.y, hi.z}, mat, {0, -1, 0});
+  if (want("+y"))
+    contact_quad(mesh, {lo.x, hi.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}, mat, {0, 1, 0});
+  if (want("-x"))
+    contact_quad(mesh, {lo.x, lo.y, lo.z}, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z}, {lo.x, lo.y, hi.z}, mat, {-1, 0, 0});
+  if (want("+x"))
+    contact_quad(mesh, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {hi.x, lo.y, hi.z}, mat, {1, 0, 0});
+  if (want("-z"))
+    contact_quad(mesh, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z}, mat, {0, 0, -1});
+  if (want("+z"))
+    contact_quad(mesh, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}, mat, {0, 0, 1});
 }
 
 // A closed room [-1,1] x [0,2] x [-1,1] of single-quad faces (fronts inward), a 0.5 x 0.5 light
@@ -52,12 +58,12 @@ inline Scene contact_room() {
   panel.kd = Rgb{0.75f};
   s.materials = {room, light, a, b, panel};
   TriangleMesh& m = s.mesh;
-  contact_quad(m, {-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}, 0, {0, 1, 0});     // floor
-  contact_quad(m, {-1, 2, -1}, {1, 2, -1}, {1, 2, 1}, {-1, 2, 1}, 0, {0, -1, 0});    // ceiling
-  contact_quad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}, 0, {0, 0, 1});   // back
-  contact_quad(m, {-1, 0, 1}, {1, 0, 1}, {1, 2, 1}, {-1, 2, 1}, 0, {0, 0, -1});      // front
-  contact_quad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}, 0, {1, 0, 0});   // left
-  contact_quad(m, {1, 0, -1}, {1, 2, -1}, {1, 2, 1}, {1, 0, 1}, 0, {-1, 0, 0});      // right
+  contact_quad(m, {-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}, 0, {0, 1, 0});    // floor
+  contact_quad(m, {-1, 2, -1}, {1, 2, -1}, {1, 2, 1}, {-1, 2, 1}, 0, {0, -1, 0});   // ceiling
+  contact_quad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}, 0, {0, 0, 1});  // back
+  contact_quad(m, {-1, 0, 1}, {1, 0, 1}, {1, 2, 1}, {-1, 2, 1}, 0, {0, 0, -1});     // front
+  contact_quad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}, 0, {1, 0, 0});  // left
+  contact_quad(m, {1, 0, -1}, {1, 2, -1}, {1, 2, 1}, {1, 0, 1}, 0, {-1, 0, 0});     // right
   const float yl = 2.0f - 1e-3f;
   contact_quad(m, {-0.25f, yl, -0.25f}, {0.25f, yl, -0.25f}, {0.25f, yl, 0.25f}, {-0.25f, yl, 0.25f}, 1, {0, -1, 0});
   contact_box(m, {-0.7f, 0, 0}, {-0.1f, 0.6f, 0.6f}, 2, "-y");

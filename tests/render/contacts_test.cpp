@@ -52,22 +52,30 @@ bool near_rect(float a, float b, float a0, float a1, float b0, float b1, float d
 
 std::vector<Group> contact_room_groups() {
   return {
-      {"floor around A", [](const World& w, size_t p, bool f) {
+      {"floor around A",
+       [](const World& w, size_t p, bool f) {
          const Vec3 c = centroid(w, p);
-         return f && w.material_id(p) == 0 && w.patch(p).normal.y > 0.9f && near_rect(c.x, c.z, -0.7f, -0.1f, 0, 0.6f, 0.25f);
+         return f && w.material_id(p) == 0 && w.patch(p).normal.y > 0.9f &&
+                near_rect(c.x, c.z, -0.7f, -0.1f, 0, 0.6f, 0.25f);
        }},
-      {"floor around B", [](const World& w, size_t p, bool f) {
+      {"floor around B",
+       [](const World& w, size_t p, bool f) {
          const Vec3 c = centroid(w, p);
-         return f && w.material_id(p) == 0 && w.patch(p).normal.y > 0.9f && near_rect(c.x, c.z, 0.1f, 0.7f, -1, -0.5f, 0.25f);
+         return f && w.material_id(p) == 0 && w.patch(p).normal.y > 0.9f &&
+                near_rect(c.x, c.z, 0.1f, 0.7f, -1, -0.5f, 0.25f);
        }},
-      {"wall around B", [](const World& w, size_t p, bool f) {
+      {"wall around B",
+       [](const World& w, size_t p, bool f) {
          const Vec3 c = centroid(w, p);
-         return f && w.material_id(p) == 0 && w.patch(p).normal.z > 0.9f && near_rect(c.x, c.y, 0.1f, 0.7f, 0, 0.7f, 0.25f);
+         return f && w.material_id(p) == 0 && w.patch(p).normal.z > 0.9f &&
+                near_rect(c.x, c.y, 0.1f, 0.7f, 0, 0.7f, 0.25f);
        }},
-      {"A lower sides", [](const World& w, size_t p, bool f) {
+      {"A lower sides",
+       [](const World& w, size_t p, bool f) {
          return f && w.material_id(p) == 2 && std::abs(w.patch(p).normal.y) < 0.1f && centroid(w, p).y < 0.25f;
        }},
-      {"B lower sides", [](const World& w, size_t p, bool f) {
+      {"B lower sides",
+       [](const World& w, size_t p, bool f) {
          return f && w.material_id(p) == 3 && std::abs(w.patch(p).normal.y) < 0.1f && centroid(w, p).y < 0.25f;
        }},
       {"panel", [](const World& w, size_t p, bool) { return w.material_id(p) == 4; }},
@@ -180,7 +188,8 @@ TEST_P(ContactRoomBurial, BuriedWhereObjectsRestAndNowhereElse) {
   EXPECT_NEAR(buried_area(w, back_wall, true), ContactRoom::kBWall, cell_tol * ContactRoom::kBWall);
   for (size_t p = 0; p < w.patch_count(); ++p) {
     const uint32_t m = w.material_id(p);
-    const float front = w.open_area().fraction(side_index(p, true)), back = w.open_area().fraction(side_index(p, false));
+    const float front = w.open_area().fraction(side_index(p, true)),
+                back = w.open_area().fraction(side_index(p, false));
     if (m == 3) {
       // (a cell in a corner where B meets the wall and the floor may stay open: coincident faces)
       EXPECT_LT(back, 0.01f) << "the inside of the closed box B is buried, patch " << p;
@@ -224,7 +233,8 @@ TEST(OpenArea, NothingIsBuriedInAFurnaceOrWhenDisabled) {
     Scene sc = make_builtin_scene(name);
     for (Material& m : sc.materials) m.Le = Rgb{1.0f};
     const World w(std::move(sc));
-    for (size_t s = 0; s < 2 * w.patch_count(); ++s) ASSERT_EQ(w.open_area().fraction(s), 1.0f) << name << " side " << s;
+    for (size_t s = 0; s < 2 * w.patch_count(); ++s)
+      ASSERT_EQ(w.open_area().fraction(s), 1.0f) << name << " side " << s;
   }
   const World off = contact_world(false);
   for (size_t s = 0; s < 2 * off.patch_count(); ++s) ASSERT_EQ(off.open_area().fraction(s), 1.0f);
@@ -290,13 +300,16 @@ std::vector<Group> mcguire_groups(const Scene& scene) {
   };
   const uint32_t floor = mat("floor"), short_box = mat("shortBox"), tall_box = mat("tallBox");
   return {
-      {"floor around the boxes", [floor](const World& w, size_t p, bool f) {
+      {"floor around the boxes",
+       [floor](const World& w, size_t p, bool f) {
          const Vec3 c = centroid(w, p);
          // As loaded the floor is two triangles: all of it.
-         return f && w.material_id(p) == floor && (w.patch_count() < 100 ||
-                near_rect(c.x, c.z, -0.05f, 0.70f, 0.0f, 0.75f, 0.15f) || near_rect(c.x, c.z, -0.71f, 0.04f, -0.67f, 0.09f, 0.15f));
+         return f && w.material_id(p) == floor &&
+                (w.patch_count() < 100 || near_rect(c.x, c.z, -0.05f, 0.70f, 0.0f, 0.75f, 0.15f) ||
+                 near_rect(c.x, c.z, -0.71f, 0.04f, -0.67f, 0.09f, 0.15f));
        }},
-      {"box sides near the floor", [short_box, tall_box](const World& w, size_t p, bool f) {
+      {"box sides near the floor",
+       [short_box, tall_box](const World& w, size_t p, bool f) {
          return f && (w.material_id(p) == short_box || w.material_id(p) == tall_box) &&
                 std::abs(w.patch(p).normal.y) < 0.1f && centroid(w, p).y < 0.25f;
        }},
@@ -318,7 +331,8 @@ TEST(McGuireContacts, FloorAndBoxBasesAgreeWithThePathTracerAndBoxInsidesStayDar
     expect_close(groups, r, 0.05, patches == 0 ? "as loaded" : "1500 patches");
     const auto r0 = compare_groups(without, with, groups, patches == 0 ? 1'000'000 : 1'500'000);
     for (size_t g = 0; g < groups.size(); ++g)
-      std::printf("without contacts: %-26s solver %.4f  %+.1f%%\n", groups[g].name, r0[g].solver, 100 * r0[g].relative());
+      std::printf("without contacts: %-26s solver %.4f  %+.1f%%\n", groups[g].name, r0[g].solver,
+                  100 * r0[g].relative());
     EXPECT_LT(r0[0].relative(), -0.05) << "without contacts the floor should be dark (" << patches << " patches)";
 
     // The insides of the boxes receive nothing in the path tracer; the leak gave them light.
@@ -423,7 +437,8 @@ TEST(ContactRoomImage, PixelsAroundTheContactsAgreeWithThePathTracer) {
         const Vec3 q = w.patch(hit.prim).point(hit.b1, hit.b2);
         const bool floor = w.material_id(hit.prim) == 0 && q.y < 1e-3f;
         const bool wall = w.material_id(hit.prim) == 0 && q.z < -1 + 1e-3f;
-        const bool near = (floor && (near_rect(q.x, q.z, -0.7f, -0.1f, 0, 0.6f, 0.3f) || near_rect(q.x, q.z, 0.1f, 0.7f, -1, -0.5f, 0.3f))) ||
+        const bool near = (floor && (near_rect(q.x, q.z, -0.7f, -0.1f, 0, 0.6f, 0.3f) ||
+                                     near_rect(q.x, q.z, 0.1f, 0.7f, -1, -0.5f, 0.3f))) ||
                           (wall && near_rect(q.x, q.y, 0.1f, 0.7f, 0, 0.7f, 0.3f));
         if (!near) continue;
         sum += luminance(im.at(x, y));

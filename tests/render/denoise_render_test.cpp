@@ -110,9 +110,10 @@ TEST(DenoiseRender, CornellGatherNearerTheReferenceWithoutBlurringEdges) {
   for (size_t i = 0; i < lit.size(); ++i) lit[i] = max_component(emission.pixels[i]) <= 0;
   const Errors e_noisy = errors(noisy, ref, edge, lit), e_den = errors(den.image, ref, edge, lit),
                e_blur = errors(blur.image, ref, edge, lit);
-  std::printf("cornell %dx%d, 4 spp vs 128 spp: relMSE noisy %.5f (edges %.5f), denoised %.5f (edges %.5f), "
-              "blind blur %.5f (edges %.5f)\n",
-              kSize, kSize, e_noisy.all, e_noisy.edges, e_den.all, e_den.edges, e_blur.all, e_blur.edges);
+  std::printf(
+      "cornell %dx%d, 4 spp vs 128 spp: relMSE noisy %.5f (edges %.5f), denoised %.5f (edges %.5f), "
+      "blind blur %.5f (edges %.5f)\n",
+      kSize, kSize, e_noisy.all, e_noisy.edges, e_den.all, e_den.edges, e_blur.all, e_blur.edges);
   // The light is kept: the lamp seen directly (half of the image's light) is left as it is, the
   // rest filtered without leaking it (unkept, the lamp's pixels lost 7% at 48x48). What is still
   // lost (~2% here, 1% at 128x128) is part of the fireflies' light (gather rays that found the

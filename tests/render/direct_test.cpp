@@ -16,8 +16,8 @@ struct Stats {
   double mean[3] = {0, 0, 0}, se[3] = {0, 0, 0};
 };
 
-Stats run(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo,
-          DirectStrategy strategy, int n, uint64_t seed) {
+Stats run(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo, DirectStrategy strategy,
+          int n, uint64_t seed) {
   Rng rng(seed, 7);
   double s[3] = {0, 0, 0}, q[3] = {0, 0, 0};
   for (int i = 0; i < n; ++i) {

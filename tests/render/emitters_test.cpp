@@ -16,12 +16,12 @@ namespace {
 Scene two_lights_scene() {
   Scene s;
   s.name = "two_lights";
-  Material dim = test::diffuse(Rgb{0.0f}, Rgb{1.0f, 0.0f, 0.0f});  // Lum = 0.2126
+  Material dim = test::diffuse(Rgb{0.0f}, Rgb{1.0f, 0.0f, 0.0f});     // Lum = 0.2126
   Material bright = test::diffuse(Rgb{0.0f}, Rgb{0.0f, 3.0f, 0.0f});  // Lum = 2.1456
   bright.two_sided_emission = true;
   s.materials = {test::diffuse(Rgb{0.5f}), dim, bright};
-  test::add_quad(s.mesh, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 0);    // not emitting
-  test::add_quad(s.mesh, {0, 0, 1}, {2, 0, 1}, {2, 1, 1}, {0, 1, 1}, 1);    // area 2, front only
+  test::add_quad(s.mesh, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 0);        // not emitting
+  test::add_quad(s.mesh, {0, 0, 1}, {2, 0, 1}, {2, 1, 1}, {0, 1, 1}, 1);        // area 2, front only
   test::add_quad(s.mesh, {0, 0, 2}, {1, 0, 2}, {1, 0.5f, 2}, {0, 0.5f, 2}, 2);  // area 0.5, both
   return s;
 }

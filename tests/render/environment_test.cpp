@@ -176,8 +176,8 @@ TEST(EnvironmentLight, SunThroughAWindowAgreesWithThePathTracer) {
     const test::BlockComparison c = test::compare_blocks(run.image, ref, 12, 0.08);
     const int failed = c.failed, blocks = c.blocks;
     const double pt_mean = c.path_mean, ip_mean = c.image_mean, sigma = c.path_sigma;
-    std::printf("%s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", to_string(method),
-                ip_mean / pt_mean, sigma / pt_mean, failed, blocks);
+    std::printf("%s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", to_string(method), ip_mean / pt_mean,
+                sigma / pt_mean, failed, blocks);
     EXPECT_EQ(failed, 0) << to_string(method);
     EXPECT_LT(std::abs(ip_mean - pt_mean), 0.04 * pt_mean + 4 * sigma) << to_string(method);
   }

@@ -210,17 +210,15 @@ TEST(Film, AdaptivePassesGoWhereTheNoiseIs) {
   o.passes = 20;
   o.target_noise = 0.05;
   o.adaptive = true;
-  const FilmResult r = render_film(64, 16, o, [](float px, float, Rng& rng) {
-    return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()};
-  });
+  const FilmResult r =
+      render_film(64, 16, o, [](float px, float, Rng& rng) { return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()}; });
   EXPECT_EQ(r.samples, 2LL * 256 * 8 + 2LL * 256 * 80);
   EXPECT_EQ(r.active_tiles, 2);
   EXPECT_EQ(r.image.at(5, 5), Rgb{1.0f});
   // Without adaptive every tile gets every pass (until the whole image's noise is below 0.05).
   o.adaptive = false;
-  const FilmResult all = render_film(64, 16, o, [](float px, float, Rng& rng) {
-    return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()};
-  });
+  const FilmResult all =
+      render_film(64, 16, o, [](float px, float, Rng& rng) { return px < 32 ? Rgb{1.0f} : Rgb{2.0f * rng.uniform()}; });
   EXPECT_EQ(all.samples, 4LL * 256 * 4 * all.passes);
   EXPECT_EQ(all.active_tiles, -1);
 }
@@ -228,9 +226,7 @@ TEST(Film, AdaptivePassesGoWhereTheNoiseIs) {
 TEST(Film, NonFiniteSamplesCountAsZero) {
   FilmOptions o;
   o.spp = 2;
-  const FilmResult r = render_film(2, 2, o, [](float px, float, Rng&) {
-    return px < 1 ? Rgb{NAN} : Rgb{1.0f};
-  });
+  const FilmResult r = render_film(2, 2, o, [](float px, float, Rng&) { return px < 1 ? Rgb{NAN} : Rgb{1.0f}; });
   EXPECT_EQ(r.image.at(0, 0), Rgb{0.0f});
   EXPECT_EQ(r.image.at(1, 0), Rgb{1.0f});
 }

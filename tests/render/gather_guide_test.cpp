@@ -127,9 +127,11 @@ struct Solved {
   PathTracer tracer;
   Camera camera;
   explicit Solved(long long rays)
-      : world(make_builtin_scene("cornell"), options()), state(solve(world, solver(rays))),
+      : world(make_builtin_scene("cornell"), options()),
+        state(solve(world, solver(rays))),
         gather(world, state, build_smooth_vertices(world.mesh(), kDefaultCreaseAngleDeg)),
-        tracer(world, PathTracerOptions{}), camera(test::with_size(world.scene().camera, 64, 64)) {}
+        tracer(world, PathTracerOptions{}),
+        camera(test::with_size(world.scene().camera, 64, 64)) {}
   static WorldOptions options() {
     WorldOptions wo;
     wo.tessellation.target_patches = 1500;
@@ -171,8 +173,9 @@ TEST(GatherGuide, GuidedGatherKeepsTheMean) {
       const Moments plain =
           stop ? moments(kSamples, [&] { return gather_reflected_radiance(s.tracer, stop, x, wo, 4, rng_a); })
                : moments(kSamples, [&] { return s.tracer.outgoing_radiance(x, wo, rng_a, false); });
-      const Moments guided = moments(
-          kSamples, [&] { return gather_reflected_radiance(s.tracer, stop, x, wo, 4, rng_b, nullptr, nullptr, &guide); });
+      const Moments guided = moments(kSamples, [&] {
+        return gather_reflected_radiance(s.tracer, stop, x, wo, 4, rng_b, nullptr, nullptr, &guide);
+      });
       const double sigma = std::sqrt(plain.var / kSamples + guided.var / kSamples);
       std::printf("point (%.2f, %.2f) %s: unguided %.5f (var %.3g), guided %.5f (var %.3g), %.2f sigma\n", p[0], p[1],
                   stop ? "gather" : "path  ", plain.mean, plain.var, guided.mean, guided.var,

@@ -107,13 +107,15 @@ TEST(GatherRays, StratifiedRaysKeepThePathTracersMean) {
       Rng rng(12, static_cast<uint64_t>(n));
       const Moments g = moments(kSamples, [&] { return gather_reflected_radiance(tracer, nullptr, x, wo, n, rng); });
       const double sigma = std::sqrt(pt.var / kSamples + g.var / kSamples);
-      std::printf("point (%.2f, %.2f) n=%d: gather %.5f (var %.3g), path %.5f (var %.3g), %.2f sigma\n", p[0], p[1],
-                  n, g.mean, g.var, pt.mean, pt.var, (g.mean - pt.mean) / sigma);
+      std::printf("point (%.2f, %.2f) n=%d: gather %.5f (var %.3g), path %.5f (var %.3g), %.2f sigma\n", p[0], p[1], n,
+                  g.mean, g.var, pt.mean, pt.var, (g.mean - pt.mean) / sigma);
       EXPECT_GT(pt.mean, 0.0);
       EXPECT_LT(std::abs(g.mean - pt.mean), 4 * sigma);
       // More BRDF samples must never make it noisier (the emitter sample keeps its weight).
-      if (n == 1) var_one = g.var;
-      else EXPECT_LT(g.var, var_one);
+      if (n == 1)
+        var_one = g.var;
+      else
+        EXPECT_LT(g.var, var_one);
     }
   }
 }
@@ -134,8 +136,8 @@ TEST(GatherRays, MoreRaysLowerTheVariancePerCameraSample) {
   Rng rng1(13, 1), rng4(13, 4);
   const Moments one = moments(kSamples, [&] { return gather_reflected_radiance(tracer, &gather, x, wo, 1, rng1); });
   const Moments four = moments(kSamples, [&] { return gather_reflected_radiance(tracer, &gather, x, wo, 4, rng4); });
-  std::printf("variance per camera sample: 1 ray %.4g, 4 stratified rays %.4g (means %.5f, %.5f)\n", one.var,
-              four.var, one.mean, four.mean);
+  std::printf("variance per camera sample: 1 ray %.4g, 4 stratified rays %.4g (means %.5f, %.5f)\n", one.var, four.var,
+              one.mean, four.mean);
   EXPECT_LT(std::abs(four.mean - one.mean), 4 * std::sqrt(one.var / kSamples + four.var / kSamples));
   // Four independent rays would give 1/4 of the gather's share; the emitter sample's share stays.
   EXPECT_LT(four.var, 0.5 * one.var);

@@ -95,19 +95,19 @@ GatherComparison compare_gather(const World& world, long long rays, int gather_s
       if (pt > 0) rel_sigmas.push_back(sigma / pt);
       if (std::abs(m - pt) > tol) {
         ++c.failed;
-        ADD_FAILURE() << world.scene().name << " block (" << bx << "," << by << "): gather " << m
-                      << " path tracer " << pt << " sigma " << sigma;
+        ADD_FAILURE() << world.scene().name << " block (" << bx << "," << by << "): gather " << m << " path tracer "
+                      << pt << " sigma " << sigma;
       }
       const double sigma_s = std::sqrt(var_pt + spread_s / kSeeds);
       if (std::abs(ms - pt) > 4 * sigma_s + 0.03 * pt) ++c.failed_smooth;
     }
   std::sort(rel_sigmas.begin(), rel_sigmas.end());
   c.median_rel_sigma = rel_sigmas.empty() ? 0.0 : rel_sigmas[rel_sigmas.size() / 2];
-  std::printf("%s: %d blocks, %d failed (smooth mode: %d); median sigma %.4f of the block; mean PT %.5f gather "
-              "%.5f (%+.2f%%) smooth %.5f (%+.2f%%)\n",
-              world.scene().name.c_str(), c.blocks, c.failed, c.failed_smooth, c.median_rel_sigma, c.mean_pt,
-              c.mean_gather, 100 * (c.mean_gather / c.mean_pt - 1), c.mean_smooth,
-              100 * (c.mean_smooth / c.mean_pt - 1));
+  std::printf(
+      "%s: %d blocks, %d failed (smooth mode: %d); median sigma %.4f of the block; mean PT %.5f gather "
+      "%.5f (%+.2f%%) smooth %.5f (%+.2f%%)\n",
+      world.scene().name.c_str(), c.blocks, c.failed, c.failed_smooth, c.median_rel_sigma, c.mean_pt, c.mean_gather,
+      100 * (c.mean_gather / c.mean_pt - 1), c.mean_smooth, 100 * (c.mean_smooth / c.mean_pt - 1));
   return c;
 }
 

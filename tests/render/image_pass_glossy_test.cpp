@@ -51,7 +51,8 @@ void set_floor_representative(RadianceState& state, const World& world, Vec3 w_w
 // shape_2) / 16 (n_k the slots holding iteration k) evaluated toward the eye of that pixel: the
 // pixel's 16 camera samples take the 16 slots once each. Checked against the average over a
 // 12x12 grid of eye rays in the pixel (the difference is the integration error of a smooth lobe
-// over 16 samples that each take one slot's shape, measured 1.2% of the peak). The term varies across a patch; the per-patch variant does not.
+// over 16 samples that each take one slot's shape, measured 1.2% of the peak). The term varies across a patch; the
+// per-patch variant does not.
 TEST(ImagePassGlossy, EvaluatesTheSnapshotsPerPixel) {
   const World world = glossy_floor_world();
   const Camera cam = floor_camera(32, 24);
@@ -127,8 +128,9 @@ TEST(ImagePassGlossy, EvaluatesTheSnapshotsPerPixel) {
           }
           patch = hit.prim;
           const size_t s = side_index(hit.prim, hit.front);
-          Rgb v = (s1.indirect_glossy_shape(s, -ray.dir) * float(n1) + s2.indirect_glossy_shape(s, -ray.dir) * float(n2)) *
-                  (C_final / float(po.glossy_spp));
+          Rgb v =
+              (s1.indirect_glossy_shape(s, -ray.dir) * float(n1) + s2.indirect_glossy_shape(s, -ray.dir) * float(n2)) *
+              (C_final / float(po.glossy_spp));
           sum += v;
         }
       if (!whole) continue;  // pixel not entirely on one glossy patch
@@ -299,7 +301,8 @@ TEST(ImagePassGlossy, SingleBounceSceneHasNoIndirectLight) {
 
   const FilmResult ref = test::path_reference(world, cam, 64, 8);
   double var_pt = 0;
-  for (const Rgb& v : ref.variance_of_mean.pixels) var_pt += 0.2126 * 0.2126 * v.r + 0.7152 * 0.7152 * v.g + 0.0722 * 0.0722 * v.b;
+  for (const Rgb& v : ref.variance_of_mean.pixels)
+    var_pt += 0.2126 * 0.2126 * v.r + 0.7152 * 0.7152 * v.g + 0.0722 * 0.0722 * v.b;
   const double npix = static_cast<double>(ref.image.pixels.size());
   // The image pass's mean: its direct film with per-pixel variance from a second seed.
   const Image ip = pass.compose(state);

@@ -48,8 +48,8 @@ TEST(ImagePassNoise, PredictedNoiseMatchesTheSeedToSeedNoise) {
     std::vector<const Image*> ptrs;
     for (const Image& im : images) ptrs.push_back(&im);
     const double measured = film_noise_across(ptrs), predicted = std::sqrt(predicted2);
-    std::printf("cornell %dx%d, %d spp: noise predicted %.4f, measured across %d seeds %.4f (ratio %.3f)\n", kSize, kSize, spp,
-                predicted, kSeeds, measured, predicted / measured);
+    std::printf("cornell %dx%d, %d spp: noise predicted %.4f, measured across %d seeds %.4f (ratio %.3f)\n", kSize,
+                kSize, spp, predicted, kSeeds, measured, predicted / measured);
     // 2304 pixels x 8 renders of one degree of freedom each, 7 across seeds: a few percent of
     // sampling error on the ratio, the rest the tails of the gather's samples.
     EXPECT_NEAR(predicted / measured, 1.0, 0.15) << spp << " spp";

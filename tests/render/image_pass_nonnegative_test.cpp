@@ -28,8 +28,10 @@ NegativeCount count(const Image& img) {
   NegativeCount c;
   for (const Rgb& p : img.pixels)
     for (int k = 0; k < 3; ++k) {
-      if (!std::isfinite(p[k])) ++c.nonfinite;
-      else if (p[k] < 0) ++c.negative;
+      if (!std::isfinite(p[k]))
+        ++c.nonfinite;
+      else if (p[k] < 0)
+        ++c.negative;
       if (std::isfinite(p[k])) c.min = std::min(c.min, p[k]);
     }
   return c;
@@ -144,8 +146,10 @@ TEST(ImagePassNonNegative, SmoothClampKeepsTheMean) {
   }
   const auto [m, var] = test::mean_var(means);
   const auto [dm, dvar] = test::mean_var(diffs);
-  std::printf("smooth clamp: raw mean %.5f (sd over seeds %.5f), clamp adds %.6f; negative channels raw %lld, "
-              "clamped %lld\n", m, std::sqrt(var), dm, raw_negative, clamped_negative);
+  std::printf(
+      "smooth clamp: raw mean %.5f (sd over seeds %.5f), clamp adds %.6f; negative channels raw %lld, "
+      "clamped %lld\n",
+      m, std::sqrt(var), dm, raw_negative, clamped_negative);
   EXPECT_EQ(clamped_negative, 0);
   EXPECT_GE(dm, 0.0);
   EXPECT_LT(dm, std::sqrt(var)) << "the clamp must not move the mean beyond the seed-to-seed noise";

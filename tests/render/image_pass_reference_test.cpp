@@ -107,8 +107,8 @@ Comparison compare_with_path_tracer(const World& world, const Camera& cam, long 
       if (pt > 0) rel_sigmas.push_back(sigma / pt);
       if (std::abs(m - pt) > tol) {
         ++c.failed;
-        ADD_FAILURE() << "block (" << bx << "," << by << "): image pass " << m << " path tracer " << pt
-                      << " sigma " << sigma << " indirect " << indirect;
+        ADD_FAILURE() << "block (" << bx << "," << by << "): image pass " << m << " path tracer " << pt << " sigma "
+                      << sigma << " indirect " << indirect;
       }
       if (indirect > 0) c.worst_excess = std::max(c.worst_excess, (std::abs(m - pt) - 4 * sigma) / indirect);
       for (size_t j = 0; j < variants.size(); ++j) {
@@ -121,10 +121,11 @@ Comparison compare_with_path_tracer(const World& world, const Camera& cam, long 
     }
   std::sort(rel_sigmas.begin(), rel_sigmas.end());
   c.median_rel_sigma = rel_sigmas.empty() ? 0.0 : rel_sigmas[rel_sigmas.size() / 2];
-  std::printf("%s: %d blocks, %d failed; median sigma %.4f of the block; mean PT %.4f IP %.4f (glossy part %.4f); "
-              "worst excess over 4 sigma %.4f of indirect\n",
-              world.scene().name.c_str(), c.blocks, c.failed, c.median_rel_sigma, c.mean_pt, c.mean_ip, c.mean_glossy,
-              c.worst_excess);
+  std::printf(
+      "%s: %d blocks, %d failed; median sigma %.4f of the block; mean PT %.4f IP %.4f (glossy part %.4f); "
+      "worst excess over 4 sigma %.4f of indirect\n",
+      world.scene().name.c_str(), c.blocks, c.failed, c.median_rel_sigma, c.mean_pt, c.mean_ip, c.mean_glossy,
+      c.worst_excess);
   for (size_t j = 0; j < variants.size(); ++j)
     std::printf("  variant %zu: %d blocks failed, mean %.4f\n", j, c.failed_variant[j], c.mean_variant[j]);
   return c;

@@ -18,8 +18,8 @@ struct PassRun {
 
 // Solves the world with `so` (seed = seed) while an ImagePass (seed = seed) accumulates, and
 // composes. Also returns the three parts.
-inline PassRun solve_and_compose(const World& world, const Camera& camera, SolverOptions so,
-                                 ImagePassOptions po, uint64_t seed) {
+inline PassRun solve_and_compose(const World& world, const Camera& camera, SolverOptions so, ImagePassOptions po,
+                                 uint64_t seed) {
   so.seed = seed;
   po.seed = seed;
   ImagePass pass(world, camera, po);

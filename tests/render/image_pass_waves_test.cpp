@@ -31,7 +31,8 @@ TEST(ImagePassWaves, BlockSizeDoesNotChangeTheImage) {
       images.push_back(test::solve_and_compose(world, cam, so, po, 3).image);
     }
     EXPECT_GT(test::image_mean(images[0]), 0.0);
-    for (size_t k = 1; k < images.size(); ++k) EXPECT_TRUE(images[k].pixels == images[0].pixels) << "mode " << mode << " block " << k;
+    for (size_t k = 1; k < images.size(); ++k)
+      EXPECT_TRUE(images[k].pixels == images[0].pixels) << "mode " << mode << " block " << k;
   }
 }
 

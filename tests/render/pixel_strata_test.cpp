@@ -39,7 +39,7 @@ TEST(PixelStrata, FilmIndexCountsThePixelsSamplesOverPasses) {
   for (auto& [pixel, idx] : indices) {
     std::multiset<uint64_t> expected;
     for (uint64_t i = 0; i < 12; ++i) expected.insert(i);
-    EXPECT_EQ(idx, expected) << "pixel " << pixel;  // 0..11, each once
+    EXPECT_EQ(idx, expected) << "pixel " << pixel;           // 0..11, each once
     ASSERT_EQ(keys[pixel].size(), 1u) << "pixel " << pixel;  // one key per pixel
     all_keys.insert(*keys[pixel].begin());
   }
@@ -118,8 +118,8 @@ TEST(PixelStrata, GlossyPenumbraPixelKeepsItsMean) {
   const Vec3 wo = normalize(Vec3{0.1f, 0.0f, 1.0f});
   const PixelMoments plain = pixel_moments(tracer, x, wo, false, 23);
   const PixelMoments strata = pixel_moments(tracer, x, wo, true, 24);
-  std::printf("glossy penumbra pixel of 16 spp: independent %.5f (var %.3g), stratified %.5f (var %.3g)\n",
-              plain.mean, plain.var, strata.mean, strata.var);
+  std::printf("glossy penumbra pixel of 16 spp: independent %.5f (var %.3g), stratified %.5f (var %.3g)\n", plain.mean,
+              plain.var, strata.mean, strata.var);
   ASSERT_GT(plain.mean, 0.0);
   EXPECT_LT(std::abs(strata.mean - plain.mean), 4 * std::sqrt(plain.var / 3000 + strata.var / 3000));
 }

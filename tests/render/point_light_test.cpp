@@ -94,7 +94,11 @@ TEST(PointLight, InverseSquareLawOnAPlane) {
   EXPECT_LT(worst_pt, 0.03);
   // The solution: each patch's top side against the closed form at its centroid (patches of
   // about 0.18 m at 4096 over 64 m^2; the law's curvature there is a few percent below the lamp).
-  const RadianceState state = solve(world, [] { SolverOptions o; o.rays = 100000; return o; }());
+  const RadianceState state = solve(world, [] {
+    SolverOptions o;
+    o.rays = 100000;
+    return o;
+  }());
   double worst = 0;
   for (size_t p = 0; p < world.patch_count(); ++p) {
     if (world.is_sky(p)) continue;
@@ -138,7 +142,7 @@ TEST(PointLight, SpotConeEdge) {
     for (int i = 0; i < kN; ++i) {
       const float g = ground_radius(i, j);
       const float a = std::atan2(g, kH) * 180.0f / kPi;  // the angle from the spot's axis
-      const float pixel_deg = 2.5f;                        // a pixel's footprint in that angle, generously
+      const float pixel_deg = 2.5f;                      // a pixel's footprint in that angle, generously
       for (const Image* img : {&traced, &run.image}) {
         const double L = luminance(img->at(i, j));
         if (a < light.inner_deg - pixel_deg) {
@@ -151,8 +155,10 @@ TEST(PointLight, SpotConeEdge) {
         } else if (a > light.inner_deg + pixel_deg && a < light.outer_deg - pixel_deg) {
           // On the falloff: t^2 of the angle at the pixel centre, within the pixel's spread.
           const double ci = std::cos(light.inner_deg * M_PI / 180), co = std::cos(light.outer_deg * M_PI / 180);
-          const double hi = std::pow(std::clamp((std::cos((a - pixel_deg) * M_PI / 180) - co) / (ci - co), 0.0, 1.0), 2);
-          const double lo = std::pow(std::clamp((std::cos((a + pixel_deg) * M_PI / 180) - co) / (ci - co), 0.0, 1.0), 2);
+          const double hi =
+              std::pow(std::clamp((std::cos((a - pixel_deg) * M_PI / 180) - co) / (ci - co), 0.0, 1.0), 2);
+          const double lo =
+              std::pow(std::clamp((std::cos((a + pixel_deg) * M_PI / 180) - co) / (ci - co), 0.0, 1.0), 2);
           EXPECT_GE(L, 0.97 * closed_form(g, lo)) << i << "," << j;
           EXPECT_LE(L, 1.03 * closed_form(g, hi)) << i << "," << j;
         }

@@ -80,11 +80,11 @@ TEST(ReferenceRadiosity, ParallelSquaresMatchAnalyticFormFactor) {
   // F = 2/(pi X Y) { ln sqrt((1+X^2)(1+Y^2)/(1+X^2+Y^2)) + X sqrt(1+Y^2) atan(X/sqrt(1+Y^2))
   //                  + Y sqrt(1+X^2) atan(Y/sqrt(1+X^2)) - X atan X - Y atan Y }.
   const double X = 1.0 / d, Y = X;
-  const double F = 2 / (M_PI * X * Y) *
-                   (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) +
-                    X * std::sqrt(1 + Y * Y) * std::atan(X / std::sqrt(1 + Y * Y)) +
-                    Y * std::sqrt(1 + X * X) * std::atan(Y / std::sqrt(1 + X * X)) - X * std::atan(X) -
-                    Y * std::atan(Y));
+  const double F =
+      2 / (M_PI * X * Y) *
+      (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) +
+       X * std::sqrt(1 + Y * Y) * std::atan(X / std::sqrt(1 + Y * Y)) +
+       Y * std::sqrt(1 + X * X) * std::atan(Y / std::sqrt(1 + X * X)) - X * std::atan(X) - Y * std::atan(Y));
   ASSERT_NEAR(F, 0.1998, 1e-3);  // tabulated value for X = Y = 1
   // Area-weighted mean over the receiver's two triangles (equal areas) of the reflected part.
   double reflected = 0, emitted_side = 0;

@@ -80,8 +80,8 @@ inline double point_to_corner_rectangle_form_factor(double a, double b, double h
 inline Scene closed_box_with_light(int grid, Rgb Le, float grey = 0.6f) {
   Scene s;
   s.name = "closed_box";
-  s.materials = {diffuse(Rgb{grey}), diffuse({0.6f, 0.1f, 0.1f}), diffuse({0.1f, 0.6f, 0.1f}),
-                 diffuse(Rgb{0.8f}), diffuse(Rgb{0.5f}, Le)};
+  s.materials = {diffuse(Rgb{grey}), diffuse({0.6f, 0.1f, 0.1f}), diffuse({0.1f, 0.6f, 0.1f}), diffuse(Rgb{0.8f}),
+                 diffuse(Rgb{0.5f}, Le)};
   // A face: origin o, edge vectors u, v with u x v pointing inward.
   auto face = [&](Vec3 o, Vec3 u, Vec3 v, uint32_t mat, bool light_in_centre) {
     for (int i = 0; i < grid; ++i)
@@ -93,12 +93,12 @@ inline Scene closed_box_with_light(int grid, Rgb Le, float grey = 0.6f) {
         add_quad(s.mesh, p0, p1, p2, p3, centre ? 4u : mat);
       }
   };
-  face({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0, false);      // floor y=0, normal +y
-  face({0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0, true);       // ceiling y=1, normal -y
-  face({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0, false);      // back z=0, normal +z
-  face({0, 0, 1}, {0, 1, 0}, {1, 0, 0}, 3, false);      // front z=1, normal -z
-  face({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 1, false);      // left x=0, normal +x
-  face({1, 0, 0}, {0, 0, 1}, {0, 1, 0}, 2, false);      // right x=1, normal -x
+  face({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0, false);  // floor y=0, normal +y
+  face({0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0, true);   // ceiling y=1, normal -y
+  face({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0, false);  // back z=0, normal +z
+  face({0, 0, 1}, {0, 1, 0}, {1, 0, 0}, 3, false);  // front z=1, normal -z
+  face({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 1, false);  // left x=0, normal +x
+  face({1, 0, 0}, {0, 0, 1}, {0, 1, 0}, 2, false);  // right x=1, normal -x
   return s;
 }
 

@@ -23,7 +23,8 @@ constexpr float kSky = 1.0f;
 // The plane y = 0 over [-1, 1]^2 (front +y), u = (x + 1) / 2, v = (z + 1) / 2.
 void add_plane(Scene& s, float half, float y, uint32_t mat) {
   const auto base = static_cast<uint32_t>(s.mesh.positions.size());
-  s.mesh.positions.insert(s.mesh.positions.end(), {{-half, y, -half}, {half, y, -half}, {half, y, half}, {-half, y, half}});
+  s.mesh.positions.insert(s.mesh.positions.end(),
+                          {{-half, y, -half}, {half, y, -half}, {half, y, half}, {-half, y, half}});
   s.mesh.uvs.insert(s.mesh.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
   s.mesh.triangles.push_back({base, base + 2, base + 1});  // winding normal +y
   s.mesh.triangles.push_back({base, base + 3, base + 2});
@@ -227,7 +228,6 @@ TEST(AlphaMask, HalfMaskedOccluderLetsHalfTheSkyThrough) {
   }
   EXPECT_NEAR(sum / area, 0.25 * kSky, 0.0125);
 }
-
 
 // A lamp over a floor: the quad y = 1, |x|, |z| <= 1, emitting downward (kd 0), its emission
 // texture two texels along u = (x + 1) / 2 of 0 and 1 (clamped: Le(u) = 0 for u <= 1/4, a linear

@@ -44,8 +44,8 @@ struct RoomCase {
 };
 
 std::string case_name(const RoomCase& c) {
-  return fmt::format("opening{}_{}_{}", static_cast<int>(std::lround(c.opening * 100)), c.t_junctions ? "tjunctions" : "joined",
-                     c.resting ? "objects" : "empty");
+  return fmt::format("opening{}_{}_{}", static_cast<int>(std::lround(c.opening * 100)),
+                     c.t_junctions ? "tjunctions" : "joined", c.resting ? "objects" : "empty");
 }
 
 Scene room_scene(const RoomCase& c) {
@@ -88,26 +88,30 @@ Reach brute_force_reach(const World& w, Vec3 eye, int walks, uint64_t seed, cons
       if (w.open_area().fraction(side) <= 0.0f) ++r.whole;
       const Vec3 ng = w.patch_normal(hit.prim), n_side = hit.front ? ng : -ng;
       const Vec3 p = w.patch(hit.prim).point(hit.b1, hit.b2);
-      ray = Ray{offset_origin(p, ng, n_side, w.scene_scale()), Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()))};
+      ray = Ray{offset_origin(p, ng, n_side, w.scene_scale()),
+                Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()))};
     }
   };
   for (int k = 0; k < walks; ++k) {
     const float z = 1 - 2 * rng.uniform(), phi = 2 * kPi * rng.uniform(), s = std::sqrt(std::max(0.0f, 1 - z * z));
     if (camera) {
-      const float px = rng.uniform() * static_cast<float>(camera->width), py = rng.uniform() * static_cast<float>(camera->height);
+      const float px = rng.uniform() * static_cast<float>(camera->width),
+                  py = rng.uniform() * static_cast<float>(camera->height);
       walk(Ray{camera->eye, camera->ray_direction(px, py)});
     } else {
       walk(Ray{eye, Vec3{s * std::cos(phi), s * std::sin(phi), z}});
     }
     if (emitters.empty()) continue;
     const double u = rng.uniform_double() * cdf.back();
-    const size_t e = emitters[std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), emitters.size() - 1)];
+    const size_t e =
+        emitters[std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), emitters.size() - 1)];
     const auto [b1, b2] = sample_uniform_triangle(rng.uniform(), rng.uniform());
     const Vec3 ng = w.patch_normal(e);
     const bool front = w.material(e).emits_from(true);
     const Vec3 n_side = front ? ng : -ng;
     const Vec3 p = w.patch(e).point(b1, b2);
-    walk(Ray{offset_origin(p, ng, n_side, w.scene_scale()), Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()))});
+    walk(Ray{offset_origin(p, ng, n_side, w.scene_scale()),
+             Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()))});
   }
   return r;
 }
@@ -130,7 +134,8 @@ TEST_P(WindowRoomBurial, NothingReachableIsBuriedAndTheFootprintsAre) {
   // Cells are classified at their centroids: a walk may land in a partly covered cell on an
   // outline (the edge of the box's footprint), a few in a thousand; never on a side buried whole.
   EXPECT_EQ(reach.whole, 0);
-  EXPECT_LE(reach.buried, reach.landed / 200) << "of " << reach.landed << " cells reached by walks from the camera and the sky";
+  EXPECT_LE(reach.buried, reach.landed / 200)
+      << "of " << reach.landed << " cells reached by walks from the camera and the sky";
   // Under the middle of the box (a ray from inside it meets the box's bottom from inside or the
   // floor coincident with it from above): buried iff the box is there.
   if (GetParam().resting) {
@@ -154,14 +159,19 @@ INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomBurial, ::testing::ValuesIn(all_cas
 // a light lands on is buried.
 TEST(SharedScenesBurial, NothingReachableIsBuried) {
   const std::string d = METROLUX_SCENES_DIR;
-  std::vector<std::string> files = {
-      d + "/cornell_box_mcguire/CornellBox-Original.obj", d + "/cornell_box_mcguire/CornellBox-Sphere.obj",
-      d + "/cornell_box_mcguire/CornellBox-Glossy.obj",   d + "/cornell_box_mcguire/CornellBox-Water.obj",
-      d + "/cornell_box_mcguire/CornellBox-Mirror.obj",   d + "/cornell_box_mcguire/CornellBox-Empty-RG.obj",
-      d + "/cornell_box_tinyobjloader/cornell_box.obj",   d + "/stanford_bunny/bun_zipper_res4.ply",
-      d + "/beethoven/beethoven.ply",                     d + "/gltf/Box/Box.gltf",
-      d + "/gltf/SimpleMeshes/SimpleMeshes.gltf",         std::string(METROLUX_SOURCE_DIR) + "/tests/data/quad_room/room.json",
-      std::string(METROLUX_SOURCE_DIR) + "/tests/data/statue_room/statue_room.json"};
+  std::vector<std::string> files = {d + "/cornell_box_mcguire/CornellBox-Original.obj",
+                                    d + "/cornell_box_mcguire/CornellBox-Sphere.obj",
+                                    d + "/cornell_box_mcguire/CornellBox-Glossy.obj",
+                                    d + "/cornell_box_mcguire/CornellBox-Water.obj",
+                                    d + "/cornell_box_mcguire/CornellBox-Mirror.obj",
+                                    d + "/cornell_box_mcguire/CornellBox-Empty-RG.obj",
+                                    d + "/cornell_box_tinyobjloader/cornell_box.obj",
+                                    d + "/stanford_bunny/bun_zipper_res4.ply",
+                                    d + "/beethoven/beethoven.ply",
+                                    d + "/gltf/Box/Box.gltf",
+                                    d + "/gltf/SimpleMeshes/SimpleMeshes.gltf",
+                                    std::string(METROLUX_SOURCE_DIR) + "/tests/data/quad_room/room.json",
+                                    std::string(METROLUX_SOURCE_DIR) + "/tests/data/statue_room/statue_room.json"};
   std::vector<std::pair<std::string, Scene>> scenes;
   for (const std::string& f : files) scenes.emplace_back(f, load_scene(f));
   for (const char* b : {"cornell", "room", "window_room"}) scenes.emplace_back(b, make_builtin_scene(b));
@@ -171,8 +181,8 @@ TEST(SharedScenesBurial, NothingReachableIsBuried) {
     add_sky_enclosure(scene, {eye});
     const World w(std::move(scene));
     const Reach reach = brute_force_reach(w, eye, 4000, 9);
-    std::printf("%s: %lld cells reached, %lld buried; %zu sides buried, %zu partly\n", name.c_str(), reach.landed, reach.buried,
-                w.open_area().stats().buried_sides, w.open_area().stats().partial_sides);
+    std::printf("%s: %lld cells reached, %lld buried; %zu sides buried, %zu partly\n", name.c_str(), reach.landed,
+                reach.buried, w.open_area().stats().buried_sides, w.open_area().stats().partial_sides);
     EXPECT_GT(reach.landed, 100) << name;  // few on a lone object under a sky: most walks escape
     EXPECT_EQ(reach.whole, 0) << name;
     EXPECT_LE(reach.buried, reach.landed / 200) << name << ": " << reach.buried << " of " << reach.landed;
@@ -243,8 +253,8 @@ TEST_P(WindowRoomImage, DefaultsAgreeWithThePathTracer) {
   const int blocks = c.blocks;
   const double pt_mean = c.path_mean, ip_mean = c.image_mean, sigma = c.path_sigma;
   std::printf("%s %s: default/path %.4f (path sigma %.4f), %d of %d blocks off\n", case_name(ic.room).c_str(),
-              ic.method == SolverMethod::shooting ? "shooting" : "metropolis", ip_mean / pt_mean, sigma / pt_mean, failed,
-              blocks);
+              ic.method == SolverMethod::shooting ? "shooting" : "metropolis", ip_mean / pt_mean, sigma / pt_mean,
+              failed, blocks);
   EXPECT_LT(std::abs(ip_mean - pt_mean), 0.04 * pt_mean + 4 * sigma);
 }
 
@@ -256,9 +266,11 @@ std::vector<ImageCase> image_cases() {
   return cases;
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomImage, ::testing::ValuesIn(image_cases()), [](const ::testing::TestParamInfo<ImageCase>& p) {
-  return case_name(p.param.room) + (p.param.method == SolverMethod::shooting ? "_shooting" : "_metropolis");
-});
+INSTANTIATE_TEST_SUITE_P(Variants, WindowRoomImage, ::testing::ValuesIn(image_cases()),
+                         [](const ::testing::TestParamInfo<ImageCase>& p) {
+                           return case_name(p.param.room) +
+                                  (p.param.method == SolverMethod::shooting ? "_shooting" : "_metropolis");
+                         });
 
 }  // namespace
 }  // namespace metrolux::test

@@ -18,8 +18,7 @@ Vec3 unit_normal(const TriangleMesh& m, size_t t) { return normalize(m.cross_nor
 // Signed volume enclosed by a closed mesh: positive if the winding normals point outward.
 double signed_volume(const TriangleMesh& m) {
   double v = 0;
-  for (size_t t = 0; t < m.triangle_count(); ++t)
-    v += dot(m.vertex(t, 0), cross(m.vertex(t, 1), m.vertex(t, 2))) / 6.0;
+  for (size_t t = 0; t < m.triangle_count(); ++t) v += dot(m.vertex(t, 0), cross(m.vertex(t, 1), m.vertex(t, 2))) / 6.0;
   return v;
 }
 

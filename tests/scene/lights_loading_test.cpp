@@ -16,9 +16,7 @@ namespace {
 
 using test::TempDir;
 
-void write_square(const TempDir& d) {
-  d.write("sq.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
-}
+void write_square(const TempDir& d) { d.write("sq.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n"); }
 
 std::string error_of(const std::string& path) {
   try {
@@ -80,7 +78,8 @@ TEST(SceneLights, GltfPunctualLights) {
   TempDir d;
   // One triangle; a directional light turned to point along -Y (the node's -Z), a point light
   // at (1, 2, 3), a spot at (0, 3, 0) pointing down with cone angles 0.2 and 0.5 rad.
-  const std::string path = d.write("lights.gltf", R"({"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"],
+  const std::string path =
+      d.write("lights.gltf", R"({"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"],
     "extensions": {"KHR_lights_punctual": {"lights": [
       {"type": "directional", "color": [1, 0.5, 0.25], "intensity": 4},
       {"type": "point", "intensity": 10, "name": "bulb"},

@@ -34,7 +34,6 @@ std::string file_case_name(const ::testing::TestParamInfo<Case>& info) {
   return name;
 }
 
-
 using test::scene_path;
 
 // Bounds match within 1e-3 of the box diagonal per coordinate.
@@ -137,19 +136,19 @@ TEST_P(McGuire, CountsBoundsAndEmitter) {
 const Vec3 kBoxLo{-1.02f, 0, -1.04f};
 INSTANTIATE_TEST_SUITE_P(
     Files, McGuire,
-    ::testing::Values(McGuireCase{"CornellBox-Original.obj", 36, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
-                      McGuireCase{"CornellBox-Mirror.obj", 36, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
-                      McGuireCase{"CornellBox-Empty-RG.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
-                      McGuireCase{"CornellBox-Empty-CO.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"CornellBox-Empty-White.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
-                      // Empty-Squashed: the README box [.., 1.0041 ..] covers its 2,574 `v` lines, most of them
-                      // unused (the water's); the 12 faces span the squashed box, as in the Sphere row.
-                      McGuireCase{"CornellBox-Empty-Squashed.obj", 12, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"CornellBox-Sphere.obj", 2188, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"CornellBox-Glossy.obj", 1112, {-1.02f, -0.0001f, -1.04f}, {1.0f, 1.59f, 0.99f},
-                                  {10, 10, 10}},
-                      McGuireCase{"CornellBox-Water.obj", 7088, kBoxLo, {1.0041f, 1.59f, 0.99f}, {10, 10, 10}},
-                      McGuireCase{"water.obj", 4900, {-1.0f, 0, -1.02f}, {1.0041f, 0.2524f, 0.989f}, {0, 0, 0}}),
+    ::testing::Values(
+        McGuireCase{"CornellBox-Original.obj", 36, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
+        McGuireCase{"CornellBox-Mirror.obj", 36, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
+        McGuireCase{"CornellBox-Empty-RG.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {17, 12, 4}},
+        McGuireCase{"CornellBox-Empty-CO.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
+        McGuireCase{"CornellBox-Empty-White.obj", 12, kBoxLo, {1.00f, 1.99f, 0.99f}, {10, 10, 10}},
+        // Empty-Squashed: the README box [.., 1.0041 ..] covers its 2,574 `v` lines, most of them
+        // unused (the water's); the 12 faces span the squashed box, as in the Sphere row.
+        McGuireCase{"CornellBox-Empty-Squashed.obj", 12, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
+        McGuireCase{"CornellBox-Sphere.obj", 2188, kBoxLo, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
+        McGuireCase{"CornellBox-Glossy.obj", 1112, {-1.02f, -0.0001f, -1.04f}, {1.0f, 1.59f, 0.99f}, {10, 10, 10}},
+        McGuireCase{"CornellBox-Water.obj", 7088, kBoxLo, {1.0041f, 1.59f, 0.99f}, {10, 10, 10}},
+        McGuireCase{"water.obj", 4900, {-1.0f, 0, -1.02f}, {1.0041f, 0.2524f, 0.989f}, {0, 0, 0}}),
     file_case_name<McGuireCase>);
 
 TEST(ObjLoader, McGuireMaterialMapping) {
@@ -176,7 +175,7 @@ TEST(ObjLoader, RefractiveIllumBecomesGlass) {
   EXPECT_EQ(sphere->bsdf.type, BsdfType::dielectric);
   EXPECT_FLOAT_EQ(sphere->bsdf.ior, 2.5f);
   EXPECT_LT(sphere->bsdf.alpha, kMinMicrofacetAlpha);  // smooth
-  expect_rgb(sphere->bsdf.transmittance, Rgb(0.9f));  // 1 - Tf, as G3D reads McGuire's files
+  expect_rgb(sphere->bsdf.transmittance, Rgb(0.9f));   // 1 - Tf, as G3D reads McGuire's files
   // The solver's fit: no diffuse part, a narrow lobe of the Fresnel reflection.
   EXPECT_LT(max_component(sphere->kd), 1e-3f);
   EXPECT_GT(sphere->ks.g, 0.1f);
@@ -210,7 +209,7 @@ INSTANTIATE_TEST_SUITE_P(Files, Ply,
                                            PlyCase{"stanford_bunny/bun_zipper_res2.ply", 16301},
                                            PlyCase{"stanford_bunny/bun_zipper_res3.ply", 3851},
                                            PlyCase{"stanford_bunny/bun_zipper_res4.ply", 948}),
-    file_case_name<PlyCase>);
+                         file_case_name<PlyCase>);
 
 TEST(PlyLoader, Bounds) {
   expect_bounds(load_scene(scene_path("beethoven/beethoven.ply")), {-4.64855f, -6.03088f, -3.31909f},
@@ -310,7 +309,7 @@ TEST(GltfLoader, CamerasSceneHasPerspectiveCamera) {
   Vec3 dir = normalize(s.camera.target - s.camera.eye);
   EXPECT_NEAR(dir.z, -1.0f, 1e-6f);  // node has no rotation: looks along -z
   EXPECT_EQ(s.camera.height, 512);
-  EXPECT_EQ(s.camera.width, 512);    // aspectRatio 1
+  EXPECT_EQ(s.camera.width, 512);  // aspectRatio 1
   Scene box = load_scene(scene_path("gltf/Box/Box.gltf"));
   EXPECT_FALSE(box.has_camera);
 }
@@ -322,12 +321,19 @@ TEST(GltfLoader, CamerasSceneHasPerspectiveCamera) {
 size_t count_degenerate(const TriangleMesh& mesh, double rel) {
   size_t n = 0;
   for (const auto& t : mesh.triangles) {
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) { ++n; continue; }
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      ++n;
+      continue;
+    }
     double p[3][3];
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) p[c][a] = mesh.positions[t[c]][a];
     double e0[3], e1[3], e2[3];
-    for (int a = 0; a < 3; ++a) { e0[a] = p[1][a] - p[0][a]; e1[a] = p[2][a] - p[0][a]; e2[a] = p[2][a] - p[1][a]; }
+    for (int a = 0; a < 3; ++a) {
+      e0[a] = p[1][a] - p[0][a];
+      e1[a] = p[2][a] - p[0][a];
+      e2[a] = p[2][a] - p[1][a];
+    }
     double cx = e0[1] * e1[2] - e0[2] * e1[1], cy = e0[2] * e1[0] - e0[0] * e1[2], cz = e0[0] * e1[1] - e0[1] * e1[0];
     double area2 = std::sqrt(cx * cx + cy * cy + cz * cz);
     auto l2 = [](const double* e) { return e[0] * e[0] + e[1] * e[1] + e[2] * e[2]; };

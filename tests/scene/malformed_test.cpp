@@ -84,8 +84,7 @@ TEST(Malformed, EmptyFiles) {
 TEST(Malformed, AllNanObj) {
   TempDir d;
   // Non-degenerate if tinyobjloader's "nan" -> 0 were kept: (0,0,0) (2,0,0) (0,2,0).
-  expect_error(d.write("nan.obj", "v nan nan nan\nv 2 nan 0\nv nan 2 0\nf 1 2 3\n"), "nan.obj",
-               {"no valid triangle"});
+  expect_error(d.write("nan.obj", "v nan nan nan\nv 2 nan 0\nv nan 2 0\nf 1 2 3\n"), "nan.obj", {"no valid triangle"});
   try {
     load_scene(d.file("nan.obj"));
   } catch (const Error& e) {

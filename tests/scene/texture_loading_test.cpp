@@ -88,7 +88,8 @@ TEST(TextureLoading, TungstenTransparencyIsAStochasticCutout) {
       {"name": "green", "type": "lambert", "albedo": [0.1, 0.5, 0.1]},
       {"name": "leaves", "type": "transparency", "base": "green", "alpha": "leaf.pfm"},
       {"name": "veil", "type": "transparency", "base": {"type": "lambert", "albedo": 0.8}, "alpha": 0.25}],
-    "primitives": [)") + quad + R"("leaves"}, )" + quad + R"("veil"}]})");
+    "primitives": [)") + quad +
+                              R"("leaves"}, )" + quad + R"("veil"}]})");
   const Scene s = load_scene(dir.file("scene.json"));
   const Material* leaves = find(s, "leaves");
   const Material* veil = find(s, "veil");
@@ -105,7 +106,8 @@ TEST(TextureLoading, TungstenTransparencyIsAStochasticCutout) {
   EXPECT_NEAR(veil->bsdf.albedo.g, 0.8f, 1e-6f);
 
   dir.write("bad.json", std::string(R"({"bsdfs": [{"name": "x", "type": "transparency", "base": "nowhere"}],
-    "primitives": [)") + quad + R"("x"}]})");
+    "primitives": [)") + quad +
+                            R"("x"}]})");
   try {
     load_scene(dir.file("bad.json"));
     ADD_FAILURE() << "an unknown base bsdf loaded";

@@ -54,8 +54,14 @@ FloorAreas floor_areas(const World& world) {
     bool near_outline = outside > 0 ? outside < 0.1f : inside < 0.1f;
     // The open floor: right of the box, in front of the table (z > 3.1), off the walls.
     bool open = c.x > 2.0f && c.x < 3.6f && c.z > 3.3f && c.z < 4.6f && outside > 0.5f;
-    if (near_outline) { f.near_box += world.patch(p).area; ++n_near; }
-    if (open) { f.open += world.patch(p).area; ++n_open; }
+    if (near_outline) {
+      f.near_box += world.patch(p).area;
+      ++n_near;
+    }
+    if (open) {
+      f.open += world.patch(p).area;
+      ++n_open;
+    }
   }
   EXPECT_GT(n_near, 20u);
   EXPECT_GT(n_open, 20u);
@@ -142,8 +148,10 @@ double region_relative_l1(const RadianceState& a, const RadianceState& ref) {
   for (size_t s = 0; s < a.side_count(); ++s) {
     const double area = world.patch(s / 2).area;
     const Vec3 n = a.side_normal(s);
-    const size_t axis = std::abs(n.x) > 0.9f ? (n.x > 0 ? 0 : 1) : std::abs(n.y) > 0.9f ? (n.y > 0 ? 2 : 3)
-                      : std::abs(n.z) > 0.9f ? (n.z > 0 ? 4 : 5) : 6;
+    const size_t axis = std::abs(n.x) > 0.9f   ? (n.x > 0 ? 0 : 1)
+                        : std::abs(n.y) > 0.9f ? (n.y > 0 ? 2 : 3)
+                        : std::abs(n.z) > 0.9f ? (n.z > 0 ? 4 : 5)
+                                               : 6;
     auto& r = regions[{world.material_id(s / 2), axis}];
     r[0] += area * luminance(a.side(s).Ld);
     r[1] += area * luminance(ref.side(s).Ld);
@@ -202,7 +210,8 @@ TEST(AutoPatches, TheCarriedOverStartIsCloseAndLeavesTheSolutionUnchanged) {
       }
     for (auto* v : {power, floor}) {
       const double m0 = test::mean(v[0]), m1 = test::mean(v[1]);
-      const double se = std::sqrt((std::pow(test::sample_stddev(v[0]), 2) + std::pow(test::sample_stddev(v[1]), 2)) / 4);
+      const double se =
+          std::sqrt((std::pow(test::sample_stddev(v[0]), 2) + std::pow(test::sample_stddev(v[1]), 2)) / 4);
       EXPECT_NEAR(m1, m0, std::max(5 * se, 1e-3 * m0)) << to_string(method) << (v == power ? " power" : " floor Ld");
     }
   }

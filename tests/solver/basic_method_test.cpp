@@ -89,11 +89,11 @@ TEST(BasicMethod, BatchAndHalvesGiveMapBitForBit) {
   const BasicMethod basic(world, state);
   ASSERT_TRUE(basic.can_shoot());
   auto same = [](const Transfer& a, const Transfer& b) {
-    return a.valid == b.valid && (!a.valid || (a.side == b.side && a.source == b.source && a.importance == b.importance &&
-                                               a.E == b.E && a.E_ind == b.E_ind && a.wi_world == b.wi_world &&
-                                               a.cos_x == b.cos_x && a.distance == b.distance &&
-                                               a.pdf_w_cosine == b.pdf_w_cosine && a.rho == b.rho &&
-                                               a.glossy_receiver == b.glossy_receiver));
+    return a.valid == b.valid &&
+           (!a.valid ||
+            (a.side == b.side && a.source == b.source && a.importance == b.importance && a.E == b.E &&
+             a.E_ind == b.E_ind && a.wi_world == b.wi_world && a.cos_x == b.cos_x && a.distance == b.distance &&
+             a.pdf_w_cosine == b.pdf_w_cosine && a.rho == b.rho && a.glossy_receiver == b.glossy_receiver));
   };
   Rng rng(11, 0);
   std::vector<UnitPoint> u(4000);
@@ -197,7 +197,8 @@ TEST(BasicMethod, CarryOverKeepsTheTransferAcrossAChangeOfRadiance) {
   const World world = make_world("cornell", 400);
   const RadianceState before(world);
   RadianceState after(world);
-  for (size_t s = 0; s < after.side_count(); ++s) after.set_side(s, SideState{Rgb{0.05f * static_cast<float>(1 + s % 7)}, Rgb{0}});
+  for (size_t s = 0; s < after.side_count(); ++s)
+    after.set_side(s, SideState{Rgb{0.05f * static_cast<float>(1 + s % 7)}, Rgb{0}});
   const BasicMethod old_mapping(world, before), new_mapping(world, after);
   Rng rng(6, 0);
   int valid = 0, same = 0;

@@ -79,9 +79,9 @@ void expect_mean_of_importance_over_density_is_b(double uniform_share) {
   EXPECT_GT(gathering.reached, n / 200);
   auto z = [](const Estimate& a, const Estimate& b) { return std::abs(a.mean - b.mean) / std::hypot(a.se, b.se); };
   EXPECT_LT(z(connection, uniform), 4.5) << "b by connections " << connection.mean << " ± " << connection.se
-                                          << ", uniform " << uniform.mean << " ± " << uniform.se;
-  EXPECT_LT(z(gathering, uniform), 4.5) << "b by gathering " << gathering.mean << " ± " << gathering.se
                                          << ", uniform " << uniform.mean << " ± " << uniform.se;
+  EXPECT_LT(z(gathering, uniform), 4.5) << "b by gathering " << gathering.mean << " ± " << gathering.se << ", uniform "
+                                        << uniform.mean << " ± " << uniform.se;
   // Sharp enough for an error of a few percent (gathering, uniform) or ~15% (connections, whose
   // I/q_c grows like 1/r² where a wall meets its neighbour) in a density to show.
   EXPECT_LT(connection.se, 0.04 * uniform.mean);

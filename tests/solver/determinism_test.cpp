@@ -59,8 +59,7 @@ TEST(Determinism, StratifiedShootingIsTheSameAcrossThreadCountsAndNotThePlainOne
   EXPECT_TRUE(SolverOptions{}.stratified_independent_steps) << "the Metropolis case above tests the default";
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, Determinism,
-                         ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
+INSTANTIATE_TEST_SUITE_P(Methods, Determinism, ::testing::Values(SolverMethod::metropolis, SolverMethod::shooting),
                          [](const auto& param_info) { return std::string(to_string(param_info.param)); });
 
 }  // namespace

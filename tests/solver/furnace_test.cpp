@@ -21,7 +21,7 @@ struct FurnaceCase {
   const char* scene;
   long long patches;  // 0: native tessellation
   SolverMethod method;
-  bool large_step_mis = true;  // false: the paper's plain b F / I deposits
+  bool large_step_mis = true;         // false: the paper's plain b F / I deposits
   const char* proposals = "default";  // apply_proposals: the proposals of docs/DESIGN.md §6.1, §6.5, §6.6 one at a time
   // > 0: the solves start from a carried-over state (solve()'s start, as auto patches give it)
   // that is this times the solution everywhere: a wrong start must not change the result.
@@ -51,10 +51,14 @@ void apply_proposals(SolverOptions& o, const std::string& proposals) {
   }
   o.connection_share = o.gathering_share = 0;
   o.local_small_steps = proposals != "paper";
-  if (proposals == "paper") o.large_step_probability = 0.5;
-  else if (proposals == "connect") o.connection_share = 0.6;
-  else if (proposals == "gather") o.gathering_share = 0.6;
-  else FAIL() << "unknown proposals " << proposals;
+  if (proposals == "paper")
+    o.large_step_probability = 0.5;
+  else if (proposals == "connect")
+    o.connection_share = 0.6;
+  else if (proposals == "gather")
+    o.gathering_share = 0.6;
+  else
+    FAIL() << "unknown proposals " << proposals;
 }
 
 // "" for the default proposals, else "_<proposals>" (test names).
@@ -113,7 +117,10 @@ TEST_P(FurnacePerPatch, EveryPatchHasLeOverOneMinusRho) {
     double sigma = std::sqrt(c / world.patch(s / 2).area);
     for (int k = 0; k < runs; ++k) {
       double z = std::abs(r.values[k][s] - expected) / sigma;
-      if (z > worst_z) { worst_z = z; worst = s; }
+      if (z > worst_z) {
+        worst_z = z;
+        worst = s;
+      }
       mean_all += r.values[k][s];
     }
   }

@@ -210,10 +210,14 @@ double target_1d(double x) {
 // Separable 4D target: the product of one factor per coordinate.
 double factor(int i, double x) {
   switch (i) {
-    case 0: return target_1d(x);
-    case 1: return 1.5 - x;
-    case 2: return 0.2 + std::pow(std::sin(3.14159265358979 * x), 2.0);
-    default: return x > 0.8 ? 3.0 : 1.0;
+    case 0:
+      return target_1d(x);
+    case 1:
+      return 1.5 - x;
+    case 2:
+      return 0.2 + std::pow(std::sin(3.14159265358979 * x), 2.0);
+    default:
+      return x > 0.8 ? 3.0 : 1.0;
   }
 }
 double target_4d(const UnitPoint& u) { return factor(0, u[0]) * factor(1, u[1]) * factor(2, u[2]) * factor(3, u[3]); }
@@ -245,8 +249,8 @@ struct Histogram {
 // `chains` independent chains, each started at a uniform point with I > 0 and run `steps`
 // steps; the final states are binned by bin_of. accept_all: a wrong chain that ignores I.
 template <class Target, class BinOf>
-std::vector<double> final_states(Target target, BinOf bin_of, size_t bins, const ChainParameters& params,
-                                 int chains, int steps, bool accept_all = false) {
+std::vector<double> final_states(Target target, BinOf bin_of, size_t bins, const ChainParameters& params, int chains,
+                                 int steps, bool accept_all = false) {
   std::vector<double> counts(bins, 0.0);
   AnalyticTarget analytic;
   // The wrong chain sees the indicator of the target's support: it accepts every valid proposal.
@@ -297,7 +301,9 @@ TEST(MetropolisChain, HistogramMatchesA4DTargetByChiSquare) {
     while (b < 2 && x >= edges[i][b + 1]) ++b;
     return b;
   };
-  auto bin_of = [&](const UnitPoint& u) { return ((bin1(0, u[0]) * 3 + bin1(1, u[1])) * 3 + bin1(2, u[2])) * 3 + bin1(3, u[3]); };
+  auto bin_of = [&](const UnitPoint& u) {
+    return ((bin1(0, u[0]) * 3 + bin1(1, u[1])) * 3 + bin1(2, u[2])) * 3 + bin1(3, u[3]);
+  };
   std::vector<std::vector<double>> p(4);
   for (int i = 0; i < 4; ++i) {
     double total = 0;
@@ -312,7 +318,8 @@ TEST(MetropolisChain, HistogramMatchesA4DTargetByChiSquare) {
   const int chains = 30000;
   Histogram h;
   h.expected.resize(81);
-  for (int c = 0; c < 81; ++c) h.expected[c] = chains * p[0][c / 27] * p[1][(c / 9) % 3] * p[2][(c / 3) % 3] * p[3][c % 3];
+  for (int c = 0; c < 81; ++c)
+    h.expected[c] = chains * p[0][c / 27] * p[1][(c / 9) % 3] * p[2][(c / 3) % 3] * p[3][c % 3];
   h.observed = final_states(target_4d, bin_of, 81, ChainParameters{0.3, 0.15}, chains, 200);
   EXPECT_GT(h.p_value(), 1e-3);
 }
@@ -396,7 +403,8 @@ struct IndependentNumbers {
   std::array<double, D> next(StratifiedSequence::Stream stream) {
     if (kind == Numbers::stratified) return seq.next<D>(stream);
     std::array<double, D> v{};
-    for (int j = 0; j < D; ++j) v[j] = owen_sobol_double(index[stream], j, static_cast<uint32_t>(seed + 7 * stream + j));
+    for (int j = 0; j < D; ++j)
+      v[j] = owen_sobol_double(index[stream], j, static_cast<uint32_t>(seed + 7 * stream + j));
     ++index[stream];
     return v;
   }

@@ -55,7 +55,8 @@ TEST(MetropolisVsShooting, LowerNoiseOnTheStatueAtEqualRays) {
   // Smaller steps stay on the statue more often: the gain grows.
   o.small_step_size = 0.02;
   NoiseResult fine = statue_noise(world, o);
-  EXPECT_LT(fine.metropolis, 0.8 * fine.shooting) << "metropolis " << fine.metropolis << " vs shooting " << fine.shooting;
+  EXPECT_LT(fine.metropolis, 0.8 * fine.shooting)
+      << "metropolis " << fine.metropolis << " vs shooting " << fine.shooting;
 }
 
 }  // namespace

@@ -44,11 +44,13 @@ TEST(SolverDriver, StatsAddUpOverTheIterationsAndBurnInComesFirst) {
     EXPECT_EQ(rays, stats.rays);
     EXPECT_GE(stats.rays, stats.steps);
     EXPECT_EQ(stats.proposed, stats.steps);
-    EXPECT_NEAR(stats.acceptance_rate, static_cast<double>(stats.accepted) / static_cast<double>(stats.proposed), 1e-15);
+    EXPECT_NEAR(stats.acceptance_rate, static_cast<double>(stats.accepted) / static_cast<double>(stats.proposed),
+                1e-15);
     EXPECT_NEAR(static_cast<double>(stats.large_steps) / stats.steps,
                 method == SolverMethod::shooting
                     ? 1.0
-                    : o.large_step_probability + (1 - o.large_step_probability) * 4 * stats.per_iteration[0].steps / stats.steps,
+                    : o.large_step_probability +
+                          (1 - o.large_step_probability) * 4 * stats.per_iteration[0].steps / stats.steps,
                 0.02);
     ASSERT_EQ(contexts.size(), stats.per_iteration.size());
     EXPECT_NE(contexts.back().find(fmt::format("while solving 'cornell' (method {}, seed 1, 4 chains), iteration {}",

@@ -60,7 +60,8 @@ TEST(StratifiedSequence, AFullBlockOfDrawsFillsEveryStratum) {
     for (int a = 0; a <= k; ++a) {
       std::vector<int> hits(1u << k, 0);
       for (const auto& x : p)
-        ++hits[(static_cast<uint32_t>(x[1] * double(1u << (k - a))) << a) | static_cast<uint32_t>(x[0] * double(1u << a))];
+        ++hits[(static_cast<uint32_t>(x[1] * double(1u << (k - a))) << a) |
+               static_cast<uint32_t>(x[0] * double(1u << a))];
       for (int h : hits) ASSERT_EQ(h, 1 << (17 - k)) << "box 2^-" << a << " x 2^-" << k - a;
     }
   }

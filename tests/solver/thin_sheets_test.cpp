@@ -50,8 +50,7 @@ double right_floor_power(Wall wall, SolverMethod method) {
   add_room(m, 1, 2, 0);
   add_quad(m, {0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}, 0);  // x = 0, +x
   add_quad(m, {2, 0, 0}, {2, 1, 0}, {2, 1, 1}, {2, 0, 1}, 0);  // x = 2, -x
-  if (wall != Wall::open)
-    add_quad(m, {1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}, wall == Wall::sheet ? 2u : 0u);
+  if (wall != Wall::open) add_quad(m, {1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}, wall == Wall::sheet ? 2u : 0u);
   add_quad(m, {0.4f, 0.99f, 0.4f}, {0.4f, 0.99f, 0.6f}, {0.6f, 0.99f, 0.6f}, {0.6f, 0.99f, 0.4f}, 1);
   World world(std::move(scene));
   SolverOptions o;

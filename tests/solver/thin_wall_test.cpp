@@ -21,10 +21,10 @@ void add_quad(TriangleMesh& m, Vec3 p0, Vec3 p1, Vec3 p2, Vec3 p3, uint32_t mat)
 
 // Inward-facing box faces of [x0,x1]x[0,1]x[0,1] except the face at x = skip_x.
 void add_room(TriangleMesh& m, float x0, float x1, float skip_x, uint32_t mat) {
-  add_quad(m, {x0, 0, 0}, {x1, 0, 0}, {x1, 0, 1}, {x0, 0, 1}, mat);  // floor, normal +y
-  add_quad(m, {x0, 1, 0}, {x0, 1, 1}, {x1, 1, 1}, {x1, 1, 0}, mat);  // ceiling, -y
-  add_quad(m, {x0, 0, 0}, {x0, 1, 0}, {x1, 1, 0}, {x1, 0, 0}, mat);  // z = 0, +z
-  add_quad(m, {x0, 0, 1}, {x1, 0, 1}, {x1, 1, 1}, {x0, 1, 1}, mat);  // z = 1, -z
+  add_quad(m, {x0, 0, 0}, {x1, 0, 0}, {x1, 0, 1}, {x0, 0, 1}, mat);                    // floor, normal +y
+  add_quad(m, {x0, 1, 0}, {x0, 1, 1}, {x1, 1, 1}, {x1, 1, 0}, mat);                    // ceiling, -y
+  add_quad(m, {x0, 0, 0}, {x0, 1, 0}, {x1, 1, 0}, {x1, 0, 0}, mat);                    // z = 0, +z
+  add_quad(m, {x0, 0, 1}, {x1, 0, 1}, {x1, 1, 1}, {x0, 1, 1}, mat);                    // z = 1, -z
   if (skip_x != x0) add_quad(m, {x0, 0, 0}, {x0, 0, 1}, {x0, 1, 1}, {x0, 1, 0}, mat);  // +x
   if (skip_x != x1) add_quad(m, {x1, 0, 0}, {x1, 1, 0}, {x1, 1, 1}, {x1, 0, 1}, mat);  // -x
 }

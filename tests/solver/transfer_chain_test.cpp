@@ -16,7 +16,8 @@ namespace {
 void expect_one_unit_of_luminance_per_step(bool connection, long long steps) {
   const World world = make_world("cornell", 300);
   RadianceState state(world);
-  for (size_t s = 0; s < state.side_count(); ++s) state.set_side(s, SideState{Rgb(0.1f + 0.05f * static_cast<float>(s % 5)), Rgb{0}});
+  for (size_t s = 0; s < state.side_count(); ++s)
+    state.set_side(s, SideState{Rgb(0.1f + 0.05f * static_cast<float>(s % 5)), Rgb{0}});
   const BasicMethod basic(world, state);
   const ReceiverConnection conn(world, state, basic, 0.0, 0.6);
   MetropolisStepOptions o;

@@ -46,9 +46,10 @@ Scene stepped_enclosure() {
   Scene scene;
   scene.materials = {{.name = "wall", .kd = Rgb{0.5f}, .Le = Rgb{1.0f}}};
   shapes::MeshBuilder b(false);
-  b.voxel_boundary({0, 1, 2, 3}, {0, 1, 2}, {0, 1, 3},
-                   [](int i, int j, int k) { return !(i == 1 && k == 1) && !(j == 1 && i == 2); }, 3, true,
-                   [](Vec3, Vec3) { return 0u; });
+  b.voxel_boundary(
+      {0, 1, 2, 3}, {0, 1, 2}, {0, 1, 3},
+      [](int i, int j, int k) { return !(i == 1 && k == 1) && !(j == 1 && i == 2); }, 3, true,
+      [](Vec3, Vec3) { return 0u; });
   scene.mesh = b.take();
   return scene;
 }
@@ -70,13 +71,18 @@ TEST(Winding, EveryChildKeepsItsParentsNormal) {
       for (bool by_area : {false, true}) {
         TriangleMesh m = input;
         TessellationOptions opt;
-        if (by_area) opt.max_area = total_area(input) / double(patches);
-        else opt.target_patches = patches;
+        if (by_area)
+          opt.max_area = total_area(input) / double(patches);
+        else
+          opt.target_patches = patches;
         tessellate(m, opt);
         size_t flipped = 0, orphans = 0;
         for (size_t t = 0; t < m.triangle_count(); ++t) {
           size_t parent = containing_triangle(input, m.centroid(t));
-          if (parent == SIZE_MAX) { ++orphans; continue; }
+          if (parent == SIZE_MAX) {
+            ++orphans;
+            continue;
+          }
           flipped += dot(normalize(m.cross_normal(t)), normalize(input.cross_normal(parent))) < 0.999f;
         }
         EXPECT_EQ(flipped, 0u) << name << ", " << patches << (by_area ? " by area" : " by count");

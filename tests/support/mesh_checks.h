@@ -13,10 +13,10 @@
 namespace metrolux::test {
 
 struct EdgeReport {
-  size_t edges = 0;          // distinct geometric edges
-  size_t boundary = 0;       // edges used by exactly one triangle
-  size_t non_manifold = 0;   // edges used by three or more triangles
-  size_t misoriented = 0;    // two-triangle edges traversed in the same direction by both
+  size_t edges = 0;         // distinct geometric edges
+  size_t boundary = 0;      // edges used by exactly one triangle
+  size_t non_manifold = 0;  // edges used by three or more triangles
+  size_t misoriented = 0;   // two-triangle edges traversed in the same direction by both
   std::vector<std::pair<Vec3, Vec3>> boundary_edges;
   bool watertight() const { return boundary == 0 && non_manifold == 0; }
   bool consistently_oriented() const { return misoriented == 0; }
@@ -28,7 +28,10 @@ inline EdgeReport edge_report(const TriangleMesh& mesh) {
     return P{std::bit_cast<uint32_t>(p.x + 0.0f), std::bit_cast<uint32_t>(p.y + 0.0f),
              std::bit_cast<uint32_t>(p.z + 0.0f)};
   };
-  struct Use { int forward = 0, backward = 0; Vec3 a, b; };
+  struct Use {
+    int forward = 0, backward = 0;
+    Vec3 a, b;
+  };
   std::map<std::pair<P, P>, Use> uses;
   for (size_t t = 0; t < mesh.triangle_count(); ++t)
     for (int i = 0; i < 3; ++i) {

@@ -19,14 +19,15 @@ inline std::string large_scenes_dir() {
 inline std::string large_scene_path(const std::string& relative) { return large_scenes_dir() + "/" + relative; }
 // The message a test skips with when a large scene is absent.
 inline std::string large_scene_missing(const std::string& relative) {
-  return large_scene_path(relative) + " not found: put the staircase_bitterli folder there or set "
+  return large_scene_path(relative) +
+         " not found: put the staircase_bitterli folder there or set "
          "METROLUX_LARGE_SCENES to the folder that holds it (data/scenes/README.md)";
 }
 // Skips the calling test (GoogleTest) when `relative` is not under large_scenes_dir().
-#define METROLUX_REQUIRE_LARGE_SCENE(relative)                                                   \
-  do {                                                                                           \
-    if (!std::filesystem::exists(::metrolux::test::large_scene_path(relative)))                  \
-      GTEST_SKIP() << ::metrolux::test::large_scene_missing(relative);                           \
+#define METROLUX_REQUIRE_LARGE_SCENE(relative)                                  \
+  do {                                                                          \
+    if (!std::filesystem::exists(::metrolux::test::large_scene_path(relative))) \
+      GTEST_SKIP() << ::metrolux::test::large_scene_missing(relative);          \
   } while (0)
 
 inline std::string source_dir() { return METROLUX_SOURCE_DIR; }

@@ -47,13 +47,25 @@ TEST(Progress, SilentForShortWorkWhenDisabledOrNotATerminal) {
   ProgressOptions o;
   o.stream = f;  // a file, not a terminal, not forced
   o.delay_seconds = 0;
-  { ProgressBar bar("x", o); bar.update(0.5); EXPECT_EQ(bar.draw_count(), 0); }
+  {
+    ProgressBar bar("x", o);
+    bar.update(0.5);
+    EXPECT_EQ(bar.draw_count(), 0);
+  }
   o.force = true;
   o.delay_seconds = 100;  // work shorter than the delay: nothing
-  { ProgressBar bar("x", o); bar.update(0.5); EXPECT_EQ(bar.draw_count(), 0); }
+  {
+    ProgressBar bar("x", o);
+    bar.update(0.5);
+    EXPECT_EQ(bar.draw_count(), 0);
+  }
   o.delay_seconds = 0;
   o.enabled = false;  // --quiet
-  { ProgressBar bar("x", o); bar.update(0.5); EXPECT_EQ(bar.draw_count(), 0); }
+  {
+    ProgressBar bar("x", o);
+    bar.update(0.5);
+    EXPECT_EQ(bar.draw_count(), 0);
+  }
   EXPECT_TRUE(contents(f).empty());
   std::fclose(f);
 }
@@ -68,7 +80,9 @@ TEST(Progress, RateLimitedAndThreadSafe) {
   ProgressBar bar("x", o);
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&bar] { for (int i = 0; i <= 10000; ++i) bar.update(i / 10000.0); });
+    threads.emplace_back([&bar] {
+      for (int i = 0; i <= 10000; ++i) bar.update(i / 10000.0);
+    });
   for (auto& t : threads) t.join();
   EXPECT_EQ(bar.draw_count(), 1);
   bar.finish();

@@ -30,10 +30,12 @@ void quiet_other_ranks() {
     dup2(null_fd, STDOUT_FILENO);
     close(null_fd);
   }
-  log::set_sink([](log::Level kind, const std::string& message, void*) {
-    if (kind != log::Level::quiet) return;
-    std::fprintf(stderr, "metrolux: rank %d: warning: %s\n", cluster::rank(), message.c_str());
-  }, nullptr);
+  log::set_sink(
+      [](log::Level kind, const std::string& message, void*) {
+        if (kind != log::Level::quiet) return;
+        std::fprintf(stderr, "metrolux: rank %d: warning: %s\n", cluster::rank(), message.c_str());
+      },
+      nullptr);
 }
 
 // Prints "metrolux: error: <what><suffix>" and returns code; in a job of several processes ends
@@ -48,8 +50,7 @@ int report_error(const std::string& what, int code, const char* suffix = "") {
 }  // namespace
 
 int run(int argc, char** argv) {
-  CLI::App app{"Metrolux: global illumination by Metropolis iteration (Szirmay-Kalos et al. 2004)",
-               "metrolux"};
+  CLI::App app{"Metrolux: global illumination by Metropolis iteration (Szirmay-Kalos et al. 2004)", "metrolux"};
   app.set_version_flag("--version", std::string("metrolux ") + kVersion);
   app.require_subcommand(1);
   app.footer("Run `metrolux <command> --help` for the options of a command.");
@@ -70,8 +71,10 @@ int run(int argc, char** argv) {
     bool known = false;
     for (const Command& command : commands) known = known || command.app->get_name() == argv[1];
     if (!known) {
-      std::fprintf(stderr, "metrolux: error: unknown command '%s' (expected render, bake, info, compare, bench or convert)\n"
-                           "Run with --help for more information.\n", argv[1]);
+      std::fprintf(stderr,
+                   "metrolux: error: unknown command '%s' (expected render, bake, info, compare, bench or convert)\n"
+                   "Run with --help for more information.\n",
+                   argv[1]);
       return 2;
     }
   }
@@ -100,8 +103,10 @@ int run(int argc, char** argv) {
   } catch (const Error& e) {
     return report_error(e.what(), 1);
   } catch (const std::bad_alloc&) {
-    return report_error("out of memory (a memory estimate fell short; METROLUX_MEMORY_BUDGET sets the budget the "
-                        "checks use)", 1);
+    return report_error(
+        "out of memory (a memory estimate fell short; METROLUX_MEMORY_BUDGET sets the budget the "
+        "checks use)",
+        1);
   } catch (const std::exception& e) {
     return report_error(e.what(), 1);
   }

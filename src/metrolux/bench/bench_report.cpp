@@ -10,9 +10,7 @@
 namespace metrolux {
 namespace {
 
-nlohmann::json optional_json(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json();
-}
+nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 // A finite number in JSON, or null (JSON has no NaN or infinity).
 nlohmann::json number_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
@@ -34,8 +32,13 @@ nlohmann::json ratio_to_raw_json(const ScoredRun& r) {
 nlohmann::json bench_report_json(const BenchReport& report) {
   nlohmann::json refs = nlohmann::json::array();
   for (const ReferenceRecord& r : report.references)
-    refs.push_back({{"scene", r.scene}, {"path", r.path}, {"spp", r.spp}, {"width", r.width},
-                    {"height", r.height}, {"from_cache", r.from_cache}, {"seconds", r.seconds}});
+    refs.push_back({{"scene", r.scene},
+                    {"path", r.path},
+                    {"spp", r.spp},
+                    {"width", r.width},
+                    {"height", r.height},
+                    {"from_cache", r.from_cache},
+                    {"seconds", r.seconds}});
   nlohmann::json rows = nlohmann::json::array();
   for (const ScoredRun& s : report.runs) {
     const MethodRun& r = s.run;
@@ -62,13 +65,19 @@ nlohmann::json bench_report_json(const BenchReport& report) {
   }
   nlohmann::json ratios = nlohmann::json::array();
   for (const ErrorRatio& e : error_ratios(report.runs, report.reference_spp))
-    ratios.push_back({{"scene", e.scene}, {"budget_kind", to_string(e.kind)}, {"budget", e.budget},
+    ratios.push_back({{"scene", e.scene},
+                      {"budget_kind", to_string(e.kind)},
+                      {"budget", e.budget},
                       {"metropolis_over_shooting", optional_json(e.metropolis_over_shooting)},
                       {"metropolis_over_path", optional_json(e.metropolis_over_path)},
                       {"reference_noise", number_json(e.reference_noise)},
                       {"metropolis_over_path_net", optional_json(e.metropolis_over_path_net)}});
-  return {{"bench", "compare"},   {"metrolux_version", kVersion}, {"settings", report.settings},
-          {"references", refs},   {"rows", rows},                 {"ratios", ratios},
+  return {{"bench", "compare"},
+          {"metrolux_version", kVersion},
+          {"settings", report.settings},
+          {"references", refs},
+          {"rows", rows},
+          {"ratios", ratios},
           {"total_seconds", report.total_seconds}};
 }
 
@@ -82,16 +91,16 @@ std::string bench_report_markdown(const BenchReport& report) {
     const nlohmann::json ratio = ratio_to_raw_json(s);
     // spp: the image pass's, or the path tracer's mean samples per pixel.
     const double pixels = std::max(1.0, static_cast<double>(s.error.pixels));
-    const std::string spp = path ? fmt::format("{:.0f}", static_cast<double>(r.camera_samples) / pixels)
-                                 : fmt::format("{}", r.image_spp);
+    const std::string spp =
+        path ? fmt::format("{:.0f}", static_cast<double>(r.camera_samples) / pixels) : fmt::format("{}", r.image_spp);
     md += fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {} | {} | {} | {:.4g} | {:.4g} |\n", s.scene, r.method,
-                      budget_text(r.budget), r.seconds, fmt::format("{}", r.rays),
-                      fmt::format("{:.2f}", r.mrays_per_s),
+                      budget_text(r.budget), r.seconds, fmt::format("{}", r.rays), fmt::format("{:.2f}", r.mrays_per_s),
                       ratio.is_null() ? "—" : fmt::format("{:.2f}", ratio.get<double>()), spp, r.camera_samples,
                       s.error.rmse, s.error.rel_mse);
   }
-  md += "\n| scene | budget | relMSE metropolis / shooting | relMSE metropolis / path | reference noise | "
-        "metropolis / path, net of it |\n";
+  md +=
+      "\n| scene | budget | relMSE metropolis / shooting | relMSE metropolis / path | reference noise | "
+      "metropolis / path, net of it |\n";
   md += "|---|---|---:|---:|---:|---:|\n";
   for (const ErrorRatio& e : error_ratios(report.runs, report.reference_spp)) {
     MethodBudget b;

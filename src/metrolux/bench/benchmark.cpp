@@ -100,8 +100,8 @@ ReferenceImage load_or_render_reference(const World& world, const Camera& camera
   pt.film.spp = spec.spp;
   pt.film.seed = spec.seed;
   pt.film.threads = threads;
-  log::info("reference: path tracing {}x{} at {} spp (cached afterwards in {})", camera.width, camera.height,
-            spec.spp, path);
+  log::info("reference: path tracing {}x{} at {} spp (cached afterwards in {})", camera.width, camera.height, spec.spp,
+            path);
   PathTracer tracer(world, pt);
   FilmResult film = tracer.render(camera);
   out.image = std::move(film.image);
@@ -115,8 +115,8 @@ double solver_seconds_for(double total, double image_estimate) {
   return std::max(total - image_estimate, kMinSolverFraction * total);
 }
 
-ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds,
-                              double compose_seconds, int max_spp) {
+ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds, double compose_seconds,
+                              int max_spp) {
   ImagePassPlan plan;
   const double per_spp = base_spp > 0 ? compose_seconds / base_spp : 0;
   if (!(fraction > 0) || !(per_spp > 0)) {
@@ -130,8 +130,8 @@ ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, doubl
   return plan;
 }
 
-MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
-                            const MethodBudget& budget, const MethodSettings& settings, const RadianceState* start_state) {
+MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method, const MethodBudget& budget,
+                            const MethodSettings& settings, const RadianceState* start_state) {
   MethodRun run;
   run.method = to_string(method);
   run.budget = budget;
@@ -174,7 +174,8 @@ MethodRun run_solver_method(const World& world, const Camera& camera, SolverMeth
   }
   ImagePassStats ips;
   run.image = pass->compose(state, &ips);
-  if (image_by_time) run.image_spp = static_cast<int>(ips.primary_rays / (static_cast<long long>(camera.width) * camera.height));
+  if (image_by_time)
+    run.image_spp = static_cast<int>(ips.primary_rays / (static_cast<long long>(camera.width) * camera.height));
   run.image_seconds = construct_seconds + seconds_since(t0);
   run.image_fixed_seconds = construct_seconds;
   run.seconds = seconds_since(start);

@@ -61,9 +61,9 @@ std::string reference_file_name(const std::string& scene_spec, const Camera& cam
 
 struct ReferenceImage {
   Image image;
-  std::string path;       // the cache file
+  std::string path;  // the cache file
   bool from_cache = false;
-  double seconds = 0;     // rendering time (0 if from the cache)
+  double seconds = 0;  // rendering time (0 if from the cache)
 };
 // Reads `path` if it exists and holds a camera.width x camera.height image; otherwise renders
 // spec.spp path-traced samples per pixel (PathTracer, one pass, `threads`) and writes the image
@@ -108,32 +108,31 @@ struct ImagePassPlan {
 };
 // The largest spp in [1, max_spp] whose estimate is at most fraction * total (1 if none is);
 // base_spp if fraction <= 0 (a fixed image pass) or compose_seconds <= 0 (nothing measured).
-ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds,
-                              double compose_seconds, int max_spp = 4096);
+ImagePassPlan plan_image_pass(double total, double fraction, int base_spp, double fixed_seconds, double compose_seconds,
+                              int max_spp = 4096);
 
 struct MethodRun {
-  std::string method;             // "metropolis", "shooting" or "path"
+  std::string method;  // "metropolis", "shooting" or "path"
   MethodBudget budget;
-  double seconds = 0;             // wall time of the whole run (see the file comment)
-  double solver_seconds = 0;      // solve() alone (0 for path)
-  double image_seconds = 0;       // image pass construction + compose, or the path film
-  double image_fixed_seconds = 0; // of which the construction (glossy G-buffer; 0 for path)
-  double solver_time_budget = 0;  // the --time the solver was given (0: ray budget or path)
-  int image_spp = 0;              // camera samples per pixel of the image pass (0 for path)
-  long long steps = 0;            // solver transfer steps (0 for path)
-  long long rays = 0;             // every solver ray (incl. chain re-evaluation), or every ray
-                                  // the path tracer cast (camera, shadow, bounce)
-  long long camera_samples = 0;   // camera samples of the image pass films / the path film
+  double seconds = 0;              // wall time of the whole run (see the file comment)
+  double solver_seconds = 0;       // solve() alone (0 for path)
+  double image_seconds = 0;        // image pass construction + compose, or the path film
+  double image_fixed_seconds = 0;  // of which the construction (glossy G-buffer; 0 for path)
+  double solver_time_budget = 0;   // the --time the solver was given (0: ray budget or path)
+  int image_spp = 0;               // camera samples per pixel of the image pass (0 for path)
+  long long steps = 0;             // solver transfer steps (0 for path)
+  long long rays = 0;              // every solver ray (incl. chain re-evaluation), or every ray
+                                   // the path tracer cast (camera, shadow, bounce)
+  long long camera_samples = 0;    // camera samples of the image pass films / the path film
   int path_passes = 0;
-  double mrays_per_s = 0;         // rays / (solver or path film) seconds / 1e6
+  double mrays_per_s = 0;  // rays / (solver or path film) seconds / 1e6
   Image image;
 };
 
 // One solver run (metropolis or shooting) with the image pass, as `metrolux render` does it;
 // start_state (optional): the solver's starting state (solve(), e.g. carried over by auto patches).
-MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method,
-                            const MethodBudget& budget, const MethodSettings& settings,
-                            const RadianceState* start_state = nullptr);
+MethodRun run_solver_method(const World& world, const Camera& camera, SolverMethod method, const MethodBudget& budget,
+                            const MethodSettings& settings, const RadianceState* start_state = nullptr);
 // One path-tracer run with film time budget budget.value (budget.kind must be time).
 MethodRun run_path_method(const World& world, const Camera& camera, const MethodBudget& budget,
                           const MethodSettings& settings);

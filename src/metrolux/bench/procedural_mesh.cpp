@@ -34,8 +34,10 @@ void append_box(TriangleMesh& mesh, Vec3 lo, Vec3 hi, int n, bool outward) {
       if (side == 1) corner[axis] = hi[axis];
       // Outward normal is -e_axis on the lo side, +e_axis on the hi side.
       bool plus = (side == 1) == outward;
-      if (plus) append_grid(mesh, corner, eu, ev, n);
-      else append_grid(mesh, corner, ev, eu, n);
+      if (plus)
+        append_grid(mesh, corner, eu, ev, n);
+      else
+        append_grid(mesh, corner, ev, eu, n);
     }
   }
 }
@@ -49,8 +51,8 @@ void append_uv_sphere(TriangleMesh& mesh, Vec3 center, float radius, int stacks)
     float theta = kPi * float(s) / float(stacks);
     for (int k = 0; k <= slices; ++k) {
       float phi = 2.0f * kPi * float(k) / float(slices);
-      mesh.positions.push_back(center + radius * Vec3{std::sin(theta) * std::cos(phi),
-                                                      std::sin(theta) * std::sin(phi), std::cos(theta)});
+      mesh.positions.push_back(
+          center + radius * Vec3{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
     }
   }
   auto id = [&](int s, int k) { return base + static_cast<uint32_t>(s * (slices + 1) + k); };

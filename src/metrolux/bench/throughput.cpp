@@ -51,8 +51,8 @@ std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint6
   return rays;
 }
 
-RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads,
-                                          size_t rays, uint64_t seed) {
+RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads, size_t rays,
+                                          uint64_t seed) {
   return measure_cast_throughput(caster, make_surface_rays(mesh, rays, seed), threads);
 }
 

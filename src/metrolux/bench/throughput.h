@@ -14,14 +14,14 @@
 namespace metrolux {
 
 struct RaycastBenchResult {
-  size_t rays = 0;           // rays cast in the timed pass
-  int threads = 0;           // concurrency of the task arena
-  double seconds = 0;        // wall time of the timed pass only (ray generation excluded)
-  double cpu_seconds = 0;    // process CPU time over the same pass (all threads); well below
-                             // threads * seconds when the machine is shared with other work
-  double mrays_per_s = 0;    // rays / seconds / 1e6
+  size_t rays = 0;             // rays cast in the timed pass
+  int threads = 0;             // concurrency of the task arena
+  double seconds = 0;          // wall time of the timed pass only (ray generation excluded)
+  double cpu_seconds = 0;      // process CPU time over the same pass (all threads); well below
+                               // threads * seconds when the machine is shared with other work
+  double mrays_per_s = 0;      // rays / seconds / 1e6
   double mrays_per_cpu_s = 0;  // rays / cpu_seconds / 1e6
-  double hit_fraction = 0;   // fraction of rays that hit something
+  double hit_fraction = 0;     // fraction of rays that hit something
 };
 
 // `count` rays from area-uniform random points on the mesh, each leaving a random side of its
@@ -31,8 +31,8 @@ struct RaycastBenchResult {
 std::vector<Ray> make_surface_rays(const TriangleMesh& mesh, size_t count, uint64_t seed);
 
 // Generates make_surface_rays(mesh, rays, seed) (untimed), then measure_cast_throughput.
-RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads,
-                                          size_t rays, uint64_t seed);
+RaycastBenchResult measure_raw_throughput(const TriangleMesh& mesh, const RayCaster& caster, int threads, size_t rays,
+                                          uint64_t seed);
 
 // Casts a small untimed warm-up, then times closest-hit casting of all `rays` one at a time
 // (RayCaster::intersect) with tbb::parallel_for inside a tbb::task_arena of `threads` (<= 0: all

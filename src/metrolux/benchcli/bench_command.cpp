@@ -68,12 +68,16 @@ int run_bench_raycast(BenchArgs a) {
     auto caster = make_embree_caster(scene.mesh);
     RaycastBenchResult one = measure_raw_throughput(scene.mesh, *caster, 1, rays, seed);
     RaycastBenchResult all = measure_raw_throughput(scene.mesh, *caster, threads, rays, seed);
-    std::fprintf(out, "| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(),
-                 one.mrays_per_s, all.mrays_per_s, all.hit_fraction);
+    std::fprintf(out, "| %s | %zu | %.2f | %.2f | %.3f |\n", name.c_str(), scene.mesh.triangle_count(), one.mrays_per_s,
+                 all.mrays_per_s, all.hit_fraction);
     std::fflush(out);
-    rows.push_back({{"scene", name}, {"triangles", scene.mesh.triangle_count()}, {"rays", rays},
-                    {"mrays_per_s_1_thread", one.mrays_per_s}, {"threads", all.threads},
-                    {"mrays_per_s_all_threads", all.mrays_per_s}, {"hit_fraction", all.hit_fraction}});
+    rows.push_back({{"scene", name},
+                    {"triangles", scene.mesh.triangle_count()},
+                    {"rays", rays},
+                    {"mrays_per_s_1_thread", one.mrays_per_s},
+                    {"threads", all.threads},
+                    {"mrays_per_s_all_threads", all.mrays_per_s},
+                    {"hit_fraction", all.hit_fraction}});
   }
   if (a.json) print_json({{"bench", "raycast"}, {"rows", rows}});
   return 0;
@@ -89,7 +93,7 @@ struct BenchSolverArgs {
   }();
   SettingsBinding binding;
   std::vector<long long> patch_counts;  // --patch-counts: each scene tessellated to each count
-  bool json = false;  // --json: JSON on stdout, the table on stderr
+  bool json = false;                    // --json: JSON on stdout, the table on stderr
   bool quiet = false;
 };
 
@@ -185,9 +189,10 @@ int run_bench_solver(BenchSolverArgs a) {
     if (n < 0 || n > TessellationOptions::kMaxPatches) usage_fail("--patch-counts: {} is out of range", n);
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = table_stream(a.json);
-  std::fprintf(out, "| scene | patches | threads | method | rays | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio to raw | "
-                    "raw on solver rays | ratio to that | map only | rate vs first patch count | Mrays/s (wall) | "
-                    "acceptance | bytes/patch |\n");
+  std::fprintf(out,
+               "| scene | patches | threads | method | rays | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio to raw | "
+               "raw on solver rays | ratio to that | map only | rate vs first patch count | Mrays/s (wall) | "
+               "acceptance | bytes/patch |\n");
   std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::map<std::string, double> first;
   for (const auto& name : a.scenes) {
@@ -212,23 +217,23 @@ void add_raycast_options(CLI::App* sub, BenchArgs& a) {
 }  // namespace
 
 Command add_bench_command(CLI::App& app) {
-  CLI::App* bench =
-      app.add_subcommand("bench", "Benchmarks: raw ray casting, solver throughput, error at equal time");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: raw ray casting, solver throughput, error at equal time");
   bench->require_subcommand(1);
   auto raycast_args = std::make_shared<BenchArgs>();
   CLI::App* raycast = bench->add_subcommand(
       "raycast", "Raw incoherent closest-hit throughput of the Embree caster (default scene: cornell)");
   add_raycast_options(raycast, *raycast_args);
   auto solver_args = std::make_shared<BenchSolverArgs>();
-  CLI::App* solver = bench->add_subcommand(
-      "solver",
-      "Solver throughput of metropolis and shooting next to the raw caster (default: room and "
-      "data/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
+  CLI::App* solver =
+      bench->add_subcommand("solver",
+                            "Solver throughput of metropolis and shooting next to the raw caster (default: room and "
+                            "data/scenes/cornell_box_mcguire/CornellBox-Original.obj)");
   solver->add_option("scenes", solver_args->scenes, "Scenes (built-in names or files)");
   solver_args->binding = bind_settings(*solver, solver_args->settings, kBenchSolverKeys);
-  solver->add_option("--patch-counts", solver_args->patch_counts,
-                     "Run each scene tessellated to each of these patch counts (overrides --patches; the scaling "
-                     "column is the rate relative to the first count)")
+  solver
+      ->add_option("--patch-counts", solver_args->patch_counts,
+                   "Run each scene tessellated to each of these patch counts (overrides --patches; the scaling "
+                   "column is the rate relative to the first count)")
       ->delimiter(',');
   add_bench_output_flags(*solver, solver_args->json, solver_args->quiet);
   Command compare = add_bench_compare_command(*bench);

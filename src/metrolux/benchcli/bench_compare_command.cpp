@@ -59,9 +59,7 @@ std::string default_cache_dir() {
   return "build/bench-cache";
 }
 
-void write_text(const std::string& text, const std::string& path) {
-  write_file_atomically(path, text);
-}
+void write_text(const std::string& text, const std::string& path) { write_file_atomically(path, text); }
 
 std::vector<double> validate(CompareArgs& a) {
   const std::vector<double> times = a.times;
@@ -106,10 +104,14 @@ int run_bench_compare(CompareArgs a) {
   BenchReport report;
   report.reference_spp = spec.spp;
   report.settings = settings_to_json(cli);
-  report.settings.update({{"scenes", a.scenes},           {"reference_spp", a.reference_spp},
-                          {"reference_seed", spec.seed},  {"times", times},
-                          {"threads", threads},           {"image_spp", cli.spp},
-                          {"image_fraction", a.image_fraction}, {"path_spp_per_pass", MethodSettings{}.path_spp_per_pass},
+  report.settings.update({{"scenes", a.scenes},
+                          {"reference_spp", a.reference_spp},
+                          {"reference_seed", spec.seed},
+                          {"times", times},
+                          {"threads", threads},
+                          {"image_spp", cli.spp},
+                          {"image_fraction", a.image_fraction},
+                          {"path_spp_per_pass", MethodSettings{}.path_spp_per_pass},
                           {"cache", a.cache}});
 
   for (size_t i = 0; i < scenes.size(); ++i) {
@@ -200,9 +202,10 @@ int run_bench_compare(CompareArgs a) {
       b.image_by_time = image_by_time;
       b.image_seconds_estimate = plan.seconds_estimate;
       if (!image_by_time && t - plan.seconds_estimate < kMinSolverFraction * t)
-        log::warn("{}: the image pass ({} spp) alone takes about {:.2f} s, more than the {:g} s budget allows; the "
-                  "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
-                  name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
+        log::warn(
+            "{}: the image pass ({} spp) alone takes about {:.2f} s, more than the {:g} s budget allows; the "
+            "solver gets {:.2f} s and the run takes longer than {:g} s (see the wall-time column)",
+            name, plan.spp, plan.seconds_estimate, t, solver_seconds_for(t, plan.seconds_estimate), t);
       MethodSettings ms_t = ms;
       ms_t.image.spp = plan.spp;
       // Auto patches: the patch budget follows the solver's share of the time (not the whole
@@ -261,8 +264,9 @@ Command add_bench_compare_command(CLI::App& bench) {
   sub->add_option("--reference-spp", a.reference_spp, "Path-traced samples per pixel of the reference")
       ->check(CLI::Range(1, ImagePassOptions::kMaxSpp))
       ->capture_default_str();
-  sub->add_option("--times", a.times, "Equal-time budgets in seconds, comma-separated (each run: solve + image "
-                                      "pass, or the path tracer's film)")
+  sub->add_option("--times", a.times,
+                  "Equal-time budgets in seconds, comma-separated (each run: solve + image "
+                  "pass, or the path tracer's film)")
       ->delimiter(',')
       ->check(PositiveUpTo(kMaxSeconds))
       ->default_str("1,4");

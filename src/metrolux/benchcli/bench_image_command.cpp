@@ -75,7 +75,9 @@ int run_bench_image(BenchImageArgs a) {
   auto wanted = [&](const std::string& m) { return std::find(a.modes.begin(), a.modes.end(), m) != a.modes.end(); };
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = a.json ? stderr : stdout;
-  std::fprintf(out, "| scene | patches | pixels | mode | spp | rays | rays/sample | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | ratio |\n");
+  std::fprintf(out,
+               "| scene | patches | pixels | mode | spp | rays | rays/sample | CPU s | Mrays/CPU-s | raw Mrays/CPU-s | "
+               "ratio |\n");
   std::fprintf(out, "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& name : a.scenes) {
     Scene scene = load_scene(name);
@@ -111,10 +113,19 @@ int run_bench_image(BenchImageArgs a) {
                    static_cast<unsigned long long>(m.rays), double(m.rays) / double(samples), m.cpu_seconds, rate,
                    raw_rate, ratio);
       std::fflush(out);
-      rows.push_back({{"scene", name}, {"patches", world->patch_count()}, {"width", camera.width},
-                      {"height", camera.height}, {"mode", mode}, {"spp", spp}, {"rays", m.rays},
-                      {"camera_samples", samples}, {"cpu_seconds", m.cpu_seconds}, {"wall_seconds", m.wall_seconds},
-                      {"mrays_per_cpu_s", rate}, {"raw_mrays_per_cpu_s", raw_rate}, {"ratio_to_raw", ratio}});
+      rows.push_back({{"scene", name},
+                      {"patches", world->patch_count()},
+                      {"width", camera.width},
+                      {"height", camera.height},
+                      {"mode", mode},
+                      {"spp", spp},
+                      {"rays", m.rays},
+                      {"camera_samples", samples},
+                      {"cpu_seconds", m.cpu_seconds},
+                      {"wall_seconds", m.wall_seconds},
+                      {"mrays_per_cpu_s", rate},
+                      {"raw_mrays_per_cpu_s", raw_rate},
+                      {"ratio_to_raw", ratio}});
     };
 
     struct Mode {
@@ -123,9 +134,9 @@ int run_bench_image(BenchImageArgs a) {
       int gather_rays;
       bool guided = true;
     };
-    for (const Mode& mode : {Mode{"gather1", "gather 1", true, 1}, Mode{"gather4", "gather 4", true, 4},
-                             Mode{"gather4-unguided", "gather 4 unguided", true, 4, false},
-                             Mode{"smooth", "smooth", false, 1}}) {
+    for (const Mode& mode :
+         {Mode{"gather1", "gather 1", true, 1}, Mode{"gather4", "gather 4", true, 4},
+          Mode{"gather4-unguided", "gather 4 unguided", true, 4, false}, Mode{"smooth", "smooth", false, 1}}) {
       if (!wanted(mode.key)) continue;
       ImagePassOptions po = e.image_pass_options();
       po.spp = spp;
@@ -168,13 +179,13 @@ Command add_bench_image_command(CLI::App& bench) {
                              {"spp", "", "Camera samples per pixel of each image pass"},
                              {"width", "", "Image width (default: the scene camera's; a framed scene's this)"},
                              {"height", "", "Image height (default: the scene camera's; a framed scene's this)"},
-                             {"threads"}, {"seed"}, {"patches"}});
+                             {"threads"},
+                             {"seed"},
+                             {"patches"}});
   sub->add_option("--gather-guide", a.guide, "Gather-guide fraction of the guided gather modes (0: off)")
       ->check(CLI::Range(0.0f, 0.999f))
       ->capture_default_str();
-  sub->add_option("--modes", a.modes, "Modes to measure (default: all)")
-      ->check(CLI::IsMember(kModes))
-      ->delimiter(',');
+  sub->add_option("--modes", a.modes, "Modes to measure (default: all)")->check(CLI::IsMember(kModes))->delimiter(',');
   add_bench_output_flags(*sub, a.json, a.quiet);
   return {sub, [args] { return run_bench_image(*args); }};
 }

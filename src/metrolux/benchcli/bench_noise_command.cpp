@@ -74,8 +74,9 @@ int run_bench_noise(BenchNoiseArgs a) {
   if (a.scenes.empty()) a.scenes = {"cornell"};
   nlohmann::json rows = nlohmann::json::array();
   FILE* out = a.json ? stderr : stdout;
-  std::fprintf(out, "| scene | pixels | solver seeds | spp | noise predicted | noise measured | ratio | relMSE predicted "
-                    "| relMSE measured | ratio | relMSE pairs (compare) | CPU s/render |\n");
+  std::fprintf(out,
+               "| scene | pixels | solver seeds | spp | noise predicted | noise measured | ratio | relMSE predicted "
+               "| relMSE measured | ratio | relMSE pairs (compare) | CPU s/render |\n");
   std::fprintf(out, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& name : a.scenes) {
     const Scene scene = load_scene(name);
@@ -116,7 +117,8 @@ int run_bench_noise(BenchNoiseArgs a) {
       for (const Image& im : images)
         for (size_t i = 0; i < im.pixels.size(); ++i) mean.pixels[i] += im.pixels[i] * (1.0f / a.seeds);
       double rel_measured = 0, rel_predicted = 0;
-      for (int k = 0; k + 1 < a.seeds; ++k) rel_measured += compare_images(images[k], images[k + 1]).rel_mse / (a.seeds - 1);
+      for (int k = 0; k + 1 < a.seeds; ++k)
+        rel_measured += compare_images(images[k], images[k + 1]).rel_mse / (a.seeds - 1);
       // The same with the seeds' mean as the reference (2x the variance across the seeds): the
       // pairs' figure is inflated by the noise of their reference in the denominator.
       double rel_across = 0;
@@ -138,15 +140,21 @@ int run_bench_noise(BenchNoiseArgs a) {
         rel_predicted += acc / (3.0 * double(v.pixels.size())) / a.seeds;
       }
       const double predicted = std::sqrt(predicted2);
-      std::fprintf(out, "| %s | %d | %s | %d | %.4f | %.4f | %.2f | %.3g | %.3g | %.2f | %.3g | %.2f |\n",
-                   name.c_str(), camera.width * camera.height, a.solver_seeds ? "per render" : "one", spp, predicted,
-                   measured, predicted / measured, rel_predicted, rel_across, rel_predicted / rel_across, rel_measured,
+      std::fprintf(out, "| %s | %d | %s | %d | %.4f | %.4f | %.2f | %.3g | %.3g | %.2f | %.3g | %.2f |\n", name.c_str(),
+                   camera.width * camera.height, a.solver_seeds ? "per render" : "one", spp, predicted, measured,
+                   predicted / measured, rel_predicted, rel_across, rel_predicted / rel_across, rel_measured,
                    cpu / a.seeds);
       std::fflush(out);
-      rows.push_back({{"scene", name}, {"width", camera.width}, {"height", camera.height},
-                      {"solver_seeds", a.solver_seeds}, {"spp", spp}, {"seeds", a.seeds},
-                      {"noise_predicted", predicted}, {"noise_measured", measured},
-                      {"relmse_predicted", rel_predicted}, {"relmse_measured", rel_across},
+      rows.push_back({{"scene", name},
+                      {"width", camera.width},
+                      {"height", camera.height},
+                      {"solver_seeds", a.solver_seeds},
+                      {"spp", spp},
+                      {"seeds", a.seeds},
+                      {"noise_predicted", predicted},
+                      {"noise_measured", measured},
+                      {"relmse_predicted", rel_predicted},
+                      {"relmse_measured", rel_across},
                       {"relmse_pairs", rel_measured},
                       {"cpu_seconds_per_render", cpu / a.seeds}});
     }
@@ -165,13 +173,14 @@ Command add_bench_noise_command(CLI::App& bench) {
       "The image pass's noise estimate (--image-noise, the progress bar) against the noise measured across image "
       "seeds, at each --spp (default scene: cornell)");
   sub->add_option("scenes", a.scenes, "Scenes (built-in names or files)");
-  a.binding = bind_settings(*sub, a.settings,
-                            {{"rays", "", "Solver transfer rays before the image pass"},
-                             {"width", "", "Image width (default: the scene camera's; a framed scene's this, as render)"},
-                             {"height", "", "Image height (default: the scene camera's; a framed scene's this, as render)"},
-                             {"threads"},
-                             {"seed", "", "First seed (and the solver's without --solver-seeds)"},
-                             {"patches"}});
+  a.binding =
+      bind_settings(*sub, a.settings,
+                    {{"rays", "", "Solver transfer rays before the image pass"},
+                     {"width", "", "Image width (default: the scene camera's; a framed scene's this, as render)"},
+                     {"height", "", "Image height (default: the scene camera's; a framed scene's this, as render)"},
+                     {"threads"},
+                     {"seed", "", "First seed (and the solver's without --solver-seeds)"},
+                     {"patches"}});
   sub->add_option("--spp", a.spp, "Camera samples per pixel, comma-separated (passes of 4 where divisible)")
       ->delimiter(',')
       ->check(bound_validator(kNoiseSppRange))

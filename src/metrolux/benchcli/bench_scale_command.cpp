@@ -52,8 +52,10 @@ int run_bench_scale(ScaleArgs a) {
   // smaller ones before it held less and were freed).
   std::sort(a.patches.begin(), a.patches.end());
   FILE* out = a.json ? stderr : stdout;
-  std::fprintf(out, "| patches | tessellation CPU s | world s | world B/patch | accounted B/patch | build peak B/patch | peak RSS B/patch | "
-                    "solver µs/ray (CPU) | raw µs/ray (CPU) | ratio raw/solver |\n");
+  std::fprintf(out,
+               "| patches | tessellation CPU s | world s | world B/patch | accounted B/patch | build peak B/patch | "
+               "peak RSS B/patch | "
+               "solver µs/ray (CPU) | raw µs/ray (CPU) | ratio raw/solver |\n");
   std::fprintf(out, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   nlohmann::json rows = nlohmann::json::array();
   for (long long n : a.patches) {
@@ -81,7 +83,8 @@ int run_bench_scale(ScaleArgs a) {
 
     const SolverOptions so = e.solver_options();
     const size_t raw_rays = static_cast<size_t>(std::min<long long>(so.rays, 1'000'000));
-    const RaycastBenchResult raw = measure_raw_throughput(world->mesh(), world->caster(), so.threads, raw_rays, so.seed);
+    const RaycastBenchResult raw =
+        measure_raw_throughput(world->mesh(), world->caster(), so.threads, raw_rays, so.seed);
     SolverStats st;
     const double cpu0 = cpu_seconds();
     solve(*world, so, &st);
@@ -93,8 +96,8 @@ int run_bench_scale(ScaleArgs a) {
     const double raw_us = 1e6 * raw.cpu_seconds / static_cast<double>(std::max<size_t>(1, raw.rays));
     std::fprintf(out, "| %zu | %.2f | %.2f | %.1f | %.1f | %.1f | %.1f | %.2f | %.2f | %.2f |\n", world->patch_count(),
                  tessellation_cpu, world_seconds, world_per_patch, memory.bytes_per_patch(),
-                 static_cast<double>(peak_world) / patches,
-                 static_cast<double>(peak) / patches, solver_us, raw_us, solver_us > 0 ? raw_us / solver_us : 0.0);
+                 static_cast<double>(peak_world) / patches, static_cast<double>(peak) / patches, solver_us, raw_us,
+                 solver_us > 0 ? raw_us / solver_us : 0.0);
     std::fflush(out);
     rows.push_back({{"patches", world->patch_count()},
                     {"tessellation_seconds", world->tessellation().seconds},
@@ -113,7 +116,8 @@ int run_bench_scale(ScaleArgs a) {
                     {"raw_mrays_per_s", raw.mrays_per_s},
                     {"threads", st.threads}});
   }
-  if (a.json) std::printf("%s\n", nlohmann::json({{"bench", "scale"}, {"scene", a.scene}, {"rows", rows}}).dump(2).c_str());
+  if (a.json)
+    std::printf("%s\n", nlohmann::json({{"bench", "scale"}, {"scene", a.scene}, {"rows", rows}}).dump(2).c_str());
   return 0;
 }
 
@@ -122,8 +126,9 @@ int run_bench_scale(ScaleArgs a) {
 Command add_bench_scale_command(CLI::App& bench) {
   auto args = std::make_shared<ScaleArgs>();
   CLI::App* sub = bench.add_subcommand(
-      "scale", "Scaling with the patch count: tessellation time, bytes per patch (accounted and peak RSS), time per "
-               "ray next to the raw caster's");
+      "scale",
+      "Scaling with the patch count: tessellation time, bytes per patch (accounted and peak RSS), time per "
+      "ray next to the raw caster's");
   sub->add_option("scene", args->scene, "Scene (built-in name or file)")->capture_default_str();
   sub->add_option("--patches", args->patches, "Patch counts to tessellate to, e.g. 1000000,5000000")
       ->delimiter(',')

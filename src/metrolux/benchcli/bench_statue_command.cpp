@@ -147,20 +147,34 @@ Config make_config(const std::string& name, const SolverOptions& base) {
       }
     };
     auto is = [&](const char* key) { return part.rfind(key, 0) == 0; };
-    if (part == "local") o.local_small_steps = true;
-    else if (part == "complement") o.receiver_complement = true;
-    else if (part == "plainweights") o.receiver_complement = false;
-    else if (part == "nomis") o.large_step_mis = false;
-    else if (part == "qmc") o.stratified_independent_steps = true;
-    else if (part == "noqmc") o.stratified_independent_steps = false;
-    else if (is("connect")) o.connection_share = value("connect", SolverOptions{}.connection_share);
-    else if (is("gather")) o.gathering_share = value("gather", SolverOptions{}.gathering_share);
-    else if (is("floor")) o.area_floor_quantile = value("floor", 0.05);
-    else if (is("step")) o.small_step_size = value("step", o.small_step_size);
-    else if (is("large")) o.large_step_probability = value("large", o.large_step_probability);
-    else usage_fail("--configs: unknown configuration part '{}' in '{}' (expected shooting, shooting+qmc, "
-                    "paper, default or local/connect/gather/floor/step/large/complement/plainweights/nomis/qmc/noqmc "
-                    "joined by '+')", part, name);
+    if (part == "local")
+      o.local_small_steps = true;
+    else if (part == "complement")
+      o.receiver_complement = true;
+    else if (part == "plainweights")
+      o.receiver_complement = false;
+    else if (part == "nomis")
+      o.large_step_mis = false;
+    else if (part == "qmc")
+      o.stratified_independent_steps = true;
+    else if (part == "noqmc")
+      o.stratified_independent_steps = false;
+    else if (is("connect"))
+      o.connection_share = value("connect", SolverOptions{}.connection_share);
+    else if (is("gather"))
+      o.gathering_share = value("gather", SolverOptions{}.gathering_share);
+    else if (is("floor"))
+      o.area_floor_quantile = value("floor", 0.05);
+    else if (is("step"))
+      o.small_step_size = value("step", o.small_step_size);
+    else if (is("large"))
+      o.large_step_probability = value("large", o.large_step_probability);
+    else
+      usage_fail(
+          "--configs: unknown configuration part '{}' in '{}' (expected shooting, shooting+qmc, "
+          "paper, default or local/connect/gather/floor/step/large/complement/plainweights/nomis/qmc/noqmc "
+          "joined by '+')",
+          part, name);
     start = end + 1;
   }
   return c;
@@ -187,9 +201,11 @@ int run_bench_statue(BenchStatueArgs a) {
   if (masks.count[kStatue] == 0)
     fail("{}: no pixel sees material '{}' (name the statue's material with --material)", a.scene, a.material);
   FILE* out = a.json ? stderr : stdout;
-  std::fprintf(out, "%s: %zu patches, %dx%d pixels (%zu on the statue '%s'), %lld rays, %d seeds, reference %lld "
-               "shooting rays\n", a.scene.c_str(), world.patch_count(), cam.width, cam.height, masks.count[kStatue],
-               a.material.c_str(), e.solver.rays, a.seeds, a.reference_rays);
+  std::fprintf(out,
+               "%s: %zu patches, %dx%d pixels (%zu on the statue '%s'), %lld rays, %d seeds, reference %lld "
+               "shooting rays\n",
+               a.scene.c_str(), world.patch_count(), cam.width, cam.height, masks.count[kStatue], a.material.c_str(),
+               e.solver.rays, a.seeds, a.reference_rays);
   std::fflush(out);
 
   PatchViewOptions pv;
@@ -251,12 +267,16 @@ int run_bench_statue(BenchStatueArgs a) {
     return std::sqrt(e2 / (r.ref2[s] / r.runs));
   };
   nlohmann::json jrows = nlohmann::json::array();
-  std::fprintf(out, "\n| config | seconds | CPU s | acceptance | b (rel. sd over seeds) | scale statue/rest | statue rel. rms | rest | all | "
-               "statue ratio (equal rays) | statue ratio (equal time) | rest ratio (equal time) | all ratio (equal time) |\n");
+  std::fprintf(
+      out,
+      "\n| config | seconds | CPU s | acceptance | b (rel. sd over seeds) | scale statue/rest | statue rel. rms | rest "
+      "| all | "
+      "statue ratio (equal rays) | statue ratio (equal time) | rest ratio (equal time) | all ratio (equal time) |\n");
   std::fprintf(out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Row& r : rows) {
     const double t = r.seconds / r.runs, cpu = r.cpu_seconds / r.runs;
-    const double bm = r.b_mean / r.runs, bsd = std::sqrt(std::max(0.0, r.b2 / r.runs - bm * bm)) * std::sqrt(r.runs / std::max(1.0, r.runs - 1.0));
+    const double bm = r.b_mean / r.runs, bsd = std::sqrt(std::max(0.0, r.b2 / r.runs - bm * bm)) *
+                                               std::sqrt(r.runs / std::max(1.0, r.runs - 1.0));
     double ratio_rays[kSets] = {0, 0, 0}, ratio_time[kSets] = {0, 0, 0};
     if (shoot)
       for (int s = 0; s < kSets; ++s) {
@@ -264,13 +284,18 @@ int run_bench_statue(BenchStatueArgs a) {
         ratio_rays[s] = es > 0 ? rel(r, s) / es : 0;
         ratio_time[s] = ratio_rays[s] * std::sqrt(cpu / (shoot->cpu_seconds / shoot->runs));
       }
-    std::fprintf(out, "| %s | %.2f | %.2f | %.3f | %.3g (%.2f%%) | %.4f/%.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f |\n",
-                 r.name.c_str(), t, cpu, r.acceptance / r.runs, bm, bm > 0 ? 100 * bsd / bm : 0.0, r.scale[kStatue] / r.runs,
-                 r.scale[kRest] / r.runs, rel(r, kStatue),
-                 rel(r, kRest), rel(r, kAll), ratio_rays[kStatue], ratio_time[kStatue], ratio_time[kRest],
-                 ratio_time[kAll]);
+    std::fprintf(
+        out,
+        "| %s | %.2f | %.2f | %.3f | %.3g (%.2f%%) | %.4f/%.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f |\n",
+        r.name.c_str(), t, cpu, r.acceptance / r.runs, bm, bm > 0 ? 100 * bsd / bm : 0.0, r.scale[kStatue] / r.runs,
+        r.scale[kRest] / r.runs, rel(r, kStatue), rel(r, kRest), rel(r, kAll), ratio_rays[kStatue], ratio_time[kStatue],
+        ratio_time[kRest], ratio_time[kAll]);
     std::fflush(out);
-    nlohmann::json j = {{"config", r.name}, {"seconds", t}, {"cpu_seconds", cpu}, {"acceptance", r.acceptance / r.runs}, {"b", bm},
+    nlohmann::json j = {{"config", r.name},
+                        {"seconds", t},
+                        {"cpu_seconds", cpu},
+                        {"acceptance", r.acceptance / r.runs},
+                        {"b", bm},
                         {"b_rel_sd", bm > 0 ? bsd / bm : 0.0}};
     j["statue_scale"] = r.scale[kStatue] / r.runs;
     j["rest_scale"] = r.scale[kRest] / r.runs;
@@ -282,8 +307,12 @@ int run_bench_statue(BenchStatueArgs a) {
     jrows.push_back(j);
   }
   if (a.json)
-    std::printf("%s\n", nlohmann::json({{"bench", "statue"}, {"scene", a.scene}, {"patches", world.patch_count()},
-                                        {"rays", e.solver.rays}, {"seeds", a.seeds}, {"rows", jrows}})
+    std::printf("%s\n", nlohmann::json({{"bench", "statue"},
+                                        {"scene", a.scene},
+                                        {"patches", world.patch_count()},
+                                        {"rays", e.solver.rays},
+                                        {"seeds", a.seeds},
+                                        {"rows", jrows}})
                             .dump(2)
                             .c_str());
   return 0;
@@ -294,8 +323,10 @@ int run_bench_statue(BenchStatueArgs a) {
 Command add_bench_statue_command(CLI::App& bench) {
   auto a = std::make_shared<BenchStatueArgs>();
   CLI::App* sub = bench.add_subcommand(
-      "statue", "Metropolis/shooting solver-noise ratios on a statue of small patches (the ablation of docs/DESIGN.md §6.5; "
-                "default scene " + std::string(kDefaultScene) + ")");
+      "statue",
+      "Metropolis/shooting solver-noise ratios on a statue of small patches (the ablation of docs/DESIGN.md §6.5; "
+      "default scene " +
+          std::string(kDefaultScene) + ")");
   sub->add_option("scene", a->scene, "Scene with a statue")->capture_default_str();
   sub->add_option("--material", a->material, "The statue's material name")->capture_default_str();
   sub->add_option("--seeds", a->seeds, "Seeds per configuration")
@@ -306,7 +337,8 @@ Command add_bench_statue_command(CLI::App& bench) {
       ->capture_default_str();
   sub->add_option("--configs", a->configs,
                   "Comma-separated configurations: shooting; paper (large steps 0.5, box steps); default (the "
-                  "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP, complement, plainweights, nomis joined by '+'")
+                  "solver's options) or paper/default with parts local, connectS, gatherS, floorQ, stepS, largeP, "
+                  "complement, plainweights, nomis joined by '+'")
       ->capture_default_str();
   sub->add_option("--write", a->write_prefix, "Write each configuration's first preview as <prefix><config>.png");
   a->binding = bind_settings(*sub, a->settings, kBenchSolverKeys);

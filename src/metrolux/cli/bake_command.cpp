@@ -42,8 +42,9 @@ Command add_bake_command(CLI::App& app) {
   sub->add_option("scene", args->scene, "Built-in scene name, mesh file or JSON scene")->required();
   sub->add_option("output", args->output, "The bake: .glb, .gltf or .ply")->required()->check(NonEmpty);
   sub->allow_extras();
-  sub->footer("Any `metrolux render` option may follow SCENE and OUT (--patches, --rays, --exposure, --scale, --sky, "
-              "--light, --stats, ...); see `metrolux render --help`.");
+  sub->footer(
+      "Any `metrolux render` option may follow SCENE and OUT (--patches, --rays, --exposure, --scale, --sky, "
+      "--light, --stats, ...); see `metrolux render --help`.");
   args->app = sub;
   return {sub, [args] { return run_bake(*args); }};
 }

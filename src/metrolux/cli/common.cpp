@@ -34,7 +34,8 @@ const CLI::Validator FiniteFloat(
     [](std::string& text) {
       double v = 0;
       if (!to_double(text, v) || !std::isfinite(v)) return "'" + text + "' is not a finite number";
-      if (!finite_as_float(v)) return "'" + text + "' is not finite as a 32-bit float (overflow: |value| must be at most 3.4e38)";
+      if (!finite_as_float(v))
+        return "'" + text + "' is not finite as a 32-bit float (overflow: |value| must be at most 3.4e38)";
       return std::string();
     },
     "NUMBER");
@@ -72,7 +73,8 @@ void require_writable_path(const std::string& path, const std::string& option) {
   }
 }
 
-void refuse_input_as_output(const std::string& path, const std::string& option, const std::vector<std::string>& inputs) {
+void refuse_input_as_output(const std::string& path, const std::string& option,
+                            const std::vector<std::string>& inputs) {
   const auto output = file_identity(path);
   if (!output) return;
   auto refuse = [&](const std::string& input) {

@@ -15,7 +15,6 @@
 
 namespace metrolux::cli {
 
-
 // A bad command line (as opposed to bad input files): exit code 2.
 class UsageError : public Error {
  public:

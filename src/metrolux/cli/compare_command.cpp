@@ -25,8 +25,7 @@ int run_compare(const CompareArgs& a) {
   std::optional<PixelRect> region;
   if (!a.rect.empty()) {
     const std::vector<int>& v = a.rect;
-    if (v[2] <= 0 || v[3] <= 0)
-      usage_fail("--rect: width and height must be positive (got {}x{})", v[2], v[3]);
+    if (v[2] <= 0 || v[3] <= 0) usage_fail("--rect: width and height must be positive (got {}x{})", v[2], v[3]);
     region = PixelRect{v[0], v[1], v[2], v[3]};
   }
   if (!a.error_image.empty()) {
@@ -60,8 +59,8 @@ int run_compare(const CompareArgs& a) {
     if (region) std::printf(", rect %d,%d %dx%d", region->x0, region->y0, region->width, region->height);
     std::printf(", %zu pixels)\n", d.pixels);
     std::printf("RMSE       %.6g\nrelMSE     %.6g\nMAE        %.6g\n", d.rmse, d.rel_mse, d.mae);
-    std::printf("mean test  %.6g %.6g %.6g\nmean ref   %.6g %.6g %.6g\n", d.mean_a.r, d.mean_a.g, d.mean_a.b, d.mean_b.r,
-                d.mean_b.g, d.mean_b.b);
+    std::printf("mean test  %.6g %.6g %.6g\nmean ref   %.6g %.6g %.6g\n", d.mean_a.r, d.mean_a.g, d.mean_a.b,
+                d.mean_b.r, d.mean_b.g, d.mean_b.b);
     if (d.nonfinite) std::printf("non-finite %zu pixels of the test image\n", d.nonfinite);
   }
   return 0;
@@ -72,7 +71,8 @@ int run_compare(const CompareArgs& a) {
 Command add_compare_command(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
   CLI::App* sub = app.add_subcommand("compare", "Compare a test image against a reference (RMSE, relMSE, MAE, means)");
-  sub->add_option("test", args->test, "Test image (.exr, .pfm or .png; PNG is decoded from sRGB to linear)")->required();
+  sub->add_option("test", args->test, "Test image (.exr, .pfm or .png; PNG is decoded from sRGB to linear)")
+      ->required();
   sub->add_option("reference", args->reference, "Reference image (.exr, .pfm or .png), same size")->required();
   sub->add_option("--rect", args->rect, "Compare only the rectangle x,y,w,h (pixels, (0,0) top-left)")
       ->delimiter(',')

@@ -48,11 +48,11 @@ int run_info(const InfoArgs& a) {
   out += fmt::format("scene       {}\n", a.scene);
   out += fmt::format("triangles   {}\n", summary.triangles);
   out += fmt::format("vertices    {}\n", summary.vertices);
-  const std::string how =
-      r.auto_patches ? fmt::format(" (auto: budget {} for {} rays, {} pilot patches, {} refined)",
-                                   r.auto_stats.budget_patches, r.rays, r.auto_stats.initial_patches, r.auto_stats.marked)
-      : target_patches > 0 ? fmt::format(" (patches {})", target_patches)
-                           : std::string(" (the mesh as loaded)");
+  const std::string how = r.auto_patches ? fmt::format(" (auto: budget {} for {} rays, {} pilot patches, {} refined)",
+                                                       r.auto_stats.budget_patches, r.rays,
+                                                       r.auto_stats.initial_patches, r.auto_stats.marked)
+                          : target_patches > 0 ? fmt::format(" (patches {})", target_patches)
+                                               : std::string(" (the mesh as loaded)");
   out += fmt::format("patches     {}{}\n", r.patches, how);
   out += fmt::format("bounds      ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n", summary.bounds.lo.x,
                      summary.bounds.lo.y, summary.bounds.lo.z, summary.bounds.hi.x, summary.bounds.hi.y,
@@ -72,11 +72,11 @@ int run_info(const InfoArgs& a) {
   for (const MemoryPart& p : memory.parts)
     out += fmt::format(" {} {:.1f}", p.name, r.patches > 0 ? static_cast<double>(p.bytes) / r.patches : 0.0);
   out += " (bytes per patch)\n";
-  out += fmt::format("camera      {} eye ({:.4g}, {:.4g}, {:.4g}) target ({:.4g}, {:.4g}, {:.4g}) up ({:.3g}, {:.3g}, "
-                     "{:.3g}) fov {:g} {}x{}\n",
-                     r.has_camera ? "scene" : "framed", camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x,
-                     camera.target.y, camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y_deg,
-                     camera.width, camera.height);
+  out += fmt::format(
+      "camera      {} eye ({:.4g}, {:.4g}, {:.4g}) target ({:.4g}, {:.4g}, {:.4g}) up ({:.3g}, {:.3g}, "
+      "{:.3g}) fov {:g} {}x{}\n",
+      r.has_camera ? "scene" : "framed", camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x, camera.target.y,
+      camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y_deg, camera.width, camera.height);
   std::fputs(out.c_str(), stdout);
   return 0;
 }

@@ -38,8 +38,10 @@ void apply_light_options(Scene& scene, const std::string& sky, const std::vector
   if (sky_is_file) {
     const std::string ext = lower_extension(sky);
     if (ext != ".exr" && ext != ".hdr" && ext != ".pfm")
-      usage_fail("--sky '{}': expected R,G,B (radiance), one grey value, or an equirectangular image file "
-                 ".exr, .hdr or .pfm", sky);
+      usage_fail(
+          "--sky '{}': expected R,G,B (radiance), one grey value, or an equirectangular image file "
+          ".exr, .hdr or .pfm",
+          sky);
     try {
       scene.sky_image = std::make_shared<const Image>(read_image(sky));
     } catch (const Error& e) {
@@ -64,8 +66,10 @@ void apply_light_options(Scene& scene, const std::string& sky, const std::vector
     }
     const auto v = parse_floats(lights[i], "--light");
     if (v.size() != 12)
-      usage_fail("--light '{}': expected 12 numbers CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B (corner, two edges, "
-                 "radiance), got {}", lights[i], v.size());
+      usage_fail(
+          "--light '{}': expected 12 numbers CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B (corner, two edges, "
+          "radiance), got {}",
+          lights[i], v.size());
     if (v[9] < 0 || v[10] < 0 || v[11] < 0 || !(std::max({v[9], v[10], v[11]}) > 0))
       usage_fail("--light '{}': the radiance R,G,B must be >= 0 and not all zero", lights[i]);
     try {
@@ -85,14 +89,17 @@ PointLight parse_point_light(const std::string& text, const std::string& name) {
   light.spot = spot;
   if (!spot) {
     if (v.size() != 6 && v.size() != 4)
-      usage_fail("--light '{}': expected point:X,Y,Z,R,G,B (position, intensity in W/sr) or point:X,Y,Z,I, got {} numbers",
-                 text, v.size());
+      usage_fail(
+          "--light '{}': expected point:X,Y,Z,R,G,B (position, intensity in W/sr) or point:X,Y,Z,I, got {} numbers",
+          text, v.size());
     light.position = {v[0], v[1], v[2]};
     light.intensity = v.size() == 4 ? Rgb{v[3]} : Rgb{v[3], v[4], v[5]};
   } else {
     if (v.size() != 10 && v.size() != 11)
-      usage_fail("--light '{}': expected spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] (position, direction, intensity in "
-                 "W/sr, cone half-angles in degrees), got {} numbers", text, v.size());
+      usage_fail(
+          "--light '{}': expected spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] (position, direction, intensity in "
+          "W/sr, cone half-angles in degrees), got {} numbers",
+          text, v.size());
     light.position = {v[0], v[1], v[2]};
     light.axis = {v[3], v[4], v[5]};
     light.intensity = Rgb{v[6], v[7], v[8]};
@@ -110,8 +117,10 @@ PointLight parse_point_light(const std::string& text, const std::string& name) {
 Sun parse_sun(const std::string& text, const std::string& option) {
   const auto v = parse_floats(text, option);
   if (v.size() != 4 && v.size() != 5 && v.size() != 6 && v.size() != 7)
-    usage_fail("{} '{}': expected DX,DY,DZ,R,G,B[,DEG] (direction toward the sun, irradiance, angular diameter "
-               "in degrees) or DX,DY,DZ,E[,DEG], got {} numbers", option, text, v.size());
+    usage_fail(
+        "{} '{}': expected DX,DY,DZ,R,G,B[,DEG] (direction toward the sun, irradiance, angular diameter "
+        "in degrees) or DX,DY,DZ,E[,DEG], got {} numbers",
+        option, text, v.size());
   Sun sun;
   sun.toward = Vec3{v[0], v[1], v[2]};
   if (!(length(sun.toward) > 0)) usage_fail("{} '{}': the direction toward the sun is zero", option, text);

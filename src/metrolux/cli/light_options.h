@@ -13,8 +13,8 @@ namespace metrolux::cli {
 // --sky that is not numbers is an equirectangular image file (.exr, .hdr, .pfm; scene/
 // environment.h), read now into scene.sky_image (an unreadable file: UsageError naming --sky);
 // each --light "CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B" (commas or semicolons) appends a quad
-// emitter named "--light[i]" emitting toward E1 x E2, or a point or spot light (below). Throws UsageError naming the option on a
-// malformed value, negative radiance or a degenerate quad. Empty arguments change nothing.
+// emitter named "--light[i]" emitting toward E1 x E2, or a point or spot light (below). Throws UsageError naming the
+// option on a malformed value, negative radiance or a degenerate quad. Empty arguments change nothing.
 void apply_light_options(Scene& scene, const std::string& sky, const std::vector<std::string>& lights);
 
 // The settings table's sky rows (cli/settings.h): sky_rotate and sky_scale onto the scene's sky

@@ -36,7 +36,6 @@ struct RenderArgs {
   std::vector<std::string> lights;  // --light ... (repeatable)
 };
 
-
 void validate_outputs(const RenderArgs& a) {
   if (a.request.no_image) {
     if (a.request.bake.empty()) usage_fail("--no-image writes only the bake: give --bake OUT.glb|.gltf|.ply");
@@ -45,7 +44,8 @@ void validate_outputs(const RenderArgs& a) {
   }
   for (const auto& name : a.request.aovs)
     if (std::count(a.request.aovs.begin(), a.request.aovs.end(), name) > 1) usage_fail("--aov: '{}' given twice", name);
-  check_image_outputs(a.request.aovs, a.request.settings, a.request.preview);  // the command line's settings (render_run.h)
+  check_image_outputs(a.request.aovs, a.request.settings,
+                      a.request.preview);  // the command line's settings (render_run.h)
   const std::string ext = lower_extension(a.request.output);
   if (!a.request.no_image && ext != ".exr" && ext != ".pfm" && ext != ".png")
     usage_fail("-o/--output {}: unknown image extension '{}' (expected .exr, .pfm or .png)", a.request.output, ext);
@@ -71,7 +71,8 @@ void refuse_inputs_as_outputs(const RenderArgs& a) {
   if (!a.request.no_image) {
     refuse_input_as_output(a.request.output, "-o/--output", scene);
     if (lower_extension(a.request.output) != ".exr")
-      for (const auto& name : a.request.aovs) refuse_input_as_output(layer_path(a.request.output, name), "--aov " + name, scene);
+      for (const auto& name : a.request.aovs)
+        refuse_input_as_output(layer_path(a.request.output, name), "--aov " + name, scene);
   }
   if (!a.stats.empty()) refuse_input_as_output(a.stats, "--stats", scene);
   if (!a.request.bake.empty()) refuse_input_as_output(a.request.bake, "--bake", scene);
@@ -88,8 +89,10 @@ RenderRequest make_request(const RenderArgs& a, const ProgressOptions& progress,
 
 int run_render(const RenderArgs& a) {
   const auto start = std::chrono::steady_clock::now();
-  if (a.quiet) log::set_level(log::Level::quiet);
-  else if (a.verbose) log::set_level(log::Level::verbose);
+  if (a.quiet)
+    log::set_level(log::Level::quiet);
+  else if (a.verbose)
+    log::set_level(log::Level::verbose);
 
   // --- Check everything the command line says before any long work --------------------------
   validate_outputs(a);
@@ -139,7 +142,8 @@ int run_render(const RenderArgs& a) {
                                     {"metrolux_seconds", fmt::format("{:.3f}", seconds_since(start))},
                                     {"metrolux_interrupted", record.interrupted ? "true" : "false"}};
     write_image(run.image, a.request.output, png, metadata, run.layers);
-    log::info("wrote {} ({}x{}) at {:.2f} s", a.request.output, run.image.width, run.image.height, seconds_since(start));
+    log::info("wrote {} ({}x{}) at {:.2f} s", a.request.output, run.image.width, run.image.height,
+              seconds_since(start));
   }
   if (!a.request.bake.empty()) {
     if (!run.state) {
@@ -175,7 +179,8 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("scene", a.request.scene,
                   "Built-in scene name, mesh file (.obj .ply .gltf .glb) or JSON scene (.json)")
       ->capture_default_str();
-  sub->add_option("-o,--output", a.request.output, "Output image; format by extension: .exr, .pfm (linear) or .png (sRGB)")
+  sub->add_option("-o,--output", a.request.output,
+                  "Output image; format by extension: .exr, .pfm (linear) or .png (sRGB)")
       ->capture_default_str();
   add_vec3_option(*sub, "--eye", a.request.eye, "Camera position x,y,z (default: the scene's camera, or framed)");
   add_vec3_option(*sub, "--target", a.request.target, "Camera look-at point x,y,z");
@@ -192,7 +197,8 @@ Command add_render_command(CLI::App& app) {
       ->check(bound_validator(kExposureRange))
       ->capture_default_str();
   sub->add_flag("--tonemap", a.request.tonemap, "Reinhard tone mapping for the PNG output");
-  sub->add_option("--scale", a.scale, "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
+  sub->add_option("--scale", a.scale,
+                  "Metres per scene unit: the bake's positions are multiplied by this (glTF is in metres)")
       ->check(bound_validator(kScaleRange))
       ->capture_default_str();
   sub->add_option("--sky", a.sky,
@@ -208,8 +214,10 @@ Command add_render_command(CLI::App& app) {
                   "layers <name>.R/G/B; PFM/PNG: files OUT.<name>.<ext>")
       ->delimiter(',')
       ->check(CLI::IsMember(kAovNames));
-  sub->add_flag("--no-image", a.request.no_image, "Solve and write only the --bake (and --stats): no image pass, no image");
-  sub->add_option("--write-every", a.request.write_every, "Rewrite the output image every this many seconds while solving")
+  sub->add_flag("--no-image", a.request.no_image,
+                "Solve and write only the --bake (and --stats): no image pass, no image");
+  sub->add_option("--write-every", a.request.write_every,
+                  "Rewrite the output image every this many seconds while solving")
       ->check(bound_validator(Bound<double>{0, SolverOptions::kMaxSeconds}))
       ->capture_default_str();
   sub->add_flag("--preview", a.request.preview,
@@ -217,9 +225,10 @@ Command add_render_command(CLI::App& app) {
   sub->add_flag("--dry-run", a.request.dry_run,
                 "Check the options, the outputs (really creating a file there) and the scene, then stop "
                 "without rendering");
-  sub->footer("Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
-              "SIGTERM (the outputs still hold the work done so far; a second signal ends at once, outputs "
-              "untouched).\nNegative coordinates: write --eye=-1,2,3.");
+  sub->footer(
+      "Exit codes: 0 done, 1 bad input or failure, 2 bad command line, 130 interrupted by Ctrl-C, 143 by "
+      "SIGTERM (the outputs still hold the work done so far; a second signal ends at once, outputs "
+      "untouched).\nNegative coordinates: write --eye=-1,2,3.");
   return {sub, [args] { return run_render(*args); }};
 }
 

@@ -68,7 +68,8 @@ class PhaseProgress {
   }
   // The film's noise estimate, beside the target it stops at (0: none).
   void set_noise(double noise, double target) {
-    bar_.set_note(target > 0 ? fmt::format("noise {:.4f} of {:.4g}", noise, target) : fmt::format("noise {:.4f}", noise));
+    bar_.set_note(target > 0 ? fmt::format("noise {:.4f} of {:.4g}", noise, target)
+                             : fmt::format("noise {:.4f}", noise));
     noise_ = noise;
     notify();
   }
@@ -117,16 +118,16 @@ void check_memory(const Scene& scene, const Camera& camera, const RunSettings& e
   size_t glossy_triangles = 0;
   for (uint32_t id : scene.mesh.material_ids)
     glossy_triangles += id < scene.materials.size() && scene.materials[id].is_glossy() ? 1 : 0;
-  const auto glossy_patches = static_cast<size_t>(std::ceil(
-      static_cast<double>(patches) * static_cast<double>(glossy_triangles) /
-      static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
+  const auto glossy_patches =
+      static_cast<size_t>(std::ceil(static_cast<double>(patches) * static_cast<double>(glossy_triangles) /
+                                    static_cast<double>(std::max<size_t>(1, scene.mesh.triangle_count()))));
   const uint64_t patch_bytes =
       patches * static_cast<uint64_t>(std::ceil(solver_bytes_per_patch(patches, glossy_patches) + 100));
   if (!e.path() && !e.image.gather)
     image_bytes += glossy_patches * sizeof(Representative) * static_cast<uint64_t>(e.image.glossy_spp);
   require_memory(image_bytes + patch_bytes,
-                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width,
-                             camera.height, format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
+                 fmt::format("{}: a {}x{} image ({}) of about {} patches ({})", scene.name, camera.width, camera.height,
+                             format_bytes(image_bytes), patches, format_bytes(patch_bytes)));
 }
 
 void log_open_area(const OpenAreaStats& st) {
@@ -211,8 +212,12 @@ Image denoise_image(RawImage& raw, FirstHitImages& guides, const RunSettings& e,
   const double before = raw.variance ? relative_noise_of(raw.image, *raw.variance) : -1.0;
   const double after = dr.variance.pixels.empty() ? -1.0 : relative_noise_of(dr.image, dr.variance);
   if (record)
-    *record = {{"method", dr.method},           {"guides", dr.guides},          {"iterations", dr.iterations},
-               {"seconds", dr.seconds},         {"guide_seconds", guide_seconds}, {"noise_before", before},
+    *record = {{"method", dr.method},
+               {"guides", dr.guides},
+               {"iterations", dr.iterations},
+               {"seconds", dr.seconds},
+               {"guide_seconds", guide_seconds},
+               {"noise_before", before},
                {"noise_after", after}};
   log::info("denoise: {} ({} passes; guides {}) in {:.2f} s (+{:.2f} s for the guides); noise estimate {} -> {}",
             dr.method, dr.iterations, fmt::join(dr.guides, ", "), dr.seconds, guide_seconds,
@@ -243,7 +248,8 @@ std::vector<ImageLayer> make_aov_layers(const RawImage& raw, const std::optional
       layer.image = *raw.direct_part;
       const Image& total = noisy ? *noisy : raw.image;  // the split of the unbiased image
       if (name == "indirect")
-        for (size_t i = 0; i < total.pixels.size(); ++i) layer.image.pixels[i] = total.pixels[i] - raw.direct_part->pixels[i];
+        for (size_t i = 0; i < total.pixels.size(); ++i)
+          layer.image.pixels[i] = total.pixels[i] - raw.direct_part->pixels[i];
     } else {
       usage_fail("aov '{}': unknown (expected {})", name, fmt::join(kAovNames, ", "));
     }
@@ -341,11 +347,14 @@ ImagePassOptions image_pass_settings(RunSettings& e, bool budgeted) {
 void check_image_outputs(const std::vector<std::string>& aovs, const RunSettings& e, bool preview) {
   for (const auto& name : aovs) {
     if ((name == "direct" || name == "indirect") && (preview || e.path()))
-      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)", name);
-    if (name == "noisy" && !e.denoise) usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
+      usage_fail("--aov {}: the direct/indirect split comes from the image pass (not --preview or --method path)",
+                 name);
+    if (name == "noisy" && !e.denoise)
+      usage_fail("--aov noisy: the undenoised image is the output itself without --denoise");
     if (name == "variance" && (preview || (!e.path() && !e.image.gather)))
-      usage_fail("--aov variance: the per-pixel variance comes from the final gather's or the path tracer's film "
-                 "(not --preview or --no-gather)");
+      usage_fail(
+          "--aov variance: the per-pixel variance comes from the final gather's or the path tracer's film "
+          "(not --preview or --no-gather)");
   }
   if (e.denoise) {
     try {
@@ -377,17 +386,19 @@ Camera make_render_camera(const Scene& scene, const RenderRequest& a, const RunS
   } else {
     const Framing framing = frame_scene_camera(scene.mesh, e.width, e.height);
     cam = framing.camera;
-    static const char* kWhere[] = {"from +z", "from -z", "from +x", "from -x", "inside, looking -z", "inside, looking +z"};
+    static const char* kWhere[] = {"from +z",           "from -z", "from +x", "from -x", "inside, looking -z",
+                                   "inside, looking +z"};
     if (framing.candidate > 0 && a.eye.empty())
-      log::info("camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
-                "a front side here); set --eye/--target/--fov to choose", kWhere[framing.candidate],
-                framing.front_hits, framing.hits);
+      log::info(
+          "camera: framed {} (the default view from +z sees mostly the back of surfaces: {} of {} test rays hit "
+          "a front side here); set --eye/--target/--fov to choose",
+          kWhere[framing.candidate], framing.front_hits, framing.hits);
   }
   return aim_camera(cam, a, e, set, scene.name);
 }
 
-Camera aim_camera(Camera cam, const RenderRequest& a, const RunSettings& e,
-                  const std::function<bool(const char*)>& set, const std::string& name) {
+Camera aim_camera(Camera cam, const RenderRequest& a, const RunSettings& e, const std::function<bool(const char*)>& set,
+                  const std::string& name) {
   if (set("width")) cam.width = e.width;
   if (set("height")) cam.height = e.height;
   if (!a.eye.empty()) cam.eye = to_vec3(a.eye);
@@ -416,11 +427,13 @@ BakeMesh write_solution_bake(const RadianceState& state, const std::string& path
   bo.metres_per_unit = scale;
   BakeMesh bake = make_bake_mesh(state, bo);
   write_bake(bake, path);
-  log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", path,
-            bake.groups.size(), bake.vertex_count(), bake.triangle_count());
+  log::info("wrote {} ({} materials, {} vertices, {} triangles: both sides of every patch)", path, bake.groups.size(),
+            bake.vertex_count(), bake.triangle_count());
   if (bake.clipped_vertices > 0)
-    log::info("bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
-              "the HDR values)", bake.clipped_vertices, bake.vertex_count(), exposure);
+    log::info(
+        "bake: {} of {} vertices exceed 1 after --exposure {} and are clipped in COLOR_0 (_RADIANCE keeps "
+        "the HDR values)",
+        bake.clipped_vertices, bake.vertex_count(), exposure);
   return bake;
 }
 
@@ -455,9 +468,9 @@ namespace {
 struct RunPlan {
   RunSettings e;
   bool path = false;
-  bool budgeted_image = false;      // spp by image_noise or image_time
+  bool budgeted_image = false;  // spp by image_noise or image_time
   bool scene_sets_max_spp = false;
-  bool whole_budget = false;        // --time (or the scene's "time"): the deadline below
+  bool whole_budget = false;  // --time (or the scene's "time"): the deadline below
   Camera camera;
   SteadyClock::time_point deadline{};
   // Seconds left until the deadline (>= a millisecond, so that every phase still runs once); in a
@@ -481,8 +494,8 @@ RunPlan plan_run(const RenderRequest& a, const Scene& scene, SteadyClock::time_p
   p.camera = make_render_camera(scene, a, e);
   p.whole_budget = time_budget > 0;
   if (p.whole_budget)
-    p.deadline = start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(std::max(
-                             0.0, time_budget - output_reserve_seconds(p.camera, a.output, a.aovs.size()))));
+    p.deadline = start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
+                             std::max(0.0, time_budget - output_reserve_seconds(p.camera, a.output, a.aovs.size()))));
   check_memory(scene, p.camera, e);
   if (p.path && a.binding.given("rays")) log::warn("--rays is ignored by --method path (use --spp or --time)");
   if (p.path && a.no_image) usage_fail("--no-image: --method path has no patch solution to bake");
@@ -508,17 +521,20 @@ double solver_share(const RenderRequest& a, const RunSettings& e) {
 // The sky portals (docs/DESIGN.md §2.9): what the solver makes of them, and a warning where the
 // camera sees the outside while they are the only openings to the sky.
 void log_portals(const World& world, const Camera& camera) {
-  log::info("sky: {} portal{} of {:.3g} (scene units^2), {:.0f}% of the sky's solver rays through them, the sky's "
-            "shooting weight x {:.3g}", world.portals().size(), world.portals().size() == 1 ? "" : "s",
-            world.portals().total_area(), 100.0 * world.portal_share(), world.sky_source_scale());
+  log::info(
+      "sky: {} portal{} of {:.3g} (scene units^2), {:.0f}% of the sky's solver rays through them, the sky's "
+      "shooting weight x {:.3g}",
+      world.portals().size(), world.portals().size() == 1 ? "" : "s", world.portals().total_area(),
+      100.0 * world.portal_share(), world.sky_source_scale());
   if (world.portal_share() < 1) return;
   const PortalView v = portal_view(world, camera);
   if (v.sky_elsewhere + v.beyond > v.rays / 200)
-    log::warn("--portal: {:.1f}% of the camera's view is the sky seen other than through a portal, {:.1f}% surfaces "
-              "beyond a portal; with the portals as the only openings to the sky the solver lights nothing outside "
-              "them (their direct light is still exact per pixel): add the other openings as portals or keep "
-              "ordinary sky rays with --portal-fallback 0.1", 100.0 * v.sky_elsewhere / v.rays,
-              100.0 * v.beyond / v.rays);
+    log::warn(
+        "--portal: {:.1f}% of the camera's view is the sky seen other than through a portal, {:.1f}% surfaces "
+        "beyond a portal; with the portals as the only openings to the sky the solver lights nothing outside "
+        "them (their direct light is still exact per pixel): add the other openings as portals or keep "
+        "ordinary sky rays with --portal-fallback 0.1",
+        100.0 * v.sky_elsewhere / v.rays, 100.0 * v.beyond / v.rays);
 }
 
 // Phase 2: the sky enclosure, tessellation (--patches auto: with the pilot solve), BVH, tables;
@@ -530,11 +546,13 @@ BuiltWorld build_run_world(const RenderRequest& a, const RunPlan& p, Scene scene
   b.input_triangles = scene.mesh.triangle_count();
   if (add_sky_enclosure(scene, {p.camera.eye})) {
     const Rgb m = scene.environment->mean_radiance();
-    log::info("sky: {}{}, mean radiance {:.4g},{:.4g},{:.4g}, from an emitting enclosure around the scene and the camera",
-              scene.sky_image ? fmt::format("image '{}'", scene.sky_image_name)
-                              : scene.sky ? std::string("uniform") : std::string("none"),
-              scene.sun ? fmt::format(" and a sun of {:.3g} degrees", scene.sun->diameter_deg) : std::string(), m.r, m.g,
-              m.b);
+    log::info(
+        "sky: {}{}, mean radiance {:.4g},{:.4g},{:.4g}, from an emitting enclosure around the scene and the camera",
+        scene.sky_image ? fmt::format("image '{}'", scene.sky_image_name)
+        : scene.sky     ? std::string("uniform")
+                        : std::string("none"),
+        scene.sun ? fmt::format(" and a sun of {:.3g} degrees", scene.sun->diameter_deg) : std::string(), m.r, m.g,
+        m.b);
   }
   b.materials = scene.materials.size();
   log::info("scene {}: {} triangles, {} vertices, {} materials ({:.2f} s)", scene.name, b.input_triangles,
@@ -585,23 +603,29 @@ void budget_solver(const RenderRequest& a, const RunPlan& p, BuiltWorld& b) {
 }
 
 // Phase 5: what the stats record says about the scene and the settings.
-void record_run(RunRecord& record, const RenderRequest& a, const RunPlan& p, const World& world,
-                const BuiltWorld& b) {
+void record_run(RunRecord& record, const RenderRequest& a, const RunPlan& p, const World& world, const BuiltWorld& b) {
   const Camera& camera = p.camera;
   record.scene = a.scene;
   record.method = p.e.method;
   record.output = a.no_image ? std::string() : a.output;
   size_t emissive = 0;
   for (size_t i = 0; i < world.patch_count(); ++i) emissive += world.material(i).is_emissive();
-  record.scene_info = {{"triangles_input", b.input_triangles}, {"patches", world.patch_count()},
-                       {"vertices", world.mesh().vertex_count()}, {"materials", b.materials},
+  record.scene_info = {{"triangles_input", b.input_triangles},
+                       {"patches", world.patch_count()},
+                       {"vertices", world.mesh().vertex_count()},
+                       {"materials", b.materials},
                        {"emissive_patches", emissive}};
   record.options = settings_to_json(p.e);
-  record.options.update({{"width", camera.width}, {"height", camera.height}, {"fov", camera.fov_y_deg},
+  record.options.update({{"width", camera.width},
+                         {"height", camera.height},
+                         {"fov", camera.fov_y_deg},
                          {"rays", p.path ? nlohmann::json() : nlohmann::json(p.e.solver.rays)},
-                         {"exposure", a.exposure}, {"tonemap", a.tonemap},
+                         {"exposure", a.exposure},
+                         {"tonemap", a.tonemap},
                          {"bake", a.bake.empty() ? nlohmann::json() : nlohmann::json(a.bake)},
-                         {"eye", vec_json(camera.eye)}, {"target", vec_json(camera.target)}, {"up", vec_json(camera.up)}});
+                         {"eye", vec_json(camera.eye)},
+                         {"target", vec_json(camera.target)},
+                         {"up", vec_json(camera.up)}});
 }
 
 // Phase 6a: the reference path tracer (the image without a solution).
@@ -778,8 +802,8 @@ RenderResult run_render_job(const RenderRequest& a, Scene scene, SteadyClock::ti
   if (a.dry_run) {
     const RunSettings& e = plan.e;
     log::info("dry run: {} {}x{}, method {}, {} rays, {} s, {} spp, seed {}: options, outputs and scene are usable",
-              scene.name, plan.camera.width, plan.camera.height, e.method, e.solver.rays, e.solver.time_seconds,
-              e.spp, e.seed);
+              scene.name, plan.camera.width, plan.camera.height, e.method, e.solver.rays, e.solver.time_seconds, e.spp,
+              e.seed);
     result.settings = e;
     return result;
   }

@@ -47,8 +47,8 @@ namespace metrolux::cli {
 // The AOVs (extra images) a render can give: albedo, normal, depth (first hit), direct, indirect
 // (the image pass's split), noisy (the image before the denoiser), variance (per pixel, of the
 // film's mean).
-inline const std::vector<std::string> kAovNames = {"albedo", "normal", "depth", "direct", "indirect", "noisy",
-                                                   "variance"};
+inline const std::vector<std::string> kAovNames = {"albedo",   "normal", "depth",   "direct",
+                                                   "indirect", "noisy",  "variance"};
 
 // Throws UsageError for AOVs the settings `e` cannot give (direct/indirect without the image pass,
 // noisy without denoise, variance without a film's variance) and for a denoiser this build lacks.
@@ -79,29 +79,29 @@ using ProgressObserver = std::function<void(const RunProgress&)>;  // called fro
 
 // Everything a render run needs besides the scene.
 struct RenderRequest {
-  std::string scene;          // the scene's spec, for the record
-  RunSettings settings;       // the caller's settings (cli/settings.h) ...
-  SettingsBinding binding;    // ... and which of them the caller set (they win over the scene's)
+  std::string scene;                   // the scene's spec, for the record
+  RunSettings settings;                // the caller's settings (cli/settings.h) ...
+  SettingsBinding binding;             // ... and which of them the caller set (they win over the scene's)
   std::vector<float> eye, target, up;  // x,y,z or empty: the scene's camera (or a framing one)
-  std::string output;         // the image path: its extension sizes the --time reserve for the
-                              // writes (output_reserve_seconds); --write-every rewrites it
-  double write_every = 0;     // > 0: rewrite `output` every this many seconds while solving
-  PngOptions png;             // of the --write-every images
-  bool preview = false;       // the patch solution instead of the image pass
-  bool no_image = false;      // solve only
-  bool dry_run = false;       // stop after the checks (RenderResult::world is then null)
-  std::vector<std::string> aovs;  // of kAovNames
-  float exposure = 0;         // for the record (the CLI's --exposure)
+  std::string output;                  // the image path: its extension sizes the --time reserve for the
+                                       // writes (output_reserve_seconds); --write-every rewrites it
+  double write_every = 0;              // > 0: rewrite `output` every this many seconds while solving
+  PngOptions png;                      // of the --write-every images
+  bool preview = false;                // the patch solution instead of the image pass
+  bool no_image = false;               // solve only
+  bool dry_run = false;                // stop after the checks (RenderResult::world is then null)
+  std::vector<std::string> aovs;       // of kAovNames
+  float exposure = 0;                  // for the record (the CLI's --exposure)
   bool tonemap = false;
-  std::string bake;           // for the record (the CLI's --bake)
-  ProgressOptions progress;   // the bars on stderr (enabled = false: none)
-  ProgressObserver observer;  // optional
+  std::string bake;                     // for the record (the CLI's --bake)
+  ProgressOptions progress;             // the bars on stderr (enabled = false: none)
+  ProgressObserver observer;            // optional
   std::atomic<bool>* cancel = nullptr;  // set: every phase stops soon, the image still complete
 };
 
 // The result of a render run. `world` owns the tessellated scene the state refers to.
 struct RenderResult {
-  RunSettings settings;   // effective: after the scene's settings (spp as the image pass used it)
+  RunSettings settings;  // effective: after the scene's settings (spp as the image pass used it)
   Camera camera;
   std::unique_ptr<World> world;
   std::optional<RadianceState> state;  // the solution (none for the path tracer)

@@ -48,16 +48,22 @@ nlohmann::json scene_report_json(const SceneReport& r, const std::string& spec) 
   j["vertices"] = r.summary.vertices;
   j["patches"] = r.patches;
   if (r.auto_patches)
-    j["auto_patches"] = {{"budget", r.auto_stats.budget_patches}, {"rays", r.rays},
-                         {"pilot_patches", r.auto_stats.initial_patches}, {"refined", r.auto_stats.marked}};
+    j["auto_patches"] = {{"budget", r.auto_stats.budget_patches},
+                         {"rays", r.rays},
+                         {"pilot_patches", r.auto_stats.initial_patches},
+                         {"refined", r.auto_stats.marked}};
   j["duplicates_dropped"] = r.duplicates_dropped;
   j["bounds"] = {{"min", vec_json(r.summary.bounds.lo)}, {"max", vec_json(r.summary.bounds.hi)}};
   j["area"] = r.summary.area;
   nlohmann::json mats = nlohmann::json::array();
   for (size_t i = 0; i < r.materials.size(); ++i) {
     const Material& m = r.materials[i];
-    mats.push_back({{"name", m.name}, {"kd", rgb_json(m.kd)}, {"ks", rgb_json(m.ks)}, {"n", m.exponent},
-                    {"Le", rgb_json(m.Le)}, {"two_sided_emission", m.two_sided_emission},
+    mats.push_back({{"name", m.name},
+                    {"kd", rgb_json(m.kd)},
+                    {"ks", rgb_json(m.ks)},
+                    {"n", m.exponent},
+                    {"Le", rgb_json(m.Le)},
+                    {"two_sided_emission", m.two_sided_emission},
                     {"triangles", r.triangles_per_material[i]}});
   }
   j["materials"] = mats;
@@ -70,7 +76,7 @@ nlohmann::json scene_report_json(const SceneReport& r, const std::string& spec) 
   j["memory"] = memory_to_json(r.memory, peak_rss_bytes());
   const Camera& c = r.camera;
   j["camera"] = {{"from_scene", r.has_camera}, {"eye", vec_json(c.eye)}, {"target", vec_json(c.target)},
-                 {"up", vec_json(c.up)},       {"fov", c.fov_y_deg},    {"width", c.width},
+                 {"up", vec_json(c.up)},       {"fov", c.fov_y_deg},     {"width", c.width},
                  {"height", c.height}};
   return j;
 }

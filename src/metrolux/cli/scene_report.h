@@ -21,18 +21,18 @@ namespace metrolux::cli {
 
 // The facts behind the report.
 struct SceneReport {
-  SceneSummary summary;                       // of the scene as loaded
-  std::vector<Material> materials;            // as loaded (the world may add a sky)
+  SceneSummary summary;             // of the scene as loaded
+  std::vector<Material> materials;  // as loaded (the world may add a sky)
   std::vector<size_t> triangles_per_material;
-  Camera camera;                              // the scene's, or framed at 512x512
+  Camera camera;  // the scene's, or framed at 512x512
   bool has_camera = false;
-  size_t patches = 0;                         // as render makes them (below)
-  bool auto_patches = false;                  // --patches auto: a pilot solve for `rays` sized them
+  size_t patches = 0;         // as render makes them (below)
+  bool auto_patches = false;  // --patches auto: a pilot solve for `rays` sized them
   AutoPatchStats auto_stats;
   long long rays = 0;
   size_t duplicates_dropped = 0;
   double solver_bytes_per_patch = 0;
-  MemoryFootprint memory;                     // of the world as built, with the solver estimate
+  MemoryFootprint memory;  // of the world as built, with the solver estimate
 };
 
 // Builds the world of `scene` as render would (render_run.h build_patch_world: --patches auto's

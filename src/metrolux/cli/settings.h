@@ -35,7 +35,7 @@ namespace metrolux::cli {
 
 // Samples per pixel when neither the command line nor the scene sets them.
 inline constexpr int kDefaultImageSpp = ImagePassOptions::kDefaultSpp;  // the image pass with a
-                                                                 // fixed count (bench compare)
+                                                                        // fixed count (bench compare)
 // `render`'s image pass without --spp: passes of kImagePassSpp camera samples per pixel until
 // the image's relative noise (render/film.h film_noise) is at most image_noise (default
 // kDefaultImageNoise: 20 spp on the built-in cornell box, whose true noise the estimate reads
@@ -45,31 +45,31 @@ inline constexpr int kImagePassSpp = 4;
 inline constexpr double kDefaultImageNoise = 0.05;
 inline constexpr int kDefaultImageMaxSpp = 256;
 inline constexpr Bound<double> kImageNoiseRange{0.0, 1.0, true, true};
-inline constexpr int kDefaultPathSpp = 16;                       // --method path
-inline constexpr int kDefaultPreviewSpp = 1;                     // --preview
+inline constexpr int kDefaultPathSpp = 16;    // --method path
+inline constexpr int kDefaultPreviewSpp = 1;  // --preview
 inline constexpr Bound<float> kSkyRotateRange{-360.0f, 360.0f};
 inline constexpr Bound<float> kSkyScaleRange{0.0f, 1e12f, true, false};
 inline constexpr Bound<float> kPortalFallbackRange{0.0f, 1.0f, false, true};  // [0, 1): 0 is the default
 
 struct RunSettings {
-  std::string method = "metropolis";  // metropolis | shooting | path
-  uint64_t seed = 1;                  // of every component
-  int threads = 0;                    // of every component; 0: all hardware threads
-  int spp = 0;                        // 0: not set, the method's default (kDefault*Spp)
+  std::string method = "metropolis";                     // metropolis | shooting | path
+  uint64_t seed = 1;                                     // of every component
+  int threads = 0;                                       // of every component; 0: all hardware threads
+  int spp = 0;                                           // 0: not set, the method's default (kDefault*Spp)
   int width = Camera{}.width, height = Camera{}.height;  // used when the command line or the
-  float fov = Camera{}.fov_y_deg;     // scene's render block sets them, else the scene's camera
-  SolverOptions solver;               // rays, time, chains, steps, burn-in, MIS (its method,
-                                      // seed and threads come from the fields above)
-  ImagePassOptions image;             // direct_samples, glossy_spp, gather (spp, seed, threads above)
+  float fov = Camera{}.fov_y_deg;                        // scene's render block sets them, else the scene's camera
+  SolverOptions solver;                                  // rays, time, chains, steps, burn-in, MIS (its method,
+                                                         // seed and threads come from the fields above)
+  ImagePassOptions image;                   // direct_samples, glossy_spp, gather (spp, seed, threads above)
   double image_noise = kDefaultImageNoise;  // the image-pass budget without spp (above)
   double image_time = 0;                    // > 0: that budget in seconds instead
   int max_spp = kDefaultImageMaxSpp;
-  TessellationOptions tessellation;   // target_patches (when not auto_patches)
+  TessellationOptions tessellation;  // target_patches (when not auto_patches)
   // --patches auto (solver/auto_patches.h): the default of render, info (which runs the same pilot,
   // to report the patches render solves on) and bench compare; bench solver, which compares solvers
   // on fixed patches, defaults to false (the mesh as loaded).
   bool auto_patches = true;
-  OpenAreaOptions contacts;           // enabled (buried regions at contacts, world/open_area.h)
+  OpenAreaOptions contacts;  // enabled (buried regions at contacts, world/open_area.h)
   // The sky and the sun (cli/light_options.h apply_sky_settings; docs/DESIGN.md §2.6): the
   // sky's turn about +Y in degrees and its scale (a --sky image's or uniform radiance's), and
   // the sun "DX,DY,DZ,R,G,B[,DEG]" ("" none).
@@ -79,17 +79,17 @@ struct RunSettings {
   // around it); the share of the sky's solver rays still shot from the whole enclosure.
   std::string portal;
   float portal_fallback = 0;
-  bool denoise = false;               // filter the image before it is written (image/denoise.h)
-  std::string denoiser = "atrous";    // the method: atrous, or oidn where the build found it
+  bool denoise = false;             // filter the image before it is written (image/denoise.h)
+  std::string denoiser = "atrous";  // the method: atrous, or oidn where the build found it
 
   bool path() const { return method == "path"; }
   int effective_spp(bool preview = false) const;
-  SolverOptions solver_options() const;           // with method, seed, threads
-  ImagePassOptions image_pass_options() const;    // with spp, seed, threads
+  SolverOptions solver_options() const;         // with method, seed, threads
+  ImagePassOptions image_pass_options() const;  // with spp, seed, threads
   // `render`'s image pass when spp is not set: kImagePassSpp per pass, passes up to max_spp,
   // until image_noise (or for image_time seconds).
   void apply_image_budget(ImagePassOptions& o) const;
-  WorldOptions world_options() const;            // contacts off for --method path (no patches)
+  WorldOptions world_options() const;  // contacts off for --method path (no patches)
 };
 
 // The CLI11 validator of a range: CLI::Range for closed signed-integer ranges, else the same

@@ -69,11 +69,11 @@ CleanStats clean_mesh(TriangleMesh& mesh, const std::string& where) {
     mats.push_back(mesh.material_ids[i]);
   }
   if (tris.empty())
-    fail("{}: no valid triangle ({} with NaN/inf/out-of-range vertices, {} degenerate)", where,
-         stats.dropped_nonfinite, stats.dropped_degenerate);
+    fail("{}: no valid triangle ({} with NaN/inf/out-of-range vertices, {} degenerate)", where, stats.dropped_nonfinite,
+         stats.dropped_degenerate);
   if (stats.dropped() > 0)
-    log::warn("{}: dropped {} triangles ({} with NaN/inf/out-of-range vertices, {} degenerate/zero-area)",
-              where, stats.dropped(), stats.dropped_nonfinite, stats.dropped_degenerate);
+    log::warn("{}: dropped {} triangles ({} with NaN/inf/out-of-range vertices, {} degenerate/zero-area)", where,
+              stats.dropped(), stats.dropped_nonfinite, stats.dropped_degenerate);
 
   // Compact vertices to those still referenced.
   std::vector<uint32_t> remap(nv, UINT32_MAX);
@@ -113,9 +113,9 @@ size_t drop_duplicate_triangles(TriangleMesh& mesh) {
   size_t kept = 0;
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& t = mesh.triangles[i];
-    TriangleKey key{{position_key(mesh.positions[t[0]]), position_key(mesh.positions[t[1]]),
-                     position_key(mesh.positions[t[2]])},
-                    mesh.material_ids[i]};
+    TriangleKey key{
+        {position_key(mesh.positions[t[0]]), position_key(mesh.positions[t[1]]), position_key(mesh.positions[t[2]])},
+        mesh.material_ids[i]};
     std::sort(std::begin(key.p), std::end(key.p), key_less);
     if (!seen.insert(key).second) continue;
     mesh.triangles[kept] = t;

@@ -11,20 +11,25 @@ void TriangleMesh::append(const TriangleMesh& other, uint32_t material_offset) {
   auto base = static_cast<uint32_t>(positions.size());
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   if (with_normals) {
-    if (other.has_normals()) normals.insert(normals.end(), other.normals.begin(), other.normals.end());
-    else normals.resize(positions.size(), Vec3{});
+    if (other.has_normals())
+      normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+    else
+      normals.resize(positions.size(), Vec3{});
   }
   if (has_uvs() || other.has_uvs()) {
     uvs.resize(base, Vec2{});
-    if (other.has_uvs()) uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
-    else uvs.resize(positions.size(), Vec2{});
+    if (other.has_uvs())
+      uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+    else
+      uvs.resize(positions.size(), Vec2{});
   }
   for (auto t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   for (auto m : other.material_ids) material_ids.push_back(m + material_offset);
 }
 
 size_t TriangleMesh::memory_bytes() const {
-  return capacity_bytes(positions) + capacity_bytes(normals) + capacity_bytes(uvs) + capacity_bytes(triangles) + capacity_bytes(material_ids);
+  return capacity_bytes(positions) + capacity_bytes(normals) + capacity_bytes(uvs) + capacity_bytes(triangles) +
+         capacity_bytes(material_ids);
 }
 
 Bounds bounds_of(const TriangleMesh& mesh) {

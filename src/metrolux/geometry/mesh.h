@@ -46,7 +46,10 @@ struct TriangleMesh {
 
 struct Bounds {
   Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-  void extend(Vec3 p) { lo = min(lo, p); hi = max(hi, p); }
+  void extend(Vec3 p) {
+    lo = min(lo, p);
+    hi = max(hi, p);
+  }
   bool empty() const { return lo.x > hi.x; }
   Vec3 extent() const { return empty() ? Vec3{} : hi - lo; }
   Vec3 center() const { return (lo + hi) * 0.5f; }

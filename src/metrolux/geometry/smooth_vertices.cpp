@@ -9,10 +9,7 @@
 #include <unordered_map>
 
 namespace metrolux {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angle_deg) {
   const size_t nt = mesh.triangle_count();

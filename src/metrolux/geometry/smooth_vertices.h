@@ -29,7 +29,6 @@ struct SmoothVertices {
 };
 
 // Splits the mesh vertices as described above. material_ids may be empty (all one material).
-SmoothVertices build_smooth_vertices(const TriangleMesh& mesh,
-                                     float crease_angle_deg = kDefaultCreaseAngleDeg);
+SmoothVertices build_smooth_vertices(const TriangleMesh& mesh, float crease_angle_deg = kDefaultCreaseAngleDeg);
 
 }  // namespace metrolux

@@ -60,18 +60,27 @@ class EdgeMap {
       s = Slot{key, {kNone, kNone}};
       ++size_;
     }
-    if (s.tris[0] == kNone) s.tris[0] = t;
-    else if (s.tris[1] == kNone) s.tris[1] = t;
-    else more_[key].push_back(t);
+    if (s.tris[0] == kNone)
+      s.tris[0] = t;
+    else if (s.tris[1] == kNone)
+      s.tris[1] = t;
+    else
+      more_[key].push_back(t);
   }
   void replace(uint64_t key, uint32_t from, uint32_t to) {
     Slot& s = slots_[find(key)];
     for (auto& x : s.tris)
-      if (x == from) { x = to; return; }
+      if (x == from) {
+        x = to;
+        return;
+      }
     auto it = more_.find(key);
     if (it == more_.end()) return;
     for (auto& x : it->second)
-      if (x == from) { x = to; return; }
+      if (x == from) {
+        x = to;
+        return;
+      }
   }
   void collect(uint64_t key, std::vector<uint32_t>& out) const {
     const Slot& s = slots_[find(key)];
@@ -154,7 +163,7 @@ class Bisector {
     }
     const size_t final_triangles = std::max(mesh.triangles.size(), expected_triangles);
     edges_.reserve(final_triangles * 3 / 2 + 16);
-    if (expected_triangles > mesh.triangles.size()) {  // grow the mesh once, not by doubling
+    if (expected_triangles > mesh.triangles.size()) {                         // grow the mesh once, not by doubling
       const size_t room = expected_triangles + expected_triangles / 32 + 64;  // LEPP overshoot
       mesh.triangles.reserve(room);
       mesh.material_ids.reserve(room);
@@ -202,7 +211,10 @@ class Bisector {
       edges_.collect(key, sharers_);
       uint32_t blocker = kNone;
       for (uint32_t n : sharers_)
-        if (n != s && key_of(n, longest_corner(n)) != key) { blocker = n; break; }
+        if (n != s && key_of(n, longest_corner(n)) != key) {
+          blocker = n;
+          break;
+        }
       if (blocker != kNone) {
         stack_.push_back(blocker);
         continue;
@@ -235,7 +247,11 @@ class Bisector {
     for (int i = 1; i < 3; ++i) {
       double len = length2(t, i);
       uint64_t key = key_of(t, i);
-      if (len > best_len || (len == best_len && key > best_key)) { best = i; best_len = len; best_key = key; }
+      if (len > best_len || (len == best_len && key > best_key)) {
+        best = i;
+        best_len = len;
+        best_key = key;
+      }
     }
     return best;
   }
@@ -318,7 +334,9 @@ class Bisector {
   EdgeMap edges_;
   std::vector<uint32_t> generation_;
   std::vector<uint32_t> stack_, sharers_;
-  struct MidEntry { uint32_t lo, hi, vertex; };
+  struct MidEntry {
+    uint32_t lo, hi, vertex;
+  };
   std::vector<MidEntry> mids_;
 };
 

@@ -30,9 +30,9 @@ struct TessellationOptions {
   static constexpr long long kMaxPatches = 10'000'000;
   static constexpr Bound<long long> kPatchesRange{0, kMaxPatches};  // 0: no subdivision
 
-  double max_area = 0;        // > 0: split until every patch is at most this area
-  long long target_patches = 0; // > 0: choose max_area so the patch count is within a few %
-  bool morton_order = true;   // reorder patches along a Morton curve of their centroids
+  double max_area = 0;                      // > 0: split until every patch is at most this area
+  long long target_patches = 0;             // > 0: choose max_area so the patch count is within a few %
+  bool morton_order = true;                 // reorder patches along a Morton curve of their centroids
   std::vector<uint32_t> unsplit_materials;  // triangles of these material ids are never split
 };
 
@@ -47,11 +47,10 @@ struct TessellationStats {
 // neither limit set, only reorders (if morton_order). Material ids and shading normals follow.
 TessellationStats tessellate(TriangleMesh& mesh, const TessellationOptions& options);
 
-// Adaptive refinement (docs/DESIGN.md §2.1, automatic patches): splits each triangle listed in `marked` (indices into the
-// mesh as it is) by conforming longest-edge bisection until every piece of it is at most
-// area_fraction of its area (0.25: about four pieces). The LEPP neighbours split on the way are
-// split only once; triangles of unsplit_materials never are. Does not reorder; returns the
-// number of triangles added.
+// Adaptive refinement (docs/DESIGN.md §2.1, automatic patches): splits each triangle listed in `marked` (indices into
+// the mesh as it is) by conforming longest-edge bisection until every piece of it is at most area_fraction of its area
+// (0.25: about four pieces). The LEPP neighbours split on the way are split only once; triangles of unsplit_materials
+// never are. Does not reorder; returns the number of triangles added.
 size_t refine_triangles(TriangleMesh& mesh, const std::vector<uint32_t>& marked, double area_fraction,
                         const std::vector<uint32_t>& unsplit_materials = {});
 

@@ -61,9 +61,9 @@ void for_rows(int height, int threads, const std::function<void(int)>& body) {
 // The per-pixel guide data of one image, in flat arrays.
 struct GuideData {
   int width = 0, height = 0;
-  std::vector<Rgb> albedo;    // the demodulation factor (1 where absent or ~0)
-  std::vector<Rgb> normal;    // unit, or 0
-  std::vector<float> depth;   // 0 where absent
+  std::vector<Rgb> albedo;   // the demodulation factor (1 where absent or ~0)
+  std::vector<Rgb> normal;   // unit, or 0
+  std::vector<float> depth;  // 0 where absent
   std::vector<float> depth_gradient;
   std::vector<uint8_t> hit;   // 1: the camera ray hit a surface (or no guide says otherwise)
   std::vector<uint8_t> keep;  // 1: the pixel sees an emitter (DenoiseInput::emission): not filtered
@@ -165,10 +165,9 @@ class AtrousDenoiser final : public Denoiser {
     const auto start = SteadyClock::now();
     if (!in.color) fail("denoise: no image given");
     const Image& color = *in.color;
-    for (auto [image, what] : {std::pair{in.variance, "variance"},
-                               std::pair{in.stream_difference, "stream_difference"}, std::pair{in.albedo, "albedo"},
-                               std::pair{in.normal, "normal"}, std::pair{in.depth, "depth"},
-                               std::pair{in.emission, "emission"}})
+    for (auto [image, what] : {std::pair{in.variance, "variance"}, std::pair{in.stream_difference, "stream_difference"},
+                               std::pair{in.albedo, "albedo"}, std::pair{in.normal, "normal"},
+                               std::pair{in.depth, "depth"}, std::pair{in.emission, "emission"}})
       check_size(image, color, what);
     DenoiseResult result;
     result.method = name();
@@ -377,8 +376,9 @@ std::unique_ptr<Denoiser> make_denoiser(const std::string& method, const Denoise
   if (method == "oidn") {
     std::unique_ptr<Denoiser> d = make_oidn_denoiser();
     if (!d)
-      fail("denoise: method 'oidn' (Intel Open Image Denoise) is not in this build (it is not packaged in Debian 12; "
-           "build with it installed to get it); available: atrous");
+      fail(
+          "denoise: method 'oidn' (Intel Open Image Denoise) is not in this build (it is not packaged in Debian 12; "
+          "build with it installed to get it); available: atrous");
     return d;
   }
   fail("denoise: unknown method '{}' (expected atrous{})", method, make_oidn_denoiser() ? " or oidn" : "");

@@ -54,9 +54,9 @@ struct DenoiseInput {
   // square is the variance). With it the filter applies its weights to it too, and the result's
   // variance is honest (the correlation the filter introduces between pixels included).
   const Image* stream_difference = nullptr;
-  const Image* albedo = nullptr;    // first-hit reflectance in [0, 1]; 0 where the ray missed
-  const Image* normal = nullptr;    // first-hit unit normal; 0 where the ray missed
-  const Image* depth = nullptr;     // first-hit distance in its r channel; 0 where the ray missed
+  const Image* albedo = nullptr;  // first-hit reflectance in [0, 1]; 0 where the ray missed
+  const Image* normal = nullptr;  // first-hit unit normal; 0 where the ray missed
+  const Image* depth = nullptr;   // first-hit distance in its r channel; 0 where the ray missed
   // First-hit emitted radiance (render/aov.h emission): a pixel where it is > 0 (a lamp seen
   // directly, or its rim) is left as it is and lends nothing to its neighbours. Its value is
   // noise-free and often most of the image's light: filtered, it would leak into the ceiling
@@ -65,16 +65,16 @@ struct DenoiseInput {
 };
 
 struct DenoiseOptions {
-  int iterations = 5;             // à-trous passes: the kernel reaches 2^(iterations+1) pixels
-  float sigma_luminance = 4.0f;   // in standard deviations of the pixel's luminance
-  float sigma_normal = 128.0f;    // exponent of the normals' cosine
-  float sigma_depth = 1.0f;       // in units of the depth's gradient times the tap's offset
-  float sigma_albedo = 0.1f;      // albedo difference (per channel, Euclidean) that halves ~e
+  int iterations = 5;            // à-trous passes: the kernel reaches 2^(iterations+1) pixels
+  float sigma_luminance = 4.0f;  // in standard deviations of the pixel's luminance
+  float sigma_normal = 128.0f;   // exponent of the normals' cosine
+  float sigma_depth = 1.0f;      // in units of the depth's gradient times the tap's offset
+  float sigma_albedo = 0.1f;     // albedo difference (per channel, Euclidean) that halves ~e
   // With a stream_difference input: filter the two streams, each with the other's luminance
   // weights (cross-filtering, Rousselle et al. 2012), their mean the image and their
   // half-difference the honest variance; false: the mean alone (no variance claimed).
   bool cross_streams = true;
-  int threads = 0;                // 0: all hardware threads (the result does not depend on it)
+  int threads = 0;  // 0: all hardware threads (the result does not depend on it)
 
   // Throws metrolux::Error "denoise.<field> must be in <range> (got <value>)".
   void validate() const;

@@ -36,33 +36,49 @@ void check_claimed_size(const Imf::Header& header, long long w, long long h, con
   const long long raw = w * h * pixel_bytes;
   long long ratio = 0;
   switch (header.compression()) {
-    case Imf::NO_COMPRESSION: ratio = 1; break;
-    case Imf::RLE_COMPRESSION: ratio = 64; break;
+    case Imf::NO_COMPRESSION:
+      ratio = 1;
+      break;
+    case Imf::RLE_COMPRESSION:
+      ratio = 64;
+      break;
     case Imf::ZIPS_COMPRESSION:
-    case Imf::ZIP_COMPRESSION: ratio = 1100; break;
-    default: break;
+    case Imf::ZIP_COMPRESSION:
+      ratio = 1100;
+      break;
+    default:
+      break;
   }
   if (ratio > 0 && raw / ratio > file_bytes)
-    fail("cannot read EXR '{}': the header claims a {}x{} data window ({} bytes of pixels) that a {}-byte file "
-         "cannot hold (truncated or corrupt)",
-         path, w, h, raw, file_bytes);
+    fail(
+        "cannot read EXR '{}': the header claims a {}x{} data window ({} bytes of pixels) that a {}-byte file "
+        "cannot hold (truncated or corrupt)",
+        path, w, h, raw, file_bytes);
   if (!header.hasTileDescription()) {
     long long per_chunk = 1;  // scan lines per chunk (OpenEXR file layout)
     switch (header.compression()) {
       case Imf::ZIP_COMPRESSION:
-      case Imf::PXR24_COMPRESSION: per_chunk = 16; break;
+      case Imf::PXR24_COMPRESSION:
+        per_chunk = 16;
+        break;
       case Imf::PIZ_COMPRESSION:
       case Imf::B44_COMPRESSION:
       case Imf::B44A_COMPRESSION:
-      case Imf::DWAA_COMPRESSION: per_chunk = 32; break;
-      case Imf::DWAB_COMPRESSION: per_chunk = 256; break;
-      default: break;
+      case Imf::DWAA_COMPRESSION:
+        per_chunk = 32;
+        break;
+      case Imf::DWAB_COMPRESSION:
+        per_chunk = 256;
+        break;
+      default:
+        break;
     }
     const long long chunks = (h + per_chunk - 1) / per_chunk;
     if (chunks * 8 > file_bytes)
-      fail("cannot read EXR '{}': the header claims {} scan-line chunks but the file ({} bytes) cannot hold their "
-           "offset table (truncated or corrupt)",
-           path, chunks, file_bytes);
+      fail(
+          "cannot read EXR '{}': the header claims {} scan-line chunks but the file ({} bytes) cannot hold their "
+          "offset table (truncated or corrupt)",
+          path, chunks, file_bytes);
   }
 }
 

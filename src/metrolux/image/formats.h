@@ -13,8 +13,9 @@ namespace metrolux {
 
 // Float R, G, B channels, ZIP; each metadata entry as a string attribute; each layer as
 // <name>.R/G/B channels. write_exr writes atomically (util/atomic_file.h).
-std::string encode_exr(const Image& image, const ImageMetadata& metadata = {}, const std::vector<ImageLayer>& layers = {});
-std::string encode_pfm(const Image& image);                    // "PF", scale -1, rows bottom-up
+std::string encode_exr(const Image& image, const ImageMetadata& metadata = {},
+                       const std::vector<ImageLayer>& layers = {});
+std::string encode_pfm(const Image& image);  // "PF", scale -1, rows bottom-up
 std::string encode_png(const Image& image, const PngOptions& options);
 // The same with an alpha channel: alpha[i] (linear coverage, clamped to [0, 1]) for pixel i,
 // stored as 8-bit linear alpha (PNG's alpha is never sRGB-encoded); alpha.size() == pixel count.
@@ -26,7 +27,8 @@ void write_pfm(const Image& image, const std::string& path);  // "PF", scale -1,
 Image read_pfm(const std::string& path);                      // "PF" (RGB) or "Pf" (grey), either byte order
 void write_png(const Image& image, const std::string& path, const PngOptions& options);
 Image read_png(const std::string& path);
-Image read_hdr(const std::string& path);  // Radiance RGBE (.hdr) through stb_image, linear float  // 8-bit codes (16-bit files reduced) -> decode_srgb8
+Image read_hdr(const std::string& path);  // Radiance RGBE (.hdr) through stb_image, linear float  // 8-bit codes
+                                          // (16-bit files reduced) -> decode_srgb8
 
 // The 8-bit value write_png stores for one linear channel value after exposure and tone
 // mapping: NaN -> 0, clamped to [0, 1], sRGB transfer (IEC 61966-2-1), rounded to nearest.

@@ -20,8 +20,8 @@ struct Image {
 };
 
 struct PngOptions {
-  float exposure = 0.0f;   // stops: pixel * 2^exposure before the transfer
-  bool tonemap = false;    // Reinhard x/(1+x) on luminance before sRGB
+  float exposure = 0.0f;  // stops: pixel * 2^exposure before the transfer
+  bool tonemap = false;   // Reinhard x/(1+x) on luminance before sRGB
 };
 
 // Header attributes (name, value) stored as string attributes in an EXR header (e.g. "seed",

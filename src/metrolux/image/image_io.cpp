@@ -24,7 +24,8 @@ void write_image(const Image& image, const std::string& path, const PngOptions& 
   auto check = [&](const Image& im, const std::string& what) {
     if (im.width <= 0 || im.height <= 0 ||
         im.pixels.size() != static_cast<size_t>(im.width) * static_cast<size_t>(im.height))
-      fail("cannot write image '{}': invalid {} {}x{} with {} pixels", path, what, im.width, im.height, im.pixels.size());
+      fail("cannot write image '{}': invalid {} {}x{} with {} pixels", path, what, im.width, im.height,
+           im.pixels.size());
   };
   check(image, "image");
   for (const auto& layer : layers) {
@@ -32,12 +33,15 @@ void write_image(const Image& image, const std::string& path, const PngOptions& 
     if (layer.image.width != image.width || layer.image.height != image.height)
       fail("cannot write image '{}': layer '{}' is {}x{}, the image {}x{}", path, layer.name, layer.image.width,
            layer.image.height, image.width, image.height);
-    if (layer.name.empty() || layer.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
+    if (layer.name.empty() ||
+        layer.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+            std::string::npos)
       fail("cannot write image '{}': bad layer name '{}'", path, layer.name);
   }
   std::string ext = lower_extension(path);
   if (ext == ".exr") return write_exr(image, path, metadata, layers);
-  if (ext != ".pfm" && ext != ".png") fail("cannot write image '{}': unknown extension '{}' (use .exr, .pfm or .png)", path, ext);
+  if (ext != ".pfm" && ext != ".png")
+    fail("cannot write image '{}': unknown extension '{}' (use .exr, .pfm or .png)", path, ext);
   for (const auto& layer : layers) write_image(layer.image, layer_path(path, layer.name), png);
   if (ext == ".pfm") return write_pfm(image, path);
   return write_png(image, path, png);
@@ -56,7 +60,8 @@ Image read_hdr(const std::string& path) {
   if (!pixels) fail("cannot read image '{}': {}", path, stbi_failure_reason() ? stbi_failure_reason() : "corrupt data");
   std::unique_ptr<float, void (*)(void*)> hold(pixels, stbi_image_free);
   Image image(w, h);
-  for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = Rgb{pixels[3 * i], pixels[3 * i + 1], pixels[3 * i + 2]};
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = Rgb{pixels[3 * i], pixels[3 * i + 1], pixels[3 * i + 2]};
   return image;
 }
 

@@ -19,9 +19,7 @@ namespace {
 
 constexpr bool kHostLittle = std::endian::native == std::endian::little;
 
-uint32_t byteswap32(uint32_t v) {
-  return (v >> 24) | ((v >> 8) & 0xFF00u) | ((v << 8) & 0xFF0000u) | (v << 24);
-}
+uint32_t byteswap32(uint32_t v) { return (v >> 24) | ((v >> 8) & 0xFF00u) | ((v << 8) & 0xFF0000u) | (v << 24); }
 
 // Reads one whitespace-delimited header token; "" at end of file.
 std::string token(std::istream& in) {

@@ -202,8 +202,8 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
     out.groups.push_back(std::move(g));
   }
 
-  const TexturedLight light = textured_light(mesh, materials, smooth, front_radiance, back_radiance, options,
-                                             front_weights, back_weights, out);
+  const TexturedLight light =
+      textured_light(mesh, materials, smooth, front_radiance, back_radiance, options, front_weights, back_weights, out);
 
   // Output vertex of (smooth vertex, side) within its group, made on first use; in a textured
   // group of (smooth vertex, mesh vertex, side), so that UV seams split.
@@ -247,11 +247,11 @@ BakeMesh make_bake_mesh(const TriangleMesh& mesh, const std::vector<Material>& m
 
 namespace {
 
-
 std::string ply_bytes(const BakeMesh& bake) {
   std::ostringstream header;
   header << "ply\nformat binary_little_endian 1.0\n"
-         << "comment metrolux " << kVersion << " bake: outgoing radiance Le + Ld per vertex, both sides of every patch\n"
+         << "comment metrolux " << kVersion
+         << " bake: outgoing radiance Le + Ld per vertex, both sides of every patch\n"
          << "comment red green blue: sRGB-encoded min(1, radiance * radiance_scale)\n"
          << "comment radiance_r radiance_g radiance_b: linear HDR radiance, unscaled\n"
          << "comment exposure_stops " << bake.exposure_stops << "\n"
@@ -356,9 +356,12 @@ std::vector<Rgb> light_colors(const BakeMesh& bake, const BakeGroup& g) {
 
 int gltf_wrap(Wrap w) {
   switch (w) {
-    case Wrap::clamp: return TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-    case Wrap::mirror: return TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT;
-    default: return TINYGLTF_TEXTURE_WRAP_REPEAT;
+    case Wrap::clamp:
+      return TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    case Wrap::mirror:
+      return TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT;
+    default:
+      return TINYGLTF_TEXTURE_WRAP_REPEAT;
   }
 }
 
@@ -399,7 +402,8 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
   info["COLOR_0"] = tinygltf::Value(std::string(
       "linear min(1, radiance * radiance_scale); in textured primitives (TEXCOORD_0) min(1, light * radiance_scale), "
       "light = reflected radiance / patch reflectance + emission, so that base colour * COLOR_0 is the radiance"));
-  info["_RADIANCE"] = tinygltf::Value(std::string("linear HDR outgoing radiance Le + Ld, scene radiance units, unscaled"));
+  info["_RADIANCE"] =
+      tinygltf::Value(std::string("linear HDR outgoing radiance Le + Ld, scene radiance units, unscaled"));
   info["sides"] = tinygltf::Value(std::string("both sides of every patch; single-sided material, cull back faces"));
   tinygltf::Value::Object extras;
   extras["metrolux"] = tinygltf::Value(info);
@@ -414,12 +418,14 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
     tinygltf::Primitive primitive;
     primitive.attributes["POSITION"] = add_vec3_accessor(model, g.positions, true);
     primitive.attributes["NORMAL"] = add_vec3_accessor(model, g.normals, false);
-    primitive.attributes["COLOR_0"] = add_vec3_accessor(model, as_vec3(g.texture >= 0 ? light_colors(bake, g) : g.colors), false);
+    primitive.attributes["COLOR_0"] =
+        add_vec3_accessor(model, as_vec3(g.texture >= 0 ? light_colors(bake, g) : g.colors), false);
     primitive.attributes["_RADIANCE"] = add_vec3_accessor(model, as_vec3(g.radiance), false);
     if (g.texture >= 0) primitive.attributes["TEXCOORD_0"] = add_vec2_accessor(model, g.uvs);
     {
       tinygltf::Accessor a;
-      a.bufferView = add_buffer_view(model, g.triangles.data(), 12 * g.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+      a.bufferView =
+          add_buffer_view(model, g.triangles.data(), 12 * g.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
       a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
       a.count = 3 * g.triangles.size();
       a.type = TINYGLTF_TYPE_SCALAR;
@@ -475,9 +481,15 @@ std::string gltf_bytes(const BakeMesh& bake, bool binary) {
 void write_bake(const BakeMesh& bake, const std::string& path) {
   std::string bytes;
   switch (bake_format_of(path)) {
-    case BakeFormat::ply: bytes = ply_bytes(bake); break;
-    case BakeFormat::gltf: bytes = gltf_bytes(bake, false); break;
-    case BakeFormat::glb: bytes = gltf_bytes(bake, true); break;
+    case BakeFormat::ply:
+      bytes = ply_bytes(bake);
+      break;
+    case BakeFormat::gltf:
+      bytes = gltf_bytes(bake, false);
+      break;
+    case BakeFormat::glb:
+      bytes = gltf_bytes(bake, true);
+      break;
   }
   write_file_atomically(path, bytes);  // temp file, checked, renamed (util/atomic_file.h)
 }

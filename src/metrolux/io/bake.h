@@ -19,7 +19,8 @@
 // on the scene and the tessellation settings, never on the seed or on where the light is, and a
 // new bake can replace an old one in a pipeline.
 //
-// Groups: one group per material that has patches (except options.exclude_materials), in material order, named after the material
+// Groups: one group per material that has patches (except options.exclude_materials), in material order, named after
+// the material
 // ("material_<id>" if the material has no name); within a group the triangles follow the patch
 // order (front copy, then back copy, of each patch), vertices are numbered on first use.
 //
@@ -101,23 +102,23 @@ struct BakeTexture {
 
 // One node / mesh / material of the bake.
 struct BakeGroup {
-  std::string name;          // the material's name, or "material_<id>"
-  uint32_t material_id = 0;  // index into the scene's materials
-  std::vector<Vec3> positions, normals;  // metres; unit normals
-  std::vector<Rgb> radiance;             // _RADIANCE: HDR, unscaled, >= 0
-  std::vector<Rgb> colors;               // COLOR_0: in [0, 1]
+  std::string name;                                // the material's name, or "material_<id>"
+  uint32_t material_id = 0;                        // index into the scene's materials
+  std::vector<Vec3> positions, normals;            // metres; unit normals
+  std::vector<Rgb> radiance;                       // _RADIANCE: HDR, unscaled, >= 0
+  std::vector<Rgb> colors;                         // COLOR_0: in [0, 1]
   std::vector<std::array<uint32_t, 3>> triangles;  // indices into this group's vertices
   // Textured groups only (texture >= 0), one per vertex like the above:
-  int texture = -1;              // index into BakeMesh::textures; -1: vertex-coloured
-  Rgb base_color_factor{1.0f};   // kd / mean(texture), in [0, 1]
+  int texture = -1;             // index into BakeMesh::textures; -1: vertex-coloured
+  Rgb base_color_factor{1.0f};  // kd / mean(texture), in [0, 1]
   // A cut-out material's alpha (docs/DESIGN.md §8.8): its mode and cutoff, and the constant
   // coverage (Material::alpha) where the texture carries none; the coverage texels are the
   // texture's PNG alpha. opaque for every other group.
   AlphaMode alpha_mode = AlphaMode::opaque;
   float alpha_cutoff = 0.5f;
   float alpha_factor = 1.0f;
-  std::vector<Vec2> uvs;         // TEXCOORD_0: the mesh's UV with the texture's transform applied
-  std::vector<Rgb> light;        // Ld / rho_patch + Le, >= 0, unscaled (COLOR_0 = min(1, light * scale))
+  std::vector<Vec2> uvs;   // TEXCOORD_0: the mesh's UV with the texture's transform applied
+  std::vector<Rgb> light;  // Ld / rho_patch + Le, >= 0, unscaled (COLOR_0 = min(1, light * scale))
 };
 
 struct BakeMesh {

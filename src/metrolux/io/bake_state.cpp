@@ -24,7 +24,8 @@ BakeMesh make_bake_mesh(const RadianceState& state, const BakeOptions& options) 
   }
   if (world.textures().emission_textured()) {
     o.emission_tint.resize(world.mesh().triangle_count());
-    for (size_t p = 0; p < o.emission_tint.size(); ++p) o.emission_tint[p] = world.textures().patch_emission_tint(uint32_t(p));
+    for (size_t p = 0; p < o.emission_tint.size(); ++p)
+      o.emission_tint[p] = world.textures().patch_emission_tint(uint32_t(p));
   }
   return make_bake_mesh(world.mesh(), world.scene().materials, front, back, o, world.open_areas(true),
                         world.open_areas(false));

@@ -13,10 +13,14 @@ namespace {
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json iteration_to_json(const IterationStats& it) {
-  return {{"iteration", it.index},       {"burn_in", it.burn_in},
-          {"steps", it.steps},           {"rays", it.rays},
-          {"seconds", number(it.seconds)}, {"b", number(it.b)},
-          {"acceptance", number(it.acceptance)}, {"reflected_power", number(it.reflected_power)},
+  return {{"iteration", it.index},
+          {"burn_in", it.burn_in},
+          {"steps", it.steps},
+          {"rays", it.rays},
+          {"seconds", number(it.seconds)},
+          {"b", number(it.b)},
+          {"acceptance", number(it.acceptance)},
+          {"reflected_power", number(it.reflected_power)},
           {"relative_change", number(it.relative_change)}};
 }
 }  // namespace
@@ -89,19 +93,18 @@ nlohmann::json run_to_json(const RunRecord& run) {
     j["rays"] = path ? json(run.image->samples) : null;
     j["rays_total"] = null;
     j["seconds"] = path ? number(run.image->seconds) : null;
-    j["rays_per_second"] =
-        path && run.image->seconds > 0 ? number(run.image->samples / run.image->seconds) : null;
+    j["rays_per_second"] = path && run.image->seconds > 0 ? number(run.image->samples / run.image->seconds) : null;
     j["patches"] = run.scene_info.value("patches", json());
-    for (const char* key : {"acceptance_rate", "large_steps", "accepted", "proposed", "b",
-                            "iterations", "burn_in_iterations", "chains", "threads"})
+    for (const char* key : {"acceptance_rate", "large_steps", "accepted", "proposed", "b", "iterations",
+                            "burn_in_iterations", "chains", "threads"})
       j[key] = null;
     j["convergence"] = json::array();
   }
   j["bytes_per_patch"] = run.memory ? number(std::round(run.memory->bytes_per_patch())) : json();
   j["memory"] = run.memory ? memory_to_json(*run.memory, run.peak_rss_bytes) : json();
-  j["timings"] = {{"load", number(run.timings.load)},       {"world_build", number(run.timings.world_build)},
-                  {"solver", number(run.timings.solver)},   {"image", number(run.timings.image)},
-                  {"bake", number(run.timings.bake)},       {"total", number(run.timings.total)}};
+  j["timings"] = {{"load", number(run.timings.load)},     {"world_build", number(run.timings.world_build)},
+                  {"solver", number(run.timings.solver)}, {"image", number(run.timings.image)},
+                  {"bake", number(run.timings.bake)},     {"total", number(run.timings.total)}};
   if (run.image) {
     j["image_pass"] = {{"kind", run.image->kind},
                        {"seconds", number(run.image->seconds)},

@@ -73,21 +73,26 @@ auto with_tint(const BsdfParams& b, const AlbedoTint& t, Call call) {
 Rgb Brdfs::eval(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint) const {
   const BsdfParams& b = materials_[mat].bsdf;
   switch (b.type) {
-    case BsdfType::phong: return tinted_phong(materials_[mat], f(mat, wi, wo), tint);
+    case BsdfType::phong:
+      return tinted_phong(materials_[mat], f(mat, wi, wo), tint);
     case BsdfType::mixture:
-      return eval(b.mix_a, front, wo, wi, tint) * b.mix_weight + eval(b.mix_b, front, wo, wi, tint) * (1.0f - b.mix_weight);
-    default: return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_eval(p, front, wo, wi); });
+      return eval(b.mix_a, front, wo, wi, tint) * b.mix_weight +
+             eval(b.mix_b, front, wo, wi, tint) * (1.0f - b.mix_weight);
+    default:
+      return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_eval(p, front, wo, wi); });
   }
 }
 
 float Brdfs::density(uint32_t mat, bool front, Vec3 wo, Vec3 wi, const AlbedoTint& tint) const {
   const BsdfParams& b = materials_[mat].bsdf;
   switch (b.type) {
-    case BsdfType::phong: return pdf(mat, wo, wi);  // sampling does not see the tint
+    case BsdfType::phong:
+      return pdf(mat, wo, wi);  // sampling does not see the tint
     case BsdfType::mixture:
       return density(b.mix_a, front, wo, wi, tint) * b.mix_weight +
              density(b.mix_b, front, wo, wi, tint) * (1.0f - b.mix_weight);
-    default: return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_pdf(p, front, wo, wi); });
+    default:
+      return with_tint(b, tint, [&](const BsdfParams& p) { return bsdf_pdf(p, front, wo, wi); });
   }
 }
 

@@ -9,14 +9,22 @@ namespace metrolux {
 
 const char* bsdf_type_name(BsdfType type) {
   switch (type) {
-    case BsdfType::phong: return "phong";
-    case BsdfType::lambert: return "lambert";
-    case BsdfType::conductor: return "conductor";
-    case BsdfType::dielectric: return "dielectric";
-    case BsdfType::thin_dielectric: return "thin_dielectric";
-    case BsdfType::coated_diffuse: return "coated_diffuse";
-    case BsdfType::gltf_pbr: return "gltf_pbr";
-    case BsdfType::mixture: return "mixture";
+    case BsdfType::phong:
+      return "phong";
+    case BsdfType::lambert:
+      return "lambert";
+    case BsdfType::conductor:
+      return "conductor";
+    case BsdfType::dielectric:
+      return "dielectric";
+    case BsdfType::thin_dielectric:
+      return "thin_dielectric";
+    case BsdfType::coated_diffuse:
+      return "coated_diffuse";
+    case BsdfType::gltf_pbr:
+      return "gltf_pbr";
+    case BsdfType::mixture:
+      return "mixture";
   }
   return "?";
 }
@@ -28,25 +36,39 @@ void prepare_bsdf(BsdfParams& p) {
 
 Rgb bsdf_eval(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi) {
   switch (p.type) {
-    case BsdfType::lambert: return lambert_eval(p, front, wo, wi);
-    case BsdfType::conductor: return conductor_eval(p, front, wo, wi);
-    case BsdfType::dielectric: return dielectric_eval(p, front, wo, wi);
-    case BsdfType::thin_dielectric: return thin_dielectric_eval(p, front, wo, wi);
-    case BsdfType::coated_diffuse: return coated_diffuse_eval(p, front, wo, wi);
-    case BsdfType::gltf_pbr: return gltf_pbr_eval(p, front, wo, wi);
-    default: return Rgb{0.0f};
+    case BsdfType::lambert:
+      return lambert_eval(p, front, wo, wi);
+    case BsdfType::conductor:
+      return conductor_eval(p, front, wo, wi);
+    case BsdfType::dielectric:
+      return dielectric_eval(p, front, wo, wi);
+    case BsdfType::thin_dielectric:
+      return thin_dielectric_eval(p, front, wo, wi);
+    case BsdfType::coated_diffuse:
+      return coated_diffuse_eval(p, front, wo, wi);
+    case BsdfType::gltf_pbr:
+      return gltf_pbr_eval(p, front, wo, wi);
+    default:
+      return Rgb{0.0f};
   }
 }
 
 float bsdf_pdf(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi) {
   switch (p.type) {
-    case BsdfType::lambert: return lambert_pdf(p, front, wo, wi);
-    case BsdfType::conductor: return conductor_pdf(p, front, wo, wi);
-    case BsdfType::dielectric: return dielectric_pdf(p, front, wo, wi);
-    case BsdfType::thin_dielectric: return thin_dielectric_pdf(p, front, wo, wi);
-    case BsdfType::coated_diffuse: return coated_diffuse_pdf(p, front, wo, wi);
-    case BsdfType::gltf_pbr: return gltf_pbr_pdf(p, front, wo, wi);
-    default: return 0.0f;
+    case BsdfType::lambert:
+      return lambert_pdf(p, front, wo, wi);
+    case BsdfType::conductor:
+      return conductor_pdf(p, front, wo, wi);
+    case BsdfType::dielectric:
+      return dielectric_pdf(p, front, wo, wi);
+    case BsdfType::thin_dielectric:
+      return thin_dielectric_pdf(p, front, wo, wi);
+    case BsdfType::coated_diffuse:
+      return coated_diffuse_pdf(p, front, wo, wi);
+    case BsdfType::gltf_pbr:
+      return gltf_pbr_pdf(p, front, wo, wi);
+    default:
+      return 0.0f;
   }
 }
 
@@ -55,13 +77,26 @@ bool bsdf_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select, float
   if (!(wo.z > 0)) return false;
   bool ok = false;
   switch (p.type) {
-    case BsdfType::lambert: ok = lambert_sample(p, front, wo, u_select, u1, u2, out); break;
-    case BsdfType::conductor: ok = conductor_sample(p, front, wo, u_select, u1, u2, out); break;
-    case BsdfType::dielectric: ok = dielectric_sample(p, front, wo, u_select, u1, u2, out); break;
-    case BsdfType::thin_dielectric: ok = thin_dielectric_sample(p, front, wo, u_select, u1, u2, out); break;
-    case BsdfType::coated_diffuse: ok = coated_diffuse_sample(p, front, wo, u_select, u1, u2, out); break;
-    case BsdfType::gltf_pbr: ok = gltf_pbr_sample(p, front, wo, u_select, u1, u2, out); break;
-    default: ok = false;
+    case BsdfType::lambert:
+      ok = lambert_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    case BsdfType::conductor:
+      ok = conductor_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    case BsdfType::dielectric:
+      ok = dielectric_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    case BsdfType::thin_dielectric:
+      ok = thin_dielectric_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    case BsdfType::coated_diffuse:
+      ok = coated_diffuse_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    case BsdfType::gltf_pbr:
+      ok = gltf_pbr_sample(p, front, wo, u_select, u1, u2, out);
+      break;
+    default:
+      ok = false;
   }
   if (!ok || !(out.pdf_w > 0) || !std::isfinite(out.pdf_w) || out.wi.z == 0 || !is_finite(out.f)) {
     out = BsdfSample{};

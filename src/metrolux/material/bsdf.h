@@ -46,14 +46,14 @@ struct BsdfParams {
   // Fresnel reflectance; dielectric, thin_dielectric: a tint on the reflected lobe (1: clear).
   Rgb albedo{1.0f};
   Rgb transmittance{1.0f};  // dielectric, thin_dielectric: a tint on the transmitted lobe
-  float alpha = 0.0f;  // GGX width (material/microfacet.h); < kMinMicrofacetAlpha: smooth
-  float ior = 1.5f;    // dielectric, thin_dielectric, coat, gltf_pbr: index of the material (> 1)
+  float alpha = 0.0f;       // GGX width (material/microfacet.h); < kMinMicrofacetAlpha: smooth
+  float ior = 1.5f;         // dielectric, thin_dielectric, coat, gltf_pbr: index of the material (> 1)
   Rgb eta{0.2f, 0.92f, 1.1f}, k{3.9f, 2.45f, 2.14f};  // conductor: complex index (default Cu)
-  Rgb coat_absorption{0.0f};  // coated_diffuse: sigma_a * thickness of the coat
-  float metallic = 0.0f;      // gltf_pbr
-  float transmission = 0.0f;  // gltf_pbr: KHR_materials_transmission factor
-  uint32_t mix_a = 0, mix_b = 0;  // mixture: material ids
-  float mix_weight = 0.5f;        // mixture: weight of mix_a
+  Rgb coat_absorption{0.0f};                          // coated_diffuse: sigma_a * thickness of the coat
+  float metallic = 0.0f;                              // gltf_pbr
+  float transmission = 0.0f;                          // gltf_pbr: KHR_materials_transmission factor
+  uint32_t mix_a = 0, mix_b = 0;                      // mixture: material ids
+  float mix_weight = 0.5f;                            // mixture: weight of mix_a
   // Derived by prepare_bsdf (not set by loaders): coated_diffuse's internal diffuse reflectance
   // of the coat, diffuse_fresnel(1 / ior).
   float coat_internal = -1.0f;
@@ -82,11 +82,10 @@ bool bsdf_is_delta(const BsdfParams& p);
 inline bool bsdf_is_lambert(const BsdfParams& p) { return p.type == BsdfType::lambert; }
 
 // --- one model per file (same contract as bsdf_eval / bsdf_pdf / bsdf_sample) ---------------
-#define METROLUX_BSDF_MODEL(name)                                                                      \
-  Rgb name##_eval(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi);                                  \
-  float name##_pdf(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi);                                 \
-  bool name##_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select, float u1, float u2,    \
-                     BsdfSample& out);
+#define METROLUX_BSDF_MODEL(name)                                      \
+  Rgb name##_eval(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi);  \
+  float name##_pdf(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi); \
+  bool name##_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select, float u1, float u2, BsdfSample& out);
 METROLUX_BSDF_MODEL(lambert)
 METROLUX_BSDF_MODEL(conductor)
 METROLUX_BSDF_MODEL(dielectric)

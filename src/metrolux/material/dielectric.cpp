@@ -70,8 +70,7 @@ float dielectric_pdf(const BsdfParams& p, bool front, Vec3 wo, Vec3 wi) {
   return pdf;
 }
 
-bool dielectric_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select, float u1, float u2,
-                       BsdfSample& out) {
+bool dielectric_sample(const BsdfParams& p, bool front, Vec3 wo, float u_select, float u1, float u2, BsdfSample& out) {
   const float eta = relative_eta(p, front);
   if (p.alpha < kMinMicrofacetAlpha) {
     float cos_t = 0;

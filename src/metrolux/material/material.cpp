@@ -12,7 +12,10 @@ void offset_texture_ids(Material& m, int32_t offset) {
 bool enforce_energy_conservation(Material& m, const std::string& where) {
   bool changed = false;
   auto sanitize = [&](float& v) {
-    if (!std::isfinite(v) || v < 0) { v = 0; changed = true; }
+    if (!std::isfinite(v) || v < 0) {
+      v = 0;
+      changed = true;
+    }
   };
   for (int c = 0; c < 3; ++c) {
     sanitize(m.kd[c]);
@@ -25,7 +28,10 @@ bool enforce_energy_conservation(Material& m, const std::string& where) {
       changed = true;
     }
   }
-  if (!std::isfinite(m.exponent) || m.exponent < 0) { m.exponent = 0; changed = true; }
+  if (!std::isfinite(m.exponent) || m.exponent < 0) {
+    m.exponent = 0;
+    changed = true;
+  }
   if (changed)
     log::warn("{}: material '{}' is not energy conserving or has invalid values; clamped to kd={} {} {}, ks={} {} {}",
               where, m.name, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);

@@ -1,9 +1,8 @@
 #pragma once
-// Surface material (docs/DESIGN.md §2.2, §2.4, §2.8). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi) cos^n(alpha),
-// alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong,
-// Lafortune & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the
-// same BRDF; emission leaves the front side (along the triangle's winding normal) only, unless
-// two_sided_emission.
+// Surface material (docs/DESIGN.md §2.2, §2.4, §2.8). The solver's BRDF f(wi, wo) = kd/pi + ks * (n+2)/(2 pi)
+// cos^n(alpha), alpha the angle between wo and the mirror direction of wi (energy-conserving modified Phong, Lafortune
+// & Willems 1994), plus diffuse emission Le. Both sides of a surface reflect with the same BRDF; emission leaves the
+// front side (along the triangle's winding normal) only, unless two_sided_emission.
 #include "metrolux/material/bsdf.h"
 #include "metrolux/math/vec.h"
 #include "metrolux/texture/texture.h"
@@ -28,10 +27,10 @@ struct AlbedoTint {
 
 struct Material {
   std::string name;
-  Rgb kd{0.5f};          // diffuse reflectance (albedo of the diffuse part)
-  Rgb ks{0.0f};          // glossy reflectance (albedo of the lobe at normal incidence)
-  float exponent = 1.0f; // modified-Phong exponent n >= 0
-  Rgb Le{0.0f};          // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
+  Rgb kd{0.5f};           // diffuse reflectance (albedo of the diffuse part)
+  Rgb ks{0.0f};           // glossy reflectance (albedo of the lobe at normal incidence)
+  float exponent = 1.0f;  // modified-Phong exponent n >= 0
+  Rgb Le{0.0f};           // emitted radiance (W sr^-1 m^-2 per channel, or scene units)
   bool two_sided_emission = false;
   // The exact material of per-pixel shading (material/bsdf.h). Type phong (the default): the
   // modified Phong above is exact. Any other type: kd, ks and exponent are the solver's fit of

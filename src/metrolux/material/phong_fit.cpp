@@ -46,10 +46,16 @@ float phong_exponent(float alpha) {
 std::optional<BsdfParams> specular_part(const BsdfParams& p) {
   BsdfParams q = p;
   switch (p.type) {
-    case BsdfType::lambert: return std::nullopt;
-    case BsdfType::coated_diffuse: q.albedo = Rgb{0.0f}; return q;
-    case BsdfType::gltf_pbr: q.transmission = 1.0f; return q;  // the diffuse part becomes transmission
-    default: return q;
+    case BsdfType::lambert:
+      return std::nullopt;
+    case BsdfType::coated_diffuse:
+      q.albedo = Rgb{0.0f};
+      return q;
+    case BsdfType::gltf_pbr:
+      q.transmission = 1.0f;
+      return q;  // the diffuse part becomes transmission
+    default:
+      return q;
   }
 }
 
@@ -82,9 +88,7 @@ Rgb interpolate_solver_albedo(const std::vector<Rgb>& table, float cos_i) {
   return Rgb{std::lerp(a.r, b.r, w), std::lerp(a.g, b.g, w), std::lerp(a.b, b.b, w)};
 }
 
-Rgb reflection_albedo(const BsdfParams& params, float cos_i, int strata) {
-  return albedo(params, cos_i, strata, true);
-}
+Rgb reflection_albedo(const BsdfParams& params, float cos_i, int strata) { return albedo(params, cos_i, strata, true); }
 Rgb transmission_albedo(const BsdfParams& params, float cos_i, int strata) {
   return albedo(params, cos_i, strata, false);
 }
@@ -146,8 +150,8 @@ std::vector<Rgb> mixed_albedo(const Material& a, const Material& c, float w) {
   const std::optional<GlossyTable> tc = c.is_glossy() ? std::optional<GlossyTable>(c.exponent) : std::nullopt;
   std::vector<Rgb> mix(kSolverAlbedoNodes);
   for (int k = 0; k < kSolverAlbedoNodes; ++k)
-    mix[static_cast<size_t>(k)] = solver_albedo_at(a, ta ? &*ta : nullptr, k) * w +
-                                  solver_albedo_at(c, tc ? &*tc : nullptr, k) * (1.0f - w);
+    mix[static_cast<size_t>(k)] =
+        solver_albedo_at(a, ta ? &*ta : nullptr, k) * w + solver_albedo_at(c, tc ? &*tc : nullptr, k) * (1.0f - w);
   return mix;
 }
 }  // namespace

@@ -78,8 +78,8 @@ class Distribution1D {
     auto it = std::upper_bound(cdf_.begin() + guide_[k], cdf_.begin() + guide_[k + 1], u);
     size_t i = static_cast<size_t>(std::max<std::ptrdiff_t>(0, (it - cdf_.begin()) - 1));
     i = std::min(i, size() - 1);
-    while (pmf(i) <= 0 && i > 0) --i;            // u exactly at the top of trailing zeros
-    while (pmf(i) <= 0 && i + 1 < size()) ++i;   // leading zeros
+    while (pmf(i) <= 0 && i > 0) --i;           // u exactly at the top of trailing zeros
+    while (pmf(i) <= 0 && i + 1 < size()) ++i;  // leading zeros
     if (u_rescaled) *u_rescaled = std::clamp((u - cdf_[i]) / pmf(i), 0.0, std::nextafter(1.0, 0.0));
     return i;
   }

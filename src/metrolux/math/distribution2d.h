@@ -15,9 +15,9 @@ namespace metrolux {
 class Distribution2D {
  public:
   struct Sample {
-    int x = 0, y = 0;        // the cell (column, row)
-    double fx = 0, fy = 0;   // where in the cell, each in [0,1) (the numbers rescaled)
-    double pmf = 0;          // the cell's probability
+    int x = 0, y = 0;       // the cell (column, row)
+    double fx = 0, fy = 0;  // where in the cell, each in [0,1) (the numbers rescaled)
+    double pmf = 0;         // the cell's probability
   };
 
   Distribution2D() = default;

@@ -52,8 +52,8 @@ struct Primitive {
   std::array<uint32_t, 4> m;
 };
 // Joe & Kuo's dimensions 2-6 (our 1-5).
-constexpr std::array<Primitive, kSobolDimensions - 1> kPrimitives = {{
-    {1, 0, {1, 0, 0, 0}}, {2, 1, {1, 3, 0, 0}}, {3, 1, {1, 3, 1, 0}}, {3, 2, {1, 1, 1, 0}}, {4, 1, {1, 1, 3, 3}}}};
+constexpr std::array<Primitive, kSobolDimensions - 1> kPrimitives = {
+    {{1, 0, {1, 0, 0, 0}}, {2, 1, {1, 3, 0, 0}}, {3, 1, {1, 3, 1, 0}}, {3, 2, {1, 1, 1, 0}}, {4, 1, {1, 1, 3, 3}}}};
 
 // The 32 direction numbers v_k (k = 0 for the lowest index bit) of one primitive polynomial.
 constexpr std::array<uint32_t, 32> direction_numbers(const Primitive& p) {

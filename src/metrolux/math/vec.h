@@ -17,9 +17,24 @@ struct Vec3 {
   constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
   float& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }
-  Vec3& operator+=(Vec3 o) { x += o.x; y += o.y; z += o.z; return *this; }
-  Vec3& operator-=(Vec3 o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  Vec3& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  Vec3& operator+=(Vec3 o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  Vec3& operator-=(Vec3 o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  Vec3& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
 };
 
 constexpr Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
@@ -29,9 +44,7 @@ constexpr Vec3 operator*(float s, Vec3 a) { return a * s; }
 constexpr Vec3 operator/(Vec3 a, float s) { return a * (1.0f / s); }
 constexpr bool operator==(Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 constexpr float dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-constexpr Vec3 cross(Vec3 a, Vec3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
+constexpr Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 inline float length(Vec3 a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalize(Vec3 a) { return a / length(a); }
 inline Vec3 min(Vec3 a, Vec3 b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
@@ -61,10 +74,30 @@ struct Rgb {
   constexpr Rgb(float r_, float g_, float b_) : r(r_), g(g_), b(b_) {}
   constexpr float operator[](int i) const { return i == 0 ? r : (i == 1 ? g : b); }
   float& operator[](int i) { return i == 0 ? r : (i == 1 ? g : b); }
-  Rgb& operator+=(Rgb o) { r += o.r; g += o.g; b += o.b; return *this; }
-  Rgb& operator-=(Rgb o) { r -= o.r; g -= o.g; b -= o.b; return *this; }
-  Rgb& operator*=(float s) { r *= s; g *= s; b *= s; return *this; }
-  Rgb& operator*=(Rgb o) { r *= o.r; g *= o.g; b *= o.b; return *this; }
+  Rgb& operator+=(Rgb o) {
+    r += o.r;
+    g += o.g;
+    b += o.b;
+    return *this;
+  }
+  Rgb& operator-=(Rgb o) {
+    r -= o.r;
+    g -= o.g;
+    b -= o.b;
+    return *this;
+  }
+  Rgb& operator*=(float s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    return *this;
+  }
+  Rgb& operator*=(Rgb o) {
+    r *= o.r;
+    g *= o.g;
+    b *= o.b;
+    return *this;
+  }
 };
 constexpr Rgb operator+(Rgb a, Rgb c) { return {a.r + c.r, a.g + c.g, a.b + c.b}; }
 constexpr Rgb operator-(Rgb a, Rgb c) { return {a.r - c.r, a.g - c.g, a.b - c.b}; }
@@ -82,9 +115,24 @@ inline bool is_finite(Rgb c) { return std::isfinite(c.r) && std::isfinite(c.g) &
 // Double-precision RGB accumulator for sums over millions of samples.
 struct Rgbd {
   double r = 0, g = 0, b = 0;
-  Rgbd& operator+=(Rgb c) { r += c.r; g += c.g; b += c.b; return *this; }
-  Rgbd& operator+=(const Rgbd& c) { r += c.r; g += c.g; b += c.b; return *this; }
-  Rgbd& operator*=(double s) { r *= s; g *= s; b *= s; return *this; }
+  Rgbd& operator+=(Rgb c) {
+    r += c.r;
+    g += c.g;
+    b += c.b;
+    return *this;
+  }
+  Rgbd& operator+=(const Rgbd& c) {
+    r += c.r;
+    g += c.g;
+    b += c.b;
+    return *this;
+  }
+  Rgbd& operator*=(double s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    return *this;
+  }
   Rgb to_rgb(double scale = 1.0) const {
     return {static_cast<float>(r * scale), static_cast<float>(g * scale), static_cast<float>(b * scale)};
   }

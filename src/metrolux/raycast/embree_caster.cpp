@@ -27,13 +27,20 @@ namespace {
 
 const char* error_name(RTCError code) {
   switch (code) {
-    case RTC_ERROR_NONE: return "no error";
-    case RTC_ERROR_UNKNOWN: return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-    case RTC_ERROR_CANCELLED: return "cancelled";
+    case RTC_ERROR_NONE:
+      return "no error";
+    case RTC_ERROR_UNKNOWN:
+      return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "unsupported CPU";
+    case RTC_ERROR_CANCELLED:
+      return "cancelled";
   }
   return "unrecognised error";
 }
@@ -58,7 +65,8 @@ std::atomic<long long> g_embree_peak{0};
 bool on_memory(void* /*user*/, ssize_t bytes, bool /*post*/) {
   const long long now = g_embree_bytes.fetch_add(bytes) + bytes;
   long long peak = g_embree_peak.load();
-  while (now > peak && !g_embree_peak.compare_exchange_weak(peak, now)) {}
+  while (now > peak && !g_embree_peak.compare_exchange_weak(peak, now)) {
+  }
   return true;  // never refuse an allocation
 }
 
@@ -97,8 +105,7 @@ class EmbreeCaster final : public RayCaster {
     RTCError code = rtcGetDeviceError(device);
     if (code != RTC_ERROR_NONE) {
       rtcReleaseScene(scene_);
-      fail("Embree: building the BVH over {} triangles failed: {}", mesh.triangle_count(),
-           error_name(code));
+      fail("Embree: building the BVH over {} triangles failed: {}", mesh.triangle_count(), error_name(code));
     }
   }
 
@@ -220,16 +227,15 @@ class EmbreeCaster final : public RayCaster {
     }
     // rtcSetNewGeometryBuffer over-allocates vertex buffers so that the last vertex can be read
     // with a 16-byte load (the padding Embree requires after a FLOAT3 buffer).
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertex_count()));
-    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangle_count()));
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                                 3 * sizeof(float), mesh.vertex_count()));
+    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(uint32_t), mesh.triangle_count()));
     if (!vertices || !indices) {
       rtcReleaseGeometry(geom);
       rtcReleaseScene(scene_);
       check_device(device, "allocating the geometry buffers");
-      fail("Embree: cannot allocate buffers for {} vertices, {} triangles", mesh.vertex_count(),
-           mesh.triangle_count());
+      fail("Embree: cannot allocate buffers for {} vertices, {} triangles", mesh.vertex_count(), mesh.triangle_count());
     }
     std::memcpy(vertices, mesh.positions.data(), mesh.vertex_count() * sizeof(Vec3));
     // (the filter, if any, was set above)
@@ -285,9 +291,10 @@ class EmbreeCaster final : public RayCaster {
     if (ray_is_castable(ray)) return true;
     assert(!"non-finite or zero-direction ray sent to the Embree caster");
     if (rejected_.fetch_add(1) == 0)
-      log::warn("Embree caster: rejected a non-finite ray (org {} {} {}, dir {} {} {}, t [{}, {}]); "
-                "treated as a miss",
-                ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tnear, ray.tfar);
+      log::warn(
+          "Embree caster: rejected a non-finite ray (org {} {} {}, dir {} {} {}, t [{}, {}]); "
+          "treated as a miss",
+          ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tnear, ray.tfar);
     return false;
   }
 

@@ -15,8 +15,7 @@ inline bool ray_is_castable(const Ray& ray) {
   auto ok = [](Vec3 v) {
     return std::abs(v.x) <= kLarge && std::abs(v.y) <= kLarge && std::abs(v.z) <= kLarge;
   };  // false for NaN as well
-  return ok(ray.org) && ok(ray.dir) && dot(ray.dir, ray.dir) > 0.0f && !std::isnan(ray.tnear) &&
-         !std::isnan(ray.tfar);
+  return ok(ray.org) && ok(ray.dir) && dot(ray.dir, ray.dir) > 0.0f && !std::isnan(ray.tnear) && !std::isnan(ray.tfar);
 }
 
 }  // namespace metrolux

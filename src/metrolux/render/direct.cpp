@@ -4,8 +4,8 @@
 
 namespace metrolux {
 
-bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                               Vec3 wo_world, Rng& rng, bool mis, Rgb& value, Ray& shadow) {
+bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo_world,
+                               Rng& rng, bool mis, Rgb& value, Ray& shadow) {
   const double u_select = rng.uniform_double();
   const float u1 = rng.uniform(), u2 = rng.uniform();
   return !emitters.empty() &&
@@ -163,7 +163,9 @@ Rgb DirectWave::brdf_value(const Sample& s) const {
   const Rgb Le = emitted_radiance(*world_, hit, rays_[static_cast<size_t>(s.ray)].dir);
   if (is_black(Le)) return Rgb{0.0f};
   float weight = 1.0f;
-  if (s.mis) weight = power_heuristic(s.pdf_w, emitter_pdf_w(*world_, *emitters_, s.from, hit, rays_[static_cast<size_t>(s.ray)].dir));
+  if (s.mis)
+    weight = power_heuristic(s.pdf_w,
+                             emitter_pdf_w(*world_, *emitters_, s.from, hit, rays_[static_cast<size_t>(s.ray)].dir));
   return s.value * Le * (s.cos_i * weight / s.pdf_w);
 }
 
@@ -182,8 +184,8 @@ Rgb DirectWave::value(size_t point) const {
   return sum / static_cast<float>(p.samples);
 }
 
-Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                    Vec3 wo_world, Rng& rng, int samples, DirectStrategy strategy) {
+Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
+                    int samples, DirectStrategy strategy) {
   DirectWave wave(world, emitters);
   const size_t i = wave.add(x, wo_world, rng, samples, strategy);
   wave.cast();

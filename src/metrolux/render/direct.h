@@ -24,9 +24,8 @@ enum class DirectStrategy {
 // Mean over `samples` (>= 1) pairs of techniques of the direct reflected radiance at x toward
 // wo_world (unit, pointing away from the surface to the viewer). 0 if wo is below x's side or the
 // scene has no emitter. Each sample draws a fixed count of random numbers per technique.
-Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                    Vec3 wo_world, Rng& rng, int samples = 1,
-                    DirectStrategy strategy = DirectStrategy::mis);
+Rgb estimate_direct(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
+                    int samples = 1, DirectStrategy strategy = DirectStrategy::mis);
 
 // --- The pieces, for next-event estimation with the shadow ray cast later ------------------
 
@@ -39,8 +38,8 @@ bool emitter_sample_unshadowed(const World& world, const SurfacePoint& x, Vec3 w
                                bool mis, Rgb& value, Ray& shadow);
 // The same with y drawn from rng: always 4 numbers (u_select as a double), also when the scene
 // has no emitter (then false).
-bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x,
-                               Vec3 wo_world, Rng& rng, bool mis, Rgb& value, Ray& shadow);
+bool emitter_sample_unshadowed(const World& world, const EmitterSampler& emitters, const SurfacePoint& x, Vec3 wo_world,
+                               Rng& rng, bool mis, Rgb& value, Ray& shadow);
 
 // Direct light at a block of points with their rays cast together (estimate_direct's numbers and
 // sums, the same bits; docs/DESIGN.md §8.6): add() draws each point's numbers from rng and
@@ -66,9 +65,9 @@ class DirectWave {
     int32_t ray = -1;     // BRDF technique: the ray (rays_ index)
     bool counts = false;  // false: 0 whatever its ray finds
     bool mis = true;
-    float pdf_w = 0;      // BRDF technique: wi's density and wi . shading normal
+    float pdf_w = 0;  // BRDF technique: wi's density and wi . shading normal
     float cos_i = 0;
-    Vec3 from;            // BRDF technique: the point the ray leaves
+    Vec3 from;  // BRDF technique: the point the ray leaves
   };
   struct Point {
     uint32_t begin = 0, end = 0;  // its samples_

@@ -54,8 +54,8 @@ EmitterSampler::EmitterSampler(const World& world) {
     pdf_a_of_side_[sides_[k]] = static_cast<float>(distribution_.pmf(k) / world.patch(patch).area);
     const PatchGeometry g = world.patch(patch);
     const bool front = (sides_[k] % 2) == 0;
-    side_data_.push_back({g.p0, g.e1, g.e2, front ? g.normal : -g.normal, world.material(patch).Le,
-                          pdf_a_of_side_[sides_[k]]});
+    side_data_.push_back(
+        {g.p0, g.e1, g.e2, front ? g.normal : -g.normal, world.material(patch).Le, pdf_a_of_side_[sides_[k]]});
   }
 }
 

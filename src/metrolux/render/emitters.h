@@ -26,15 +26,15 @@ struct EmitterSample {
   // A sample of a point or spot light: this light (point = its position; Le, normal, pdf_a
   // unspecified), chosen with probability pdf_w (= pmf). nullptr otherwise.
   const PointLight* light = nullptr;
-  Vec3 direction;      // environment: unit, from the scene toward the sky
-  float pdf_w = 0;     // environment: pmf(sky) * Environment::pdf(direction)
-  Vec3 point;          // on the triangle
-  Vec3 normal;         // unit normal of the emitting side (light leaves into this hemisphere)
-  Rgb Le;              // emitted radiance at `point` (diffuse, the same in every direction;
-                       // the material's Le times its emission texture's tint there)
-  float pdf_a = 0;     // area density of `point` over all emitting sides: pmf(side) / A
+  Vec3 direction;   // environment: unit, from the scene toward the sky
+  float pdf_w = 0;  // environment: pmf(sky) * Environment::pdf(direction)
+  Vec3 point;       // on the triangle
+  Vec3 normal;      // unit normal of the emitting side (light leaves into this hemisphere)
+  Rgb Le;           // emitted radiance at `point` (diffuse, the same in every direction;
+                    // the material's Le times its emission texture's tint there)
+  float pdf_a = 0;  // area density of `point` over all emitting sides: pmf(side) / A
   uint32_t patch = 0;
-  bool front = true;   // emitting side: true = the winding-normal side
+  bool front = true;  // emitting side: true = the winding-normal side
 };
 
 class EmitterSampler {
@@ -63,20 +63,20 @@ class EmitterSampler {
  private:
   // What sample() needs of an emitting side, in one place (no lookups through the mesh).
   struct SideData {
-    Vec3 p0, e1, e2;   // the patch's vertex 0 and edges (PatchGeometry)
-    Vec3 normal;       // of the emitting side
-    Rgb Le;            // the material's (an emission texture's mean)
+    Vec3 p0, e1, e2;  // the patch's vertex 0 and edges (PatchGeometry)
+    Vec3 normal;      // of the emitting side
+    Rgb Le;           // the material's (an emission texture's mean)
     float pdf_a = 0;
   };
   const SurfaceTextures* emission_textures_ = nullptr;  // the world's, if some emission is textured
-  std::vector<uint32_t> sides_;        // side indices of the emitting sides, Morton order kept
-  std::vector<SideData> side_data_;    // parallel to sides_
-  Distribution1D distribution_;        // over sides_
-  std::vector<float> pdf_a_of_side_;   // indexed by side_index, 0 for non-emitting sides
-  const Environment* env_ = nullptr;   // the sky (owned by the scene), if it has power
-  const std::vector<PointLight>* lights_ = nullptr;  // the world's
-  size_t lights_begin_ = SIZE_MAX;     // their items: lights_begin_ + light index (sides_: UINT32_MAX)
-  size_t env_item_ = SIZE_MAX;         // its item in distribution_ (sides_ holds UINT32_MAX there)
+  std::vector<uint32_t> sides_;                         // side indices of the emitting sides, Morton order kept
+  std::vector<SideData> side_data_;                     // parallel to sides_
+  Distribution1D distribution_;                         // over sides_
+  std::vector<float> pdf_a_of_side_;                    // indexed by side_index, 0 for non-emitting sides
+  const Environment* env_ = nullptr;                    // the sky (owned by the scene), if it has power
+  const std::vector<PointLight>* lights_ = nullptr;     // the world's
+  size_t lights_begin_ = SIZE_MAX;                      // their items: lights_begin_ + light index (sides_: UINT32_MAX)
+  size_t env_item_ = SIZE_MAX;                          // its item in distribution_ (sides_ holds UINT32_MAX there)
   float env_pmf_ = 0;
 };
 

@@ -144,19 +144,22 @@ double film_noise_across(const std::vector<const Image*>& renders) {
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceFn& radiance) {
-  return render_film(width, height, options, [&radiance](float px, float py, Rng& rng, Rgb&) { return radiance(px, py, rng); });
+  return render_film(width, height, options,
+                     [&radiance](float px, float py, Rng& rng, Rgb&) { return radiance(px, py, rng); });
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceAuxFn& radiance) {
-  return render_film(width, height, options,
-                     [&radiance](float px, float py, Rng& rng, Rgb& a, const PixelSequence&) { return radiance(px, py, rng, a); });
+  return render_film(width, height, options, [&radiance](float px, float py, Rng& rng, Rgb& a, const PixelSequence&) {
+    return radiance(px, py, rng, a);
+  });
 }
 
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceSeqFn& radiance) {
   return render_film(
       width, height, options,
       [&radiance](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux) {
-        for (size_t i = 0; i < samples.size(); ++i) L[i] = radiance(samples[i].px, samples[i].py, rng, aux[i], samples[i].seq);
+        for (size_t i = 0; i < samples.size(); ++i)
+          L[i] = radiance(samples[i].px, samples[i].py, rng, aux[i], samples[i].seq);
       },
       1);
 }
@@ -236,7 +239,7 @@ class FilmRender {
   // passes count instead).
   long long pixel_spp_ = 0;
   long long max_pixel_spp_ = 0;
-  int next_spp_ = 0;  // the next pass's: a noise target shortens the pass expected to be the last
+  int next_spp_ = 0;                     // the next pass's: a noise target shortens the pass expected to be the last
   double rate_ = 0.5, prev_noise_ = -1;  // spp_needed's convergence rate, from the noise so far
   long long prev_spp_ = 0;
   std::vector<int> active_;
@@ -254,15 +257,22 @@ class FilmRender {
 
 FilmRender::FilmRender(int width, int height, const FilmOptions& options, const SampleBlockFn& radiance,
                        size_t block_samples, SteadyClock::time_point start)
-    : width_(width), height_(height), options_(options), radiance_(radiance), block_samples_(block_samples),
-      start_(start), spp_(std::max(1, options.spp)), budget_(options.time_budget_seconds) {
+    : width_(width),
+      height_(height),
+      options_(options),
+      radiance_(radiance),
+      block_samples_(block_samples),
+      start_(start),
+      spp_(std::max(1, options.spp)),
+      budget_(options.time_budget_seconds) {
   if (options.deadline != SteadyClock::time_point{}) {
     const double left = std::max(1e-6, std::chrono::duration<double>(options.deadline - start).count());
     budget_ = budget_ > 0 ? std::min(budget_, left) : left;
   }
   timed_ = budget_ > 0;
   noise_target_ = options.target_noise > 0;
-  max_passes_ = timed_ ? (options.passes > 1 ? options.passes : INT32_MAX) : std::max(noise_target_ ? 2 : 1, options.passes);
+  max_passes_ =
+      timed_ ? (options.passes > 1 ? options.passes : INT32_MAX) : std::max(noise_target_ ? 2 : 1, options.passes);
   with_streams_ = options.compute_variance || noise_target_ || static_cast<bool>(options.on_pass);
   tiles_x_ = (width + kTile - 1) / kTile;
   const int tiles_y = (height + kTile - 1) / kTile;
@@ -416,23 +426,26 @@ bool FilmRender::run_pass(tbb::task_arena& arena, int pass, int pass_spp, std::v
   for (int t : active_)
     if (mine(t)) my_active.push_back(t);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, my_active.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t k = r.begin(); k < r.end(); ++k) {
-        const int t = my_active[k];
-        if (pass_stopped.load(std::memory_order_relaxed) || !render_tile(pass, t, pass_spp, /*abortable=*/true)) {
-          pass_stopped = true;
-          return;
-        }
-        tile_done[static_cast<size_t>(t)] = 1;
-        // Rank 0 reports the job's progress as ranks times its own (the ranks' shares are equal).
-        const long long done = (work_done_.fetch_add(pass_spp) + pass_spp) * ranks_;
-        if (timed_) {
-          report(elapsed() / budget_);
-        } else {
-          report(double(done) / expected_work_.load());
-        }
-      }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, my_active.size(), 1),
+        [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t k = r.begin(); k < r.end(); ++k) {
+            const int t = my_active[k];
+            if (pass_stopped.load(std::memory_order_relaxed) || !render_tile(pass, t, pass_spp, /*abortable=*/true)) {
+              pass_stopped = true;
+              return;
+            }
+            tile_done[static_cast<size_t>(t)] = 1;
+            // Rank 0 reports the job's progress as ranks times its own (the ranks' shares are equal).
+            const long long done = (work_done_.fetch_add(pass_spp) + pass_spp) * ranks_;
+            if (timed_) {
+              report(elapsed() / budget_);
+            } else {
+              report(double(done) / expected_work_.load());
+            }
+          }
+        },
+        tbb::simple_partitioner());
   });
   if (ranks_ > 1) {  // the ranks' verdicts on the pass, and the tiles any rank finished
     pass_stopped = any_rank(pass_stopped);
@@ -463,11 +476,12 @@ void FilmRender::stop_within_pass(tbb::task_arena& arena, int pass, int pass_spp
     }
   const int fill_spp = std::min(options_.cancel_fill_spp, pass_spp);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 1),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp, false);
-                      },
-                      tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, missing.size(), 1),
+        [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t k = r.begin(); k < r.end(); ++k) render_tile(0, missing[k], fill_spp, false);
+        },
+        tbb::simple_partitioner());
   });
   result_.filled_tiles = missing_count;
 }
@@ -513,8 +527,9 @@ bool FilmRender::end_after_pass(int pass) {
   // samples a pixel, one per stream) already sets the progress fraction (at the rate of
   // independent samples) and the first point of the measured rate.
   if (noise_target_ && pass == 0 && std::isfinite(noise) && noise > 0) {
-    expected_work_ = double(tiles_) * std::clamp(std::ceil(double(pixel_spp_) * std::pow(noise / options_.target_noise, 2.0)),
-                                                 double(2 * pixel_spp_), double(max_pixel_spp_));
+    expected_work_ =
+        double(tiles_) * std::clamp(std::ceil(double(pixel_spp_) * std::pow(noise / options_.target_noise, 2.0)),
+                                    double(2 * pixel_spp_), double(max_pixel_spp_));
     prev_noise_ = noise;
     prev_spp_ = pixel_spp_;
   }

@@ -19,8 +19,8 @@
 // 16 spp: 1.2x the variance of one stream; README).
 //
 // Noise target: after each pass the film estimates its noise (for the progress fraction from
-// the first pass on), from the second on stops at the target, and otherwise projects the samples per pixel the target needs from the convergence
-// rate it measured (noise ~ spp^-rate between its last two estimates, 1/2 for independent
+// the first pass on), from the second on stops at the target, and otherwise projects the samples per pixel the target
+// needs from the convergence rate it measured (noise ~ spp^-rate between its last two estimates, 1/2 for independent
 // samples, up to 1); the next pass is cut to that (even, so the streams stay equal), so the film
 // ends near the spp the target needs, and the progress fraction is of that projection.
 //
@@ -61,10 +61,10 @@ namespace metrolux {
 enum class PixelFilter { box, tent };
 
 struct FilmOptions {
-  int spp = 16;                   // samples per pixel per pass (>= 1)
-  int passes = 1;                 // passes without a time budget (>= 1)
-  double time_budget_seconds = 0; // > 0: render until this much time has passed (the first
-                                  // pass at 1 spp and never cut; `passes` an upper limit if > 1)
+  int spp = 16;                    // samples per pixel per pass (>= 1)
+  int passes = 1;                  // passes without a time budget (>= 1)
+  double time_budget_seconds = 0;  // > 0: render until this much time has passed (the first
+                                   // pass at 1 spp and never cut; `passes` an upper limit if > 1)
   // If set: a time budget that ends at this instant (with time_budget_seconds too: whichever
   // comes first), for a caller whose whole run has a deadline.
   SteadyClock::time_point deadline{};
@@ -77,7 +77,7 @@ struct FilmOptions {
   // the film ends when none is (or at `passes`): samples go where the grain is, the shadows.
   bool adaptive = false;
   uint64_t seed = 1;
-  int threads = 0;                // 0: all hardware threads
+  int threads = 0;  // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
   bool compute_variance = false;  // also fill FilmResult::variance_of_mean
   // Called with the fraction of the whole render done (in [0,1], non-decreasing), from worker
@@ -97,7 +97,7 @@ struct FilmOptions {
 };
 
 struct FilmResult {
-  Image image;            // mean of the samples per pixel
+  Image image;  // mean of the samples per pixel
   // Per pixel and channel (if compute_variance): an unbiased estimate of the variance of the
   // pixel's mean from its two streams' means (film_stream_variance): one degree of freedom per
   // pixel, so noisy pixel by pixel and meant to be summed over many pixels (a block, the image).
@@ -108,15 +108,15 @@ struct FilmResult {
   // the same kind of estimate of the filtered image's variance, the correlation it introduces
   // included (which a sum of w^2 variance_of_mean leaves out).
   Image stream_difference;
-  Image aux;              // mean of the samples' auxiliary values (render_film with an aux function)
-  int passes = 0;         // passes begun and not dropped (the last one may be partial: see above)
-  long long samples = 0;  // camera samples in `image` (all pixels)
-  bool timed_out = false; // the time budget ended the film (possibly within a pass)
+  Image aux;               // mean of the samples' auxiliary values (render_film with an aux function)
+  int passes = 0;          // passes begun and not dropped (the last one may be partial: see above)
+  long long samples = 0;   // camera samples in `image` (all pixels)
+  bool timed_out = false;  // the time budget ended the film (possibly within a pass)
   double seconds = 0;
-  double noise = -1;      // film_noise of the result (-1 unless target_noise or compute_variance)
-  bool cancelled = false; // a cancel came: see FilmOptions::cancel_fill_spp
-  int filled_tiles = 0;   // tiles of the first pass rendered with cancel_fill_spp
-  int active_tiles = -1;  // adaptive: tiles still above the target at the end (-1: not adaptive)
+  double noise = -1;       // film_noise of the result (-1 unless target_noise or compute_variance)
+  bool cancelled = false;  // a cancel came: see FilmOptions::cancel_fill_spp
+  int filled_tiles = 0;    // tiles of the first pass rendered with cancel_fill_spp
+  int active_tiles = -1;   // adaptive: tiles still above the target at the end (-1: not adaptive)
 };
 
 // The interleaved independent streams of a pixel's samples (see the top of this file).
@@ -218,16 +218,13 @@ struct CameraSample {
 };
 // The radiance of each of a block's camera samples: L[i] and aux[i] (both 0 on entry) for
 // samples[i] (the spans have one size). Called concurrently for different tiles.
-using SampleBlockFn = std::function<void(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L,
-                                         std::span<Rgb> aux)>;
+using SampleBlockFn =
+    std::function<void(std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux)>;
 
 // Renders a width x height image. Non-finite sample values are counted as 0 (and logged once).
-FilmResult render_film(int width, int height, const FilmOptions& options,
-                       const SampleRadianceFn& radiance);
-FilmResult render_film(int width, int height, const FilmOptions& options,
-                       const SampleRadianceAuxFn& radiance);
-FilmResult render_film(int width, int height, const FilmOptions& options,
-                       const SampleRadianceSeqFn& radiance);
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceFn& radiance);
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceAuxFn& radiance);
+FilmResult render_film(int width, int height, const FilmOptions& options, const SampleRadianceSeqFn& radiance);
 // The same in blocks of up to block_samples (>= 1) camera samples (see Blocks above).
 FilmResult render_film(int width, int height, const FilmOptions& options, const SampleBlockFn& radiance,
                        size_t block_samples);

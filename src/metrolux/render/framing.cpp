@@ -80,16 +80,15 @@ Framing frame_scene_camera(const TriangleMesh& mesh, int width, int height) {
 std::string diagnose_black_image(const World& world, const Camera& camera) {
   constexpr int n = 32;
   int emissive = 0;
-  const int hits = probe_grid(world.caster(), camera, n, [&](const Hit& hit) {
-    emissive += world.material(hit.prim).emits_from(hit.front);
-  });
-  if (hits == 0)
-    return "the camera sees no geometry at all: check --eye, --target and --fov (or the scene's camera)";
+  const int hits = probe_grid(world.caster(), camera, n,
+                              [&](const Hit& hit) { emissive += world.material(hit.prim).emits_from(hit.front); });
+  if (hits == 0) return "the camera sees no geometry at all: check --eye, --target and --fov (or the scene's camera)";
   if (emissive == 0)
-    return fmt::format("the camera sees {} of {} sample points on surfaces, none of which receives light: is the "
-                       "camera outside a closed scene (seeing the unlit outside of its walls)? Try --eye inside "
-                       "it, or check that the emitters face the part of the scene the camera sees",
-                       hits, n * n);
+    return fmt::format(
+        "the camera sees {} of {} sample points on surfaces, none of which receives light: is the "
+        "camera outside a closed scene (seeing the unlit outside of its walls)? Try --eye inside "
+        "it, or check that the emitters face the part of the scene the camera sees",
+        hits, n * n);
   return "the camera sees emitters but the image is black: the budget may be too small (--rays, --spp)";
 }
 

@@ -22,8 +22,8 @@ class World;
 
 struct Framing {
   Camera camera;
-  bool interior = false;  // the camera was placed inside the scene (candidates 5-6)
-  int candidate = 0;      // 0-based index in the order above
+  bool interior = false;         // the camera was placed inside the scene (candidates 5-6)
+  int candidate = 0;             // 0-based index in the order above
   int hits = 0, front_hits = 0;  // of the chosen camera's test rays
 };
 

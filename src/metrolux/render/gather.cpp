@@ -26,16 +26,14 @@ SolutionGather::SolutionGather(const World& world, const RadianceState& state, c
     // A glossy patch, or one whose exact material is not diffuse (glass, metal: the solution
     // holds only its fit), is never trusted: no distance reaches +infinity.
     min_distance_[p] = !world.material(p).is_exactly_diffuse() ? std::numeric_limits<float>::infinity()
-                                                     : short_factor * std::sqrt(world.patch_area(p));
+                                                               : short_factor * std::sqrt(world.patch_area(p));
   }
   reflected_.smooth = smooth;
   reflected_.front = average_to_vertices(world.mesh(), smooth, front, world.open_areas(true));
   reflected_.back = average_to_vertices(world.mesh(), smooth, back, world.open_areas(false));
 }
 
-bool SolutionGather::trusted(size_t patch, float distance) const {
-  return distance >= min_distance_[patch];
-}
+bool SolutionGather::trusted(size_t patch, float distance) const { return distance >= min_distance_[patch]; }
 
 bool SolutionGather::stop(const SurfaceHit& y, Vec3 /*wo*/, float distance, Rgb& reflected) const {
   if (!trusted(y.patch, distance)) return false;
@@ -105,9 +103,8 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
     bool counts = false;
     if (seq) {
       const auto u = seq->point<3>(kSeqEmitterSample);
-      counts = !emitters.empty() &&
-               emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u[0], u[1], u[2]), /*mis=*/true,
-                                         p.direct, shadow);
+      counts = !emitters.empty() && emitter_sample_unshadowed(world, x, wo_world, emitters.sample(u[0], u[1], u[2]),
+                                                              /*mis=*/true, p.direct, shadow);
     } else {
       counts = emitter_sample_unshadowed(world, emitters, x, wo_world, rng, /*mis=*/true, p.direct, shadow);
     }
@@ -148,12 +145,14 @@ size_t GatherWave::add(const SurfacePoint& x, Vec3 wo_world, Rng& rng, const Pix
   auto numbers = [&](int k) -> std::array<float, 3> {
     if (seq)  // consecutive points of the pixel's sequence: spread within and across samples
       // = seq->point<3>(kSeqGatherRays, n, k), the shift drawn once for the n rays
-      return Kronecker<3>::point(seq->stream_index() * static_cast<uint64_t>(n) + static_cast<uint64_t>(k), gather_shift);
+      return Kronecker<3>::point(seq->stream_index() * static_cast<uint64_t>(n) + static_cast<uint64_t>(k),
+                                 gather_shift);
     const float j_select = rng.uniform(), j1 = rng.uniform(), j2 = rng.uniform();
     if (n == 1) return {j_select, j1, j2};
     const float u_select = stratum(perm_select[k], j_select, static_cast<float>(n));
     if (square)
-      return {u_select, stratum(k % grid, j1, static_cast<float>(grid)), stratum(k / grid, j2, static_cast<float>(grid))};
+      return {u_select, stratum(k % grid, j1, static_cast<float>(grid)),
+              stratum(k / grid, j2, static_cast<float>(grid))};
     return {u_select, stratum(k, j1, static_cast<float>(n)), stratum(perm_rook[k], j2, static_cast<float>(n))};
   };
   p.ray_begin = static_cast<uint32_t>(gather_.size());
@@ -189,7 +188,8 @@ void GatherWave::cast(Rng& rng) {
       GatherRay& g = gather_[j];
       const Rgb Le = emitted_radiance(world, hit, g.wi_world);
       if (!is_black(Le)) {
-        const float w = g.delta ? 1.0f : power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit, g.wi_world));
+        const float w =
+            g.delta ? 1.0f : power_heuristic(g.pdf_w, emitter_pdf_w(world, emitters, p.position, hit, g.wi_world));
         p.direct_found += g.beta * Le * w;
       }
       const SurfaceHit y = surface_hit_indirect(hit);
@@ -226,8 +226,7 @@ Rgb GatherWave::reflected(size_t point, Rgb* direct_out) const {
 }
 
 Rgb gather_reflected_radiance(const PathTracer& tracer, const PathStop* stop, const SurfacePoint& x, Vec3 wo_world,
-                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq,
-                              const GatherGuide* guide) {
+                              int n, Rng& rng, Rgb* direct_out, const PixelSequence* seq, const GatherGuide* guide) {
   GatherWave wave;
   wave.reset(tracer, stop, n, false, guide);
   const size_t i = wave.add(x, wo_world, rng, seq);

@@ -45,7 +45,7 @@ class SolutionGather final : public PathStop {
 
  private:
   const World* world_;
-  VertexRadiance reflected_;        // Ld per smooth vertex, both sides
+  VertexRadiance reflected_;  // Ld per smooth vertex, both sides
   // Per patch: short_factor * sqrt(A) for a diffuse patch (ks = 0), +infinity for a glossy one
   // (one load decides trusted()).
   std::vector<float> min_distance_;
@@ -122,20 +122,20 @@ class GatherWave {
  private:
   struct Point {
     Vec3 position;
-    Rgb direct{0.0f};          // the emitter sample's contribution if its shadow ray is free
-    int32_t shadow = -1;       // ... and that ray (-1 with direct = 0: no ray)
-    Rgb direct_found{0.0f};    // MIS-weighted emission the gather rays hit (after cast)
+    Rgb direct{0.0f};        // the emitter sample's contribution if its shadow ray is free
+    int32_t shadow = -1;     // ... and that ray (-1 with direct = 0: no ray)
+    Rgb direct_found{0.0f};  // MIS-weighted emission the gather rays hit (after cast)
     uint32_t ray_begin = 0, ray_end = 0;
   };
   struct GatherRay {
     Vec3 wi_world;
     float pdf_w;
-    Rgb beta;                  // f cos / pdf_w
-    bool delta = false;        // a delta lobe's sample: the emission it lands on has MIS weight 1
-    bool may_stop = true;      // false past glass the solution does not see through
-    bool stopped = false;      // the path stopped at once with the stop's reflected radiance
-    Rgb known{0.0f};           // ... that radiance
-    uint32_t path = 0;         // else the continued path (paths_)
+    Rgb beta;              // f cos / pdf_w
+    bool delta = false;    // a delta lobe's sample: the emission it lands on has MIS weight 1
+    bool may_stop = true;  // false past glass the solution does not see through
+    bool stopped = false;  // the path stopped at once with the stop's reflected radiance
+    Rgb known{0.0f};       // ... that radiance
+    uint32_t path = 0;     // else the continued path (paths_)
   };
   const PathTracer* tracer_ = nullptr;
   const PathStop* stop_ = nullptr;

@@ -15,9 +15,12 @@ namespace metrolux {
 Vec3 guide_axis_vector(int axis) {
   Vec3 v{0, 0, 0};
   const float s = (axis & 1) ? -1.0f : 1.0f;
-  if (axis / 2 == 0) v.x = s;
-  else if (axis / 2 == 1) v.y = s;
-  else v.z = s;
+  if (axis / 2 == 0)
+    v.x = s;
+  else if (axis / 2 == 1)
+    v.y = s;
+  else
+    v.z = s;
   return v;
 }
 
@@ -139,7 +142,8 @@ std::array<double, GuideCell::kBins> learn_cell(const World& world, const Soluti
   const double mean = all_count > 0 ? all / all_count : 0.0;
   std::array<double, kBins> w{};
   for (int b = 0; b < kBins; ++b)
-    w[static_cast<size_t>(b)] = count[static_cast<size_t>(b)] > 0 ? sum[static_cast<size_t>(b)] / count[static_cast<size_t>(b)] : mean;
+    w[static_cast<size_t>(b)] =
+        count[static_cast<size_t>(b)] > 0 ? sum[static_cast<size_t>(b)] / count[static_cast<size_t>(b)] : mean;
   return w;
 }
 }  // namespace

@@ -39,8 +39,8 @@ namespace metrolux {
 struct GatherGuideOptions {
   static constexpr Bound<float> kFractionRange{0.0f, 1.0f, false, true};
   static constexpr Bound<int> kRaysRange{1, 1 << 16};
-  float fraction = 0.0f;    // c: the share of gather rays drawn from the guide at guided points (0: off, the
-                            // default: docs/RESULTS.md "Gather guided by the solution")
+  float fraction = 0.0f;  // c: the share of gather rays drawn from the guide at guided points (0: off, the
+                          // default: docs/RESULTS.md "Gather guided by the solution")
   static constexpr Bound<int> kGridRange{1, 1024};
   int rays_per_cell = 128;  // learning rays per cell
   int grid = 16;            // cells along the largest extent of the visible points' bounds
@@ -50,9 +50,9 @@ struct GatherGuideOptions {
 // One cell's directional distribution (see CELLS above).
 struct GuideCell {
   static constexpr int kRes = 8, kBins = kRes * kRes;  // bin (i = ring, j = sector): i * kRes + j
-  int axis = 0;                         // 0..5: +x, -x, +y, -y, +z, -z
-  std::array<float, kBins> pmf{};       // bin probabilities, summing to 1
-  std::array<float, kRes> ring{};       // ring totals (the marginal over i)
+  int axis = 0;                                        // 0..5: +x, -x, +y, -y, +z, -z
+  std::array<float, kBins> pmf{};                      // bin probabilities, summing to 1
+  std::array<float, kRes> ring{};                      // ring totals (the marginal over i)
 
   // A cell from bin weights >= 0 (all 0 or not finite: uniform).
   static GuideCell from_weights(int axis, const std::array<double, kBins>& weights);

@@ -10,7 +10,6 @@
 #include "metrolux/render/surface_point.h"
 #include "metrolux/util/error.h"
 
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -54,7 +53,11 @@ void ImagePassOptions::validate() const {
 }
 
 ImagePass::ImagePass(const World& world, const Camera& camera, const ImagePassOptions& options)
-    : world_(&world), camera_(camera), rays_(camera.rays()), options_(options), emitters_(world),
+    : world_(&world),
+      camera_(camera),
+      rays_(camera.rays()),
+      options_(options),
+      emitters_(world),
       tracer_(world, gather_tracer_options(options)) {
   if (camera.width <= 0 || camera.height <= 0)
     fail("image pass: image size must be positive (got {}x{})", camera.width, camera.height);
@@ -212,12 +215,12 @@ Image ImagePass::direct_image(ImagePassStats* stats) const {
     return *direct_cache_;
   }
   const auto t0 = Clock::now();
-  FilmResult r = render_film(camera_.width, camera_.height,
-                             film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.8),
-                             [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux) {
-                               direct_block(samples, rng, L, aux, nullptr, nullptr);
-                             },
-                             wave_block(2 * options_.direct_samples));
+  FilmResult r = render_film(
+      camera_.width, camera_.height, film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.8),
+      [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> aux) {
+        direct_block(samples, rng, L, aux, nullptr, nullptr);
+      },
+      wave_block(2 * options_.direct_samples));
   if (stats) {
     stats->direct_seconds = seconds_since(t0);
     stats->primary_rays += r.samples;
@@ -420,12 +423,12 @@ Image ImagePass::compose(const RadianceState& state, ImagePassStats* stats) cons
   } else {
     // One primary ray per camera sample for Le + direct (the image) and Ld_ind + the glossy term
     // (the aux layer).
-    FilmResult r = render_film(camera_.width, camera_.height,
-                               film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.95),
-                               [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> ind) {
-                                 direct_block(samples, rng, L, ind, &state, &vr);
-                               },
-                               wave_block(2 * options_.direct_samples));
+    FilmResult r = render_film(
+        camera_.width, camera_.height, film_options(derived_seed(options_.seed, kDirectSalt), 0.0, 0.95),
+        [&](std::span<const CameraSample> samples, Rng& rng, std::span<Rgb> L, std::span<Rgb> ind) {
+          direct_block(samples, rng, L, ind, &state, &vr);
+        },
+        wave_block(2 * options_.direct_samples));
     local.direct_seconds = seconds_since(t0);
     local.primary_rays += r.samples;
     local.passes = r.passes;

@@ -88,16 +88,16 @@ struct ImagePassOptions {
   static constexpr Bound<int> kGlossySppRange{0, kMaxGlossySpp};  // 0: no glossy indirect term
   static constexpr Bound<int> kGatherRaysRange{1, kMaxGatherRays};
   static constexpr Bound<float> kGatherDistanceRange{0.0f, 1e6f};
-  static constexpr Bound<double> kNoiseRange{0.0, 1.0, false, true};   // 0: no noise target
-  static constexpr Bound<double> kTimeRange{0.0, 1e6};                 // 0: no time budget
+  static constexpr Bound<double> kNoiseRange{0.0, 1.0, false, true};  // 0: no noise target
+  static constexpr Bound<double> kTimeRange{0.0, 1e6};                // 0: no time budget
   static constexpr Bound<int> kWaveSamplesRange{1, 1 << 16};
 
   static constexpr int kDefaultSpp = 8;
   // --- camera samples (both modes) -----------------------------------------------------------
-  int spp = kDefaultSpp;   // camera samples per pixel per pass
-  int passes = 1;          // passes (an upper limit with a time budget or a noise target)
-  double time_budget_seconds = 0;  // > 0: passes until this much time (FilmOptions)
-  double target_noise = 0;         // > 0: passes until film_noise <= this (FilmOptions)
+  int spp = kDefaultSpp;               // camera samples per pixel per pass
+  int passes = 1;                      // passes (an upper limit with a time budget or a noise target)
+  double time_budget_seconds = 0;      // > 0: passes until this much time (FilmOptions)
+  double target_noise = 0;             // > 0: passes until film_noise <= this (FilmOptions)
   SteadyClock::time_point deadline{};  // set: passes end at this instant (FilmOptions::deadline)
   // With target_noise: further passes only where tiles are above it (FilmOptions::adaptive). Off:
   // on the built-in cornell it lowered the RMSE by 15% at equal samples but doubled the relMSE
@@ -107,16 +107,16 @@ struct ImagePassOptions {
   // samples (FilmOptions::on_pass), e.g. for a progress bar.
   std::function<void(double noise, long long samples)> on_pass;
   uint64_t seed = 1;
-  int threads = 0;         // 0: all hardware threads
+  int threads = 0;  // 0: all hardware threads
   PixelFilter filter = PixelFilter::box;
   float crease_angle_deg = kDefaultCreaseAngleDeg;  // smoothing of Ld / Ld_ind (vertex_radiance.h)
-  std::atomic<bool>* cancel = nullptr;      // set -> tiles not started yet are rendered at 1
-                                            // spp (image complete, noisier; direct not cached)
-  std::function<void(double)> progress;     // fraction of a compose() done, never concurrently
+  std::atomic<bool>* cancel = nullptr;              // set -> tiles not started yet are rendered at 1
+                                                    // spp (image complete, noisier; direct not cached)
+  std::function<void(double)> progress;             // fraction of a compose() done, never concurrently
 
   // --- final gather (the default) ------------------------------------------------------------
   bool gather = true;
-  int gather_rays = 4;     // stratified gather rays per camera sample (>= 1; docs/DESIGN.md §8.5)
+  int gather_rays = 4;  // stratified gather rays per camera sample (>= 1; docs/DESIGN.md §8.5)
   // The emitter sample and gather rays at the visible point stratified across all of a pixel's
   // camera samples (render/gather.h seq); false: independent per camera sample (for comparison).
   bool pixel_strata = true;
@@ -124,7 +124,7 @@ struct ImagePassOptions {
   // Gather directions guided by the solution (render/gather_guide.h, docs/DESIGN.md §8.9):
   // fraction = the share of gather rays drawn from the guide at guided points (0: off).
   GatherGuideOptions guide;
-  int max_depth = PathTracerOptions{}.max_depth;          // of the continued paths
+  int max_depth = PathTracerOptions{}.max_depth;  // of the continued paths
   // The continued paths of a block traced together, each with its own random numbers
   // (GatherWave's breadth_first, docs/DESIGN.md §8.6); false: one after the other on the tile's
   // numbers (slower; the images of the sample-by-sample pass before the waves).
@@ -152,26 +152,26 @@ struct ImagePassOptions {
 };
 
 struct ImagePassStats {
-  double seconds = 0;             // this compose()
-  double direct_seconds = 0;      // rendering the direct film (0 if it was cached)
-  double indirect_seconds = 0;    // diffuse-indirect film + glossy composition
-  long long primary_rays = 0;     // camera rays cast by this compose()
-  size_t glossy_samples = 0;      // representative snapshots held (slots x glossy sides facing
-                                  // the camera)
-  long long glossy_steps = 0;     // post-burn-in solver steps the snapshots were drawn over
-  int glossy_iterations = 0;      // post-burn-in iterations seen
-  bool glossy_fallback = false;   // no post-burn-in iteration seen: the glossy term used the
-                                  // state's current representative alone
-  bool direct_cached = false;     // the direct film came from the cache
-  int passes = 0;                 // film passes of the gather image (or of the direct film)
-  long long camera_samples = 0;   // camera samples of the gather image (or of the direct film)
-  double noise = -1;              // film_noise of that film (-1 if not computed)
-  Image variance_of_mean;         // gather with compute_variance: per pixel (FilmResult)
-  Image stream_difference;        // ... and its signed root (FilmResult::stream_difference)
-  Image direct;                   // compose(): Le + the direct light, from the same camera samples
-                                  // as the image (image - direct is the indirect part)
+  double seconds = 0;            // this compose()
+  double direct_seconds = 0;     // rendering the direct film (0 if it was cached)
+  double indirect_seconds = 0;   // diffuse-indirect film + glossy composition
+  long long primary_rays = 0;    // camera rays cast by this compose()
+  size_t glossy_samples = 0;     // representative snapshots held (slots x glossy sides facing
+                                 // the camera)
+  long long glossy_steps = 0;    // post-burn-in solver steps the snapshots were drawn over
+  int glossy_iterations = 0;     // post-burn-in iterations seen
+  bool glossy_fallback = false;  // no post-burn-in iteration seen: the glossy term used the
+                                 // state's current representative alone
+  bool direct_cached = false;    // the direct film came from the cache
+  int passes = 0;                // film passes of the gather image (or of the direct film)
+  long long camera_samples = 0;  // camera samples of the gather image (or of the direct film)
+  double noise = -1;             // film_noise of that film (-1 if not computed)
+  Image variance_of_mean;        // gather with compute_variance: per pixel (FilmResult)
+  Image stream_difference;       // ... and its signed root (FilmResult::stream_difference)
+  Image direct;                  // compose(): Le + the direct light, from the same camera samples
+                                 // as the image (image - direct is the indirect part)
   bool cancelled = false;
-  GatherGuideStats guide;         // gather: the guide built for this compose() (zeros if off)
+  GatherGuideStats guide;  // gather: the guide built for this compose() (zeros if off)
 };
 
 class ImagePass {
@@ -251,20 +251,20 @@ class ImagePass {
 
   const World* world_;
   Camera camera_;
-  CameraRays rays_;                // camera_.rays(), computed once
+  CameraRays rays_;  // camera_.rays(), computed once
   ImagePassOptions options_;
   EmitterSampler emitters_;
-  PathTracer tracer_;              // the gather's paths (max_depth from options)
-  SmoothVertices smooth_;          // topology of the Ld_ind interpolation, built once
+  PathTracer tracer_;      // the gather's paths (max_depth from options)
+  SmoothVertices smooth_;  // topology of the Ld_ind interpolation, built once
   // Snapshot slots: row_of_side_[s] is side s's row (UINT32_MAX: no snapshots), its slot j
   // snapshots_[row * M + j]; rows in the order of row_sides_. Guarded by glossy_mutex_.
   std::vector<uint32_t> row_of_side_, row_sides_;
   std::vector<Representative> snapshots_;
-  std::vector<int> slot_iteration_;            // per slot, -1 before any
+  std::vector<int> slot_iteration_;  // per slot, -1 before any
   long long glossy_steps_ = 0;
   int glossy_iterations_ = 0;
-  mutable std::mutex glossy_mutex_;            // on_iteration vs the films that read the slots
-  mutable std::mutex direct_mutex_;            // the direct cache (held while rendering it)
+  mutable std::mutex glossy_mutex_;  // on_iteration vs the films that read the slots
+  mutable std::mutex direct_mutex_;  // the direct cache (held while rendering it)
   mutable std::optional<Image> direct_cache_;
 };
 

@@ -22,8 +22,7 @@ VertexRadiance vertex_radiance_of(const RadianceState& state, float crease_angle
 }
 
 Image render_patch_view(const World& world, const Camera& camera, const RadianceState& state,
-                        const VertexRadiance& radiance, const PatchViewOptions& options,
-                        PatchViewStats* stats) {
+                        const VertexRadiance& radiance, const PatchViewOptions& options, PatchViewStats* stats) {
   if (options.spp < 1) fail("patch view: samples per pixel must be >= 1 (got {})", options.spp);
   if (camera.width <= 0 || camera.height <= 0)
     fail("patch view: image size must be positive (got {}x{})", camera.width, camera.height);

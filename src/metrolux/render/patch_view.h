@@ -17,10 +17,10 @@
 namespace metrolux {
 
 struct PatchViewOptions {
-  int spp = 1;                 // samples per pixel, >= 1
-  uint64_t seed = 1;           // jitter of pixel (x, y) comes from Rng(seed, y * width + x)
-  int threads = 0;             // 0: all hardware threads
-  bool smooth = true;          // false: flat per-patch values (no interpolation)
+  int spp = 1;                                // samples per pixel, >= 1
+  uint64_t seed = 1;                          // jitter of pixel (x, y) comes from Rng(seed, y * width + x)
+  int threads = 0;                            // 0: all hardware threads
+  bool smooth = true;                         // false: flat per-patch values (no interpolation)
   const std::atomic<bool>* cancel = nullptr;  // set -> stop after the current rows
   std::function<void(double)> on_progress;    // fraction of rows done, from the calling thread
 };
@@ -32,8 +32,7 @@ struct PatchViewStats {
 };
 
 // Smooth radiance Le + Ld of both sides of every patch of the state's world.
-VertexRadiance vertex_radiance_of(const RadianceState& state,
-                                  float crease_angle_deg = kDefaultCreaseAngleDeg);
+VertexRadiance vertex_radiance_of(const RadianceState& state, float crease_angle_deg = kDefaultCreaseAngleDeg);
 
 // Renders camera.width x camera.height pixels (mean over spp samples of the radiance seen).
 // Throws metrolux::Error if spp < 1 or the camera size is not positive.

@@ -42,7 +42,8 @@ size_t PathWave::add(const SurfacePoint& x, Vec3 wo_world, Rng* rng, bool includ
   p.rng = rng;
   p.may_stop = may_stop;
   paths_.push_back(p);
-  if (include_emission) terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front, x.b1, x.b2, -wo_world)}, i});
+  if (include_emission)
+    terms_.push_back({{emitted_radiance(tracer_->world(), x.patch, x.front, x.b1, x.b2, -wo_world)}, i});
   return i;
 }
 
@@ -86,7 +87,8 @@ void PathWave::trace() {
       if (!is_black(Le)) {
         // A delta lobe's direction is found by no emitter sample: weight 1.
         const float w =
-            p.s.delta ? 1.0f : power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit, p.s.wi_world));
+            p.s.delta ? 1.0f
+                      : power_heuristic(p.s.pdf_w, emitter_pdf_w(world, emitters, p.x.position, hit, p.s.wi_world));
         terms_.push_back({{p.beta * Le * w, -1, bounce == 0}, i});
       }
       const SurfaceHit y_hit = surface_hit_indirect(hit);
@@ -150,8 +152,8 @@ FilmResult PathTracer::render(const Camera& camera) const {
       kWaveSamples);
 }
 
-PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front, int samples,
-                                      Rng& rng, bool include_emission) {
+PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front, int samples, Rng& rng,
+                                      bool include_emission) {
   PatchEstimate out;
   if (samples < 1) return out;
   Rgbd sum, sum_sq;

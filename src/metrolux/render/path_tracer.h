@@ -123,11 +123,11 @@ class PathWave {
   const PathTracer* tracer_ = nullptr;
   const PathStop* stop_ = nullptr;
   std::vector<Path> paths_;
-  size_t traced_ = 0;               // paths_[traced_..] wait for trace()
+  size_t traced_ = 0;                    // paths_[traced_..] wait for trace()
   std::vector<uint32_t> active_, next_;  // paths going on
   std::vector<Ray> rays_;
   std::vector<Hit> hits_;
-  std::vector<Term> terms_;         // in the order they were added (each path's in its order)
+  std::vector<Term> terms_;  // in the order they were added (each path's in its order)
   ShadowWave shadows_;
 };
 
@@ -139,7 +139,7 @@ struct PatchEstimate {
   Rgb mean;
   Rgb std_error;  // per channel: sample standard deviation / sqrt(samples)
 };
-PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front,
-                                      int samples, Rng& rng, bool include_emission = true);
+PatchEstimate estimate_patch_radiance(const PathTracer& tracer, size_t patch, bool front, int samples, Rng& rng,
+                                      bool include_emission = true);
 
 }  // namespace metrolux

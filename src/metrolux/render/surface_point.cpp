@@ -52,8 +52,7 @@ inline bool consistent_side(const World& world, const SurfacePoint& x, Vec3 wi_w
 }
 }  // namespace
 
-bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
-                 BrdfSampleWorld& out) {
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng, BrdfSampleWorld& out) {
   // Draw the three numbers unconditionally so that the stream position does not depend on
   // which branch is taken (keeps paths comparable between runs and strategies).
   const float u_select = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
@@ -90,8 +89,7 @@ Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_
   return world.brdfs().eval(x.material, x.front, wo_local, wi_local, x.tint);
 }
 
-Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
-                  float* pdf_w) {
+Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i, float* pdf_w) {
   const Vec3 wi_local = x.shading.to_local(wi_world), wo_local = x.shading.to_local(wo_world);
   *cos_i = 0;
   *pdf_w = 0;

@@ -15,12 +15,12 @@ namespace metrolux {
 
 struct SurfacePoint {
   uint32_t patch = 0;
-  float b1 = 0, b2 = 0;   // barycentrics of vertices 1 and 2 (after inset_barycentrics)
-  bool front = true;      // the side the viewer (and so any reflected light) is on
+  float b1 = 0, b2 = 0;  // barycentrics of vertices 1 and 2 (after inset_barycentrics)
+  bool front = true;     // the side the viewer (and so any reflected light) is on
   uint32_t material = 0;
   Vec3 position;
-  Vec3 ng;                // unit geometric normal of that side
-  Frame shading;          // around the shading normal of that side (local z)
+  Vec3 ng;        // unit geometric normal of that side
+  Frame shading;  // around the shading normal of that side (local z)
   // The material's kd and ks multipliers at this point (its textures' texels; 1 untextured):
   // every BRDF evaluation and sample below uses kd ⊙ tint.kd and ks ⊙ tint.ks.
   AlbedoTint tint;
@@ -32,7 +32,7 @@ struct SurfaceHit {
   uint32_t patch = 0;
   float b1 = 0, b2 = 0;  // after inset_barycentrics
   bool front = true;
-  float distance = 0;    // the ray's length to it (the texture lookup's footprint), 0 if none
+  float distance = 0;  // the ray's length to it (the texture lookup's footprint), 0 if none
 };
 // The side and point a ray hit (side = hit.front), barycentrics inset as make_surface_point's.
 SurfaceHit surface_hit(const Hit& hit);
@@ -80,15 +80,15 @@ inline Ray spawn_ray(const World& world, const SurfacePoint& x, Vec3 dir_world) 
 // A sample of the incoming-light direction from x's exact material (material/bsdf.h) for the
 // viewer direction wo.
 struct BrdfSampleWorld {
-  Vec3 wi_world;        // unit, toward the light: on x's side (reflection) or, for a material
-                        // that transmits, on the other side (transmission), geometrically and
-                        // in shading alike
-  Rgb f;                // f(wo, wi); for a delta lobe, f |wi.n| / pdf_w is the sample's weight
-  float pdf_w = 0;      // solid-angle density of wi (Brdfs::density with wo given); for a delta
-                        // lobe the probability of choosing it
-  float cos_i = 0;      // |wi . shading normal| (> 0)
-  bool delta = false;   // a delta lobe (mirror, smooth glass, thin sheet): no other technique
-                        // can find this direction, so what it lands on takes MIS weight 1
+  Vec3 wi_world;             // unit, toward the light: on x's side (reflection) or, for a material
+                             // that transmits, on the other side (transmission), geometrically and
+                             // in shading alike
+  Rgb f;                     // f(wo, wi); for a delta lobe, f |wi.n| / pdf_w is the sample's weight
+  float pdf_w = 0;           // solid-angle density of wi (Brdfs::density with wo given); for a delta
+                             // lobe the probability of choosing it
+  float cos_i = 0;           // |wi . shading normal| (> 0)
+  bool delta = false;        // a delta lobe (mirror, smooth glass, thin sheet): no other technique
+                             // can find this direction, so what it lands on takes MIS weight 1
   bool transmitted = false;  // wi is on the other side of x (the material transmitted)
 };
 
@@ -103,8 +103,7 @@ bool solution_carries(const World& world, const SurfacePoint& x, const BrdfSampl
 // modified Phong (symmetric, Brdfs::sample with the viewer's direction given) or any other model
 // (Brdfs::sample_bsdf). Returns false if no direction was made, if wo lies below x's side, or if
 // wi's geometric and shading sides disagree (or it is below x for a reflection).
-bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng,
-                 BrdfSampleWorld& out);
+bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, Rng& rng, BrdfSampleWorld& out);
 // The same from given numbers in [0,1): u_select picks the lobe (diffuse or glossy), (u1, u2)
 // the direction in it (stratified samples: the final gather, render/gather.h).
 bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float u_select, float u1, float u2,
@@ -113,13 +112,11 @@ bool sample_brdf(const World& world, const SurfacePoint& x, Vec3 wo_world, float
 // The non-delta part of f(wo, wi) at x for world directions (both unit, away from the surface);
 // 0 unless wo is on x's side of the geometric and the shading hemisphere and wi is on one side of
 // both (x's side, or the other for a material that transmits). cos_i receives |wi . shading normal|.
-Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world,
-              float* cos_i = nullptr);
+Rgb eval_brdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i = nullptr);
 // Solid-angle density with which sample_brdf(x, wo) produces wi (0 where eval_brdf is 0).
 float brdf_pdf_w(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world);
 // eval_brdf and brdf_pdf_w together (the same values, one change of frame and one lobe
 // evaluation: the emitter technique's f and its MIS weight's density).
-Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i,
-                  float* pdf_w);
+Rgb eval_brdf_pdf(const World& world, const SurfacePoint& x, Vec3 wi_world, Vec3 wo_world, float* cos_i, float* pdf_w);
 
 }  // namespace metrolux

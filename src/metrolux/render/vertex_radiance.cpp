@@ -37,8 +37,10 @@ std::vector<Rgb> average_to_vertices(const TriangleMesh& mesh, const SmoothVerti
   }
   std::vector<Rgb> out(n);
   for (size_t i = 0; i < n; ++i) {
-    if (weight[i] > 0) out[i] = sum[i].to_rgb(1.0 / weight[i]);
-    else if (count[i] > 0) out[i] = plain[i].to_rgb(1.0 / count[i]);
+    if (weight[i] > 0)
+      out[i] = sum[i].to_rgb(1.0 / weight[i]);
+    else if (count[i] > 0)
+      out[i] = plain[i].to_rgb(1.0 / count[i]);
   }
   return out;
 }

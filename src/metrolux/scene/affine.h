@@ -15,12 +15,16 @@ struct Affine {
 
   static Affine translate(Vec3 t) {
     Affine a;
-    a.m[0][3] = t.x; a.m[1][3] = t.y; a.m[2][3] = t.z;
+    a.m[0][3] = t.x;
+    a.m[1][3] = t.y;
+    a.m[2][3] = t.z;
     return a;
   }
   static Affine scale(Vec3 s) {
     Affine a;
-    a.m[0][0] = s.x; a.m[1][1] = s.y; a.m[2][2] = s.z;
+    a.m[0][0] = s.x;
+    a.m[1][1] = s.y;
+    a.m[2][2] = s.z;
     return a;
   }
   // Rotation by angle_deg (right-handed, counter-clockwise looking down the axis) about a
@@ -62,13 +66,11 @@ struct Affine {
             float(m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3])};
   }
   Vec3 vector(Vec3 v) const {
-    return {float(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z),
-            float(m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z),
+    return {float(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z), float(m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z),
             float(m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z)};
   }
   double determinant() const {
-    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
   }
   // Normal transform: the cofactor matrix (inverse transpose times the determinant), so it also

@@ -79,11 +79,11 @@ Scene cornell() {
     Vec3 c = (p0 + p1 + p2 + p3) * 0.25f;
     b.quad(p0, p1, p2, p3, m, room_center - c);  // facing into the box
   };
-  wall({552.8f, 0, 0}, {0, 0, 0}, {0, 0, 559.2f}, {549.6f, 0, 559.2f}, kWhite);                  // floor
-  wall({556, 548.8f, 0}, {556, 548.8f, 559.2f}, {0, 548.8f, 559.2f}, {0, 548.8f, 0}, kWhite);    // ceiling
-  wall({549.6f, 0, 559.2f}, {0, 0, 559.2f}, {0, 548.8f, 559.2f}, {556, 548.8f, 559.2f}, kWhite); // back
-  wall({0, 0, 559.2f}, {0, 0, 0}, {0, 548.8f, 0}, {0, 548.8f, 559.2f}, kGreen);                  // right (x = 0)
-  wall({552.8f, 0, 0}, {549.6f, 0, 559.2f}, {556, 548.8f, 559.2f}, {556, 548.8f, 0}, kRed);      // left (x ~ 556)
+  wall({552.8f, 0, 0}, {0, 0, 0}, {0, 0, 559.2f}, {549.6f, 0, 559.2f}, kWhite);                   // floor
+  wall({556, 548.8f, 0}, {556, 548.8f, 559.2f}, {0, 548.8f, 559.2f}, {0, 548.8f, 0}, kWhite);     // ceiling
+  wall({549.6f, 0, 559.2f}, {0, 0, 559.2f}, {0, 548.8f, 559.2f}, {556, 548.8f, 559.2f}, kWhite);  // back
+  wall({0, 0, 559.2f}, {0, 0, 0}, {0, 548.8f, 0}, {0, 548.8f, 559.2f}, kGreen);                   // right (x = 0)
+  wall({552.8f, 0, 0}, {549.6f, 0, 559.2f}, {556, 548.8f, 559.2f}, {556, 548.8f, 0}, kRed);       // left (x ~ 556)
   b.quad({343, 548.7f, 227}, {343, 548.7f, 332}, {213, 548.7f, 332}, {213, 548.7f, 227}, kLight, {0, -1, 0});
 
   // Blocks: top and four sides (they stand on the floor: no bottom), facing out of the block.
@@ -120,8 +120,8 @@ Scene furnace() {
   Scene scene;
   scene.materials = {{.name = "furnace", .kd = Rgb{0.5f}, .Le = Rgb{1.0f}}};
   shapes::MeshBuilder b(false);
-  b.voxel_boundary({0, 1}, {0, 1}, {0, 1}, [](int, int, int) { return true; }, 6, true,
-                   [](Vec3, Vec3) { return 0u; });
+  b.voxel_boundary(
+      {0, 1}, {0, 1}, {0, 1}, [](int, int, int) { return true; }, 6, true, [](Vec3, Vec3) { return 0u; });
   scene.mesh = b.take();
   scene.camera.eye = {0.5f, 0.5f, 0.05f};
   scene.camera.target = {0.5f, 0.5f, 1.0f};
@@ -140,12 +140,13 @@ Scene furnace_lshape() {
   };
   shapes::MeshBuilder b(false);
   // Cells (0,0,0), (1,0,0), (0,0,1) of a 2 x 1 x 2 grid: an L seen from above.
-  b.voxel_boundary({0, 1, 2}, {0, 1}, {0, 1, 2}, [](int i, int, int k) { return !(i == 1 && k == 1); }, 4, true,
-                   [](Vec3 center, Vec3 n) -> uint32_t {
-                     if (n.y > 0.5f) return 1;                      // floor, facing up
-                     if (n.x < -0.5f && center.x > 1.5f) return 2;  // end wall at x = 2
-                     return 0;
-                   });
+  b.voxel_boundary(
+      {0, 1, 2}, {0, 1}, {0, 1, 2}, [](int i, int, int k) { return !(i == 1 && k == 1); }, 4, true,
+      [](Vec3 center, Vec3 n) -> uint32_t {
+        if (n.y > 0.5f) return 1;                      // floor, facing up
+        if (n.x < -0.5f && center.x > 1.5f) return 2;  // end wall at x = 2
+        return 0;
+      });
   scene.mesh = b.take();
   scene.camera.eye = {0.5f, 0.5f, 1.95f};
   scene.camera.target = {1.5f, 0.4f, 0.5f};

@@ -61,13 +61,14 @@ Scene room() {
     std::iota(v.begin(), v.end(), 0.0f);
     return v;
   };
-  b.voxel_boundary(range(10), range(3), range(8), [](int, int, int) { return true; }, 1, true,
-                   [](Vec3 c, Vec3 n) -> uint32_t {
-                     if (n.y > 0.5f) return kFloor;
-                     if (n.y < -0.5f) return (c.x < 2 && c.z < 1) ? kLight : kCeiling;
-                     if (n.z < -0.5f) return kBackWall;  // the wall at z = 8, facing the camera
-                     return kWall;
-                   });
+  b.voxel_boundary(
+      range(10), range(3), range(8), [](int, int, int) { return true; }, 1, true,
+      [](Vec3 c, Vec3 n) -> uint32_t {
+        if (n.y > 0.5f) return kFloor;
+        if (n.y < -0.5f) return (c.x < 2 && c.z < 1) ? kLight : kCeiling;
+        if (n.z < -0.5f) return kBackWall;  // the wall at z = 8, facing the camera
+        return kWall;
+      });
 
   // Four floor-to-ceiling columns (open tubes: their ends are covered by floor and ceiling).
   for (auto [cx, cz] : {std::pair{2.0f, 3.5f}, {8.0f, 3.5f}, {2.5f, 7.0f}, {7.5f, 7.0f}})
@@ -75,8 +76,9 @@ Scene room() {
 
   // Pedestal: a 0.8 x 0.9 x 0.8 m block on the floor (no bottom face), faces 4 x 4 cells.
   const float ped_top = 0.9f;
-  b.voxel_boundary({4.6f, 5.4f}, {0.0f, ped_top}, {4.6f, 5.4f}, [](int, int, int) { return true; }, 4, false,
-                   [](Vec3, Vec3 n) { return n.y < -0.5f ? shapes::kSkipFace : kPedestal; });
+  b.voxel_boundary(
+      {4.6f, 5.4f}, {0.0f, ped_top}, {4.6f, 5.4f}, [](int, int, int) { return true; }, 4, false,
+      [](Vec3, Vec3 n) { return n.y < -0.5f ? shapes::kSkipFace : kPedestal; });
 
   // The statue: a bust-like closed blob — an icosphere of 20480 patches (~1.1 x 1.1 cm),
   // stretched upright and modulated by smooth bumps, standing on the pedestal (its lowest point

@@ -78,17 +78,20 @@ Scene window_room(const WindowRoomOptions& options) {
 
   if (options.resting_objects) {
     // A closed box on the floor (its bottom face lies on the floor).
-    b.voxel_boundary({1.0f, 1.8f}, {0.0f, 0.5f}, {2.8f, 3.4f}, [](int, int, int) { return true; }, 1, false,
-                     [](Vec3, Vec3) { return kBox; });
+    b.voxel_boundary(
+        {1.0f, 1.8f}, {0.0f, 0.5f}, {2.8f, 3.4f}, [](int, int, int) { return true; }, 1, false,
+        [](Vec3, Vec3) { return kBox; });
     // A cabinet without a bottom, its back against the x = 4 wall.
-    b.voxel_boundary({3.4f, kW}, {0.0f, 0.9f}, {3.6f, 4.6f}, [](int, int, int) { return true; }, 1, false,
-                     [](Vec3, Vec3 n) { return n.y < -0.5f ? shapes::kSkipFace : kBox; });
+    b.voxel_boundary(
+        {3.4f, kW}, {0.0f, 0.9f}, {3.6f, 4.6f}, [](int, int, int) { return true; }, 1, false,
+        [](Vec3, Vec3 n) { return n.y < -0.5f ? shapes::kSkipFace : kBox; });
   }
 
   scene.mesh = b.take();
   scene.sky = Rgb{1.0f};
   if (options.portal)
-    scene.portals.push_back(make_portal({Vec3{x0, y0, 0}, Vec3{x1, y0, 0}, Vec3{x1, y1, 0}, Vec3{x0, y1, 0}}, "window"));
+    scene.portals.push_back(
+        make_portal({Vec3{x0, y0, 0}, Vec3{x1, y0, 0}, Vec3{x1, y1, 0}, Vec3{x0, y1, 0}}, "window"));
   scene.camera.eye = {2.0f, 1.4f, 0.3f};
   scene.camera.target = {2.0f, 1.1f, 5.0f};
   scene.camera.up = {0, 1, 0};

@@ -22,7 +22,7 @@ struct CameraRays {
 
 struct Camera {
   static constexpr int kMaxImageSize = 16384;
-  static constexpr Bound<int> kSizeRange{1, kMaxImageSize};            // width and height, pixels
+  static constexpr Bound<int> kSizeRange{1, kMaxImageSize};           // width and height, pixels
   static constexpr Bound<float> kFovRange{0.0f, 180.0f, true, true};  // vertical, degrees
 
   Vec3 eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};

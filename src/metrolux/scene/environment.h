@@ -34,8 +34,8 @@ namespace metrolux {
 inline constexpr float kDefaultSunDiameterDeg = 0.53f;
 
 struct Sun {
-  Vec3 toward{0, 1, 0};       // unit direction from the scene toward the sun
-  Rgb irradiance{0.0f};       // on a surface facing the sun
+  Vec3 toward{0, 1, 0};                         // unit direction from the scene toward the sun
+  Rgb irradiance{0.0f};                         // on a surface facing the sun
   float diameter_deg = kDefaultSunDiameterDeg;  // in (0, 90]
 };
 
@@ -79,13 +79,13 @@ class Environment {
   void update_power();
 
   bool has_image_ = false;
-  Image image_;                 // scaled
+  Image image_;  // scaled
   float cos_rot_ = 1, sin_rot_ = 0;
   Distribution2D texels_;
   std::optional<Sun> sun_;
-  float sun_cos_ = 1;           // cos of the half-angle
-  float sun_L_ = 0;             // 1 / (pi sin^2 a)
-  float sun_solid_angle_ = 0;   // 2 pi (1 - cos a)
+  float sun_cos_ = 1;          // cos of the half-angle
+  float sun_L_ = 0;            // 1 / (pi sin^2 a)
+  float sun_solid_angle_ = 0;  // 2 pi (1 - cos a)
   float p_sun_ = 0;
   double image_power_ = 0, power_ = 0;  // int Lum(L) dw of the image, of all
   Rgb mean_{0.0f};

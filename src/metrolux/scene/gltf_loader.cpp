@@ -72,22 +72,23 @@ AccessorView view_of(const GltfContext& g, int accessor_index, const char* what)
   v.component_type = acc.componentType;
   v.components = tinygltf::GetNumComponentsInType(uint32_t(acc.type));
   int csize = tinygltf::GetComponentSizeInBytes(uint32_t(acc.componentType));
-  if (v.components <= 0 || csize <= 0) fail("{}: malformed glTF: accessor {} has an invalid type", g.path, accessor_index);
+  if (v.components <= 0 || csize <= 0)
+    fail("{}: malformed glTF: accessor {} has an invalid type", g.path, accessor_index);
   int stride = acc.ByteStride(bv);
   if (stride <= 0) fail("{}: malformed glTF: accessor {} has an invalid byteStride", g.path, accessor_index);
   v.stride = size_t(stride);
   v.count = acc.count;
   // Every sum and product checked (util/checked.h): a byteOffset + byteStride * (count - 1)
   // that wraps past 2^64 must not pass the bounds check.
-  const std::string what_overflow =
-      fmt::format("{}: accessors[{}] ({}): byteOffset {} + byteStride {} x count {}", g.path, accessor_index, what,
-                  acc.byteOffset, v.stride, v.count);
+  const std::string what_overflow = fmt::format("{}: accessors[{}] ({}): byteOffset {} + byteStride {} x count {}",
+                                                g.path, accessor_index, what, acc.byteOffset, v.stride, v.count);
   const size_t elem = size_t(v.components) * size_t(csize);
   const size_t view_end = add_or_fail(bv.byteOffset, bv.byteLength, what_overflow);
   const size_t begin = add_or_fail(bv.byteOffset, acc.byteOffset, what_overflow);
   const size_t end =
-      v.count == 0 ? begin : add_or_fail(add_or_fail(begin, mul_or_fail(v.stride, v.count - 1, what_overflow), what_overflow),
-                                         elem, what_overflow);
+      v.count == 0 ? begin
+                   : add_or_fail(add_or_fail(begin, mul_or_fail(v.stride, v.count - 1, what_overflow), what_overflow),
+                                 elem, what_overflow);
   if (end > view_end || end > buf.data.size())
     fail("{}: malformed glTF: accessor {} ({}) reads past the end of buffer {} ({} bytes; truncated .bin?)", g.path,
          accessor_index, what, bv.buffer, buf.data.size());
@@ -111,10 +112,20 @@ std::vector<uint32_t> read_indices(const GltfContext& g, int accessor_index) {
   for (size_t i = 0; i < v.count; ++i) {
     const unsigned char* p = v.data + i * v.stride;
     switch (v.component_type) {
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = *p; break;
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t s; std::memcpy(&s, p, 2); out[i] = s; break; }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[i], p, 4); break;
-      default: fail("{}: malformed glTF: index accessor {} has component type {}", g.path, accessor_index, v.component_type);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        out[i] = *p;
+        break;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t s;
+        std::memcpy(&s, p, 2);
+        out[i] = s;
+        break;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        std::memcpy(&out[i], p, 4);
+        break;
+      default:
+        fail("{}: malformed glTF: index accessor {} has component type {}", g.path, accessor_index, v.component_type);
     }
   }
   return out;
@@ -129,11 +140,21 @@ std::vector<Vec2> read_vec2(const GltfContext& g, int accessor_index, const char
     float f[2] = {0, 0};
     for (int c = 0; c < 2; ++c) {
       switch (v.component_type) {  // glTF 2.0: float, or normalised unsigned byte / short
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&f[c], p + 4 * c, 4); break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: f[c] = float(p[c]) / 255.0f; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; std::memcpy(&u, p + 2 * c, 2); f[c] = float(u) / 65535.0f; break; }
-        default: fail("{}: {} accessor {} has component type {} (float, ubyte or ushort expected)", g.path, what,
-                      accessor_index, v.component_type);
+        case TINYGLTF_COMPONENT_TYPE_FLOAT:
+          std::memcpy(&f[c], p + 4 * c, 4);
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          f[c] = float(p[c]) / 255.0f;
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+          uint16_t u;
+          std::memcpy(&u, p + 2 * c, 2);
+          f[c] = float(u) / 65535.0f;
+          break;
+        }
+        default:
+          fail("{}: {} accessor {} has component type {} (float, ubyte or ushort expected)", g.path, what,
+               accessor_index, v.component_type);
       }
     }
     out[i] = {f[0], f[1]};
@@ -165,9 +186,12 @@ BsdfParams gltf_exact_bsdf(const tinygltf::Material& mat, Rgb base) {
 
 Wrap wrap_of(int gl_wrap) {
   switch (gl_wrap) {
-    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::clamp;
-    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::mirror;
-    default: return Wrap::repeat;
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+      return Wrap::clamp;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+      return Wrap::mirror;
+    default:
+      return Wrap::repeat;
   }
 }
 
@@ -182,13 +206,14 @@ TextureRef gltf_texture(const GltfContext& g, Scene& scene, int index, int texco
   if (tex.source < 0 || size_t(tex.source) >= g.model.images.size()) return ref;
   const tinygltf::Image& img = g.model.images[size_t(tex.source)];
   if (img.image.empty() || img.width <= 0 || img.height <= 0) {
-    log::warn("{}: material '{}': image {} could not be decoded; the material uses its constant colour", g.path, material,
-              tex.source);
+    log::warn("{}: material '{}': image {} could not be decoded; the material uses its constant colour", g.path,
+              material, tex.source);
     return ref;
   }
   if (texcoord != 0)
     log::warn("{}: material '{}': texture uses TEXCOORD_{}; only TEXCOORD_0 is read", g.path, material, texcoord);
-  const std::string name = g.path + ": image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " (" + img.uri + ")");
+  const std::string name =
+      g.path + ": image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " (" + img.uri + ")");
   try {
     ref.id = scene.textures.get_or_add(name + (encoding == TexelEncoding::srgb ? "#srgb" : "#linear"), [&] {
       return texture_from_pixels(name, img.width, img.height, img.component, img.bits, img.image.data(),
@@ -508,7 +533,8 @@ void check_hierarchy(const std::string& path, const tinygltf::Model& model, cons
         fail("{}: the node hierarchy is more than {} levels deep: refused", path, kMaxGltfNodeDepth);
       if (f.next_child < n.children.size()) {
         const int c = n.children[f.next_child++];
-        if (state[size_t(c)] == 1) fail("{}: malformed glTF: the node hierarchy has a cycle (through node {})", path, c);
+        if (state[size_t(c)] == 1)
+          fail("{}: malformed glTF: the node hierarchy has a cycle (through node {})", path, c);
         if (state[size_t(c)] == 0) {
           state[size_t(c)] = 1;
           stack.push_back({c, 0});
@@ -535,10 +561,11 @@ void check_hierarchy(const std::string& path, const tinygltf::Model& model, cons
     total_triangles = saturating_add(total_triangles, triangles[size_t(root)]);
   }
   if (total_instances > kMaxGltfInstances)
-    fail("{}: the node hierarchy instances {} nodes (nodes that share children are repeated once per path), more "
-         "than the {} allowed: refused",
-         path, total_instances == UINT64_MAX ? std::string("more than 2^64") : std::to_string(total_instances),
-         kMaxGltfInstances);
+    fail(
+        "{}: the node hierarchy instances {} nodes (nodes that share children are repeated once per path), more "
+        "than the {} allowed: refused",
+        path, total_instances == UINT64_MAX ? std::string("more than 2^64") : std::to_string(total_instances),
+        kMaxGltfInstances);
   // About 64 bytes per instanced triangle while loading (3 corners, positions and normals, the
   // material id and the merged copy).
   const uint64_t bytes = checked_mul<uint64_t>(total_triangles, 64).value_or(UINT64_MAX);
@@ -550,7 +577,7 @@ void check_hierarchy(const std::string& path, const tinygltf::Model& model, cons
 // before reading). The JSON is read with nlohmann first (a .glb's JSON chunk); anything it cannot
 // read is left to tinygltf to report.
 std::map<std::pair<uint64_t, uint64_t>, uint64_t> buffer_limits(const std::string& path, const std::string& bytes,
-                                                                 bool binary) {
+                                                                bool binary) {
   std::map<std::pair<uint64_t, uint64_t>, uint64_t> limits;
   std::string_view text = bytes;
   if (binary) {
@@ -648,9 +675,10 @@ Scene load_gltf(const std::string& path) {
   loader.SetImageLoader(&GltfIo::image, &io);
   std::string err, warn;
   const std::string base_dir = std::filesystem::path(path).parent_path().string();
-  bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                 unsigned(bytes.size()), base_dir)
-                   : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
+  bool ok = binary
+                ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                              unsigned(bytes.size()), base_dir)
+                : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
   if (!io.error.empty()) fail("{}: cannot load glTF: {}", path, io.error);
   if (!ok || !err.empty()) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
@@ -661,7 +689,8 @@ Scene load_gltf(const std::string& path) {
   GltfContext g{path, model};
   Scene scene;
   scene.name = path;
-  for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(convert_material(g, scene, model.materials[i], i));
+  for (size_t i = 0; i < model.materials.size(); ++i)
+    scene.materials.push_back(convert_material(g, scene, model.materials[i], i));
   Walker walker{g, scene, uint32_t(scene.materials.size())};
 
   std::vector<int> roots;

@@ -26,7 +26,8 @@ void apply_override(Material& m, const json& o, const Where& w) {
   if (o.contains("emission")) m.Le = rgb(o["emission"], w / "emission");
   if (o.contains("Le")) m.Le = rgb(o["Le"], w / "Le");
   if (o.contains("exponent")) m.exponent = real_in(o["exponent"], w / "exponent", kExponentRange);
-  if (o.contains("two_sided_emission")) m.two_sided_emission = boolean(o["two_sided_emission"], w / "two_sided_emission");
+  if (o.contains("two_sided_emission"))
+    m.two_sided_emission = boolean(o["two_sided_emission"], w / "two_sided_emission");
 }
 
 Affine parse_transform(const json& t, const Where& w) {
@@ -108,7 +109,8 @@ Camera parse_camera(const json& c, const Where& w) {
   object(c, w);
   warn_unknown_keys(c, w, {"eye", "target", "up", "fov", "width", "height"});
   Camera cam;
-  if (!c.contains("eye") || !c.contains("target")) fail("{}: key '{}': camera needs \"eye\" and \"target\"", w.file, w.key);
+  if (!c.contains("eye") || !c.contains("target"))
+    fail("{}: key '{}': camera needs \"eye\" and \"target\"", w.file, w.key);
   cam.eye = vec3(c["eye"], w / "eye");
   cam.target = vec3(c["target"], w / "target");
   if (c.contains("up")) cam.up = vec3(c["up"], w / "up");
@@ -170,7 +172,8 @@ void parse_sun(Scene& scene, const json& v, const Where& w) {
   sun.toward = vec3(v["direction"], w / "direction");
   if (!(length(sun.toward) > 0)) fail("{}: key '{}': the direction is zero", w.file, (w / "direction").key);
   sun.irradiance = rgb(v["irradiance"], w / "irradiance");
-  if (!(sun.irradiance.r >= 0 && sun.irradiance.g >= 0 && sun.irradiance.b >= 0) || !(max_component(sun.irradiance) > 0))
+  if (!(sun.irradiance.r >= 0 && sun.irradiance.g >= 0 && sun.irradiance.b >= 0) ||
+      !(max_component(sun.irradiance) > 0))
     fail("{}: key '{}': the irradiance must be >= 0 and not all zero", w.file, (w / "irradiance").key);
   if (v.contains("diameter_deg"))
     sun.diameter_deg = real_in(v["diameter_deg"], w / "diameter_deg", {0.0f, 90.0f, true, false});
@@ -214,7 +217,8 @@ Scene load_metrolux_json(const std::string& path, const json& root) {
       if (entry.contains("file")) {
         std::string file = resolve_relative(path, string(entry["file"], w / "file"));
         std::string ext = lower_extension(file);
-        if (ext == ".json") fail("{}: key '{}': mesh file {} is a JSON scene (not allowed as a mesh)", path, w.key, file);
+        if (ext == ".json")
+          fail("{}: key '{}': mesh file {} is a JSON scene (not allowed as a mesh)", path, w.key, file);
         try {
           part = load_mesh_file(file);
         } catch (const Error& e) {

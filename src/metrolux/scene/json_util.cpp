@@ -48,7 +48,8 @@ float real(const json& v, const Where& w) {
 }
 float real_in(const json& v, const Where& w, const Bound<float>& range) {
   const float f = real(v, w);
-  if (!range.contains(f)) fail("{}: key '{}': {} is out of range (must be in {})", w.file, w.key, v.dump(), range.text());
+  if (!range.contains(f))
+    fail("{}: key '{}': {} is out of range (must be in {})", w.file, w.key, v.dump(), range.text());
   return f;
 }
 long long integer(const json& v, const Where& w) {
@@ -67,7 +68,8 @@ long long integer(const json& v, const Where& w) {
 }
 long long integer_in(const json& v, const Where& w, long long lo, long long hi) {
   const long long i = integer(v, w);
-  if (i < lo || i > hi) fail("{}: key '{}': {} is out of range (must be an integer in [{}, {}])", w.file, w.key, i, lo, hi);
+  if (i < lo || i > hi)
+    fail("{}: key '{}': {} is out of range (must be an integer in [{}, {}])", w.file, w.key, i, lo, hi);
   return i;
 }
 bool boolean(const json& v, const Where& w) {

@@ -9,13 +9,14 @@
 
 namespace metrolux {
 
-uint32_t add_quad_light(Scene& scene, Vec3 corner, Vec3 e1, Vec3 e2, Rgb Le, const std::string& name,
-                        bool two_sided, Rgb kd) {
+uint32_t add_quad_light(Scene& scene, Vec3 corner, Vec3 e1, Vec3 e2, Rgb Le, const std::string& name, bool two_sided,
+                        Rgb kd) {
   const Vec3 n = cross(e1, e2);
   if (!(length(n) > 0) || !std::isfinite(length(n)))
     fail("{}: the quad light is degenerate (its edges are parallel or zero)", name);
   for (float c : {Le.r, Le.g, Le.b})
-    if (!(c >= 0) || !std::isfinite(c)) fail("{}: the radiance must be finite and >= 0 (got {},{},{})", name, Le.r, Le.g, Le.b);
+    if (!(c >= 0) || !std::isfinite(c))
+      fail("{}: the radiance must be finite and >= 0 (got {},{},{})", name, Le.r, Le.g, Le.b);
   Material m;
   m.name = name;
   m.kd = kd;
@@ -135,13 +136,15 @@ std::vector<std::string> emitters_facing_away(const Scene& scene) {
   }
   std::vector<std::string> away;
   for (size_t id = 0; id < state.size(); ++id)
-    if (state[id] == 0) away.push_back(scene.materials[id].name.empty() ? fmt::format("material {}", id) : scene.materials[id].name);
+    if (state[id] == 0)
+      away.push_back(scene.materials[id].name.empty() ? fmt::format("material {}", id) : scene.materials[id].name);
   return away;
 }
 
 std::string how_to_add_light() {
   return "add a light: --sky R,G,B for a uniform sky (e.g. --sky 1,1,1) or --sky FILE.exr|.hdr|.pfm for an "
-         "environment image, --sun DX,DY,DZ,R,G,B[,DEG] for a sun, --light point:X,Y,Z,R,G,B or spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] for a point or spot light, --light "
+         "environment image, --sun DX,DY,DZ,R,G,B[,DEG] for a sun, --light point:X,Y,Z,R,G,B or "
+         "spot:X,Y,Z,DX,DY,DZ,R,G,B,OUTER[,INNER] for a point or spot light, --light "
          "CX,CY,CZ,E1X,E1Y,E1Z,E2X,E2Y,E2Z,R,G,B for a quad emitter (corner, two edges, radiance; it emits "
          "toward E1 x E2), or \"sky\" / \"emitters\" in a JSON scene";
 }
@@ -161,9 +164,10 @@ void check_scene_lighting(const Scene& scene) {
   std::string names;
   for (const auto& n : away) names += (names.empty() ? "'" : ", '") + n + "'";
   if (away.size() == emitting && !scene.has_sky() && scene.point_lights.empty())
-    fail("{}: every emitter faces away from the rest of the scene ({}): no geometry lies in front of its emitting "
-         "side, so its light reaches nothing. Reverse the quad's winding (swap its two edges), make it two-sided, or {}",
-         scene.name, names, how_to_add_light());
+    fail(
+        "{}: every emitter faces away from the rest of the scene ({}): no geometry lies in front of its emitting "
+        "side, so its light reaches nothing. Reverse the quad's winding (swap its two edges), make it two-sided, or {}",
+        scene.name, names, how_to_add_light());
   log::warn("{}: emitter {} faces away from the rest of the scene (no geometry in front of its emitting side)",
             scene.name, names);
 }

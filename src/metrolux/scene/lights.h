@@ -11,8 +11,8 @@
 //                  the scene (and a given camera position), winding inward, emitting L inward,
 //                  reflecting nothing (kd = ks = 0). Every ray that leaves the scene hits it and
 //                  finds the environment's radiance of its direction (L for a uniform sky, so a
-//                  convex diffuse object alone under it has outgoing radiance kd * L exactly). Its triangles are never subdivided
-//                  (Scene::unsplit_materials), so it does not take patches from the scene.
+//                  convex diffuse object alone under it has outgoing radiance kd * L exactly). Its triangles are never
+//                  subdivided (Scene::unsplit_materials), so it does not take patches from the scene.
 #include "metrolux/scene/scene.h"
 
 #include <string>

@@ -49,8 +49,10 @@ void check_emitted_power(const Scene& scene, const std::string& spec) {
     const Material& mat = scene.materials[m];
     const double power = std::numbers::pi * double(max_component(mat.Le)) * area[m];
     if (!(power <= kMaxEmittedPower))
-      fail("{}: material '{}': radiance {} over an area of {:.4g} emits {:.4g} W, beyond {:.2g}: refused (float "
-           "overflow in the solver)", spec, mat.name, max_component(mat.Le), area[m], power, kMaxEmittedPower);
+      fail(
+          "{}: material '{}': radiance {} over an area of {:.4g} emits {:.4g} W, beyond {:.2g}: refused (float "
+          "overflow in the solver)",
+          spec, mat.name, max_component(mat.Le), area[m], power, kMaxEmittedPower);
   }
 }
 

@@ -20,8 +20,10 @@ void check_scene_camera(const Camera& cam, const std::string& file, const std::s
   if (!finite(cam.eye) || !finite(cam.target) || !finite(cam.up))
     fail("{}: key '{}': the camera's eye, target or up is not finite", file, key);
   if (!finite(view) || !std::isfinite(length(view)))
-    fail("{}: key '{}': the camera's eye and target are too far apart (overflow: target - eye is not finite as a "
-         "float)", file, key);
+    fail(
+        "{}: key '{}': the camera's eye and target are too far apart (overflow: target - eye is not finite as a "
+        "float)",
+        file, key);
   if (!(length(view) > 0)) fail("{}: key '{}': the camera's eye and target are the same point", file, key);
   if (!(length(cam.up) > 0) || !(length(cross(normalize(view), normalize(cam.up))) >= 1e-4f))
     fail("{}: key '{}': the camera's up is zero or parallel to the view direction", file, key);

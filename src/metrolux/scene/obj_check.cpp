@@ -82,9 +82,10 @@ ObjScan check_obj(const std::string& path, std::string_view bytes) {
              line_no, corners, kMaxObjFaceVertices);
       if (corners > 4) polygon_work += uint64_t(corners) * corners;
       if (polygon_work > kMaxObjPolygonWork)
-        fail("{}:{}: the polygons up to here have {} (vertices per face)^2 in all, more than the {} the "
-             "triangulation is allowed: refused (split the large polygons into triangles or quads)",
-             path, line_no, polygon_work, kMaxObjPolygonWork);
+        fail(
+            "{}:{}: the polygons up to here have {} (vertices per face)^2 in all, more than the {} the "
+            "triangulation is allowed: refused (split the large polygons into triangles or quads)",
+            path, line_no, polygon_work, kMaxObjPolygonWork);
     }
   }
   return scan;

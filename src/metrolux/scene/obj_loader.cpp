@@ -86,8 +86,8 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
   Rgb ka = rgb(mtl.ambient);
   if (!m.is_emissive() && max_component(ka) > 1.0f) {
     m.Le = ka;
-    log::info("{}: material '{}' has Ka {} {} {} > 1 and no Ke; treating Ka as emission Le (embree convention)",
-              where, m.name, ka.r, ka.g, ka.b);
+    log::info("{}: material '{}' has Ka {} {} {} > 1 and no Ke; treating Ka as emission Le (embree convention)", where,
+              m.name, ka.r, ka.g, ka.b);
   }
   if (mtl.illum == 0 || mtl.illum == 1) m.ks = Rgb(0.0f);
   // Textures replace the constant colour (as Blender's and Cycles' OBJ import do); map_Ke scales Ke
@@ -113,9 +113,10 @@ Material mtl_to_material(const tinyobj::material_t& mtl, const std::string& wher
     log::info("{}: material '{}' (illum {}) is glass: a smooth dielectric of index {}, transmission {} {} {}", where,
               m.name, mtl.illum, m.bsdf.ior, m.bsdf.transmittance.r, m.bsdf.transmittance.g, m.bsdf.transmittance.b);
   } else if (mtl.dissolve < 1.0f && !m.alpha_map.valid()) {
-    log::warn("{}: material '{}' is partly transparent (d {}); not supported, rendered opaque with kd={} {} {}, "
-              "ks={} {} {}",
-              where, m.name, mtl.dissolve, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
+    log::warn(
+        "{}: material '{}' is partly transparent (d {}); not supported, rendered opaque with kd={} {} {}, "
+        "ks={} {} {}",
+        where, m.name, mtl.dissolve, m.kd.r, m.kd.g, m.kd.b, m.ks.r, m.ks.g, m.ks.b);
   }
   return m;
 }
@@ -140,8 +141,8 @@ std::vector<std::string> mtllib_names(const std::string& bytes) {
 class SafeMtlReader : public tinyobj::MaterialReader {
  public:
   explicit SafeMtlReader(std::string dir) : dir_(std::move(dir)) {}
-  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
-                  std::map<std::string, int>* map, std::string* warn, std::string* err) override {
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials, std::map<std::string, int>* map,
+                  std::string* warn, std::string* err) override {
     std::string text;
     try {
       text = read_input_file(dir_ + name, "MTL file", kMaxMtlBytes);
@@ -218,8 +219,8 @@ Scene load_obj(const std::string& path, const ObjLoadOptions& options) {
     for (const auto& idx : s.mesh.indices) {
       ++corners;
       if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv)
-        fail("{}: malformed OBJ: face in '{}' references vertex {} but the file has {} (truncated file?)", path,
-             s.name, idx.vertex_index + 1, nv);
+        fail("{}: malformed OBJ: face in '{}' references vertex {} but the file has {} (truncated file?)", path, s.name,
+             idx.vertex_index + 1, nv);
     }
   }
   if (corners == 0) fail("{}: OBJ has no faces (empty mesh)", path);

@@ -35,8 +35,8 @@ Type type_of(std::string_view t) {
 
 struct Property {
   std::string name;
-  Type type;             // of the value (of each list entry for a list)
-  Type count_type;       // size 0: not a list
+  Type type;        // of the value (of each list entry for a list)
+  Type count_type;  // size 0: not a list
   bool is_face_indices = false;
 };
 struct Element {
@@ -91,10 +91,11 @@ class Checker {
     for (auto& e : elements_)
       for (auto& p : e.props)
         p.is_face_indices = e.name == "face" && p.count_type.size > 0 &&
-                            (p.name == "vertex_indices" || p.name == "vertex_index") &&
-                            p.type.kind != Kind::real;
-    if (format_ == "ascii") check_ascii(body);
-    else check_binary(body);
+                            (p.name == "vertex_indices" || p.name == "vertex_index") && p.type.kind != Kind::real;
+    if (format_ == "ascii")
+      check_ascii(body);
+    else
+      check_binary(body);
   }
 
  private:
@@ -179,9 +180,10 @@ class Checker {
       fixed += record * e.count;
     }
     if (fixed > bytes_.size() - pos)
-      fail("{}: truncated binary PLY: the header's element counts need at least {} bytes after the header, the file "
-           "has {}",
-           path_, fixed, bytes_.size() - pos);
+      fail(
+          "{}: truncated binary PLY: the header's element counts need at least {} bytes after the header, the file "
+          "has {}",
+          path_, fixed, bytes_.size() - pos);
     const auto* data = reinterpret_cast<const unsigned char*>(bytes_.data());
     auto read_uint = [&](size_t at, size_t size) {
       uint64_t v = 0;
@@ -218,9 +220,10 @@ class Checker {
     uint64_t values = 0;
     for (const auto& e : elements_) values += e.count * e.props.size();
     if (values > (bytes_.size() - pos) / 2)
-      fail("{}: truncated ASCII PLY: the header's element counts need {} values, more than the {} bytes after the "
-           "header can hold",
-           path_, values, bytes_.size() - pos);
+      fail(
+          "{}: truncated ASCII PLY: the header's element counts need {} values, more than the {} bytes after the "
+          "header can hold",
+          path_, values, bytes_.size() - pos);
     for (const auto& e : elements_)
       for (uint64_t i = 0; i < e.count; ++i) {
         // One record per line; blank lines between records are skipped.
@@ -258,8 +261,7 @@ class Checker {
   void check_list_length(const Element& e, uint64_t i, const Property& p, int64_t n) const {
     if (n < 0 || static_cast<uint64_t>(n) > kMaxListLength)
       bad("element '{}' {} of {}: list '{}' has length {}", e.name, i + 1, e.count, p.name, n);
-    if (p.is_face_indices && n < 3)
-      bad("face {} of {} has {} vertex indices (at least 3 needed)", i + 1, e.count, n);
+    if (p.is_face_indices && n < 3) bad("face {} of {} has {} vertex indices (at least 3 needed)", i + 1, e.count, n);
   }
   void check_index(const Element& e, uint64_t i, int64_t index) const {
     if (index < 0 || static_cast<uint64_t>(index) >= vertex_count_)
@@ -271,8 +273,8 @@ class Checker {
          e.count, bytes_.size());
   }
   [[noreturn]] void bad_record(const Element& e, uint64_t i) const {
-    bad("element '{}' {} of {}: the line does not hold the values the header declares ({} properties)", e.name,
-        i + 1, e.count, e.props.size());
+    bad("element '{}' {} of {}: the line does not hold the values the header declares ({} properties)", e.name, i + 1,
+        e.count, e.props.size());
   }
 
   const std::string& path_;

@@ -16,11 +16,11 @@
 namespace metrolux {
 
 struct PointLight {
-  std::string name;                 // for messages ("--light[0]", "lights[2]", ...)
+  std::string name;  // for messages ("--light[0]", "lights[2]", ...)
   Vec3 position{0, 0, 0};
-  Rgb intensity{0.0f};              // W/sr (along the axis for a spot)
+  Rgb intensity{0.0f};  // W/sr (along the axis for a spot)
   bool spot = false;
-  Vec3 axis{0, 0, -1};              // unit; a spot's direction
+  Vec3 axis{0, 0, -1};                        // unit; a spot's direction
   float inner_deg = 0.0f, outer_deg = 45.0f;  // a spot's cone half-angles, 0 <= inner < outer <= 90
 
   // The falloff toward unit direction w (from the light): 1 for a point light; t^2 above.

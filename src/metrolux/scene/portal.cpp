@@ -20,8 +20,10 @@ Portal make_portal(const std::array<Vec3, 4>& c, const std::string& name) {
     fail("{}: the quad is degenerate (its corners must span a parallelogram of non-zero area)", name);
   const Vec3 opposite = c[1] + c[3] - c[0];
   if (length(c[2] - opposite) > 1e-3f * size)
-    fail("{}: the corners are not a planar parallelogram in order around it (corner 3 is {} from "
-         "corner 2 + corner 4 - corner 1)", name, length(c[2] - opposite));
+    fail(
+        "{}: the corners are not a planar parallelogram in order around it (corner 3 is {} from "
+        "corner 2 + corner 4 - corner 1)",
+        name, length(c[2] - opposite));
   return portal;
 }
 

@@ -12,10 +12,10 @@
 namespace metrolux {
 
 struct Portal {
-  std::string name;       // for messages ("--portal[0]", "portals[1]", ...)
-  Vec3 corner{0, 0, 0};   // corner 0
-  Vec3 edge1{0, 0, 0};    // corner 1 - corner 0
-  Vec3 edge2{0, 0, 0};    // corner 3 - corner 0 (corner 2 = corner 0 + edge1 + edge2)
+  std::string name;      // for messages ("--portal[0]", "portals[1]", ...)
+  Vec3 corner{0, 0, 0};  // corner 0
+  Vec3 edge1{0, 0, 0};   // corner 1 - corner 0
+  Vec3 edge2{0, 0, 0};   // corner 3 - corner 0 (corner 2 = corner 0 + edge1 + edge2)
   // A unit normal of the plane (edge1 x edge2; which side is inside is found from the scene).
   Vec3 normal() const { return normalize(cross(edge1, edge2)); }
   float area() const { return length(cross(edge1, edge2)); }

@@ -27,7 +27,7 @@ struct SceneSettings {
 };
 
 struct Scene {
-  std::string name;         // built-in name or file path
+  std::string name;  // built-in name or file path
   TriangleMesh mesh;
   std::vector<Material> materials;
   // The decoded textures the materials' TextureRefs index (texture/texture.h).

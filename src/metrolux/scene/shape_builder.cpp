@@ -21,8 +21,10 @@ namespace {
 void oriented(MeshBuilder& b, uint32_t v0, uint32_t v1, uint32_t v2, uint32_t material, Vec3 facing) {
   const auto& pos = b.mesh().positions;
   Vec3 n = cross(pos[v1] - pos[v0], pos[v2] - pos[v0]);
-  if (dot(n, facing) >= 0) b.triangle(v0, v1, v2, material);
-  else b.triangle(v0, v2, v1, material);
+  if (dot(n, facing) >= 0)
+    b.triangle(v0, v1, v2, material);
+  else
+    b.triangle(v0, v2, v1, material);
 }
 }  // namespace
 
@@ -119,14 +121,19 @@ void MeshBuilder::cylinder(float cx, float cz, float radius, float y0, float y1,
 
 float MeshBuilder::torus_knot(Vec3 center, float scale, float tube, int p, int q, int along, int around,
                               uint32_t material) {
-  struct D3 { double x, y, z; };
+  struct D3 {
+    double x, y, z;
+  };
   auto curve = [&](double t) {
     double r = 2 + std::cos(q * t);
     return D3{scale * r * std::cos(p * t), scale * r * std::sin(p * t), -scale * std::sin(q * t)};
   };
   auto sub = [](D3 a, D3 b) { return D3{a.x - b.x, a.y - b.y, a.z - b.z}; };
   auto crs = [](D3 a, D3 b) { return D3{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; };
-  auto unit = [](D3 a) { double l = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); return D3{a.x / l, a.y / l, a.z / l}; };
+  auto unit = [](D3 a) {
+    double l = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+    return D3{a.x / l, a.y / l, a.z / l};
+  };
   auto base = static_cast<uint32_t>(mesh_.positions.size());
   float lowest = INFINITY;
   const double h = 1e-4;
@@ -166,13 +173,13 @@ float MeshBuilder::torus_knot(Vec3 center, float scale, float tube, int p, int q
 void MeshBuilder::icosphere(Vec3 center, float radius, int levels, bool inward,
                             const std::function<uint32_t(Vec3)>& material) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p = normalize(p);
-  std::vector<std::array<uint32_t, 3>> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
-                                            {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                            {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
-                                            {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  std::vector<std::array<uint32_t, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                            {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                            {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                            {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
     auto midpoint = [&](uint32_t a, uint32_t b) {

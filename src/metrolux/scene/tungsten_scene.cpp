@@ -27,7 +27,10 @@ namespace tungsten {
 // Tungsten's Fresnel::dielectricReflectance: unpolarised reflectance at incidence cosine cos_i
 // for the index ratio eta (sin_t = eta sin_i; 1 under total internal reflection).
 double dielectric_reflectance(double eta, double cos_i) {
-  if (cos_i < 0) { eta = 1 / eta; cos_i = -cos_i; }
+  if (cos_i < 0) {
+    eta = 1 / eta;
+    cos_i = -cos_i;
+  }
   double sin_t2 = eta * eta * (1 - cos_i * cos_i);
   if (sin_t2 > 1) return 1;
   double cos_t = std::sqrt(std::max(1 - sin_t2, 0.0));
@@ -140,8 +143,8 @@ struct Importer {
     if (!b.contains("albedo")) return {};
     const json& a = b["albedo"];
     if (a.is_string() || a.is_object()) {
-      std::string tex = a.is_string() ? a.get<std::string>()
-                                      : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
+      std::string tex =
+          a.is_string() ? a.get<std::string>() : (a.contains("file") ? string(a["file"], w / "albedo" / "file") : "");
       if (tex.empty()) {
         log::warn("{}: {}: procedural albedo texture not supported; using 0.5 grey", path, w.key);
         return {Rgb(0.5f), {}};
@@ -195,12 +198,14 @@ struct Importer {
       m.alpha = float(std::clamp(number(a, w / "alpha"), 0.0, 1.0));
       return m;
     }
-    const std::string tex = a.is_string() ? a.get<std::string>()
-                                          : (a.is_object() && a.contains("file") ? string(a["file"], w / "alpha" / "file") : "");
+    const std::string tex = a.is_string()
+                                ? a.get<std::string>()
+                                : (a.is_object() && a.contains("file") ? string(a["file"], w / "alpha" / "file") : "");
     if (tex.empty()) fail("{}: key '{}': alpha must be a number or a bitmap file", path, (w / "alpha").key);
     const std::string file = resolve_relative(path, tex);
     try {
-      m.alpha_map = texture(file, "average", [](Rgb c) { return Rgb((c.r + c.g + c.b) / 3.0f); }, TexelEncoding::linear);
+      m.alpha_map = texture(
+          file, "average", [](Rgb c) { return Rgb((c.r + c.g + c.b) / 3.0f); }, TexelEncoding::linear);
     } catch (const Error& e) {
       log::warn("{}: {}: cannot use alpha texture {} ({}); the material is opaque", path, w.key, file, e.what());
       m.alpha_mode = AlphaMode::opaque;
@@ -225,7 +230,7 @@ struct Importer {
     if (type == "null") {
       m.kd = Rgb(0.0f);
     } else if (tungsten_exact_bsdf(path, b, w, type, a, m.bsdf)) {
-      m.kd = a;  // replaced by the exact material's Phong fit at load (scene/load.cpp)
+      m.kd = a;                  // replaced by the exact material's Phong fit at load (scene/load.cpp)
       if (albedo_map.valid()) {  // a conductor's fit is all ks: the map tints that too
         m.kd_map = albedo_map;
         if (m.bsdf.type == BsdfType::conductor) m.ks_map = albedo_map;
@@ -297,8 +302,8 @@ struct Importer {
     std::string file = resolve_relative(path, string(p["file"], w / "file"));
     if (lower_extension(file) == ".wo3") file = std::filesystem::path(file).replace_extension(".obj").string();
     if (lower_extension(file) != ".obj")
-      fail("{}: key '{}': mesh file {} is not an OBJ (only .obj / .wo3 with an .obj beside it)", path,
-           (w / "file").key, file);
+      fail("{}: key '{}': mesh file {} is not an OBJ (only .obj / .wo3 with an .obj beside it)", path, (w / "file").key,
+           file);
     bool smooth = p.contains("smooth") && boolean(p["smooth"], w / "smooth");
     Scene part = load_obj(file, ObjLoadOptions{.use_mtl = false, .keep_normals = smooth});
     uint32_t mid = primitive_material(p, w);

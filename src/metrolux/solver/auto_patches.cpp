@@ -33,9 +33,7 @@ struct EdgeKey {
 struct EdgeKeyHash {
   size_t operator()(const EdgeKey& k) const { return PositionKeyHash{}(k.a) * 31 + PositionKeyHash{}(k.b); }
 };
-bool key_less(const PositionKey& p, const PositionKey& q) {
-  return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z);
-}
+bool key_less(const PositionKey& p, const PositionKey& q) { return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z); }
 
 // A hierarchical hash grid over a mesh's triangles: a triangle is filed at the level whose cell
 // edge 2^level is at least its bounding box's largest extent, in the (at most 8) cells of that
@@ -239,8 +237,8 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
       // The final solve gets the rest of the time (the pilot's rays are its start, step 6).
       const double rate = o.time_rate_factor * double(st.pilot_rays) / st.pilot_seconds;
       const double final_seconds = (1 - o.pilot_fraction) * solver.time_seconds;
-      st.budget_patches = std::clamp(static_cast<long long>(rate * final_seconds / o.rays_per_patch),
-                                     o.min_patches, o.max_patches);
+      st.budget_patches =
+          std::clamp(static_cast<long long>(rate * final_seconds / o.rays_per_patch), o.min_patches, o.max_patches);
       st.max_area = area_total / double(st.budget_patches);
     }
     // Refinement, on the pilot world's patch ids (its mesh is the initial one, Morton-ordered).
@@ -286,10 +284,11 @@ std::unique_ptr<World> build_auto_patch_world(Scene scene, const SolverOptions& 
     }
   }
   st.seconds = seconds_since(t0);
-  log::info("auto patches: {} input triangles, budget {} patches (max area {:.3g}), {} after splitting big faces, "
-            "pilot {} rays in {:.2f} s, {} refined, {} patches, {} starting from the pilot's state ({:.2f} s)",
-            st.input_triangles, st.budget_patches, st.max_area, st.initial_patches, st.pilot_rays, st.pilot_seconds,
-            st.marked, st.final_patches, st.carried_patches, st.seconds);
+  log::info(
+      "auto patches: {} input triangles, budget {} patches (max area {:.3g}), {} after splitting big faces, "
+      "pilot {} rays in {:.2f} s, {} refined, {} patches, {} starting from the pilot's state ({:.2f} s)",
+      st.input_triangles, st.budget_patches, st.max_area, st.initial_patches, st.pilot_rays, st.pilot_seconds,
+      st.marked, st.final_patches, st.carried_patches, st.seconds);
   if (stats_out) *stats_out = st;
   return world;
 }

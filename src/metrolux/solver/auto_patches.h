@@ -11,8 +11,8 @@
 //      max_face_factor * A_total / N; triangles smaller than that are kept as they are (a mesh
 //      of 250k small triangles is left alone, a room of single quads is split).
 //   3. (Skipped, with 4 and 5, if the pilot's patches are already more than N / 2: such a mesh
-//      is finer than the budget resolves.) Pilot solve with pilot_fraction of the ray budget (plain shooting, same seed, by rays); for
-//      a time budget, pilot_fraction of the time, and N is then recomputed from the pilot's
+//      is finer than the budget resolves.) Pilot solve with pilot_fraction of the ray budget (plain shooting, same
+//      seed, by rays); for a time budget, pilot_fraction of the time, and N is then recomputed from the pilot's
 //      measured rays per second (times time_rate_factor) over the rest of the time, the final
 //      solve's (time_seconds is the solver's share of a run: callers that also run an image pass
 //      in the same budget pass only what the solver gets).
@@ -41,7 +41,7 @@
 namespace metrolux {
 
 struct AutoPatchOptions {
-  double rays_per_patch = 64;         // ray budget per final patch
+  double rays_per_patch = 64;  // ray budget per final patch
   long long min_patches = 2000, max_patches = 400000;
   // Turns a time budget into rays for the pilot's patches: low on purpose (Metropolis on many
   // patches on 2 shared cores), so the pilot's patches stay coarse; N then follows the pilot.
@@ -49,25 +49,25 @@ struct AutoPatchOptions {
   // A time budget: the pilot runs pilot_fraction of the time, and N follows from its measured
   // rate times this (the final Metropolis solve on finer patches casts fewer rays per second).
   double time_rate_factor = 0.3;
-  long long coarse_factor = 8;        // the pilot's patches: N / coarse_factor
-  double max_face_factor = 8;         // no pilot patch above this times A_total / N
-  double pilot_fraction = 0.2;        // of the ray budget, for the pilot solve
-  double contrast = 0.3;              // relative luminance difference that marks a patch
-  double k_sigma = 3;                 // ... and that many noise sigmas
-  double min_area_fraction = 0.05;    // no refinement below this fraction of A_total / N
+  long long coarse_factor = 8;             // the pilot's patches: N / coarse_factor
+  double max_face_factor = 8;              // no pilot patch above this times A_total / N
+  double pilot_fraction = 0.2;             // of the ray budget, for the pilot solve
+  double contrast = 0.3;                   // relative luminance difference that marks a patch
+  double k_sigma = 3;                      // ... and that many noise sigmas
+  double min_area_fraction = 0.05;         // no refinement below this fraction of A_total / N
   double refine_area_fraction = 1.0 / 16;  // marked patches are split to this fraction
-  double refine_fraction = 0.5;       // at most this many marked patches per coarse patch,
-  long long refine_per_budget = 32;   // and at most N / this many (each adds about 16-60 patches)
+  double refine_fraction = 0.5;            // at most this many marked patches per coarse patch,
+  long long refine_per_budget = 32;        // and at most N / this many (each adds about 16-60 patches)
 };
 
 struct AutoPatchStats {
-  long long budget_patches = 0;   // N
-  double max_area = 0;            // A_total / N (the mean final patch area)
+  long long budget_patches = 0;  // N
+  double max_area = 0;           // A_total / N (the mean final patch area)
   size_t input_triangles = 0, initial_patches = 0, marked = 0, final_patches = 0;  // initial: the pilot's
-  size_t carried_patches = 0;     // final patches whose start state came from a pilot patch
+  size_t carried_patches = 0;  // final patches whose start state came from a pilot patch
   long long pilot_rays = 0;
   double pilot_seconds = 0, seconds = 0;  // pilot solve; everything (tessellation, pilot, refinement)
-  bool interrupted = false;       // cancel was set during the pilot (no refinement was done)
+  bool interrupted = false;               // cancel was set during the pilot (no refinement was done)
 };
 
 // The world for `scene` with automatic patches for a solve with `solver` options (their budget,

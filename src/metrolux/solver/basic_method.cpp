@@ -50,7 +50,6 @@ BasicMethod::GlossySource BasicMethod::compute_glossy_source(size_t s, double ma
   return gs;
 }
 
-
 SourceDistribution::Columns BasicMethod::source_columns(size_t s) const {
   const double open = world_.open_area_of(s);
   const std::array<double, 2> l = state_.luminance_sums(s);
@@ -73,7 +72,8 @@ void BasicMethod::rebuild_flat() {
   const std::span<double> w = cdf_.begin_flat(sides);
   frozen_Ld_.resize(sides);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, sides, kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()), 0.0);
+    std::fill(w.begin() + static_cast<std::ptrdiff_t>(r.begin()), w.begin() + static_cast<std::ptrdiff_t>(r.end()),
+              0.0);
     std::fill(frozen_Ld_.begin() + static_cast<std::ptrdiff_t>(r.begin()),
               frozen_Ld_.begin() + static_cast<std::ptrdiff_t>(r.end()), Rgb{0});
   });
@@ -189,7 +189,8 @@ double BasicMethod::bytes_per_patch() const {
   const double patches = static_cast<double>(std::max<size_t>(1, world_.patch_count()));
   return 2.0 * cdf_.bytes_per_item() +
          static_cast<double>(glossy_sources_.capacity() * sizeof(GlossySource) + frozen_Ld_.capacity() * sizeof(Rgb) +
-                             emitting_sides_.capacity() * sizeof(uint32_t)) / patches;
+                             emitting_sides_.capacity() * sizeof(uint32_t)) /
+             patches;
 }
 
 UnitPoint BasicMethod::carry_over(const UnitPoint& u, const BasicMethod& previous) const {

@@ -15,20 +15,20 @@
 namespace metrolux {
 
 struct Transfer {
-  bool valid = false;      // false: no hit, a receiver that reflects nothing, or y or x in a
-                           // buried part of its side (I = 0)
-  uint32_t side = 0;       // receiving side index
-  uint32_t source = 0;     // source side index (the side u1 chose)
-  float importance = 0;    // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
-  Rgb E{0};                // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)) (A_i: open area), the
-                           // plain-shooting irradiance sample (docs/DESIGN.md §5.5)
-  Rgb E_ind{0};            // the part of E whose source radiance was reflected, not emitted
-  Vec3 wi_world;           // unit direction from x toward y
-  float cos_x = 0;         // cosine at the receiver
-  float distance = 0;      // |x - y| (for the densities of other mappings, connection.h)
-  float pdf_w_cosine = 0;  // the cosine branch's share of p_w(w), (1 - p_glossy) cos(theta_y) / pi, if
-                           // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
-  Rgb rho{0};              // the receiver's directional albedo rho_i(cos_x) (for its deposits)
+  bool valid = false;            // false: no hit, a receiver that reflects nothing, or y or x in a
+                                 // buried part of its side (I = 0)
+  uint32_t side = 0;             // receiving side index
+  uint32_t source = 0;           // source side index (the side u1 chose)
+  float importance = 0;          // I(u) = |Lum(E ⊙ rho_i(wi))| / pi
+  Rgb E{0};                      // E = L_j(w) cos(theta_y) / (A_i (P_j / A_j) p_w(w)) (A_i: open area), the
+                                 // plain-shooting irradiance sample (docs/DESIGN.md §5.5)
+  Rgb E_ind{0};                  // the part of E whose source radiance was reflected, not emitted
+  Vec3 wi_world;                 // unit direction from x toward y
+  float cos_x = 0;               // cosine at the receiver
+  float distance = 0;            // |x - y| (for the densities of other mappings, connection.h)
+  float pdf_w_cosine = 0;        // the cosine branch's share of p_w(w), (1 - p_glossy) cos(theta_y) / pi, if
+                                 // u3 chose the cosine part; 0 if it chose the lobe (connection.h)
+  Rgb rho{0};                    // the receiver's directional albedo rho_i(cos_x) (for its deposits)
   bool glossy_receiver = false;  // the receiver's material has a lobe
 };
 
@@ -36,12 +36,12 @@ struct Transfer {
 // w, and what the receiver half (BasicMethod::finish) needs of the source, so that the ray can be
 // cast between the two, alone or with others (BasicMethod::map_batch).
 struct TransferRay {
-  Ray ray;                 // from y (offset off the source side) toward the unit direction w
-  uint32_t source = 0;     // source side index
-  float cos_y = 0;         // cos(theta_y) > 0
-  float pdf_w = 0;         // p_w(w) of both parts (cosine and lobe) > 0
-  float pdf_w_cosine = 0;  // as Transfer::pdf_w_cosine
-  double density_a = 0;    // P_j / A_j: the area density of y
+  Ray ray;                   // from y (offset off the source side) toward the unit direction w
+  uint32_t source = 0;       // source side index
+  float cos_y = 0;           // cos(theta_y) > 0
+  float pdf_w = 0;           // p_w(w) of both parts (cosine and lobe) > 0
+  float pdf_w_cosine = 0;    // as Transfer::pdf_w_cosine
+  double density_a = 0;      // P_j / A_j: the area density of y
   Rgb L_emit{0}, L_refl{0};  // L_j(w), split into its emitted and reflected parts (docs/DESIGN.md §5)
 };
 
@@ -116,7 +116,7 @@ class BasicMethod {
 
  private:
   struct RememberedSource {
-    double u1 = 0;          // the point's u1
+    double u1 = 0;            // the point's u1
     double cdf = 0, pmf = 0;  // its source's CDF interval
     uint32_t side = 0;
     float p_glossy = 0;
@@ -165,8 +165,8 @@ class BasicMethod {
   // the all-zero entry they were allocated with: no pass over every glossy side.
   std::vector<GlossySource> glossy_sources_;
   size_t rays_per_iteration_;
-  std::vector<uint32_t> emitting_sides_;       // sides with emission (they shoot before any light arrives)
-  std::vector<RememberedSource> remembered_;   // only in a remembered() mapping
+  std::vector<uint32_t> emitting_sides_;      // sides with emission (they shoot before any light arrives)
+  std::vector<RememberedSource> remembered_;  // only in a remembered() mapping
   // Side s's GlossySource for this iteration: frozen or computed (the same bits); all zero for a
   // side of a diffuse patch.
   GlossySource glossy_source(size_t s) const {
@@ -185,8 +185,8 @@ class BasicMethod {
     if (!(p > 0 || pp > 0) || !world_.is_sky(RadianceState::patch_of(s))) return 0.0f;
     return pp > 0 ? pp + (1.0f - pp) * p : p;
   }
-  bool make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y, Vec3 n_y, double density_a,
-                    const UnitPoint& u, TransferRay& r) const;
+  bool make_sky_ray(size_t src, size_t src_patch, double u1r, Vec3 y, Vec3 n_y, double density_a, const UnitPoint& u,
+                    TransferRay& r) const;
   bool make_portal_ray(size_t src, double u1r, const UnitPoint& u, TransferRay& r) const;
   double sky_line_density(Vec3 y, Vec3 w, float cos_y, double density_a, float pdf_w_own, size_t portal) const;
   double sky_pmf_ = 0;  // with portals: the probability that u1 chooses a sky side

@@ -40,7 +40,8 @@ BurnInPolicy::BurnInPolicy(const SolverOptions& o, double albedo, long long step
 void BurnInPolicy::iteration_ended(double elapsed_seconds) {
   if (decided_) return;
   const double per_iteration = std::max(elapsed_seconds, 1e-6);
-  count_ = std::max(1, automatic_burn_in(albedo_, static_cast<long long>(time_budget_seconds_ / per_iteration), start_error_));
+  count_ = std::max(
+      1, automatic_burn_in(albedo_, static_cast<long long>(time_budget_seconds_ / per_iteration), start_error_));
   decided_ = true;
 }
 

@@ -37,7 +37,8 @@ ReceiverConnection::ReceiverConnection(const World& world, const RadianceState& 
   for (const Material& m : world.scene().materials) material_albedo_.push_back(luminance(m.kd + m.ks));
   if (area_floor_quantile > 0 && !area_.empty()) {
     std::vector<float> sorted = area_;
-    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(area_floor_quantile * static_cast<double>(sorted.size())));
+    const size_t k =
+        std::min(sorted.size() - 1, static_cast<size_t>(area_floor_quantile * static_cast<double>(sorted.size())));
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
     floor_area_ = sorted[k];
   }
@@ -88,7 +89,8 @@ void ReceiverConnection::rebuild_flat() {
   // A side's albedo weight; 0 for a side that reflects nothing (never a receiver) or is buried.
   auto albedo = [&](size_t s) -> double {
     if (!(world.open_area_of(s) > 0)) return 0.0;
-    const double a = area_factor(static_cast<uint32_t>(s)) * material_albedo_[world.material_id(RadianceState::patch_of(s))];
+    const double a =
+        area_factor(static_cast<uint32_t>(s)) * material_albedo_[world.material_id(RadianceState::patch_of(s))];
     return a > 0 && std::isfinite(a) ? a : 0.0;
   };
   // The weights are written straight into the distribution's storage (no per-side temporaries,
@@ -153,7 +155,8 @@ void ReceiverConnection::rebuild_tree(bool from_log) {
   const double area_radiance_sum = std::max(0.0, (b * totals_[2] + totals_[3]) * inv);
   // The complement of the uniform steps (connection.h): s_u A_i / Ā, Ā = Σ A r / Σ r; frozen
   // until it moves by more than kRefreeze.
-  const double alpha = uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
+  const double alpha =
+      uniform_share_ > 0 && area_radiance_sum > 0 ? uniform_share_ * radiance_sum / area_radiance_sum : 0.0;
   const double frozen = tree.multiplier().alpha;
   if (!incremental || (alpha > 0) != (frozen > 0) || std::abs(alpha - frozen) > kRefreeze * frozen)
     tree.set_multiplier(Complement{area_.data(), alpha});
@@ -231,8 +234,8 @@ bool ReceiverConnection::receiver_point(uint32_t side, double xb1, double xb2, P
 
 bool ReceiverConnection::gathering_ray(uint32_t side, const Vec3& x, double d1, double d2, Ray& ray) const {
   const Vec3 n_x = state_.side_normal(side);
-  const Vec3 wg = Frame(n_x).to_world(sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f),
-                                                               static_cast<float>(d2)));
+  const Vec3 wg = Frame(n_x).to_world(
+      sample_cosine_hemisphere(std::min(static_cast<float>(d1), 0.99999994f), static_cast<float>(d2)));
   if (!(dot(wg, n_x) > 0) || !is_finite(wg)) return false;
   // From x itself with its own triangle skipped, as the shooting ray leaves y (BasicMethod::
   // make_ray): the gathering ray finds y exactly when the shooting ray from y finds x (no triangle

@@ -47,11 +47,11 @@
 // (math/weight_distribution.h, docs/DESIGN.md §7.3): flat (few sides, or many changed), every
 // side's weight computed at every rebuild from its Ld; or a WeightTree with the columns
 // f_i c kd-albedo, f_i Lum(S_scaled), f_i Lum(S_absolute), the coefficients c, b/n, 1/n and the
-// complement as the multiplier, where a rebuild updates the sides the iteration changed. The complement's s_u / Ā could be frozen until it moves by more than kRefreeze (then
-// every weight is recomputed); kRefreeze = 0 recomputes the complement of every side whenever
-// s_u / Ā moves at all, i.e. every Metropolis iteration (O(sides), the one per-iteration pass
-// over all sides left): a frozen value changed no mean but moved fixed-seed tests
-// (docs/RESULTS.md, the lazy update), and there was no time to show it harmless.
+// complement as the multiplier, where a rebuild updates the sides the iteration changed. The complement's s_u / Ā could
+// be frozen until it moves by more than kRefreeze (then every weight is recomputed); kRefreeze = 0 recomputes the
+// complement of every side whenever s_u / Ā moves at all, i.e. every Metropolis iteration (O(sides), the one
+// per-iteration pass over all sides left): a frozen value changed no mean but moved fixed-seed tests (docs/RESULTS.md,
+// the lazy update), and there was no time to show it harmless.
 //
 // The area floor. With area_floor_quantile > 0 the chain's target is I(u) min(1, A_i / A_c),
 // A_c the given quantile of the patch areas: below A_c receivers are sampled like plain
@@ -83,7 +83,9 @@ class ReceiverConnection {
   static constexpr double kRefreeze = 0.0;
 
   // min(1, A_i / A_c) of receiving side i (1 without a floor).
-  double area_factor(uint32_t side) const { return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0; }
+  double area_factor(uint32_t side) const {
+    return floor_area_ > 0 ? std::min(1.0, area_[side / 2] / floor_area_) : 1.0;
+  }
   // The chain's target at transfer t: I(u) area_factor (0 for an invalid transfer).
   double target(const Transfer& t) const { return t.valid ? t.importance * area_factor(t.side) : 0.0; }
 
@@ -176,7 +178,7 @@ class ReceiverConnection {
   // the tree's columns hold them; Σ albedo weight.
   std::array<double, 4> totals_{};
   double albedo_sum_ = 0;
-  std::vector<float> area_;  // per patch: the triangle's area
+  std::vector<float> area_;              // per patch: the triangle's area
   std::vector<double> material_albedo_;  // per material: Lum(kd + ks)
   double uniform_share_ = 0;
   double floor_area_ = 0;

@@ -25,17 +25,17 @@ namespace metrolux {
 // deposits — stay small.
 struct Deposit {
   uint32_t side : 31;
-  uint32_t glossy : 1;       // the receiver's material has a lobe: a GlossyDeposit goes with it
-  float scaled_weight = 0;   // per unit b
+  uint32_t glossy : 1;      // the receiver's material has a lobe: a GlossyDeposit goes with it
+  float scaled_weight = 0;  // per unit b
   float absolute_weight = 0;
-  Rgb main, main_ind;        // E ⊙ rho / pi (and of E_ind), unweighted
+  Rgb main, main_ind;  // E ⊙ rho / pi (and of E_ind), unweighted
 };
 
 // The part of a deposit on a glossy receiver: C sums and the representative candidate.
 struct GlossyDeposit {
-  float dlum, dlum_ind;     // |Lum(E ⊙ Δa)| (and of E_ind), unweighted
-  Rgb E, E_ind;             // the irradiance sample (any scale)
-  Vec3 wi;                  // toward where it came from
+  float dlum, dlum_ind;  // |Lum(E ⊙ Δa)| (and of E_ind), unweighted
+  Rgb E, E_ind;          // the irradiance sample (any scale)
+  Vec3 wi;               // toward where it came from
 };
 
 // A chain's deposits of one iteration: the k-th glossy deposit's GlossyDeposit is glossy[k].

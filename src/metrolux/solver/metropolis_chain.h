@@ -155,8 +155,8 @@ class MetropolisChain {
         auto& p = independent[i] ? target.independent(i) : target.small_step(*this, rng_);
         ChainStep step{independent[i], state_.importance, state_.density, 0.0, false};
         step.acceptance = acceptance(p, step.independent);
-        DCHECK_MSG(step.acceptance >= 0 && step.acceptance <= 1, "acceptance {} from I = {}, I_p = {}",
-                   step.acceptance, state_.importance, p.importance);
+        DCHECK_MSG(step.acceptance >= 0 && step.acceptance <= 1, "acceptance {} from I = {}, I_p = {}", step.acceptance,
+                   state_.importance, p.importance);
         step.moved = rng_.uniform_double() < step.acceptance;
         if (step.moved) set_state(p.u, p.sample, p.importance, p.density);
         target.record(step, p);

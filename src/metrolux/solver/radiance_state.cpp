@@ -11,8 +11,12 @@ namespace metrolux {
 const GlossySide RadianceState::kNoGlossy{};
 
 RadianceState::RadianceState(const World& world)
-    : world_(&world), slot_of_(2 * world.patch_count(), kNoSlot), absolute_(2 * world.patch_count()),
-      scaled_(2 * world.patch_count()), values_(2 * world.patch_count()), slot_info_(2 * world.patch_count()),
+    : world_(&world),
+      slot_of_(2 * world.patch_count(), kNoSlot),
+      absolute_(2 * world.patch_count()),
+      scaled_(2 * world.patch_count()),
+      values_(2 * world.patch_count()),
+      slot_info_(2 * world.patch_count()),
       touched_((2 * world.patch_count() + 63) / 64, 0) {
   CHECK_MSG(slot_of_.size() < kNoSlot, "{} patch sides: more than the slot index holds", slot_of_.size());
   const size_t n = world.patch_count(), words = (n + 63) / 64;
@@ -131,7 +135,8 @@ void RadianceState::begin_epoch(bool reset) {
   // The previous epoch's sides are the ones with non-zero sums (burn-in: each epoch starts
   // afresh): zeroed, and changed in this one.
   const auto zero = [](const SideSums& x) {
-    return x.main.r == 0 && x.main.g == 0 && x.main.b == 0 && x.main_ind.r == 0 && x.main_ind.g == 0 && x.main_ind.b == 0;
+    return x.main.r == 0 && x.main.g == 0 && x.main.b == 0 && x.main_ind.r == 0 && x.main_ind.g == 0 &&
+           x.main_ind.b == 0;
   };
   for (const SideChange& c : previous) {
     const size_t s = c.side;
@@ -215,7 +220,8 @@ void RadianceState::unpack() {
   packed_ = false;
 }
 
-double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch, bool scaled) {
+double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, double reached_sides_per_patch,
+                                      bool scaled) {
   if (patches == 0) return 0.0;
   const double words = static_cast<double>((patches + 63) / 64);
   const double per_slot = sizeof(SlotInfo) + sizeof(SideSums) * (scaled ? 2.0 : 1.0);
@@ -229,11 +235,12 @@ double RadianceState::bytes_per_patch(size_t patches, size_t glossy_patches, dou
 double RadianceState::bytes_per_patch() const {
   const size_t patches = world_->patch_count();
   if (patches == 0) return 0.0;
-  const double bytes = static_cast<double>(
-      slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() + scaled_.capacity_bytes() + values_.capacity_bytes() +
-      slot_info_.capacity_bytes() + glossy_.capacity() * sizeof(GlossySide) + glossy_bits_.capacity() * sizeof(uint64_t) +
-      glossy_rank_.capacity() * sizeof(uint32_t) + touched_.capacity() * sizeof(uint64_t) +
-      glossy_slot_sides_.capacity() * sizeof(uint32_t) + changes_.capacity() * sizeof(SideChange));
+  const double bytes =
+      static_cast<double>(slot_of_.capacity() * sizeof(uint32_t) + absolute_.capacity_bytes() +
+                          scaled_.capacity_bytes() + values_.capacity_bytes() + slot_info_.capacity_bytes() +
+                          glossy_.capacity() * sizeof(GlossySide) + glossy_bits_.capacity() * sizeof(uint64_t) +
+                          glossy_rank_.capacity() * sizeof(uint32_t) + touched_.capacity() * sizeof(uint64_t) +
+                          glossy_slot_sides_.capacity() * sizeof(uint32_t) + changes_.capacity() * sizeof(SideChange));
   return bytes / static_cast<double>(patches);
 }
 
@@ -249,9 +256,7 @@ void RadianceState::main_radiance_by_side(std::vector<Rgb>& front, std::vector<R
   }
 }
 
-Rgb RadianceState::power(size_t s) const {
-  return main_radiance(s) * (kPi * world_->open_area_of(s));
-}
+Rgb RadianceState::power(size_t s) const { return main_radiance(s) * (kPi * world_->open_area_of(s)); }
 
 // E_rep ⊙ Δf(w_rep, wo) / |Lum(E_rep ⊙ Δa(w_rep))|, both directions on side s's hemisphere.
 Rgb RadianceState::shape(const Representative& rep, size_t s, Vec3 wo_world) const {

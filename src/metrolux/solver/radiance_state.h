@@ -38,9 +38,9 @@
 namespace metrolux {
 
 struct Representative {
-  Rgb E{0};          // irradiance sample (any scale: R is rescaled by C)
-  Vec3 w_world{};    // unit direction toward where it came from, on the side's hemisphere
-  float value = 0;   // |Lum(w * E ⊙ Δa(w_rep))| of the weighted deposit that set it (0: unset)
+  Rgb E{0};         // irradiance sample (any scale: R is rescaled by C)
+  Vec3 w_world{};   // unit direction toward where it came from, on the side's hemisphere
+  float value = 0;  // |Lum(w * E ⊙ Δa(w_rep))| of the weighted deposit that set it (0: unset)
   bool valid() const { return value > 0; }
 };
 
@@ -103,7 +103,8 @@ class RadianceState {
   float C(size_t s, bool indirect) const {
     if (!has_glossy(s)) return 0.0f;
     const GlossySide& g = glossy_[glossy_index(s)];
-    return indirect ? static_cast<float>((g.c_ind * b_ + g.c_ind_abs) * inv_n_) : static_cast<float>((g.c * b_ + g.c_abs) * inv_n_);
+    return indirect ? static_cast<float>((g.c_ind * b_ + g.c_ind_abs) * inv_n_)
+                    : static_cast<float>((g.c * b_ + g.c_abs) * inv_n_);
   }
   // Sets C and C_ind of side s (a side of a glossy patch): as set_side.
   void set_C(size_t s, float C, float C_ind);
@@ -308,20 +309,20 @@ class RadianceState {
   }
   // The packed values (materialize) back into absolute sums; values_ freed.
   void unpack();
-  std::vector<uint32_t> slot_of_;       // per side: its slot or kNoSlot
-  ChunkedVector<SideSums> absolute_;    // by slot
-  ChunkedVector<SideSums> scaled_;      // by slot, once a per-unit-b sum exists (then every slot)
-  ChunkedVector<SideState> values_;     // by slot, while packed_ (then absolute_, scaled_ empty)
+  std::vector<uint32_t> slot_of_;     // per side: its slot or kNoSlot
+  ChunkedVector<SideSums> absolute_;  // by slot
+  ChunkedVector<SideSums> scaled_;    // by slot, once a per-unit-b sum exists (then every slot)
+  ChunkedVector<SideState> values_;   // by slot, while packed_ (then absolute_, scaled_ empty)
   bool packed_ = false;
-  ChunkedVector<SlotInfo> slot_info_;   // by slot: its side
-  std::vector<GlossySide> glossy_;      // by glossy_index
-  std::vector<uint64_t> glossy_bits_;   // bit p: patch p is glossy
-  std::vector<uint32_t> glossy_rank_;   // glossy patches in the words before each word
+  ChunkedVector<SlotInfo> slot_info_;        // by slot: its side
+  std::vector<GlossySide> glossy_;           // by glossy_index
+  std::vector<uint64_t> glossy_bits_;        // bit p: patch p is glossy
+  std::vector<uint32_t> glossy_rank_;        // glossy patches in the words before each word
   std::vector<uint32_t> glossy_slot_sides_;  // the sides of the glossy slots
-  double b_ = 0, inv_n_ = 1;            // the factors the sums are read with
-  std::vector<uint64_t> touched_;       // per side: in changed_
-  std::vector<SideChange> changes_;     // this epoch's changed sides
-  bool reset_next_ = false;             // touch_all_for_reset was called: begin_epoch resets
+  double b_ = 0, inv_n_ = 1;                 // the factors the sums are read with
+  std::vector<uint64_t> touched_;            // per side: in changed_
+  std::vector<SideChange> changes_;          // this epoch's changed sides
+  bool reset_next_ = false;                  // touch_all_for_reset was called: begin_epoch resets
   uint64_t epoch_ = 0;
   std::array<double, 2> totals_ = {0, 0};
 };

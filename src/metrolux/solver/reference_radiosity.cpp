@@ -78,8 +78,7 @@ RadiosityReference solve_reference_radiosity(const World& world, const Radiosity
 
   size_t glossy = 0;
   for (size_t p = 0; p < patches; ++p) glossy += world.material(p).is_glossy() ? 1 : 0;
-  if (glossy > 0)
-    log::warn("reference radiosity: ks of {} glossy patches ignored (diffuse reference only)", glossy);
+  if (glossy > 0) log::warn("reference radiosity: ks of {} glossy patches ignored (diffuse reference only)", glossy);
 
   // --- form factors, one row per side, rays from stratified points ---------------------------
   std::vector<FormFactorRow> rows(sides);
@@ -112,10 +111,8 @@ RadiosityReference solve_reference_radiosity(const World& world, const Radiosity
         gathered.g += row.value[k] * b.g;
         gathered.b += row.value[k] * b.b;
       }
-      const Rgbd next{Le[s].r + kd[s].r * gathered.r, Le[s].g + kd[s].g * gathered.g,
-                      Le[s].b + kd[s].b * gathered.b};
-      change = std::max({change, std::abs(next.r - B[s].r), std::abs(next.g - B[s].g),
-                         std::abs(next.b - B[s].b)});
+      const Rgbd next{Le[s].r + kd[s].r * gathered.r, Le[s].g + kd[s].g * gathered.g, Le[s].b + kd[s].b * gathered.b};
+      change = std::max({change, std::abs(next.r - B[s].r), std::abs(next.g - B[s].g), std::abs(next.b - B[s].b)});
       B[s] = next;
     }
     out.iterations = it + 1;

@@ -30,16 +30,16 @@ struct RadiosityReference {
   // escapes, over sqrt(rays)), at the converged B. It ignores the (smaller, averaged) noise
   // inherited through the other sides' B; for a small light it is the dominant error.
   std::vector<Rgb> reflected_std_error;
-  int iterations = 0;          // Gauss-Seidel sweeps done
-  double max_change = 0;       // largest |B_new - B_old| in the last sweep
+  int iterations = 0;     // Gauss-Seidel sweeps done
+  double max_change = 0;  // largest |B_new - B_old| in the last sweep
 };
 
 struct RadiosityOptions {
-  int rays_per_side = 4096;    // rounded up to a square for the stratification of the points
+  int rays_per_side = 4096;  // rounded up to a square for the stratification of the points
   uint64_t seed = 1;
-  double tolerance = 1e-10;    // stop when a sweep changes no B by more than this (absolute)
+  double tolerance = 1e-10;  // stop when a sweep changes no B by more than this (absolute)
   int max_iterations = 100000;
-  int threads = 0;             // 0: all hardware threads
+  int threads = 0;  // 0: all hardware threads
 };
 
 RadiosityReference solve_reference_radiosity(const World& world, const RadiosityOptions& options = {});

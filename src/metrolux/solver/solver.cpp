@@ -68,8 +68,9 @@ void check_inputs(const World& world, const SolverOptions& o, const RadianceStat
   // coarse patches may have none of their sample points in a narrow spot's cone: nothing to
   // solve, but the image pass lights such a scene per pixel (docs/DESIGN.md §2.7).
   if (!any_emitter && !world.point_lights().empty()) return;
-  if (!any_emitter) fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
-                          how_to_add_light());
+  if (!any_emitter)
+    fail("{}: the scene has no emitter (no material with emission): nothing to solve; {}", world.scene().name,
+         how_to_add_light());
 }
 
 // K (docs/DESIGN.md §7.1): about the number of patches, but small enough that a ray budget gives
@@ -87,7 +88,8 @@ int thread_count(const SolverOptions& o) {
 std::vector<TransferChain> make_chains(const SolverOptions& o) {
   std::vector<TransferChain> chains(static_cast<size_t>(o.chains));
   const ChainParameters parameters{o.large_step_probability, o.small_step_size};
-  for (int k = 0; k < o.chains; ++k) chains[k].chain = MetropolisChain<Transfer>(Rng(o.seed, static_cast<uint64_t>(k)), parameters);
+  for (int k = 0; k < o.chains; ++k)
+    chains[k].chain = MetropolisChain<Transfer>(Rng(o.seed, static_cast<uint64_t>(k)), parameters);
   return chains;
 }
 
@@ -96,8 +98,13 @@ class IterationDriver {
  public:
   IterationDriver(const World& world, const SolverOptions& o, const SolverCallbacks& cb, RadianceState& state,
                   bool seeded)
-      : world_(world), o_(o), cb_(cb), state_(state), K_(steps_per_iteration(world, o)),
-        burn_in_(o, mean_albedo(world), K_, seeded ? kSeededStartError : 1.0), chains_(make_chains(o)),
+      : world_(world),
+        o_(o),
+        cb_(cb),
+        state_(state),
+        K_(steps_per_iteration(world, o)),
+        burn_in_(o, mean_albedo(world), K_, seeded ? kSeededStartError : 1.0),
+        chains_(make_chains(o)),
         fold_(state),
         arena_(thread_count(o)) {
     stats_.method = o.method;
@@ -206,8 +213,10 @@ class IterationDriver {
                                           : static_cast<double>(stats_.steps) / static_cast<double>(o_.rays));
     previous_was_metropolis_ = metropolis_now;
     if (tally.steps > 0) return true;
-    log::warn("{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
-              "the side its winding normal points to); stopping", world_.scene().name);
+    log::warn(
+        "{}: no chain found a ray that transfers light (do the emitters face the scene? an emitter lights "
+        "the side its winding normal points to); stopping",
+        world_.scene().name);
     return false;
   }
 
@@ -263,11 +272,11 @@ RadianceState solve(const World& world, const SolverOptions& o, SolverStats* sta
     is.burn_in = driver.burn_in(it);
     const bool metropolis_now = o.method == SolverMethod::metropolis && !is.burn_in;
 
-    driver.shoot(steps, metropolis_now);                // 1. the chains' steps, radiance frozen
+    driver.shoot(steps, metropolis_now);  // 1. the chains' steps, radiance frozen
     ChainTally tally;
-    is.b = driver.fold(it, metropolis_now, tally);      // 2. deposits into sums, b̄
+    is.b = driver.fold(it, metropolis_now, tally);                               // 2. deposits into sums, b̄
     const DepositFold::Update u = driver.update(is.b, tally.steps, is.burn_in);  // 3. Ld, C
-    is.steps = tally.steps;                             // 4. report
+    is.steps = tally.steps;                                                      // 4. report
     is.rays = tally.rays;
     is.acceptance = tally.proposed > 0 ? static_cast<double>(tally.accepted) / tally.proposed : 0.0;
     is.reflected_power = u.reflected_power;

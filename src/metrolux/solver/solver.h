@@ -18,24 +18,24 @@ struct IterationStats {
   int index = 0;
   bool burn_in = false;
   long long steps = 0, rays = 0;
-  double seconds = 0;       // wall time at the end of this iteration since the start
-  double b = 0;             // normalisation estimate of this iteration (1 for shooting)
-  double acceptance = 0;    // accepted / proposed (1 for shooting)
+  double seconds = 0;          // wall time at the end of this iteration since the start
+  double b = 0;                // normalisation estimate of this iteration (1 for shooting)
+  double acceptance = 0;       // accepted / proposed (1 for shooting)
   double reflected_power = 0;  // Lum of sum over sides of pi*A*Ld after the iteration
   double relative_change = 0;  // sum |Lum(Ld_new - Ld_old)| A / sum Lum(Ld_new) A
 };
 
 struct SolverStats {
   SolverMethod method = SolverMethod::metropolis;
-  long long steps = 0;        // transfer steps (deposit-producing rays)
-  long long rays = 0;         // all rays cast, including chain re-evaluation at iteration starts
+  long long steps = 0;  // transfer steps (deposit-producing rays)
+  long long rays = 0;   // all rays cast, including chain re-evaluation at iteration starts
   double seconds = 0;
   double rays_per_second = 0;
   size_t patches = 0;
   int chains = 0, threads = 0, iterations = 0, burn_in_iterations = 0;
   long long large_steps = 0, accepted = 0, proposed = 0;
   double acceptance_rate = 0;
-  double b = 0;               // last iteration's b
+  double b = 0;                // last iteration's b
   size_t bytes_per_patch = 0;  // solver state only (solver_memory.h)
   bool interrupted = false;
   std::vector<IterationStats> per_iteration;

@@ -20,8 +20,9 @@ double solver_bytes_per_patch(size_t patches, size_t glossy_patches) {
   // connection's patch areas.
   using Tree = SourceDistribution::Tree;
   const double flat_per_side = sizeof(double) + 0.5 * sizeof(uint32_t);
-  const double tree_per_side = 3 * sizeof(uint16_t) + 3 * sizeof(double) / static_cast<double>(Tree::kGroup) +
-                               (3 * sizeof(double) + sizeof(double) + sizeof(uint32_t)) / static_cast<double>(Tree::kBlockItems);
+  const double tree_per_side =
+      3 * sizeof(uint16_t) + 3 * sizeof(double) / static_cast<double>(Tree::kGroup) +
+      (3 * sizeof(double) + sizeof(double) + sizeof(uint32_t)) / static_cast<double>(Tree::kBlockItems);
   const double cdf_per_patch = 2.0 * std::max(flat_per_side, tree_per_side);
   const double mapping_per_patch = cdf_per_patch + 2.0 * sizeof(float) * static_cast<double>(glossy_patches) /
                                                        static_cast<double>(patches > 0 ? patches : 1);

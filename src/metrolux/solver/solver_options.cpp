@@ -14,8 +14,10 @@ void SolverOptions::validate() const {
   check_bound("solver.connection_share", connection_share, kShareRange);
   check_bound("solver.gathering_share", gathering_share, kShareRange);
   if (!(connection_share + gathering_share < 1))
-    fail("solver.connection_share + solver.gathering_share must be below 1 (got {} + {}): uniform steps keep the chain "
-         "ergodic", connection_share, gathering_share);
+    fail(
+        "solver.connection_share + solver.gathering_share must be below 1 (got {} + {}): uniform steps keep the chain "
+        "ergodic",
+        connection_share, gathering_share);
   check_bound("solver.area_floor_quantile", area_floor_quantile, kShareRange);
   if (!burn_in.automatic) check_bound("solver.burn_in", burn_in.iterations, kBurnInRange);
 }

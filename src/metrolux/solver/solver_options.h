@@ -26,26 +26,26 @@ struct BurnIn {
 // (the command line and scene files bind these fields through cli/settings.h).
 struct SolverOptions {
   static constexpr long long kMaxRays = 1'000'000'000'000LL;  // 10^12 transfer steps
-  static constexpr double kMaxSeconds = 7 * 24 * 3600.0;        // a week
+  static constexpr double kMaxSeconds = 7 * 24 * 3600.0;      // a week
   static constexpr int kMaxChains = 4096;
   static constexpr int kMaxThreads = 4096;
   static constexpr int kMaxBurnIn = 1'000'000;
   static constexpr Bound<long long> kRaysRange{1, kMaxRays};
   static constexpr Bound<double> kTimeRange{0, kMaxSeconds};  // 0: the ray budget applies
   static constexpr Bound<int> kChainsRange{1, kMaxChains};
-  static constexpr Bound<int> kThreadsRange{0, kMaxThreads};  // 0: all hardware threads
+  static constexpr Bound<int> kThreadsRange{0, kMaxThreads};            // 0: all hardware threads
   static constexpr Bound<double> kProbabilityRange{0, 1, true, false};  // (0, 1]
-  static constexpr Bound<int> kBurnInRange{0, kMaxBurnIn};    // a fixed burn-in's iterations
-  static constexpr Bound<double> kShareRange{0, 1, false, true};  // [0, 1)
+  static constexpr Bound<int> kBurnInRange{0, kMaxBurnIn};              // a fixed burn-in's iterations
+  static constexpr Bound<double> kShareRange{0, 1, false, true};        // [0, 1)
 
   SolverMethod method = SolverMethod::metropolis;
-  long long rays = 1'000'000;   // transfer steps (one ray each); the budget if time_seconds == 0
-  double time_seconds = 0;      // > 0: run iterations until this much time has passed
+  long long rays = 1'000'000;  // transfer steps (one ray each); the budget if time_seconds == 0
+  double time_seconds = 0;     // > 0: run iterations until this much time has passed
   uint64_t seed = 1;
   // Independent chains; the result depends on seed and chains only. Few, long chains: a
   // chain needs many steps to mix when I varies over orders of magnitude (tiny patches).
   int chains = 4;
-  int threads = 0;              // 0: all hardware threads
+  int threads = 0;                    // 0: all hardware threads
   long long steps_per_iteration = 0;  // K; 0: max(patches, 16384), at most rays/40 (>= 1024)
   // Probability of an independent step (uniform, connection or gathering): the paper's 0.5
   // (paper §2.5) large steps; 0.9 since the receiver-driven proposals (docs/DESIGN.md §6.5).
@@ -67,8 +67,8 @@ struct SolverOptions {
   // Receiver weights of the connections and gathering steps as the complement of what the
   // uniform share covers (connection.h, docs/DESIGN.md §6.5).
   bool receiver_complement = true;
-  // The independent steps (uniform, connection, gathering, their choice) from an Owen-scrambled Sobol sequence per chain (continued over the
-  // iterations) instead of the chain's pseudo-random numbers: every point still uniform, the
+  // The independent steps (uniform, connection, gathering, their choice) from an Owen-scrambled Sobol sequence per
+  // chain (continued over the iterations) instead of the chain's pseudo-random numbers: every point still uniform, the
   // points of a chain stratified (docs/DESIGN.md §6.6). The chain start's candidates keep the
   // pseudo-random numbers.
   bool stratified_independent_steps = true;

@@ -61,7 +61,8 @@ class StratifiedSequence {
     using namespace sobol_detail;
     const uint32_t reversed = dimension == 0 ? index : reversed_sobol_bits(index, dimension);
     const uint64_t h = splitmix64(static_cast<uint64_t>(seed) << 32 | index);
-    const uint64_t bits = static_cast<uint64_t>(reverse_bits(owen_permutation_reversed(reversed, seed))) << 21 | (h >> 43);
+    const uint64_t bits =
+        static_cast<uint64_t>(reverse_bits(owen_permutation_reversed(reversed, seed))) << 21 | (h >> 43);
     return static_cast<double>(bits) * 0x1p-53;
   }
 

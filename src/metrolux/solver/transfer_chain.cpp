@@ -21,8 +21,8 @@ ChainTally& ChainTally::operator+=(const ChainTally& o) {
 
 namespace {
 
-constexpr int kStartCandidates = 1024;   // valid uniform candidates of the importance resampling
-constexpr int kStartMaxDraws = 100000;   // draws before a chain gives up for this iteration
+constexpr int kStartCandidates = 1024;  // valid uniform candidates of the importance resampling
+constexpr int kStartMaxDraws = 100000;  // draws before a chain gives up for this iteration
 
 bool cancelled(long long step, const std::atomic<bool>* cancel) {
   return (step & 255) == 0 && cancel && cancel->load(std::memory_order_relaxed);
@@ -214,7 +214,11 @@ class SolverTarget {
 
   SolverTarget(const World& world, const BasicMethod& basic, const MetropolisStepOptions& options, TransferChain& c,
                const std::atomic<bool>* cancel)
-      : world_(world), basic_(basic), o_(options), c_(c), cancel_(cancel),
+      : world_(world),
+        basic_(basic),
+        o_(options),
+        c_(c),
+        cancel_(cancel),
         seq_(chain_sequence(options.stratified, c)),
         pb_(options.large_step_mis ? c.chain.parameters().large_step_probability * options.b_tilde : 0.0) {}
 

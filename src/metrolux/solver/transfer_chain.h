@@ -18,10 +18,10 @@ namespace metrolux {
 
 // What a chain did in an iteration.
 struct ChainTally {
-  long long steps = 0;     // transfer steps (each may deposit)
-  long long rays = 0;      // rays cast: one per step (two per gathering step) plus chain (re)starts
+  long long steps = 0;  // transfer steps (each may deposit)
+  long long rays = 0;   // rays cast: one per step (two per gathering step) plus chain (re)starts
   long long proposed = 0, accepted = 0, large_steps = 0;  // shooting: every step all three
-  ImportanceSum uniform;   // I over the uniform samples of U (for b̄ and b̃)
+  ImportanceSum uniform;                                  // I over the uniform samples of U (for b̄ and b̃)
   ChainTally& operator+=(const ChainTally& o);
 };
 
@@ -55,12 +55,11 @@ MetropolisStepOptions metropolis_step_options(const SolverOptions& o, double b_t
                                               const ReceiverConnection* connection);
 
 // Starts the iteration for chain c (clears deposits and tally), then runs `steps` Metropolis
-// steps on `basic` (MetropolisChain::run_steps, the loop its unit tests check): an independent step with probability large_step_probability (uniform in U,
-// or a connection, docs/DESIGN.md §6.5), else a small step. A chain with a state carries it over from `previous` (the last iteration's
-// mapping, if that iteration was a Metropolis one; else nullptr) and re-evaluates it with one
-// ray; a chain without one (or whose state lost its transfer) starts by importance resampling
-// (docs/DESIGN.md §6.3) and, if no transfer is found at all, does no steps. Checks `cancel`
-// every 256 steps.
+// steps on `basic` (MetropolisChain::run_steps, the loop its unit tests check): an independent step with probability
+// large_step_probability (uniform in U, or a connection, docs/DESIGN.md §6.5), else a small step. A chain with a state
+// carries it over from `previous` (the last iteration's mapping, if that iteration was a Metropolis one; else nullptr)
+// and re-evaluates it with one ray; a chain without one (or whose state lost its transfer) starts by importance
+// resampling (docs/DESIGN.md §6.3) and, if no transfer is found at all, does no steps. Checks `cancel` every 256 steps.
 void run_metropolis_steps(const World& world, const BasicMethod& basic, const BasicMethod* previous,
                           const MetropolisStepOptions& options, TransferChain& c, long long steps,
                           const std::atomic<bool>* cancel);

@@ -42,7 +42,9 @@ Texture::Texture(std::string name, int width, int height, int channels, std::vec
         const int x0 = std::min(2 * x, src.width - 1), x1 = std::min(2 * x + 1, src.width - 1);
         const int y0 = std::min(2 * y, src.height - 1), y1 = std::min(2 * y + 1, src.height - 1);
         for (int c = 0; c < channels_; ++c) {
-          auto at = [&](int xx, int yy) { return src.texels[(size_t(yy) * size_t(src.width) + size_t(xx)) * size_t(channels_) + size_t(c)]; };
+          auto at = [&](int xx, int yy) {
+            return src.texels[(size_t(yy) * size_t(src.width) + size_t(xx)) * size_t(channels_) + size_t(c)];
+          };
           dst.texels[(size_t(y) * size_t(dst.width) + size_t(x)) * size_t(channels_) + size_t(c)] =
               0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
         }
@@ -61,7 +63,8 @@ Texture::Texture(std::string name, int width, int height, int channels, std::vec
 namespace {
 int wrap_index(int i, int n, Wrap mode) {
   switch (mode) {
-    case Wrap::clamp: return std::clamp(i, 0, n - 1);
+    case Wrap::clamp:
+      return std::clamp(i, 0, n - 1);
     case Wrap::mirror: {
       const int period = 2 * n;
       int m = i % period;

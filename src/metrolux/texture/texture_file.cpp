@@ -78,9 +78,11 @@ Texture texture_from_pixels(const std::string& name, int width, int height, int 
   if (components < 1 || components > 4 || (bits != 8 && bits != 16))
     fail("{}: image with {} components of {} bits is not supported", name, components, bits);
   const size_t bytes = size_t(width) * size_t(height) * size_t(components) * size_t(bits / 8);
-  if (size < bytes) fail("{}: image data has {} bytes for {} x {} x {} x {} bits", name, size, width, height, components, bits);
+  if (size < bytes)
+    fail("{}: image data has {} bytes for {} x {} x {} x {} bits", name, size, width, height, components, bits);
   float lut[256];
-  for (int i = 0; i < 256; ++i) lut[i] = encoding == TexelEncoding::srgb ? srgb_decode(float(i) / 255.0f) : float(i) / 255.0f;
+  for (int i = 0; i < 256; ++i)
+    lut[i] = encoding == TexelEncoding::srgb ? srgb_decode(float(i) / 255.0f) : float(i) / 255.0f;
   const bool alpha_channel = components == 2 || components == 4;
   return make_texture(name, width, height, components, keep_alpha, map, [&](size_t i, int c) {
     const size_t k = i * size_t(components) + size_t(c);
@@ -106,7 +108,8 @@ Texture decode_texture(const std::string& name, const unsigned char* bytes, size
     float* data = stbi_loadf_from_memory(bytes, int(size), &w, &h, &comp, 0);
     if (!data) fail("{}: cannot decode image: {}", name, stbi_failure_reason());
     std::unique_ptr<float, void (*)(void*)> hold(data, stbi_image_free);
-    return make_texture(name, w, h, comp, keep_alpha, map, [&](size_t i, int c) { return data[i * size_t(comp) + size_t(c)]; });
+    return make_texture(name, w, h, comp, keep_alpha, map,
+                        [&](size_t i, int c) { return data[i * size_t(comp) + size_t(c)]; });
   }
   const bool wide = stbi_is_16_bit_from_memory(bytes, int(size));
   void* data = wide ? static_cast<void*>(stbi_load_16_from_memory(bytes, int(size), &w, &h, &comp, 0))

@@ -20,8 +20,7 @@ using TexelMap = std::function<Rgb(Rgb)>;
 // .hdr (linear), OpenEXR and PFM (linear, through image/). The alpha channel is kept if the file
 // has one and keep_alpha. Throws metrolux::Error naming the file if it cannot be read or
 // decoded, or is larger than Texture::kMaxSide / kMaxPixels (checked before decoding).
-Texture read_texture(const std::string& path, TexelEncoding encoding, bool keep_alpha = true,
-                     const TexelMap& map = {});
+Texture read_texture(const std::string& path, TexelEncoding encoding, bool keep_alpha = true, const TexelMap& map = {});
 // The same from the bytes of an encoded image (e.g. a glTF buffer view); `name` names it in errors.
 Texture decode_texture(const std::string& name, const unsigned char* bytes, size_t size, TexelEncoding encoding,
                        bool keep_alpha = true, const TexelMap& map = {});

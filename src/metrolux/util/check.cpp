@@ -88,7 +88,8 @@ std::string reproduction_context() {
 }
 
 void check_failed(const char* file, int line, const char* condition, const std::string& message) {
-  std::string text = fmt::format("metrolux: internal error: CHECK failed at {}:{}: {}", short_path(file), line, condition);
+  std::string text =
+      fmt::format("metrolux: internal error: CHECK failed at {}:{}: {}", short_path(file), line, condition);
   if (!message.empty()) text += " (" + message + ")";
   text += '\n';
   text += reproduction_context();

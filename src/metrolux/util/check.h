@@ -56,15 +56,15 @@ std::string reproduction_context();
 
 }  // namespace metrolux
 
-#define CHECK(condition)                                                      \
-  do {                                                                        \
-    if (!(condition)) [[unlikely]]                                            \
+#define CHECK(condition)                                                       \
+  do {                                                                         \
+    if (!(condition)) [[unlikely]]                                             \
       ::metrolux::check_failed(__FILE__, __LINE__, #condition, std::string()); \
   } while (false)
 
-#define CHECK_MSG(condition, ...)                                                          \
-  do {                                                                                     \
-    if (!(condition)) [[unlikely]]                                                         \
+#define CHECK_MSG(condition, ...)                                                         \
+  do {                                                                                    \
+    if (!(condition)) [[unlikely]]                                                        \
       ::metrolux::check_failed(__FILE__, __LINE__, #condition, fmt::format(__VA_ARGS__)); \
   } while (false)
 

@@ -79,8 +79,9 @@ void start(int* argc, char*** argv) {
   (void)argc;
   (void)argv;
   if (launched_by_mpi())
-    log::warn("started by an MPI launcher, but this metrolux was built without MPI: every process runs the whole "
-              "job alone (rebuild with libopenmpi-dev installed)");
+    log::warn(
+        "started by an MPI launcher, but this metrolux was built without MPI: every process runs the whole "
+        "job alone (rebuild with libopenmpi-dev installed)");
 #endif
 }
 
@@ -151,7 +152,8 @@ std::vector<int> displacements(const std::vector<int>& sizes, size_t& total) {
 }
 std::vector<std::string> split(const std::string& all, const std::vector<int>& sizes, const std::vector<int>& displ) {
   std::vector<std::string> out(sizes.size());
-  for (size_t r = 0; r < sizes.size(); ++r) out[r] = all.substr(static_cast<size_t>(displ[r]), static_cast<size_t>(sizes[r]));
+  for (size_t r = 0; r < sizes.size(); ++r)
+    out[r] = all.substr(static_cast<size_t>(displ[r]), static_cast<size_t>(sizes[r]));
   return out;
 }
 int blob_size(std::string_view blob) {

@@ -28,8 +28,10 @@ class DisjointSets {
   // Joins the sets of a and b.
   void unite(uint32_t a, uint32_t b) {
     const uint32_t ra = find(a), rb = find(b);
-    if (ra < rb) parent_[rb] = ra;
-    else if (rb < ra) parent_[ra] = rb;
+    if (ra < rb)
+      parent_[rb] = ra;
+    else if (rb < ra)
+      parent_[ra] = rb;
   }
 
  private:

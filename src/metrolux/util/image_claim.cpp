@@ -21,9 +21,10 @@ void check_image_claim(const ImageClaim& c) {
   if (c.max_pixels_per_byte > 0) {
     const uint64_t most = add_or_fail(mul_or_fail(c.file_bytes, c.max_pixels_per_byte, what), uint64_t(4096), what);
     if (pixels > most)
-      fail("{}: the {} header claims {}x{} pixels but a {}-byte {} file cannot hold that many (at most about {}): "
-           "refused (corrupt or hostile header)",
-           c.file, c.format, c.width, c.height, c.file_bytes, c.format, most);
+      fail(
+          "{}: the {} header claims {}x{} pixels but a {}-byte {} file cannot hold that many (at most about {}): "
+          "refused (corrupt or hostile header)",
+          c.file, c.format, c.width, c.height, c.file_bytes, c.format, most);
   }
   const uint64_t decoded = mul_or_fail(mul_or_fail(pixels, c.channels, what), c.bytes_per_channel, what);
   const uint64_t total = add_or_fail(decoded, mul_or_fail(pixels, c.extra_bytes_per_pixel, what), what);
@@ -49,8 +50,10 @@ void check_encoded_image(const std::string& file, const unsigned char* data, siz
   c.channels = static_cast<uint64_t>(desired_channels > 0 ? desired_channels : std::max(comp, 1));
   c.bytes_per_channel = hdr ? 4 : stbi_is_16_bit_from_memory(data, int(size)) ? 2 : 1;
   c.file_bytes = size;
-  c.max_pixels_per_byte = png ? kPngPixelsPerByte : jpeg ? kJpegPixelsPerByte : hdr ? kHdrPixelsPerByte
-                                                                                     : kOtherPixelsPerByte;
+  c.max_pixels_per_byte = png    ? kPngPixelsPerByte
+                          : jpeg ? kJpegPixelsPerByte
+                          : hdr  ? kHdrPixelsPerByte
+                                 : kOtherPixelsPerByte;
   c.extra_bytes_per_pixel = extra_bytes_per_pixel;
   check_image_claim(c);
 }

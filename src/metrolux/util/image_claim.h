@@ -26,8 +26,8 @@ inline constexpr uint64_t kHdrPixelsPerByte = 64;
 inline constexpr uint64_t kOtherPixelsPerByte = 4096;
 
 struct ImageClaim {
-  std::string file;               // named in the messages
-  const char* format = "image";   // "PNG", "JPEG", "HDR", ...
+  std::string file;              // named in the messages
+  const char* format = "image";  // "PNG", "JPEG", "HDR", ...
   uint64_t width = 0, height = 0;
   uint64_t channels = 3;           // channels of the decoded pixels
   uint64_t bytes_per_channel = 1;  // of the decoded pixels (1 for 8-bit, 2 for 16-bit, 4 for float)

@@ -34,7 +34,8 @@ void note(const std::string& path, const struct stat& st) {
 void require_regular_type(const std::string& path, const std::string& what, const struct stat& st) {
   const mode_t m = st.st_mode;
   if (S_ISDIR(m)) fail("{}: {} is a directory, not a file", path, what);
-  if (S_ISFIFO(m)) fail("{}: {} is a FIFO (named pipe), not a regular file: refused (it could block forever)", path, what);
+  if (S_ISFIFO(m))
+    fail("{}: {} is a FIFO (named pipe), not a regular file: refused (it could block forever)", path, what);
   if (S_ISCHR(m)) fail("{}: {} is a character device, not a regular file: refused (it could be endless)", path, what);
   if (S_ISBLK(m)) fail("{}: {} is a block device, not a regular file: refused", path, what);
   if (S_ISSOCK(m)) fail("{}: {} is a socket, not a regular file: refused", path, what);

@@ -29,8 +29,7 @@ uint64_t input_limit_bytes();
 // "... is a character device ...", "... is N bytes, more than the limit of M" and so on. For
 // readers that stream the file themselves (libpng, OpenEXR, assimp, the PFM reader), which
 // check what its header claims against its size and the memory budget: no size limit by default.
-uint64_t check_input_file(const std::string& path, const std::string& what = "file",
-                          uint64_t max_bytes = UINT64_MAX);
+uint64_t check_input_file(const std::string& path, const std::string& what = "file", uint64_t max_bytes = UINT64_MAX);
 
 // The whole file: opened with O_NONBLOCK (a FIFO cannot block), checked as check_input_file
 // does on the open descriptor, read in chunks (EINTR retried) up to max_bytes, and refused if it

@@ -13,8 +13,10 @@ Sink g_sink = nullptr;
 void* g_sink_context = nullptr;
 void emit(Level kind, const char* prefix, const std::string& message) {
   std::lock_guard lock(g_mutex);
-  if (g_sink) g_sink(kind, message, g_sink_context);
-  else std::fprintf(stderr, "%s%s\n", prefix, message.c_str());
+  if (g_sink)
+    g_sink(kind, message, g_sink_context);
+  else
+    std::fprintf(stderr, "%s%s\n", prefix, message.c_str());
 }
 }  // namespace
 

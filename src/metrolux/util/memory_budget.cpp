@@ -26,11 +26,20 @@ uint64_t parse_size(const std::string& text) {
   uint64_t scale = 1;
   if (used < text.size()) {
     switch (std::toupper(static_cast<unsigned char>(text[used]))) {
-      case 'K': scale = 1ull << 10; break;
-      case 'M': scale = 1ull << 20; break;
-      case 'G': scale = 1ull << 30; break;
-      case 'T': scale = 1ull << 40; break;
-      default: return kUnknown;
+      case 'K':
+        scale = 1ull << 10;
+        break;
+      case 'M':
+        scale = 1ull << 20;
+        break;
+      case 'G':
+        scale = 1ull << 30;
+        break;
+      case 'T':
+        scale = 1ull << 40;
+        break;
+      default:
+        return kUnknown;
     }
     if (used + 1 != text.size()) return kUnknown;
   }
@@ -94,9 +103,10 @@ std::string format_bytes(uint64_t bytes) {
 void require_memory(uint64_t bytes, const std::string& what) {
   const uint64_t budget = memory_budget_bytes();
   if (bytes > budget)
-    fail("{} needs about {} of memory but only {} is available: refused (it cannot fit; the limit is "
-         "the system's available memory, or METROLUX_MEMORY_BUDGET)",
-         what, format_bytes(bytes), format_bytes(budget));
+    fail(
+        "{} needs about {} of memory but only {} is available: refused (it cannot fit; the limit is "
+        "the system's available memory, or METROLUX_MEMORY_BUDGET)",
+        what, format_bytes(bytes), format_bytes(budget));
 }
 
 }  // namespace metrolux

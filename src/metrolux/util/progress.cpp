@@ -30,9 +30,7 @@ void ProgressBar::set_note(std::string note) {
 
 ProgressBar::~ProgressBar() { finish(); }
 
-double ProgressBar::elapsed_seconds() const {
-  return seconds_since(start_);
-}
+double ProgressBar::elapsed_seconds() const { return seconds_since(start_); }
 
 bool ProgressBar::stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
 

@@ -2,9 +2,9 @@
 // A one-line progress bar on stderr:
 //   "label [=====>    ]  42.0%  0:12 elapsed  ETA 0:16  3.21 Mrays/s  noise 0.052"
 // (the rate when a counter is given, then the note of set_note, e.g. a convergence figure).
-// Drawn only on rank 0 of a job (util/cluster.h), only if stderr is a terminal (or `force`), never before `delay_seconds` have passed (so
-// work under ~1 s stays silent), and redrawn at most every `min_interval_seconds`. update() may
-// be called from any thread at any rate; it returns at once when there is nothing to draw.
+// Drawn only on rank 0 of a job (util/cluster.h), only if stderr is a terminal (or `force`), never before
+// `delay_seconds` have passed (so work under ~1 s stays silent), and redrawn at most every `min_interval_seconds`.
+// update() may be called from any thread at any rate; it returns at once when there is nothing to draw.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -16,12 +16,12 @@
 namespace metrolux {
 
 struct ProgressOptions {
-  bool enabled = true;              // false (e.g. --quiet): never draws
-  bool force = false;               // draw even if the stream is not a terminal
-  double delay_seconds = 1.0;       // nothing is drawn before this much time has passed
+  bool enabled = true;                // false (e.g. --quiet): never draws
+  bool force = false;                 // draw even if the stream is not a terminal
+  double delay_seconds = 1.0;         // nothing is drawn before this much time has passed
   double min_interval_seconds = 0.1;  // at most ~10 redraws per second
   int bar_width = 30;
-  std::FILE* stream = nullptr;      // nullptr: stderr
+  std::FILE* stream = nullptr;  // nullptr: stderr
   // If set: a running count (e.g. total_rays_cast) whose rate since the bar's construction is
   // drawn as "<rate> M<counter_unit>/s".
   std::function<uint64_t()> counter;

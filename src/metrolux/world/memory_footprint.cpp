@@ -19,12 +19,13 @@ double MemoryFootprint::bytes_per_patch() const {
 MemoryFootprint memory_footprint(const World& world, double solver_bytes_per_patch) {
   MemoryFootprint m;
   m.patches = world.patch_count();
-  m.parts = {{"mesh", world.mesh().memory_bytes()},
-             {"patch frames", world.frame_bytes()},
-             {"shading normals", world.shading_normal_bytes()},
-             {"open area", world.open_area().memory_bytes()},
-             {"bvh", world.caster().memory_bytes()},
-             {"solver state", static_cast<uint64_t>(std::llround(solver_bytes_per_patch * static_cast<double>(m.patches)))}};
+  m.parts = {
+      {"mesh", world.mesh().memory_bytes()},
+      {"patch frames", world.frame_bytes()},
+      {"shading normals", world.shading_normal_bytes()},
+      {"open area", world.open_area().memory_bytes()},
+      {"bvh", world.caster().memory_bytes()},
+      {"solver state", static_cast<uint64_t>(std::llround(solver_bytes_per_patch * static_cast<double>(m.patches)))}};
   // A textured scene's decoded textures (their mip pyramids) and per-patch tints.
   if (!world.scene().textures.empty())
     m.parts.push_back({"textures", world.scene().textures.memory_bytes() + world.textures().memory_bytes()});

@@ -78,7 +78,6 @@
 namespace metrolux {
 namespace {
 
-
 struct Component {
   Bounds box;
   bool closed = true;
@@ -87,7 +86,7 @@ struct Component {
   bool rim_planar = false;  // open, with every boundary edge in the plane dot(rim_n, x) = rim_d
   Vec3 rim_n{};
   float rim_d = 0;
-  bool buries = false;      // unlit, orientable, closed or rim_planar, with a volume
+  bool buries = false;  // unlit, orientable, closed or rim_planar, with a volume
 };
 
 // Plane through a point set if all of it lies within eps of one plane.
@@ -101,7 +100,10 @@ bool fit_plane(const std::vector<Vec3>& pts, float eps, Vec3& n, float& d) {
   float best_len = 0;
   for (const Vec3& q : pts) {
     const Vec3 c = cross(a - o, q - o);
-    if (length(c) > best_len) { best_len = length(c); best = c; }
+    if (length(c) > best_len) {
+      best_len = length(c);
+      best = c;
+    }
   }
   if (!(best_len > 0) || !(best_len > eps * length(a - o))) return false;
   n = best / best_len;
@@ -139,7 +141,8 @@ class Classifier {
 
   size_t component_count() const { return comps_.size(); }
   size_t closed_count() const {
-    return static_cast<size_t>(std::count_if(comps_.begin(), comps_.end(), [](const Component& c) { return c.closed; }));
+    return static_cast<size_t>(
+        std::count_if(comps_.begin(), comps_.end(), [](const Component& c) { return c.closed; }));
   }
 
   // The side of triangle t that faces into its own component's volume, if that component is
@@ -303,9 +306,9 @@ class Classifier {
     // Per edge and component: one triangle = a boundary edge (the component is open; its rim
     // points are kept), two = an adjacency (same winding iff they run along it oppositely),
     // more = not orientable.
-    std::vector<std::pair<uint32_t, uint32_t>> rim;  // (component, canonical vertex)
-    std::vector<std::array<uint32_t, 3>> rim_edges;  // (component, canonical a, canonical b)
-    std::vector<std::array<uint32_t, 3>> links;      // (t1, t2, same orientation)
+    std::vector<std::pair<uint32_t, uint32_t>> rim;      // (component, canonical vertex)
+    std::vector<std::array<uint32_t, 3>> rim_edges;      // (component, canonical a, canonical b)
+    std::vector<std::array<uint32_t, 3>> links;          // (t1, t2, same orientation)
     std::vector<std::pair<uint32_t, uint32_t>> on_edge;  // (component, triangle)
     for (size_t i = 0; i < uses.size();) {
       size_t j = i;
@@ -315,7 +318,8 @@ class Classifier {
         ++j;
       }
       std::sort(on_edge.begin(), on_edge.end());
-      const auto ca = static_cast<uint32_t>(uses[i].key() >> 32), cb = static_cast<uint32_t>(uses[i].key() & 0xffffffffu);
+      const auto ca = static_cast<uint32_t>(uses[i].key() >> 32),
+                 cb = static_cast<uint32_t>(uses[i].key() & 0xffffffffu);
       for (size_t x = 0; x < on_edge.size();) {
         size_t y = x;
         while (y < on_edge.size() && on_edge[y].first == on_edge[x].first) ++y;
@@ -371,12 +375,17 @@ class Classifier {
   void orient(const std::vector<std::array<uint32_t, 3>>& links) {
     const size_t nt = mesh_.triangle_count();
     std::vector<uint32_t> start(nt + 1, 0), adj(2 * links.size()), same(2 * links.size());
-    for (const auto& l : links) { ++start[l[0] + 1]; ++start[l[1] + 1]; }
+    for (const auto& l : links) {
+      ++start[l[0] + 1];
+      ++start[l[1] + 1];
+    }
     for (size_t t = 0; t < nt; ++t) start[t + 1] += start[t];
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
     for (const auto& l : links) {
-      adj[fill[l[0]]] = l[1]; same[fill[l[0]]++] = l[2];
-      adj[fill[l[1]]] = l[0]; same[fill[l[1]]++] = l[2];
+      adj[fill[l[0]]] = l[1];
+      same[fill[l[0]]++] = l[2];
+      adj[fill[l[1]]] = l[0];
+      same[fill[l[1]]++] = l[2];
     }
     flip_.assign(nt, 0);
     std::vector<uint8_t> seen(nt, 0);
@@ -452,15 +461,19 @@ class Classifier {
   bool cap_covered(const Component& c, uint32_t id, std::span<const std::array<uint32_t, 3>> rim) const {
     const Frame frame(c.rim_n);
     const Vec3 origin = c.rim_n * c.rim_d;
-    struct Seg { float ax, ay, bx, by; };
+    struct Seg {
+      float ax, ay, bx, by;
+    };
     std::vector<Seg> segs;
     segs.reserve(rim.size());
     float lo_x = INFINITY, lo_y = INFINITY, hi_x = -INFINITY, hi_y = -INFINITY;
     for (const auto& e : rim) {
       const Vec3 a = frame.to_local(mesh_.positions[e[1]] - origin), b = frame.to_local(mesh_.positions[e[2]] - origin);
       segs.push_back({a.x, a.y, b.x, b.y});
-      lo_x = std::min({lo_x, a.x, b.x}); hi_x = std::max({hi_x, a.x, b.x});
-      lo_y = std::min({lo_y, a.y, b.y}); hi_y = std::max({hi_y, a.y, b.y});
+      lo_x = std::min({lo_x, a.x, b.x});
+      hi_x = std::max({hi_x, a.x, b.x});
+      lo_y = std::min({lo_y, a.y, b.y});
+      hi_y = std::max({hi_y, a.y, b.y});
     }
     const auto inside = [&](float x, float y) {
       bool in = false;
@@ -487,7 +500,8 @@ class Classifier {
     if (!(dx > 0) || !(dy > 0)) return true;
     for (int j = 0; j < kCapGrid; ++j)
       for (int i = 0; i < kCapGrid; ++i) {
-        const float x = lo_x + (static_cast<float>(i) + 0.4871f) * dx, y = lo_y + (static_cast<float>(j) + 0.5133f) * dy;
+        const float x = lo_x + (static_cast<float>(i) + 0.4871f) * dx,
+                    y = lo_y + (static_cast<float>(j) + 0.5133f) * dy;
         if (!inside(x, y)) continue;
         if (!covered(origin + frame.s * x + frame.t * y)) return false;
       }
@@ -590,8 +604,8 @@ int OpenArea::cells_per_edge(size_t patch) const {
   return m < 0 ? 1 : multi_cells_per_edge_[static_cast<size_t>(m)];
 }
 
-OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std::vector<bool>& emits,
-                   float scene_scale, const OpenAreaOptions& options)
+OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std::vector<bool>& emits, float scene_scale,
+                   const OpenAreaOptions& options)
     : OpenArea(mesh.triangle_count()) {
   if (!options.enabled || mesh.triangle_count() == 0) return;
   const auto t0 = std::chrono::steady_clock::now();
@@ -655,8 +669,10 @@ OpenArea::OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std:
     stats_.cells += 2LL * cells[t] * cells[t];
     for (int back = 0; back < 2; ++back) {
       const float f = fraction_[2 * t + back];
-      if (f <= 0.0f) ++stats_.buried_sides;
-      else if (f < 1.0f) ++stats_.partial_sides;
+      if (f <= 0.0f)
+        ++stats_.buried_sides;
+      else if (f < 1.0f)
+        ++stats_.partial_sides;
       stats_.buried_area += (1.0 - f) * mesh.area(t);
     }
   }

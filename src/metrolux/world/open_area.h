@@ -14,9 +14,9 @@
 namespace metrolux {
 
 struct OpenAreaOptions {
-  bool enabled = true;           // false: every side fully open (the solver as before)
-  int probes = 8;                // probe rays per cell; buried if at least 3/4 of them say so
-  int max_cells_per_edge = 32;   // a patch is cut into n x n sub-triangles, n <= this
+  bool enabled = true;              // false: every side fully open (the solver as before)
+  int probes = 8;                   // probe rays per cell; buried if at least 3/4 of them say so
+  int max_cells_per_edge = 32;      // a patch is cut into n x n sub-triangles, n <= this
   long long cell_budget = 1 << 18;  // cells the large patches share (the area of one cell is
                                     // total area / budget); small patches get one cell
 };
@@ -36,8 +36,8 @@ class OpenArea {
   // Classifies the sub-cells of both sides of every triangle of `mesh` with probe rays cast by
   // `caster` (built over the same mesh). emits[t]: triangle t emits from some side.
   // scene_scale: the bounding-box diagonal. Deterministic; multi-threaded.
-  OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std::vector<bool>& emits,
-           float scene_scale, const OpenAreaOptions& options);
+  OpenArea(const TriangleMesh& mesh, const RayCaster& caster, const std::vector<bool>& emits, float scene_scale,
+           const OpenAreaOptions& options);
 
   // Open area of side s (side_index(patch, front)) over the patch's area, in [0, 1]: the
   // fraction of its sub-cells that are open (sub-cells have equal area).
@@ -59,13 +59,13 @@ class OpenArea {
  private:
   // The patch's index in multi_patches_, or -1 if it has one cell.
   long long multi_index(size_t patch) const;
-  std::vector<float> fraction_;            // per side
+  std::vector<float> fraction_;  // per side
   // Patches of more than one cell, ascending (few: the large ones), with their cells per edge
   // and the first word of their masks (front side's, then back side's) in mask_words_.
   std::vector<uint32_t> multi_patches_;
   std::vector<uint8_t> multi_cells_per_edge_;
   std::vector<uint32_t> multi_mask_offset_;
-  std::vector<uint64_t> mask_words_;       // bit set = open
+  std::vector<uint64_t> mask_words_;  // bit set = open
   OpenAreaStats stats_;
 };
 

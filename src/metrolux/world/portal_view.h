@@ -8,9 +8,9 @@
 namespace metrolux {
 
 struct PortalView {
-  int rays = 0;         // camera rays cast (a 32 x 24 grid over the film)
+  int rays = 0;           // camera rays cast (a 32 x 24 grid over the film)
   int sky_elsewhere = 0;  // that meet the sky without crossing a portal
-  int beyond = 0;       // that cross a portal and then meet a surface (the outside)
+  int beyond = 0;         // that cross a portal and then meet a surface (the outside)
 };
 // The grid's rays from the camera's eye; all zero without portals.
 PortalView portal_view(const World& world, const Camera& camera);

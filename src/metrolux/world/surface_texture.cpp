@@ -71,19 +71,21 @@ void SurfaceTextures::build_patch_tints(bool albedo, bool emission) {
   if (albedo) patch_tint_.assign(mesh.triangle_count(), AlbedoTint{});
   if (emission) patch_emission_tint_.assign(mesh.triangle_count(), Rgb{1.0f});
   if (!albedo && !emission) return;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangle_count(), 1024), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t p = r.begin(); p < r.end(); ++p) {
-      const uint32_t mat = mesh.material_ids[p];
-      const MaterialTextures& mt = materials_[mat];
-      const uint32_t patch = uint32_t(p);
-      if (albedo && mt.textured()) {
-        const Rgb kd = mt.kd ? triangle_mean(patch, *mt.kd, *mt.kd_ref) : Rgb{0.0f};
-        const Rgb ks = mt.ks ? triangle_mean(patch, *mt.ks, *mt.ks_ref) : Rgb{0.0f};
-        patch_tint_[p] = tint_of(scene_->materials[mat], mt, kd, ks);
-      }
-      if (emission && mt.Le) patch_emission_tint_[p] = triangle_mean(patch, *mt.Le, *mt.Le_ref) * mt.Le_inv_mean;
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangle_count(), 1024),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t p = r.begin(); p < r.end(); ++p) {
+                        const uint32_t mat = mesh.material_ids[p];
+                        const MaterialTextures& mt = materials_[mat];
+                        const uint32_t patch = uint32_t(p);
+                        if (albedo && mt.textured()) {
+                          const Rgb kd = mt.kd ? triangle_mean(patch, *mt.kd, *mt.kd_ref) : Rgb{0.0f};
+                          const Rgb ks = mt.ks ? triangle_mean(patch, *mt.ks, *mt.ks_ref) : Rgb{0.0f};
+                          patch_tint_[p] = tint_of(scene_->materials[mat], mt, kd, ks);
+                        }
+                        if (emission && mt.Le)
+                          patch_emission_tint_[p] = triangle_mean(patch, *mt.Le, *mt.Le_ref) * mt.Le_inv_mean;
+                      }
+                    });
 }
 
 Vec2 SurfaceTextures::uv(uint32_t patch, float b1, float b2) const {
@@ -97,7 +99,8 @@ Rgb SurfaceTextures::texel(uint32_t patch, float b1, float b2, float distance, c
                            const TextureRef& ref) const {
   const float width = std::max(0.0f, distance) * spread_;  // the footprint's side in world units
   const float texels = width * texels_per_length(patch, t, ref);
-  return t.sample(ref.transform.apply(uv(patch, b1, b2)), Texture::lod_of_footprint(texels), ref.wrap_u, ref.wrap_v).rgb;
+  return t.sample(ref.transform.apply(uv(patch, b1, b2)), Texture::lod_of_footprint(texels), ref.wrap_u, ref.wrap_v)
+      .rgb;
 }
 
 Rgb SurfaceTextures::triangle_mean(uint32_t patch, const Texture& t, const TextureRef& ref) const {
@@ -105,8 +108,10 @@ Rgb SurfaceTextures::triangle_mean(uint32_t patch, const Texture& t, const Textu
   if (!mesh.has_uvs()) return texel(patch, 0, 0, 0, t, ref);  // every point at (0, 0): the texel there
   const auto& tri = mesh.triangles[patch];
   const UvTransform& xf = ref.transform;
-  return t.triangle_mean(xf.apply(mesh.uvs[tri[0]]), xf.apply(mesh.uvs[tri[1]]), xf.apply(mesh.uvs[tri[2]]), ref.wrap_u,
-                         ref.wrap_v).rgb;
+  return t
+      .triangle_mean(xf.apply(mesh.uvs[tri[0]]), xf.apply(mesh.uvs[tri[1]]), xf.apply(mesh.uvs[tri[2]]), ref.wrap_u,
+                     ref.wrap_v)
+      .rgb;
 }
 
 float SurfaceTextures::texels_per_length(uint32_t patch, const Texture& t, const TextureRef& ref) const {

@@ -42,9 +42,7 @@ class SurfaceTextures final : public HitFilter {
   AlbedoTint at(uint32_t patch, float b1, float b2, float distance) const;
   // The tint integrated over the patch (Texture::triangle_mean of its UV triangle, divided by
   // the mean): what the solver's patch reflects. 1 for untextured patches.
-  AlbedoTint patch_tint(uint32_t patch) const {
-    return patch_tint_.empty() ? AlbedoTint{} : patch_tint_[patch];
-  }
+  AlbedoTint patch_tint(uint32_t patch) const { return patch_tint_.empty() ? AlbedoTint{} : patch_tint_[patch]; }
   // rho(point) / rho(patch) per channel with rho = kd ⊙ tint.kd + ks ⊙ tint.ks (the albedo at
   // normal incidence): the factor the final gather applies to the patch's reflected light at a
   // point (exact for a diffuse patch lit uniformly). 1 where untextured or rho(patch) is 0.
@@ -105,7 +103,7 @@ class SurfaceTextures final : public HitFilter {
 
   const Scene* scene_ = nullptr;
   std::vector<MaterialTextures> materials_;
-  std::vector<AlbedoTint> patch_tint_;  // per patch; empty if nothing is textured
+  std::vector<AlbedoTint> patch_tint_;    // per patch; empty if nothing is textured
   std::vector<Rgb> patch_emission_tint_;  // per patch; empty if no emission is textured
   bool any_cut_out_ = false;
   float spread_ = kDefaultSpread;

@@ -73,7 +73,7 @@ void World::build_sky_emission() {
   for (size_t p = 0; p < patch_count(); ++p)
     if (is_sky(p)) sky.push_back(static_cast<uint32_t>(p));
   if (sky.empty()) return;
-  constexpr int kSide = 64;  // kSkyEmissionSamples = 64 x 64
+  constexpr int kSide = 64;                   // kSkyEmissionSamples = 64 x 64
   std::vector<std::pair<Vec3, Rgb>> samples;  // d, L(d) / pdf(d)
   samples.reserve(kSide * kSide);
   for (int i = 0; i < kSide; ++i)
@@ -199,8 +199,10 @@ Vec3 World::inward_normal(const Portal& portal) const {
     }
   }
   if (escaped[0] == escaped[1])
-    log::warn("{}: as many probe rays reach the sky from both sides ({} of 64); is it in an opening? Its inside is "
-         "taken as the side its corners turn counter-clockwise about", portal.name, escaped[0]);
+    log::warn(
+        "{}: as many probe rays reach the sky from both sides ({} of 64); is it in an opening? Its inside is "
+        "taken as the side its corners turn counter-clockwise about",
+        portal.name, escaped[0]);
   return escaped[0] <= escaped[1] ? n : -n;
 }
 
@@ -236,8 +238,8 @@ void World::build_portals() {
     }
   entering /= kSide * kSide;
   portal_share_ = 1.0f - std::clamp(scene_.portal_fallback, 0.0f, 1.0f);
-  sky_source_scale_ = enclosure > 0 ? static_cast<float>(std::min(1.0, entering / enclosure + scene_.portal_fallback))
-                                    : 1.0f;
+  sky_source_scale_ =
+      enclosure > 0 ? static_cast<float>(std::min(1.0, entering / enclosure + scene_.portal_fallback)) : 1.0f;
   if (!(sky_source_scale_ > 0)) sky_source_scale_ = 1.0f;
   portals_ = SkyPortals(std::move(frames), std::move(faces));
 }

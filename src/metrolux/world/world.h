@@ -1,7 +1,7 @@
 #pragma once
 // A scene ready to be solved and rendered: coincident duplicate triangles dropped, tessellated
-// into patches (each triangle a patch, Morton-ordered), with its ray caster, BRDF tables and per-patch geometry. Built once; shared
-// read-only by the solver, the image pass and the path tracer.
+// into patches (each triangle a patch, Morton-ordered), with its ray caster, BRDF tables and per-patch geometry. Built
+// once; shared read-only by the solver, the image pass and the path tracer.
 #include "metrolux/geometry/tessellate.h"
 #include "metrolux/material/brdf.h"
 #include "metrolux/raycast/raycaster.h"
@@ -19,8 +19,8 @@ namespace metrolux {
 // A patch's geometry, assembled on demand (World::patch) from the mesh's shared vertices and the
 // patch's stored normal and area, so that no vertex is stored twice.
 struct PatchGeometry {
-  Vec3 p0, e1, e2;   // vertex 0 and the edges to vertices 1 and 2
-  Vec3 normal;       // unit geometric normal (p1-p0)x(p2-p0), the "front" side
+  Vec3 p0, e1, e2;  // vertex 0 and the edges to vertices 1 and 2
+  Vec3 normal;      // unit geometric normal (p1-p0)x(p2-p0), the "front" side
   float area = 0;
   Vec3 point(float b1, float b2) const { return p0 + e1 * b1 + e2 * b2; }
 };
