@@ -56,6 +56,17 @@ std::vector<float> random_grey(int n, uint64_t seed) {
   return g;
 }
 
+// The bake written as a .glb named `name` in the temporary folder and read back by tinygltf.
+void write_and_read_back(const BakeMesh& bake, const std::string& name, tinygltf::Model& model) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / name;
+  write_bake(bake, file.string());
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool loaded = loader.LoadBinaryFromFile(&model, &err, &warn, file.string());
+  std::filesystem::remove(file);
+  ASSERT_TRUE(loaded) << err;
+}
+
 TEST(TexturedBake, LightIsTheSkyAndUvsAndTextureAreKept) {
   const std::vector<float> grey = random_grey(8 * 4, 5);
   Scene scene = textured_plane(grey, 8, 4);
@@ -116,13 +127,8 @@ TEST(TexturedBake, LightIsTheSkyAndUvsAndTextureAreKept) {
 
   // Written as glb and read back: TEXCOORD_0, the PNG image (its texels the texture's, sRGB 8
   // bits), a clamp sampler, the base colour factor and texture on the material.
-  const std::filesystem::path file = std::filesystem::temp_directory_path() / "metrolux_textured_bake_test.glb";
-  write_bake(bake, file.string());
-  tinygltf::TinyGLTF loader;
   tinygltf::Model model;
-  std::string err, warn;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, file.string())) << err;
-  std::filesystem::remove(file);
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(bake, "metrolux_textured_bake_test.glb", model));
   ASSERT_EQ(model.images.size(), 1u);
   const tinygltf::Image& image = model.images[0];
   ASSERT_EQ(image.width, 8);
@@ -193,13 +199,8 @@ TEST(TexturedBake, AlphaMaskIsBakedIntoTheTexture) {
     SolverOptions so;
     so.rays = 50000;
     const BakeMesh bake = make_bake_mesh(solve(world, so));
-    const std::filesystem::path file = std::filesystem::temp_directory_path() / "metrolux_alpha_bake_test.glb";
-    write_bake(bake, file.string());
-    tinygltf::TinyGLTF loader;
     tinygltf::Model model;
-    std::string err, warn;
-    ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, file.string())) << err;
-    std::filesystem::remove(file);
+    ASSERT_NO_FATAL_FAILURE(write_and_read_back(bake, "metrolux_alpha_bake_test.glb", model));
     ASSERT_EQ(model.images.size(), 1u);
     const tinygltf::Image& image = model.images[0];
     const tinygltf::Material* mat = nullptr;
